@@ -1,0 +1,51 @@
+# partasm: the two commands of the README, and a few more for developers.
+#   make demo    install dependencies, build (Release), run the main job on the bundled sample
+#   make test    install dependencies, build (Release), run every test
+# Others: make build | asan-test | bench | docs | install PREFIX=... | clean
+
+BUILD      ?= build
+ASAN_BUILD ?= build-asan
+JOBS       ?= $(shell nproc)
+CMAKE_GEN  := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
+PREFIX     ?= /usr/local
+OUT        ?= out
+
+.PHONY: all deps build demo test asan-test bench docs install clean
+
+all: build
+
+deps:
+	@bash scripts/install-deps.sh
+
+$(BUILD)/CMakeCache.txt:
+	cmake -S . -B $(BUILD) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=Release
+
+build: deps $(BUILD)/CMakeCache.txt
+	cmake --build $(BUILD) -j $(JOBS)
+
+demo: build
+	@bash scripts/demo.sh $(BUILD)/partasm $(OUT)
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 600
+
+# Unit tests under AddressSanitizer + UndefinedBehaviorSanitizer (run by .ci/run).
+asan-test: deps
+	cmake -S . -B $(ASAN_BUILD) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPARTASM_SANITIZE=ON \
+	      -DPARTASM_BUILD_BENCH=OFF
+	cmake --build $(ASAN_BUILD) -j $(JOBS)
+	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	      ctest --output-on-failure -j $(JOBS) -L 'unit|golden' --timeout 900
+
+bench: build
+	@bash scripts/install-deps.sh --bench
+	@bash bench/run_all.sh $(BUILD)
+
+docs: build
+	@bash scripts/gen-cli-doc.sh $(BUILD)/partasm > docs/cli.md
+
+install: build
+	cmake --install $(BUILD) --prefix $(PREFIX)
+
+clean:
+	rm -rf $(BUILD) $(ASAN_BUILD) $(OUT)

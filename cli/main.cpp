@@ -1,0 +1,87 @@
+// partasm: the executable. Declares the global options, mounts every registered subcommand,
+// and turns errors into the one-line message and exit code of docs/cli.md:
+//   0 ok, 1 usage, 2 input cannot be read, 3 processing failed, 4 output cannot be written.
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <exception>
+#include <memory>
+#include <string>
+
+#include "cli/command.h"
+#include "cli/runtime.h"
+#include "io/error.h"
+#include "io/log.h"
+#include "io/version.h"
+
+namespace partasm::cli {
+
+std::vector<Command>& command_registry() {
+    static std::vector<Command> commands;
+    return commands;
+}
+
+}  // namespace partasm::cli
+
+namespace {
+
+int print_error(const std::string& message, int code) {
+    std::fprintf(stderr, "partasm: error: %s\n", message.c_str());
+    return code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    using namespace partasm;
+    CLI::App app{"partasm: turns furniture meshes made of separate parts into assembled 3D models."};
+    app.name("partasm");
+    app.set_version_flag("--version", std::string("partasm ") + version_string() + " (" + git_hash() + ")");
+    app.require_subcommand(1);
+    app.fallthrough();
+    app.get_formatter()->column_width(34);
+
+    cli::GlobalOptions global;
+    app.add_flag("-v,--verbose", global.verbose, "More detail on stderr (-v per item, -vv debug)");
+    app.add_flag("-q,--quiet", global.quiet, "Only warnings and errors on stderr");
+    app.add_option("--threads", global.threads, "Worker threads; 0 = all cores")
+        ->capture_default_str()
+        ->check(CLI::NonNegativeNumber);
+
+    auto& commands = cli::command_registry();
+    std::stable_sort(commands.begin(), commands.end(),
+                     [](const cli::Command& a, const cli::Command& b) { return a.order < b.order; });
+    std::vector<std::pair<CLI::App*, std::function<int()>>> runners;
+    for (const cli::Command& c : commands) {
+        CLI::App* sub = app.add_subcommand(c.name, c.summary);
+        sub->get_formatter()->column_width(34);
+        runners.emplace_back(sub, c.setup(*sub, global));
+    }
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        return print_error(std::string(e.what()) + " (see partasm --help)", 1);
+    }
+
+    try {
+        io::init_logging(global.verbose, global.quiet);
+        cli::apply_runtime(global);
+        for (auto& [sub, run] : runners)
+            if (sub->parsed()) return run();
+        return print_error("no command given (see partasm --help)", 1);
+    } catch (const Error& e) {
+        return print_error(e.what(), exit_code(e.kind()));
+    } catch (const std::bad_alloc&) {
+        return print_error("out of memory", 3);
+    } catch (const std::exception& e) {
+        return print_error(e.what(), 3);
+    }
+}

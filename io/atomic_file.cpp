@@ -1,0 +1,71 @@
+#include "io/atomic_file.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "io/error.h"
+
+namespace partasm::io {
+
+namespace fs = std::filesystem;
+
+void write_file_atomic(const std::string& path, std::string_view bytes) {
+    static std::atomic<unsigned> counter{0};
+    const fs::path target(path);
+    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec))
+        throw Error(ErrorKind::output, path + ": folder '" + dir.string() + "' does not exist");
+    if (fs::is_directory(target, ec)) throw Error(ErrorKind::output, path + ": is a directory");
+    const std::string tmp = (dir / ("." + target.filename().string() + ".tmp." +
+                                    std::to_string(::getpid()) + "." + std::to_string(counter++)))
+                                .string();
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) throw Error(ErrorKind::output, path + ": cannot write: " + std::strerror(errno));
+    const char* p = bytes.data();
+    std::size_t left = bytes.size();
+    while (left > 0) {
+        const ssize_t n = ::write(fd, p, left);
+        if (n < 0) {
+            if (errno == EINTR) continue;
+            const std::string why = std::strerror(errno);
+            ::close(fd);
+            ::unlink(tmp.c_str());
+            throw Error(ErrorKind::output, path + ": cannot write: " + why);
+        }
+        p += n;
+        left -= static_cast<std::size_t>(n);
+    }
+    if (::fsync(fd) != 0 || ::close(fd) != 0) {
+        const std::string why = std::strerror(errno);
+        ::unlink(tmp.c_str());
+        throw Error(ErrorKind::output, path + ": cannot write: " + why);
+    }
+    if (::rename(tmp.c_str(), path.c_str()) != 0) {
+        const std::string why = std::strerror(errno);
+        ::unlink(tmp.c_str());
+        throw Error(ErrorKind::output, path + ": cannot write: " + why);
+    }
+}
+
+std::string read_file(const std::string& path) {
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) throw Error(ErrorKind::input, path + ": is a directory");
+    if (!fs::exists(path, ec)) throw Error(ErrorKind::input, path + ": no such file");
+    std::ifstream f(path, std::ios::binary);
+    if (!f) throw Error(ErrorKind::input, path + ": cannot open");
+    std::ostringstream ss;
+    ss << f.rdbuf();
+    if (f.bad()) throw Error(ErrorKind::input, path + ": read error");
+    return ss.str();
+}
+
+}  // namespace partasm::io

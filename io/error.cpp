@@ -1,0 +1,48 @@
+#include "io/error.h"
+
+#include <cstdio>
+#include <cstdlib>
+
+namespace partasm {
+
+int exit_code(ErrorKind kind) {
+    switch (kind) {
+        case ErrorKind::usage: return 1;
+        case ErrorKind::input:
+        case ErrorKind::format: return 2;
+        case ErrorKind::geometry:
+        case ErrorKind::model: return 3;
+        case ErrorKind::output: return 4;
+    }
+    return 3;
+}
+
+const char* to_string(ErrorKind kind) {
+    switch (kind) {
+        case ErrorKind::usage: return "usage";
+        case ErrorKind::input: return "input";
+        case ErrorKind::format: return "format";
+        case ErrorKind::geometry: return "geometry";
+        case ErrorKind::model: return "model";
+        case ErrorKind::output: return "output";
+    }
+    return "unknown";
+}
+
+Error::Error(ErrorKind kind, const std::string& message) : std::runtime_error(message), kind_(kind) {}
+
+Error Error::with_context(std::string_view context) const {
+    std::string msg(context);
+    msg += ": ";
+    msg += what();
+    return Error(kind_, msg);
+}
+
+void assert_fail(const char* expr, const char* file, int line, const std::string& msg) {
+    std::fprintf(stderr, "partasm: internal error: %s:%d: assertion '%s' failed: %s\n", file, line,
+                 expr, msg.c_str());
+    std::fflush(stderr);
+    std::abort();
+}
+
+}  // namespace partasm

@@ -1,0 +1,46 @@
+// Reading models: every format assimp reads (glTF/GLB, OBJ, FBX, PLY, STL, DAE, 3MF, ...),
+// or a folder of part files (one part per file, e.g. PartNet's objs/*.obj).
+#pragma once
+
+#include <cstddef>
+#include <string>
+
+#include "io/scene.h"
+
+namespace partasm::io {
+
+/// How the meshes of a file become parts.
+enum class SplitPolicy {
+    node,        ///< one part per node that carries meshes (its meshes merged); the default
+    mesh,        ///< one part per mesh instance (node x mesh): files split by material
+    components,  ///< one part per connected component of each node's geometry (welded by position)
+};
+
+/// Parses "node" / "mesh" / "components"; throws Error(usage) otherwise.
+SplitPolicy parse_split_policy(const std::string& text);
+const char* to_string(SplitPolicy policy);
+
+struct ImportOptions {
+    /// How meshes become parts (default: one part per mesh node).
+    SplitPolicy split = SplitPolicy::node;
+    /// A part with more triangles than this is refused as input error (default 5 million).
+    std::size_t max_triangles_per_part = 5'000'000;
+};
+
+/// Reads a model file or a folder of part files.
+///
+/// Parts keep their names (made unique by appending "_1", "_2", ...), meshes stay in node-local
+/// coordinates with the node's global transform in Part::transform, units and up axis as in the
+/// file. Before assimp sees a file it is checked: it exists and is not empty, a GLB container is
+/// complete, and every buffer/image/material-library reference stays inside the file's folder
+/// (io/uri_policy.h); references outside are refused, never opened.
+///
+/// Throws Error(input) when the path cannot be read, is empty, refers outside its folder or has a
+/// part over the triangle limit; Error(format) when it is malformed, has no triangles or has
+/// non-finite coordinates. Messages start with the path.
+Scene import_scene(const std::string& path, const ImportOptions& options = {});
+
+/// Whether the extension (with or without dot, any case) is a format import_scene reads.
+bool is_importable_extension(const std::string& extension);
+
+}  // namespace partasm::io

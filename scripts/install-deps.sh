@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# Installs partasm's build and test dependencies from Debian 12 packages.
+#
+#   scripts/install-deps.sh            build + test dependencies
+#   scripts/install-deps.sh --bench    also the comparison tools used by bench/
+#
+# Idempotent and quick when everything is present: apt is only called for
+# packages that are missing. Works as root, or through sudo otherwise.
+set -euo pipefail
+
+packages=(
+  # toolchain
+  build-essential cmake ninja-build pkg-config git
+  # libraries (see docs/architecture.md for which folder may use which)
+  libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev
+  libassimp-dev libembree-dev libtbb-dev
+  libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri
+  libtorch-dev libopenblas0-pthread
+  libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
+  libhdf5-dev libstb-dev
+  libopenmpi-dev openmpi-bin
+  # tests
+  libgtest-dev libgmock-dev libbenchmark-dev
+  python3 python3-numpy python3-h5py
+
+)
+# node + npm run the glTF validator; take Debian's only where no node is installed already
+# (a NodeSource node ships its own npm and conflicts with Debian's npm package).
+if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
+if [[ "${1:-}" == "--bench" ]]; then
+  packages+=(python3-torch python3-open3d blender hyperfine)
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if ((${#missing[@]})); then
+  SUDO=""
+  if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+  echo "install-deps: installing ${missing[*]}" >&2
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -q
+  $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+# The Khronos glTF validator, used by the export tests; pinned in tools/package-lock.json.
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+if [[ -f "$root/tools/package.json" && ! -x "$root/tools/node_modules/.bin/gltf-validator" ]]; then
+  (cd "$root/tools" && npm ci --no-audit --no-fund --loglevel=error)
+fi

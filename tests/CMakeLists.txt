@@ -1,0 +1,44 @@
+# One GoogleTest executable per source folder, from tests/<folder>/*_test.cpp (tests mirror the
+# sources). Tests find their data through compile definitions, never the working directory:
+#   PARTASM_TEST_DATA_DIR   tests/data
+#   PARTASM_GOLDEN_DIR      tests/golden
+#   PARTASM_SHARED_DIR      ../shared (may be absent: tests that need it skip)
+#   PARTASM_EXECUTABLE      the partasm binary, for CLI tests
+#   PARTASM_TOOLS_DIR       tools/ (node_modules/.bin/gltf-validator)
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(PARTASM_TEST_DEFINITIONS
+  PARTASM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  PARTASM_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden"
+  PARTASM_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
+  PARTASM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PARTASM_EXECUTABLE="$<TARGET_FILE:partasm>"
+  PARTASM_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
+
+add_library(partasm_test_support STATIC support/test_support.cpp)
+target_include_directories(partasm_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(partasm_test_support PUBLIC partasm::io GTest::gtest)
+target_compile_definitions(partasm_test_support PUBLIC ${PARTASM_TEST_DEFINITIONS})
+
+# partasm_test_folder(<folder> <library target> [LABELS ...])
+function(partasm_test_folder folder lib)
+  file(GLOB_RECURSE srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp")
+  if(NOT srcs)
+    return()
+  endif()
+  set(exe partasm_${folder}_tests)
+  add_executable(${exe} ${srcs})
+  target_link_libraries(${exe} PRIVATE ${lib} partasm_test_support GTest::gtest_main
+                        nlohmann_json::nlohmann_json)
+  add_dependencies(${exe} partasm)
+  # Each test case is its own CTest test; the label comes from the suite name's suffix:
+  # suites ending in "Golden" are labelled golden, "Slow" slow, the rest unit.
+  gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit
+                       TEST_LIST ${exe}_list)
+endfunction()
+
+partasm_test_folder(io partasm::io)
+partasm_test_folder(pipeline partasm::pipeline)
+partasm_test_folder(model partasm::model)
+partasm_test_folder(cli partasm::io)
