@@ -1,0 +1,36 @@
+// Command-line options shared by every command that reads models.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <memory>
+#include <string>
+
+#include "io/import.h"
+
+namespace partasm::cli {
+
+/// Import options as parsed from --split and --max-triangles.
+struct ImportFlags {
+    std::string split = "node";
+    std::size_t max_triangles = io::ImportOptions{}.max_triangles_per_part;
+
+    io::ImportOptions options() const {
+        io::ImportOptions o;
+        o.split = io::parse_split_policy(split);
+        o.max_triangles_per_part = max_triangles;
+        return o;
+    }
+};
+
+/// Declares --split and --max-triangles on app, writing into flags.
+inline void add_import_flags(CLI::App& app, ImportFlags& flags) {
+    app.add_option("--split", flags.split,
+                   "How meshes become parts: node (one part per mesh node), mesh (per mesh, e.g. per "
+                   "material), components (per connected component)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"node", "mesh", "components"}));
+    app.add_option("--max-triangles", flags.max_triangles, "Refuse parts with more triangles than this")
+        ->capture_default_str();
+}
+
+}  // namespace partasm::cli

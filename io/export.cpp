@@ -1,0 +1,414 @@
+// glTF 2.0 and OBJ writers. Output is a pure function of the scene: JSON keys in a fixed
+// order, numbers in shortest round-trip form, no timestamps, no absolute paths.
+#include "io/export.h"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "io/atomic_file.h"
+#include "io/error.h"
+#include "io/version.h"
+
+namespace partasm::io {
+
+namespace fs = std::filesystem;
+using ojson = nlohmann::ordered_json;
+
+ExportFormat export_format_for(const std::string& path) {
+    std::string ext = fs::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (ext == ".glb") return ExportFormat::glb;
+    if (ext == ".gltf") return ExportFormat::gltf;
+    if (ext == ".obj") return ExportFormat::obj;
+    throw Error(ErrorKind::usage, path + ": unknown output format '" + ext + "' (use .glb, .gltf or .obj)");
+}
+
+namespace {
+
+/// Whether the upper 3x3 has orthogonal columns, i.e. decomposes into rotation x scale as glTF
+/// requires of node matrices.
+bool is_trs(const Eigen::Matrix4d& m) {
+    const Eigen::Matrix3d a = m.topLeftCorner<3, 3>();
+    if (m.row(3) != Eigen::RowVector4d(0, 0, 0, 1)) return false;
+    for (int i = 0; i < 3; ++i) {
+        if (a.col(i).norm() < 1e-12) return false;
+        for (int j = i + 1; j < 3; ++j)
+            if (std::abs(a.col(i).normalized().dot(a.col(j).normalized())) > 1e-6) return false;
+    }
+    return true;
+}
+
+class BinaryBuffer {
+public:
+    std::size_t append(const void* data, std::size_t bytes) {
+        align(4);
+        const std::size_t off = bytes_.size();
+        bytes_.append(static_cast<const char*>(data), bytes);
+        return off;
+    }
+    void align(std::size_t a) {
+        while (bytes_.size() % a) bytes_.push_back('\0');
+    }
+    const std::string& bytes() const { return bytes_; }
+
+private:
+    std::string bytes_;
+};
+
+std::string mime_for(const std::string& bytes) {
+    if (bytes.size() >= 8 && std::memcmp(bytes.data(), "\x89PNG\r\n\x1a\n", 8) == 0) return "image/png";
+    if (bytes.size() >= 3 && std::memcmp(bytes.data(), "\xff\xd8\xff", 3) == 0) return "image/jpeg";
+    return "";
+}
+
+std::string percent_encode(const std::string& path) {
+    std::string out;
+    for (unsigned char c : path) {
+        if (std::isalnum(c) || c == '/' || c == '.' || c == '-' || c == '_' || c == '~')
+            out += static_cast<char>(c);
+        else
+            out += fmt::format("%{:02X}", c);
+    }
+    return out;
+}
+
+struct GltfDocument {
+    ojson json;
+    BinaryBuffer bin;
+};
+
+GltfDocument build_gltf(const Scene& scene, const std::string& out_path, const ExportOptions& options,
+                        bool glb) {
+    GltfDocument doc;
+    ojson& j = doc.json;
+    j["asset"] = {{"version", "2.0"}, {"generator", options.generator + " " + version_string()}};
+    if (scene.unit_scale > 0 || scene.up_axis != UpAxis::y)
+        j["asset"]["extras"] = {{"unit_scale", scene.unit_scale}, {"up_axis", to_string(scene.up_axis)}};
+    j["scene"] = 0;
+    ojson nodes = ojson::array(), meshes = ojson::array(), accessors = ojson::array(),
+          views = ojson::array(), materials = ojson::array(), images = ojson::array(),
+          textures = ojson::array();
+
+    auto add_view = [&](std::size_t offset, std::size_t length, int target) {
+        ojson v = {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", length}};
+        if (target) v["target"] = target;
+        views.push_back(v);
+        return static_cast<int>(views.size() - 1);
+    };
+
+    // Materials, with textures embedded (or referenced relative to the output file).
+    std::map<std::string, int> texture_of_path;
+    const fs::path out_dir = fs::absolute(out_path).parent_path();
+    for (const Material& m : scene.materials) {
+        ojson mat;
+        if (!m.name.empty()) mat["name"] = m.name;
+        ojson pbr;
+        pbr["baseColorFactor"] = {std::clamp(m.base_color[0], 0.f, 1.f), std::clamp(m.base_color[1], 0.f, 1.f),
+                                  std::clamp(m.base_color[2], 0.f, 1.f), std::clamp(m.base_color[3], 0.f, 1.f)};
+        pbr["metallicFactor"] = std::clamp(m.metallic, 0.f, 1.f);
+        pbr["roughnessFactor"] = std::clamp(m.roughness, 0.f, 1.f);
+        if (!m.base_color_texture.empty()) {
+            const fs::path full = (fs::path(scene.base_dir) / m.base_color_texture).lexically_normal();
+            auto it = texture_of_path.find(full.string());
+            if (it == texture_of_path.end()) {
+                int tex = -1;
+                std::error_code ec;
+                if (fs::is_regular_file(full, ec)) {
+                    ojson img;
+                    if (options.embed_textures) {
+                        const std::string bytes = read_file(full.string());
+                        const std::string mime = mime_for(bytes);
+                        if (!mime.empty()) {
+                            img["bufferView"] = add_view(doc.bin.append(bytes.data(), bytes.size()), bytes.size(), 0);
+                            img["mimeType"] = mime;
+                        }
+                    } else {
+                        img["uri"] = percent_encode(full.lexically_relative(out_dir).generic_string());
+                    }
+                    if (!img.empty()) {
+                        images.push_back(img);
+                        textures.push_back({{"source", images.size() - 1}});
+                        tex = static_cast<int>(textures.size() - 1);
+                    }
+                }
+                if (tex < 0) spdlog::warn("{}: texture '{}' cannot be embedded, dropped", out_path, m.base_color_texture);
+                it = texture_of_path.emplace(full.string(), tex).first;
+            }
+            if (it->second >= 0) pbr["baseColorTexture"] = {{"index", it->second}};
+        }
+        mat["pbrMetallicRoughness"] = pbr;
+        if (m.double_sided) mat["doubleSided"] = true;
+        materials.push_back(mat);
+    }
+
+    for (const Part& part : scene.parts) {
+        // Node transform: glTF wants TRS-decomposable matrices; anything else (shear) is baked
+        // into the vertices and the node keeps the translation.
+        Eigen::Matrix4d node_m = part.transform;
+        Eigen::Matrix4d bake = Eigen::Matrix4d::Identity();
+        if (!is_trs(node_m)) {
+            bake.topLeftCorner<3, 3>() = node_m.topLeftCorner<3, 3>();
+            node_m.topLeftCorner<3, 3>().setIdentity();
+            node_m.row(3) << 0, 0, 0, 1;
+        }
+        const Mesh& src = part.mesh;
+        const auto nv = src.positions.rows();
+        MatrixX3f pos = src.positions;
+        if (!bake.isIdentity())
+            pos = (src.positions.cast<double>() * bake.topLeftCorner<3, 3>().transpose()).cast<float>();
+        MatrixX3f nrm;
+        if (src.normals.rows() == nv) {
+            nrm = src.normals;
+            if (!bake.isIdentity())
+                nrm = (src.normals.cast<double>() * bake.topLeftCorner<3, 3>().inverse()).cast<float>();
+        } else {
+            Mesh tmp;
+            tmp.positions = pos;
+            tmp.triangles = src.triangles;
+            compute_vertex_normals(tmp);
+            nrm = tmp.normals;
+        }
+        for (Eigen::Index v = 0; v < nv; ++v) {
+            const float len = nrm.row(v).norm();
+            if (len > 1e-20f && std::isfinite(len))
+                nrm.row(v) /= len;
+            else
+                nrm.row(v) << 0.f, 1.f, 0.f;
+        }
+
+        ojson attributes;
+        {
+            const Eigen::RowVector3f mn = pos.colwise().minCoeff(), mx = pos.colwise().maxCoeff();
+            const std::size_t off = doc.bin.append(pos.data(), sizeof(float) * 3 * nv);
+            accessors.push_back({{"bufferView", add_view(off, sizeof(float) * 3 * nv, 34962)},
+                                 {"componentType", 5126},
+                                 {"count", nv},
+                                 {"type", "VEC3"},
+                                 {"min", {mn[0], mn[1], mn[2]}},
+                                 {"max", {mx[0], mx[1], mx[2]}}});
+            attributes["POSITION"] = accessors.size() - 1;
+        }
+        {
+            const std::size_t off = doc.bin.append(nrm.data(), sizeof(float) * 3 * nv);
+            accessors.push_back({{"bufferView", add_view(off, sizeof(float) * 3 * nv, 34962)},
+                                 {"componentType", 5126},
+                                 {"count", nv},
+                                 {"type", "VEC3"}});
+            attributes["NORMAL"] = accessors.size() - 1;
+        }
+        if (src.uvs.rows() == nv && nv > 0) {
+            const std::size_t off = doc.bin.append(src.uvs.data(), sizeof(float) * 2 * nv);
+            accessors.push_back({{"bufferView", add_view(off, sizeof(float) * 2 * nv, 34962)},
+                                 {"componentType", 5126},
+                                 {"count", nv},
+                                 {"type", "VEC2"}});
+            attributes["TEXCOORD_0"] = accessors.size() - 1;
+        }
+
+        std::vector<MaterialRange> ranges = part.materials;
+        if (ranges.empty()) ranges.push_back({0, static_cast<std::uint32_t>(src.triangle_count()), -1});
+        ojson primitives = ojson::array();
+        const bool wide = nv > 65535;
+        for (const MaterialRange& r : ranges) {
+            if (r.triangle_count == 0) continue;
+            const std::size_t count = 3ull * r.triangle_count;
+            std::size_t off;
+            std::uint32_t lo = ~0u, hi = 0;
+            if (wide) {
+                std::vector<std::uint32_t> idx(count);
+                for (std::size_t t = 0; t < r.triangle_count; ++t)
+                    for (int k = 0; k < 3; ++k) idx[3 * t + k] = src.triangles(r.first_triangle + t, k);
+                off = doc.bin.append(idx.data(), idx.size() * 4);
+                for (auto i : idx) lo = std::min(lo, i), hi = std::max(hi, i);
+            } else {
+                std::vector<std::uint16_t> idx(count);
+                for (std::size_t t = 0; t < r.triangle_count; ++t)
+                    for (int k = 0; k < 3; ++k)
+                        idx[3 * t + k] = static_cast<std::uint16_t>(src.triangles(r.first_triangle + t, k));
+                off = doc.bin.append(idx.data(), idx.size() * 2);
+                for (auto i : idx) lo = std::min<std::uint32_t>(lo, i), hi = std::max<std::uint32_t>(hi, i);
+            }
+            (void)lo;
+            (void)hi;
+            accessors.push_back({{"bufferView", add_view(off, count * (wide ? 4 : 2), 34963)},
+                                 {"componentType", wide ? 5125 : 5123},
+                                 {"count", count},
+                                 {"type", "SCALAR"}});
+            ojson prim = {{"attributes", attributes}, {"indices", accessors.size() - 1}, {"mode", 4}};
+            if (r.material >= 0 && r.material < static_cast<int>(scene.materials.size())) prim["material"] = r.material;
+            primitives.push_back(prim);
+        }
+        meshes.push_back({{"name", part.name}, {"primitives", primitives}});
+
+        ojson node = {{"name", part.name}, {"mesh", meshes.size() - 1}};
+        if (!node_m.isIdentity()) {
+            ojson mat = ojson::array();
+            for (int c = 0; c < 4; ++c)
+                for (int r = 0; r < 4; ++r) mat.push_back(node_m(r, c));
+            node["matrix"] = mat;
+        }
+        if (!part.label.empty()) node["extras"] = {{"label", part.label}};
+        nodes.push_back(node);
+    }
+
+    ojson scene_nodes = ojson::array();
+    for (std::size_t i = 0; i < nodes.size(); ++i) scene_nodes.push_back(i);
+    j["scenes"] = ojson::array({{{"nodes", scene_nodes}}});
+    j["nodes"] = nodes;
+    j["meshes"] = meshes;
+    if (!materials.empty()) j["materials"] = materials;
+    if (!textures.empty()) {
+        j["textures"] = textures;
+        j["images"] = images;
+    }
+    j["accessors"] = accessors;
+    j["bufferViews"] = views;
+    doc.bin.align(4);
+    ojson buffer = {{"byteLength", doc.bin.bytes().size()}};
+    if (!glb) buffer["uri"] = percent_encode(fs::path(out_path).stem().string() + ".bin");
+    j["buffers"] = ojson::array({buffer});
+    return doc;
+}
+
+void append_u32(std::string& s, std::uint32_t v) { s.append(reinterpret_cast<const char*>(&v), 4); }
+
+void write_glb(const Scene& scene, const std::string& path, const ExportOptions& options) {
+    GltfDocument doc = build_gltf(scene, path, options, true);
+    std::string json = doc.json.dump();
+    while (json.size() % 4) json.push_back(' ');
+    const std::string& bin = doc.bin.bytes();
+    std::string out;
+    out.reserve(28 + json.size() + bin.size());
+    out.append("glTF", 4);
+    append_u32(out, 2);
+    append_u32(out, static_cast<std::uint32_t>(12 + 8 + json.size() + 8 + bin.size()));
+    append_u32(out, static_cast<std::uint32_t>(json.size()));
+    append_u32(out, 0x4E4F534Au);
+    out += json;
+    append_u32(out, static_cast<std::uint32_t>(bin.size()));
+    append_u32(out, 0x004E4942u);
+    out += bin;
+    write_file_atomic(path, out);
+}
+
+void write_gltf(const Scene& scene, const std::string& path, const ExportOptions& options) {
+    GltfDocument doc = build_gltf(scene, path, options, false);
+    const fs::path bin_path = fs::path(path).parent_path() / (fs::path(path).stem().string() + ".bin");
+    write_file_atomic(bin_path.string(), doc.bin.bytes());
+    write_file_atomic(path, doc.json.dump(1, '\t') + "\n");
+}
+
+std::string obj_name(const std::string& s) {
+    std::string out = s;
+    for (char& c : out)
+        if (c == ' ' || c == '\t' || c == '\n' || c == '\r') c = '_';
+    return out.empty() ? "unnamed" : out;
+}
+
+void write_obj(const Scene& scene, const std::string& path, const ExportOptions& options) {
+    const fs::path out_dir = fs::absolute(path).parent_path();
+    const std::string mtl_name = fs::path(path).stem().string() + ".mtl";
+    std::vector<std::string> mat_names;
+    std::set<std::string> used;
+    for (std::size_t i = 0; i < scene.materials.size(); ++i) {
+        std::string n = obj_name(scene.materials[i].name.empty() ? "material_" + std::to_string(i) : scene.materials[i].name);
+        const std::string base = n;
+        for (int k = 1; used.count(n); ++k) n = base + "_" + std::to_string(k);
+        used.insert(n);
+        mat_names.push_back(n);
+    }
+
+    fmt::memory_buffer obj;
+    fmt::format_to(std::back_inserter(obj), "# {} {}\n", options.generator, version_string());
+    if (!scene.materials.empty()) fmt::format_to(std::back_inserter(obj), "mtllib {}\n", mtl_name);
+    std::size_t v_base = 1, vt_base = 1, vn_base = 1;
+    for (const Part& part : scene.parts) {
+        const Mesh& m = part.mesh;
+        const auto nv = m.positions.rows();
+        const Eigen::Matrix3d r = part.transform.topLeftCorner<3, 3>();
+        const Eigen::Vector3d t = part.transform.topRightCorner<3, 1>();
+        const Eigen::Matrix3d nr = r.inverse().transpose();
+        fmt::format_to(std::back_inserter(obj), "o {}\n", obj_name(part.name));
+        for (Eigen::Index v = 0; v < nv; ++v) {
+            const Eigen::Vector3d p = r * m.positions.row(v).transpose().cast<double>() + t;
+            fmt::format_to(std::back_inserter(obj), "v {} {} {}\n", static_cast<float>(p.x()),
+                           static_cast<float>(p.y()), static_cast<float>(p.z()));
+        }
+        const bool has_uv = m.uvs.rows() == nv && nv > 0;
+        const bool has_n = m.normals.rows() == nv && nv > 0;
+        if (has_uv)
+            for (Eigen::Index v = 0; v < nv; ++v)
+                fmt::format_to(std::back_inserter(obj), "vt {} {}\n", m.uvs(v, 0), m.uvs(v, 1));
+        if (has_n)
+            for (Eigen::Index v = 0; v < nv; ++v) {
+                Eigen::Vector3d n = nr * m.normals.row(v).transpose().cast<double>();
+                if (n.norm() > 0) n.normalize();
+                fmt::format_to(std::back_inserter(obj), "vn {} {} {}\n", static_cast<float>(n.x()),
+                               static_cast<float>(n.y()), static_cast<float>(n.z()));
+            }
+        std::vector<MaterialRange> ranges = part.materials;
+        if (ranges.empty()) ranges.push_back({0, static_cast<std::uint32_t>(m.triangle_count()), -1});
+        for (const MaterialRange& rg : ranges) {
+            if (rg.material >= 0 && rg.material < static_cast<int>(mat_names.size()))
+                fmt::format_to(std::back_inserter(obj), "usemtl {}\n", mat_names[rg.material]);
+            for (std::uint32_t f = rg.first_triangle; f < rg.first_triangle + rg.triangle_count; ++f) {
+                obj.push_back('f');
+                for (int k = 0; k < 3; ++k) {
+                    const std::size_t i = m.triangles(f, k);
+                    if (has_uv && has_n)
+                        fmt::format_to(std::back_inserter(obj), " {}/{}/{}", v_base + i, vt_base + i, vn_base + i);
+                    else if (has_n)
+                        fmt::format_to(std::back_inserter(obj), " {}//{}", v_base + i, vn_base + i);
+                    else if (has_uv)
+                        fmt::format_to(std::back_inserter(obj), " {}/{}", v_base + i, vt_base + i);
+                    else
+                        fmt::format_to(std::back_inserter(obj), " {}", v_base + i);
+                }
+                obj.push_back('\n');
+            }
+        }
+        v_base += nv;
+        if (has_uv) vt_base += nv;
+        if (has_n) vn_base += nv;
+    }
+
+    if (!scene.materials.empty()) {
+        fmt::memory_buffer mtl;
+        fmt::format_to(std::back_inserter(mtl), "# {} {}\n", options.generator, version_string());
+        for (std::size_t i = 0; i < scene.materials.size(); ++i) {
+            const Material& m = scene.materials[i];
+            fmt::format_to(std::back_inserter(mtl), "newmtl {}\nKd {} {} {}\nd {}\nPr {}\nPm {}\n", mat_names[i],
+                           m.base_color[0], m.base_color[1], m.base_color[2], m.base_color[3], m.roughness,
+                           m.metallic);
+            if (!m.base_color_texture.empty()) {
+                const fs::path full = (fs::path(scene.base_dir) / m.base_color_texture).lexically_normal();
+                fmt::format_to(std::back_inserter(mtl), "map_Kd {}\n", full.lexically_relative(out_dir).generic_string());
+            }
+        }
+        write_file_atomic((fs::path(path).parent_path() / mtl_name).string(), std::string_view(mtl.data(), mtl.size()));
+    }
+    write_file_atomic(path, std::string_view(obj.data(), obj.size()));
+}
+
+}  // namespace
+
+void export_scene(const Scene& scene, const std::string& path, const ExportOptions& options) {
+    const ExportFormat format = export_format_for(path);
+    if (scene.parts.empty()) throw Error(ErrorKind::output, path + ": scene has no parts to write");
+    switch (format) {
+        case ExportFormat::glb: write_glb(scene, path, options); break;
+        case ExportFormat::gltf: write_gltf(scene, path, options); break;
+        case ExportFormat::obj: write_obj(scene, path, options); break;
+    }
+}
+
+}  // namespace partasm::io

@@ -1,0 +1,638 @@
+// Import through assimp. assimp is only ever handed a file after partasm's own checks
+// (existence, non-empty, GLB container, glTF/OBJ references); its post-processing is limited to
+// steps that work per mesh (triangulation, vertex welding, normals), never the ones that merge
+// meshes or flatten the node graph (PreTransformVertices, OptimizeMeshes, OptimizeGraph).
+#include "io/import.h"
+
+#include <assimp/Importer.hpp>
+#include <assimp/material.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <set>
+#include <unordered_map>
+
+#include "io/atomic_file.h"
+#include "io/error.h"
+#include "io/uri_policy.h"
+
+namespace partasm::io {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+SplitPolicy parse_split_policy(const std::string& text) {
+    if (text == "node") return SplitPolicy::node;
+    if (text == "mesh") return SplitPolicy::mesh;
+    if (text == "components") return SplitPolicy::components;
+    throw Error(ErrorKind::usage, "unknown split policy '" + text + "' (node, mesh or components)");
+}
+
+const char* to_string(SplitPolicy policy) {
+    switch (policy) {
+        case SplitPolicy::node: return "node";
+        case SplitPolicy::mesh: return "mesh";
+        case SplitPolicy::components: return "components";
+    }
+    return "node";
+}
+
+namespace {
+
+std::string lower_extension(const fs::path& p) {
+    std::string ext = p.extension().string();
+    if (!ext.empty() && ext[0] == '.') ext.erase(0, 1);
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return ext;
+}
+
+// Files that travel beside models but are not models themselves.
+const std::set<std::string> kNotModels = {"mtl", "bin", "png", "jpg", "jpeg", "json", "txt", "md",
+                                          "ktx2", "webp", "tga", "bmp", "dds", "hdr", "exr"};
+
+// ---- pre-checks: what assimp is never handed ---------------------------------------------------
+
+std::uint32_t read_u32(const std::string& s, std::size_t off) {
+    std::uint32_t v;
+    std::memcpy(&v, s.data() + off, 4);
+    return v;  // GLB is little-endian, as is every platform partasm builds on
+}
+
+/// Checks buffers, views and accessors for bounds, and that every uri stays inside the folder.
+void check_gltf_document(const std::string& file, const json& doc, std::uint64_t glb_bin_size,
+                         bool is_glb) {
+    auto fail = [&](const std::string& what) { return Error(ErrorKind::format, file + ": " + what); };
+    if (!doc.is_object()) throw fail("glTF JSON is not an object");
+    auto asset = doc.find("asset");
+    if (asset == doc.end() || !asset->is_object() || !asset->contains("version"))
+        throw fail("not glTF: missing asset.version");
+    if (!(*asset)["version"].is_string() || (*asset)["version"].get<std::string>().rfind("2", 0) != 0)
+        throw fail("unsupported glTF version (only 2.x)");
+
+    std::vector<std::uint64_t> buffer_sizes;
+    if (auto it = doc.find("buffers"); it != doc.end()) {
+        if (!it->is_array()) throw fail("buffers is not an array");
+        for (std::size_t b = 0; b < it->size(); ++b) {
+            const json& buf = (*it)[b];
+            if (!buf.is_object() || !buf.contains("byteLength") || !buf["byteLength"].is_number_unsigned())
+                throw fail("buffer " + std::to_string(b) + " has no valid byteLength");
+            const std::uint64_t len = buf["byteLength"].get<std::uint64_t>();
+            buffer_sizes.push_back(len);
+            if (!buf.contains("uri")) {
+                if (!is_glb || b != 0) throw fail("buffer " + std::to_string(b) + " has no uri");
+                if (len > glb_bin_size)
+                    throw fail("truncated GLB: buffer 0 needs " + std::to_string(len) +
+                               " bytes, the BIN chunk has " + std::to_string(glb_bin_size));
+                continue;
+            }
+            if (!buf["uri"].is_string()) throw fail("buffer uri is not a string");
+            const std::string uri = buf["uri"].get<std::string>();
+            if (is_data_uri(uri)) continue;
+            const std::string path = resolve_reference(file, uri, "buffer");
+            std::error_code ec;
+            const auto size = fs::file_size(path, ec);
+            if (ec) throw Error(ErrorKind::input, file + ": buffer '" + uri + "' cannot be read");
+            if (size < len)
+                throw fail("buffer '" + uri + "' is truncated: " + std::to_string(size) + " of " +
+                           std::to_string(len) + " bytes");
+        }
+    }
+    std::vector<std::uint64_t> view_sizes;
+    if (auto it = doc.find("bufferViews"); it != doc.end()) {
+        if (!it->is_array()) throw fail("bufferViews is not an array");
+        for (std::size_t v = 0; v < it->size(); ++v) {
+            const json& view = (*it)[v];
+            const auto b = view.value("buffer", std::uint64_t(~0ull));
+            const auto off = view.value("byteOffset", std::uint64_t(0));
+            const auto len = view.value("byteLength", std::uint64_t(0));
+            if (b >= buffer_sizes.size()) throw fail("bufferView " + std::to_string(v) + " names no buffer");
+            if (off > buffer_sizes[b] || len > buffer_sizes[b] - off)
+                throw fail("bufferView " + std::to_string(v) + " runs past the end of its buffer");
+            view_sizes.push_back(len);
+        }
+    }
+    if (auto it = doc.find("accessors"); it != doc.end()) {
+        if (!it->is_array()) throw fail("accessors is not an array");
+        static const std::map<std::string, int> kComponents = {
+            {"SCALAR", 1}, {"VEC2", 2}, {"VEC3", 3}, {"VEC4", 4}, {"MAT2", 4}, {"MAT3", 9}, {"MAT4", 16}};
+        for (std::size_t a = 0; a < it->size(); ++a) {
+            const json& acc = (*it)[a];
+            if (acc.contains("sparse")) throw fail("sparse accessors are not supported");
+            if (!acc.contains("bufferView")) continue;  // all zeros by spec
+            const auto v = acc.value("bufferView", std::uint64_t(~0ull));
+            if (v >= view_sizes.size()) throw fail("accessor " + std::to_string(a) + " names no bufferView");
+            const auto count = acc.value("count", std::uint64_t(0));
+            const int ctype = acc.value("componentType", 0);
+            const int csize = (ctype == 5120 || ctype == 5121) ? 1 : (ctype == 5122 || ctype == 5123) ? 2 : 4;
+            const auto comps = kComponents.find(acc.value("type", std::string()));
+            if (comps == kComponents.end()) throw fail("accessor " + std::to_string(a) + " has an unknown type");
+            const std::uint64_t elem = static_cast<std::uint64_t>(csize) * comps->second;
+            std::uint64_t stride = elem;
+            const json& view = doc["bufferViews"][v];
+            if (view.contains("byteStride")) stride = std::max<std::uint64_t>(elem, view.value("byteStride", elem));
+            const auto off = acc.value("byteOffset", std::uint64_t(0));
+            if (count == 0) continue;
+            if (count > (1ull << 40) || off + (count - 1) * stride + elem > view_sizes[v])
+                throw fail("accessor " + std::to_string(a) + " runs past the end of its bufferView");
+        }
+    }
+    if (auto it = doc.find("images"); it != doc.end() && it->is_array()) {
+        for (const json& img : *it) {
+            if (!img.is_object() || !img.contains("uri")) continue;
+            if (!img["uri"].is_string()) throw fail("image uri is not a string");
+            const std::string uri = img["uri"].get<std::string>();
+            if (!is_data_uri(uri)) resolve_reference(file, uri, "image");
+        }
+    }
+}
+
+void check_glb(const std::string& file, const std::string& bytes) {
+    auto fail = [&](const std::string& what) { return Error(ErrorKind::format, file + ": " + what); };
+    if (bytes.size() < 12) throw fail("truncated GLB: " + std::to_string(bytes.size()) + " bytes");
+    if (bytes.compare(0, 4, "glTF") != 0) throw fail("not a GLB file (bad magic)");
+    if (read_u32(bytes, 4) != 2) throw fail("unsupported GLB version " + std::to_string(read_u32(bytes, 4)));
+    const std::uint64_t length = read_u32(bytes, 8);
+    if (length > bytes.size())
+        throw fail("truncated GLB: header says " + std::to_string(length) + " bytes, file has " +
+                   std::to_string(bytes.size()));
+    if (length < 20) throw fail("truncated GLB: no JSON chunk");
+    const std::uint64_t json_len = read_u32(bytes, 12);
+    if (read_u32(bytes, 16) != 0x4E4F534Au) throw fail("GLB first chunk is not JSON");
+    if (20 + json_len > length) throw fail("truncated GLB: JSON chunk runs past the end");
+    std::uint64_t bin_size = 0;
+    const std::uint64_t bin_at = 20 + json_len;
+    if (bin_at + 8 <= length) {
+        const std::uint64_t len = read_u32(bytes, bin_at);
+        if (read_u32(bytes, bin_at + 4) == 0x004E4942u) {
+            if (bin_at + 8 + len > length) throw fail("truncated GLB: BIN chunk runs past the end");
+            bin_size = len;
+        }
+    }
+    json doc;
+    try {
+        doc = json::parse(bytes.begin() + 20, bytes.begin() + 20 + static_cast<std::ptrdiff_t>(json_len));
+    } catch (const json::exception& e) {
+        throw fail(std::string("GLB JSON chunk is not valid JSON: ") + e.what());
+    }
+    check_gltf_document(file, doc, bin_size, true);
+}
+
+void check_gltf(const std::string& file, const std::string& bytes) {
+    json doc;
+    try {
+        doc = json::parse(bytes);
+    } catch (const json::exception& e) {
+        throw Error(ErrorKind::format, file + ": not valid glTF JSON: " + e.what());
+    }
+    check_gltf_document(file, doc, 0, false);
+}
+
+bool token_is_non_finite(std::string_view tok) {
+    std::string t;
+    for (char c : tok) t += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (!t.empty() && (t[0] == '-' || t[0] == '+')) t.erase(0, 1);
+    return t.rfind("nan", 0) == 0 || t.rfind("inf", 0) == 0;
+}
+
+/// OBJ: refuse material libraries outside the folder, and NaN/Inf coordinates (assimp's number
+/// parser would read them as finite garbage).
+void check_obj(const std::string& file, const std::string& bytes) {
+    std::size_t pos = 0, line_no = 0;
+    while (pos < bytes.size()) {
+        std::size_t end = bytes.find('\n', pos);
+        if (end == std::string::npos) end = bytes.size();
+        std::string_view line(bytes.data() + pos, end - pos);
+        ++line_no;
+        pos = end + 1;
+        while (!line.empty() && (line.front() == ' ' || line.front() == '\t')) line.remove_prefix(1);
+        if (line.size() < 2) continue;
+        if (line[0] == 'v' && (line[1] == ' ' || line[1] == '\t' || ((line[1] == 'n' || line[1] == 't') && line.size() > 2 && (line[2] == ' ' || line[2] == '\t')))) {
+            std::size_t i = 0;
+            while (i < line.size()) {
+                while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
+                std::size_t j = i;
+                while (j < line.size() && line[j] != ' ' && line[j] != '\t' && line[j] != '\r') ++j;
+                if (j > i && token_is_non_finite(line.substr(i, j - i)))
+                    throw Error(ErrorKind::format, file + ":" + std::to_string(line_no) +
+                                                       ": non-finite coordinate '" +
+                                                       std::string(line.substr(i, j - i)) + "'");
+                i = j;
+            }
+        } else if (line.rfind("mtllib", 0) == 0 && line.size() > 6 && (line[6] == ' ' || line[6] == '\t')) {
+            std::string name(line.substr(7));
+            while (!name.empty() && std::isspace(static_cast<unsigned char>(name.back()))) name.pop_back();
+            while (!name.empty() && std::isspace(static_cast<unsigned char>(name.front()))) name.erase(0, 1);
+            if (!name.empty()) resolve_reference(file, name, "material library");
+        }
+    }
+}
+
+// ---- assimp scene -> partasm scene -------------------------------------------------------------
+
+Eigen::Matrix4d to_eigen(const aiMatrix4x4& m) {
+    Eigen::Matrix4d r;
+    r << m.a1, m.a2, m.a3, m.a4, m.b1, m.b2, m.b3, m.b4, m.c1, m.c2, m.c3, m.c4, m.d1, m.d2, m.d3, m.d4;
+    return r;
+}
+
+Material convert_material(const aiMaterial* m, const std::string& file, const std::string& base_dir) {
+    Material out;
+    aiString name;
+    if (m->Get(AI_MATKEY_NAME, name) == aiReturn_SUCCESS) out.name = name.C_Str();
+    aiColor4D c;
+    if (m->Get(AI_MATKEY_BASE_COLOR, c) == aiReturn_SUCCESS ||
+        m->Get(AI_MATKEY_COLOR_DIFFUSE, c) == aiReturn_SUCCESS)
+        out.base_color = Eigen::Vector4f(c.r, c.g, c.b, c.a);
+    float opacity = 1.0f;
+    if (m->Get(AI_MATKEY_OPACITY, opacity) == aiReturn_SUCCESS && opacity < 1.0f && opacity >= 0.0f)
+        out.base_color[3] = std::min(out.base_color[3], opacity);
+    float f;
+    if (m->Get(AI_MATKEY_METALLIC_FACTOR, f) == aiReturn_SUCCESS) out.metallic = f;
+    if (m->Get(AI_MATKEY_ROUGHNESS_FACTOR, f) == aiReturn_SUCCESS) out.roughness = f;
+    int two_sided = 0;
+    if (m->Get(AI_MATKEY_TWOSIDED, two_sided) == aiReturn_SUCCESS) out.double_sided = two_sided != 0;
+    for (aiTextureType t : {aiTextureType_BASE_COLOR, aiTextureType_DIFFUSE}) {
+        aiString path;
+        if (m->GetTexture(t, 0, &path) != aiReturn_SUCCESS) continue;
+        std::string p = path.C_Str();
+        if (p.empty() || p[0] == '*') break;  // embedded textures are not carried
+        if (is_data_uri(p)) break;
+        try {
+            const std::string full = resolve_reference(file, p, "texture");
+            if (fs::exists(full))
+                out.base_color_texture = fs::path(full).lexically_relative(base_dir).generic_string();
+            else
+                spdlog::debug("{}: texture '{}' not found, dropped", file, p);
+        } catch (const Error& e) {
+            // Textures of OBJ/FBX files are not opened on import; one outside the folder is
+            // dropped (never opened later either) rather than failing the whole model.
+            spdlog::warn("{}", e.what());
+        }
+        break;
+    }
+    return out;
+}
+
+struct Converter {
+    const aiScene* ai;
+    const ImportOptions& options;
+    std::string file;
+    Scene& scene;
+    std::set<std::string> used_names;
+
+    std::string unique_name(std::string base) {
+        if (base.empty()) base = "part";
+        std::string name = base;
+        for (int k = 1; used_names.count(name); ++k) name = base + "_" + std::to_string(k);
+        used_names.insert(name);
+        return name;
+    }
+
+    void append_mesh(Part& part, const aiMesh* m) {
+        Mesh& mesh = part.mesh;
+        const auto v0 = mesh.positions.rows();
+        const auto f0 = mesh.triangles.rows();
+        const bool had_normals = v0 == 0 || mesh.normals.rows() == v0;
+        const bool had_uvs = v0 == 0 || mesh.uvs.rows() == v0;
+        std::size_t tris = 0;
+        for (unsigned f = 0; f < m->mNumFaces; ++f) tris += m->mFaces[f].mNumIndices == 3;
+        mesh.positions.conservativeResize(v0 + m->mNumVertices, 3);
+        for (unsigned v = 0; v < m->mNumVertices; ++v)
+            mesh.positions.row(v0 + v) << m->mVertices[v].x, m->mVertices[v].y, m->mVertices[v].z;
+        if (had_normals && m->mNormals) {
+            mesh.normals.conservativeResize(v0 + m->mNumVertices, 3);
+            for (unsigned v = 0; v < m->mNumVertices; ++v)
+                mesh.normals.row(v0 + v) << m->mNormals[v].x, m->mNormals[v].y, m->mNormals[v].z;
+        } else {
+            mesh.normals.resize(0, 3);
+        }
+        if (had_uvs && m->mTextureCoords[0]) {
+            mesh.uvs.conservativeResize(v0 + m->mNumVertices, 2);
+            for (unsigned v = 0; v < m->mNumVertices; ++v)
+                mesh.uvs.row(v0 + v) << m->mTextureCoords[0][v].x, m->mTextureCoords[0][v].y;
+        } else {
+            mesh.uvs.resize(0, 2);
+        }
+        mesh.triangles.conservativeResize(f0 + static_cast<Eigen::Index>(tris), 3);
+        Eigen::Index t = f0;
+        for (unsigned f = 0; f < m->mNumFaces; ++f) {
+            const aiFace& face = m->mFaces[f];
+            if (face.mNumIndices != 3) continue;
+            for (int k = 0; k < 3; ++k)
+                mesh.triangles(t, k) = static_cast<std::uint32_t>(v0) + face.mIndices[k];
+            ++t;
+        }
+        if (tris > 0) {
+            const int mat = static_cast<int>(m->mMaterialIndex) < static_cast<int>(scene.materials.size())
+                                ? static_cast<int>(m->mMaterialIndex)
+                                : -1;
+            MaterialRange r{static_cast<std::uint32_t>(f0), static_cast<std::uint32_t>(tris), mat};
+            if (!part.materials.empty() && part.materials.back().material == mat)
+                part.materials.back().triangle_count += r.triangle_count;
+            else
+                part.materials.push_back(r);
+        }
+    }
+
+    void check_limit(const std::string& name, std::size_t tris) const {
+        if (tris > options.max_triangles_per_part)
+            throw Error(ErrorKind::input, file + ": part '" + name + "' has " + std::to_string(tris) +
+                                              " triangles, over the limit of " +
+                                              std::to_string(options.max_triangles_per_part));
+    }
+
+    void visit(const aiNode* node, const Eigen::Matrix4d& parent, const std::string& path) {
+        const Eigen::Matrix4d global = parent * to_eigen(node->mTransformation);
+        const std::string node_name = node->mName.C_Str();
+        const std::string here = path.empty() ? node_name : path + "/" + node_name;
+        if (node->mNumMeshes > 0) {
+            if (options.split == SplitPolicy::mesh) {
+                for (unsigned k = 0; k < node->mNumMeshes; ++k) {
+                    const aiMesh* m = ai->mMeshes[node->mMeshes[k]];
+                    std::string base = node_name;
+                    if (node->mNumMeshes > 1)
+                        base += "_" + (m->mName.length > 0 ? std::string(m->mName.C_Str()) : std::to_string(k));
+                    check_limit(base, m->mNumFaces);
+                    Part part;
+                    part.name = unique_name(base);
+                    part.transform = global;
+                    part.source = file + "#" + here;
+                    append_mesh(part, m);
+                    if (part.mesh.triangle_count() > 0) scene.parts.push_back(std::move(part));
+                }
+            } else {
+                std::size_t tris = 0;
+                for (unsigned k = 0; k < node->mNumMeshes; ++k) tris += ai->mMeshes[node->mMeshes[k]]->mNumFaces;
+                check_limit(node_name, tris);
+                Part part;
+                part.name = unique_name(node_name);
+                part.transform = global;
+                part.source = file + "#" + here;
+                for (unsigned k = 0; k < node->mNumMeshes; ++k) append_mesh(part, ai->mMeshes[node->mMeshes[k]]);
+                if (part.mesh.triangle_count() > 0) scene.parts.push_back(std::move(part));
+            }
+        }
+        for (unsigned c = 0; c < node->mNumChildren; ++c) visit(node->mChildren[c], global, here);
+    }
+};
+
+/// Connected components of a mesh, vertices welded by exact position.
+std::vector<int> triangle_components(const Mesh& mesh, int& count) {
+    const auto nv = mesh.positions.rows();
+    std::vector<int> weld(static_cast<std::size_t>(nv));
+    std::map<std::array<float, 3>, int> first;
+    for (Eigen::Index v = 0; v < nv; ++v) {
+        const std::array<float, 3> key{mesh.positions(v, 0), mesh.positions(v, 1), mesh.positions(v, 2)};
+        weld[v] = first.emplace(key, static_cast<int>(v)).first->second;
+    }
+    std::vector<int> parent(static_cast<std::size_t>(nv));
+    std::iota(parent.begin(), parent.end(), 0);
+    auto find = [&](int x) {
+        while (parent[x] != x) x = parent[x] = parent[parent[x]];
+        return x;
+    };
+    for (Eigen::Index f = 0; f < mesh.triangles.rows(); ++f) {
+        const int a = find(weld[mesh.triangles(f, 0)]);
+        for (int k = 1; k < 3; ++k) {
+            const int b = find(weld[mesh.triangles(f, k)]);
+            if (a != b) parent[std::max(a, b)] = std::min(a, b);
+        }
+    }
+    std::unordered_map<int, int> ids;
+    std::vector<int> comp(static_cast<std::size_t>(mesh.triangles.rows()));
+    for (Eigen::Index f = 0; f < mesh.triangles.rows(); ++f) {
+        const int root = find(weld[mesh.triangles(f, 0)]);
+        comp[f] = ids.emplace(root, static_cast<int>(ids.size())).first->second;
+    }
+    count = static_cast<int>(ids.size());
+    return comp;
+}
+
+/// The triangles of `part` whose component is `c`, as a part of its own (same transform).
+Part extract_component(const Part& part, const std::vector<int>& comp, int c) {
+    const Mesh& m = part.mesh;
+    Part out;
+    out.transform = part.transform;
+    out.label = part.label;
+    out.source = part.source;
+    std::vector<int> remap(static_cast<std::size_t>(m.positions.rows()), -1);
+    std::vector<Eigen::Index> verts;
+    std::vector<std::array<std::uint32_t, 3>> tris;
+    std::vector<int> tri_mat;
+    auto material_of = [&](Eigen::Index f) {
+        for (const MaterialRange& r : part.materials)
+            if (f >= r.first_triangle && f < r.first_triangle + r.triangle_count) return r.material;
+        return -1;
+    };
+    for (Eigen::Index f = 0; f < m.triangles.rows(); ++f) {
+        if (comp[f] != c) continue;
+        std::array<std::uint32_t, 3> t;
+        for (int k = 0; k < 3; ++k) {
+            const auto v = m.triangles(f, k);
+            if (remap[v] < 0) {
+                remap[v] = static_cast<int>(verts.size());
+                verts.push_back(v);
+            }
+            t[k] = static_cast<std::uint32_t>(remap[v]);
+        }
+        tris.push_back(t);
+        tri_mat.push_back(part.materials.empty() ? -1 : material_of(f));
+    }
+    const auto nv = static_cast<Eigen::Index>(verts.size());
+    out.mesh.positions.resize(nv, 3);
+    if (m.normals.rows() == m.positions.rows()) out.mesh.normals.resize(nv, 3);
+    if (m.uvs.rows() == m.positions.rows() && m.uvs.rows() > 0) out.mesh.uvs.resize(nv, 2);
+    for (Eigen::Index i = 0; i < nv; ++i) {
+        out.mesh.positions.row(i) = m.positions.row(verts[i]);
+        if (out.mesh.normals.rows()) out.mesh.normals.row(i) = m.normals.row(verts[i]);
+        if (out.mesh.uvs.rows()) out.mesh.uvs.row(i) = m.uvs.row(verts[i]);
+    }
+    out.mesh.triangles.resize(static_cast<Eigen::Index>(tris.size()), 3);
+    for (std::size_t f = 0; f < tris.size(); ++f) {
+        out.mesh.triangles.row(static_cast<Eigen::Index>(f)) << tris[f][0], tris[f][1], tris[f][2];
+        if (!part.materials.empty()) {
+            if (!out.materials.empty() && out.materials.back().material == tri_mat[f])
+                ++out.materials.back().triangle_count;
+            else
+                out.materials.push_back({static_cast<std::uint32_t>(f), 1u, tri_mat[f]});
+        }
+    }
+    return out;
+}
+
+void split_components(Scene& scene) {
+    std::vector<Part> parts;
+    std::set<std::string> used;
+    for (const Part& p : scene.parts) used.insert(p.name);
+    for (Part& p : scene.parts) {
+        int count = 0;
+        const std::vector<int> comp = triangle_components(p.mesh, count);
+        if (count <= 1) {
+            parts.push_back(std::move(p));
+            continue;
+        }
+        for (int c = 0; c < count; ++c) {
+            Part q = extract_component(p, comp, c);
+            std::string name = p.name + "_" + std::to_string(c);
+            for (int k = 1; used.count(name); ++k) name = p.name + "_" + std::to_string(c) + "_" + std::to_string(k);
+            used.insert(name);
+            q.name = name;
+            parts.push_back(std::move(q));
+        }
+    }
+    scene.parts = std::move(parts);
+}
+
+void check_finite(const Scene& scene, const std::string& file) {
+    for (const Part& p : scene.parts) {
+        if (!p.mesh.positions.allFinite())
+            throw Error(ErrorKind::format, file + ": part '" + p.name + "' has non-finite vertex coordinates");
+        if (!p.transform.allFinite())
+            throw Error(ErrorKind::format, file + ": part '" + p.name + "' has a non-finite transform");
+    }
+}
+
+Scene import_file(const std::string& file, const ImportOptions& options) {
+    std::error_code ec;
+    const auto size = fs::file_size(file, ec);
+    if (ec) throw Error(ErrorKind::input, file + ": cannot read: " + ec.message());
+    if (size == 0) throw Error(ErrorKind::input, file + ": empty file");
+    const std::string ext = lower_extension(file);
+    if (!is_importable_extension(ext))
+        throw Error(ErrorKind::input, file + ": unsupported format '" + (ext.empty() ? "(no extension)" : "." + ext) + "'");
+
+    if (ext == "glb" || ext == "gltf" || ext == "obj") {
+        const std::string bytes = read_file(file);
+        if (ext == "glb") check_glb(file, bytes);
+        if (ext == "gltf") check_gltf(file, bytes);
+        if (ext == "obj") check_obj(file, bytes);
+    }
+
+    Assimp::Importer importer;
+    importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+    importer.SetPropertyFloat(AI_CONFIG_PP_GSN_MAX_SMOOTHING_ANGLE, 60.0f);
+    importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
+    importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_ANIMATIONS, false);
+    importer.SetPropertyBool(AI_CONFIG_IMPORT_NO_SKELETON_MESHES, true);
+    const unsigned flags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType |
+                           aiProcess_GenSmoothNormals | aiProcess_ValidateDataStructure;
+    const aiScene* ai = importer.ReadFile(file, flags);
+    if (!ai || !ai->mRootNode) {
+        std::string why = importer.GetErrorString();
+        if (why.empty()) why = "unreadable";
+        throw Error(ErrorKind::format, file + ": cannot parse: " + why);
+    }
+
+    Scene scene;
+    scene.source = file;
+    scene.base_dir = fs::absolute(file).parent_path().string();
+    scene.format = ext;
+    if (ext == "gltf" || ext == "glb") {
+        scene.unit_scale = 1.0;
+        scene.up_axis = UpAxis::y;
+    }
+    if (ai->mMetaData) {
+        int up = 1;
+        if (ai->mMetaData->Get("UpAxis", up)) scene.up_axis = up == 0 ? UpAxis::x : up == 2 ? UpAxis::z : UpAxis::y;
+        double unit = 0.0;
+        float unit_f = 0.0f;
+        if (ai->mMetaData->Get("UnitScaleFactor", unit) && unit > 0) scene.unit_scale = unit / 100.0;
+        else if (ai->mMetaData->Get("UnitScaleFactor", unit_f) && unit_f > 0) scene.unit_scale = unit_f / 100.0;
+    }
+    for (unsigned m = 0; m < ai->mNumMaterials; ++m)
+        scene.materials.push_back(convert_material(ai->mMaterials[m], file, scene.base_dir));
+
+    Converter conv{ai, options, file, scene, {}};
+    conv.visit(ai->mRootNode, Eigen::Matrix4d::Identity(), "");
+    if (options.split == SplitPolicy::components) split_components(scene);
+    check_finite(scene, file);
+    if (scene.triangle_count() == 0) throw Error(ErrorKind::format, file + ": no triangles");
+    return scene;
+}
+
+Scene import_directory(const std::string& dir, const ImportOptions& options) {
+    std::vector<fs::path> files;
+    for (const auto& entry : fs::directory_iterator(dir)) {
+        if (!entry.is_regular_file()) continue;
+        if (is_importable_extension(lower_extension(entry.path()))) files.push_back(entry.path());
+    }
+    std::sort(files.begin(), files.end());
+    if (files.empty()) throw Error(ErrorKind::input, dir + ": no model files in folder");
+
+    Scene scene;
+    scene.source = dir;
+    scene.base_dir = fs::absolute(dir).string();
+    scene.format = "dir";
+    std::set<std::string> used;
+    ImportOptions per_file = options;
+    per_file.split = SplitPolicy::node;
+    for (std::size_t i = 0; i < files.size(); ++i) {
+        const std::string file = files[i].string();
+        Scene one = import_file(file, per_file);
+        if (i == 0) {
+            scene.up_axis = one.up_axis;
+            scene.unit_scale = one.unit_scale;
+        }
+        // One part per file: every node's mesh is brought into the file's frame and merged.
+        Part part;
+        part.name = files[i].stem().string();
+        for (int k = 1; used.count(part.name); ++k) part.name = files[i].stem().string() + "_" + std::to_string(k);
+        used.insert(part.name);
+        part.source = file;
+        const int material_base = static_cast<int>(scene.materials.size());
+        for (Material& m : one.materials) {
+            if (!m.base_color_texture.empty())
+                m.base_color_texture = (fs::path(one.base_dir) / m.base_color_texture)
+                                           .lexically_relative(scene.base_dir)
+                                           .generic_string();
+            scene.materials.push_back(std::move(m));
+        }
+        for (Part& p : one.parts) {
+            for (MaterialRange& r : p.materials)
+                if (r.material >= 0) r.material += material_base;
+            append_part_mesh(part, p, p.transform);
+        }
+        if (part.mesh.triangle_count() > options.max_triangles_per_part)
+            throw Error(ErrorKind::input, file + ": part '" + part.name + "' has " +
+                                              std::to_string(part.mesh.triangle_count()) +
+                                              " triangles, over the limit of " +
+                                              std::to_string(options.max_triangles_per_part));
+        scene.parts.push_back(std::move(part));
+    }
+    if (options.split == SplitPolicy::components) split_components(scene);
+    return scene;
+}
+
+}  // namespace
+
+bool is_importable_extension(const std::string& extension) {
+    std::string ext = extension;
+    if (!ext.empty() && ext[0] == '.') ext.erase(0, 1);
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (ext.empty() || kNotModels.count(ext)) return false;
+    static const Assimp::Importer probe;
+    return probe.IsExtensionSupported("." + ext);
+}
+
+Scene import_scene(const std::string& path, const ImportOptions& options) {
+    std::error_code ec;
+    const auto status = fs::status(path, ec);
+    if (ec || !fs::exists(status)) throw Error(ErrorKind::input, path + ": no such file or folder");
+    if (fs::is_directory(status)) return import_directory(path, options);
+    if (!fs::is_regular_file(status)) throw Error(ErrorKind::input, path + ": not a regular file");
+    return import_file(path, options);
+}
+
+}  // namespace partasm::io
