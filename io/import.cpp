@@ -238,6 +238,57 @@ void check_obj(const std::string& file, const std::string& bytes) {
     }
 }
 
+/// PLY: assimp's parser can loop forever on a malformed header, so the header is checked here:
+/// magic, format, element declarations, end_header, and enough data for the declared counts.
+void check_ply(const std::string& file, const std::string& bytes) {
+    auto fail = [&](const std::string& what) { return Error(ErrorKind::format, file + ": " + what); };
+    if (bytes.compare(0, 3, "ply") != 0 || bytes.size() < 4 || (bytes[3] != '\n' && bytes[3] != '\r'))
+        throw fail("not a PLY file (bad magic)");
+    const std::size_t end = bytes.find("end_header", 0);
+    if (end == std::string::npos || end > (1u << 20)) throw fail("PLY header has no end_header");
+    std::size_t body = bytes.find('\n', end);
+    body = body == std::string::npos ? bytes.size() : body + 1;
+    std::string format;
+    std::uint64_t min_bytes = 0, min_lines = 0;
+    std::size_t pos = 3;
+    std::uint64_t current_count = 0;
+    bool binary = false;
+    while (pos < end) {
+        std::size_t nl = bytes.find('\n', pos);
+        if (nl == std::string::npos || nl > end) nl = end;
+        std::string line = bytes.substr(pos, nl - pos);
+        pos = nl + 1;
+        while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+        if (line.empty() || line.rfind("comment", 0) == 0 || line.rfind("obj_info", 0) == 0) continue;
+        for (unsigned char c : line)
+            if (c < 0x20 && c != '\t') throw fail("PLY header is not text");
+        if (line.rfind("format ", 0) == 0) {
+            format = line.substr(7);
+            binary = format.rfind("binary_", 0) == 0;
+            if (format.rfind("ascii", 0) != 0 && !binary) throw fail("unknown PLY format '" + format + "'");
+        } else if (line.rfind("element ", 0) == 0) {
+            const auto sp = line.rfind(' ');
+            char* stop = nullptr;
+            const std::string count = line.substr(sp + 1);
+            current_count = std::strtoull(count.c_str(), &stop, 10);
+            if (count.empty() || *stop != '\0') throw fail("PLY element count '" + count + "' is not a number");
+            min_lines += current_count;
+        } else if (line.rfind("property ", 0) == 0) {
+            // A list property takes at least its count byte; a scalar at least one byte.
+            min_bytes += current_count;
+        } else {
+            throw fail("unexpected PLY header line '" + line.substr(0, 40) + "'");
+        }
+    }
+    if (format.empty()) throw fail("PLY header has no format line");
+    const std::uint64_t have = bytes.size() - body;
+    if (binary && have < min_bytes) throw fail("truncated PLY: body too short for the declared elements");
+    if (!binary) {
+        const auto lines = static_cast<std::uint64_t>(std::count(bytes.begin() + static_cast<std::ptrdiff_t>(body), bytes.end(), '\n'));
+        if (lines + 1 < min_lines) throw fail("truncated PLY: fewer lines than declared elements");
+    }
+}
+
 // ---- assimp scene -> partasm scene -------------------------------------------------------------
 
 Eigen::Matrix4d to_eigen(const aiMatrix4x4& m) {
@@ -512,11 +563,12 @@ Scene import_file(const std::string& file, const ImportOptions& options) {
     if (!is_importable_extension(ext))
         throw Error(ErrorKind::input, file + ": unsupported format '" + (ext.empty() ? "(no extension)" : "." + ext) + "'");
 
-    if (ext == "glb" || ext == "gltf" || ext == "obj") {
+    if (ext == "glb" || ext == "gltf" || ext == "obj" || ext == "ply") {
         const std::string bytes = read_file(file);
         if (ext == "glb") check_glb(file, bytes);
         if (ext == "gltf") check_gltf(file, bytes);
         if (ext == "obj") check_obj(file, bytes);
+        if (ext == "ply") check_ply(file, bytes);
     }
 
     Assimp::Importer importer;
@@ -531,6 +583,8 @@ Scene import_file(const std::string& file, const ImportOptions& options) {
     if (!ai || !ai->mRootNode) {
         std::string why = importer.GetErrorString();
         if (why.empty()) why = "unreadable";
+        if (why.find("No meshes remaining") != std::string::npos)
+            throw Error(ErrorKind::format, file + ": no triangles (only points or lines)");
         throw Error(ErrorKind::format, file + ": cannot parse: " + why);
     }
 

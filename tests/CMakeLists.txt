@@ -16,7 +16,7 @@ set(PARTASM_TEST_DEFINITIONS
   PARTASM_EXECUTABLE="$<TARGET_FILE:partasm>"
   PARTASM_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
 
-add_library(partasm_test_support STATIC support/test_support.cpp)
+add_library(partasm_test_support STATIC support/test_support.cpp support/fixtures.cpp)
 target_include_directories(partasm_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(partasm_test_support PUBLIC partasm::io GTest::gtest)
 target_compile_definitions(partasm_test_support PUBLIC ${PARTASM_TEST_DEFINITIONS})
