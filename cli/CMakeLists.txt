@@ -5,4 +5,5 @@ target_include_directories(partasm PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(partasm PRIVATE partasm::model CLI11::CLI11 spdlog::spdlog fmt::fmt
                       nlohmann_json::nlohmann_json)
 target_compile_options(partasm PRIVATE -Wall -Wextra -Wno-unused-parameter)
+set_target_properties(partasm PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 install(TARGETS partasm RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -116,16 +116,22 @@ GltfDocument build_gltf(const Scene& scene, const std::string& out_path, const E
                                   std::clamp(m.base_color[2], 0.f, 1.f), std::clamp(m.base_color[3], 0.f, 1.f)};
         pbr["metallicFactor"] = std::clamp(m.metallic, 0.f, 1.f);
         pbr["roughnessFactor"] = std::clamp(m.roughness, 0.f, 1.f);
-        if (!m.base_color_texture.empty()) {
-            const fs::path full = (fs::path(scene.base_dir) / m.base_color_texture).lexically_normal();
-            auto it = texture_of_path.find(full.string());
+        if (!m.base_color_texture.empty() || !m.base_color_image.empty()) {
+            // Key: the texture's path, or its bytes for embedded ones, so shared textures are
+            // written once.
+            const std::string key = m.base_color_texture.empty()
+                                        ? "embedded:" + m.base_color_image
+                                        : (fs::path(scene.base_dir) / m.base_color_texture).lexically_normal().string();
+            auto it = texture_of_path.find(key);
             if (it == texture_of_path.end()) {
                 int tex = -1;
                 std::error_code ec;
-                if (fs::is_regular_file(full, ec)) {
+                const fs::path full = (fs::path(scene.base_dir) / m.base_color_texture).lexically_normal();
+                const bool embedded = m.base_color_texture.empty();
+                if (embedded || fs::is_regular_file(full, ec)) {
                     ojson img;
-                    if (options.embed_textures) {
-                        const std::string bytes = read_file(full.string());
+                    if (options.embed_textures || embedded) {
+                        const std::string bytes = embedded ? m.base_color_image : read_file(full.string());
                         const std::string mime = mime_for(bytes);
                         if (!mime.empty()) {
                             img["bufferView"] = add_view(doc.bin.append(bytes.data(), bytes.size()), bytes.size(), 0);
@@ -140,8 +146,10 @@ GltfDocument build_gltf(const Scene& scene, const std::string& out_path, const E
                         tex = static_cast<int>(textures.size() - 1);
                     }
                 }
-                if (tex < 0) spdlog::warn("{}: texture '{}' cannot be embedded, dropped", out_path, m.base_color_texture);
-                it = texture_of_path.emplace(full.string(), tex).first;
+                if (tex < 0)
+                    spdlog::warn("{}: texture of material '{}' cannot be written (missing, or not PNG/JPEG), dropped",
+                                 out_path, m.name);
+                it = texture_of_path.emplace(key, tex).first;
             }
             if (it->second >= 0) pbr["baseColorTexture"] = {{"index", it->second}};
         }
@@ -392,6 +400,15 @@ void write_obj(const Scene& scene, const std::string& path, const ExportOptions&
             if (!m.base_color_texture.empty()) {
                 const fs::path full = (fs::path(scene.base_dir) / m.base_color_texture).lexically_normal();
                 fmt::format_to(std::back_inserter(mtl), "map_Kd {}\n", full.lexically_relative(out_dir).generic_string());
+            } else if (!m.base_color_image.empty()) {
+                // OBJ cannot embed: the image goes beside the .mtl.
+                const std::string mime = mime_for(m.base_color_image);
+                if (!mime.empty()) {
+                    const std::string name = fs::path(path).stem().string() + "_" + mat_names[i] +
+                                             (mime == "image/png" ? ".png" : ".jpg");
+                    write_file_atomic((fs::path(path).parent_path() / name).string(), m.base_color_image);
+                    fmt::format_to(std::back_inserter(mtl), "map_Kd {}\n", name);
+                }
             }
         }
         write_file_atomic((fs::path(path).parent_path() / mtl_name).string(), std::string_view(mtl.data(), mtl.size()));

@@ -297,7 +297,8 @@ Eigen::Matrix4d to_eigen(const aiMatrix4x4& m) {
     return r;
 }
 
-Material convert_material(const aiMaterial* m, const std::string& file, const std::string& base_dir) {
+Material convert_material(const aiScene* ai, const aiMaterial* m, const std::string& file,
+                          const std::string& base_dir) {
     Material out;
     aiString name;
     if (m->Get(AI_MATKEY_NAME, name) == aiReturn_SUCCESS) out.name = name.C_Str();
@@ -317,8 +318,14 @@ Material convert_material(const aiMaterial* m, const std::string& file, const st
         aiString path;
         if (m->GetTexture(t, 0, &path) != aiReturn_SUCCESS) continue;
         std::string p = path.C_Str();
-        if (p.empty() || p[0] == '*') break;  // embedded textures are not carried
-        if (is_data_uri(p)) break;
+        if (p.empty()) break;
+        if (const aiTexture* tex = ai->GetEmbeddedTexture(p.c_str())) {
+            // Compressed embedded images (mHeight == 0) are carried as their encoded bytes.
+            if (tex->mHeight == 0 && tex->pcData && tex->mWidth > 0)
+                out.base_color_image.assign(reinterpret_cast<const char*>(tex->pcData), tex->mWidth);
+            break;
+        }
+        if (p[0] == '*' || is_data_uri(p)) break;
         try {
             const std::string full = resolve_reference(file, p, "texture");
             if (fs::exists(full))
@@ -605,7 +612,7 @@ Scene import_file(const std::string& file, const ImportOptions& options) {
         else if (ai->mMetaData->Get("UnitScaleFactor", unit_f) && unit_f > 0) scene.unit_scale = unit_f / 100.0;
     }
     for (unsigned m = 0; m < ai->mNumMaterials; ++m)
-        scene.materials.push_back(convert_material(ai->mMaterials[m], file, scene.base_dir));
+        scene.materials.push_back(convert_material(ai, ai->mMaterials[m], file, scene.base_dir));
 
     Converter conv{ai, options, file, scene, {}};
     conv.visit(ai->mRootNode, Eigen::Matrix4d::Identity(), "");

@@ -36,8 +36,11 @@ struct Material {
     float roughness = 1.0f;
     bool double_sided = false;
     /// Base-colour texture: a path relative to Scene::base_dir (as the file referenced it),
-    /// or empty. Embedded textures are not carried.
+    /// or empty.
     std::string base_color_texture;
+    /// An embedded base-colour texture (GLB, FBX): the encoded image file (PNG or JPEG bytes),
+    /// or empty. Used when base_color_texture is empty.
+    std::string base_color_image;
 };
 
 /// A run of consecutive triangles drawn with one material.

@@ -10,7 +10,7 @@ set -euo pipefail
 
 packages=(
   # toolchain
-  build-essential cmake ninja-build pkg-config git
+  build-essential cmake ninja-build pkg-config git ccache
   # libraries (see docs/architecture.md for which folder may use which)
   libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev
   libassimp-dev libembree-dev libtbb-dev
@@ -49,6 +49,6 @@ fi
 
 # The Khronos glTF validator, used by the export tests; pinned in tools/package-lock.json.
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-if [[ -f "$root/tools/package.json" && ! -x "$root/tools/node_modules/.bin/gltf-validator" ]]; then
+if [[ -f "$root/tools/package.json" && ! -f "$root/tools/node_modules/gltf-validator/package.json" ]]; then
   (cd "$root/tools" && npm ci --no-audit --no-fund --loglevel=error)
 fi

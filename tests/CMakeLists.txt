@@ -32,8 +32,8 @@ function(partasm_test_folder folder lib)
   target_link_libraries(${exe} PRIVATE ${lib} partasm_test_support GTest::gtest_main
                         nlohmann_json::nlohmann_json)
   add_dependencies(${exe} partasm)
-  # Each test case is its own CTest test; the label comes from the suite name's suffix:
-  # suites ending in "Golden" are labelled golden, "Slow" slow, the rest unit.
+  # Each test case is its own CTest test, labelled unit (golden and slow tests get their own
+  # executables and labels).
   gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit
                        TEST_LIST ${exe}_list)
 endfunction()
@@ -42,3 +42,8 @@ partasm_test_folder(io partasm::io)
 partasm_test_folder(pipeline partasm::pipeline)
 partasm_test_folder(model partasm::model)
 partasm_test_folder(cli partasm::io)
+
+# cmake --install + find_package(partasm) from a separate project.
+add_test(NAME Install.FindPackageConsumer
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(Install.FindPackageConsumer PROPERTIES LABELS install TIMEOUT 600)

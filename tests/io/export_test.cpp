@@ -135,3 +135,40 @@ TEST(Export, PassesKhronosValidator) {
 
 }  // namespace
 }  // namespace partasm
+
+namespace partasm {
+namespace {
+
+const std::string kRedPixelPng(
+    "\x89\x50\x4e\x47\x0d\x0a\x1a\x0a\x00\x00\x00\x0d\x49\x48\x44\x52\x00\x00\x00\x01\x00\x00\x00\x01\x08\x02"
+    "\x00\x00\x00\x90\x77\x53\xde\x00\x00\x00\x0c\x49\x44\x41\x54\x78\x9c\x63\xf8\xcf\xc0\x00\x00\x03\x01\x01"
+    "\x00\xc9\xfe\x92\xef\x00\x00\x00\x00\x49\x45\x4e\x44\xae\x42\x60\x82",
+    69);
+
+TEST(Export, TexturesAreCarriedThroughFormats) {
+    test::TempDir tmp;
+    std::filesystem::create_directories(tmp / "src" / "tex");
+    test::write_text(tmp / "src" / "tex" / "red.png", kRedPixelPng);
+    io::Scene s = test::make_chair_scene();
+    s.base_dir = (tmp / "src").string();
+    s.materials[0].base_color_texture = "tex/red.png";
+    // External texture -> embedded in GLB.
+    io::export_scene(s, (tmp / "a.glb").string());
+    const io::Scene a = io::import_scene((tmp / "a.glb").string());
+    ASSERT_EQ(a.materials[a.parts[0].material()].base_color_image, kRedPixelPng);
+    // Embedded (GLB) -> GLB again, and -> OBJ with the image written beside it.
+    io::export_scene(a, (tmp / "b.glb").string());
+    const io::Scene b = io::import_scene((tmp / "b.glb").string());
+    EXPECT_EQ(b.materials[b.parts[0].material()].base_color_image, kRedPixelPng);
+    io::export_scene(a, (tmp / "c.obj").string());
+    const io::Scene c = io::import_scene((tmp / "c.obj").string());
+    const std::string tex = c.materials[c.parts[0].material()].base_color_texture;
+    ASSERT_FALSE(tex.empty());
+    EXPECT_EQ(test::read_text(tmp / tex), kRedPixelPng);
+    const auto r = test::run_shell("node " + test::shell_quote(std::string(PARTASM_TOOLS_DIR) + "/validate-gltf.js") +
+                                   " " + test::shell_quote((tmp / "b.glb").string()));
+    EXPECT_EQ(r.exit_code, 0) << r.out;
+}
+
+}  // namespace
+}  // namespace partasm
