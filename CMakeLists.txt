@@ -13,8 +13,10 @@ option(PARTASM_USE_CCACHE "Compile through ccache when it is installed (faster r
 if(PARTASM_USE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   find_program(PARTASM_CCACHE ccache)
   if(PARTASM_CCACHE)
-    set(CMAKE_C_COMPILER_LAUNCHER "${PARTASM_CCACHE}")
-    set(CMAKE_CXX_COMPILER_LAUNCHER "${PARTASM_CCACHE}")
+    # base_dir makes the cache hit across clones and worktrees in other folders.
+    set(_launcher /usr/bin/env "CCACHE_BASEDIR=${CMAKE_SOURCE_DIR}" "${PARTASM_CCACHE}")
+    set(CMAKE_C_COMPILER_LAUNCHER ${_launcher})
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${_launcher})
   endif()
 endif()
 
