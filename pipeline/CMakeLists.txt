@@ -1,2 +1,8 @@
 # partasm_pipeline: geometry stages, rendering, batch driver. Embree, CGAL, EGL, TBB, MPI live only here.
-partasm_library(pipeline DEPS partasm::io PRIVATE_DEPS spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json)
+find_package(embree 3 REQUIRED)
+find_package(CGAL REQUIRED)
+find_package(TBB REQUIRED)
+partasm_library(pipeline DEPS partasm::io PRIVATE_DEPS spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json
+  embree CGAL::CGAL TBB::tbb)
+# CGAL's PCA uses Eigen for its eigen decompositions (Eigen3::Eigen is already a public dep via io).
+target_compile_definitions(partasm_pipeline PRIVATE CGAL_EIGEN3_ENABLED)
