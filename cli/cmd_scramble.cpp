@@ -1,0 +1,65 @@
+// partasm scramble FILE -o KIT [--seed S] [--report truth.json]: every part moved by its own
+// random rigid motion, with the true kit -> assembled transforms.
+#include <spdlog/spdlog.h>
+
+#include "cli/command.h"
+#include "cli/geometry_json.h"
+#include "cli/import_options.h"
+#include "io/atomic_file.h"
+#include "io/export.h"
+#include "io/error.h"
+#include "io/import.h"
+#include "pipeline/scramble.h"
+
+namespace partasm::cli {
+namespace {
+
+struct ScrambleArgs {
+    std::string file, out, report;
+    std::uint64_t seed = 0;
+    bool no_rotate = false;
+    double translation_range = pipeline::ScrambleOptions{}.translation_range;
+    ImportFlags import;
+};
+
+PARTASM_COMMAND("scramble", "Turn an assembled model into a kit: each part moved by a random rigid motion", 32,
+                [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
+                    auto args = std::make_shared<ScrambleArgs>();
+                    app.add_option("FILE", args->file, "Model file or folder of part files")->required();
+                    app.add_option("-o,--output", args->out, "Output .glb, .gltf or .obj")->required();
+                    app.add_option("--seed", args->seed, "Random seed")->capture_default_str();
+                    app.add_option("--report", args->report,
+                                   "JSON with each part's true kit -> assembled transform");
+                    app.add_flag("--no-rotate", args->no_rotate, "Translate only");
+                    app.add_option("--translation-range", args->translation_range,
+                                   "Largest offset per axis, as a fraction of the model's bounding-box diagonal")
+                        ->capture_default_str()
+                        ->check(CLI::NonNegativeNumber);
+                    add_import_flags(app, args->import);
+                    return [args] {
+                        io::export_format_for(args->out);
+                        const io::Scene scene = io::import_scene(args->file, args->import.options());
+                        pipeline::ScrambleOptions o;
+                        o.rotate = !args->no_rotate;
+                        o.translation_range = args->translation_range;
+                        const pipeline::ScrambledScene kit = pipeline::scramble_scene(scene, args->seed, o);
+                        io::export_scene(kit.kit, args->out);
+                        if (!args->report.empty()) {
+                            nlohmann::ordered_json j;
+                            j["source"] = scene.source;
+                            j["seed"] = args->seed;
+                            j["units"] = "file units, scene frame";
+                            j["parts"] = nlohmann::ordered_json::array();
+                            for (std::size_t i = 0; i < scene.parts.size(); ++i)
+                                j["parts"].push_back(nlohmann::ordered_json{{"name", scene.parts[i].name},
+                                                      {"kit_to_assembled", matrix_json(kit.kit_to_assembled[i])},
+                                                      {"pose", pose_json(kit.kit_to_assembled[i])}});
+                            io::write_file_atomic(args->report, j.dump(2) + "\n");
+                        }
+                        spdlog::info("wrote {} ({} parts scrambled, seed {})", args->out, scene.parts.size(), args->seed);
+                        return 0;
+                    };
+                });
+
+}  // namespace
+}  // namespace partasm::cli
