@@ -1,0 +1,138 @@
+// Storage furniture: bookcases (shelves), cabinets (doors with handles, inner shelves) and
+// drawer units (drawer fronts with one or two handles each), on a plinth, on legs or on the
+// floor. Carcass: bottom panel, two side panels standing on it, top panel on the sides, thin
+// back panel between the sides.
+#include <algorithm>
+#include <cmath>
+
+#include "pipeline/synth/shape_builder.h"
+
+namespace partasm::pipeline::synth {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}
+
+SynthShape generate_storage(Rng& rng, int index) {
+    ShapeBuilder b("storage");
+    const Palette pal = make_palette(b, rng);
+    const std::string body_path = "storage/storage_body", base_path = "storage/storage_base",
+                      front_path = "storage/storage_front";
+    const int kind = rng.weighted({0.35, 0.35, 0.3});  // bookcase cabinet drawer_unit
+    static const char* kinds[] = {"bookcase", "cabinet", "drawer_unit"};
+    b.feature("type", kinds[kind]);
+    double W, D, H;
+    if (kind == 0) W = rng.uniform(0.6, 1.0), D = rng.uniform(0.25, 0.4), H = rng.uniform(0.9, 2.0);
+    else if (kind == 1) W = rng.uniform(0.5, 1.2), D = rng.uniform(0.35, 0.6), H = rng.uniform(0.6, 1.2);
+    else W = rng.uniform(0.4, 0.9), D = rng.uniform(0.4, 0.55), H = rng.uniform(0.5, 1.2);
+    const double t = rng.uniform(0.015, 0.025), tt = rng.uniform(0.015, 0.035), bt = rng.uniform(0.004, 0.008);
+    const double ov = rng.chance(0.5) ? rng.uniform(0.005, 0.02) : 0.0;
+
+    const int base_kind = rng.weighted({0.3, 0.4, 0.3});  // none plinth legs
+    static const char* bases[] = {"none", "plinth", "legs"};
+    b.feature("base", bases[base_kind]);
+    const double hb = base_kind == 0 ? 0.0 : base_kind == 1 ? rng.uniform(0.05, 0.1) : rng.uniform(0.1, 0.2);
+
+    const int bottom = b.add("bottom_panel", body_path, make_box(Vec3(W, t, D)), at(0, hb + 0.5 * t, 0), pal.wood);
+    const double y0 = hb + t, y1 = H - tt, hs = y1 - y0;
+    const auto sides = b.add_copies("side_panel", body_path, make_box(Vec3(t, hs, D)),
+                                    {at(0.5 * W - 0.5 * t, y0 + 0.5 * hs, 0), at(-0.5 * W + 0.5 * t, y0 + 0.5 * hs, 0)},
+                                    pal.wood);
+    const int top = b.add("top_panel", body_path, make_box(Vec3(W + 2 * ov, tt, D + ov)),
+                          at(0, H - 0.5 * tt, 0.5 * ov), pal.wood);
+    const double iw = W - 2 * t;
+    const int back = b.add("back_panel", body_path, make_box(Vec3(iw, hs, bt)), at(0, y0 + 0.5 * hs, -0.5 * D + 0.5 * bt),
+                           pal.wood2);
+    b.contact(sides, bottom);
+    b.contact(sides, top);
+    b.contact(sides, back);
+    b.contact(back, bottom);
+    b.contact(back, top);
+
+    if (base_kind == 1) {
+        const double pr = rng.uniform(0.0, 0.04);
+        const int plinth = b.add("plinth", base_path, make_box(Vec3(W - 2 * pr, hb, D - pr)),
+                                 at(0, 0.5 * hb, -0.5 * pr), pal.wood2);
+        b.contact(plinth, bottom);
+    } else if (base_kind == 2) {
+        const double ls = rng.uniform(0.03, 0.06), li = rng.uniform(0.01, 0.05);
+        const bool round = rng.chance(0.5);
+        const double taper = rng.uniform(0.5, 1.0);
+        const io::Mesh leg = round ? make_tapered_cylinder(0.5 * ls * taper, 0.5 * ls * taper, hb, 1.0 / taper,
+                                                           segments(rng, 8, 24, 4))
+                                   : make_tapered_square(ls * taper, ls, hb);
+        const double lx = 0.5 * W - li - 0.5 * ls, lz = 0.5 * D - li - 0.5 * ls;
+        const auto legs = b.add_copies("leg", base_path, leg,
+                                       {at(lx, 0, lz), at(-lx, 0, lz), at(-lx, 0, -lz), at(lx, 0, -lz)}, pal.wood2);
+        b.contact(legs, bottom);
+    }
+
+    const double shelf_t = rng.uniform(0.015, 0.025);
+    const double shelf_d = D - bt - rng.uniform(0.0, 0.02);
+    auto add_shelves = [&](int n) {
+        if (n <= 0) return;
+        std::vector<Affine> where;
+        for (int k = 1; k <= n; ++k)
+            where.push_back(at(0, y0 + hs * k / (n + 1), -0.5 * D + bt + 0.5 * shelf_d));
+        const auto s = b.add_copies("shelf", body_path, make_box(Vec3(iw, shelf_t, shelf_d)), where, pal.wood);
+        for (int id : s) {
+            b.contact(sides, id);
+            b.contact(id, back);
+        }
+    };
+
+    if (kind == 0) {
+        add_shelves(std::clamp(static_cast<int>(hs / rng.uniform(0.25, 0.4)) - 1, 1, 6));
+    } else if (kind == 1) {
+        add_shelves(rng.integer(0, 2));
+        const int doors = (W > 0.7 || rng.chance(0.3)) ? 2 : 1;
+        b.feature("doors", doors == 1 ? "one" : "two");
+        const double dt = rng.uniform(0.015, 0.022), dw = W / doors, dh = H - tt - hb;
+        std::vector<Affine> where;
+        for (int k = 0; k < doors; ++k) where.push_back(at(-0.5 * W + dw * (k + 0.5), hb + 0.5 * dh, 0.5 * D + 0.5 * dt));
+        const auto d = b.add_copies("door", front_path, make_box(Vec3(dw, dh, dt)), where, pal.wood2);
+        if (doors == 2) b.contact(d[0], d[1]);
+        bool knob = false;
+        const io::Mesh handle = make_handle(rng, &knob);
+        b.feature("handle", knob ? "knob" : "bar");
+        const io::Mesh h = knob ? handle : transformed(handle, rot(Vec3::UnitZ(), 0.5 * kPi));
+        std::vector<Affine> ha;
+        const double hy = hb + dh * rng.uniform(0.45, 0.7);
+        for (int k = 0; k < doors; ++k) {
+            const double edge = doors == 1 ? 0.5 * W : 0.0;  // the edge that opens
+            const double dir = (doors == 2 && k == 1) ? 1.0 : -1.0;
+            ha.push_back(at(edge + dir * 0.05, hy, 0.5 * D + dt));
+        }
+        const auto hd = b.add_copies("handle", front_path, h, ha, pal.metal);
+        for (int k = 0; k < doors; ++k) {
+            const auto ku = static_cast<std::size_t>(k);
+            b.contact(hd[ku], d[ku]);
+            b.contact(d[ku], sides[k == 0 ? 1u : 0u]);
+            if (doors == 1) b.contact(d[ku], sides[0]);
+            b.contact(d[ku], bottom);
+        }
+    } else {
+        const int n = rng.integer(2, 5);
+        const double dt = rng.uniform(0.015, 0.022), fh = (H - tt - hb) / n;
+        std::vector<Affine> where;
+        for (int k = 0; k < n; ++k) where.push_back(at(0, hb + fh * (k + 0.5), 0.5 * D + 0.5 * dt));
+        const auto f = b.add_copies("drawer_front", front_path, make_box(Vec3(W, fh, dt)), where, pal.wood2);
+        for (int k = 1; k < n; ++k) b.contact(f[static_cast<std::size_t>(k - 1)], f[static_cast<std::size_t>(k)]);
+        bool knob = false;
+        const io::Mesh handle = make_handle(rng, &knob);
+        b.feature("handle", knob ? "knob" : "bar");
+        const int per = (n <= 3 && W > 0.6) ? 2 : 1;
+        std::vector<Affine> ha;
+        for (int k = 0; k < n; ++k)
+            for (int j = 0; j < per; ++j) {
+                const double x = per == 1 ? 0.0 : (j == 0 ? -0.25 * W : 0.25 * W);
+                ha.push_back(at(x, hb + fh * (k + 0.5), 0.5 * D + dt));
+            }
+        const auto hd = b.add_copies("handle", front_path, handle, ha, pal.metal);
+        for (std::size_t i = 0; i < hd.size(); ++i) b.contact(hd[i], f[i / static_cast<std::size_t>(per)]);
+        for (int id : f) b.contact(sides, id);
+    }
+    return b.finish(Category::storage, index);
+}
+
+}  // namespace partasm::pipeline::synth
