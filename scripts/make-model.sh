@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# Regenerates the bundled default model from seeds, in one command (`make model`):
+#   partasm synth  -> synthetic furniture of every category (seeded)
+#   partasm preprocess -> HDF5 data set (seeded sampling)
+#   partasm train  -> run folder with checkpoints, metrics.jsonl and the model files
+# and copies the final model files into assets/models/default/.
+#
+#   scripts/make-model.sh [BUILD_DIR] [WORK_DIR]
+#
+# Environment (defaults in brackets):
+#   SYNTH_COUNT   shapes per category [1200]       SYNTH_SEED  data-set seed [2026]
+#   CONFIG        training config [assets/models/default.train.json]
+#   THREADS       threads for every step [all cores]
+# Long: on 2 CPU cores training takes hours. It checkpoints every few minutes; running the same
+# command again resumes where it stopped (synth and preprocess are skipped when their output is
+# complete), so it can run under nohup across sessions:
+#   nohup scripts/make-model.sh build work/model > work/model.log 2>&1 &
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${1:-$root/build}"
+work="${2:-$root/work/model}"
+partasm="$build/partasm"
+count="${SYNTH_COUNT:-1200}"
+seed="${SYNTH_SEED:-2026}"
+config="${CONFIG:-$root/assets/models/default.train.json}"
+threads="${THREADS:-$(nproc)}"
+[[ -x "$partasm" ]] || { echo "make-model: $partasm not built (run make build)" >&2; exit 1; }
+mkdir -p "$work"
+
+if [[ ! -f "$work/synth/manifest.json" ]]; then
+  echo "make-model: synth $count shapes per category, seed $seed" >&2
+  rm -rf "$work/synth.tmp"
+  "$partasm" --threads "$threads" synth --category all --count "$count" --seed "$seed" --out "$work/synth.tmp"
+  mv "$work/synth.tmp" "$work/synth"
+fi
+
+echo "make-model: preprocess" >&2
+"$partasm" --threads "$threads" preprocess "$work/synth" --out "$work/data" --seed "$seed" --resume --progress lines
+
+resume=()
+[[ -f "$work/run/checkpoint.pt" || -f "$work/run/checkpoint.safetensors" || -d "$work/run/checkpoints" ]] && resume=(--resume)
+echo "make-model: train with $config ${resume[*]}" >&2
+"$partasm" --threads "$threads" train --data "$work/data" --out "$work/run" --config "$config" "${resume[@]}"
+
+dest="$root/assets/models/default"
+mkdir -p "$dest"
+cp "$work/run/model.json" "$work/run/model.safetensors" "$dest/"
+cp "$work/run/metrics.jsonl" "$dest/metrics.jsonl"
+echo "make-model: wrote $dest" >&2
