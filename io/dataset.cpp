@@ -1,0 +1,653 @@
+#include "io/dataset.h"
+
+#include <fcntl.h>
+#include <hdf5.h>
+#include <openssl/evp.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+
+#include "io/atomic_file.h"
+#include "io/error.h"
+#include "io/npy.h"
+
+namespace partasm::io {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+DatasetFormat parse_dataset_format(const std::string& text) {
+    if (text == "hdf5") return DatasetFormat::hdf5;
+    if (text == "dgl") return DatasetFormat::dgl;
+    throw Error(ErrorKind::usage, "unknown dataset format '" + text + "' (hdf5, dgl)");
+}
+
+const char* to_string(DatasetFormat format) {
+    return format == DatasetFormat::hdf5 ? "hdf5" : "dgl";
+}
+
+// ---- hashing ------------------------------------------------------------------------------------
+
+std::uint64_t fnv1a_64(std::string_view bytes) {
+    std::uint64_t h = 0xcbf29ce484222325ull;
+    for (unsigned char c : bytes) {
+        h ^= c;
+        h *= 0x100000001b3ull;
+    }
+    return h;
+}
+
+std::string split_for_shape_id(const std::string& shape_id) {
+    const std::uint64_t bucket = fnv1a_64(shape_id) % 100;
+    return bucket < 70 ? "train" : bucket < 80 ? "val" : "test";
+}
+
+namespace {
+
+struct DigestContext {
+    EVP_MD_CTX* ctx = EVP_MD_CTX_new();
+    DigestContext() {
+        if (!ctx || EVP_DigestInit_ex(ctx, EVP_sha256(), nullptr) != 1)
+            throw Error(ErrorKind::output, "sha256: OpenSSL digest unavailable");
+    }
+    ~DigestContext() { EVP_MD_CTX_free(ctx); }
+    DigestContext(const DigestContext&) = delete;
+    DigestContext& operator=(const DigestContext&) = delete;
+    void update(const void* p, std::size_t n) { EVP_DigestUpdate(ctx, p, n); }
+    std::string hex() {
+        unsigned char md[EVP_MAX_MD_SIZE];
+        unsigned int len = 0;
+        EVP_DigestFinal_ex(ctx, md, &len);
+        static const char* digits = "0123456789abcdef";
+        std::string out;
+        for (unsigned int i = 0; i < len; ++i) {
+            out += digits[md[i] >> 4];
+            out += digits[md[i] & 15];
+        }
+        return out;
+    }
+};
+
+}  // namespace
+
+std::string sha256_hex(std::string_view bytes) {
+    DigestContext d;
+    d.update(bytes.data(), bytes.size());
+    return d.hex();
+}
+
+std::string sha256_files(const std::vector<std::string>& paths) {
+    DigestContext d;
+    std::vector<char> buf(1 << 16);
+    for (const std::string& path : paths) {
+        std::ifstream f(path, std::ios::binary);
+        if (!f) throw Error(ErrorKind::input, path + ": cannot open");
+        while (f) {
+            f.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+            d.update(buf.data(), static_cast<std::size_t>(f.gcount()));
+        }
+        if (f.bad()) throw Error(ErrorKind::input, path + ": read error");
+    }
+    return d.hex();
+}
+
+std::string shard_name(std::size_t shard_index, DatasetFormat format) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "shard-%05zu", shard_index);
+    return format == DatasetFormat::hdf5 ? std::string(buf) + ".h5" : std::string(buf);
+}
+
+// ---- HDF5 ---------------------------------------------------------------------------------------
+
+namespace {
+
+// HDF5's own error stack printing is switched off once; failures become partasm::Error with the
+// file name, from the return codes.
+void silence_hdf5() {
+    static std::once_flag once;
+    std::call_once(once, [] { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); });
+}
+
+/// Owns one HDF5 identifier and closes it with the matching H5?close.
+class H5Handle {
+public:
+    H5Handle() = default;
+    H5Handle(hid_t id, herr_t (*close)(hid_t), ErrorKind kind, const std::string& what)
+        : id_(id), close_(close) {
+        if (id_ < 0) throw Error(kind, what);
+    }
+    ~H5Handle() { reset(); }
+    H5Handle(H5Handle&& o) noexcept : id_(o.id_), close_(o.close_) { o.id_ = H5I_INVALID_HID; }
+    H5Handle& operator=(H5Handle&& o) noexcept {
+        if (this != &o) {
+            reset();
+            id_ = o.id_;
+            close_ = o.close_;
+            o.id_ = H5I_INVALID_HID;
+        }
+        return *this;
+    }
+    H5Handle(const H5Handle&) = delete;
+    H5Handle& operator=(const H5Handle&) = delete;
+    hid_t get() const { return id_; }
+    operator hid_t() const { return id_; }
+    /// Closes now and reports failure (closing a file flushes it).
+    herr_t close() {
+        herr_t rc = 0;
+        if (id_ >= 0) rc = close_(id_);
+        id_ = H5I_INVALID_HID;
+        return rc;
+    }
+
+private:
+    void reset() {
+        if (id_ >= 0) close_(id_);
+        id_ = H5I_INVALID_HID;
+    }
+    hid_t id_ = H5I_INVALID_HID;
+    herr_t (*close_)(hid_t) = nullptr;
+};
+
+void check(herr_t rc, ErrorKind kind, const std::string& what) {
+    if (rc < 0) throw Error(kind, what);
+}
+
+H5Handle string_type(ErrorKind kind, const std::string& ctx) {
+    H5Handle t(H5Tcopy(H5T_C_S1), H5Tclose, kind, ctx + ": string type");
+    check(H5Tset_size(t, H5T_VARIABLE), kind, ctx + ": string type");
+    check(H5Tset_cset(t, H5T_CSET_UTF8), kind, ctx + ": string type");
+    return t;
+}
+
+/// Writes a shard into an open HDF5 file; `ctx` is the target path for messages.
+class ShardWriter {
+public:
+    ShardWriter(hid_t file, const std::string& ctx) : file_(file), ctx_(ctx) {
+        // No modification times on any object: the same records give the same bytes.
+        dcpl_ = H5Handle(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, ErrorKind::output, ctx + ": plist");
+        check(H5Pset_obj_track_times(dcpl_, false), ErrorKind::output, ctx + ": plist");
+        gcpl_ = H5Handle(H5Pcreate(H5P_GROUP_CREATE), H5Pclose, ErrorKind::output, ctx + ": plist");
+        check(H5Pset_obj_track_times(gcpl_, false), ErrorKind::output, ctx + ": plist");
+        str_ = string_type(ErrorKind::output, ctx);
+    }
+
+    H5Handle group(hid_t parent, const std::string& name) {
+        return H5Handle(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, gcpl_, H5P_DEFAULT), H5Gclose,
+                        ErrorKind::output, ctx_ + ": cannot create group " + name);
+    }
+
+    void dataset(hid_t parent, const std::string& name, hid_t file_type, hid_t mem_type,
+                 const std::vector<hsize_t>& dims, const void* data) {
+        H5Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+                       H5Sclose, ErrorKind::output, ctx_ + ": dataspace " + name);
+        H5Handle d(H5Dcreate2(parent, name.c_str(), file_type, space, H5P_DEFAULT, dcpl_, H5P_DEFAULT),
+                   H5Dclose, ErrorKind::output, ctx_ + ": cannot create dataset " + name);
+        hsize_t total = 1;
+        for (hsize_t v : dims) total *= v;
+        if (total > 0)
+            check(H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), ErrorKind::output,
+                  ctx_ + ": cannot write dataset " + name);
+    }
+
+    void strings(hid_t parent, const std::string& name, const std::vector<std::string>& values) {
+        std::vector<const char*> ptrs;
+        for (const std::string& s : values) ptrs.push_back(s.c_str());
+        dataset(parent, name, str_, str_, {values.size()}, ptrs.data());
+    }
+
+    void attr(hid_t obj, const std::string& name, const std::string& value) {
+        H5Handle space(H5Screate(H5S_SCALAR), H5Sclose, ErrorKind::output, ctx_ + ": dataspace");
+        H5Handle a(H5Acreate2(obj, name.c_str(), str_, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+                   ErrorKind::output, ctx_ + ": cannot create attribute " + name);
+        const char* p = value.c_str();
+        check(H5Awrite(a, str_, &p), ErrorKind::output, ctx_ + ": cannot write attribute " + name);
+    }
+
+    void attr(hid_t obj, const std::string& name, hid_t file_type, hid_t mem_type,
+              const std::vector<hsize_t>& dims, const void* data) {
+        H5Handle space(dims.empty() ? H5Screate(H5S_SCALAR)
+                                    : H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+                       H5Sclose, ErrorKind::output, ctx_ + ": dataspace");
+        H5Handle a(H5Acreate2(obj, name.c_str(), file_type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
+                   ErrorKind::output, ctx_ + ": cannot create attribute " + name);
+        check(H5Awrite(a, mem_type, data), ErrorKind::output, ctx_ + ": cannot write attribute " + name);
+    }
+
+    void shape(hid_t parent, const std::string& name, const ShapeRecord& r) {
+        H5Handle g = group(parent, name);
+        const hsize_t p = r.part_count(), n = r.points_per_part();
+        attr(g, "shape_id", r.shape_id);
+        attr(g, "category", r.category);
+        attr(g, "split", r.split);
+        attr(g, "source", r.source);
+        attr(g, "scale", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {}, &r.scale);
+        attr(g, "centre", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {3}, r.centre.data());
+        std::vector<float> buf(p * n * 3);
+        for (std::size_t i = 0; i < p; ++i)
+            std::memcpy(buf.data() + i * n * 3, r.points[i].data(), n * 3 * sizeof(float));
+        dataset(g, "points", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {p, n, 3}, buf.data());
+        if (!r.normals.empty()) {
+            for (std::size_t i = 0; i < p; ++i)
+                std::memcpy(buf.data() + i * n * 3, r.normals[i].data(), n * 3 * sizeof(float));
+            dataset(g, "normals", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {p, n, 3}, buf.data());
+        }
+        dataset(g, "poses", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {p, 7}, r.poses.data());
+        dataset(g, "equivalence", H5T_STD_I32LE, H5T_NATIVE_INT32, {p}, r.equivalence.data());
+        dataset(g, "contacts", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, {p, p, 4}, r.contacts.data());
+        strings(g, "part_names", r.part_names);
+        strings(g, "part_labels", r.part_labels);
+    }
+
+    hid_t file_;
+    std::string ctx_;
+    H5Handle dcpl_, gcpl_, str_;
+};
+
+std::string slot_name(std::size_t slot) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%06zu", slot);
+    return buf;
+}
+
+void fsync_path(const std::string& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return;
+    ::fsync(fd);
+    ::close(fd);
+}
+
+std::string temp_path_for(const std::string& path) {
+    static std::atomic<unsigned> counter{0};
+    const fs::path target(path);
+    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+    return (dir / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
+                   std::to_string(counter++)))
+        .string();
+}
+
+// ---- reading ------------------------------------------------------------------------------------
+
+class ShardReader {
+public:
+    explicit ShardReader(const std::string& path) : path_(path) {
+        silence_hdf5();
+        std::error_code ec;
+        if (!fs::is_regular_file(path, ec)) throw Error(ErrorKind::input, path + ": no such shard");
+        file_ = H5Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
+                         ErrorKind::format, path + ": not an HDF5 file");
+        str_ = string_type(ErrorKind::format, path);
+        const std::string fmt = read_string_attr(file_, "format");
+        if (fmt != "partasm-shard") throw Error(ErrorKind::format, path + ": not a partasm shard");
+    }
+
+    std::size_t size() {
+        std::int64_t n = 0;
+        read_attr(file_, "shape_count", H5T_NATIVE_INT64, &n);
+        return static_cast<std::size_t>(n);
+    }
+
+    ShapeRecord shape(std::size_t slot) {
+        const std::string name = "shapes/" + slot_name(slot);
+        H5Handle g(H5Gopen2(file_, name.c_str(), H5P_DEFAULT), H5Gclose, ErrorKind::format,
+                   path_ + ": no shape " + name);
+        ShapeRecord r;
+        r.shape_id = read_string_attr(g, "shape_id");
+        r.category = read_string_attr(g, "category");
+        r.split = read_string_attr(g, "split");
+        r.source = read_string_attr(g, "source");
+        read_attr(g, "scale", H5T_NATIVE_DOUBLE, &r.scale);
+        read_attr(g, "centre", H5T_NATIVE_DOUBLE, r.centre.data());
+        std::vector<hsize_t> dims;
+        std::vector<float> pts = read_floats(g, "points", dims);
+        if (dims.size() != 3 || dims[2] != 3) throw Error(ErrorKind::format, path_ + ": " + name + "/points is not P x n x 3");
+        const std::size_t p = dims[0], n = dims[1];
+        r.points.resize(p);
+        for (std::size_t i = 0; i < p; ++i) {
+            r.points[i].resize(static_cast<Eigen::Index>(n), 3);
+            std::memcpy(r.points[i].data(), pts.data() + i * n * 3, n * 3 * sizeof(float));
+        }
+        if (H5Lexists(g, "normals", H5P_DEFAULT) > 0) {
+            std::vector<float> nrm = read_floats(g, "normals", dims);
+            r.normals.resize(p);
+            for (std::size_t i = 0; i < p; ++i) {
+                r.normals[i].resize(static_cast<Eigen::Index>(n), 3);
+                std::memcpy(r.normals[i].data(), nrm.data() + i * n * 3, n * 3 * sizeof(float));
+            }
+        }
+        std::vector<float> poses = read_floats(g, "poses", dims);
+        r.poses = Eigen::Map<PoseMatrix>(poses.data(), static_cast<Eigen::Index>(poses.size() / 7), 7);
+        std::vector<float> contacts = read_floats(g, "contacts", dims);
+        r.contacts = Eigen::Map<ContactMatrix>(contacts.data(),
+                                               static_cast<Eigen::Index>(contacts.size() / 4), 4);
+        {
+            H5Handle d = open_dataset(g, "equivalence");
+            r.equivalence.resize(p);
+            check(H5Dread(d, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, r.equivalence.data()),
+                  ErrorKind::format, path_ + ": cannot read equivalence");
+        }
+        r.part_names = read_strings(g, "part_names");
+        r.part_labels = read_strings(g, "part_labels");
+        try {
+            validate_shape_record(r);
+        } catch (const Error& e) {
+            throw e.with_context(path_);
+        }
+        return r;
+    }
+
+private:
+    H5Handle open_dataset(hid_t g, const std::string& name) {
+        return H5Handle(H5Dopen2(g, name.c_str(), H5P_DEFAULT), H5Dclose, ErrorKind::format,
+                        path_ + ": missing dataset " + name);
+    }
+
+    std::vector<float> read_floats(hid_t g, const std::string& name, std::vector<hsize_t>& dims) {
+        H5Handle d = open_dataset(g, name);
+        H5Handle space(H5Dget_space(d), H5Sclose, ErrorKind::format, path_ + ": " + name);
+        const int rank = H5Sget_simple_extent_ndims(space);
+        if (rank < 0 || rank > 8) throw Error(ErrorKind::format, path_ + ": " + name + ": bad rank");
+        dims.assign(static_cast<std::size_t>(rank), 0);
+        H5Sget_simple_extent_dims(space, dims.data(), nullptr);
+        hsize_t total = 1;
+        for (hsize_t v : dims) total *= v;
+        std::vector<float> out(total);
+        if (total > 0)
+            check(H5Dread(d, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()),
+                  ErrorKind::format, path_ + ": cannot read " + name);
+        return out;
+    }
+
+    std::vector<std::string> read_strings(hid_t g, const std::string& name) {
+        H5Handle d = open_dataset(g, name);
+        H5Handle space(H5Dget_space(d), H5Sclose, ErrorKind::format, path_ + ": " + name);
+        const hssize_t n = H5Sget_simple_extent_npoints(space);
+        std::vector<char*> ptrs(static_cast<std::size_t>(std::max<hssize_t>(n, 0)), nullptr);
+        std::vector<std::string> out;
+        if (ptrs.empty()) return out;
+        check(H5Dread(d, str_, H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()), ErrorKind::format,
+              path_ + ": cannot read " + name);
+        for (char* p : ptrs) out.emplace_back(p ? p : "");
+        H5Dvlen_reclaim(str_, space, H5P_DEFAULT, ptrs.data());
+        return out;
+    }
+
+    std::string read_string_attr(hid_t obj, const std::string& name) {
+        H5Handle a(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose, ErrorKind::format,
+                   path_ + ": missing attribute " + name);
+        char* p = nullptr;
+        check(H5Aread(a, str_, &p), ErrorKind::format, path_ + ": cannot read attribute " + name);
+        std::string s = p ? p : "";
+        H5free_memory(p);
+        return s;
+    }
+
+    void read_attr(hid_t obj, const std::string& name, hid_t mem_type, void* out) {
+        H5Handle a(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose, ErrorKind::format,
+                   path_ + ": missing attribute " + name);
+        check(H5Aread(a, mem_type, out), ErrorKind::format, path_ + ": cannot read attribute " + name);
+    }
+
+    std::string path_;
+    H5Handle file_, str_;
+};
+
+}  // namespace
+
+void write_hdf5_shard(const std::string& path, const std::vector<ShapeRecord>& records,
+                      std::size_t shard_index) {
+    silence_hdf5();
+    for (const ShapeRecord& r : records) validate_shape_record(r);
+    const std::string tmp = temp_path_for(path);
+    try {
+        H5Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose, ErrorKind::output, path + ": plist");
+        check(H5Pset_obj_track_times(fcpl, false), ErrorKind::output, path + ": plist");
+        H5Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, ErrorKind::output, path + ": plist");
+        // Fixed bounds: the file format does not change with the library that writes it.
+        check(H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18), ErrorKind::output,
+              path + ": plist");
+        H5Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl, fapl), H5Fclose, ErrorKind::output,
+                      path + ": cannot create " + tmp);
+        {
+            ShardWriter w(file, path);
+            w.attr(file, "format", "partasm-shard");
+            const std::int32_t version = kDatasetLayoutVersion;
+            w.attr(file, "version", H5T_STD_I32LE, H5T_NATIVE_INT32, {}, &version);
+            const std::int64_t index = static_cast<std::int64_t>(shard_index);
+            const std::int64_t count = static_cast<std::int64_t>(records.size());
+            w.attr(file, "shard_index", H5T_STD_I64LE, H5T_NATIVE_INT64, {}, &index);
+            w.attr(file, "shape_count", H5T_STD_I64LE, H5T_NATIVE_INT64, {}, &count);
+            std::vector<std::string> ids;
+            for (const ShapeRecord& r : records) ids.push_back(r.shape_id);
+            w.strings(file, "shape_ids", ids);
+            H5Handle shapes = w.group(file, "shapes");
+            for (std::size_t k = 0; k < records.size(); ++k) w.shape(shapes, slot_name(k), records[k]);
+        }
+        check(file.close(), ErrorKind::output, path + ": cannot close " + tmp);
+        fsync_path(tmp);
+        if (::rename(tmp.c_str(), path.c_str()) != 0)
+            throw Error(ErrorKind::output, path + ": cannot rename: " + std::strerror(errno));
+    } catch (...) {
+        ::unlink(tmp.c_str());
+        throw;
+    }
+}
+
+std::size_t hdf5_shard_size(const std::string& path) { return ShardReader(path).size(); }
+
+ShapeRecord read_hdf5_shape(const std::string& path, std::size_t slot) {
+    ShardReader r(path);
+    if (slot >= r.size())
+        throw Error(ErrorKind::format, path + ": no slot " + std::to_string(slot));
+    return r.shape(slot);
+}
+
+std::vector<ShapeRecord> read_hdf5_shard(const std::string& path) {
+    ShardReader r(path);
+    std::vector<ShapeRecord> out;
+    const std::size_t n = r.size();
+    for (std::size_t k = 0; k < n; ++k) out.push_back(r.shape(k));
+    return out;
+}
+
+// ---- dgl layout ---------------------------------------------------------------------------------
+
+std::string dgl_file_stem(const std::string& shape_id) {
+    std::string s = shape_id;
+    for (char& c : s)
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-')) c = '_';
+    if (s.empty() || s[0] == '.') s = "_" + s;
+    return s;
+}
+
+namespace {
+
+std::string dgl_shape_dir(const std::string& id) { return "shape_data/" + dgl_file_stem(id); }
+std::string dgl_contact_file(const std::string& id) {
+    return "contact_points/pairs_with_contact_points_" + dgl_file_stem(id) + "_level3.npy";
+}
+
+}  // namespace
+
+std::vector<std::string> write_dgl_shapes(const std::string& root,
+                                          const std::vector<ShapeRecord>& records) {
+    std::vector<std::string> files;
+    std::error_code ec;
+    fs::create_directories(fs::path(root) / "contact_points", ec);
+    for (const ShapeRecord& r : records) {
+        validate_shape_record(r);
+        const std::size_t p = r.part_count(), n = r.points_per_part();
+        const std::string dir = dgl_shape_dir(r.shape_id);
+        fs::create_directories(fs::path(root) / dir, ec);
+        if (ec) throw Error(ErrorKind::output, root + "/" + dir + ": cannot create: " + ec.message());
+        const auto put = [&](const std::string& rel, const std::string& bytes) {
+            write_file_atomic((fs::path(root) / rel).string(), bytes);
+            files.push_back(rel);
+        };
+        std::vector<float> pts(p * n * 3);
+        for (std::size_t i = 0; i < p; ++i)
+            std::memcpy(pts.data() + i * n * 3, r.points[i].data(), n * 3 * sizeof(float));
+        put(dir + "/part_pcs.npy", encode_npy(pts.data(), pts.size(), {p, n, 3}));
+        if (!r.normals.empty()) {
+            for (std::size_t i = 0; i < p; ++i)
+                std::memcpy(pts.data() + i * n * 3, r.normals[i].data(), n * 3 * sizeof(float));
+            put(dir + "/part_normals.npy", encode_npy(pts.data(), pts.size(), {p, n, 3}));
+        }
+        put(dir + "/part_poses.npy", encode_npy(r.poses.data(), p * 7, {p, 7}));
+        put(dir + "/geo_part_ids.npy", encode_npy(r.equivalence.data(), p, {p}));
+        put(dir + "/part_names.npy", encode_npy_strings(r.part_names));
+        put(dir + "/part_labels.npy", encode_npy_strings(r.part_labels));
+        const double norm[4] = {r.scale, r.centre.x(), r.centre.y(), r.centre.z()};
+        put(dir + "/normalization.npy", encode_npy(norm, 4, {4}));
+        put(dgl_contact_file(r.shape_id), encode_npy(r.contacts.data(), p * p * 4, {p, p, 4}));
+    }
+    return files;
+}
+
+ShapeRecord read_dgl_shape(const std::string& root, const std::string& shape_id) {
+    const fs::path base(root);
+    const std::string dir = dgl_shape_dir(shape_id);
+    ShapeRecord r;
+    r.shape_id = shape_id;
+    const NpyArray pcs = read_npy((base / dir / "part_pcs.npy").string());
+    if (pcs.shape.size() != 3 || pcs.shape[2] != 3)
+        throw Error(ErrorKind::format, root + "/" + dir + "/part_pcs.npy: not P x n x 3");
+    const std::size_t p = pcs.shape[0], n = pcs.shape[1];
+    const std::vector<float> pts = pcs.values<float>();
+    r.points.resize(p);
+    for (std::size_t i = 0; i < p; ++i) {
+        r.points[i].resize(static_cast<Eigen::Index>(n), 3);
+        std::memcpy(r.points[i].data(), pts.data() + i * n * 3, n * 3 * sizeof(float));
+    }
+    std::vector<float> poses = read_npy((base / dir / "part_poses.npy").string()).values<float>();
+    r.poses = Eigen::Map<PoseMatrix>(poses.data(), static_cast<Eigen::Index>(poses.size() / 7), 7);
+    r.equivalence = read_npy((base / dir / "geo_part_ids.npy").string()).values<std::int32_t>();
+    std::vector<float> c = read_npy((base / dgl_contact_file(shape_id)).string()).values<float>();
+    r.contacts = Eigen::Map<ContactMatrix>(c.data(), static_cast<Eigen::Index>(c.size() / 4), 4);
+    r.part_names = read_npy((base / dir / "part_names.npy").string()).strings();
+    r.part_labels = read_npy((base / dir / "part_labels.npy").string()).strings();
+    const std::vector<double> norm = read_npy((base / dir / "normalization.npy").string()).values<double>();
+    if (norm.size() == 4) {
+        r.scale = norm[0];
+        r.centre = Eigen::Vector3d(norm[1], norm[2], norm[3]);
+    }
+    validate_shape_record(r);
+    return r;
+}
+
+// ---- manifest -----------------------------------------------------------------------------------
+
+std::size_t Manifest::count_split(const std::string& split) const {
+    std::size_t n = 0;
+    for (const ManifestShape& s : shapes) n += s.split == split;
+    return n;
+}
+
+void write_manifest(const std::string& path, const Manifest& m) {
+    json j;
+    j["format"] = "partasm-dataset";
+    j["version"] = m.version;
+    j["shard_format"] = to_string(m.format);
+    try {
+        j["config"] = json::parse(m.config_json);
+    } catch (const json::exception& e) {
+        throw Error(ErrorKind::output, path + ": configuration is not JSON: " + e.what());
+    }
+    json shards = json::array();
+    for (const ManifestShard& s : m.shards)
+        shards.push_back({{"index", s.index}, {"name", s.name}, {"files", s.files},
+                          {"shape_count", s.shape_count}, {"sha256", s.sha256}});
+    j["shards"] = shards;
+    json shapes = json::array();
+    for (const ManifestShape& s : m.shapes)
+        shapes.push_back({{"id", s.id}, {"category", s.category}, {"split", s.split},
+                          {"source", s.source}, {"shard", s.shard}, {"slot", s.slot},
+                          {"part_count", s.part_count}});
+    j["shapes"] = shapes;
+    j["counts"] = {{"inputs", m.input_count},     {"shapes", m.shapes.size()},
+                   {"failed", m.failure_count},   {"train", m.count_split("train")},
+                   {"val", m.count_split("val")}, {"test", m.count_split("test")},
+                   {"shards", m.shards.size()}};
+    write_file_atomic(path, j.dump(2) + "\n");
+}
+
+Manifest read_manifest(const std::string& path) {
+    const std::string text = read_file(path);
+    Manifest m;
+    try {
+        const json j = json::parse(text);
+        if (j.value("format", "") != "partasm-dataset")
+            throw Error(ErrorKind::format, path + ": not a partasm dataset manifest");
+        m.version = j.at("version").get<int>();
+        m.format = parse_dataset_format(j.at("shard_format").get<std::string>());
+        m.config_json = j.at("config").dump();
+        for (const json& s : j.at("shards"))
+            m.shards.push_back({s.at("index").get<std::size_t>(), s.at("name").get<std::string>(),
+                                s.at("files").get<std::vector<std::string>>(),
+                                s.at("shape_count").get<std::size_t>(), s.at("sha256").get<std::string>()});
+        for (const json& s : j.at("shapes"))
+            m.shapes.push_back({s.at("id").get<std::string>(), s.at("category").get<std::string>(),
+                                s.at("split").get<std::string>(), s.at("source").get<std::string>(),
+                                s.at("shard").get<std::size_t>(), s.at("slot").get<std::size_t>(),
+                                s.at("part_count").get<std::size_t>()});
+        m.input_count = j.at("counts").at("inputs").get<std::size_t>();
+        m.failure_count = j.at("counts").at("failed").get<std::size_t>();
+    } catch (const json::exception& e) {
+        throw Error(ErrorKind::format, path + ": " + e.what());
+    } catch (const Error& e) {
+        if (e.kind() == ErrorKind::usage) throw Error(ErrorKind::format, path + ": " + e.what());
+        throw;
+    }
+    return m;
+}
+
+DatasetReader::DatasetReader(const std::string& dir)
+    : dir_(dir), manifest_(read_manifest((fs::path(dir) / "manifest.json").string())) {}
+
+ShapeRecord DatasetReader::read(std::size_t i) const {
+    PARTASM_ASSERT(i < manifest_.shapes.size(), "DatasetReader::read: index out of range");
+    const ManifestShape& s = manifest_.shapes[i];
+    ShapeRecord r;
+    if (manifest_.format == DatasetFormat::hdf5) {
+        r = read_hdf5_shape((fs::path(dir_) / shard_name(s.shard, DatasetFormat::hdf5)).string(), s.slot);
+    } else {
+        r = read_dgl_shape(dir_, s.id);
+        r.category = s.category;
+        r.split = s.split;
+        r.source = s.source;
+    }
+    if (r.shape_id != s.id)
+        throw Error(ErrorKind::format, dir_ + ": shard " + std::to_string(s.shard) + " slot " +
+                                           std::to_string(s.slot) + " holds '" + r.shape_id +
+                                           "', the manifest says '" + s.id + "'");
+    return r;
+}
+
+std::vector<std::size_t> DatasetReader::indices(const std::string& split) const {
+    std::vector<std::size_t> out;
+    for (std::size_t i = 0; i < manifest_.shapes.size(); ++i)
+        if (manifest_.shapes[i].split == split) out.push_back(i);
+    return out;
+}
+
+std::vector<std::string> DatasetReader::verify() const {
+    std::vector<std::string> bad;
+    for (const ManifestShard& s : manifest_.shards) {
+        std::vector<std::string> paths;
+        for (const std::string& f : s.files) paths.push_back((fs::path(dir_) / f).string());
+        try {
+            if (sha256_files(paths) != s.sha256) bad.push_back(s.name);
+        } catch (const Error&) {
+            bad.push_back(s.name);
+        }
+    }
+    return bad;
+}
+
+}  // namespace partasm::io

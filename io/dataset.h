@@ -1,0 +1,135 @@
+// Preprocessed datasets on disk: HDF5 shards of ShapeRecords (or DGL-Net style .npy files) and
+// the manifest.json that lists them. Layout: docs/dataset.md, section "preprocess".
+//
+// Every file is written atomically (temporary file in the same folder + rename), so a reader or
+// a killed writer never leaves a truncated shard behind, and the same records give
+// byte-identical files (no timestamps, fixed HDF5 format version bounds).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "io/shape_record.h"
+
+namespace partasm::io {
+
+enum class DatasetFormat {
+    hdf5,  ///< shard-NNNNN.h5, one group per shape
+    dgl,   ///< DGL-Net's per-shape arrays as .npy (shape_data/, contact_points/)
+};
+
+/// Parses "hdf5" / "dgl"; throws Error(usage) otherwise.
+DatasetFormat parse_dataset_format(const std::string& text);
+const char* to_string(DatasetFormat format);
+
+/// Version of the shard layout written to every shard and the manifest.
+inline constexpr int kDatasetLayoutVersion = 1;
+
+// ---- stable hashing and checksums --------------------------------------------------------------
+
+/// 64-bit FNV-1a of the bytes (stable across machines and runs).
+std::uint64_t fnv1a_64(std::string_view bytes);
+
+/// The split a shape id falls in when none is given: fnv1a_64(id) % 100 in [0, 70) "train",
+/// [70, 80) "val", [80, 100) "test".
+std::string split_for_shape_id(const std::string& shape_id);
+
+/// SHA-256 of the bytes, lower-case hex (64 characters).
+std::string sha256_hex(std::string_view bytes);
+/// SHA-256 of the concatenated contents of the files, in order. Throws Error(input).
+std::string sha256_files(const std::vector<std::string>& paths);
+
+// ---- shards -------------------------------------------------------------------------------------
+
+/// "shard-00003.h5" (hdf5) or "shard-00003" (dgl: the shard's name in the manifest).
+std::string shard_name(std::size_t shard_index, DatasetFormat format);
+
+/// Writes the records to one HDF5 shard at `path`, atomically. Records are validated first.
+/// Throws Error(format) for an invalid record, Error(output) when the file cannot be written.
+void write_hdf5_shard(const std::string& path, const std::vector<ShapeRecord>& records,
+                      std::size_t shard_index);
+
+/// Number of shapes in an HDF5 shard. Throws Error(input) / Error(format).
+std::size_t hdf5_shard_size(const std::string& path);
+/// Shape `slot` (0-based position in the shard) of an HDF5 shard.
+ShapeRecord read_hdf5_shape(const std::string& path, std::size_t slot);
+/// All shapes of an HDF5 shard, in slot order.
+std::vector<ShapeRecord> read_hdf5_shard(const std::string& path);
+
+/// File name stem used for a shape in the dgl layout: the id with every character outside
+/// [A-Za-z0-9._-] replaced by '_'.
+std::string dgl_file_stem(const std::string& shape_id);
+
+/// Writes the records in the dgl layout under `root` (each file atomically); returns the files
+/// written, relative to root, in a fixed order. Throws Error(format) / Error(output).
+std::vector<std::string> write_dgl_shapes(const std::string& root,
+                                          const std::vector<ShapeRecord>& records);
+/// Reads one shape of the dgl layout back (points, poses, equivalence, contacts, names, labels).
+ShapeRecord read_dgl_shape(const std::string& root, const std::string& shape_id);
+
+// ---- manifest -----------------------------------------------------------------------------------
+
+struct ManifestShard {
+    std::size_t index = 0;
+    std::string name;                ///< shard_name(): "shard-00003.h5" or "shard-00003"
+    std::vector<std::string> files;  ///< files relative to the dataset folder
+    std::size_t shape_count = 0;
+    std::string sha256;  ///< sha256_files(files)
+};
+
+struct ManifestShape {
+    std::string id;
+    std::string category;
+    std::string split;  ///< "train", "val", "test"
+    std::string source;
+    std::size_t shard = 0;  ///< ManifestShard::index
+    std::size_t slot = 0;   ///< position in the shard
+    std::size_t part_count = 0;
+};
+
+/// manifest.json of a dataset folder.
+struct Manifest {
+    int version = kDatasetLayoutVersion;
+    DatasetFormat format = DatasetFormat::hdf5;
+    /// The configuration the dataset was made with, as a JSON object text (written verbatim,
+    /// re-indented); "{}" when none.
+    std::string config_json = "{}";
+    std::vector<ManifestShard> shards;  ///< by index
+    std::vector<ManifestShape> shapes;  ///< in input order
+    std::size_t input_count = 0;        ///< inputs seen
+    std::size_t failure_count = 0;      ///< inputs skipped (failures.jsonl)
+
+    std::size_t count_split(const std::string& split) const;
+};
+
+/// Writes manifest.json (keys sorted, 2-space indent: deterministic) atomically.
+void write_manifest(const std::string& path, const Manifest& manifest);
+/// Reads manifest.json. Throws Error(input) when unreadable, Error(format) when malformed.
+Manifest read_manifest(const std::string& path);
+
+/// Reads a preprocessed dataset folder through its manifest (what the trainer uses).
+class DatasetReader {
+public:
+    /// Opens `dir`/manifest.json. Throws Error(input) / Error(format).
+    explicit DatasetReader(const std::string& dir);
+
+    const Manifest& manifest() const { return manifest_; }
+    const std::string& dir() const { return dir_; }
+    /// Number of shapes (manifest order).
+    std::size_t size() const { return manifest_.shapes.size(); }
+    /// Shape i in manifest order. Throws Error(input/format) when its shard is missing or bad.
+    ShapeRecord read(std::size_t i) const;
+    /// Manifest indices of the shapes in a split ("train", "val", "test"), in manifest order.
+    std::vector<std::size_t> indices(const std::string& split) const;
+    /// Recomputes every shard's checksum; returns the names of shards that do not match.
+    std::vector<std::string> verify() const;
+
+private:
+    std::string dir_;
+    Manifest manifest_;
+};
+
+}  // namespace partasm::io

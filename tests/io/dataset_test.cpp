@@ -1,0 +1,231 @@
+#include "io/dataset.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <random>
+
+#include "io/error.h"
+#include "io/npy.h"
+#include "tests/support/test_support.h"
+
+namespace partasm::io {
+namespace {
+
+namespace fs = std::filesystem;
+using test::TempDir;
+
+// A record with P parts and n points whose values are a function of (seed, index).
+ShapeRecord make_record(const std::string& id, std::size_t p, std::size_t n, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    ShapeRecord r;
+    r.shape_id = id;
+    r.category = "chair";
+    r.split = split_for_shape_id(id);
+    r.source = "in/" + id + ".glb";
+    for (std::size_t i = 0; i < p; ++i) {
+        r.part_names.push_back("part_" + std::to_string(i));
+        r.part_labels.push_back(i % 2 ? "leg" : "");
+        PointMatrix pts(static_cast<Eigen::Index>(n), 3), nrm(static_cast<Eigen::Index>(n), 3);
+        for (Eigen::Index k = 0; k < pts.size(); ++k) pts.data()[k] = u(rng);
+        for (Eigen::Index k = 0; k < nrm.rows(); ++k) nrm.row(k) = pts.row(k).normalized();
+        r.points.push_back(pts);
+        r.normals.push_back(nrm);
+    }
+    r.poses = PoseMatrix::Zero(static_cast<Eigen::Index>(p), 7);
+    for (Eigen::Index i = 0; i < r.poses.rows(); ++i) {
+        r.poses(i, 0) = u(rng);
+        r.poses(i, 3) = 1.0f;
+    }
+    for (std::size_t i = 0; i < p; ++i) r.equivalence.push_back(static_cast<std::int32_t>(i / 2));
+    r.contacts = ContactMatrix::Zero(static_cast<Eigen::Index>(p * p), 4);
+    if (p > 1) r.contacts.row(r.contact_row(0, 1)) << 1.0f, 0.1f, 0.2f, 0.3f;
+    r.scale = 1.5;
+    r.centre = Eigen::Vector3d(0.1, 0.2, 0.3);
+    return r;
+}
+
+void expect_same(const ShapeRecord& a, const ShapeRecord& b) {
+    EXPECT_EQ(a.shape_id, b.shape_id);
+    EXPECT_EQ(a.part_names, b.part_names);
+    EXPECT_EQ(a.part_labels, b.part_labels);
+    EXPECT_EQ(a.equivalence, b.equivalence);
+    ASSERT_EQ(a.points.size(), b.points.size());
+    for (std::size_t i = 0; i < a.points.size(); ++i) EXPECT_MATRIX_NEAR(a.points[i], b.points[i], 0.0);
+    EXPECT_MATRIX_NEAR(a.poses, b.poses, 0.0);
+    EXPECT_MATRIX_NEAR(a.contacts, b.contacts, 0.0);
+    EXPECT_EQ(a.scale, b.scale);
+    EXPECT_MATRIX_NEAR(a.centre, b.centre, 0.0);
+}
+
+int python(const std::string& script) {
+    return test::run_shell("/usr/bin/python3 -c " + test::shell_quote(script)).exit_code;
+}
+
+bool have_h5py() { return python("import h5py, numpy") == 0; }
+
+TEST(Hdf5Shard, RoundTripsRecords) {
+    TempDir tmp;
+    const std::vector<ShapeRecord> recs = {make_record("a/b c", 3, 50, 1), make_record("x", 1, 50, 2)};
+    const std::string path = (tmp / "shard-00000.h5").string();
+    write_hdf5_shard(path, recs, 0);
+    EXPECT_EQ(hdf5_shard_size(path), 2u);
+    const auto back = read_hdf5_shard(path);
+    ASSERT_EQ(back.size(), 2u);
+    for (std::size_t i = 0; i < 2; ++i) expect_same(recs[i], back[i]);
+    EXPECT_EQ(back[0].category, "chair");
+    EXPECT_EQ(back[0].source, "in/a/b c.glb");
+    ASSERT_EQ(back[0].normals.size(), 3u);
+    EXPECT_MATRIX_NEAR(back[0].normals[2], recs[0].normals[2], 0.0);
+    expect_same(read_hdf5_shape(path, 1), recs[1]);
+    // No temporary file is left beside the shard.
+    std::size_t files = 0;
+    for ([[maybe_unused]] const auto& e : fs::directory_iterator(tmp.path())) ++files;
+    EXPECT_EQ(files, 1u);
+}
+
+TEST(Hdf5Shard, IsByteIdenticalForTheSameRecords) {
+    TempDir tmp;
+    const std::vector<ShapeRecord> recs = {make_record("s0", 4, 100, 3), make_record("s1", 2, 100, 4)};
+    write_hdf5_shard((tmp / "a.h5").string(), recs, 7);
+    write_hdf5_shard((tmp / "b.h5").string(), recs, 7);
+    EXPECT_EQ(test::read_text(tmp / "a.h5"), test::read_text(tmp / "b.h5"));
+    EXPECT_EQ(sha256_files({(tmp / "a.h5").string()}), sha256_files({(tmp / "b.h5").string()}));
+}
+
+TEST(Hdf5Shard, RejectsGarbageAndInvalidRecords) {
+    TempDir tmp;
+    test::write_text(tmp / "bad.h5", "this is not hdf5");
+    try {
+        read_hdf5_shard((tmp / "bad.h5").string());
+        FAIL() << "garbage shard was read";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::format) << e.what();
+    }
+    ShapeRecord r = make_record("bad", 2, 10, 5);
+    r.poses.resize(1, 7);
+    EXPECT_THROW(write_hdf5_shard((tmp / "x.h5").string(), {r}, 0), Error);
+    EXPECT_FALSE(fs::exists(tmp / "x.h5"));
+}
+
+TEST(Hdf5Shard, ReadsWithH5pyAlone) {
+    if (!have_h5py()) GTEST_SKIP() << "/usr/bin/python3 with h5py not available";
+    TempDir tmp;
+    const std::string path = (tmp / "shard-00000.h5").string();
+    write_hdf5_shard(path, {make_record("s0", 3, 20, 6)}, 0);
+    const std::string script =
+        "import h5py, numpy as np\n"
+        "f = h5py.File('" + path + "', 'r')\n"
+        "assert f.attrs['format'] == 'partasm-shard'\n"
+        "assert int(f.attrs['shape_count']) == 1\n"
+        "assert [s.decode() for s in f['shape_ids'][()]] == ['s0']\n"
+        "g = f['shapes/000000']\n"
+        "assert g.attrs['shape_id'] == 's0' and g.attrs['category'] == 'chair'\n"
+        "assert g['points'].shape == (3, 20, 3) and g['points'].dtype == np.float32\n"
+        "assert g['normals'].shape == (3, 20, 3)\n"
+        "assert g['poses'].shape == (3, 7)\n"
+        "assert g['equivalence'].dtype == np.int32 and list(g['equivalence'][()]) == [0, 0, 1]\n"
+        "assert g['contacts'].shape == (3, 3, 4) and g['contacts'][0, 1, 0] == 1.0\n"
+        "assert [s.decode() for s in g['part_names'][()]] == ['part_0', 'part_1', 'part_2']\n"
+        "assert abs(float(g.attrs['scale']) - 1.5) < 1e-12 and g.attrs['centre'].shape == (3,)\n";
+    EXPECT_EQ(python(script), 0) << script;
+}
+
+TEST(Npy, NumpyLoadsWithoutPickle) {
+    if (python("import numpy") != 0) GTEST_SKIP() << "/usr/bin/python3 with numpy not available";
+    TempDir tmp;
+    const std::vector<float> f = {1.5f, -2.0f, 3.25f, 0.0f, 5.0f, 6.0f};
+    test::write_text(tmp / "f.npy", encode_npy(f.data(), f.size(), {2, 3}));
+    const std::vector<std::int32_t> i = {4, 5, 6};
+    test::write_text(tmp / "i.npy", encode_npy(i.data(), i.size(), {3}));
+    test::write_text(tmp / "s.npy", encode_npy_strings({"leg", "", "b\xc3\xa9"}));
+    const std::string d = tmp.path().string();
+    const std::string script =
+        "import numpy as np\n"
+        "f = np.load('" + d + "/f.npy', allow_pickle=False)\n"
+        "assert f.shape == (2, 3) and f.dtype == np.float32 and f[1, 2] == 6.0 and f[0, 2] == 3.25\n"
+        "i = np.load('" + d + "/i.npy', allow_pickle=False)\n"
+        "assert i.shape == (3,) and i.dtype == np.int32 and list(i) == [4, 5, 6]\n"
+        "s = np.load('" + d + "/s.npy', allow_pickle=False)\n"
+        "assert list(s) == ['leg', '', 'b\\u00e9'], s\n";
+    EXPECT_EQ(python(script), 0) << script;
+    // ... and our reader agrees.
+    const NpyArray a = read_npy((tmp / "f.npy").string());
+    EXPECT_EQ(a.shape, (std::vector<std::size_t>{2, 3}));
+    EXPECT_EQ(a.values<float>(), f);
+    EXPECT_EQ(read_npy((tmp / "s.npy").string()).strings(),
+              (std::vector<std::string>{"leg", "", "b\xc3\xa9"}));
+    EXPECT_THROW(read_npy((tmp / "i.npy").string()).values<float>(), Error);
+}
+
+TEST(Npy, RejectsTruncatedFiles) {
+    const std::vector<double> v = {1.0, 2.0, 3.0};
+    std::string bytes = encode_npy(v.data(), v.size(), {3});
+    EXPECT_EQ(bytes.size() % 16, 8u) << "header must be 64-aligned: " << bytes.size();
+    bytes.pop_back();
+    EXPECT_THROW(decode_npy(bytes), Error);
+    EXPECT_THROW(decode_npy("garbage"), Error);
+}
+
+TEST(DglLayout, RoundTripsShapes) {
+    TempDir tmp;
+    const std::vector<ShapeRecord> recs = {make_record("chair/0001", 3, 30, 8)};
+    const auto files = write_dgl_shapes(tmp.path().string(), recs);
+    EXPECT_FALSE(files.empty());
+    for (const auto& f : files) EXPECT_TRUE(fs::exists(tmp / f)) << f;
+    expect_same(read_dgl_shape(tmp.path().string(), "chair/0001"), recs[0]);
+    EXPECT_EQ(dgl_file_stem("chair/0001"), "chair_0001");
+}
+
+TEST(Manifest, RoundTripsAndReaderFindsShapes) {
+    TempDir tmp;
+    const std::vector<ShapeRecord> recs = {make_record("s0", 2, 10, 9), make_record("s1", 3, 10, 10)};
+    write_hdf5_shard((tmp / shard_name(0, DatasetFormat::hdf5)).string(), recs, 0);
+    Manifest m;
+    m.config_json = R"({"points": 10})";
+    m.shards.push_back({0, shard_name(0, DatasetFormat::hdf5), {shard_name(0, DatasetFormat::hdf5)}, 2,
+                        sha256_files({(tmp / shard_name(0, DatasetFormat::hdf5)).string()})});
+    for (std::size_t k = 0; k < recs.size(); ++k)
+        m.shapes.push_back({recs[k].shape_id, "chair", recs[k].split, recs[k].source, 0, k,
+                            recs[k].part_count()});
+    m.input_count = 3;
+    m.failure_count = 1;
+    write_manifest((tmp / "manifest.json").string(), m);
+    DatasetReader reader(tmp.path().string());
+    EXPECT_EQ(reader.size(), 2u);
+    EXPECT_EQ(reader.manifest().failure_count, 1u);
+    EXPECT_EQ(reader.manifest().config_json, R"({"points":10})");
+    expect_same(reader.read(1), recs[1]);
+    EXPECT_TRUE(reader.verify().empty());
+    // A corrupted shard fails its checksum.
+    {
+        std::string bytes = test::read_text(tmp / "shard-00000.h5");
+        bytes[bytes.size() / 2] ^= 0x55;
+        test::write_text(tmp / "shard-00000.h5", bytes);
+    }
+    EXPECT_EQ(reader.verify(), std::vector<std::string>{"shard-00000.h5"});
+}
+
+TEST(Split, IsStableAndRoughly70_10_20) {
+    EXPECT_EQ(split_for_shape_id("chair_0001"), split_for_shape_id("chair_0001"));
+    EXPECT_EQ(fnv1a_64(""), 0xcbf29ce484222325ull);
+    EXPECT_EQ(fnv1a_64("a"), 0xaf63dc4c8601ec8cull);  // published FNV-1a test vector
+    std::size_t train = 0, val = 0, test = 0;
+    for (int i = 0; i < 10000; ++i) {
+        const std::string s = split_for_shape_id("shape_" + std::to_string(i));
+        train += s == "train";
+        val += s == "val";
+        test += s == "test";
+    }
+    EXPECT_NEAR(train / 10000.0, 0.7, 0.03);
+    EXPECT_NEAR(val / 10000.0, 0.1, 0.03);
+    EXPECT_NEAR(test / 10000.0, 0.2, 0.03);
+}
+
+TEST(Sha256, MatchesKnownVector) {
+    EXPECT_EQ(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+}
+
+}  // namespace
+}  // namespace partasm::io
