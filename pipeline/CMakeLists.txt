@@ -1,8 +1,12 @@
 # partasm_pipeline: geometry stages, rendering, batch driver. Embree, CGAL, EGL, TBB, MPI live only here.
-partasm_library(pipeline DEPS partasm::io PRIVATE_DEPS spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json)
-# Batch driver (pipeline/batch.cpp): TBB; MPI (pipeline/distributed.cpp) when built with it.
+find_package(embree 3 REQUIRED)
+find_package(CGAL REQUIRED)
 find_package(TBB REQUIRED)
-target_link_libraries(partasm_pipeline PRIVATE TBB::tbb)
+partasm_library(pipeline DEPS partasm::io PRIVATE_DEPS spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json
+  embree CGAL::CGAL TBB::tbb)
+# CGAL's PCA uses Eigen for its eigen decompositions (Eigen3::Eigen is already a public dep via io).
+target_compile_definitions(partasm_pipeline PRIVATE CGAL_EIGEN3_ENABLED)
+# MPI for the batch driver (pipeline/distributed.cpp), when built with it.
 if(PARTASM_WITH_MPI)
   find_package(MPI COMPONENTS C)
   if(MPI_C_FOUND)
