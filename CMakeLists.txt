@@ -47,6 +47,7 @@ add_custom_target(partasm_version_file
   COMMENT "Stamping git hash")
 
 add_subdirectory(io)
+set(PARTASM_LINKS_MPI OFF)  # set by pipeline/ when it links MPI (partasmConfig.cmake)
 add_subdirectory(pipeline)
 add_subdirectory(model)
 add_subdirectory(cli)

@@ -403,9 +403,18 @@ struct Converter {
                                               std::to_string(options.max_triangles_per_part));
     }
 
+    /// A semantic label stored on the node (glTF node extras {"label": ...}, as io/export.cpp
+    /// writes it; assimp exposes glTF extras as node metadata), or empty.
+    static std::string node_label(const aiNode* node) {
+        aiString label;
+        if (node->mMetaData && node->mMetaData->Get("label", label)) return label.C_Str();
+        return {};
+    }
+
     void visit(const aiNode* node, const Eigen::Matrix4d& parent, const std::string& path) {
         const Eigen::Matrix4d global = parent * to_eigen(node->mTransformation);
         const std::string node_name = node->mName.C_Str();
+        const std::string label = node_label(node);
         const std::string here = path.empty() ? node_name : path + "/" + node_name;
         if (node->mNumMeshes > 0) {
             if (options.split == SplitPolicy::mesh) {
@@ -417,6 +426,7 @@ struct Converter {
                     check_limit(base, m->mNumFaces);
                     Part part;
                     part.name = unique_name(base);
+                    part.label = label;
                     part.transform = global;
                     part.source = file + "#" + here;
                     append_mesh(part, m);
@@ -428,6 +438,7 @@ struct Converter {
                 check_limit(node_name, tris);
                 Part part;
                 part.name = unique_name(node_name);
+                part.label = label;
                 part.transform = global;
                 part.source = file + "#" + here;
                 for (unsigned k = 0; k < node->mNumMeshes; ++k) append_mesh(part, ai->mMeshes[node->mMeshes[k]]);

@@ -12,6 +12,8 @@ if(PARTASM_WITH_MPI)
   if(MPI_C_FOUND)
     target_link_libraries(partasm_pipeline PRIVATE MPI::MPI_C)
     target_compile_definitions(partasm_pipeline PRIVATE PARTASM_HAVE_MPI=1)
+    # partasmConfig.cmake then looks MPI up for users of the installed static library.
+    set(PARTASM_LINKS_MPI ON PARENT_SCOPE)
   else()
     message(STATUS "partasm: Open MPI not found, building without MPI (PARTASM_WITH_MPI)")
   endif()

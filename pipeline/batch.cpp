@@ -35,7 +35,7 @@ ShardSelection parse_shard_selection(const std::string& text) {
 ShardSelection combine_selection(const ShardSelection& job, int rank, int ranks) {
     const auto r = static_cast<std::size_t>(std::max(rank, 0));
     const auto k = static_cast<std::size_t>(std::max(ranks, 1));
-    return ShardSelection{job.index * k + r, job.count * k};
+    return ShardSelection{r * job.count + job.index, job.count * k};
 }
 
 std::size_t shard_count(std::size_t items, std::size_t shard_size) {

@@ -30,7 +30,7 @@ struct ShardSelection {
 ShardSelection parse_shard_selection(const std::string& text);
 
 /// The selection of MPI rank `rank` of `ranks` within a job-array selection: worker
-/// index*ranks + rank of count*ranks.
+/// rank*count + index of count*ranks, so every shard it gets is also one of the job's.
 ShardSelection combine_selection(const ShardSelection& job, int rank, int ranks);
 
 /// Why one item was skipped.

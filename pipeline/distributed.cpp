@@ -8,6 +8,9 @@
 #include "io/error.h"
 
 #if defined(PARTASM_HAVE_MPI)
+// The C API only: Open MPI would otherwise pull in its deprecated C++ bindings.
+#define OMPI_SKIP_MPICXX 1
+#define MPICH_SKIP_MPICXX 1
 #include <mpi.h>
 #endif
 

@@ -6,6 +6,7 @@
 // radius R is a uniform direction plus a uniform point of the disk of radius R orthogonal to it.
 #include "pipeline/surface_sampling.h"
 
+#include <Eigen/Geometry>
 #include <embree3/rtcore.h>
 #include <spdlog/spdlog.h>
 #include <tbb/parallel_for.h>

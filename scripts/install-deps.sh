@@ -17,7 +17,7 @@ packages=(
   libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri
   libtorch-dev libopenblas0-pthread
   libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
-  libhdf5-dev libstb-dev
+  libhdf5-dev libstb-dev libssl-dev
   libopenmpi-dev openmpi-bin
   # tests
   libgtest-dev libgmock-dev libbenchmark-dev
