@@ -1,7 +1,7 @@
 # partasm_pipeline: geometry stages, rendering, batch driver. Embree, CGAL, EGL, TBB, MPI live only here.
 find_package(embree 3 REQUIRED)
 find_package(CGAL REQUIRED)
-find_package(TBB REQUIRED)
+find_package(TBB REQUIRED GLOBAL)
 partasm_library(pipeline DEPS partasm::io PRIVATE_DEPS spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json
   embree CGAL::CGAL TBB::tbb)
 # CGAL's PCA uses Eigen for its eigen decompositions (Eigen3::Eigen is already a public dep via io).
