@@ -240,6 +240,38 @@ TEST(Preprocess, ReadsPartNetLayout) {
     EXPECT_EQ(rec.contacts(rec.contact_row(0, 1), 0), 1.0f) << "seat touches a leg";
 }
 
+TEST(Preprocess, ReadsPartasmSynthOutputWithItsGroundTruth) {
+    TempDir tmp;
+    const auto synth = test::run_partasm("synth --category chair --count 4 --seed 3 -q --out " +
+                                         shell_quote((tmp / "synth").string()));
+    ASSERT_EQ(synth.exit_code, 0) << synth.err;
+    const auto r = preprocess(tmp / "synth" / "manifest.json", tmp / "ds");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json sm = json::parse(test::read_text(tmp / "synth" / "manifest.json"));
+    io::DatasetReader reader((tmp / "ds").string());
+    ASSERT_EQ(reader.size(), sm["shapes"].size());
+    for (std::size_t k = 0; k < reader.size(); ++k) {
+        const json& s = sm["shapes"][k];
+        const io::ShapeRecord rec = reader.read(k);
+        EXPECT_EQ(rec.shape_id, s["id"]);
+        EXPECT_EQ(rec.category, "chair");
+        EXPECT_EQ(rec.part_names, s["parts"].get<std::vector<std::string>>());
+        EXPECT_EQ(rec.part_labels, s["labels"].get<std::vector<std::string>>());
+        // Exact copies are equivalent; every contact of the generator is found.
+        const auto groups = s["copy_group"].get<std::vector<int>>();
+        for (std::size_t i = 0; i < groups.size(); ++i)
+            for (std::size_t j = 0; j < groups.size(); ++j)
+                if (groups[i] == groups[j]) EXPECT_EQ(rec.equivalence[i], rec.equivalence[j]) << s["id"] << i << j;
+        std::map<std::string, std::size_t> index;
+        for (std::size_t i = 0; i < rec.part_names.size(); ++i) index[rec.part_names[i]] = i;
+        for (const json& c : s["contacts"]) {
+            const std::size_t a = index.at(c[0].get<std::string>()), b = index.at(c[1].get<std::string>());
+            EXPECT_EQ(rec.contacts(rec.contact_row(a, b), 0), 1.0f) << s["id"] << ": " << c.dump();
+            EXPECT_EQ(rec.contacts(rec.contact_row(b, a), 0), 1.0f) << s["id"] << ": " << c.dump();
+        }
+    }
+}
+
 TEST(Preprocess, ReadsSynthManifestsAndListFiles) {
     TempDir tmp;
     fs::create_directories(tmp / "synth");
