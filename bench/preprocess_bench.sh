@@ -9,7 +9,8 @@
 #   1 process x 1 thread, 1 process x 2 threads, mpirun -np 2 x 1 thread (if mpirun exists),
 #   2 concurrent --shard i/2 jobs x 1 thread;
 # and checks that every run's shards are byte-identical to the first one's.
-# Prints a markdown table: wall s, shapes/s, CPU s per shape, peak RSS (largest process).
+# Prints a markdown table: wall s, shapes/s, CPU s per shape, CPU used (user+sys / wall, in
+# cores: what the run got on a shared machine), peak RSS (largest process).
 set -euo pipefail
 exe="$(realpath "${1:?usage: preprocess_bench.sh PATH/TO/partasm [WORKDIR]}")"
 work="${2:-$(mktemp -d)}"
@@ -51,7 +52,7 @@ fi
 # Two job-array style processes side by side, then a --resume pass that writes the manifest.
 time_run jobs2 bash -c "'$exe' preprocess '$work/chairs10.txt' --out '$work/jobs2' ${common[*]} --threads 1 --shard 0/2 &
   '$exe' preprocess '$work/chairs10.txt' --out '$work/jobs2' ${common[*]} --threads 1 --shard 1/2; wait"
-"$exe" preprocess "$work/chairs10.txt" --out "$work/jobs2" "${common[@]}" --resume
+"$exe" preprocess "$work/chairs10.txt" --out "$work/jobs2" "${common[@]}" --resume > /dev/null
 runs+=(jobs2)
 
 for r in "${runs[@]}"; do
@@ -64,11 +65,11 @@ declare -A label=([p1t1]="1 process, 1 thread" [p1t2]="1 process, 2 threads"
                   [mpi2]="mpirun -np 2, 1 thread each" [jobs2]="2 × --shard i/2, 1 thread each")
 echo "$shapes shapes (10-part synth chairs), 1000 points/part, $(nproc) cores, load average before: $load_before, after: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo
-echo "| run | wall s | shapes/s | CPU s/shape | peak RSS MiB |"
-echo "|---|---|---|---|---|"
+echo "| run | wall s | shapes/s | CPU s/shape | CPU used (cores) | peak RSS MiB |"
+echo "|---|---|---|---|---|---|"
 for r in "${runs[@]}"; do
   awk -v n="$shapes" -v w="${wall[$r]}" -v c="${cpu[$r]}" -v m="${rss[$r]}" -v l="${label[$r]}" \
-    'BEGIN{printf "| %s | %.1f | %.2f | %.3f | %.0f |\n", l, w, n/w, c/n, m/1024}'
+    'BEGIN{printf "| %s | %.1f | %.2f | %.3f | %.2f | %.0f |\n", l, w, n/w, c/n, c/w, m/1024}'
 done
 echo
 echo "all shards byte-identical across runs"
