@@ -133,6 +133,21 @@ void remove_stale_temporaries(const fs::path& out) {
     }
 }
 
+/// Removes shard-NNNNN.json / shard-NNNNN.h5 with NNNNN >= `count`: left by an earlier run over
+/// more inputs, they would never be part of this dataset.
+void remove_shards_from(const fs::path& out, std::size_t count) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(out, ec)) {
+        const std::string name = e.path().filename().string();
+        const std::string ext = e.path().extension().string();
+        if (name.rfind("shard-", 0) != 0 || (ext != ".json" && ext != ".h5")) continue;
+        const std::string digits = e.path().stem().string().substr(6);
+        if (digits.empty() || digits.size() > 12 || digits.find_first_not_of("0123456789") != std::string::npos)
+            continue;
+        if (std::stoull(digits) >= count) fs::remove(e.path(), ec);
+    }
+}
+
 /// Writes manifest.json, failures.jsonl and (dgl) the split lists from all sidecars.
 void write_merged(const fs::path& out, const PreprocessOptions& options, const std::string& config,
                   std::size_t input_count, const std::vector<Sidecar>& sidecars) {
@@ -196,6 +211,7 @@ PreprocessSummary run_preprocess(const PreprocessOptions& options) {
     if (mpi.rank() == 0) {
         // Leftovers of a killed run; not with --shard i/n, whose sibling jobs may be writing.
         if (whole_job) remove_stale_temporaries(out);
+        remove_shards_from(out, summary.shards);
         if (!options.resume) fs::remove(out / "manifest.json", ec);
     }
     mpi.barrier();
@@ -279,7 +295,28 @@ PreprocessSummary run_preprocess(const PreprocessOptions& options) {
         spdlog::debug("{}{}: {} shapes, {} failed", prefix, name, records.size(), failures.size());
     };
 
-    const auto done = [&](std::size_t k) { return load_sidecar(out, k, config_sha, true, true).has_value(); };
+    // A finished shard is kept only if it holds exactly the shapes its item range has now: the
+    // same configuration over a folder whose files changed would otherwise keep stale shards.
+    const auto same_items = [&](std::size_t k, const Sidecar& s) {
+        const std::size_t first = k * options.shard_size;
+        const std::size_t end = std::min(first + options.shard_size, items.size());
+        std::vector<std::string> expected, found;
+        for (std::size_t i = first; i < end; ++i) expected.push_back(items[i].id);
+        for (const io::ManifestShape& x : s.shapes) found.push_back(x.id);
+        for (const json& f : s.failures) found.push_back(f.value("id", ""));
+        std::sort(expected.begin(), expected.end());
+        std::sort(found.begin(), found.end());
+        return expected == found;
+    };
+    const auto done = [&](std::size_t k) {
+        const std::optional<Sidecar> s = load_sidecar(out, k, config_sha, true, true);
+        if (s && !same_items(k, *s)) {
+            spdlog::warn("{}{}: made from other inputs than the shard's shapes now; the shard is redone", prefix,
+                         s->shard.name);
+            return false;
+        }
+        return s.has_value();
+    };
 
     summary.batch = run_sharded_batch<io::ShapeRecord>(
         items.size(), [&](std::size_t i) { return items[i].path; }, process, write, done, batch);
@@ -295,6 +332,7 @@ PreprocessSummary run_preprocess(const PreprocessOptions& options) {
     bool complete = true;
     for (std::size_t k = 0; k < summary.shards; ++k) {
         std::optional<Sidecar> s = load_sidecar(out, k, config_sha, false, false);
+        if (s && !same_items(k, *s)) s.reset();
         if (!s) {
             complete = false;
             continue;

@@ -196,6 +196,20 @@ TEST(Preprocess, KillNineThenResumeEqualsAnUninterruptedRun) {
     expect_same_tree(tmp / "full", tmp / "killed");
 }
 
+TEST(Preprocess, ResumeRedoesShardsWhoseInputsChanged) {
+    TempDir tmp;
+    test::write_chairs(tmp / "in", 4, 3);
+    ASSERT_EQ(preprocess(tmp / "in", tmp / "ds", "--shard-size 1").exit_code, 0);
+    // Same configuration, other files: one sorts first (shifting every shard), two are gone.
+    fs::remove(tmp / "in" / "chair" / "chair_001.glb");
+    fs::remove(tmp / "in" / "chair" / "chair_002.glb");
+    io::export_scene(test::make_chair(9, 3), (tmp / "in" / "chair" / "aaa.glb").string());
+    const auto r = preprocess(tmp / "in", tmp / "ds", "--shard-size 1 --resume");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    ASSERT_EQ(preprocess(tmp / "in", tmp / "fresh", "--shard-size 1").exit_code, 0);
+    expect_same_tree(tmp / "fresh", tmp / "ds");
+}
+
 TEST(Preprocess, ResumeRefusesAnotherConfiguration) {
     TempDir tmp;
     test::write_chairs(tmp / "in", 2, 3);
