@@ -345,7 +345,9 @@ TEST(Preprocess, TwoMpiRanksEqualOneProcess) {
     TempDir tmp;
     test::write_chairs(tmp / "in", 5, 4);
     ASSERT_EQ(preprocess(tmp / "in", tmp / "one", "--shard-size 2").exit_code, 0);
-    const auto r = test::run_shell("mpirun --allow-run-as-root --oversubscribe -np 2 " +
+    // Open MPI's own allocations outlive MPI_Finalize: no leak check for the ranks (ASan builds).
+    const auto r = test::run_shell("ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0\" "
+                                   "mpirun --allow-run-as-root --oversubscribe -np 2 " +
                                    shell_quote(test::executable()) + " preprocess " +
                                    shell_quote((tmp / "in").string()) + " --out " +
                                    shell_quote((tmp / "mpi").string()) + kSmall + " --shard-size 2");
