@@ -6,3 +6,15 @@ partasm_library(pipeline DEPS partasm::io PRIVATE_DEPS spdlog::spdlog fmt::fmt n
   embree CGAL::CGAL TBB::tbb)
 # CGAL's PCA uses Eigen for its eigen decompositions (Eigen3::Eigen is already a public dep via io).
 target_compile_definitions(partasm_pipeline PRIVATE CGAL_EIGEN3_ENABLED)
+# MPI for the batch driver (pipeline/distributed.cpp), when built with it.
+if(PARTASM_WITH_MPI)
+  find_package(MPI COMPONENTS C)
+  if(MPI_C_FOUND)
+    target_link_libraries(partasm_pipeline PRIVATE MPI::MPI_C)
+    target_compile_definitions(partasm_pipeline PRIVATE PARTASM_HAVE_MPI=1)
+    # partasmConfig.cmake then looks MPI up for users of the installed static library.
+    set(PARTASM_LINKS_MPI ON PARENT_SCOPE)
+  else()
+    message(STATUS "partasm: Open MPI not found, building without MPI (PARTASM_WITH_MPI)")
+  endif()
+endif()
