@@ -133,11 +133,13 @@ void main() {
     }
     vec3 base = u_color.rgb;
     if (u_has_texture) base *= texture(u_texture, v_uv).rgb;
-    const vec3 key = normalize(vec3(-0.45, 0.65, 0.62));
+    // Key light from the upper left, a weak fill from the right, sky/ground ambient: in the
+    // 3/4 view the top, front and side faces get clearly different shades.
+    const vec3 key = normalize(vec3(-0.60, 0.60, 0.55));
     const vec3 fill = normalize(vec3(0.75, -0.10, 0.45));
     float hemi = 0.5 + 0.5 * dot(n, u_sky);
-    float lambert = 0.62 * max(dot(n, key), 0.0) + 0.20 * max(dot(n, fill), 0.0);
-    float spec = 0.12 * pow(max(dot(n, normalize(key + view_dir)), 0.0), 40.0);
+    float lambert = 0.62 * max(dot(n, key), 0.0) + 0.12 * max(dot(n, fill), 0.0);
+    float spec = 0.10 * pow(max(dot(n, normalize(key + view_dir)), 0.0), 40.0);
     vec3 lit = base * (0.16 + 0.16 * hemi + lambert) + vec3(spec);
     o_color = vec4(to_srgb(clamp(lit, 0.0, 1.0)), 1.0);
 }

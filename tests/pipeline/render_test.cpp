@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdlib>
 
 #include "io/error.h"
 #include "io/image.h"
@@ -32,6 +33,13 @@ RenderOptions ortho_front(int size, double margin) {
     return o;
 }
 
+// PARTASM_RENDER_TEST_OUT=<folder> keeps the test renderings there, to look at.
+const io::Image& keep(const io::Image& img, const std::string& name) {
+    if (const char* dir = std::getenv("PARTASM_RENDER_TEST_OUT"))
+        io::write_png(img, std::string(dir) + "/" + name + ".png");
+    return img;
+}
+
 // One renderer for the whole suite: the context costs more than the small renders.
 Renderer& renderer() {
     static Renderer r;
@@ -43,7 +51,7 @@ TEST(RenderSilhouette, OrthographicFrontBoxMatchesAnalyticProjection) {
     // margin of 0.1 it spans 80% of the 200 px width: x in [20, 180), and 80 px of height
     // centred: y in [60, 140). All edges fall on pixel boundaries.
     const io::Scene s = box_scene({-1.0f, -0.5f, -0.25f}, {1.0f, 0.5f, 0.25f});
-    const io::Image img = renderer().render(s, ortho_front(200, 0.1));
+    const io::Image img = keep(renderer().render(s, ortho_front(200, 0.1)), "ortho_front_box");
     ASSERT_EQ(img.width, 200);
     ASSERT_EQ(img.height, 200);
     const auto c = measure_coverage(img);
@@ -62,7 +70,7 @@ TEST(RenderSilhouette, OrthographicOffGridAreaMatchesAnalyticArea) {
     // perimeter.
     const io::Scene s = box_scene({0.2f, 1.0f, 0.0f}, {1.5f, 1.7f, 0.3f});
     const RenderOptions o = ortho_front(173, 0.07);
-    const io::Image img = renderer().render(s, o);
+    const io::Image img = keep(renderer().render(s, o), "ortho_off_grid_box");
     const double width_px = 173 * (1 - 2 * 0.07);
     const double height_px = width_px * 0.7 / 1.3;
     const auto c = measure_coverage(img);
@@ -82,7 +90,7 @@ TEST(RenderSilhouette, PerspectiveBoundingBoxMatchesCameraProjection) {
     o.view = View::iso;
     o.background = Background::transparent;
     o.margin = 0.08;
-    const io::Image img = renderer().render(s, o);
+    const io::Image img = keep(renderer().render(s, o), "perspective_iso_box");
     const Camera cam = fit_camera(io::world_bounds(s), s.up_axis, o);
     double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
     const io::Bounds b = io::world_bounds(s);
@@ -114,7 +122,7 @@ TEST(RenderViews, ViewsLookAlongTheDocumentedAxes) {
     const auto aspect = [&](View v) {
         RenderOptions o = ortho_front(240, 0.1);
         o.view = v;
-        const auto c = measure_coverage(renderer().render(s, o));
+        const auto c = measure_coverage(keep(renderer().render(s, o), std::string("view_") + to_string(v)));
         return double(c.x1 - c.x0) / double(c.y1 - c.y0);
     };
     EXPECT_NEAR(aspect(View::front), 1.0 / 3.0, 0.02);
@@ -149,7 +157,7 @@ TEST(RenderColors, PartColoursAppearWhereThePartsAre) {
     const io::Scene s = two_boxes();
     RenderOptions o = ortho_front(200, 0.1);
     const Camera cam = fit_camera(io::world_bounds(s), s.up_axis, o);
-    const io::Image img = renderer().render(s, o);
+    const io::Image img = keep(renderer().render(s, o), "part_colours");
     const Eigen::Vector2d left = project_to_pixel(cam, {-1.25, 0.5, 1.0}, 200, 200);
     const Eigen::Vector2d right = project_to_pixel(cam, {1.25, 0.5, 1.0}, 200, 200);
     const std::uint8_t* pl = img.at(int(left.x()), int(left.y()));
@@ -212,7 +220,7 @@ TEST(RenderColors, MaterialBaseColourAndTexture) {
     RenderOptions o = ortho_front(200, 0.1);
     o.color = ColorMode::material;
     const Camera cam = fit_camera(io::world_bounds(s), s.up_axis, o);
-    const io::Image img = renderer().render(s, o);
+    const io::Image img = keep(renderer().render(s, o), "material_texture");
     const auto at = [&](double x, double y) {
         const Eigen::Vector2d p = project_to_pixel(cam, {x, y, 1.0}, 200, 200);
         return img.at(int(p.x()), int(p.y()));
@@ -234,7 +242,7 @@ TEST(RenderDeterminism, SameInputGivesTheSameBytes) {
     o.width = 160;
     o.height = 120;
     o.outline = true;
-    const io::Image a = renderer().render(s, o);
+    const io::Image a = keep(renderer().render(s, o), "determinism_outline_iso");
     Renderer second;
     const io::Image b = second.render(s, o);
     EXPECT_TRUE(a.pixels == b.pixels);
@@ -259,7 +267,7 @@ TEST(RenderOutline, DarkensEdgesWithoutChangingCoverage) {
     RenderOptions o = ortho_front(200, 0.1);
     const io::Image plain = renderer().render(s, o);
     o.outline = true;
-    const io::Image outlined = renderer().render(s, o);
+    const io::Image outlined = keep(renderer().render(s, o), "outline_front");
     EXPECT_EQ(measure_coverage(plain).pixels, measure_coverage(outlined).pixels);
     const auto c = measure_coverage(outlined);
     // The left box's left edge, half way up, is outline-dark.
