@@ -1,6 +1,7 @@
 // partasm render: PNG images of models, one view or a contact sheet (docs/rendering.md).
 #include <spdlog/spdlog.h>
 
+#include <cstdio>
 #include <sstream>
 
 #include "cli/command.h"
@@ -67,6 +68,7 @@ int run_render(const RenderCommand& c) {
     pipeline::Renderer renderer(pipeline::EglOptions{c.egl_device});
     spdlog::debug("render: {}", renderer.description());
     io::Image image;
+    std::vector<pipeline::SheetFailure> failures;
     if (c.inputs.size() == 1) {
         const io::Scene scene = with_context(c.inputs[0], [&] { return io::import_scene(c.inputs[0], import); });
         image = with_context(c.inputs[0], [&] {
@@ -77,10 +79,16 @@ int run_render(const RenderCommand& c) {
             return pipeline::render_view_sheet(renderer, scene, views, options, sheet);
         });
     } else {
-        image = pipeline::render_model_sheet(renderer, c.inputs, import, views, options, sheet);
+        image = pipeline::render_model_sheet(renderer, c.inputs, import, views, options, sheet, &failures);
     }
     io::write_png(image, c.output);
     spdlog::info("render: wrote {} ({}x{})", c.output, image.width, image.height);
+    // A sheet of several files goes on past a failing one; the exit code still reports it.
+    if (!failures.empty()) {
+        std::fprintf(stderr, "partasm: render: %zu of %zu files failed (grey cells)\n", failures.size(),
+                     c.inputs.size());
+        return exit_code(failures.front().kind);
+    }
     return 0;
 }
 

@@ -64,25 +64,44 @@ io::Image render_view_sheet(Renderer& renderer, const io::Scene& scene,
 
 io::Image render_model_sheet(Renderer& renderer, const std::vector<std::string>& paths,
                              const io::ImportOptions& import, const std::vector<View>& views,
-                             const RenderOptions& options, const ContactSheetOptions& sheet) {
+                             const RenderOptions& options, const ContactSheetOptions& sheet,
+                             std::vector<SheetFailure>* failures) {
     if (paths.empty()) throw Error(ErrorKind::usage, "contact sheet: no model files");
     if (views.empty()) throw Error(ErrorKind::usage, "contact sheet: no views");
     if (!options.class_ids.empty() && paths.size() > 1)
         throw Error(ErrorKind::usage, "class ids can only be given for a single model");
     std::vector<SheetCell> cells;
     cells.reserve(paths.size() * views.size());
+    std::vector<SheetFailure> failed;
     for (std::size_t m = 0; m < paths.size(); ++m) {
         const std::string& path = paths[m];
         spdlog::debug("contact sheet: {} ({}/{})", path, m + 1, paths.size());
-        std::vector<io::Image> images = with_context(path, [&] {
-            const io::Scene scene = io::import_scene(path, import);
-            return renderer.render_views(scene, views, options);
-        });
         const std::string stem = std::filesystem::path(path).stem().string();
+        std::vector<io::Image> images;
+        try {
+            images = with_context(path, [&] {
+                const io::Scene scene = io::import_scene(path, import);
+                return renderer.render_views(scene, views, options);
+            });
+        } catch (const Error& e) {
+            if (!sheet.keep_going || paths.size() == 1) throw;
+            spdlog::warn("contact sheet: {}", e.what());
+            failed.push_back({path, e.kind(), e.what()});
+            // A grey cell in place of the views, so that the grid keeps its layout.
+            images.assign(views.size(), io::Image(options.width, options.height, {200, 200, 200, 255}));
+            for (std::size_t v = 0; v < views.size(); ++v)
+                cells.push_back({std::move(images[v]), views.size() > 1
+                                                           ? stem + " (" + to_string(views[v]) + ", failed)"
+                                                           : stem + " (failed)"});
+            continue;
+        }
         for (std::size_t v = 0; v < views.size(); ++v)
             cells.push_back({std::move(images[v]),
                              views.size() > 1 ? stem + " (" + to_string(views[v]) + ")" : stem});
     }
+    if (failed.size() == paths.size())
+        throw Error(failed.front().kind, failed.front().message);
+    if (failures) failures->insert(failures->end(), failed.begin(), failed.end());
     ContactSheetOptions layout = sheet;
     if (layout.columns <= 0 && views.size() > 1 && paths.size() > 1)
         layout.columns = static_cast<int>(views.size());

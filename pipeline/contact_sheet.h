@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "io/error.h"
 #include "io/image.h"
 #include "io/import.h"
 #include "io/scene.h"
@@ -25,6 +26,17 @@ struct ContactSheetOptions {
     int caption_scale = 0;
     /// Sheet background (white, or transparent between the cells).
     Background background = Background::white;
+    /// render_model_sheet with several files: a file that cannot be imported or rendered
+    /// becomes a grey cell captioned "<stem> (failed)" and a SheetFailure, and the sheet goes
+    /// on (default). false: the first failure throws.
+    bool keep_going = true;
+};
+
+/// A model that render_model_sheet could not draw.
+struct SheetFailure {
+    std::string path;
+    ErrorKind kind = ErrorKind::input;
+    std::string message;  ///< the error, with the path in front
 };
 
 /// One cell: an image and its caption (ASCII; longer captions are shortened with "...").
@@ -46,9 +58,12 @@ io::Image render_view_sheet(Renderer& renderer, const io::Scene& scene,
 /// A grid of many model files, each imported (io::import_scene) and rendered in every view,
 /// one at a time so that only one scene is held in memory; captions are the file names
 /// without folder and extension (plus the view with several views). Class ids cannot be
-/// given for several models (Error(usage)); errors from a file carry its path.
+/// given for several models (Error(usage)); errors from a file carry its path. Failing files
+/// follow sheet.keep_going and are appended to `failures` when given; when every file fails,
+/// the first failure is thrown.
 io::Image render_model_sheet(Renderer& renderer, const std::vector<std::string>& paths,
                              const io::ImportOptions& import, const std::vector<View>& views,
-                             const RenderOptions& options, const ContactSheetOptions& sheet = {});
+                             const RenderOptions& options, const ContactSheetOptions& sheet = {},
+                             std::vector<SheetFailure>* failures = nullptr);
 
 }  // namespace partasm::pipeline

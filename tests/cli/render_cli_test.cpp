@@ -1,6 +1,8 @@
 // partasm render / partasm diff end to end.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "io/export.h"
 #include "io/image.h"
 #include "tests/support/test_support.h"
@@ -53,6 +55,24 @@ TEST(RenderCli, ViewsAndSeveralFilesGiveContactSheets) {
     const io::Image m = io::read_png(models);
     EXPECT_EQ(m.width, 64 + 16);
     EXPECT_EQ(m.height, 2 * (64 + 14 + 8) + 8);
+}
+
+TEST(RenderCli, SheetGoesOnPastAFailingFileAndReportsIt) {
+    test::TempDir dir;
+    const std::string a = write_box_glb(dir, "a.glb", 1.0f);
+    const std::string missing = (dir / "missing.glb").string();
+    const std::string sheet = (dir / "sheet.png").string();
+    auto r = run_partasm("render " + shell_quote(a) + " " + shell_quote(missing) + " -o " +
+                         shell_quote(sheet) + " --size 64 --columns 2");
+    EXPECT_EQ(r.exit_code, 2) << r.err;  // the missing file's error kind (input)
+    EXPECT_NE(r.err.find("missing.glb"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("1 of 2 files failed"), std::string::npos) << r.err;
+    EXPECT_EQ(io::read_png(sheet).width, 2 * (64 + 8) + 8);
+    // Every file failing: an error and no sheet.
+    const std::string none = (dir / "none.png").string();
+    r = run_partasm("render " + shell_quote(missing) + " " + shell_quote(missing) + " -o " + shell_quote(none));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(none));
 }
 
 TEST(RenderCli, BadOptionsAndDevicesAreUsageErrors) {

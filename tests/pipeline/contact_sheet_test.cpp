@@ -79,10 +79,34 @@ TEST(ContactSheet, ModelSheetFromFiles) {
     EXPECT_EQ(sheet.width, 2 * (64 + 8) + 8);
     EXPECT_EQ(sheet.height, 3 * (64 + 14 + 8) + 8);
 
+    // A file that fails becomes a grey cell and a failure record; the others still render.
     paths.push_back((dir / "missing.glb").string());
+    std::vector<SheetFailure> failures;
+    const io::Image partial = render_model_sheet(r, paths, {}, {View::iso}, o, {}, &failures);
+    ASSERT_EQ(failures.size(), 1u);
+    EXPECT_EQ(failures[0].path, paths.back());
+    EXPECT_EQ(failures[0].kind, ErrorKind::input);
+    EXPECT_NE(failures[0].message.find("missing.glb"), std::string::npos) << failures[0].message;
+    // 4 cells, 2 columns: the failed one is the bottom-right cell.
+    ASSERT_EQ(partial.width, 2 * (64 + 8) + 8);
+    ASSERT_EQ(partial.height, 2 * (64 + 14 + 8) + 8);
+    const std::uint8_t* grey = partial.at(8 + 72 + 32, 8 + 86 + 32);
+    EXPECT_EQ(int(grey[0]), 200);
+    EXPECT_EQ(int(grey[1]), 200);
+    EXPECT_EQ(int(grey[2]), 200);
+
+    ContactSheetOptions strict;
+    strict.keep_going = false;
     try {
-        render_model_sheet(r, paths, {}, {View::iso}, o);
+        render_model_sheet(r, paths, {}, {View::iso}, o, strict);
         FAIL() << "no error for a missing file";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("missing.glb"), std::string::npos) << e.what();
+    }
+    // When every file fails there is no sheet: the first error is thrown.
+    try {
+        render_model_sheet(r, {paths.back(), (dir / "also_missing.glb").string()}, {}, {View::iso}, o);
+        FAIL() << "no error when every file fails";
     } catch (const Error& e) {
         EXPECT_NE(std::string(e.what()).find("missing.glb"), std::string::npos) << e.what();
     }
