@@ -75,6 +75,19 @@ TEST(RenderCli, SheetGoesOnPastAFailingFileAndReportsIt) {
     EXPECT_FALSE(std::filesystem::exists(none));
 }
 
+TEST(RenderCli, NoEglDisplayIsAClearErrorNotACrash) {
+    // libglvnd finds no EGL vendor at all: no device, no surfaceless platform.
+    test::TempDir dir;
+    const std::string a = write_box_glb(dir, "a.glb", 1.0f);
+    const std::string out = (dir / "x.png").string();
+    const auto r = test::run_shell("__EGL_VENDOR_LIBRARY_FILENAMES=" + shell_quote((dir / "none.json").string()) +
+                                   " " + shell_quote(test::executable()) + " render " + shell_quote(a) + " -o " +
+                                   shell_quote(out));
+    EXPECT_EQ(r.exit_code, 3) << r.err;
+    EXPECT_NE(r.err.find("EGL: no display could be opened"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out));
+}
+
 TEST(RenderCli, BadOptionsAndDevicesAreUsageErrors) {
     test::TempDir dir;
     const std::string a = write_box_glb(dir, "a.glb", 1.0f);
