@@ -13,18 +13,32 @@ namespace {
 SynthShape make_bed(ShapeBuilder& b, const Palette& pal, Rng& rng, int index) {
     const std::string frame = "bed/bed_frame", head = "bed/bed_frame/headboard", sleep = "bed/bed_sleep_area";
     const int size = rng.integer(0, 2);
-    const double W = size == 0 ? rng.uniform(0.9, 1.05) : size == 1 ? rng.uniform(1.35, 1.6) : rng.uniform(1.75, 2.0);
+    double W = size == 0 ? rng.uniform(0.9, 1.05) : size == 1 ? rng.uniform(1.35, 1.6) : rng.uniform(1.75, 2.0);
     const double L = rng.uniform(1.95, 2.15);
-    const double rh = rng.uniform(0.12, 0.25), rt = rng.uniform(0.025, 0.05);
-    const double hl = rng.uniform(0.1, 0.3), ls = rng.uniform(0.05, 0.09);
-    const auto rails = b.add_copies("side_rail", frame, make_box(Vec3(rt, rh, L)),
-                                    {at(0.5 * W - 0.5 * rt, hl + 0.5 * rh, 0), at(-0.5 * W + 0.5 * rt, hl + 0.5 * rh, 0)},
-                                    pal.wood);
-    const auto ends = b.add_copies("end_rail", frame, make_box(Vec3(W - 2 * rt, rh, rt)),
+    const double rt = rng.uniform(0.025, 0.05);
+    // End rails (width W) vs side rails (L - 2 rt): king-size beds stay clearly narrower.
+    W = keep_apart(W, L - 2 * rt, 0.15, rng, -1);
+    const bool wide = W > 1.25;
+    const double rh = rng.uniform(wide ? 0.14 : 0.18, 0.3);
+    const double recess = rng.uniform(0.03, 0.08), st = rng.uniform(0.015, 0.025), sw = rng.uniform(0.06, 0.09);
+    const double hl = rng.uniform(std::max(0.1, recess + 0.02), 0.3), ls = rng.uniform(0.05, 0.09);
+    // End rails span the full width; side rails run between them. Wide beds have a centre
+    // rail cut like the side rails, set lower by the slat recess, and two rows of slats.
+    const double Ls = L - 2 * rt;
+    std::vector<std::string> rail_labels{"side_rail", "side_rail"};
+    std::vector<Affine> rail_at{at(0.5 * W - 0.5 * rt, hl + 0.5 * rh, 0), at(-0.5 * W + 0.5 * rt, hl + 0.5 * rh, 0)};
+    const double ys = hl + rh - recess;  // slat tops, mattress bottom
+    if (wide) {
+        rail_labels.push_back("center_rail");
+        rail_at.push_back(at(0, ys - 0.5 * rh, 0));
+    }
+    const auto side = b.add_copies(rail_labels, frame, make_box(Vec3(rt, rh, Ls)), rail_at, pal.wood);
+    const std::vector<int> rails{side[0], side[1]};
+    const auto ends = b.add_copies("end_rail", frame, make_box(Vec3(W, rh, rt)),
                                    {at(0, hl + 0.5 * rh, -0.5 * L + 0.5 * rt), at(0, hl + 0.5 * rh, 0.5 * L - 0.5 * rt)},
                                    pal.wood);
-    b.contact(rails, ends[0]);
-    b.contact(rails, ends[1]);
+    b.contact(side, ends[0]);
+    b.contact(side, ends[1]);
     const double lx = 0.5 * W - 0.5 * ls, lz = 0.5 * L - 0.5 * ls;
     const bool round = rng.chance(0.4);
     const io::Mesh leg = round ? make_tapered_cylinder(0.5 * ls, 0.5 * ls, hl, rng.uniform(0.7, 1.0), segments(rng, 8, 24, 4))
@@ -32,33 +46,48 @@ SynthShape make_bed(ShapeBuilder& b, const Palette& pal, Rng& rng, int index) {
     const double ly = round ? 0.0 : 0.5 * hl;
     const auto legs = b.add_copies("leg", frame, leg, {at(lx, ly, lz), at(-lx, ly, lz), at(-lx, ly, -lz), at(lx, ly, -lz)},
                                    pal.wood);
-    b.contact(legs[0], rails[0]), b.contact(legs[3], rails[0]);
-    b.contact(legs[1], rails[1]), b.contact(legs[2], rails[1]);
     b.contact(legs[0], ends[1]), b.contact(legs[1], ends[1]);
     b.contact(legs[2], ends[0]), b.contact(legs[3], ends[0]);
+    // A leg's top may reach under the side rail (thick legs, thin end rails).
+    b.contact_if_touching(legs[0], rails[0]), b.contact_if_touching(legs[3], rails[0]);
+    b.contact_if_touching(legs[1], rails[1]), b.contact_if_touching(legs[2], rails[1]);
 
     const int head_kind = rng.weighted({0.15, 0.5, 0.35});  // none panel slatted
     static const char* heads[] = {"none", "panel", "slatted"};
     b.feature("headboard", heads[head_kind]);
     const bool foot = rng.chance(0.4);
     const bool two_pillows = W > 1.3 && rng.chance(0.8);
-    const int head_parts = head_kind == 0 ? 0 : head_kind == 1 ? 1 : 4 + rng.integer(3, 6);
+    const int head_parts = head_kind == 0 ? 0 : head_kind == 1 ? 1 : 3 + rng.integer(3, 6);
     const int fixed = b.part_count() + 1 + (two_pillows ? 2 : 1) + (foot ? 1 : 0) + head_parts;
-    const int slats = std::clamp(rng.integer(3, 8), 1, std::max(1, 20 - fixed));
+    const int rows = wide ? 2 : 1;
+    const int per_row = std::clamp(rng.integer(3, wide ? 4 : 8), 1, std::max(1, (20 - fixed) / rows));
 
-    const double recess = rng.uniform(0.03, 0.08), st = rng.uniform(0.015, 0.025), sw = rng.uniform(0.06, 0.1);
-    const double ys = hl + rh - recess;
     std::vector<Affine> sa;
     const double z0 = -0.5 * L + rt, z1 = 0.5 * L - rt;
-    for (int k = 0; k < slats; ++k) sa.push_back(at(0, ys - 0.5 * st, z0 + (z1 - z0) * (k + 0.5) / slats));
-    const auto sl = b.add_copies("slat", frame, make_box(Vec3(W - 2 * rt, st, sw)), sa, pal.wood2);
-    for (int s : sl) b.contact(rails, s);
-    const double mh = rng.uniform(0.15, 0.3), mb = rng.uniform(0.02, 0.06);
+    const double slat_len = wide ? 0.5 * (W - 3 * rt) : W - 2 * rt;
+    for (int r = 0; r < rows; ++r) {
+        const double x = wide ? (r == 0 ? 1.0 : -1.0) * (0.5 * rt + 0.5 * slat_len) : 0.0;
+        for (int k = 0; k < per_row; ++k) sa.push_back(at(x, ys - 0.5 * st, z0 + (z1 - z0) * (k + 0.5) / per_row));
+    }
+    const auto sl = b.add_copies("slat", frame, make_box(Vec3(slat_len, st, sw)), sa, pal.wood2);
+    for (std::size_t k = 0; k < sl.size(); ++k) {
+        if (wide) {
+            b.contact(rails[k < static_cast<std::size_t>(per_row) ? 0 : 1], sl[k]);
+            b.contact(side[2], sl[k]);
+        } else {
+            b.contact(rails, sl[k]);
+        }
+    }
+    // The mattress's bottom bevel stays below the rails' tops, so its flat sides touch them.
+    const double mh = rng.uniform(0.15, 0.3), mb = std::min(rng.uniform(0.02, 0.06), recess - 0.008);
     const int mattress = b.add("mattress", sleep,
                                make_rounded_box(Vec3(W - 2 * rt, mh, L - 2 * rt), rng.uniform(0.03, 0.08), mb,
                                                 rng.integer(2, 5), rng.integer(2, 4)),
                                at(0, ys + 0.5 * mh, 0), pal.fabric);
     for (int s : sl) b.contact(mattress, s);
+    if (wide) b.contact(side[2], mattress);
+    b.contact(rails, mattress);
+    b.contact(ends, mattress);
     const double pw = std::min(rng.uniform(0.5, 0.7), two_pillows ? 0.45 * W : 0.8 * W);
     const double ph = rng.uniform(0.08, 0.15), pd = rng.uniform(0.33, 0.45);
     const double pz = z0 + mb + 0.03 + 0.5 * pd;
@@ -86,30 +115,25 @@ SynthShape make_bed(ShapeBuilder& b, const Palette& pal, Rng& rng, int index) {
                                         {at(0.5 * W - 0.5 * ps, 0.5 * hh, -0.5 * L - 0.5 * ps),
                                          at(-0.5 * W + 0.5 * ps, 0.5 * hh, -0.5 * L - 0.5 * ps)},
                                         pal.wood);
-        b.contact(posts[0], rails[0]);
-        b.contact(posts[1], rails[1]);
+        b.contact(posts, ends[0]);
+        b.contact(posts[0], legs[3]), b.contact(posts[1], legs[2]);
         const double span = W - 2 * ps, dr = rng.uniform(0.5, 1.0) * ps;
-        const double thr = rng.uniform(0.05, 0.1), gap = rng.uniform(0.0, 0.03);
-        const double zr = -0.5 * L - 0.5 * dr;  // rails flush with the frame's head end
+        const double thr = rng.uniform(0.04, 0.07), gap = rng.uniform(0.0, 0.03);
+        const double zr = -0.5 * L - 0.5 * dr;  // slats and rail flush with the frame's head end
         const int top_rail = b.add("headboard_top_rail", head, make_box(Vec3(span, thr, dr)),
                                    at(0, hh - 0.5 * thr - gap, zr), pal.wood);
-        const int bottom_rail = b.add("headboard_bottom_rail", head, make_box(Vec3(span, rh, dr)),
-                                      at(0, hl + 0.5 * rh, zr), pal.wood);
         b.contact(posts, top_rail);
-        b.contact(posts, bottom_rail);
-        b.contact(bottom_rail, ends[0]);
-        int n = head_parts - 4;
-        const double y_lo = hl + rh, y_hi = hh - thr - gap;
+        int n = head_parts - 3;
+        const double y_lo = hl, y_hi = hh - thr - gap;  // slats stand on the level of the rails' bottom
         const double w = rng.uniform(0.04, 0.1);
         while (n > 1 && (span - n * w) / (n + 1) < 0.03) --n;
         const double g = (span - n * w) / (n + 1);
         std::vector<Affine> where;
         for (int k = 0; k < n; ++k) where.push_back(at(-0.5 * span + g + 0.5 * w + k * (w + g), 0.5 * (y_lo + y_hi), zr));
-        const auto hs = b.add_copies("headboard_slat", head, make_box(Vec3(w, y_hi - y_lo, rng.uniform(0.5, 1.0) * dr)),
-                                     where, pal.wood);
+        const auto hs = b.add_copies("headboard_slat", head, make_box(Vec3(w, y_hi - y_lo, dr)), where, pal.wood);
         for (int id : hs) {
             b.contact(id, top_rail);
-            b.contact(id, bottom_rail);
+            b.contact(id, ends[0]);
         }
     }
     if (foot) {
@@ -125,22 +149,25 @@ SynthShape make_bed(ShapeBuilder& b, const Palette& pal, Rng& rng, int index) {
 
 SynthShape make_bench(ShapeBuilder& b, const Palette& pal, Rng& rng, int index) {
     const std::string seat_path = "bench/bench_seat", base_path = "bench/bench_base", back_path = "bench/bench_back";
-    const double Lb = rng.uniform(0.9, 1.8), Db = rng.uniform(0.3, 0.45), Hb = rng.uniform(0.42, 0.48);
+    const double Lb = rng.uniform(0.9, 1.8), Hb = rng.uniform(0.42, 0.48);
     const int n = rng.integer(1, 5);
-    const double bt = rng.uniform(0.02, 0.04), gap = n > 1 ? rng.uniform(0.005, 0.015) : 0.0;
+    const double bt = rng.uniform(0.02, 0.04);
+    const double sw = rng.uniform(0.04, 0.07), sh = rng.uniform(0.04, 0.08);
+    // Seat supports (depth Db) vs legs (height yl).
+    const double yl = Hb - bt - sh;
+    const double Db = keep_apart(rng.uniform(0.3, 0.45), yl, 0.2, rng);
+    const double gap = n > 1 ? rng.uniform(0.005, 0.015) : 0.0;
     const double bw = (Db - (n - 1) * gap) / n;
     std::vector<Affine> ba;
     for (int k = 0; k < n; ++k) ba.push_back(at(0, Hb - 0.5 * bt, -0.5 * Db + 0.5 * bw + k * (bw + gap)));
     const auto boards = b.add_copies("seat_board", seat_path,
                                      make_rounded_box(Vec3(Lb, bt, bw), rng.uniform(0.0, 0.3) * bw, 0.0, 3, 0), ba,
                                      pal.wood);
-    const double sw = rng.uniform(0.04, 0.07), sh = rng.uniform(0.04, 0.08);
     const double xs = 0.5 * Lb - rng.uniform(0.05, 0.2) - 0.5 * sw;
     const double ysup = Hb - bt - 0.5 * sh;
     const auto sup = b.add_copies("seat_support", base_path, make_box(Vec3(sw, sh, Db)),
                                   {at(xs, ysup, 0), at(-xs, ysup, 0)}, pal.wood2);
     for (int id : boards) b.contact(sup, id);
-    const double yl = Hb - bt - sh;
     const bool panel = rng.chance(0.35);
     b.feature("legs", panel ? "panel" : "four_legs");
     if (panel) {
@@ -168,16 +195,17 @@ SynthShape make_bench(ShapeBuilder& b, const Palette& pal, Rng& rng, int index) 
     if (rng.chance(0.4) && bw >= 0.03) {
         b.feature("backrest", "backrest");
         const double pw = rng.uniform(0.04, 0.06), pd = std::min(rng.uniform(0.03, 0.05), bw);
-        const double hbk = rng.uniform(0.3, 0.45);
+        const double hbk = keep_apart(keep_apart(rng.uniform(0.3, 0.45), Db, 0.2, rng), yl, 0.2, rng, 1);
         const double xp = 0.5 * Lb - rng.uniform(0.0, 0.1) - 0.5 * pw;
         const double zp = -0.5 * Db + 0.5 * pd;
         const auto posts = b.add_copies("back_post", back_path, make_box(Vec3(pw, hbk, pd)),
                                         {at(xp, Hb + 0.5 * hbk, zp), at(-xp, Hb + 0.5 * hbk, zp)}, pal.wood);
         b.contact(posts, boards[0]);
-        const int m = rng.integer(2, 3);
-        const double bh = rng.uniform(0.05, 0.1), span = 2 * xp - pw;
+        int m = rng.integer(2, 3);
+        const double bh = std::min(rng.uniform(0.05, 0.1), 0.5 * (hbk - 0.15)), span = 2 * xp - pw;
         std::vector<Affine> where;
         const double y0 = Hb + 0.1 + 0.5 * bh, y1 = Hb + hbk - 0.5 * bh - rng.uniform(0.0, 0.03);
+        while (m > 2 && (y1 - y0) / (m - 1) < bh + 0.02) --m;
         for (int k = 0; k < m; ++k) where.push_back(at(0, y0 + (y1 - y0) * k / (m - 1), zp));
         const auto bb = b.add_copies("back_board", back_path, make_box(Vec3(span, bh, std::min(pd, rng.uniform(0.015, 0.03)))),
                                      where, pal.wood);

@@ -60,7 +60,19 @@ SynthShape generate_chair(Rng& rng, int index) {
     const double seat_corner = rng.chance(0.6) ? rng.uniform(0.005, 0.04) : 0.0;
     const double seat_bevel = rng.chance(0.6) ? rng.uniform(0.002, std::min(0.01, ts / 3)) : 0.0;
     const double lt = rng.uniform(0.028, 0.05);
-    const double inset = std::max(rng.uniform(0.0, 0.03), seat_corner + 0.002) + seat_bevel;
+    double inset = std::max(rng.uniform(0.0, 0.03), seat_corner + 0.002) + seat_bevel;
+    // A foot ring around legs near the seat's corners would be as wide as the seat.
+    if (stretcher == 3) inset = std::max(inset, 0.2 * W - 0.85 * lt + rng.uniform(0.01, 0.03));
+    if (four_leg && stretcher != 0) {
+        // Stretchers as long as the legs would pass for legs: move the footprint.
+        const double span = W - 2 * inset - 2 * lt;
+        const double moved = keep_apart(span, yb, 0.16, rng);
+        W += moved - span;
+        if (stretcher != 1) D = W;
+        else D = keep_apart(D, W, 0.2, rng);
+        const double zspan = D - 2 * inset - 2 * lt;
+        if (stretcher == 1) D += keep_apart(zspan, yb, 0.16, rng) - zspan;
+    }
     const double leg_x = 0.5 * W - inset - 0.5 * lt, leg_z = 0.5 * D - inset - 0.5 * lt;
     const int round_segs = segments(rng, 8, 32, 8);
 
@@ -198,7 +210,11 @@ SynthShape generate_chair(Rng& rng, int index) {
     const int back_kind = swivel ? 0 : rng.weighted({0.3, 0.25, 0.25, 0.2});  // solid slat ladder spindle
     static const char* back_names[] = {"solid", "slat", "ladder", "spindle"};
     b.feature("back", back_names[back_kind]);
-    const double hb = swivel ? rng.uniform(0.42, 0.6) : rng.uniform(0.35, 0.55);
+    double hb = swivel ? rng.uniform(0.42, 0.6) : rng.uniform(0.35, 0.55);
+    // Back posts (height hb) are taller than the legs; a solid back panel is clearly taller or
+    // lower than the seat is deep, or it would pass for a second seat.
+    if (back_kind != 0) hb = std::max(hb, yb * rng.uniform(1.22, 1.45));
+    else hb = keep_apart(hb, D, 0.3, rng, swivel ? 1 : 0);
     const double ha = rng.uniform(0.18, 0.25);
     // Parts still to come, so that the total stays <= 20.
     const int budget = 20 - b.part_count() - (arms ? 4 : 0) - (cushion ? 1 : 0);
@@ -208,7 +224,7 @@ SynthShape generate_chair(Rng& rng, int index) {
     double zp = 0.0, tb = 0.0, recline = 0.0, back_front_z = 0.0;
     if (back_kind == 0) {
         tb = rng.uniform(0.015, 0.04);
-        recline = rng.uniform(0.0, 0.2);
+        recline = rng.uniform(0.0, cushion ? 0.12 : 0.2);  // a cushion's bevel follows a slight recline only
         zp = -0.5 * D + inset;
         const double wp = 2.0 * leg_x + lt;
         const double rcp = rng.chance(0.5) ? rng.uniform(0.3, 1.0) * std::min(0.5 * lt, 0.45 * wp) : 0.0;
@@ -232,11 +248,14 @@ SynthShape generate_chair(Rng& rng, int index) {
         const double rh = rng.uniform(0.035, 0.08);
         const double rail_top = H + hb - rng.uniform(0.0, 0.03);
         if (back_kind == 2) {
-            const int n = std::clamp(rng.integer(2, 5), 2, std::max(2, budget - 2));
+            int n = std::clamp(rng.integer(2, 5), 2, std::max(2, budget - 2));
             const double y0 = H + std::max(0.14, 0.35 * hb), y1 = rail_top - 0.5 * rh;
+            // Rails at least 2 cm apart.
+            while (n > 2 && (y1 - y0) / (n - 1) < rh + 0.02) --n;
+            const double rail_h = std::min(rh, y1 - y0 - 0.02);
             std::vector<Affine> rails;
             for (int k = 0; k < n; ++k) rails.push_back(at(0, y1 - (y1 - y0) * k / (n - 1), -leg_z));
-            const auto r = b.add_copies("back_rail", back_path, make_box(Vec3(span, rh, rd)), rails, pal.wood);
+            const auto r = b.add_copies("back_rail", back_path, make_box(Vec3(span, rail_h, rd)), rails, pal.wood);
             for (int id : r) b.contact(posts, id);
         } else {
             const int rail = b.add("back_top_rail", back_path, make_box(Vec3(span, rh, rd)),
@@ -265,14 +284,18 @@ SynthShape generate_chair(Rng& rng, int index) {
     }
 
     // ---- arms ------------------------------------------------------------------------------
+    std::vector<int> supports_of_arms;
+    double arm_support_depth = 0.0;
     if (arms) {
         b.feature("arms", "arms");
         arm_support_w = rng.uniform(0.7, 1.0) * lt;
         const double sd = rng.uniform(0.025, 0.05);
+        arm_support_depth = sd;
         const double zs = 0.5 * D - inset - 0.5 * sd;
         const auto supports = b.add_copies("arm_support", arm_path, make_box(Vec3(arm_support_w, ha, sd)),
                                            {at(leg_x, H + 0.5 * ha, zs), at(-leg_x, H + 0.5 * ha, zs)}, pal.wood);
         b.contact(supports, seat);
+        supports_of_arms = supports;
         const double aw = arm_support_w + rng.uniform(0.0, 0.03), at_ = rng.uniform(0.02, 0.035);
         const double ya = H + ha;
         double zback = back_front_z;
@@ -293,13 +316,26 @@ SynthShape generate_chair(Rng& rng, int index) {
     if (cushion) {
         b.feature("cushion", "cushion");
         const double xh = arms ? leg_x - 0.5 * arm_support_w : 0.5 * W - inset;
-        const double z0 = back_front_z, z1 = 0.5 * D - inset;
-        const double ct = rng.uniform(0.03, 0.08);
+        const double ct = rng.uniform(0.03, 0.08), cb = rng.uniform(0.3, 0.45) * ct;
+        double z0 = back_front_z;
+        if (panel >= 0) {
+            // Against the reclined panel's front face where the cushion's flat back begins
+            // (its bottom bevel clears the panel below).
+            const double yp = std::max(0.0, (cb - tb * std::sin(recline)) / std::cos(recline));
+            z0 = zp - yp * std::sin(recline) + tb * std::cos(recline) + 5e-4;  // 0.5 mm: bevel facets
+        }
+        const double z1 = 0.5 * D - inset;
+        double cr = rng.uniform(0.01, 0.04);
+        // Rounded corners: the cushion's flat back touches the back posts only where they are
+        // clear of the corner (contact_if_touching below decides).
+        if (arms) cr = std::min(cr, 0.6 * arm_support_depth);
         const int c = b.add("seat_cushion", seat_path,
-                            make_rounded_box(Vec3(2.0 * xh, ct, z1 - z0), rng.uniform(0.01, 0.04),
-                                             rng.uniform(0.3, 0.45) * ct, rng.integer(2, 4), rng.integer(2, 4)),
+                            make_rounded_box(Vec3(2.0 * xh, ct, z1 - z0), cr, cb, rng.integer(2, 4), rng.integer(2, 4)),
                             at(0, H + 0.5 * ct, 0.5 * (z0 + z1)), pal.fabric);
         b.contact(c, seat);
+        b.contact_if_touching(posts, c);
+        if (panel >= 0) b.contact_if_touching(panel, c);
+        if (arms) b.contact(supports_of_arms, c);
     }
     return b.finish(Category::chair, index);
 }

@@ -53,7 +53,7 @@ io::Mesh make_shade(ShadeShape& s, int segs) {
 io::Mesh make_bulb(double rb, double lb, int segs, int stacks) {
     const double rn = 0.5 * rb, cy = lb - rb;
     std::vector<Vec2> p{{0.0, 0.0}, {rn, 0.0}, {rn, 0.2 * lb}};
-    for (int i = 0; i <= stacks; ++i) {
+    for (int i = 0; i < stacks; ++i) {  // the top pole closes the sphere at +90 degrees
         const double phi = (-70.0 + 160.0 * i / stacks) * kPi / 180.0;
         p.emplace_back(rb * std::cos(phi), cy + rb * std::sin(phi));
     }
@@ -146,8 +146,10 @@ SynthShape generate_lamp(Rng& rng, int index) {
                      : make_rounded_box(Vec3(2 * base_r, hbase, 2 * base_r * rng.uniform(0.8, 1.2)),
                                         rng.uniform(0.0, 0.03), 0.0, 3, 0);
             const int base = b.add("lamp_base", base_path, base_mesh, at(0, disc ? 0.0 : 0.5 * hbase, 0), pal.metal);
-            const double rj = rng.uniform(0.012, 0.02), ra = rng.uniform(0.4, 0.7) * rj;
-            const double a0 = rng.uniform(-0.2, 0.4), a1 = rng.uniform(1.9, 2.3);  // from +Y toward +Z
+            // Joints smaller than the socket, which they would otherwise match in size.
+            const double rj = std::min(rng.uniform(0.012, 0.02), 0.7 * sh.rs), ra = rng.uniform(0.35, 0.5) * rj;
+            // Arm angles from +Y toward +Z; the arms' end discs on the middle joint stay apart.
+            const double a0 = rng.uniform(-0.2, 0.4), a1 = std::min(rng.uniform(1.9, 2.3), a0 + 2.15);
             // Arms long enough that the shade hangs clear of the riser.
             const double reach = std::max(sh.r_bottom, sh.r_top) + rj + 0.03;
             const double la = std::max(rng.uniform(0.2, 0.35), reach / (std::sin(a0) + std::sin(a1)) - 2 * rj);

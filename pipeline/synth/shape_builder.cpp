@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "io/error.h"
+#include "pipeline/synth/validate.h"
 
 namespace partasm::pipeline::synth {
 
@@ -97,7 +98,14 @@ int ShapeBuilder::add(const std::string& label, const std::string& path, const i
 std::vector<int> ShapeBuilder::add_copies(const std::string& label, const std::string& path,
                                           const io::Mesh& mesh,
                                           const std::vector<Affine>& placements, int material) {
+    return add_copies(std::vector<std::string>(placements.size(), label), path, mesh, placements, material);
+}
+
+std::vector<int> ShapeBuilder::add_copies(const std::vector<std::string>& labels, const std::string& path,
+                                          const io::Mesh& mesh,
+                                          const std::vector<Affine>& placements, int material) {
     PARTASM_ASSERT(!placements.empty(), "add_copies: no placement");
+    PARTASM_ASSERT(labels.size() == placements.size(), "add_copies: one label per placement");
     PARTASM_ASSERT(placements.size() <= 8, "add_copies: copy groups have at most 8 parts");
     // Centre the mesh on its bounding-box centre (in float, so that every copy shares the
     // very same arrays) and fold the offset into each transform.
@@ -109,8 +117,8 @@ std::vector<int> ShapeBuilder::add_copies(const std::string& label, const std::s
     const Affine offset = at(c.x(), c.y(), c.z());
     std::vector<int> ids;
     const int group = groups_++;
-    for (const Affine& p : placements) {
-        parts_.push_back({label, path, centred, (p * offset).matrix(), material, group});
+    for (std::size_t k = 0; k < placements.size(); ++k) {
+        parts_.push_back({labels[k], path, centred, (placements[k] * offset).matrix(), material, group});
         ids.push_back(static_cast<int>(parts_.size()) - 1);
     }
     return ids;
@@ -119,6 +127,11 @@ std::vector<int> ShapeBuilder::add_copies(const std::string& label, const std::s
 void ShapeBuilder::contact(int a, int b) {
     PARTASM_ASSERT(a != b, "contact: a part cannot touch itself");
     contacts_.emplace_back(std::min(a, b), std::max(a, b));
+}
+
+void ShapeBuilder::contact_if_touching(int a, int b) {
+    PARTASM_ASSERT(a != b, "contact: a part cannot touch itself");
+    maybe_contacts_.emplace_back(std::min(a, b), std::max(a, b));
 }
 
 void ShapeBuilder::feature(const std::string& axis, const std::string& value) {
@@ -160,6 +173,9 @@ SynthShape ShapeBuilder::finish(Category category, int index) {
         if (it == dense.end()) it = dense.emplace(p.group, static_cast<int>(dense.size())).first;
         s.copy_group.push_back(it->second);
     }
+    for (const auto& [a, b] : maybe_contacts_)
+        if (part_distance(s.scene.parts[static_cast<std::size_t>(a)], s.scene.parts[static_cast<std::size_t>(b)]) < 1e-3)
+            contacts_.emplace_back(a, b);
     std::sort(contacts_.begin(), contacts_.end());
     contacts_.erase(std::unique(contacts_.begin(), contacts_.end()), contacts_.end());
     s.contacts = contacts_;
@@ -178,6 +194,14 @@ SynthShape ShapeBuilder::finish(Category category, int index) {
         s.variant += value;
     }
     return s;
+}
+
+double keep_apart(double x, double ref, double gap, Rng& rng, int up) {
+    if (std::abs(x - ref) >= gap * 0.5 * (x + ref)) return x;
+    const double extra = rng.uniform(0.02, 0.1);
+    const bool go_up = up > 0 || (up == 0 && rng.chance(0.5));
+    // |x' - ref| / mean(x', ref) >= gap for x' = ref (1 + f) or ref (1 - g):
+    return go_up ? ref * (1.0 + gap / (1.0 - 0.5 * gap) + extra) : ref * (1.0 - gap / (1.0 + 0.5 * gap) - extra);
 }
 
 Palette make_palette(ShapeBuilder& b, Rng& rng) {

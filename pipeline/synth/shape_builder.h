@@ -70,9 +70,21 @@ public:
                                 const io::Mesh& mesh, const std::vector<Affine>& placements,
                                 int material);
 
+    /// Exact copies of one mesh whose parts carry different labels (a bookcase's bottom panel
+    /// and shelves cut from one board): labels[k] goes with placements[k].
+    std::vector<int> add_copies(const std::vector<std::string>& labels, const std::string& path,
+                                const io::Mesh& mesh, const std::vector<Affine>& placements,
+                                int material);
+
     void contact(int a, int b);
     void contact(const std::vector<int>& a, int b) {
         for (int i : a) contact(i, b);
+    }
+    /// A contact that depends on rounded or tessellated detail: kept by finish() only when
+    /// the parts come within 1 mm (part_distance in validate.h).
+    void contact_if_touching(int a, int b);
+    void contact_if_touching(const std::vector<int>& a, int b) {
+        for (int i : a) contact_if_touching(i, b);
     }
     void feature(const std::string& axis, const std::string& value);
     int part_count() const { return static_cast<int>(parts_.size()); }
@@ -92,10 +104,15 @@ private:
     std::string root_;
     std::vector<PartRec> parts_;
     std::vector<io::Material> materials_;
-    std::vector<std::pair<int, int>> contacts_;
+    std::vector<std::pair<int, int>> contacts_, maybe_contacts_;
     std::vector<std::pair<std::string, std::string>> features_;
     int groups_ = 0;
 };
+
+/// x when it differs from `ref` by at least `gap` (a fraction of their mean), else ref moved
+/// by (1 + gap + a little) up or down (random side; `up` = 1 forces up, -1 down). Keeps parts
+/// that are not copies apart in size, so that the geometry stage does not take them for copies.
+double keep_apart(double x, double ref, double gap, Rng& rng, int up = 0);
 
 /// A furniture palette: a few materials per shape.
 struct Palette {

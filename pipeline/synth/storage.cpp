@@ -25,35 +25,66 @@ SynthShape generate_storage(Rng& rng, int index) {
     if (kind == 0) W = rng.uniform(0.6, 1.0), D = rng.uniform(0.25, 0.4), H = rng.uniform(0.9, 2.0);
     else if (kind == 1) W = rng.uniform(0.5, 1.2), D = rng.uniform(0.35, 0.6), H = rng.uniform(0.6, 1.2);
     else W = rng.uniform(0.4, 0.9), D = rng.uniform(0.4, 0.55), H = rng.uniform(0.5, 1.2);
-    const double t = rng.uniform(0.015, 0.025), tt = rng.uniform(0.015, 0.035), bt = rng.uniform(0.004, 0.008);
-    const double ov = rng.chance(0.5) ? rng.uniform(0.005, 0.02) : 0.0;
+    // Back panel vs sides (width vs depth), sides vs boards (height vs width).
+    if (kind != 0) W = keep_apart(W, D, 0.25, rng, kind == 1 ? 1 : 0);
+    if (kind != 0) H = keep_apart(H, W, 0.25, rng, 1);
+    // Drawer units have no shelves, so their fronts touch only the bottom and top boards.
+    const double t = rng.uniform(0.015, 0.025), tb = rng.uniform(0.015, 0.025), bt = rng.uniform(0.004, 0.008);
+    // Top: an inset board between the sides (cut like the bottom panel and shelves, one copy
+    // group), or an overlay top on the sides, thicker and overhanging.
+    const bool overlay = rng.chance(0.5);
+    b.feature("top", overlay ? "overlay" : "inset");
+    const double ov = overlay ? rng.uniform(0.03, 0.07) : 0.0, tt = overlay ? rng.uniform(0.025, 0.04) : 0.0;
 
     const int base_kind = rng.weighted({0.3, 0.4, 0.3});  // none plinth legs
     static const char* bases[] = {"none", "plinth", "legs"};
     b.feature("base", bases[base_kind]);
-    const double hb = base_kind == 0 ? 0.0 : base_kind == 1 ? rng.uniform(0.05, 0.1) : rng.uniform(0.1, 0.2);
+    const double hb = base_kind == 0 ? 0.0 : base_kind == 1 ? rng.uniform(0.07, 0.12) : rng.uniform(0.1, 0.2);
 
-    const int bottom = b.add("bottom_panel", body_path, make_box(Vec3(W, t, D)), at(0, hb + 0.5 * t, 0), pal.wood);
-    const double y0 = hb + t, y1 = H - tt, hs = y1 - y0;
+    // Carcass: two sides from the base to the top, boards and back panel between them.
+    const double y0 = hb, y1 = H - tt, hs = y1 - y0;
+    const double iw = W - 2 * t, bd = D - bt, zb = 0.5 * bt;  // boards: width, depth, centre z
     const auto sides = b.add_copies("side_panel", body_path, make_box(Vec3(t, hs, D)),
                                     {at(0.5 * W - 0.5 * t, y0 + 0.5 * hs, 0), at(-0.5 * W + 0.5 * t, y0 + 0.5 * hs, 0)},
                                     pal.wood);
-    const int top = b.add("top_panel", body_path, make_box(Vec3(W + 2 * ov, tt, D + ov)),
-                          at(0, H - 0.5 * tt, 0.5 * ov), pal.wood);
-    const double iw = W - 2 * t;
     const int back = b.add("back_panel", body_path, make_box(Vec3(iw, hs, bt)), at(0, y0 + 0.5 * hs, -0.5 * D + 0.5 * bt),
                            pal.wood2);
-    b.contact(sides, bottom);
-    b.contact(sides, top);
     b.contact(sides, back);
-    b.contact(back, bottom);
-    b.contact(back, top);
+
+    int shelves = 0;
+    if (kind == 0) shelves = std::clamp(static_cast<int>(hs / rng.uniform(0.25, 0.4)) - 1, 1, overlay ? 6 : 5);
+    else if (kind == 1) shelves = rng.integer(0, 2);
+    std::vector<std::string> labels{"bottom_panel"};
+    std::vector<Affine> board_at{at(0, y0 + 0.5 * tb, zb)};
+    for (int k = 1; k <= shelves; ++k) {
+        labels.push_back("shelf");
+        const double y = y0 + tb + (hs - (overlay ? 1 : 2) * tb) * k / (shelves + 1);
+        board_at.push_back(at(0, y, zb));
+    }
+    if (!overlay) {
+        labels.push_back("top_panel");
+        board_at.push_back(at(0, y1 - 0.5 * tb, zb));
+    }
+    const auto boards = b.add_copies(labels, body_path, make_box(Vec3(iw, tb, bd)), board_at, pal.wood);
+    const int bottom = boards.front();
+    for (int id : boards) {
+        b.contact(sides, id);
+        b.contact(id, back);
+    }
+    int top = overlay ? -1 : boards.back();
+    if (overlay) {
+        top = b.add("top_panel", body_path, make_box(Vec3(W + 2 * ov, tt, D + ov)), at(0, H - 0.5 * tt, 0.5 * ov), pal.wood);
+        b.contact(sides, top);
+        b.contact(back, top);
+    }
 
     if (base_kind == 1) {
-        const double pr = rng.uniform(0.0, 0.04);
+        const double pr = rng.uniform(0.04, 0.07);
         const int plinth = b.add("plinth", base_path, make_box(Vec3(W - 2 * pr, hb, D - pr)),
                                  at(0, 0.5 * hb, -0.5 * pr), pal.wood2);
         b.contact(plinth, bottom);
+        b.contact(plinth, back);
+        if (pr < t) b.contact(sides, plinth);
     } else if (base_kind == 2) {
         const double ls = rng.uniform(0.03, 0.06), li = rng.uniform(0.01, 0.05);
         const bool round = rng.chance(0.5);
@@ -65,29 +96,29 @@ SynthShape generate_storage(Rng& rng, int index) {
         const auto legs = b.add_copies("leg", base_path, leg,
                                        {at(lx, 0, lz), at(-lx, 0, lz), at(-lx, 0, -lz), at(lx, 0, -lz)}, pal.wood2);
         b.contact(legs, bottom);
+        if (li < t) {
+            b.contact(legs[0], sides[0]), b.contact(legs[3], sides[0]);
+            b.contact(legs[1], sides[1]), b.contact(legs[2], sides[1]);
+        }
     }
 
-    const double shelf_t = rng.uniform(0.015, 0.025);
-    const double shelf_d = D - bt - rng.uniform(0.0, 0.02);
-    auto add_shelves = [&](int n) {
-        if (n <= 0) return;
-        std::vector<Affine> where;
-        for (int k = 1; k <= n; ++k)
-            where.push_back(at(0, y0 + hs * k / (n + 1), -0.5 * D + bt + 0.5 * shelf_d));
-        const auto s = b.add_copies("shelf", body_path, make_box(Vec3(iw, shelf_t, shelf_d)), where, pal.wood);
-        for (int id : s) {
-            b.contact(sides, id);
-            b.contact(id, back);
+    // y range of each board, for the contacts of the fronts that cover them.
+    auto covers = [&](int front, double lo, double hi) {
+        for (std::size_t k = 0; k < boards.size(); ++k) {
+            const double y = board_at[k].translation().y();
+            if (y + 0.5 * tb >= lo - 1e-9 && y - 0.5 * tb <= hi + 1e-9) b.contact(front, boards[k]);
         }
     };
-
-    if (kind == 0) {
-        add_shelves(std::clamp(static_cast<int>(hs / rng.uniform(0.25, 0.4)) - 1, 1, 6));
-    } else if (kind == 1) {
-        add_shelves(rng.integer(0, 2));
-        const int doors = (W > 0.7 || rng.chance(0.3)) ? 2 : 1;
+    if (kind == 1) {
+        int doors = (W > 0.7 || rng.chance(0.3)) ? 2 : 1;
+        // A door as wide as the carcass is deep would pass for a side panel.
+        if (std::abs(W / doors - D) < 0.25 * 0.5 * (W / doors + D)) doors = 3 - doors;
         b.feature("doors", doors == 1 ? "one" : "two");
-        const double dt = rng.uniform(0.015, 0.022), dw = W / doors, dh = H - tt - hb;
+        // A drawer above the doors; always with one door, which would otherwise have the
+        // extents of the back panel.
+        const bool drawer = doors == 1 || rng.chance(0.3);
+        const double fh = drawer ? rng.uniform(0.14, 0.22) : 0.0;
+        const double dt = rng.uniform(0.015, 0.022), dw = W / doors, dh = H - tt - hb - fh;
         std::vector<Affine> where;
         for (int k = 0; k < doors; ++k) where.push_back(at(-0.5 * W + dw * (k + 0.5), hb + 0.5 * dh, 0.5 * D + 0.5 * dt));
         const auto d = b.add_copies("door", front_path, make_box(Vec3(dw, dh, dt)), where, pal.wood2);
@@ -103,15 +134,28 @@ SynthShape generate_storage(Rng& rng, int index) {
             const double dir = (doors == 2 && k == 1) ? 1.0 : -1.0;
             ha.push_back(at(edge + dir * 0.05, hy, 0.5 * D + dt));
         }
+        int drawer_front = -1;
+        if (drawer) {
+            drawer_front = b.add("drawer_front", front_path, make_box(Vec3(W, fh, dt)),
+                                 at(0, hb + dh + 0.5 * fh, 0.5 * D + 0.5 * dt), pal.wood2);
+            b.contact(sides, drawer_front);
+            b.contact(d, drawer_front);
+            b.contact(drawer_front, top);
+            covers(drawer_front, hb + dh, H - tt);
+            // The doors' handle, turned horizontal for bars: one copy group.
+            ha.push_back(at(0, hb + dh + 0.5 * fh, 0.5 * D + dt) * (knob ? Affine::Identity() : rot(Vec3::UnitZ(), -0.5 * kPi)));
+        }
         const auto hd = b.add_copies("handle", front_path, h, ha, pal.metal);
+        if (drawer) b.contact(hd.back(), drawer_front);
         for (int k = 0; k < doors; ++k) {
             const auto ku = static_cast<std::size_t>(k);
             b.contact(hd[ku], d[ku]);
             b.contact(d[ku], sides[k == 0 ? 1u : 0u]);
             if (doors == 1) b.contact(d[ku], sides[0]);
-            b.contact(d[ku], bottom);
+            covers(d[ku], hb, hb + dh);  // board fronts are flush with the carcass
+            if (!drawer) b.contact(d[ku], top);
         }
-    } else {
+    } else if (kind == 2) {
         const int n = rng.integer(2, 5);
         const double dt = rng.uniform(0.015, 0.022), fh = (H - tt - hb) / n;
         std::vector<Affine> where;
@@ -131,6 +175,8 @@ SynthShape generate_storage(Rng& rng, int index) {
         const auto hd = b.add_copies("handle", front_path, handle, ha, pal.metal);
         for (std::size_t i = 0; i < hd.size(); ++i) b.contact(hd[i], f[i / static_cast<std::size_t>(per)]);
         for (int id : f) b.contact(sides, id);
+        for (int k = 0; k < n; ++k) covers(f[static_cast<std::size_t>(k)], hb + fh * k, hb + fh * (k + 1));
+        b.contact(f.back(), top);
     }
     return b.finish(Category::storage, index);
 }

@@ -17,6 +17,7 @@
 #include "io/error.h"
 #include "io/export.h"
 #include "pipeline/synth/shape_builder.h"
+#include "pipeline/synth/validate.h"
 
 namespace partasm::pipeline::synth {
 
@@ -64,6 +65,7 @@ const std::vector<VariantAxis>& variant_axes(Category c) {
                                                {"base", {"none", "disc", "box"}},
                                                {"suspension", {"none", "chain", "cord"}}};
     static const std::vector<VariantAxis> storage{{"type", {"bookcase", "cabinet", "drawer_unit"}},
+                                                  {"top", {"inset", "overlay"}},
                                                   {"base", {"none", "plinth", "legs"}},
                                                   {"doors", {"none", "one", "two"}},
                                                   {"handle", {"none", "knob", "bar"}}};
@@ -85,10 +87,11 @@ const std::vector<VariantAxis>& variant_axes(Category c) {
 SynthShape generate_shape(Category category, std::uint64_t seed, int index) {
     const std::uint64_t base = mix_seed(mix_seed(seed, static_cast<std::uint64_t>(category) + 1),
                                         static_cast<std::uint64_t>(index));
-    // The generators budget their part counts; the retry is a safety net that keeps the
-    // documented 2..20 range a guarantee.
-    for (std::uint64_t attempt = 0;; ++attempt) {
-        Rng rng(mix_seed(base, attempt));
+    // The generators budget their part counts and keep parts that are not copies apart in
+    // size; a draw that still breaks the documented guarantees (2..20 parts; copy groups equal
+    // the extent-equivalence classes) is re-drawn with the next attempt's stream.
+    for (int attempt = 0;; ++attempt) {
+        Rng rng(mix_seed(base, static_cast<std::uint64_t>(attempt)));
         SynthShape s;
         switch (category) {
             case Category::chair: s = generate_chair(rng, index); break;
@@ -97,11 +100,11 @@ SynthShape generate_shape(Category category, std::uint64_t seed, int index) {
             case Category::storage: s = generate_storage(rng, index); break;
             case Category::bed: s = generate_bed(rng, index); break;
         }
+        s.redraws = attempt;
         const std::size_t n = s.scene.parts.size();
-        if ((n >= 2 && n <= 20) || attempt >= 64) {
-            PARTASM_ASSERT(n >= 2 && n <= 20, "synth: part count out of range after retries");
-            return s;
-        }
+        const bool ok = n >= 2 && n <= 20 && copy_groups_match_extents(s, kGeneratorEquivalenceThreshold);
+        PARTASM_ASSERT(ok || attempt < 4095, "synth: no valid draw after 4096 attempts");
+        if (ok) return s;
     }
 }
 
@@ -190,6 +193,7 @@ struct Summary {
     int parts_in_groups = 0;
     std::vector<std::pair<std::string, std::string>> features;
     std::string variant;
+    int redraws = 0;
 };
 
 Summary summarise(const SynthShape& s) {
@@ -206,6 +210,7 @@ Summary summarise(const SynthShape& s) {
         }
     m.features = s.features;
     m.variant = s.variant;
+    m.redraws = s.redraws;
     return m;
 }
 
@@ -272,7 +277,7 @@ SynthStats generate_dataset(const SynthOptions& options) {
     SynthStats st;
     st.shapes = static_cast<int>(total);
     std::map<std::string, std::set<std::string>> variants;
-    std::map<std::string, double> tri_sum, part_sum, grouped;
+    std::map<std::string, double> tri_sum, part_sum, grouped, redraws;
     for (const Summary& m : summaries) {
         const std::string name = to_string(m.category);
         auto& pc = st.categories[name];
@@ -290,11 +295,13 @@ SynthStats generate_dataset(const SynthOptions& options) {
         tri_sum[name] += static_cast<double>(m.triangles);
         part_sum[name] += m.parts;
         grouped[name] += m.parts_in_groups;
+        redraws[name] += m.redraws;
         variants[name].insert(m.variant);
     }
     for (auto& [name, pc] : st.categories) {
         pc.mean_parts = part_sum[name] / pc.shapes;
         pc.mean_triangles = tri_sum[name] / pc.shapes;
+        pc.mean_redraws = redraws[name] / pc.shapes;
         pc.parts_in_copy_groups = part_sum[name] > 0 ? grouped[name] / part_sum[name] : 0.0;
         pc.distinct_variants = static_cast<int>(variants[name].size());
     }
@@ -309,7 +316,8 @@ std::string format_stats_text(const SynthStats& stats) {
     for (const auto& [name, pc] : stats.categories) {
         o << "\n== " << name << ": " << pc.shapes << " shapes, parts min " << pc.min_parts << " mean " << pc.mean_parts
           << " max " << pc.max_parts << ", triangles/shape " << pc.mean_triangles << ", parts with a copy "
-          << 100.0 * pc.parts_in_copy_groups << "%, distinct variants " << pc.distinct_variants << "\n";
+          << 100.0 * pc.parts_in_copy_groups << "%, distinct variants " << pc.distinct_variants
+          << ", re-draws/shape " << pc.mean_redraws << "\n";
         o << "part count histogram:\n";
         for (const auto& [n, c] : pc.part_count_histogram)
             o << "  " << (n < 10 ? " " : "") << n << ": " << c << "\n";
@@ -340,6 +348,7 @@ std::string format_stats_json(const SynthStats& stats) {
         c["mean_triangles"] = pc.mean_triangles;
         c["parts_in_copy_groups"] = pc.parts_in_copy_groups;
         c["distinct_variants"] = pc.distinct_variants;
+        c["mean_redraws"] = pc.mean_redraws;
         ordered_json h = ordered_json::object();
         for (const auto& [n, k] : pc.part_count_histogram) h[std::to_string(n)] = k;
         c["part_count_histogram"] = h;

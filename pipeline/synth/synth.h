@@ -60,9 +60,17 @@ struct SynthShape {
     std::vector<std::string> semantic_path;
     /// Pairs of part indices (i < j) that connect (touch) in the assembled pose.
     std::vector<std::pair<int, int>> contacts;
+    /// How many draws were rejected before this one (statistics; see generate_shape).
+    int redraws = 0;
 };
 
-/// Generates shape `index` of category `category` for data-set seed `seed`.
+/// Relative extent difference below which the generator treats two parts as equivalent
+/// (stricter than the geometry stage's 0.1, pipeline/equivalence.h, to leave a margin).
+inline constexpr double kGeneratorEquivalenceThreshold = 0.12;
+
+/// Generates shape `index` of category `category` for data-set seed `seed`. Draws whose part
+/// count falls outside 2..20, or whose parts that are not copies of each other have canonical
+/// extents within kGeneratorEquivalenceThreshold (validate.h, extent_classes), are re-drawn.
 SynthShape generate_shape(Category category, std::uint64_t seed, int index);
 
 /// Data-set options (`partasm synth`).
@@ -93,6 +101,7 @@ struct SynthStats {
         double mean_triangles = 0.0;
         double parts_in_copy_groups = 0.0;  ///< fraction of parts that have an exact copy
         int distinct_variants = 0;          ///< distinct variant strings
+        double mean_redraws = 0.0;          ///< rejected draws per shape (generate_shape)
     };
     std::map<std::string, PerCategory> categories;  ///< keyed by category name
     int shapes = 0;

@@ -72,7 +72,8 @@ SynthShape generate_table(Rng& rng, int index) {
             b.feature("apron", "apron");
             const double ah = rng.uniform(0.06, coffee ? 0.09 : 0.12), at_ = rng.uniform(0.018, 0.025);
             const double ya = yt - 0.5 * ah;
-            const double lenx = 2.0 * (lx - hw(ya)), lenz = 2.0 * (lz - hw(ya));
+            // Against the leg's widest section under the top (tapered legs grow upward).
+            const double lenx = 2.0 * (lx - hw(yt)), lenz = 2.0 * (lz - hw(yt));
             const int drawers = round ? 0 : rng.weighted({0.6, 0.25, 0.15});
             std::vector<int> aprons;
             if (std::abs(lenx - lenz) < 1e-9) {
@@ -142,8 +143,9 @@ SynthShape generate_table(Rng& rng, int index) {
         }
     } else if (kind == 1) {
         const double xe = 0.5 * W - rng.uniform(0.1, 0.25);
-        const double hf = rng.uniform(0.04, 0.07), wf = rng.uniform(0.06, 0.1), lf = rng.uniform(0.7, 0.95) * D;
-        const double hc = rng.uniform(0.03, 0.06), lc = rng.uniform(0.6, 0.9) * D;
+        // Feet clearly longer than the cleats under the top, so they do not pass for copies.
+        const double hf = rng.uniform(0.04, 0.07), wf = rng.uniform(0.06, 0.1), lf = rng.uniform(0.8, 0.95) * D;
+        const double hc = rng.uniform(0.03, 0.06), lc = rng.uniform(0.5, 0.7) * lf;
         const double wu = std::min(rng.uniform(0.04, 0.08), wf), du = rng.uniform(0.08, 0.3);
         const double hu = yt - hc - hf;
         const auto feet = b.add_copies("trestle_foot", base_path,
