@@ -108,7 +108,7 @@ SynthShape make_bed(ShapeBuilder& b, const Palette& pal, Rng& rng, int index) {
                              at(0, 0.5 * hh, -0.5 * L - 0.5 * ht) * rot(Vec3::UnitX(), 0.5 * 3.14159265358979323846),
                              pal.wood);
         b.contact(hb, ends[0]);
-        b.contact(legs[2], hb), b.contact(legs[3], hb);
+        b.contact_if_touching(legs[2], hb), b.contact_if_touching(legs[3], hb);  // rounded corners
     } else if (head_kind == 2) {
         const double ps = rng.uniform(0.05, 0.09);
         const auto posts = b.add_copies("headboard_post", head, make_box(Vec3(ps, hh, ps)),

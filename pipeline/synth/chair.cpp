@@ -224,7 +224,7 @@ SynthShape generate_chair(Rng& rng, int index) {
     double zp = 0.0, tb = 0.0, recline = 0.0, back_front_z = 0.0;
     if (back_kind == 0) {
         tb = rng.uniform(0.015, 0.04);
-        recline = rng.uniform(0.0, cushion ? 0.12 : 0.2);  // a cushion's bevel follows a slight recline only
+        recline = cushion ? 0.0 : rng.uniform(0.0, 0.2);  // cushions sit flush against upright panels
         zp = -0.5 * D + inset;
         const double wp = 2.0 * leg_x + lt;
         const double rcp = rng.chance(0.5) ? rng.uniform(0.3, 1.0) * std::min(0.5 * lt, 0.45 * wp) : 0.0;
@@ -322,7 +322,7 @@ SynthShape generate_chair(Rng& rng, int index) {
             // Against the reclined panel's front face where the cushion's flat back begins
             // (its bottom bevel clears the panel below).
             const double yp = std::max(0.0, (cb - tb * std::sin(recline)) / std::cos(recline));
-            z0 = zp - yp * std::sin(recline) + tb * std::cos(recline) + 5e-4;  // 0.5 mm: bevel facets
+            z0 = zp - yp * std::sin(recline) + tb * std::cos(recline);
         }
         const double z1 = 0.5 * D - inset;
         double cr = rng.uniform(0.01, 0.04);

@@ -149,7 +149,7 @@ SynthShape generate_lamp(Rng& rng, int index) {
             // Joints smaller than the socket, which they would otherwise match in size.
             const double rj = std::min(rng.uniform(0.012, 0.02), 0.7 * sh.rs), ra = rng.uniform(0.35, 0.5) * rj;
             // Arm angles from +Y toward +Z; the arms' end discs on the middle joint stay apart.
-            const double a0 = rng.uniform(-0.2, 0.4), a1 = std::min(rng.uniform(1.9, 2.3), a0 + 2.15);
+            const double a0 = rng.uniform(-0.2, 0.4), a1 = std::min(rng.uniform(1.9, 2.3), a0 + 2.05);
             // Arms long enough that the shade hangs clear of the riser.
             const double reach = std::max(sh.r_bottom, sh.r_top) + rj + 0.03;
             const double la = std::max(rng.uniform(0.2, 0.35), reach / (std::sin(a0) + std::sin(a1)) - 2 * rj);

@@ -96,10 +96,8 @@ SynthShape generate_storage(Rng& rng, int index) {
         const auto legs = b.add_copies("leg", base_path, leg,
                                        {at(lx, 0, lz), at(-lx, 0, lz), at(-lx, 0, -lz), at(lx, 0, -lz)}, pal.wood2);
         b.contact(legs, bottom);
-        if (li < t) {
-            b.contact(legs[0], sides[0]), b.contact(legs[3], sides[0]);
-            b.contact(legs[1], sides[1]), b.contact(legs[2], sides[1]);
-        }
+        b.contact_if_touching(legs[0], sides[0]), b.contact_if_touching(legs[3], sides[0]);
+        b.contact_if_touching(legs[1], sides[1]), b.contact_if_touching(legs[2], sides[1]);
     }
 
     // y range of each board, for the contacts of the fronts that cover them.
