@@ -57,9 +57,12 @@ SynthShape make_bed(ShapeBuilder& b, const Palette& pal, Rng& rng, int index) {
     b.feature("headboard", heads[head_kind]);
     const bool foot = rng.chance(0.4);
     const bool two_pillows = W > 1.3 && rng.chance(0.8);
-    const int head_parts = head_kind == 0 ? 0 : head_kind == 1 ? 1 : 3 + rng.integer(3, 6);
-    const int fixed = b.part_count() + 1 + (two_pillows ? 2 : 1) + (foot ? 1 : 0) + head_parts;
+    int head_parts = head_kind == 0 ? 0 : head_kind == 1 ? 1 : 3 + rng.integer(3, 6);
     const int rows = wide ? 2 : 1;
+    // Part budget (<= 20): at least two slats per row; a slatted headboard gives up slats first.
+    const int others = b.part_count() + 1 + (two_pillows ? 2 : 1) + (foot ? 1 : 0);
+    if (head_kind == 2) head_parts = std::clamp(20 - others - 2 * rows, 5, head_parts);
+    const int fixed = others + head_parts;
     const int per_row = std::clamp(rng.integer(3, wide ? 4 : 8), 1, std::max(1, (20 - fixed) / rows));
 
     std::vector<Affine> sa;
@@ -110,21 +113,31 @@ SynthShape make_bed(ShapeBuilder& b, const Palette& pal, Rng& rng, int index) {
         b.contact(hb, ends[0]);
         b.contact_if_touching(legs[2], hb), b.contact_if_touching(legs[3], hb);  // rounded corners
     } else if (head_kind == 2) {
-        const double ps = rng.uniform(0.05, 0.09);
-        const auto posts = b.add_copies("headboard_post", head, make_box(Vec3(ps, hh, ps)),
-                                        {at(0.5 * W - 0.5 * ps, 0.5 * hh, -0.5 * L - 0.5 * ps),
-                                         at(-0.5 * W + 0.5 * ps, 0.5 * hh, -0.5 * L - 0.5 * ps)},
+        // Two posts under a cap rail that overhangs them; slats hang from the cap down to the
+        // end rail's top edge, flush with the frame's head end.
+        const double ps = rng.uniform(0.05, 0.09), oh = rng.uniform(0.04, 0.08);
+        const double thr = rng.uniform(0.04, 0.07), cap_w = W + 2 * oh, cap_d = ps + 0.02;
+        auto far = [](double a, double c, double gap) { return std::abs(a - c) >= gap * 0.5 * (a + c); };
+        double hp = rng.uniform(0.8, 1.3);  // post height
+        // Posts, slats and cap of clearly different lengths (and slats unlike the bed's).
+        const double y_lo = hl + rh;
+        for (int tries = 0; tries < 12 && !(far(hp, cap_w, 0.2) && far(hp - y_lo, cap_w, 0.2) &&
+                                            far(hp - y_lo, slat_len, 0.2));
+             ++tries)
+            hp = rng.uniform(0.8, 1.3);
+        const auto posts = b.add_copies("headboard_post", head, make_box(Vec3(ps, hp, ps)),
+                                        {at(0.5 * W - 0.5 * ps, 0.5 * hp, -0.5 * L - 0.5 * ps),
+                                         at(-0.5 * W + 0.5 * ps, 0.5 * hp, -0.5 * L - 0.5 * ps)},
                                         pal.wood);
         b.contact(posts, ends[0]);
         b.contact(posts[0], legs[3]), b.contact(posts[1], legs[2]);
+        const int cap = b.add("headboard_cap", head, make_box(Vec3(cap_w, thr, cap_d)),
+                              at(0, hp + 0.5 * thr, -0.5 * L - 0.5 * cap_d), pal.wood);
+        b.contact(posts, cap);
         const double span = W - 2 * ps, dr = rng.uniform(0.5, 1.0) * ps;
-        const double thr = rng.uniform(0.04, 0.07), gap = rng.uniform(0.0, 0.03);
-        const double zr = -0.5 * L - 0.5 * dr;  // slats and rail flush with the frame's head end
-        const int top_rail = b.add("headboard_top_rail", head, make_box(Vec3(span, thr, dr)),
-                                   at(0, hh - 0.5 * thr - gap, zr), pal.wood);
-        b.contact(posts, top_rail);
+        const double zr = -0.5 * L - 0.5 * dr;
         int n = head_parts - 3;
-        const double y_lo = hl, y_hi = hh - thr - gap;  // slats stand on the level of the rails' bottom
+        const double y_hi = hp;
         const double w = rng.uniform(0.04, 0.1);
         while (n > 1 && (span - n * w) / (n + 1) < 0.03) --n;
         const double g = (span - n * w) / (n + 1);
@@ -132,8 +145,8 @@ SynthShape make_bed(ShapeBuilder& b, const Palette& pal, Rng& rng, int index) {
         for (int k = 0; k < n; ++k) where.push_back(at(-0.5 * span + g + 0.5 * w + k * (w + g), 0.5 * (y_lo + y_hi), zr));
         const auto hs = b.add_copies("headboard_slat", head, make_box(Vec3(w, y_hi - y_lo, dr)), where, pal.wood);
         for (int id : hs) {
-            b.contact(id, top_rail);
-            b.contact(id, ends[0]);
+            b.contact(id, cap);
+            b.contact_if_touching(id, ends[0]);  // along the rail's top back edge
         }
     }
     if (foot) {

@@ -103,7 +103,9 @@ SynthShape generate_table(Rng& rng, int index) {
             for (int a : aprons) b.contact(a, top);
             if (drawers > 0) {
                 b.feature("drawers", drawers == 1 ? "one" : "two");
-                const double fw = lenx / drawers;
+                // One drawer sits in the middle of the front between two short aprons (a front
+                // as long as the back apron would pass for a copy of it); two fill the front.
+                const double fw = drawers == 1 ? lenx * rng.uniform(0.4, 0.6) : 0.5 * lenx;
                 const double dd = std::min(rng.uniform(0.3, 0.5), 2.0 * lz - at_ - 0.06);
                 const io::Mesh front = make_box(Vec3(fw, ah, at_));
                 const io::Mesh box = make_box(Vec3(fw - 0.02, ah - 0.01, dd));
@@ -111,7 +113,7 @@ SynthShape generate_table(Rng& rng, int index) {
                 const io::Mesh handle = make_handle(rng, &knob);
                 std::vector<Affine> fa, ba, ha;
                 for (int k = 0; k < drawers; ++k) {
-                    const double x = -0.5 * lenx + fw * (k + 0.5);
+                    const double x = drawers == 1 ? 0.0 : -0.5 * lenx + fw * (k + 0.5);
                     fa.push_back(at(x, ya, lz));
                     ba.push_back(at(x, yt - 0.5 * (ah - 0.01), lz - 0.5 * at_ - 0.5 * dd));
                     ha.push_back(at(x, ya, lz + 0.5 * at_));
@@ -121,14 +123,21 @@ SynthShape generate_table(Rng& rng, int index) {
                 const auto hd = b.add_copies("handle", drawer_path, handle, ha, pal.metal);
                 for (int k = 0; k < drawers; ++k) {
                     const auto ku = static_cast<std::size_t>(k);
-                    b.contact(fr[ku], legs[static_cast<std::size_t>(k == 0 ? 1 : 0)]);
-                    if (drawers == 1) b.contact(fr[ku], legs[0]);
+                    if (drawers == 2) b.contact(fr[ku], legs[static_cast<std::size_t>(k == 0 ? 1 : 0)]);
                     b.contact(fr[ku], top);
                     b.contact(bx[ku], fr[ku]);
                     b.contact(bx[ku], top);
                     b.contact(hd[ku], fr[ku]);
                 }
                 if (drawers == 2) b.contact(fr[0], fr[1]);
+                if (drawers == 1) {
+                    const double pw = 0.5 * (lenx - fw), px = 0.5 * fw + 0.5 * pw;
+                    const auto pieces = b.add_copies("apron", base_path, make_box(Vec3(pw, ah, at_)),
+                                                     {at(px, ya, lz), at(-px, ya, lz)}, pal.wood);
+                    b.contact(pieces[0], legs[0]), b.contact(pieces[1], legs[1]);
+                    b.contact(pieces, fr[0]);
+                    b.contact(pieces, top);
+                }
             }
         }
         if (rng.chance(0.3)) {
