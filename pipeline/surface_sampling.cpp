@@ -2,8 +2,8 @@
 //
 // Cauchy-Crofton: for isotropic random lines, the expected number of intersections with a
 // surface patch is proportional to its area, so the intersection points of lines that meet the
-// part's bounding sphere are uniform over the surface. An isotropic line through a sphere of
-// radius R is a uniform direction plus a uniform point of the disk of radius R orthogonal to it.
+// part's bounding box are uniform over the surface. Such a line is drawn as a uniform point of
+// the box surface and a cosine-weighted inward direction (LineCaster::cast_block).
 #include "pipeline/surface_sampling.h"
 
 #include <embree3/rtcore.h>
@@ -12,6 +12,8 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <mutex>
@@ -153,6 +155,10 @@ public:
             box.extend(mesh.positions.row(i).cast<double>().transpose());
         center_ = box.center();
         radius_ = std::max(0.5 * box.size().norm(), 1e-30);
+        half_ = 0.5 * box.size();
+        // Face pair areas (x, y, z faces), cumulative, for picking the face a line enters by.
+        const double ax = half_.y() * half_.z(), ay = half_.x() * half_.z(), az = half_.x() * half_.y();
+        face_cum_ = {ax, ax + ay, ax + ay + az};
 
         RTCDevice device = scene_.device();
         RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
@@ -190,19 +196,30 @@ public:
         const double r = radius_;
         const double span = 2.0 * r * 1.001;
         for (int line = 0; line < kLinesPerBlock; ++line) {
-            // Uniform direction (Archimedes: z uniform in [-1, 1]), uniform point of the disk.
-            const double z = rng.uniform(-1.0, 1.0);
-            const double phi = rng.uniform(0.0, 2.0 * std::numbers::pi);
-            const double s = std::sqrt(std::max(0.0, 1.0 - z * z));
-            const Eigen::Vector3d d(s * std::cos(phi), s * std::sin(phi), z);
-            const Eigen::Vector3d u =
-                (std::abs(d.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY())
-                    .cross(d)
-                    .normalized();
-            const Eigen::Vector3d v = d.cross(u);
-            const double rho = r * std::sqrt(rng.uniform());
+            // An isotropic line conditioned on meeting the part's bounding box B: its entry
+            // point is uniform over the surface of B and its direction cosine-weighted about
+            // the inward normal there (the invariant line measure is |cos| dA dw). Every line
+            // that meets the part meets B, so hits stay uniform over the part's surface, and
+            // far fewer lines miss than with a bounding sphere (thin parts: legs, rods).
+            const double f = rng.uniform() * face_cum_[2];
+            const int axis = f < face_cum_[0] ? 0 : f < face_cum_[1] ? 1 : 2;
+            const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
+            const double side = rng.uniform() < 0.5 ? -1.0 : 1.0;
+            Eigen::Vector3d x;
+            x[axis] = side * half_[axis];
+            x[a1] = half_[a1] * rng.uniform(-1.0, 1.0);
+            x[a2] = half_[a2] * rng.uniform(-1.0, 1.0);
+            // Malley: a uniform point of the unit disk lifted to the hemisphere.
+            const double rho2 = rng.uniform();
             const double theta = rng.uniform(0.0, 2.0 * std::numbers::pi);
-            const Eigen::Vector3d p = rho * (std::cos(theta) * u + std::sin(theta) * v);
+            const double rho = std::sqrt(rho2);
+            Eigen::Vector3d d;
+            d[axis] = -side * std::sqrt(std::max(0.0, 1.0 - rho2));
+            d[a1] = rho * std::cos(theta);
+            d[a2] = rho * std::sin(theta);
+            // The line's point closest to the centre lies inside the bounding sphere (radius r),
+            // so the segment [origin, origin + span d] covers the line's whole chord of B.
+            const Eigen::Vector3d p = x - d * x.dot(d);
             const Eigen::Vector3d origin = p - d * (0.5 * span);
 
             if (mode == SampleMode::outer) {
@@ -283,6 +300,8 @@ private:
     EmbreeScene scene_;
     Eigen::Vector3d center_;
     double radius_ = 1;
+    Eigen::Vector3d half_ = Eigen::Vector3d::Zero();  // half extents of the bounding box
+    std::array<double, 3> face_cum_{};
 };
 
 std::vector<Sample> area_weighted(const io::Mesh& mesh, const std::vector<double>& cum, int count,
@@ -318,9 +337,18 @@ PartSamples to_part_samples(const std::vector<Sample>& samples, const std::vecto
     return ps;
 }
 
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
 std::vector<Sample> cast_lines(const io::Mesh& mesh, const SampleOptions& options,
-                               std::size_t target) {
+                               std::size_t target, SampleTimings& timings) {
+    const auto t0 = Clock::now();
     const LineCaster caster(mesh);
+    timings.bvh_build_s = seconds_since(t0);
+    const auto t1 = Clock::now();
     const int max_blocks = std::max(1, options.max_lines / kLinesPerBlock);
     std::vector<Sample> samples;
     for (int first = 0; first < max_blocks && samples.size() < target; first += kBlocksPerWave) {
@@ -334,6 +362,7 @@ std::vector<Sample> cast_lines(const io::Mesh& mesh, const SampleOptions& option
         for (const auto& block : blocks) samples.insert(samples.end(), block.begin(), block.end());
     }
     if (samples.size() > target) samples.resize(target);
+    timings.rays_s = seconds_since(t1);
     return samples;
 }
 
@@ -383,15 +412,20 @@ PartSamples sample_part(const io::Part& part, const SampleOptions& options) {
 
         const std::size_t n = static_cast<std::size_t>(options.points);
         const std::size_t target = n * static_cast<std::size_t>(options.oversampling);
-        std::vector<Sample> candidates = cast_lines(mesh, options, target);
+        SampleTimings timings;
+        std::vector<Sample> candidates = cast_lines(mesh, options, target, timings);
         bool fallback = false;
         if (candidates.size() < n) {
             spdlog::debug("part '{}': {} ray hits for {} points, sampling by triangle area",
                           part.name, candidates.size(), n);
+            const auto t = Clock::now();
             candidates = area_weighted(mesh, cum, int(target), options.seed);
+            timings.rays_s += seconds_since(t);
             fallback = true;
         }
+        timings.candidates = candidates.size();
 
+        const auto t_fps = Clock::now();
         std::vector<int> rows;
         if (options.farthest_point) {
             io::MatrixX3f pts(static_cast<Eigen::Index>(candidates.size()), 3);
@@ -403,7 +437,9 @@ PartSamples sample_part(const io::Part& part, const SampleOptions& options) {
             for (std::size_t k = 0; k < n; ++k) rows[k] = int(k);
         }
         PartSamples ps = to_part_samples(candidates, rows);
+        timings.fps_s = seconds_since(t_fps);
         ps.used_fallback = fallback;
+        ps.timings = timings;
         return ps;
     });
 }

@@ -1,4 +1,4 @@
-// Surface sampling of parts: isotropic random lines through each part's bounding sphere, cast
+// Surface sampling of parts: isotropic random lines through each part's bounding box, cast
 // with Embree 3, whose hits are uniformly distributed over the surface area (Cauchy-Crofton),
 // thinned to exactly n points by farthest-point sampling (pipeline/farthest_point_sampling.h).
 //
@@ -7,6 +7,7 @@
 // gathered in block order). docs/geometry.md describes the method and its limits.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -48,12 +49,23 @@ struct SampleOptions {
     bool farthest_point = true;
 };
 
+/// Where the time of sample_part went (wall-clock seconds of each stage of this part; the
+/// stages of one part run one after the other, the line casting itself in parallel). For
+/// benchmarks and logs; never part of any output.
+struct SampleTimings {
+    double bvh_build_s = 0.0;  ///< Embree scene (BVH) build
+    double rays_s = 0.0;       ///< line casting and hit collection (or the fallback sampling)
+    double fps_s = 0.0;        ///< farthest-point sampling (or taking the first n)
+    std::size_t candidates = 0;  ///< candidate points gathered before thinning
+};
+
 /// Samples of one part. Row k of points and normals belong together.
 struct PartSamples {
     io::MatrixX3f points;   ///< n x 3, the part's LOCAL mesh frame (Part::mesh), file units
     io::MatrixX3f normals;  ///< n x 3 unit normals, local frame (see docs/geometry.md for sign)
     /// True when the part got too few ray hits and was sampled by triangle area instead.
     bool used_fallback = false;
+    SampleTimings timings;
 };
 
 /// Samples one part's surface. Normals: in `outer` mode they face the side the line came from

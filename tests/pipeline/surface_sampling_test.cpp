@@ -134,12 +134,14 @@ TEST(SurfaceSampling, SliverFallsBackToAreaSampling) {
     mesh.positions << 0, 0, 0, 1, 0, 0, 0, 1e-6f, 0;
     mesh.triangles.resize(1, 3);
     mesh.triangles << 0, 1, 2;
+    // Lines enter through the sliver's (flat) bounding box, so about every second one hits it:
+    // one block of 1024 lines gives far fewer hits than the 2000 points asked for.
     SampleOptions o;
-    o.points = 100;
-    o.max_lines = 1 << 14;
+    o.points = 2000;
+    o.max_lines = 1024;
     const pipeline::PartSamples s = pipeline::sample_part(test::make_part("sliver", mesh), o);
     EXPECT_TRUE(s.used_fallback);
-    ASSERT_EQ(s.points.rows(), 100);
+    ASSERT_EQ(s.points.rows(), 2000);
     for (Eigen::Index i = 0; i < s.points.rows(); ++i) {
         EXPECT_NEAR(s.points(i, 2), 0.0, 1e-9);
         EXPECT_GE(s.points(i, 0), -1e-6);
