@@ -161,7 +161,7 @@ SynthShape generate_chair(Rng& rng, int index) {
                         rot(Vec3::UnitX(), 0.5 * kPi) * at(0, -0.5 * ww, 0));
         std::vector<Affine> leg_at, wheel_at;
         for (int k = 0; k < n; ++k) {
-            const double a = 2.0 * kPi * k / n;
+            const double a = 0.5 * kPi + 2.0 * kPi * k / n;  // one leg forward: mirror-symmetric
             leg_at.push_back(at_rot_y(0, 0, 0, a) * at(rh + 0.5 * len, yh + 0.5 * lh, 0));
             wheel_at.push_back(at_rot_y(0, 0, 0, a) * at(reach - rw - 0.006, rw, 0));
         }
