@@ -97,10 +97,18 @@ SynthShape make_bed(ShapeBuilder& b, const Palette& pal, Rng& rng, int index) {
     std::vector<Affine> pa;
     if (two_pillows) pa = {at(-0.25 * W, ys + mh + 0.5 * ph, pz), at(0.25 * W, ys + mh + 0.5 * ph, pz)};
     else pa = {at(0, ys + mh + 0.5 * ph, pz)};
-    const auto pillows = b.add_copies("pillow", sleep,
-                                      make_rounded_box(Vec3(pw, ph, pd), rng.uniform(0.04, 0.1), rng.uniform(0.3, 0.45) * ph,
-                                                       rng.integer(2, 4), rng.integer(2, 4)),
-                                      pa, pal.fabric2);
+    // Pillows, or bolsters: capsules lying across the bed (a ring vertex points straight
+    // down, so the bolster touches the mattress along a line).
+    const bool bolster = rng.chance(0.3);
+    b.feature("pillow", bolster ? "bolster" : "pillow");
+    const io::Mesh pillow_mesh =
+        bolster ? transformed(make_capsule(0.5 * ph, pw - ph, segments(rng, 12, 24, 4), 2 * rng.integer(3, 5)),
+                              rot(Vec3::UnitZ(), 0.5 * 3.14159265358979323846))
+                : make_rounded_box(Vec3(pw, ph, pd), rng.uniform(0.04, 0.1), rng.uniform(0.3, 0.45) * ph,
+                                   rng.integer(2, 4), rng.integer(2, 4));
+    if (bolster)
+        for (Affine& a : pa) a.translation().z() = z0 + mb + 0.03 + 0.5 * ph;
+    const auto pillows = b.add_copies(bolster ? "bolster" : "pillow", sleep, pillow_mesh, pa, pal.fabric2);
     b.contact(pillows, mattress);
 
     const double hh = rng.uniform(0.8, 1.3);

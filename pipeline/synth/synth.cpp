@@ -21,7 +21,7 @@
 
 namespace partasm::pipeline::synth {
 
-const char* generator_version() { return "partasm-synth 1.0"; }
+const char* generator_version() { return "partasm-synth 1.1"; }
 
 const char* to_string(Category c) {
     switch (c) {
@@ -73,7 +73,8 @@ const std::vector<VariantAxis>& variant_axes(Category c) {
                                               {"headboard", {"none", "panel", "slatted"}},
                                               {"footboard", {"none", "footboard"}},
                                               {"legs", {"none", "four_legs", "panel"}},
-                                              {"backrest", {"none", "backrest"}}};
+                                              {"backrest", {"none", "backrest"}},
+                                              {"pillow", {"none", "pillow", "bolster"}}};
     switch (c) {
         case Category::chair: return chair;
         case Category::table: return table;
