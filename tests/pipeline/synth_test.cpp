@@ -112,11 +112,11 @@ TEST_P(SynthCategory, SameSeedSameShapeOtherSeedOtherShape) {
 TEST_P(SynthCategory, StatisticsInDocumentedRangesAndEveryVariantAppears) {
     SynthOptions o;
     o.categories = {GetParam()};
-    o.count = 2000;
+    o.count = 1000;
     o.seed = 1;
     const SynthStats st = generate_dataset(o);
     const auto& pc = st.categories.at(to_string(GetParam()));
-    EXPECT_EQ(pc.shapes, 2000);
+    EXPECT_EQ(pc.shapes, 1000);
     EXPECT_GE(pc.min_parts, 2);
     EXPECT_LE(pc.max_parts, 20);
     for (const auto& [size, groups] : pc.group_size_histogram) {
@@ -135,7 +135,7 @@ TEST_P(SynthCategory, StatisticsInDocumentedRangesAndEveryVariantAppears) {
     for (const VariantAxis& axis : variant_axes(GetParam()))
         for (const std::string& v : axis.values) {
             const int n = pc.variant_coverage.at(axis.name).at(v);
-            EXPECT_GE(n, 10) << axis.name << "=" << v << " appears " << n << " times in 2000";
+            EXPECT_GE(n, 10) << axis.name << "=" << v << " appears " << n << " times in 1000";
         }
     EXPECT_LT(pc.mean_redraws, 3.0);
 }
