@@ -27,9 +27,13 @@ namespace partasm::pipeline {
 
 namespace {
 
-constexpr int kLinesPerBlock = 1024;
-// Blocks per wave; fixed (not the thread count) so that the candidate set never depends on it.
-constexpr int kBlocksPerWave = 8;
+constexpr int kLinesPerBlock = 256;
+// Lines are cast in waves of blocks until enough hits are gathered. The first wave has
+// kFirstWave blocks; each later one is sized from the hits per line seen so far (plus 10%), at
+// most kMaxWave blocks, so a part gets little more than the candidates it needs. Wave sizes
+// depend only on hit counts, never on the thread count.
+constexpr int kFirstWave = 4;
+constexpr int kMaxWave = 64;
 
 // ---- Embree RAII -------------------------------------------------------------------------------
 
@@ -351,8 +355,16 @@ std::vector<Sample> cast_lines(const io::Mesh& mesh, const SampleOptions& option
     const auto t1 = Clock::now();
     const int max_blocks = std::max(1, options.max_lines / kLinesPerBlock);
     std::vector<Sample> samples;
-    for (int first = 0; first < max_blocks && samples.size() < target; first += kBlocksPerWave) {
-        const int count = std::min(kBlocksPerWave, max_blocks - first);
+    int wave = kFirstWave;
+    for (int first = 0; first < max_blocks && samples.size() < target; first += wave) {
+        if (first > 0) {
+            // Blocks for the remaining hits at the rate so far; twice the last wave without hits.
+            const double per_block = double(samples.size()) / double(first);
+            const double remaining = double(target - samples.size());
+            wave = per_block > 0 ? int(std::ceil(1.1 * remaining / per_block)) : 2 * wave;
+            wave = std::clamp(wave, 1, kMaxWave);
+        }
+        const int count = std::min(wave, max_blocks - first);
         std::vector<std::vector<Sample>> blocks(static_cast<std::size_t>(count));
         tbb::parallel_for(0, count, [&](int b) {
             blocks[std::size_t(b)].reserve(2 * kLinesPerBlock);

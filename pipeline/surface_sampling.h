@@ -40,7 +40,7 @@ struct SampleOptions {
     std::uint64_t seed = 0;
     /// Candidate hits gathered before farthest-point sampling, as a multiple of `points`.
     int oversampling = 8;
-    /// Most lines cast per part (in blocks of 1024) while gathering candidates. A part that gets
+    /// Most lines cast per part (in blocks of 256) while gathering candidates. A part that gets
     /// fewer than `points` hits from them (a degenerate sliver) falls back to area-weighted
     /// triangle sampling.
     int max_lines = 1 << 20;
