@@ -40,27 +40,36 @@ inline bool beats(float d, std::int32_t i, float best_d, std::int32_t best_i) {
 
 // Splits order[begin, end) at the median of its box's longest axis until at most kBucket
 // remain; appends the leaves in order. Ties in the coordinate go by index (deterministic).
-void split(const io::MatrixX3f& points, std::vector<std::int32_t>& order, std::size_t begin,
-           std::size_t end, std::vector<std::pair<std::size_t, std::size_t>>& leaves) {
+// coords[a] is the array of coordinate a of every point.
+void split(const std::array<std::vector<float>, 3>& coords, std::vector<std::int32_t>& order,
+           std::size_t begin, std::size_t end, std::vector<std::pair<std::size_t, std::size_t>>& leaves) {
     if (end - begin <= kBucket) {
         leaves.emplace_back(begin, end);
         return;
     }
-    Eigen::RowVector3f lo = points.row(order[begin]), hi = lo;
-    for (std::size_t k = begin + 1; k < end; ++k) {
-        lo = lo.cwiseMin(points.row(order[k]));
-        hi = hi.cwiseMax(points.row(order[k]));
+    int axis = 0;
+    float widest = -1.0f;
+    for (int a = 0; a < 3; ++a) {
+        const float* c = coords[std::size_t(a)].data();
+        float lo = c[order[begin]], hi = lo;
+        for (std::size_t k = begin + 1; k < end; ++k) {
+            const float v = c[order[k]];
+            lo = std::min(lo, v);
+            hi = std::max(hi, v);
+        }
+        if (hi - lo > widest) {
+            widest = hi - lo;
+            axis = a;
+        }
     }
-    Eigen::Index axis = 0;
-    (hi - lo).maxCoeff(&axis);
+    const float* c = coords[std::size_t(axis)].data();
     const std::size_t mid = begin + (end - begin) / 2;
     std::nth_element(order.begin() + std::ptrdiff_t(begin), order.begin() + std::ptrdiff_t(mid),
-                     order.begin() + std::ptrdiff_t(end), [&](std::int32_t a, std::int32_t b) {
-                         const float pa = points(a, axis), pb = points(b, axis);
-                         return pa < pb || (pa == pb && a < b);
+                     order.begin() + std::ptrdiff_t(end), [c](std::int32_t a, std::int32_t b) {
+                         return c[a] < c[b] || (c[a] == c[b] && a < b);
                      });
-    split(points, order, begin, mid, leaves);
-    split(points, order, mid, end, leaves);
+    split(coords, order, begin, mid, leaves);
+    split(coords, order, mid, end, leaves);
 }
 
 }  // namespace
@@ -90,8 +99,13 @@ std::vector<int> farthest_point_sampling(const io::MatrixX3f& points, int count)
     // vectors with copies of its first point at distance -1 (never the farthest).
     std::vector<std::int32_t> order(static_cast<std::size_t>(n));
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = std::int32_t(i);
+    std::array<std::vector<float>, 3> coords;
+    for (int a = 0; a < 3; ++a) {
+        coords[std::size_t(a)].resize(order.size());
+        for (Eigen::Index i = 0; i < n; ++i) coords[std::size_t(a)][std::size_t(i)] = points(i, a);
+    }
     std::vector<std::pair<std::size_t, std::size_t>> leaves;
-    split(points, order, 0, order.size(), leaves);
+    split(coords, order, 0, order.size(), leaves);
     std::vector<Bucket> buckets(leaves.size());
     std::vector<float> xs, ys, zs, dist;
     std::vector<std::int32_t> index;
@@ -105,7 +119,7 @@ std::vector<int> farthest_point_sampling(const io::MatrixX3f& points, int count)
             const bool real = first + k < last;
             const std::int32_t i = order[real ? first + k : first];
             for (int a = 0; a < 3; ++a) {
-                const float v = points(i, a);
+                const float v = coords[std::size_t(a)][std::size_t(i)];
                 (a == 0 ? xs : a == 1 ? ys : zs).push_back(v);
                 if (k == 0 || v < bk.lo[std::size_t(a)]) bk.lo[std::size_t(a)] = v;
                 if (k == 0 || v > bk.hi[std::size_t(a)]) bk.hi[std::size_t(a)] = v;
