@@ -5,7 +5,8 @@ part meshes (DIR/parts/NN.obj written by `sampling_bench --write-model DIR`).
 Per part: sample_points_uniformly(points * oversampling) (area-weighted random points), then
 farthest_point_down_sample(points), then get_oriented_bounding_box() as the part frame (the
 reference's frame; partasm's equivalent stage is the CGAL principal-axes fit). Prints the
-median of each figure over --repeat runs as one JSON object.
+median of each figure over --repeat runs as one JSON object: wall-clock seconds, and the
+process CPU seconds of the whole job (robust against other load on the machine).
 
 Usage: open3d_sampling.py DIR [--repeat R] [--points N] [--oversampling K]
 """
@@ -35,6 +36,7 @@ def main():
 
     def once():
         t_sample = t_fps = t_frames = 0.0
+        c0 = time.process_time()
         t0 = time.perf_counter()
         for m in meshes:
             s = time.perf_counter()
@@ -48,11 +50,11 @@ def main():
             t_sample += f - s
             t_fps += g - f
             t_frames += h - g
-        return time.perf_counter() - t0, t_sample, t_fps, t_frames
+        return time.perf_counter() - t0, t_sample, t_fps, t_frames, time.process_time() - c0
 
     once()  # warm-up, as sampling_bench does
     runs = [once() for _ in range(a.repeat)]
-    med = [statistics.median(r[k] for r in runs) for k in range(4)]
+    med = [statistics.median(r[k] for r in runs) for k in range(5)]
     print(json.dumps({
         "tool": f"open3d {o3d.__version__}",
         "parts": len(meshes),
@@ -61,6 +63,7 @@ def main():
         "candidates_per_part": a.points * a.oversampling,
         "repeat": a.repeat,
         "wall_end_to_end_s": med[0],
+        "cpu_end_to_end_s": med[4],
         "sum_sample_points_uniformly_s": med[1],
         "sum_fps_s": med[2],
         "sum_oriented_bounding_box_s": med[3],

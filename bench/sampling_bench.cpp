@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -36,6 +37,13 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) {
     return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// CPU seconds of the whole process, all threads (robust against other load on the machine).
+double process_cpu_s() {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
 double median(std::vector<double> v) {
@@ -75,11 +83,12 @@ struct Args {
 int run(const Args& a) {
     pipeline::set_thread_count(a.threads);
     const io::Scene scene = io::import_scene(a.file);
-    std::vector<double> end_to_end, sampling, frames, bvh, rays, fps;
+    std::vector<double> end_to_end, cpu, sampling, frames, bvh, rays, fps;
     std::size_t candidates = 0;
     // One untimed run first: Embree's device, TBB's pool and the page cache warm up.
     (void)pipeline::sample_parts(scene, a.sample);
     for (int r = 0; r < a.repeat; ++r) {
+        const double c0 = process_cpu_s();
         const auto t0 = Clock::now();
         const std::vector<pipeline::PartSamples> samples = pipeline::sample_parts(scene, a.sample);
         const double t_sampling = seconds_since(t0);
@@ -87,6 +96,7 @@ int run(const Args& a) {
         const std::vector<pipeline::CanonicalFrame> f = pipeline::fit_canonical_frames(scene);
         const double t_frames = seconds_since(t1);
         end_to_end.push_back(seconds_since(t0));
+        cpu.push_back(process_cpu_s() - c0);
         sampling.push_back(t_sampling);
         frames.push_back(t_frames);
         double b = 0, ra = 0, fp = 0;
@@ -116,9 +126,11 @@ int run(const Args& a) {
     j["mode"] = pipeline::to_string(a.sample.mode);
     j["threads"] = pipeline::thread_count();
     j["repeat"] = a.repeat;
-    // Wall-clock medians (s) of the whole object; per-stage figures are summed over parts (with
+    // Wall-clock medians (s) of the whole object (cpu_end_to_end_s: process CPU seconds, all
+    // threads); per-stage figures are summed over parts (with
     // more than one thread, parts run concurrently, so they add up to more than the wall time).
     j["wall_end_to_end_s"] = median(end_to_end);
+    j["cpu_end_to_end_s"] = median(cpu);
     j["wall_sampling_s"] = median(sampling);
     j["wall_frames_s"] = median(frames);
     j["sum_bvh_build_s"] = median(bvh);
