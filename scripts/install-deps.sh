@@ -10,14 +10,14 @@ set -euo pipefail
 
 packages=(
   # toolchain
-  build-essential cmake ninja-build pkg-config git
+  build-essential cmake ninja-build pkg-config git ccache
   # libraries (see docs/architecture.md for which folder may use which)
   libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev
   libassimp-dev libembree-dev libtbb-dev
   libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri
   libtorch-dev libopenblas0-pthread
   libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
-  libhdf5-dev libstb-dev
+  libhdf5-dev libstb-dev libssl-dev
   libopenmpi-dev openmpi-bin
   # tests
   libgtest-dev libgmock-dev libbenchmark-dev
@@ -49,6 +49,6 @@ fi
 
 # The Khronos glTF validator, used by the export tests; pinned in tools/package-lock.json.
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-if [[ -f "$root/tools/package.json" && ! -x "$root/tools/node_modules/.bin/gltf-validator" ]]; then
+if [[ -f "$root/tools/package.json" && ! -f "$root/tools/node_modules/gltf-validator/package.json" ]]; then
   (cd "$root/tools" && npm ci --no-audit --no-fund --loglevel=error)
 fi
