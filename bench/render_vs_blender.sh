@@ -23,8 +23,8 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 pin=(taskset -c "$cpus")
 blender=(blender -b --factory-startup)
-partasm=$build/cli/partasm
-[[ -x $partasm ]] || partasm=$build/partasm
+partasm=$build/partasm
+[[ -x $partasm ]] || partasm=$build/cli/partasm  # older layouts
 
 "$build/bench/render_bench" --write-models "$work" >&2
 

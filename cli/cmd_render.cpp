@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cli/command.h"
+#include "cli/import_options.h"
 #include "io/error.h"
 #include "io/image.h"
 #include "io/import.h"
@@ -23,7 +24,7 @@ struct RenderCommand {
     std::string class_ids;
     std::string background = "white";
     std::string projection = "perspective";
-    std::string split = "node";
+    ImportFlags import;
     int size = 512;
     int width = 0, height = 0;
     int columns = 0;
@@ -58,8 +59,7 @@ int run_render(const RenderCommand& c) {
     options.outline = c.outline;
     if (!c.class_ids.empty()) options.class_ids = parse_class_ids(c.class_ids);
     const std::vector<pipeline::View> views = pipeline::parse_views(c.views);
-    io::ImportOptions import;
-    import.split = io::parse_split_policy(c.split);
+    const io::ImportOptions import = c.import.options();
     pipeline::ContactSheetOptions sheet;
     sheet.columns = c.columns;
     sheet.captions = !c.no_captions;
@@ -128,8 +128,7 @@ PARTASM_COMMAND(
             ->capture_default_str()
             ->check(CLI::NonNegativeNumber);
         app.add_flag("--no-captions", c->no_captions, "Contact sheet without captions");
-        app.add_option("--split", c->split, "How meshes become parts: node, mesh, components")
-            ->capture_default_str();
+        add_import_flags(app, c->import);
         app.add_option("--egl-device", c->egl_device,
                        "EGL device index (eglQueryDevicesEXT); -1 = automatic: a GPU if there is "
                        "one, else Mesa's surfaceless llvmpipe")

@@ -100,6 +100,12 @@ TEST(RenderCli, BadOptionsAndDevicesAreUsageErrors) {
     EXPECT_NE(r.err.find("unknown view 'back'"), std::string::npos) << r.err;
     r = run_partasm("render " + shell_quote((dir / "missing.glb").string()) + " -o " + shell_quote(out));
     EXPECT_EQ(r.exit_code, 2) << r.err;
+    // The import flags every model-reading command shares.
+    r = run_partasm("render " + shell_quote(a) + " -o " + shell_quote(out) + " --split faces");
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    r = run_partasm("render " + shell_quote(a) + " -o " + shell_quote(out) + " --max-triangles 5");
+    EXPECT_EQ(r.exit_code, 2) << r.err;  // the box has 12 triangles
+    EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 TEST(DiffCli, ExitCodesFollowThePsnrTolerance) {
