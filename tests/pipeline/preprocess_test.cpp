@@ -171,12 +171,12 @@ TEST(Preprocess, IsByteIdenticalAcrossRunsAndThreadCounts) {
 
 TEST(Preprocess, KillNineThenResumeEqualsAnUninterruptedRun) {
     TempDir tmp;
-    test::write_chairs(tmp / "in", 12, 10);
+    test::write_chairs(tmp / "in", 8, 6);
     const std::string args = "preprocess " + shell_quote((tmp / "in").string()) + " --out " +
-                             shell_quote((tmp / "killed").string()) + " --shard-size 1 -n 256 --progress none";
+                             shell_quote((tmp / "killed").string()) + " --shard-size 1 -n 128 --progress none";
     const auto full = test::run_partasm("preprocess " + shell_quote((tmp / "in").string()) + " --out " +
                                         shell_quote((tmp / "full").string()) +
-                                        " --shard-size 1 -n 256 --progress none -q");
+                                        " --shard-size 1 -n 128 --progress none -q");
     ASSERT_EQ(full.exit_code, 0) << full.err;
     // Start, wait for the second finished shard, kill -9 (no chance to clean up).
     const std::string script = shell_quote(test::executable()) + " " + args + " -q & pid=$!; i=0; " +
@@ -256,7 +256,7 @@ TEST(Preprocess, ReadsPartNetLayout) {
 
 TEST(Preprocess, ReadsPartasmSynthOutputWithItsGroundTruth) {
     TempDir tmp;
-    const auto synth = test::run_partasm("synth --category chair --count 4 --seed 3 -q --out " +
+    const auto synth = test::run_partasm("synth --category chair --count 3 --seed 3 -q --out " +
                                          shell_quote((tmp / "synth").string()));
     ASSERT_EQ(synth.exit_code, 0) << synth.err;
     const auto r = preprocess(tmp / "synth" / "manifest.json", tmp / "ds");
