@@ -1,0 +1,123 @@
+// Losses, paper III-C, with the conventions of REFERENCE.md (squared distances, means over points
+// and over real parts as in DGL-Net's code).
+#include "model/nn.h"
+
+namespace partasm::model {
+namespace {
+
+torch::Tensor cross(const torch::Tensor& a, const torch::Tensor& b) {
+    const torch::Tensor a0 = a.select(-1, 0), a1 = a.select(-1, 1), a2 = a.select(-1, 2);
+    const torch::Tensor b0 = b.select(-1, 0), b1 = b.select(-1, 1), b2 = b.select(-1, 2);
+    return torch::stack({a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0}, -1);
+}
+
+// Elements of one distance block computed at a time (64 MB of floats).
+constexpr std::int64_t kDistanceBlock = std::int64_t{1} << 24;
+
+torch::Tensor masked_mean(const torch::Tensor& values, const torch::Tensor& valid) {
+    if (!valid.defined()) return values.mean(-1);
+    const torch::Tensor w = valid.to(values.scalar_type());
+    return (values * w).sum(-1) / w.sum(-1).clamp_min(1.0);
+}
+
+}  // namespace
+
+torch::Tensor quaternion_rotate(const torch::Tensor& q, const torch::Tensor& points) {
+    // v' = v + 2w (u x v) + 2 u x (u x v), q = (w, u).
+    const torch::Tensor w = q.narrow(-1, 0, 1).unsqueeze(-2);
+    const torch::Tensor u = q.narrow(-1, 1, 3).unsqueeze(-2);
+    const torch::Tensor uv = cross(u, points);
+    return points + 2.0 * w * uv + 2.0 * cross(u, uv);
+}
+
+torch::Tensor transform_points(const torch::Tensor& poses, const torch::Tensor& points) {
+    return quaternion_rotate(poses.narrow(-1, 3, 4), points) + poses.narrow(-1, 0, 3).unsqueeze(-2);
+}
+
+torch::Tensor identity_poses(torch::IntArrayRef leading, const torch::TensorOptions& options) {
+    std::vector<std::int64_t> sizes(leading.begin(), leading.end());
+    sizes.push_back(7);
+    torch::Tensor p = torch::zeros(sizes, options);
+    p.select(-1, 3).fill_(1.0);
+    return p;
+}
+
+torch::Tensor nearest_indices(const torch::Tensor& a, const torch::Tensor& b, const torch::Tensor& b_valid) {
+    torch::NoGradGuard no_grad;
+    const std::int64_t M = a.size(0), n = a.size(1), m = b.size(1);
+    torch::Tensor out = torch::empty({M, n}, a.options().dtype(torch::kInt64));
+    const torch::Tensor a2 = a.square().sum(-1, true);              // M x n x 1
+    const torch::Tensor b2 = b.square().sum(-1).unsqueeze(1);       // M x 1 x m
+    const torch::Tensor bt = b.transpose(1, 2);                     // M x 3 x m
+    torch::Tensor invalid;
+    if (b_valid.defined()) invalid = b_valid.logical_not().unsqueeze(1);  // M x 1 x m
+    const std::int64_t rows = std::max<std::int64_t>(1, std::min(n, kDistanceBlock / std::max<std::int64_t>(m, 1)));
+    const std::int64_t per_chunk = std::max<std::int64_t>(1, kDistanceBlock / std::max<std::int64_t>(rows * m, 1));
+    for (std::int64_t m0 = 0; m0 < M; m0 += per_chunk) {
+        const std::int64_t m1 = std::min(M, m0 + per_chunk);
+        for (std::int64_t r0 = 0; r0 < n; r0 += rows) {
+            const std::int64_t r1 = std::min(n, r0 + rows);
+            const torch::Tensor ac = a.slice(0, m0, m1).slice(1, r0, r1);
+            // |a|^2 + |b|^2 - 2 a.b, one batched GEMM per block.
+            torch::Tensor d = torch::baddbmm(a2.slice(0, m0, m1).slice(1, r0, r1) + b2.slice(0, m0, m1), ac,
+                                             bt.slice(0, m0, m1), 1.0, -2.0);
+            if (invalid.defined()) d.masked_fill_(invalid.slice(0, m0, m1), std::numeric_limits<float>::infinity());
+            out.slice(0, m0, m1).slice(1, r0, r1).copy_(d.argmin(-1));
+        }
+    }
+    return out;
+}
+
+torch::Tensor chamfer_distance(const torch::Tensor& a, const torch::Tensor& b, const torch::Tensor& a_valid,
+                               const torch::Tensor& b_valid) {
+    const torch::Tensor ab = nearest_indices(a, b, b_valid);  // M x n into b
+    const torch::Tensor ba = nearest_indices(b, a, a_valid);  // M x m into a
+    const torch::Tensor nb = b.gather(1, ab.unsqueeze(-1).expand({-1, -1, 3}));
+    const torch::Tensor na = a.gather(1, ba.unsqueeze(-1).expand({-1, -1, 3}));
+    const torch::Tensor da = (a - nb).square().sum(-1);  // M x n, gradient flows to a and b
+    const torch::Tensor db = (b - na).square().sum(-1);
+    return masked_mean(da, a_valid) + masked_mean(db, b_valid);
+}
+
+LossTerms pose_losses(const torch::Tensor& pred, const torch::Tensor& gt, const torch::Tensor& points,
+                      const torch::Tensor& mask) {
+    const std::int64_t B = pred.size(0), P = pred.size(1), n = points.size(2);
+    LossTerms t;
+    // Translation: |t - t*|^2 per part (paper eq. 3), averaged over real parts.
+    const torch::Tensor dt = (pred.narrow(-1, 0, 3) - gt.narrow(-1, 0, 3)).square().sum(-1);
+    t.translation = masked_mean(dt, mask);
+
+    // Rotation: Chamfer between the part's points under predicted and true rotation (eq. 4);
+    // evaluated on the real parts only, then scattered back.
+    const torch::Tensor rows = mask.reshape({-1}).nonzero().squeeze(1);
+    const torch::Tensor flat_pts = points.reshape({B * P, n, 3}).index_select(0, rows);
+    const torch::Tensor rp = quaternion_rotate(pred.reshape({B * P, 7}).index_select(0, rows).narrow(-1, 3, 4), flat_pts);
+    const torch::Tensor rg = quaternion_rotate(gt.reshape({B * P, 7}).index_select(0, rows).narrow(-1, 3, 4), flat_pts);
+    const torch::Tensor cd = chamfer_distance(rp, rg);
+    const torch::Tensor per_part = torch::zeros({B * P}, cd.options()).index_add(0, rows, cd).reshape({B, P});
+    t.rotation = masked_mean(per_part, mask);
+
+    // Shape: Chamfer between the assembled shapes (eq. 5), real parts' points only.
+    const torch::Tensor sp = transform_points(pred, points).reshape({B, P * n, 3});
+    const torch::Tensor sg = transform_points(gt, points).reshape({B, P * n, 3});
+    const torch::Tensor valid = mask.unsqueeze(-1).expand({B, P, n}).reshape({B, P * n});
+    t.shape = chamfer_distance(sp, sg, valid, valid);
+    return t;
+}
+
+ObjectiveResult min_of_n_objective(const std::vector<torch::Tensor>& layer_poses, const Batch& rep,
+                                   std::int64_t samples, const LossWeights& weights) {
+    torch::Tensor total;
+    for (const torch::Tensor& pred : layer_poses) {
+        // Matching per layer: each refinement step is compared with its own best slot order.
+        const torch::Tensor perm = match_assignment(pred, rep.poses, rep.points, rep.equivalence, rep.mask);
+        const torch::Tensor term = pose_losses(pred, gather_slots(rep.poses, perm), rep.points, rep.mask).total(weights);
+        total = total.defined() ? total + term : term;
+    }
+    const std::int64_t B = rep.size() / samples;
+    // Min-of-N (paper eq. 2): the minimum over noise samples of the loss summed over layers.
+    auto [best, index] = total.reshape({samples, B}).min(0);
+    return {best.mean(), best, index};
+}
+
+}  // namespace partasm::model
