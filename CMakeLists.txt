@@ -34,6 +34,8 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(assimp 5 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# libtorch (model/ only; imported targets must be visible to tests/ and bench/ too)
+find_package(Torch REQUIRED)
 
 include(partasm_helpers)
 

@@ -1,12 +1,13 @@
 #include "cli/runtime.h"
 
+#include "model/train.h"
 #include "pipeline/parallel.h"
 
 namespace partasm::cli {
 
 void apply_runtime(const GlobalOptions& global) {
-    // Thread pools register here as their libraries land (TBB in pipeline/, libtorch in model/).
-    pipeline::set_thread_count(global.threads);
+    pipeline::set_thread_count(global.threads);  // TBB (geometry stages)
+    model::set_thread_count(global.threads);     // libtorch intra-op threads (training, inference)
 }
 
 }  // namespace partasm::cli

@@ -72,14 +72,30 @@ Batch make_batch(const std::vector<const io::ShapeRecord*>& records, int points,
     return b;
 }
 
-NetInput make_input(const Batch& batch, const ModelConfig& config, const torch::Tensor& noise) {
+NetInput make_input(const Batch& batch, const ModelConfig& config, const torch::Tensor& noise,
+                    std::int64_t samples) {
     NetInput in;
     in.points = batch.points;
     in.mask = batch.mask;
+    in.samples = samples;
     in.encoding = instance_encoding(batch.slots, batch.equivalence, batch.mask, config.encoding, config.max_parts);
-    in.noise = noise.defined() ? noise
-                               : torch::zeros({batch.size(), batch.slot_count(), 0}, batch.points.options());
+    if (noise.defined()) {
+        in.noise = noise;
+    } else {
+        PARTASM_ASSERT(samples == 1 || config.noise_dim == 0, "make_input: several samples need noise");
+        in.noise = torch::zeros({samples * batch.size(), batch.slot_count(), config.noise_dim}, batch.points.options());
+    }
+    PARTASM_ASSERT(in.noise.size(0) == samples * batch.size() && in.noise.size(1) == batch.slot_count() &&
+                       in.noise.size(2) == config.noise_dim,
+                   "make_input: noise must be (S * B) x P x noise_dim");
     return in;
+}
+
+torch::Tensor repeat_samples(const torch::Tensor& t, std::int64_t samples) {
+    if (samples == 1) return t;
+    std::vector<std::int64_t> r(t.dim(), 1);
+    r[0] = samples;
+    return t.repeat(r);
 }
 
 }  // namespace partasm::model

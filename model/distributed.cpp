@@ -2,20 +2,25 @@
 // with USE_C10D_GLOO; its headers need libgloo-dev).
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
+#if PARTASM_HAVE_GLOO
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
+#endif
 
 #include <chrono>
 #include <cstdlib>
 
 #include "io/error.h"
 #include "model/nn.h"
+#include "model/train.h"
 
 namespace partasm::model {
 
 struct DistributedContext::Impl {
+#if PARTASM_HAVE_GLOO
     c10::intrusive_ptr<c10d::Store> store;
     c10::intrusive_ptr<c10d::ProcessGroupGloo> group;
+#endif
 };
 
 namespace {
@@ -43,12 +48,24 @@ int env_int(const char* name, int fallback, int lo, int hi) {
 
 DistributedContext::~DistributedContext() = default;
 
+bool distributed_available() {
+#if PARTASM_HAVE_GLOO
+    return true;
+#else
+    return false;
+#endif
+}
+
 std::unique_ptr<DistributedContext> DistributedContext::from_env() {
     std::unique_ptr<DistributedContext> ctx(new DistributedContext());
     ctx->world_ = env_int("WORLD_SIZE", 1, 1, 65536);
     if (ctx->world_ == 1) return ctx;
     ctx->rank_ = env_int("RANK", -1, 0, ctx->world_ - 1);
     if (ctx->rank_ < 0) throw Error(ErrorKind::usage, "environment: WORLD_SIZE > 1 needs RANK");
+#if !PARTASM_HAVE_GLOO
+    throw Error(ErrorKind::usage, fmt::format("WORLD_SIZE={}: this partasm was built without gloo (libgloo-dev), "
+                                              "so distributed training is unavailable", ctx->world_));
+#else
     const std::string addr = env_or("MASTER_ADDR", "127.0.0.1");
     const int port = env_int("MASTER_PORT", 29500, 1, 65535);
     try {
@@ -78,8 +95,10 @@ std::unique_ptr<DistributedContext> DistributedContext::from_env() {
     }
     spdlog::info("distributed: rank {} of {} via {}:{} (gloo)", ctx->rank_, ctx->world_, addr, port);
     return ctx;
+#endif
 }
 
+#if PARTASM_HAVE_GLOO
 namespace {
 
 // Gloo works on contiguous CPU tensors: flatten everything into one buffer (one collective per
@@ -101,24 +120,31 @@ void unflatten_into(const torch::Tensor& buffer, std::vector<torch::Tensor>& ten
 }
 
 }  // namespace
+#endif
 
 void DistributedContext::all_reduce_sum(std::vector<torch::Tensor>& tensors) {
     if (world_ == 1 || tensors.empty()) return;
+#if PARTASM_HAVE_GLOO
     std::vector<at::Tensor> buf = {flatten_cpu(tensors)};
     impl_->group->allreduce(buf)->wait();
     unflatten_into(buf[0], tensors);
+#endif
 }
 
 void DistributedContext::broadcast_from_root(std::vector<torch::Tensor>& tensors) {
     if (world_ == 1 || tensors.empty()) return;
+#if PARTASM_HAVE_GLOO
     std::vector<at::Tensor> buf = {flatten_cpu(tensors)};
     impl_->group->broadcast(buf)->wait();
     unflatten_into(buf[0], tensors);
+#endif
 }
 
 void DistributedContext::barrier() {
     if (world_ == 1) return;
+#if PARTASM_HAVE_GLOO
     impl_->group->barrier()->wait();
+#endif
 }
 
 }  // namespace partasm::model

@@ -11,6 +11,7 @@
 #include <torch/torch.h>
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <memory>
 #include <vector>
 
@@ -93,15 +94,21 @@ struct PosePredictorImpl : torch::nn::Module {
 };
 TORCH_MODULE(PosePredictor);
 
-/// What every assembly network reads.
+/// What every assembly network reads. The part features do not depend on the noise, so they are
+/// computed once per shape and repeated for the S noise samples (rows sample-major: row s * B + b
+/// is shape b under sample s, as Batch::repeat).
 struct NetInput {
-    torch::Tensor points;    ///< B x P x n x 3
-    torch::Tensor mask;      ///< B x P bool (true = real)
-    torch::Tensor encoding;  ///< B x P x E (E = config.encoding_dim(); may be B x P x 0)
-    torch::Tensor noise;     ///< B x P x noise_dim (may be B x P x 0)
+    torch::Tensor points;      ///< B x P x n x 3
+    torch::Tensor mask;        ///< B x P bool (true = real)
+    torch::Tensor encoding;    ///< B x P x E (E = config.encoding_dim(); may be B x P x 0)
+    torch::Tensor noise;       ///< (S * B) x P x noise_dim (may be (S * B) x P x 0)
+    std::int64_t samples = 1;  ///< S
 };
 
-/// Base of the assembly networks (transformer, B-Global): forward gives one B x P x 7 pose
+/// Repeats a B x ... tensor S times along dim 0, sample-major (Batch::repeat's order).
+torch::Tensor repeat_samples(const torch::Tensor& t, std::int64_t samples);
+
+/// Base of the assembly networks (transformer, B-Global): forward gives one (S * B) x P x 7 pose
 /// tensor per refinement layer, the last one being the final prediction.
 struct AssemblyNetImpl : torch::nn::Module {
     explicit AssemblyNetImpl(const ModelConfig& config) : config(config) {}
@@ -148,13 +155,15 @@ std::shared_ptr<AssemblyNetImpl> make_network(const ModelConfig& config);
 struct InprocessDecoderImpl : torch::nn::Module {
     explicit InprocessDecoderImpl(const ModelConfig& config);
     /// query_features B x Q x d_model (PointNet features of the parts to place), query_mask B x Q,
-    /// query_encoding B x Q x E, noise B x Q x noise_dim, memory B x M x d_model, memory_mask B x M.
-    /// Returns decoder_layers pose tensors B x Q x 7.
+    /// query_encoding B x Q x E, noise B x Q x noise_dim, memory B x M x d_model (encoder
+    /// features of the placed parts), memory_poses B x M x 7 (their known poses, embedded and
+    /// added to the memory), memory_mask B x M. Returns decoder_layers pose tensors B x Q x 7.
     std::vector<torch::Tensor> forward(const torch::Tensor& query_features, const torch::Tensor& query_mask,
                                        const torch::Tensor& query_encoding, const torch::Tensor& noise,
-                                       const torch::Tensor& memory, const torch::Tensor& memory_mask);
+                                       const torch::Tensor& memory, const torch::Tensor& memory_poses,
+                                       const torch::Tensor& memory_mask);
     ModelConfig config;
-    torch::nn::Linear input_proj{nullptr};
+    torch::nn::Linear input_proj{nullptr}, memory_pose_proj{nullptr};
     torch::nn::ModuleList layer_proj, layers;
     PosePredictor predictor{nullptr};
 };
@@ -179,9 +188,11 @@ struct LossTerms {
 };
 
 /// Loss terms of predicted poses against ground truth (B x P x 7 each), points B x P x n x 3,
-/// mask B x P. Points of padded slots never contribute.
+/// mask B x P. Points of padded slots never contribute. The shape Chamfer uses the first
+/// `shape_points` points of every part (0 = all n): it costs O((P n)^2) per shape, the part-wise
+/// terms only O(P n^2).
 LossTerms pose_losses(const torch::Tensor& pred, const torch::Tensor& gt, const torch::Tensor& points,
-                      const torch::Tensor& mask);
+                      const torch::Tensor& mask, std::int64_t shape_points = 0);
 
 /// Matching of predictions to ground-truth slots inside each equivalence class of >= 2 real
 /// parts (REFERENCE.md "Training"): Hungarian assignment on the Chamfer distance between part i
@@ -202,8 +213,15 @@ struct ObjectiveResult {
     torch::Tensor per_shape;    ///< B, the minimum over samples
     torch::Tensor best_sample;  ///< B int64
 };
+struct ObjectiveOptions {
+    LossWeights weights;
+    int match_points = 100;        ///< points per part in the matching cost
+    std::int64_t shape_points = 0; ///< points per part in the shape Chamfer (0 = all)
+};
+/// `repeated` is the batch repeated `samples` times (Batch::repeat); its mask may differ from the
+/// network's input mask (PartDrop: dropped parts are neither seen nor supervised).
 ObjectiveResult min_of_n_objective(const std::vector<torch::Tensor>& layer_poses, const Batch& repeated,
-                                   std::int64_t samples, const LossWeights& weights);
+                                   std::int64_t samples, const ObjectiveOptions& options);
 
 // ---- metrics (REFERENCE.md "Metrics") -----------------------------------------------------------
 
@@ -217,12 +235,18 @@ struct ShapeMetrics {
     torch::Tensor contacts;         ///< B int64
 };
 ShapeMetrics shape_metrics(const torch::Tensor& pred, const Batch& batch, double pa_threshold = 0.01,
-                           double ca_threshold = 0.01);
+                           double ca_threshold = 0.01, int match_points = 100);
+/// B x P x 7 float tensor of per-shape pose matrices (padded with identity up to P rows).
+torch::Tensor poses_tensor(const std::vector<io::PoseMatrix>& poses, std::int64_t P);
+/// Row b of a B x P x 7 tensor as a parts x 7 PoseMatrix.
+io::PoseMatrix pose_matrix(const torch::Tensor& poses, std::int64_t b, std::int64_t parts);
 
 // ---- helpers ------------------------------------------------------------------------------------
 
-/// Network input for a batch: encoding from config, noise from `generator` (B x P x noise_dim).
-NetInput make_input(const Batch& batch, const ModelConfig& config, const torch::Tensor& noise);
+/// Network input for a batch: encoding from config; noise (S * B) x P x noise_dim, or undefined
+/// for no noise (then samples must be 1 or noise_dim 0).
+NetInput make_input(const Batch& batch, const ModelConfig& config, const torch::Tensor& noise,
+                    std::int64_t samples = 1);
 
 
 // ---- distributed data parallel (distributed.cpp) -----------------------------------------------

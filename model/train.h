@@ -39,6 +39,9 @@ struct TrainOptions {
     double weight_rotation = 10.0;       ///< lambda_r
     double weight_shape = 1.0;           ///< lambda_s
     int match_points = 100;              ///< points per part in the Hungarian matching cost
+    int shape_loss_points = 0;           ///< points per part in the shape Chamfer loss (0 = all)
+    int val_shapes = 256;                ///< validation shapes used (first of the val split; 0 = all)
+    int val_every = 1;                   ///< validate every this many epochs
     std::int64_t seed = 0;               ///< weights, shuffling, noise
     double checkpoint_minutes = 5.0;     ///< checkpoint interval (also at the end and on stop)
     std::int64_t max_steps = 0;          ///< stop (with a checkpoint) after this step; 0 = no limit
@@ -82,6 +85,9 @@ struct TrainSummary {
 /// out/model.safetensors. Throws Error(usage) for bad options or an existing run without
 /// --resume, Error(input/format) for the dataset, Error(model) for a checkpoint that does not fit.
 TrainSummary train(const TrainOptions& options);
+
+/// Whether this build can train with several processes (c10d gloo compiled in).
+bool distributed_available();
 
 /// Sets libtorch's intra-op thread count (0 = leave libtorch's default). Called from
 /// cli/runtime.cpp with --threads.

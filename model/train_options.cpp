@@ -1,6 +1,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <type_traits>
 
 #include "io/error.h"
 #include "model/train.h"
@@ -39,6 +40,9 @@ std::vector<OptionSpec> train_option_specs(TrainOptions& o) {
         {"weight_rotation", "lambda_r", &o.weight_rotation},
         {"weight_shape", "lambda_s", &o.weight_shape},
         {"match_points", "points per part in the matching cost", &o.match_points},
+        {"shape_loss_points", "points per part in the shape Chamfer loss (0 = all)", &o.shape_loss_points},
+        {"val_shapes", "validation shapes per pass (0 = the whole val split)", &o.val_shapes},
+        {"val_every", "validate every this many epochs", &o.val_every},
         {"seed", "random seed (weights, shuffling, noise)", &o.seed},
         {"checkpoint_minutes", "minutes between checkpoints", &o.checkpoint_minutes},
         {"max_steps", "stop with a checkpoint after this many steps (0 = no limit)", &o.max_steps},
@@ -111,6 +115,9 @@ void validate_train_options(const TrainOptions& o) {
     need(o.val_samples >= 1, "val-samples", "must be >= 1");
     need(o.part_drop >= 0 && o.part_drop < 1, "part-drop", "must be in [0, 1)");
     need(o.match_points >= 1, "match-points", "must be >= 1");
+    need(o.shape_loss_points >= 0, "shape-loss-points", "must be >= 0");
+    need(o.val_shapes >= 0, "val-shapes", "must be >= 0");
+    need(o.val_every >= 1, "val-every", "must be >= 1");
     need(o.checkpoint_minutes > 0, "checkpoint-minutes", "must be > 0");
     need(o.max_steps >= 0, "max-steps", "must be >= 0");
     need(o.max_shapes >= 0, "max-shapes", "must be >= 0");

@@ -15,7 +15,7 @@ packages=(
   libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev
   libassimp-dev libembree-dev libtbb-dev
   libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri
-  libtorch-dev libopenblas0-pthread
+  libtorch-dev libopenblas0-pthread libgloo-dev  # libgloo-dev: headers of c10d ProcessGroupGloo (model/distributed.cpp)
   libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libhdf5-dev libstb-dev
   libopenmpi-dev openmpi-bin

@@ -40,5 +40,5 @@ endfunction()
 
 partasm_test_folder(io partasm::io)
 partasm_test_folder(pipeline partasm::pipeline)
-partasm_test_folder(model partasm::model)
+partasm_test_folder(model partasm_model_torch)
 partasm_test_folder(cli partasm::io)

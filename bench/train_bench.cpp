@@ -1,0 +1,86 @@
+// Training-step throughput of partasm's C++ trainer pieces (model/nn.h), on the same synthetic
+// batch as bench/train_throughput.py (its Python PyTorch twin). scripts/bench-train.sh runs both.
+//
+// Usage: train_bench --threads 2 --batch 8 --parts 10 --points 256 --layers 6 --d-model 256
+//                    --samples 5 --steps 5 --warmup 1
+// Prints one JSON line: {"impl": "cpp", "shapes_per_s": ..., ...}.
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "model/nn.h"
+
+using namespace partasm::model;
+
+int main(int argc, char** argv) {
+    std::map<std::string, int> a = {{"threads", 2},    {"batch", 8},       {"parts", 10},   {"points", 256},
+                                    {"layers", 6},     {"d-model", 256},   {"heads", 8},    {"ff-dim", 512},
+                                    {"noise-dim", 64}, {"max-parts", 20},  {"samples", 5},  {"shape-points", 0},
+                                    {"steps", 5},      {"warmup", 1}};
+    for (int i = 1; i + 1 < argc; i += 2) {
+        const std::string k = std::string(argv[i]).substr(2);
+        if (!a.count(k)) {
+            std::fprintf(stderr, "unknown option %s\n", argv[i]);
+            return 1;
+        }
+        a[k] = std::atoi(argv[i + 1]);
+    }
+    torch::set_num_threads(a["threads"]);
+    torch::manual_seed(0);
+    ModelConfig c;
+    c.layers = a["layers"];
+    c.d_model = a["d-model"];
+    c.heads = a["heads"];
+    c.ff_dim = a["ff-dim"];
+    c.points = a["points"];
+    c.noise_dim = a["noise-dim"];
+    c.max_parts = a["max-parts"];
+    auto net = make_network(c);
+    net->train();
+    // Same AdamW as the trainer's (model/train.cpp) is arithmetic-equal to torch's; torch's is used here.
+    torch::optim::AdamW opt(net->parameters(), torch::optim::AdamWOptions(1.5e-4).weight_decay(1e-4));
+
+    // The batch of train_throughput.py's make_batch: parts 0,1 and 2,3 equivalent, half the shapes
+    // with two padded slots.
+    const std::int64_t B = a["batch"], P = a["parts"], n = a["points"], S = a["samples"];
+    Batch b;
+    b.points = torch::rand({B, P, n, 3}) - 0.5;
+    b.poses = torch::cat({torch::rand({B, P, 3}) - 0.5, torch::nn::functional::normalize(
+                                                            torch::randn({B, P, 4}),
+                                                            torch::nn::functional::NormalizeFuncOptions().dim(-1))},
+                         -1);
+    b.equivalence = torch::arange(P, torch::kInt64).repeat({B, 1});
+    b.equivalence.select(1, 1).fill_(0);
+    b.equivalence.select(1, 3).fill_(2);
+    b.mask = torch::ones({B, P}, torch::kBool);
+    b.mask.slice(0, B / 2).slice(1, P - 2).fill_(false);
+    b.equivalence.masked_fill_(b.mask.logical_not(), -1);
+    b.slots = torch::arange(P, torch::kInt64).repeat({B, 1});
+    b.contacts = torch::zeros({B, P, P, 4});
+    const Batch rep = b.repeat(S);
+    ObjectiveOptions o;
+    o.shape_points = a["shape-points"];
+
+    double total = 0.0, last_loss = 0.0;
+    for (int step = 0; step < a["warmup"] + a["steps"]; ++step) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const torch::Tensor noise = torch::randn({S * B, P, c.noise_dim});
+        opt.zero_grad();
+        const auto layers = net->forward(make_input(b, c, noise, S));
+        const torch::Tensor loss = min_of_n_objective(layers, rep, S, o).loss;
+        loss.backward();
+        torch::nn::utils::clip_grad_norm_(net->parameters(), 1.0);
+        opt.step();
+        last_loss = loss.item<double>();
+        if (step >= a["warmup"]) total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+    const double mean = total / a["steps"];
+    nlohmann::json j = {{"impl", "cpp"},       {"threads", a["threads"]}, {"batch", B},        {"parts", P},
+                        {"points", n},         {"layers", c.layers},      {"d_model", c.d_model}, {"samples", S},
+                        {"step_s", mean},      {"shapes_per_s", B / mean}, {"loss", last_loss}};
+    std::printf("%s\n", j.dump().c_str());
+    return 0;
+}

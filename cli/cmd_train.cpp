@@ -1,0 +1,112 @@
+// partasm train --data DATASET --out RUN [--config cfg.json] [--resume] [--<option> VALUE ...]
+// Every training option comes from model::train_option_specs(): the flag --d-model and the config
+// key d_model are the same option. Precedence: defaults < --config file < flags.
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "cli/command.h"
+#include "io/atomic_file.h"
+#include "io/error.h"
+#include "model/train.h"
+
+namespace partasm::cli {
+namespace {
+
+struct TrainArgs {
+    model::TrainOptions options;
+    std::string config;
+    std::map<std::string, std::string> raw;  ///< option name -> value text as given
+    std::map<std::string, CLI::Option*> flags;
+};
+
+std::string kebab(std::string s) {
+    for (char& c : s)
+        if (c == '_') c = '-';
+    return s;
+}
+
+std::string default_text(const model::OptionSpec& s) {
+    return std::visit(
+        [](auto* p) -> std::string {
+            using T = std::remove_pointer_t<decltype(p)>;
+            if constexpr (std::is_same_v<T, model::Architecture> || std::is_same_v<T, model::EncodingMode>)
+                return model::to_string(*p);
+            else if constexpr (std::is_same_v<T, std::string>)
+                return *p;
+            else if constexpr (std::is_same_v<T, double>)
+                return fmt::format("{:g}", *p);
+            else
+                return std::to_string(*p);
+        },
+        s.target);
+}
+
+// The given flags as a JSON config object (typed like the option table).
+nlohmann::json flags_json(TrainArgs& a) {
+    nlohmann::json j = nlohmann::json::object();
+    for (const model::OptionSpec& s : model::train_option_specs(a.options)) {
+        auto f = a.flags.find(s.name);
+        if (f == a.flags.end() || f->second->count() == 0) continue;
+        const std::string& text = a.raw[s.name];
+        std::visit(
+            [&](auto* p) {
+                using T = std::remove_pointer_t<decltype(p)>;
+                try {
+                    std::size_t used = 0;
+                    if constexpr (std::is_same_v<T, double>) {
+                        j[s.name] = std::stod(text, &used);
+                    } else if constexpr (std::is_same_v<T, int> || std::is_same_v<T, std::int64_t>) {
+                        j[s.name] = static_cast<std::int64_t>(std::stoll(text, &used));
+                    } else {
+                        j[s.name] = text;
+                        used = text.size();
+                    }
+                    if (used != text.size()) throw std::invalid_argument(text);
+                } catch (const std::logic_error&) {
+                    throw Error(ErrorKind::usage, fmt::format("--{} '{}': not a valid value", kebab(s.name), text));
+                }
+            },
+            s.target);
+    }
+    return j;
+}
+
+PARTASM_COMMAND(
+    "train", "Train the assembly network on a preprocessed dataset (docs/model.md)", 60,
+    [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
+        auto a = std::make_shared<TrainArgs>();
+        app.add_option("--data", a->options.data, "Preprocessed dataset folder (partasm preprocess)")->required();
+        app.add_option("--out", a->options.out, "Run folder: metrics.jsonl, checkpoint, model.json/.safetensors")
+            ->required();
+        app.add_option("--config", a->config, "JSON object of training options (keys as the flags, snake_case)");
+        app.add_flag("--resume", a->options.resume, "Continue the run in --out from its checkpoint");
+        for (const model::OptionSpec& s : model::train_option_specs(a->options)) {
+            CLI::Option* opt = app.add_option("--" + kebab(s.name), a->raw[s.name], s.help);
+            opt->default_str(default_text(s));
+            a->flags[s.name] = opt;
+        }
+        return [a] {
+            model::TrainOptions& o = a->options;
+            if (!a->config.empty()) {
+                const nlohmann::json cfg = nlohmann::json::parse(io::read_file(a->config), nullptr, false);
+                if (cfg.is_discarded())
+                    throw Error(ErrorKind::usage, fmt::format("--config {}: not valid JSON", a->config));
+                with_context(a->config, [&] { model::apply_train_config(o, cfg); });
+            }
+            model::apply_train_config(o, flags_json(*a));
+            const model::TrainSummary s = model::train(o);
+            spdlog::info("{} steps, {} epochs{}; last loss {:.5f}{}", s.steps, s.epochs_done,
+                         s.stopped_early ? " (stopped before the last epoch)" : "", s.last_loss,
+                         s.val_pa >= 0 ? fmt::format("; val SCD {:.5f} PA {:.2f}% CA {:.2f}%", s.val_scd,
+                                                     100 * s.val_pa, 100 * s.val_ca)
+                                       : std::string());
+            spdlog::info("model: {}/model.json", o.out);
+            return 0;
+        };
+    });
+
+}  // namespace
+}  // namespace partasm::cli

@@ -1,0 +1,99 @@
+// Small synthetic shapes and datasets for the model tests (no torch in this header).
+#pragma once
+
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "io/dataset.h"
+#include "io/shape_record.h"
+
+namespace partasm::test {
+
+/// Points on the surface of an axis-aligned box of full extents `size`, centred at 0.
+inline io::PointMatrix box_points(const Eigen::Vector3f& size, int n, std::mt19937& rng) {
+    std::uniform_real_distribution<float> u(-0.5f, 0.5f);
+    std::uniform_int_distribution<int> face(0, 5);
+    io::PointMatrix p(n, 3);
+    for (int i = 0; i < n; ++i) {
+        Eigen::Vector3f x(u(rng), u(rng), u(rng));
+        const int f = face(rng);
+        x[f / 2] = (f % 2) ? 0.5f : -0.5f;
+        p.row(i) = x.cwiseProduct(size).transpose();
+    }
+    return p;
+}
+
+/// A shape of `parts` box parts with distinct sizes, except that parts 0 and 1 are identical
+/// (one equivalence class) when `twins`; random poses (translation in [-0.6, 0.6]^3, random
+/// rotation); contacts between consecutive parts.
+inline io::ShapeRecord make_shape(const std::string& id, int parts, int points, unsigned seed, bool twins = true,
+                                  const std::string& split = "train") {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> size(0.15f, 0.8f), pos(-0.6f, 0.6f), unit(-1.0f, 1.0f);
+    io::ShapeRecord r;
+    r.shape_id = id;
+    r.category = "test";
+    r.split = split;
+    r.poses = io::PoseMatrix::Zero(parts, 7);
+    r.contacts = io::ContactMatrix::Zero(parts * parts, 4);
+    Eigen::Vector3f twin_size(size(rng), size(rng), size(rng));
+    std::int32_t next_class = 0;
+    for (int i = 0; i < parts; ++i) {
+        r.part_names.push_back("p" + std::to_string(i));
+        r.part_labels.push_back("");
+        const bool twin = twins && i < 2;
+        const Eigen::Vector3f s = twin ? twin_size : Eigen::Vector3f(size(rng), size(rng), size(rng));
+        // Equivalent parts share one point sample, as copies of one mesh sampled alike would.
+        r.points.push_back(twin && i == 1 ? r.points[0] : box_points(s, points, rng));
+        r.equivalence.push_back(twin && i == 1 ? 0 : next_class++);
+        Eigen::Quaternionf q(unit(rng), unit(rng), unit(rng), unit(rng));
+        q.normalize();
+        if (q.w() < 0) q.coeffs() *= -1.0f;
+        r.poses.row(i) << pos(rng), pos(rng), pos(rng), q.w(), q.x(), q.y(), q.z();
+    }
+    // Consecutive parts touch at the midpoint X of their centres: c_ij = T_i^-1(X), so that the
+    // ground-truth poses bring both contact points together.
+    auto to_part = [&](int i, const Eigen::Vector3f& x) -> Eigen::Vector3f {
+        const Eigen::Quaternionf q(r.poses(i, 3), r.poses(i, 4), r.poses(i, 5), r.poses(i, 6));
+        return q.conjugate() * (x - Eigen::Vector3f(r.poses(i, 0), r.poses(i, 1), r.poses(i, 2)));
+    };
+    for (int i = 0; i + 1 < parts; ++i) {
+        const Eigen::Vector3f x = 0.5f * (r.poses.row(i).head<3>() + r.poses.row(i + 1).head<3>()).transpose();
+        const Eigen::Vector3f a = to_part(i, x), b = to_part(i + 1, x);
+        r.contacts.row(r.contact_row(i, i + 1)) << 1.0f, a.x(), a.y(), a.z();
+        r.contacts.row(r.contact_row(i + 1, i)) << 1.0f, b.x(), b.y(), b.z();
+    }
+    return r;
+}
+
+/// Writes the records as a one-shard HDF5 dataset under `dir` (manifest.json + shard-00000.h5).
+inline void write_dataset(const std::filesystem::path& dir, const std::vector<io::ShapeRecord>& records) {
+    std::filesystem::create_directories(dir);
+    const std::string shard = io::shard_name(0, io::DatasetFormat::hdf5);
+    io::write_hdf5_shard((dir / shard).string(), records, 0);
+    io::Manifest m;
+    io::ManifestShard s;
+    s.index = 0;
+    s.name = shard;
+    s.files = {shard};
+    s.shape_count = records.size();
+    s.sha256 = io::sha256_files({(dir / shard).string()});
+    m.shards.push_back(s);
+    for (std::size_t i = 0; i < records.size(); ++i) {
+        io::ManifestShape sh;
+        sh.id = records[i].shape_id;
+        sh.category = records[i].category;
+        sh.split = records[i].split;
+        sh.shard = 0;
+        sh.slot = i;
+        sh.part_count = records[i].part_count();
+        m.shapes.push_back(sh);
+    }
+    m.input_count = records.size();
+    io::write_manifest((dir / "manifest.json").string(), m);
+}
+
+}  // namespace partasm::test
