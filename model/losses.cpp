@@ -6,7 +6,7 @@
 namespace partasm::model {
 namespace {
 
-torch::Tensor cross(const torch::Tensor& a, const torch::Tensor& b) {
+torch::Tensor cross3(const torch::Tensor& a, const torch::Tensor& b) {
     const torch::Tensor a0 = a.select(-1, 0), a1 = a.select(-1, 1), a2 = a.select(-1, 2);
     const torch::Tensor b0 = b.select(-1, 0), b1 = b.select(-1, 1), b2 = b.select(-1, 2);
     return torch::stack({a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0}, -1);
@@ -27,8 +27,8 @@ torch::Tensor quaternion_rotate(const torch::Tensor& q, const torch::Tensor& poi
     // v' = v + 2w (u x v) + 2 u x (u x v), q = (w, u).
     const torch::Tensor w = q.narrow(-1, 0, 1).unsqueeze(-2);
     const torch::Tensor u = q.narrow(-1, 1, 3).unsqueeze(-2);
-    const torch::Tensor uv = cross(u, points);
-    return points + 2.0 * w * uv + 2.0 * cross(u, uv);
+    const torch::Tensor uv = cross3(u, points);
+    return points + 2.0 * w * uv + 2.0 * cross3(u, uv);
 }
 
 torch::Tensor transform_points(const torch::Tensor& poses, const torch::Tensor& points) {

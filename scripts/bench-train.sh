@@ -8,4 +8,5 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 args=(--threads 2 --batch 8 --parts 10 --points 256 --layers 6 --d-model 256 --samples 5 --steps 5 --warmup 1 "$@")
 export OMP_NUM_THREADS=2
 "$root/build/bench/train_bench" "${args[@]}"
-python3 "$root/bench/train_throughput.py" "${args[@]}"
+# Debian python3-torch lives under /usr/bin/python3 (not a pyenv python that may shadow it).
+/usr/bin/python3 "$root/bench/train_throughput.py" "${args[@]}"

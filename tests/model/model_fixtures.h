@@ -12,25 +12,24 @@
 
 namespace partasm::test {
 
-/// Points on the surface of an axis-aligned box of full extents `size`, centred at 0.
+/// Random points inside an axis-aligned box of full extents `size`, centred at 0 (an
+/// asymmetric cloud: its rotation Chamfer has one clear minimum).
 inline io::PointMatrix box_points(const Eigen::Vector3f& size, int n, std::mt19937& rng) {
     std::uniform_real_distribution<float> u(-0.5f, 0.5f);
-    std::uniform_int_distribution<int> face(0, 5);
     io::PointMatrix p(n, 3);
     for (int i = 0; i < n; ++i) {
-        Eigen::Vector3f x(u(rng), u(rng), u(rng));
-        const int f = face(rng);
-        x[f / 2] = (f % 2) ? 0.5f : -0.5f;
+        const Eigen::Vector3f x(u(rng), u(rng), u(rng));
         p.row(i) = x.cwiseProduct(size).transpose();
     }
     return p;
 }
 
 /// A shape of `parts` box parts with distinct sizes, except that parts 0 and 1 are identical
-/// (one equivalence class) when `twins`; random poses (translation in [-0.6, 0.6]^3, random
-/// rotation); contacts between consecutive parts.
+/// (one equivalence class) when `twins`; random poses (translation in [-0.6, 0.6]^3, a
+/// rotation of at most `max_angle` radians about a random axis); contacts between consecutive
+/// parts.
 inline io::ShapeRecord make_shape(const std::string& id, int parts, int points, unsigned seed, bool twins = true,
-                                  const std::string& split = "train") {
+                                  const std::string& split = "train", float max_angle = 3.14159265f) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> size(0.15f, 0.8f), pos(-0.6f, 0.6f), unit(-1.0f, 1.0f);
     io::ShapeRecord r;
@@ -49,9 +48,9 @@ inline io::ShapeRecord make_shape(const std::string& id, int parts, int points, 
         // Equivalent parts share one point sample, as copies of one mesh sampled alike would.
         r.points.push_back(twin && i == 1 ? r.points[0] : box_points(s, points, rng));
         r.equivalence.push_back(twin && i == 1 ? 0 : next_class++);
-        Eigen::Quaternionf q(unit(rng), unit(rng), unit(rng), unit(rng));
-        q.normalize();
-        if (q.w() < 0) q.coeffs() *= -1.0f;
+        const Eigen::Vector3f axis = Eigen::Vector3f(unit(rng), unit(rng), unit(rng)).normalized();
+        const float angle = max_angle * 0.5f * (unit(rng) + 1.0f);
+        const Eigen::Quaternionf q(Eigen::AngleAxisf(angle, axis));
         r.poses.row(i) << pos(rng), pos(rng), pos(rng), q.w(), q.x(), q.y(), q.z();
     }
     // Consecutive parts touch at the midpoint X of their centres: c_ij = T_i^-1(X), so that the

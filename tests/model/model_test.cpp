@@ -88,7 +88,7 @@ TEST(Geometry, QuaternionRotationMatchesEigen) {
 
 TEST(Losses, HandMadeCases) {
     // One shape, two parts that are the same square of 4 points; identity ground truth.
-    const torch::Tensor pts = torch::tensor({1.0f, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0}).reshape({1, 1, 4, 3}).repeat({1, 2, 1, 1});
+    const torch::Tensor pts = torch::tensor(std::vector<float>{1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0}).reshape({1, 1, 4, 3}).repeat({1, 2, 1, 1});
     const torch::Tensor mask = torch::ones({1, 2}, torch::kBool);
     const torch::Tensor gt = identity_poses({1, 2}, torch::kFloat32);
     // Perfect prediction: every term zero.
@@ -224,12 +224,12 @@ TEST(Metrics, PerfectAndDisplacedPredictions) {
 }
 
 TEST(InstanceEncoding, OneHotsOfSlotAndClassZeroOnPadding) {
-    const torch::Tensor slots = torch::tensor({0, 1, 2}, torch::kInt64).reshape({1, 3});
-    const torch::Tensor eq = torch::tensor({0, 0, -1}, torch::kInt64).reshape({1, 3});
+    const torch::Tensor slots = torch::tensor(std::vector<std::int64_t>{0, 1, 2}).reshape({1, 3});
+    const torch::Tensor eq = torch::tensor(std::vector<std::int64_t>{0, 0, -1}).reshape({1, 3});
     const torch::Tensor mask = torch::tensor({true, true, false}).reshape({1, 3});
     const torch::Tensor v = instance_encoding(slots, eq, mask, EncodingMode::both, 4);
     ASSERT_EQ(v.size(2), 8);
-    const torch::Tensor want = torch::tensor({1.0f, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0})
+    const torch::Tensor want = torch::tensor(std::vector<float>{1, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0})
                                    .reshape({1, 3, 8});
     EXPECT_TRUE(torch::equal(v, want));
     EXPECT_EQ(instance_encoding(slots, eq, mask, EncodingMode::none, 4).size(2), 0);
