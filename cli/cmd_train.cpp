@@ -86,6 +86,14 @@ PARTASM_COMMAND(
         for (const model::OptionSpec& s : model::train_option_specs(a->options)) {
             CLI::Option* opt = app.add_option("--" + kebab(s.name), a->raw[s.name], s.help);
             opt->default_str(default_text(s));
+            opt->type_name(std::visit(
+                [](auto* p) -> std::string {
+                    using T = std::remove_pointer_t<decltype(p)>;
+                    if constexpr (std::is_same_v<T, double>) return "FLOAT";
+                    else if constexpr (std::is_same_v<T, int> || std::is_same_v<T, std::int64_t>) return "INT";
+                    else return "TEXT";
+                },
+                s.target));
             a->flags[s.name] = opt;
         }
         return [a] {
