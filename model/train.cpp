@@ -232,7 +232,9 @@ private:
     double train_step(std::int64_t step, std::int64_t epoch, std::int64_t k, std::int64_t& shapes_out);
     MetricTotals validate(std::int64_t step);
     void log_line(const nlohmann::json& j);
-    void prepare_log(std::int64_t resume_step);
+    /// Opens metrics.jsonl; on resume drops lines after resume_step and returns the sum and count
+    /// of the losses already logged for the epoch the run resumes in.
+    std::pair<double, std::int64_t> prepare_log(std::int64_t resume_step);
     std::vector<const io::ShapeRecord*> global_chunk(std::int64_t epoch, std::int64_t k) const;
 
     TrainOptions o_;
@@ -392,21 +394,30 @@ void Trainer::write_model(std::int64_t step) {
     write_model_files(o_.out, *net_, decoder_ ? decoder_.ptr().get() : nullptr, extra);
 }
 
-void Trainer::prepare_log(std::int64_t resume_step) {
-    if (!rank0_) return;
+std::pair<double, std::int64_t> Trainer::prepare_log(std::int64_t resume_step) {
+    std::pair<double, std::int64_t> epoch_sum{0.0, 0};
+    if (!rank0_) return epoch_sum;
     const std::string path = (fs::path(o_.out) / "metrics.jsonl").string();
     // On resume, drop the lines written after the checkpoint (those steps are redone).
     if (resume_step >= 0 && fs::exists(path)) {
+        const std::int64_t epoch = resume_step / steps_per_epoch_ + 1;  // 1-based epoch resumed in
         std::ifstream in(path);
         std::string line, kept;
         while (std::getline(in, line)) {
             const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
-            if (j.is_object() && j.value("step", std::int64_t{-1}) <= resume_step) kept += line + "\n";
+            if (!j.is_object() || j.value("step", std::int64_t{-1}) > resume_step) continue;
+            kept += line + "\n";
+            if (!j.contains("val_pa") && j.value("epoch", std::int64_t{0}) == epoch && j.contains("loss") &&
+                j["loss"].is_number()) {
+                epoch_sum.first += j["loss"].get<double>();
+                ++epoch_sum.second;
+            }
         }
         io::write_file_atomic(path, kept);
     }
     log_ = std::make_unique<std::ofstream>(path, std::ios::app);
     if (!*log_) throw Error(ErrorKind::output, fmt::format("{}: cannot open for writing", path));
+    return epoch_sum;
 }
 
 void Trainer::log_line(const nlohmann::json& j) {
@@ -583,7 +594,7 @@ TrainSummary Trainer::run() {
         step = load_checkpoint();
         if (rank0_) spdlog::info("resuming {} at step {}", o_.out, step);
     }
-    prepare_log(o_.resume ? step : -1);
+    const auto [resumed_loss, resumed_steps] = prepare_log(o_.resume ? step : -1);
     if (rank0_ && !o_.resume)
         io::write_file_atomic((out / "train_config.json").string(), train_options_json(o_).dump(2) + "\n");
     dist_->barrier();
@@ -608,8 +619,8 @@ TrainSummary Trainer::run() {
     auto t_ckpt = clock::now(), t_bar = clock::now() - std::chrono::seconds(1);
     const std::int64_t start_step = step;
     std::int64_t shapes_seen = 0;
-    double epoch_loss = 0.0;
-    std::int64_t epoch_steps = 0;
+    double epoch_loss = resumed_loss;  // the epoch's steps before a resume count in its mean
+    std::int64_t epoch_steps = resumed_steps;
     const std::int64_t stop_at = o_.max_steps > 0 ? std::min(total_steps_, o_.max_steps) : total_steps_;
     while (step < stop_at) {
         const std::int64_t epoch = step / steps_per_epoch_, k = step % steps_per_epoch_;

@@ -133,6 +133,14 @@ TEST(Train, ResumeRepeatsTheUninterruptedRun) {
         EXPECT_EQ(l1[i]["loss"].get<double>(), l2[i]["loss"].get<double>()) << "step " << i + 1;
     }
     EXPECT_EQ(test::read_text(dir / "straight" / "model.safetensors"), test::read_text(dir / "split" / "model.safetensors"));
+    // Validation lines too, including the epoch mean of the epoch that was interrupted.
+    const auto val_lines = [](const std::vector<nlohmann::json>& log) {
+        std::vector<std::string> out;
+        for (const auto& j : log)
+            if (j.contains("val_pa")) out.push_back(j.dump());
+        return out;
+    };
+    EXPECT_EQ(val_lines(read_log(dir / "straight")), val_lines(read_log(dir / "split")));
 }
 
 TEST(Train, RefusesAnExistingRunUnknownKeysAndChangedOptionsOnResume) {
