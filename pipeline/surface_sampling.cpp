@@ -6,6 +6,7 @@
 // the box surface and a cosine-weighted inward direction (LineCaster::cast_block).
 #include "pipeline/surface_sampling.h"
 
+#include <Eigen/Geometry>
 #include <embree3/rtcore.h>
 #include <spdlog/spdlog.h>
 #include <tbb/parallel_for.h>
