@@ -5,6 +5,7 @@
 //                    --samples 5 --steps 5 --warmup 1
 // Prints one JSON line: {"impl": "cpp", "shapes_per_s": ..., ...}.
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -19,7 +20,7 @@ int main(int argc, char** argv) {
     std::map<std::string, int> a = {{"threads", 2},    {"batch", 8},       {"parts", 10},   {"points", 256},
                                     {"layers", 6},     {"d-model", 256},   {"heads", 8},    {"ff-dim", 512},
                                     {"noise-dim", 64}, {"max-parts", 20},  {"samples", 5},  {"shape-points", 0},
-                                    {"steps", 5},      {"warmup", 1}};
+                                    {"steps", 5},      {"warmup", 1},        {"profile", 0}};
     for (int i = 1; i + 1 < argc; i += 2) {
         const std::string k = std::string(argv[i]).substr(2);
         if (!a.count(k)) {
@@ -64,23 +65,48 @@ int main(int argc, char** argv) {
     ObjectiveOptions o;
     o.shape_points = a["shape-points"];
 
-    double total = 0.0, last_loss = 0.0;
+    double total = 0.0, cpu_total = 0.0, last_loss = 0.0;
     for (int step = 0; step < a["warmup"] + a["steps"]; ++step) {
         const auto t0 = std::chrono::steady_clock::now();
+        const std::clock_t c0 = std::clock();  // process CPU time, all threads
         const torch::Tensor noise = torch::randn({S * B, P, c.noise_dim});
         opt.zero_grad();
+        auto lap = [&, t = std::chrono::steady_clock::now()](const char* what) mutable {
+            if (!a["profile"]) return;
+            const auto now = std::chrono::steady_clock::now();
+            std::fprintf(stderr, "%s %.3f s  ", what, std::chrono::duration<double>(now - t).count());
+            t = now;
+        };
         const auto layers = net->forward(make_input(b, c, noise, S));
+        lap("forward");
         const torch::Tensor loss = min_of_n_objective(layers, rep, S, o).loss;
+        lap("objective");
         loss.backward();
+        lap("backward");
+        if (a["profile"]) {
+            // The objective's parts separately, without gradient.
+            torch::NoGradGuard ng;
+            lap("-");
+            for (const torch::Tensor& pred : layers)
+                match_assignment(pred, rep.poses, rep.points, rep.equivalence, rep.mask, o.match_points);
+            lap("matching");
+            for (const torch::Tensor& pred : layers) pose_losses(pred, rep.poses, rep.points, rep.mask, o.shape_points);
+            lap("pose_losses");
+            std::fprintf(stderr, "\n");
+        }
         torch::nn::utils::clip_grad_norm_(net->parameters(), 1.0);
         opt.step();
         last_loss = loss.item<double>();
-        if (step >= a["warmup"]) total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (step >= a["warmup"]) {
+            total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            cpu_total += static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+        }
     }
-    const double mean = total / a["steps"];
+    const double mean = total / a["steps"], cpu_mean = cpu_total / a["steps"];
     nlohmann::json j = {{"impl", "cpp"},       {"threads", a["threads"]}, {"batch", B},        {"parts", P},
                         {"points", n},         {"layers", c.layers},      {"d_model", c.d_model}, {"samples", S},
-                        {"step_s", mean},      {"shapes_per_s", B / mean}, {"loss", last_loss}};
+                        {"shape_points", o.shape_points}, {"step_s", mean}, {"shapes_per_s", B / mean},
+                        {"cpu_s_per_step", cpu_mean}, {"shapes_per_cpu_s", B / cpu_mean}, {"loss", last_loss}};
     std::printf("%s\n", j.dump().c_str());
     return 0;
 }

@@ -236,9 +236,9 @@ def main():
     encoding = encoding * mask.unsqueeze(-1)
     S = a.samples
     rp, rg, re, rm = (points.repeat(S, 1, 1, 1), poses.repeat(S, 1, 1), eq.repeat(S, 1), mask.repeat(S, 1))
-    times = []
+    times, cpu = [], []
     for step in range(a.warmup + a.steps):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         noise = torch.randn(S * a.batch, a.parts, a.noise_dim)
         opt.zero_grad()
         loss = objective(net(points, mask, encoding, noise, S), rp, rg, re, rm, S, a.shape_points)
@@ -247,10 +247,13 @@ def main():
         opt.step()
         if step >= a.warmup:
             times.append(time.perf_counter() - t0)
+            cpu.append(time.process_time() - c0)
     mean = sum(times) / len(times)
+    cpu_mean = sum(cpu) / len(cpu)
     print(json.dumps({"impl": "python", "torch": torch.__version__, "threads": a.threads, "batch": a.batch,
                       "parts": a.parts, "points": a.points, "layers": a.layers, "d_model": a.d_model,
-                      "samples": S, "step_s": mean, "shapes_per_s": a.batch / mean, "loss": float(loss)}))
+                      "samples": S, "shape_points": a.shape_points, "step_s": mean, "shapes_per_s": a.batch / mean,
+                      "cpu_s_per_step": cpu_mean, "shapes_per_cpu_s": a.batch / cpu_mean, "loss": float(loss)}))
 
 
 if __name__ == "__main__":

@@ -5,9 +5,12 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <memory>
 #include <string>
+
+#include <unistd.h>
 
 #include "cli/command.h"
 #include "cli/runtime.h"
@@ -33,7 +36,29 @@ int print_error(const std::string& message, int code) {
 
 }  // namespace
 
+namespace {
+
+// libtorch's OpenMP threads busy-wait between parallel regions (GNU OpenMP's default ACTIVE wait
+// policy). On a machine shared with other jobs that spinning steals the cores the work needs: a
+// training step measured 9x slower (docs/benchmarks.md, "## Training"). libgomp reads the policy
+// once, when it is loaded, so the commands that run the network re-execute themselves with
+// OMP_WAIT_POLICY=PASSIVE unless the caller chose a policy.
+void passive_openmp(int argc, char** argv) {
+    if (std::getenv("OMP_WAIT_POLICY") != nullptr) return;
+    bool uses_torch = false;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        uses_torch = uses_torch || a == "train" || a == "eval" || a == "assemble";
+    }
+    if (!uses_torch) return;
+    setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+    execv("/proc/self/exe", argv);  // returns only on failure: then run with the default policy
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+    passive_openmp(argc, argv);
     using namespace partasm;
     CLI::App app{"partasm: turns furniture meshes made of separate parts into assembled 3D models."};
     app.name("partasm");

@@ -1,5 +1,10 @@
 // Losses, paper III-C, with the conventions of REFERENCE.md (squared distances, means over points
 // and over real parts as in DGL-Net's code).
+#include <ATen/Parallel.h>
+
+#include <limits>
+#include <vector>
+
 #include "model/matching.h"
 #include "model/nn.h"
 
@@ -43,7 +48,84 @@ torch::Tensor identity_poses(torch::IntArrayRef leading, const torch::TensorOpti
     return p;
 }
 
-torch::Tensor nearest_indices(const torch::Tensor& a, const torch::Tensor& b, const torch::Tensor& b_valid) {
+namespace {
+
+// CPU nearest neighbours by direct squared differences: 8 query points at a time against every
+// candidate (the inner loop over the 8 queries vectorises: compare + blend), candidates in SoA
+// order. No M x n x m distance tensor is materialised, which is what makes the GEMM formulation
+// memory-bound for the shape Chamfer (P n points per shape). Invalid candidates are moved far
+// away. Rows in parallel through ATen's pool.
+void nearest_cpu(const float* a, const float* b, const bool* b_valid, std::int64_t M, std::int64_t n, std::int64_t m,
+                 std::int64_t* out) {
+    constexpr int K = 8;
+    constexpr float kFar = 1e18f;
+    const std::int64_t tiles = (n + K - 1) / K;
+    at::parallel_for(0, M * tiles, 16, [&](std::int64_t begin, std::int64_t end) {
+        std::vector<float> bx(static_cast<std::size_t>(m)), by(bx.size()), bz(bx.size());
+        std::int64_t row = -1;
+        for (std::int64_t t = begin; t < end; ++t) {
+            if (t / tiles != row) {
+                row = t / tiles;
+                const float* br = b + row * m * 3;
+                for (std::int64_t j = 0; j < m; ++j) {
+                    const bool ok = !b_valid || b_valid[row * m + j];
+                    bx[j] = ok ? br[3 * j] : kFar;
+                    by[j] = ok ? br[3 * j + 1] : kFar;
+                    bz[j] = ok ? br[3 * j + 2] : kFar;
+                }
+            }
+            const std::int64_t i0 = (t % tiles) * K;
+            const int count = static_cast<int>(std::min<std::int64_t>(K, n - i0));
+            const float* ar = a + (row * n + i0) * 3;
+            float qx[K], qy[K], qz[K], best[K];
+            std::int32_t idx[K];
+            for (int k = 0; k < K; ++k) {
+                const int kk = k < count ? k : 0;
+                qx[k] = ar[3 * kk];
+                qy[k] = ar[3 * kk + 1];
+                qz[k] = ar[3 * kk + 2];
+                best[k] = std::numeric_limits<float>::infinity();
+                idx[k] = 0;
+            }
+            const float* px = bx.data();
+            const float* py = by.data();
+            const float* pz = bz.data();
+            for (std::int64_t j = 0; j < m; ++j) {
+                const float x = px[j], y = py[j], z = pz[j];
+                const auto jj = static_cast<std::int32_t>(j);
+                for (int k = 0; k < K; ++k) {
+                    const float dx = qx[k] - x, dy = qy[k] - y, dz = qz[k] - z;
+                    const float d = dx * dx + dy * dy + dz * dz;
+                    const bool lt = d < best[k];
+                    best[k] = lt ? d : best[k];
+                    idx[k] = lt ? jj : idx[k];
+                }
+            }
+            for (int k = 0; k < count; ++k) out[row * n + i0 + k] = idx[k];
+        }
+    });
+}
+
+}  // namespace
+
+torch::Tensor nearest_indices(const torch::Tensor& a_in, const torch::Tensor& b_in, const torch::Tensor& b_valid_in) {
+    torch::NoGradGuard no_grad;
+    if (a_in.device().is_cpu() && b_in.size(1) < std::numeric_limits<std::int32_t>::max()) {
+        const torch::Tensor a = a_in.detach().to(torch::kFloat32).contiguous();
+        const torch::Tensor b = b_in.detach().to(torch::kFloat32).contiguous();
+        const torch::Tensor bv = b_valid_in.defined() ? b_valid_in.to(torch::kBool).contiguous() : torch::Tensor();
+        torch::Tensor out = torch::empty({a.size(0), a.size(1)}, torch::kInt64);
+        if (a.numel() > 0 && b.size(1) > 0)
+            nearest_cpu(a.data_ptr<float>(), b.data_ptr<float>(), bv.defined() ? bv.data_ptr<bool>() : nullptr,
+                        a.size(0), a.size(1), b.size(1), out.data_ptr<std::int64_t>());
+        else
+            out.zero_();
+        return out;
+    }
+    return nearest_indices_gemm(a_in, b_in, b_valid_in);
+}
+
+torch::Tensor nearest_indices_gemm(const torch::Tensor& a, const torch::Tensor& b, const torch::Tensor& b_valid) {
     torch::NoGradGuard no_grad;
     const std::int64_t M = a.size(0), n = a.size(1), m = b.size(1);
     torch::Tensor out = torch::empty({M, n}, a.options().dtype(torch::kInt64));

@@ -63,6 +63,21 @@ TEST(Chamfer, MatchesBruteForceAndIgnoresInvalidPoints) {
         EXPECT_NEAR(cm[m].item<double>(), brute_chamfer(a[m].slice(0, 0, 30), b[m].slice(0, 0, 40)), 1e-5);
 }
 
+TEST(Chamfer, DirectAndGemmNearestNeighboursAgree) {
+    torch::manual_seed(8);
+    const torch::Tensor a = torch::randn({4, 37, 3}), b = torch::randn({4, 53, 3});
+    torch::Tensor bv = torch::rand({4, 53}) > 0.3;
+    for (const torch::Tensor& valid : {torch::Tensor(), bv}) {
+        const torch::Tensor i1 = nearest_indices(a, b, valid), i2 = nearest_indices_gemm(a, b, valid);
+        // Compare distances (indices may differ on exact ties only).
+        const auto dist = [&](const torch::Tensor& idx) {
+            return (a - b.gather(1, idx.unsqueeze(-1).expand({-1, -1, 3}))).square().sum(-1);
+        };
+        EXPECT_TRUE(torch::allclose(dist(i1), dist(i2), 1e-5, 1e-6));
+        if (valid.defined()) EXPECT_TRUE(valid.gather(1, i1).all().item<bool>());
+    }
+}
+
 TEST(Chamfer, GradientEqualsTheCdistFormulation) {
     torch::manual_seed(4);
     torch::Tensor a = torch::randn({2, 40, 3}).requires_grad_(true);
