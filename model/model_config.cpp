@@ -76,7 +76,10 @@ nlohmann::json to_json(const ModelConfig& c) {
 ModelConfig model_config_from_json(const nlohmann::json& j) {
     if (!j.is_object()) throw Error(ErrorKind::format, "model config: not a JSON object");
     ModelConfig c;
-    for (const auto& [key, v] : j.items()) {
+    for (auto item = j.begin(); item != j.end(); ++item) {
+        // Named copies, not structured bindings: lambdas below capture them (clang 14).
+        const std::string key = item.key();
+        const nlohmann::json& v = item.value();
         auto get_int = [&](int& out) {
             if (!v.is_number_integer()) throw Error(ErrorKind::format, fmt::format("model config: '{}' must be an integer", key));
             out = v.get<int>();

@@ -55,7 +55,9 @@ std::vector<OptionSpec> train_option_specs(TrainOptions& o) {
 void apply_train_config(TrainOptions& o, const nlohmann::json& config) {
     if (!config.is_object()) throw Error(ErrorKind::usage, "config: not a JSON object");
     auto specs = train_option_specs(o);
-    for (const auto& [key, v] : config.items()) {
+    for (auto item = config.begin(); item != config.end(); ++item) {
+        const std::string key = item.key();  // not a structured binding: captured below (clang 14)
+        const nlohmann::json& v = item.value();
         auto it = std::find_if(specs.begin(), specs.end(), [&](const OptionSpec& s) { return s.name == key; });
         if (it == specs.end()) throw Error(ErrorKind::usage, fmt::format("config: unknown key '{}'", key));
         std::visit(
