@@ -40,7 +40,7 @@ endfunction()
 
 partasm_test_folder(io partasm::io)
 partasm_test_folder(pipeline partasm::pipeline)
-partasm_test_folder(model partasm::model)
+partasm_test_folder(model partasm_model_torch)
 partasm_test_folder(cli partasm::io)
 
 # cmake --install + find_package(partasm) from a separate project.
