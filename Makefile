@@ -1,6 +1,7 @@
 # partasm: the two commands of the README, and a few more for developers.
 #   make demo    install dependencies, build (Release), run the main job on the bundled sample
 #   make test    install dependencies, build (Release), run every test
+#   make model   regenerate the bundled default model from seeds (synth -> preprocess -> train; hours)
 # Others: make build | asan-test | bench | docs | install PREFIX=... | clean
 
 BUILD      ?= build
@@ -10,7 +11,7 @@ CMAKE_GEN  := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 PREFIX     ?= /usr/local
 OUT        ?= out
 
-.PHONY: all deps build demo test asan-test bench docs install clean
+.PHONY: all deps build demo test asan-test bench docs install clean model
 
 all: build
 
@@ -36,6 +37,10 @@ asan-test: deps
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
 	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	      ctest --output-on-failure -j $(JOBS) -L 'unit|golden' --timeout 900
+
+# Resumable: running it again continues the training where it stopped (docs/model-card.md).
+model: build
+	@bash scripts/make-model.sh $(BUILD) work/model
 
 bench: build
 	@bash scripts/install-deps.sh --bench

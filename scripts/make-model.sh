@@ -8,7 +8,7 @@
 #   scripts/make-model.sh [BUILD_DIR] [WORK_DIR]
 #
 # Environment (defaults in brackets):
-#   SYNTH_COUNT   shapes per category [1200]       SYNTH_SEED  data-set seed [2026]
+#   SYNTH_COUNT   shapes per category [400]       SYNTH_SEED  data-set seed [2026]
 #   CONFIG        training config [assets/models/default.train.json]
 #   THREADS       threads for every step [all cores]
 # Long: on 2 CPU cores training takes hours. It checkpoints every few minutes; running the same
@@ -20,7 +20,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$root/build}"
 work="${2:-$root/work/model}"
 partasm="$build/partasm"
-count="${SYNTH_COUNT:-1200}"
+count="${SYNTH_COUNT:-400}"
 seed="${SYNTH_SEED:-2026}"
 config="${CONFIG:-$root/assets/models/default.train.json}"
 threads="${THREADS:-$(nproc)}"
