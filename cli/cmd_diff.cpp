@@ -1,6 +1,7 @@
-// partasm diff: compares two outputs. Images (PNG) for now: PSNR, largest channel difference,
-// differing pixels, and a diff image. Other kinds (GLB, JSON reports) dispatch from here on
-// their extension as they are added.
+// partasm diff: compares two outputs, dispatching on the extension: images (PSNR, largest channel
+// difference, differing pixels, diff image; pipeline/image_diff.h), assembly reports (.json,
+// pipeline/model_diff.h) and models (any importable format: part names, transforms, geometry
+// hashes; pipeline/model_diff.h). Exit 0 within tolerance, 1 outside.
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -12,8 +13,11 @@
 
 #include "cli/command.h"
 #include "io/error.h"
+#include "io/assembly_report.h"
 #include "io/image.h"
+#include "io/import.h"
 #include "pipeline/image_diff.h"
+#include "pipeline/model_diff.h"
 
 namespace partasm::cli {
 
@@ -23,6 +27,7 @@ struct DiffCommand {
     std::string a, b;
     double min_psnr = 40.0;
     int threshold = 0;
+    double tolerance = pipeline::ModelDiffOptions{}.tolerance;
     std::string out;
     bool json = false;
 };
@@ -85,29 +90,53 @@ int run_image_diff(const DiffCommand& c) {
     return ok ? 0 : 1;
 }
 
+/// Models or assembly reports: exit 0 when within tolerance, 1 otherwise.
+int run_model_diff(const DiffCommand& c, bool reports) {
+    pipeline::ModelDiffOptions options;
+    options.tolerance = c.tolerance;
+    const pipeline::ModelDiff d =
+        reports ? pipeline::diff_assembly_reports(io::read_assembly_report(c.a), io::read_assembly_report(c.b),
+                                                  options)
+                : pipeline::diff_models(io::import_scene(c.a), io::import_scene(c.b), options);
+    const std::string text = c.json ? pipeline::model_diff_json(d, options) : pipeline::model_diff_text(d, options);
+    std::fputs(text.c_str(), stdout);
+    return d.within_tolerance ? 0 : 1;
+}
+
 int run_diff(const DiffCommand& c) {
     const std::string ea = lower_extension(c.a), eb = lower_extension(c.b);
     if (is_image_extension(ea) && is_image_extension(eb)) return run_image_diff(c);
+    if (ea == ".json" && eb == ".json") return run_model_diff(c, true);
+    if (io::is_importable_extension(ea) && io::is_importable_extension(eb)) return run_model_diff(c, false);
     throw Error(ErrorKind::usage, "diff: cannot compare '" + c.a + "' and '" + c.b +
-                                      "': only images (.png, .jpg, .bmp, .tga) are compared so far");
+                                      "': give two images (.png, .jpg, .bmp, .tga), two assembly "
+                                      "reports (.json) or two models (.glb, .gltf, .obj, ...)");
 }
 
 }  // namespace
 
 PARTASM_COMMAND(
-    "diff", "Compare two images: PSNR, largest difference, differing pixels, diff image", 61,
+    "diff",
+    "Compare two images (PSNR, diff image), two assembled models (part names, transforms, "
+    "geometry hashes) or two assembly reports; exit 0 within tolerance, 1 outside",
+    61,
     [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
         auto c = std::make_shared<DiffCommand>();
         app.add_option("a", c->a, "First file (reference)")->required();
         app.add_option("b", c->b, "Second file")->required();
         app.add_option("--psnr", c->min_psnr,
-                       "Least PSNR in dB (over RGBA) that counts as equal; exit 1 below it")
+                       "Images: least PSNR in dB (over RGBA) that counts as equal; exit 1 below it")
             ->capture_default_str();
         app.add_option("--threshold", c->threshold,
-                       "A pixel differs when a channel differs by more than this (0..255)")
+                       "Images: a pixel differs when a channel differs by more than this (0..255)")
             ->capture_default_str()
             ->check(CLI::Range(0, 255));
-        app.add_option("--out", c->out, "Write a diff image (PNG): differing pixels in red");
+        app.add_option("--tol", c->tolerance,
+                       "Models and reports: largest transform-entry difference and vertex distance "
+                       "(file units) that count as equal")
+            ->capture_default_str()
+            ->check(CLI::NonNegativeNumber);
+        app.add_option("--out", c->out, "Images: write a diff image (PNG), differing pixels in red");
         app.add_flag("--json", c->json, "Print the result as JSON");
         return [c] { return run_diff(*c); };
     });

@@ -102,10 +102,14 @@ TEST(DiffCli, SizeMismatchAndUnsupportedFiles) {
     auto r = run_partasm("diff " + shell_quote(pa) + " " + shell_quote(pb));
     EXPECT_EQ(r.exit_code, 1);
     EXPECT_NE(r.out.find("sizes differ"), std::string::npos) << r.out;
+    test::write_text(dir / "x.txt", "x");
+    r = run_partasm("diff " + shell_quote((dir / "x.txt").string()) + " " + shell_quote((dir / "x.txt").string()));
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("give two images"), std::string::npos) << r.err;
+    // A model that does not parse is an input error (exit 2), not a difference.
     test::write_text(dir / "x.glb", "x");
     r = run_partasm("diff " + shell_quote((dir / "x.glb").string()) + " " + shell_quote((dir / "x.glb").string()));
-    EXPECT_EQ(r.exit_code, 1);
-    EXPECT_NE(r.err.find("only images"), std::string::npos) << r.err;
+    EXPECT_EQ(r.exit_code, 2) << r.err;
     r = run_partasm("diff " + shell_quote((dir / "nope.png").string()) + " " + shell_quote(pa));
     EXPECT_EQ(r.exit_code, 2) << r.err;
 }

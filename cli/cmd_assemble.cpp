@@ -1,0 +1,190 @@
+// partasm assemble KIT -o OUT: a kit of parts in arbitrary poses -> the assembled model, with an
+// optional thumbnail and report; over many kits with --out-dir (docs/assembly.md).
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+#include <sstream>
+
+#include "cli/command.h"
+#include "cli/default_model.h"
+#include "cli/import_options.h"
+#include "io/error.h"
+#include "pipeline/assembly.h"
+#include "pipeline/assembly_batch.h"
+#include "pipeline/preprocess_inputs.h"
+
+namespace partasm::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct AssembleCommand {
+    std::vector<std::string> kits;
+    std::string output, out_dir, format = "glb";
+    std::string model, poses;
+    std::string thumbnail, report;
+    bool thumbnails = false;
+    int samples = 1;
+    std::uint64_t seed = 0;
+    std::string fixed;
+    std::string placement = "floor";
+    int thumbnail_size = 512;
+    std::string shard = "0/1";
+    std::size_t shard_size = 16;
+    bool resume = false;
+    std::string progress = "auto";
+    ImportFlags import;
+};
+
+std::vector<std::string> split_names(const std::string& text) {
+    std::vector<std::string> names;
+    std::stringstream ss(text);
+    std::string item;
+    while (std::getline(ss, item, ','))
+        if (!item.empty()) names.push_back(item);
+    return names;
+}
+
+// The network provider: wired once model/ has an inference API (docs/assembly.md "Models").
+std::shared_ptr<pipeline::PoseProvider> load_model_provider(const std::string& model_dir) {
+    throw Error(ErrorKind::model, model_dir + ": this build of partasm cannot run assembly networks yet "
+                                              "(the model module is not merged); use --poses REPORT");
+}
+
+std::shared_ptr<pipeline::PoseProvider> provider_for(const AssembleCommand& c, const pipeline::InputItem* item,
+                                                     bool batch) {
+    if (!c.poses.empty()) {
+        std::string path = c.poses;
+        // In batch mode --poses is a folder with <id>.json per kit.
+        if (batch) path = (fs::path(c.poses) / (item->id + ".json")).string();
+        return std::make_shared<pipeline::KnownPoseProvider>(pipeline::load_known_poses(path));
+    }
+    return load_model_provider(c.model.empty() ? resolve_default_model() : c.model);
+}
+
+pipeline::AssembleOptions assemble_options(const AssembleCommand& c) {
+    pipeline::AssembleOptions o;
+    o.samples = c.samples;
+    o.seed = c.seed;
+    o.kit.seed = c.seed;
+    o.fixed = split_names(c.fixed);
+    o.placement = pipeline::parse_placement(c.placement);
+    return o;
+}
+
+int run_single(const AssembleCommand& c) {
+    if (c.output.empty()) throw Error(ErrorKind::usage, "assemble: give -o OUT.(glb|gltf|obj), or --out-dir for batches");
+    pipeline::AssembleJob job;
+    job.kit = c.kits[0];
+    job.import = c.import.options();
+    job.output = c.output;
+    job.thumbnail = c.thumbnail;
+    job.report = c.report;
+    job.options = assemble_options(c);
+    job.thumbnail_options.width = job.thumbnail_options.height = c.thumbnail_size;
+    const auto provider = provider_for(c, nullptr, false);
+    const pipeline::AssemblyResult r =
+        with_context(c.kits[0], [&] { return pipeline::run_assembly(job, *provider); });
+    double total = 0;
+    for (const auto& [stage, ms] : r.timings_ms) total += ms;
+    spdlog::info("assemble: wrote {} ({} parts, {}{}; {:.0f} ms)", c.output, r.assembled.parts.size(), r.model,
+                 r.scores.empty() ? "" : fmt::format(", sample {} of {}", r.selected, r.scores.size()), total);
+    return 0;
+}
+
+int run_batch(const AssembleCommand& c, const GlobalOptions& global) {
+    if (!c.output.empty() || !c.thumbnail.empty() || !c.report.empty())
+        throw Error(ErrorKind::usage, "assemble --out-dir: -o, --thumbnail and --report name single files; "
+                                      "use --format and --thumbnails in batch mode");
+    const std::vector<pipeline::InputItem> items = pipeline::discover_inputs(c.kits);
+    pipeline::AssembleBatchOptions o;
+    o.out_dir = c.out_dir;
+    o.format = c.format;
+    o.thumbnails = c.thumbnails;
+    o.import = c.import.options();
+    o.assemble = assemble_options(c);
+    o.thumbnail_options.width = o.thumbnail_options.height = c.thumbnail_size;
+    o.batch.shard_size = c.shard_size;
+    o.batch.selection = pipeline::parse_shard_selection(c.shard);
+    o.batch.resume = c.resume;
+    o.batch.threads = global.threads;
+    o.batch.progress = c.progress == "bar"     ? pipeline::ProgressMode::bar
+                       : c.progress == "lines" ? pipeline::ProgressMode::lines
+                       : c.progress == "none"  ? pipeline::ProgressMode::none
+                                               : pipeline::ProgressMode::automatic;
+    if (global.quiet && c.progress == "auto") o.batch.progress = pipeline::ProgressMode::none;
+    // One model for every kit (loaded once); known poses are read per kit.
+    std::shared_ptr<pipeline::PoseProvider> shared;
+    if (c.poses.empty()) shared = provider_for(c, nullptr, true);
+    const pipeline::BatchSummary s = pipeline::run_assembly_batch(
+        items,
+        [&](const pipeline::InputItem& item) { return shared ? shared : provider_for(c, &item, true); }, o);
+    fmt::print("assemble: {} of {} kits assembled, {} failed{}; {}/{} shards ({} skipped); {:.2f} kits/s\n",
+               s.succeeded, s.selected_items, s.failed, s.failed ? " (failures.jsonl)" : "",
+               s.shards_written + s.shards_skipped, s.shards, s.shards_skipped, s.items_per_second());
+    return s.failed ? 3 : 0;
+}
+
+}  // namespace
+
+PARTASM_COMMAND(
+    "assemble", "Assemble a kit of parts in arbitrary poses into a model (GLB/glTF/OBJ), or many with --out-dir", 50,
+    [](CLI::App& app, const GlobalOptions& global) -> std::function<int()> {
+        auto c = std::make_shared<AssembleCommand>();
+        app.add_option("kits", c->kits,
+                       "Kit: a model file or folder of part files; with --out-dir also folders of kits, "
+                       "list files (.txt) and manifests")
+            ->required();
+        app.add_option("-o,--output", c->output, "Assembled model (.glb, .gltf or .obj)");
+        app.add_option("--model", c->model,
+                       "Model folder (model.json + model.safetensors); default: the bundled model "
+                       "(share/partasm/models/default beside the executable, or $PARTASM_DEFAULT_MODEL)");
+        app.add_option("--poses", c->poses,
+                       "Known poses instead of a model: an assembly report or a scramble report (batch: a "
+                       "folder of <id>.json)");
+        app.add_option("--thumbnail", c->thumbnail, "Write a PNG thumbnail of the assembled model");
+        app.add_option("--report", c->report, "Write the partasm.assembly/1 JSON report");
+        app.add_option("--samples", c->samples,
+                       "Candidate assemblies; the one with the fewest interpenetrating and unconnected parts "
+                       "and the most contacts is kept")
+            ->capture_default_str()
+            ->check(CLI::Range(1, 1000));
+        app.add_option("--seed", c->seed, "Seed of sampling and noise")->capture_default_str();
+        app.add_option("--fixed", c->fixed,
+                       "Comma-separated parts that stay where they are in the kit (needs a model with an "
+                       "in-process decoder)");
+        app.add_option("--placement", c->placement,
+                       "floor (bounding-box bottom centre at the origin) or centre (normalised origin)")
+            ->capture_default_str()
+            ->check(CLI::IsMember({"floor", "centre", "center"}));
+        app.add_option("--thumbnail-size", c->thumbnail_size, "Thumbnail width and height in pixels")
+            ->capture_default_str()
+            ->check(CLI::Range(16, 4096));
+        app.add_option("--out-dir", c->out_dir, "Batch: assemble every kit into this folder (<id>.<format>, <id>.json)");
+        app.add_option("--format", c->format, "Batch: output format")
+            ->capture_default_str()
+            ->check(CLI::IsMember({"glb", "gltf", "obj"}));
+        app.add_flag("--thumbnails", c->thumbnails, "Batch: also write <id>.png");
+        app.add_flag("--resume", c->resume, "Batch: keep finished shards of an earlier run, do the rest");
+        app.add_option("--shard", c->shard, "Batch: only shards k with k % n == i (job arrays), as i/n")
+            ->capture_default_str();
+        app.add_option("--shard-size", c->shard_size, "Batch: kits per shard")
+            ->capture_default_str()
+            ->check(CLI::PositiveNumber);
+        app.add_option("--progress", c->progress, "Batch: auto (bar on a TTY, lines otherwise), bar, lines, none")
+            ->capture_default_str()
+            ->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
+        add_import_flags(app, c->import);
+        return [c, &global] {
+            if (!c->model.empty() && !c->poses.empty())
+                throw Error(ErrorKind::usage, "assemble: give --model or --poses, not both");
+            if (!c->out_dir.empty()) return run_batch(*c, global);
+            if (c->kits.size() != 1)
+                throw Error(ErrorKind::usage, "assemble: several kits need --out-dir");
+            return run_single(*c);
+        };
+    });
+
+}  // namespace partasm::cli

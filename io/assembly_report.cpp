@@ -1,0 +1,103 @@
+#include "io/assembly_report.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "io/atomic_file.h"
+#include "io/error.h"
+
+namespace partasm::io {
+
+namespace {
+
+Error bad(const std::string& what, const std::string& msg) {
+    return Error(ErrorKind::format, what + ": " + msg);
+}
+
+Eigen::Matrix4d parse_matrix(const nlohmann::ordered_json& j, const std::string& what) {
+    if (!j.is_array() || j.size() != 4) throw bad(what, "matrix is not 4 rows");
+    Eigen::Matrix4d m;
+    for (int r = 0; r < 4; ++r) {
+        const auto& row = j[std::size_t(r)];
+        if (!row.is_array() || row.size() != 4) throw bad(what, "matrix row is not 4 numbers");
+        for (int c = 0; c < 4; ++c) {
+            const auto& v = row[std::size_t(c)];
+            if (!v.is_number()) throw bad(what, "matrix entry is not a number");
+            m(r, c) = v.get<double>();
+            if (!std::isfinite(m(r, c))) throw bad(what, "matrix entry is not finite");
+        }
+    }
+    return m;
+}
+
+}  // namespace
+
+std::string assembly_report_json(const AssemblyReport& report) {
+    nlohmann::ordered_json j;
+    j["schema"] = kAssemblyReportSchema;
+    j["model"] = report.model;
+    j["parts"] = nlohmann::ordered_json::array();
+    for (const AssemblyReport::Part& p : report.parts) {
+        nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+        for (int r = 0; r < 4; ++r)
+            rows.push_back({p.matrix(r, 0), p.matrix(r, 1), p.matrix(r, 2), p.matrix(r, 3)});
+        j["parts"].push_back({{"name", p.name}, {"matrix", rows}, {"class", p.class_id}});
+    }
+    nlohmann::ordered_json t = nlohmann::ordered_json::object();
+    for (const auto& [stage, ms] : report.timings_ms) t[stage] = std::round(ms * 1000.0) / 1000.0;
+    j["timings_ms"] = t;
+    return j.dump(2) + "\n";
+}
+
+void write_assembly_report(const AssemblyReport& report, const std::string& path) {
+    write_file_atomic(path, assembly_report_json(report));
+}
+
+AssemblyReport parse_assembly_report(const std::string& text, const std::string& what) {
+    nlohmann::ordered_json j;
+    try {
+        j = nlohmann::ordered_json::parse(text);
+    } catch (const nlohmann::json::exception& e) {
+        throw bad(what, std::string("not JSON: ") + e.what());
+    }
+    if (!j.is_object()) throw bad(what, "not a JSON object");
+    if (!j.contains("schema") || j["schema"] != kAssemblyReportSchema)
+        throw bad(what, std::string("schema is not \"") + kAssemblyReportSchema + "\"");
+    AssemblyReport r;
+    if (j.contains("model")) {
+        if (!j["model"].is_string()) throw bad(what, "\"model\" is not a string");
+        r.model = j["model"].get<std::string>();
+    }
+    if (!j.contains("parts") || !j["parts"].is_array()) throw bad(what, "\"parts\" is not an array");
+    std::set<std::string> names;
+    for (const auto& p : j["parts"]) {
+        if (!p.is_object() || !p.contains("name") || !p["name"].is_string())
+            throw bad(what, "a part has no \"name\"");
+        AssemblyReport::Part part;
+        part.name = p["name"].get<std::string>();
+        const std::string pw = what + ": part '" + part.name + "'";
+        if (!names.insert(part.name).second) throw bad(pw, "repeated part name");
+        if (!p.contains("matrix")) throw bad(pw, "no \"matrix\"");
+        part.matrix = parse_matrix(p["matrix"], pw);
+        if (p.contains("class")) {
+            if (!p["class"].is_number_integer()) throw bad(pw, "\"class\" is not an integer");
+            part.class_id = p["class"].get<int>();
+        }
+        r.parts.push_back(std::move(part));
+    }
+    if (j.contains("timings_ms")) {
+        if (!j["timings_ms"].is_object()) throw bad(what, "\"timings_ms\" is not an object");
+        for (const auto& [k, v] : j["timings_ms"].items()) {
+            if (!v.is_number()) throw bad(what, "timing '" + k + "' is not a number");
+            r.timings_ms.emplace_back(k, v.get<double>());
+        }
+    }
+    return r;
+}
+
+AssemblyReport read_assembly_report(const std::string& path) {
+    return parse_assembly_report(read_file(path), path);
+}
+
+}  // namespace partasm::io

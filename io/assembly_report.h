@@ -1,0 +1,47 @@
+// The `partasm assemble --report` file: schema "partasm.assembly/1" (docs/assembly.md).
+//
+//   {"schema": "partasm.assembly/1", "model": "...",
+//    "parts": [{"name": "leg_0", "matrix": [[4 x 4, row-major]], "class": 0}, ...],
+//    "timings_ms": {"import": 3.1, ...}}
+//
+// `matrix` maps the part's coordinates as given in the kit (the kit's scene frame, file units)
+// to assembled coordinates (file units, +Y up); `class` is the part's equivalence class id.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace partasm::io {
+
+inline constexpr const char* kAssemblyReportSchema = "partasm.assembly/1";
+
+struct AssemblyReport {
+    struct Part {
+        std::string name;
+        Eigen::Matrix4d matrix = Eigen::Matrix4d::Identity();  ///< kit scene frame -> assembled
+        int class_id = 0;                                      ///< equivalence class
+    };
+    std::string model;  ///< which pose provider made it (model path, "poses:<file>")
+    std::vector<Part> parts;
+    /// Wall-clock milliseconds per stage, in the order the stages ran. Not deterministic:
+    /// comparisons (diff_assembly_reports) ignore it.
+    std::vector<std::pair<std::string, double>> timings_ms;
+};
+
+/// The report as JSON text (2-space indent, keys in schema order, trailing newline).
+std::string assembly_report_json(const AssemblyReport& report);
+
+/// Writes the report atomically. Throws Error(output) naming the path.
+void write_assembly_report(const AssemblyReport& report, const std::string& path);
+
+/// Parses a report. Throws Error(format) "<what>: ..." when the text is not JSON, the schema is
+/// not partasm.assembly/1, or a field is missing or of the wrong shape (matrix not 4 x 4 finite
+/// numbers, a repeated part name).
+AssemblyReport parse_assembly_report(const std::string& text, const std::string& what = "report");
+
+/// Reads and parses a report file. Throws Error(input) when unreadable, Error(format) as above.
+AssemblyReport read_assembly_report(const std::string& path);
+
+}  // namespace partasm::io

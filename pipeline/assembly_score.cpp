@@ -1,0 +1,129 @@
+#include "pipeline/assembly_score.h"
+
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <numeric>
+
+#include "io/error.h"
+
+namespace partasm::pipeline {
+
+namespace {
+
+struct Posed {
+    Eigen::MatrixX3d points;   // all points, posed
+    Eigen::MatrixX3d normals;  // their normals, posed
+    Eigen::Vector3d min, max;  // box of all points
+    int probes = 0;            // the first `probes` rows are the probes
+};
+
+Posed pose_part(const PreparedKit& kit, std::size_t i, const Eigen::Matrix<float, 1, 7>& pose, int probes) {
+    const Eigen::Matrix4d m = pose_to_matrix(pose);
+    const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
+    const Eigen::Vector3d t = m.topRightCorner<3, 1>();
+    Posed p;
+    const io::PointMatrix& pts = kit.record.points[i];
+    const io::PointMatrix& nrm = kit.record.normals[i];
+    p.points = (pts.cast<double>() * r.transpose()).rowwise() + t.transpose();
+    p.normals = nrm.cast<double>() * r.transpose();
+    p.min = p.points.colwise().minCoeff().transpose();
+    p.max = p.points.colwise().maxCoeff().transpose();
+    p.probes = std::min<int>(probes, int(pts.rows()));
+    return p;
+}
+
+struct PairResult {
+    double min_squared = 1e300;
+    int inside_ab = 0;  // probes of a inside b
+    int inside_ba = 0;
+};
+
+// Probes of a inside b. Also the minimum squared distance between the whole point sets (the
+// reference's contact test), computed in the same pass over a's points.
+// rows: how many of a's points to scan (all for the distance, a.probes for penetration only).
+int count_inside(const Posed& a, const Posed& b, double depth, Eigen::Index rows, double& min_squared) {
+    int inside = 0;
+    for (Eigen::Index k = 0; k < rows; ++k) {
+        const Eigen::Vector3d p = a.points.row(k).transpose();
+        Eigen::Index best = 0;
+        const double d = (b.points.rowwise() - p.transpose()).rowwise().squaredNorm().minCoeff(&best);
+        min_squared = std::min(min_squared, d);
+        if (k >= a.probes) continue;
+        const bool in_box = (p.array() >= b.min.array()).all() && (p.array() <= b.max.array()).all();
+        if (in_box && (p - b.points.row(best).transpose()).dot(b.normals.row(best).transpose()) < -depth) ++inside;
+    }
+    return inside;
+}
+
+int find_root(std::vector<int>& parent, int x) {
+    while (parent[std::size_t(x)] != x) x = parent[std::size_t(x)] = parent[std::size_t(parent[std::size_t(x)])];
+    return x;
+}
+
+}  // namespace
+
+AssemblyScore score_assembly(const PreparedKit& kit, const io::PoseMatrix& poses, const SelectionOptions& options) {
+    const std::size_t n = kit.part_count();
+    PARTASM_ASSERT(std::size_t(poses.rows()) == n, "score_assembly: one pose per part");
+    PARTASM_ASSERT(kit.record.normals.size() == n, "score_assembly: the kit needs normals");
+    std::vector<Posed> posed(n);
+    for (std::size_t i = 0; i < n; ++i) posed[i] = pose_part(kit, i, poses.row(Eigen::Index(i)), options.probe_points);
+
+    const double reach = std::sqrt(options.contact_threshold);
+    std::vector<std::pair<int, int>> pairs;
+    for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t j = i + 1; j < n; ++j) {
+            const Eigen::Vector3d gap =
+                (posed[i].min - posed[j].max).cwiseMax(posed[j].min - posed[i].max).cwiseMax(0.0);
+            if (gap.maxCoeff() <= reach) pairs.emplace_back(int(i), int(j));
+        }
+    std::vector<PairResult> results(pairs.size());
+    tbb::parallel_for(std::size_t(0), pairs.size(), [&](std::size_t k) {
+        const Posed& a = posed[std::size_t(pairs[k].first)];
+        const Posed& b = posed[std::size_t(pairs[k].second)];
+        PairResult& r = results[k];
+        r.inside_ab = count_inside(a, b, options.penetration_depth, a.points.rows(), r.min_squared);
+        r.inside_ba = count_inside(b, a, options.penetration_depth, b.probes, r.min_squared);
+    });
+
+    AssemblyScore s;
+    std::vector<int> parent(n);
+    std::iota(parent.begin(), parent.end(), 0);
+    std::vector<int> inside_of(n, 0);
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+        const auto [i, j] = pairs[k];
+        const PairResult& r = results[k];
+        if (r.min_squared < options.contact_threshold) {
+            ++s.contact_pairs;
+            parent[std::size_t(find_root(parent, i))] = find_root(parent, j);
+        }
+        if (r.inside_ab > options.penetration_fraction * posed[std::size_t(i)].probes ||
+            r.inside_ba > options.penetration_fraction * posed[std::size_t(j)].probes)
+            ++s.penetrating_pairs;
+        inside_of[std::size_t(i)] = std::max(inside_of[std::size_t(i)], r.inside_ab);
+        inside_of[std::size_t(j)] = std::max(inside_of[std::size_t(j)], r.inside_ba);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+        if (find_root(parent, int(i)) == int(i)) ++s.components;
+        s.inside_fraction += posed[i].probes > 0 ? double(inside_of[i]) / posed[i].probes : 0.0;
+    }
+    s.inside_fraction /= double(std::max<std::size_t>(1, n));
+    return s;
+}
+
+bool better_assembly(const AssemblyScore& a, const AssemblyScore& b) {
+    if (a.defects() != b.defects()) return a.defects() < b.defects();
+    if (a.contact_pairs != b.contact_pairs) return a.contact_pairs > b.contact_pairs;
+    return a.inside_fraction < b.inside_fraction;
+}
+
+int select_assembly(const std::vector<AssemblyScore>& scores) {
+    int best = 0;
+    for (std::size_t k = 1; k < scores.size(); ++k)
+        if (better_assembly(scores[k], scores[std::size_t(best)])) best = int(k);
+    return best;
+}
+
+}  // namespace partasm::pipeline
