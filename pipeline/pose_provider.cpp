@@ -1,5 +1,6 @@
 #include "pipeline/pose_provider.h"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>

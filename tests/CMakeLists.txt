@@ -21,8 +21,12 @@ target_include_directories(partasm_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(partasm_test_support PUBLIC partasm::io GTest::gtest)
 target_compile_definitions(partasm_test_support PUBLIC ${PARTASM_TEST_DEFINITIONS})
 
-# partasm_test_folder(<folder> <library target> [LABELS ...])
+# partasm_test_folder(<folder> <library target> [LABEL <label>])  (default label: unit)
 function(partasm_test_folder folder lib)
+  cmake_parse_arguments(ARG "" "LABEL" "" ${ARGN})
+  if(NOT ARG_LABEL)
+    set(ARG_LABEL unit)
+  endif()
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp")
   if(NOT srcs)
     return()
@@ -32,13 +36,15 @@ function(partasm_test_folder folder lib)
   target_link_libraries(${exe} PRIVATE ${lib} partasm_test_support GTest::gtest_main
                         nlohmann_json::nlohmann_json)
   add_dependencies(${exe} partasm)
-  # Each test case is its own CTest test; the label comes from the suite name's suffix:
-  # suites ending in "Golden" are labelled golden, "Slow" slow, the rest unit.
-  gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit
+  # Each test case is its own CTest test, labelled with the folder's label.
+  gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${ARG_LABEL}
                        TEST_LIST ${exe}_list)
 endfunction()
 
 partasm_test_folder(io partasm::io)
 partasm_test_folder(pipeline partasm::pipeline)
 partasm_test_folder(model partasm::model)
-partasm_test_folder(cli partasm::io)
+partasm_test_folder(cli partasm::pipeline)
+# Golden files (tests/golden/*_test.cpp + their expected outputs; PARTASM_UPDATE_GOLDEN=1
+# regenerates them; docs/golden-tests.md).
+partasm_test_folder(golden partasm::pipeline LABEL golden)

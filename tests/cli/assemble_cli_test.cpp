@@ -1,0 +1,148 @@
+// partasm assemble (single and batch) and partasm diff on models and reports.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "io/assembly_report.h"
+#include "io/export.h"
+#include "io/import.h"
+#include "pipeline/model_diff.h"
+#include "pipeline/scramble.h"
+#include "tests/support/fixtures.h"
+#include "tests/support/test_support.h"
+
+namespace partasm {
+namespace {
+
+namespace fs = std::filesystem;
+using test::run_partasm;
+using test::shell_quote;
+
+// A scrambled chair kit and its truth as a partasm.assembly/1 report.
+void write_kit(const fs::path& dir, const std::string& stem, std::uint64_t seed) {
+    const io::Scene chair = test::make_chair_scene();
+    const auto s = pipeline::scramble_scene(chair, seed);
+    io::export_scene(s.kit, (dir / (stem + ".glb")).string());
+    io::AssemblyReport truth;
+    truth.model = "truth";
+    for (std::size_t i = 0; i < chair.parts.size(); ++i) truth.parts.push_back({chair.parts[i].name, s.kit_to_assembled[i], 0});
+    io::write_assembly_report(truth, (dir / (stem + ".truth.json")).string());
+}
+
+std::string q(const fs::path& p) { return shell_quote(p.string()); }
+
+TEST(AssembleCli, KnownPosesGiveTheOriginalChairThumbnailAndReport) {
+    test::TempDir dir;
+    write_kit(dir.path(), "kit", 5);
+    io::export_scene(test::make_chair_scene(), (dir / "chair.glb").string());
+    const auto r = run_partasm("assemble " + q(dir / "kit.glb") + " -o " + q(dir / "out.glb") + " --poses " +
+                               q(dir / "kit.truth.json") + " --thumbnail " + q(dir / "out.png") +
+                               " --thumbnail-size 64 --report " + q(dir / "out.json"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(fs::exists(dir / "out.png"));
+    const auto rep = nlohmann::json::parse(test::read_text(dir / "out.json"));
+    EXPECT_EQ(rep["schema"], "partasm.assembly/1");
+    EXPECT_EQ(rep["model"], "poses:kit.truth.json");
+    EXPECT_EQ(rep["parts"].size(), 6u);
+    EXPECT_TRUE(rep["timings_ms"].contains("sampling"));
+    // The chair fixture stands on the floor already, so floor placement gives it back exactly.
+    const auto d = run_partasm("diff " + q(dir / "chair.glb") + " " + q(dir / "out.glb") + " --tol 1e-5");
+    EXPECT_EQ(d.exit_code, 0) << d.out << d.err;
+    EXPECT_NE(d.out.find("result: within"), std::string::npos) << d.out;
+}
+
+TEST(AssembleCli, UsageAndModelErrors) {
+    test::TempDir dir;
+    write_kit(dir.path(), "kit", 5);
+    // No -o.
+    auto r = run_partasm("assemble " + q(dir / "kit.glb") + " --poses " + q(dir / "kit.truth.json"));
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    // Unknown output format: nothing is read or written.
+    r = run_partasm("assemble " + q(dir / "kit.glb") + " -o " + q(dir / "out.xyz") + " --poses " +
+                    q(dir / "kit.truth.json"));
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    // --fixed cannot be served by known poses.
+    r = run_partasm("assemble " + q(dir / "kit.glb") + " -o " + q(dir / "out.glb") + " --poses " +
+                    q(dir / "kit.truth.json") + " --fixed seat");
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_NE(r.err.find("in-process decoder"), std::string::npos) << r.err;
+    // No bundled model: a clear model error (exit 3) naming where it looked.
+    r = test::run_shell("PARTASM_DEFAULT_MODEL=" + q(dir / "nowhere") + " " + shell_quote(test::executable()) +
+                  " assemble " + q(dir / "kit.glb") + " -o " + q(dir / "out.glb"));
+    EXPECT_EQ(r.exit_code, 3) << r.err;
+    EXPECT_NE(r.err.find("default model"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out.glb"));
+}
+
+TEST(AssembleCli, BatchRecordsFailuresResumesAndShards) {
+    test::TempDir dir;
+    const fs::path kits = dir / "kits", poses = dir / "poses", out = dir / "out";
+    fs::create_directories(kits);
+    fs::create_directories(poses);
+    for (int k = 0; k < 3; ++k) {
+        write_kit(kits, "c" + std::to_string(k), 10 + k);
+        fs::rename(kits / ("c" + std::to_string(k) + ".truth.json"), poses / ("c" + std::to_string(k) + ".json"));
+    }
+    test::write_text(kits / "broken.glb", "not a glb");
+    const std::string base = "assemble " + q(kits) + " --out-dir " + q(out) + " --poses " + q(poses) +
+                             " --shard-size 2 --progress none";
+    auto r = run_partasm(base + " --thumbnails --thumbnail-size 32");
+    EXPECT_EQ(r.exit_code, 3) << r.err;  // one kit failed
+    EXPECT_NE(r.out.find("3 of 4 kits assembled, 1 failed"), std::string::npos) << r.out;
+    for (int k = 0; k < 3; ++k) {
+        const std::string id = "c" + std::to_string(k);
+        EXPECT_TRUE(fs::exists(out / (id + ".glb"))) << id;
+        EXPECT_TRUE(fs::exists(out / (id + ".json"))) << id;
+        EXPECT_TRUE(fs::exists(out / (id + ".png"))) << id;
+    }
+    EXPECT_FALSE(fs::exists(out / "broken.glb"));
+    const std::string failures = test::read_text(out / "failures.jsonl");
+    const auto f = nlohmann::json::parse(failures.substr(0, failures.find('\n')));
+    EXPECT_EQ(f["id"], "broken");
+    EXPECT_EQ(f["stage"], "import");
+    // Resume: every shard is finished, nothing is redone.
+    r = run_partasm(base + " --resume");
+    EXPECT_NE(r.out.find("(2 skipped)"), std::string::npos) << r.out;
+    // A shard selection runs only its shards.
+    const fs::path out2 = dir / "out2";
+    r = run_partasm("assemble " + q(kits) + " --out-dir " + q(out2) + " --poses " + q(poses) +
+                    " --shard-size 2 --progress none --shard 1/2");
+    EXPECT_EQ(r.exit_code, 0) << r.err;  // shard 1 = c2 (ids sorted: broken, c0 | c1, c2)
+    EXPECT_TRUE(fs::exists(out2 / "c1.glb"));
+    EXPECT_TRUE(fs::exists(out2 / "c2.glb"));
+    EXPECT_FALSE(fs::exists(out2 / "c0.glb"));
+}
+
+TEST(DiffCli, ModelsAndReportsExitByTolerance) {
+    test::TempDir dir;
+    io::Scene a = test::make_chair_scene();
+    io::export_scene(a, (dir / "a.glb").string());
+    a.parts[2].transform(0, 3) += 1e-3;
+    io::export_scene(a, (dir / "b.glb").string());
+    auto r = run_partasm("diff " + q(dir / "a.glb") + " " + q(dir / "a.glb"));
+    EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+    r = run_partasm("diff " + q(dir / "a.glb") + " " + q(dir / "b.glb"));
+    EXPECT_EQ(r.exit_code, 1) << r.out;
+    EXPECT_NE(r.out.find("part 'leg_2'"), std::string::npos) << r.out;
+    r = run_partasm("diff " + q(dir / "a.glb") + " " + q(dir / "b.glb") + " --tol 0.01 --json");
+    EXPECT_EQ(r.exit_code, 0) << r.out;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["within_tolerance"], true);
+    EXPECT_EQ(j["parts"].size(), 6u);
+    EXPECT_EQ(j["parts"][0]["hash_a"].get<std::string>().size(), 16u);
+
+    io::AssemblyReport ra;
+    ra.parts = {{"p", Eigen::Matrix4d::Identity(), 0}};
+    io::AssemblyReport rb = ra;
+    rb.parts[0].matrix(2, 3) = 0.5;
+    io::write_assembly_report(ra, (dir / "a.json").string());
+    io::write_assembly_report(rb, (dir / "b.json").string());
+    EXPECT_EQ(run_partasm("diff " + q(dir / "a.json") + " " + q(dir / "a.json")).exit_code, 0);
+    EXPECT_EQ(run_partasm("diff " + q(dir / "a.json") + " " + q(dir / "b.json")).exit_code, 1);
+    test::write_text(dir / "c.json", "{}");
+    EXPECT_EQ(run_partasm("diff " + q(dir / "a.json") + " " + q(dir / "c.json")).exit_code, 2);
+}
+
+}  // namespace
+}  // namespace partasm
