@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <chrono>
+#include <filesystem>
 
 #include "io/error.h"
 #include "pipeline/canonical_frame.h"
@@ -97,6 +98,8 @@ PreparedKit prepare_kit(const io::Scene& kit, const KitOptions& options) {
 
     io::ShapeRecord& r = out.record;
     r.source = kit.source;
+    r.shape_id = kit.source.empty() ? "kit" : std::filesystem::path(kit.source).stem().string();
+    if (r.shape_id.empty()) r.shape_id = "kit";
     r.scale = scale;
     r.centre = centre;
     r.poses.resize(Eigen::Index(p), 7);

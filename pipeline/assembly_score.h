@@ -21,10 +21,10 @@ struct SelectionOptions {
     int probe_points = 256;
     /// A probe counts as inside another part when it lies more than this far (normalised units)
     /// behind the nearest point of that part along its outward normal.
-    double penetration_depth = 0.01;
+    double penetration_depth = 0.005;
     /// Two parts interpenetrate when more than this fraction of either one's probes is inside
     /// the other.
-    double penetration_fraction = 0.05;
+    double penetration_fraction = 0.02;
     /// Contact threshold on squared point-set distance, normalised units (reference: 1e-3,
     /// pipeline/contacts.h).
     double contact_threshold = 1e-3;
