@@ -85,6 +85,7 @@ TEST(AssembleCli, BatchRecordsFailuresResumesAndShards) {
         fs::rename(kits / ("c" + std::to_string(k) + ".truth.json"), poses / ("c" + std::to_string(k) + ".json"));
     }
     test::write_text(kits / "broken.glb", "not a glb");
+    fs::copy_file(poses / "c0.json", poses / "broken.json");
     const std::string base = "assemble " + q(kits) + " --out-dir " + q(out) + " --poses " + q(poses) +
                              " --shard-size 2 --progress none";
     auto r = run_partasm(base + " --thumbnails --thumbnail-size 32");
