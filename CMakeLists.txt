@@ -8,6 +8,17 @@ option(PARTASM_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(PARTASM_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(PARTASM_WITH_MPI "Distributed preprocessing through Open MPI (when found)" ON)
 option(PARTASM_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(PARTASM_USE_CCACHE "Compile through ccache when it is installed (faster rebuilds)" ON)
+
+if(PARTASM_USE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(PARTASM_CCACHE ccache)
+  if(PARTASM_CCACHE)
+    # base_dir makes the cache hit across clones and worktrees in other folders.
+    set(_launcher /usr/bin/env "CCACHE_BASEDIR=${CMAKE_SOURCE_DIR}" "${PARTASM_CCACHE}")
+    set(CMAKE_C_COMPILER_LAUNCHER ${_launcher})
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${_launcher})
+  endif()
+endif()
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -36,7 +36,8 @@ function(partasm_test_folder folder lib)
   target_link_libraries(${exe} PRIVATE ${lib} partasm_test_support GTest::gtest_main
                         nlohmann_json::nlohmann_json)
   add_dependencies(${exe} partasm)
-  # Each test case is its own CTest test, labelled with the folder's label.
+  # Each test case is its own CTest test, labelled with the folder's label (unit by default;
+  # golden and slow tests get their own executables and labels).
   gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${ARG_LABEL}
                        TEST_LIST ${exe}_list)
 endfunction()
@@ -48,3 +49,8 @@ partasm_test_folder(cli partasm::pipeline)
 # Golden files (tests/golden/*_test.cpp + their expected outputs; PARTASM_UPDATE_GOLDEN=1
 # regenerates them; docs/golden-tests.md).
 partasm_test_folder(golden partasm::pipeline LABEL golden)
+
+# cmake --install + find_package(partasm) from a separate project.
+add_test(NAME Install.FindPackageConsumer
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(Install.FindPackageConsumer PROPERTIES LABELS install TIMEOUT 600)
