@@ -7,7 +7,7 @@ BUILD=${1:-build}; N=${2:-5}; shift 2 2>/dev/null || shift $#
 DIR=$(mktemp -d); trap 'rm -rf "$DIR"' EXIT
 "$BUILD/bench/assemble_bench" --write-kit "$DIR"
 for i in $(seq "$N"); do
-  /usr/bin/time -f "%e %M" -o "$DIR/time.$i" "$BUILD/cli/partasm" -q assemble "$DIR/kit20.glb" \
+  /usr/bin/time -f "%e %M" -o "$DIR/time.$i" "$BUILD/partasm" -q assemble "$DIR/kit20.glb" \
       --poses "$DIR/kit20.poses.json" -o "$DIR/out.glb" --report "$DIR/report.json" "$@"
 done
 cat "$DIR"/time.* | sort -n | awk -v n="$N" '{t[NR]=$1; if ($2 > m) m=$2} END {

@@ -1,13 +1,9 @@
 # partasm_pipeline: geometry stages, rendering, batch driver. Embree, CGAL, EGL, TBB, MPI live only here.
 find_package(embree 3 REQUIRED)
 find_package(CGAL REQUIRED)
-<<<<<<< HEAD
-find_package(TBB REQUIRED)
+find_package(TBB REQUIRED GLOBAL)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PARTASM_GL REQUIRED IMPORTED_TARGET egl glesv2)
-=======
-find_package(TBB REQUIRED GLOBAL)
->>>>>>> main
 partasm_library(pipeline DEPS partasm::io PRIVATE_DEPS spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json
   embree CGAL::CGAL TBB::tbb PkgConfig::PARTASM_GL)
 # CGAL's PCA uses Eigen for its eigen decompositions (Eigen3::Eigen is already a public dep via io).
