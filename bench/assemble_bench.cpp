@@ -1,7 +1,7 @@
 // End-to-end assembly of a 20-part kit (docs/benchmarks.md "## Assembly").
 //
 //   assemble_bench --write-kit DIR    writes DIR/kit20.glb and DIR/kit20.poses.json (a 20-part
-//                                     cabinet, ~4k triangles per part, scrambled with seed 1) for
+//                                     cabinet, 2,352 triangles per part, scrambled with seed 1) for
 //                                     timing the partasm executable (bench/assemble_e2e.sh)
 //   assemble_bench [benchmark flags]  in-process: run_assembly with known poses, stage by stage
 //                                     (import, frames, sampling, ..., export; counters in ms)
@@ -67,7 +67,7 @@ io::Mesh grid_box(const Eigen::Vector3f& size, int n) {
 }
 
 // A 20-part cabinet in metres, +Y up: 2 sides, top, bottom, back, 3 shelves, 4 doors, 4 legs,
-// 4 handles. ~4.3k triangles per part (14 x 14 quads per face).
+// 4 handles. 2,352 triangles per part (14 x 14 quads per face).
 io::Scene cabinet20() {
     io::Scene s;
     s.format = "bench";

@@ -65,7 +65,9 @@ AssemblyResult assemble_kit(const io::Scene& kit, PoseProvider& provider, const 
         if (!fixed.empty() && fixed.size() == p)
             throw Error(ErrorKind::usage, "--fixed names every part: nothing to place");
     });
-    PreparedKit prepared = in_stage("prepare", [&] { return prepare_kit(kit, options.kit); });
+    KitOptions kit_options = options.kit;
+    if (provider.points() > 0) kit_options.points = provider.points();
+    PreparedKit prepared = in_stage("prepare", [&] { return prepare_kit(kit, kit_options); });
     for (const auto& t : prepared.timings_ms) result.timings_ms.push_back(t);
     result.classes.assign(prepared.record.equivalence.begin(), prepared.record.equivalence.end());
 

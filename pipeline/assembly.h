@@ -33,6 +33,7 @@ Placement parse_placement(const std::string& text);
 const char* to_string(Placement placement);
 
 struct AssembleOptions {
+    /// Kit preparation; kit.points is replaced by provider.points() when that is non-zero.
     KitOptions kit;
     /// Candidate assemblies asked from the provider (>= 1); with more than one the best by
     /// select_assembly is kept.

@@ -35,6 +35,9 @@ public:
     virtual std::string name() const = 0;
     /// Largest kit it assembles (parts); 0: no limit.
     virtual std::size_t max_parts() const { return 0; }
+    /// Points per part it reads from the kit record (the network's input size); 0: any (then
+    /// AssembleOptions::kit.points is used).
+    virtual int points() const { return 0; }
     /// Whether it can keep `PoseRequest::fixed` parts in place and pose the others around them.
     virtual bool supports_fixed() const { return false; }
 
