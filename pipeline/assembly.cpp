@@ -3,6 +3,12 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <future>
+#include <mutex>
+#include <thread>
 
 #include "io/error.h"
 #include "io/export.h"
@@ -30,6 +36,50 @@ decltype(auto) timed(const char* stage, StageTimings& timings, F&& f) {
     } record{stage, timings, t0};
     return in_stage(stage, std::forward<F>(f));
 }
+
+// Every thumbnail of the process is rendered on this one thread. EGL contexts made and torn down
+// on several threads (batch items), even one at a time, corrupt Mesa's state (heap corruption
+// seen with llvmpipe); on one thread they are fine. The thread is leaked on purpose: it waits
+// for work until the process ends, and no static destructor races it.
+class RenderThread {
+public:
+    static RenderThread& instance() {
+        static RenderThread* thread = new RenderThread();
+        return *thread;
+    }
+
+    /// Runs f on the render thread and returns its result (or rethrows its exception).
+    io::Image run(std::function<io::Image()> f) {
+        std::packaged_task<io::Image()> task(std::move(f));
+        std::future<io::Image> result = task.get_future();
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            queue_.push_back(std::move(task));
+        }
+        ready_.notify_one();
+        return result.get();
+    }
+
+private:
+    RenderThread() {
+        std::thread([this] {
+            for (;;) {
+                std::packaged_task<io::Image()> task;
+                {
+                    std::unique_lock<std::mutex> lock(mutex_);
+                    ready_.wait(lock, [this] { return !queue_.empty(); });
+                    task = std::move(queue_.front());
+                    queue_.pop_front();
+                }
+                task();
+            }
+        }).detach();
+    }
+
+    std::mutex mutex_;
+    std::condition_variable ready_;
+    std::deque<std::packaged_task<io::Image()>> queue_;
+};
 
 }  // namespace
 
@@ -144,8 +194,10 @@ AssemblyResult run_assembly(const AssembleJob& job, PoseProvider& provider) {
     timings.insert(timings.end(), result.timings_ms.begin(), result.timings_ms.end());
     io::Image thumbnail;
     if (!job.thumbnail.empty())
-        thumbnail = timed("thumbnail", timings,
-                          [&] { return render_thumbnail(result.assembled, job.thumbnail_options, job.egl); });
+        thumbnail = timed("thumbnail", timings, [&] {
+            return RenderThread::instance().run(
+                [&] { return render_thumbnail(result.assembled, job.thumbnail_options, job.egl); });
+        });
     timed("export", timings, [&] {
         io::export_scene(result.assembled, job.output);
         if (!job.thumbnail.empty()) io::write_png(thumbnail, job.thumbnail);

@@ -87,6 +87,8 @@ struct AssembleJob {
 /// thumbnail file -> report. The report's timings are import, the assemble_kit stages, thumbnail
 /// and export. Every file is written atomically, and a failure before the export writes nothing.
 /// Errors are StageErrors naming the stage ("import", ..., "thumbnail", "export", "report").
+/// Thread-safe; thumbnails of concurrent calls are rendered one at a time on one render thread
+/// (EGL contexts on many threads corrupt Mesa's state).
 AssemblyResult run_assembly(const AssembleJob& job, PoseProvider& provider);
 
 }  // namespace partasm::pipeline
