@@ -10,6 +10,7 @@
 #include "cli/default_model.h"
 #include "cli/import_options.h"
 #include "io/error.h"
+#include "model/model_pose_provider.h"
 #include "pipeline/assembly.h"
 #include "pipeline/assembly_batch.h"
 #include "pipeline/preprocess_inputs.h"
@@ -24,6 +25,7 @@ struct AssembleCommand {
     std::vector<std::string> kits;
     std::string output, out_dir, format = "glb";
     std::string model, poses;
+    std::string device = "cpu";
     std::string thumbnail, report;
     bool thumbnails = false;
     int samples = 1;
@@ -47,10 +49,11 @@ std::vector<std::string> split_names(const std::string& text) {
     return names;
 }
 
-// The network provider: wired once model/ has an inference API (docs/assembly.md "Models").
-std::shared_ptr<pipeline::PoseProvider> load_model_provider(const std::string& model_dir) {
-    throw Error(ErrorKind::model, model_dir + ": this build of partasm cannot run assembly networks yet "
-                                              "(the model module is not merged); use --poses REPORT");
+std::shared_ptr<pipeline::PoseProvider> load_model_provider(const AssembleCommand& c) {
+    // The report names the model as given, or "default" for the bundled one (not its absolute
+    // path, so reports are the same on every machine).
+    if (c.model.empty()) return std::make_shared<model::ModelPoseProvider>(resolve_default_model(), "default", c.device);
+    return std::make_shared<model::ModelPoseProvider>(c.model, c.model, c.device);
 }
 
 std::shared_ptr<pipeline::PoseProvider> provider_for(const AssembleCommand& c, const pipeline::InputItem* item,
@@ -61,7 +64,7 @@ std::shared_ptr<pipeline::PoseProvider> provider_for(const AssembleCommand& c, c
         if (batch) path = (fs::path(c.poses) / (item->id + ".json")).string();
         return std::make_shared<pipeline::KnownPoseProvider>(pipeline::load_known_poses(path));
     }
-    return load_model_provider(c.model.empty() ? resolve_default_model() : c.model);
+    return load_model_provider(c);
 }
 
 pipeline::AssembleOptions assemble_options(const AssembleCommand& c) {
@@ -144,6 +147,9 @@ PARTASM_COMMAND(
         app.add_option("--poses", c->poses,
                        "Known poses instead of a model: an assembly report or a scramble report (batch: a "
                        "folder of <id>.json)");
+        app.add_option("--device", c->device, "Inference device: cpu, cuda or auto")
+            ->capture_default_str()
+            ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
         app.add_option("--thumbnail", c->thumbnail, "Write a PNG thumbnail of the assembled model");
         app.add_option("--report", c->report, "Write the partasm.assembly/1 JSON report");
         app.add_option("--samples", c->samples,

@@ -19,6 +19,9 @@ struct PredictOptions {
     std::uint64_t seed = 0;      ///< noise seed; sample s of the shape at position i in the call
                                  ///< gets the same noise whatever batch_size is
     int batch_size = 16;         ///< shapes per forward pass (memory vs speed only)
+    /// Sample 0 gets zero noise: the deterministic single-sample prediction (paper Fig. 8 "zero
+    /// noise"); samples 1.. keep their noise.
+    bool zero_noise_first = false;
     std::string device = "cpu";  ///< "cpu", "cuda" or "auto"
 };
 

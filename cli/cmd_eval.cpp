@@ -1,0 +1,63 @@
+// partasm eval --model M --data DATASET: metrics of a trained model on a dataset split, with a
+// JSON + Markdown + HTML report (docs/evaluation.md).
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "cli/command.h"
+#include "cli/default_model.h"
+#include "io/error.h"
+#include "model/evaluate.h"
+
+namespace partasm::cli {
+
+namespace {
+
+int run_eval(const model::EvalOptions& given, bool json) {
+    model::EvalOptions o = given;
+    if (o.model.empty()) o.model = resolve_default_model();
+    const pipeline::EvalReport r = model::evaluate(o);
+    std::fputs((json ? pipeline::eval_report_json(r) : pipeline::eval_report_markdown(r)).c_str(), stdout);
+    if (!o.report_dir.empty()) spdlog::info("eval: wrote {}/report.{{json,md,html}}", o.report_dir);
+    return 0;
+}
+
+}  // namespace
+
+PARTASM_COMMAND(
+    "eval", "Evaluate a trained model on a dataset split: SCD, PA, CA, Min-of-N, zero noise, in-process; report", 55,
+    [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
+        auto o = std::make_shared<model::EvalOptions>();
+        auto json = std::make_shared<bool>(false);
+        auto no_inprocess = std::make_shared<bool>(false);
+        app.add_option("--model", o->model,
+                       "Run folder or model.json (default: the bundled model); with --ablation a folder of runs");
+        app.add_option("--data", o->data, "Preprocessed dataset folder (manifest.json)")->required();
+        app.add_option("--split", o->split, "Split to evaluate")
+            ->capture_default_str()
+            ->check(CLI::IsMember({"train", "val", "test"}));
+        app.add_option("--samples", o->samples, "Noise samples per shape (sample 0 has zero noise)")
+            ->capture_default_str()
+            ->check(CLI::Range(1, 1000));
+        app.add_option("--seed", o->seed, "Noise seed")->capture_default_str();
+        app.add_option("--report", o->report_dir, "Write report.json, report.md, report.html and thumbs/ here");
+        app.add_flag("--ablation", o->ablation, "Evaluate every run folder inside --model and tabulate them");
+        app.add_flag("--no-inprocess", *no_inprocess, "Skip the in-process metrics of models with a decoder");
+        app.add_option("--gallery", o->gallery, "Best and worst shapes shown with thumbnails in the report")
+            ->capture_default_str()
+            ->check(CLI::NonNegativeNumber);
+        app.add_option("--max-shapes", o->max_shapes, "Evaluate at most this many shapes; 0 = all")
+            ->capture_default_str();
+        app.add_option("--device", o->device, "cpu, cuda or auto")
+            ->capture_default_str()
+            ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
+        app.add_option("--batch-size", o->batch_size, "Shapes per forward pass")
+            ->capture_default_str()
+            ->check(CLI::PositiveNumber);
+        app.add_flag("--json", *json, "Print the report as JSON instead of Markdown");
+        return [o, json, no_inprocess] {
+            o->inprocess = !*no_inprocess;
+            return run_eval(*o, *json);
+        };
+    });
+
+}  // namespace partasm::cli

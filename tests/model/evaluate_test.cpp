@@ -1,0 +1,251 @@
+// Metrics on hand-made cases (issue 8), the DGL-compatible SCD, `partasm eval` end to end with its
+// report, and `partasm assemble --model` with a tiny trained model.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "io/assembly_report.h"
+#include "io/export.h"
+#include "model/evaluate.h"
+#include "model/metrics.h"
+#include "model/nn.h"
+#include "model/train.h"
+#include "pipeline/scramble.h"
+#include "tests/model/model_fixtures.h"
+#include "tests/support/fixtures.h"
+#include "tests/support/test_support.h"
+
+namespace partasm {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace model;
+
+// Three identical legs 0.05 x 0.4 x 0.05 in a row, 0.3 apart, touching a bar across their tops.
+io::ShapeRecord legs_and_bar() {
+    std::mt19937 rng(3);
+    io::ShapeRecord r;
+    r.shape_id = "legs";
+    r.category = "test";
+    r.split = "test";
+    const int n = 200;
+    const io::PointMatrix leg = test::box_points({0.05f, 0.4f, 0.05f}, n, rng);
+    const io::PointMatrix bar = test::box_points({0.7f, 0.05f, 0.05f}, n, rng);
+    r.poses = io::PoseMatrix::Zero(4, 7);
+    for (int i = 0; i < 3; ++i) {
+        r.part_names.push_back("leg_" + std::to_string(i));
+        r.points.push_back(leg);
+        r.equivalence.push_back(0);
+        r.poses.row(i) << -0.3f + 0.3f * i, 0.0f, 0.0f, 1, 0, 0, 0;
+    }
+    r.part_names.push_back("bar");
+    r.points.push_back(bar);
+    r.equivalence.push_back(1);
+    r.poses.row(3) << 0.0f, 0.225f, 0.0f, 1, 0, 0, 0;
+    r.part_labels.assign(4, "");
+    r.contacts = io::ContactMatrix::Zero(16, 4);
+    for (int i = 0; i < 3; ++i) {
+        const float x = -0.3f + 0.3f * i;
+        r.contacts.row(r.contact_row(i, 3)) << 1, 0, 0.2f, 0;   // top of leg i
+        r.contacts.row(r.contact_row(3, i)) << 1, x, -0.025f, 0;  // under the bar
+    }
+    return r;
+}
+
+ShapeScore score_of(const io::ShapeRecord& r, const io::PoseMatrix& poses) {
+    return score_shapes({&r}, {poses}).at(0);
+}
+
+TEST(Metrics, ExactPosesAreFullyCorrect) {
+    const io::ShapeRecord r = legs_and_bar();
+    const ShapeScore s = score_of(r, r.poses);
+    EXPECT_EQ(s.parts_correct, 4);
+    EXPECT_EQ(s.contacts, 6);
+    EXPECT_EQ(s.contacts_correct, 6);
+    EXPECT_NEAR(s.scd, 0.0, 1e-12);
+}
+
+TEST(Metrics, OnePartMovedByPointTwoIsWrong) {
+    const io::ShapeRecord r = legs_and_bar();
+    io::PoseMatrix moved = r.poses;
+    moved(3, 2) += 0.2f;  // the bar, 0.2 along z
+    const ShapeScore s = score_of(r, moved);
+    EXPECT_EQ(s.parts_correct, 3);
+    EXPECT_EQ(s.contacts_correct, 0);  // every contact involves the bar
+    EXPECT_GT(s.scd, 0.0);
+}
+
+TEST(Metrics, SwappedIdenticalLegsAreStillRight) {
+    const io::ShapeRecord r = legs_and_bar();
+    io::PoseMatrix swapped = r.poses;
+    swapped.row(0) = r.poses.row(2);
+    swapped.row(2) = r.poses.row(0);
+    const ShapeScore s = score_of(r, swapped);
+    EXPECT_EQ(s.parts_correct, 4);
+    EXPECT_EQ(s.contacts_correct, 6);
+    EXPECT_NEAR(s.scd, 0.0, 1e-12);
+}
+
+TEST(Metrics, KnownChamferValue) {
+    // A = {(0,0,0)}, B = {(1,0,0), (0,2,0)}: mean_a min_b = 1, mean_b min_a = (1 + 4) / 2.
+    const torch::Tensor a = torch::tensor({0.0f, 0.0f, 0.0f}).reshape({1, 1, 3});
+    const torch::Tensor b = torch::tensor({1.0f, 0.0f, 0.0f, 0.0f, 2.0f, 0.0f}).reshape({1, 2, 3});
+    EXPECT_NEAR(chamfer_distance(a, b).item<double>(), 3.5, 1e-6);
+    EXPECT_NEAR(chamfer_distance(b, a).item<double>(), 3.5, 1e-6);
+}
+
+TEST(Metrics, DglScdAveragesOverTwentySlots) {
+    // One part of 2 points far from the origin, the prediction 0.1 off: corrected SCD 0.02, the
+    // reference's 20-slot average 0.02 / 20.
+    io::PointMatrix truth(2, 3), pred(2, 3);
+    truth << 10, 0, 0, 10, 1, 0;
+    pred = truth;
+    pred.col(2).array() += 0.1f;
+    EXPECT_NEAR(dgl_shape_chamfer(pred, truth, 20, 2), 0.02 / 20, 1e-7);
+    EXPECT_NEAR(dgl_shape_chamfer(truth, truth, 20, 2), 0.0, 1e-12);
+    // Points nearer the origin than to the other shape are attracted by the padded slots.
+    io::PointMatrix near(1, 3), far(1, 3);
+    near << 0.1f, 0, 0;
+    far << 5, 0, 0;
+    EXPECT_NEAR(dgl_shape_chamfer(near, far, 20, 1), (0.01 + 25.0) / 20, 1e-4);
+}
+
+TEST(Metrics, PosedPointsApplyThePoses) {
+    const io::ShapeRecord r = legs_and_bar();
+    const io::PointMatrix p = posed_points(r, r.poses);
+    ASSERT_EQ(p.rows(), 4 * 200);
+    EXPECT_NEAR(p(0, 0), r.points[0](0, 0) - 0.3f, 1e-6);
+}
+
+// A tiny assembly model and an in-process one trained on the model tests' boxes.
+struct TinyRuns {
+    test::TempDir dir;
+    fs::path data, assembly, inprocess;
+    TinyRuns() {
+        data = dir / "data";
+        std::vector<io::ShapeRecord> recs;
+        for (int i = 0; i < 4; ++i)
+            recs.push_back(test::make_shape("s" + std::to_string(i), 3 + i % 2, 32, 100 + i, true, i < 2 ? "train" : "test", 0.5f));
+        recs[2].category = "other";
+        test::write_dataset(data, recs);
+        TrainOptions o;
+        o.data = data.string();
+        o.model.layers = 2;
+        o.model.d_model = 32;
+        o.model.heads = 2;
+        o.model.ff_dim = 64;
+        o.model.points = 32;
+        o.model.noise_dim = 4;
+        o.model.max_parts = 8;
+        o.model.decoder_layers = 1;
+        o.batch_size = 2;
+        o.samples = 2;
+        o.epochs = 2;
+        o.lr_schedule = "constant";
+        o.progress = "off";
+        o.seed = 5;
+        assembly = dir / "runs" / "a_assembly";
+        o.out = assembly.string();
+        train(o);
+        inprocess = dir / "runs" / "b_inprocess";
+        o.out = inprocess.string();
+        o.stage = "inprocess";
+        o.init = assembly.string();
+        train(o);
+    }
+};
+
+TinyRuns& runs() {
+    static TinyRuns* r = new TinyRuns();
+    return *r;
+}
+
+TEST(EvalCli, WritesTablesAndReportForEveryMetric) {
+    TinyRuns& t = runs();
+    test::TempDir out;
+    const auto r = test::run_partasm("eval --model " + test::shell_quote(t.inprocess.string()) + " --data " +
+                                     test::shell_quote(t.data.string()) + " --samples 3 --gallery 1 --report " +
+                                     test::shell_quote((out / "report").string()));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("| all | 2 |"), std::string::npos) << r.out;
+    const auto j = nlohmann::json::parse(test::read_text(out / "report" / "report.json"));
+    std::vector<std::string> titles;
+    for (const auto& tab : j["tables"]) titles.push_back(tab["title"]);
+    ASSERT_EQ(titles.size(), 4u);
+    EXPECT_EQ(titles[0], "Min-of-3, best sample per metric");
+    EXPECT_EQ(titles[2], "Zero noise (single sample)");
+    EXPECT_EQ(titles[3], "In-process (paper Eq. 12)");
+    // Per category rows plus "all"; Min-of-N is never worse than the zero-noise sample.
+    const auto& best = j["tables"][0]["rows"];
+    const auto& zero = j["tables"][2]["rows"];
+    ASSERT_EQ(best.size(), 3u);  // other, test, all
+    EXPECT_EQ(best[2]["name"], "all");
+    EXPECT_GE(best[2]["pa"].get<double>(), zero[2]["pa"].get<double>());
+    EXPECT_LE(best[2]["scd"].get<double>(), zero[2]["scd"].get<double>() + 1e-12);
+    EXPECT_GT(best[2]["scd"].get<double>(), best[2]["scd_dgl"].get<double>());  // P/20 of it, roughly
+    ASSERT_EQ(j["galleries"].size(), 2u);
+    EXPECT_TRUE(fs::exists(out / "report" / j["galleries"][0]["shapes"][0]["image"].get<std::string>()));
+    EXPECT_TRUE(fs::exists(out / "report" / "report.html"));
+    EXPECT_TRUE(fs::exists(out / "report" / "report.md"));
+}
+
+TEST(EvalCli, AblationTabulatesEveryRun) {
+    TinyRuns& t = runs();
+    const auto r = test::run_partasm("eval --ablation --model " + test::shell_quote((t.dir / "runs").string()) +
+                                     " --data " + test::shell_quote(t.data.string()) + " --samples 2 --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    ASSERT_EQ(j["tables"].size(), 2u);
+    ASSERT_EQ(j["tables"][0]["rows"].size(), 2u);
+    EXPECT_NE(j["tables"][0]["rows"][0]["name"].get<std::string>().find("a_assembly"), std::string::npos);
+}
+
+TEST(AssembleModelCli, AssemblesKitsDeterministicallyAndKeepsFixedParts) {
+    TinyRuns& t = runs();
+    test::TempDir dir;
+    const auto s = pipeline::scramble_scene(test::make_chair_scene(), 9);
+    io::export_scene(s.kit, (dir / "kit.glb").string());
+    const std::string base = "assemble " + test::shell_quote((dir / "kit.glb").string()) + " --model " +
+                             test::shell_quote(t.assembly.string()) + " --samples 3 --seed 4 -o ";
+    auto r = test::run_partasm(base + test::shell_quote((dir / "a.glb").string()) + " --report " +
+                               test::shell_quote((dir / "a.json").string()));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    r = test::run_partasm(base + test::shell_quote((dir / "b.glb").string()) + " --report " +
+                          test::shell_quote((dir / "b.json").string()));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const io::AssemblyReport a = io::read_assembly_report((dir / "a.json").string());
+    EXPECT_EQ(a.model, t.assembly.string());
+    ASSERT_EQ(a.parts.size(), 6u);
+    EXPECT_EQ(test::run_partasm("diff " + test::shell_quote((dir / "a.json").string()) + " " +
+                                test::shell_quote((dir / "b.json").string()) + " --tol 0")
+                  .exit_code,
+              0);
+    // The assembly model has no decoder; the in-process one keeps the seat in place.
+    r = test::run_partasm(base + test::shell_quote((dir / "c.glb").string()) + " --fixed seat");
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    r = test::run_partasm("assemble " + test::shell_quote((dir / "kit.glb").string()) + " --model " +
+                          test::shell_quote(t.inprocess.string()) + " --fixed seat,back -o " +
+                          test::shell_quote((dir / "d.glb").string()) + " --report " +
+                          test::shell_quote((dir / "d.json").string()));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const io::AssemblyReport d = io::read_assembly_report((dir / "d.json").string());
+    EXPECT_EQ(d.parts[4].name, "seat");
+    EXPECT_EQ(d.parts[4].matrix, Eigen::Matrix4d::Identity());
+    // A kit over the model's 8 slots is refused with a clear message.
+    io::Scene big = s.kit;
+    for (int k = 0; k < 3; ++k)
+        for (int i = 0; i < 2; ++i) {
+            io::Part p = s.kit.parts[std::size_t(i)];
+            p.name += "_copy" + std::to_string(k);
+            big.parts.push_back(p);
+        }
+    io::export_scene(big, (dir / "big.glb").string());
+    r = test::run_partasm("assemble " + test::shell_quote((dir / "big.glb").string()) + " --model " +
+                          test::shell_quote(t.assembly.string()) + " -o " + test::shell_quote((dir / "e.glb").string()));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("at most 8"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace partasm
