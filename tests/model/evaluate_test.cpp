@@ -104,11 +104,12 @@ TEST(Metrics, DglScdAveragesOverTwentySlots) {
     pred.col(2).array() += 0.1f;
     EXPECT_NEAR(dgl_shape_chamfer(pred, truth, 20, 2), 0.02 / 20, 1e-7);
     EXPECT_NEAR(dgl_shape_chamfer(truth, truth, 20, 2), 0.0, 1e-12);
-    // Points nearer the origin than to the other shape are attracted by the padded slots.
+    // A point nearer the origin than to the other shape is attracted by the padded slots: near
+    // -> origin 0.01 instead of 24.01; far -> near 24.01 (closer than the origin's 25).
     io::PointMatrix near(1, 3), far(1, 3);
     near << 0.1f, 0, 0;
     far << 5, 0, 0;
-    EXPECT_NEAR(dgl_shape_chamfer(near, far, 20, 1), (0.01 + 25.0) / 20, 1e-4);
+    EXPECT_NEAR(dgl_shape_chamfer(near, far, 20, 1), (0.01 + 24.01) / 20, 1e-4);
 }
 
 TEST(Metrics, PosedPointsApplyThePoses) {
