@@ -102,7 +102,7 @@ TEST(Contacts, FindsContactsAwayFromVertices) {
 }
 
 TEST(Contacts, ChairFixture) {
-    const io::Scene s = test::make_chair_scene();
+    const io::Scene s = test::make_box_chair_scene();
     const Fitted f = fit(s);
     const auto contacts = pipeline::find_contacts(s, f.frames, f.scale);
     std::set<std::pair<int, int>> pairs;
@@ -128,7 +128,7 @@ TEST(Contacts, ChairFixture) {
 // Contacts are in each part's canonical frame, so a kit made of the same parts gives the same
 // contact points as the assembly (up to float noise), and thread counts change nothing.
 TEST(Contacts, DeterministicAndFrameBound) {
-    const io::Scene s = test::make_chair_scene();
+    const io::Scene s = test::make_box_chair_scene();
     const Fitted f = fit(s);
     pipeline::set_thread_count(1);
     const auto one = pipeline::find_contacts(s, f.frames, f.scale);

@@ -78,7 +78,7 @@ TEST(Equivalence, ThresholdAndAxisOrderAreConfigurable) {
 
 // End to end on the chair fixture: canonical extents of the parts, legs equivalent.
 TEST(Equivalence, ChairFixtureFromCanonicalFrames) {
-    const io::Scene chair = test::make_chair_scene();
+    const io::Scene chair = test::make_box_chair_scene();
     std::vector<Eigen::Vector3d> extents;
     for (const auto& f : pipeline::fit_canonical_frames(chair)) extents.push_back(f.extents);
     // seat, leg_0..3, back (the back is the seat turned upright: same extents).

@@ -84,7 +84,7 @@ inline io::Part make_part(const std::string& name, io::Mesh mesh,
 /// legs under its corners (touching it), a 0.5 x 0.05 x 0.5 back standing on its rear edge.
 /// Each part's mesh is centred at its own origin and placed by its transform.
 /// Parts: seat, leg_0..leg_3, back.
-inline io::Scene make_chair_scene() {
+inline io::Scene make_box_chair_scene() {
     io::Scene s;
     auto add = [&](const std::string& name, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
         const Eigen::Vector3d c = 0.5 * (lo + hi);

@@ -18,14 +18,14 @@ io::Scene scaled(io::Scene s, double k) {
 }
 
 TEST(Normalization, ScaleIsTheLargestCanonicalExtent) {
-    const io::Scene chair = test::make_chair_scene();
+    const io::Scene chair = test::make_box_chair_scene();
     EXPECT_NEAR(pipeline::object_scale(chair), 0.5, 1e-6);
     EXPECT_THROW(pipeline::object_scale(std::vector<pipeline::CanonicalFrame>{}), Error);
 }
 
 // The scale must be computable from a kit: it is the same after every part moved rigidly.
 TEST(Normalization, ScaleIgnoresRigidMotionsOfParts) {
-    io::Scene s = test::make_chair_scene();
+    io::Scene s = test::make_box_chair_scene();
     s.parts[0].mesh = test::make_asymmetric_mesh();
     const double assembled = pipeline::object_scale(s);
     const pipeline::ScrambledScene kit = pipeline::scramble_scene(s, 3);
@@ -39,7 +39,7 @@ TEST(Normalization, ScaleIgnoresRigidMotionsOfParts) {
 
 // Scaling the whole object scales nothing after normalisation.
 TEST(Normalization, ScalingTheObjectChangesNothingAfterNormalisation) {
-    io::Scene s = test::make_chair_scene();
+    io::Scene s = test::make_box_chair_scene();
     s.parts[5].mesh = test::make_asymmetric_mesh();
     const auto f1 = pipeline::fit_canonical_frames(s);
     const io::Scene n1 = pipeline::normalize_scene(s, f1, pipeline::object_scale(f1));
@@ -55,7 +55,7 @@ TEST(Normalization, ScalingTheObjectChangesNothingAfterNormalisation) {
 // normalize_scene moves each mesh into its canonical frame but keeps the object's look: world
 // positions are the input's divided by the scale.
 TEST(Normalization, NormalizedSceneKeepsTheAssembly) {
-    io::Scene s = test::make_chair_scene();
+    io::Scene s = test::make_box_chair_scene();
     s.parts[1].mesh = test::make_asymmetric_mesh();
     const auto frames = pipeline::fit_canonical_frames(s);
     const double scale = pipeline::object_scale(frames);

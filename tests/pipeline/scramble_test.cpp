@@ -14,7 +14,7 @@ void expect_rigid(const Eigen::Matrix4d& m) {
 }
 
 TEST(Scramble, TruthTransformsRestoreTheAssembly) {
-    const io::Scene s = test::make_chair_scene();
+    const io::Scene s = test::make_box_chair_scene();
     const pipeline::ScrambledScene k = pipeline::scramble_scene(s, 11);
     ASSERT_EQ(k.kit.parts.size(), s.parts.size());
     ASSERT_EQ(k.kit_to_assembled.size(), s.parts.size());
@@ -27,7 +27,7 @@ TEST(Scramble, TruthTransformsRestoreTheAssembly) {
 }
 
 TEST(Scramble, DeterministicPerSeed) {
-    const io::Scene s = test::make_chair_scene();
+    const io::Scene s = test::make_box_chair_scene();
     const auto a = pipeline::scramble_scene(s, 5), b = pipeline::scramble_scene(s, 5), c = pipeline::scramble_scene(s, 6);
     for (std::size_t i = 0; i < s.parts.size(); ++i) {
         EXPECT_TRUE(a.kit_to_assembled[i] == b.kit_to_assembled[i]);
@@ -36,7 +36,7 @@ TEST(Scramble, DeterministicPerSeed) {
 }
 
 TEST(Scramble, TranslationOnlyKeepsOrientation) {
-    const io::Scene s = test::make_chair_scene();
+    const io::Scene s = test::make_box_chair_scene();
     pipeline::ScrambleOptions o;
     o.rotate = false;
     const auto k = pipeline::scramble_scene(s, 2, o);

@@ -150,7 +150,7 @@ TEST(SurfaceSampling, SliverFallsBackToAreaSampling) {
 }
 
 TEST(SurfaceSampling, DeterministicAcrossThreadCounts) {
-    const io::Scene chair = test::make_chair_scene();
+    const io::Scene chair = test::make_box_chair_scene();
     SampleOptions o;
     o.points = 300;
     o.seed = 42;
@@ -175,7 +175,7 @@ TEST(SurfaceSampling, DeterministicAcrossThreadCounts) {
 }
 
 TEST(SurfaceSampling, ErrorsComeFromTheLowestFailingPart) {
-    io::Scene s = test::make_chair_scene();
+    io::Scene s = test::make_box_chair_scene();
     s.parts[2].mesh.triangles.resize(0, 3);
     s.parts[4].mesh.triangles.resize(0, 3);
     try {
