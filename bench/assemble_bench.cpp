@@ -3,6 +3,8 @@
 //   assemble_bench --write-kit DIR    writes DIR/kit20.glb and DIR/kit20.poses.json (a 20-part
 //                                     cabinet, 2,352 triangles per part, scrambled with seed 1) for
 //                                     timing the partasm executable (bench/assemble_e2e.sh)
+//   assemble_bench --write-dataset DIR  a one-shape dataset (the cabinet, 1000 points per part;
+//                                     split train and val) to train a paper-size model for timing
 //   assemble_bench [benchmark flags]  in-process: run_assembly with known poses, stage by stage
 //                                     (import, frames, sampling, ..., export; counters in ms)
 #include <benchmark/benchmark.h>
@@ -13,6 +15,7 @@
 #include <map>
 
 #include "io/assembly_report.h"
+#include "io/dataset.h"
 #include "io/export.h"
 #include "pipeline/assembly.h"
 #include "pipeline/scramble.h"
@@ -114,6 +117,42 @@ void write_kit(const fs::path& dir) {
     io::write_assembly_report(truth, (dir / "kit20.poses.json").string());
 }
 
+void write_dataset(const fs::path& dir) {
+    fs::create_directories(dir);
+    write_kit(dir);
+    const io::Scene scene = cabinet20();
+    const auto s = pipeline::scramble_scene(scene, 1);
+    pipeline::KnownPoseProvider truth = pipeline::load_known_poses((dir / "kit20.poses.json").string());
+    pipeline::PreparedKit k = pipeline::prepare_kit(s.kit);
+    k.record.poses = truth.predict(k, {}).front();
+    std::vector<io::ShapeRecord> records{k.record, k.record};
+    records[0].shape_id = "cabinet_train";
+    records[0].split = "train";
+    records[1].shape_id = "cabinet_val";
+    records[1].split = "val";
+    const std::string shard = io::shard_name(0, io::DatasetFormat::hdf5);
+    io::write_hdf5_shard((dir / shard).string(), records, 0);
+    io::Manifest m;
+    io::ManifestShard sh;
+    sh.index = 0;
+    sh.name = shard;
+    sh.files = {shard};
+    sh.shape_count = records.size();
+    sh.sha256 = io::sha256_files({(dir / shard).string()});
+    m.shards.push_back(sh);
+    for (std::size_t i = 0; i < records.size(); ++i) {
+        io::ManifestShape e;
+        e.id = records[i].shape_id;
+        e.split = records[i].split;
+        e.shard = 0;
+        e.slot = i;
+        e.part_count = records[i].part_count();
+        m.shapes.push_back(e);
+    }
+    m.input_count = records.size();
+    io::write_manifest((dir / "manifest.json").string(), m);
+}
+
 void BM_AssembleKit20(benchmark::State& state) {
     const fs::path dir = fs::temp_directory_path() / "partasm_assemble_bench";
     write_kit(dir);
@@ -138,6 +177,10 @@ BENCHMARK(BM_AssembleKit20)->Args({1, 0})->Args({1, 1})->Args({10, 0})->Unit(ben
 int main(int argc, char** argv) {
     if (argc == 3 && std::strcmp(argv[1], "--write-kit") == 0) {
         write_kit(argv[2]);
+        return 0;
+    }
+    if (argc == 3 && std::strcmp(argv[1], "--write-dataset") == 0) {
+        write_dataset(argv[2]);
         return 0;
     }
     benchmark::Initialize(&argc, argv);
