@@ -12,10 +12,13 @@ namespace fs = std::filesystem;
 
 std::string resolve_default_model() {
     std::vector<fs::path> candidates;
-    if (const char* env = std::getenv("PARTASM_DEFAULT_MODEL"); env && *env) candidates.emplace_back(env);
+    // PARTASM_DEFAULT_MODEL, when set, is the only place looked at (an explicit choice must not
+    // fall back silently to another model).
+    const char* env = std::getenv("PARTASM_DEFAULT_MODEL");
+    if (env && *env) candidates.emplace_back(env);
     std::error_code ec;
     const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-    if (!ec) {
+    if (!ec && candidates.empty()) {
         const fs::path dir = exe.parent_path();
         candidates.push_back(dir.parent_path() / "share" / "partasm" / "models" / "default");
         candidates.push_back(dir.parent_path() / "assets" / "models" / "default");

@@ -11,6 +11,8 @@
 #   SYNTH_COUNT   shapes per category [400]       SYNTH_SEED  data-set seed [2026]
 #   CONFIG        training config [assets/models/default.train.json]
 #   THREADS       threads for every step [all cores]
+#   MAX_STEPS     stop training after this many steps [0 = the config's epochs]; the shipped
+#                 interim weights are MAX_STEPS=<step in assets/models/default/model.json>
 # Long: on 2 CPU cores training takes hours. It checkpoints every few minutes; running the same
 # command again resumes where it stopped (synth and preprocess are skipped when their output is
 # complete), so it can run under nohup across sessions:
@@ -38,9 +40,12 @@ echo "make-model: preprocess" >&2
 "$partasm" --threads "$threads" preprocess "$work/synth" --out "$work/data" --seed "$seed" --resume --progress lines
 
 resume=()
-[[ -f "$work/run/checkpoint.pt" || -f "$work/run/checkpoint.safetensors" || -d "$work/run/checkpoints" ]] && resume=(--resume)
+[[ -f "$work/run/checkpoint.safetensors" ]] && resume=(--resume)
+steps=()
+[[ -n "${MAX_STEPS:-}" ]] && steps=(--max-steps "$MAX_STEPS")
 echo "make-model: train with $config ${resume[*]}" >&2
-"$partasm" --threads "$threads" train --data "$work/data" --out "$work/run" --config "$config" "${resume[@]}"
+"$partasm" --threads "$threads" train --data "$work/data" --out "$work/run" --config "$config" \
+  "${resume[@]}" "${steps[@]}"
 
 dest="$root/assets/models/default"
 mkdir -p "$dest"
