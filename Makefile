@@ -30,13 +30,19 @@ demo: build
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS) --timeout 600
 
-# Unit tests under AddressSanitizer + UndefinedBehaviorSanitizer (run by .ci/run).
+# Unit tests under AddressSanitizer + UndefinedBehaviorSanitizer (run by .ci/run). Processes that
+# open EGL run without LeakSanitizer: Mesa's llvmpipe driver, dlclose()d at exit, leaves 112 bytes
+# in 2 blocks that LSan can neither symbolise nor suppress ("<unknown module>"); ASan's memory
+# error checks stay on for them.
+ASAN_EGL_TESTS := Render|ContactSheet|EvalReport|EvalCli|AssembleCli|RunAssembly|AssemblyGolden
 asan-test: deps
 	cmake -S . -B $(ASAN_BUILD) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPARTASM_SANITIZE=ON \
 	      -DPARTASM_BUILD_BENCH=OFF
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
 	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
-	      ctest --output-on-failure -j $(JOBS) -L 'unit|golden' --timeout 900
+	      ctest --output-on-failure -j $(JOBS) -L 'unit|golden' -E '$(ASAN_EGL_TESTS)' --timeout 900
+	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	      ctest --output-on-failure -j $(JOBS) -L 'unit|golden' -R '$(ASAN_EGL_TESTS)' --timeout 900
 
 # Resumable: running it again continues the training where it stopped (docs/model-card.md).
 model: build
