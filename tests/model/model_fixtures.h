@@ -9,6 +9,7 @@
 
 #include "io/dataset.h"
 #include "io/shape_record.h"
+#include "model/train.h"
 
 namespace partasm::test {
 
@@ -93,6 +94,30 @@ inline void write_dataset(const std::filesystem::path& dir, const std::vector<io
     }
     m.input_count = records.size();
     io::write_manifest((dir / "manifest.json").string(), m);
+}
+
+/// A tiny, fast training configuration for tests (2 layers of width 32, 32 points, 8 slots,
+/// 2 noise samples, 3 epochs at a constant lr of 1e-3, seed 5, no progress bar).
+inline model::TrainOptions tiny_train_options(const std::filesystem::path& data, const std::filesystem::path& out) {
+    model::TrainOptions o;
+    o.data = data.string();
+    o.out = out.string();
+    o.model.layers = 2;
+    o.model.d_model = 32;
+    o.model.heads = 2;
+    o.model.ff_dim = 64;
+    o.model.points = 32;
+    o.model.noise_dim = 4;
+    o.model.max_parts = 8;
+    o.model.decoder_layers = 1;
+    o.batch_size = 2;
+    o.samples = 2;
+    o.epochs = 3;
+    o.lr = 1e-3;
+    o.lr_schedule = "constant";
+    o.progress = "off";
+    o.seed = 5;
+    return o;
 }
 
 }  // namespace partasm::test

@@ -33,27 +33,7 @@ std::vector<io::ShapeRecord> four_shapes(int points) {
     return recs;
 }
 
-TrainOptions tiny_options(const fs::path& data, const fs::path& out) {
-    TrainOptions o;
-    o.data = data.string();
-    o.out = out.string();
-    o.model.layers = 2;
-    o.model.d_model = 32;
-    o.model.heads = 2;
-    o.model.ff_dim = 64;
-    o.model.points = 32;
-    o.model.noise_dim = 4;
-    o.model.max_parts = 8;
-    o.model.decoder_layers = 1;
-    o.batch_size = 2;
-    o.samples = 2;
-    o.epochs = 3;
-    o.lr = 1e-3;
-    o.lr_schedule = "constant";
-    o.progress = "off";
-    o.seed = 5;
-    return o;
-}
+TrainOptions tiny_options(const fs::path& data, const fs::path& out) { return test::tiny_train_options(data, out); }
 
 std::vector<nlohmann::json> read_log(const fs::path& run) {
     std::vector<nlohmann::json> out;
