@@ -5,14 +5,18 @@
 // area-weighted centroid and, through the diagonalisation it performs, the principal axes.
 #include "pipeline/canonical_frame.h"
 
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Simple_cartesian.h>
+#include <CGAL/convex_hull_2.h>
 #include <CGAL/linear_least_squares_fitting_3.h>
+#include <CGAL/min_quadrilateral_2.h>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "io/error.h"
@@ -99,13 +103,42 @@ Moments moments(const std::vector<Kernel::Triangle_3>& triangles, const Eigen::V
 }
 
 // The local basis vector least aligned with `axis` (lowest index on ties), projected onto the
-// plane orthogonal to it: a deterministic direction inside a degenerate eigenspace.
+// plane orthogonal to it: a starting basis inside a degenerate eigenspace. The axes finally
+// chosen there do not depend on it (in_plane_axes).
 Eigen::Vector3d orthogonal_from_local(const Eigen::Vector3d& axis) {
     int best = 0;
     for (int k = 1; k < 3; ++k)
         if (std::abs(axis[k]) < std::abs(axis[best])) best = k;
     const Eigen::Vector3d e = Eigen::Vector3d::Unit(best);
     return (e - axis * axis.dot(e)).normalized();
+}
+
+// Axes inside a degenerate (equal-variance) plane with unit normal `normal`: the edge
+// directions of the minimum-area rectangle enclosing the vertices projected onto the plane
+// (CGAL::min_rectangle_2 over their convex hull), the longer edge first. The rectangle moves
+// with the part, so a rigidly moved part gets the same axes up to a symmetry of its outline:
+// a square panel's axes follow its edges whatever its rotation. Returns {u, v} with
+// u x v = normal. A hull with fewer than 3 points keeps the starting basis.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> in_plane_axes(const std::vector<Eigen::Vector3d>& vertices,
+                                                          const Eigen::Vector3d& normal) {
+    using K2 = CGAL::Exact_predicates_inexact_constructions_kernel;
+    const Eigen::Vector3d e1 = orthogonal_from_local(normal);
+    const Eigen::Vector3d e2 = normal.cross(e1);
+    std::vector<K2::Point_2> projected;
+    projected.reserve(vertices.size());
+    for (const auto& p : vertices) projected.emplace_back(p.dot(e1), p.dot(e2));
+    std::vector<K2::Point_2> hull;
+    CGAL::convex_hull_2(projected.begin(), projected.end(), std::back_inserter(hull));
+    if (hull.size() < 3) return {e1, e2};
+    std::vector<K2::Point_2> rect;
+    CGAL::min_rectangle_2(hull.begin(), hull.end(), std::back_inserter(rect));
+    if (rect.size() != 4) return {e1, e2};
+    const Eigen::Vector2d a(CGAL::to_double(rect[1].x() - rect[0].x()), CGAL::to_double(rect[1].y() - rect[0].y()));
+    const Eigen::Vector2d b(CGAL::to_double(rect[2].x() - rect[1].x()), CGAL::to_double(rect[2].y() - rect[1].y()));
+    if (a.norm() == 0 || b.norm() == 0) return {e1, e2};
+    const Eigen::Vector2d d = (a.norm() >= b.norm() ? a : b).normalized();
+    const Eigen::Vector3d u = (d.x() * e1 + d.y() * e2).normalized();
+    return {u, normal.cross(u)};
 }
 
 // Sign key of an axis that has no skew: the sign of its largest-magnitude local component
@@ -165,17 +198,42 @@ CanonicalFrame fit_canonical_frame(const io::Mesh& mesh, const CanonicalFrameOpt
     auto tied = [&](double hi, double lo) { return hi - lo <= options.variance_tie * std::abs(hi); };
     frame.variance_tie[0] = tied(lambda[0], lambda[1]);
     frame.variance_tie[1] = tied(lambda[1], lambda[2]);
-    if (frame.variance_tie[0] && frame.variance_tie[1]) {
-        axes = Eigen::Matrix3d::Identity();  // isotropic: every direction is principal
-    } else if (frame.variance_tie[0]) {
-        const Eigen::Vector3d a3 = axes.col(2).normalized();
-        axes.col(0) = orthogonal_from_local(a3);
-        axes.col(1) = a3.cross(axes.col(0));
-        axes.col(2) = a3;
-    } else if (frame.variance_tie[1]) {
-        const Eigen::Vector3d a1 = axes.col(0).normalized();
-        axes.col(1) = orthogonal_from_local(a1);
-        axes.col(2) = a1.cross(axes.col(1));
+    if (frame.variance_tie[0] || frame.variance_tie[1]) {
+        // Degenerate eigenspaces: pick axes from the geometry, not from the (arbitrary) basis
+        // the eigensolver returned, so that they move with the part (docs/geometry.md).
+        std::vector<Eigen::Vector3d> vertices;
+        vertices.reserve(std::size_t(nv));
+        for (std::uint32_t v = 0; v < nv; ++v)
+            if (used[v]) vertices.push_back(mesh.positions.row(v).cast<double>().transpose() - c);
+        if (frame.variance_tie[0] && frame.variance_tie[1]) {
+            // Isotropic (cube, sphere): axis 1 along the normal of the largest triangle (on a
+            // box, a face normal; ties between such triangles are symmetries of the part),
+            // then the plane rule for axes 2 and 3.
+            Eigen::Vector3d a1 = Eigen::Vector3d::UnitX();
+            double best = 0;
+            for (const auto& t : triangles) {
+                const double area2 = t.squared_area();
+                if (area2 <= best * (1 + 1e-9)) continue;
+                const auto n = CGAL::cross_product(t[1] - t[0], t[2] - t[0]);
+                a1 = Eigen::Vector3d(n.x(), n.y(), n.z()).normalized();
+                best = area2;
+            }
+            const auto [u, v] = in_plane_axes(vertices, a1);
+            axes.col(0) = a1;
+            axes.col(1) = u;
+            axes.col(2) = v;
+        } else if (frame.variance_tie[0]) {
+            const Eigen::Vector3d a3 = axes.col(2).normalized();
+            const auto [u, v] = in_plane_axes(vertices, a3);
+            axes.col(0) = u;
+            axes.col(1) = v;
+            axes.col(2) = a3;
+        } else {
+            const Eigen::Vector3d a1 = axes.col(0).normalized();
+            const auto [u, v] = in_plane_axes(vertices, a1);
+            axes.col(1) = u;
+            axes.col(2) = v;
+        }
     }
     if (axes.determinant() < 0) axes.col(2) = -axes.col(2);
 

@@ -68,10 +68,9 @@ TEST(PrepareKit, RecordFollowsTheDatasetConventions) {
     const pipeline::PreparedKit k = pipeline::prepare_kit(s.kit, o);
     ASSERT_EQ(k.part_count(), 6u);
     EXPECT_NO_THROW(io::validate_shape_record(k.record));
-    // Largest canonical extent over the parts: at least the leg's and back's 0.45 m; the square
-    // seat's in-plane axes are a tie (docs/geometry.md), so its box may be up to its diagonal.
-    EXPECT_GE(k.record.scale, 0.45 - 1e-4);
-    EXPECT_LE(k.record.scale, 0.44 * std::sqrt(2.0) + 1e-4);
+    // Largest canonical extent over the parts: the leg's and back's 0.45 m (the square seat's
+    // in-plane axes follow its edges, docs/geometry.md, so its box stays 0.44 m).
+    EXPECT_NEAR(k.record.scale, 0.45, 1e-4);
     // The four identical legs share a class, the seat is not one of them.
     EXPECT_EQ(k.record.equivalence[0], k.record.equivalence[3]);
     EXPECT_NE(k.record.equivalence[0], k.record.equivalence[4]);
@@ -239,7 +238,7 @@ TEST(AssemblyScore, SinkingAPartOrLettingItFloatIsWorse) {
     const pipeline::PreparedKit k = pipeline::prepare_kit(s.kit, {});
     const io::PoseMatrix truth = truth_poses(s, k);
     io::PoseMatrix floating = truth, sunk = truth;
-    floating(5, 2) += 1.0f;                                  // back 1 normalised unit away
+    floating(5, 2) += 2.0f;                                  // back 2 normalised units away
     sunk(4, 1) -= float(0.2 / k.record.scale);               // seat 0.2 m down, through the legs
     const auto st = pipeline::score_assembly(k, truth);
     const auto sf = pipeline::score_assembly(k, floating);

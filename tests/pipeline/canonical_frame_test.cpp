@@ -108,13 +108,38 @@ TEST(CanonicalFrame, DegenerateShapesGetValidDeterministicFrames) {
     }
     const CanonicalFrame cube = pipeline::fit_canonical_frame(shapes[0]);
     EXPECT_TRUE(cube.variance_tie[0] && cube.variance_tie[1]);
-    EXPECT_TRUE((cube.canonical_to_local.topLeftCorner<3, 3>().isIdentity(1e-12)));
+    // The cube's axes follow its edges: the rotation is a signed permutation.
+    EXPECT_TRUE((cube.canonical_to_local.topLeftCorner<3, 3>().cwiseAbs().colwise().maxCoeff().isOnes(1e-9)));
+    EXPECT_MATRIX_NEAR(cube.extents, Eigen::Vector3d(2, 2, 2), 1e-9);
     const CanonicalFrame rod = pipeline::fit_canonical_frame(shapes[2]);
     EXPECT_TRUE(rod.variance_tie[1]);
     EXPECT_NEAR(rod.extents[0], 3.0, 1e-6);
     const CanonicalFrame panel = pipeline::fit_canonical_frame(shapes[1]);
     EXPECT_TRUE(panel.variance_tie[0]);
     EXPECT_NEAR(panel.extents[2], 0.01, 1e-6);
+}
+
+// Equal variances leave the eigenvectors free inside a plane (or in space); the frame must still
+// move with the part, so a rotated square panel, square rod or cube keeps its canonical vertex
+// set and its box extents (on which the object scale depends).
+TEST(CanonicalFrame, DegenerateShapesIgnoreRigidMotion) {
+    const std::vector<io::Mesh> shapes = {
+        test::make_box_mesh({0, 0, 0}, {0.45, 0.45, 0.04}),   // square seat
+        test::make_box_mesh({0, 0, 0}, {0.04, 0.04, 0.7}),    // square leg
+        test::make_box_mesh({-1, -1, -1}, {1, 1, 1}),         // cube
+    };
+    for (std::size_t k = 0; k < shapes.size(); ++k) {
+        SCOPED_TRACE("shape " + std::to_string(k));
+        const CanonicalFrame f0 = pipeline::fit_canonical_frame(shapes[k]);
+        const io::MatrixX3f c0 = pipeline::to_canonical_points(f0, shapes[k].positions);
+        for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+            const io::Mesh moved = test::transformed(shapes[k], test::random_rigid(seed));
+            const CanonicalFrame f = pipeline::fit_canonical_frame(moved);
+            expect_valid_rotation(f);
+            EXPECT_LT(set_distance(pipeline::to_canonical_points(f, moved.positions), c0), 1e-5);
+            EXPECT_MATRIX_NEAR(f.extents, f0.extents, 1e-5);
+        }
+    }
 }
 
 TEST(CanonicalFrame, ZeroAreaIsAnError) {

@@ -37,6 +37,20 @@ TEST(Normalization, ScaleIgnoresRigidMotionsOfParts) {
     EXPECT_NEAR(pipeline::object_scale(moved), assembled, 1e-5 * assembled);
 }
 
+// The box chair's square seat and square legs have equal variances in a plane: their extents,
+// hence the scale, must not depend on how the kit rotated them.
+TEST(Normalization, ScaleOfAKitWithSquarePartsEqualsTheAssembledScale) {
+    const io::Scene s = test::make_box_chair_scene();
+    const double assembled = pipeline::object_scale(s);
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+        // A kit file stores each part's moved vertices (no node transform to undo).
+        io::Scene kit = s;
+        for (std::size_t i = 0; i < kit.parts.size(); ++i)
+            kit.parts[i].mesh = test::transformed(kit.parts[i].mesh, test::random_rigid(seed * 100 + i));
+        EXPECT_NEAR(pipeline::object_scale(kit), assembled, 1e-5 * assembled) << "seed " << seed;
+    }
+}
+
 // Scaling the whole object scales nothing after normalisation.
 TEST(Normalization, ScalingTheObjectChangesNothingAfterNormalisation) {
     io::Scene s = test::make_box_chair_scene();
