@@ -1,6 +1,8 @@
 // partasm: the executable. Declares the global options, mounts every registered subcommand,
 // and turns errors into the one-line message and exit code of docs/cli.md:
 //   0 ok, 1 usage, 2 input cannot be read, 3 processing failed, 4 output cannot be written.
+#include <limits>
+#include <malloc.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -43,22 +45,36 @@ namespace {
 // training step measured 9x slower (docs/benchmarks.md, "## Training"). libgomp reads the policy
 // once, when it is loaded, so the commands that run the network re-execute themselves with
 // OMP_WAIT_POLICY=PASSIVE unless the caller chose a policy.
-void passive_openmp(int argc, char** argv) {
-    if (std::getenv("OMP_WAIT_POLICY") != nullptr) return;
-    bool uses_torch = false;
+bool runs_network(int argc, char** argv) {
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
-        uses_torch = uses_torch || a == "train" || a == "eval" || a == "assemble";
+        if (a == "train" || a == "eval" || a == "assemble") return true;
     }
-    if (!uses_torch) return;
+    return false;
+}
+
+void passive_openmp(int argc, char** argv) {
+    if (std::getenv("OMP_WAIT_POLICY") != nullptr || !runs_network(argc, argv)) return;
     setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
     execv("/proc/self/exe", argv);  // returns only on failure: then run with the default policy
+}
+
+// libtorch allocates and frees its large activations (tens of MB) on every step. glibc serves
+// allocations above its mmap threshold (at most 32 MB) with fresh mmap()s, so every step
+// page-faulted its buffers in again and zeroed them: a training step took 2.7 s instead of
+// 1.2 s (docs/benchmarks.md, "## Training"). For the network commands, every allocation comes
+// from the heap and freed memory is kept for reuse; the peak stays the same.
+void keep_heap_memory(int argc, char** argv) {
+    if (!runs_network(argc, argv)) return;
+    mallopt(M_MMAP_MAX, 0);
+    mallopt(M_TRIM_THRESHOLD, std::numeric_limits<int>::max());
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
     passive_openmp(argc, argv);
+    keep_heap_memory(argc, argv);
     using namespace partasm;
     CLI::App app{"partasm: turns furniture meshes made of separate parts into assembled 3D models."};
     app.name("partasm");

@@ -55,9 +55,29 @@ namespace {
 // order. No M x n x m distance tensor is materialised, which is what makes the GEMM formulation
 // memory-bound for the shape Chamfer (P n points per shape). Invalid candidates are moved far
 // away. Rows in parallel through ATen's pool.
+constexpr int kTile = 8;
+
+// The inner loop: 8 queries against m candidates. Compiled twice (AVX2 and baseline x86-64,
+// chosen at load time by the CPU), since the baseline build has only 4-wide SSE.
+__attribute__((target_clones("avx2", "default"))) void nearest_tile(
+    const float* qx, const float* qy, const float* qz, const float* px, const float* py, const float* pz,
+    std::int64_t m, float* best, std::int32_t* idx) {
+    for (std::int64_t j = 0; j < m; ++j) {
+        const float x = px[j], y = py[j], z = pz[j];
+        const auto jj = static_cast<std::int32_t>(j);
+        for (int k = 0; k < kTile; ++k) {
+            const float dx = qx[k] - x, dy = qy[k] - y, dz = qz[k] - z;
+            const float d = dx * dx + dy * dy + dz * dz;
+            const bool lt = d < best[k];
+            best[k] = lt ? d : best[k];
+            idx[k] = lt ? jj : idx[k];
+        }
+    }
+}
+
 void nearest_cpu(const float* a, const float* b, const bool* b_valid, std::int64_t M, std::int64_t n, std::int64_t m,
                  std::int64_t* out) {
-    constexpr int K = 8;
+    constexpr int K = kTile;
     constexpr float kFar = 1e18f;
     const std::int64_t tiles = (n + K - 1) / K;
     at::parallel_for(0, M * tiles, 16, [&](std::int64_t begin, std::int64_t end) {
@@ -87,20 +107,7 @@ void nearest_cpu(const float* a, const float* b, const bool* b_valid, std::int64
                 best[k] = std::numeric_limits<float>::infinity();
                 idx[k] = 0;
             }
-            const float* px = bx.data();
-            const float* py = by.data();
-            const float* pz = bz.data();
-            for (std::int64_t j = 0; j < m; ++j) {
-                const float x = px[j], y = py[j], z = pz[j];
-                const auto jj = static_cast<std::int32_t>(j);
-                for (int k = 0; k < K; ++k) {
-                    const float dx = qx[k] - x, dy = qy[k] - y, dz = qz[k] - z;
-                    const float d = dx * dx + dy * dy + dz * dz;
-                    const bool lt = d < best[k];
-                    best[k] = lt ? d : best[k];
-                    idx[k] = lt ? jj : idx[k];
-                }
-            }
+            nearest_tile(qx, qy, qz, bx.data(), by.data(), bz.data(), m, best, idx);
             for (int k = 0; k < count; ++k) out[row * n + i0 + k] = idx[k];
         }
     });
