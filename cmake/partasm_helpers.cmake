@@ -1,11 +1,15 @@
-# partasm_library(NAME <folder> DEPS <public targets...> PRIVATE_DEPS <targets...>)
+# partasm_library(NAME <folder> DEPS <public targets...> PRIVATE_DEPS <targets...> [EXCLUDE <files...>])
 #
 # One static library per source folder, from every .cpp in it (and its subfolders), with the
 # repository root as include root ("io/scene.h"), an alias partasm::<folder>, installed
-# together with the folder's headers.
+# together with the folder's headers. EXCLUDE: source file names (relative to the folder) that
+# another target of the folder builds.
 function(partasm_library folder)
-  cmake_parse_arguments(ARG "" "" "DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "DEPS;PRIVATE_DEPS;EXCLUDE" ${ARGN})
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+  foreach(x ${ARG_EXCLUDE})
+    list(REMOVE_ITEM sources "${CMAKE_CURRENT_SOURCE_DIR}/${x}")
+  endforeach()
   file(GLOB_RECURSE headers CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.h")
   set(target partasm_${folder})
   if(NOT sources)

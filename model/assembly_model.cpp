@@ -1,7 +1,6 @@
 // AssemblyModel: inference on a loaded model file (model/assembly_model.h).
 #include "model/assembly_model.h"
 
-#include <ATen/CPUGeneratorImpl.h>
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -40,16 +39,12 @@ torch::Device pick_device(const std::string& name) {
     return (name == "cuda" || (name == "auto" && cuda)) ? torch::Device(torch::kCUDA) : torch::Device(torch::kCPU);
 }
 
-// Noise of shape position i: S x max_parts x noise_dim from its own generator, so that a shape's
-// predictions do not depend on the batch it was grouped with.
-torch::Tensor shape_noise(std::uint64_t seed, std::size_t i, int samples, const ModelConfig& c,
-                          bool zero_first = false) {
-    std::uint64_t x = seed * 0x9e3779b97f4a7c15ull + static_cast<std::uint64_t>(i) + 1;
-    x = (x ^ (x >> 31)) * 0xbf58476d1ce4e5b9ull;
-    at::Generator gen = at::detail::createCPUGenerator(x ^ (x >> 29));
-    torch::Tensor n = torch::randn({samples, c.max_parts, c.noise_dim}, gen, torch::kFloat32);
-    if (zero_first) n[0].zero_();
-    return n;
+// Noise of shape position i: S x max_parts x noise_dim from partasm's own stream
+// (model/prediction.h shape_noise), the same the inference engine draws.
+torch::Tensor shape_noise_tensor(std::uint64_t seed, std::size_t i, int samples, const ModelConfig& c,
+                                 bool zero_first = false) {
+    std::vector<float> v = shape_noise(seed, i, samples, c.max_parts, c.noise_dim, zero_first);
+    return torch::from_blob(v.data(), {samples, c.max_parts, c.noise_dim}, torch::kFloat32).clone();
 }
 
 void check_options(const PredictOptions& o) {
@@ -76,7 +71,7 @@ std::vector<ShapePrediction> AssemblyModel::predict(const std::vector<const io::
         const Batch batch = make_batch(recs, c.points, c.max_parts).to(device);
         const std::int64_t B = batch.size(), P = batch.slot_count();
         std::vector<torch::Tensor> per_shape;
-        for (std::size_t i = c0; i < c1; ++i) per_shape.push_back(shape_noise(o.seed, i, o.samples, c, o.zero_noise_first));
+        for (std::size_t i = c0; i < c1; ++i) per_shape.push_back(shape_noise_tensor(o.seed, i, o.samples, c, o.zero_noise_first));
         // (S B) x P x nd, sample-major.
         const torch::Tensor noise =
             torch::stack(per_shape, 1).narrow(2, 0, P).reshape({S * B, P, c.noise_dim}).to(device);
@@ -136,7 +131,7 @@ std::vector<std::vector<io::PoseMatrix>> AssemblyModel::predict_inprocess(
         const torch::Tensor qf = enc->pointnet(batch.points);
         const torch::Tensor enc_q = instance_encoding(batch.slots, batch.equivalence, query, c.encoding, c.max_parts);
         std::vector<torch::Tensor> per_shape;
-        for (std::size_t i = c0; i < c1; ++i) per_shape.push_back(shape_noise(o.seed, i, o.samples, c, o.zero_noise_first));
+        for (std::size_t i = c0; i < c1; ++i) per_shape.push_back(shape_noise_tensor(o.seed, i, o.samples, c, o.zero_noise_first));
         const torch::Tensor noise =
             torch::stack(per_shape, 1).narrow(2, 0, P).reshape({S * B, P, c.noise_dim}).to(device);
         const torch::Tensor pred =

@@ -11,27 +11,9 @@
 
 #include "io/shape_record.h"
 #include "model/model_config.h"
+#include "model/prediction.h"
 
 namespace partasm::model {
-
-struct PredictOptions {
-    int samples = 1;             ///< noise samples per shape (the reference evaluates 10)
-    std::uint64_t seed = 0;      ///< noise seed; sample s of the shape at position i in the call
-                                 ///< gets the same noise whatever batch_size is
-    int batch_size = 16;         ///< shapes per forward pass (memory vs speed only)
-    /// Sample 0 gets zero noise: the deterministic single-sample prediction (paper Fig. 8 "zero
-    /// noise"); samples 1.. keep their noise.
-    bool zero_noise_first = false;
-    std::string device = "cpu";  ///< "cpu", "cuda" or "auto"
-};
-
-/// The network's poses for one shape: poses[sample][layer] is P x 7 ([tx, ty, tz, qw, qx, qy,
-/// qz], part canonical frame -> normalised object space), rows in the record's part order. The
-/// last layer is the final prediction (REFERENCE.md: only it is evaluated).
-struct ShapePrediction {
-    std::vector<std::vector<io::PoseMatrix>> poses;
-    const io::PoseMatrix& final_poses(std::size_t sample) const { return poses.at(sample).back(); }
-};
 
 class AssemblyModel {
 public:

@@ -8,6 +8,7 @@
 #include "io/dataset.h"
 #include "io/error.h"
 #include "io/version.h"
+#include "model/model_file.h"
 #include "model/nn.h"
 
 namespace partasm::model {
@@ -113,39 +114,12 @@ void write_model_files(const std::string& dir, AssemblyNetImpl& net, InprocessDe
 }
 
 LoadedModel load_model(const std::string& path) {
-    fs::path json_path = path;
-    if (fs::is_directory(json_path)) json_path /= "model.json";
-    const std::string what = json_path.string();
-    const std::string text = io::read_file(what);
+    ModelFileContents contents = read_model_file(path);
     LoadedModel out;
-    out.info = nlohmann::json::parse(text, nullptr, false);
-    if (out.info.is_discarded() || !out.info.is_object())
-        throw Error(ErrorKind::model, fmt::format("{}: not a JSON object", what));
-    if (out.info.value("format", "") != kFormatTag)
-        throw Error(ErrorKind::model, fmt::format("{}: not a partasm model file (format tag)", what));
-    if (out.info.value("format_version", 0) != kFormatVersion)
-        throw Error(ErrorKind::model, fmt::format("{}: format_version {} is not supported (expected {})", what,
-                                                  out.info.value("format_version", 0), kFormatVersion));
-    if (!out.info.contains("architecture")) throw Error(ErrorKind::model, fmt::format("{}: no architecture", what));
-    try {
-        out.config = model_config_from_json(out.info["architecture"]);
-    } catch (const Error& e) {
-        throw Error(ErrorKind::model, fmt::format("{}: {}", what, e.what()));
-    }
-    const std::string weights_name = out.info.value("weights", "model.safetensors");
-    if (weights_name.find('/') != std::string::npos || weights_name.find('\\') != std::string::npos)
-        throw Error(ErrorKind::model, fmt::format("{}: weights '{}' must be a file next to it", what, weights_name));
-    const std::string weights = (json_path.parent_path() / weights_name).string();
-    const std::string bytes = io::read_file(weights);
-    const std::string sha = out.info.value("weights_sha256", "");
-    if (!sha.empty() && sha != io::sha256_hex(bytes))
-        throw Error(ErrorKind::model, fmt::format("{}: SHA-256 does not match model.json (corrupt or replaced)", weights));
-    io::SafetensorsFile file;
-    try {
-        file = io::decode_safetensors(bytes, weights);
-    } catch (const Error& e) {
-        throw Error(ErrorKind::model, e.what());
-    }
+    out.config = contents.config;
+    out.info = std::move(contents.info);
+    const io::SafetensorsFile& file = contents.tensors;
+    const std::string& weights = contents.weights_path;
     torch::manual_seed(0);
     out.net = make_network(out.config);
     load_module_tensors(*out.net, file, "net.", weights);

@@ -16,6 +16,7 @@ packages=(
   libassimp-dev libembree-dev libtbb-dev
   libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri
   libtorch-dev libopenblas0-pthread libgloo-dev  # libgloo-dev: headers of c10d ProcessGroupGloo (model/distributed.cpp)
+  libopenblas-dev  # cblas.h + libopenblas.so: the torch-free inference engine (model/engine.cpp)
   libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libhdf5-dev libstb-dev libssl-dev
   libopenmpi-dev openmpi-bin

@@ -45,6 +45,7 @@ endfunction()
 partasm_test_folder(io partasm::io)
 partasm_test_folder(pipeline partasm::pipeline)
 partasm_test_folder(model partasm_model_torch)
+target_link_libraries(partasm_model_tests PRIVATE partasm::model_engine)
 partasm_test_folder(cli partasm::pipeline)
 # Golden files (tests/golden/*_test.cpp + their expected outputs; PARTASM_UPDATE_GOLDEN=1
 # regenerates them; docs/golden-tests.md).

@@ -1,0 +1,63 @@
+// The torch-free inference engine: the forward pass of every network of model/networks.cpp (the
+// instance-encoded transformer, B-Global, the in-process decoder) on the CPU, from a model file
+// (docs/model.md "Inference engine"). Small matrices in plain loops, the GEMMs through
+// cblas_sgemm (OpenBLAS, one thread per call); shapes, noise samples and PointNet point chunks run
+// in parallel on TBB (pipeline::set_thread_count). Its poses equal libtorch's within 1e-4
+// (tests/model/engine_test.cpp). Library partasm_model_engine: does not link libtorch.
+#pragma once
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "io/safetensors.h"
+#include "io/shape_record.h"
+#include "model/model_config.h"
+#include "model/model_file.h"
+#include "model/prediction.h"
+
+namespace partasm::model {
+
+struct EngineOptions {
+    /// Points per PointNet chunk: every chunk runs through all PointNet layers and is max-pooled
+    /// into its part's feature, so the per-point intermediates (chunk x 256 floats) stay in cache.
+    int chunk_points = 256;
+};
+
+class InferenceEngine {
+public:
+    /// Loads a run folder or model.json (read_model_file's checks), then every tensor the
+    /// architecture needs: Error(model) "<weights file>: tensor '<name>' is missing" / "has shape
+    /// [..], the model needs [..]" / "holds NaN or infinity" / "unexpected tensor '<name>'".
+    static InferenceEngine load(const std::string& path, const EngineOptions& options = {});
+    static InferenceEngine from_contents(const ModelFileContents& contents, const EngineOptions& options = {});
+
+    InferenceEngine(InferenceEngine&&) noexcept;
+    InferenceEngine& operator=(InferenceEngine&&) noexcept;
+    ~InferenceEngine();
+
+    const ModelConfig& config() const;
+    const nlohmann::json& info() const;
+    /// "assembly" or "inprocess".
+    std::string stage() const;
+
+    /// As AssemblyModel::predict: poses[sample][layer] per shape, noise from shape_noise(seed,
+    /// position, ...). options.batch_size is not used (shapes run in parallel); options.device
+    /// must be "cpu" (Error(usage) otherwise). Thread-safe.
+    std::vector<ShapePrediction> predict(const std::vector<const io::ShapeRecord*>& shapes,
+                                         const PredictOptions& options = {}) const;
+    /// As AssemblyModel::predict_inprocess: per shape and sample P x 7 final poses, placed rows
+    /// copied from the record. Needs stage() == "inprocess" (Error(usage)).
+    std::vector<std::vector<io::PoseMatrix>> predict_inprocess(const std::vector<const io::ShapeRecord*>& shapes,
+                                                               const std::vector<std::vector<bool>>& placed,
+                                                               const PredictOptions& options = {}) const;
+
+    struct Weights;
+
+private:
+    explicit InferenceEngine(std::shared_ptr<const Weights> weights);
+    std::shared_ptr<const Weights> w_;
+};
+
+}  // namespace partasm::model
