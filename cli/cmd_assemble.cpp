@@ -10,7 +10,12 @@
 #include "cli/default_model.h"
 #include "cli/import_options.h"
 #include "io/error.h"
+#include "cli/torch_binary.h"
+#ifdef PARTASM_WITH_TORCH
 #include "model/model_pose_provider.h"
+#else
+#include "model/engine_pose_provider.h"
+#endif
 #include "pipeline/assembly.h"
 #include "pipeline/assembly_batch.h"
 #include "pipeline/preprocess_inputs.h"
@@ -52,8 +57,16 @@ std::vector<std::string> split_names(const std::string& text) {
 std::shared_ptr<pipeline::PoseProvider> load_model_provider(const AssembleCommand& c) {
     // The report names the model as given, or "default" for the bundled one (not its absolute
     // path, so reports are the same on every machine).
-    if (c.model.empty()) return std::make_shared<model::ModelPoseProvider>(resolve_default_model(), "default", c.device);
-    return std::make_shared<model::ModelPoseProvider>(c.model, c.model, c.device);
+    const std::string path = c.model.empty() ? resolve_default_model() : c.model;
+    const std::string name = c.model.empty() ? "default" : c.model;
+#ifdef PARTASM_WITH_TORCH
+    // partasm-torch: libtorch on any device (the reference path; docs/benchmarks.md compares).
+    return std::make_shared<model::ModelPoseProvider>(path, name, c.device);
+#else
+    // partasm: the torch-free engine on the CPU; other devices need libtorch.
+    if (c.device != "cpu") exec_torch_binary();
+    return std::make_shared<model::EnginePoseProvider>(path, name);
+#endif
 }
 
 std::shared_ptr<pipeline::PoseProvider> provider_for(const AssembleCommand& c, const pipeline::InputItem* item,
@@ -147,7 +160,7 @@ PARTASM_COMMAND(
         app.add_option("--poses", c->poses,
                        "Known poses instead of a model: an assembly report or a scramble report (batch: a "
                        "folder of <id>.json)");
-        app.add_option("--device", c->device, "Inference device: cpu, cuda or auto")
+        app.add_option("--device", c->device, "Inference device: cpu, cuda or auto (cuda and auto: libtorch, run by partasm-torch)")
             ->capture_default_str()
             ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
         app.add_option("--thumbnail", c->thumbnail, "Write a PNG thumbnail of the assembled model");

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include "cli/command.h"
+#include "cli/torch_binary.h"
 #include "cli/default_model.h"
 #include "io/error.h"
 #include "model/evaluate.h"
@@ -24,7 +25,7 @@ int run_eval(const model::EvalOptions& given, bool json) {
 }  // namespace
 
 PARTASM_COMMAND(
-    "eval", "Evaluate a trained model on a dataset split: SCD, PA, CA, Min-of-N, zero noise, in-process; report", 55,
+    "eval", kEvalSummary, kEvalOrder,
     [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
         auto o = std::make_shared<model::EvalOptions>();
         auto json = std::make_shared<bool>(false);

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.h"
+#include "cli/torch_binary.h"
 #include "io/atomic_file.h"
 #include "io/error.h"
 #include "model/train.h"
@@ -75,7 +76,7 @@ nlohmann::json flags_json(TrainArgs& a) {
 }
 
 PARTASM_COMMAND(
-    "train", "Train the assembly network on a preprocessed dataset (docs/model.md)", 60,
+    "train", kTrainSummary, kTrainOrder,
     [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
         auto a = std::make_shared<TrainArgs>();
         app.add_option("--data", a->options.data, "Preprocessed dataset folder (partasm preprocess)")->required();

@@ -1,5 +1,5 @@
-// partasm: the executable. Declares the global options, mounts every registered subcommand,
-// and turns errors into the one-line message and exit code of docs/cli.md:
+// partasm and partasm-torch (cli/torch_binary.h): declares the global options, mounts every
+// registered subcommand, and turns errors into the one-line message and exit code of docs/cli.md:
 //   0 ok, 1 usage, 2 input cannot be read, 3 processing failed, 4 output cannot be written.
 #include <limits>
 #include <malloc.h>
@@ -16,6 +16,7 @@
 
 #include "cli/command.h"
 #include "cli/runtime.h"
+#include "cli/torch_binary.h"
 #include "io/error.h"
 #include "io/log.h"
 #include "io/version.h"
@@ -53,7 +54,11 @@ bool runs_network(int argc, char** argv) {
     return false;
 }
 
+// Only partasm-torch loads libgomp (through libtorch); partasm's engine runs on TBB.
 void passive_openmp(int argc, char** argv) {
+#ifndef PARTASM_WITH_TORCH
+    return;
+#endif
     if (std::getenv("OMP_WAIT_POLICY") != nullptr || !runs_network(argc, argv)) return;
     setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
     execv("/proc/self/exe", argv);  // returns only on failure: then run with the default policy
@@ -73,6 +78,17 @@ void keep_heap_memory(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    partasm::cli::set_process_arguments(argv);
+#ifndef PARTASM_WITH_TORCH
+    // partasm has no libtorch: train and eval (their --help included) run in partasm-torch.
+    if (const std::string sub = partasm::cli::subcommand_of(argc, argv); sub == "train" || sub == "eval") {
+        try {
+            partasm::cli::exec_torch_binary();
+        } catch (const partasm::Error& e) {
+            return print_error(e.what(), partasm::exit_code(e.kind()));
+        }
+    }
+#endif
     passive_openmp(argc, argv);
     keep_heap_memory(argc, argv);
     using namespace partasm;

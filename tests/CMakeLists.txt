@@ -35,7 +35,7 @@ function(partasm_test_folder folder lib)
   add_executable(${exe} ${srcs})
   target_link_libraries(${exe} PRIVATE ${lib} partasm_test_support GTest::gtest_main
                         nlohmann_json::nlohmann_json)
-  add_dependencies(${exe} partasm)
+  add_dependencies(${exe} partasm partasm-torch)
   # Each test case is its own CTest test, labelled with the folder's label (unit by default;
   # golden and slow tests get their own executables and labels).
   gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${ARG_LABEL}

@@ -8,6 +8,9 @@ tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 cmake --install "$build" --prefix "$tmp/prefix" >/dev/null
 test -x "$tmp/prefix/bin/partasm"
+test -x "$tmp/prefix/bin/partasm-torch"
+# partasm forwards train/eval to the partasm-torch installed beside it.
+"$tmp/prefix/bin/partasm" train --help | grep -q -- "--data"
 test -f "$tmp/prefix/include/partasm/io/scene.h"
 gen=""; command -v ninja >/dev/null && gen="-G Ninja"
 cmake -S "$src/tests/install/consumer" -B "$tmp/build" $gen -DCMAKE_PREFIX_PATH="$tmp/prefix" >/dev/null

@@ -1,0 +1,142 @@
+// Inference throughput, side by side in one process: the libtorch model (AssemblyModel, what
+// partasm-torch runs) and the torch-free engine (InferenceEngine, what partasm assemble runs),
+// same model file, same shapes, same noise (docs/benchmarks.md "### Torch-free inference engine").
+//
+// Usage: inference_bench [--model DIR] [--layers 6 --d-model 256 --heads 8 --ff-dim 512
+//                        --points 1000 --noise-dim 64] [--parts 20] [--batch 8] [--samples 1]
+//                        [--iters 10] [--threads 2] [--chunk 256]
+// Without --model a randomly initialised model of the given size is written to a temporary
+// folder (weights do not matter for timing). Prints one JSON line per (impl, batch).
+#include <malloc.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <string>
+
+#include "model/assembly_model.h"
+#include "model/engine.h"
+#include "model/nn.h"
+#include "model/train.h"
+#include "pipeline/parallel.h"
+
+using namespace partasm;
+using namespace partasm::model;
+namespace fs = std::filesystem;
+
+namespace {
+
+io::ShapeRecord random_shape(int parts, int points, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(-0.5f, 0.5f);
+    io::ShapeRecord r;
+    r.shape_id = "bench" + std::to_string(seed);
+    r.poses = io::PoseMatrix::Zero(parts, 7);
+    r.contacts = io::ContactMatrix::Zero(parts * parts, 4);
+    for (int i = 0; i < parts; ++i) {
+        r.part_names.push_back("p" + std::to_string(i));
+        r.part_labels.push_back("");
+        io::PointMatrix p(points, 3);
+        for (int k = 0; k < points; ++k) p.row(k) << u(rng), 0.3f * u(rng), 0.6f * u(rng);
+        r.points.push_back(p);
+        r.equivalence.push_back(i < 2 ? 0 : i - 1);  // parts 0 and 1 equivalent
+        r.poses(i, 3) = 1.0f;
+    }
+    return r;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    // As cli/main.cpp does for the network commands.
+    mallopt(M_MMAP_MAX, 0);
+    mallopt(M_TRIM_THRESHOLD, std::numeric_limits<int>::max());
+    std::map<std::string, int> a = {{"layers", 6},  {"d-model", 256}, {"heads", 8},   {"ff-dim", 512},
+                                    {"points", 1000}, {"noise-dim", 64}, {"parts", 20}, {"batch", 8},
+                                    {"samples", 1}, {"iters", 10},    {"threads", 2}, {"chunk", 256}};
+    std::string model_dir;
+    for (int i = 1; i + 1 < argc; i += 2) {
+        const std::string k = std::string(argv[i]).substr(2);
+        if (k == "model") {
+            model_dir = argv[i + 1];
+            continue;
+        }
+        if (!a.count(k)) {
+            std::fprintf(stderr, "unknown option %s\n", argv[i]);
+            return 1;
+        }
+        a[k] = std::atoi(argv[i + 1]);
+    }
+    set_thread_count(a["threads"]);            // libtorch
+    pipeline::set_thread_count(a["threads"]);  // TBB (engine)
+    fs::path tmp;
+    if (model_dir.empty()) {
+        ModelConfig c;
+        c.layers = a["layers"];
+        c.d_model = a["d-model"];
+        c.heads = a["heads"];
+        c.ff_dim = a["ff-dim"];
+        c.points = a["points"];
+        c.noise_dim = a["noise-dim"];
+        c.max_parts = std::max(20, a["parts"]);
+        torch::manual_seed(0);
+        auto net = make_network(c);
+        tmp = fs::temp_directory_path() / ("partasm_inference_bench_" + std::to_string(::getpid()));
+        fs::create_directories(tmp);
+        write_model_files(tmp.string(), *net, nullptr, {});
+        model_dir = tmp.string();
+    }
+    const AssemblyModel torch_model = AssemblyModel::load(model_dir);
+    EngineOptions eo;
+    eo.chunk_points = a["chunk"];
+    const InferenceEngine engine = InferenceEngine::load(model_dir, eo);
+    const ModelConfig& c = engine.config();
+    std::vector<io::ShapeRecord> shapes;
+    for (int i = 0; i < a["batch"]; ++i) shapes.push_back(random_shape(a["parts"], c.points, 100u + unsigned(i)));
+    for (const int batch : {1, a["batch"]}) {
+        std::vector<const io::ShapeRecord*> ptrs;
+        for (int i = 0; i < batch; ++i) ptrs.push_back(&shapes[std::size_t(i)]);
+        PredictOptions o;
+        o.samples = a["samples"];
+        o.batch_size = batch;
+        o.zero_noise_first = true;
+        double max_diff = 0;
+        for (const char* impl : {"libtorch", "engine"}) {
+            const bool eng = std::string(impl) == "engine";
+            auto run = [&] { return eng ? engine.predict(ptrs, o) : torch_model.predict(ptrs, o); };
+            run();  // warm-up
+            const auto t0 = std::chrono::steady_clock::now();
+            for (int it = 0; it < a["iters"]; ++it) run();
+            const double s = seconds_since(t0);
+            if (eng) {
+                const auto x = torch_model.predict(ptrs, o), y = engine.predict(ptrs, o);
+                for (std::size_t i = 0; i < x.size(); ++i)
+                    max_diff = std::max<double>(max_diff, (x[i].final_poses(0) - y[i].final_poses(0)).cwiseAbs().maxCoeff());
+            }
+            nlohmann::json j = {{"impl", impl},
+                                {"batch", batch},
+                                {"samples", o.samples},
+                                {"parts", a["parts"]},
+                                {"points", c.points},
+                                {"layers", c.layers},
+                                {"d_model", c.d_model},
+                                {"threads", a["threads"]},
+                                {"ms_per_call", 1000.0 * s / a["iters"]},
+                                {"shapes_per_s", batch * a["iters"] / s}};
+            if (eng) j["max_abs_diff_vs_libtorch"] = max_diff;
+            std::printf("%s\n", j.dump().c_str());
+            std::fflush(stdout);
+        }
+    }
+    if (!tmp.empty()) fs::remove_all(tmp);
+    return 0;
+}
