@@ -4,7 +4,7 @@
 //
 // Usage: inference_bench [--model DIR] [--layers 6 --d-model 256 --heads 8 --ff-dim 512
 //                        --points 1000 --noise-dim 64] [--parts 20] [--batch 8] [--samples 1]
-//                        [--iters 10] [--threads 2] [--chunk 256]
+//                        [--iters 10] [--threads 2] [--chunk 256] [--torch 0: engine only]
 // Without --model a randomly initialised model of the given size is written to a temporary
 // folder (weights do not matter for timing). Prints one JSON line per (impl, batch).
 #include <malloc.h>
@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
     mallopt(M_TRIM_THRESHOLD, std::numeric_limits<int>::max());
     std::map<std::string, int> a = {{"layers", 6},  {"d-model", 256}, {"heads", 8},   {"ff-dim", 512},
                                     {"points", 1000}, {"noise-dim", 64}, {"parts", 20}, {"batch", 8},
-                                    {"samples", 1}, {"iters", 10},    {"threads", 2}, {"chunk", 256}};
+                                    {"samples", 1}, {"iters", 10},    {"threads", 2}, {"chunk", 256}, {"torch", 1}};
     std::string model_dir;
     for (int i = 1; i + 1 < argc; i += 2) {
         const std::string k = std::string(argv[i]).substr(2);
@@ -112,6 +112,7 @@ int main(int argc, char** argv) {
         double max_diff = 0;
         for (const char* impl : {"libtorch", "engine"}) {
             const bool eng = std::string(impl) == "engine";
+            if (!eng && !a["torch"]) continue;
             auto run = [&] { return eng ? engine.predict(ptrs, o) : torch_model.predict(ptrs, o); };
             run();  // warm-up
             const auto t0 = std::chrono::steady_clock::now();

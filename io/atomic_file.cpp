@@ -60,8 +60,25 @@ std::string read_file(const std::string& path) {
     std::error_code ec;
     if (fs::is_directory(path, ec)) throw Error(ErrorKind::input, path + ": is a directory");
     if (!fs::exists(path, ec)) throw Error(ErrorKind::input, path + ": no such file");
-    std::ifstream f(path, std::ios::binary);
+    std::ifstream f(path, std::ios::binary | std::ios::ate);
     if (!f) throw Error(ErrorKind::input, path + ": cannot open");
+    // One allocation of the file's size and one read (a stringstream grows and copies its buffer
+    // over and over: 40 ms for a 3 MB model file on the build machine, where page faults are dear).
+    const std::streamoff size = f.tellg();
+    if (size > 0) {
+        std::string out(static_cast<std::size_t>(size), '\0');
+        f.seekg(0);
+        f.read(out.data(), size);
+        if (f.bad() || f.gcount() != size) throw Error(ErrorKind::input, path + ": read error");
+        // A file that grew while being read: the rest follows.
+        if (f.peek() == std::char_traits<char>::eof()) return out;
+        std::ostringstream rest;
+        rest << f.rdbuf();
+        return out + rest.str();
+    }
+    // Size unknown (pipes, /proc files): read to the end.
+    f.clear();
+    f.seekg(0);
     std::ostringstream ss;
     ss << f.rdbuf();
     if (f.bad()) throw Error(ErrorKind::input, path + ": read error");

@@ -1,11 +1,11 @@
 # partasm_model_engine: the torch-free inference engine (engine.h), the model-file reader, the
-# model config and the engine's pose provider. OpenBLAS (cblas_sgemm) + TBB; no libtorch, so
+# model config and the engine's pose provider. OpenBLAS (cblas_sgemm, dlopen) + TBB; no libtorch, so
 # the `partasm` executable links only this (docs/architecture.md "Two executables").
-set(PARTASM_ENGINE_SOURCES engine.cpp engine_pose_provider.cpp model_config.cpp model_file_reader.cpp)
-find_path(PARTASM_OPENBLAS_INCLUDE_DIR cblas.h PATH_SUFFIXES openblas-pthread openblas
-          PATHS /usr/include/x86_64-linux-gnu /usr/include/aarch64-linux-gnu)
+set(PARTASM_ENGINE_SOURCES blas.cpp engine.cpp engine_pose_provider.cpp model_config.cpp model_file_reader.cpp)
+# OpenBLAS is loaded at run time (model/blas.h: dlopen libopenblas.so.0, so that it can be told
+# its kernels first); the build only checks that it is there.
 find_library(PARTASM_OPENBLAS_LIBRARY NAMES openblas)
-if(NOT PARTASM_OPENBLAS_INCLUDE_DIR OR NOT PARTASM_OPENBLAS_LIBRARY)
+if(NOT PARTASM_OPENBLAS_LIBRARY)
   message(FATAL_ERROR "partasm: OpenBLAS not found (libopenblas-dev; scripts/install-deps.sh)")
 endif()
 find_package(TBB REQUIRED)
@@ -14,9 +14,8 @@ add_library(partasm::model_engine ALIAS partasm_model_engine)
 set_target_properties(partasm_model_engine PROPERTIES EXPORT_NAME model_engine)
 target_include_directories(partasm_model_engine PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/partasm>)
-target_include_directories(partasm_model_engine SYSTEM PRIVATE ${PARTASM_OPENBLAS_INCLUDE_DIR})
 target_link_libraries(partasm_model_engine PUBLIC partasm::pipeline nlohmann_json::nlohmann_json
-  PRIVATE fmt::fmt TBB::tbb ${PARTASM_OPENBLAS_LIBRARY})
+  PRIVATE fmt::fmt TBB::tbb ${CMAKE_DL_LIBS})
 target_compile_options(partasm_model_engine PRIVATE -Wall -Wextra -Wno-unused-parameter
   $<$<BOOL:${PARTASM_WARNINGS_AS_ERRORS}>:-Werror>)
 install(TARGETS partasm_model_engine EXPORT partasmTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -2,7 +2,6 @@
 // tensor names are those libtorch gives the modules (net.pointnet.l1.weight, ...).
 #include "model/engine.h"
 
-#include <cblas.h>
 #include <fmt/format.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -15,6 +14,7 @@
 #include <set>
 
 #include "io/error.h"
+#include "model/blas.h"
 #include "pipeline/random.h"
 
 namespace partasm::model {
@@ -72,7 +72,7 @@ struct PredictorW {
 void gemm_bias(const float* X, int rows, int in, int ldx, const float* W, const float* b, int out, float* Y,
                bool relu) {
     if (rows == 0) return;
-    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, rows, out, in, 1.0f, X, ldx, W, in, 0.0f, Y, out);
+    blas::sgemm_row_major(false, true, rows, out, in, 1.0f, X, ldx, W, in, 0.0f, Y, out);
     for (int r = 0; r < rows; ++r) {
         float* y = Y + static_cast<std::size_t>(r) * out;
         if (relu)
@@ -352,8 +352,8 @@ std::vector<float> pointnet_features(const Weights& w, const ShapeInput& in) {
         }
         linear(s.h1.data(), rows, pn.l2, s.h2.data(), true);
         linear(s.h2.data(), rows, pn.l3, s.h3.data(), true);
-        cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, rows, d, 256, 1.0f, s.h3.data(), 256, pn.l4.w.data(), 256,
-                    0.0f, s.h4.data(), d);
+        blas::sgemm_row_major(false, true, rows, d, 256, 1.0f, s.h3.data(), 256, pn.l4.w.data(), 256, 0.0f,
+                              s.h4.data(), d);
         float* m = partial.data() + static_cast<std::size_t>(t) * d;
         std::copy(s.h4.begin(), s.h4.begin() + d, m);
         for (int r = 1; r < rows; ++r) {
@@ -453,12 +453,6 @@ void check_options(const PredictOptions& o) {
         throw Error(ErrorKind::usage, fmt::format("device '{}': the inference engine runs on the CPU only", o.device));
 }
 
-// OpenBLAS's own threads would compete with TBB's: one thread per GEMM call, parallelism from TBB.
-void single_threaded_blas() {
-    static std::once_flag once;
-    std::call_once(once, [] { openblas_set_num_threads(1); });
-}
-
 }  // namespace
 
 InferenceEngine::InferenceEngine(std::shared_ptr<const Weights> weights) : w_(std::move(weights)) {}
@@ -471,7 +465,7 @@ InferenceEngine InferenceEngine::load(const std::string& path, const EngineOptio
 }
 
 InferenceEngine InferenceEngine::from_contents(const ModelFileContents& m, const EngineOptions& options) {
-    single_threaded_blas();
+    blas::ensure_loaded();
     auto w = std::make_shared<Weights>();
     w->c = m.config;
     w->info = m.info;

@@ -21,7 +21,6 @@ TEST(TwoExecutables, PartasmDoesNotLinkLibtorch) {
     const auto r = test::run_shell("ldd " + shell_quote(test::executable()));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_EQ(r.out.find("torch"), std::string::npos) << r.out;
-    EXPECT_NE(r.out.find("openblas"), std::string::npos) << r.out;
     const auto t = test::run_shell("ldd " + shell_quote(torch_exe()));
     EXPECT_NE(t.out.find("libtorch"), std::string::npos) << t.out;
 }
