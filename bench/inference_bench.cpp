@@ -6,8 +6,10 @@
 //                        --points 1000 --noise-dim 64] [--parts 20] [--batch 8] [--samples 1]
 //                        [--iters 10] [--threads 2] [--chunk 256] [--torch 0: engine only]
 // Without --model a randomly initialised model of the given size is written to a temporary
-// folder (weights do not matter for timing). Prints one JSON line per (impl, batch).
+// folder (weights do not matter for timing); --keep DIR writes it to DIR and keeps it (for
+// `partasm assemble --model DIR`). Prints one JSON line per (impl, batch).
 #include <malloc.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
@@ -63,11 +65,11 @@ int main(int argc, char** argv) {
     std::map<std::string, int> a = {{"layers", 6},  {"d-model", 256}, {"heads", 8},   {"ff-dim", 512},
                                     {"points", 1000}, {"noise-dim", 64}, {"parts", 20}, {"batch", 8},
                                     {"samples", 1}, {"iters", 10},    {"threads", 2}, {"chunk", 256}, {"torch", 1}};
-    std::string model_dir;
+    std::string model_dir, keep_dir;
     for (int i = 1; i + 1 < argc; i += 2) {
         const std::string k = std::string(argv[i]).substr(2);
-        if (k == "model") {
-            model_dir = argv[i + 1];
+        if (k == "model" || k == "keep") {
+            (k == "model" ? model_dir : keep_dir) = argv[i + 1];
             continue;
         }
         if (!a.count(k)) {
@@ -90,10 +92,13 @@ int main(int argc, char** argv) {
         c.max_parts = std::max(20, a["parts"]);
         torch::manual_seed(0);
         auto net = make_network(c);
-        tmp = fs::temp_directory_path() / ("partasm_inference_bench_" + std::to_string(::getpid()));
-        fs::create_directories(tmp);
-        write_model_files(tmp.string(), *net, nullptr, {});
-        model_dir = tmp.string();
+        const fs::path dir = keep_dir.empty()
+                                 ? fs::temp_directory_path() / ("partasm_inference_bench_" + std::to_string(::getpid()))
+                                 : fs::path(keep_dir);
+        if (keep_dir.empty()) tmp = dir;
+        fs::create_directories(dir);
+        write_model_files(dir.string(), *net, nullptr, {});
+        model_dir = dir.string();
     }
     const AssemblyModel torch_model = AssemblyModel::load(model_dir);
     EngineOptions eo;
