@@ -100,10 +100,15 @@ int main(int argc, char** argv) {
         write_model_files(dir.string(), *net, nullptr, {});
         model_dir = dir.string();
     }
-    const AssemblyModel torch_model = AssemblyModel::load(model_dir);
     EngineOptions eo;
     eo.chunk_points = a["chunk"];
+    auto t_load = std::chrono::steady_clock::now();
     const InferenceEngine engine = InferenceEngine::load(model_dir, eo);
+    const double engine_load_ms = 1000.0 * seconds_since(t_load);
+    t_load = std::chrono::steady_clock::now();
+    const AssemblyModel torch_model = AssemblyModel::load(model_dir);
+    const double torch_load_ms = 1000.0 * seconds_since(t_load);
+    std::printf("{\"load_ms\": {\"engine\": %.1f, \"libtorch\": %.1f}}\n", engine_load_ms, torch_load_ms);
     const ModelConfig& c = engine.config();
     std::vector<io::ShapeRecord> shapes;
     for (int i = 0; i < a["batch"]; ++i) shapes.push_back(random_shape(a["parts"], c.points, 100u + unsigned(i)));

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <mutex>
@@ -39,13 +40,15 @@ std::vector<float> shape_noise(std::uint64_t seed, std::size_t index, int sample
 
 namespace {
 
+// Weights point into the model file's tensors, which the engine keeps (no copy).
 struct Linear {
     int in = 0, out = 0;
-    std::vector<float> w;  // out x in, row-major (torch's layout)
-    std::vector<float> b;  // out
+    const float* w = nullptr;  // out x in, row-major (torch's layout)
+    const float* b = nullptr;  // out
 };
 struct Norm {
-    std::vector<float> g, b;
+    const float* g = nullptr;
+    const float* b = nullptr;
 };
 struct Attention {
     Linear in_proj;  // 3d x d: rows [q; k; v]
@@ -82,7 +85,7 @@ void gemm_bias(const float* X, int rows, int in, int ldx, const float* W, const 
     }
 }
 void linear(const float* X, int rows, const Linear& L, float* Y, bool relu = false) {
-    gemm_bias(X, rows, L.in, L.in, L.w.data(), L.b.data(), L.out, Y, relu);
+    gemm_bias(X, rows, L.in, L.in, L.w, L.b, L.out, Y, relu);
 }
 
 // Post-norm residual: x = LayerNorm(x + y) over rows of d (eps 1e-5, as torch).
@@ -112,8 +115,8 @@ void attention(const Attention& A, const float* xq, int Lq, const float* xkv, in
     const int d = A.out_proj.out, hd = d / heads;
     std::vector<float> q(static_cast<std::size_t>(Lq) * d), kv(static_cast<std::size_t>(Lk) * 2 * d),
         ctx(static_cast<std::size_t>(Lq) * d, 0.0f), score(static_cast<std::size_t>(Lk));
-    gemm_bias(xq, Lq, d, d, A.in_proj.w.data(), A.in_proj.b.data(), d, q.data(), false);
-    gemm_bias(xkv, Lk, d, d, A.in_proj.w.data() + static_cast<std::size_t>(d) * d, A.in_proj.b.data() + d, 2 * d,
+    gemm_bias(xq, Lq, d, d, A.in_proj.w, A.in_proj.b, d, q.data(), false);
+    gemm_bias(xkv, Lk, d, d, A.in_proj.w + static_cast<std::size_t>(d) * d, A.in_proj.b + d, 2 * d,
               kv.data(), false);
     const float scale = 1.0f / std::sqrt(static_cast<float>(hd));
     for (float& v : q) v *= scale;
@@ -187,7 +190,8 @@ class TensorReader {
 public:
     TensorReader(const io::SafetensorsFile& file, std::string what) : file_(file), what_(std::move(what)) {}
 
-    std::vector<float> get(const std::string& name, const std::vector<std::int64_t>& shape) {
+    /// The tensor's floats, in place in the file's bytes (F32 little-endian, as this machine).
+    const float* get(const std::string& name, const std::vector<std::int64_t>& shape) {
         const io::NamedTensor* n = file_.find(name);
         if (!n) throw Error(ErrorKind::model, fmt::format("{}: tensor '{}' is missing", what_, name));
         if (n->shape != shape)
@@ -196,12 +200,14 @@ public:
         if (n->dtype != io::TensorDType::f32)
             throw Error(ErrorKind::model, fmt::format("{}: tensor '{}': dtype {}, expected F32", what_, name,
                                                       io::to_string(n->dtype)));
-        std::vector<float> v(static_cast<std::size_t>(n->numel()));
-        if (v.size() * 4 != n->bytes.size())
+        const auto count = static_cast<std::size_t>(n->numel());
+        if (count * 4 != n->bytes.size() || count == 0)
             throw Error(ErrorKind::model, fmt::format("{}: tensor '{}': byte size does not match its shape", what_, name));
-        if (!v.empty()) std::memcpy(v.data(), n->bytes.data(), n->bytes.size());
-        for (float x : v)
-            if (!std::isfinite(x))
+        const auto* v = reinterpret_cast<const float*>(n->bytes.data());
+        if (reinterpret_cast<std::uintptr_t>(v) % alignof(float) != 0)
+            throw Error(ErrorKind::model, fmt::format("{}: tensor '{}': misaligned data", what_, name));
+        for (std::size_t k = 0; k < count; ++k)
+            if (!std::isfinite(v[k]))
                 throw Error(ErrorKind::model, fmt::format("{}: tensor '{}' holds NaN or infinity", what_, name));
         used_.insert(name);
         return v;
@@ -247,6 +253,7 @@ private:
 }  // namespace
 
 struct InferenceEngine::Weights {
+    io::SafetensorsFile tensors;  // owns the bytes every Linear / Norm points into
     ModelConfig c;
     nlohmann::json info;
     EngineOptions options;
@@ -346,13 +353,13 @@ std::vector<float> pointnet_features(const Weights& w, const ShapeInput& in) {
             const float* p = x + static_cast<std::size_t>(r) * 3;
             float* y = s.h1.data() + static_cast<std::size_t>(r) * 64;
             for (int o = 0; o < 64; ++o) {
-                const float* wr = pn.l1.w.data() + o * 3;
+                const float* wr = pn.l1.w + o * 3;
                 y[o] = std::max(0.0f, pn.l1.b[o] + wr[0] * p[0] + wr[1] * p[1] + wr[2] * p[2]);
             }
         }
         linear(s.h1.data(), rows, pn.l2, s.h2.data(), true);
         linear(s.h2.data(), rows, pn.l3, s.h3.data(), true);
-        blas::sgemm_row_major(false, true, rows, d, 256, 1.0f, s.h3.data(), 256, pn.l4.w.data(), 256, 0.0f,
+        blas::sgemm_row_major(false, true, rows, d, 256, 1.0f, s.h3.data(), 256, pn.l4.w, 256, 0.0f,
                               s.h4.data(), d);
         float* m = partial.data() + static_cast<std::size_t>(t) * d;
         std::copy(s.h4.begin(), s.h4.begin() + d, m);
@@ -371,7 +378,7 @@ std::vector<float> pointnet_features(const Weights& w, const ShapeInput& in) {
             const float* m = first + static_cast<std::size_t>(c) * d;
             for (int k = 0; k < d; ++k) out[k] = std::max(out[k], m[k]);
         }
-        for (int k = 0; k < d; ++k) out[k] += pn.l4.b[static_cast<std::size_t>(k)];
+        for (int k = 0; k < d; ++k) out[k] += pn.l4.b[k];
     }
     return f;
 }
@@ -464,16 +471,17 @@ InferenceEngine InferenceEngine::load(const std::string& path, const EngineOptio
     return from_contents(read_model_file(path), options);
 }
 
-InferenceEngine InferenceEngine::from_contents(const ModelFileContents& m, const EngineOptions& options) {
+InferenceEngine InferenceEngine::from_contents(ModelFileContents m, const EngineOptions& options) {
     blas::ensure_loaded();
     auto w = std::make_shared<Weights>();
+    w->tensors = std::move(m.tensors);
     w->c = m.config;
-    w->info = m.info;
+    w->info = std::move(m.info);
     w->options = options;
     w->inprocess = m.inprocess;
     const ModelConfig& c = w->c;
     const int d = c.d_model, E = c.encoding_dim();
-    TensorReader r(m.tensors, m.weights_path);
+    TensorReader r(w->tensors, m.weights_path);
     w->pointnet = r.pointnet("net.pointnet", d);
     if (c.architecture == Architecture::global) {
         w->hidden = r.linear("net.hidden", 2 * d + c.noise_dim + E, d);

@@ -31,7 +31,8 @@ public:
     /// architecture needs: Error(model) "<weights file>: tensor '<name>' is missing" / "has shape
     /// [..], the model needs [..]" / "holds NaN or infinity" / "unexpected tensor '<name>'".
     static InferenceEngine load(const std::string& path, const EngineOptions& options = {});
-    static InferenceEngine from_contents(const ModelFileContents& contents, const EngineOptions& options = {});
+    /// The same from a file already read; keeps contents.tensors (the weights are used in place).
+    static InferenceEngine from_contents(ModelFileContents contents, const EngineOptions& options = {});
 
     InferenceEngine(InferenceEngine&&) noexcept;
     InferenceEngine& operator=(InferenceEngine&&) noexcept;
