@@ -8,6 +8,7 @@
 #include "model/assembly_model.h"
 #include "model/engine.h"
 #include "model/engine_pose_provider.h"
+#include "model/model_pose_provider.h"
 #include "model/nn.h"
 #include "tests/model/model_fixtures.h"
 #include "tests/support/test_support.h"
@@ -179,6 +180,32 @@ TEST(EngineParity, TinyTrainedModelsGiveLibtorchPoses) {
     o.epochs = 1;
     train(o);
     expect_same_inprocess((dir.path() / "inprocess").string(), recs);
+}
+
+// What `partasm assemble` asks (pipeline::PoseProvider), with and without fixed parts: the engine's
+// provider and the libtorch one give the same candidates.
+TEST(EngineParity, PoseProvidersAgreeWithAndWithoutFixedParts) {
+    test::TempDir dir;
+    write_random_model(dir.path(), small_config(Architecture::transformer, EncodingMode::both, 4), true, 13);
+    EnginePoseProvider engine(dir.path().string(), "m");
+    ModelPoseProvider torch_provider(dir.path().string(), "m");
+    EXPECT_EQ(engine.name(), "m");
+    EXPECT_EQ(engine.max_parts(), 8u);
+    EXPECT_EQ(engine.points(), 40);
+    EXPECT_TRUE(engine.supports_fixed());
+    pipeline::PreparedKit kit;
+    kit.record = test::make_shape("kit", 6, 40, 77);
+    for (const std::vector<int>& fixed : {std::vector<int>{}, std::vector<int>{0, 3}}) {
+        pipeline::PoseRequest req;
+        req.samples = 3;
+        req.seed = 21;
+        req.fixed = fixed;
+        const auto a = torch_provider.predict(kit, req), b = engine.predict(kit, req);
+        ASSERT_EQ(a.size(), 3u);
+        ASSERT_EQ(b.size(), 3u);
+        for (std::size_t s = 0; s < 3; ++s) EXPECT_LT(max_abs_diff(a[s], b[s]), kTolerance) << "sample " << s;
+        for (int f : fixed) EXPECT_EQ(b[1].row(f), kit.record.poses.row(f));
+    }
 }
 
 TEST(EngineParity, NoiseIsSeededAndSampleZeroIsZero) {
