@@ -11,7 +11,7 @@ CMAKE_GEN  := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 PREFIX     ?= /usr/local
 OUT        ?= out
 
-.PHONY: all deps build demo test asan-test bench docs install clean model
+.PHONY: all deps build demo test asan-test bench docs install clean model ablation
 
 all: build
 
@@ -47,6 +47,9 @@ asan-test: deps
 # Resumable: running it again continues the training where it stopped (docs/model-card.md).
 model: build
 	@bash scripts/make-model.sh $(BUILD) work/model
+
+ablation: build
+	@bash scripts/train-ablation.sh $(BUILD) work/ablation
 
 bench: build
 	@bash scripts/install-deps.sh --bench

@@ -32,9 +32,9 @@ PARTASM_COMMAND(
         app.add_option("--model", o->model,
                        "Run folder or model.json (default: the bundled model); with --ablation a folder of runs");
         app.add_option("--data", o->data, "Preprocessed dataset folder (manifest.json)")->required();
-        app.add_option("--split", o->split, "Split to evaluate")
+        app.add_option("--split", o->split, "Split to evaluate (all: every shape, e.g. a data set of real models)")
             ->capture_default_str()
-            ->check(CLI::IsMember({"train", "val", "test"}));
+            ->check(CLI::IsMember({"train", "val", "test", "all"}));
         app.add_option("--samples", o->samples, "Noise samples per shape (sample 0 has zero noise)")
             ->capture_default_str()
             ->check(CLI::Range(1, 1000));

@@ -180,7 +180,11 @@ std::string safe_file_name(const std::string& id) {
 
 std::vector<io::ShapeRecord> read_split(const EvalOptions& o) {
     const io::DatasetReader reader(o.data);
-    std::vector<std::size_t> idx = reader.indices(o.split);
+    std::vector<std::size_t> idx;
+    if (o.split == "all")
+        for (std::size_t i = 0; i < reader.manifest().shapes.size(); ++i) idx.push_back(i);
+    else
+        idx = reader.indices(o.split);
     if (o.max_shapes > 0 && idx.size() > o.max_shapes) idx.resize(o.max_shapes);
     if (idx.empty()) throw Error(ErrorKind::usage, o.data + ": no shapes in split '" + o.split + "'");
     std::vector<io::ShapeRecord> records;
@@ -257,6 +261,13 @@ pipeline::EvalReport evaluate(const EvalOptions& o) {
                                                "Each part removed in turn and placed by the decoder among the "
                                                "others' true poses; that part's metrics, averaged over the parts.",
                                                r.inprocess));
+        for (const ShapeOutcome& s : r.outcomes) {
+            const io::ShapeRecord& rec = records[s.index];
+            report.shapes.push_back({rec.shape_id, rec.category, int(rec.part_count()), s.sample, s.score.scd,
+                                     s.score.part_accuracy(),
+                                     s.score.contacts ? double(s.score.contacts_correct) / s.score.contacts : 0.0,
+                                     s.score.contacts});
+        }
         if (!o.report_dir.empty() && o.gallery > 0) {
             std::vector<ShapeOutcome> sorted = r.outcomes;
             std::stable_sort(sorted.begin(), sorted.end(),

@@ -19,7 +19,7 @@ namespace partasm::model {
 struct EvalOptions {
     std::string model;           ///< run folder or model.json; with `ablation` a folder of runs
     std::string data;            ///< dataset folder (manifest.json)
-    std::string split = "test";  ///< "train", "val", "test"
+    std::string split = "test";  ///< "train", "val", "test", or "all" (every shape of the dataset)
     int samples = 10;            ///< K noise samples per shape (sample 0 has zero noise)
     std::uint64_t seed = 0;      ///< noise seed
     std::string report_dir;      ///< report.json/.md/.html + thumbs/; empty: no files

@@ -67,6 +67,11 @@ std::string eval_report_json(const EvalReport& r) {
                               {"ca", s.ca}, {"image", s.image}});
         j["galleries"].push_back({{"title", g.title}, {"shapes", shapes}});
     }
+    j["shapes"] = nlohmann::ordered_json::array();
+    for (const ShapeRow& s : r.shapes)
+        j["shapes"].push_back({{"shape_id", s.shape_id}, {"category", s.category}, {"parts", s.parts},
+                               {"sample", s.sample}, {"scd", s.scd}, {"pa", s.pa}, {"ca", s.ca},
+                               {"contacts", s.contacts}});
     return j.dump(2) + "\n";
 }
 

@@ -45,6 +45,16 @@ struct GallerySection {
     std::vector<GalleryShape> shapes;
 };
 
+/// One evaluated shape: the Min-of-N sample chosen by SCD (all metrics of that sample).
+struct ShapeRow {
+    std::string shape_id;
+    std::string category;
+    int parts = 0;
+    int sample = 0;  ///< the chosen noise sample (0: zero noise)
+    double scd = 0.0, pa = 0.0, ca = 0.0;
+    int contacts = 0;  ///< true contact pairs (ordered); ca is 0 when there are none
+};
+
 struct EvalReport {
     std::string model;
     std::string data;
@@ -52,11 +62,14 @@ struct EvalReport {
     int samples = 0;
     std::vector<MetricTable> tables;
     std::vector<GallerySection> galleries;
+    /// Every evaluated shape of a single model, in dataset order (empty for --ablation).
+    std::vector<ShapeRow> shapes;
 };
 
 /// {"schema": "partasm.eval/1", "model", "data", "split", "samples", "tables": [{"title", "note",
 /// "rows": [{"name", "shapes", "parts", "contacts", "scd", "scd_dgl", "pa", "pa_per_shape", "ca"}]}],
-/// "galleries": [{"title", "shapes": [{"shape_id", "category", "scd", "pa", "ca", "image"}]}]}
+/// "galleries": [{"title", "shapes": [{"shape_id", "category", "scd", "pa", "ca", "image"}]}],
+/// "shapes": [{"shape_id", "category", "parts", "sample", "scd", "pa", "ca", "contacts"}]}
 std::string eval_report_json(const EvalReport& report);
 /// GitHub-flavoured Markdown: one table per MetricTable (SCD x 1e3, PA and CA in %).
 std::string eval_report_markdown(const EvalReport& report);

@@ -3,13 +3,15 @@
 #   partasm synth  -> synthetic furniture of every category (seeded)
 #   partasm preprocess -> HDF5 data set (seeded sampling)
 #   partasm train  -> run folder with checkpoints, metrics.jsonl and the model files
-# and copies the final model files into assets/models/default/.
+#   partasm train --stage inprocess -> the in-process decoder on the frozen encoder (run-inprocess)
+# and copies the final model files (encoder + decoder) into assets/models/default/.
 #
 #   scripts/make-model.sh [BUILD_DIR] [WORK_DIR]
 #
 # Environment (defaults in brackets):
 #   SYNTH_COUNT   shapes per category [400]       SYNTH_SEED  data-set seed [2026]
 #   CONFIG        training config [assets/models/default.train.json]
+#   INPROCESS_CONFIG  decoder stage config [assets/models/default.inprocess.json]
 #   THREADS       threads for every step [all cores]
 #   MAX_STEPS     stop training after this many steps [0 = the config's epochs]; the shipped
 #                 interim weights are MAX_STEPS=<step in assets/models/default/model.json>
@@ -47,8 +49,17 @@ echo "make-model: train with $config ${resume[*]}" >&2
 "$partasm" --threads "$threads" train --data "$work/data" --out "$work/run" --config "$config" \
   "${resume[@]}" "${steps[@]}"
 
+# Stage 2: the in-process decoder (paper III-A "Decoder") on the frozen encoder of stage 1.
+ip_config="${INPROCESS_CONFIG:-$root/assets/models/default.inprocess.json}"
+ip_resume=()
+[[ -f "$work/run-inprocess/checkpoint.safetensors" ]] && ip_resume=(--resume)
+echo "make-model: train the in-process decoder with $ip_config ${ip_resume[*]}" >&2
+"$partasm" --threads "$threads" train --data "$work/data" --out "$work/run-inprocess" --config "$ip_config" \
+  --init "$work/run" "${ip_resume[@]}"
+
 dest="$root/assets/models/default"
 mkdir -p "$dest"
-cp "$work/run/model.json" "$work/run/model.safetensors" "$dest/"
+cp "$work/run-inprocess/model.json" "$work/run-inprocess/model.safetensors" "$dest/"
 cp "$work/run/metrics.jsonl" "$dest/metrics.jsonl"
+cp "$work/run-inprocess/metrics.jsonl" "$dest/metrics-inprocess.jsonl"
 echo "make-model: wrote $dest" >&2

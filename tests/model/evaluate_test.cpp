@@ -176,6 +176,26 @@ TEST(EvalCli, WritesTablesAndReportForEveryMetric) {
     EXPECT_TRUE(fs::exists(out / "report" / j["galleries"][0]["shapes"][0]["image"].get<std::string>()));
     EXPECT_TRUE(fs::exists(out / "report" / "report.html"));
     EXPECT_TRUE(fs::exists(out / "report" / "report.md"));
+    // One row per evaluated shape (the test split: s2, s3), with that shape's metrics.
+    ASSERT_EQ(j["shapes"].size(), 2u);
+    EXPECT_EQ(j["shapes"][0]["shape_id"], "s2");
+    EXPECT_EQ(j["shapes"][0]["category"], "other");
+    EXPECT_EQ(j["shapes"][0]["parts"], 3);
+    double pa_sum = 0;
+    for (const auto& s : j["shapes"]) pa_sum += s["pa"].get<double>();
+    // Their PA averages to the per-shape PA of the SCD-selected table.
+    EXPECT_NEAR(pa_sum / 2, j["tables"][1]["rows"][2]["pa_per_shape"].get<double>(), 1e-9);
+}
+
+TEST(EvalCli, SplitAllEvaluatesEveryShape) {
+    TinyRuns& t = runs();
+    const auto r = test::run_partasm("eval --model " + test::shell_quote(t.assembly.string()) + " --data " +
+                                     test::shell_quote(t.data.string()) + " --split all --samples 1 --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["split"], "all");
+    ASSERT_EQ(j["shapes"].size(), 4u);
+    EXPECT_EQ(j["tables"][0]["rows"].back()["shapes"], 4);
 }
 
 TEST(EvalCli, AblationTabulatesEveryRun) {
