@@ -13,6 +13,7 @@
 #include "model/assembly_model.h"
 #include "model/nn.h"
 #include "pipeline/assembly_kit.h"
+#include "pipeline/assembly_score.h"
 
 namespace partasm::model {
 
@@ -78,7 +79,7 @@ struct ShapeOutcome {
 
 struct ModelResults {
     std::string stage;
-    AggByCategory best_per_metric, by_scd, zero_noise, inprocess;
+    AggByCategory best_per_metric, by_scd, zero_noise, selected, inprocess;
     std::vector<ShapeOutcome> outcomes;
 };
 
@@ -131,6 +132,17 @@ ModelResults evaluate_model(const AssemblyModel& model, const std::vector<io::Sh
             add(res.best_per_metric, cat, best, best_dgl);
             add(res.by_scd, cat, scores[std::size_t(by_scd)][b], dgl[std::size_t(by_scd)][b]);
             add(res.zero_noise, cat, scores[0][b], dgl[0][b]);
+            // What `assemble --samples K` keeps: the candidate chosen without ground truth
+            // (pipeline/assembly_score.h), scored against the truth. Needs the records' normals.
+            if (ptrs[b]->normals.size() == ptrs[b]->part_count()) {
+                pipeline::PreparedKit kit;
+                kit.record = *ptrs[b];
+                std::vector<pipeline::AssemblyScore> cand;
+                for (int s = 0; s < o.samples; ++s)
+                    cand.push_back(pipeline::score_assembly(kit, pred[b].final_poses(std::size_t(s))));
+                const int chosen = pipeline::select_assembly(cand);
+                add(res.selected, cat, scores[std::size_t(chosen)][b], dgl[std::size_t(chosen)][b]);
+            }
             res.outcomes.push_back({c0 + b, by_scd, scores[std::size_t(by_scd)][b],
                                     pred[b].final_poses(std::size_t(by_scd))});
         }
@@ -256,6 +268,13 @@ pipeline::EvalReport evaluate(const EvalOptions& o) {
                                            "all metrics of that sample.",
                                            r.by_scd));
         report.tables.push_back(make_table("Zero noise (single sample)", "Sample 0, noise set to zero.", r.zero_noise));
+        if (!r.selected.empty() && o.samples > 1)
+            report.tables.push_back(make_table(
+                "Min-of-" + k + ", selected without ground truth",
+                "The sample `partasm assemble --samples " + k +
+                    "` keeps (fewest interpenetrations and floating parts, then most contacts; docs/assembly.md), "
+                    "scored against the truth.",
+                r.selected));
         if (!r.inprocess.empty())
             report.tables.push_back(make_table("In-process (paper Eq. 12)",
                                                "Each part removed in turn and placed by the decoder among the "

@@ -1,9 +1,11 @@
 #include "pipeline/assembly_score.h"
 
+#include <nanoflann.hpp>
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <memory>
 #include <numeric>
 
 #include "io/error.h"
@@ -12,25 +14,35 @@ namespace partasm::pipeline {
 
 namespace {
 
+// One k-d tree per part over its canonical points (nanoflann), built once per kit: a posed
+// part is its tree plus the rigid pose, and a query point is mapped into the part's canonical
+// frame instead of moving the part's points.
+using PartTree = nanoflann::KDTreeEigenMatrixAdaptor<io::PointMatrix, 3, nanoflann::metric_L2_Simple>;
+
 struct Posed {
+    const io::PointMatrix* canonical = nullptr;  // canonical points (the tree's data)
+    const io::PointMatrix* normals = nullptr;    // canonical normals
+    const PartTree* tree = nullptr;
+    Eigen::Matrix3d r = Eigen::Matrix3d::Identity();  // canonical -> posed
+    Eigen::Vector3d t = Eigen::Vector3d::Zero();
     Eigen::MatrixX3d points;   // all points, posed
-    Eigen::MatrixX3d normals;  // their normals, posed
     Eigen::Vector3d min, max;  // box of all points
     int probes = 0;            // the first `probes` rows are the probes
 };
 
-Posed pose_part(const PreparedKit& kit, std::size_t i, const Eigen::Matrix<float, 1, 7>& pose, int probes) {
+Posed pose_part(const PreparedKit& kit, const PartTree& tree, std::size_t i, const Eigen::Matrix<float, 1, 7>& pose,
+                int probes) {
     const Eigen::Matrix4d m = pose_to_matrix(pose);
-    const Eigen::Matrix3d r = m.topLeftCorner<3, 3>();
-    const Eigen::Vector3d t = m.topRightCorner<3, 1>();
     Posed p;
-    const io::PointMatrix& pts = kit.record.points[i];
-    const io::PointMatrix& nrm = kit.record.normals[i];
-    p.points = (pts.cast<double>() * r.transpose()).rowwise() + t.transpose();
-    p.normals = nrm.cast<double>() * r.transpose();
+    p.canonical = &kit.record.points[i];
+    p.normals = &kit.record.normals[i];
+    p.tree = &tree;
+    p.r = m.topLeftCorner<3, 3>();
+    p.t = m.topRightCorner<3, 1>();
+    p.points = (p.canonical->cast<double>() * p.r.transpose()).rowwise() + p.t.transpose();
     p.min = p.points.colwise().minCoeff().transpose();
     p.max = p.points.colwise().maxCoeff().transpose();
-    p.probes = std::min<int>(probes, int(pts.rows()));
+    p.probes = std::min<int>(probes, int(p.canonical->rows()));
     return p;
 }
 
@@ -40,19 +52,24 @@ struct PairResult {
     int inside_ba = 0;
 };
 
-// Probes of a inside b. Also the minimum squared distance between the whole point sets (the
-// reference's contact test), computed in the same pass over a's points.
+// Probes of a inside b: behind the nearest point of b along its outward normal, by more than
+// `depth`, and inside b's box. Also the minimum squared distance between the whole point sets
+// (the reference's contact test), computed in the same pass over a's points.
 // rows: how many of a's points to scan (all for the distance, a.probes for penetration only).
 int count_inside(const Posed& a, const Posed& b, double depth, Eigen::Index rows, double& min_squared) {
     int inside = 0;
+    const Eigen::Matrix3d to_b = b.r.transpose();
     for (Eigen::Index k = 0; k < rows; ++k) {
         const Eigen::Vector3d p = a.points.row(k).transpose();
+        const Eigen::Vector3f q = (to_b * (p - b.t)).cast<float>();  // in b's canonical frame
         Eigen::Index best = 0;
-        const double d = (b.points.rowwise() - p.transpose()).rowwise().squaredNorm().minCoeff(&best);
-        min_squared = std::min(min_squared, d);
+        float d = 0;
+        b.tree->query(q.data(), 1, &best, &d);
+        min_squared = std::min(min_squared, double(d));
         if (k >= a.probes) continue;
         const bool in_box = (p.array() >= b.min.array()).all() && (p.array() <= b.max.array()).all();
-        if (in_box && (p - b.points.row(best).transpose()).dot(b.normals.row(best).transpose()) < -depth) ++inside;
+        if (in_box && (q - b.canonical->row(best).transpose()).dot(b.normals->row(best).transpose()) < -depth)
+            ++inside;
     }
     return inside;
 }
@@ -68,8 +85,13 @@ AssemblyScore score_assembly(const PreparedKit& kit, const io::PoseMatrix& poses
     const std::size_t n = kit.part_count();
     PARTASM_ASSERT(std::size_t(poses.rows()) == n, "score_assembly: one pose per part");
     PARTASM_ASSERT(kit.record.normals.size() == n, "score_assembly: the kit needs normals");
+    std::vector<std::unique_ptr<PartTree>> trees(n);
+    tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
+        trees[i] = std::make_unique<PartTree>(3, std::cref(kit.record.points[i]), 16);
+    });
     std::vector<Posed> posed(n);
-    for (std::size_t i = 0; i < n; ++i) posed[i] = pose_part(kit, i, poses.row(Eigen::Index(i)), options.probe_points);
+    for (std::size_t i = 0; i < n; ++i)
+        posed[i] = pose_part(kit, *trees[i], i, poses.row(Eigen::Index(i)), options.probe_points);
 
     const double reach = std::sqrt(options.contact_threshold);
     std::vector<std::pair<int, int>> pairs;

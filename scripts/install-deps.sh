@@ -13,7 +13,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git ccache
   # libraries (see docs/architecture.md for which folder may use which)
   libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev
-  libassimp-dev libembree-dev libtbb-dev
+  libassimp-dev libembree-dev libtbb-dev libnanoflann-dev  # nanoflann: k-d trees (pipeline/assembly_score.cpp)
   libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri
   libtorch-dev libopenblas0-pthread libgloo-dev  # libgloo-dev: headers of c10d ProcessGroupGloo (model/distributed.cpp)
   libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev

@@ -129,6 +129,9 @@ struct TinyRuns {
         for (int i = 0; i < 4; ++i)
             recs.push_back(test::make_shape("s" + std::to_string(i), 3 + i % 2, 32, 100 + i, true, i < 2 ? "train" : "test", 0.5f));
         recs[2].category = "other";
+        // Normals (outward from each box centre) let eval score the candidates as assemble does.
+        for (io::ShapeRecord& r : recs)
+            for (const io::PointMatrix& p : r.points) r.normals.push_back(p.rowwise().normalized());
         test::write_dataset(data, recs);
         TrainOptions o = test::tiny_train_options(data, {});
         o.epochs = 2;
@@ -160,16 +163,22 @@ TEST(EvalCli, WritesTablesAndReportForEveryMetric) {
     const auto j = nlohmann::json::parse(test::read_text(out / "report" / "report.json"));
     std::vector<std::string> titles;
     for (const auto& tab : j["tables"]) titles.push_back(tab["title"]);
-    ASSERT_EQ(titles.size(), 4u);
+    ASSERT_EQ(titles.size(), 5u);
     EXPECT_EQ(titles[0], "Min-of-3, best sample per metric");
     EXPECT_EQ(titles[2], "Zero noise (single sample)");
-    EXPECT_EQ(titles[3], "In-process (paper Eq. 12)");
+    EXPECT_EQ(titles[3], "Min-of-3, selected without ground truth");
+    EXPECT_EQ(titles[4], "In-process (paper Eq. 12)");
     // Per category rows plus "all"; Min-of-N is never worse than the zero-noise sample.
     const auto& best = j["tables"][0]["rows"];
     const auto& zero = j["tables"][2]["rows"];
     ASSERT_EQ(best.size(), 3u);  // other, test, all
     EXPECT_EQ(best[2]["name"], "all");
     EXPECT_GE(best[2]["pa"].get<double>(), zero[2]["pa"].get<double>());
+    // The selected sample is one of the samples: never better than the best per metric.
+    const auto& selected = j["tables"][3]["rows"];
+    EXPECT_EQ(selected[2]["shapes"], 2);
+    EXPECT_LE(selected[2]["pa"].get<double>(), best[2]["pa"].get<double>() + 1e-12);
+    EXPECT_GE(selected[2]["scd"].get<double>(), best[2]["scd"].get<double>() - 1e-12);
     EXPECT_LE(best[2]["scd"].get<double>(), zero[2]["scd"].get<double>() + 1e-12);
     EXPECT_GT(best[2]["scd"].get<double>(), best[2]["scd_dgl"].get<double>());  // P/20 of it, roughly
     ASSERT_EQ(j["galleries"].size(), 2u);

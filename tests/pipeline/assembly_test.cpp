@@ -1,6 +1,8 @@
 // Kit -> assembly with known poses, composition, placement, limits, selection among samples.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include <Eigen/Geometry>
 #include <filesystem>
 #include <map>
@@ -250,6 +252,57 @@ TEST(AssemblyScore, SinkingAPartOrLettingItFloatIsWorse) {
     EXPECT_TRUE(pipeline::better_assembly(st, ss));
     EXPECT_EQ(pipeline::select_assembly({sf, ss, st}), 2);
     EXPECT_EQ(pipeline::select_assembly({st, st}), 0);  // ties keep the first
+}
+
+// The k-d tree scoring agrees with a brute-force scan over all point pairs (random candidates
+// around the truth: contacts, penetrations and components alike).
+TEST(AssemblyScore, MatchesABruteForceScan) {
+    const auto s = scrambled_chair();
+    const pipeline::PreparedKit k = pipeline::prepare_kit(s.kit, fast_options().kit);
+    const io::PoseMatrix truth = truth_poses(s, k);
+    const pipeline::SelectionOptions o;
+    std::mt19937 rng(5);
+    std::normal_distribution<float> noise(0.0f, 0.03f);
+    for (int trial = 0; trial < 6; ++trial) {
+        io::PoseMatrix p = truth;
+        for (Eigen::Index i = 0; i < p.rows(); ++i)
+            for (int c = 0; c < 3; ++c) p(i, c) += trial == 0 ? 0.0f : noise(rng);
+        // Brute force: every point of one part against every point of the other.
+        const std::size_t n = k.part_count();
+        std::vector<Eigen::MatrixX3d> pts(n), nrm(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            const Eigen::Matrix4d m = pipeline::pose_to_matrix(p.row(Eigen::Index(i)));
+            pts[i] = (k.record.points[i].cast<double>() * m.topLeftCorner<3, 3>().transpose()).rowwise() +
+                     m.topRightCorner<3, 1>().transpose();
+            nrm[i] = k.record.normals[i].cast<double>() * m.topLeftCorner<3, 3>().transpose();
+        }
+        int contacts = 0, penetrating = 0;
+        for (std::size_t i = 0; i < n; ++i)
+            for (std::size_t j = i + 1; j < n; ++j) {
+                double dmin = 1e300;
+                int inside[2] = {0, 0};
+                for (int dir = 0; dir < 2; ++dir) {
+                    const auto& a = dir ? pts[j] : pts[i];
+                    const auto& b = dir ? pts[i] : pts[j];
+                    const auto& bn = dir ? nrm[i] : nrm[j];
+                    const Eigen::Vector3d lo = b.colwise().minCoeff(), hi = b.colwise().maxCoeff();
+                    for (Eigen::Index q = 0; q < a.rows(); ++q) {
+                        Eigen::Index best = 0;
+                        dmin = std::min(dmin, (b.rowwise() - a.row(q)).rowwise().squaredNorm().minCoeff(&best));
+                        const Eigen::Vector3d x = a.row(q).transpose();
+                        if (q < o.probe_points && (x.array() >= lo.array()).all() && (x.array() <= hi.array()).all() &&
+                            (x - b.row(best).transpose()).dot(bn.row(best).transpose()) < -o.penetration_depth)
+                            ++inside[dir];
+                    }
+                }
+                contacts += dmin < o.contact_threshold;
+                const int probes = std::min<int>(o.probe_points, int(pts[i].rows()));
+                penetrating += inside[0] > o.penetration_fraction * probes || inside[1] > o.penetration_fraction * probes;
+            }
+        const pipeline::AssemblyScore sc = pipeline::score_assembly(k, p, o);
+        EXPECT_EQ(sc.contact_pairs, contacts) << "trial " << trial;
+        EXPECT_EQ(sc.penetrating_pairs, penetrating) << "trial " << trial;
+    }
 }
 
 TEST(Assemble, SamplesKeepTheBestCandidate) {
