@@ -69,6 +69,40 @@ struct RecordingDiagonalizeTraits {
     }
 };
 
+struct AreaCovariance {
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // area-weighted mean of (x-c)(x-c)^T
+};
+
+// The exact area integrals CGAL's triangle fitting assembles (Dimension_tag<2>), in closed form:
+// over a triangle with vertices v1..v3, area A and s = v1 + v2 + v3,
+//   int x dA = A s / 3,   int x x^T dA = A / 12 (v1 v1^T + v2 v2^T + v3 v3^T + s s^T).
+// Taken about the first vertex so that far-away parts lose no precision to cancellation.
+// CGAL allocates its matrices per triangle; this is one pass without allocation
+// (docs/geometry.md, "Canonical frames"; equal to CGAL's: CanonicalFrame.ClosedFormEqualsCgal).
+AreaCovariance area_covariance(const std::vector<Kernel::Triangle_3>& triangles) {
+    const auto& p0 = triangles.front()[0];
+    const Eigen::Vector3d o(p0.x(), p0.y(), p0.z());
+    double area = 0;
+    Eigen::Vector3d first = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
+    for (const auto& t : triangles) {
+        Eigen::Vector3d v[3];
+        for (int k = 0; k < 3; ++k) v[k] = Eigen::Vector3d(t[k].x(), t[k].y(), t[k].z()) - o;
+        const double a = 0.5 * (v[1] - v[0]).cross(v[2] - v[0]).norm();
+        const Eigen::Vector3d s = v[0] + v[1] + v[2];
+        area += a;
+        first += (a / 3.0) * s;
+        second.noalias() += (a / 12.0) * (v[0] * v[0].transpose() + v[1] * v[1].transpose() +
+                                          v[2] * v[2].transpose() + s * s.transpose());
+    }
+    AreaCovariance r;
+    const Eigen::Vector3d m = first / area;
+    r.centroid = o + m;
+    r.covariance = second / area - m * m.transpose();
+    return r;
+}
+
 struct Moments {
     double area = 0;
     Eigen::Vector3d second = Eigen::Vector3d::Zero();  // area-weighted mean of f^2 per axis
@@ -180,15 +214,25 @@ CanonicalFrame fit_canonical_frame(const io::Mesh& mesh, const CanonicalFrameOpt
     }
     if (triangles.empty()) throw Error(ErrorKind::geometry, "zero surface area");
 
-    Kernel::Plane_3 plane;
-    Kernel::Point_3 centroid;
-    RecordingDiagonalizeTraits::record().ok = false;
-    CGAL::linear_least_squares_fitting_3(triangles.begin(), triangles.end(), plane, centroid,
-                                         CGAL::Dimension_tag<2>(), Kernel(),
-                                         RecordingDiagonalizeTraits());
-    const auto& rec = RecordingDiagonalizeTraits::record();
+    RecordingDiagonalizeTraits::Record rec;
+    Eigen::Vector3d c;
+    if (options.covariance == FrameCovariance::cgal) {
+        Kernel::Plane_3 plane;
+        Kernel::Point_3 centroid;
+        RecordingDiagonalizeTraits::record().ok = false;
+        CGAL::linear_least_squares_fitting_3(triangles.begin(), triangles.end(), plane, centroid,
+                                             CGAL::Dimension_tag<2>(), Kernel(), RecordingDiagonalizeTraits());
+        rec = RecordingDiagonalizeTraits::record();
+        c = Eigen::Vector3d(centroid.x(), centroid.y(), centroid.z());
+    } else {
+        const AreaCovariance ac = area_covariance(triangles);
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(ac.covariance);
+        rec.ok = solver.info() == Eigen::Success;
+        rec.values = solver.eigenvalues();
+        rec.vectors = solver.eigenvectors();
+        c = ac.centroid;
+    }
     if (!rec.ok) throw Error(ErrorKind::geometry, "canonical frame: eigen decomposition failed");
-    const Eigen::Vector3d c(centroid.x(), centroid.y(), centroid.z());
 
     // Decreasing variance: columns of the ascending decomposition in reverse.
     Eigen::Matrix3d axes;
@@ -258,8 +302,9 @@ CanonicalFrame fit_canonical_frame(const io::Mesh& mesh, const CanonicalFrameOpt
 
     frame.canonical_to_local.topLeftCorner<3, 3>() = axes;
     frame.canonical_to_local.topRightCorner<3, 1>() = c;
-    const Moments final_moments = moments(triangles, c, axes);
-    frame.variances = final_moments.second;
+    // Sign flips leave second moments unchanged, and the recomputed last axis is the old one up
+    // to sign: the variances along the final axes are those already integrated.
+    frame.variances = m.second;
 
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
     for (std::uint32_t v = 0; v < nv; ++v) {

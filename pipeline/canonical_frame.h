@@ -16,7 +16,14 @@
 
 namespace partasm::pipeline {
 
+/// How the area covariance of the triangles is assembled. Both give the same integrals (to
+/// rounding); `closed_form` is one allocation-free pass, `cgal` calls
+/// CGAL::linear_least_squares_fitting_3 (Dimension_tag<2>), which allocates per triangle and
+/// took ~35 % of the whole sampling stage (docs/benchmarks.md, "## Geometry stages").
+enum class FrameCovariance { closed_form, cgal };
+
 struct CanonicalFrameOptions {
+    FrameCovariance covariance = FrameCovariance::closed_form;
     /// Two variances count as equal when they differ by less than this fraction of the
     /// larger one.
     double variance_tie = 1e-3;

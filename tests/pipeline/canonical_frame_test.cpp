@@ -142,6 +142,26 @@ TEST(CanonicalFrame, DegenerateShapesIgnoreRigidMotion) {
     }
 }
 
+// The closed-form covariance (the default) and CGAL's triangle fitting give the same frame.
+TEST(CanonicalFrame, ClosedFormEqualsCgal) {
+    pipeline::CanonicalFrameOptions cgal;
+    cgal.covariance = pipeline::FrameCovariance::cgal;
+    std::vector<io::Mesh> shapes = {test::make_asymmetric_mesh(), test::make_box_mesh({0, 0, 0}, {0.45, 0.45, 0.04}),
+                                    test::make_box_mesh({0, 0, 0}, {1, 2, 3})};
+    // Far from the origin too (cancellation).
+    Eigen::Matrix4d far = test::random_rigid(3);
+    far.topRightCorner<3, 1>() += Eigen::Vector3d(1000, -2000, 500);
+    shapes.push_back(test::transformed(test::make_asymmetric_mesh(), far));
+    for (std::size_t k = 0; k < shapes.size(); ++k) {
+        SCOPED_TRACE("shape " + std::to_string(k));
+        const CanonicalFrame a = pipeline::fit_canonical_frame(shapes[k]);
+        const CanonicalFrame b = pipeline::fit_canonical_frame(shapes[k], cgal);
+        EXPECT_MATRIX_NEAR(a.canonical_to_local, b.canonical_to_local, 1e-7);
+        EXPECT_MATRIX_NEAR(a.extents, b.extents, 1e-7);
+        EXPECT_MATRIX_NEAR(a.variances, b.variances, 1e-7);
+    }
+}
+
 TEST(CanonicalFrame, ZeroAreaIsAnError) {
     io::Mesh mesh;
     mesh.positions.resize(3, 3);
