@@ -8,6 +8,7 @@
 #include "io/error.h"
 #include "pipeline/canonical_frame.h"
 #include "pipeline/normalization.h"
+#include "pipeline/shape_record_builder.h"
 
 namespace partasm::pipeline {
 
@@ -15,28 +16,6 @@ namespace {
 
 double ms_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-
-// As pipeline/shape_record_builder: frames are fitted to the geometry where it sits, so a node
-// transform with scale or shear is applied to the vertices first (canonical -> kit stays rigid).
-io::Part baked(const io::Part& part) {
-    io::Part out;
-    out.name = part.name;
-    out.mesh = part.mesh;
-    const Eigen::Matrix4d& m = part.transform;
-    if (m.isIdentity(0.0)) return out;
-    const Eigen::Matrix3d a = m.topLeftCorner<3, 3>();
-    const Eigen::Vector3d t = m.topRightCorner<3, 1>();
-    for (Eigen::Index v = 0; v < out.mesh.positions.rows(); ++v)
-        out.mesh.positions.row(v) =
-            (a * out.mesh.positions.row(v).cast<double>().transpose() + t).cast<float>().transpose();
-    if (out.mesh.normals.rows() > 0) {
-        const Eigen::Matrix3d n = a.inverse().transpose();
-        for (Eigen::Index v = 0; v < out.mesh.normals.rows(); ++v)
-            out.mesh.normals.row(v) =
-                (n * out.mesh.normals.row(v).cast<double>().transpose()).normalized().cast<float>().transpose();
-    }
-    return out;
 }
 
 }  // namespace
@@ -74,59 +53,55 @@ Eigen::Matrix4d kit_to_assembled(const PreparedKit& kit, std::size_t i, const Ei
 
 PreparedKit prepare_kit(const io::Scene& kit, const KitOptions& options) {
     if (kit.parts.empty()) throw Error(ErrorKind::format, "kit has no parts");
-    const std::size_t p = kit.parts.size();
-    PreparedKit out;
     io::Scene scene;
     scene.up_axis = kit.up_axis;
     scene.unit_scale = kit.unit_scale;
-    for (const io::Part& part : kit.parts) scene.parts.push_back(baked(part));
+    for (const io::Part& part : kit.parts) {
+        io::Part p;
+        p.name = part.name;
+        p.label = part.label;
+        p.mesh = part.mesh;
+        p.transform = part.transform;
+        scene.parts.push_back(std::move(p));
+    }
+    scene = bake_transforms(scene);
 
-    auto t0 = std::chrono::steady_clock::now();
-    const std::vector<CanonicalFrame> frames = fit_canonical_frames(scene);
-    const double scale = object_scale(frames);
-    const Eigen::Vector3d centre = io::world_bounds(scene).center();
-    out.timings_ms.emplace_back("frames", ms_since(t0));
+    // Exactly the conventions of the training records (pipeline/shape_record_builder.h); the
+    // kit's poses are the parts' poses where they lie in the kit.
+    RecordOptions ro;
+    ro.points = options.points;
+    ro.seed = options.seed;
+    ro.sample_mode = options.sample_mode;
+    ro.farthest_point = options.farthest_point;
+    ro.normals = true;
+    ro.equivalence = options.equivalence;
+    PreparedKit out;
+    double normalization_ms = 0;
+    PartRecords parts = build_part_records(scene, ro, [&](const char* stage, const std::function<void()>& f) {
+        const auto t0 = std::chrono::steady_clock::now();
+        f();
+        const double ms = ms_since(t0);
+        // Reported stages: "frames" (frames + scale), "sampling" (sampling + poses), "equivalence".
+        const std::string name = stage;
+        if (name == "normalization")
+            normalization_ms = ms;
+        else if (name == "frames" || name == "sampling" || name == "equivalence")
+            out.timings_ms.emplace_back(name, ms);
+        else if (!out.timings_ms.empty())
+            out.timings_ms.back().second += ms;
+    });
+    if (!out.timings_ms.empty() && out.timings_ms.front().first == "frames")
+        out.timings_ms.front().second += normalization_ms;
 
-    t0 = std::chrono::steady_clock::now();
-    SampleOptions sample;
-    sample.points = options.points;
-    sample.mode = options.sample_mode;
-    sample.seed = options.seed;
-    sample.farthest_point = options.farthest_point;
-    const std::vector<PartSamples> samples = sample_parts(scene, sample);
-    out.timings_ms.emplace_back("sampling", ms_since(t0));
-
+    out.record = std::move(parts.record);
     io::ShapeRecord& r = out.record;
     r.source = kit.source;
     r.shape_id = kit.source.empty() ? "kit" : std::filesystem::path(kit.source).stem().string();
     if (r.shape_id.empty()) r.shape_id = "kit";
-    r.scale = scale;
-    r.centre = centre;
-    r.poses.resize(Eigen::Index(p), 7);
-    std::vector<Eigen::Vector3d> extents;
-    for (std::size_t i = 0; i < p; ++i) {
-        const io::Part& part = scene.parts[i];
-        r.part_names.push_back(kit.parts[i].name);
-        r.part_labels.push_back(kit.parts[i].label);
-        io::PointMatrix pts = to_canonical_points(frames[i], samples[i].points);
-        pts /= float(scale);
-        r.points.push_back(std::move(pts));
-        r.normals.push_back(to_canonical_normals(frames[i], samples[i].normals));
-        const Eigen::Matrix4d c = frames[i].canonical_to_local;
-        if (!(c.topLeftCorner<3, 3>().determinant() > 0.5))
-            throw Error(ErrorKind::geometry, "part '" + part.name + "': canonical frame is not a rotation");
-        out.canonical_to_kit.push_back(c);
-        Eigen::Matrix4d pose = c;
-        pose.topRightCorner<3, 1>() = (c.topRightCorner<3, 1>() - centre) / scale;
-        r.poses.row(Eigen::Index(i)) = matrix_to_pose(pose);
-        out.kit_bounds.push_back(io::world_bounds(part));
-        extents.push_back(frames[i].extents);
+    for (std::size_t i = 0; i < scene.parts.size(); ++i) {
+        out.canonical_to_kit.push_back(parts.frames[i].canonical_to_local);
+        out.kit_bounds.push_back(io::world_bounds(scene.parts[i]));
     }
-    t0 = std::chrono::steady_clock::now();
-    const std::vector<int> classes = find_equivalence_classes(extents, options.equivalence);
-    r.equivalence.assign(classes.begin(), classes.end());
-    out.timings_ms.emplace_back("equivalence", ms_since(t0));
-    r.contacts = io::ContactMatrix::Zero(Eigen::Index(p * p), 4);
     return out;
 }
 

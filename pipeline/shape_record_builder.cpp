@@ -10,11 +10,6 @@
 
 namespace partasm::pipeline {
 
-namespace {
-
-// Parts keep their meshes in node-local coordinates; the record's frames are fitted to the
-// geometry where it sits in the assembled object, so the node transform is applied first. (A
-// node transform with scale or shear would otherwise make canonical -> scene non-rigid.)
 io::Scene bake_transforms(const io::Scene& scene) {
     io::Scene out = scene;
     for (io::Part& part : out.parts) {
@@ -36,7 +31,66 @@ io::Scene bake_transforms(const io::Scene& scene) {
     return out;
 }
 
-}  // namespace
+PartRecords build_part_records(const io::Scene& scene, const RecordOptions& options, const StageRunner& run_stage) {
+    auto run = [&](const char* stage, const std::function<void()>& f) {
+        if (run_stage)
+            run_stage(stage, f);
+        else
+            f();
+    };
+    const std::size_t p = scene.parts.size();
+    PartRecords out;
+    double scale = 1;
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    run("frames", [&] { out.frames = fit_canonical_frames(scene); });
+    run("normalization", [&] {
+        scale = object_scale(out.frames);
+        centre = io::world_bounds(scene).center();
+    });
+
+    SampleOptions sample;
+    sample.points = options.points;
+    sample.mode = options.sample_mode;
+    sample.seed = options.seed;
+    sample.farthest_point = options.farthest_point;
+    std::vector<PartSamples> samples;
+    run("sampling", [&] { samples = sample_parts(scene, sample); });
+
+    io::ShapeRecord& r = out.record;
+    r.scale = scale;
+    r.centre = centre;
+    r.poses.resize(static_cast<Eigen::Index>(p), 7);
+    std::vector<Eigen::Vector3d> extents;
+    run("pose", [&] {
+        for (std::size_t i = 0; i < p; ++i) {
+            const io::Part& part = scene.parts[i];
+            const CanonicalFrame& frame = out.frames[i];
+            r.part_names.push_back(part.name);
+            r.part_labels.push_back(part.label);
+            io::PointMatrix pts = to_canonical_points(frame, samples[i].points);
+            pts /= static_cast<float>(scale);
+            r.points.push_back(std::move(pts));
+            if (options.normals) r.normals.push_back(to_canonical_normals(frame, samples[i].normals));
+            const Eigen::Matrix3d rot = frame.canonical_to_local.topLeftCorner<3, 3>();
+            const Eigen::Vector3d t = (frame.canonical_to_local.topRightCorner<3, 1>() - centre) / scale;
+            if (!(rot.determinant() > 0.5))
+                throw Error(ErrorKind::geometry, "part '" + part.name + "': canonical frame is not a rotation");
+            Eigen::Quaterniond q(rot);
+            q.normalize();
+            if (q.w() < 0) q.coeffs() = -q.coeffs();
+            r.poses.row(static_cast<Eigen::Index>(i)) << static_cast<float>(t.x()), static_cast<float>(t.y()),
+                static_cast<float>(t.z()), static_cast<float>(q.w()), static_cast<float>(q.x()),
+                static_cast<float>(q.y()), static_cast<float>(q.z());
+            extents.push_back(frame.extents);
+        }
+    });
+    run("equivalence", [&] {
+        const std::vector<int> classes = find_equivalence_classes(extents, options.equivalence);
+        r.equivalence.assign(classes.begin(), classes.end());
+    });
+    r.contacts = io::ContactMatrix::Zero(static_cast<Eigen::Index>(p * p), 4);
+    return out;
+}
 
 io::ShapeRecord build_shape_record(const io::Scene& input, const RecordOptions& options) {
     const std::size_t p = input.parts.size();
@@ -47,52 +101,15 @@ io::ShapeRecord build_shape_record(const io::Scene& input, const RecordOptions& 
                                               std::to_string(options.max_parts) + " (--max-parts)");
     });
     const io::Scene scene = bake_transforms(input);
-    const std::vector<CanonicalFrame> frames = in_stage("frames", [&] { return fit_canonical_frames(scene); });
-    const double scale = in_stage("normalization", [&] { return object_scale(frames); });
-    const Eigen::Vector3d centre = io::world_bounds(scene).center();
-
-    SampleOptions sample;
-    sample.points = options.points;
-    sample.mode = options.sample_mode;
-    sample.seed = options.seed;
-    sample.farthest_point = options.farthest_point;
-    const std::vector<PartSamples> samples = in_stage("sampling", [&] { return sample_parts(scene, sample); });
-
-    io::ShapeRecord r;
-    r.scale = scale;
-    r.centre = centre;
-    r.poses.resize(static_cast<Eigen::Index>(p), 7);
-    std::vector<Eigen::Vector3d> extents;
-    for (std::size_t i = 0; i < p; ++i) {
-        const io::Part& part = scene.parts[i];
-        r.part_names.push_back(part.name);
-        r.part_labels.push_back(part.label);
-        io::PointMatrix pts = to_canonical_points(frames[i], samples[i].points);
-        pts /= static_cast<float>(scale);
-        r.points.push_back(std::move(pts));
-        if (options.normals) r.normals.push_back(to_canonical_normals(frames[i], samples[i].normals));
-        in_stage("pose", [&] {
-            const Eigen::Matrix3d rot = frames[i].canonical_to_local.topLeftCorner<3, 3>();
-            const Eigen::Vector3d t = (frames[i].canonical_to_local.topRightCorner<3, 1>() - centre) / scale;
-            if (!(rot.determinant() > 0.5))
-                throw Error(ErrorKind::geometry, "part '" + part.name + "': canonical frame is not a rotation");
-            Eigen::Quaterniond q(rot);
-            q.normalize();
-            if (q.w() < 0) q.coeffs() = -q.coeffs();
-            r.poses.row(static_cast<Eigen::Index>(i)) << static_cast<float>(t.x()), static_cast<float>(t.y()),
-                static_cast<float>(t.z()), static_cast<float>(q.w()), static_cast<float>(q.x()),
-                static_cast<float>(q.y()), static_cast<float>(q.z());
-        });
-        extents.push_back(frames[i].extents);
-    }
-    const std::vector<int> classes =
-        in_stage("equivalence", [&] { return find_equivalence_classes(extents, options.equivalence); });
-    r.equivalence.assign(classes.begin(), classes.end());
+    PartRecords parts = build_part_records(scene, options, [](const char* stage, const std::function<void()>& f) {
+        in_stage(stage, f);
+    });
+    io::ShapeRecord r = std::move(parts.record);
 
     ContactOptions copt = options.contacts;
     copt.seed = options.seed;
-    const std::vector<Contact> contacts = in_stage("contacts", [&] { return find_contacts(scene, frames, scale, copt); });
-    r.contacts = io::ContactMatrix::Zero(static_cast<Eigen::Index>(p * p), 4);
+    const std::vector<Contact> contacts =
+        in_stage("contacts", [&] { return find_contacts(scene, parts.frames, r.scale, copt); });
     for (const Contact& c : contacts) {
         const auto row = r.contact_row(static_cast<std::size_t>(c.i), static_cast<std::size_t>(c.j));
         r.contacts.row(row) << 1.0f, static_cast<float>(c.point_i.x()), static_cast<float>(c.point_i.y()),

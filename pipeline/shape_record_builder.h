@@ -6,8 +6,12 @@
 #include <cstdint>
 #include <string>
 
+#include <functional>
+#include <vector>
+
 #include "io/scene.h"
 #include "io/shape_record.h"
+#include "pipeline/canonical_frame.h"
 #include "pipeline/contacts.h"
 #include "pipeline/equivalence.h"
 #include "pipeline/surface_sampling.h"
@@ -45,5 +49,26 @@ struct RecordOptions {
 /// The record's shape_id/category/split/source are left for the caller. Deterministic for the
 /// same scene and options, whatever the thread count.
 io::ShapeRecord build_shape_record(const io::Scene& scene, const RecordOptions& options);
+
+/// The scene with every part's node transform applied to its vertices (and normals) and reset
+/// to the identity: frames are fitted to the geometry where it sits, and canonical -> scene
+/// stays rigid even for a node transform with scale or shear.
+io::Scene bake_transforms(const io::Scene& scene);
+
+/// What a record needs beyond its parts' geometry, kept for the caller.
+struct PartRecords {
+    io::ShapeRecord record;               ///< everything but contacts (all zero) and the ids
+    std::vector<CanonicalFrame> frames;   ///< per part, canonical -> scene
+};
+
+/// Runs `f` as the named stage (error context, timing); the default just calls it.
+using StageRunner = std::function<void(const char* stage, const std::function<void()>& f)>;
+
+/// The assembly-independent half of build_shape_record, shared with assembly kits
+/// (pipeline/assembly_kit.h) so that a kit is prepared exactly as training data is: frames,
+/// normalisation, sampling, poses (canonical -> normalised scene), equivalence. `baked` must come
+/// from bake_transforms. Stages "frames", "normalization", "sampling", "pose", "equivalence"
+/// run through `run`.
+PartRecords build_part_records(const io::Scene& baked, const RecordOptions& options, const StageRunner& run = {});
 
 }  // namespace partasm::pipeline
