@@ -129,6 +129,9 @@ struct TinyRuns {
         for (int i = 0; i < 4; ++i)
             recs.push_back(test::make_shape("s" + std::to_string(i), 3 + i % 2, 32, 100 + i, true, i < 2 ? "train" : "test", 0.5f));
         recs[2].category = "other";
+        // Normals (outward from each box centre) let eval score the candidates as assemble does.
+        for (io::ShapeRecord& r : recs)
+            for (const io::PointMatrix& p : r.points) r.normals.push_back(p.rowwise().normalized());
         test::write_dataset(data, recs);
         TrainOptions o = test::tiny_train_options(data, {});
         o.epochs = 2;
@@ -160,22 +163,48 @@ TEST(EvalCli, WritesTablesAndReportForEveryMetric) {
     const auto j = nlohmann::json::parse(test::read_text(out / "report" / "report.json"));
     std::vector<std::string> titles;
     for (const auto& tab : j["tables"]) titles.push_back(tab["title"]);
-    ASSERT_EQ(titles.size(), 4u);
+    ASSERT_EQ(titles.size(), 5u);
     EXPECT_EQ(titles[0], "Min-of-3, best sample per metric");
     EXPECT_EQ(titles[2], "Zero noise (single sample)");
-    EXPECT_EQ(titles[3], "In-process (paper Eq. 12)");
+    EXPECT_EQ(titles[3], "Min-of-3, selected without ground truth");
+    EXPECT_EQ(titles[4], "In-process (paper Eq. 12)");
     // Per category rows plus "all"; Min-of-N is never worse than the zero-noise sample.
     const auto& best = j["tables"][0]["rows"];
     const auto& zero = j["tables"][2]["rows"];
     ASSERT_EQ(best.size(), 3u);  // other, test, all
     EXPECT_EQ(best[2]["name"], "all");
     EXPECT_GE(best[2]["pa"].get<double>(), zero[2]["pa"].get<double>());
+    // The selected sample is one of the samples: never better than the best per metric.
+    const auto& selected = j["tables"][3]["rows"];
+    EXPECT_EQ(selected[2]["shapes"], 2);
+    EXPECT_LE(selected[2]["pa"].get<double>(), best[2]["pa"].get<double>() + 1e-12);
+    EXPECT_GE(selected[2]["scd"].get<double>(), best[2]["scd"].get<double>() - 1e-12);
     EXPECT_LE(best[2]["scd"].get<double>(), zero[2]["scd"].get<double>() + 1e-12);
     EXPECT_GT(best[2]["scd"].get<double>(), best[2]["scd_dgl"].get<double>());  // P/20 of it, roughly
     ASSERT_EQ(j["galleries"].size(), 2u);
     EXPECT_TRUE(fs::exists(out / "report" / j["galleries"][0]["shapes"][0]["image"].get<std::string>()));
     EXPECT_TRUE(fs::exists(out / "report" / "report.html"));
     EXPECT_TRUE(fs::exists(out / "report" / "report.md"));
+    // One row per evaluated shape (the test split: s2, s3), with that shape's metrics.
+    ASSERT_EQ(j["shapes"].size(), 2u);
+    EXPECT_EQ(j["shapes"][0]["shape_id"], "s2");
+    EXPECT_EQ(j["shapes"][0]["category"], "other");
+    EXPECT_EQ(j["shapes"][0]["parts"], 3);
+    double pa_sum = 0;
+    for (const auto& s : j["shapes"]) pa_sum += s["pa"].get<double>();
+    // Their PA averages to the per-shape PA of the SCD-selected table.
+    EXPECT_NEAR(pa_sum / 2, j["tables"][1]["rows"][2]["pa_per_shape"].get<double>(), 1e-9);
+}
+
+TEST(EvalCli, SplitAllEvaluatesEveryShape) {
+    TinyRuns& t = runs();
+    const auto r = test::run_partasm("eval --model " + test::shell_quote(t.assembly.string()) + " --data " +
+                                     test::shell_quote(t.data.string()) + " --split all --samples 1 --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["split"], "all");
+    ASSERT_EQ(j["shapes"].size(), 4u);
+    EXPECT_EQ(j["tables"][0]["rows"].back()["shapes"], 4);
 }
 
 TEST(EvalCli, AblationTabulatesEveryRun) {
