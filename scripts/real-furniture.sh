@@ -91,9 +91,9 @@ for m in models:
         ca = f'{100*s["ca"]:.0f} %' if s["contacts"] else "-"
         cells = f'{s["parts"]} | {100*s["pa"]:.0f} % | {ca} | {1e3*s["scd"]:.1f}'
     else:
-        reason = fail.get(full, "not in the data set")
+        reason = fail.get(full, "not in the data set").split(": ")[-1]
         cells = f'{m["parts_by_node"]} | - | - | {reason[:60]}'
-    print(f'| {m["path"]} | {cells} | {st if st == "ok" else "failed: " + err[:50]} | {ms} |')
+    print(f'| {m["path"]} | {cells} | {st if st == "ok" else "failed: " + err.split(": ")[-1][:50]} | {ms} |')
 if pas:
     print(f'\nMean PA over the {len(pas)} evaluated models: {100*sum(pas)/len(pas):.1f} %')
 PY
