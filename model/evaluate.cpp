@@ -79,7 +79,7 @@ struct ShapeOutcome {
 
 struct ModelResults {
     std::string stage;
-    AggByCategory best_per_metric, by_scd, zero_noise, selected, inprocess;
+    AggByCategory best_per_metric, by_scd, zero_noise, selected, selected_contacts, inprocess;
     std::vector<ShapeOutcome> outcomes;
 };
 
@@ -140,8 +140,10 @@ ModelResults evaluate_model(const AssemblyModel& model, const std::vector<io::Sh
                 std::vector<pipeline::AssemblyScore> cand;
                 for (int s = 0; s < o.samples; ++s)
                     cand.push_back(pipeline::score_assembly(kit, pred[b].final_poses(std::size_t(s))));
-                const int chosen = pipeline::select_assembly(cand);
+                const int chosen = pipeline::select_assembly(cand, pipeline::SelectionRule::defects_only);
                 add(res.selected, cat, scores[std::size_t(chosen)][b], dgl[std::size_t(chosen)][b]);
+                const int by_contacts = pipeline::select_assembly(cand, pipeline::SelectionRule::defects_then_contacts);
+                add(res.selected_contacts, cat, scores[std::size_t(by_contacts)][b], dgl[std::size_t(by_contacts)][b]);
             }
             res.outcomes.push_back({c0 + b, by_scd, scores[std::size_t(by_scd)][b],
                                     pred[b].final_poses(std::size_t(by_scd))});
@@ -272,9 +274,15 @@ pipeline::EvalReport evaluate(const EvalOptions& o) {
             report.tables.push_back(make_table(
                 "Min-of-" + k + ", selected without ground truth",
                 "The sample `partasm assemble --samples " + k +
-                    "` keeps (fewest interpenetrations and floating parts, then most contacts; docs/assembly.md), "
-                    "scored against the truth.",
+                    "` keeps (fewest interpenetrating pairs and floating parts, ties to the lower sample; "
+                    "docs/assembly.md), scored against the truth.",
                 r.selected));
+        if (!r.selected_contacts.empty() && o.samples > 1)
+            report.tables.push_back(make_table(
+                "Min-of-" + k + ", selected without ground truth, ties by contacts",
+                "As above, ties broken by most contact pairs, then least interpenetration (the "
+                "defects_then_contacts rule).",
+                r.selected_contacts));
         if (!r.inprocess.empty())
             report.tables.push_back(make_table("In-process (paper Eq. 12)",
                                                "Each part removed in turn and placed by the decoder among the "

@@ -140,7 +140,7 @@ AssemblyResult assemble_kit(const io::Scene& kit, PoseProvider& provider, const 
         timed("selection", result.timings_ms, [&] {
             for (const io::PoseMatrix& c : candidates)
                 result.scores.push_back(score_assembly(prepared, c, options.selection));
-            result.selected = select_assembly(result.scores);
+            result.selected = select_assembly(result.scores, options.selection.rule);
             for (std::size_t k = 0; k < result.scores.size(); ++k) {
                 const AssemblyScore& s = result.scores[k];
                 spdlog::debug("assemble: sample {}: {} interpenetrating pairs, {} contact pairs, {} components{}", k,

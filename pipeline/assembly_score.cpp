@@ -135,16 +135,17 @@ AssemblyScore score_assembly(const PreparedKit& kit, const io::PoseMatrix& poses
     return s;
 }
 
-bool better_assembly(const AssemblyScore& a, const AssemblyScore& b) {
+bool better_assembly(const AssemblyScore& a, const AssemblyScore& b, SelectionRule rule) {
     if (a.defects() != b.defects()) return a.defects() < b.defects();
+    if (rule == SelectionRule::defects_only) return false;
     if (a.contact_pairs != b.contact_pairs) return a.contact_pairs > b.contact_pairs;
     return a.inside_fraction < b.inside_fraction;
 }
 
-int select_assembly(const std::vector<AssemblyScore>& scores) {
+int select_assembly(const std::vector<AssemblyScore>& scores, SelectionRule rule) {
     int best = 0;
     for (std::size_t k = 1; k < scores.size(); ++k)
-        if (better_assembly(scores[k], scores[std::size_t(best)])) best = int(k);
+        if (better_assembly(scores[k], scores[std::size_t(best)], rule)) best = int(k);
     return best;
 }
 

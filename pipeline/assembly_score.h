@@ -16,7 +16,17 @@
 
 namespace partasm::pipeline {
 
+/// How candidates are ranked after their defects (interpenetrating pairs + extra components).
+enum class SelectionRule {
+    defects_only,           ///< fewest defects; among equals the lowest sample (zero noise first)
+    defects_then_contacts,  ///< fewest defects, then most contact pairs, then least inside fraction
+};
+
 struct SelectionOptions {
+    /// Ranking rule. Default defects_only: on the synth validation split it kept PA at the
+    /// zero-noise sample's level, where ranking by contacts picked worse samples
+    /// (docs/assembly.md "Choosing a sample").
+    SelectionRule rule = SelectionRule::defects_only;
     /// Probe points per part (the first ones of each cloud: farthest-point order spreads them).
     int probe_points = 256;
     /// A probe counts as inside another part when it lies more than this far (normalised units)
@@ -45,9 +55,10 @@ AssemblyScore score_assembly(const PreparedKit& kit, const io::PoseMatrix& poses
 
 /// Whether a is better than b: fewer defects, then more contact pairs, then a smaller inside
 /// fraction (equal scores: neither).
-bool better_assembly(const AssemblyScore& a, const AssemblyScore& b);
+bool better_assembly(const AssemblyScore& a, const AssemblyScore& b,
+                     SelectionRule rule = SelectionRule::defects_then_contacts);
 
 /// Index of the best candidate by better_assembly (the lowest index among equals).
-int select_assembly(const std::vector<AssemblyScore>& scores);
+int select_assembly(const std::vector<AssemblyScore>& scores, SelectionRule rule = SelectionOptions{}.rule);
 
 }  // namespace partasm::pipeline

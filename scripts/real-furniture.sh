@@ -4,7 +4,8 @@
 #   1. preprocessed into a data set (truth = the model as published) and evaluated with
 #      `partasm eval --split all` (SCD / PA / CA per model, Min-of-N),
 #   2. scrambled into a kit with `partasm scramble` and assembled with `partasm assemble`
-#      (GLB + thumbnail), as a user would; a contact sheet shows original | assembled.
+#      (GLB + thumbnail; one zero-noise sample, the default), as a user would; a contact sheet
+#      shows original | assembled.
 #
 #   scripts/real-furniture.sh [BUILD_DIR] [OUT_DIR]
 #
@@ -47,7 +48,7 @@ for p in "${paths[@]}"; do
   start=$(date +%s%N)
   if err=$("$partasm" -q scramble "$real/$p" -o "$kit" --seed "$seed" 2>&1) &&
      err=$("$partasm" -q assemble "$kit" "${model[@]}" -o "$res.glb" --thumbnail "$res.png" --report "$res.json" \
-           --seed "$seed" --samples "$samples" 2>&1); then
+           --seed "$seed" 2>&1); then
     ms=$(( ($(date +%s%N) - start) / 1000000 ))
     printf '%s\tok\t%d\t\n' "$p" "$ms" >> "$status"
     sheet+=("$real/$p" "$res.glb")

@@ -163,11 +163,12 @@ TEST(EvalCli, WritesTablesAndReportForEveryMetric) {
     const auto j = nlohmann::json::parse(test::read_text(out / "report" / "report.json"));
     std::vector<std::string> titles;
     for (const auto& tab : j["tables"]) titles.push_back(tab["title"]);
-    ASSERT_EQ(titles.size(), 5u);
+    ASSERT_EQ(titles.size(), 6u);
     EXPECT_EQ(titles[0], "Min-of-3, best sample per metric");
     EXPECT_EQ(titles[2], "Zero noise (single sample)");
     EXPECT_EQ(titles[3], "Min-of-3, selected without ground truth");
-    EXPECT_EQ(titles[4], "In-process (paper Eq. 12)");
+    EXPECT_EQ(titles[4], "Min-of-3, selected without ground truth, ties by contacts");
+    EXPECT_EQ(titles[5], "In-process (paper Eq. 12)");
     // Per category rows plus "all"; Min-of-N is never worse than the zero-noise sample.
     const auto& best = j["tables"][0]["rows"];
     const auto& zero = j["tables"][2]["rows"];
