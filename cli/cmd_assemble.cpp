@@ -167,7 +167,7 @@ PARTASM_COMMAND(
         app.add_option("--report", c->report, "Write the partasm.assembly/1 JSON report");
         app.add_option("--samples", c->samples,
                        "Candidate assemblies; the one with the fewest interpenetrating and unconnected parts "
-                       "and the most contacts is kept")
+                       "is kept, ties to the zero-noise one (docs/assembly.md: not more accurate than 1)")
             ->capture_default_str()
             ->check(CLI::Range(1, 1000));
         app.add_option("--seed", c->seed, "Seed of sampling and noise")->capture_default_str();
