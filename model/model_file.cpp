@@ -97,7 +97,11 @@ void write_model_files(const std::string& dir, AssemblyNetImpl& net, InprocessDe
     j["format_version"] = kFormatVersion;
     j["partasm_version"] = version_string();
     j["git_hash"] = git_hash();
-    j["architecture"] = to_json(net.config);
+    // An in-process run keeps the encoder's config but builds its own decoder: its layer count
+    // is the decoder's (the encoder's config may carry another decoder_layers).
+    ModelConfig arch = net.config;
+    if (decoder) arch.decoder_layers = decoder->config.decoder_layers;
+    j["architecture"] = to_json(arch);
     j["stage"] = decoder ? "inprocess" : "assembly";
     j["weights"] = "model.safetensors";
     j["weights_sha256"] = io::sha256_hex(bytes);

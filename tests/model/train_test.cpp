@@ -178,9 +178,13 @@ TEST(Train, GlobalBaselineAndInprocessDecoderTrain) {
     d.stage = "inprocess";
     d.init = (dir / "assembly").string();
     d.epochs = 2;
+    // A decoder depth other than the one recorded in the assembly model's config: the model
+    // file must record the decoder that was built (it recorded the encoder's before).
+    d.model.decoder_layers = a.model.decoder_layers + 1;
     train(d);
     const AssemblyModel m = AssemblyModel::load((dir / "inprocess").string());
     EXPECT_EQ(m.stage(), "inprocess");
+    EXPECT_EQ(m.config().decoder_layers, a.model.decoder_layers + 1);
     // Placed parts keep their known poses; the others get the decoder's.
     std::vector<std::vector<bool>> placed = {{true, false, true}};
     PredictOptions po;
