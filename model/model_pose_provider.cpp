@@ -1,6 +1,7 @@
 #include "model/model_pose_provider.h"
 
 #include "io/error.h"
+#include "model/kit_prediction.h"
 
 namespace partasm::model {
 
@@ -18,22 +19,9 @@ bool ModelPoseProvider::supports_fixed() const { return model_->stage() == "inpr
 std::vector<io::PoseMatrix> ModelPoseProvider::predict(const pipeline::PreparedKit& kit,
                                                        const pipeline::PoseRequest& request) {
     PredictOptions o;
-    o.samples = request.samples;
-    o.seed = request.seed;
-    o.zero_noise_first = request.zero_noise_first;
-    o.batch_size = 1;
     o.device = device_;
-    const std::vector<const io::ShapeRecord*> shapes{&kit.record};
     std::lock_guard<std::mutex> lock(*mutex_);
-    if (!request.fixed.empty()) {
-        std::vector<bool> placed(kit.part_count(), false);
-        for (int i : request.fixed) placed.at(std::size_t(i)) = true;
-        return model_->predict_inprocess(shapes, {placed}, o).at(0);
-    }
-    const std::vector<ShapePrediction> p = model_->predict(shapes, o);
-    std::vector<io::PoseMatrix> out;
-    for (std::size_t s = 0; s < p.at(0).poses.size(); ++s) out.push_back(p[0].final_poses(s));
-    return out;
+    return predict_kit(*model_, kit, request, o);
 }
 
 }  // namespace partasm::model
