@@ -5,9 +5,13 @@
 // Usage: inference_bench [--model DIR] [--layers 6 --d-model 256 --heads 8 --ff-dim 512
 //                        --points 1000 --noise-dim 64] [--parts 20] [--batch 8] [--samples 1]
 //                        [--iters 10] [--threads 2] [--chunk 256] [--torch 0: engine only]
+//                        [--dump DIR]
 // Without --model a randomly initialised model of the given size is written to a temporary
 // folder (weights do not matter for timing); --keep DIR writes it to DIR and keeps it (for
-// `partasm assemble --model DIR`). Prints one JSON line per (impl, batch).
+// `partasm assemble --model DIR`). --dump DIR writes the batch's inputs and the engine's
+// zero-noise poses as raw little-endian arrays (points.f32: B x P x points x 3, equivalence.i32:
+// B x P, poses.f32: B x P x 7, shape.json) so that bench/inference_pytorch.py can check that it
+// runs the same model before timing it. Prints one JSON line per (impl, batch).
 #include <malloc.h>
 #include <unistd.h>
 
@@ -15,6 +19,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -65,11 +70,11 @@ int main(int argc, char** argv) {
     std::map<std::string, int> a = {{"layers", 6},  {"d-model", 256}, {"heads", 8},   {"ff-dim", 512},
                                     {"points", 1000}, {"noise-dim", 64}, {"parts", 20}, {"batch", 8},
                                     {"samples", 1}, {"iters", 10},    {"threads", 2}, {"chunk", 256}, {"torch", 1}};
-    std::string model_dir, keep_dir;
+    std::string model_dir, keep_dir, dump_dir;
     for (int i = 1; i + 1 < argc; i += 2) {
         const std::string k = std::string(argv[i]).substr(2);
-        if (k == "model" || k == "keep") {
-            (k == "model" ? model_dir : keep_dir) = argv[i + 1];
+        if (k == "model" || k == "keep" || k == "dump") {
+            (k == "model" ? model_dir : k == "keep" ? keep_dir : dump_dir) = argv[i + 1];
             continue;
         }
         if (!a.count(k)) {
@@ -112,6 +117,33 @@ int main(int argc, char** argv) {
     const ModelConfig& c = engine.config();
     std::vector<io::ShapeRecord> shapes;
     for (int i = 0; i < a["batch"]; ++i) shapes.push_back(random_shape(a["parts"], c.points, 100u + unsigned(i)));
+    if (!dump_dir.empty()) {
+        fs::create_directories(dump_dir);
+        std::vector<const io::ShapeRecord*> ptrs;
+        for (const io::ShapeRecord& r : shapes) ptrs.push_back(&r);
+        PredictOptions o;
+        o.samples = 1;
+        o.batch_size = static_cast<int>(ptrs.size());
+        o.zero_noise_first = true;
+        const auto out = engine.predict(ptrs, o);
+        std::ofstream pts(fs::path(dump_dir) / "points.f32", std::ios::binary),
+            eq(fs::path(dump_dir) / "equivalence.i32", std::ios::binary),
+            poses(fs::path(dump_dir) / "poses.f32", std::ios::binary);
+        for (std::size_t s = 0; s < shapes.size(); ++s) {
+            for (int p = 0; p < a["parts"]; ++p) {
+                const io::PointMatrix& cloud = shapes[s].points[std::size_t(p)];  // row-major n x 3
+                pts.write(reinterpret_cast<const char*>(cloud.data()), std::streamsize(sizeof(float)) * c.points * 3);
+                const std::int32_t e = std::int32_t(shapes[s].equivalence[std::size_t(p)]);
+                eq.write(reinterpret_cast<const char*>(&e), sizeof e);
+                for (int k = 0; k < 7; ++k) {
+                    const float v = out[s].final_poses(0)(p, k);
+                    poses.write(reinterpret_cast<const char*>(&v), sizeof v);
+                }
+            }
+        }
+        std::ofstream(fs::path(dump_dir) / "shape.json")
+            << nlohmann::json{{"batch", shapes.size()}, {"parts", a["parts"]}, {"points", c.points}}.dump() << "\n";
+    }
     for (const int batch : {1, a["batch"]}) {
         std::vector<const io::ShapeRecord*> ptrs;
         for (int i = 0; i < batch; ++i) ptrs.push_back(&shapes[std::size_t(i)]);
