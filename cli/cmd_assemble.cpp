@@ -34,6 +34,7 @@ struct AssembleCommand {
     std::string thumbnail, report;
     bool thumbnails = false;
     int samples = 1;
+    std::string select = "symmetry";
     std::uint64_t seed = 0;
     std::string fixed;
     std::string placement = "floor";
@@ -87,6 +88,7 @@ pipeline::AssembleOptions assemble_options(const AssembleCommand& c) {
     o.kit.seed = c.seed;
     o.fixed = split_names(c.fixed);
     o.placement = pipeline::parse_placement(c.placement);
+    o.selection.rule = pipeline::parse_selection_rule(c.select);
     return o;
 }
 
@@ -166,10 +168,17 @@ PARTASM_COMMAND(
         app.add_option("--thumbnail", c->thumbnail, "Write a PNG thumbnail of the assembled model");
         app.add_option("--report", c->report, "Write the partasm.assembly/1 JSON report");
         app.add_option("--samples", c->samples,
-                       "Candidate assemblies; the one with the fewest interpenetrating and unconnected parts "
-                       "is kept, ties to the zero-noise one (docs/assembly.md: not more accurate than 1)")
+                       "Candidate assemblies (the first with zero noise); one is kept by --select "
+                       "(docs/assembly.md: measured no more accurate than 1)")
             ->capture_default_str()
             ->check(CLI::Range(1, 1000));
+        app.add_option("--select", c->select,
+                       "Rule keeping one of --samples candidates: symmetry (the zero-noise one unless another "
+                       "is clearly more mirror-symmetric), defects (fewest interpenetrating and floating "
+                       "parts), contacts (defects, then most contacts), consensus (most agreement with the "
+                       "other candidates)")
+            ->capture_default_str()
+            ->check(CLI::IsMember({"symmetry", "defects", "contacts", "consensus"}));
         app.add_option("--seed", c->seed, "Seed of sampling and noise")->capture_default_str();
         app.add_option("--fixed", c->fixed,
                        "Comma-separated parts that stay where they are in the kit (needs a model with an "

@@ -44,6 +44,16 @@ std::string assembly_report_json(const AssemblyReport& report) {
             rows.push_back({p.matrix(r, 0), p.matrix(r, 1), p.matrix(r, 2), p.matrix(r, 3)});
         j["parts"].push_back({{"name", p.name}, {"matrix", rows}, {"class", p.class_id}});
     }
+    if (!report.selection.candidates.empty()) {
+        nlohmann::ordered_json c = nlohmann::ordered_json::array();
+        for (const AssemblyReport::Candidate& k : report.selection.candidates)
+            c.push_back({{"penetrating_pairs", k.penetrating_pairs},
+                         {"contact_pairs", k.contact_pairs},
+                         {"components", k.components},
+                         {"asymmetry", k.asymmetry},
+                         {"agreement", k.agreement}});
+        j["selection"] = {{"rule", report.selection.rule}, {"chosen", report.selection.chosen}, {"candidates", c}};
+    }
     nlohmann::ordered_json t = nlohmann::ordered_json::object();
     for (const auto& [stage, ms] : report.timings_ms) t[stage] = std::round(ms * 1000.0) / 1000.0;
     j["timings_ms"] = t;
@@ -85,6 +95,26 @@ AssemblyReport parse_assembly_report(const std::string& text, const std::string&
             part.class_id = p["class"].get<int>();
         }
         r.parts.push_back(std::move(part));
+    }
+    if (j.contains("selection")) {
+        const auto& sel = j["selection"];
+        const bool ok = sel.is_object() && sel.contains("rule") && sel["rule"].is_string() && sel.contains("chosen") &&
+                        sel["chosen"].is_number_integer() && sel.contains("candidates") && sel["candidates"].is_array();
+        if (!ok) throw bad(what, "\"selection\" needs \"rule\", \"chosen\" and \"candidates\"");
+        r.selection.rule = sel["rule"].get<std::string>();
+        r.selection.chosen = sel["chosen"].get<int>();
+        for (const auto& c : sel["candidates"]) {
+            if (!c.is_object()) throw bad(what, "a selection candidate is not an object");
+            AssemblyReport::Candidate k;
+            k.penetrating_pairs = c.value("penetrating_pairs", 0);
+            k.contact_pairs = c.value("contact_pairs", 0);
+            k.components = c.value("components", 0);
+            k.asymmetry = c.value("asymmetry", 0.0);
+            k.agreement = c.value("agreement", 0.0);
+            r.selection.candidates.push_back(k);
+        }
+        if (r.selection.chosen < 0 || std::size_t(r.selection.chosen) >= r.selection.candidates.size())
+            throw bad(what, "\"selection\": \"chosen\" is not one of the candidates");
     }
     if (j.contains("timings_ms")) {
         if (!j["timings_ms"].is_object()) throw bad(what, "\"timings_ms\" is not an object");

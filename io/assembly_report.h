@@ -2,6 +2,7 @@
 //
 //   {"schema": "partasm.assembly/1", "model": "...",
 //    "parts": [{"name": "leg_0", "matrix": [[4 x 4, row-major]], "class": 0}, ...],
+//    "selection": {"rule": "symmetry", "chosen": 0, "candidates": [{...}, ...]},   (--samples K > 1)
 //    "timings_ms": {"import": 3.1, ...}}
 //
 // `matrix` maps the part's coordinates as given in the kit (the kit's scene frame, file units)
@@ -23,8 +24,22 @@ struct AssemblyReport {
         Eigen::Matrix4d matrix = Eigen::Matrix4d::Identity();  ///< kit scene frame -> assembled
         int class_id = 0;                                      ///< equivalence class
     };
+    /// How one of several candidates was kept (`--samples K > 1`; docs/assembly.md "Choosing a
+    /// sample"): each candidate's scores, as pipeline/assembly_score.h computes them.
+    struct Candidate {
+        int penetrating_pairs = 0, contact_pairs = 0, components = 0;
+        double asymmetry = 0.0, agreement = 0.0;
+    };
+    struct Selection {
+        std::string rule;  ///< the --select rule
+        int chosen = 0;    ///< index into candidates (0: the zero-noise one)
+        std::vector<Candidate> candidates;
+    };
     std::string model;  ///< which pose provider made it (model path, "poses:<file>")
     std::vector<Part> parts;
+    /// Empty candidates (a single sample): no "selection" key. Deterministic, but
+    /// diff_assembly_reports compares the parts only.
+    Selection selection;
     /// Wall-clock milliseconds per stage, in the order the stages ran. Not deterministic:
     /// comparisons (diff_assembly_reports) ignore it.
     std::vector<std::pair<std::string, double>> timings_ms;

@@ -5,8 +5,12 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <sstream>
 #include <map>
+#include <random>
+#include <nlohmann/json.hpp>
 
+#include "io/atomic_file.h"
 #include "io/dataset.h"
 #include "io/error.h"
 #include "io/image.h"
@@ -70,6 +74,39 @@ torch::Tensor to_tensor(const io::PointMatrix& m) {
     return torch::from_blob(const_cast<float*>(m.data()), {m.rows(), 3}, torch::kFloat32).clone();
 }
 
+struct PaDelta {
+    double mean = 0, low = 0, high = 0;  // pooled PA difference, 0..1, and its 95 % interval
+};
+
+// Pooled PA difference of a rule against the zero-noise sample, and a 95 % percentile interval
+// from a paired bootstrap over shapes (fixed seed: the report is deterministic).
+PaDelta bootstrap_pa_delta(const std::vector<std::pair<int, int>>& gain) {
+    PaDelta d;
+    if (gain.empty()) return d;
+    const auto pooled = [&](const std::vector<std::size_t>* idx) {
+        long long g = 0, p = 0;
+        for (std::size_t k = 0; k < gain.size(); ++k) {
+            const auto& e = gain[idx ? (*idx)[k] : k];
+            g += e.first;
+            p += e.second;
+        }
+        return p ? double(g) / double(p) : 0.0;
+    };
+    d.mean = pooled(nullptr);
+    std::mt19937_64 rng(1);
+    std::uniform_int_distribution<std::size_t> pick(0, gain.size() - 1);
+    std::vector<double> boots;
+    std::vector<std::size_t> idx(gain.size());
+    for (int b = 0; b < 2000; ++b) {
+        for (std::size_t& i : idx) i = pick(rng);
+        boots.push_back(pooled(&idx));
+    }
+    std::sort(boots.begin(), boots.end());
+    d.low = boots[50];
+    d.high = boots[1949];
+    return d;
+}
+
 struct ShapeOutcome {
     std::size_t index = 0;  // into the evaluated records
     int sample = 0;         // chosen by SCD
@@ -79,12 +116,17 @@ struct ShapeOutcome {
 
 struct ModelResults {
     std::string stage;
-    AggByCategory best_per_metric, by_scd, zero_noise, selected, selected_contacts, inprocess;
+    AggByCategory best_per_metric, by_scd, zero_noise, inprocess;
+    // Per selection rule (pipeline/assembly_score.h): the kept candidate's metrics, and per shape
+    // (kept candidate's correct parts - zero-noise candidate's, parts) for the paired bootstrap.
+    std::map<pipeline::SelectionRule, AggByCategory> by_rule;
+    std::map<pipeline::SelectionRule, std::vector<std::pair<int, int>>> rule_gain;
+    std::map<pipeline::SelectionRule, int> rule_changed;
     std::vector<ShapeOutcome> outcomes;
 };
 
 ModelResults evaluate_model(const AssemblyModel& model, const std::vector<io::ShapeRecord>& records,
-                            const EvalOptions& o, bool with_inprocess) {
+                            const EvalOptions& o, bool with_inprocess, std::ostream* candidates) {
     ModelResults res;
     res.stage = model.stage();
     // The reference pads every shape to 20 slots, whatever the model's max_parts.
@@ -137,13 +179,35 @@ ModelResults evaluate_model(const AssemblyModel& model, const std::vector<io::Sh
             if (ptrs[b]->normals.size() == ptrs[b]->part_count()) {
                 pipeline::PreparedKit kit;
                 kit.record = *ptrs[b];
-                std::vector<pipeline::AssemblyScore> cand;
-                for (int s = 0; s < o.samples; ++s)
-                    cand.push_back(pipeline::score_assembly(kit, pred[b].final_poses(std::size_t(s))));
-                const int chosen = pipeline::select_assembly(cand, pipeline::SelectionRule::defects_only);
-                add(res.selected, cat, scores[std::size_t(chosen)][b], dgl[std::size_t(chosen)][b]);
-                const int by_contacts = pipeline::select_assembly(cand, pipeline::SelectionRule::defects_then_contacts);
-                add(res.selected_contacts, cat, scores[std::size_t(by_contacts)][b], dgl[std::size_t(by_contacts)][b]);
+                std::vector<io::PoseMatrix> poses;
+                for (int s = 0; s < o.samples; ++s) poses.push_back(pred[b].final_poses(std::size_t(s)));
+                const std::vector<pipeline::AssemblyScore> cand = pipeline::score_candidates(kit, poses);
+                if (candidates) {
+                    nlohmann::json line = {{"shape_id", ptrs[b]->shape_id}, {"category", cat},
+                                           {"parts", ptrs[b]->part_count()}, {"samples", nlohmann::json::array()}};
+                    for (int s = 0; s < o.samples; ++s) {
+                        const ShapeScore& sc = scores[std::size_t(s)][b];
+                        const pipeline::AssemblyScore& a = cand[std::size_t(s)];
+                        line["samples"].push_back({{"scd", sc.scd},
+                                                   {"parts_correct", sc.parts_correct},
+                                                   {"contacts", sc.contacts},
+                                                   {"contacts_correct", sc.contacts_correct},
+                                                   {"penetrating_pairs", a.penetrating_pairs},
+                                                   {"contact_pairs", a.contact_pairs},
+                                                   {"components", a.components},
+                                                   {"inside_fraction", a.inside_fraction},
+                                                   {"agreement", a.agreement},
+                                                   {"asymmetry", a.asymmetry}});
+                    }
+                    *candidates << line.dump() << '\n';
+                }
+                for (const pipeline::SelectionRule rule : pipeline::all_selection_rules()) {
+                    const std::size_t chosen = std::size_t(pipeline::select_assembly(cand, rule));
+                    add(res.by_rule[rule], cat, scores[chosen][b], dgl[chosen][b]);
+                    res.rule_gain[rule].emplace_back(scores[chosen][b].parts_correct - scores[0][b].parts_correct,
+                                                     scores[0][b].parts);
+                    res.rule_changed[rule] += chosen != 0;
+                }
             }
             res.outcomes.push_back({c0 + b, by_scd, scores[std::size_t(by_scd)][b],
                                     pred[b].final_poses(std::size_t(by_scd))});
@@ -250,7 +314,7 @@ pipeline::EvalReport evaluate(const EvalOptions& o) {
         pipeline::MetricTable zero{"Ablation: zero noise", "Sample 0 (zero noise) of each run.", {}};
         for (const fs::path& run : runs) {
             const AssemblyModel m = AssemblyModel::load(run.string());
-            const ModelResults r = evaluate_model(m, records, o, false);
+            const ModelResults r = evaluate_model(m, records, o, false, nullptr);
             const std::string name = fmt::format("{} (encoding {}, {} layers)", run.filename().string(),
                                                  to_string(m.config().encoding), m.config().layers);
             best.rows.push_back(make_row(name, r.best_per_metric.at("")));
@@ -260,7 +324,12 @@ pipeline::EvalReport evaluate(const EvalOptions& o) {
         report.tables = {best, zero};
     } else {
         const AssemblyModel m = AssemblyModel::load(o.model);
-        const ModelResults r = evaluate_model(m, records, o, o.inprocess);
+        std::ostringstream candidates;
+        const ModelResults r = evaluate_model(m, records, o, o.inprocess, o.candidates_file.empty() ? nullptr : &candidates);
+        if (!o.candidates_file.empty()) {
+            io::write_file_atomic(o.candidates_file, candidates.str());
+            spdlog::info("eval: wrote {}", o.candidates_file);
+        }
         report.tables.push_back(make_table("Min-of-" + k + ", best sample per metric",
                                            "As the reference: min SCD, max PA and max CA over the " + k +
                                                " samples, each chosen separately.",
@@ -270,19 +339,28 @@ pipeline::EvalReport evaluate(const EvalOptions& o) {
                                            "all metrics of that sample.",
                                            r.by_scd));
         report.tables.push_back(make_table("Zero noise (single sample)", "Sample 0, noise set to zero.", r.zero_noise));
-        if (!r.selected.empty() && o.samples > 1)
+        if (!r.by_rule.empty() && o.samples > 1) {
+            const pipeline::SelectionRule def = pipeline::SelectionOptions{}.rule;
             report.tables.push_back(make_table(
                 "Min-of-" + k + ", selected without ground truth",
-                "The sample `partasm assemble --samples " + k +
-                    "` keeps (fewest interpenetrating pairs and floating parts, ties to the lower sample; "
-                    "docs/assembly.md), scored against the truth.",
-                r.selected));
-        if (!r.selected_contacts.empty() && o.samples > 1)
-            report.tables.push_back(make_table(
-                "Min-of-" + k + ", selected without ground truth, ties by contacts",
-                "As above, ties broken by most contact pairs, then least interpenetration (the "
-                "defects_then_contacts rule).",
-                r.selected_contacts));
+                "The sample `partasm assemble --samples " + k + "` keeps with its default rule (--select " +
+                    pipeline::to_string(def) + ", docs/assembly.md), scored against the truth.",
+                r.by_rule.at(def)));
+            pipeline::MetricTable rules{"Min-of-" + k + ", selection rules compared", "", {}};
+            rules.rows.push_back(make_row("zero noise (sample 0)", r.zero_noise.at("")));
+            std::string note = "Every shape of the split; the sample each `--select` rule keeps. PA minus the zero-noise "
+                               "sample's PA, with a 95 % paired bootstrap interval over shapes (2000 resamples):";
+            for (const pipeline::SelectionRule rule : pipeline::all_selection_rules()) {
+                rules.rows.push_back(make_row(std::string("--select ") + pipeline::to_string(rule), r.by_rule.at(rule).at("")));
+                const PaDelta d = bootstrap_pa_delta(r.rule_gain.at(rule));
+                note += fmt::format(" {} {:+.2f} [{:+.2f}, {:+.2f}] points ({} of {} shapes changed);",
+                                    pipeline::to_string(rule), 100 * d.mean, 100 * d.low, 100 * d.high,
+                                    r.rule_changed.at(rule), r.rule_gain.at(rule).size());
+            }
+            note.back() = '.';
+            rules.note = note;
+            report.tables.push_back(rules);
+        }
         if (!r.inprocess.empty())
             report.tables.push_back(make_table("In-process (paper Eq. 12)",
                                                "Each part removed in turn and placed by the decoder among the "

@@ -23,6 +23,10 @@ struct EvalOptions {
     int samples = 10;            ///< K noise samples per shape (sample 0 has zero noise)
     std::uint64_t seed = 0;      ///< noise seed
     std::string report_dir;      ///< report.json/.md/.html + thumbs/; empty: no files
+    /// JSONL file with one line per shape: every sample's metrics against the truth beside the
+    /// scores that choose a sample without it (pipeline/assembly_score.h), for studying
+    /// selection rules. Empty: not written.
+    std::string candidates_file;
     /// Evaluate every run folder (with a model.json) inside `model` and tabulate them.
     bool ablation = false;
     /// In-process metrics (paper Eq. 12) when the model has a decoder.

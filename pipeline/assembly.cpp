@@ -138,13 +138,15 @@ AssemblyResult assemble_kit(const io::Scene& kit, PoseProvider& provider, const 
 
     if (candidates.size() > 1) {
         timed("selection", result.timings_ms, [&] {
-            for (const io::PoseMatrix& c : candidates)
-                result.scores.push_back(score_assembly(prepared, c, options.selection));
-            result.selected = select_assembly(result.scores, options.selection.rule);
+            result.scores = score_candidates(prepared, candidates, options.selection,
+                                             options.selection.rule == SelectionRule::consensus);
+            result.selected = select_assembly(result.scores, options.selection.rule, options.selection);
+            result.selection_rule = options.selection.rule;
             for (std::size_t k = 0; k < result.scores.size(); ++k) {
                 const AssemblyScore& s = result.scores[k];
-                spdlog::debug("assemble: sample {}: {} interpenetrating pairs, {} contact pairs, {} components{}", k,
-                              s.penetrating_pairs, s.contact_pairs, s.components,
+                spdlog::debug("assemble: sample {}: {} interpenetrating pairs, {} contact pairs, {} components, "
+                              "asymmetry {:.3g}, agreement {:.3f}{}",
+                              k, s.penetrating_pairs, s.contact_pairs, s.components, s.asymmetry, s.agreement,
                               int(k) == result.selected ? " (chosen)" : "");
             }
         });
@@ -183,6 +185,12 @@ io::AssemblyReport make_assembly_report(const AssemblyResult& result) {
         r.parts.push_back({result.assembled.parts[i].name, result.kit_to_assembled[i],
                            i < result.classes.size() ? result.classes[i] : 0});
     r.timings_ms = result.timings_ms;
+    if (!result.scores.empty()) {
+        r.selection.rule = to_string(result.selection_rule);
+        r.selection.chosen = result.selected;
+        for (const AssemblyScore& s : result.scores)
+            r.selection.candidates.push_back({s.penetrating_pairs, s.contact_pairs, s.components, s.asymmetry, s.agreement});
+    }
     return r;
 }
 

@@ -58,6 +58,7 @@ struct AssemblyResult {
     std::string model;         ///< provider name
     int selected = 0;          ///< index of the chosen candidate
     std::vector<AssemblyScore> scores;  ///< one per candidate when samples > 1, else empty
+    SelectionRule selection_rule = SelectionRule::symmetry;  ///< the rule that chose `selected`
     StageTimings timings_ms;            ///< frames, sampling, equivalence, inference, selection, compose
 };
 

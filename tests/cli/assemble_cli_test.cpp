@@ -67,6 +67,12 @@ TEST(AssembleCli, UsageAndModelErrors) {
                     q(dir / "kit.truth.json") + " --fixed seat");
     EXPECT_EQ(r.exit_code, 1) << r.err;
     EXPECT_NE(r.err.find("in-process decoder"), std::string::npos) << r.err;
+    // An unknown --select rule: a usage error naming the option, nothing written.
+    r = run_partasm("assemble " + q(dir / "kit.glb") + " -o " + q(dir / "out.glb") + " --poses " +
+                    q(dir / "kit.truth.json") + " --samples 2 --select best");
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_NE(r.err.find("--select"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out.glb"));
     // No bundled model: a clear model error (exit 3) naming where it looked.
     r = test::run_shell("PARTASM_DEFAULT_MODEL=" + q(dir / "nowhere") + " " + shell_quote(test::executable()) +
                   " assemble " + q(dir / "kit.glb") + " -o " + q(dir / "out.glb"));

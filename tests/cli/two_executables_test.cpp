@@ -66,6 +66,11 @@ TEST(TwoExecutables, EngineAndLibtorchAssembleAlike) {
     const io::AssemblyReport ra = io::read_assembly_report((dir.path() / "a.json").string());
     const io::AssemblyReport rb = io::read_assembly_report((dir.path() / "b.json").string());
     EXPECT_EQ(ra.model, rb.model);
+    // Both kept the same candidate by the default rule, and say so.
+    ASSERT_EQ(ra.selection.candidates.size(), 3u);
+    ASSERT_EQ(rb.selection.candidates.size(), 3u);
+    EXPECT_EQ(ra.selection.rule, "symmetry");
+    EXPECT_EQ(ra.selection.chosen, rb.selection.chosen);
     ASSERT_EQ(ra.parts.size(), rb.parts.size());
     for (std::size_t i = 0; i < ra.parts.size(); ++i) {
         EXPECT_EQ(ra.parts[i].name, rb.parts[i].name);

@@ -46,6 +46,42 @@ TEST(AssemblyReport, RoundTrips) {
     EXPECT_EQ(back.parts[0].matrix, r.parts[0].matrix);
     EXPECT_EQ(back.parts[1].class_id, 1);
     EXPECT_EQ(back.timings_ms, r.timings_ms);
+    EXPECT_TRUE(back.selection.candidates.empty());
+}
+
+// With --samples K > 1 the report says which candidate the rule kept and every candidate's
+// scores, between "parts" and "timings_ms"; it round-trips, and a "chosen" that is not a
+// candidate is a format error.
+TEST(AssemblyReport, SelectionOfSeveralCandidates) {
+    io::AssemblyReport r = sample_report();
+    r.selection.rule = "symmetry";
+    r.selection.chosen = 1;
+    r.selection.candidates = {{1, 4, 2, 0.003, 0.5}, {0, 5, 1, 0.0005, 0.75}};
+    const std::string text = io::assembly_report_json(r);
+    const auto j = nlohmann::ordered_json::parse(text);
+    std::vector<std::string> keys;
+    for (const auto& [k, v] : j.items()) keys.push_back(k);
+    EXPECT_EQ(keys, (std::vector<std::string>{"schema", "model", "parts", "selection", "timings_ms"}));
+    EXPECT_EQ(j["selection"]["rule"], "symmetry");
+    EXPECT_EQ(j["selection"]["candidates"][1]["contact_pairs"], 5);
+    const auto back = io::parse_assembly_report(text);
+    EXPECT_EQ(back.selection.chosen, 1);
+    ASSERT_EQ(back.selection.candidates.size(), 2u);
+    EXPECT_EQ(back.selection.candidates[0].penetrating_pairs, 1);
+    EXPECT_EQ(back.selection.candidates[0].components, 2);
+    EXPECT_DOUBLE_EQ(back.selection.candidates[1].asymmetry, 0.0005);
+    EXPECT_DOUBLE_EQ(back.selection.candidates[1].agreement, 0.75);
+    nlohmann::ordered_json bad = j;
+    bad["selection"]["chosen"] = 2;
+    EXPECT_THROW(io::parse_assembly_report(bad.dump(), "r.json"), Error);
+    bad["selection"] = "symmetry";
+    try {
+        io::parse_assembly_report(bad.dump(), "r.json");
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::format);
+        EXPECT_NE(std::string(e.what()).find("r.json"), std::string::npos);
+    }
 }
 
 TEST(AssemblyReport, MalformedReportsAreFormatErrors) {

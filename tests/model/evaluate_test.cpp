@@ -1,5 +1,6 @@
 // Metrics on hand-made cases (issue 8), the DGL-compatible SCD, `partasm eval` end to end with its
 // report, and `partasm assemble --model` with a tiny trained model.
+#include <sstream>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -157,7 +158,8 @@ TEST(EvalCli, WritesTablesAndReportForEveryMetric) {
     test::TempDir out;
     const auto r = test::run_partasm("eval --model " + test::shell_quote(t.inprocess.string()) + " --data " +
                                      test::shell_quote(t.data.string()) + " --samples 3 --gallery 1 --report " +
-                                     test::shell_quote((out / "report").string()));
+                                     test::shell_quote((out / "report").string()) + " --candidates " +
+                                     test::shell_quote((out / "candidates.jsonl").string()));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find("| all | 2 |"), std::string::npos) << r.out;
     const auto j = nlohmann::json::parse(test::read_text(out / "report" / "report.json"));
@@ -167,7 +169,7 @@ TEST(EvalCli, WritesTablesAndReportForEveryMetric) {
     EXPECT_EQ(titles[0], "Min-of-3, best sample per metric");
     EXPECT_EQ(titles[2], "Zero noise (single sample)");
     EXPECT_EQ(titles[3], "Min-of-3, selected without ground truth");
-    EXPECT_EQ(titles[4], "Min-of-3, selected without ground truth, ties by contacts");
+    EXPECT_EQ(titles[4], "Min-of-3, selection rules compared");
     EXPECT_EQ(titles[5], "In-process (paper Eq. 12)");
     // Per category rows plus "all"; Min-of-N is never worse than the zero-noise sample.
     const auto& best = j["tables"][0]["rows"];
@@ -182,6 +184,41 @@ TEST(EvalCli, WritesTablesAndReportForEveryMetric) {
     EXPECT_GE(selected[2]["scd"].get<double>(), best[2]["scd"].get<double>() - 1e-12);
     EXPECT_LE(best[2]["scd"].get<double>(), zero[2]["scd"].get<double>() + 1e-12);
     EXPECT_GT(best[2]["scd"].get<double>(), best[2]["scd_dgl"].get<double>());  // P/20 of it, roughly
+    // The rules table: zero noise, then every --select rule, the default (symmetry) first, whose
+    // row is the "all" row of the selected table; the note gives each rule's PA difference.
+    const auto& rules = j["tables"][4]["rows"];
+    ASSERT_EQ(rules.size(), 5u);
+    EXPECT_EQ(rules[0]["name"], "zero noise (sample 0)");
+    EXPECT_EQ(rules[0]["pa"], zero[2]["pa"]);
+    EXPECT_EQ(rules[1]["name"], "--select symmetry");
+    EXPECT_EQ(rules[1]["pa"], selected[2]["pa"]);
+    EXPECT_EQ(rules[4]["name"], "--select consensus");
+    const std::string note = j["tables"][4]["note"];
+    for (const char* rule : {"symmetry", "defects", "contacts", "consensus"})
+        EXPECT_NE(note.find(std::string(" ") + rule + " "), std::string::npos) << note;
+    EXPECT_NE(note.find("of 2 shapes changed"), std::string::npos) << note;
+    // --candidates: one JSONL line per evaluated shape, one entry per sample, the truth's
+    // metrics beside the selection scores; the kept samples' PA adds up to the rules table.
+    std::vector<nlohmann::json> lines;
+    {
+        std::istringstream in(test::read_text(out / "candidates.jsonl"));
+        for (std::string line; std::getline(in, line);) lines.push_back(nlohmann::json::parse(line));
+    }
+    ASSERT_EQ(lines.size(), 2u);
+    EXPECT_EQ(lines[0]["shape_id"], "s2");
+    int zero_correct = 0, parts = 0;
+    for (const auto& l : lines) {
+        ASSERT_EQ(l["samples"].size(), 3u);
+        for (const char* key : {"scd", "parts_correct", "contacts", "contacts_correct", "penetrating_pairs",
+                                "contact_pairs", "components", "inside_fraction", "agreement", "asymmetry"})
+            EXPECT_TRUE(l["samples"][0].contains(key)) << key;
+        const double a = l["samples"][1]["agreement"];
+        EXPECT_GE(a, 0.0);
+        EXPECT_LE(a, 1.0);
+        zero_correct += l["samples"][0]["parts_correct"].get<int>();
+        parts += l["parts"].get<int>();
+    }
+    EXPECT_NEAR(double(zero_correct) / parts, zero[2]["pa"].get<double>(), 1e-12);
     ASSERT_EQ(j["galleries"].size(), 2u);
     EXPECT_TRUE(fs::exists(out / "report" / j["galleries"][0]["shapes"][0]["image"].get<std::string>()));
     EXPECT_TRUE(fs::exists(out / "report" / "report.html"));

@@ -250,8 +250,96 @@ TEST(AssemblyScore, SinkingAPartOrLettingItFloatIsWorse) {
     EXPECT_EQ(st.penetrating_pairs, 0) << "inside fraction " << st.inside_fraction;
     EXPECT_TRUE(pipeline::better_assembly(st, sf));
     EXPECT_TRUE(pipeline::better_assembly(st, ss));
-    EXPECT_EQ(pipeline::select_assembly({sf, ss, st}), 2);
-    EXPECT_EQ(pipeline::select_assembly({st, st}), 0);  // ties keep the first
+    EXPECT_EQ(pipeline::select_assembly({sf, ss, st}, pipeline::SelectionRule::defects_only), 2);
+    EXPECT_EQ(pipeline::select_assembly({st, st}, pipeline::SelectionRule::defects_only), 0);  // ties keep the first
+}
+
+// The test chair is left-right symmetric: its truth mirrors onto itself in the plane x = 0 of
+// the normalised space; one leg pushed sideways or back breaks that, the whole chair moved
+// along z does not.
+TEST(AssemblyScore, MirrorAsymmetrySeesSidewaysMoves) {
+    const auto s = scrambled_chair();
+    const pipeline::PreparedKit k = pipeline::prepare_kit(s.kit, {});
+    const io::PoseMatrix truth = truth_poses(s, k);
+    io::PoseMatrix sideways = truth, backwards = truth;
+    sideways(0, 0) += 0.3f;
+    backwards(0, 2) += 0.3f;
+    const double t = pipeline::score_assembly(k, truth).asymmetry;
+    const double x = pipeline::score_assembly(k, sideways).asymmetry;
+    const double z = pipeline::score_assembly(k, backwards).asymmetry;
+    EXPECT_LT(t, 1e-3);  // sampling noise only: 64 probes per part against the other points
+    EXPECT_GT(x, 10 * t + 1e-3);
+    EXPECT_GT(z, 10 * t) << "moving one leg back breaks the symmetry too (its twin stays)";
+    // Moving a whole symmetric assembly along z keeps it symmetric.
+    io::PoseMatrix shifted = truth;
+    shifted.col(2).array() += 0.2f;
+    EXPECT_NEAR(pipeline::score_assembly(k, shifted).asymmetry, t, 1e-6);
+}
+
+TEST(AssemblyScore, SymmetryRuleKeepsCandidateZeroUnlessClearlyMoreSymmetric) {
+    const auto with = [](double a) {
+        pipeline::AssemblyScore s;
+        s.asymmetry = a;
+        return s;
+    };
+    const auto rule = pipeline::SelectionRule::symmetry;
+    const pipeline::SelectionOptions o;  // margin 0.3 on log(asymmetry + 1e-4)
+    EXPECT_EQ(pipeline::select_assembly({with(1e-3), with(0.9e-3)}, rule, o), 0);  // 10 % better: not enough
+    EXPECT_EQ(pipeline::select_assembly({with(1e-3), with(0.5e-3), with(0.6e-3)}, rule, o), 1);
+    EXPECT_EQ(pipeline::select_assembly({with(1e-6), with(1e-8)}, rule, o), 0);  // below the floor
+    EXPECT_EQ(pipeline::select_assembly({with(1e-3), with(0.5e-3), with(0.1e-3)}, rule, o), 2);
+    pipeline::SelectionOptions no_margin = o;
+    no_margin.symmetry_margin = 0;
+    EXPECT_EQ(pipeline::select_assembly({with(1e-3), with(0.9e-3)}, rule, no_margin), 1);
+    EXPECT_EQ(pipeline::select_assembly({}, rule, o), 0);
+}
+
+// Agreement: identical candidates agree on every part; a candidate with one leg moved loses
+// that part's votes; swapping two equivalent legs changes nothing.
+TEST(AssemblyScore, AgreementCountsPartsPlacedAlikeUpToEquivalence) {
+    const auto s = scrambled_chair();
+    const pipeline::PreparedKit k = pipeline::prepare_kit(s.kit, fast_options().kit);
+    const io::PoseMatrix truth = truth_poses(s, k);
+    const std::size_t n = k.part_count();
+    // Two legs of one class (the chair's four legs are copies).
+    int a = -1, b = -1;
+    for (std::size_t i = 0; i < n && b < 0; ++i)
+        for (std::size_t j = i + 1; j < n; ++j)
+            if (k.record.equivalence[i] == k.record.equivalence[j]) {
+                a = int(i), b = int(j);
+                break;
+            }
+    ASSERT_GE(b, 0) << "the test chair has equivalent parts";
+    io::PoseMatrix swapped = truth, moved = truth;
+    swapped.row(a) = truth.row(b);
+    swapped.row(b) = truth.row(a);
+    moved(a, 0) += 0.5f;
+    const auto same = pipeline::score_candidates(k, {truth, swapped});
+    EXPECT_DOUBLE_EQ(same[0].agreement, 1.0);
+    EXPECT_DOUBLE_EQ(same[1].agreement, 1.0);
+    const auto sc = pipeline::score_candidates(k, {truth, truth, moved});
+    // truth: the other truth agrees on all n parts, `moved` on n - 1 of them.
+    EXPECT_DOUBLE_EQ(sc[0].agreement, double(2 * n - 1) / double(2 * n));
+    EXPECT_DOUBLE_EQ(sc[2].agreement, double(2 * n - 2) / double(2 * n));
+    EXPECT_EQ(pipeline::select_assembly({sc[2], sc[0]}, pipeline::SelectionRule::consensus), 1);
+    // The per-candidate scores are score_assembly's, and agreement can be skipped.
+    const auto plain = pipeline::score_candidates(k, {truth, moved}, {}, false);
+    EXPECT_EQ(plain[1].penetrating_pairs, pipeline::score_assembly(k, moved).penetrating_pairs);
+    EXPECT_DOUBLE_EQ(plain[1].asymmetry, pipeline::score_assembly(k, moved).asymmetry);
+    EXPECT_EQ(plain[0].agreement, 0.0);
+}
+
+TEST(AssemblyScore, RuleNamesRoundTrip) {
+    for (const pipeline::SelectionRule r : pipeline::all_selection_rules())
+        EXPECT_EQ(pipeline::parse_selection_rule(pipeline::to_string(r)), r);
+    EXPECT_EQ(pipeline::all_selection_rules().front(), pipeline::SelectionOptions{}.rule);
+    try {
+        pipeline::parse_selection_rule("best");
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::usage);
+        EXPECT_NE(std::string(e.what()).find("symmetry"), std::string::npos);
+    }
 }
 
 // The k-d tree scoring agrees with a brute-force scan over all point pairs (random candidates
@@ -314,6 +402,7 @@ TEST(Assemble, SamplesKeepTheBestCandidate) {
     FixedCandidates provider({floating, truth, floating});
     AssembleOptions o = fast_options();
     o.samples = 3;
+    o.selection.rule = pipeline::SelectionRule::defects_only;
     const auto r = pipeline::assemble_kit(s.kit, provider, o);
     EXPECT_EQ(r.selected, 1);
     ASSERT_EQ(r.scores.size(), 3u);
@@ -321,6 +410,16 @@ TEST(Assemble, SamplesKeepTheBestCandidate) {
     bool timed_selection = false;
     for (const auto& [stage, ms] : r.timings_ms) timed_selection |= stage == "selection";
     EXPECT_TRUE(timed_selection);
+    // The default rule (symmetry) replaces a zero-noise candidate with a leg pushed sideways by
+    // the symmetric truth, and keeps candidate 0 among equals.
+    io::PoseMatrix sideways = truth;
+    sideways(0, 0) += 0.3f;
+    FixedCandidates lopsided({sideways, truth});
+    AssembleOptions d = fast_options();
+    d.samples = 2;
+    EXPECT_EQ(pipeline::assemble_kit(s.kit, lopsided, d).selected, 1);
+    FixedCandidates equal({truth, truth});
+    EXPECT_EQ(pipeline::assemble_kit(s.kit, equal, d).selected, 0);
 }
 
 TEST(KnownPoses, ReadsAssemblyAndScrambleReports) {
