@@ -43,6 +43,9 @@ PARTASM_COMMAND(
         app.add_option("--report", o->report_dir, "Write report.json, report.md, report.html and thumbs/ here");
         app.add_option("--candidates", o->candidates_file,
                        "Write JSONL: per shape, every sample's metrics and selection scores (study of --samples rules)");
+        app.add_option("--shuffle-parts", o->shuffle_parts,
+                       "Put every shape's parts in a random order first (this seed), as kits come in any order")
+            ->check(CLI::NonNegativeNumber);
         app.add_flag("--ablation", o->ablation, "Evaluate every run folder inside --model and tabulate them");
         app.add_flag("--no-inprocess", *no_inprocess, "Skip the in-process metrics of models with a decoder");
         app.add_option("--gallery", o->gallery, "Best and worst shapes shown with thumbnails in the report")

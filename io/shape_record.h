@@ -64,6 +64,11 @@ struct ShapeRecord {
     }
 };
 
+/// The record with its parts in another order: part k of the result is part order[k] of
+/// `record` (order is a permutation of 0..P-1). Every per-part field and both axes of the
+/// contacts follow; equivalence ids are renumbered in order of first appearance.
+ShapeRecord permute_parts(const ShapeRecord& record, const std::vector<std::size_t>& order);
+
 /// Checks the documented shapes (P names/labels/clouds/poses/ids, (P*P) x 4 contacts, equal n
 /// for every part, normals absent or matching). Throws Error(format) "<shape id>: <what>".
 void validate_shape_record(const ShapeRecord& record);

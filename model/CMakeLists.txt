@@ -1,7 +1,8 @@
 # partasm_model_engine: the torch-free inference engine (engine.h), the model-file reader, the
 # model config and the engine's pose provider. OpenBLAS (cblas_sgemm, dlopen) + TBB; no libtorch, so
 # the `partasm` executable links only this (docs/architecture.md "Two executables").
-set(PARTASM_ENGINE_SOURCES blas.cpp engine.cpp engine_pose_provider.cpp model_config.cpp model_file_reader.cpp)
+set(PARTASM_ENGINE_SOURCES blas.cpp engine.cpp engine_pose_provider.cpp model_config.cpp model_file_reader.cpp
+  part_order.cpp)
 # OpenBLAS is loaded at run time (model/blas.h: dlopen libopenblas.so.0, so that it can be told
 # its kernels first); the build only checks that it is there.
 find_library(PARTASM_OPENBLAS_LIBRARY NAMES openblas)

@@ -7,6 +7,7 @@
 
 #include "io/error.h"
 #include "model/nn.h"
+#include "model/part_order.h"
 
 namespace partasm::model {
 
@@ -54,11 +55,13 @@ void check_options(const PredictOptions& o) {
 
 }  // namespace
 
-std::vector<ShapePrediction> AssemblyModel::predict(const std::vector<const io::ShapeRecord*>& shapes,
+std::vector<ShapePrediction> AssemblyModel::predict(const std::vector<const io::ShapeRecord*>& given,
                                                     const PredictOptions& o) const {
     check_options(o);
     torch::NoGradGuard no_grad;
     const ModelConfig& c = impl_->model.config;
+    const NetworkOrder order(given, c.part_order, c.points);  // model/part_order.h
+    const std::vector<const io::ShapeRecord*>& shapes = order.records();
     const torch::Device device = pick_device(o.device);
     AssemblyNetImpl& net = *impl_->model.net;
     net.to(device);
@@ -83,22 +86,29 @@ std::vector<ShapePrediction> AssemblyModel::predict(const std::vector<const io::
             const auto parts = static_cast<std::int64_t>(recs[static_cast<std::size_t>(b)]->part_count());
             pred.poses.resize(static_cast<std::size_t>(S));
             for (std::int64_t s = 0; s < S; ++s)
-                for (const torch::Tensor& t : cpu) pred.poses[s].push_back(pose_matrix(t, s * B + b, parts));
+                for (const torch::Tensor& t : cpu) {
+                    pred.poses[s].push_back(pose_matrix(t, s * B + b, parts));
+                    order.restore(c0 + static_cast<std::size_t>(b), pred.poses[s].back());
+                }
         }
     }
     return out;
 }
 
 std::vector<std::vector<io::PoseMatrix>> AssemblyModel::predict_inprocess(
-    const std::vector<const io::ShapeRecord*>& shapes, const std::vector<std::vector<bool>>& placed,
+    const std::vector<const io::ShapeRecord*>& given, const std::vector<std::vector<bool>>& given_placed,
     const PredictOptions& o) const {
     check_options(o);
     if (!impl_->model.decoder)
         throw Error(ErrorKind::usage, "predict_inprocess: this model has no in-process decoder (stage assembly)");
-    if (placed.size() != shapes.size())
+    if (given_placed.size() != given.size())
         throw Error(ErrorKind::usage, "predict_inprocess: one placed-mask per shape is needed");
     torch::NoGradGuard no_grad;
     const ModelConfig& c = impl_->model.config;
+    const NetworkOrder order(given, c.part_order, c.points);  // model/part_order.h
+    const std::vector<const io::ShapeRecord*>& shapes = order.records();
+    std::vector<std::vector<bool>> placed;
+    for (std::size_t i = 0; i < given.size(); ++i) placed.push_back(order.to_network(i, given_placed[i]));
     const torch::Device device = pick_device(o.device);
     auto* enc = dynamic_cast<AssemblyTransformerImpl*>(impl_->model.net.get());
     InprocessDecoder dec = impl_->model.decoder;
@@ -142,9 +152,11 @@ std::vector<std::vector<io::PoseMatrix>> AssemblyModel::predict_inprocess(
         const torch::Tensor merged = torch::where(repeat_samples(query, S).to(torch::kCPU).unsqueeze(-1), pred,
                                                   repeat_samples(batch.poses, S).to(torch::kCPU));
         for (std::int64_t b = 0; b < B; ++b)
-            for (std::int64_t s = 0; s < S; ++s)
-                out[c0 + static_cast<std::size_t>(b)].push_back(
-                    pose_matrix(merged, s * B + b, static_cast<std::int64_t>(recs[b]->part_count())));
+            for (std::int64_t s = 0; s < S; ++s) {
+                auto& shape_out = out[c0 + static_cast<std::size_t>(b)];
+                shape_out.push_back(pose_matrix(merged, s * B + b, static_cast<std::int64_t>(recs[b]->part_count())));
+                order.restore(c0 + static_cast<std::size_t>(b), shape_out.back());
+            }
     }
     return out;
 }

@@ -14,6 +14,7 @@
 #include <set>
 
 #include "io/error.h"
+#include "model/part_order.h"
 #include "model/blas.h"
 #include "pipeline/random.h"
 
@@ -516,11 +517,13 @@ const ModelConfig& InferenceEngine::config() const { return w_->c; }
 const nlohmann::json& InferenceEngine::info() const { return w_->info; }
 std::string InferenceEngine::stage() const { return w_->inprocess ? "inprocess" : "assembly"; }
 
-std::vector<ShapePrediction> InferenceEngine::predict(const std::vector<const io::ShapeRecord*>& shapes,
+std::vector<ShapePrediction> InferenceEngine::predict(const std::vector<const io::ShapeRecord*>& given,
                                                       const PredictOptions& o) const {
     check_options(o);
     const Weights& w = *w_;
     const ModelConfig& c = w.c;
+    const NetworkOrder order(given, c.part_order, c.points);  // model/part_order.h
+    const std::vector<const io::ShapeRecord*>& shapes = order.records();
     std::vector<ShapeInput> inputs;
     for (const io::ShapeRecord* r : shapes) inputs.push_back(shape_input(*r, c));
     std::vector<ShapePrediction> out(shapes.size());
@@ -539,22 +542,29 @@ std::vector<ShapePrediction> InferenceEngine::predict(const std::vector<const io
             const std::vector<std::vector<float>> layers = c.architecture == Architecture::global
                                                                ? global_forward(w, f, ns, in.encoding, P)
                                                                : encoder_forward(w, f, ns, in.encoding, valid, P, nullptr);
-            for (const std::vector<float>& l : layers) pred.poses[static_cast<std::size_t>(s)].push_back(to_pose_matrix(l, P));
+            for (const std::vector<float>& l : layers) {
+                pred.poses[static_cast<std::size_t>(s)].push_back(to_pose_matrix(l, P));
+                order.restore(i, pred.poses[static_cast<std::size_t>(s)].back());
+            }
         });
     });
     return out;
 }
 
 std::vector<std::vector<io::PoseMatrix>> InferenceEngine::predict_inprocess(
-    const std::vector<const io::ShapeRecord*>& shapes, const std::vector<std::vector<bool>>& placed,
+    const std::vector<const io::ShapeRecord*>& given, const std::vector<std::vector<bool>>& given_placed,
     const PredictOptions& o) const {
     check_options(o);
     const Weights& w = *w_;
     if (!w.inprocess)
         throw Error(ErrorKind::usage, "predict_inprocess: this model has no in-process decoder (stage assembly)");
-    if (placed.size() != shapes.size())
+    if (given_placed.size() != given.size())
         throw Error(ErrorKind::usage, "predict_inprocess: one placed-mask per shape is needed");
     const ModelConfig& c = w.c;
+    const NetworkOrder order(given, c.part_order, c.points);  // model/part_order.h
+    const std::vector<const io::ShapeRecord*>& shapes = order.records();
+    std::vector<std::vector<bool>> placed;
+    for (std::size_t i = 0; i < given.size(); ++i) placed.push_back(order.to_network(i, given_placed[i]));
     const int d = c.d_model, E = c.encoding_dim();
     std::vector<ShapeInput> inputs;
     for (std::size_t i = 0; i < shapes.size(); ++i) {
@@ -613,6 +623,7 @@ std::vector<std::vector<io::PoseMatrix>> InferenceEngine::predict_inprocess(
                 if (is_placed[static_cast<std::size_t>(p)])
                     for (int k = 0; k < 7; ++k) pose[static_cast<std::size_t>(p) * 7 + k] = rec.poses(p, k);
             out[i][static_cast<std::size_t>(s)] = to_pose_matrix(pose, P);
+            order.restore(i, out[i][static_cast<std::size_t>(s)]);
         });
     });
     return out;

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <sstream>
 #include <map>
+#include <numeric>
 #include <random>
 #include <nlohmann/json.hpp>
 
@@ -267,6 +268,14 @@ std::vector<io::ShapeRecord> read_split(const EvalOptions& o) {
     if (idx.empty()) throw Error(ErrorKind::usage, o.data + ": no shapes in split '" + o.split + "'");
     std::vector<io::ShapeRecord> records;
     for (std::size_t i : idx) records.push_back(reader.read(i));
+    if (o.shuffle_parts >= 0)
+        for (io::ShapeRecord& r : records) {
+            std::vector<std::size_t> order(r.part_count());
+            std::iota(order.begin(), order.end(), std::size_t(0));
+            std::mt19937_64 rng(std::uint64_t(o.shuffle_parts) ^ std::hash<std::string>{}(r.shape_id));
+            for (std::size_t k = order.size(); k > 1; --k) std::swap(order[k - 1], order[rng() % k]);
+            r = io::permute_parts(r, order);
+        }
     return records;
 }
 

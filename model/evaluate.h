@@ -27,6 +27,9 @@ struct EvalOptions {
     /// scores that choose a sample without it (pipeline/assembly_score.h), for studying
     /// selection rules. Empty: not written.
     std::string candidates_file;
+    /// >= 0: every shape's parts are put in a random order first (seeded by this and the shape
+    /// id), as a kit's file order is arbitrary; -1: the dataset's order.
+    std::int64_t shuffle_parts = -1;
     /// Evaluate every run folder (with a model.json) inside `model` and tabulate them.
     bool ablation = false;
     /// In-process metrics (paper Eq. 12) when the model has a decoder.

@@ -57,6 +57,7 @@ void ModelConfig::validate() const {
     need(max_parts >= 2 && max_parts <= 256, "max_parts", "must be in [2, 256]");
     need(decoder_layers >= 1 && decoder_layers <= 64, "decoder_layers", "must be in [1, 64]");
     need(dropout >= 0.0 && dropout < 1.0, "dropout", "must be in [0, 1)");
+    need(part_order == "size" || part_order == "dataset", "part_order", "must be size or dataset");
 }
 
 nlohmann::json to_json(const ModelConfig& c) {
@@ -70,12 +71,14 @@ nlohmann::json to_json(const ModelConfig& c) {
             {"max_parts", c.max_parts},
             {"encoding", to_string(c.encoding)},
             {"decoder_layers", c.decoder_layers},
-            {"dropout", c.dropout}};
+            {"dropout", c.dropout},
+            {"part_order", c.part_order}};
 }
 
 ModelConfig model_config_from_json(const nlohmann::json& j) {
     if (!j.is_object()) throw Error(ErrorKind::format, "model config: not a JSON object");
     ModelConfig c;
+    c.part_order = "dataset";  // files from before part_order existed were trained in data-set order
     for (auto item = j.begin(); item != j.end(); ++item) {
         // Named copies, not structured bindings: lambdas below capture them (clang 14).
         const std::string key = item.key();
@@ -99,6 +102,7 @@ ModelConfig model_config_from_json(const nlohmann::json& j) {
             else if (key == "max_parts") get_int(c.max_parts);
             else if (key == "encoding") c.encoding = parse_encoding_mode(get_str());
             else if (key == "decoder_layers") get_int(c.decoder_layers);
+            else if (key == "part_order") c.part_order = get_str();
             else if (key == "dropout") {
                 if (!v.is_number()) throw Error(ErrorKind::format, "model config: 'dropout' must be a number");
                 c.dropout = v.get<double>();

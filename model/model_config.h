@@ -39,6 +39,10 @@ struct ModelConfig {
     EncodingMode encoding = EncodingMode::both;
     int decoder_layers = 6;  ///< in-process decoder layers (paper IV-F)
     double dropout = 0.0;    ///< attention/FFN dropout
+    /// The order the network sees the parts in (model/part_order.h): "size" (sorted by canonical
+    /// size; independent of the input order) or "dataset" (the records' own order: model files
+    /// written before this field existed read as "dataset").
+    std::string part_order = "size";
 
     /// Encoding width: 0, max_parts or 2 * max_parts.
     int encoding_dim() const;

@@ -25,6 +25,7 @@
 #include "model/metrics.h"
 #include "model/nn.h"
 #include "model/train.h"
+#include "model/part_order.h"
 
 namespace partasm::model {
 namespace fs = std::filesystem;
@@ -119,7 +120,10 @@ Split load_split(const io::DatasetReader& reader, const std::string& split, cons
                         fmt::format("--points {}: {} has only {} points per part (preprocess with more, or lower "
                                     "--points)",
                                     o.model.points, r.shape_id, r.points_per_part()));
-        out.shapes.push_back(compact(std::move(r), o.model.points));
+        io::ShapeRecord c = compact(std::move(r), o.model.points);
+        // The network's part order (model/part_order.h): the same permutation inference applies.
+        if (o.model.part_order == "size") c = io::permute_parts(c, size_part_order(c, o.model.points));
+        out.shapes.push_back(std::move(c));
     }
     return out;
 }

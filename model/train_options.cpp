@@ -22,6 +22,7 @@ std::vector<OptionSpec> train_option_specs(TrainOptions& o) {
         {"max_parts", "N_max: most parts per shape, inter-class one-hot length", &m.max_parts},
         {"decoder_layers", "in-process decoder layers", &m.decoder_layers},
         {"dropout", "attention / feed-forward dropout", &m.dropout},
+        {"part_order", "order the network sees the parts in: size (input-order independent) | dataset", &m.part_order},
         {"stage", "assembly | inprocess (train a decoder on a frozen encoder)", &o.stage},
         {"init", "inprocess: trained assembly model (run folder or model.json)", &o.init},
         {"epochs", "training epochs", &o.epochs},
