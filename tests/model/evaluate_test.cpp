@@ -245,6 +245,37 @@ TEST(EvalCli, SplitAllEvaluatesEveryShape) {
     EXPECT_EQ(j["tables"][0]["rows"].back()["shapes"], 4);
 }
 
+// A model trained with part_order "size" (the default) sees every shape's parts in the same
+// order whatever order they come in: eval with the parts shuffled gives the same metrics, for
+// every sample. The one freedom left is which of two identical twins (these shapes have one
+// pair) takes the first of their two slots: that does not change a whole assembly (the twins'
+// poses swap), but it changes what the in-process decoder is asked when one twin is removed, so
+// in-process SCD agrees only to a few percent (PA and CA exactly, here).
+TEST(EvalCli, ShuffledPartsGiveTheSameMetricsToASizeOrderModel) {
+    TinyRuns& t = runs();
+    const std::string base = "eval --model " + test::shell_quote(t.inprocess.string()) + " --data " +
+                             test::shell_quote(t.data.string()) + " --split all --samples 2 --gallery 0 --json";
+    const auto a = test::run_partasm(base);
+    const auto b = test::run_partasm(base + " --shuffle-parts 5");
+    ASSERT_EQ(a.exit_code, 0) << a.err;
+    ASSERT_EQ(b.exit_code, 0) << b.err;
+    const auto ja = nlohmann::json::parse(a.out), jb = nlohmann::json::parse(b.out);
+    ASSERT_EQ(ja["tables"].size(), jb["tables"].size());
+    for (std::size_t k = 0; k < ja["tables"].size(); ++k) {
+        const auto& ra = ja["tables"][k]["rows"];
+        const auto& rb = jb["tables"][k]["rows"];
+        ASSERT_EQ(ra.size(), rb.size());
+        const bool inprocess = ja["tables"][k]["title"].get<std::string>().rfind("In-process", 0) == 0;
+        for (std::size_t r = 0; r < ra.size(); ++r)
+            for (const char* key : {"pa", "ca", "scd"}) {
+                const double x = ra[r][key].get<double>(), y = rb[r][key].get<double>();
+                const double tol = inprocess && std::string(key) == "scd" ? 0.05 * x : 1e-6;
+                EXPECT_NEAR(x, y, tol) << ja["tables"][k]["title"] << " / " << ra[r]["name"] << " / " << key;
+            }
+    }
+    EXPECT_NE(test::run_partasm(base + " --shuffle-parts -1").exit_code, 0);
+}
+
 TEST(EvalCli, AblationTabulatesEveryRun) {
     TinyRuns& t = runs();
     const auto r = test::run_partasm("eval --ablation --model " + test::shell_quote((t.dir / "runs").string()) +
