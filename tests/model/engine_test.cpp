@@ -11,6 +11,7 @@
 #include "model/model_pose_provider.h"
 #include "model/nn.h"
 #include "tests/model/model_fixtures.h"
+#include "tests/model/random_model.h"
 #include "tests/support/test_support.h"
 
 namespace partasm::model {
@@ -35,20 +36,7 @@ ModelConfig small_config(Architecture arch, EncodingMode enc, int noise_dim) {
     return c;
 }
 
-// A randomly initialised model file, weights scaled up so that every layer matters.
-void write_random_model(const fs::path& dir, const ModelConfig& c, bool inprocess, std::uint64_t seed) {
-    torch::manual_seed(static_cast<std::int64_t>(seed));
-    auto net = make_network(c);
-    InprocessDecoder dec{nullptr};
-    if (inprocess) dec = InprocessDecoder(c);
-    {
-        torch::NoGradGuard g;
-        for (auto& p : net->parameters()) p.mul_(2.0f).add_(0.05f * torch::randn_like(p));
-        if (inprocess)
-            for (auto& p : dec->parameters()) p.mul_(2.0f).add_(0.05f * torch::randn_like(p));
-    }
-    write_model_files(dir.string(), *net, inprocess ? dec.get() : nullptr, {});
-}
+using test::write_random_model;
 
 std::vector<io::ShapeRecord> shapes_of(const std::vector<int>& parts, int points, unsigned seed) {
     std::vector<io::ShapeRecord> out;

@@ -12,6 +12,7 @@
 #include "model/nn.h"
 #include "model/part_order.h"
 #include "tests/model/model_fixtures.h"
+#include "tests/model/random_model.h"
 #include "tests/support/test_support.h"
 
 namespace partasm::model {
@@ -85,21 +86,6 @@ ModelConfig tiny(const std::string& part_order) {
     return c;
 }
 
-void write_model(const fs::path& dir, const ModelConfig& c, bool inprocess) {
-    fs::create_directories(dir);
-    torch::manual_seed(11);
-    auto net = make_network(c);
-    InprocessDecoder dec{nullptr};
-    if (inprocess) dec = InprocessDecoder(c);
-    {
-        torch::NoGradGuard g;
-        for (auto& p : net->parameters()) p.mul_(2.0f).add_(0.05f * torch::randn_like(p));
-        if (inprocess)
-            for (auto& p : dec->parameters()) p.mul_(2.0f).add_(0.05f * torch::randn_like(p));
-    }
-    write_model_files(dir.string(), *net, inprocess ? dec.get() : nullptr, {});
-}
-
 // Largest difference between the poses of r (rows in r's order) and those of the permuted
 // record p (rows in p's order: p's row k is r's row perm[k]).
 double permuted_diff(const io::PoseMatrix& a, const io::PoseMatrix& b, const std::vector<std::size_t>& perm) {
@@ -113,8 +99,8 @@ double permuted_diff(const io::PoseMatrix& a, const io::PoseMatrix& b, const std
 // for every noise sample and in-process; a "dataset"-order model does not.
 TEST(PartOrder, PredictionsDoNotDependOnTheInputOrder) {
     test::TempDir dir;
-    write_model(dir / "size", tiny("size"), true);
-    write_model(dir / "dataset", tiny("dataset"), false);
+    test::write_random_model(dir / "size", tiny("size"), true, 11);
+    test::write_random_model(dir / "dataset", tiny("dataset"), false, 11);
     const io::ShapeRecord r = test::make_shape("s", 6, 40, 21, false);  // distinct sizes: no ties
     const std::vector<std::size_t> perm = {3, 5, 0, 4, 1, 2};
     const io::ShapeRecord p = io::permute_parts(r, perm);
