@@ -347,8 +347,10 @@ std::int64_t Trainer::load_checkpoint() {
     };
     if (meta("format") != kCheckpointTag || meta("format_version") != std::to_string(kCheckpointVersion))
         throw Error(ErrorKind::model, fmt::format("{}: not a version {} partasm checkpoint", path, kCheckpointVersion));
-    const nlohmann::json saved = nlohmann::json::parse(meta("options"), nullptr, false);
+    nlohmann::json saved = nlohmann::json::parse(meta("options"), nullptr, false);
     if (!saved.is_object()) throw Error(ErrorKind::model, fmt::format("{}: unreadable options", path));
+    // Runs started before part_order existed saw the data set's order (model/part_order.h).
+    if (!saved.contains("part_order")) saved["part_order"] = "dataset";
     const nlohmann::json now = train_options_json(o_);
     for (const auto& [key, value] : saved.items()) {
         bool mutable_key = false;

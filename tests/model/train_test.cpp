@@ -146,6 +146,19 @@ TEST(Train, RefusesAnExistingRunUnknownKeysAndChangedOptionsOnResume) {
         EXPECT_EQ(e.kind(), ErrorKind::usage);
         EXPECT_NE(std::string(e.what()).find("'layers'"), std::string::npos) << e.what();
     }
+    // The part order is an option of the run like the others (model/part_order.h).
+    TrainOptions reordered = o;
+    reordered.resume = true;
+    reordered.model.part_order = "dataset";
+    try {
+        train(reordered);
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("'part_order'"), std::string::npos) << e.what();
+    }
+    TrainOptions unknown_order = tiny_options(dir / "data", dir / "run3");
+    apply_train_config(unknown_order, nlohmann::json{{"part_order", "random"}});
+    EXPECT_THROW(train(unknown_order), Error);
     TrainOptions c = o;
     EXPECT_THROW(apply_train_config(c, nlohmann::json{{"layerz", 3}}), Error);
     EXPECT_THROW(apply_train_config(c, nlohmann::json{{"layers", "three"}}), Error);
