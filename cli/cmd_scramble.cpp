@@ -18,6 +18,7 @@ struct ScrambleArgs {
     std::string file, out, report;
     std::uint64_t seed = 0;
     bool no_rotate = false;
+    bool shuffle_order = false;
     double translation_range = pipeline::ScrambleOptions{}.translation_range;
     ImportFlags import;
 };
@@ -31,6 +32,8 @@ PARTASM_COMMAND("scramble", "Turn an assembled model into a kit: each part moved
                     app.add_option("--report", args->report,
                                    "JSON with each part's true kit -> assembled transform");
                     app.add_flag("--no-rotate", args->no_rotate, "Translate only");
+                    app.add_flag("--shuffle-order", args->shuffle_order,
+                                 "Also write the parts in a random order (kits come in any order)");
                     app.add_option("--translation-range", args->translation_range,
                                    "Largest offset per axis, as a fraction of the model's bounding-box diagonal")
                         ->capture_default_str()
@@ -42,6 +45,7 @@ PARTASM_COMMAND("scramble", "Turn an assembled model into a kit: each part moved
                         pipeline::ScrambleOptions o;
                         o.rotate = !args->no_rotate;
                         o.translation_range = args->translation_range;
+                        o.shuffle_order = args->shuffle_order;
                         const pipeline::ScrambledScene kit = pipeline::scramble_scene(scene, args->seed, o);
                         io::export_scene(kit.kit, args->out);
                         if (!args->report.empty()) {
@@ -50,8 +54,8 @@ PARTASM_COMMAND("scramble", "Turn an assembled model into a kit: each part moved
                             j["seed"] = args->seed;
                             j["units"] = "file units, scene frame";
                             j["parts"] = nlohmann::ordered_json::array();
-                            for (std::size_t i = 0; i < scene.parts.size(); ++i)
-                                j["parts"].push_back(nlohmann::ordered_json{{"name", scene.parts[i].name},
+                            for (std::size_t i = 0; i < kit.kit.parts.size(); ++i)  // kit order
+                                j["parts"].push_back(nlohmann::ordered_json{{"name", kit.kit.parts[i].name},
                                                       {"kit_to_assembled", matrix_json(kit.kit_to_assembled[i])},
                                                       {"pose", pose_json(kit.kit_to_assembled[i])}});
                             io::write_file_atomic(args->report, j.dump(2) + "\n");

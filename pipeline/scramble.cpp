@@ -50,6 +50,14 @@ ScrambledScene scramble_scene(const io::Scene& scene, std::uint64_t seed,
         out.kit.parts[i].transform = motion * scene.parts[i].transform;
         out.kit_to_assembled.push_back(rigid_inverse(motion));
     }
+    if (options.shuffle_order) {
+        Random rng(mix64(seed) ^ 0x0DE5A1B7ull);
+        for (std::size_t k = out.kit.parts.size(); k > 1; --k) {
+            const std::size_t j = std::size_t(rng.next() % k);
+            std::swap(out.kit.parts[k - 1], out.kit.parts[j]);
+            std::swap(out.kit_to_assembled[k - 1], out.kit_to_assembled[j]);
+        }
+    }
     return out;
 }
 

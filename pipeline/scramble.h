@@ -16,6 +16,9 @@ struct ScrambleOptions {
     /// Each part's centre moves by a uniform random offset in a cube of half-side
     /// translation_range * (diagonal of the object's world bounding box).
     double translation_range = 0.5;
+    /// Also put the parts in a random order (a kit's file order means nothing; models with
+    /// part_order "size" do not depend on it, the bundled model does: docs/model.md "Part order").
+    bool shuffle_order = false;
 };
 
 struct ScrambledScene {
@@ -26,7 +29,7 @@ struct ScrambledScene {
 };
 
 /// Deterministic for (scene, seed, options): part i's motion comes from a stream derived from
-/// seed and i.
+/// seed and i (its index in `scene`), and the shuffled order from one more stream of the seed.
 ScrambledScene scramble_scene(const io::Scene& scene, std::uint64_t seed,
                               const ScrambleOptions& options = {});
 

@@ -44,5 +44,27 @@ TEST(Scramble, TranslationOnlyKeepsOrientation) {
         EXPECT_TRUE((k.kit_to_assembled[i].topLeftCorner<3, 3>().isIdentity(1e-15)));
 }
 
+// --shuffle-order: the same parts, moved alike, in another (seeded) order; the truth
+// transforms travel with their parts.
+TEST(Scramble, ShuffledOrderKeepsEachPartsMotion) {
+    const io::Scene s = test::make_box_chair_scene();
+    const auto plain = pipeline::scramble_scene(s, 4);
+    pipeline::ScrambleOptions o;
+    o.shuffle_order = true;
+    const auto k = pipeline::scramble_scene(s, 4, o);
+    ASSERT_EQ(k.kit.parts.size(), s.parts.size());
+    bool moved = false;
+    for (std::size_t i = 0; i < k.kit.parts.size(); ++i) {
+        const int j = s.find_part(k.kit.parts[i].name);
+        ASSERT_GE(j, 0);
+        moved |= j != int(i);
+        EXPECT_TRUE(k.kit_to_assembled[i] == plain.kit_to_assembled[std::size_t(j)]);
+        EXPECT_TRUE(k.kit.parts[i].transform == plain.kit.parts[std::size_t(j)].transform);
+    }
+    EXPECT_TRUE(moved) << "seed 4 should reorder " << s.parts.size() << " parts";
+    const auto again = pipeline::scramble_scene(s, 4, o);
+    for (std::size_t i = 0; i < k.kit.parts.size(); ++i) EXPECT_EQ(again.kit.parts[i].name, k.kit.parts[i].name);
+}
+
 }  // namespace
 }  // namespace partasm
