@@ -605,7 +605,9 @@ TrainSummary Trainer::run() {
         io::write_file_atomic((out / "train_config.json").string(), train_options_json(o_).dump(2) + "\n");
     dist_->barrier();
 
-    const bool bar = rank0_ && (o_.progress == "on" || (o_.progress == "auto" && isatty(2)));
+    const bool tty = isatty(2) != 0;
+    const bool bar = rank0_ && (o_.progress == "bar" || o_.progress == "on" || (o_.progress == "auto" && tty));
+    const bool lines = rank0_ && (o_.progress == "lines" || (o_.progress == "auto" && !tty));
     g_stop.store(false);
     auto old_int = std::signal(SIGINT, on_stop_signal);
     auto old_term = std::signal(SIGTERM, on_stop_signal);
@@ -653,6 +655,12 @@ TrainSummary Trainer::run() {
             const double eta = static_cast<double>(stop_at - step) * elapsed / static_cast<double>(step - start_step);
             fmt::print(stderr, "\r\x1b[Kepoch {}/{} step {}/{} loss {:.4f} {:.1f} shapes/s ETA {}", epoch + 1,
                        o_.epochs, step, stop_at, loss, rate, format_duration(eta));
+        }
+        if (lines && (clock::now() - t_bar > std::chrono::seconds(10) || step == stop_at)) {
+            t_bar = clock::now();
+            const double eta = static_cast<double>(stop_at - step) * elapsed / static_cast<double>(step - start_step);
+            spdlog::info("epoch {}/{} step {}/{} loss {:.4f} {:.1f} shapes/s ETA {}", epoch + 1, o_.epochs, step,
+                         stop_at, loss, rate, format_duration(eta));
         }
         const bool epoch_end = step % steps_per_epoch_ == 0;
         if (epoch_end) {

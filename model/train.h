@@ -47,7 +47,8 @@ struct TrainOptions {
     std::int64_t max_steps = 0;          ///< stop (with a checkpoint) after this step; 0 = no limit
     std::int64_t max_shapes = 0;         ///< use at most this many training shapes; 0 = all
     std::string device = "auto";         ///< "auto" (CUDA when available), "cpu", "cuda"
-    std::string progress = "auto";       ///< progress bar: "auto" (on a TTY), "on", "off"
+    std::string progress = "auto";       ///< "bar", "lines" (one every 10 s), "none"; "auto": bar on a
+                                         ///< TTY, else lines (as the batch commands); "on"/"off" = bar/none
 };
 
 /// One entry of the option table: snake_case name (JSON key; the CLI flag is the kebab-case

@@ -49,7 +49,7 @@ std::vector<OptionSpec> train_option_specs(TrainOptions& o) {
         {"max_steps", "stop with a checkpoint after this many steps (0 = no limit)", &o.max_steps},
         {"max_shapes", "use at most this many training shapes (0 = all)", &o.max_shapes},
         {"device", "auto | cpu | cuda", &o.device},
-        {"progress", "progress bar: auto | on | off", &o.progress},
+        {"progress", "auto (bar on a terminal, else lines) | bar | lines | none", &o.progress},
     };
 }
 
@@ -125,7 +125,10 @@ void validate_train_options(const TrainOptions& o) {
     need(o.max_steps >= 0, "max-steps", "must be >= 0");
     need(o.max_shapes >= 0, "max-shapes", "must be >= 0");
     need(o.device == "auto" || o.device == "cpu" || o.device == "cuda", "device", "expected auto, cpu or cuda");
-    need(o.progress == "auto" || o.progress == "on" || o.progress == "off", "progress", "expected auto, on or off");
+    // "on" and "off" are the older spellings of "bar" and "none" (kept for existing configs).
+    need(o.progress == "auto" || o.progress == "bar" || o.progress == "lines" || o.progress == "none" ||
+             o.progress == "on" || o.progress == "off",
+         "progress", "expected auto, bar, lines or none");
 }
 
 }  // namespace partasm::model

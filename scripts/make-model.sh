@@ -11,8 +11,13 @@
 # Environment (defaults in brackets):
 #   SYNTH_COUNT   shapes per category [400]       SYNTH_SEED  data-set seed [2026]
 #   CONFIG        training config [assets/models/default.train.json]
+#   STAGE1_EPOCHS epoch counts stage 1 runs through in turn, each a --resume of the one before
+#                 with --epochs N (which stretches the cosine schedule: a warm restart)
+#                 [with the default CONFIG: "30 52", the bundled model's schedule; with another
+#                 CONFIG: empty, the config's own epochs]
 #   INPROCESS_CONFIG  decoder stage config [assets/models/default.inprocess.json]
 #   THREADS       threads for every step [all cores]
+#   DEST          where the model files are copied [assets/models/default]
 #   MAX_STEPS     stop training after this many steps [0 = the config's epochs]; the shipped
 #                 interim weights are MAX_STEPS=<step in assets/models/default/model.json>
 # Long: on 2 CPU cores training takes hours. It checkpoints every few minutes; running the same
@@ -26,7 +31,13 @@ work="${2:-$root/work/model}"
 partasm="$build/partasm"
 count="${SYNTH_COUNT:-400}"
 seed="${SYNTH_SEED:-2026}"
-config="${CONFIG:-$root/assets/models/default.train.json}"
+if [[ -n "${CONFIG:-}" ]]; then
+  config="$CONFIG"
+  legs="${STAGE1_EPOCHS:-}"
+else
+  config="$root/assets/models/default.train.json"
+  legs="${STAGE1_EPOCHS-30 52}"
+fi
 threads="${THREADS:-$(nproc)}"
 [[ -x "$partasm" ]] || { echo "make-model: $partasm not built (run make build)" >&2; exit 1; }
 mkdir -p "$work"
@@ -41,13 +52,21 @@ fi
 echo "make-model: preprocess" >&2
 "$partasm" --threads "$threads" preprocess "$work/synth" --out "$work/data" --seed "$seed" --resume --progress lines
 
-resume=()
-[[ -f "$work/run/checkpoint.safetensors" ]] && resume=(--resume)
 steps=()
 [[ -n "${MAX_STEPS:-}" ]] && steps=(--max-steps "$MAX_STEPS")
-echo "make-model: train with $config ${resume[*]}" >&2
-"$partasm" --threads "$threads" train --data "$work/data" --out "$work/run" --config "$config" \
-  "${resume[@]}" "${steps[@]}"
+# One leg per entry of STAGE1_EPOCHS (or one with the config's epochs); a finished leg resumes
+# as a no-op, so running the script again continues wherever it stopped.
+read -r -a legs_arr <<< "$legs"
+[[ ${#legs_arr[@]} -gt 0 ]] || legs_arr=("")
+for epochs in "${legs_arr[@]}"; do
+  resume=()
+  [[ -f "$work/run/checkpoint.safetensors" ]] && resume=(--resume)
+  ep=()
+  [[ -n "$epochs" ]] && ep=(--epochs "$epochs")
+  echo "make-model: train with $config ${ep[*]} ${resume[*]}" >&2
+  "$partasm" --threads "$threads" train --data "$work/data" --out "$work/run" --config "$config" \
+    "${ep[@]}" "${resume[@]}" "${steps[@]}"
+done
 
 # Stage 2: the in-process decoder (paper III-A "Decoder") on the frozen encoder of stage 1.
 ip_config="${INPROCESS_CONFIG:-$root/assets/models/default.inprocess.json}"
@@ -57,7 +76,7 @@ echo "make-model: train the in-process decoder with $ip_config ${ip_resume[*]}" 
 "$partasm" --threads "$threads" train --data "$work/data" --out "$work/run-inprocess" --config "$ip_config" \
   --init "$work/run" "${ip_resume[@]}"
 
-dest="$root/assets/models/default"
+dest="${DEST:-$root/assets/models/default}"
 mkdir -p "$dest"
 cp "$work/run-inprocess/model.json" "$work/run-inprocess/model.safetensors" "$dest/"
 cp "$work/run/metrics.jsonl" "$dest/metrics.jsonl"

@@ -246,6 +246,33 @@ TEST(TrainCli, TrainsFromAConfigFileAndWritesTheLog) {
               2);
 }
 
+TEST(TrainCli, ProgressTakesTheBatchCommandsValues) {
+    test::TempDir dir;
+    test::write_dataset(dir / "data", four_shapes(32));
+    const std::string base = "--threads 1 train --data " + test::shell_quote((dir / "data").string()) +
+                             " --layers 1 --d-model 16 --heads 2 --ff-dim 32 --points 32 --noise-dim 2 "
+                             "--max-parts 8 --batch-size 2 --samples 2 --epochs 1";
+    // lines: plain progress lines (every 10 s and at the end), as preprocess and assemble print.
+    const test::RunResult lines = test::run_partasm(base + " --progress lines --out " +
+                                                    test::shell_quote((dir / "a").string()));
+    ASSERT_EQ(lines.exit_code, 0) << lines.err;
+    EXPECT_NE(lines.err.find("epoch 1/1 step 2/2 loss"), std::string::npos) << lines.err;
+    // none (and the older "off"): no progress lines; auto off a terminal means lines.
+    for (const char* mode : {"none", "off"}) {
+        const test::RunResult quiet = test::run_partasm(base + " --progress " + mode + " --out " +
+                                                        test::shell_quote((dir / mode).string()));
+        ASSERT_EQ(quiet.exit_code, 0) << quiet.err;
+        EXPECT_EQ(quiet.err.find("step 2/2"), std::string::npos) << quiet.err;
+    }
+    const test::RunResult automatic = test::run_partasm(base + " --out " + test::shell_quote((dir / "c").string()));
+    ASSERT_EQ(automatic.exit_code, 0) << automatic.err;
+    EXPECT_NE(automatic.err.find("step 2/2"), std::string::npos) << automatic.err;
+    const test::RunResult bad = test::run_partasm(base + " --progress loud --out " +
+                                                  test::shell_quote((dir / "d").string()));
+    EXPECT_EQ(bad.exit_code, 1);
+    EXPECT_NE(bad.err.find("expected auto, bar, lines or none"), std::string::npos) << bad.err;
+}
+
 TEST(TrainDistributed, TwoProcessesFollowTheCombinedBatch) {
     if (!distributed_available()) GTEST_SKIP() << "built without gloo (libgloo-dev)";
     test::TempDir dir;
