@@ -46,6 +46,13 @@ struct AssembleCommand {
     ImportFlags import;
 };
 
+// The --select names, from the rule table (pipeline/assembly_score.h).
+std::vector<std::string> selection_rule_names() {
+    std::vector<std::string> names;
+    for (pipeline::SelectionRule r : pipeline::all_selection_rules()) names.emplace_back(pipeline::to_string(r));
+    return names;
+}
+
 std::vector<std::string> split_names(const std::string& text) {
     std::vector<std::string> names;
     std::stringstream ss(text);
@@ -178,7 +185,7 @@ PARTASM_COMMAND(
                        "parts), contacts (defects, then most contacts), consensus (most agreement with the "
                        "other candidates)")
             ->capture_default_str()
-            ->check(CLI::IsMember({"symmetry", "defects", "contacts", "consensus"}));
+            ->check(CLI::IsMember(selection_rule_names()));
         app.add_option("--seed", c->seed, "Seed of sampling and noise")->capture_default_str();
         app.add_option("--fixed", c->fixed,
                        "Comma-separated parts that stay where they are in the kit (needs a model with an "

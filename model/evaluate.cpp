@@ -272,7 +272,8 @@ std::vector<io::ShapeRecord> read_split(const EvalOptions& o) {
         for (io::ShapeRecord& r : records) {
             std::vector<std::size_t> order(r.part_count());
             std::iota(order.begin(), order.end(), std::size_t(0));
-            std::mt19937_64 rng(std::uint64_t(o.shuffle_parts) ^ std::hash<std::string>{}(r.shape_id));
+            // FNV-1a, not std::hash: the same order with every standard library.
+            std::mt19937_64 rng(std::uint64_t(o.shuffle_parts) ^ io::fnv1a_64(r.shape_id));
             for (std::size_t k = order.size(); k > 1; --k) std::swap(order[k - 1], order[rng() % k]);
             r = io::permute_parts(r, order);
         }

@@ -176,11 +176,12 @@ AssemblyScore score_with_trees(const PreparedKit& kit, const Trees& trees, const
 }
 
 // Mean squared distance from the first `m` points of part i under pose a to part i's whole
-// cloud under pose b (nearest points from the part's tree, queried in its canonical frame).
+// cloud under pose b (nearest points from the part's tree, queried in its canonical frame);
+// b_inv is b's inverse.
 double directed_mean(const io::PointMatrix& cloud, const PartTree& tree, const Eigen::Matrix4d& a,
-                     const Eigen::Matrix4d& b, Eigen::Index m) {
+                     const Eigen::Matrix4d& b_inv, Eigen::Index m) {
     // x -> b^-1 a x: from the canonical frame, through a, back into the canonical frame of b.
-    const Eigen::Matrix4d rel = b.inverse() * a;
+    const Eigen::Matrix4d rel = b_inv * a;
     const Eigen::Matrix3d r = rel.topLeftCorner<3, 3>();
     const Eigen::Vector3d t = rel.topRightCorner<3, 1>();
     double sum = 0;
@@ -200,9 +201,12 @@ std::vector<std::vector<int>> part_agreement(const PreparedKit& kit, const Trees
                                              const SelectionOptions& options) {
     const std::size_t K = candidates.size(), n = kit.part_count();
     // matrices[s][i]: candidate s's pose of part i (canonical -> normalised object space).
-    std::vector<std::vector<Eigen::Matrix4d>> matrices(K, std::vector<Eigen::Matrix4d>(n));
+    std::vector<std::vector<Eigen::Matrix4d>> matrices(K, std::vector<Eigen::Matrix4d>(n)), inverses = matrices;
     for (std::size_t s = 0; s < K; ++s)
-        for (std::size_t i = 0; i < n; ++i) matrices[s][i] = pose_to_matrix(candidates[s].row(Eigen::Index(i)));
+        for (std::size_t i = 0; i < n; ++i) {
+            matrices[s][i] = pose_to_matrix(candidates[s].row(Eigen::Index(i)));
+            inverses[s][i] = matrices[s][i].inverse();
+        }
     const std::vector<int>& eq = kit.record.equivalence;
     std::vector<std::vector<int>> agree(n, std::vector<int>(K, 0));
     tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
@@ -215,9 +219,8 @@ std::vector<std::vector<int>> part_agreement(const PreparedKit& kit, const Trees
             for (std::size_t t = 0; t < K; ++t) {
                 if (t == s) continue;
                 for (std::size_t j : cls) {
-                    const Eigen::Matrix4d& a = matrices[s][i];
-                    const Eigen::Matrix4d& b = matrices[t][j];
-                    const double cd = directed_mean(cloud, *trees[i], a, b, m) + directed_mean(cloud, *trees[i], b, a, m);
+                    const double cd = directed_mean(cloud, *trees[i], matrices[s][i], inverses[t][j], m) +
+                                      directed_mean(cloud, *trees[i], matrices[t][j], inverses[s][i], m);
                     if (cd < options.agreement_threshold) {
                         ++agree[i][s];
                         break;
