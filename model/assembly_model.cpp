@@ -129,6 +129,9 @@ std::vector<std::vector<io::PoseMatrix>> AssemblyModel::predict_inprocess(
             if (pm.size() != recs[b]->part_count())
                 throw Error(ErrorKind::usage, fmt::format("{}: placed mask has {} entries for {} parts",
                                                           recs[b]->shape_id, pm.size(), recs[b]->part_count()));
+            if (std::find(pm.begin(), pm.end(), true) == pm.end())
+                throw Error(ErrorKind::usage,
+                            fmt::format("{}: in-process assembly needs at least one placed part", recs[b]->shape_id));
             for (std::size_t i = 0; i < pm.size(); ++i) placed_t[b][static_cast<std::int64_t>(i)] = bool(pm[i]);
         }
         batch = batch.to(device);

@@ -572,6 +572,9 @@ std::vector<std::vector<io::PoseMatrix>> InferenceEngine::predict_inprocess(
         if (placed[i].size() != shapes[i]->part_count())
             throw Error(ErrorKind::usage, fmt::format("{}: placed mask has {} entries for {} parts", shapes[i]->shape_id,
                                                       placed[i].size(), shapes[i]->part_count()));
+        if (std::find(placed[i].begin(), placed[i].end(), true) == placed[i].end())
+            throw Error(ErrorKind::usage, fmt::format("{}: in-process assembly needs at least one placed part",
+                                                      shapes[i]->shape_id));
     }
     std::vector<std::vector<io::PoseMatrix>> out(shapes.size());
     const std::size_t per_sample = static_cast<std::size_t>(c.max_parts) * static_cast<std::size_t>(c.noise_dim);

@@ -124,6 +124,7 @@ struct ModelResults {
     std::map<pipeline::SelectionRule, std::vector<std::pair<int, int>>> rule_gain;
     std::map<pipeline::SelectionRule, int> rule_changed;
     std::vector<ShapeOutcome> outcomes;
+    int inprocess_skipped = 0;  // one-part shapes, left out of the in-process table
 };
 
 ModelResults evaluate_model(const AssemblyModel& model, const std::vector<io::ShapeRecord>& records,
@@ -221,6 +222,11 @@ ModelResults evaluate_model(const AssemblyModel& model, const std::vector<io::Sh
         ip.samples = 1;
         for (const io::ShapeRecord& r : records) {
             const std::size_t p = r.part_count();
+            // A one-part shape has nothing to place its part among: no in-process metric.
+            if (p < 2) {
+                ++res.inprocess_skipped;
+                continue;
+            }
             std::vector<const io::ShapeRecord*> copies(p, &r);
             std::vector<std::vector<bool>> placed(p, std::vector<bool>(p, true));
             for (std::size_t i = 0; i < p; ++i) placed[i][i] = false;
@@ -372,10 +378,14 @@ pipeline::EvalReport evaluate(const EvalOptions& o) {
             report.tables.push_back(rules);
         }
         if (!r.inprocess.empty())
-            report.tables.push_back(make_table("In-process (paper Eq. 12)",
-                                               "Each part removed in turn and placed by the decoder among the "
-                                               "others' true poses; that part's metrics, averaged over the parts.",
-                                               r.inprocess));
+            report.tables.push_back(make_table(
+                "In-process (paper Eq. 12)",
+                std::string("Each part removed in turn and placed by the decoder among the others' true poses; "
+                            "that part's metrics, averaged over the parts.") +
+                    (r.inprocess_skipped ? fmt::format(" {} one-part shape(s) left out: nothing to place among.",
+                                                       r.inprocess_skipped)
+                                         : std::string()),
+                r.inprocess));
         for (const ShapeOutcome& s : r.outcomes) {
             const io::ShapeRecord& rec = records[s.index];
             report.shapes.push_back({rec.shape_id, rec.category, int(rec.part_count()), s.sample, s.score.scd,

@@ -22,7 +22,7 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 
 Eigen::Matrix4d pose_to_matrix(const Eigen::Matrix<float, 1, 7>& pose) {
     Eigen::Quaterniond q(double(pose(3)), double(pose(4)), double(pose(5)), double(pose(6)));
-    if (!(q.norm() > 0)) throw Error(ErrorKind::model, "pose quaternion is zero");
+    if (!(q.norm() > 0)) throw Error(ErrorKind::model, "pose quaternion is zero or not finite");
     q.normalize();
     Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
     m.topLeftCorner<3, 3>() = q.toRotationMatrix();

@@ -151,6 +151,28 @@ TEST(EngineParity, InprocessDecoderGivesLibtorchPoses) {
     expect_same_inprocess(dir.path().string(), shapes_of({2, 6, 8, 4}, 40, 60));
 }
 
+// With nothing placed the decoder would attend to an empty memory (NaN poses): both
+// implementations refuse it, naming the shape.
+TEST(EngineParity, InprocessWithNothingPlacedIsAUsageError) {
+    test::TempDir dir;
+    write_random_model(dir.path(), small_config(Architecture::transformer, EncodingMode::both, 4), true, 9);
+    const auto recs = shapes_of({3}, 40, 60);
+    const std::vector<std::vector<bool>> none = {std::vector<bool>(3, false)};
+    for (int impl = 0; impl < 2; ++impl) {
+        try {
+            if (impl == 0)
+                AssemblyModel::load(dir.path().string()).predict_inprocess(pointers(recs), none);
+            else
+                InferenceEngine::load(dir.path().string()).predict_inprocess(pointers(recs), none);
+            ADD_FAILURE() << "implementation " << impl << " accepted a mask with nothing placed";
+        } catch (const Error& e) {
+            EXPECT_EQ(e.kind(), ErrorKind::usage);
+            EXPECT_NE(std::string(e.what()).find("at least one placed part"), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find(recs[0].shape_id), std::string::npos) << e.what();
+        }
+    }
+}
+
 // Trained weights (not just initialisation): a tiny assembly model and its in-process stage.
 TEST(EngineParity, TinyTrainedModelsGiveLibtorchPoses) {
     test::TempDir dir;

@@ -245,6 +245,33 @@ TEST(EvalCli, SplitAllEvaluatesEveryShape) {
     EXPECT_EQ(j["tables"][0]["rows"].back()["shapes"], 4);
 }
 
+// Paper Eq. 12 places each part among the others: a one-part shape (real furniture has some)
+// has nothing to place it among, so it is left out of the in-process table (and said so),
+// instead of asking the decoder to attend to an empty memory.
+TEST(EvalCli, OnePartShapesAreLeftOutOfInProcess) {
+    TinyRuns& t = runs();
+    test::TempDir dir;
+    std::vector<io::ShapeRecord> recs = {test::make_shape("single", 1, 32, 7, true, "test", 0.5f),
+                                         test::make_shape("triple", 3, 32, 8, true, "test", 0.5f)};
+    for (io::ShapeRecord& r : recs)
+        for (const io::PointMatrix& p : r.points) r.normals.push_back(p.rowwise().normalized());
+    test::write_dataset(dir / "data", recs);
+    const auto r = test::run_partasm("eval --model " + test::shell_quote(t.inprocess.string()) + " --data " +
+                                     test::shell_quote((dir / "data").string()) + " --samples 1 --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    bool found = false;
+    for (const auto& table : j["tables"]) {
+        if (table["title"].get<std::string>().rfind("In-process", 0) != 0) continue;
+        found = true;
+        EXPECT_NE(table["note"].get<std::string>().find("1 one-part shape(s) left out"), std::string::npos)
+            << table["note"];
+        EXPECT_EQ(table["rows"].back()["shapes"], 1);
+    }
+    EXPECT_TRUE(found);
+    EXPECT_EQ(j["tables"][0]["rows"].back()["shapes"], 2) << "the whole-assembly tables keep both";
+}
+
 // A model trained with part_order "size" (the default) sees every shape's parts in the same
 // order whatever order they come in: eval with the parts shuffled gives the same metrics, for
 // every sample. The one freedom left is which of two identical twins (these shapes have one
