@@ -101,8 +101,7 @@ std::vector<std::vector<io::PoseMatrix>> AssemblyModel::predict_inprocess(
     check_options(o);
     if (!impl_->model.decoder)
         throw Error(ErrorKind::usage, "predict_inprocess: this model has no in-process decoder (stage assembly)");
-    if (given_placed.size() != given.size())
-        throw Error(ErrorKind::usage, "predict_inprocess: one placed-mask per shape is needed");
+    check_placed_masks(given, given_placed);  // model/prediction.h
     torch::NoGradGuard no_grad;
     const ModelConfig& c = impl_->model.config;
     const NetworkOrder order(given, c.part_order, c.points);  // model/part_order.h
@@ -126,12 +125,6 @@ std::vector<std::vector<io::PoseMatrix>> AssemblyModel::predict_inprocess(
         torch::Tensor placed_t = torch::zeros({B, P}, torch::kBool);
         for (std::int64_t b = 0; b < B; ++b) {
             const auto& pm = placed[c0 + static_cast<std::size_t>(b)];
-            if (pm.size() != recs[b]->part_count())
-                throw Error(ErrorKind::usage, fmt::format("{}: placed mask has {} entries for {} parts",
-                                                          recs[b]->shape_id, pm.size(), recs[b]->part_count()));
-            if (std::find(pm.begin(), pm.end(), true) == pm.end())
-                throw Error(ErrorKind::usage,
-                            fmt::format("{}: in-process assembly needs at least one placed part", recs[b]->shape_id));
             for (std::size_t i = 0; i < pm.size(); ++i) placed_t[b][static_cast<std::int64_t>(i)] = bool(pm[i]);
         }
         batch = batch.to(device);

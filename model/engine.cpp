@@ -38,6 +38,20 @@ std::vector<float> shape_noise(std::uint64_t seed, std::size_t index, int sample
     return out;
 }
 
+void check_placed_masks(const std::vector<const io::ShapeRecord*>& shapes,
+                        const std::vector<std::vector<bool>>& placed) {
+    if (placed.size() != shapes.size())
+        throw Error(ErrorKind::usage, "predict_inprocess: one placed-mask per shape is needed");
+    for (std::size_t i = 0; i < shapes.size(); ++i) {
+        if (placed[i].size() != shapes[i]->part_count())
+            throw Error(ErrorKind::usage, fmt::format("{}: placed mask has {} entries for {} parts", shapes[i]->shape_id,
+                                                      placed[i].size(), shapes[i]->part_count()));
+        if (std::find(placed[i].begin(), placed[i].end(), true) == placed[i].end())
+            throw Error(ErrorKind::usage, fmt::format("{}: in-process assembly needs at least one placed part",
+                                                      shapes[i]->shape_id));
+    }
+}
+
 namespace {
 
 // Weights point into the model file's tensors, which the engine keeps (no copy).
@@ -558,8 +572,7 @@ std::vector<std::vector<io::PoseMatrix>> InferenceEngine::predict_inprocess(
     const Weights& w = *w_;
     if (!w.inprocess)
         throw Error(ErrorKind::usage, "predict_inprocess: this model has no in-process decoder (stage assembly)");
-    if (given_placed.size() != given.size())
-        throw Error(ErrorKind::usage, "predict_inprocess: one placed-mask per shape is needed");
+    check_placed_masks(given, given_placed);  // model/prediction.h
     const ModelConfig& c = w.c;
     const NetworkOrder order(given, c.part_order, c.points);  // model/part_order.h
     const std::vector<const io::ShapeRecord*>& shapes = order.records();
@@ -567,15 +580,7 @@ std::vector<std::vector<io::PoseMatrix>> InferenceEngine::predict_inprocess(
     for (std::size_t i = 0; i < given.size(); ++i) placed.push_back(order.to_network(i, given_placed[i]));
     const int d = c.d_model, E = c.encoding_dim();
     std::vector<ShapeInput> inputs;
-    for (std::size_t i = 0; i < shapes.size(); ++i) {
-        inputs.push_back(shape_input(*shapes[i], c));
-        if (placed[i].size() != shapes[i]->part_count())
-            throw Error(ErrorKind::usage, fmt::format("{}: placed mask has {} entries for {} parts", shapes[i]->shape_id,
-                                                      placed[i].size(), shapes[i]->part_count()));
-        if (std::find(placed[i].begin(), placed[i].end(), true) == placed[i].end())
-            throw Error(ErrorKind::usage, fmt::format("{}: in-process assembly needs at least one placed part",
-                                                      shapes[i]->shape_id));
-    }
+    for (std::size_t i = 0; i < shapes.size(); ++i) inputs.push_back(shape_input(*shapes[i], c));
     std::vector<std::vector<io::PoseMatrix>> out(shapes.size());
     const std::size_t per_sample = static_cast<std::size_t>(c.max_parts) * static_cast<std::size_t>(c.noise_dim);
     tbb::parallel_for(std::size_t(0), shapes.size(), [&](std::size_t i) {

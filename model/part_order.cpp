@@ -61,7 +61,7 @@ void NetworkOrder::restore(std::size_t i, io::PoseMatrix& poses) const {
 std::vector<bool> NetworkOrder::to_network(std::size_t i, const std::vector<bool>& mask) const {
     if (orders_.empty()) return mask;
     const std::vector<std::size_t>& order = orders_.at(i);
-    if (mask.size() != order.size()) return mask;  // the callee reports the size mismatch
+    if (mask.size() != order.size()) return mask;  // check_placed_masks (prediction.h) refuses it
     std::vector<bool> out(order.size());
     for (std::size_t k = 0; k < order.size(); ++k) out[k] = mask[order[k]];
     return out;

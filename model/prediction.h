@@ -37,4 +37,10 @@ struct ShapePrediction {
 std::vector<float> shape_noise(std::uint64_t seed, std::size_t index, int samples, int max_parts, int noise_dim,
                                bool zero_first);
 
+/// The placed-masks of an in-process call: one per shape, one entry per part, and at least one
+/// placed part (with none the decoder would attend to an empty memory). Throws Error(usage)
+/// naming the shape.
+void check_placed_masks(const std::vector<const io::ShapeRecord*>& shapes,
+                        const std::vector<std::vector<bool>>& placed);
+
 }  // namespace partasm::model

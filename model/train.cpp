@@ -650,17 +650,16 @@ TrainSummary Trainer::run() {
                   {"shapes", shapes},
                   {"step_s", dt},
                   {"shapes_per_s", rate}});
-        if (bar && (clock::now() - t_bar > std::chrono::milliseconds(250) || step == stop_at)) {
+        const auto progress_due = clock::now() - t_bar > (bar ? std::chrono::milliseconds(250) : std::chrono::seconds(10));
+        if ((bar || lines) && (progress_due || step == stop_at)) {
             t_bar = clock::now();
             const double eta = static_cast<double>(stop_at - step) * elapsed / static_cast<double>(step - start_step);
-            fmt::print(stderr, "\r\x1b[Kepoch {}/{} step {}/{} loss {:.4f} {:.1f} shapes/s ETA {}", epoch + 1,
-                       o_.epochs, step, stop_at, loss, rate, format_duration(eta));
-        }
-        if (lines && (clock::now() - t_bar > std::chrono::seconds(10) || step == stop_at)) {
-            t_bar = clock::now();
-            const double eta = static_cast<double>(stop_at - step) * elapsed / static_cast<double>(step - start_step);
-            spdlog::info("epoch {}/{} step {}/{} loss {:.4f} {:.1f} shapes/s ETA {}", epoch + 1, o_.epochs, step,
-                         stop_at, loss, rate, format_duration(eta));
+            const std::string text = fmt::format("epoch {}/{} step {}/{} loss {:.4f} {:.1f} shapes/s ETA {}", epoch + 1,
+                                                 o_.epochs, step, stop_at, loss, rate, format_duration(eta));
+            if (bar)
+                fmt::print(stderr, "\r\x1b[K{}", text);
+            else
+                spdlog::info("{}", text);
         }
         const bool epoch_end = step % steps_per_epoch_ == 0;
         if (epoch_end) {

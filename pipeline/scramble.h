@@ -17,7 +17,8 @@ struct ScrambleOptions {
     /// translation_range * (diagonal of the object's world bounding box).
     double translation_range = 0.5;
     /// Also put the parts in a random order (a kit's file order means nothing; models with
-    /// part_order "size" do not depend on it, the bundled model does: docs/model.md "Part order").
+    /// part_order "size", the bundled one among them, do not depend on it, older "dataset"-order
+    /// models do: docs/model.md "Part order").
     bool shuffle_order = false;
 };
 
