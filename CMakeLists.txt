@@ -20,6 +20,12 @@ if(PARTASM_USE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   endif()
 endif()
 
+# No RPATH/RUNPATH in anything built or installed: every dependency is a Debian package whose
+# libraries the loader finds in its default folders, and CMake's build RPATH ends in an empty
+# entry (reserved for install-time rewriting) that makes the loader search the working
+# directory, so a library planted there would run inside partasm (tests/security/check_rpath.sh).
+set(CMAKE_SKIP_RPATH ON)
+
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)

@@ -17,8 +17,9 @@
 #include "io/assembly_report.h"
 #include "io/dataset.h"
 #include "io/export.h"
-#include "pipeline/assembly.h"
-#include "pipeline/scramble.h"
+#include "io/sha256.h"
+#include "pipeline/assembly/assembly.h"
+#include "pipeline/geometry/scramble.h"
 
 namespace {
 
@@ -75,10 +76,7 @@ io::Scene cabinet20() {
     io::Scene s;
     s.format = "bench";
     s.unit_scale = 1.0;
-    io::Material wood;
-    wood.name = "wood";
-    wood.base_color = {0.6f, 0.45f, 0.3f, 1.0f};
-    s.materials = {wood};
+    s.materials = {io::Material{.name = "wood", .base_color = {0.6f, 0.45f, 0.3f, 1.0f}}};
     auto add = [&](const std::string& name, const Eigen::Vector3f& size, const Eigen::Vector3d& at) {
         io::Part p;
         p.name = name;

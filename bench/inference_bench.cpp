@@ -26,11 +26,12 @@
 #include <random>
 #include <string>
 
-#include "model/assembly_model.h"
-#include "model/engine.h"
-#include "model/nn.h"
-#include "model/train.h"
-#include "pipeline/parallel.h"
+#include "model/train/assembly_model.h"
+#include "model/engine/engine.h"
+#include "model/train/network_file.h"
+#include "model/train/networks.h"
+#include "model/train/train.h"
+#include "pipeline/batch/parallel.h"
 
 using namespace partasm;
 using namespace partasm::model;
@@ -87,14 +88,8 @@ int main(int argc, char** argv) {
     pipeline::set_thread_count(a["threads"]);  // TBB (engine)
     fs::path tmp;
     if (model_dir.empty()) {
-        ModelConfig c;
-        c.layers = a["layers"];
-        c.d_model = a["d-model"];
-        c.heads = a["heads"];
-        c.ff_dim = a["ff-dim"];
-        c.points = a["points"];
-        c.noise_dim = a["noise-dim"];
-        c.max_parts = std::max(20, a["parts"]);
+        ModelConfig c{.layers = a["layers"], .d_model = a["d-model"], .heads = a["heads"], .ff_dim = a["ff-dim"],
+                      .points = a["points"], .noise_dim = a["noise-dim"], .max_parts = std::max(20, a["parts"])};
         torch::manual_seed(0);
         auto net = make_network(c);
         const fs::path dir = keep_dir.empty()

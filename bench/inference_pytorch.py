@@ -31,7 +31,7 @@ from partasm_pytorch import PointNet, Predictor
 
 
 class Transformer(nn.Module):
-    """model/networks.cpp AssemblyTransformerImpl, same module names."""
+    """model/train/networks.cpp AssemblyTransformerImpl, same module names."""
 
     def __init__(self, a, batch_first):
         super().__init__()

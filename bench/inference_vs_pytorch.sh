@@ -20,7 +20,7 @@ for round in 1 2; do
   for m in paper default; do
     dir="$M/paper"; [ "$m" = default ] && dir="$ROOT/assets/models/default"
     echo "== round $round, model $m"
-    # partasm's engine loads OpenBLAS with the SkylakeX kernels on this CPU (model/blas.h); the
+    # partasm's engine loads OpenBLAS with the SkylakeX kernels on this CPU (model/engine/blas.h); the
     # bench binary links libtorch too, which loads OpenBLAS first, so the variable is set here.
     OPENBLAS_CORETYPE=SkylakeX "$BUILD/bench/inference_bench" --torch 0 --model "$dir" --iters "$ITERS" --batch 8 --threads 2
     py() { $PY "$ROOT/bench/inference_pytorch.py" --model "$dir" --inputs "$M/$m-in" --threads 2 --iters "$ITERS" "$@"; }

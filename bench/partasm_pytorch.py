@@ -1,4 +1,4 @@
-"""The pieces of partasm's network (model/networks.cpp) written in Python PyTorch, shared by the
+"""The pieces of partasm's network (model/train/networks.cpp) written in Python PyTorch, shared by the
 side-by-side benchmarks bench/train_throughput.py and bench/inference_pytorch.py. Module names
 are the ones of partasm's model files (net.pointnet.l1.weight, ...)."""
 import torch
@@ -22,7 +22,7 @@ class PointNet(nn.Module):
 
 
 class Predictor(nn.Module):
-    """Pose head: tanh translation, quaternion biased by [1, 0, 0, 0] and normalised."""
+    """Pose head: tanh translation, quaternion biased by [1, 0, 0, 0] and normalized."""
 
     def __init__(self, d):
         super().__init__()

@@ -13,8 +13,8 @@
 
 #include "bench/furniture_models.h"
 #include "io/export.h"
-#include "pipeline/contact_sheet.h"
-#include "pipeline/render.h"
+#include "pipeline/render/contact_sheet.h"
+#include "pipeline/render/renderer.h"
 
 namespace {
 

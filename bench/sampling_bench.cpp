@@ -26,9 +26,9 @@
 #include "io/error.h"
 #include "io/export.h"
 #include "io/import.h"
-#include "pipeline/normalization.h"
-#include "pipeline/parallel.h"
-#include "pipeline/surface_sampling.h"
+#include "pipeline/geometry/normalization.h"
+#include "pipeline/batch/parallel.h"
+#include "pipeline/geometry/surface_sampling.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-// Training-step throughput of partasm's C++ trainer pieces (model/nn.h), on the same synthetic
+// Training-step throughput of partasm's C++ trainer pieces (model/train/nn.h), on the same synthetic
 // batch as bench/train_throughput.py (its Python PyTorch twin). scripts/bench-train.sh runs both.
 //
 // Usage: train_bench --threads 2 --batch 8 --parts 10 --points 256 --layers 6 --d-model 256
@@ -12,7 +12,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "model/nn.h"
+#include "model/train/batch.h"
+#include "model/train/losses.h"
+#include "model/train/networks.h"
 
 using namespace partasm::model;
 
@@ -31,17 +33,11 @@ int main(int argc, char** argv) {
     }
     torch::set_num_threads(a["threads"]);
     torch::manual_seed(0);
-    ModelConfig c;
-    c.layers = a["layers"];
-    c.d_model = a["d-model"];
-    c.heads = a["heads"];
-    c.ff_dim = a["ff-dim"];
-    c.points = a["points"];
-    c.noise_dim = a["noise-dim"];
-    c.max_parts = a["max-parts"];
+    ModelConfig c{.layers = a["layers"], .d_model = a["d-model"], .heads = a["heads"], .ff_dim = a["ff-dim"],
+                  .points = a["points"], .noise_dim = a["noise-dim"], .max_parts = a["max-parts"]};
     auto net = make_network(c);
     net->train();
-    // Same AdamW as the trainer's (model/train.cpp) is arithmetic-equal to torch's; torch's is used here.
+    // Same AdamW as the trainer's (model/train/train.cpp) is arithmetic-equal to torch's; torch's is used here.
     torch::optim::AdamW opt(net->parameters(), torch::optim::AdamWOptions(1.5e-4).weight_decay(1e-4));
 
     // The batch of train_throughput.py's make_batch: parts 0,1 and 2,3 equivalent, half the shapes

@@ -20,7 +20,7 @@ import torch.nn.functional as F
 from partasm_pytorch import PointNet, Predictor
 
 
-# ---- network (model/networks.cpp; PointNet and Predictor shared in bench/partasm_pytorch.py) ----
+# ---- network (model/train/networks.cpp; PointNet and Predictor shared in bench/partasm_pytorch.py) ----
 class Transformer(nn.Module):
     def __init__(self, layers, d, heads, ff, noise_dim, enc_dim):
         super().__init__()
@@ -48,7 +48,7 @@ class Transformer(nn.Module):
         return out
 
 
-# ---- losses (model/losses.cpp) -----------------------------------------------------------------
+# ---- losses (model/train/losses.cpp) -----------------------------------------------------------------
 def rotate(q, p):
     w, u = q[..., :1].unsqueeze(-2), q[..., 1:].unsqueeze(-2)
     uv = torch.cross(u.expand_as(p), p, dim=-1)

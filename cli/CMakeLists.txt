@@ -1,8 +1,8 @@
 # Two executables from one set of thin cmd_<verb>.cpp files around main.cpp
 # (docs/architecture.md "Two executables"):
 #   partasm        no libtorch: every command, assemble through the torch-free engine
-#                  (partasm::model_engine); train and eval are forwarded to partasm-torch.
-#   partasm-torch  the full CLI on libtorch (partasm::model), PARTASM_WITH_TORCH defined.
+#                  (partasm::engine); train and eval are forwarded to partasm-torch.
+#   partasm-torch  the full CLI on libtorch (partasm::train), PARTASM_WITH_TORCH defined.
 file(GLOB cli_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
 set(torch_only cmd_train.cpp cmd_eval.cpp)
 set(per_binary main.cpp runtime.cpp cmd_assemble.cpp)
@@ -20,10 +20,10 @@ target_link_libraries(partasm_cli_common PUBLIC partasm::pipeline CLI11::CLI11 s
 target_compile_options(partasm_cli_common PRIVATE -Wall -Wextra -Wno-unused-parameter)
 
 add_executable(partasm ${per_binary} ${lite_only})
-target_link_libraries(partasm PRIVATE partasm_cli_common partasm::model_engine)
+target_link_libraries(partasm PRIVATE partasm_cli_common partasm::engine)
 add_executable(partasm-torch ${per_binary} ${torch_only})
 target_compile_definitions(partasm-torch PRIVATE PARTASM_WITH_TORCH=1)
-target_link_libraries(partasm-torch PRIVATE partasm_cli_common partasm::model)
+target_link_libraries(partasm-torch PRIVATE partasm_cli_common partasm::train)
 foreach(exe partasm partasm-torch)
   target_compile_options(${exe} PRIVATE -Wall -Wextra -Wno-unused-parameter)
   set_target_properties(${exe} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -8,17 +8,18 @@
 
 #include "cli/command.h"
 #include "cli/default_model.h"
+#include "cli/batch_flags.h"
 #include "cli/import_options.h"
 #include "io/error.h"
 #include "cli/torch_binary.h"
 #ifdef PARTASM_WITH_TORCH
-#include "model/model_pose_provider.h"
+#include "model/train/model_pose_provider.h"
 #else
-#include "model/engine_pose_provider.h"
+#include "model/engine/engine_pose_provider.h"
 #endif
-#include "pipeline/assembly.h"
-#include "pipeline/assembly_batch.h"
-#include "pipeline/preprocess_inputs.h"
+#include "pipeline/assembly/assembly.h"
+#include "pipeline/assembly/batch_assembly.h"
+#include "pipeline/batch/preprocess_inputs.h"
 
 namespace partasm::cli {
 
@@ -26,7 +27,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct AssembleCommand {
+struct AssembleArgs {
     std::vector<std::string> kits;
     std::string output, out_dir, format = "glb";
     std::string model, poses;
@@ -39,14 +40,11 @@ struct AssembleCommand {
     std::string fixed;
     std::string placement = "floor";
     int thumbnail_size = 512;
-    std::string shard = "0/1";
-    std::size_t shard_size = 16;
-    bool resume = false;
-    std::string progress = "auto";
+    BatchFlags batch{.shard_size = 16};
     ImportFlags import;
 };
 
-// The --select names, from the rule table (pipeline/assembly_score.h).
+// The --select names, from the rule table (pipeline/assembly/score.h).
 std::vector<std::string> selection_rule_names() {
     std::vector<std::string> names;
     for (pipeline::SelectionRule r : pipeline::all_selection_rules()) names.emplace_back(pipeline::to_string(r));
@@ -62,7 +60,7 @@ std::vector<std::string> split_names(const std::string& text) {
     return names;
 }
 
-std::shared_ptr<pipeline::PoseProvider> load_model_provider(const AssembleCommand& c) {
+std::shared_ptr<pipeline::PoseProvider> load_model_provider(const AssembleArgs& c) {
     // The report names the model as given, or "default" for the bundled one (not its absolute
     // path, so reports are the same on every machine).
     const std::string path = c.model.empty() ? resolve_default_model() : c.model;
@@ -77,7 +75,7 @@ std::shared_ptr<pipeline::PoseProvider> load_model_provider(const AssembleComman
 #endif
 }
 
-std::shared_ptr<pipeline::PoseProvider> provider_for(const AssembleCommand& c, const pipeline::InputItem* item,
+std::shared_ptr<pipeline::PoseProvider> provider_for(const AssembleArgs& c, const pipeline::InputItem* item,
                                                      bool batch) {
     if (!c.poses.empty()) {
         std::string path = c.poses;
@@ -88,7 +86,7 @@ std::shared_ptr<pipeline::PoseProvider> provider_for(const AssembleCommand& c, c
     return load_model_provider(c);
 }
 
-pipeline::AssembleOptions assemble_options(const AssembleCommand& c) {
+pipeline::AssembleOptions assemble_options(const AssembleArgs& c) {
     pipeline::AssembleOptions o;
     o.samples = c.samples;
     o.seed = c.seed;
@@ -99,7 +97,7 @@ pipeline::AssembleOptions assemble_options(const AssembleCommand& c) {
     return o;
 }
 
-int run_single(const AssembleCommand& c) {
+int run_single(const AssembleArgs& c) {
     if (c.output.empty()) throw Error(ErrorKind::usage, "assemble: give -o OUT.(glb|gltf|obj), or --out-dir for batches");
     pipeline::AssembleJob job;
     job.kit = c.kits[0];
@@ -119,7 +117,7 @@ int run_single(const AssembleCommand& c) {
     return 0;
 }
 
-int run_batch(const AssembleCommand& c, const GlobalOptions& global) {
+int run_batch(const AssembleArgs& c, const GlobalOptions& global) {
     if (!c.output.empty() || !c.thumbnail.empty() || !c.report.empty())
         throw Error(ErrorKind::usage, "assemble --out-dir: -o, --thumbnail and --report name single files; "
                                       "use --format and --thumbnails in batch mode");
@@ -131,15 +129,8 @@ int run_batch(const AssembleCommand& c, const GlobalOptions& global) {
     o.import = c.import.options();
     o.assemble = assemble_options(c);
     o.thumbnail_options.width = o.thumbnail_options.height = c.thumbnail_size;
-    o.batch.shard_size = c.shard_size;
-    o.batch.selection = pipeline::parse_shard_selection(c.shard);
-    o.batch.resume = c.resume;
+    c.batch.apply(o.batch, global.quiet);
     o.batch.threads = global.threads;
-    o.batch.progress = c.progress == "bar"     ? pipeline::ProgressMode::bar
-                       : c.progress == "lines" ? pipeline::ProgressMode::lines
-                       : c.progress == "none"  ? pipeline::ProgressMode::none
-                                               : pipeline::ProgressMode::automatic;
-    if (global.quiet && c.progress == "auto") o.batch.progress = pipeline::ProgressMode::none;
     // One model for every kit (loaded once); known poses are read per kit.
     std::shared_ptr<pipeline::PoseProvider> shared;
     if (c.poses.empty()) shared = provider_for(c, nullptr, true);
@@ -149,7 +140,8 @@ int run_batch(const AssembleCommand& c, const GlobalOptions& global) {
     fmt::print("assemble: {} of {} kits assembled, {} failed{}; {}/{} shards ({} skipped); {:.2f} kits/s\n",
                s.succeeded, s.selected_items, s.failed, s.failed ? " (failures.jsonl)" : "",
                s.shards_written + s.shards_skipped, s.shards, s.shards_skipped, s.items_per_second());
-    return s.failed ? 3 : 0;
+    // Failed kits are recorded in failures.jsonl; the batch then exits as a processing failure.
+    return s.failed ? exit_code(ErrorKind::geometry) : 0;
 }
 
 }  // namespace
@@ -157,7 +149,7 @@ int run_batch(const AssembleCommand& c, const GlobalOptions& global) {
 PARTASM_COMMAND(
     "assemble", "Assemble a kit of parts in arbitrary poses into a model (GLB/glTF/OBJ), or many with --out-dir", 50,
     [](CLI::App& app, const GlobalOptions& global) -> std::function<int()> {
-        auto c = std::make_shared<AssembleCommand>();
+        auto c = std::make_shared<AssembleArgs>();
         app.add_option("kits", c->kits,
                        "Kit: a model file or folder of part files; with --out-dir also folders of kits, "
                        "list files (.txt) and manifests")
@@ -191,7 +183,7 @@ PARTASM_COMMAND(
                        "Comma-separated parts that stay where they are in the kit (needs a model with an "
                        "in-process decoder)");
         app.add_option("--placement", c->placement,
-                       "floor (bounding-box bottom centre at the origin) or centre (normalised origin)")
+                       "floor (bounding-box bottom centre at the origin) or centre (normalized origin)")
             ->capture_default_str()
             ->check(CLI::IsMember({"floor", "centre", "center"}));
         app.add_option("--thumbnail-size", c->thumbnail_size, "Thumbnail width and height in pixels")
@@ -202,15 +194,7 @@ PARTASM_COMMAND(
             ->capture_default_str()
             ->check(CLI::IsMember({"glb", "gltf", "obj"}));
         app.add_flag("--thumbnails", c->thumbnails, "Batch: also write <id>.png");
-        app.add_flag("--resume", c->resume, "Batch: keep finished shards of an earlier run, do the rest");
-        app.add_option("--shard", c->shard, "Batch: only shards k with k % n == i (job arrays), as i/n")
-            ->capture_default_str();
-        app.add_option("--shard-size", c->shard_size, "Batch: kits per shard")
-            ->capture_default_str()
-            ->check(CLI::PositiveNumber);
-        app.add_option("--progress", c->progress, "Batch: auto (bar on a TTY, lines otherwise), bar, lines, none")
-            ->capture_default_str()
-            ->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
+        add_batch_flags(app, c->batch, "Batch: ", "kits");
         add_import_flags(app, c->import);
         return [c, &global] {
             if (!c->model.empty() && !c->poses.empty())

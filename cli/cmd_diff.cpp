@@ -1,7 +1,7 @@
 // partasm diff: compares two outputs, dispatching on the extension: images (PSNR, largest channel
-// difference, differing pixels, diff image; pipeline/image_diff.h), assembly reports (.json,
-// pipeline/model_diff.h) and models (any importable format: part names, transforms, geometry
-// hashes; pipeline/model_diff.h). Exit 0 within tolerance, 1 outside.
+// difference, differing pixels, diff image; pipeline/render/image_diff.h), assembly reports (.json,
+// pipeline/report/scene_diff.h) and models (any importable format: part names, transforms, geometry
+// hashes; pipeline/report/scene_diff.h). Exit 0 within tolerance, 1 outside.
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -16,18 +16,18 @@
 #include "io/assembly_report.h"
 #include "io/image.h"
 #include "io/import.h"
-#include "pipeline/image_diff.h"
-#include "pipeline/model_diff.h"
+#include "pipeline/render/image_diff.h"
+#include "pipeline/report/scene_diff.h"
 
 namespace partasm::cli {
 
 namespace {
 
-struct DiffCommand {
+struct DiffArgs {
     std::string a, b;
     double min_psnr = 40.0;
     int threshold = 0;
-    double tolerance = pipeline::ModelDiffOptions{}.tolerance;
+    double tolerance = pipeline::SceneDiffOptions{}.tolerance;
     std::string out;
     bool json = false;
 };
@@ -44,7 +44,7 @@ bool is_image_extension(const std::string& ext) {
 }
 
 /// Exit 0 when the images have the same size and PSNR >= min_psnr, 1 otherwise.
-int run_image_diff(const DiffCommand& c) {
+int run_image_diff(const DiffArgs& c) {
     const io::Image a = io::read_png(c.a);
     const io::Image b = io::read_png(c.b);
     pipeline::ImageDiffOptions options;
@@ -91,23 +91,23 @@ int run_image_diff(const DiffCommand& c) {
 }
 
 /// Models or assembly reports: exit 0 when within tolerance, 1 otherwise.
-int run_model_diff(const DiffCommand& c, bool reports) {
-    pipeline::ModelDiffOptions options;
+int run_scene_diff(const DiffArgs& c, bool reports) {
+    pipeline::SceneDiffOptions options;
     options.tolerance = c.tolerance;
-    const pipeline::ModelDiff d =
+    const pipeline::SceneDiff d =
         reports ? pipeline::diff_assembly_reports(io::read_assembly_report(c.a), io::read_assembly_report(c.b),
                                                   options)
-                : pipeline::diff_models(io::import_scene(c.a), io::import_scene(c.b), options);
-    const std::string text = c.json ? pipeline::model_diff_json(d, options) : pipeline::model_diff_text(d, options);
+                : pipeline::diff_scenes(io::import_scene(c.a), io::import_scene(c.b), options);
+    const std::string text = c.json ? pipeline::scene_diff_json(d, options) : pipeline::scene_diff_text(d, options);
     std::fputs(text.c_str(), stdout);
     return d.within_tolerance ? 0 : 1;
 }
 
-int run_diff(const DiffCommand& c) {
+int run_diff(const DiffArgs& c) {
     const std::string ea = lower_extension(c.a), eb = lower_extension(c.b);
     if (is_image_extension(ea) && is_image_extension(eb)) return run_image_diff(c);
-    if (ea == ".json" && eb == ".json") return run_model_diff(c, true);
-    if (io::is_importable_extension(ea) && io::is_importable_extension(eb)) return run_model_diff(c, false);
+    if (ea == ".json" && eb == ".json") return run_scene_diff(c, true);
+    if (io::is_importable_extension(ea) && io::is_importable_extension(eb)) return run_scene_diff(c, false);
     throw Error(ErrorKind::usage, "diff: cannot compare '" + c.a + "' and '" + c.b +
                                       "': give two images (.png, .jpg, .bmp, .tga), two assembly "
                                       "reports (.json) or two models (.glb, .gltf, .obj, ...)");
@@ -121,7 +121,7 @@ PARTASM_COMMAND(
     "geometry hashes) or two assembly reports; exit 0 within tolerance, 1 outside",
     61,
     [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
-        auto c = std::make_shared<DiffCommand>();
+        auto c = std::make_shared<DiffArgs>();
         app.add_option("a", c->a, "First file (reference)")->required();
         app.add_option("b", c->b, "Second file")->required();
         app.add_option("--psnr", c->min_psnr,

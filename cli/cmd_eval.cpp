@@ -7,7 +7,7 @@
 #include "cli/torch_binary.h"
 #include "cli/default_model.h"
 #include "io/error.h"
-#include "model/evaluate.h"
+#include "model/train/evaluate.h"
 
 namespace partasm::cli {
 

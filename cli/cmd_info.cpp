@@ -73,7 +73,7 @@ struct InfoArgs {
 PARTASM_COMMAND("info", "Print the parts, counts, bounds, materials, units and up axis of a model", 10,
                 [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
                     auto args = std::make_shared<InfoArgs>();
-                    app.add_option("FILE", args->file, "Model file or folder of part files")->required();
+                    add_scene_file_arg(app, args->file);
                     app.add_flag("--json", args->json, "Print JSON instead of text");
                     add_import_flags(app, args->import);
                     return [args] {

@@ -1,5 +1,5 @@
 // partasm normalize FILE -o OUT [--report frames.json]: every part's mesh moved into its canonical
-// frame, the object scaled to normalised units, with frames, equivalence classes and contacts.
+// frame, the object scaled to normalized units, with frames, equivalence classes and contacts.
 #include <spdlog/spdlog.h>
 
 #include "cli/command.h"
@@ -9,9 +9,9 @@
 #include "io/export.h"
 #include "io/error.h"
 #include "io/import.h"
-#include "pipeline/contacts.h"
-#include "pipeline/equivalence.h"
-#include "pipeline/normalization.h"
+#include "pipeline/geometry/contacts.h"
+#include "pipeline/geometry/equivalence.h"
+#include "pipeline/geometry/normalization.h"
 
 namespace partasm::cli {
 namespace {
@@ -24,11 +24,10 @@ struct NormalizeArgs {
     ImportFlags import;
 };
 
-PARTASM_COMMAND("normalize", "Move every part into its canonical frame, in normalised units", 31,
+PARTASM_COMMAND("normalize", "Move every part into its canonical frame, in normalized units", 31,
                 [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
                     auto args = std::make_shared<NormalizeArgs>();
-                    app.add_option("FILE", args->file, "Model file or folder of part files")->required();
-                    app.add_option("-o,--output", args->out, "Output .glb, .gltf or .obj")->required();
+                    add_scene_in_out_args(app, args->file, args->out);
                     app.add_option("--report", args->report,
                                    "JSON with the scale, each part's frame, pose, extents and equivalence "
                                    "class, and the contacts");
@@ -40,7 +39,7 @@ PARTASM_COMMAND("normalize", "Move every part into its canonical frame, in norma
                         ->capture_default_str()
                         ->check(CLI::NonNegativeNumber);
                     app.add_option("--contact-threshold", args->contact_threshold,
-                                   "Squared distance (normalised units) below which parts touch")
+                                   "Squared distance (normalized units) below which parts touch")
                         ->capture_default_str()
                         ->check(CLI::NonNegativeNumber);
                     add_import_flags(app, args->import);

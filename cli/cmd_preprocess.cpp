@@ -6,9 +6,10 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.h"
+#include "cli/batch_flags.h"
 #include "cli/import_options.h"
 #include "io/error.h"
-#include "pipeline/preprocess.h"
+#include "pipeline/batch/preprocess.h"
 
 namespace partasm::cli {
 namespace {
@@ -16,28 +17,18 @@ namespace {
 struct PreprocessArgs {
     std::vector<std::string> inputs;
     std::string out;
-    int points = 1000;
-    std::size_t max_parts = 20;
+    int points = pipeline::RecordOptions{}.points;
+    std::size_t max_parts = pipeline::RecordOptions{}.max_parts;
     std::string format = "hdf5";
-    bool resume = false;
-    std::string shard = "0/1";
     bool strict = false;
     std::string category;
     std::uint64_t seed = 0;
-    std::size_t shard_size = 64;
     std::string sample_mode = "outer";
     bool random_subset = false;
-    std::string progress = "auto";
+    BatchFlags batch;
     bool json = false;
     ImportFlags import;
 };
-
-int exit_code_for_kind(const std::string& kind) {
-    if (kind == "usage") return 1;
-    if (kind == "input" || kind == "format") return 2;
-    if (kind == "output") return 4;
-    return 3;
-}
 
 int run(const PreprocessArgs& a, const GlobalOptions& global) {
     pipeline::PreprocessOptions o;
@@ -49,16 +40,12 @@ int run(const PreprocessArgs& a, const GlobalOptions& global) {
     o.record.sample_mode = pipeline::parse_sample_mode(a.sample_mode);
     o.record.farthest_point = !a.random_subset;
     o.seed = a.seed;
-    o.shard_size = a.shard_size;
-    o.shard = pipeline::parse_shard_selection(a.shard);
-    o.resume = a.resume;
+    o.shard_size = a.batch.shard_size;
+    o.shard = pipeline::parse_shard_selection(a.batch.shard);
+    o.resume = a.batch.resume;
     o.category = a.category;
     o.threads = global.threads;
-    o.progress = a.progress == "bar"     ? pipeline::ProgressMode::bar
-                 : a.progress == "lines" ? pipeline::ProgressMode::lines
-                 : a.progress == "none"  ? pipeline::ProgressMode::none
-                                         : pipeline::ProgressMode::automatic;
-    if (global.quiet && a.progress == "auto") o.progress = pipeline::ProgressMode::none;
+    o.progress = a.batch.progress_mode(global.quiet);
     o.import = a.import.options();
 
     const pipeline::PreprocessSummary s = pipeline::run_preprocess(o);
@@ -84,8 +71,8 @@ int run(const PreprocessArgs& a, const GlobalOptions& global) {
         }
     }
     if (s.inputs == 0) throw Error(ErrorKind::input, "preprocess: no model files found in the inputs");
-    if (s.succeeded == 0 && s.failed > 0) return exit_code_for_kind(s.first_failure_kind);
-    if (a.strict && s.failed > 0) return exit_code_for_kind(s.first_failure_kind);
+    if (s.succeeded == 0 && s.failed > 0) return exit_code(s.first_failure_kind.value_or(ErrorKind::geometry));
+    if (a.strict && s.failed > 0) return exit_code(s.first_failure_kind.value_or(ErrorKind::geometry));
     return 0;
 }
 
@@ -105,23 +92,15 @@ PARTASM_COMMAND(
         app.add_option("--format", a->format, "Output: hdf5 shards, or dgl (DGL-Net arrays as .npy)")
             ->capture_default_str()
             ->check(CLI::IsMember({"hdf5", "dgl"}));
-        app.add_flag("--resume", a->resume, "Keep finished shards of an earlier run, do the rest");
-        app.add_option("--shard", a->shard, "Only shards k with k % n == i (job arrays), as i/n")
-            ->capture_default_str();
         app.add_flag("--strict", a->strict, "Exit non-zero when any shape fails");
         app.add_option("--category", a->category, "Category of every shape (overrides manifest/path)");
         app.add_option("--seed", a->seed, "Seed of the sampling")->capture_default_str();
-        app.add_option("--shard-size", a->shard_size, "Shapes per shard")
-            ->capture_default_str()
-            ->check(CLI::PositiveNumber);
         app.add_option("--sample-mode", a->sample_mode, "Surface sampling: outer or all")
             ->capture_default_str()
             ->check(CLI::IsMember({"outer", "all"}));
         app.add_flag("--random-subset", a->random_subset,
                      "Uniform random points instead of farthest-point thinning (as DGL-Net's data)");
-        app.add_option("--progress", a->progress, "auto (bar on a TTY, lines otherwise), bar, lines, none")
-            ->capture_default_str()
-            ->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
+        add_batch_flags(app, a->batch, "", "Shapes");
         app.add_flag("--json", a->json, "Print the summary as JSON");
         add_import_flags(app, a->import);
         return [a, &global] { return run(*a, global); };

@@ -9,14 +9,14 @@
 #include "io/error.h"
 #include "io/image.h"
 #include "io/import.h"
-#include "pipeline/contact_sheet.h"
-#include "pipeline/render.h"
+#include "pipeline/render/contact_sheet.h"
+#include "pipeline/render/renderer.h"
 
 namespace partasm::cli {
 
 namespace {
 
-struct RenderCommand {
+struct RenderArgs {
     std::vector<std::string> inputs;
     std::string output;
     std::string views = "iso";
@@ -49,7 +49,7 @@ std::vector<int> parse_class_ids(const std::string& text) {
     return ids;
 }
 
-int run_render(const RenderCommand& c) {
+int run_render(const RenderArgs& c) {
     pipeline::RenderOptions options;
     options.width = c.width > 0 ? c.width : c.size;
     options.height = c.height > 0 ? c.height : c.size;
@@ -97,7 +97,7 @@ int run_render(const RenderCommand& c) {
 PARTASM_COMMAND(
     "render", "Render models to PNG: one view, or a contact sheet of views or of many models", 60,
     [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
-        auto c = std::make_shared<RenderCommand>();
+        auto c = std::make_shared<RenderArgs>();
         app.add_option("files", c->inputs,
                        "Model files (any format import reads); several give a contact sheet "
                        "captioned with the file names")

@@ -8,9 +8,9 @@
 #include "io/error.h"
 #include "io/import.h"
 #include "io/point_cloud_ply.h"
-#include "pipeline/canonical_frame.h"
-#include "pipeline/normalization.h"
-#include "pipeline/surface_sampling.h"
+#include "pipeline/geometry/canonical_frame.h"
+#include "pipeline/geometry/normalization.h"
+#include "pipeline/geometry/surface_sampling.h"
 
 namespace partasm::cli {
 namespace {
@@ -61,7 +61,7 @@ io::PointCloud to_cloud(const io::Scene& scene, const std::vector<pipeline::Part
 PARTASM_COMMAND("sample", "Sample each part's surface to a point cloud (PLY with normals and part ids)", 30,
                 [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
                     auto args = std::make_shared<SampleArgs>();
-                    app.add_option("FILE", args->file, "Model file or folder of part files")->required();
+                    add_scene_file_arg(app, args->file);
                     app.add_option("-o,--output", args->out, "Output .ply")->required();
                     app.add_option("-n,--points", args->points, "Points per part (exactly)")
                         ->capture_default_str()

@@ -9,7 +9,7 @@
 #include "io/export.h"
 #include "io/error.h"
 #include "io/import.h"
-#include "pipeline/scramble.h"
+#include "pipeline/geometry/scramble.h"
 
 namespace partasm::cli {
 namespace {
@@ -26,8 +26,7 @@ struct ScrambleArgs {
 PARTASM_COMMAND("scramble", "Turn an assembled model into a kit: each part moved by a random rigid motion", 32,
                 [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
                     auto args = std::make_shared<ScrambleArgs>();
-                    app.add_option("FILE", args->file, "Model file or folder of part files")->required();
-                    app.add_option("-o,--output", args->out, "Output .glb, .gltf or .obj")->required();
+                    add_scene_in_out_args(app, args->file, args->out);
                     app.add_option("--seed", args->seed, "Random seed")->capture_default_str();
                     app.add_option("--report", args->report,
                                    "JSON with each part's true kit -> assembled transform");

@@ -11,7 +11,7 @@
 #include "cli/torch_binary.h"
 #include "io/atomic_file.h"
 #include "io/error.h"
-#include "model/train.h"
+#include "model/train/train.h"
 
 namespace partasm::cli {
 namespace {

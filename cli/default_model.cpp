@@ -1,3 +1,4 @@
+// Finding the bundled default model next to the executable, in the install prefix or the source tree.
 #include "cli/default_model.h"
 
 #include <cstdlib>

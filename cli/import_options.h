@@ -22,6 +22,18 @@ struct ImportFlags {
     }
 };
 
+/// Declares the positional FILE (a scene file or a folder of part files), required.
+inline void add_scene_file_arg(CLI::App& app, std::string& file) {
+    app.add_option("FILE", file, "Model file or folder of part files")->required();
+}
+
+/// Declares FILE and the required -o/--output of a command that writes one scene
+/// ("Output .glb, .gltf or .obj").
+inline void add_scene_in_out_args(CLI::App& app, std::string& file, std::string& out) {
+    add_scene_file_arg(app, file);
+    app.add_option("-o,--output", out, "Output .glb, .gltf or .obj")->required();
+}
+
 /// Declares --split and --max-triangles on app, writing into flags.
 inline void add_import_flags(CLI::App& app, ImportFlags& flags) {
     app.add_option("--split", flags.split,

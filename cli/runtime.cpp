@@ -1,9 +1,10 @@
+// Applying the global options to the process: the TBB and libtorch thread counts.
 #include "cli/runtime.h"
 
 #ifdef PARTASM_WITH_TORCH
-#include "model/train.h"
+#include "model/train/train.h"
 #endif
-#include "pipeline/parallel.h"
+#include "pipeline/batch/parallel.h"
 
 namespace partasm::cli {
 

@@ -1,3 +1,4 @@
+// Finding partasm-torch beside the running executable and handing a command over to it.
 #include "cli/torch_binary.h"
 
 #include <fmt/format.h>

@@ -1,16 +1,16 @@
-# partasm_library(NAME <folder> DEPS <public targets...> PRIVATE_DEPS <targets...> [EXCLUDE <files...>])
+# partasm_library(<name> [FOLDER <dir>] DEPS <public targets...> PRIVATE_DEPS <targets...>)
 #
-# One static library per source folder, from every .cpp in it (and its subfolders), with the
-# repository root as include root ("io/scene.h"), an alias partasm::<folder>, installed
-# together with the folder's headers. EXCLUDE: source file names (relative to the folder) that
-# another target of the folder builds.
+# One static library per source folder (docs/architecture.md), from the .cpp files directly in
+# FOLDER (default: the current source folder; subfolders are libraries of their own), with the
+# repository root as include root ("io/scene.h"), a target partasm_<name> with the alias
+# partasm::<name>, installed together with the folder's headers.
 function(partasm_library folder)
-  cmake_parse_arguments(ARG "" "" "DEPS;PRIVATE_DEPS;EXCLUDE" ${ARGN})
-  file(GLOB_RECURSE sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
-  foreach(x ${ARG_EXCLUDE})
-    list(REMOVE_ITEM sources "${CMAKE_CURRENT_SOURCE_DIR}/${x}")
-  endforeach()
-  file(GLOB_RECURSE headers CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.h")
+  cmake_parse_arguments(ARG "" "FOLDER" "DEPS;PRIVATE_DEPS" ${ARGN})
+  if(NOT ARG_FOLDER)
+    set(ARG_FOLDER "${CMAKE_CURRENT_SOURCE_DIR}")
+  endif()
+  file(GLOB sources CONFIGURE_DEPENDS "${ARG_FOLDER}/*.cpp")
+  file(GLOB headers CONFIGURE_DEPENDS "${ARG_FOLDER}/*.h")
   set(target partasm_${folder})
   if(NOT sources)
     # A folder whose first sources have not landed yet: an interface target keeps the

@@ -1,3 +1,4 @@
+// Reading and writing the assembly report JSON of `partasm assemble --report`.
 #include "io/assembly_report.h"
 
 #include <cmath>

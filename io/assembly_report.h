@@ -25,7 +25,7 @@ struct AssemblyReport {
         int class_id = 0;                                      ///< equivalence class
     };
     /// How one of several candidates was kept (`--samples K > 1`; docs/assembly.md "Choosing a
-    /// sample"): each candidate's scores, as pipeline/assembly_score.h computes them.
+    /// sample"): each candidate's scores, as pipeline/assembly/score.h computes them.
     struct Candidate {
         int penetrating_pairs = 0, contact_pairs = 0, components = 0;
         double asymmetry = 0.0, agreement = 0.0;

@@ -1,3 +1,4 @@
+// Atomic file writes (temporary file, fsync, rename) and whole-file reads.
 #include "io/atomic_file.h"
 
 #include <fcntl.h>
@@ -17,17 +18,45 @@ namespace partasm::io {
 
 namespace fs = std::filesystem;
 
-void write_file_atomic(const std::string& path, std::string_view bytes) {
+namespace {
+
+// A hidden temporary name in the target's folder, unique within the process.
+std::string temp_path_for(const std::string& path) {
     static std::atomic<unsigned> counter{0};
+    const fs::path target(path);
+    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+    return (dir / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
+                   std::to_string(counter++)))
+        .string();
+}
+
+}  // namespace
+
+StagedFile::StagedFile(std::string path) : path_(std::move(path)), temp_(temp_path_for(path_)) {}
+
+StagedFile::~StagedFile() {
+    if (!committed_) ::unlink(temp_.c_str());
+}
+
+void StagedFile::commit() {
+    const int fd = ::open(temp_.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd >= 0) {
+        ::fsync(fd);
+        ::close(fd);
+    }
+    if (::rename(temp_.c_str(), path_.c_str()) != 0)
+        throw Error(ErrorKind::output, path_ + ": cannot write: " + std::strerror(errno));
+    committed_ = true;
+}
+
+void write_file_atomic(const std::string& path, std::string_view bytes) {
     const fs::path target(path);
     const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
     std::error_code ec;
     if (!fs::is_directory(dir, ec))
         throw Error(ErrorKind::output, path + ": folder '" + dir.string() + "' does not exist");
     if (fs::is_directory(target, ec)) throw Error(ErrorKind::output, path + ": is a directory");
-    const std::string tmp = (dir / ("." + target.filename().string() + ".tmp." +
-                                    std::to_string(::getpid()) + "." + std::to_string(counter++)))
-                                .string();
+    const std::string tmp = temp_path_for(path);
     const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd < 0) throw Error(ErrorKind::output, path + ": cannot write: " + std::strerror(errno));
     const char* p = bytes.data();

@@ -1,8 +1,8 @@
+// Dataset folders: manifest, HDF5 shards, DGL-Net arrays, splits and checksums.
 #include "io/dataset.h"
 
 #include <fcntl.h>
 #include <hdf5.h>
-#include <openssl/evp.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -17,6 +17,7 @@
 #include "io/atomic_file.h"
 #include "io/error.h"
 #include "io/npy.h"
+#include "io/sha256.h"
 
 namespace partasm::io {
 
@@ -47,55 +48,6 @@ std::uint64_t fnv1a_64(std::string_view bytes) {
 std::string split_for_shape_id(const std::string& shape_id) {
     const std::uint64_t bucket = fnv1a_64(shape_id) % 100;
     return bucket < 70 ? "train" : bucket < 80 ? "val" : "test";
-}
-
-namespace {
-
-struct DigestContext {
-    EVP_MD_CTX* ctx = EVP_MD_CTX_new();
-    DigestContext() {
-        if (!ctx || EVP_DigestInit_ex(ctx, EVP_sha256(), nullptr) != 1)
-            throw Error(ErrorKind::output, "sha256: OpenSSL digest unavailable");
-    }
-    ~DigestContext() { EVP_MD_CTX_free(ctx); }
-    DigestContext(const DigestContext&) = delete;
-    DigestContext& operator=(const DigestContext&) = delete;
-    void update(const void* p, std::size_t n) { EVP_DigestUpdate(ctx, p, n); }
-    std::string hex() {
-        unsigned char md[EVP_MAX_MD_SIZE];
-        unsigned int len = 0;
-        EVP_DigestFinal_ex(ctx, md, &len);
-        static const char* digits = "0123456789abcdef";
-        std::string out;
-        for (unsigned int i = 0; i < len; ++i) {
-            out += digits[md[i] >> 4];
-            out += digits[md[i] & 15];
-        }
-        return out;
-    }
-};
-
-}  // namespace
-
-std::string sha256_hex(std::string_view bytes) {
-    DigestContext d;
-    d.update(bytes.data(), bytes.size());
-    return d.hex();
-}
-
-std::string sha256_files(const std::vector<std::string>& paths) {
-    DigestContext d;
-    std::vector<char> buf(1 << 16);
-    for (const std::string& path : paths) {
-        std::ifstream f(path, std::ios::binary);
-        if (!f) throw Error(ErrorKind::input, path + ": cannot open");
-        while (f) {
-            f.read(buf.data(), static_cast<std::streamsize>(buf.size()));
-            d.update(buf.data(), static_cast<std::size_t>(f.gcount()));
-        }
-        if (f.bad()) throw Error(ErrorKind::input, path + ": read error");
-    }
-    return d.hex();
 }
 
 std::string shard_name(std::size_t shard_index, DatasetFormat format) {
@@ -256,22 +208,6 @@ std::string slot_name(std::size_t slot) {
     return buf;
 }
 
-void fsync_path(const std::string& path) {
-    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) return;
-    ::fsync(fd);
-    ::close(fd);
-}
-
-std::string temp_path_for(const std::string& path) {
-    static std::atomic<unsigned> counter{0};
-    const fs::path target(path);
-    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    return (dir / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
-                   std::to_string(counter++)))
-        .string();
-}
-
 // ---- reading ------------------------------------------------------------------------------------
 
 class ShardReader {
@@ -404,8 +340,9 @@ void write_hdf5_shard(const std::string& path, const std::vector<ShapeRecord>& r
                       std::size_t shard_index) {
     silence_hdf5();
     for (const ShapeRecord& r : records) validate_shape_record(r);
-    const std::string tmp = temp_path_for(path);
-    try {
+    StagedFile staged(path);
+    const std::string& tmp = staged.temp_path();
+    {
         H5Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose, ErrorKind::output, path + ": plist");
         check(H5Pset_obj_track_times(fcpl, false), ErrorKind::output, path + ": plist");
         H5Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, ErrorKind::output, path + ": plist");
@@ -430,13 +367,8 @@ void write_hdf5_shard(const std::string& path, const std::vector<ShapeRecord>& r
             for (std::size_t k = 0; k < records.size(); ++k) w.shape(shapes, slot_name(k), records[k]);
         }
         check(file.close(), ErrorKind::output, path + ": cannot close " + tmp);
-        fsync_path(tmp);
-        if (::rename(tmp.c_str(), path.c_str()) != 0)
-            throw Error(ErrorKind::output, path + ": cannot rename: " + std::strerror(errno));
-    } catch (...) {
-        ::unlink(tmp.c_str());
-        throw;
     }
+    staged.commit();
 }
 
 std::size_t hdf5_shard_size(const std::string& path) { return ShardReader(path).size(); }

@@ -37,11 +37,6 @@ std::uint64_t fnv1a_64(std::string_view bytes);
 /// [70, 80) "val", [80, 100) "test".
 std::string split_for_shape_id(const std::string& shape_id);
 
-/// SHA-256 of the bytes, lower-case hex (64 characters).
-std::string sha256_hex(std::string_view bytes);
-/// SHA-256 of the concatenated contents of the files, in order. Throws Error(input).
-std::string sha256_files(const std::vector<std::string>& paths);
-
 // ---- shards -------------------------------------------------------------------------------------
 
 /// "shard-00003.h5" (hdf5) or "shard-00003" (dgl: the shard's name in the manifest).

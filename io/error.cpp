@@ -1,3 +1,4 @@
+// Error kinds, their exit codes and names, and the always-on assertion.
 #include "io/error.h"
 
 #include <cstdio>
@@ -27,6 +28,13 @@ const char* to_string(ErrorKind kind) {
         case ErrorKind::output: return "output";
     }
     return "unknown";
+}
+
+std::optional<ErrorKind> parse_error_kind(std::string_view name) {
+    for (ErrorKind k : {ErrorKind::usage, ErrorKind::input, ErrorKind::format, ErrorKind::geometry, ErrorKind::model,
+                        ErrorKind::output})
+        if (name == to_string(k)) return k;
+    return std::nullopt;
 }
 
 Error::Error(ErrorKind kind, const std::string& message) : std::runtime_error(message), kind_(kind) {}

@@ -8,6 +8,7 @@
 // Programming errors use PARTASM_ASSERT, which is always on and aborts with file:line.
 #pragma once
 
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -29,6 +30,10 @@ int exit_code(ErrorKind kind);
 
 /// Short lower-case name of a kind ("input", "geometry", ...), for logs and failure records.
 const char* to_string(ErrorKind kind);
+
+/// The kind named by to_string(kind) (failure records read back from disk); nullopt for any other
+/// text.
+std::optional<ErrorKind> parse_error_kind(std::string_view name);
 
 class Error : public std::runtime_error {
 public:

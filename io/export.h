@@ -1,4 +1,4 @@
-// Writing models: glTF 2.0 (.gltf + .bin, or .glb) and OBJ + MTL, chosen by extension.
+// Writing scenes: glTF 2.0 (.gltf + .bin, or .glb) and OBJ + MTL, chosen by extension.
 #pragma once
 
 #include <string>

@@ -1,3 +1,4 @@
+// RGBA images: blits, PNG encoding and decoding.
 #include "io/image.h"
 
 #include <algorithm>

@@ -1,5 +1,5 @@
-// Reading models: every format assimp reads (glTF/GLB, OBJ, FBX, PLY, STL, DAE, 3MF, ...),
-// or a folder of part files (one part per file, e.g. PartNet's objs/*.obj).
+// Reading scenes (3D asset files): every format assimp reads (glTF/GLB, OBJ, FBX, PLY, STL, DAE,
+// 3MF, ...), or a folder of part files (one part per file, e.g. PartNet's objs/*.obj).
 #pragma once
 
 #include <cstddef>
@@ -27,7 +27,7 @@ struct ImportOptions {
     std::size_t max_triangles_per_part = 5'000'000;
 };
 
-/// Reads a model file or a folder of part files.
+/// Reads a scene file (one 3D asset) or a folder of part files.
 ///
 /// Parts keep their names (made unique by appending "_1", "_2", ...), meshes stay in node-local
 /// coordinates with the node's global transform in Part::transform, units and up axis as in the

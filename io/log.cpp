@@ -1,3 +1,4 @@
+// Logging set-up: spdlog on stderr at the level of -v / -q.
 #include "io/log.h"
 
 #include <spdlog/sinks/stdout_color_sinks.h>

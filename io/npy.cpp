@@ -1,3 +1,4 @@
+// Reading and writing NumPy .npy arrays (format 1.0, little endian).
 #include "io/npy.h"
 
 #include <algorithm>

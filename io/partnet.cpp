@@ -1,3 +1,4 @@
+// Reading PartNet's annotation layout (result.json, objs/) into scenes.
 #include "io/partnet.h"
 
 #include <algorithm>

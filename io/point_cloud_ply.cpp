@@ -1,3 +1,4 @@
+// Writing point clouds as binary little-endian PLY.
 #include "io/point_cloud_ply.h"
 
 #include <cstring>

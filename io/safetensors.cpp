@@ -1,3 +1,4 @@
+// Reading and writing safetensors files, with every header field checked.
 #include "io/safetensors.h"
 
 #include <fmt/format.h>

@@ -1,3 +1,4 @@
+// Scene helpers: part lookup, vertex and triangle counts, material ranges, bounds.
 #include "io/scene.h"
 
 #include <Eigen/Geometry>

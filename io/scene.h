@@ -1,4 +1,4 @@
-// The scene model every stage works on: a Scene of named Parts.
+// The scene every stage works on: a Scene of named Parts.
 //
 // A Part owns one triangle mesh in its own local frame plus a 4x4 transform
 // local -> scene (world) coordinates. Units and up axis are those of the input
@@ -50,7 +50,7 @@ struct MaterialRange {
     int material = -1;  ///< index into Scene::materials, -1: none
 };
 
-/// One rigid part of a model.
+/// One rigid part of a scene.
 struct Part {
     std::string name;  ///< unique within its scene
     Mesh mesh;
@@ -71,7 +71,7 @@ enum class UpAxis { y, z, x };
 
 const char* to_string(UpAxis axis);
 
-/// A model made of parts.
+/// A 3D asset made of parts (in these docs "model" means the network).
 struct Scene {
     std::vector<Part> parts;
     std::vector<Material> materials;

@@ -1,3 +1,4 @@
+// Checks of a ShapeRecord's shapes and values, and reordering its parts.
 #include "io/shape_record.h"
 
 #include <cmath>

@@ -3,10 +3,10 @@
 //
 // Frames and units
 // - Object space: the input scene's frame (file units).
-// - Normalised object space: x_norm = (x_object - centre) / scale.
+// - Normalized object space: x_norm = (x_object - centre) / scale.
 // - Part canonical frame: each part's own frame (canonical_frame stage); a canonical point c maps
-//   to normalised object space by the part's pose: x_norm = R(q) * c + t.
-// Point clouds, translations and contact points are all in normalised units.
+//   to normalized object space by the part's pose: x_norm = R(q) * c + t.
+// Point clouds, translations and contact points are all in normalized units.
 #pragma once
 
 #include <Eigen/Core>
@@ -18,11 +18,11 @@
 namespace partasm::io {
 
 /// P x 7 float poses, one row per part: [tx, ty, tz, qw, qx, qy, qz] (DGL-Net convention):
-/// translation in normalised units and a unit quaternion, mapping the part's canonical frame to
-/// normalised object space (canonical -> assembled).
+/// translation in normalized units and a unit quaternion, mapping the part's canonical frame to
+/// normalized object space (canonical -> assembled).
 using PoseMatrix = Eigen::Matrix<float, Eigen::Dynamic, 7, Eigen::RowMajor>;
 /// (P*P) x 4 float contacts, row i*P + j: [flag, x, y, z]; flag 1 when parts i and j touch, else
-/// 0; xyz = the point of part i closest to part j, in part i's canonical frame (normalised
+/// 0; xyz = the point of part i closest to part j, in part i's canonical frame (normalized
 /// units), zero when flag is 0. The diagonal (i == j) is all zero.
 using ContactMatrix = Eigen::Matrix<float, Eigen::Dynamic, 4, Eigen::RowMajor>;
 /// n x 3 float points, row-major.
@@ -38,7 +38,7 @@ struct ShapeRecord {
     std::vector<std::string> part_names;   ///< P, unique within the shape
     std::vector<std::string> part_labels;  ///< P semantic labels ("leg"); entries may be empty
 
-    /// P clouds of n x 3 points each, part canonical frame, normalised units.
+    /// P clouds of n x 3 points each, part canonical frame, normalized units.
     std::vector<PointMatrix> points;
     /// P clouds of n x 3 unit normals (canonical frame) matching `points`, or empty when absent.
     std::vector<PointMatrix> normals;
@@ -49,7 +49,7 @@ struct ShapeRecord {
     std::vector<std::int32_t> equivalence;
     ContactMatrix contacts;  ///< (P*P) x 4, see ContactMatrix
 
-    /// Normalisation: x_norm = (x_object - centre) / scale; scale in object (file) units.
+    /// Normalization: x_norm = (x_object - centre) / scale; scale in object (file) units.
     double scale = 1.0;
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();  ///< object frame, file units
 

@@ -1,3 +1,4 @@
+// Deciding whether a reference inside a model file (buffer, image, material library) may be read.
 #include "io/uri_policy.h"
 
 #include <cctype>

@@ -13,10 +13,10 @@ packages=(
   build-essential cmake ninja-build pkg-config git ccache
   # libraries (see docs/architecture.md for which folder may use which)
   libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev
-  libassimp-dev libembree-dev libtbb-dev libnanoflann-dev  # nanoflann: k-d trees (pipeline/assembly_score.cpp)
+  libassimp-dev libembree-dev libtbb-dev libnanoflann-dev  # nanoflann: k-d trees (pipeline/assembly/score.cpp)
   libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri
-  libtorch-dev libopenblas0-pthread libgloo-dev  # libgloo-dev: headers of c10d ProcessGroupGloo (model/distributed.cpp)
-  libopenblas-dev  # cblas.h + libopenblas.so: the torch-free inference engine (model/engine.cpp)
+  libtorch-dev libopenblas0-pthread libgloo-dev  # libgloo-dev: headers of c10d ProcessGroupGloo (model/train/distributed.cpp)
+  libopenblas-dev  # cblas.h + libopenblas.so: the torch-free inference engine (model/engine/engine.cpp)
   libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libhdf5-dev libstb-dev libssl-dev
   libopenmpi-dev openmpi-bin

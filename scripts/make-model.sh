@@ -18,6 +18,7 @@
 #   INPROCESS_CONFIG  decoder stage config [assets/models/default.inprocess.json]
 #   THREADS       threads for every step [all cores]
 #   DEST          where the model files are copied [assets/models/default]
+#   LOGS          where the training logs (metrics*.jsonl) are copied [assets/training-logs/default]
 #   MAX_STEPS     stop training after this many steps [0 = the config's epochs]; the shipped
 #                 interim weights are MAX_STEPS=<step in assets/models/default/model.json>
 # Long: on 2 CPU cores training takes hours. It checkpoints every few minutes; running the same
@@ -79,6 +80,9 @@ echo "make-model: train the in-process decoder with $ip_config ${ip_resume[*]}" 
 dest="${DEST:-$root/assets/models/default}"
 mkdir -p "$dest"
 cp "$work/run-inprocess/model.json" "$work/run-inprocess/model.safetensors" "$dest/"
-cp "$work/run/metrics.jsonl" "$dest/metrics.jsonl"
-cp "$work/run-inprocess/metrics.jsonl" "$dest/metrics-inprocess.jsonl"
-echo "make-model: wrote $dest" >&2
+# The training logs are data about the model, not part of it: kept apart, not installed.
+logs="${LOGS:-$root/assets/training-logs/default}"
+mkdir -p "$logs"
+cp "$work/run/metrics.jsonl" "$logs/metrics.jsonl"
+cp "$work/run-inprocess/metrics.jsonl" "$logs/metrics-inprocess.jsonl"
+echo "make-model: wrote $dest and $logs" >&2

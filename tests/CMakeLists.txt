@@ -44,8 +44,8 @@ endfunction()
 
 partasm_test_folder(io partasm::io)
 partasm_test_folder(pipeline partasm::pipeline)
-partasm_test_folder(model partasm_model_torch)
-target_link_libraries(partasm_model_tests PRIVATE partasm::model_engine)
+partasm_test_folder(model partasm_train_torch)
+target_link_libraries(partasm_model_tests PRIVATE partasm::engine)
 partasm_test_folder(cli partasm::pipeline)
 # Golden files (tests/golden/*_test.cpp + their expected outputs; PARTASM_UPDATE_GOLDEN=1
 # regenerates them; docs/golden-tests.md).
@@ -55,3 +55,14 @@ partasm_test_folder(golden partasm::pipeline LABEL golden)
 add_test(NAME Install.FindPackageConsumer
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(Install.FindPackageConsumer PROPERTIES LABELS install TIMEOUT 600)
+
+# The include rules of docs/architecture.md, checked on the sources.
+add_test(NAME Layering.IncludesFlowOneWay
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_includes.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(Layering.IncludesFlowOneWay PROPERTIES LABELS unit)
+
+# No empty or relative RPATH/RUNPATH entry in the built executables (the loader would search the
+# working directory: a library planted in a data set's folder would run inside partasm).
+add_test(NAME Security.NoRpathSearchesTheWorkingDirectory
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/security/check_rpath.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(Security.NoRpathSearchesTheWorkingDirectory PROPERTIES LABELS unit)

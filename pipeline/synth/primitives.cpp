@@ -1,3 +1,4 @@
+// Closed, outward-oriented triangle-mesh primitives for the furniture generator.
 #include "pipeline/synth/primitives.h"
 
 #include <Eigen/Geometry>
@@ -280,17 +281,6 @@ std::vector<Vec3> round_corners(const std::vector<Vec3>& path, double radius, in
     }
     out.push_back(path.back());
     return out;
-}
-
-double signed_volume(const io::Mesh& mesh) {
-    double vol = 0.0;
-    for (Eigen::Index i = 0; i < mesh.triangles.rows(); ++i) {
-        const Vec3 a = mesh.positions.row(mesh.triangles(i, 0)).cast<double>().transpose();
-        const Vec3 b = mesh.positions.row(mesh.triangles(i, 1)).cast<double>().transpose();
-        const Vec3 c = mesh.positions.row(mesh.triangles(i, 2)).cast<double>().transpose();
-        vol += a.dot(b.cross(c));
-    }
-    return vol / 6.0;
 }
 
 }  // namespace partasm::pipeline::synth

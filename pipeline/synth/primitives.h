@@ -75,7 +75,4 @@ io::Mesh make_swept_tube(const std::vector<Vec3>& path, const Vec3& plane_normal
 /// (`steps` segments), clamped to half of the adjacent segment lengths.
 std::vector<Vec3> round_corners(const std::vector<Vec3>& path, double radius, int steps);
 
-/// Signed volume of a closed mesh (m^3); positive when outward oriented.
-double signed_volume(const io::Mesh& mesh);
-
 }  // namespace partasm::pipeline::synth

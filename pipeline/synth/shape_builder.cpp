@@ -1,3 +1,4 @@
+// The generator's random draws, part placement and shape assembly.
 #include "pipeline/synth/shape_builder.h"
 
 #include <algorithm>
@@ -7,19 +8,6 @@
 #include "pipeline/synth/validate.h"
 
 namespace partasm::pipeline::synth {
-
-std::uint64_t Rng::next() {
-    // splitmix64 (Steele, Lea, Flood 2014).
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-}
-
-double Rng::uniform(double lo, double hi) {
-    const double u = static_cast<double>(next() >> 11) * 0x1.0p-53;
-    return lo + (hi - lo) * u;
-}
 
 int Rng::integer(int lo, int hi) {
     if (hi <= lo) return lo;

@@ -8,31 +8,27 @@
 #include <string>
 #include <vector>
 
+#include "pipeline/random.h"
 #include "pipeline/synth/primitives.h"
 #include "pipeline/synth/synth.h"
 
 namespace partasm::pipeline::synth {
 
-/// splitmix64-based generator. Its outputs are defined by this code alone (no
-/// std::uniform_*_distribution, whose results differ between standard libraries).
-class Rng {
+/// The synth generator: pipeline::Random's SplitMix64 stream with the draws furniture needs. Its
+/// outputs are defined by this code alone (no std::uniform_*_distribution, whose results differ
+/// between standard libraries).
+class Rng : public Random {
 public:
-    explicit Rng(std::uint64_t seed) : state_(seed) {}
-    std::uint64_t next();
-    /// Uniform in [lo, hi).
-    double uniform(double lo, double hi);
+    explicit Rng(std::uint64_t seed) : Random(seed) {}
     /// Uniform integer in [lo, hi] (inclusive).
     int integer(int lo, int hi);
     bool chance(double p) { return uniform(0.0, 1.0) < p; }
-    /// Index drawn with the given (unnormalised) weights.
+    /// Index drawn with the given (unnormalized) weights.
     int weighted(const std::vector<double>& weights);
     template <class T>
     const T& pick(const std::vector<T>& values) {
         return values[static_cast<std::size_t>(integer(0, static_cast<int>(values.size()) - 1))];
     }
-
-private:
-    std::uint64_t state_;
 };
 
 std::uint64_t mix_seed(std::uint64_t a, std::uint64_t b);

@@ -1,3 +1,4 @@
+// `partasm synth`: seeded shapes of every category, validated and written with their truth.
 #include "pipeline/synth/synth.h"
 
 #include <spdlog/spdlog.h>

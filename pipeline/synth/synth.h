@@ -65,7 +65,7 @@ struct SynthShape {
 };
 
 /// Relative extent difference below which the generator treats two parts as equivalent
-/// (stricter than the geometry stage's 0.1, pipeline/equivalence.h, to leave a margin).
+/// (stricter than the geometry stage's 0.1, pipeline/geometry/equivalence.h, to leave a margin).
 inline constexpr double kGeneratorEquivalenceThreshold = 0.12;
 
 /// Generates shape `index` of category `category` for data-set seed `seed`. Draws whose part

@@ -1,3 +1,4 @@
+// Geometric checks of generated shapes: closed parts, contacts, no interpenetration.
 #include "pipeline/synth/validate.h"
 
 #include <Eigen/Eigenvalues>

@@ -1,7 +1,7 @@
 // Geometric checks of generated shapes (pipeline/synth): closed and consistently oriented
 // parts, declared contacts that really touch, no interpenetration beyond a tolerance, and copy
 // groups that agree with an extent-based equivalence relation like the geometry stage's
-// (pipeline/equivalence.h: canonical bounding-box extents within 10%).
+// (pipeline/geometry/equivalence.h: canonical bounding-box extents within 10%).
 //
 // Used by the generator itself (shapes whose non-copy parts would be geometrically equivalent
 // are re-drawn) and by tests/pipeline/synth_test.cpp.
@@ -18,7 +18,7 @@ namespace partasm::pipeline::synth {
 
 /// Bounding-box extents of a mesh along its area-weighted principal axes (PCA of the
 /// triangles' surface), sorted in decreasing order; mesh units. A cheap stand-in for the
-/// geometry stage's canonical extents (pipeline/canonical_frame.h); for exact copies it gives
+/// geometry stage's canonical extents (pipeline/geometry/canonical_frame.h); for exact copies it gives
 /// identical results, as that does.
 Eigen::Vector3d principal_extents(const io::Mesh& mesh);
 

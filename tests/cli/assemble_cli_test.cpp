@@ -7,8 +7,8 @@
 #include "io/assembly_report.h"
 #include "io/export.h"
 #include "io/import.h"
-#include "pipeline/model_diff.h"
-#include "pipeline/scramble.h"
+#include "pipeline/report/scene_diff.h"
+#include "pipeline/geometry/scramble.h"
 #include "tests/support/fixtures.h"
 #include "tests/support/test_support.h"
 

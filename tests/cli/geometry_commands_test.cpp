@@ -114,7 +114,7 @@ TEST_F(GeometryCommands, NormalizeReportsFramesClassesAndContacts) {
     for (const auto& p : j["parts"]) classes.push_back(p["equivalence_class"].get<int>());
     EXPECT_EQ(classes, (std::vector<int>{0, 1, 1, 1, 1, 0}));
     EXPECT_EQ(j["contacts"].size(), 10u);  // seat with 4 legs and the back, both ways
-    // The exported parts keep the assembly, in normalised units, with canonical meshes.
+    // The exported parts keep the assembly, in normalized units, with canonical meshes.
     const io::Scene original = io::import_scene(input_);
     const io::Scene normalized = io::import_scene(out);
     ASSERT_EQ(normalized.parts.size(), 6u);

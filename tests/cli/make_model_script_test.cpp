@@ -33,7 +33,8 @@ TEST(MakeModelScript, RunsEveryStageLegByLegAndResumesAsANoOp) {
     const std::string cmd = "SYNTH_COUNT=3 THREADS=1 STAGE1_EPOCHS='1 2' CONFIG=" +
                             test::shell_quote((dir / "stage1.json").string()) +
                             " INPROCESS_CONFIG=" + test::shell_quote((dir / "stage2.json").string()) +
-                            " DEST=" + test::shell_quote((dir / "dest").string()) + " bash " +
+                            " DEST=" + test::shell_quote((dir / "dest").string()) +
+                            " LOGS=" + test::shell_quote((dir / "logs").string()) + " bash " +
                             test::shell_quote(std::string(PARTASM_SOURCE_DIR) + "/scripts/make-model.sh") + " " +
                             test::shell_quote(build.string()) + " " + test::shell_quote((dir / "work").string());
     const test::RunResult r = test::run_shell(cmd, 600);
@@ -57,8 +58,8 @@ TEST(MakeModelScript, RunsEveryStageLegByLegAndResumesAsANoOp) {
     EXPECT_EQ(m1["training"]["options"]["epochs"], 2);
 
     // Stage 2 and the copy: the in-process model, with both logs beside it.
-    for (const char* f : {"model.json", "model.safetensors", "metrics.jsonl", "metrics-inprocess.jsonl"})
-        EXPECT_TRUE(fs::exists(dir / "dest" / f)) << f;
+    for (const char* f : {"model.json", "model.safetensors"}) EXPECT_TRUE(fs::exists(dir / "dest" / f)) << f;
+    for (const char* f : {"metrics.jsonl", "metrics-inprocess.jsonl"}) EXPECT_TRUE(fs::exists(dir / "logs" / f)) << f;
     const nlohmann::json m2 = nlohmann::json::parse(test::read_text(dir / "dest" / "model.json"));
     EXPECT_EQ(m2["stage"], "inprocess");
     EXPECT_EQ(m2["architecture"]["part_order"], "size");
@@ -68,7 +69,7 @@ TEST(MakeModelScript, RunsEveryStageLegByLegAndResumesAsANoOp) {
     ASSERT_EQ(again.exit_code, 0) << again.err;
     EXPECT_EQ(read_jsonl(dir / "work" / "run" / "metrics.jsonl").size(), log.size());
     const auto ip = read_jsonl(dir / "work" / "run-inprocess" / "metrics.jsonl");
-    EXPECT_EQ(read_jsonl(dir / "dest" / "metrics-inprocess.jsonl").size(), ip.size());
+    EXPECT_EQ(read_jsonl(dir / "logs" / "metrics-inprocess.jsonl").size(), ip.size());
 }
 
 }  // namespace

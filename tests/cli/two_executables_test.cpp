@@ -5,7 +5,7 @@
 
 #include "io/assembly_report.h"
 #include "io/export.h"
-#include "pipeline/scramble.h"
+#include "pipeline/geometry/scramble.h"
 #include "tests/support/fixtures.h"
 #include "tests/support/test_support.h"
 

@@ -9,7 +9,7 @@
 
 #include "io/error.h"
 #include "io/safetensors.h"
-#include "model/model_config.h"
+#include "model/engine/model_config.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     const std::string_view bytes(reinterpret_cast<const char*>(data), size);

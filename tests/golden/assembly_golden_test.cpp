@@ -13,8 +13,8 @@
 #include "io/assembly_report.h"
 #include "io/export.h"
 #include "io/image.h"
-#include "pipeline/image_diff.h"
-#include "pipeline/scramble.h"
+#include "pipeline/render/image_diff.h"
+#include "pipeline/geometry/scramble.h"
 #include "tests/support/fixtures.h"
 #include "tests/support/test_support.h"
 

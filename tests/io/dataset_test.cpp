@@ -7,6 +7,7 @@
 
 #include "io/error.h"
 #include "io/npy.h"
+#include "io/sha256.h"
 #include "tests/support/test_support.h"
 
 namespace partasm::io {

@@ -8,8 +8,9 @@
 #include <vector>
 
 #include "io/dataset.h"
+#include "io/sha256.h"
 #include "io/shape_record.h"
-#include "model/train.h"
+#include "model/train/train.h"
 
 namespace partasm::test {
 

@@ -3,7 +3,8 @@
 
 #include <filesystem>
 
-#include "model/nn.h"
+#include "model/train/network_file.h"
+#include "model/train/networks.h"
 
 namespace partasm::test {
 

@@ -52,38 +52,22 @@ io::Scene make_chair_scene() {
     io::Scene s;
     s.format = "test";
     s.unit_scale = 1.0;
-    io::Material wood;
-    wood.name = "wood";
-    wood.base_color = {0.6f, 0.4f, 0.2f, 1.0f};
-    io::Material fabric;
-    fabric.name = "fabric";
-    fabric.base_color = {0.2f, 0.3f, 0.8f, 1.0f};
-    s.materials = {wood, fabric};
-    const io::Mesh leg = make_box({0.04f, 0.45f, 0.04f});
-    const double lx[4] = {-0.2, 0.2, -0.2, 0.2}, lz[4] = {-0.2, -0.2, 0.2, 0.2};
-    for (int i = 0; i < 4; ++i) {
+    s.materials = {io::Material{.name = "wood", .base_color = {0.6f, 0.4f, 0.2f, 1.0f}},
+                   io::Material{.name = "fabric", .base_color = {0.2f, 0.3f, 0.8f, 1.0f}}};
+    auto add = [&s](std::string name, std::string label, io::Mesh mesh, const Eigen::Vector3d& at, int material) {
         io::Part p;
-        p.name = "leg_" + std::to_string(i);
-        p.label = "leg";
-        p.mesh = leg;
-        p.transform = make_transform({0, 1, 0}, 0.0, {lx[i], 0.225, lz[i]});
-        p.set_material(0);
-        s.parts.push_back(p);
-    }
-    io::Part seat;
-    seat.name = "seat";
-    seat.label = "seat";
-    seat.mesh = make_box({0.44f, 0.05f, 0.44f});
-    seat.transform = make_transform({0, 1, 0}, 0.0, {0, 0.475, 0});
-    seat.set_material(1);
-    s.parts.push_back(seat);
-    io::Part back;
-    back.name = "back";
-    back.label = "back";
-    back.mesh = make_box({0.44f, 0.45f, 0.04f});
-    back.transform = make_transform({0, 1, 0}, 0.0, {0, 0.725, -0.2});
-    back.set_material(1);
-    s.parts.push_back(back);
+        p.name = std::move(name);
+        p.label = std::move(label);
+        p.mesh = std::move(mesh);
+        p.transform = make_transform({0, 1, 0}, 0.0, at);
+        p.set_material(material);
+        s.parts.push_back(std::move(p));
+    };
+    const double lx[4] = {-0.2, 0.2, -0.2, 0.2}, lz[4] = {-0.2, -0.2, 0.2, 0.2};
+    for (int i = 0; i < 4; ++i)
+        add("leg_" + std::to_string(i), "leg", make_box({0.04f, 0.45f, 0.04f}), {lx[i], 0.225, lz[i]}, 0);
+    add("seat", "seat", make_box({0.44f, 0.05f, 0.44f}), {0, 0.475, 0}, 1);
+    add("back", "back", make_box({0.44f, 0.45f, 0.04f}), {0, 0.725, -0.2}, 1);
     return s;
 }
 

@@ -1,0 +1,50 @@
+// Command-line options shared by the batch commands (preprocess, batch assemble): shard
+// selection, shard size, resume and the progress display (pipeline/batch/batch_driver.h).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <cstddef>
+#include <string>
+
+#include "pipeline/batch/batch_driver.h"
+
+namespace partasm::cli {
+
+struct BatchFlags {
+    std::string shard = "0/1";
+    std::size_t shard_size = pipeline::BatchOptions{}.shard_size;
+    bool resume = false;
+    std::string progress = "auto";
+
+    /// The parsed --progress; -q turns "auto" into none.
+    pipeline::ProgressMode progress_mode(bool quiet) const {
+        if (quiet && progress == "auto") return pipeline::ProgressMode::none;
+        return pipeline::parse_progress_mode(progress);
+    }
+    /// Writes the flags into the batch driver's options (threads are the caller's).
+    void apply(pipeline::BatchOptions& o, bool quiet) const {
+        o.shard_size = shard_size;
+        o.selection = pipeline::parse_shard_selection(shard);
+        o.resume = resume;
+        o.progress = progress_mode(quiet);
+    }
+};
+
+/// Declares --resume, --shard, --shard-size and --progress on app. `prefix` starts each help
+/// text ("Batch: " where the command also has a single-input mode); `items` names what a shard
+/// holds ("kits", "Shapes").
+inline void add_batch_flags(CLI::App& app, BatchFlags& flags, const std::string& prefix, const std::string& items) {
+    app.add_flag("--resume", flags.resume, prefix + (prefix.empty() ? "Keep" : "keep") +
+                                               " finished shards of an earlier run, do the rest");
+    app.add_option("--shard", flags.shard,
+                   prefix + (prefix.empty() ? "Only" : "only") + " shards k with k % n == i (job arrays), as i/n")
+        ->capture_default_str();
+    app.add_option("--shard-size", flags.shard_size, prefix + items + " per shard")
+        ->capture_default_str()
+        ->check(CLI::PositiveNumber);
+    app.add_option("--progress", flags.progress, prefix + "auto (bar on a TTY, lines otherwise), bar, lines, none")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
+}
+
+}  // namespace partasm::cli

@@ -1,0 +1,96 @@
+// read_model_file (model/engine/model_file.h): the torch-free half of loading a model file.
+#include <fmt/format.h>
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "io/atomic_file.h"
+#include "io/dataset.h"
+#include "io/error.h"
+#include "io/sha256.h"
+#include "model/engine/model_file.h"
+
+namespace partasm::model {
+namespace fs = std::filesystem;
+
+namespace {
+
+// The weights file mapped read-only with its pages populated in one go: no copy into a fresh
+// buffer (page faults are what reading a 3 MB file costs on a VM: 11 ms against about 1 ms).
+// Anything unusual (not a regular file, empty, mmap refused) reads it with io::read_file, which
+// also gives the usual errors.
+class WeightsBytes {
+public:
+    explicit WeightsBytes(const std::string& path) {
+        const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+        struct stat st {};
+        if (fd >= 0 && ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+            void* p = ::mmap(nullptr, static_cast<std::size_t>(st.st_size), PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+            if (p != MAP_FAILED) {
+                map_ = p;
+                size_ = static_cast<std::size_t>(st.st_size);
+            }
+        }
+        if (fd >= 0) ::close(fd);
+        if (!map_) copy_ = io::read_file(path);
+    }
+    ~WeightsBytes() {
+        if (map_) ::munmap(map_, size_);
+    }
+    WeightsBytes(const WeightsBytes&) = delete;
+    WeightsBytes& operator=(const WeightsBytes&) = delete;
+    std::string_view view() const { return map_ ? std::string_view(static_cast<const char*>(map_), size_) : copy_; }
+
+private:
+    void* map_ = nullptr;
+    std::size_t size_ = 0;
+    std::string copy_;
+};
+
+}  // namespace
+
+ModelFileContents read_model_file(const std::string& path) {
+    fs::path json_path = path;
+    if (fs::is_directory(json_path)) json_path /= "model.json";
+    const std::string what = json_path.string();
+    const std::string text = io::read_file(what);
+    ModelFileContents out;
+    out.json_path = what;
+    out.info = nlohmann::json::parse(text, nullptr, false);
+    if (out.info.is_discarded() || !out.info.is_object())
+        throw Error(ErrorKind::model, fmt::format("{}: not a JSON object", what));
+    if (out.info.value("format", "") != "partasm-model")
+        throw Error(ErrorKind::model, fmt::format("{}: not a partasm model file (format tag)", what));
+    if (out.info.value("format_version", 0) != 1)
+        throw Error(ErrorKind::model, fmt::format("{}: format_version {} is not supported (expected {})", what,
+                                                  out.info.value("format_version", 0), 1));
+    if (!out.info.contains("architecture")) throw Error(ErrorKind::model, fmt::format("{}: no architecture", what));
+    try {
+        out.config = model_config_from_json(out.info["architecture"]);
+    } catch (const Error& e) {
+        throw Error(ErrorKind::model, fmt::format("{}: {}", what, e.what()));
+    }
+    const std::string weights_name = out.info.value("weights", "model.safetensors");
+    if (weights_name.find('/') != std::string::npos || weights_name.find('\\') != std::string::npos)
+        throw Error(ErrorKind::model, fmt::format("{}: weights '{}' must be a file next to it", what, weights_name));
+    out.weights_path = (json_path.parent_path() / weights_name).string();
+    const WeightsBytes file(out.weights_path);
+    const std::string_view bytes = file.view();
+    const std::string sha = out.info.value("weights_sha256", "");
+    if (!sha.empty() && sha != io::sha256_hex(bytes))
+        throw Error(ErrorKind::model,
+                    fmt::format("{}: SHA-256 does not match model.json (corrupt or replaced)", out.weights_path));
+    try {
+        out.tensors = io::decode_safetensors(bytes, out.weights_path);
+    } catch (const Error& e) {
+        throw Error(ErrorKind::model, e.what());
+    }
+    out.inprocess = out.info.value("stage", "assembly") == "inprocess";
+    return out;
+}
+
+}  // namespace partasm::model

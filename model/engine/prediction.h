@@ -1,0 +1,46 @@
+// What inference takes and gives, shared by the libtorch model (model/train/assembly_model.h) and the
+// torch-free engine (model/engine/engine.h). No torch types.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "io/shape_record.h"
+
+namespace partasm::model {
+
+struct PredictOptions {
+    int samples = 1;             ///< noise samples per shape (the reference evaluates 10)
+    std::uint64_t seed = 0;      ///< noise seed; sample s of the shape at position i in the call
+                                 ///< gets the same noise whatever batch_size is
+    int batch_size = 16;         ///< shapes per forward pass (memory vs speed only)
+    /// Sample 0 gets zero noise: the deterministic single-sample prediction (paper Fig. 8 "zero
+    /// noise"); samples 1.. keep their noise.
+    bool zero_noise_first = false;
+    std::string device = "cpu";  ///< "cpu", "cuda" or "auto"
+};
+
+/// The network's poses for one shape: poses[sample][layer] is P x 7 ([tx, ty, tz, qw, qx, qy,
+/// qz], part canonical frame -> normalized object space), rows in the record's part order. The
+/// last layer is the final prediction (REFERENCE.md: only it is evaluated).
+struct ShapePrediction {
+    std::vector<std::vector<io::PoseMatrix>> poses;
+    const io::PoseMatrix& final_poses(std::size_t sample) const { return poses.at(sample).back(); }
+};
+
+/// The Min-of-N noise of the shape at position `index` of a predict call: samples x max_parts x
+/// noise_dim floats, row-major, standard normal from partasm's own seeded stream
+/// (pipeline/random.h), so that the libtorch model and the engine draw the same noise for a seed
+/// and a shape's noise does not depend on the batch it is grouped with. With zero_first, sample 0
+/// is all zeros.
+std::vector<float> shape_noise(std::uint64_t seed, std::size_t index, int samples, int max_parts, int noise_dim,
+                               bool zero_first);
+
+/// The placed-masks of an in-process call: one per shape, one entry per part, and at least one
+/// placed part (with none the decoder would attend to an empty memory). Throws Error(usage)
+/// naming the shape.
+void check_placed_masks(const std::vector<const io::ShapeRecord*>& shapes,
+                        const std::vector<std::vector<bool>>& placed);
+
+}  // namespace partasm::model

@@ -1,0 +1,42 @@
+// One pose provider for both Predictor implementations: a kit's candidates from predict or predict_inprocess.
+#include "model/engine/predictor_pose_provider.h"
+
+#include "pipeline/assembly/kit.h"
+
+namespace partasm::model {
+
+PredictorPoseProvider::PredictorPoseProvider(std::shared_ptr<const Predictor> predictor, std::string name,
+                                             PredictOptions base, bool serialise)
+    : predictor_(std::move(predictor)),
+      name_(std::move(name)),
+      base_(std::move(base)),
+      mutex_(serialise ? std::make_unique<std::mutex>() : nullptr) {}
+
+std::size_t PredictorPoseProvider::max_parts() const { return std::size_t(predictor_->config().max_parts); }
+
+int PredictorPoseProvider::points() const { return predictor_->config().points; }
+
+bool PredictorPoseProvider::supports_fixed() const { return predictor_->has_inprocess_decoder(); }
+
+std::vector<io::PoseMatrix> PredictorPoseProvider::predict(const pipeline::PreparedKit& kit,
+                                                           const pipeline::PoseRequest& request) {
+    PredictOptions o = base_;
+    o.samples = request.samples;
+    o.seed = request.seed;
+    o.zero_noise_first = request.zero_noise_first;
+    o.batch_size = 1;
+    const std::vector<const io::ShapeRecord*> shapes{&kit.record};
+    std::unique_lock<std::mutex> lock;
+    if (mutex_) lock = std::unique_lock<std::mutex>(*mutex_);
+    if (!request.fixed.empty()) {
+        std::vector<bool> placed(kit.part_count(), false);
+        for (int i : request.fixed) placed.at(std::size_t(i)) = true;
+        return predictor_->predict_inprocess(shapes, {placed}, o).at(0);
+    }
+    const std::vector<ShapePrediction> p = predictor_->predict(shapes, o);
+    std::vector<io::PoseMatrix> out;
+    for (std::size_t s = 0; s < p.at(0).poses.size(); ++s) out.push_back(p[0].final_poses(s));
+    return out;
+}
+
+}  // namespace partasm::model

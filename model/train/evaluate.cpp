@@ -1,0 +1,436 @@
+// `partasm eval`: metrics of a model on a data split, selection rules, in-process assembly.
+#include "model/train/evaluate.h"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <sstream>
+#include <map>
+#include <numeric>
+#include <random>
+#include <nlohmann/json.hpp>
+
+#include "io/atomic_file.h"
+#include "io/dataset.h"
+#include "io/error.h"
+#include "io/image.h"
+#include "model/train/assembly_model.h"
+#include "model/train/chamfer.h"
+#include "pipeline/assembly/kit.h"
+#include "pipeline/assembly/score.h"
+
+namespace partasm::model {
+
+// Slots per shape in the reference evaluation (REFERENCE.md: every shape padded to 20 parts).
+constexpr int kReferenceSlots = 20;
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Sums of one table row.
+struct Agg {
+    MetricTotals totals;
+    double dgl_sum = 0.0;
+    void add(const ShapeScore& s, double dgl) {
+        totals.add(s);
+        dgl_sum += dgl;
+    }
+};
+
+using AggByCategory = std::map<std::string, Agg>;  // "" = all shapes
+
+void add(AggByCategory& a, const std::string& category, const ShapeScore& s, double dgl) {
+    a[""].add(s, dgl);
+    a[category.empty() ? "(none)" : category].add(s, dgl);
+}
+
+pipeline::MetricRow make_row(const std::string& name, const Agg& a) {
+    pipeline::MetricRow r;
+    r.name = name;
+    r.shapes = a.totals.shapes;
+    r.parts = a.totals.parts;
+    r.contacts = a.totals.contacts;
+    r.scd = a.totals.mean_scd();
+    r.scd_dgl = a.totals.shapes ? a.dgl_sum / double(a.totals.shapes) : 0.0;
+    r.pa = a.totals.pooled_pa();
+    r.pa_per_shape = a.totals.per_shape_pa();
+    r.ca = a.totals.ca();
+    return r;
+}
+
+pipeline::MetricTable make_table(const std::string& title, const std::string& note, const AggByCategory& a) {
+    pipeline::MetricTable t{title, note, {}};
+    for (const auto& [cat, agg] : a)
+        if (!cat.empty()) t.rows.push_back(make_row(cat, agg));
+    if (a.count("")) t.rows.push_back(make_row("all", a.at("")));
+    return t;
+}
+
+// Squared distances of each row of a (N x 3) to its nearest row of b (M x 3), summed.
+double nearest_sum(const torch::Tensor& a, const torch::Tensor& b) {
+    const torch::Tensor idx = nearest_indices(a.unsqueeze(0), b.unsqueeze(0), {}).squeeze(0);
+    return (a - b.index_select(0, idx)).square().sum(-1).sum().item<double>();
+}
+
+torch::Tensor to_tensor(const io::PointMatrix& m) {
+    return torch::from_blob(const_cast<float*>(m.data()), {m.rows(), 3}, torch::kFloat32).clone();
+}
+
+struct PaDelta {
+    double mean = 0, low = 0, high = 0;  // pooled PA difference, 0..1, and its 95 % interval
+};
+
+// Pooled PA difference of a rule against the zero-noise sample, and a 95 % percentile interval
+// from a paired bootstrap over shapes (fixed seed: the report is deterministic).
+PaDelta bootstrap_pa_delta(const std::vector<std::pair<int, int>>& gain) {
+    PaDelta d;
+    if (gain.empty()) return d;
+    const auto pooled = [&](const std::vector<std::size_t>* idx) {
+        long long g = 0, p = 0;
+        for (std::size_t k = 0; k < gain.size(); ++k) {
+            const auto& e = gain[idx ? (*idx)[k] : k];
+            g += e.first;
+            p += e.second;
+        }
+        return p ? double(g) / double(p) : 0.0;
+    };
+    d.mean = pooled(nullptr);
+    std::mt19937_64 rng(1);
+    std::uniform_int_distribution<std::size_t> pick(0, gain.size() - 1);
+    std::vector<double> boots;
+    std::vector<std::size_t> idx(gain.size());
+    for (int b = 0; b < 2000; ++b) {
+        for (std::size_t& i : idx) i = pick(rng);
+        boots.push_back(pooled(&idx));
+    }
+    std::sort(boots.begin(), boots.end());
+    d.low = boots[50];
+    d.high = boots[1949];
+    return d;
+}
+
+struct ShapeOutcome {
+    std::size_t index = 0;  // into the evaluated records
+    int sample = 0;         // chosen by SCD
+    ShapeScore score;
+    io::PoseMatrix poses;
+};
+
+struct ModelResults {
+    std::string stage;
+    AggByCategory best_per_metric, by_scd, zero_noise, inprocess;
+    // Per selection rule (pipeline/assembly/score.h): the kept candidate's metrics, and per shape
+    // (kept candidate's correct parts - zero-noise candidate's, parts) for the paired bootstrap.
+    std::map<pipeline::SelectionRule, AggByCategory> by_rule;
+    std::map<pipeline::SelectionRule, std::vector<std::pair<int, int>>> rule_gain;
+    std::map<pipeline::SelectionRule, int> rule_changed;
+    std::vector<ShapeOutcome> outcomes;
+    int inprocess_skipped = 0;  // one-part shapes, left out of the in-process table
+};
+
+ModelResults evaluate_model(const AssemblyModel& model, const std::vector<io::ShapeRecord>& records,
+                            const EvalOptions& o, bool with_inprocess, std::ostream* candidates) {
+    ModelResults res;
+    res.stage = model.stage();
+    // The reference pads every shape to 20 slots, whatever the model's max_parts.
+    constexpr int max_parts = kReferenceSlots;
+    const int n = model.config().points;
+    PredictOptions po;
+    po.samples = o.samples;
+    po.seed = o.seed;
+    po.zero_noise_first = true;
+    po.batch_size = o.batch_size;
+    po.device = o.device;
+    MetricOptions mo = o.metrics;
+    if (mo.points == 0) mo.points = n;
+    constexpr std::size_t kChunk = 64;
+    for (std::size_t c0 = 0; c0 < records.size(); c0 += kChunk) {
+        const std::size_t c1 = std::min(records.size(), c0 + kChunk);
+        std::vector<const io::ShapeRecord*> ptrs;
+        for (std::size_t i = c0; i < c1; ++i) ptrs.push_back(&records[i]);
+        const std::vector<ShapePrediction> pred = model.predict(ptrs, po);
+        const std::size_t b_count = ptrs.size();
+        std::vector<std::vector<ShapeScore>> scores(std::size_t(o.samples));
+        std::vector<std::vector<double>> dgl(std::size_t(o.samples), std::vector<double>(b_count));
+        for (int s = 0; s < o.samples; ++s) {
+            std::vector<io::PoseMatrix> ps;
+            for (std::size_t b = 0; b < b_count; ++b) ps.push_back(pred[b].final_poses(std::size_t(s)));
+            scores[std::size_t(s)] = score_shapes(ptrs, ps, mo);
+            for (std::size_t b = 0; b < b_count; ++b)
+                dgl[std::size_t(s)][b] = dgl_shape_chamfer(posed_points(*ptrs[b], ps[b], n),
+                                                           posed_points(*ptrs[b], ptrs[b]->poses, n), max_parts, n);
+        }
+        for (std::size_t b = 0; b < b_count; ++b) {
+            const std::string& cat = ptrs[b]->category;
+            // The reference picks the best sample separately per metric.
+            ShapeScore best = scores[0][b];
+            double best_dgl = dgl[0][b];
+            int by_scd = 0;
+            for (int s = 1; s < o.samples; ++s) {
+                const ShapeScore& sc = scores[std::size_t(s)][b];
+                best.scd = std::min(best.scd, sc.scd);
+                best.parts_correct = std::max(best.parts_correct, sc.parts_correct);
+                best.contacts_correct = std::max(best.contacts_correct, sc.contacts_correct);
+                best_dgl = std::min(best_dgl, dgl[std::size_t(s)][b]);
+                if (sc.scd < scores[std::size_t(by_scd)][b].scd) by_scd = s;
+            }
+            add(res.best_per_metric, cat, best, best_dgl);
+            add(res.by_scd, cat, scores[std::size_t(by_scd)][b], dgl[std::size_t(by_scd)][b]);
+            add(res.zero_noise, cat, scores[0][b], dgl[0][b]);
+            // What `assemble --samples K` keeps: the candidate chosen without ground truth
+            // (pipeline/assembly/score.h), scored against the truth. Needs the records' normals.
+            if (ptrs[b]->normals.size() == ptrs[b]->part_count()) {
+                pipeline::PreparedKit kit;
+                kit.record = *ptrs[b];
+                std::vector<io::PoseMatrix> poses;
+                for (int s = 0; s < o.samples; ++s) poses.push_back(pred[b].final_poses(std::size_t(s)));
+                const std::vector<pipeline::AssemblyScore> cand = pipeline::score_candidates(kit, poses);
+                if (candidates) {
+                    nlohmann::json line = {{"shape_id", ptrs[b]->shape_id}, {"category", cat},
+                                           {"parts", ptrs[b]->part_count()}, {"samples", nlohmann::json::array()}};
+                    for (int s = 0; s < o.samples; ++s) {
+                        const ShapeScore& sc = scores[std::size_t(s)][b];
+                        const pipeline::AssemblyScore& a = cand[std::size_t(s)];
+                        line["samples"].push_back({{"scd", sc.scd},
+                                                   {"parts_correct", sc.parts_correct},
+                                                   {"contacts", sc.contacts},
+                                                   {"contacts_correct", sc.contacts_correct},
+                                                   {"penetrating_pairs", a.penetrating_pairs},
+                                                   {"contact_pairs", a.contact_pairs},
+                                                   {"components", a.components},
+                                                   {"inside_fraction", a.inside_fraction},
+                                                   {"agreement", a.agreement},
+                                                   {"asymmetry", a.asymmetry}});
+                    }
+                    *candidates << line.dump() << '\n';
+                }
+                for (const pipeline::SelectionRule rule : pipeline::all_selection_rules()) {
+                    const std::size_t chosen = std::size_t(pipeline::select_assembly(cand, rule));
+                    add(res.by_rule[rule], cat, scores[chosen][b], dgl[chosen][b]);
+                    res.rule_gain[rule].emplace_back(scores[chosen][b].parts_correct - scores[0][b].parts_correct,
+                                                     scores[0][b].parts);
+                    res.rule_changed[rule] += chosen != 0;
+                }
+            }
+            res.outcomes.push_back({c0 + b, by_scd, scores[std::size_t(by_scd)][b],
+                                    pred[b].final_poses(std::size_t(by_scd))});
+        }
+    }
+    if (with_inprocess && res.stage == "inprocess") {
+        // Paper Eq. 12: each part removed in turn and placed by the decoder among the others'
+        // true poses; the metrics of that one part, averaged over the parts of the shape.
+        PredictOptions ip = po;
+        ip.samples = 1;
+        for (const io::ShapeRecord& r : records) {
+            const std::size_t p = r.part_count();
+            // A one-part shape has nothing to place its part among: no in-process metric.
+            if (p < 2) {
+                ++res.inprocess_skipped;
+                continue;
+            }
+            std::vector<const io::ShapeRecord*> copies(p, &r);
+            std::vector<std::vector<bool>> placed(p, std::vector<bool>(p, true));
+            for (std::size_t i = 0; i < p; ++i) placed[i][i] = false;
+            const auto pred = model.predict_inprocess(copies, placed, ip);
+            std::vector<io::PoseMatrix> ps;
+            for (const auto& s : pred) ps.push_back(s.at(0));
+            const std::vector<ShapeScore> sc = score_shapes(copies, ps, mo);
+            ShapeScore agg;
+            double scd = 0, dgl_sum = 0;
+            for (std::size_t i = 0; i < p; ++i) {
+                int pairs_without_i = 0, pairs_with_i = 0;
+                for (std::size_t a = 0; a < p; ++a)
+                    for (std::size_t b = 0; b < p; ++b)
+                        if (a != b && r.contacts(r.contact_row(a, b), 0) > 0.5f)
+                            ++((a == i || b == i) ? pairs_with_i : pairs_without_i);
+                // The other parts sit at their true poses: they are correct, as are their contacts.
+                agg.parts_correct += std::max(0, sc[i].parts_correct - int(p - 1));
+                agg.contacts_correct += std::max(0, sc[i].contacts_correct - pairs_without_i);
+                agg.contacts += pairs_with_i;
+                scd += sc[i].scd;
+                dgl_sum += dgl_shape_chamfer(posed_points(r, ps[i], n), posed_points(r, r.poses, n), max_parts, n);
+            }
+            agg.parts = int(p);
+            agg.scd = scd / double(p);
+            add(res.inprocess, r.category, agg, dgl_sum / double(p));
+        }
+    }
+    return res;
+}
+
+std::string safe_file_name(const std::string& id) {
+    std::string s;
+    for (char c : id) s += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
+    return s;
+}
+
+std::vector<io::ShapeRecord> read_split(const EvalOptions& o) {
+    const io::DatasetReader reader(o.data);
+    std::vector<std::size_t> idx;
+    if (o.split == "all")
+        for (std::size_t i = 0; i < reader.manifest().shapes.size(); ++i) idx.push_back(i);
+    else
+        idx = reader.indices(o.split);
+    if (o.max_shapes > 0 && idx.size() > o.max_shapes) idx.resize(o.max_shapes);
+    if (idx.empty()) throw Error(ErrorKind::usage, o.data + ": no shapes in split '" + o.split + "'");
+    std::vector<io::ShapeRecord> records;
+    for (std::size_t i : idx) records.push_back(reader.read(i));
+    if (o.shuffle_parts >= 0)
+        for (io::ShapeRecord& r : records) {
+            std::vector<std::size_t> order(r.part_count());
+            std::iota(order.begin(), order.end(), std::size_t(0));
+            // FNV-1a, not std::hash: the same order with every standard library.
+            std::mt19937_64 rng(std::uint64_t(o.shuffle_parts) ^ io::fnv1a_64(r.shape_id));
+            for (std::size_t k = order.size(); k > 1; --k) std::swap(order[k - 1], order[rng() % k]);
+            r = io::permute_parts(r, order);
+        }
+    return records;
+}
+
+}  // namespace
+
+io::PointMatrix posed_points(const io::ShapeRecord& record, const io::PoseMatrix& poses, int points) {
+    const Eigen::Index n = points > 0 ? points : Eigen::Index(record.points_per_part());
+    io::PointMatrix out(Eigen::Index(record.part_count()) * n, 3);
+    for (std::size_t i = 0; i < record.part_count(); ++i) {
+        const Eigen::Matrix4d m = pipeline::pose_to_matrix(poses.row(Eigen::Index(i)));
+        const Eigen::Matrix3f r = m.topLeftCorner<3, 3>().cast<float>();
+        const Eigen::RowVector3f t = m.topRightCorner<3, 1>().cast<float>().transpose();
+        out.middleRows(Eigen::Index(i) * n, n) = (record.points[i].topRows(n) * r.transpose()).rowwise() + t;
+    }
+    return out;
+}
+
+double dgl_shape_chamfer(const io::PointMatrix& pred, const io::PointMatrix& truth, int max_parts, int n) {
+    torch::NoGradGuard no_grad;
+    // Padded slots are points at the origin in both shapes: they match each other at distance 0
+    // and attract real points that are closer to the origin than to the other shape.
+    const torch::Tensor origin = torch::zeros({1, 3});
+    const torch::Tensor a = to_tensor(pred), b = to_tensor(truth);
+    const double sum = nearest_sum(a, torch::cat({b, origin})) + nearest_sum(b, torch::cat({a, origin}));
+    return sum / (double(std::max(max_parts, 1)) * double(std::max(n, 1)));
+}
+
+pipeline::EvalReport evaluate(const EvalOptions& o) {
+    if (o.samples < 1) throw Error(ErrorKind::usage, "eval: --samples must be at least 1");
+    const std::vector<io::ShapeRecord> records = read_split(o);
+    pipeline::EvalReport report;
+    report.model = o.model;
+    report.data = o.data;
+    report.split = o.split;
+    report.samples = o.samples;
+    const std::string k = std::to_string(o.samples);
+
+    if (o.ablation) {
+        std::vector<fs::path> runs;
+        for (const auto& e : fs::directory_iterator(o.model))
+            if (e.is_directory() && fs::exists(e.path() / "model.json")) runs.push_back(e.path());
+        std::sort(runs.begin(), runs.end());
+        if (runs.empty()) throw Error(ErrorKind::input, o.model + ": --ablation: no run folders with a model.json inside");
+        pipeline::MetricTable best{"Ablation: Min-of-" + k + ", best per metric", "One row per run folder.", {}};
+        pipeline::MetricTable zero{"Ablation: zero noise", "Sample 0 (zero noise) of each run.", {}};
+        for (const fs::path& run : runs) {
+            const AssemblyModel m = AssemblyModel::load(run.string());
+            const ModelResults r = evaluate_model(m, records, o, false, nullptr);
+            const std::string name = fmt::format("{} (encoding {}, {} layers)", run.filename().string(),
+                                                 to_string(m.config().encoding), m.config().layers);
+            best.rows.push_back(make_row(name, r.best_per_metric.at("")));
+            zero.rows.push_back(make_row(name, r.zero_noise.at("")));
+            spdlog::info("eval: {}: PA {:.2f}%", name, 100 * best.rows.back().pa);
+        }
+        report.tables = {best, zero};
+    } else {
+        const AssemblyModel m = AssemblyModel::load(o.model);
+        std::ostringstream candidates;
+        const ModelResults r = evaluate_model(m, records, o, o.inprocess, o.candidates_file.empty() ? nullptr : &candidates);
+        if (!o.candidates_file.empty()) {
+            io::write_file_atomic(o.candidates_file, candidates.str());
+            spdlog::info("eval: wrote {}", o.candidates_file);
+        }
+        report.tables.push_back(make_table("Min-of-" + k + ", best sample per metric",
+                                           "As the reference: min SCD, max PA and max CA over the " + k +
+                                               " samples, each chosen separately.",
+                                           r.best_per_metric));
+        report.tables.push_back(make_table("Min-of-" + k + ", one sample per shape by SCD",
+                                           "As the paper's matching distance: the sample with the smallest SCD, "
+                                           "all metrics of that sample.",
+                                           r.by_scd));
+        report.tables.push_back(make_table("Zero noise (single sample)", "Sample 0, noise set to zero.", r.zero_noise));
+        if (!r.by_rule.empty() && o.samples > 1) {
+            const pipeline::SelectionRule def = pipeline::SelectionOptions{}.rule;
+            report.tables.push_back(make_table(
+                "Min-of-" + k + ", selected without ground truth",
+                "The sample `partasm assemble --samples " + k + "` keeps with its default rule (--select " +
+                    pipeline::to_string(def) + ", docs/assembly.md), scored against the truth.",
+                r.by_rule.at(def)));
+            pipeline::MetricTable rules{"Min-of-" + k + ", selection rules compared", "", {}};
+            rules.rows.push_back(make_row("zero noise (sample 0)", r.zero_noise.at("")));
+            std::string note = "Every shape of the split; the sample each `--select` rule keeps. PA minus the zero-noise "
+                               "sample's PA, with a 95 % paired bootstrap interval over shapes (2000 resamples):";
+            for (const pipeline::SelectionRule rule : pipeline::all_selection_rules()) {
+                rules.rows.push_back(make_row(std::string("--select ") + pipeline::to_string(rule), r.by_rule.at(rule).at("")));
+                const PaDelta d = bootstrap_pa_delta(r.rule_gain.at(rule));
+                note += fmt::format(" {} {:+.2f} [{:+.2f}, {:+.2f}] points ({} of {} shapes changed);",
+                                    pipeline::to_string(rule), 100 * d.mean, 100 * d.low, 100 * d.high,
+                                    r.rule_changed.at(rule), r.rule_gain.at(rule).size());
+            }
+            note.back() = '.';
+            rules.note = note;
+            report.tables.push_back(rules);
+        }
+        if (!r.inprocess.empty())
+            report.tables.push_back(make_table(
+                "In-process (paper Eq. 12)",
+                std::string("Each part removed in turn and placed by the decoder among the others' true poses; "
+                            "that part's metrics, averaged over the parts.") +
+                    (r.inprocess_skipped ? fmt::format(" {} one-part shape(s) left out: nothing to place among.",
+                                                       r.inprocess_skipped)
+                                         : std::string()),
+                r.inprocess));
+        for (const ShapeOutcome& s : r.outcomes) {
+            const io::ShapeRecord& rec = records[s.index];
+            report.shapes.push_back({rec.shape_id, rec.category, int(rec.part_count()), s.sample, s.score.scd,
+                                     s.score.part_accuracy(),
+                                     s.score.contacts ? double(s.score.contacts_correct) / s.score.contacts : 0.0,
+                                     s.score.contacts});
+        }
+        if (!o.report_dir.empty() && o.gallery > 0) {
+            std::vector<ShapeOutcome> sorted = r.outcomes;
+            std::stable_sort(sorted.begin(), sorted.end(),
+                             [](const ShapeOutcome& a, const ShapeOutcome& b) { return a.score.scd < b.score.scd; });
+            const std::size_t g = std::min<std::size_t>(std::size_t(o.gallery), sorted.size());
+            try {
+                pipeline::Renderer renderer;
+                pipeline::RenderOptions ro;
+                ro.width = 512;
+                ro.height = 256;
+                fs::create_directories(fs::path(o.report_dir) / "thumbs");
+                auto gallery = [&](const std::string& title, std::vector<ShapeOutcome> list) {
+                    pipeline::GallerySection sec{title, {}};
+                    for (const ShapeOutcome& s : list) {
+                        const io::ShapeRecord& rec = records[s.index];
+                        const std::string file = "thumbs/" + safe_file_name(rec.shape_id) + ".png";
+                        io::write_png(pipeline::render_truth_beside_prediction(renderer, rec, s.poses, ro),
+                                      (fs::path(o.report_dir) / file).string());
+                        sec.shapes.push_back({rec.shape_id, rec.category, s.score.scd, s.score.part_accuracy(),
+                                              s.score.contacts ? double(s.score.contacts_correct) / s.score.contacts
+                                                               : 0.0,
+                                              file});
+                    }
+                    report.galleries.push_back(sec);
+                };
+                gallery("Best", std::vector<ShapeOutcome>(sorted.begin(), sorted.begin() + long(g)));
+                gallery("Worst", std::vector<ShapeOutcome>(sorted.end() - long(g), sorted.end()));
+            } catch (const Error& e) {
+                spdlog::warn("eval: no thumbnails: {}", e.what());
+            }
+        }
+    }
+    if (!o.report_dir.empty()) pipeline::write_eval_report(report, o.report_dir);
+    return report;
+}
+
+}  // namespace partasm::model

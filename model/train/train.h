@@ -1,0 +1,97 @@
+// `partasm train`: training the assembly network on a preprocessed dataset (docs/model.md).
+//
+// Every training option is declared once, in train_option_specs(): the CLI flags
+// (--d-model) and the JSON config keys (d_model) both come from it, so they cannot drift.
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "model/engine/model_config.h"
+
+namespace partasm::model {
+
+struct TrainOptions {
+    std::string data;     ///< dataset folder (manifest.json), io/dataset.h
+    std::string out;      ///< run folder: metrics.jsonl, checkpoint.safetensors, model.*
+    bool resume = false;  ///< continue from out/checkpoint.safetensors
+
+    ModelConfig model;  ///< architecture (architecture, layers, d_model, ... see ModelConfig)
+
+    std::string stage = "assembly";  ///< "assembly" or "inprocess" (decoder on a frozen encoder)
+    std::string init;                ///< inprocess: folder (or model.json) of a trained assembly model
+    int epochs = 1000;               ///< paper IV-B
+    int batch_size = 64;             ///< shapes per step per process
+    double lr = 1.5e-4;              ///< AdamW learning rate (paper IV-B)
+    double weight_decay = 1e-4;      ///< AdamW weight decay
+    std::string lr_schedule = "cosine";  ///< "constant", "cosine" (to 0 at the last step), "step"
+    int lr_step_epochs = 100;            ///< "step": multiply by lr_gamma every this many epochs
+    double lr_gamma = 0.5;               ///< "step" factor
+    int warmup_steps = 0;                ///< linear warm-up from 0
+    double grad_clip = 0.0;              ///< max global gradient L2 norm; 0 = off
+    int samples = 5;                     ///< Min-of-N noise samples per shape
+    int val_samples = 1;                 ///< noise samples per validation shape (best by SCD)
+    double part_drop = 0.0;              ///< PartDrop probability (paper III-A; 0.2 for in-process)
+    double weight_translation = 1.0;     ///< lambda_t
+    double weight_rotation = 10.0;       ///< lambda_r
+    double weight_shape = 1.0;           ///< lambda_s
+    int match_points = 100;              ///< points per part in the Hungarian matching cost
+    int shape_loss_points = 0;           ///< points per part in the shape Chamfer loss (0 = all)
+    int val_shapes = 256;                ///< validation shapes used (first of the val split; 0 = all)
+    int val_every = 1;                   ///< validate every this many epochs
+    std::int64_t seed = 0;               ///< weights, shuffling, noise
+    double checkpoint_minutes = 5.0;     ///< checkpoint interval (also at the end and on stop)
+    std::int64_t max_steps = 0;          ///< stop (with a checkpoint) after this step; 0 = no limit
+    std::int64_t max_shapes = 0;         ///< use at most this many training shapes; 0 = all
+    std::string device = "auto";         ///< "auto" (CUDA when available), "cpu", "cuda"
+    std::string progress = "auto";       ///< "bar", "lines" (one every 10 s), "none"; "auto": bar on a
+                                         ///< TTY, else lines (as the batch commands); "on"/"off" = bar/none
+};
+
+/// One entry of the option table: snake_case name (JSON key; the CLI flag is the kebab-case
+/// spelling), help text, and where the value lives.
+struct OptionSpec {
+    std::string name;
+    std::string help;
+    std::variant<int*, std::int64_t*, double*, std::string*, Architecture*, EncodingMode*> target;
+};
+
+/// The table of every training option, pointing into `options`.
+std::vector<OptionSpec> train_option_specs(TrainOptions& options);
+
+/// Applies a JSON config object ({"layers": 4, "encoding": "both", ...}). An unknown key or a value
+/// of the wrong type throws Error(usage) naming the key.
+void apply_train_config(TrainOptions& options, const nlohmann::json& config);
+
+/// All options of the table as a JSON object (written to the run's config and the model file).
+nlohmann::json train_options_json(const TrainOptions& options);
+
+/// Checks value ranges and choices; throws Error(usage) naming the option.
+void validate_train_options(const TrainOptions& options);
+
+struct TrainSummary {
+    std::int64_t steps = 0;      ///< optimiser steps taken in total
+    int epochs_done = 0;         ///< completed epochs
+    double last_loss = 0.0;      ///< loss of the last step
+    double val_scd = -1, val_pa = -1, val_ca = -1;  ///< last validation (-1: none)
+    bool stopped_early = false;  ///< max_steps reached before the last epoch
+};
+
+/// Trains (single process, or one rank of a distributed job when WORLD_SIZE > 1 in the
+/// environment: MASTER_ADDR, MASTER_PORT, WORLD_SIZE, RANK as torchrun/Slurm set them).
+/// Rank 0 writes out/metrics.jsonl, out/checkpoint.safetensors and, at the end, out/model.json +
+/// out/model.safetensors. Throws Error(usage) for bad options or an existing run without
+/// --resume, Error(input/format) for the dataset, Error(model) for a checkpoint that does not fit.
+TrainSummary train(const TrainOptions& options);
+
+/// Whether this build can train with several processes (c10d gloo compiled in).
+bool distributed_available();
+
+/// Sets libtorch's intra-op thread count (0 = leave libtorch's default). Called from
+/// cli/runtime.cpp with --threads.
+void set_thread_count(int threads);
+
+}  // namespace partasm::model

@@ -1,0 +1,217 @@
+// The assembly driver: kit -> prepared records -> poses -> assembled scene, report and thumbnail.
+#include "pipeline/assembly/assembly.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <future>
+#include <mutex>
+#include <thread>
+
+#include "io/error.h"
+#include "io/export.h"
+#include "io/image.h"
+#include "pipeline/duration.h"
+#include "pipeline/stage_error.h"
+
+namespace partasm::pipeline {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+template <class F>
+decltype(auto) timed(const char* stage, StageTimings& timings, F&& f) {
+    const auto t0 = Clock::now();
+    struct Record {
+        const char* stage;
+        StageTimings& timings;
+        Clock::time_point t0;
+        ~Record() { timings.emplace_back(stage, ms_since(t0)); }
+    } record{stage, timings, t0};
+    return in_stage(stage, std::forward<F>(f));
+}
+
+// Every thumbnail of the process is rendered on this one thread. EGL contexts made and torn down
+// on several threads (batch items), even one at a time, corrupt Mesa's state (heap corruption
+// seen with llvmpipe); on one thread they are fine. The thread is leaked on purpose: it waits
+// for work until the process ends, and no static destructor races it.
+class RenderThread {
+public:
+    static RenderThread& instance() {
+        static RenderThread* thread = new RenderThread();
+        return *thread;
+    }
+
+    /// Runs f on the render thread and returns its result (or rethrows its exception).
+    io::Image run(std::function<io::Image()> f) {
+        std::packaged_task<io::Image()> task(std::move(f));
+        std::future<io::Image> result = task.get_future();
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            queue_.push_back(std::move(task));
+        }
+        ready_.notify_one();
+        return result.get();
+    }
+
+private:
+    RenderThread() {
+        std::thread([this] {
+            for (;;) {
+                std::packaged_task<io::Image()> task;
+                {
+                    std::unique_lock<std::mutex> lock(mutex_);
+                    ready_.wait(lock, [this] { return !queue_.empty(); });
+                    task = std::move(queue_.front());
+                    queue_.pop_front();
+                }
+                task();
+            }
+        }).detach();
+    }
+
+    std::mutex mutex_;
+    std::condition_variable ready_;
+    std::deque<std::packaged_task<io::Image()>> queue_;
+};
+
+}  // namespace
+
+Placement parse_placement(const std::string& text) {
+    if (text == "floor") return Placement::floor;
+    if (text == "centre" || text == "center") return Placement::centre;
+    throw Error(ErrorKind::usage, "placement must be floor or centre, not '" + text + "'");
+}
+
+const char* to_string(Placement placement) { return placement == Placement::floor ? "floor" : "centre"; }
+
+AssemblyResult assemble_kit(const io::Scene& kit, PoseProvider& provider, const AssembleOptions& options) {
+    AssemblyResult result;
+    result.model = provider.name();
+    const std::size_t p = kit.parts.size();
+    std::vector<int> fixed;
+    in_stage("parts", [&] {
+        if (p == 0) throw Error(ErrorKind::format, "kit has no parts");
+        if (provider.max_parts() > 0 && p > provider.max_parts())
+            throw Error(ErrorKind::input,
+                        "kit has " + std::to_string(p) + " parts; " + provider.name() + " assembles at most " +
+                            std::to_string(provider.max_parts()) +
+                            " (merge small parts, or import with a coarser --split; docs/assembly.md)");
+        if (options.samples < 1) throw Error(ErrorKind::usage, "--samples must be at least 1");
+        for (const std::string& name : options.fixed) {
+            const int i = kit.find_part(name);
+            if (i < 0) throw Error(ErrorKind::input, "--fixed: the kit has no part '" + name + "'");
+            fixed.push_back(i);
+        }
+        if (!fixed.empty() && !provider.supports_fixed())
+            throw Error(ErrorKind::usage, "--fixed needs a model with an in-process decoder; " + provider.name() +
+                                              " has none");
+        if (!fixed.empty() && fixed.size() == p)
+            throw Error(ErrorKind::usage, "--fixed names every part: nothing to place");
+    });
+    KitOptions kit_options = options.kit;
+    if (provider.points() > 0) kit_options.points = provider.points();
+    PreparedKit prepared = in_stage("prepare", [&] { return prepare_kit(kit, kit_options); });
+    for (const auto& t : prepared.timings_ms) result.timings_ms.push_back(t);
+    result.classes.assign(prepared.record.equivalence.begin(), prepared.record.equivalence.end());
+
+    PoseRequest request;
+    request.samples = options.samples;
+    request.seed = options.seed;
+    request.fixed = fixed;
+    const std::vector<io::PoseMatrix> candidates =
+        timed("inference", result.timings_ms, [&] { return provider.predict(prepared, request); });
+    if (candidates.empty()) throw StageError("inference", Error(ErrorKind::model, provider.name() + " gave no poses"));
+    for (const io::PoseMatrix& c : candidates) {
+        if (std::size_t(c.rows()) != p)
+            throw StageError("inference", Error(ErrorKind::model, provider.name() + " gave " + std::to_string(c.rows()) +
+                                                                       " poses for " + std::to_string(p) + " parts"));
+        if (!c.allFinite())
+            throw StageError("inference", Error(ErrorKind::model, provider.name() + " gave non-finite poses"));
+    }
+
+    if (candidates.size() > 1) {
+        timed("selection", result.timings_ms, [&] {
+            result.scores = score_candidates(prepared, candidates, options.selection,
+                                             options.selection.rule == SelectionRule::consensus);
+            result.selected = select_assembly(result.scores, options.selection.rule, options.selection);
+            result.selection_rule = options.selection.rule;
+            for (std::size_t k = 0; k < result.scores.size(); ++k) {
+                const AssemblyScore& s = result.scores[k];
+                spdlog::debug("assemble: sample {}: {} interpenetrating pairs, {} contact pairs, {} components, "
+                              "asymmetry {:.3g}, agreement {:.3f}{}",
+                              k, s.penetrating_pairs, s.contact_pairs, s.components, s.asymmetry, s.agreement,
+                              int(k) == result.selected ? " (chosen)" : "");
+            }
+        });
+    }
+    result.poses = candidates[std::size_t(result.selected)];
+
+    timed("compose", result.timings_ms, [&] {
+        // With fixed parts the poses live in the kit's normalized space (PoseProvider::predict).
+        const Eigen::Vector3d base = fixed.empty() ? Eigen::Vector3d::Zero() : prepared.record.centre;
+        result.kit_to_assembled.resize(p);
+        for (std::size_t i = 0; i < p; ++i)
+            result.kit_to_assembled[i] = kit_to_assembled(prepared, i, result.poses.row(Eigen::Index(i)), base);
+        for (int i : fixed) result.kit_to_assembled[std::size_t(i)] = Eigen::Matrix4d::Identity();
+
+        result.assembled = kit;
+        result.assembled.up_axis = fixed.empty() ? io::UpAxis::y : kit.up_axis;
+        for (std::size_t i = 0; i < p; ++i)
+            result.assembled.parts[i].transform = result.kit_to_assembled[i] * kit.parts[i].transform;
+        if (fixed.empty() && options.placement == Placement::floor) {
+            const io::Bounds b = io::world_bounds(result.assembled);
+            Eigen::Matrix4d shift = Eigen::Matrix4d::Identity();
+            shift.topRightCorner<3, 1>() = -Eigen::Vector3d(b.center().x(), b.min.y(), b.center().z());
+            for (std::size_t i = 0; i < p; ++i) {
+                result.kit_to_assembled[i] = shift * result.kit_to_assembled[i];
+                result.assembled.parts[i].transform = shift * result.assembled.parts[i].transform;
+            }
+        }
+    });
+    return result;
+}
+
+io::AssemblyReport make_assembly_report(const AssemblyResult& result) {
+    io::AssemblyReport r;
+    r.model = result.model;
+    for (std::size_t i = 0; i < result.assembled.parts.size(); ++i)
+        r.parts.push_back({result.assembled.parts[i].name, result.kit_to_assembled[i],
+                           i < result.classes.size() ? result.classes[i] : 0});
+    r.timings_ms = result.timings_ms;
+    if (!result.scores.empty()) {
+        r.selection.rule = to_string(result.selection_rule);
+        r.selection.chosen = result.selected;
+        for (const AssemblyScore& s : result.scores)
+            r.selection.candidates.push_back({s.penetrating_pairs, s.contact_pairs, s.components, s.asymmetry, s.agreement});
+    }
+    return r;
+}
+
+AssemblyResult run_assembly(const AssembleJob& job, PoseProvider& provider) {
+    StageTimings timings;
+    in_stage("export", [&] { io::export_format_for(job.output); });
+    const io::Scene kit = timed("import", timings, [&] { return io::import_scene(job.kit, job.import); });
+    AssemblyResult result = assemble_kit(kit, provider, job.options);
+    timings.insert(timings.end(), result.timings_ms.begin(), result.timings_ms.end());
+    io::Image thumbnail;
+    if (!job.thumbnail.empty())
+        thumbnail = timed("thumbnail", timings, [&] {
+            return RenderThread::instance().run(
+                [&] { return render_thumbnail(result.assembled, job.thumbnail_options, job.egl); });
+        });
+    timed("export", timings, [&] {
+        io::export_scene(result.assembled, job.output);
+        if (!job.thumbnail.empty()) io::write_png(thumbnail, job.thumbnail);
+    });
+    result.timings_ms = timings;
+    if (!job.report.empty())
+        in_stage("report", [&] { io::write_assembly_report(make_assembly_report(result), job.report); });
+    return result;
+}
+
+}  // namespace partasm::pipeline

@@ -1,0 +1,270 @@
+// The batch driver: sharded parallel runs with progress, failure records and resume.
+#include "pipeline/batch/batch_driver.h"
+
+#include <spdlog/spdlog.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <exception>
+#include <mutex>
+#include <thread>
+
+#include "io/log.h"
+
+namespace partasm::pipeline {
+
+ShardSelection parse_shard_selection(const std::string& text) {
+    const auto slash = text.find('/');
+    const auto bad = [&] {
+        return Error(ErrorKind::usage, "--shard '" + text + "': expected i/n with 0 <= i < n");
+    };
+    if (slash == std::string::npos || slash == 0 || slash + 1 >= text.size()) throw bad();
+    const std::string a = text.substr(0, slash), b = text.substr(slash + 1);
+    if (a.find_first_not_of("0123456789") != std::string::npos ||
+        b.find_first_not_of("0123456789") != std::string::npos || a.size() > 9 || b.size() > 9)
+        throw bad();
+    ShardSelection s{std::stoul(a), std::stoul(b)};
+    if (s.count == 0 || s.index >= s.count) throw bad();
+    return s;
+}
+
+ShardSelection combine_selection(const ShardSelection& job, int rank, int ranks) {
+    const auto r = static_cast<std::size_t>(std::max(rank, 0));
+    const auto k = static_cast<std::size_t>(std::max(ranks, 1));
+    return ShardSelection{r * job.count + job.index, job.count * k};
+}
+
+ProgressMode parse_progress_mode(const std::string& text) {
+    if (text == "auto") return ProgressMode::automatic;
+    if (text == "bar") return ProgressMode::bar;
+    if (text == "lines") return ProgressMode::lines;
+    if (text == "none") return ProgressMode::none;
+    throw Error(ErrorKind::usage, "unknown progress mode '" + text + "' (auto, bar, lines, none)");
+}
+
+std::size_t shard_count(std::size_t items, std::size_t shard_size) {
+    return shard_size == 0 ? 0 : (items + shard_size - 1) / shard_size;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// Draws progress from its own thread until stopped: a bar redrawn in place on a TTY, or a
+/// plain log line every interval.
+class Progress {
+public:
+    Progress(std::size_t total, const BatchOptions& options, const std::atomic<std::size_t>& done,
+             const std::atomic<std::size_t>& failed)
+        : total_(total), options_(options), done_(done), failed_(failed), start_(Clock::now()) {
+        mode_ = options.progress;
+        if (mode_ == ProgressMode::automatic)
+            mode_ = io::stderr_is_tty() ? ProgressMode::bar : ProgressMode::lines;
+        if (mode_ == ProgressMode::none || total_ == 0) return;
+        thread_ = std::thread([this] { loop(); });
+    }
+    ~Progress() { stop(); }
+
+    void stop() {
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            if (stopped_) return;
+            stopped_ = true;
+        }
+        cv_.notify_all();
+        if (thread_.joinable()) thread_.join();
+        if (mode_ == ProgressMode::bar && drew_) {
+            draw();
+            std::fputc('\n', stderr);
+            std::fflush(stderr);
+        }
+    }
+
+private:
+    void loop() {
+        const auto period = mode_ == ProgressMode::bar
+                                ? std::chrono::milliseconds(200)
+                                : std::chrono::milliseconds(static_cast<long long>(
+                                      std::max(0.05, options_.progress_interval_s) * 1000));
+        std::unique_lock<std::mutex> lock(mutex_);
+        while (!cv_.wait_for(lock, period, [this] { return stopped_; })) {
+            if (mode_ == ProgressMode::bar)
+                draw();
+            else
+                line();
+        }
+    }
+
+    void rates(double& elapsed, double& rate, double& eta) const {
+        elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+        const std::size_t d = done_.load();
+        rate = elapsed > 0 ? d / elapsed : 0.0;
+        eta = rate > 0 ? (total_ - std::min(d, total_)) / rate : -1.0;
+    }
+
+    void draw() {
+        double elapsed, rate, eta;
+        rates(elapsed, rate, eta);
+        const std::size_t d = std::min(done_.load(), total_);
+        constexpr int kWidth = 30;
+        const int filled = static_cast<int>(kWidth * d / std::max<std::size_t>(total_, 1));
+        std::string bar(static_cast<std::size_t>(filled), '=');
+        if (filled < kWidth) bar += '>';
+        bar.resize(kWidth, ' ');
+        std::fprintf(stderr, "\r%s[%s] %zu/%zu %s, %.1f/s, %zu failed, ETA %s   ",
+                     options_.prefix.c_str(), bar.c_str(), d, total_, options_.unit.c_str(), rate,
+                     failed_.load(), eta < 0 ? "?" : format_duration(eta).c_str());
+        std::fflush(stderr);
+        drew_ = true;
+    }
+
+    void line() {
+        double elapsed, rate, eta;
+        rates(elapsed, rate, eta);
+        spdlog::info("{}{}/{} {} ({:.1f}/s, {} failed, elapsed {}, ETA {})", options_.prefix,
+                     std::min(done_.load(), total_), total_, options_.unit, rate, failed_.load(),
+                     format_duration(elapsed), eta < 0 ? "?" : format_duration(eta));
+    }
+
+    std::size_t total_;
+    const BatchOptions& options_;
+    const std::atomic<std::size_t>& done_;
+    const std::atomic<std::size_t>& failed_;
+    Clock::time_point start_;
+    ProgressMode mode_;
+    std::thread thread_;
+    std::mutex mutex_;
+    std::condition_variable cv_;
+    bool stopped_ = false;
+    bool drew_ = false;
+};
+
+}  // namespace
+
+BatchSummary run_sharded_batch(const ShardedJob& job, const BatchOptions& options) {
+    if (options.shard_size == 0) throw Error(ErrorKind::usage, "shard size must be at least 1");
+    if (options.selection.count == 0 || options.selection.index >= options.selection.count)
+        throw Error(ErrorKind::usage, "invalid shard selection");
+    const auto start = Clock::now();
+    BatchSummary summary;
+    summary.items = job.item_count;
+    summary.shards = shard_count(job.item_count, options.shard_size);
+
+    // The shards to run now, and their items in index order.
+    struct ShardState {
+        std::size_t index = 0, first = 0, end = 0;
+        std::atomic<std::size_t> remaining{0};
+        std::mutex mutex;
+        std::vector<ItemFailure> failures;
+    };
+    std::vector<std::unique_ptr<ShardState>> shards;
+    std::vector<std::size_t> shard_of_slot;  // per item to run: index into `shards`
+    std::vector<std::size_t> items;
+    for (std::size_t k = 0; k < summary.shards; ++k) {
+        if (!options.selection.selects(k)) continue;
+        const std::size_t first = k * options.shard_size;
+        const std::size_t end = std::min(first + options.shard_size, job.item_count);
+        summary.selected_items += end - first;
+        if (options.resume && job.shard_done && job.shard_done(k)) {
+            ++summary.shards_skipped;
+            continue;
+        }
+        auto s = std::make_unique<ShardState>();
+        s->index = k;
+        s->first = first;
+        s->end = end;
+        s->remaining = end - first;
+        for (std::size_t i = first; i < end; ++i) {
+            items.push_back(i);
+            shard_of_slot.push_back(shards.size());
+        }
+        shards.push_back(std::move(s));
+    }
+    if (summary.shards_skipped > 0)
+        spdlog::info("{}resume: {} of the selected shards are finished already", options.prefix,
+                     summary.shards_skipped);
+
+    std::atomic<std::size_t> next{0}, done{0}, failed{0}, written{0};
+    std::mutex fatal_mutex;
+    std::exception_ptr fatal;
+    std::atomic<bool> stop{false};
+
+    const auto finish = [&](ShardState& s) {
+        std::vector<ItemFailure> failures;
+        {
+            std::lock_guard<std::mutex> lock(s.mutex);
+            failures = std::move(s.failures);
+        }
+        std::sort(failures.begin(), failures.end(),
+                  [](const ItemFailure& a, const ItemFailure& b) { return a.item < b.item; });
+        try {
+            job.finish_shard(s.index, s.first, s.end, failures);
+            ++written;
+        } catch (...) {
+            std::lock_guard<std::mutex> lock(fatal_mutex);
+            if (!fatal) fatal = std::current_exception();
+            stop = true;
+        }
+    };
+
+    const auto run_item = [&](std::size_t slot) {
+        const std::size_t item = items[slot];
+        ShardState& s = *shards[shard_of_slot[slot]];
+        std::optional<ItemFailure> failure;
+        try {
+            job.process(item);
+        } catch (const StageError& e) {
+            failure = ItemFailure{item, "", e.stage(), e.kind(), e.what()};
+        } catch (const Error& e) {
+            failure = ItemFailure{item, "", "process", e.kind(), e.what()};
+        } catch (const std::bad_alloc&) {
+            failure = ItemFailure{item, "", "process", ErrorKind::geometry, "out of memory"};
+        } catch (const std::exception& e) {
+            failure = ItemFailure{item, "", "process", ErrorKind::geometry, e.what()};
+        }
+        if (failure) {
+            failure->file = job.item_file ? job.item_file(item) : std::to_string(item);
+            spdlog::debug("{}{}: {} failed: {}", options.prefix, failure->file, failure->stage,
+                          failure->reason);
+            ++failed;
+            std::lock_guard<std::mutex> lock(s.mutex);
+            s.failures.push_back(std::move(*failure));
+        }
+        ++done;
+        if (--s.remaining == 0) finish(s);
+    };
+
+    {
+        Progress progress(items.size(), options, done, failed);
+        const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
+        tbb::task_arena arena(threads);
+        // One pulling loop per thread keeps dispatch in index order; nested TBB parallelism of
+        // the item function (e.g. over parts) runs inside the same arena.
+        arena.execute([&] {
+            tbb::parallel_for(0, threads, 1, [&](int) {
+                for (;;) {
+                    if (stop) return;
+                    const std::size_t slot = next++;
+                    if (slot >= items.size()) return;
+                    run_item(slot);
+                }
+            });
+        });
+        progress.stop();
+    }
+    if (fatal) std::rethrow_exception(fatal);
+
+    summary.processed = done.load();
+    summary.failed = failed.load();
+    summary.succeeded = summary.processed - summary.failed;
+    summary.shards_written = written.load();
+    summary.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    return summary;
+}
+
+}  // namespace partasm::pipeline

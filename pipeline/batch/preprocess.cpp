@@ -1,0 +1,364 @@
+// `partasm preprocess`: inputs -> shape records -> dataset shards, manifest and failures.
+#include "pipeline/batch/preprocess.h"
+
+#include <spdlog/spdlog.h>
+#include <tbb/info.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "io/atomic_file.h"
+#include "io/error.h"
+#include "io/npy.h"
+#include "io/partnet.h"
+#include "io/sha256.h"
+#include "io/version.h"
+#include "pipeline/batch/distributed.h"
+#include "pipeline/batch/parallel.h"
+#include "pipeline/batch/preprocess_inputs.h"
+#include "pipeline/random.h"
+
+namespace partasm::pipeline {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string preprocess_config_json(const PreprocessOptions& o) {
+    // Only what changes the output: not --out, --resume, --shard, threads or progress, so that
+    // every process of one dataset, and a resumed run, agree on it.
+    json j;
+    j["partasm_version"] = version_string();
+    j["inputs"] = o.inputs;
+    j["format"] = io::to_string(o.format);
+    j["points"] = o.record.points;
+    j["max_parts"] = o.record.max_parts;
+    j["seed"] = o.seed;
+    j["shard_size"] = o.shard_size;
+    j["category"] = o.category;
+    j["sample_mode"] = to_string(o.record.sample_mode);
+    j["farthest_point"] = o.record.farthest_point;
+    j["normals"] = o.record.normals;
+    j["equivalence"] = {{"threshold", o.record.equivalence.threshold},
+                        {"sort_extents", o.record.equivalence.sort_extents}};
+    j["contacts"] = {{"squared_distance_threshold", o.record.contacts.squared_distance_threshold},
+                     {"probe_points", o.record.contacts.probe_points}};
+    j["import"] = {{"split", io::to_string(o.import.split)},
+                   {"max_triangles_per_part", o.import.max_triangles_per_part}};
+    j["split_rule"] = "given, else fnv1a_64(shape id) % 100: <70 train, <80 val, else test";
+    return j.dump();
+}
+
+namespace {
+
+std::string sidecar_name(std::size_t shard) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "shard-%05zu.json", shard);
+    return buf;
+}
+
+/// What a finished shard left beside its data: shard-NNNNN.json.
+struct Sidecar {
+    io::ManifestShard shard;
+    std::vector<io::ManifestShape> shapes;
+    std::vector<json> failures;
+};
+
+json failure_json(const ItemFailure& f, const std::string& id) {
+    return {{"file", f.file}, {"id", id}, {"stage", f.stage}, {"kind", to_string(f.kind)}, {"reason", f.reason}};
+}
+
+/// The sidecar of shard k if it is complete and made with this configuration (with
+/// `check_files`: and its files match its checksum). A sidecar of another configuration is an
+/// Error(usage) when `strict_config` (resume), else treated as missing.
+std::optional<Sidecar> load_sidecar(const fs::path& out, std::size_t k, const std::string& config_sha,
+                                    bool check_files, bool strict_config) {
+    const fs::path path = out / sidecar_name(k);
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) return std::nullopt;
+    json j;
+    try {
+        j = json::parse(io::read_file(path.string()));
+    } catch (const std::exception& e) {
+        spdlog::warn("{}: unreadable sidecar ({}); the shard is redone", path.string(), e.what());
+        return std::nullopt;
+    }
+    if (j.value("config_sha256", "") != config_sha) {
+        if (!strict_config) return std::nullopt;
+        throw Error(ErrorKind::usage, path.string() +
+                                          ": this dataset folder was made with a different configuration; "
+                                          "use a new --out or run without --resume");
+    }
+    Sidecar s;
+    try {
+        s.shard.index = j.at("shard").get<std::size_t>();
+        s.shard.name = j.at("name").get<std::string>();
+        s.shard.files = j.at("files").get<std::vector<std::string>>();
+        s.shard.shape_count = j.at("shape_count").get<std::size_t>();
+        s.shard.sha256 = j.at("sha256").get<std::string>();
+        for (const json& x : j.at("shapes"))
+            s.shapes.push_back({x.at("id").get<std::string>(), x.at("category").get<std::string>(),
+                                x.at("split").get<std::string>(), x.at("source").get<std::string>(),
+                                k, x.at("slot").get<std::size_t>(), x.at("part_count").get<std::size_t>()});
+        for (const json& f : j.at("failures")) s.failures.push_back(f);
+    } catch (const json::exception& e) {
+        spdlog::warn("{}: malformed sidecar ({}); the shard is redone", path.string(), e.what());
+        return std::nullopt;
+    }
+    if (check_files) {
+        std::vector<std::string> paths;
+        for (const std::string& f : s.shard.files) paths.push_back((out / f).string());
+        try {
+            if (io::sha256_files(paths) != s.shard.sha256) {
+                spdlog::warn("{}: checksum mismatch; the shard is redone", s.shard.name);
+                return std::nullopt;
+            }
+        } catch (const Error&) {
+            return std::nullopt;
+        }
+    }
+    return s;
+}
+
+void remove_stale_temporaries(const fs::path& out) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(out, ec)) {
+        const std::string name = e.path().filename().string();
+        if (name.size() > 1 && name[0] == '.' && name.find(".tmp.") != std::string::npos &&
+            (name.rfind(".shard-", 0) == 0 || name.rfind(".manifest.json", 0) == 0 ||
+             name.rfind(".failures.jsonl", 0) == 0)) {
+            fs::remove(e.path(), ec);
+        }
+    }
+}
+
+/// Removes shard-NNNNN.json / shard-NNNNN.h5 with NNNNN >= `count`: left by an earlier run over
+/// more inputs, they would never be part of this dataset.
+void remove_shards_from(const fs::path& out, std::size_t count) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(out, ec)) {
+        const std::string name = e.path().filename().string();
+        const std::string ext = e.path().extension().string();
+        if (name.rfind("shard-", 0) != 0 || (ext != ".json" && ext != ".h5")) continue;
+        const std::string digits = e.path().stem().string().substr(6);
+        if (digits.empty() || digits.size() > 12 || digits.find_first_not_of("0123456789") != std::string::npos)
+            continue;
+        if (std::stoull(digits) >= count) fs::remove(e.path(), ec);
+    }
+}
+
+/// Writes manifest.json, failures.jsonl and (dgl) the split lists from all sidecars.
+void write_merged(const fs::path& out, const PreprocessOptions& options, const std::string& config,
+                  std::size_t input_count, const std::vector<Sidecar>& sidecars) {
+    io::Manifest m;
+    m.format = options.format;
+    m.config_json = config;
+    m.input_count = input_count;
+    std::string failures;
+    for (const Sidecar& s : sidecars) {
+        m.shards.push_back(s.shard);
+        m.shapes.insert(m.shapes.end(), s.shapes.begin(), s.shapes.end());
+        for (const json& f : s.failures) failures += f.dump() + "\n";
+        m.failure_count += s.failures.size();
+    }
+    if (options.format == io::DatasetFormat::dgl) {
+        // DGL-Net's split lists ({category}.{split}.npy), as plain unicode arrays of shape ids.
+        std::map<std::string, std::vector<std::string>> lists;
+        for (const io::ManifestShape& s : m.shapes)
+            lists[(s.category.empty() ? std::string("all") : io::dgl_file_stem(s.category)) + "." + s.split]
+                .push_back(s.id);
+        for (const auto& [name, ids] : lists)
+            io::write_file_atomic((out / (name + ".npy")).string(), io::encode_npy_strings(ids));
+    }
+    io::write_file_atomic((out / "failures.jsonl").string(), failures);
+    io::write_manifest((out / "manifest.json").string(), m);
+}
+
+}  // namespace
+
+PreprocessSummary run_preprocess(const PreprocessOptions& options) {
+    if (options.out.empty()) throw Error(ErrorKind::usage, "preprocess: --out is required");
+    if (options.inputs.empty()) throw Error(ErrorKind::usage, "preprocess: no inputs");
+    if (options.record.points < 1) throw Error(ErrorKind::usage, "preprocess: -n must be at least 1");
+    if (options.shard_size < 1) throw Error(ErrorKind::usage, "preprocess: --shard-size must be at least 1");
+
+    DistributedScope mpi;
+    if (options.threads == 0 && mpi.local_size() > 1)
+        set_thread_count(std::max(1, tbb::info::default_concurrency() / mpi.local_size()));
+    else if (options.threads > 0)
+        set_thread_count(options.threads);
+
+    PreprocessSummary summary;
+    summary.rank = mpi.rank();
+    summary.ranks = mpi.size();
+    const std::string prefix = mpi.log_prefix();
+
+    DiscoverOptions discover;
+    discover.category = options.category;
+    const std::vector<InputItem> items = discover_inputs(options.inputs, discover);
+    summary.inputs = items.size();
+    summary.shards = shard_count(items.size(), options.shard_size);
+
+    const fs::path out(options.out);
+    std::error_code ec;
+    fs::create_directories(out, ec);
+    if (!fs::is_directory(out, ec))
+        throw Error(ErrorKind::output, options.out + ": cannot create the dataset folder");
+    const std::string config = preprocess_config_json(options);
+    const std::string config_sha = io::sha256_hex(config);
+    const bool whole_job = options.shard.count == 1;
+    if (mpi.rank() == 0) {
+        // Leftovers of a killed run; not with --shard i/n, whose sibling jobs may be writing.
+        if (whole_job) remove_stale_temporaries(out);
+        remove_shards_from(out, summary.shards);
+        if (!options.resume) fs::remove(out / "manifest.json", ec);
+    }
+    mpi.barrier();
+    if (mpi.rank() == 0)
+        spdlog::info("preprocess: {} shapes from {} input(s), {} shard(s) of {}{}", items.size(),
+                     options.inputs.size(), summary.shards, options.shard_size,
+                     mpi.size() > 1 ? ", " + std::to_string(mpi.size()) + " ranks" : std::string());
+
+    BatchOptions batch;
+    batch.shard_size = options.shard_size;
+    batch.selection = combine_selection(options.shard, mpi.rank(), mpi.size());
+    batch.resume = options.resume;
+    batch.threads = thread_count();
+    batch.progress = options.progress;
+    batch.progress_interval_s = options.progress_interval_s;
+    batch.unit = "shapes";
+    batch.prefix = prefix;
+
+    const auto process = [&](std::size_t i) -> io::ShapeRecord {
+        const InputItem& item = items[i];
+        io::Scene scene;
+        std::string category = item.category;
+        in_stage("import", [&] {
+            if (item.kind == InputItem::Kind::partnet) {
+                io::PartNetShape shape = io::import_partnet(item.path, options.import);
+                scene = std::move(shape.scene);
+                if (category.empty()) category = shape.category;
+            } else {
+                scene = io::import_scene(item.path, options.import);
+            }
+        });
+        RecordOptions record = options.record;
+        record.seed = mix64(options.seed) ^ io::fnv1a_64(item.id);
+        io::ShapeRecord r;
+        try {
+            r = build_shape_record(scene, record);
+        } catch (const StageError& e) {
+            // The file goes in front of the message; the stage stays for failures.jsonl.
+            throw StageError(e.stage(), e.with_context(item.path));
+        }
+        r.shape_id = item.id;
+        r.category = category;
+        r.split = item.split.empty() ? io::split_for_shape_id(item.id) : item.split;
+        r.source = item.path;
+        return r;
+    };
+
+    const auto write = [&](std::size_t k, std::vector<std::pair<std::size_t, io::ShapeRecord>>& results,
+                           const std::vector<ItemFailure>& failures) {
+        std::vector<io::ShapeRecord> records;
+        for (auto& [i, r] : results) records.push_back(std::move(r));
+        const std::string name = io::shard_name(k, options.format);
+        std::vector<std::string> files;
+        if (options.format == io::DatasetFormat::hdf5) {
+            io::write_hdf5_shard((out / name).string(), records, k);
+            files = {name};
+        } else {
+            files = io::write_dgl_shapes(out.string(), records);
+        }
+        std::vector<std::string> paths;
+        for (const std::string& f : files) paths.push_back((out / f).string());
+        json j;
+        j["config_sha256"] = config_sha;
+        j["shard"] = k;
+        j["name"] = name;
+        j["files"] = files;
+        j["shape_count"] = records.size();
+        j["sha256"] = io::sha256_files(paths);
+        json shapes = json::array();
+        for (std::size_t slot = 0; slot < records.size(); ++slot) {
+            const io::ShapeRecord& r = records[slot];
+            shapes.push_back({{"id", r.shape_id}, {"category", r.category}, {"split", r.split},
+                              {"source", r.source}, {"slot", slot}, {"part_count", r.part_count()}});
+        }
+        j["shapes"] = shapes;
+        json fails = json::array();
+        for (const ItemFailure& f : failures) fails.push_back(failure_json(f, items[f.item].id));
+        j["failures"] = fails;
+        // Written last: its presence marks the shard complete (resume).
+        io::write_file_atomic((out / sidecar_name(k)).string(), j.dump(1) + "\n");
+        spdlog::debug("{}{}: {} shapes, {} failed", prefix, name, records.size(), failures.size());
+    };
+
+    // A finished shard is kept only if it holds exactly the shapes its item range has now: the
+    // same configuration over a folder whose files changed would otherwise keep stale shards.
+    const auto same_items = [&](std::size_t k, const Sidecar& s) {
+        const std::size_t first = k * options.shard_size;
+        const std::size_t end = std::min(first + options.shard_size, items.size());
+        std::vector<std::string> expected, found;
+        for (std::size_t i = first; i < end; ++i) expected.push_back(items[i].id);
+        for (const io::ManifestShape& x : s.shapes) found.push_back(x.id);
+        for (const json& f : s.failures) found.push_back(f.value("id", ""));
+        std::sort(expected.begin(), expected.end());
+        std::sort(found.begin(), found.end());
+        return expected == found;
+    };
+    const auto done = [&](std::size_t k) {
+        const std::optional<Sidecar> s = load_sidecar(out, k, config_sha, true, true);
+        if (s && !same_items(k, *s)) {
+            spdlog::warn("{}{}: made from other inputs than the shard's shapes now; the shard is redone", prefix,
+                         s->shard.name);
+            return false;
+        }
+        return s.has_value();
+    };
+
+    summary.batch = run_sharded_batch<io::ShapeRecord>(
+        items.size(), [&](std::size_t i) { return items[i].path; }, process, write, done, batch);
+    spdlog::info("{}processed {} shapes in {} ({:.2f} shapes/s): {} ok, {} failed; {} shard(s) written, "
+                 "{} already done",
+                 prefix, summary.batch.processed, format_duration(summary.batch.seconds),
+                 summary.batch.items_per_second(), summary.batch.succeeded, summary.batch.failed,
+                 summary.batch.shards_written, summary.batch.shards_skipped);
+
+    mpi.barrier();
+    // Every rank reads the sidecars (so all agree on the exit status); rank 0 writes the merge.
+    std::vector<Sidecar> sidecars;
+    bool complete = true;
+    for (std::size_t k = 0; k < summary.shards; ++k) {
+        std::optional<Sidecar> s = load_sidecar(out, k, config_sha, false, false);
+        if (s && !same_items(k, *s)) s.reset();
+        if (!s) {
+            complete = false;
+            continue;
+        }
+        ++summary.shards_done;
+        if (options.shard.selects(k)) {
+            summary.succeeded += s->shapes.size();
+            summary.failed += s->failures.size();
+            if (!summary.first_failure_kind && !s->failures.empty())
+                summary.first_failure_kind =
+                    parse_error_kind(s->failures.front().value("kind", "")).value_or(ErrorKind::geometry);
+        }
+        sidecars.push_back(std::move(*s));
+    }
+    if (complete) {
+        if (mpi.rank() == 0) write_merged(out, options, config, items.size(), sidecars);
+        summary.manifest_written = true;
+    } else if (mpi.rank() == 0) {
+        spdlog::info("{} of {} shards are done; manifest.json is written once all are (run again with "
+                     "--resume to merge)",
+                     summary.shards_done, summary.shards);
+    }
+    mpi.barrier();
+    return summary;
+}
+
+}  // namespace partasm::pipeline

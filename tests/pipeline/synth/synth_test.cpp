@@ -1,0 +1,274 @@
+// The procedural furniture generator (pipeline/synth): determinism, valid geometry (closed,
+// oriented, touching where it connects, no interpenetration), copy groups vs the geometry
+// stage's equivalence classes and contacts, statistics, diversity and the data-set files.
+#include "pipeline/synth/synth.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <unordered_set>
+
+#include "io/error.h"
+#include "io/import.h"
+#include "pipeline/geometry/canonical_frame.h"
+#include "pipeline/geometry/contacts.h"
+#include "pipeline/geometry/equivalence.h"
+#include "pipeline/geometry/normalization.h"
+#include "pipeline/synth/validate.h"
+#include "tests/support/test_support.h"
+
+namespace partasm {
+namespace {
+
+using namespace pipeline::synth;
+namespace fs = std::filesystem;
+
+/// Shapes per category for the expensive geometric checks; PARTASM_SYNTH_VALIDATE_COUNT raises
+/// it for a deeper local run.
+int validate_count() {
+    const char* v = std::getenv("PARTASM_SYNTH_VALIDATE_COUNT");
+    return v ? std::atoi(v) : 25;
+}
+
+std::string category_name(const ::testing::TestParamInfo<Category>& info) { return to_string(info.param); }
+
+const auto kCategories = ::testing::Values(Category::chair, Category::table, Category::lamp, Category::storage,
+                                           Category::bed);
+
+class SynthCategory : public ::testing::TestWithParam<Category> {};
+
+TEST_P(SynthCategory, ShapesAreClosedOrientedTouchingAndDoNotInterpenetrate) {
+    int bad_shapes = 0;
+    for (int i = 0; i < validate_count(); ++i) {
+        const SynthShape s = generate_shape(GetParam(), 7, i);
+        const auto problems = validate_shape(s);
+        if (problems.empty()) continue;
+        if (++bad_shapes <= 10) {
+            std::string msg = s.id + " (" + s.variant + "):";
+            for (const auto& p : problems) msg += "\n  " + p;
+            ADD_FAILURE() << msg;
+        }
+    }
+    EXPECT_EQ(bad_shapes, 0) << "of " << validate_count();
+}
+
+TEST_P(SynthCategory, CopyGroupsAreTheGeometryStagesEquivalenceClasses) {
+    for (int i = 0; i < validate_count(); ++i) {
+        const SynthShape s = generate_shape(GetParam(), 11, i);
+        std::vector<Eigen::Vector3d> extents;
+        for (const io::Part& p : s.scene.parts) extents.push_back(pipeline::fit_canonical_frame(p.mesh).extents);
+        EXPECT_EQ(pipeline::find_equivalence_classes(extents), s.copy_group) << s.id << " " << s.variant;
+    }
+}
+
+TEST_P(SynthCategory, GeneratorContactsAreFoundByTheGeometryStage) {
+    for (int i = 0; i < 8; ++i) {
+        const SynthShape s = generate_shape(GetParam(), 13, i);
+        const auto frames = pipeline::fit_canonical_frames(s.scene);
+        const auto found = pipeline::find_contacts(s.scene, frames, pipeline::object_scale(frames));
+        std::set<std::pair<int, int>> pairs;
+        for (const auto& c : found) pairs.emplace(c.i, c.j);
+        ASSERT_FALSE(s.contacts.empty()) << s.id;
+        for (const auto& [a, b] : s.contacts)
+            EXPECT_TRUE(pairs.count({a, b}) && pairs.count({b, a}))
+                << s.id << ": " << s.scene.parts[std::size_t(a)].name << " - " << s.scene.parts[std::size_t(b)].name;
+    }
+}
+
+TEST_P(SynthCategory, ShapesAreConnectedThroughTheirContacts) {
+    for (int i = 0; i < 200; ++i) {
+        const SynthShape s = generate_shape(GetParam(), 3, i);
+        const std::size_t n = s.scene.parts.size();
+        std::vector<std::size_t> parent(n);
+        for (std::size_t k = 0; k < n; ++k) parent[k] = k;
+        auto find = [&](std::size_t x) {
+            while (parent[x] != x) x = parent[x] = parent[parent[x]];
+            return x;
+        };
+        for (const auto& [a, b] : s.contacts) parent[find(std::size_t(a))] = find(std::size_t(b));
+        std::set<std::size_t> roots;
+        for (std::size_t k = 0; k < n; ++k) roots.insert(find(k));
+        EXPECT_EQ(roots.size(), 1u) << s.id << " " << s.variant << " falls apart into pieces";
+    }
+}
+
+TEST_P(SynthCategory, SameSeedSameShapeOtherSeedOtherShape) {
+    const SynthShape a = generate_shape(GetParam(), 5, 42), b = generate_shape(GetParam(), 5, 42);
+    const SynthShape c = generate_shape(GetParam(), 6, 42);
+    ASSERT_EQ(a.scene.parts.size(), b.scene.parts.size());
+    for (std::size_t k = 0; k < a.scene.parts.size(); ++k) {
+        EXPECT_EQ(a.scene.parts[k].name, b.scene.parts[k].name);
+        EXPECT_TRUE(a.scene.parts[k].mesh.positions == b.scene.parts[k].mesh.positions);
+        EXPECT_TRUE(a.scene.parts[k].transform == b.scene.parts[k].transform);
+    }
+    EXPECT_EQ(manifest_entry_json(a), manifest_entry_json(b));
+    EXPECT_NE(manifest_entry_json(a), manifest_entry_json(c));
+}
+
+TEST_P(SynthCategory, StatisticsInDocumentedRangesAndEveryVariantAppears) {
+    SynthOptions o;
+    o.categories = {GetParam()};
+    o.count = 1000;
+    o.seed = 1;
+    const SynthStats st = generate_dataset(o);
+    const auto& pc = st.categories.at(to_string(GetParam()));
+    EXPECT_EQ(pc.shapes, 1000);
+    EXPECT_GE(pc.min_parts, 2);
+    EXPECT_LE(pc.max_parts, 20);
+    for (const auto& [size, groups] : pc.group_size_histogram) {
+        EXPECT_GE(size, 2);
+        EXPECT_LE(size, 8);
+    }
+    EXPECT_GT(pc.parts_in_copy_groups, 0.3);
+    if (GetParam() == Category::chair) {
+        // PartNet's finest level: chairs average roughly 8 to 12 parts.
+        EXPECT_GE(pc.mean_parts, 8.0);
+        EXPECT_LE(pc.mean_parts, 12.5);
+    } else {
+        EXPECT_GE(pc.mean_parts, 5.0);
+        EXPECT_LE(pc.mean_parts, 16.0);
+    }
+    for (const VariantAxis& axis : variant_axes(GetParam()))
+        for (const std::string& v : axis.values) {
+            const int n = pc.variant_coverage.at(axis.name).at(v);
+            EXPECT_GE(n, 10) << axis.name << "=" << v << " appears " << n << " times in 1000";
+        }
+    EXPECT_LT(pc.mean_redraws, 3.0);
+}
+
+TEST_P(SynthCategory, FrameIsYUpFloorAtZeroMetres) {
+    for (int i = 0; i < 50; ++i) {
+        const SynthShape s = generate_shape(GetParam(), 2, i);
+        const io::Bounds b = io::world_bounds(s.scene);
+        EXPECT_NEAR(b.min.y(), 0.0, 1e-5) << s.id;
+        EXPECT_GT(b.size().maxCoeff(), 0.15) << s.id;  // furniture, not millimetres
+        EXPECT_LT(b.size().maxCoeff(), 2.6) << s.id;   // nor centimetres
+        EXPECT_EQ(s.scene.up_axis, io::UpAxis::y);
+        EXPECT_EQ(s.scene.unit_scale, 1.0);
+        // Symmetric about x = 0 (left/right), as all variants are built.
+        EXPECT_NEAR(b.min.x(), -b.max.x(), 1e-4) << s.id;
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Categories, SynthCategory, kCategories, category_name);
+
+TEST(Synth, NoDuplicatesAmongTenThousandShapes) {
+    // A shape's fingerprint: its variant and every part's name, vertex count and transform
+    // (hashed); two equal fingerprints would be two identical shapes.
+    std::unordered_set<std::size_t> seen;
+    int shapes = 0;
+    for (Category c : all_categories())
+        for (int i = 0; i < 2000; ++i) {
+            const SynthShape s = generate_shape(c, 0, i);
+            std::size_t h = std::hash<std::string>{}(s.variant);
+            auto mix = [&h](std::size_t v) { h ^= v + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2); };
+            for (const io::Part& p : s.scene.parts) {
+                mix(std::hash<std::string>{}(p.name));
+                mix(p.mesh.vertex_count());
+                for (int k = 0; k < 16; ++k) mix(std::hash<double>{}(p.transform(k / 4, k % 4)));
+                mix(std::hash<float>{}(p.mesh.positions(0, 0)));
+            }
+            EXPECT_TRUE(seen.insert(h).second) << s.id << " repeats an earlier shape";
+            ++shapes;
+        }
+    EXPECT_EQ(shapes, 10000);
+}
+
+TEST(Synth, DatasetFilesAreByteIdenticalAcrossThreadCounts) {
+    test::TempDir a, b;
+    SynthOptions o;
+    o.count = 6;
+    o.seed = 99;
+    o.out_dir = a.path().string();
+    o.threads = 1;
+    generate_dataset(o);
+    o.out_dir = b.path().string();
+    o.threads = 2;
+    generate_dataset(o);
+    int files = 0;
+    for (const auto& e : fs::directory_iterator(a.path())) {
+        const fs::path other = b.path() / e.path().filename();
+        ASSERT_TRUE(fs::exists(other)) << other;
+        EXPECT_EQ(test::read_text(e.path()), test::read_text(other)) << e.path().filename();
+        ++files;
+    }
+    EXPECT_EQ(files, 5 * 6 + 1);
+}
+
+TEST(Synth, ManifestFollowsTheContractAndMatchesTheFiles) {
+    test::TempDir tmp;
+    SynthOptions o;
+    o.categories = {Category::chair, Category::lamp};
+    o.count = 3;
+    o.seed = 17;
+    o.out_dir = tmp.path().string();
+    generate_dataset(o);
+    const auto m = nlohmann::json::parse(test::read_text(tmp / "manifest.json"));
+    EXPECT_EQ(m["generator"], generator_version());
+    EXPECT_EQ(m["seed"], 17);
+    ASSERT_EQ(m["shapes"].size(), 6u);
+    for (const auto& s : m["shapes"]) {
+        for (const char* key : {"id", "file", "category", "variant", "parts"}) EXPECT_TRUE(s.contains(key)) << key;
+        const io::Scene scene = io::import_scene((tmp / s["file"].get<std::string>()).string());
+        ASSERT_EQ(scene.parts.size(), s["parts"].size());
+        for (std::size_t k = 0; k < scene.parts.size(); ++k) {
+            const std::string name = s["parts"][k];
+            EXPECT_EQ(scene.parts[k].name, name);
+            // <semantic>_<k>
+            const auto us = name.rfind('_');
+            ASSERT_NE(us, std::string::npos) << name;
+            EXPECT_EQ(name.substr(0, us), s["labels"][k].get<std::string>());
+            EXPECT_FALSE(name.substr(us + 1).empty());
+        }
+    }
+    EXPECT_EQ(m["shapes"][0]["category"], "chair");
+    EXPECT_EQ(m["shapes"][3]["category"], "lamp");
+}
+
+TEST(Synth, StatsTextAndJsonCarryHistogramsGroupsAndCoverage) {
+    SynthOptions o;
+    o.count = 40;
+    const SynthStats st = generate_dataset(o);
+    EXPECT_EQ(st.shapes, 200);
+    const std::string text = format_stats_text(st);
+    for (const char* s : {"part count histogram", "copy-group sizes", "variant coverage", "== chair", "== bed"})
+        EXPECT_NE(text.find(s), std::string::npos) << s;
+    const auto j = nlohmann::json::parse(format_stats_json(st));
+    EXPECT_EQ(j["shapes"], 200);
+    EXPECT_TRUE(j["categories"]["table"].contains("part_count_histogram"));
+    EXPECT_TRUE(j["categories"]["lamp"]["variant_coverage"].contains("shade"));
+}
+
+TEST(Synth, NegativeCountIsAUsageError) {
+    SynthOptions o;
+    o.count = -1;
+    try {
+        generate_dataset(o);
+        FAIL() << "no error";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::usage);
+    }
+}
+
+TEST(SynthValidate, FindsAnOpenMeshAndAnInterpenetration) {
+    SynthShape s = generate_shape(Category::table, 0, 0);
+    ASSERT_TRUE(validate_shape(s).empty());
+    SynthShape moved = s;
+    moved.scene.parts[1].transform(1, 3) += 0.05;  // a leg pushed up into the top
+    bool found = false;
+    for (const auto& p : validate_shape(moved)) found |= p.find("interpenetrate") != std::string::npos;
+    EXPECT_TRUE(found);
+    SynthShape open = s;
+    auto& tri = open.scene.parts[0].mesh.triangles;
+    tri.conservativeResize(tri.rows() - 1, 3);
+    found = false;
+    for (const auto& p : check_part_meshes(open)) found |= p.find("directed edges") != std::string::npos;
+    EXPECT_TRUE(found);
+}
+
+}  // namespace
+}  // namespace partasm
