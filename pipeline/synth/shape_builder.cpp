@@ -204,6 +204,14 @@ double keep_apart(double x, double ref, double gap, Rng& rng, int up) {
     return go_up ? ref * (1.0 + gap / (1.0 - 0.5 * gap) + extra) : ref * (1.0 - gap / (1.0 + 0.5 * gap) - extra);
 }
 
+int pick_feature(ShapeBuilder& b, Rng& rng, const std::string& axis, const std::vector<double>& weights,
+                 const std::vector<std::string>& names) {
+    PARTASM_ASSERT(weights.size() == names.size(), "pick_feature: one name per weight");
+    const int k = rng.weighted(weights);
+    b.feature(axis, names[static_cast<std::size_t>(k)]);
+    return k;
+}
+
 Palette make_palette(ShapeBuilder& b, Rng& rng) {
     static const std::vector<Eigen::Vector4f> woods{
         {0.55f, 0.36f, 0.20f, 1.0f}, {0.72f, 0.53f, 0.34f, 1.0f}, {0.35f, 0.22f, 0.13f, 1.0f},
@@ -242,6 +250,21 @@ io::Mesh make_handle(Rng& rng, bool* is_knob) {
     const double len = rng.uniform(0.08, 0.16), off = rng.uniform(0.025, 0.04), r = rng.uniform(0.005, 0.008);
     std::vector<Vec3> path{{-0.5 * len, 0, 0}, {-0.5 * len, 0, off}, {0.5 * len, 0, off}, {0.5 * len, 0, 0}};
     return make_swept_tube(round_corners(path, 0.4 * off, 4), Vec3::UnitY(), r, segments(rng, 8, 12, 4));
+}
+
+std::vector<int> add_leg_frame(ShapeBuilder& b, const std::string& label, const std::string& path,
+                               const io::Mesh& bar, const Vec3& corner, const std::vector<int>& legs,
+                               int material) {
+    constexpr double kPi = 3.14159265358979323846;
+    const double x = corner.x(), y = corner.y(), z = corner.z();
+    const auto s = b.add_copies(label, path, bar,
+                                {at(0, y, z), at(0, y, -z), at_rot_y(x, y, 0, 0.5 * kPi), at_rot_y(-x, y, 0, 0.5 * kPi)},
+                                material);
+    b.contact(s[0], legs[0]), b.contact(s[0], legs[1]);
+    b.contact(s[1], legs[2]), b.contact(s[1], legs[3]);
+    b.contact(s[2], legs[0]), b.contact(s[2], legs[3]);
+    b.contact(s[3], legs[1]), b.contact(s[3], legs[2]);
+    return s;
 }
 
 }  // namespace partasm::pipeline::synth

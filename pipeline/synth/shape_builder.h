@@ -114,6 +114,11 @@ private:
 /// that are not copies apart in size, so that the geometry stage does not take them for copies.
 double keep_apart(double x, double ref, double gap, Rng& rng, int up = 0);
 
+/// Draws one of `names` with the given (unnormalised) weights (Rng::weighted), records it as
+/// the value of feature `axis` and returns its index.
+int pick_feature(ShapeBuilder& b, Rng& rng, const std::string& axis, const std::vector<double>& weights,
+                 const std::vector<std::string>& names);
+
 /// A furniture palette: a few materials per shape.
 struct Palette {
     int wood = -1, wood2 = -1, metal = -1, fabric = -1, fabric2 = -1, light = -1;
@@ -126,6 +131,14 @@ int segments(Rng& rng, int lo, int hi, int multiple);
 /// A drawer/door handle (knob or bar pull) whose contact face lies in z = 0, protruding
 /// toward +Z; bars run along X.
 io::Mesh make_handle(Rng& rng, bool* is_knob);
+
+/// Four exact copies of `bar` (a bar along X, centred) framing four legs that stand at (x, z),
+/// (-x, z), (-x, -z), (x, -z) (`legs`, in that order), at height y of `corner` = (x, y, z): along
+/// the front (z) and the back (-z), then turned about +Y along the sides at x and -x. Each bar
+/// touches the two legs at its ends. Returns the bars in that order (aprons, box stretchers).
+std::vector<int> add_leg_frame(ShapeBuilder& b, const std::string& label, const std::string& path,
+                               const io::Mesh& bar, const Vec3& corner, const std::vector<int>& legs,
+                               int material);
 
 /// Category generators (chair.cpp, table.cpp, ...); each returns a finished shape.
 SynthShape generate_chair(Rng& rng, int index);
