@@ -10,18 +10,24 @@
 namespace partasm::pipeline::synth {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
-}
 
-SynthShape generate_storage(Rng& rng, int index) {
-    ShapeBuilder b("storage");
-    const Palette pal = make_palette(b, rng);
-    const std::string body_path = "storage/storage_body", base_path = "storage/storage_base",
-                      front_path = "storage/storage_front";
-    const int kind = rng.weighted({0.35, 0.35, 0.3});  // bookcase cabinet drawer_unit
-    static const char* kinds[] = {"bookcase", "cabinet", "drawer_unit"};
-    b.feature("type", kinds[kind]);
-    double W, D, H;
+constexpr double kPi = 3.14159265358979323846;
+
+const std::string kBodyPath = "storage/storage_body", kBasePath = "storage/storage_base",
+                  kFrontPath = "storage/storage_front";
+
+/// The unit's kind and outer size, board thicknesses, top style and base height.
+struct StoragePlan {
+    int kind = 0;       // bookcase cabinet drawer_unit
+    int base_kind = 0;  // none plinth legs
+    bool overlay = false;
+    double W = 0, D = 0, H = 0, t = 0, tb = 0, bt = 0, ov = 0, tt = 0, hb = 0;
+};
+
+StoragePlan plan_storage(ShapeBuilder& b, Rng& rng) {
+    StoragePlan p;
+    const int kind = p.kind = pick_feature(b, rng, "type", {0.35, 0.35, 0.3}, {"bookcase", "cabinet", "drawer_unit"});
+    double &W = p.W, &D = p.D, &H = p.H;
     if (kind == 0) W = rng.uniform(0.6, 1.0), D = rng.uniform(0.25, 0.4), H = rng.uniform(0.9, 2.0);
     else if (kind == 1) W = rng.uniform(0.5, 1.2), D = rng.uniform(0.35, 0.6), H = rng.uniform(0.6, 1.2);
     else W = rng.uniform(0.4, 0.9), D = rng.uniform(0.4, 0.55), H = rng.uniform(0.5, 1.2);
@@ -29,63 +35,81 @@ SynthShape generate_storage(Rng& rng, int index) {
     if (kind != 0) W = keep_apart(W, D, 0.25, rng, kind == 1 ? 1 : 0);
     if (kind != 0) H = keep_apart(H, W, 0.25, rng, 1);
     // Drawer units have no shelves, so their fronts touch only the bottom and top boards.
-    const double t = rng.uniform(0.015, 0.025), tb = rng.uniform(0.015, 0.025), bt = rng.uniform(0.004, 0.008);
+    p.t = rng.uniform(0.015, 0.025), p.tb = rng.uniform(0.015, 0.025), p.bt = rng.uniform(0.004, 0.008);
     // Top: an inset board between the sides (cut like the bottom panel and shelves, one copy
     // group), or an overlay top on the sides, thicker and overhanging.
-    const bool overlay = rng.chance(0.5);
+    const bool overlay = p.overlay = rng.chance(0.5);
     b.feature("top", overlay ? "overlay" : "inset");
-    const double ov = overlay ? rng.uniform(0.03, 0.07) : 0.0, tt = overlay ? rng.uniform(0.025, 0.04) : 0.0;
+    p.ov = overlay ? rng.uniform(0.03, 0.07) : 0.0, p.tt = overlay ? rng.uniform(0.025, 0.04) : 0.0;
 
-    const int base_kind = rng.weighted({0.3, 0.4, 0.3});  // none plinth legs
-    static const char* bases[] = {"none", "plinth", "legs"};
-    b.feature("base", bases[base_kind]);
-    const double hb = base_kind == 0 ? 0.0 : base_kind == 1 ? rng.uniform(0.07, 0.12) : rng.uniform(0.1, 0.2);
+    const int base_kind = p.base_kind = pick_feature(b, rng, "base", {0.3, 0.4, 0.3}, {"none", "plinth", "legs"});
+    p.hb = base_kind == 0 ? 0.0 : base_kind == 1 ? rng.uniform(0.07, 0.12) : rng.uniform(0.1, 0.2);
+    return p;
+}
 
-    // Carcass: two sides from the base to the top, boards and back panel between them.
-    const double y0 = hb, y1 = H - tt, hs = y1 - y0;
+/// The carcass's parts: boards are the bottom panel, the shelves and (inset top) the top panel,
+/// placed at board_at; `top` is the top panel, inset or overlay.
+struct Carcass {
+    std::vector<int> sides, boards;
+    std::vector<Affine> board_at;
+    int back = -1, bottom = -1, top = -1;
+};
+
+/// Two sides from the base to the top, boards and back panel between them, the top panel.
+Carcass add_carcass(ShapeBuilder& b, const Palette& pal, Rng& rng, const StoragePlan& p) {
+    Carcass c;
+    const double W = p.W, D = p.D, H = p.H, t = p.t, tb = p.tb, bt = p.bt, ov = p.ov, tt = p.tt;
+    const bool overlay = p.overlay;
+    const double y0 = p.hb, y1 = H - tt, hs = y1 - y0;
     const double iw = W - 2 * t, bd = D - bt, zb = 0.5 * bt;  // boards: width, depth, centre z
-    const auto sides = b.add_copies("side_panel", body_path, make_box(Vec3(t, hs, D)),
-                                    {at(0.5 * W - 0.5 * t, y0 + 0.5 * hs, 0), at(-0.5 * W + 0.5 * t, y0 + 0.5 * hs, 0)},
-                                    pal.wood);
-    const int back = b.add("back_panel", body_path, make_box(Vec3(iw, hs, bt)), at(0, y0 + 0.5 * hs, -0.5 * D + 0.5 * bt),
-                           pal.wood2);
-    b.contact(sides, back);
+    c.sides = b.add_copies("side_panel", kBodyPath, make_box(Vec3(t, hs, D)),
+                           {at(0.5 * W - 0.5 * t, y0 + 0.5 * hs, 0), at(-0.5 * W + 0.5 * t, y0 + 0.5 * hs, 0)},
+                           pal.wood);
+    c.back = b.add("back_panel", kBodyPath, make_box(Vec3(iw, hs, bt)), at(0, y0 + 0.5 * hs, -0.5 * D + 0.5 * bt),
+                   pal.wood2);
+    b.contact(c.sides, c.back);
 
     int shelves = 0;
-    if (kind == 0) shelves = std::clamp(static_cast<int>(hs / rng.uniform(0.25, 0.4)) - 1, 1, overlay ? 6 : 5);
-    else if (kind == 1) shelves = rng.integer(0, 2);
+    if (p.kind == 0) shelves = std::clamp(static_cast<int>(hs / rng.uniform(0.25, 0.4)) - 1, 1, overlay ? 6 : 5);
+    else if (p.kind == 1) shelves = rng.integer(0, 2);
     std::vector<std::string> labels{"bottom_panel"};
-    std::vector<Affine> board_at{at(0, y0 + 0.5 * tb, zb)};
+    c.board_at = {at(0, y0 + 0.5 * tb, zb)};
     for (int k = 1; k <= shelves; ++k) {
         labels.push_back("shelf");
         const double y = y0 + tb + (hs - (overlay ? 1 : 2) * tb) * k / (shelves + 1);
-        board_at.push_back(at(0, y, zb));
+        c.board_at.push_back(at(0, y, zb));
     }
     if (!overlay) {
         labels.push_back("top_panel");
-        board_at.push_back(at(0, y1 - 0.5 * tb, zb));
+        c.board_at.push_back(at(0, y1 - 0.5 * tb, zb));
     }
-    const auto boards = b.add_copies(labels, body_path, make_box(Vec3(iw, tb, bd)), board_at, pal.wood);
-    const int bottom = boards.front();
-    for (int id : boards) {
-        b.contact(sides, id);
-        b.contact(id, back);
+    c.boards = b.add_copies(labels, kBodyPath, make_box(Vec3(iw, tb, bd)), c.board_at, pal.wood);
+    c.bottom = c.boards.front();
+    for (int id : c.boards) {
+        b.contact(c.sides, id);
+        b.contact(id, c.back);
     }
-    int top = overlay ? -1 : boards.back();
+    c.top = overlay ? -1 : c.boards.back();
     if (overlay) {
-        top = b.add("top_panel", body_path, make_box(Vec3(W + 2 * ov, tt, D + ov)), at(0, H - 0.5 * tt, 0.5 * ov), pal.wood);
-        b.contact(sides, top);
-        b.contact(back, top);
+        c.top = b.add("top_panel", kBodyPath, make_box(Vec3(W + 2 * ov, tt, D + ov)), at(0, H - 0.5 * tt, 0.5 * ov),
+                      pal.wood);
+        b.contact(c.sides, c.top);
+        b.contact(c.back, c.top);
     }
+    return c;
+}
 
-    if (base_kind == 1) {
+/// A plinth or four legs under the bottom panel (nothing for base_kind 0).
+void add_storage_base(ShapeBuilder& b, const Palette& pal, Rng& rng, const StoragePlan& p, const Carcass& c) {
+    const double W = p.W, D = p.D, hb = p.hb;
+    if (p.base_kind == 1) {
         const double pr = rng.uniform(0.04, 0.07);
-        const int plinth = b.add("plinth", base_path, make_box(Vec3(W - 2 * pr, hb, D - pr)),
+        const int plinth = b.add("plinth", kBasePath, make_box(Vec3(W - 2 * pr, hb, D - pr)),
                                  at(0, 0.5 * hb, -0.5 * pr), pal.wood2);
-        b.contact(plinth, bottom);
-        b.contact(plinth, back);
-        if (pr < t) b.contact(sides, plinth);
-    } else if (base_kind == 2) {
+        b.contact(plinth, c.bottom);
+        b.contact(plinth, c.back);
+        if (pr < p.t) b.contact(c.sides, plinth);
+    } else if (p.base_kind == 2) {
         const double ls = rng.uniform(0.03, 0.06), li = rng.uniform(0.01, 0.05);
         const bool round = rng.chance(0.5);
         const double taper = rng.uniform(0.5, 1.0);
@@ -93,89 +117,111 @@ SynthShape generate_storage(Rng& rng, int index) {
                                                            segments(rng, 8, 24, 4))
                                    : make_tapered_square(ls * taper, ls, hb);
         const double lx = 0.5 * W - li - 0.5 * ls, lz = 0.5 * D - li - 0.5 * ls;
-        const auto legs = b.add_copies("leg", base_path, leg,
+        const auto legs = b.add_copies("leg", kBasePath, leg,
                                        {at(lx, 0, lz), at(-lx, 0, lz), at(-lx, 0, -lz), at(lx, 0, -lz)}, pal.wood2);
-        b.contact(legs, bottom);
-        b.contact_if_touching(legs[0], sides[0]), b.contact_if_touching(legs[3], sides[0]);
-        b.contact_if_touching(legs[1], sides[1]), b.contact_if_touching(legs[2], sides[1]);
+        b.contact(legs, c.bottom);
+        b.contact_if_touching(legs[0], c.sides[0]), b.contact_if_touching(legs[3], c.sides[0]);
+        b.contact_if_touching(legs[1], c.sides[1]), b.contact_if_touching(legs[2], c.sides[1]);
     }
+}
 
-    // y range of each board, for the contacts of the fronts that cover them.
-    auto covers = [&](int front, double lo, double hi) {
-        for (std::size_t k = 0; k < boards.size(); ++k) {
-            const double y = board_at[k].translation().y();
-            if (y + 0.5 * tb >= lo - 1e-9 && y - 0.5 * tb <= hi + 1e-9) b.contact(front, boards[k]);
-        }
-    };
-    if (kind == 1) {
-        int doors = (W > 0.7 || rng.chance(0.3)) ? 2 : 1;
-        // A door as wide as the carcass is deep would pass for a side panel.
-        if (std::abs(W / doors - D) < 0.25 * 0.5 * (W / doors + D)) doors = 3 - doors;
-        b.feature("doors", doors == 1 ? "one" : "two");
-        // A drawer above the doors; always with one door, which would otherwise have the
-        // extents of the back panel.
-        const bool drawer = doors == 1 || rng.chance(0.3);
-        const double fh = drawer ? rng.uniform(0.14, 0.22) : 0.0;
-        const double dt = rng.uniform(0.015, 0.022), dw = W / doors, dh = H - tt - hb - fh;
-        std::vector<Affine> where;
-        for (int k = 0; k < doors; ++k) where.push_back(at(-0.5 * W + dw * (k + 0.5), hb + 0.5 * dh, 0.5 * D + 0.5 * dt));
-        const auto d = b.add_copies("door", front_path, make_box(Vec3(dw, dh, dt)), where, pal.wood2);
-        if (doors == 2) b.contact(d[0], d[1]);
-        bool knob = false;
-        const io::Mesh handle = make_handle(rng, &knob);
-        b.feature("handle", knob ? "knob" : "bar");
-        const io::Mesh h = knob ? handle : transformed(handle, rot(Vec3::UnitZ(), 0.5 * kPi));
-        std::vector<Affine> ha;
-        const double hy = hb + dh * rng.uniform(0.45, 0.7);
-        for (int k = 0; k < doors; ++k) {
-            const double edge = doors == 1 ? 0.5 * W : 0.0;  // the edge that opens
-            const double dir = (doors == 2 && k == 1) ? 1.0 : -1.0;
-            ha.push_back(at(edge + dir * 0.05, hy, 0.5 * D + dt));
-        }
-        int drawer_front = -1;
-        if (drawer) {
-            drawer_front = b.add("drawer_front", front_path, make_box(Vec3(W, fh, dt)),
-                                 at(0, hb + dh + 0.5 * fh, 0.5 * D + 0.5 * dt), pal.wood2);
-            b.contact(sides, drawer_front);
-            b.contact(d, drawer_front);
-            b.contact(drawer_front, top);
-            covers(drawer_front, hb + dh, H - tt);
-            // The doors' handle, turned horizontal for bars: one copy group.
-            ha.push_back(at(0, hb + dh + 0.5 * fh, 0.5 * D + dt) * (knob ? Affine::Identity() : rot(Vec3::UnitZ(), -0.5 * kPi)));
-        }
-        const auto hd = b.add_copies("handle", front_path, h, ha, pal.metal);
-        if (drawer) b.contact(hd.back(), drawer_front);
-        for (int k = 0; k < doors; ++k) {
-            const auto ku = static_cast<std::size_t>(k);
-            b.contact(hd[ku], d[ku]);
-            b.contact(d[ku], sides[k == 0 ? 1u : 0u]);
-            if (doors == 1) b.contact(d[ku], sides[0]);
-            covers(d[ku], hb, hb + dh);  // board fronts are flush with the carcass
-            if (!drawer) b.contact(d[ku], top);
-        }
-    } else if (kind == 2) {
-        const int n = rng.integer(2, 5);
-        const double dt = rng.uniform(0.015, 0.022), fh = (H - tt - hb) / n;
-        std::vector<Affine> where;
-        for (int k = 0; k < n; ++k) where.push_back(at(0, hb + fh * (k + 0.5), 0.5 * D + 0.5 * dt));
-        const auto f = b.add_copies("drawer_front", front_path, make_box(Vec3(W, fh, dt)), where, pal.wood2);
-        for (int k = 1; k < n; ++k) b.contact(f[static_cast<std::size_t>(k - 1)], f[static_cast<std::size_t>(k)]);
-        bool knob = false;
-        const io::Mesh handle = make_handle(rng, &knob);
-        b.feature("handle", knob ? "knob" : "bar");
-        const int per = (n <= 3 && W > 0.6) ? 2 : 1;
-        std::vector<Affine> ha;
-        for (int k = 0; k < n; ++k)
-            for (int j = 0; j < per; ++j) {
-                const double x = per == 1 ? 0.0 : (j == 0 ? -0.25 * W : 0.25 * W);
-                ha.push_back(at(x, hb + fh * (k + 0.5), 0.5 * D + dt));
-            }
-        const auto hd = b.add_copies("handle", front_path, handle, ha, pal.metal);
-        for (std::size_t i = 0; i < hd.size(); ++i) b.contact(hd[i], f[i / static_cast<std::size_t>(per)]);
-        for (int id : f) b.contact(sides, id);
-        for (int k = 0; k < n; ++k) covers(f[static_cast<std::size_t>(k)], hb + fh * k, hb + fh * (k + 1));
-        b.contact(f.back(), top);
+/// Contacts of a front covering the height range [lo, hi] with the boards whose y range (of
+/// thickness tb) meets it.
+void contact_covered_boards(ShapeBuilder& b, const Carcass& c, double tb, int front, double lo, double hi) {
+    for (std::size_t k = 0; k < c.boards.size(); ++k) {
+        const double y = c.board_at[k].translation().y();
+        if (y + 0.5 * tb >= lo - 1e-9 && y - 0.5 * tb <= hi + 1e-9) b.contact(front, c.boards[k]);
     }
+}
+
+/// Cabinet fronts: one or two doors with handles, and a drawer above them.
+void add_doors(ShapeBuilder& b, const Palette& pal, Rng& rng, const StoragePlan& p, const Carcass& c) {
+    const double W = p.W, D = p.D, H = p.H, tt = p.tt, hb = p.hb;
+    const std::vector<int>& sides = c.sides;
+    int doors = (W > 0.7 || rng.chance(0.3)) ? 2 : 1;
+    // A door as wide as the carcass is deep would pass for a side panel.
+    if (std::abs(W / doors - D) < 0.25 * 0.5 * (W / doors + D)) doors = 3 - doors;
+    b.feature("doors", doors == 1 ? "one" : "two");
+    // A drawer above the doors; always with one door, which would otherwise have the
+    // extents of the back panel.
+    const bool drawer = doors == 1 || rng.chance(0.3);
+    const double fh = drawer ? rng.uniform(0.14, 0.22) : 0.0;
+    const double dt = rng.uniform(0.015, 0.022), dw = W / doors, dh = H - tt - hb - fh;
+    std::vector<Affine> where;
+    for (int k = 0; k < doors; ++k) where.push_back(at(-0.5 * W + dw * (k + 0.5), hb + 0.5 * dh, 0.5 * D + 0.5 * dt));
+    const auto d = b.add_copies("door", kFrontPath, make_box(Vec3(dw, dh, dt)), where, pal.wood2);
+    if (doors == 2) b.contact(d[0], d[1]);
+    bool knob = false;
+    const io::Mesh handle = make_handle(rng, &knob);
+    b.feature("handle", knob ? "knob" : "bar");
+    const io::Mesh h = knob ? handle : transformed(handle, rot(Vec3::UnitZ(), 0.5 * kPi));
+    std::vector<Affine> ha;
+    const double hy = hb + dh * rng.uniform(0.45, 0.7);
+    for (int k = 0; k < doors; ++k) {
+        const double edge = doors == 1 ? 0.5 * W : 0.0;  // the edge that opens
+        const double dir = (doors == 2 && k == 1) ? 1.0 : -1.0;
+        ha.push_back(at(edge + dir * 0.05, hy, 0.5 * D + dt));
+    }
+    int drawer_front = -1;
+    if (drawer) {
+        drawer_front = b.add("drawer_front", kFrontPath, make_box(Vec3(W, fh, dt)),
+                             at(0, hb + dh + 0.5 * fh, 0.5 * D + 0.5 * dt), pal.wood2);
+        b.contact(sides, drawer_front);
+        b.contact(d, drawer_front);
+        b.contact(drawer_front, c.top);
+        contact_covered_boards(b, c, p.tb, drawer_front, hb + dh, H - tt);
+        // The doors' handle, turned horizontal for bars: one copy group.
+        ha.push_back(at(0, hb + dh + 0.5 * fh, 0.5 * D + dt) * (knob ? Affine::Identity() : rot(Vec3::UnitZ(), -0.5 * kPi)));
+    }
+    const auto hd = b.add_copies("handle", kFrontPath, h, ha, pal.metal);
+    if (drawer) b.contact(hd.back(), drawer_front);
+    for (int k = 0; k < doors; ++k) {
+        const auto ku = static_cast<std::size_t>(k);
+        b.contact(hd[ku], d[ku]);
+        b.contact(d[ku], sides[k == 0 ? 1u : 0u]);
+        if (doors == 1) b.contact(d[ku], sides[0]);
+        contact_covered_boards(b, c, p.tb, d[ku], hb, hb + dh);  // board fronts are flush with the carcass
+        if (!drawer) b.contact(d[ku], c.top);
+    }
+}
+
+/// Drawer-unit fronts: n stacked drawer fronts, one or two handles each.
+void add_drawer_fronts(ShapeBuilder& b, const Palette& pal, Rng& rng, const StoragePlan& p, const Carcass& c) {
+    const double W = p.W, D = p.D, H = p.H, tt = p.tt, hb = p.hb;
+    const int n = rng.integer(2, 5);
+    const double dt = rng.uniform(0.015, 0.022), fh = (H - tt - hb) / n;
+    std::vector<Affine> where;
+    for (int k = 0; k < n; ++k) where.push_back(at(0, hb + fh * (k + 0.5), 0.5 * D + 0.5 * dt));
+    const auto f = b.add_copies("drawer_front", kFrontPath, make_box(Vec3(W, fh, dt)), where, pal.wood2);
+    for (int k = 1; k < n; ++k) b.contact(f[static_cast<std::size_t>(k - 1)], f[static_cast<std::size_t>(k)]);
+    bool knob = false;
+    const io::Mesh handle = make_handle(rng, &knob);
+    b.feature("handle", knob ? "knob" : "bar");
+    const int per = (n <= 3 && W > 0.6) ? 2 : 1;
+    std::vector<Affine> ha;
+    for (int k = 0; k < n; ++k)
+        for (int j = 0; j < per; ++j) {
+            const double x = per == 1 ? 0.0 : (j == 0 ? -0.25 * W : 0.25 * W);
+            ha.push_back(at(x, hb + fh * (k + 0.5), 0.5 * D + dt));
+        }
+    const auto hd = b.add_copies("handle", kFrontPath, handle, ha, pal.metal);
+    for (std::size_t i = 0; i < hd.size(); ++i) b.contact(hd[i], f[i / static_cast<std::size_t>(per)]);
+    for (int id : f) b.contact(c.sides, id);
+    for (int k = 0; k < n; ++k)
+        contact_covered_boards(b, c, p.tb, f[static_cast<std::size_t>(k)], hb + fh * k, hb + fh * (k + 1));
+    b.contact(f.back(), c.top);
+}
+
+}  // namespace
+
+SynthShape generate_storage(Rng& rng, int index) {
+    ShapeBuilder b("storage");
+    const Palette pal = make_palette(b, rng);
+    const StoragePlan p = plan_storage(b, rng);
+    const Carcass c = add_carcass(b, pal, rng, p);
+    add_storage_base(b, pal, rng, p, c);
+    if (p.kind == 1) add_doors(b, pal, rng, p, c);
+    else if (p.kind == 2) add_drawer_fronts(b, pal, rng, p, c);
     return b.finish(Category::storage, index);
 }
 
