@@ -86,29 +86,101 @@ struct GltfDocument {
     BinaryBuffer bin;
 };
 
-GltfDocument build_gltf(const Scene& scene, const std::string& out_path, const ExportOptions& options,
-                        bool glb) {
-    GltfDocument doc;
-    ojson& j = doc.json;
-    j["asset"] = {{"version", "2.0"}, {"generator", options.generator + " " + version_string()}};
-    if (scene.unit_scale > 0 || scene.up_axis != UpAxis::y)
-        j["asset"]["extras"] = {{"unit_scale", scene.unit_scale}, {"up_axis", to_string(scene.up_axis)}};
+/// Builds a glTF document step by step: materials (with their textures), then one mesh and one
+/// node per part, then the root arrays. The arrays collect in the order glTF indices refer to.
+class GltfWriter {
+public:
+    GltfWriter(const Scene& scene, const std::string& out_path, const ExportOptions& options)
+        : scene_(scene), out_path_(out_path), out_dir_(fs::absolute(out_path).parent_path()), options_(options) {}
+
+    void write_asset();
+    void write_materials();
+    void write_part(const Part& part);
+    GltfDocument finish(bool glb);
+
+private:
+    int add_view(std::size_t offset, std::size_t length, int target);
+    /// The texture index of a material's base colour (-1: none can be written), each distinct
+    /// texture written once.
+    int texture_of(const Material& m);
+    ojson write_image(const Material& m, const fs::path& full);
+    /// POSITION, NORMAL and (when present) TEXCOORD_0 accessors of a part's vertices.
+    ojson write_attributes(const MatrixX3f& pos, const MatrixX3f& nrm, const Mesh& src);
+    /// One primitive per material range, sharing `attributes`.
+    ojson write_primitives(const Part& part, const ojson& attributes);
+
+    const Scene& scene_;
+    const std::string& out_path_;
+    const fs::path out_dir_;
+    const ExportOptions& options_;
+    GltfDocument doc_;
+    ojson nodes_ = ojson::array(), meshes_ = ojson::array(), accessors_ = ojson::array(),
+          views_ = ojson::array(), materials_ = ojson::array(), images_ = ojson::array(),
+          textures_ = ojson::array();
+    std::map<std::string, int> texture_of_path_;
+};
+
+void GltfWriter::write_asset() {
+    ojson& j = doc_.json;
+    j["asset"] = {{"version", "2.0"}, {"generator", options_.generator + " " + version_string()}};
+    if (scene_.unit_scale > 0 || scene_.up_axis != UpAxis::y)
+        j["asset"]["extras"] = {{"unit_scale", scene_.unit_scale}, {"up_axis", to_string(scene_.up_axis)}};
     j["scene"] = 0;
-    ojson nodes = ojson::array(), meshes = ojson::array(), accessors = ojson::array(),
-          views = ojson::array(), materials = ojson::array(), images = ojson::array(),
-          textures = ojson::array();
+}
 
-    auto add_view = [&](std::size_t offset, std::size_t length, int target) {
-        ojson v = {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", length}};
-        if (target) v["target"] = target;
-        views.push_back(v);
-        return static_cast<int>(views.size() - 1);
-    };
+int GltfWriter::add_view(std::size_t offset, std::size_t length, int target) {
+    ojson v = {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", length}};
+    if (target) v["target"] = target;
+    views_.push_back(v);
+    return static_cast<int>(views_.size() - 1);
+}
 
-    // Materials, with textures embedded (or referenced relative to the output file).
-    std::map<std::string, int> texture_of_path;
-    const fs::path out_dir = fs::absolute(out_path).parent_path();
-    for (const Material& m : scene.materials) {
+// Textures embedded (or referenced relative to the output file).
+ojson GltfWriter::write_image(const Material& m, const fs::path& full) {
+    ojson img;
+    const bool embedded = m.base_color_texture.empty();
+    if (options_.embed_textures || embedded) {
+        const std::string bytes = embedded ? m.base_color_image : read_file(full.string());
+        const std::string mime = mime_for(bytes);
+        if (!mime.empty()) {
+            img["bufferView"] = add_view(doc_.bin.append(bytes.data(), bytes.size()), bytes.size(), 0);
+            img["mimeType"] = mime;
+        }
+    } else {
+        img["uri"] = percent_encode(full.lexically_relative(out_dir_).generic_string());
+    }
+    return img;
+}
+
+int GltfWriter::texture_of(const Material& m) {
+    // Key: the texture's path, or its bytes for embedded ones, so shared textures are
+    // written once.
+    const std::string key = m.base_color_texture.empty()
+                                ? "embedded:" + m.base_color_image
+                                : (fs::path(scene_.base_dir) / m.base_color_texture).lexically_normal().string();
+    auto it = texture_of_path_.find(key);
+    if (it != texture_of_path_.end()) return it->second;
+    int tex = -1;
+    std::error_code ec;
+    const fs::path full = (fs::path(scene_.base_dir) / m.base_color_texture).lexically_normal();
+    const bool embedded = m.base_color_texture.empty();
+    if (embedded || fs::is_regular_file(full, ec)) {
+        const ojson img = write_image(m, full);
+        if (!img.empty()) {
+            images_.push_back(img);
+            textures_.push_back({{"source", images_.size() - 1}});
+            tex = static_cast<int>(textures_.size() - 1);
+        }
+    }
+    if (tex < 0)
+        spdlog::warn("{}: texture of material '{}' cannot be written (missing, or not PNG/JPEG), dropped",
+                     out_path_, m.name);
+    texture_of_path_.emplace(key, tex);
+    return tex;
+}
+
+void GltfWriter::write_materials() {
+    for (const Material& m : scene_.materials) {
         ojson mat;
         if (!m.name.empty()) mat["name"] = m.name;
         ojson pbr;
@@ -117,174 +189,174 @@ GltfDocument build_gltf(const Scene& scene, const std::string& out_path, const E
         pbr["metallicFactor"] = std::clamp(m.metallic, 0.f, 1.f);
         pbr["roughnessFactor"] = std::clamp(m.roughness, 0.f, 1.f);
         if (!m.base_color_texture.empty() || !m.base_color_image.empty()) {
-            // Key: the texture's path, or its bytes for embedded ones, so shared textures are
-            // written once.
-            const std::string key = m.base_color_texture.empty()
-                                        ? "embedded:" + m.base_color_image
-                                        : (fs::path(scene.base_dir) / m.base_color_texture).lexically_normal().string();
-            auto it = texture_of_path.find(key);
-            if (it == texture_of_path.end()) {
-                int tex = -1;
-                std::error_code ec;
-                const fs::path full = (fs::path(scene.base_dir) / m.base_color_texture).lexically_normal();
-                const bool embedded = m.base_color_texture.empty();
-                if (embedded || fs::is_regular_file(full, ec)) {
-                    ojson img;
-                    if (options.embed_textures || embedded) {
-                        const std::string bytes = embedded ? m.base_color_image : read_file(full.string());
-                        const std::string mime = mime_for(bytes);
-                        if (!mime.empty()) {
-                            img["bufferView"] = add_view(doc.bin.append(bytes.data(), bytes.size()), bytes.size(), 0);
-                            img["mimeType"] = mime;
-                        }
-                    } else {
-                        img["uri"] = percent_encode(full.lexically_relative(out_dir).generic_string());
-                    }
-                    if (!img.empty()) {
-                        images.push_back(img);
-                        textures.push_back({{"source", images.size() - 1}});
-                        tex = static_cast<int>(textures.size() - 1);
-                    }
-                }
-                if (tex < 0)
-                    spdlog::warn("{}: texture of material '{}' cannot be written (missing, or not PNG/JPEG), dropped",
-                                 out_path, m.name);
-                it = texture_of_path.emplace(key, tex).first;
-            }
-            if (it->second >= 0) pbr["baseColorTexture"] = {{"index", it->second}};
+            const int tex = texture_of(m);
+            if (tex >= 0) pbr["baseColorTexture"] = {{"index", tex}};
         }
         mat["pbrMetallicRoughness"] = pbr;
         if (m.double_sided) mat["doubleSided"] = true;
-        materials.push_back(mat);
+        materials_.push_back(mat);
     }
+}
 
-    for (const Part& part : scene.parts) {
-        // Node transform: glTF wants TRS-decomposable matrices; anything else (shear) is baked
-        // into the vertices and the node keeps the translation.
-        Eigen::Matrix4d node_m = part.transform;
-        Eigen::Matrix4d bake = Eigen::Matrix4d::Identity();
-        if (!is_trs(node_m)) {
-            bake.topLeftCorner<3, 3>() = node_m.topLeftCorner<3, 3>();
-            node_m.topLeftCorner<3, 3>().setIdentity();
-            node_m.row(3) << 0, 0, 0, 1;
-        }
-        const Mesh& src = part.mesh;
-        const auto nv = src.positions.rows();
-        MatrixX3f pos = src.positions;
-        if (!bake.isIdentity())
-            pos = (src.positions.cast<double>() * bake.topLeftCorner<3, 3>().transpose()).cast<float>();
-        MatrixX3f nrm;
-        if (src.normals.rows() == nv) {
-            nrm = src.normals;
-            if (!bake.isIdentity())
-                nrm = (src.normals.cast<double>() * bake.topLeftCorner<3, 3>().inverse()).cast<float>();
+ojson GltfWriter::write_attributes(const MatrixX3f& pos, const MatrixX3f& nrm, const Mesh& src) {
+    const auto nv = src.positions.rows();
+    ojson attributes;
+    {
+        const Eigen::RowVector3f mn = pos.colwise().minCoeff(), mx = pos.colwise().maxCoeff();
+        const std::size_t off = doc_.bin.append(pos.data(), sizeof(float) * 3 * nv);
+        accessors_.push_back({{"bufferView", add_view(off, sizeof(float) * 3 * nv, 34962)},
+                              {"componentType", 5126},
+                              {"count", nv},
+                              {"type", "VEC3"},
+                              {"min", {mn[0], mn[1], mn[2]}},
+                              {"max", {mx[0], mx[1], mx[2]}}});
+        attributes["POSITION"] = accessors_.size() - 1;
+    }
+    {
+        const std::size_t off = doc_.bin.append(nrm.data(), sizeof(float) * 3 * nv);
+        accessors_.push_back({{"bufferView", add_view(off, sizeof(float) * 3 * nv, 34962)},
+                              {"componentType", 5126},
+                              {"count", nv},
+                              {"type", "VEC3"}});
+        attributes["NORMAL"] = accessors_.size() - 1;
+    }
+    if (src.uvs.rows() == nv && nv > 0) {
+        const std::size_t off = doc_.bin.append(src.uvs.data(), sizeof(float) * 2 * nv);
+        accessors_.push_back({{"bufferView", add_view(off, sizeof(float) * 2 * nv, 34962)},
+                              {"componentType", 5126},
+                              {"count", nv},
+                              {"type", "VEC2"}});
+        attributes["TEXCOORD_0"] = accessors_.size() - 1;
+    }
+    return attributes;
+}
+
+ojson GltfWriter::write_primitives(const Part& part, const ojson& attributes) {
+    const Mesh& src = part.mesh;
+    const auto nv = src.positions.rows();
+    std::vector<MaterialRange> ranges = part.materials;
+    if (ranges.empty()) ranges.push_back({0, static_cast<std::uint32_t>(src.triangle_count()), -1});
+    ojson primitives = ojson::array();
+    const bool wide = nv > 65535;
+    for (const MaterialRange& r : ranges) {
+        if (r.triangle_count == 0) continue;
+        const std::size_t count = 3ull * r.triangle_count;
+        std::size_t off;
+        std::uint32_t lo = ~0u, hi = 0;
+        if (wide) {
+            std::vector<std::uint32_t> idx(count);
+            for (std::size_t t = 0; t < r.triangle_count; ++t)
+                for (int k = 0; k < 3; ++k) idx[3 * t + k] = src.triangles(r.first_triangle + t, k);
+            off = doc_.bin.append(idx.data(), idx.size() * 4);
+            for (auto i : idx) lo = std::min(lo, i), hi = std::max(hi, i);
         } else {
-            Mesh tmp;
-            tmp.positions = pos;
-            tmp.triangles = src.triangles;
-            compute_vertex_normals(tmp);
-            nrm = tmp.normals;
+            std::vector<std::uint16_t> idx(count);
+            for (std::size_t t = 0; t < r.triangle_count; ++t)
+                for (int k = 0; k < 3; ++k)
+                    idx[3 * t + k] = static_cast<std::uint16_t>(src.triangles(r.first_triangle + t, k));
+            off = doc_.bin.append(idx.data(), idx.size() * 2);
+            for (auto i : idx) lo = std::min<std::uint32_t>(lo, i), hi = std::max<std::uint32_t>(hi, i);
         }
-        for (Eigen::Index v = 0; v < nv; ++v) {
-            const float len = nrm.row(v).norm();
-            if (len > 1e-20f && std::isfinite(len))
-                nrm.row(v) /= len;
-            else
-                nrm.row(v) << 0.f, 1.f, 0.f;
-        }
-
-        ojson attributes;
-        {
-            const Eigen::RowVector3f mn = pos.colwise().minCoeff(), mx = pos.colwise().maxCoeff();
-            const std::size_t off = doc.bin.append(pos.data(), sizeof(float) * 3 * nv);
-            accessors.push_back({{"bufferView", add_view(off, sizeof(float) * 3 * nv, 34962)},
-                                 {"componentType", 5126},
-                                 {"count", nv},
-                                 {"type", "VEC3"},
-                                 {"min", {mn[0], mn[1], mn[2]}},
-                                 {"max", {mx[0], mx[1], mx[2]}}});
-            attributes["POSITION"] = accessors.size() - 1;
-        }
-        {
-            const std::size_t off = doc.bin.append(nrm.data(), sizeof(float) * 3 * nv);
-            accessors.push_back({{"bufferView", add_view(off, sizeof(float) * 3 * nv, 34962)},
-                                 {"componentType", 5126},
-                                 {"count", nv},
-                                 {"type", "VEC3"}});
-            attributes["NORMAL"] = accessors.size() - 1;
-        }
-        if (src.uvs.rows() == nv && nv > 0) {
-            const std::size_t off = doc.bin.append(src.uvs.data(), sizeof(float) * 2 * nv);
-            accessors.push_back({{"bufferView", add_view(off, sizeof(float) * 2 * nv, 34962)},
-                                 {"componentType", 5126},
-                                 {"count", nv},
-                                 {"type", "VEC2"}});
-            attributes["TEXCOORD_0"] = accessors.size() - 1;
-        }
-
-        std::vector<MaterialRange> ranges = part.materials;
-        if (ranges.empty()) ranges.push_back({0, static_cast<std::uint32_t>(src.triangle_count()), -1});
-        ojson primitives = ojson::array();
-        const bool wide = nv > 65535;
-        for (const MaterialRange& r : ranges) {
-            if (r.triangle_count == 0) continue;
-            const std::size_t count = 3ull * r.triangle_count;
-            std::size_t off;
-            std::uint32_t lo = ~0u, hi = 0;
-            if (wide) {
-                std::vector<std::uint32_t> idx(count);
-                for (std::size_t t = 0; t < r.triangle_count; ++t)
-                    for (int k = 0; k < 3; ++k) idx[3 * t + k] = src.triangles(r.first_triangle + t, k);
-                off = doc.bin.append(idx.data(), idx.size() * 4);
-                for (auto i : idx) lo = std::min(lo, i), hi = std::max(hi, i);
-            } else {
-                std::vector<std::uint16_t> idx(count);
-                for (std::size_t t = 0; t < r.triangle_count; ++t)
-                    for (int k = 0; k < 3; ++k)
-                        idx[3 * t + k] = static_cast<std::uint16_t>(src.triangles(r.first_triangle + t, k));
-                off = doc.bin.append(idx.data(), idx.size() * 2);
-                for (auto i : idx) lo = std::min<std::uint32_t>(lo, i), hi = std::max<std::uint32_t>(hi, i);
-            }
-            (void)lo;
-            (void)hi;
-            accessors.push_back({{"bufferView", add_view(off, count * (wide ? 4 : 2), 34963)},
-                                 {"componentType", wide ? 5125 : 5123},
-                                 {"count", count},
-                                 {"type", "SCALAR"}});
-            ojson prim = {{"attributes", attributes}, {"indices", accessors.size() - 1}, {"mode", 4}};
-            if (r.material >= 0 && r.material < static_cast<int>(scene.materials.size())) prim["material"] = r.material;
-            primitives.push_back(prim);
-        }
-        meshes.push_back({{"name", part.name}, {"primitives", primitives}});
-
-        ojson node = {{"name", part.name}, {"mesh", meshes.size() - 1}};
-        if (!node_m.isIdentity()) {
-            ojson mat = ojson::array();
-            for (int c = 0; c < 4; ++c)
-                for (int r = 0; r < 4; ++r) mat.push_back(node_m(r, c));
-            node["matrix"] = mat;
-        }
-        if (!part.label.empty()) node["extras"] = {{"label", part.label}};
-        nodes.push_back(node);
+        (void)lo;
+        (void)hi;
+        accessors_.push_back({{"bufferView", add_view(off, count * (wide ? 4 : 2), 34963)},
+                              {"componentType", wide ? 5125 : 5123},
+                              {"count", count},
+                              {"type", "SCALAR"}});
+        ojson prim = {{"attributes", attributes}, {"indices", accessors_.size() - 1}, {"mode", 4}};
+        if (r.material >= 0 && r.material < static_cast<int>(scene_.materials.size())) prim["material"] = r.material;
+        primitives.push_back(prim);
     }
+    return primitives;
+}
 
+/// A part's vertex positions and unit normals with `bake` (a non-TRS linear part) applied.
+struct BakedVertices {
+    MatrixX3f pos, nrm;
+};
+
+BakedVertices bake_vertices(const Mesh& src, const Eigen::Matrix4d& bake) {
+    BakedVertices out;
+    const auto nv = src.positions.rows();
+    MatrixX3f& pos = out.pos;
+    pos = src.positions;
+    if (!bake.isIdentity())
+        pos = (src.positions.cast<double>() * bake.topLeftCorner<3, 3>().transpose()).cast<float>();
+    MatrixX3f& nrm = out.nrm;
+    if (src.normals.rows() == nv) {
+        nrm = src.normals;
+        if (!bake.isIdentity())
+            nrm = (src.normals.cast<double>() * bake.topLeftCorner<3, 3>().inverse()).cast<float>();
+    } else {
+        Mesh tmp;
+        tmp.positions = pos;
+        tmp.triangles = src.triangles;
+        compute_vertex_normals(tmp);
+        nrm = tmp.normals;
+    }
+    for (Eigen::Index v = 0; v < nv; ++v) {
+        const float len = nrm.row(v).norm();
+        if (len > 1e-20f && std::isfinite(len))
+            nrm.row(v) /= len;
+        else
+            nrm.row(v) << 0.f, 1.f, 0.f;
+    }
+    return out;
+}
+
+void GltfWriter::write_part(const Part& part) {
+    // Node transform: glTF wants TRS-decomposable matrices; anything else (shear) is baked
+    // into the vertices and the node keeps the translation.
+    Eigen::Matrix4d node_m = part.transform;
+    Eigen::Matrix4d bake = Eigen::Matrix4d::Identity();
+    if (!is_trs(node_m)) {
+        bake.topLeftCorner<3, 3>() = node_m.topLeftCorner<3, 3>();
+        node_m.topLeftCorner<3, 3>().setIdentity();
+        node_m.row(3) << 0, 0, 0, 1;
+    }
+    const BakedVertices v = bake_vertices(part.mesh, bake);
+    const ojson attributes = write_attributes(v.pos, v.nrm, part.mesh);
+    meshes_.push_back({{"name", part.name}, {"primitives", write_primitives(part, attributes)}});
+
+    ojson node = {{"name", part.name}, {"mesh", meshes_.size() - 1}};
+    if (!node_m.isIdentity()) {
+        ojson mat = ojson::array();
+        for (int c = 0; c < 4; ++c)
+            for (int r = 0; r < 4; ++r) mat.push_back(node_m(r, c));
+        node["matrix"] = mat;
+    }
+    if (!part.label.empty()) node["extras"] = {{"label", part.label}};
+    nodes_.push_back(node);
+}
+
+GltfDocument GltfWriter::finish(bool glb) {
+    ojson& j = doc_.json;
     ojson scene_nodes = ojson::array();
-    for (std::size_t i = 0; i < nodes.size(); ++i) scene_nodes.push_back(i);
+    for (std::size_t i = 0; i < nodes_.size(); ++i) scene_nodes.push_back(i);
     j["scenes"] = ojson::array({{{"nodes", scene_nodes}}});
-    j["nodes"] = nodes;
-    j["meshes"] = meshes;
-    if (!materials.empty()) j["materials"] = materials;
-    if (!textures.empty()) {
-        j["textures"] = textures;
-        j["images"] = images;
+    j["nodes"] = nodes_;
+    j["meshes"] = meshes_;
+    if (!materials_.empty()) j["materials"] = materials_;
+    if (!textures_.empty()) {
+        j["textures"] = textures_;
+        j["images"] = images_;
     }
-    j["accessors"] = accessors;
-    j["bufferViews"] = views;
-    doc.bin.align(4);
-    ojson buffer = {{"byteLength", doc.bin.bytes().size()}};
-    if (!glb) buffer["uri"] = percent_encode(fs::path(out_path).stem().string() + ".bin");
+    j["accessors"] = accessors_;
+    j["bufferViews"] = views_;
+    doc_.bin.align(4);
+    ojson buffer = {{"byteLength", doc_.bin.bytes().size()}};
+    if (!glb) buffer["uri"] = percent_encode(fs::path(out_path_).stem().string() + ".bin");
     j["buffers"] = ojson::array({buffer});
-    return doc;
+    return std::move(doc_);
+}
+
+GltfDocument build_gltf(const Scene& scene, const std::string& out_path, const ExportOptions& options,
+                        bool glb) {
+    GltfWriter w(scene, out_path, options);
+    w.write_asset();
+    w.write_materials();
+    for (const Part& part : scene.parts) w.write_part(part);
+    return w.finish(glb);
 }
 
 void append_u32(std::string& s, std::uint32_t v) { s.append(reinterpret_cast<const char*>(&v), 4); }
