@@ -175,51 +175,53 @@ void write_merged(const fs::path& out, const PreprocessOptions& options, const s
     io::write_manifest((out / "manifest.json").string(), m);
 }
 
-}  // namespace
-
-PreprocessSummary run_preprocess(const PreprocessOptions& options) {
+void check_preprocess_options(const PreprocessOptions& options) {
     if (options.out.empty()) throw Error(ErrorKind::usage, "preprocess: --out is required");
     if (options.inputs.empty()) throw Error(ErrorKind::usage, "preprocess: no inputs");
     if (options.record.points < 1) throw Error(ErrorKind::usage, "preprocess: -n must be at least 1");
     if (options.shard_size < 1) throw Error(ErrorKind::usage, "preprocess: --shard-size must be at least 1");
+}
 
-    DistributedScope mpi;
+/// --threads, or (0) the cores shared among the ranks on this node.
+void set_preprocess_threads(const PreprocessOptions& options, const DistributedScope& mpi) {
     if (options.threads == 0 && mpi.local_size() > 1)
         set_thread_count(std::max(1, tbb::info::default_concurrency() / mpi.local_size()));
     else if (options.threads > 0)
         set_thread_count(options.threads);
+}
 
-    PreprocessSummary summary;
-    summary.rank = mpi.rank();
-    summary.ranks = mpi.size();
-    const std::string prefix = mpi.log_prefix();
+/// What every step of one preprocess run reads: the options, the inputs, the dataset folder
+/// and the configuration's checksum.
+struct PreprocessRun {
+    const PreprocessOptions& options;
+    const std::vector<InputItem>& items;
+    fs::path out;
+    std::string config, config_sha, prefix;
+};
 
-    DiscoverOptions discover;
-    discover.category = options.category;
-    const std::vector<InputItem> items = discover_inputs(options.inputs, discover);
-    summary.inputs = items.size();
-    summary.shards = shard_count(items.size(), options.shard_size);
-
+void create_dataset_folder(const PreprocessOptions& options) {
     const fs::path out(options.out);
     std::error_code ec;
     fs::create_directories(out, ec);
     if (!fs::is_directory(out, ec))
         throw Error(ErrorKind::output, options.out + ": cannot create the dataset folder");
-    const std::string config = preprocess_config_json(options);
-    const std::string config_sha = io::sha256_hex(config);
+}
+
+/// On rank 0, removes what an earlier run left in the dataset folder that is not part of this one.
+void clean_dataset_folder(const PreprocessRun& run, std::size_t shards, const DistributedScope& mpi) {
+    const PreprocessOptions& options = run.options;
+    std::error_code ec;
     const bool whole_job = options.shard.count == 1;
     if (mpi.rank() == 0) {
         // Leftovers of a killed run; not with --shard i/n, whose sibling jobs may be writing.
-        if (whole_job) remove_stale_temporaries(out);
-        remove_shards_from(out, summary.shards);
-        if (!options.resume) fs::remove(out / "manifest.json", ec);
+        if (whole_job) remove_stale_temporaries(run.out);
+        remove_shards_from(run.out, shards);
+        if (!options.resume) fs::remove(run.out / "manifest.json", ec);
     }
-    mpi.barrier();
-    if (mpi.rank() == 0)
-        spdlog::info("preprocess: {} shapes from {} input(s), {} shard(s) of {}{}", items.size(),
-                     options.inputs.size(), summary.shards, options.shard_size,
-                     mpi.size() > 1 ? ", " + std::to_string(mpi.size()) + " ranks" : std::string());
+}
 
+BatchOptions preprocess_batch_options(const PreprocessOptions& options, const DistributedScope& mpi,
+                                      const std::string& prefix) {
     BatchOptions batch;
     batch.shard_size = options.shard_size;
     batch.selection = combine_selection(options.shard, mpi.rank(), mpi.size());
@@ -229,116 +231,116 @@ PreprocessSummary run_preprocess(const PreprocessOptions& options) {
     batch.progress_interval_s = options.progress_interval_s;
     batch.unit = "shapes";
     batch.prefix = prefix;
+    return batch;
+}
 
-    const auto process = [&](std::size_t i) -> io::ShapeRecord {
-        const InputItem& item = items[i];
-        io::Scene scene;
-        std::string category = item.category;
-        in_stage("import", [&] {
-            if (item.kind == InputItem::Kind::partnet) {
-                io::PartNetShape shape = io::import_partnet(item.path, options.import);
-                scene = std::move(shape.scene);
-                if (category.empty()) category = shape.category;
-            } else {
-                scene = io::import_scene(item.path, options.import);
-            }
-        });
-        RecordOptions record = options.record;
-        record.seed = mix64(options.seed) ^ io::fnv1a_64(item.id);
-        io::ShapeRecord r;
-        try {
-            r = build_shape_record(scene, record);
-        } catch (const StageError& e) {
-            // The file goes in front of the message; the stage stays for failures.jsonl.
-            throw StageError(e.stage(), e.with_context(item.path));
-        }
-        r.shape_id = item.id;
-        r.category = category;
-        r.split = item.split.empty() ? io::split_for_shape_id(item.id) : item.split;
-        r.source = item.path;
-        return r;
-    };
-
-    const auto write = [&](std::size_t k, std::vector<std::pair<std::size_t, io::ShapeRecord>>& results,
-                           const std::vector<ItemFailure>& failures) {
-        std::vector<io::ShapeRecord> records;
-        for (auto& [i, r] : results) records.push_back(std::move(r));
-        const std::string name = io::shard_name(k, options.format);
-        std::vector<std::string> files;
-        if (options.format == io::DatasetFormat::hdf5) {
-            io::write_hdf5_shard((out / name).string(), records, k);
-            files = {name};
+/// Imports one input and builds its shape record.
+io::ShapeRecord process_input(const PreprocessOptions& options, const InputItem& item) {
+    io::Scene scene;
+    std::string category = item.category;
+    in_stage("import", [&] {
+        if (item.kind == InputItem::Kind::partnet) {
+            io::PartNetShape shape = io::import_partnet(item.path, options.import);
+            scene = std::move(shape.scene);
+            if (category.empty()) category = shape.category;
         } else {
-            files = io::write_dgl_shapes(out.string(), records);
+            scene = io::import_scene(item.path, options.import);
         }
-        std::vector<std::string> paths;
-        for (const std::string& f : files) paths.push_back((out / f).string());
-        json j;
-        j["config_sha256"] = config_sha;
-        j["shard"] = k;
-        j["name"] = name;
-        j["files"] = files;
-        j["shape_count"] = records.size();
-        j["sha256"] = io::sha256_files(paths);
-        json shapes = json::array();
-        for (std::size_t slot = 0; slot < records.size(); ++slot) {
-            const io::ShapeRecord& r = records[slot];
-            shapes.push_back({{"id", r.shape_id}, {"category", r.category}, {"split", r.split},
-                              {"source", r.source}, {"slot", slot}, {"part_count", r.part_count()}});
-        }
-        j["shapes"] = shapes;
-        json fails = json::array();
-        for (const ItemFailure& f : failures) fails.push_back(failure_json(f, items[f.item].id));
-        j["failures"] = fails;
-        // Written last: its presence marks the shard complete (resume).
-        io::write_file_atomic((out / sidecar_name(k)).string(), j.dump(1) + "\n");
-        spdlog::debug("{}{}: {} shapes, {} failed", prefix, name, records.size(), failures.size());
-    };
+    });
+    RecordOptions record = options.record;
+    record.seed = mix64(options.seed) ^ io::fnv1a_64(item.id);
+    io::ShapeRecord r;
+    try {
+        r = build_shape_record(scene, record);
+    } catch (const StageError& e) {
+        // The file goes in front of the message; the stage stays for failures.jsonl.
+        throw StageError(e.stage(), e.with_context(item.path));
+    }
+    r.shape_id = item.id;
+    r.category = category;
+    r.split = item.split.empty() ? io::split_for_shape_id(item.id) : item.split;
+    r.source = item.path;
+    return r;
+}
 
-    // A finished shard is kept only if it holds exactly the shapes its item range has now: the
-    // same configuration over a folder whose files changed would otherwise keep stale shards.
-    const auto same_items = [&](std::size_t k, const Sidecar& s) {
-        const std::size_t first = k * options.shard_size;
-        const std::size_t end = std::min(first + options.shard_size, items.size());
-        std::vector<std::string> expected, found;
-        for (std::size_t i = first; i < end; ++i) expected.push_back(items[i].id);
-        for (const io::ManifestShape& x : s.shapes) found.push_back(x.id);
-        for (const json& f : s.failures) found.push_back(f.value("id", ""));
-        std::sort(expected.begin(), expected.end());
-        std::sort(found.begin(), found.end());
-        return expected == found;
-    };
-    const auto done = [&](std::size_t k) {
-        const std::optional<Sidecar> s = load_sidecar(out, k, config_sha, true, true);
-        if (s && !same_items(k, *s)) {
-            spdlog::warn("{}{}: made from other inputs than the shard's shapes now; the shard is redone", prefix,
-                         s->shard.name);
-            return false;
-        }
-        return s.has_value();
-    };
+/// Writes shard k's data files, then its sidecar.
+void write_shard(const PreprocessRun& run, std::size_t k,
+                 std::vector<std::pair<std::size_t, io::ShapeRecord>>& results,
+                 const std::vector<ItemFailure>& failures) {
+    const PreprocessOptions& options = run.options;
+    const fs::path& out = run.out;
+    std::vector<io::ShapeRecord> records;
+    for (auto& [i, r] : results) records.push_back(std::move(r));
+    const std::string name = io::shard_name(k, options.format);
+    std::vector<std::string> files;
+    if (options.format == io::DatasetFormat::hdf5) {
+        io::write_hdf5_shard((out / name).string(), records, k);
+        files = {name};
+    } else {
+        files = io::write_dgl_shapes(out.string(), records);
+    }
+    std::vector<std::string> paths;
+    for (const std::string& f : files) paths.push_back((out / f).string());
+    json j;
+    j["config_sha256"] = run.config_sha;
+    j["shard"] = k;
+    j["name"] = name;
+    j["files"] = files;
+    j["shape_count"] = records.size();
+    j["sha256"] = io::sha256_files(paths);
+    json shapes = json::array();
+    for (std::size_t slot = 0; slot < records.size(); ++slot) {
+        const io::ShapeRecord& r = records[slot];
+        shapes.push_back({{"id", r.shape_id}, {"category", r.category}, {"split", r.split},
+                          {"source", r.source}, {"slot", slot}, {"part_count", r.part_count()}});
+    }
+    j["shapes"] = shapes;
+    json fails = json::array();
+    for (const ItemFailure& f : failures) fails.push_back(failure_json(f, run.items[f.item].id));
+    j["failures"] = fails;
+    // Written last: its presence marks the shard complete (resume).
+    io::write_file_atomic((out / sidecar_name(k)).string(), j.dump(1) + "\n");
+    spdlog::debug("{}{}: {} shapes, {} failed", run.prefix, name, records.size(), failures.size());
+}
 
-    summary.batch = run_sharded_batch<io::ShapeRecord>(
-        items.size(), [&](std::size_t i) { return items[i].path; }, process, write, done, batch);
-    spdlog::info("{}processed {} shapes in {} ({:.2f} shapes/s): {} ok, {} failed; {} shard(s) written, "
-                 "{} already done",
-                 prefix, summary.batch.processed, format_duration(summary.batch.seconds),
-                 summary.batch.items_per_second(), summary.batch.succeeded, summary.batch.failed,
-                 summary.batch.shards_written, summary.batch.shards_skipped);
+// A finished shard is kept only if it holds exactly the shapes its item range has now: the
+// same configuration over a folder whose files changed would otherwise keep stale shards.
+bool same_items(const PreprocessRun& run, std::size_t k, const Sidecar& s) {
+    const std::size_t first = k * run.options.shard_size;
+    const std::size_t end = std::min(first + run.options.shard_size, run.items.size());
+    std::vector<std::string> expected, found;
+    for (std::size_t i = first; i < end; ++i) expected.push_back(run.items[i].id);
+    for (const io::ManifestShape& x : s.shapes) found.push_back(x.id);
+    for (const json& f : s.failures) found.push_back(f.value("id", ""));
+    std::sort(expected.begin(), expected.end());
+    std::sort(found.begin(), found.end());
+    return expected == found;
+}
 
-    mpi.barrier();
-    // Every rank reads the sidecars (so all agree on the exit status); rank 0 writes the merge.
-    std::vector<Sidecar> sidecars;
+/// Whether shard k is complete, made with this configuration and from its inputs (resume).
+bool shard_done(const PreprocessRun& run, std::size_t k) {
+    const std::optional<Sidecar> s = load_sidecar(run.out, k, run.config_sha, true, true);
+    if (s && !same_items(run, k, *s)) {
+        spdlog::warn("{}{}: made from other inputs than the shard's shapes now; the shard is redone", run.prefix,
+                     s->shard.name);
+        return false;
+    }
+    return s.has_value();
+}
+
+/// Reads the sidecars of all shards into `sidecars`, counts this job's shapes and failures in
+/// `summary`; returns whether every shard is done.
+bool collect_sidecars(const PreprocessRun& run, PreprocessSummary& summary, std::vector<Sidecar>& sidecars) {
     bool complete = true;
     for (std::size_t k = 0; k < summary.shards; ++k) {
-        std::optional<Sidecar> s = load_sidecar(out, k, config_sha, false, false);
-        if (s && !same_items(k, *s)) s.reset();
+        std::optional<Sidecar> s = load_sidecar(run.out, k, run.config_sha, false, false);
+        if (s && !same_items(run, k, *s)) s.reset();
         if (!s) {
             complete = false;
             continue;
         }
         ++summary.shards_done;
-        if (options.shard.selects(k)) {
+        if (run.options.shard.selects(k)) {
             summary.succeeded += s->shapes.size();
             summary.failed += s->failures.size();
             if (summary.first_failure_kind.empty() && !s->failures.empty())
@@ -346,8 +348,53 @@ PreprocessSummary run_preprocess(const PreprocessOptions& options) {
         }
         sidecars.push_back(std::move(*s));
     }
-    if (complete) {
-        if (mpi.rank() == 0) write_merged(out, options, config, items.size(), sidecars);
+    return complete;
+}
+
+}  // namespace
+
+PreprocessSummary run_preprocess(const PreprocessOptions& options) {
+    check_preprocess_options(options);
+    DistributedScope mpi;
+    set_preprocess_threads(options, mpi);
+
+    PreprocessSummary summary;
+    summary.rank = mpi.rank();
+    summary.ranks = mpi.size();
+
+    DiscoverOptions discover;
+    discover.category = options.category;
+    const std::vector<InputItem> items = discover_inputs(options.inputs, discover);
+    summary.inputs = items.size();
+    summary.shards = shard_count(items.size(), options.shard_size);
+
+    create_dataset_folder(options);
+    const std::string config = preprocess_config_json(options);
+    const PreprocessRun run{options, items, fs::path(options.out), config, io::sha256_hex(config), mpi.log_prefix()};
+    clean_dataset_folder(run, summary.shards, mpi);
+    mpi.barrier();
+    if (mpi.rank() == 0)
+        spdlog::info("preprocess: {} shapes from {} input(s), {} shard(s) of {}{}", items.size(),
+                     options.inputs.size(), summary.shards, options.shard_size,
+                     mpi.size() > 1 ? ", " + std::to_string(mpi.size()) + " ranks" : std::string());
+
+    summary.batch = run_sharded_batch<io::ShapeRecord>(
+        items.size(), [&](std::size_t i) { return items[i].path; },
+        [&](std::size_t i) { return process_input(options, items[i]); },
+        [&](std::size_t k, std::vector<std::pair<std::size_t, io::ShapeRecord>>& results,
+            const std::vector<ItemFailure>& failures) { write_shard(run, k, results, failures); },
+        [&](std::size_t k) { return shard_done(run, k); }, preprocess_batch_options(options, mpi, run.prefix));
+    spdlog::info("{}processed {} shapes in {} ({:.2f} shapes/s): {} ok, {} failed; {} shard(s) written, "
+                 "{} already done",
+                 run.prefix, summary.batch.processed, format_duration(summary.batch.seconds),
+                 summary.batch.items_per_second(), summary.batch.succeeded, summary.batch.failed,
+                 summary.batch.shards_written, summary.batch.shards_skipped);
+
+    mpi.barrier();
+    // Every rank reads the sidecars (so all agree on the exit status); rank 0 writes the merge.
+    std::vector<Sidecar> sidecars;
+    if (collect_sidecars(run, summary, sidecars)) {
+        if (mpi.rank() == 0) write_merged(run.out, options, config, items.size(), sidecars);
         summary.manifest_written = true;
     } else if (mpi.rank() == 0) {
         spdlog::info("{} of {} shards are done; manifest.json is written once all are (run again with "
