@@ -184,21 +184,12 @@ double component_sign(const Eigen::Vector3d& axis) {
     return axis[best] >= 0 ? 1.0 : -1.0;
 }
 
-}  // namespace
-
-Eigen::Matrix4d CanonicalFrame::local_to_canonical() const {
-    Eigen::Matrix4d inv = Eigen::Matrix4d::Identity();
-    const Eigen::Matrix3d r = canonical_to_local.topLeftCorner<3, 3>();
-    inv.topLeftCorner<3, 3>() = r.transpose();
-    inv.topRightCorner<3, 1>() = -r.transpose() * canonical_to_local.topRightCorner<3, 1>();
-    return inv;
-}
-
-CanonicalFrame fit_canonical_frame(const io::Mesh& mesh, const CanonicalFrameOptions& options) {
+/// The mesh's triangles of positive area; `used` marks the vertices any triangle refers to.
+std::vector<Kernel::Triangle_3> surface_triangles(const io::Mesh& mesh, std::vector<char>& used) {
     std::vector<Kernel::Triangle_3> triangles;
     triangles.reserve(mesh.triangle_count());
     const auto nv = static_cast<std::uint32_t>(mesh.positions.rows());
-    std::vector<char> used(std::size_t(nv), 0);
+    used.assign(std::size_t(nv), 0);
     for (Eigen::Index f = 0; f < mesh.triangles.rows(); ++f) {
         Kernel::Point_3 p[3];
         for (int k = 0; k < 3; ++k) {
@@ -213,9 +204,14 @@ CanonicalFrame fit_canonical_frame(const io::Mesh& mesh, const CanonicalFrameOpt
         if (t.squared_area() > 0) triangles.push_back(t);
     }
     if (triangles.empty()) throw Error(ErrorKind::geometry, "zero surface area");
+    return triangles;
+}
 
+/// Eigen-decomposition of the area covariance (ascending) and the area-weighted centroid `c`,
+/// by CGAL's fitting or the closed form (options.covariance).
+RecordingDiagonalizeTraits::Record decompose_covariance(const std::vector<Kernel::Triangle_3>& triangles,
+                                                        const CanonicalFrameOptions& options, Eigen::Vector3d& c) {
     RecordingDiagonalizeTraits::Record rec;
-    Eigen::Vector3d c;
     if (options.covariance == FrameCovariance::cgal) {
         Kernel::Plane_3 plane;
         Kernel::Point_3 centroid;
@@ -233,58 +229,54 @@ CanonicalFrame fit_canonical_frame(const io::Mesh& mesh, const CanonicalFrameOpt
         c = ac.centroid;
     }
     if (!rec.ok) throw Error(ErrorKind::geometry, "canonical frame: eigen decomposition failed");
+    return rec;
+}
 
-    // Decreasing variance: columns of the ascending decomposition in reverse.
-    Eigen::Matrix3d axes;
-    axes << rec.vectors.col(2), rec.vectors.col(1), rec.vectors.col(0);
-    const Eigen::Vector3d lambda(rec.values[2], rec.values[1], rec.values[0]);
-    CanonicalFrame frame;
-    auto tied = [&](double hi, double lo) { return hi - lo <= options.variance_tie * std::abs(hi); };
-    frame.variance_tie[0] = tied(lambda[0], lambda[1]);
-    frame.variance_tie[1] = tied(lambda[1], lambda[2]);
-    if (frame.variance_tie[0] || frame.variance_tie[1]) {
-        // Degenerate eigenspaces: pick axes from the geometry, not from the (arbitrary) basis
-        // the eigensolver returned, so that they move with the part (docs/geometry.md).
-        std::vector<Eigen::Vector3d> vertices;
-        vertices.reserve(std::size_t(nv));
-        for (std::uint32_t v = 0; v < nv; ++v)
-            if (used[v]) vertices.push_back(mesh.positions.row(v).cast<double>().transpose() - c);
-        if (frame.variance_tie[0] && frame.variance_tie[1]) {
-            // Isotropic (cube, sphere): axis 1 along the normal of the largest triangle (on a
-            // box, a face normal; ties between such triangles are symmetries of the part),
-            // then the plane rule for axes 2 and 3.
-            Eigen::Vector3d a1 = Eigen::Vector3d::UnitX();
-            double best = 0;
-            for (const auto& t : triangles) {
-                const double area2 = t.squared_area();
-                if (area2 <= best * (1 + 1e-9)) continue;
-                const auto n = CGAL::cross_product(t[1] - t[0], t[2] - t[0]);
-                a1 = Eigen::Vector3d(n.x(), n.y(), n.z()).normalized();
-                best = area2;
-            }
-            const auto [u, v] = in_plane_axes(vertices, a1);
-            axes.col(0) = a1;
-            axes.col(1) = u;
-            axes.col(2) = v;
-        } else if (frame.variance_tie[0]) {
-            const Eigen::Vector3d a3 = axes.col(2).normalized();
-            const auto [u, v] = in_plane_axes(vertices, a3);
-            axes.col(0) = u;
-            axes.col(1) = v;
-            axes.col(2) = a3;
-        } else {
-            const Eigen::Vector3d a1 = axes.col(0).normalized();
-            const auto [u, v] = in_plane_axes(vertices, a1);
-            axes.col(1) = u;
-            axes.col(2) = v;
+// Degenerate eigenspaces: pick axes from the geometry, not from the (arbitrary) basis
+// the eigensolver returned, so that they move with the part (docs/geometry.md).
+void resolve_tied_axes(const io::Mesh& mesh, const std::vector<Kernel::Triangle_3>& triangles,
+                       const std::vector<char>& used, const Eigen::Vector3d& c, const bool (&tie)[2],
+                       Eigen::Matrix3d& axes) {
+    const auto nv = static_cast<std::uint32_t>(mesh.positions.rows());
+    std::vector<Eigen::Vector3d> vertices;
+    vertices.reserve(std::size_t(nv));
+    for (std::uint32_t v = 0; v < nv; ++v)
+        if (used[v]) vertices.push_back(mesh.positions.row(v).cast<double>().transpose() - c);
+    if (tie[0] && tie[1]) {
+        // Isotropic (cube, sphere): axis 1 along the normal of the largest triangle (on a
+        // box, a face normal; ties between such triangles are symmetries of the part),
+        // then the plane rule for axes 2 and 3.
+        Eigen::Vector3d a1 = Eigen::Vector3d::UnitX();
+        double best = 0;
+        for (const auto& t : triangles) {
+            const double area2 = t.squared_area();
+            if (area2 <= best * (1 + 1e-9)) continue;
+            const auto n = CGAL::cross_product(t[1] - t[0], t[2] - t[0]);
+            a1 = Eigen::Vector3d(n.x(), n.y(), n.z()).normalized();
+            best = area2;
         }
+        const auto [u, v] = in_plane_axes(vertices, a1);
+        axes.col(0) = a1;
+        axes.col(1) = u;
+        axes.col(2) = v;
+    } else if (tie[0]) {
+        const Eigen::Vector3d a3 = axes.col(2).normalized();
+        const auto [u, v] = in_plane_axes(vertices, a3);
+        axes.col(0) = u;
+        axes.col(1) = v;
+        axes.col(2) = a3;
+    } else {
+        const Eigen::Vector3d a1 = axes.col(0).normalized();
+        const auto [u, v] = in_plane_axes(vertices, a1);
+        axes.col(1) = u;
+        axes.col(2) = v;
     }
-    if (axes.determinant() < 0) axes.col(2) = -axes.col(2);
+}
 
-    // Signs: positive third moment along an axis; two signs are free in a right-handed frame,
-    // so skewed axes (in axis order) decide first, then symmetric ones by component_sign, and
-    // the remaining axis follows from right-handedness.
-    const Moments m = moments(triangles, c, axes);
+// Signs: positive third moment along an axis; two signs are free in a right-handed frame,
+// so skewed axes (in axis order) decide first, then symmetric ones by component_sign, and
+// the remaining axis follows from right-handedness.
+void orient_axes(const Moments& m, const CanonicalFrameOptions& options, Eigen::Matrix3d& axes) {
     std::array<int, 3> order{0, 1, 2};
     std::array<bool, 3> skewed{};
     std::array<double, 3> key{};
@@ -299,13 +291,12 @@ CanonicalFrame fit_canonical_frame(const io::Mesh& mesh, const CanonicalFrameOpt
     for (int k = 0; k < 2; ++k) axes.col(order[std::size_t(k)]) *= key[std::size_t(order[std::size_t(k)])];
     const int last = order[2];
     axes.col(last) = axes.col((last + 1) % 3).cross(axes.col((last + 2) % 3));
+}
 
-    frame.canonical_to_local.topLeftCorner<3, 3>() = axes;
-    frame.canonical_to_local.topRightCorner<3, 1>() = c;
-    // Sign flips leave second moments unchanged, and the recomputed last axis is the old one up
-    // to sign: the variances along the final axes are those already integrated.
-    frame.variances = m.second;
-
+/// Extents of the used vertices along the canonical axes (columns of `axes`, origin c).
+Eigen::Vector3d canonical_extents(const io::Mesh& mesh, const std::vector<char>& used, const Eigen::Vector3d& c,
+                                  const Eigen::Matrix3d& axes) {
+    const auto nv = static_cast<std::uint32_t>(mesh.positions.rows());
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
     for (std::uint32_t v = 0; v < nv; ++v) {
         if (!used[v]) continue;
@@ -313,7 +304,46 @@ CanonicalFrame fit_canonical_frame(const io::Mesh& mesh, const CanonicalFrameOpt
         lo = lo.cwiseMin(q);
         hi = hi.cwiseMax(q);
     }
-    frame.extents = hi - lo;
+    return hi - lo;
+}
+
+}  // namespace
+
+Eigen::Matrix4d CanonicalFrame::local_to_canonical() const {
+    Eigen::Matrix4d inv = Eigen::Matrix4d::Identity();
+    const Eigen::Matrix3d r = canonical_to_local.topLeftCorner<3, 3>();
+    inv.topLeftCorner<3, 3>() = r.transpose();
+    inv.topRightCorner<3, 1>() = -r.transpose() * canonical_to_local.topRightCorner<3, 1>();
+    return inv;
+}
+
+CanonicalFrame fit_canonical_frame(const io::Mesh& mesh, const CanonicalFrameOptions& options) {
+    std::vector<char> used;
+    const std::vector<Kernel::Triangle_3> triangles = surface_triangles(mesh, used);
+    Eigen::Vector3d c;
+    const RecordingDiagonalizeTraits::Record rec = decompose_covariance(triangles, options, c);
+
+    // Decreasing variance: columns of the ascending decomposition in reverse.
+    Eigen::Matrix3d axes;
+    axes << rec.vectors.col(2), rec.vectors.col(1), rec.vectors.col(0);
+    const Eigen::Vector3d lambda(rec.values[2], rec.values[1], rec.values[0]);
+    CanonicalFrame frame;
+    auto tied = [&](double hi, double lo) { return hi - lo <= options.variance_tie * std::abs(hi); };
+    frame.variance_tie[0] = tied(lambda[0], lambda[1]);
+    frame.variance_tie[1] = tied(lambda[1], lambda[2]);
+    if (frame.variance_tie[0] || frame.variance_tie[1])
+        resolve_tied_axes(mesh, triangles, used, c, frame.variance_tie, axes);
+    if (axes.determinant() < 0) axes.col(2) = -axes.col(2);
+
+    const Moments m = moments(triangles, c, axes);
+    orient_axes(m, options, axes);
+
+    frame.canonical_to_local.topLeftCorner<3, 3>() = axes;
+    frame.canonical_to_local.topRightCorner<3, 1>() = c;
+    // Sign flips leave second moments unchanged, and the recomputed last axis is the old one up
+    // to sign: the variances along the final axes are those already integrated.
+    frame.variances = m.second;
+    frame.extents = canonical_extents(mesh, used, c, axes);
     return frame;
 }
 
