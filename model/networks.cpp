@@ -64,18 +64,31 @@ torch::Tensor instance_encoding(const torch::Tensor& slots, const torch::Tensor&
 // ---- assembly_transformer.cpp ----
 // The instance-encoded transformer, paper III-A ("Encoder", "Predictor").
 
+namespace {
+
+/// Appends `count` refinement layers of type Layer (a transformer encoder or decoder layer):
+/// each an input projection of (features, previous pose, instance encoding) to d_model in
+/// `layer_proj`, and the attention layer in `layers`. Constructed in that order, layer by layer,
+/// so that the seeded initial weights follow the same sequence.
+template <class Layer, class LayerOptions>
+void add_refinement_layers(const ModelConfig& c, int count, torch::nn::ModuleList& layer_proj,
+                           torch::nn::ModuleList& layers) {
+    for (int l = 0; l < count; ++l) {
+        layer_proj->push_back(torch::nn::Linear(c.d_model + 7 + c.encoding_dim(), c.d_model));
+        layers->push_back(Layer(LayerOptions(c.d_model, c.heads).dim_feedforward(c.ff_dim).dropout(c.dropout)));
+    }
+}
+
+}  // namespace
 
 AssemblyTransformerImpl::AssemblyTransformerImpl(const ModelConfig& c) : AssemblyNetImpl(c) {
     config.validate();
     pointnet = register_module("pointnet", PointNet(c.d_model));
     input_proj = register_module("input_proj", torch::nn::Linear(c.d_model + c.noise_dim, c.d_model));
-    for (int l = 0; l < c.layers; ++l) {
-        // Positional encoding is omitted (paper III-A): the instance encoding, attached to the
-        // input of every attention layer, is what tells parts apart.
-        layer_proj->push_back(torch::nn::Linear(c.d_model + 7 + c.encoding_dim(), c.d_model));
-        layers->push_back(torch::nn::TransformerEncoderLayer(
-            torch::nn::TransformerEncoderLayerOptions(c.d_model, c.heads).dim_feedforward(c.ff_dim).dropout(c.dropout)));
-    }
+    // Positional encoding is omitted (paper III-A): the instance encoding, attached to the
+    // input of every attention layer, is what tells parts apart.
+    add_refinement_layers<torch::nn::TransformerEncoderLayer, torch::nn::TransformerEncoderLayerOptions>(
+        c, c.layers, layer_proj, layers);
     register_module("layer_proj", layer_proj);
     register_module("layers", layers);
     predictor = register_module("predictor", PosePredictor(c.d_model));
@@ -150,11 +163,8 @@ InprocessDecoderImpl::InprocessDecoderImpl(const ModelConfig& c) : config(c) {
     config.validate();
     input_proj = register_module("input_proj", torch::nn::Linear(c.d_model + c.noise_dim, c.d_model));
     memory_pose_proj = register_module("memory_pose_proj", torch::nn::Linear(7, c.d_model));
-    for (int l = 0; l < c.decoder_layers; ++l) {
-        layer_proj->push_back(torch::nn::Linear(c.d_model + 7 + c.encoding_dim(), c.d_model));
-        layers->push_back(torch::nn::TransformerDecoderLayer(
-            torch::nn::TransformerDecoderLayerOptions(c.d_model, c.heads).dim_feedforward(c.ff_dim).dropout(c.dropout)));
-    }
+    add_refinement_layers<torch::nn::TransformerDecoderLayer, torch::nn::TransformerDecoderLayerOptions>(
+        c, c.decoder_layers, layer_proj, layers);
     register_module("layer_proj", layer_proj);
     register_module("layers", layers);
     predictor = register_module("predictor", PosePredictor(c.d_model));
