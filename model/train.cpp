@@ -221,12 +221,56 @@ StepRandom step_random(const TrainOptions& o, std::int64_t step, std::int64_t gl
     return r;
 }
 
+/// How the loop shows progress (rank 0 only): a bar redrawn on stderr, or log lines.
+struct ProgressMode {
+    bool bar = false, lines = false;
+};
+
+/// The training loop's running state between steps.
+struct LoopState {
+    using clock = std::chrono::steady_clock;
+    clock::time_point t_start, t_ckpt, t_bar;
+    std::int64_t start_step = 0, stop_at = 0, shapes_seen = 0;
+    double epoch_loss = 0.0;  // the epoch's steps before a resume count in its mean
+    std::int64_t epoch_steps = 0;
+};
+
+/// Sets g_stop on SIGINT and SIGTERM while it lives; restores the previous handlers.
+class StopSignals {
+public:
+    StopSignals() : old_int_(std::signal(SIGINT, on_stop_signal)), old_term_(std::signal(SIGTERM, on_stop_signal)) {}
+    ~StopSignals() {
+        std::signal(SIGINT, old_int_);
+        std::signal(SIGTERM, old_term_);
+    }
+    StopSignals(const StopSignals&) = delete;
+    StopSignals& operator=(const StopSignals&) = delete;
+
+private:
+    using Handler = void (*)(int);
+    Handler old_int_, old_term_;
+};
+
 class Trainer {
 public:
     explicit Trainer(const TrainOptions& options) : o_(options) {}
     TrainSummary run();
 
 private:
+    /// Checks the run folder against --resume and creates it (rank 0).
+    void prepare_run_folder();
+    /// Loads the checkpoint with --resume (else writes train_config.json) and opens the log;
+    /// returns the step to start at and the resumed epoch's logged losses in `state`.
+    std::int64_t start_or_resume(LoopState& state);
+    ProgressMode progress_mode() const;
+    /// Logs one step to metrics.jsonl and, when due, to the progress display.
+    void report_step(const ProgressMode& progress, LoopState& state, std::int64_t step, std::int64_t epoch,
+                     double loss, std::int64_t shapes, double step_seconds);
+    /// At the end of an epoch: validation when due, its log line and summary figures.
+    void end_epoch(const ProgressMode& progress, LoopState& state, std::int64_t step, TrainSummary& summary);
+    /// Writes checkpoint and model when due or when any rank got a stop signal; returns
+    /// whether to stop.
+    bool checkpoint_or_stop(LoopState& state, std::int64_t step, TrainSummary& summary);
     void setup_device();
     void load_data();
     void build_model();
@@ -575,10 +619,7 @@ MetricTotals Trainer::validate(std::int64_t step) {
     return totals;
 }
 
-TrainSummary Trainer::run() {
-    validate_train_options(o_);
-    dist_ = DistributedContext::from_env();
-    rank0_ = dist_->rank() == 0;
+void Trainer::prepare_run_folder() {
     const fs::path out(o_.out);
     const fs::path ckpt = out / "checkpoint.safetensors";
     if (o_.resume && !fs::exists(ckpt))
@@ -591,120 +632,147 @@ TrainSummary Trainer::run() {
         fs::create_directories(out, ec);
         if (ec) throw Error(ErrorKind::output, fmt::format("{}: cannot create the run folder: {}", o_.out, ec.message()));
     }
-    setup_device();
-    build_model();
-    load_data();
+}
 
+std::int64_t Trainer::start_or_resume(LoopState& state) {
     std::int64_t step = 0;
     if (o_.resume) {
         step = load_checkpoint();
         if (rank0_) spdlog::info("resuming {} at step {}", o_.out, step);
     }
     const auto [resumed_loss, resumed_steps] = prepare_log(o_.resume ? step : -1);
+    state.epoch_loss = resumed_loss;
+    state.epoch_steps = resumed_steps;
     if (rank0_ && !o_.resume)
-        io::write_file_atomic((out / "train_config.json").string(), train_options_json(o_).dump(2) + "\n");
+        io::write_file_atomic((fs::path(o_.out) / "train_config.json").string(), train_options_json(o_).dump(2) + "\n");
     dist_->barrier();
+    return step;
+}
 
+ProgressMode Trainer::progress_mode() const {
     const bool tty = isatty(2) != 0;
-    const bool bar = rank0_ && (o_.progress == "bar" || o_.progress == "on" || (o_.progress == "auto" && tty));
-    const bool lines = rank0_ && (o_.progress == "lines" || (o_.progress == "auto" && !tty));
+    ProgressMode m;
+    m.bar = rank0_ && (o_.progress == "bar" || o_.progress == "on" || (o_.progress == "auto" && tty));
+    m.lines = rank0_ && (o_.progress == "lines" || (o_.progress == "auto" && !tty));
+    return m;
+}
+
+void Trainer::report_step(const ProgressMode& progress, LoopState& state, std::int64_t step, std::int64_t epoch,
+                          double loss, std::int64_t shapes, double step_seconds) {
+    using clock = LoopState::clock;
+    const double elapsed = std::chrono::duration<double>(clock::now() - state.t_start).count();
+    const double rate = static_cast<double>(state.shapes_seen) / std::max(1e-9, elapsed);
+    log_line({{"step", step},
+              {"epoch", epoch + 1},
+              {"loss", loss},
+              {"lr", learning_rate(o_, step - 1, total_steps_, steps_per_epoch_)},
+              {"shapes", shapes},
+              {"step_s", step_seconds},
+              {"shapes_per_s", rate}});
+    const bool bar = progress.bar;
+    const auto progress_due = clock::now() - state.t_bar > (bar ? std::chrono::milliseconds(250) : std::chrono::seconds(10));
+    if ((bar || progress.lines) && (progress_due || step == state.stop_at)) {
+        state.t_bar = clock::now();
+        const double eta =
+            static_cast<double>(state.stop_at - step) * elapsed / static_cast<double>(step - state.start_step);
+        const std::string text = fmt::format("epoch {}/{} step {}/{} loss {:.4f} {:.1f} shapes/s ETA {}", epoch + 1,
+                                             o_.epochs, step, state.stop_at, loss, rate, format_duration(eta));
+        if (bar)
+            fmt::print(stderr, "\r\x1b[K{}", text);
+        else
+            spdlog::info("{}", text);
+    }
+}
+
+void Trainer::end_epoch(const ProgressMode& progress, LoopState& state, std::int64_t step, TrainSummary& summary) {
+    ++summary.epochs_done;
+    const std::int64_t ep = step / steps_per_epoch_;
+    const double epoch_loss = state.epoch_loss;
+    const std::int64_t epoch_steps = state.epoch_steps;
+    if (rank0_ && !val_.empty() && (ep % o_.val_every == 0 || step == total_steps_)) {
+        const MetricTotals v = validate(step);
+        last_val_ = {{"step", step}, {"epoch", ep}, {"val_scd", v.mean_scd()}, {"val_pa", v.pooled_pa()},
+                     {"val_ca", v.ca()}};
+        summary.val_scd = v.mean_scd();
+        summary.val_pa = v.pooled_pa();
+        summary.val_ca = v.ca();
+        log_line({{"step", step},
+                  {"epoch", ep},
+                  {"loss", epoch_loss / std::max<std::int64_t>(1, epoch_steps)},
+                  {"val_scd", v.mean_scd()},
+                  {"val_pa", v.pooled_pa()},
+                  {"val_pa_per_shape", v.per_shape_pa()},
+                  {"val_ca", v.ca()},
+                  {"val_shapes", v.shapes}});
+        if (progress.bar) fmt::print(stderr, "\n");
+        spdlog::info("epoch {}: loss {:.4f}, val SCD {:.5f} PA {:.2f}% CA {:.2f}%", ep,
+                     epoch_loss / std::max<std::int64_t>(1, epoch_steps), v.mean_scd(), 100 * v.pooled_pa(),
+                     100 * v.ca());
+    }
+    state.epoch_loss = 0.0;
+    state.epoch_steps = 0;
+}
+
+bool Trainer::checkpoint_or_stop(LoopState& state, std::int64_t step, TrainSummary& summary) {
+    using clock = LoopState::clock;
+    // Every rank must agree on stopping (a signal may reach one rank only).
+    torch::Tensor stop = torch::full({1}, g_stop.load() ? 1.0f : 0.0f);
+    std::vector<torch::Tensor> flag = {stop};
+    dist_->all_reduce_sum(flag);
+    const bool stopping = flag[0].item<float>() > 0;
+    if (stopping || clock::now() - state.t_ckpt > std::chrono::duration<double>(60.0 * o_.checkpoint_minutes)) {
+        save_checkpoint(step);
+        write_model(step);
+        state.t_ckpt = clock::now();
+    }
+    if (stopping) {
+        if (rank0_) spdlog::warn("stopped by a signal at step {} (checkpoint written; --resume continues)", step);
+        summary.stopped_early = true;
+    }
+    return stopping;
+}
+
+TrainSummary Trainer::run() {
+    validate_train_options(o_);
+    dist_ = DistributedContext::from_env();
+    rank0_ = dist_->rank() == 0;
+    prepare_run_folder();
+    setup_device();
+    build_model();
+    load_data();
+
+    LoopState state;
+    std::int64_t step = start_or_resume(state);
+
+    const ProgressMode progress = progress_mode();
     g_stop.store(false);
-    auto old_int = std::signal(SIGINT, on_stop_signal);
-    auto old_term = std::signal(SIGTERM, on_stop_signal);
-    struct Restore {
-        decltype(old_int) a, b;
-        ~Restore() {
-            std::signal(SIGINT, a);
-            std::signal(SIGTERM, b);
-        }
-    } restore{old_int, old_term};
+    const StopSignals stop_signals;
 
     TrainSummary summary;
     if (o_.stage != "inprocess") net_->train();
     if (decoder_) decoder_->train();
-    using clock = std::chrono::steady_clock;
-    const auto t_start = clock::now();
-    auto t_ckpt = clock::now(), t_bar = clock::now() - std::chrono::seconds(1);
-    const std::int64_t start_step = step;
-    std::int64_t shapes_seen = 0;
-    double epoch_loss = resumed_loss;  // the epoch's steps before a resume count in its mean
-    std::int64_t epoch_steps = resumed_steps;
-    const std::int64_t stop_at = o_.max_steps > 0 ? std::min(total_steps_, o_.max_steps) : total_steps_;
-    while (step < stop_at) {
+    using clock = LoopState::clock;
+    state.t_start = clock::now();
+    state.t_ckpt = clock::now(), state.t_bar = clock::now() - std::chrono::seconds(1);
+    state.start_step = step;
+    state.stop_at = o_.max_steps > 0 ? std::min(total_steps_, o_.max_steps) : total_steps_;
+    while (step < state.stop_at) {
         const std::int64_t epoch = step / steps_per_epoch_, k = step % steps_per_epoch_;
         const auto t0 = clock::now();
         std::int64_t shapes = 0;
         const double loss = train_step(step, epoch, k, shapes);
         ++step;
-        shapes_seen += shapes;
-        epoch_loss += loss;
-        ++epoch_steps;
+        state.shapes_seen += shapes;
+        state.epoch_loss += loss;
+        ++state.epoch_steps;
         const double dt = std::chrono::duration<double>(clock::now() - t0).count();
-        const double elapsed = std::chrono::duration<double>(clock::now() - t_start).count();
-        const double rate = static_cast<double>(shapes_seen) / std::max(1e-9, elapsed);
         summary.last_loss = loss;
-        log_line({{"step", step},
-                  {"epoch", epoch + 1},
-                  {"loss", loss},
-                  {"lr", learning_rate(o_, step - 1, total_steps_, steps_per_epoch_)},
-                  {"shapes", shapes},
-                  {"step_s", dt},
-                  {"shapes_per_s", rate}});
-        const auto progress_due = clock::now() - t_bar > (bar ? std::chrono::milliseconds(250) : std::chrono::seconds(10));
-        if ((bar || lines) && (progress_due || step == stop_at)) {
-            t_bar = clock::now();
-            const double eta = static_cast<double>(stop_at - step) * elapsed / static_cast<double>(step - start_step);
-            const std::string text = fmt::format("epoch {}/{} step {}/{} loss {:.4f} {:.1f} shapes/s ETA {}", epoch + 1,
-                                                 o_.epochs, step, stop_at, loss, rate, format_duration(eta));
-            if (bar)
-                fmt::print(stderr, "\r\x1b[K{}", text);
-            else
-                spdlog::info("{}", text);
-        }
+        report_step(progress, state, step, epoch, loss, shapes, dt);
         const bool epoch_end = step % steps_per_epoch_ == 0;
-        if (epoch_end) {
-            ++summary.epochs_done;
-            const std::int64_t ep = step / steps_per_epoch_;
-            if (rank0_ && !val_.empty() && (ep % o_.val_every == 0 || step == total_steps_)) {
-                const MetricTotals v = validate(step);
-                last_val_ = {{"step", step}, {"epoch", ep}, {"val_scd", v.mean_scd()}, {"val_pa", v.pooled_pa()},
-                             {"val_ca", v.ca()}};
-                summary.val_scd = v.mean_scd();
-                summary.val_pa = v.pooled_pa();
-                summary.val_ca = v.ca();
-                log_line({{"step", step},
-                          {"epoch", ep},
-                          {"loss", epoch_loss / std::max<std::int64_t>(1, epoch_steps)},
-                          {"val_scd", v.mean_scd()},
-                          {"val_pa", v.pooled_pa()},
-                          {"val_pa_per_shape", v.per_shape_pa()},
-                          {"val_ca", v.ca()},
-                          {"val_shapes", v.shapes}});
-                if (bar) fmt::print(stderr, "\n");
-                spdlog::info("epoch {}: loss {:.4f}, val SCD {:.5f} PA {:.2f}% CA {:.2f}%", ep,
-                             epoch_loss / std::max<std::int64_t>(1, epoch_steps), v.mean_scd(), 100 * v.pooled_pa(),
-                             100 * v.ca());
-            }
-            epoch_loss = 0.0;
-            epoch_steps = 0;
-        }
-        // Every rank must agree on stopping (a signal may reach one rank only).
-        torch::Tensor stop = torch::full({1}, g_stop.load() ? 1.0f : 0.0f);
-        std::vector<torch::Tensor> flag = {stop};
-        dist_->all_reduce_sum(flag);
-        const bool stopping = flag[0].item<float>() > 0;
-        if (stopping || clock::now() - t_ckpt > std::chrono::duration<double>(60.0 * o_.checkpoint_minutes)) {
-            save_checkpoint(step);
-            write_model(step);
-            t_ckpt = clock::now();
-        }
-        if (stopping) {
-            if (rank0_) spdlog::warn("stopped by a signal at step {} (checkpoint written; --resume continues)", step);
-            summary.stopped_early = true;
-            break;
-        }
+        if (epoch_end) end_epoch(progress, state, step, summary);
+        if (checkpoint_or_stop(state, step, summary)) break;
     }
-    if (bar) fmt::print(stderr, "\n");
+    if (progress.bar) fmt::print(stderr, "\n");
     save_checkpoint(step);
     write_model(step);
     dist_->barrier();
