@@ -127,12 +127,148 @@ struct ModelResults {
     int inprocess_skipped = 0;  // one-part shapes, left out of the in-process table
 };
 
+// The reference pads every shape to 20 slots, whatever the model's max_parts.
+constexpr int kReferenceMaxParts = 20;
+
+/// Metrics of every sample s of every shape b of one chunk: scores[s][b], and the DGL-Net
+/// chamfer distance dgl[s][b].
+struct ChunkScores {
+    std::vector<std::vector<ShapeScore>> scores;
+    std::vector<std::vector<double>> dgl;
+};
+
+ChunkScores score_chunk(const std::vector<const io::ShapeRecord*>& ptrs, const std::vector<ShapePrediction>& pred,
+                        int samples, const MetricOptions& mo, int n) {
+    constexpr int max_parts = kReferenceMaxParts;
+    const std::size_t b_count = ptrs.size();
+    ChunkScores c;
+    c.scores.resize(std::size_t(samples));
+    c.dgl.assign(std::size_t(samples), std::vector<double>(b_count));
+    for (int s = 0; s < samples; ++s) {
+        std::vector<io::PoseMatrix> ps;
+        for (std::size_t b = 0; b < b_count; ++b) ps.push_back(pred[b].final_poses(std::size_t(s)));
+        c.scores[std::size_t(s)] = score_shapes(ptrs, ps, mo);
+        for (std::size_t b = 0; b < b_count; ++b)
+            c.dgl[std::size_t(s)][b] = dgl_shape_chamfer(posed_points(*ptrs[b], ps[b], n),
+                                                         posed_points(*ptrs[b], ptrs[b]->poses, n), max_parts, n);
+    }
+    return c;
+}
+
+/// One line of the candidates file: per sample, its metrics and its ground-truth-free scores.
+void write_candidates_line(std::ostream& out, const io::ShapeRecord& r, const ChunkScores& c, std::size_t b,
+                           const std::vector<pipeline::AssemblyScore>& cand, int samples) {
+    nlohmann::json line = {{"shape_id", r.shape_id}, {"category", r.category},
+                           {"parts", r.part_count()}, {"samples", nlohmann::json::array()}};
+    for (int s = 0; s < samples; ++s) {
+        const ShapeScore& sc = c.scores[std::size_t(s)][b];
+        const pipeline::AssemblyScore& a = cand[std::size_t(s)];
+        line["samples"].push_back({{"scd", sc.scd},
+                                   {"parts_correct", sc.parts_correct},
+                                   {"contacts", sc.contacts},
+                                   {"contacts_correct", sc.contacts_correct},
+                                   {"penetrating_pairs", a.penetrating_pairs},
+                                   {"contact_pairs", a.contact_pairs},
+                                   {"components", a.components},
+                                   {"inside_fraction", a.inside_fraction},
+                                   {"agreement", a.agreement},
+                                   {"asymmetry", a.asymmetry}});
+    }
+    out << line.dump() << '\n';
+}
+
+// What `assemble --samples K` keeps: the candidate chosen without ground truth
+// (pipeline/assembly_score.h), scored against the truth. Needs the records' normals.
+void add_selection_rules(ModelResults& res, const io::ShapeRecord& r, const ShapePrediction& pred,
+                         const ChunkScores& c, std::size_t b, int samples, std::ostream* candidates) {
+    const std::string& cat = r.category;
+    pipeline::PreparedKit kit;
+    kit.record = r;
+    std::vector<io::PoseMatrix> poses;
+    for (int s = 0; s < samples; ++s) poses.push_back(pred.final_poses(std::size_t(s)));
+    const std::vector<pipeline::AssemblyScore> cand = pipeline::score_candidates(kit, poses);
+    if (candidates) write_candidates_line(*candidates, r, c, b, cand, samples);
+    for (const pipeline::SelectionRule rule : pipeline::all_selection_rules()) {
+        const std::size_t chosen = std::size_t(pipeline::select_assembly(cand, rule));
+        add(res.by_rule[rule], cat, c.scores[chosen][b], c.dgl[chosen][b]);
+        res.rule_gain[rule].emplace_back(c.scores[chosen][b].parts_correct - c.scores[0][b].parts_correct,
+                                         c.scores[0][b].parts);
+        res.rule_changed[rule] += chosen != 0;
+    }
+}
+
+/// Adds shape b of a chunk (record `r`, index `index` into the evaluated records) to every table
+/// and to the outcomes.
+void add_shape(ModelResults& res, const io::ShapeRecord& r, std::size_t index, const ShapePrediction& pred,
+               const ChunkScores& c, std::size_t b, int samples, std::ostream* candidates) {
+    const auto& scores = c.scores;
+    const auto& dgl = c.dgl;
+    const std::string& cat = r.category;
+    // The reference picks the best sample separately per metric.
+    ShapeScore best = scores[0][b];
+    double best_dgl = dgl[0][b];
+    int by_scd = 0;
+    for (int s = 1; s < samples; ++s) {
+        const ShapeScore& sc = scores[std::size_t(s)][b];
+        best.scd = std::min(best.scd, sc.scd);
+        best.parts_correct = std::max(best.parts_correct, sc.parts_correct);
+        best.contacts_correct = std::max(best.contacts_correct, sc.contacts_correct);
+        best_dgl = std::min(best_dgl, dgl[std::size_t(s)][b]);
+        if (sc.scd < scores[std::size_t(by_scd)][b].scd) by_scd = s;
+    }
+    add(res.best_per_metric, cat, best, best_dgl);
+    add(res.by_scd, cat, scores[std::size_t(by_scd)][b], dgl[std::size_t(by_scd)][b]);
+    add(res.zero_noise, cat, scores[0][b], dgl[0][b]);
+    if (r.normals.size() == r.part_count()) add_selection_rules(res, r, pred, c, b, samples, candidates);
+    res.outcomes.push_back({index, by_scd, scores[std::size_t(by_scd)][b], pred.final_poses(std::size_t(by_scd))});
+}
+
+// Paper Eq. 12: each part removed in turn and placed by the decoder among the others'
+// true poses; the metrics of that one part, averaged over the parts of the shape.
+void evaluate_inprocess(ModelResults& res, const AssemblyModel& model, const std::vector<io::ShapeRecord>& records,
+                        const PredictOptions& po, const MetricOptions& mo, int n) {
+    constexpr int max_parts = kReferenceMaxParts;
+    PredictOptions ip = po;
+    ip.samples = 1;
+    for (const io::ShapeRecord& r : records) {
+        const std::size_t p = r.part_count();
+        // A one-part shape has nothing to place its part among: no in-process metric.
+        if (p < 2) {
+            ++res.inprocess_skipped;
+            continue;
+        }
+        std::vector<const io::ShapeRecord*> copies(p, &r);
+        std::vector<std::vector<bool>> placed(p, std::vector<bool>(p, true));
+        for (std::size_t i = 0; i < p; ++i) placed[i][i] = false;
+        const auto pred = model.predict_inprocess(copies, placed, ip);
+        std::vector<io::PoseMatrix> ps;
+        for (const auto& s : pred) ps.push_back(s.at(0));
+        const std::vector<ShapeScore> sc = score_shapes(copies, ps, mo);
+        ShapeScore agg;
+        double scd = 0, dgl_sum = 0;
+        for (std::size_t i = 0; i < p; ++i) {
+            int pairs_without_i = 0, pairs_with_i = 0;
+            for (std::size_t a = 0; a < p; ++a)
+                for (std::size_t b = 0; b < p; ++b)
+                    if (a != b && r.contacts(r.contact_row(a, b), 0) > 0.5f)
+                        ++((a == i || b == i) ? pairs_with_i : pairs_without_i);
+            // The other parts sit at their true poses: they are correct, as are their contacts.
+            agg.parts_correct += std::max(0, sc[i].parts_correct - int(p - 1));
+            agg.contacts_correct += std::max(0, sc[i].contacts_correct - pairs_without_i);
+            agg.contacts += pairs_with_i;
+            scd += sc[i].scd;
+            dgl_sum += dgl_shape_chamfer(posed_points(r, ps[i], n), posed_points(r, r.poses, n), max_parts, n);
+        }
+        agg.parts = int(p);
+        agg.scd = scd / double(p);
+        add(res.inprocess, r.category, agg, dgl_sum / double(p));
+    }
+}
+
 ModelResults evaluate_model(const AssemblyModel& model, const std::vector<io::ShapeRecord>& records,
                             const EvalOptions& o, bool with_inprocess, std::ostream* candidates) {
     ModelResults res;
     res.stage = model.stage();
-    // The reference pads every shape to 20 slots, whatever the model's max_parts.
-    constexpr int max_parts = 20;
     const int n = model.config().points;
     PredictOptions po;
     po.samples = o.samples;
@@ -148,112 +284,10 @@ ModelResults evaluate_model(const AssemblyModel& model, const std::vector<io::Sh
         std::vector<const io::ShapeRecord*> ptrs;
         for (std::size_t i = c0; i < c1; ++i) ptrs.push_back(&records[i]);
         const std::vector<ShapePrediction> pred = model.predict(ptrs, po);
-        const std::size_t b_count = ptrs.size();
-        std::vector<std::vector<ShapeScore>> scores(std::size_t(o.samples));
-        std::vector<std::vector<double>> dgl(std::size_t(o.samples), std::vector<double>(b_count));
-        for (int s = 0; s < o.samples; ++s) {
-            std::vector<io::PoseMatrix> ps;
-            for (std::size_t b = 0; b < b_count; ++b) ps.push_back(pred[b].final_poses(std::size_t(s)));
-            scores[std::size_t(s)] = score_shapes(ptrs, ps, mo);
-            for (std::size_t b = 0; b < b_count; ++b)
-                dgl[std::size_t(s)][b] = dgl_shape_chamfer(posed_points(*ptrs[b], ps[b], n),
-                                                           posed_points(*ptrs[b], ptrs[b]->poses, n), max_parts, n);
-        }
-        for (std::size_t b = 0; b < b_count; ++b) {
-            const std::string& cat = ptrs[b]->category;
-            // The reference picks the best sample separately per metric.
-            ShapeScore best = scores[0][b];
-            double best_dgl = dgl[0][b];
-            int by_scd = 0;
-            for (int s = 1; s < o.samples; ++s) {
-                const ShapeScore& sc = scores[std::size_t(s)][b];
-                best.scd = std::min(best.scd, sc.scd);
-                best.parts_correct = std::max(best.parts_correct, sc.parts_correct);
-                best.contacts_correct = std::max(best.contacts_correct, sc.contacts_correct);
-                best_dgl = std::min(best_dgl, dgl[std::size_t(s)][b]);
-                if (sc.scd < scores[std::size_t(by_scd)][b].scd) by_scd = s;
-            }
-            add(res.best_per_metric, cat, best, best_dgl);
-            add(res.by_scd, cat, scores[std::size_t(by_scd)][b], dgl[std::size_t(by_scd)][b]);
-            add(res.zero_noise, cat, scores[0][b], dgl[0][b]);
-            // What `assemble --samples K` keeps: the candidate chosen without ground truth
-            // (pipeline/assembly_score.h), scored against the truth. Needs the records' normals.
-            if (ptrs[b]->normals.size() == ptrs[b]->part_count()) {
-                pipeline::PreparedKit kit;
-                kit.record = *ptrs[b];
-                std::vector<io::PoseMatrix> poses;
-                for (int s = 0; s < o.samples; ++s) poses.push_back(pred[b].final_poses(std::size_t(s)));
-                const std::vector<pipeline::AssemblyScore> cand = pipeline::score_candidates(kit, poses);
-                if (candidates) {
-                    nlohmann::json line = {{"shape_id", ptrs[b]->shape_id}, {"category", cat},
-                                           {"parts", ptrs[b]->part_count()}, {"samples", nlohmann::json::array()}};
-                    for (int s = 0; s < o.samples; ++s) {
-                        const ShapeScore& sc = scores[std::size_t(s)][b];
-                        const pipeline::AssemblyScore& a = cand[std::size_t(s)];
-                        line["samples"].push_back({{"scd", sc.scd},
-                                                   {"parts_correct", sc.parts_correct},
-                                                   {"contacts", sc.contacts},
-                                                   {"contacts_correct", sc.contacts_correct},
-                                                   {"penetrating_pairs", a.penetrating_pairs},
-                                                   {"contact_pairs", a.contact_pairs},
-                                                   {"components", a.components},
-                                                   {"inside_fraction", a.inside_fraction},
-                                                   {"agreement", a.agreement},
-                                                   {"asymmetry", a.asymmetry}});
-                    }
-                    *candidates << line.dump() << '\n';
-                }
-                for (const pipeline::SelectionRule rule : pipeline::all_selection_rules()) {
-                    const std::size_t chosen = std::size_t(pipeline::select_assembly(cand, rule));
-                    add(res.by_rule[rule], cat, scores[chosen][b], dgl[chosen][b]);
-                    res.rule_gain[rule].emplace_back(scores[chosen][b].parts_correct - scores[0][b].parts_correct,
-                                                     scores[0][b].parts);
-                    res.rule_changed[rule] += chosen != 0;
-                }
-            }
-            res.outcomes.push_back({c0 + b, by_scd, scores[std::size_t(by_scd)][b],
-                                    pred[b].final_poses(std::size_t(by_scd))});
-        }
+        const ChunkScores c = score_chunk(ptrs, pred, o.samples, mo, n);
+        for (std::size_t b = 0; b < ptrs.size(); ++b) add_shape(res, *ptrs[b], c0 + b, pred[b], c, b, o.samples, candidates);
     }
-    if (with_inprocess && res.stage == "inprocess") {
-        // Paper Eq. 12: each part removed in turn and placed by the decoder among the others'
-        // true poses; the metrics of that one part, averaged over the parts of the shape.
-        PredictOptions ip = po;
-        ip.samples = 1;
-        for (const io::ShapeRecord& r : records) {
-            const std::size_t p = r.part_count();
-            // A one-part shape has nothing to place its part among: no in-process metric.
-            if (p < 2) {
-                ++res.inprocess_skipped;
-                continue;
-            }
-            std::vector<const io::ShapeRecord*> copies(p, &r);
-            std::vector<std::vector<bool>> placed(p, std::vector<bool>(p, true));
-            for (std::size_t i = 0; i < p; ++i) placed[i][i] = false;
-            const auto pred = model.predict_inprocess(copies, placed, ip);
-            std::vector<io::PoseMatrix> ps;
-            for (const auto& s : pred) ps.push_back(s.at(0));
-            const std::vector<ShapeScore> sc = score_shapes(copies, ps, mo);
-            ShapeScore agg;
-            double scd = 0, dgl_sum = 0;
-            for (std::size_t i = 0; i < p; ++i) {
-                int pairs_without_i = 0, pairs_with_i = 0;
-                for (std::size_t a = 0; a < p; ++a)
-                    for (std::size_t b = 0; b < p; ++b)
-                        if (a != b && r.contacts(r.contact_row(a, b), 0) > 0.5f)
-                            ++((a == i || b == i) ? pairs_with_i : pairs_without_i);
-                // The other parts sit at their true poses: they are correct, as are their contacts.
-                agg.parts_correct += std::max(0, sc[i].parts_correct - int(p - 1));
-                agg.contacts_correct += std::max(0, sc[i].contacts_correct - pairs_without_i);
-                agg.contacts += pairs_with_i;
-                scd += sc[i].scd;
-                dgl_sum += dgl_shape_chamfer(posed_points(r, ps[i], n), posed_points(r, r.poses, n), max_parts, n);
-            }
-            agg.parts = int(p);
-            agg.scd = scd / double(p);
-            add(res.inprocess, r.category, agg, dgl_sum / double(p));
-        }
-    }
+    if (with_inprocess && res.stage == "inprocess") evaluate_inprocess(res, model, records, po, mo, n);
     return res;
 }
 
