@@ -23,6 +23,7 @@ struct PreprocessArgs {
     std::string shard = "0/1";
     bool strict = false;
     std::string category;
+    bool all_categories = false;
     std::uint64_t seed = 0;
     std::size_t shard_size = 64;
     std::string sample_mode = "outer";
@@ -53,6 +54,7 @@ int run(const PreprocessArgs& a, const GlobalOptions& global) {
     o.shard = pipeline::parse_shard_selection(a.shard);
     o.resume = a.resume;
     o.category = a.category;
+    o.all_categories = a.all_categories;
     o.threads = global.threads;
     o.progress = a.progress == "bar"     ? pipeline::ProgressMode::bar
                  : a.progress == "lines" ? pipeline::ProgressMode::lines
@@ -110,6 +112,9 @@ PARTASM_COMMAND(
             ->capture_default_str();
         app.add_flag("--strict", a->strict, "Exit non-zero when any shape fails");
         app.add_option("--category", a->category, "Category of every shape (overrides manifest/path)");
+        app.add_flag("--all-categories", a->all_categories,
+                     "Furniture libraries (.sh3f): keep the entries outside chair, table, sofa, bed, storage "
+                     "and lamp too");
         app.add_option("--seed", a->seed, "Seed of the sampling")->capture_default_str();
         app.add_option("--shard-size", a->shard_size, "Shapes per shard")
             ->capture_default_str()

@@ -9,20 +9,22 @@
 
 namespace partasm::cli {
 
-/// Import options as parsed from --split and --max-triangles.
+/// Import options as parsed from --split, --max-triangles and --min-part-area.
 struct ImportFlags {
     std::string split = "node";
     std::size_t max_triangles = io::ImportOptions{}.max_triangles_per_part;
+    double min_part_area_share = io::ImportOptions{}.min_part_area_share;
 
     io::ImportOptions options() const {
         io::ImportOptions o;
         o.split = io::parse_split_policy(split);
         o.max_triangles_per_part = max_triangles;
+        o.min_part_area_share = min_part_area_share;
         return o;
     }
 };
 
-/// Declares --split and --max-triangles on app, writing into flags.
+/// Declares --split, --max-triangles and --min-part-area on app, writing into flags.
 inline void add_import_flags(CLI::App& app, ImportFlags& flags) {
     app.add_option("--split", flags.split,
                    "How meshes become parts: node (one part per mesh node), mesh (per mesh, e.g. per "
@@ -31,6 +33,11 @@ inline void add_import_flags(CLI::App& app, ImportFlags& flags) {
         ->check(CLI::IsMember({"node", "mesh", "components"}));
     app.add_option("--max-triangles", flags.max_triangles, "Refuse parts with more triangles than this")
         ->capture_default_str();
+    app.add_option("--min-part-area", flags.min_part_area_share,
+                   "Furniture-library entries (LIB.sh3f#N): merge parts below this share of the surface "
+                   "area into the part they touch or lie nearest to (0: keep all)")
+        ->capture_default_str()
+        ->check(CLI::Range(0.0, 1.0));
 }
 
 }  // namespace partasm::cli

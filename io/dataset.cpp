@@ -565,10 +565,16 @@ void write_manifest(const std::string& path, const Manifest& m) {
                           {"shape_count", s.shape_count}, {"sha256", s.sha256}});
     j["shards"] = shards;
     json shapes = json::array();
-    for (const ManifestShape& s : m.shapes)
-        shapes.push_back({{"id", s.id}, {"category", s.category}, {"split", s.split},
-                          {"source", s.source}, {"shard", s.shard}, {"slot", s.slot},
-                          {"part_count", s.part_count}});
+    for (const ManifestShape& s : m.shapes) {
+        json x = {{"id", s.id}, {"category", s.category}, {"split", s.split},
+                  {"source", s.source}, {"shard", s.shard}, {"slot", s.slot},
+                  {"part_count", s.part_count}};
+        const ShapeAttribution& a = s.attribution;
+        if (!a.library.empty())
+            x["attribution"] = {{"library", a.library}, {"entry", a.entry},     {"entry_id", a.entry_id},
+                                {"name", a.name},       {"creator", a.creator}, {"license", a.license}};
+        shapes.push_back(x);
+    }
     j["shapes"] = shapes;
     j["counts"] = {{"inputs", m.input_count},     {"shapes", m.shapes.size()},
                    {"failed", m.failure_count},   {"train", m.count_split("train")},
@@ -591,11 +597,16 @@ Manifest read_manifest(const std::string& path) {
             m.shards.push_back({s.at("index").get<std::size_t>(), s.at("name").get<std::string>(),
                                 s.at("files").get<std::vector<std::string>>(),
                                 s.at("shape_count").get<std::size_t>(), s.at("sha256").get<std::string>()});
-        for (const json& s : j.at("shapes"))
+        for (const json& s : j.at("shapes")) {
             m.shapes.push_back({s.at("id").get<std::string>(), s.at("category").get<std::string>(),
                                 s.at("split").get<std::string>(), s.at("source").get<std::string>(),
                                 s.at("shard").get<std::size_t>(), s.at("slot").get<std::size_t>(),
                                 s.at("part_count").get<std::size_t>()});
+            if (const auto a = s.find("attribution"); a != s.end())
+                m.shapes.back().attribution = {a->at("library").get<std::string>(), a->at("entry").get<int>(),
+                                               a->at("entry_id").get<std::string>(), a->at("name").get<std::string>(),
+                                               a->at("creator").get<std::string>(), a->at("license").get<std::string>()};
+        }
         m.input_count = j.at("counts").at("inputs").get<std::size_t>();
         m.failure_count = j.at("counts").at("failed").get<std::size_t>();
     } catch (const json::exception& e) {

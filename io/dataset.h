@@ -80,6 +80,17 @@ struct ManifestShard {
     std::string sha256;  ///< sha256_files(files)
 };
 
+/// Where a shape of a furniture library (io/sh3f_library.h) came from, kept with the data set
+/// for attribution. Empty library: the shape is not from one.
+struct ShapeAttribution {
+    std::string library;   ///< the library's file name ("BlendSwap-CC-0.sh3f")
+    int entry = 0;         ///< the catalog's block number N
+    std::string entry_id;  ///< the catalog's id#N
+    std::string name;      ///< name#N
+    std::string creator;   ///< creator#N
+    std::string license;   ///< the library's licence
+};
+
 struct ManifestShape {
     std::string id;
     std::string category;
@@ -88,6 +99,7 @@ struct ManifestShape {
     std::size_t shard = 0;  ///< ManifestShard::index
     std::size_t slot = 0;   ///< position in the shard
     std::size_t part_count = 0;
+    ShapeAttribution attribution;  ///< written as "attribution" only when library is set
 };
 
 /// manifest.json of a dataset folder.

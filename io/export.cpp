@@ -93,6 +93,8 @@ GltfDocument build_gltf(const Scene& scene, const std::string& out_path, const E
     j["asset"] = {{"version", "2.0"}, {"generator", options.generator + " " + version_string()}};
     if (scene.unit_scale > 0 || scene.up_axis != UpAxis::y)
         j["asset"]["extras"] = {{"unit_scale", scene.unit_scale}, {"up_axis", to_string(scene.up_axis)}};
+    if (!scene.copyright.empty()) j["asset"]["copyright"] = scene.copyright;
+    for (const auto& [key, value] : scene.metadata) j["asset"]["extras"][key] = value;
     j["scene"] = 0;
     ojson nodes = ojson::array(), meshes = ojson::array(), accessors = ojson::array(),
           views = ojson::array(), materials = ojson::array(), images = ojson::array(),

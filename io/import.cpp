@@ -4,7 +4,9 @@
 // meshes or flatten the node graph (PreTransformVertices, OptimizeMeshes, OptimizeGraph).
 #include "io/import.h"
 
+#include <assimp/IOSystem.hpp>
 #include <assimp/Importer.hpp>
+#include <assimp/MemoryIOWrapper.h>
 #include <assimp/material.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -16,14 +18,18 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numeric>
+#include <optional>
 #include <set>
 #include <unordered_map>
 
 #include "io/atomic_file.h"
 #include "io/error.h"
+#include "io/import_memory.h"
+#include "io/sh3f_library.h"
 #include "io/uri_policy.h"
 
 namespace partasm::io {
@@ -207,7 +213,8 @@ bool token_is_non_finite(std::string_view tok) {
 
 /// OBJ: refuse material libraries outside the folder, and NaN/Inf coordinates (assimp's number
 /// parser would read them as finite garbage).
-void check_obj(const std::string& file, const std::string& bytes) {
+void check_obj(const std::string& file, const std::string& bytes,
+               const std::function<void(const std::string&)>& check_library) {
     std::size_t pos = 0, line_no = 0;
     while (pos < bytes.size()) {
         std::size_t end = bytes.find('\n', pos);
@@ -233,7 +240,7 @@ void check_obj(const std::string& file, const std::string& bytes) {
             std::string name(line.substr(7));
             while (!name.empty() && std::isspace(static_cast<unsigned char>(name.back()))) name.pop_back();
             while (!name.empty() && std::isspace(static_cast<unsigned char>(name.front()))) name.erase(0, 1);
-            if (!name.empty()) resolve_reference(file, name, "material library");
+            if (!name.empty()) check_library(name);
         }
     }
 }
@@ -297,8 +304,42 @@ Eigen::Matrix4d to_eigen(const aiMatrix4x4& m) {
     return r;
 }
 
+/// `in_memory`: the model is an archive member in folder `base_dir` of the archive, and its
+/// textures are read through it as embedded images; else they are files beside the model.
+/// Joins an archive folder and a reference ("a/b" + "c.png" -> "a/b/c.png").
+std::string join_member(const std::string& folder, const std::string& reference) {
+    std::string r = reference;
+    std::replace(r.begin(), r.end(), '\\', '/');
+    while (r.rfind("./", 0) == 0) r.erase(0, 2);
+    return folder.empty() ? r : folder + "/" + r;
+}
+
+/// A texture of a model in memory: read from the archive and embedded, or dropped with a warning
+/// (refused path, missing member, not PNG/JPEG), as a missing texture file is dropped on disk.
+void read_member_texture(const ReadMember& read, const std::string& file, const std::string& folder,
+                         std::string reference, Material& out) {
+    // Some .mtl files end map_Kd lines with blanks, which assimp keeps.
+    while (!reference.empty() && std::isspace(static_cast<unsigned char>(reference.back()))) reference.pop_back();
+    if (!is_safe_member_reference(reference)) {
+        spdlog::warn("{}: texture '{}' leaves the archive folder; dropped", file, reference);
+        return;
+    }
+    try {
+        std::string bytes = read(join_member(folder, reference));
+        const bool png = bytes.size() >= 8 && std::memcmp(bytes.data(), "\x89PNG\r\n\x1a\n", 8) == 0;
+        const bool jpeg = bytes.size() >= 3 && std::memcmp(bytes.data(), "\xff\xd8\xff", 3) == 0;
+        if (png || jpeg)
+            out.base_color_image = std::move(bytes);
+        else
+            spdlog::debug("{}: texture '{}' is neither PNG nor JPEG; dropped", file, reference);
+    } catch (const Error& e) {
+        // As on disk: a missing texture is dropped quietly (-v shows it).
+        spdlog::debug("{} (texture dropped)", e.what());
+    }
+}
+
 Material convert_material(const aiScene* ai, const aiMaterial* m, const std::string& file,
-                          const std::string& base_dir) {
+                          const std::string& base_dir, const ReadMember* in_memory = nullptr) {
     Material out;
     aiString name;
     if (m->Get(AI_MATKEY_NAME, name) == aiReturn_SUCCESS) out.name = name.C_Str();
@@ -326,6 +367,10 @@ Material convert_material(const aiScene* ai, const aiMaterial* m, const std::str
             break;
         }
         if (p[0] == '*' || is_data_uri(p)) break;
+        if (in_memory) {
+            read_member_texture(*in_memory, file, base_dir, p, out);
+            break;
+        }
         try {
             const std::string full = resolve_reference(file, p, "texture");
             if (fs::exists(full))
@@ -585,7 +630,8 @@ Scene import_file(const std::string& file, const ImportOptions& options) {
         const std::string bytes = read_file(file);
         if (ext == "glb") check_glb(file, bytes);
         if (ext == "gltf") check_gltf(file, bytes);
-        if (ext == "obj") check_obj(file, bytes);
+        if (ext == "obj")
+            check_obj(file, bytes, [&](const std::string& name) { resolve_reference(file, name, "material library"); });
         if (ext == "ply") check_ply(file, bytes);
     }
 
@@ -699,12 +745,170 @@ bool is_importable_extension(const std::string& extension) {
 }
 
 Scene import_scene(const std::string& path, const ImportOptions& options) {
+    // "LIB.sh3f#N": one entry of a furniture library (io/sh3f_library.h).
+    std::string library;
+    int entry = 0;
+    if (split_sh3f_address(path, library, entry)) return import_sh3f_entry(path, options);
+    if (is_sh3f_path(path) && fs::is_regular_file(path)) {
+        open_sh3f_library(path);  // a corrupt library says so first
+        throw Error(ErrorKind::input, path + ": a furniture library; name one entry as " + path +
+                                          "#N (`partasm info " + path + "` lists them)");
+    }
     std::error_code ec;
     const auto status = fs::status(path, ec);
     if (ec || !fs::exists(status)) throw Error(ErrorKind::input, path + ": no such file or folder");
     if (fs::is_directory(status)) return import_directory(path, options);
     if (!fs::is_regular_file(status)) throw Error(ErrorKind::input, path + ": not a regular file");
     return import_file(path, options);
+}
+
+
+bool is_safe_member_reference(const std::string& reference) {
+    if (reference.empty() || reference[0] == '/' || reference[0] == '\\') return false;
+    if (reference.size() >= 2 && reference[1] == ':') return false;  // "C:..." (and "x:" schemes)
+    const auto colon = reference.find(':');
+    const auto slash = reference.find_first_of("/\\");
+    if (colon != std::string::npos && (slash == std::string::npos || colon < slash)) return false;  // scheme
+    std::size_t start = 0;
+    while (start <= reference.size()) {
+        std::size_t end = reference.find_first_of("/\\", start);
+        if (end == std::string::npos) end = reference.size();
+        if (reference.compare(start, end - start, "..") == 0) return false;
+        start = end + 1;
+    }
+    return true;
+}
+
+namespace {
+
+/// An OBJ without its two-vertex "f" lines (lines written as faces: assimp 5.2 flags such a mesh
+/// as triangles and its own validation then refuses the whole file). Points and lines are
+/// dropped on import anyway.
+std::string drop_two_vertex_faces(const std::string& bytes) {
+    std::string out;
+    out.reserve(bytes.size());
+    std::size_t pos = 0;
+    while (pos < bytes.size()) {
+        std::size_t end = bytes.find('\n', pos);
+        end = end == std::string::npos ? bytes.size() : end + 1;
+        std::string_view line(bytes.data() + pos, end - pos);
+        pos = end;
+        std::size_t i = 0;
+        while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
+        if (i + 1 < line.size() && line[i] == 'f' && (line[i + 1] == ' ' || line[i + 1] == '\t')) {
+            int refs = 0;
+            bool in_token = false;
+            for (std::size_t k = i + 1; k < line.size(); ++k) {
+                const bool blank = line[k] == ' ' || line[k] == '\t' || line[k] == '\r' || line[k] == '\n';
+                if (!blank && !in_token) ++refs;
+                in_token = !blank;
+            }
+            if (refs < 3) continue;
+        }
+        out.append(line);
+    }
+    return out;
+}
+
+/// Serves the archive members a model in memory opens through assimp (the model itself, its
+/// material libraries). Only members the caller's ReadMember grants are ever seen; a refused or
+/// missing one is reported to assimp as absent.
+class MemberIOSystem : public Assimp::IOSystem {
+public:
+    MemberIOSystem(const MemoryModel& model) : model_(model) {}
+
+    bool Exists(const char* path) const override { return fetch(path) != nullptr; }
+    char getOsSeparator() const override { return '/'; }
+    Assimp::IOStream* Open(const char* path, const char* mode) override {
+        if (std::strchr(mode, 'w') || std::strchr(mode, 'a') || std::strchr(mode, '+')) return nullptr;
+        const std::string* bytes = fetch(path);
+        if (!bytes) return nullptr;
+        return new Assimp::MemoryIOStream(reinterpret_cast<const std::uint8_t*>(bytes->data()), bytes->size());
+    }
+    void Close(Assimp::IOStream* stream) override { delete stream; }
+
+private:
+    const std::string* fetch(const char* raw) const {
+        std::string path = raw ? raw : "";
+        std::replace(path.begin(), path.end(), '\\', '/');
+        while (path.rfind("./", 0) == 0) path.erase(0, 2);
+        for (std::size_t at; (at = path.find("//")) != std::string::npos;) path.erase(at, 1);
+        if (auto it = cache_.find(path); it != cache_.end()) return it->second ? &*it->second : nullptr;
+        std::optional<std::string> bytes;
+        if (path == model_.path) {
+            bytes = model_.bytes;
+        } else if (is_safe_member_reference(path)) {
+            try {
+                bytes = model_.read(path);
+            } catch (const Error& e) {
+                spdlog::debug("{}: {}", model_.label, e.what());
+            }
+        }
+        auto [it, inserted] = cache_.emplace(path, std::move(bytes));
+        return it->second ? &*it->second : nullptr;
+    }
+
+    const MemoryModel& model_;
+    // std::map: node-based, so the bytes handed to a stream stay where they are.
+    mutable std::map<std::string, std::optional<std::string>> cache_;
+};
+
+}  // namespace
+
+Scene import_scene_from_memory(const MemoryModel& model, const ImportOptions& options) {
+    const std::string& label = model.label;
+    if (model.bytes.empty()) throw Error(ErrorKind::input, label + ": empty model '" + model.path + "'");
+    const std::string ext = lower_extension(model.path);
+    if (!is_importable_extension(ext))
+        throw Error(ErrorKind::input, label + ": unsupported model format '" + model.path + "'");
+    const auto slash = model.path.rfind('/');
+    const std::string folder = slash == std::string::npos ? std::string() : model.path.substr(0, slash);
+    std::string obj_bytes;
+    if (ext == "obj") {
+        obj_bytes = drop_two_vertex_faces(model.bytes);
+        check_obj(label, model.bytes, [&](const std::string& name) {
+            if (!is_safe_member_reference(name))
+                throw Error(ErrorKind::input, label + ": material library '" + name +
+                                                  "' leaves the archive folder (absolute path, scheme or '..')");
+        });
+    }
+    if (ext == "glb") check_glb(label, model.bytes);
+    if (ext == "ply") check_ply(label, model.bytes);
+    if (ext == "gltf")
+        throw Error(ErrorKind::input, label + ": glTF with external buffers is not read from an archive");
+
+    MemoryModel served = model;  // outlives the importer, whose IOSystem refers to it
+    if (ext == "obj") served.bytes = std::move(obj_bytes);
+    Assimp::Importer importer;
+    importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+    importer.SetPropertyFloat(AI_CONFIG_PP_GSN_MAX_SMOOTHING_ANGLE, 60.0f);
+    importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
+    importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_ANIMATIONS, false);
+    importer.SetPropertyBool(AI_CONFIG_IMPORT_NO_SKELETON_MESHES, true);
+    importer.SetIOHandler(new MemberIOSystem(served));  // the importer owns and deletes it
+    const unsigned flags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType |
+                           aiProcess_GenSmoothNormals | aiProcess_ValidateDataStructure;
+    const aiScene* ai = importer.ReadFile(model.path, flags);
+    if (!ai || !ai->mRootNode) {
+        std::string why = importer.GetErrorString();
+        if (why.empty()) why = "unreadable";
+        if (why.find("No meshes remaining") != std::string::npos)
+            throw Error(ErrorKind::format, label + ": no triangles (only points or lines)");
+        throw Error(ErrorKind::format, label + ": cannot parse '" + model.path + "': " + why);
+    }
+
+    Scene scene;
+    scene.source = label;
+    scene.format = ext;
+    if (ext == "glb") scene.unit_scale = 1.0;
+    for (unsigned m = 0; m < ai->mNumMaterials; ++m)
+        scene.materials.push_back(convert_material(ai, ai->mMaterials[m], label, folder, &model.read));
+    Converter conv{ai, options, label, scene, {}};
+    conv.visit(ai->mRootNode, Eigen::Matrix4d::Identity(), "");
+    if (options.split == SplitPolicy::components) split_components(scene);
+    check_finite(scene, label);
+    if (scene.triangle_count() == 0) throw Error(ErrorKind::format, label + ": no triangles");
+    return scene;
 }
 
 }  // namespace partasm::io

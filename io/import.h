@@ -25,9 +25,14 @@ struct ImportOptions {
     SplitPolicy split = SplitPolicy::node;
     /// A part with more triangles than this is refused as input error (default 5 million).
     std::size_t max_triangles_per_part = 5'000'000;
+    /// Furniture-library entries (io/sh3f_library.h): parts whose surface area is below this share
+    /// of the object's are merged into the part they touch or lie nearest to (default 0.5 %; 0
+    /// keeps every part). Other inputs keep their parts as they are.
+    double min_part_area_share = 0.005;
 };
 
-/// Reads a model file or a folder of part files.
+/// Reads a model file, a folder of part files, or one entry of a furniture library
+/// ("LIB.sh3f#N", io/sh3f_library.h: placed in metres, Y up, bottom at y = 0).
 ///
 /// Parts keep their names (made unique by appending "_1", "_2", ...), meshes stay in node-local
 /// coordinates with the node's global transform in Part::transform, units and up axis as in the

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace partasm::io {
@@ -81,6 +82,11 @@ struct Scene {
     UpAxis up_axis = UpAxis::y;
     /// Metres per file unit when the file says so (glTF: 1, FBX: UnitScaleFactor / 100), else 0.
     double unit_scale = 0.0;
+    /// Attribution written to glTF asset.copyright (a furniture library's creator and licence),
+    /// or empty.
+    std::string copyright;
+    /// Key/value pairs written to glTF asset.extras (where the model came from), in order.
+    std::vector<std::pair<std::string, std::string>> metadata;
 
     std::size_t vertex_count() const;
     std::size_t triangle_count() const;

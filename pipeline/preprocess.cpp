@@ -45,8 +45,11 @@ std::string preprocess_config_json(const PreprocessOptions& o) {
     j["contacts"] = {{"squared_distance_threshold", o.record.contacts.squared_distance_threshold},
                      {"probe_points", o.record.contacts.probe_points}};
     j["import"] = {{"split", io::to_string(o.import.split)},
-                   {"max_triangles_per_part", o.import.max_triangles_per_part}};
-    j["split_rule"] = "given, else fnv1a_64(shape id) % 100: <70 train, <80 val, else test";
+                   {"max_triangles_per_part", o.import.max_triangles_per_part},
+                   {"min_part_area_share", o.import.min_part_area_share}};
+    j["all_categories"] = o.all_categories;
+    j["split_rule"] =
+        "given, else fnv1a_64(shape id; furniture libraries: catalog entry id) % 100: <70 train, <80 val, else test";
     return j.dump();
 }
 
@@ -97,10 +100,15 @@ std::optional<Sidecar> load_sidecar(const fs::path& out, std::size_t k, const st
         s.shard.files = j.at("files").get<std::vector<std::string>>();
         s.shard.shape_count = j.at("shape_count").get<std::size_t>();
         s.shard.sha256 = j.at("sha256").get<std::string>();
-        for (const json& x : j.at("shapes"))
+        for (const json& x : j.at("shapes")) {
             s.shapes.push_back({x.at("id").get<std::string>(), x.at("category").get<std::string>(),
                                 x.at("split").get<std::string>(), x.at("source").get<std::string>(),
                                 k, x.at("slot").get<std::size_t>(), x.at("part_count").get<std::size_t>()});
+            if (const auto a = x.find("attribution"); a != x.end())
+                s.shapes.back().attribution = {a->at("library").get<std::string>(), a->at("entry").get<int>(),
+                                               a->at("entry_id").get<std::string>(), a->at("name").get<std::string>(),
+                                               a->at("creator").get<std::string>(), a->at("license").get<std::string>()};
+        }
         for (const json& f : j.at("failures")) s.failures.push_back(f);
     } catch (const json::exception& e) {
         spdlog::warn("{}: malformed sidecar ({}); the shard is redone", path.string(), e.what());
@@ -196,6 +204,7 @@ PreprocessSummary run_preprocess(const PreprocessOptions& options) {
 
     DiscoverOptions discover;
     discover.category = options.category;
+    discover.all_categories = options.all_categories;
     const std::vector<InputItem> items = discover_inputs(options.inputs, discover);
     summary.inputs = items.size();
     summary.shards = shard_count(items.size(), options.shard_size);
@@ -243,6 +252,12 @@ PreprocessSummary run_preprocess(const PreprocessOptions& options) {
                 scene = io::import_scene(item.path, options.import);
             }
         });
+        if (!item.attribution.library.empty())
+            in_stage("parts", [&] {
+                if (scene.parts.size() < 2)
+                    throw Error(ErrorKind::input, item.path + ": " + std::to_string(scene.parts.size()) +
+                                                      " part after merging small parts (fewer than 2)");
+            });
         RecordOptions record = options.record;
         record.seed = mix64(options.seed) ^ io::fnv1a_64(item.id);
         io::ShapeRecord r;
@@ -262,7 +277,11 @@ PreprocessSummary run_preprocess(const PreprocessOptions& options) {
     const auto write = [&](std::size_t k, std::vector<std::pair<std::size_t, io::ShapeRecord>>& results,
                            const std::vector<ItemFailure>& failures) {
         std::vector<io::ShapeRecord> records;
-        for (auto& [i, r] : results) records.push_back(std::move(r));
+        std::vector<std::size_t> item_of;
+        for (auto& [i, r] : results) {
+            records.push_back(std::move(r));
+            item_of.push_back(i);
+        }
         const std::string name = io::shard_name(k, options.format);
         std::vector<std::string> files;
         if (options.format == io::DatasetFormat::hdf5) {
@@ -283,8 +302,13 @@ PreprocessSummary run_preprocess(const PreprocessOptions& options) {
         json shapes = json::array();
         for (std::size_t slot = 0; slot < records.size(); ++slot) {
             const io::ShapeRecord& r = records[slot];
-            shapes.push_back({{"id", r.shape_id}, {"category", r.category}, {"split", r.split},
-                              {"source", r.source}, {"slot", slot}, {"part_count", r.part_count()}});
+            json x = {{"id", r.shape_id}, {"category", r.category}, {"split", r.split},
+                      {"source", r.source}, {"slot", slot}, {"part_count", r.part_count()}};
+            const io::ShapeAttribution& a = items[item_of[slot]].attribution;
+            if (!a.library.empty())
+                x["attribution"] = {{"library", a.library}, {"entry", a.entry},     {"entry_id", a.entry_id},
+                                    {"name", a.name},       {"creator", a.creator}, {"license", a.license}};
+            shapes.push_back(x);
         }
         j["shapes"] = shapes;
         json fails = json::array();

@@ -25,6 +25,8 @@ struct PreprocessOptions {
     ShardSelection shard;     ///< --shard i/n
     bool resume = false;      ///< skip shards whose sidecar and files are complete
     std::string category;     ///< overrides every category when set
+    /// Furniture libraries: keep the entries outside our categories too (--all-categories).
+    bool all_categories = false;
     int threads = 0;          ///< 0: all cores (divided between MPI ranks on one node)
     ProgressMode progress = ProgressMode::automatic;
     double progress_interval_s = 10.0;

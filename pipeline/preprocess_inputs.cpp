@@ -5,11 +5,13 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <spdlog/spdlog.h>
 
 #include "io/atomic_file.h"
 #include "io/error.h"
 #include "io/import.h"
 #include "io/partnet.h"
+#include "io/sh3f_library.h"
 
 namespace partasm::pipeline {
 
@@ -77,7 +79,8 @@ void add_folder(const fs::path& root, const fs::path& dir, std::vector<InputItem
         std::error_code ec;
         if (e.is_directory(ec)) {
             add_folder(root, e.path(), out);
-        } else if (e.is_regular_file(ec) && io::is_importable_extension(lower_ext(e.path()))) {
+        } else if (e.is_regular_file(ec) && (io::is_importable_extension(lower_ext(e.path())) ||
+                                             io::is_sh3f_path(e.path().string()))) {
             InputItem item;
             item.path = e.path().string();
             fs::path rel = e.path().lexically_relative(root);
@@ -91,6 +94,16 @@ void add_folder(const fs::path& root, const fs::path& dir, std::vector<InputItem
 
 void add_argument(const fs::path& arg, std::vector<InputItem>& out) {
     std::error_code ec;
+    std::string library;
+    int entry = 0;
+    if (io::split_sh3f_address(arg.string(), library, entry)) {
+        // One entry of a library ("LIB.sh3f#N"); expand_libraries fills in the rest.
+        InputItem item;
+        item.path = arg.string();
+        item.id = fs::path(library).stem().string() + "/" + std::to_string(entry);
+        out.push_back(std::move(item));
+        return;
+    }
     if (!fs::exists(arg, ec)) throw Error(ErrorKind::input, arg.string() + ": no such file or folder");
     if (fs::is_directory(arg, ec)) {
         add_folder(arg, arg, out);
@@ -113,7 +126,13 @@ void add_list(const fs::path& list, std::vector<InputItem>& out) {
     std::istringstream in(io::read_file(list.string()));
     std::string line;
     while (std::getline(in, line)) {
-        if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
+        // '#' starts a comment at the start of a line or after a blank: "LIB.sh3f#3" is an entry.
+        for (std::size_t hash = line.find('#'); hash != std::string::npos; hash = line.find('#', hash + 1)) {
+            if (hash == 0 || line[hash - 1] == ' ' || line[hash - 1] == '\t') {
+                line.erase(hash);
+                break;
+            }
+        }
         while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
         std::size_t start = line.find_first_not_of(' ');
         if (start == std::string::npos) continue;
@@ -132,12 +151,67 @@ void add_list(const fs::path& list, std::vector<InputItem>& out) {
     }
 }
 
+/// Replaces each item naming a furniture library by its entries (header: "a furniture library").
+std::vector<InputItem> expand_libraries(std::vector<InputItem> items, const DiscoverOptions& options) {
+    std::vector<InputItem> out;
+    for (InputItem& item : items) {
+        std::string address_library;
+        int address_entry = 0;
+        const bool address = item.kind == InputItem::Kind::model &&
+                             io::split_sh3f_address(item.path, address_library, address_entry);
+        if (!address &&
+            (item.kind != InputItem::Kind::model || !io::is_sh3f_path(item.path) || !fs::is_regular_file(item.path))) {
+            out.push_back(std::move(item));
+            continue;
+        }
+        const std::string file = address ? address_library : item.path;
+        std::shared_ptr<const io::Sh3fLibrary> lib;
+        try {
+            lib = io::open_sh3f_library(file);
+        } catch (const Error& e) {
+            spdlog::warn("{}", e.what());
+            out.push_back(std::move(item));  // fails again on import, and is recorded
+            continue;
+        }
+        const io::Sh3fCatalog& c = lib->catalog();
+        const std::string stem = fs::path(file).stem().string();
+        std::size_t left_out = 0;
+        for (const io::Sh3fEntry& e : c.entries) {
+            if (address && e.index != address_entry) continue;
+            // An entry named on its own is kept whatever its category.
+            if (!address && e.category.empty() && !options.all_categories) {
+                ++left_out;
+                continue;
+            }
+            InputItem x;
+            x.path = file + "#" + std::to_string(e.index);
+            const auto hash = e.id.rfind('#');
+            const std::string local = e.id.empty() ? "entry" + std::to_string(e.index)
+                                                   : hash == std::string::npos ? e.id : e.id.substr(hash + 1);
+            x.id = stem + "/" + local;
+            x.category = item.category.empty() ? e.category : item.category;
+            const std::string split_key = e.id.empty() ? stem + "#" + std::to_string(e.index) : e.id;
+            x.split = item.split.empty() ? io::split_for_shape_id(split_key) : item.split;
+            x.attribution = {fs::path(file).filename().string(), e.index, e.id, e.name, e.creator, c.license};
+            out.push_back(std::move(x));
+        }
+        if (address) {
+            if (!c.find(address_entry)) out.push_back(std::move(item));  // fails on import: "no entry N"
+            continue;
+        }
+        spdlog::info("{}: {} of {} entries{}", item.path, c.entries.size() - left_out, c.entries.size(),
+                     left_out ? " (the rest are outside our categories; --all-categories keeps them)" : "");
+    }
+    return out;
+}
+
 }  // namespace
 
 std::vector<InputItem> discover_inputs(const std::vector<std::string>& arguments,
                                        const DiscoverOptions& options) {
     std::vector<InputItem> out;
     for (const std::string& a : arguments) add_argument(fs::path(a), out);
+    out = expand_libraries(std::move(out), options);
     std::map<std::string, int> seen;
     for (InputItem& item : out) {
         if (!options.category.empty()) item.category = options.category;

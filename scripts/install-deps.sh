@@ -3,6 +3,8 @@
 #
 #   scripts/install-deps.sh            build + test dependencies
 #   scripts/install-deps.sh --bench    also the comparison tools used by bench/
+#   scripts/install-deps.sh --data     also sweethome3d-furniture (real furniture corpus,
+#                                      docs/dataset.md; `make demo` / `make test` do not need it)
 #
 # Idempotent and quick when everything is present: apt is only called for
 # packages that are missing. Works as root, or through sudo otherwise.
@@ -19,6 +21,7 @@ packages=(
   libopenblas-dev  # cblas.h + libopenblas.so: the torch-free inference engine (model/engine.cpp)
   libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libhdf5-dev libstb-dev libssl-dev
+  libzip-dev  # furniture libraries (.sh3f) read in memory (io/sh3f_library.cpp)
   libopenmpi-dev openmpi-bin
   # tests
   libgtest-dev libgmock-dev libbenchmark-dev
@@ -30,6 +33,9 @@ packages=(
 if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(python3-torch python3-open3d blender hyperfine)
+fi
+if [[ "${1:-}" == "--data" ]]; then
+  packages+=(sweethome3d-furniture)
 fi
 
 missing=()
