@@ -43,10 +43,13 @@ function(partasm_test_folder folder lib)
 endfunction()
 
 partasm_test_folder(io partasm::io)
+# The furniture-library tests write their .sh3f fixtures with libzip (tests/support/sh3f_fixture.h).
+target_link_libraries(partasm_io_tests PRIVATE PkgConfig::PARTASM_LIBZIP)
 partasm_test_folder(pipeline partasm::pipeline)
 partasm_test_folder(model partasm_model_torch)
 target_link_libraries(partasm_model_tests PRIVATE partasm::model_engine)
 partasm_test_folder(cli partasm::pipeline)
+target_link_libraries(partasm_cli_tests PRIVATE PkgConfig::PARTASM_LIBZIP)
 # Golden files (tests/golden/*_test.cpp + their expected outputs; PARTASM_UPDATE_GOLDEN=1
 # regenerates them; docs/golden-tests.md).
 partasm_test_folder(golden partasm::pipeline LABEL golden)
