@@ -3,6 +3,7 @@
 #   make test    install dependencies, build (Release), run every test
 #   make model   regenerate the bundled default model from seeds (synth -> preprocess -> train; hours)
 # Others: make build | asan-test | bench | docs | install PREFIX=... | clean
+#         make real-bench MODEL=...   the real-furniture benchmark (install-deps.sh --data)
 
 BUILD      ?= build
 ASAN_BUILD ?= build-asan
@@ -11,7 +12,7 @@ CMAKE_GEN  := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 PREFIX     ?= /usr/local
 OUT        ?= out
 
-.PHONY: all deps build demo test asan-test bench docs install clean model ablation
+.PHONY: all deps build demo test asan-test bench docs install clean model ablation real-bench
 
 all: build
 
@@ -50,6 +51,11 @@ model: build
 
 ablation: build
 	@bash scripts/train-ablation.sh $(BUILD) work/ablation
+
+# The real benchmark (docs/dataset.md): needs scripts/install-deps.sh --data. MODEL= a model
+# folder (default: the bundled one).
+real-bench: build
+	MODEL="$(MODEL)" bash scripts/real-bench.sh $(BUILD) work/real-bench
 
 bench: build
 	@bash scripts/install-deps.sh --bench

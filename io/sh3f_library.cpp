@@ -316,7 +316,7 @@ Sh3fLibrary::Sh3fLibrary(const std::string& file) : archive_(std::make_unique<Ar
         else if (field == "doorOrWindow") e.door_or_window = parse_bool(value);
     }
     if (catalog_.license.empty()) {
-        // KatorLegaz, Reallusion and Scopia name their licence in LICENSE.TXT only.
+        // Third-party libraries may name their licence in LICENSE.TXT only.
         std::istringstream in(catalog_.license_text);
         for (std::string line; std::getline(in, line);) {
             const std::string l = lower(line);
