@@ -189,7 +189,9 @@ std::vector<InputItem> expand_libraries(std::vector<InputItem> items, const Disc
             const std::string local = e.id.empty() ? "entry" + std::to_string(e.index)
                                                    : hash == std::string::npos ? e.id : e.id.substr(hash + 1);
             x.id = stem + "/" + local;
-            x.category = item.category.empty() ? e.category : item.category;
+            // A library found in a folder has that folder's name as category; ours wins. An entry
+            // of a list file keeps the list's category column.
+            x.category = address && !item.category.empty() ? item.category : e.category;
             const std::string split_key = e.id.empty() ? stem + "#" + std::to_string(e.index) : e.id;
             x.split = item.split.empty() ? io::split_for_shape_id(split_key) : item.split;
             x.attribution = {fs::path(file).filename().string(), e.index, e.id, e.name, e.creator, c.license};

@@ -46,6 +46,7 @@ partasm_test_folder(io partasm::io)
 # The furniture-library tests write their .sh3f fixtures with libzip (tests/support/sh3f_fixture.h).
 target_link_libraries(partasm_io_tests PRIVATE PkgConfig::PARTASM_LIBZIP)
 partasm_test_folder(pipeline partasm::pipeline)
+target_link_libraries(partasm_pipeline_tests PRIVATE PkgConfig::PARTASM_LIBZIP)
 partasm_test_folder(model partasm_model_torch)
 target_link_libraries(partasm_model_tests PRIVATE partasm::model_engine)
 partasm_test_folder(cli partasm::pipeline)
