@@ -200,7 +200,7 @@ TEST_F(Sh3fFixture, CorruptMemberFailsItsCrc) {
     for (std::size_t k = at + name.size() + 40; k < at + name.size() + 80; ++k) bytes[k] ^= 0x5A;
     const std::string bad = (tmp_ / "Crc.sh3f").string();
     test::write_text(bad, bytes);
-    expect_entry_error(import_error(bad + "#1"), bad + "#1", "chair.obj");
+    expect_entry_error(import_error(bad + "#1"), bad + "#1", "test/chair/chair.obj' is corrupt in the archive");
 }
 
 TEST_F(Sh3fFixture, MissingModel) {
