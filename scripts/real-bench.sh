@@ -105,14 +105,14 @@ real_source = {}
 if os.path.exists(index):
     real = os.path.dirname(index)
     for m in json.load(open(index))["models"]:
-        real_source[os.path.normpath(os.path.join(real, m["path"]))] = m["source"]
+        real_source[os.path.abspath(os.path.join(real, m["path"]))] = m["source"]
 source_of = {}
 for s in manifest["shapes"]:
     a = s.get("attribution")
     if a:
         source_of[s["id"]] = "sh3f:" + a["library"].rsplit(".", 1)[0]
     else:
-        source_of[s["id"]] = "real:" + real_source.get(os.path.normpath(s["source"]), "other")
+        source_of[s["id"]] = "real:" + real_source.get(os.path.abspath(s["source"]), "other")
 runs = {"single": json.load(open(os.path.join(out, "eval-1", "report.json")))["shapes"],
         f"min-of-{samples}": json.load(open(os.path.join(out, f"eval-N", "report.json")))["shapes"]}
 def table(rows, key):
@@ -126,7 +126,7 @@ def table(rows, key):
             continue
         pa = sum(r["pa"] for r in rs) / len(rs)
         cont = [r for r in rs if r["contacts"]]
-        ca = sum(r["ca"] for r in cont) / len(cont) if cont else float("nan")
+        ca = sum(r["ca"] for r in cont) / len(cont) if cont else None  # no contacts: no CA
         scd = sum(r["scd"] for r in rs) / len(rs)
         lines.append((g, len(rs), pa, ca, scd))
     return lines
@@ -141,7 +141,8 @@ for run, rows in runs.items():
         print(f"\n{run} by {by}")
         print(f"{'group':<24} {'shapes':>6} {'PA':>6} {'CA':>6} {'SCD':>7}")
         for g, n, pa, ca, scd in t:
-            print(f"{g:<24} {n:>6} {100*pa:>6.1f} {100*ca:>6.1f} {1e3*scd:>7.2f}")
+            cas = f"{100*ca:>6.1f}" if ca is not None else f"{'-':>6}"
+            print(f"{g:<24} {n:>6} {100*pa:>6.1f} {cas} {1e3*scd:>7.2f}")
 json.dump(result, open(os.path.join(out, "bench.json"), "w"), indent=1)
 with open(os.path.join(out, "report.html"), "w") as f:
     f.write("<!doctype html><meta charset=utf-8><title>partasm real benchmark</title>"
@@ -149,7 +150,8 @@ with open(os.path.join(out, "report.html"), "w") as f:
     for name, rows in result["tables"].items():
         f.write(f"<h2>{html.escape(name)}</h2><table border=1 cellpadding=3><tr><th>group<th>shapes<th>PA %<th>CA %<th>SCD x1e3")
         for r in rows:
-            f.write(f"<tr><td>{html.escape(r['group'])}<td>{r['shapes']}<td>{100*r['pa']:.1f}<td>{100*r['ca']:.1f}<td>{1e3*r['scd']:.2f}")
+            ca = "-" if r["ca"] is None else f"{100*r['ca']:.1f}"
+            f.write(f"<tr><td>{html.escape(r['group'])}<td>{r['shapes']}<td>{100*r['pa']:.1f}<td>{ca}<td>{1e3*r['scd']:.2f}")
         f.write("</table>")
     f.write("<h2>Original | assembled</h2><img src=sheet.png>"
             f"<p><a href=eval-N/report.html>partasm eval report, Min-of-{samples}</a>")
