@@ -22,6 +22,7 @@ struct PreprocessArgs {
     std::string format = "hdf5";
     bool strict = false;
     std::string category;
+    bool all_categories = false;
     std::uint64_t seed = 0;
     std::string sample_mode = "outer";
     bool random_subset = false;
@@ -44,6 +45,7 @@ int run(const PreprocessArgs& a, const GlobalOptions& global) {
     o.shard = pipeline::parse_shard_selection(a.batch.shard);
     o.resume = a.batch.resume;
     o.category = a.category;
+    o.all_categories = a.all_categories;
     o.threads = global.threads;
     o.progress = a.batch.progress_mode(global.quiet);
     o.import = a.import.options();
@@ -94,6 +96,9 @@ PARTASM_COMMAND(
             ->check(CLI::IsMember({"hdf5", "dgl"}));
         app.add_flag("--strict", a->strict, "Exit non-zero when any shape fails");
         app.add_option("--category", a->category, "Category of every shape (overrides manifest/path)");
+        app.add_flag("--all-categories", a->all_categories,
+                     "Furniture libraries (.sh3f): keep the entries outside chair, table, sofa, bed, storage "
+                     "and lamp too");
         app.add_option("--seed", a->seed, "Seed of the sampling")->capture_default_str();
         app.add_option("--sample-mode", a->sample_mode, "Surface sampling: outer or all")
             ->capture_default_str()

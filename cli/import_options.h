@@ -9,22 +9,25 @@
 
 namespace partasm::cli {
 
-/// Import options as parsed from --split and --max-triangles.
+/// Import options as parsed from --split, --max-triangles and --min-part-area.
 struct ImportFlags {
     std::string split = "node";
     std::size_t max_triangles = io::ImportOptions{}.max_triangles_per_part;
+    double min_part_area_share = io::ImportOptions{}.min_part_area_share;
 
     io::ImportOptions options() const {
         io::ImportOptions o;
         o.split = io::parse_split_policy(split);
         o.max_triangles_per_part = max_triangles;
+        o.min_part_area_share = min_part_area_share;
         return o;
     }
 };
 
 /// Declares the positional FILE (a scene file or a folder of part files), required.
-inline void add_scene_file_arg(CLI::App& app, std::string& file) {
-    app.add_option("FILE", file, "Model file or folder of part files")->required();
+inline void add_scene_file_arg(CLI::App& app, std::string& file,
+                               const std::string& help = "Model file, folder of part files or LIB.sh3f#N") {
+    app.add_option("FILE", file, help)->required();
 }
 
 /// Declares FILE and the required -o/--output of a command that writes one scene
@@ -34,7 +37,7 @@ inline void add_scene_in_out_args(CLI::App& app, std::string& file, std::string&
     app.add_option("-o,--output", out, "Output .glb, .gltf or .obj")->required();
 }
 
-/// Declares --split and --max-triangles on app, writing into flags.
+/// Declares --split, --max-triangles and --min-part-area on app, writing into flags.
 inline void add_import_flags(CLI::App& app, ImportFlags& flags) {
     app.add_option("--split", flags.split,
                    "How meshes become parts: node (one part per mesh node), mesh (per mesh, e.g. per "
@@ -43,6 +46,11 @@ inline void add_import_flags(CLI::App& app, ImportFlags& flags) {
         ->check(CLI::IsMember({"node", "mesh", "components"}));
     app.add_option("--max-triangles", flags.max_triangles, "Refuse parts with more triangles than this")
         ->capture_default_str();
+    app.add_option("--min-part-area", flags.min_part_area_share,
+                   "Furniture-library entries (LIB.sh3f#N): merge parts below this share of the surface "
+                   "area into the part they touch or lie nearest to (0: keep all)")
+        ->capture_default_str()
+        ->check(CLI::Range(0.0, 1.0));
 }
 
 }  // namespace partasm::cli

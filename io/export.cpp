@@ -125,6 +125,8 @@ void GltfWriter::write_asset() {
     j["asset"] = {{"version", "2.0"}, {"generator", options_.generator + " " + version_string()}};
     if (scene_.unit_scale > 0 || scene_.up_axis != UpAxis::y)
         j["asset"]["extras"] = {{"unit_scale", scene_.unit_scale}, {"up_axis", to_string(scene_.up_axis)}};
+    if (!scene_.copyright.empty()) j["asset"]["copyright"] = scene_.copyright;
+    for (const auto& [key, value] : scene_.metadata) j["asset"]["extras"][key] = value;
     j["scene"] = 0;
 }
 

@@ -179,7 +179,7 @@ void write_candidates_line(std::ostream& out, const io::ShapeRecord& r, const Ch
 }
 
 // What `assemble --samples K` keeps: the candidate chosen without ground truth
-// (pipeline/assembly_score.h), scored against the truth. Needs the records' normals.
+// (pipeline/assembly/score.h), scored against the truth. Needs the records' normals.
 void add_selection_rules(ModelResults& res, const io::ShapeRecord& r, const ShapePrediction& pred,
                          const ChunkScores& c, std::size_t b, int samples, std::ostream* candidates) {
     const std::string& cat = r.category;

@@ -110,7 +110,7 @@ private:
 /// that are not copies apart in size, so that the geometry stage does not take them for copies.
 double keep_apart(double x, double ref, double gap, Rng& rng, int up = 0);
 
-/// Draws one of `names` with the given (unnormalised) weights (Rng::weighted), records it as
+/// Draws one of `names` with the given (unnormalized) weights (Rng::weighted), records it as
 /// the value of feature `axis` and returns its index.
 int pick_feature(ShapeBuilder& b, Rng& rng, const std::string& axis, const std::vector<double>& weights,
                  const std::vector<std::string>& names);
