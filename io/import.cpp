@@ -28,6 +28,7 @@
 
 #include "io/atomic_file.h"
 #include "io/error.h"
+#include "io/text.h"
 #include "io/import_memory.h"
 #include "io/sh3f_library.h"
 #include "io/uri_policy.h"
@@ -342,7 +343,7 @@ Material convert_material(const aiScene* ai, const aiMaterial* m, const std::str
                           const std::string& base_dir, const ReadMember* in_memory = nullptr) {
     Material out;
     aiString name;
-    if (m->Get(AI_MATKEY_NAME, name) == aiReturn_SUCCESS) out.name = name.C_Str();
+    if (m->Get(AI_MATKEY_NAME, name) == aiReturn_SUCCESS) out.name = sanitize_name(name.C_Str());
     aiColor4D c;
     if (m->Get(AI_MATKEY_BASE_COLOR, c) == aiReturn_SUCCESS ||
         m->Get(AI_MATKEY_COLOR_DIFFUSE, c) == aiReturn_SUCCESS)
@@ -386,6 +387,9 @@ Material convert_material(const aiScene* ai, const aiMaterial* m, const std::str
     }
     return out;
 }
+
+// Deepest node hierarchy read (docs/cli.md "Limits"); real scenes nest a few dozen levels.
+constexpr std::size_t kMaxNodeDepth = 1024;
 
 struct Converter {
     const aiScene* ai;
@@ -463,18 +467,46 @@ struct Converter {
         return {};
     }
 
-    void visit(const aiNode* node, const Eigen::Matrix4d& parent, const std::string& path) {
-        const Eigen::Matrix4d global = parent * to_eigen(node->mTransformation);
-        const std::string node_name = node->mName.C_Str();
-        const std::string label = node_label(node);
-        const std::string here = path.empty() ? node_name : path + "/" + node_name;
+    /// Every node of the hierarchy in pre-order (a node, then its children in order), on an
+    /// explicit stack: a file's nesting depth never reaches the call stack. Throws Error(format)
+    /// past kMaxNodeDepth levels.
+    void visit_all(const aiNode* root) {
+        struct Pending {
+            const aiNode* node;
+            Eigen::Matrix4d parent;
+            std::string path;
+            std::size_t depth;
+        };
+        std::vector<Pending> stack;
+        stack.push_back({root, Eigen::Matrix4d::Identity(), "", 1});
+        while (!stack.empty()) {
+            Pending p = std::move(stack.back());
+            stack.pop_back();
+            if (p.depth > kMaxNodeDepth)
+                throw Error(ErrorKind::format, file + ": node hierarchy deeper than " +
+                                                   std::to_string(kMaxNodeDepth) + " levels");
+            Eigen::Matrix4d global;
+            std::string here;
+            visit(p.node, p.parent, p.path, global, here);
+            for (unsigned c = p.node->mNumChildren; c-- > 0;)
+                stack.push_back({p.node->mChildren[c], global, here, p.depth + 1});
+        }
+    }
+
+    /// One node's parts; `global` and `here` return its transform and path for its children.
+    void visit(const aiNode* node, const Eigen::Matrix4d& parent, const std::string& path, Eigen::Matrix4d& global,
+               std::string& here) {
+        global = parent * to_eigen(node->mTransformation);
+        const std::string node_name = sanitize_name(node->mName.C_Str());
+        const std::string label = sanitize_name(node_label(node));
+        here = path.empty() ? node_name : path + "/" + node_name;
         if (node->mNumMeshes > 0) {
             if (options.split == SplitPolicy::mesh) {
                 for (unsigned k = 0; k < node->mNumMeshes; ++k) {
                     const aiMesh* m = ai->mMeshes[node->mMeshes[k]];
                     std::string base = node_name;
                     if (node->mNumMeshes > 1)
-                        base += "_" + (m->mName.length > 0 ? std::string(m->mName.C_Str()) : std::to_string(k));
+                        base += "_" + (m->mName.length > 0 ? sanitize_name(m->mName.C_Str()) : std::to_string(k));
                     check_limit(base, m->mNumFaces);
                     Part part;
                     part.name = unique_name(base);
@@ -497,7 +529,6 @@ struct Converter {
                 if (part.mesh.triangle_count() > 0) scene.parts.push_back(std::move(part));
             }
         }
-        for (unsigned c = 0; c < node->mNumChildren; ++c) visit(node->mChildren[c], global, here);
     }
 };
 
@@ -681,7 +712,7 @@ Scene import_file(const std::string& file, const ImportOptions& options) {
         scene.materials.push_back(convert_material(ai, ai->mMaterials[m], file, scene.base_dir));
 
     Converter conv{ai, options, file, scene, {}};
-    conv.visit(ai->mRootNode, Eigen::Matrix4d::Identity(), "");
+    conv.visit_all(ai->mRootNode);
     if (options.split == SplitPolicy::components) split_components(scene);
     check_finite(scene, file);
     if (scene.triangle_count() == 0) throw Error(ErrorKind::format, file + ": no triangles");
@@ -713,8 +744,9 @@ Scene import_directory(const std::string& dir, const ImportOptions& options) {
         }
         // One part per file: every node's mesh is brought into the file's frame and merged.
         Part part;
-        part.name = files[i].stem().string();
-        for (int k = 1; used.count(part.name); ++k) part.name = files[i].stem().string() + "_" + std::to_string(k);
+        const std::string stem = sanitize_name(files[i].stem().string());
+        part.name = stem;
+        for (int k = 1; used.count(part.name); ++k) part.name = stem + "_" + std::to_string(k);
         used.insert(part.name);
         part.source = file;
         const int material_base = static_cast<int>(scene.materials.size());
@@ -908,7 +940,7 @@ Scene import_scene_from_memory(const MemoryModel& model, const ImportOptions& op
     for (unsigned m = 0; m < ai->mNumMaterials; ++m)
         scene.materials.push_back(convert_material(ai, ai->mMaterials[m], label, folder, &model.read));
     Converter conv{ai, options, label, scene, {}};
-    conv.visit(ai->mRootNode, Eigen::Matrix4d::Identity(), "");
+    conv.visit_all(ai->mRootNode);
     if (options.split == SplitPolicy::components) split_components(scene);
     check_finite(scene, label);
     if (scene.triangle_count() == 0) throw Error(ErrorKind::format, label + ": no triangles");

@@ -26,6 +26,15 @@ stderr, results to stdout. Errors are one line, `partasm: error: <file>: <what i
 Commands with their own exit codes (such as `diff`, which exits 1 when inputs differ beyond
 tolerance) say so below.
 
+Names from input files (node, mesh, material and part names, file stems of part folders) are
+made valid UTF-8 and free of control characters once, at import, the same for every command:
+each byte that is not valid UTF-8 becomes U+FFFD, each control character (U+0000-U+001F,
+U+007F-U+009F) becomes `_` (io/text.h). Failure records (`failures.jsonl`) hold their messages
+and file names the same way.
+
+Limits: node hierarchies nest at most 1024 levels (deeper: exit 2, "node hierarchy deeper than
+1024 levels"); at most `--max-triangles` triangles per part.
+
 ## partasm
 
 ```

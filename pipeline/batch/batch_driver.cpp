@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "io/log.h"
+#include "io/text.h"
 
 namespace partasm::pipeline {
 
@@ -219,16 +220,16 @@ BatchSummary run_sharded_batch(const ShardedJob& job, const BatchOptions& option
         try {
             job.process(item);
         } catch (const StageError& e) {
-            failure = ItemFailure{item, "", e.stage(), e.kind(), e.what()};
+            failure = ItemFailure{item, "", e.stage(), e.kind(), io::sanitize_name(e.what())};
         } catch (const Error& e) {
-            failure = ItemFailure{item, "", "process", e.kind(), e.what()};
+            failure = ItemFailure{item, "", "process", e.kind(), io::sanitize_name(e.what())};
         } catch (const std::bad_alloc&) {
             failure = ItemFailure{item, "", "process", ErrorKind::geometry, "out of memory"};
         } catch (const std::exception& e) {
-            failure = ItemFailure{item, "", "process", ErrorKind::geometry, e.what()};
+            failure = ItemFailure{item, "", "process", ErrorKind::geometry, io::sanitize_name(e.what())};
         }
         if (failure) {
-            failure->file = job.item_file ? job.item_file(item) : std::to_string(item);
+            failure->file = io::sanitize_name(job.item_file ? job.item_file(item) : std::to_string(item));
             spdlog::debug("{}{}: {} failed: {}", options.prefix, failure->file, failure->stage,
                           failure->reason);
             ++failed;

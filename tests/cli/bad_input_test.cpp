@@ -124,5 +124,23 @@ TEST(BadInputCli, UsageErrorsAreExitOne) {
     EXPECT_EQ(test::run_partasm("info --split faces x.glb").exit_code, 1);
 }
 
+TEST(BadInputCli, NonUtf8GarbageAmongGoodInputsIsRecordedAndTheBatchGoesOn) {
+    // A .gltf of random bytes (not UTF-8) used to end preprocess with exit 3 and
+    // "[json.exception.type_error.316] invalid UTF-8 byte": no manifest, no failures.jsonl.
+    test::TempDir tmp;
+    fs::create_directories(tmp / "in");
+    io::export_scene(test::make_chair_scene(), (tmp / "in" / "chair.glb").string());
+    std::string garbage;
+    for (int i = 0; i < 512; ++i) garbage += static_cast<char>(0x80 + (i * 37) % 128);
+    test::write_text(tmp / "in" / "garbage.gltf", garbage);
+    const auto r = test::run_partasm("-q preprocess " + test::shell_quote((tmp / "in").string()) + " --out " +
+                                     test::shell_quote((tmp / "data").string()) + " -n 64 --progress none");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(fs::exists(tmp / "data" / "manifest.json")) << r.err;
+    const std::string failures = test::read_text(tmp / "data" / "failures.jsonl");
+    EXPECT_NE(failures.find("garbage.gltf"), std::string::npos) << failures;
+    EXPECT_EQ(failures.find('\n'), failures.size() - 1) << "one record: " << failures;
+}
+
 }  // namespace
 }  // namespace partasm
