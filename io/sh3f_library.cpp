@@ -23,6 +23,7 @@
 #include "io/error.h"
 #include "io/import_memory.h"
 #include "io/properties.h"
+#include "io/text.h"
 
 namespace partasm::io {
 
@@ -290,9 +291,10 @@ Sh3fLibrary::Sh3fLibrary(const std::string& file) : archive_(std::make_unique<Ar
     for (const auto& [key, value] : props) {
         const auto hash = key.rfind('#');
         if (hash == std::string::npos) {
-            if (key == "id") catalog_.id = value;
-            if (key == "name") catalog_.name = value;
-            if (key == "license") catalog_.license = value;
+            // Catalog text is printed and written as it is read: names from input files rule (io/text.h).
+            if (key == "id") catalog_.id = sanitize_name(value);
+            if (key == "name") catalog_.name = sanitize_name(value);
+            if (key == "license") catalog_.license = sanitize_name(value);
             continue;
         }
         int n = 0;
@@ -303,15 +305,15 @@ Sh3fLibrary::Sh3fLibrary(const std::string& file) : archive_(std::make_unique<Ar
         const std::string field = key.substr(0, hash);
         Sh3fEntry& e = entries[n];
         e.index = n;
-        if (field == "id") e.id = value;
-        else if (field == "name") e.name = value;
-        else if (field == "category") e.catalog_category = value;
+        if (field == "id") e.id = sanitize_name(value);
+        else if (field == "name") e.name = sanitize_name(value);
+        else if (field == "category") e.catalog_category = sanitize_name(value);
         else if (field == "model") e.model = value;
         else if (field == "modelRotation") e.model_rotation = value;
         else if (field == "width") e.width = value;
         else if (field == "depth") e.depth = value;
         else if (field == "height") e.height = value;
-        else if (field == "creator") e.creator = value;
+        else if (field == "creator") e.creator = sanitize_name(value);
         else if (field == "multiPartModel") e.multi_part = parse_bool(value);
         else if (field == "doorOrWindow") e.door_or_window = parse_bool(value);
     }
@@ -324,7 +326,7 @@ Sh3fLibrary::Sh3fLibrary(const std::string& file) : archive_(std::make_unique<Ar
             while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
             std::size_t b = 0;
             while (b < line.size() && std::isspace(static_cast<unsigned char>(line[b]))) ++b;
-            catalog_.license = line.substr(b);
+            catalog_.license = sanitize_name(line.substr(b));
             break;
         }
     }

@@ -316,6 +316,20 @@ TEST(Sh3fReal, MultiPartChairStandsOnTheFloor) {
     EXPECT_EQ(tried, 3);
 }
 
+TEST(Sh3fCatalogText, ControlCharactersFromEscapesNeverReachTheOutput) {
+    // \u001b in a catalog value would print an ANSI escape sequence (or forge a line) in `info`.
+    test::TempDir tmp;
+    std::string catalog = test::sh3f_fixture_catalog();
+    const std::string jane = "creator#1=Jane Doe\n";
+    ASSERT_NE(catalog.find(jane), std::string::npos);
+    catalog.replace(catalog.find(jane), jane.size(), "creator#1=Jane\\u001b[31m\\npartasm: error: forged\n");
+    test::write_zip(tmp / "lib.sh3f", test::sh3f_fixture_members(catalog));
+    const io::Sh3fLibrary lib((tmp / "lib.sh3f").string());
+    const io::Sh3fEntry* e = lib.catalog().find(1);
+    ASSERT_NE(e, nullptr);
+    EXPECT_EQ(e->creator, "Jane_[31m_partasm: error: forged");
+}
+
 TEST(Sh3fReal, EveryLibraryOpens) {
     if (!fs::is_directory(kRealFurniture)) GTEST_SKIP() << kRealFurniture << " absent";
     std::size_t entries = 0;
