@@ -1,4 +1,4 @@
-// partasm train --data DATASET --out RUN [--config cfg.json] [--resume] [--<option> VALUE ...]
+// partasm train --data DATASET [--data DATASET2 ...] [--data-repeat N ...] --out RUN [--config cfg.json] [--resume] [--<option> VALUE ...]
 // Every training option comes from model::train_option_specs(): the flag --d-model and the config
 // key d_model are the same option. Precedence: defaults < --config file < flags.
 #include <fmt/format.h>
@@ -19,6 +19,8 @@ namespace {
 struct TrainArgs {
     model::TrainOptions options;
     std::string config;
+    std::vector<std::string> data;
+    std::vector<int> repeat;
     std::map<std::string, std::string> raw;  ///< option name -> value text as given
     std::map<std::string, CLI::Option*> flags;
 };
@@ -79,7 +81,12 @@ PARTASM_COMMAND(
     "train", kTrainSummary, kTrainOrder,
     [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
         auto a = std::make_shared<TrainArgs>();
-        app.add_option("--data", a->options.data, "Preprocessed dataset folder (partasm preprocess)")->required();
+        app.add_option("--data", a->data,
+                       "Preprocessed dataset folder (partasm preprocess); repeat it to train on several")
+            ->required();
+        app.add_option("--data-repeat", a->repeat,
+                       "Copies per epoch of each --data's train split, in the order of --data (default 1 each)")
+            ->check(CLI::PositiveNumber);
         app.add_option("--out", a->options.out, "Run folder: metrics.jsonl, checkpoint, model.json/.safetensors")
             ->required();
         app.add_option("--config", a->config, "JSON object of training options (keys as the flags, snake_case)");
@@ -99,6 +106,12 @@ PARTASM_COMMAND(
         }
         return [a] {
             model::TrainOptions& o = a->options;
+            if (a->repeat.size() > a->data.size())
+                throw Error(ErrorKind::usage, fmt::format("--data-repeat: {} values for {} --data", a->repeat.size(),
+                                                          a->data.size()));
+            o.data.clear();
+            for (std::size_t k = 0; k < a->data.size(); ++k)
+                o.data.push_back({a->data[k], k < a->repeat.size() ? a->repeat[k] : 1});
             if (!a->config.empty()) {
                 const nlohmann::json cfg = nlohmann::json::parse(io::read_file(a->config), nullptr, false);
                 if (cfg.is_discarded())

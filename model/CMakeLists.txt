@@ -27,7 +27,7 @@ partasm_library(train FOLDER ${CMAKE_CURRENT_SOURCE_DIR}/train
 # libtorch's headers cost ~40 s per translation unit; one precompiled header makes the train
 # sources cheaper to rebuild. The torch-free ones skip it.
 target_precompile_headers(partasm_train PRIVATE <torch/torch.h>)
-set_source_files_properties(train/train_options.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+set_source_files_properties(train/train_options.cpp train/augment.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 # Torch's headers are not warning-clean under -Wextra.
 target_compile_options(partasm_train PRIVATE -Wno-unused-parameter -Wno-sign-compare)
 

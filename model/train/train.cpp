@@ -24,6 +24,7 @@
 #include "io/error.h"
 #include "io/sha256.h"
 #include "model/train/metrics.h"
+#include "model/train/augment.h"
 #include "model/train/batch.h"
 #include "model/train/batch_metrics.h"
 #include "model/train/distributed.h"
@@ -250,7 +251,8 @@ private:
 
 class Trainer {
 public:
-    explicit Trainer(const TrainOptions& options) : o_(options) {}
+    explicit Trainer(const TrainOptions& options)
+        : o_(options), augment_{options.augment_flip, options.augment_scale, options.augment_noise} {}
     TrainSummary run();
 
 private:
@@ -275,18 +277,27 @@ private:
     std::int64_t load_checkpoint();
     void write_model(std::int64_t step);
     double train_step(std::int64_t step, std::int64_t epoch, std::int64_t k, std::int64_t& shapes_out);
-    MetricTotals validate(std::int64_t step);
+    /// Validation over every val shape; `by_source[k]`: the shapes of data set k alone.
+    MetricTotals validate(std::int64_t step, std::vector<MetricTotals>* by_source = nullptr);
     void log_line(const nlohmann::json& j);
+    nlohmann::json val_by_source_json(const std::vector<MetricTotals>& by_source) const;
     /// Opens metrics.jsonl; on resume drops lines after resume_step and returns the sum and count
     /// of the losses already logged for the epoch the run resumes in.
     std::pair<double, std::int64_t> prepare_log(std::int64_t resume_step);
     std::vector<const io::ShapeRecord*> global_chunk(std::int64_t epoch, std::int64_t k) const;
 
     TrainOptions o_;
+    AugmentOptions augment_;
     std::unique_ptr<DistributedContext> dist_;
     torch::Device device_{torch::kCPU};
+    struct SourceInfo {
+        std::string manifest_sha;
+        std::size_t train = 0, val = 0;  // distinct shapes loaded
+    };
     std::vector<io::ShapeRecord> train_, val_;
-    std::string manifest_sha_;
+    std::vector<std::size_t> train_index_;  // an epoch's entries (repeats included) -> train_
+    std::vector<std::size_t> val_source_;   // val_[i] comes from o_.data[val_source_[i]]
+    std::vector<SourceInfo> sources_;
     std::shared_ptr<AssemblyNetImpl> net_;
     InprocessDecoder decoder_{nullptr};
     NamedParams params_;
@@ -306,24 +317,42 @@ void Trainer::setup_device() {
 }
 
 void Trainer::load_data() {
-    const io::DatasetReader reader(o_.data);
-    manifest_sha_ = io::sha256_files({(fs::path(o_.data) / "manifest.json").string()});
-    Split tr = load_split(reader, "train", o_, static_cast<std::size_t>(o_.max_shapes));
-    Split va = load_split(reader, "val", o_, static_cast<std::size_t>(o_.val_shapes));
-    train_ = std::move(tr.shapes);
-    val_ = std::move(va.shapes);
-    if (train_.empty())
-        throw Error(ErrorKind::input, fmt::format("{}: no usable shapes in the train split", o_.data));
-    if (tr.skipped + va.skipped > 0)
-        spdlog::warn("{} shapes skipped ({} train, {} val)", tr.skipped + va.skipped, tr.skipped, va.skipped);
+    if (o_.data.empty()) throw Error(ErrorKind::usage, "--data: at least one data set is needed");
+    for (std::size_t k = 0; k < o_.data.size(); ++k) {
+        const DataSource& src = o_.data[k];
+        if (src.repeat < 1)
+            throw Error(ErrorKind::usage, fmt::format("--data-repeat {} for {}: must be >= 1", src.repeat, src.path));
+        const io::DatasetReader reader(src.path);
+        SourceInfo info;
+        info.manifest_sha = io::sha256_files({(fs::path(src.path) / "manifest.json").string()});
+        Split tr = load_split(reader, "train", o_, static_cast<std::size_t>(o_.max_shapes));
+        Split va = load_split(reader, "val", o_, static_cast<std::size_t>(o_.val_shapes));
+        info.train = tr.shapes.size();
+        info.val = va.shapes.size();
+        if (tr.skipped + va.skipped > 0)
+            spdlog::warn("{}: {} shapes skipped ({} train, {} val)", src.path, tr.skipped + va.skipped, tr.skipped,
+                         va.skipped);
+        if (tr.shapes.empty())
+            throw Error(ErrorKind::input, fmt::format("{}: no usable shapes in the train split", src.path));
+        for (io::ShapeRecord& r : tr.shapes) {
+            for (int c = 0; c < src.repeat; ++c) train_index_.push_back(train_.size());
+            train_.push_back(std::move(r));
+        }
+        for (io::ShapeRecord& r : va.shapes) {
+            val_source_.push_back(k);
+            val_.push_back(std::move(r));
+        }
+        sources_.push_back(info);
+    }
     global_batch_ = static_cast<std::int64_t>(o_.batch_size) * dist_->world_size();
-    const auto n = static_cast<std::int64_t>(train_.size());
+    const auto n = static_cast<std::int64_t>(train_index_.size());
     steps_per_epoch_ = (n + global_batch_ - 1) / global_batch_;
     total_steps_ = steps_per_epoch_ * o_.epochs;
     if (rank0_)
-        spdlog::info("train: {} shapes ({} val), {} steps per epoch, batch {} x {} process(es), {} on {}", n,
-                     val_.size(), steps_per_epoch_, o_.batch_size, dist_->world_size(),
-                     to_string(o_.model.architecture), device_.str());
+        spdlog::info("train: {} shapes per epoch ({} distinct, {} data set(s); {} val), {} steps per epoch, batch {} "
+                     "x {} process(es), {} on {}",
+                     n, train_.size(), o_.data.size(), val_.size(), steps_per_epoch_, o_.batch_size,
+                     dist_->world_size(), to_string(o_.model.architecture), device_.str());
 }
 
 void Trainer::build_model() {
@@ -341,6 +370,16 @@ void Trainer::build_model() {
         decoder_ = InprocessDecoder(o_.model);
         for (auto& p : net_->parameters()) p.set_requires_grad(false);  // frozen encoder (paper IV-B)
         net_->eval();
+    } else if (!o_.init.empty()) {
+        // Fine-tuning: the architecture and the encoder weights of the given model; a decoder it
+        // may have is left out (stage assembly trains the encoder only).
+        LoadedModel init = load_model(o_.init);
+        ModelConfig c = init.config;
+        c.decoder_layers = o_.model.decoder_layers;
+        o_.model = c;
+        net_ = init.net;
+        for (auto& p : net_->parameters()) p.set_requires_grad(true);
+        if (rank0_) spdlog::info("fine-tuning {} ({} layers, d_model {})", o_.init, c.layers, c.d_model);
     } else {
         net_ = make_network(o_.model);
     }
@@ -430,10 +469,19 @@ std::int64_t Trainer::load_checkpoint() {
 void Trainer::write_model(std::int64_t step) {
     if (!rank0_) return;
     nlohmann::json extra;
-    extra["dataset"] = {{"path", fs::absolute(o_.data).string()},
-                        {"manifest_sha256", manifest_sha_},
+    nlohmann::json sources = nlohmann::json::array();
+    for (std::size_t k = 0; k < o_.data.size(); ++k)
+        sources.push_back({{"path", fs::absolute(o_.data[k].path).string()},
+                           {"manifest_sha256", sources_[k].manifest_sha},
+                           {"repeat", o_.data[k].repeat},
+                           {"train_shapes", sources_[k].train},
+                           {"val_shapes", sources_[k].val}});
+    // "path" and "manifest_sha256" name the first data set (the fields of single-source files).
+    extra["dataset"] = {{"path", sources[0]["path"]},
+                        {"manifest_sha256", sources_[0].manifest_sha},
                         {"train_shapes", train_.size()},
-                        {"val_shapes", val_.size()}};
+                        {"val_shapes", val_.size()},
+                        {"sources", sources}};
     extra["training"] = {{"steps", step},
                          {"epochs", static_cast<double>(step) / static_cast<double>(steps_per_epoch_)},
                          {"options", train_options_json(o_)},
@@ -474,11 +522,11 @@ void Trainer::log_line(const nlohmann::json& j) {
 }
 
 std::vector<const io::ShapeRecord*> Trainer::global_chunk(std::int64_t epoch, std::int64_t k) const {
-    const std::vector<std::size_t> order = epoch_order(train_.size(), o_.seed, epoch);
+    const std::vector<std::size_t> order = epoch_order(train_index_.size(), o_.seed, epoch);
     const auto n = static_cast<std::int64_t>(order.size());
     std::vector<const io::ShapeRecord*> out;
     for (std::int64_t i = k * global_batch_; i < std::min(n, (k + 1) * global_batch_); ++i)
-        out.push_back(&train_[order[static_cast<std::size_t>(i)]]);
+        out.push_back(&train_[train_index_[order[static_cast<std::size_t>(i)]]]);
     return out;
 }
 
@@ -495,7 +543,21 @@ double Trainer::train_step(std::int64_t step, std::int64_t epoch, std::int64_t k
 
     torch::Tensor loss_sum = torch::zeros({1});
     if (b1 > b0) {
-        const std::vector<const io::ShapeRecord*> local(chunk.begin() + b0, chunk.begin() + b1);
+        std::vector<const io::ShapeRecord*> local(chunk.begin() + b0, chunk.begin() + b1);
+        // Augmented copies, seeded by (seed, step, position in the global batch): the same for any
+        // number of processes and after a resume.
+        std::vector<io::ShapeRecord> augmented;
+        if (augment_.active()) {
+            augmented.reserve(local.size());
+            for (std::size_t i = 0; i < local.size(); ++i) {
+                std::mt19937_64 rng(derive_seed(o_.seed, 4, static_cast<std::uint64_t>(step) * 1000003u +
+                                                                static_cast<std::uint64_t>(b0) + i));
+                io::ShapeRecord r = augment_shape(*local[i], augment_, rng);
+                if (o_.model.part_order == "size") r = io::permute_parts(r, size_part_order(r, o_.model.points));
+                augmented.push_back(std::move(r));
+            }
+            for (std::size_t i = 0; i < local.size(); ++i) local[i] = &augmented[i];
+        }
         const Batch cpu = make_batch(local, o_.model.points, o_.model.max_parts);
         const std::int64_t B = cpu.size(), P = cpu.slot_count();
         Batch batch = cpu.to(device_);
@@ -576,8 +638,9 @@ double Trainer::train_step(std::int64_t step, std::int64_t epoch, std::int64_t k
     return loss;
 }
 
-MetricTotals Trainer::validate(std::int64_t step) {
+MetricTotals Trainer::validate(std::int64_t step, std::vector<MetricTotals>* by_source) {
     MetricTotals totals;
+    if (by_source) by_source->assign(o_.data.size(), MetricTotals{});
     if (val_.empty()) return totals;
     torch::NoGradGuard no_grad;
     net_->eval();
@@ -608,6 +671,7 @@ MetricTotals Trainer::validate(std::int64_t step) {
             sc.contacts_correct = static_cast<int>(m.contacts_correct[b].item<std::int64_t>());
             sc.contacts = static_cast<int>(m.contacts[b].item<std::int64_t>());
             totals.add(sc);
+            if (by_source) (*by_source)[val_source_[c0 + static_cast<std::size_t>(b)]].add(sc);
         }
         (void)P;
     }
@@ -681,13 +745,26 @@ void Trainer::report_step(const ProgressMode& progress, LoopState& state, std::i
     }
 }
 
+nlohmann::json Trainer::val_by_source_json(const std::vector<MetricTotals>& by_source) const {
+    nlohmann::json out = nlohmann::json::array();
+    for (std::size_t k = 0; k < by_source.size(); ++k)
+        out.push_back({{"data", o_.data[k].path},
+                       {"val_pa", by_source[k].pooled_pa()},
+                       {"val_pa_per_shape", by_source[k].per_shape_pa()},
+                       {"val_ca", by_source[k].ca()},
+                       {"val_scd", by_source[k].mean_scd()},
+                       {"val_shapes", by_source[k].shapes}});
+    return out;
+}
+
 void Trainer::end_epoch(const ProgressMode& progress, LoopState& state, std::int64_t step, TrainSummary& summary) {
     ++summary.epochs_done;
     const std::int64_t ep = step / steps_per_epoch_;
     const double epoch_loss = state.epoch_loss;
     const std::int64_t epoch_steps = state.epoch_steps;
     if (rank0_ && !val_.empty() && (ep % o_.val_every == 0 || step == total_steps_)) {
-        const MetricTotals v = validate(step);
+        std::vector<MetricTotals> by_source;
+        const MetricTotals v = validate(step, &by_source);
         last_val_ = {{"step", step}, {"epoch", ep}, {"val_scd", v.mean_scd()}, {"val_pa", v.pooled_pa()},
                      {"val_ca", v.ca()}};
         summary.val_scd = v.mean_scd();
@@ -700,11 +777,17 @@ void Trainer::end_epoch(const ProgressMode& progress, LoopState& state, std::int
                   {"val_pa", v.pooled_pa()},
                   {"val_pa_per_shape", v.per_shape_pa()},
                   {"val_ca", v.ca()},
-                  {"val_shapes", v.shapes}});
+                  {"val_shapes", v.shapes},
+                  {"val_by_source", val_by_source_json(by_source)}});
         if (progress.bar) fmt::print(stderr, "\n");
-        spdlog::info("epoch {}: loss {:.4f}, val SCD {:.5f} PA {:.2f}% CA {:.2f}%", ep,
+        std::string per_source;
+        if (by_source.size() > 1)
+            for (std::size_t k = 0; k < by_source.size(); ++k)
+                per_source += fmt::format("{} {}: PA {:.2f}%", k == 0 ? " (" : ";", fs::path(o_.data[k].path).filename().string(),
+                                          100 * by_source[k].pooled_pa()) + (k + 1 == by_source.size() ? ")" : "");
+        spdlog::info("epoch {}: loss {:.4f}, val SCD {:.5f} PA {:.2f}% CA {:.2f}%{}", ep,
                      epoch_loss / std::max<std::int64_t>(1, epoch_steps), v.mean_scd(), 100 * v.pooled_pa(),
-                     100 * v.ca());
+                     100 * v.ca(), per_source);
     }
     state.epoch_loss = 0.0;
     state.epoch_steps = 0;

@@ -14,15 +14,25 @@
 
 namespace partasm::model {
 
+/// One training data set and how often each of its train shapes is seen per epoch.
+struct DataSource {
+    std::string path;  ///< dataset folder (manifest.json), io/dataset.h
+    int repeat = 1;    ///< copies of its train split per epoch (upweighting; >= 1)
+};
+
 struct TrainOptions {
-    std::string data;     ///< dataset folder (manifest.json), io/dataset.h
+    /// The data sets (at least one): their train splits are concatenated, each `repeat` times per
+    /// epoch; their val splits are joined (val_shapes from each) and also reported one by one.
+    std::vector<DataSource> data;
     std::string out;      ///< run folder: metrics.jsonl, checkpoint.safetensors, model.*
     bool resume = false;  ///< continue from out/checkpoint.safetensors
 
     ModelConfig model;  ///< architecture (architecture, layers, d_model, ... see ModelConfig)
 
     std::string stage = "assembly";  ///< "assembly" or "inprocess" (decoder on a frozen encoder)
-    std::string init;                ///< inprocess: folder (or model.json) of a trained assembly model
+    /// A trained model (run folder or model.json) to start from. inprocess: the frozen encoder
+    /// (required). assembly: its encoder's weights and architecture, fine-tuned (optional).
+    std::string init;
     int epochs = 1000;               ///< paper IV-B
     int batch_size = 64;             ///< shapes per step per process
     double lr = 1.5e-4;              ///< AdamW learning rate (paper IV-B)
@@ -35,6 +45,13 @@ struct TrainOptions {
     int samples = 5;                     ///< Min-of-N noise samples per shape
     int val_samples = 1;                 ///< noise samples per validation shape (best by SCD)
     double part_drop = 0.0;              ///< PartDrop probability (paper III-A; 0.2 for in-process)
+    // Label-preserving augmentations of the training shapes (docs/model.md "Augmentations"),
+    // drawn anew for every step from the seed and the step: a resumed run repeats them.
+    double augment_flip = 0.0;   ///< probability a part's canonical frame is replaced by one of its
+                                 ///< three other equally valid sign choices (a 180-degree turn)
+    double augment_scale = 0.0;  ///< each canonical axis of each equivalence class scaled by a
+                                 ///< factor uniform in [1 - a, 1 + a] (same for the whole class)
+    double augment_noise = 0.0;  ///< Gaussian surface noise on every point (normalized units, sigma)
     double weight_translation = 1.0;     ///< lambda_t
     double weight_rotation = 10.0;       ///< lambda_r
     double weight_shape = 1.0;           ///< lambda_s

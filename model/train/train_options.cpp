@@ -25,7 +25,8 @@ std::vector<OptionSpec> train_option_specs(TrainOptions& o) {
         {"dropout", "attention / feed-forward dropout", &m.dropout},
         {"part_order", "order the network sees the parts in: size (input-order independent) | dataset", &m.part_order},
         {"stage", "assembly | inprocess (train a decoder on a frozen encoder)", &o.stage},
-        {"init", "inprocess: trained assembly model (run folder or model.json)", &o.init},
+        {"init", "trained model to start from: the frozen encoder (inprocess) or weights to fine-tune (assembly)",
+         &o.init},
         {"epochs", "training epochs", &o.epochs},
         {"batch_size", "shapes per step per process", &o.batch_size},
         {"lr", "AdamW learning rate", &o.lr},
@@ -38,6 +39,9 @@ std::vector<OptionSpec> train_option_specs(TrainOptions& o) {
         {"samples", "Min-of-N noise samples per shape", &o.samples},
         {"val_samples", "noise samples per validation shape (best SCD kept)", &o.val_samples},
         {"part_drop", "PartDrop probability of dropping each input part", &o.part_drop},
+        {"augment_flip", "probability of turning a part's canonical frame to another valid sign choice", &o.augment_flip},
+        {"augment_scale", "per-class, per-axis scale jitter: factors in [1 - a, 1 + a]", &o.augment_scale},
+        {"augment_noise", "Gaussian point noise sigma (normalized units)", &o.augment_noise},
         {"weight_translation", "lambda_t", &o.weight_translation},
         {"weight_rotation", "lambda_r", &o.weight_rotation},
         {"weight_shape", "lambda_s", &o.weight_shape},
@@ -118,6 +122,9 @@ void validate_train_options(const TrainOptions& o) {
     need(o.samples >= 1, "samples", "must be >= 1");
     need(o.val_samples >= 1, "val-samples", "must be >= 1");
     need(o.part_drop >= 0 && o.part_drop < 1, "part-drop", "must be in [0, 1)");
+    need(o.augment_flip >= 0 && o.augment_flip <= 1, "augment-flip", "must be in [0, 1]");
+    need(o.augment_scale >= 0 && o.augment_scale < 1, "augment-scale", "must be in [0, 1)");
+    need(o.augment_noise >= 0 && o.augment_noise <= 0.1, "augment-noise", "must be in [0, 0.1]");
     need(o.match_points >= 1, "match-points", "must be >= 1");
     need(o.shape_loss_points >= 0, "shape-loss-points", "must be >= 0");
     need(o.val_shapes >= 0, "val-shapes", "must be >= 0");

@@ -101,7 +101,7 @@ inline void write_dataset(const std::filesystem::path& dir, const std::vector<io
 /// 2 noise samples, 3 epochs at a constant lr of 1e-3, seed 5, no progress bar).
 inline model::TrainOptions tiny_train_options(const std::filesystem::path& data, const std::filesystem::path& out) {
     model::TrainOptions o;
-    o.data = data.string();
+    o.data = {{data.string(), 1}};
     o.out = out.string();
     o.model.layers = 2;
     o.model.d_model = 32;

@@ -123,6 +123,97 @@ TEST(Train, ResumeRepeatsTheUninterruptedRun) {
     EXPECT_EQ(val_lines(read_log(dir / "straight")), val_lines(read_log(dir / "split")));
 }
 
+TEST(Train, AugmentedRunResumesExactlyAndDiffersFromThePlainOne) {
+    test::TempDir dir;
+    test::write_dataset(dir / "data", four_shapes(32));
+    TrainOptions plain = tiny_options(dir / "data", dir / "plain");
+    plain.epochs = 2;
+    train(plain);
+    TrainOptions straight = plain;
+    straight.out = (dir / "straight").string();
+    straight.augment_flip = 0.5;
+    straight.augment_scale = 0.1;
+    straight.augment_noise = 0.01;
+    train(straight);
+    TrainOptions first = straight;
+    first.out = (dir / "split").string();
+    first.max_steps = 3;
+    train(first);
+    TrainOptions second = first;
+    second.max_steps = 0;
+    second.resume = true;
+    train(second);
+    const auto lp = step_lines(read_log(dir / "plain")), l1 = step_lines(read_log(dir / "straight")),
+               l2 = step_lines(read_log(dir / "split"));
+    ASSERT_EQ(l1.size(), 4u);
+    ASSERT_EQ(l2.size(), 4u);
+    for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(l1[i]["loss"].get<double>(), l2[i]["loss"].get<double>()) << i;
+    EXPECT_NE(lp[0]["loss"].get<double>(), l1[0]["loss"].get<double>());  // the augmentation took effect
+    // Resuming with other augmentation options is refused like any other changed option.
+    TrainOptions changed = second;
+    changed.augment_noise = 0.02;
+    EXPECT_THROW(train(changed), Error);
+}
+
+TEST(Train, SeveralDataSetsWithRepeatsMakeOneEpochAndAreValidatedOneByOne) {
+    test::TempDir dir;
+    test::write_dataset(dir / "a", four_shapes(32));
+    std::vector<io::ShapeRecord> other;
+    for (int i = 0; i < 2; ++i)
+        other.push_back(test::make_shape("b_" + std::to_string(i), 3, 32, 300 + i, true, i == 0 ? "train" : "val", 0.5f));
+    test::write_dataset(dir / "b", other);
+    TrainOptions o = tiny_options(dir / "a", dir / "run");
+    o.data.push_back({(dir / "b").string(), 3});
+    o.epochs = 1;
+    o.batch_size = 1;
+    const TrainSummary s = train(o);
+    EXPECT_EQ(s.steps, 4 + 3);  // 4 shapes of a, 1 of b three times
+    const auto log = read_log(dir / "run");
+    ASSERT_TRUE(log.back().contains("val_by_source")) << log.back().dump();
+    const nlohmann::json& by = log.back()["val_by_source"];
+    ASSERT_EQ(by.size(), 2u);
+    EXPECT_EQ(by[0]["val_shapes"], 2);
+    EXPECT_EQ(by[1]["val_shapes"], 1);
+    const AssemblyModel m = AssemblyModel::load((dir / "run").string());
+    const nlohmann::json& ds = m.info()["dataset"];
+    EXPECT_EQ(ds["train_shapes"], 5);
+    ASSERT_EQ(ds["sources"].size(), 2u);
+    EXPECT_EQ(ds["sources"][1]["repeat"], 3);
+    EXPECT_EQ(ds["sources"][1]["train_shapes"], 1);
+    TrainOptions bad = tiny_options(dir / "a", dir / "bad");
+    bad.data.push_back({(dir / "b").string(), 0});
+    EXPECT_THROW(train(bad), Error);
+}
+
+TEST(Train, FineTuningStartsFromTheModelAndTakesItsArchitecture) {
+    test::TempDir dir;
+    test::write_dataset(dir / "data", four_shapes(32));
+    TrainOptions base = tiny_options(dir / "data", dir / "base");
+    base.epochs = 2;
+    train(base);
+    TrainOptions ft = tiny_options(dir / "data", dir / "ft");
+    ft.init = (dir / "base").string();
+    ft.model.d_model = 64;  // ignored: the architecture is the init model's
+    ft.lr = 1e-12;          // the weights barely move: the result is the init model's
+    ft.epochs = 1;
+    train(ft);
+    const AssemblyModel a = AssemblyModel::load((dir / "base").string());
+    const AssemblyModel b = AssemblyModel::load((dir / "ft").string());
+    EXPECT_EQ(b.config().d_model, a.config().d_model);
+    const auto recs = four_shapes(32);
+    std::vector<const io::ShapeRecord*> ptrs = {&recs[0]};
+    const io::PoseMatrix pa = a.predict(ptrs)[0].final_poses(0), pb = b.predict(ptrs)[0].final_poses(0);
+    EXPECT_LT((pa - pb).cwiseAbs().maxCoeff(), 1e-4f);
+    // From scratch with the same options the prediction is another one.
+    TrainOptions scratch = ft;
+    scratch.init.clear();
+    scratch.model.d_model = 32;
+    scratch.out = (dir / "scratch").string();
+    train(scratch);
+    const io::PoseMatrix pc = AssemblyModel::load((dir / "scratch").string()).predict(ptrs)[0].final_poses(0);
+    EXPECT_GT((pa - pc).cwiseAbs().maxCoeff(), 1e-3f);
+}
+
 TEST(Train, RefusesAnExistingRunUnknownKeysAndChangedOptionsOnResume) {
     test::TempDir dir;
     test::write_dataset(dir / "data", four_shapes(32));
