@@ -6,7 +6,7 @@
 //   assemble_bench --write-dataset DIR  a one-shape dataset (the cabinet, 1000 points per part;
 //                                     split train and val) to train a paper-size model for timing
 //   assemble_bench [benchmark flags]  in-process: run_assembly with known poses, stage by stage
-//                                     (import, frames, sampling, ..., export; counters in ms)
+//                                     (import, frames, sampling, ..., refine, export; counters in ms)
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Geometry>
@@ -160,6 +160,8 @@ void BM_AssembleKit20(benchmark::State& state) {
     job.output = (dir / "out.glb").string();
     job.options.samples = int(state.range(0));
     if (state.range(1)) job.thumbnail = (dir / "out.png").string();
+    // Third argument: every refinement step (pipeline/assembly/refine.h), timed as "refine".
+    if (state.range(2)) job.options.refine = pipeline::with_refine_steps("snap,contact,symmetry,floor");
     std::map<std::string, double> sums;
     for (auto _ : state) {
         const auto r = pipeline::run_assembly(job, provider);
@@ -168,7 +170,14 @@ void BM_AssembleKit20(benchmark::State& state) {
     for (const auto& [stage, ms] : sums) state.counters[stage + "_ms"] = ms / double(state.iterations());
     fs::remove_all(dir);
 }
-BENCHMARK(BM_AssembleKit20)->Args({1, 0})->Args({1, 1})->Args({10, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_AssembleKit20)
+    ->ArgNames({"samples", "thumbnail", "refine"})
+    ->Args({1, 0, 0})
+    ->Args({1, 1, 0})
+    ->Args({10, 0, 0})
+    ->Args({1, 0, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 

@@ -6,6 +6,7 @@
 set -eu
 BUILD=${1:-build}
 M=$(mktemp -d); trap 'rm -rf "$M"' EXIT
+. "$(dirname "$0")/cpu_kernels.sh"
 echo "== load: $(uptime)"
 echo "== start-up (perf stat -r 20 ... --version)"
 for exe in partasm-torch partasm; do
@@ -13,13 +14,13 @@ for exe in partasm-torch partasm; do
 done
 echo "== network, paper size (6 layers, d_model 256, 8 heads, ff 512, noise 64), 20 parts x 1000 points"
 "$BUILD/bench/inference_bench" --iters 5 --batch 8 --threads 2 --keep "$M/paper"
-echo "-- same, OPENBLAS_CORETYPE=SkylakeX (the kernels partasm's engine picks; libtorch shares the library in this process)"
-OPENBLAS_CORETYPE=SkylakeX "$BUILD/bench/inference_bench" --model "$M/paper" --iters 5 --batch 8 --threads 2 --parts 20
+echo "-- same, with the kernels partasm's engine picks on this CPU (${ENGINE_ENV:-OpenBLAS default}; libtorch shares the library in this process)"
+env $ENGINE_ENV "$BUILD/bench/inference_bench" --model "$M/paper" --iters 5 --batch 8 --threads 2 --parts 20
 echo "== network, bundled model (4 layers, d_model 128, 256 points), 20 parts"
 "$BUILD/bench/inference_bench" --model assets/models/default --iters 20 --batch 8 --threads 2
-OPENBLAS_CORETYPE=SkylakeX "$BUILD/bench/inference_bench" --model assets/models/default --iters 20 --batch 8 --threads 2 --torch 0
+env $ENGINE_ENV "$BUILD/bench/inference_bench" --model assets/models/default --iters 20 --batch 8 --threads 2 --torch 0
 echo "-- 10 noise samples per shape"
-OPENBLAS_CORETYPE=SkylakeX "$BUILD/bench/inference_bench" --model assets/models/default --iters 10 --batch 8 --samples 10 --threads 2
+env $ENGINE_ENV "$BUILD/bench/inference_bench" --model assets/models/default --iters 10 --batch 8 --samples 10 --threads 2
 echo "== load: $(uptime)"
 echo "== assemble, bundled model, no thumbnail"
 sh bench/engine_e2e.sh "$BUILD" 5

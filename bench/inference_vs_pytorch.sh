@@ -11,6 +11,7 @@ ROOT=$(cd "$(dirname "$0")/.." && pwd)
 M=$(mktemp -d); trap 'rm -rf "$M"' EXIT
 PY=/usr/bin/python3
 export OMP_NUM_THREADS=2 OMP_WAIT_POLICY=PASSIVE
+. "$ROOT/bench/cpu_kernels.sh"
 echo "== load: $(uptime)"
 # Paper size (random weights: timing does not depend on them), then the bundled model.
 "$BUILD/bench/inference_bench" --torch 0 --iters 1 --batch 8 --threads 2 --keep "$M/paper" --dump "$M/paper-in" >/dev/null
@@ -20,20 +21,21 @@ for round in 1 2; do
   for m in paper default; do
     dir="$M/paper"; [ "$m" = default ] && dir="$ROOT/assets/models/default"
     echo "== round $round, model $m"
-    # partasm's engine loads OpenBLAS with the SkylakeX kernels on this CPU (model/engine/blas.h); the
-    # bench binary links libtorch too, which loads OpenBLAS first, so the variable is set here.
-    OPENBLAS_CORETYPE=SkylakeX "$BUILD/bench/inference_bench" --torch 0 --model "$dir" --iters "$ITERS" --batch 8 --threads 2
+    # partasm's engine picks OpenBLAS's kernels from the CPU's flags (model/engine/blas.h); the bench
+    # binary links libtorch too, which loads OpenBLAS first, so the same choice is passed here.
+    env $ENGINE_ENV "$BUILD/bench/inference_bench" --torch 0 --model "$dir" --iters "$ITERS" --batch 8 --threads 2
     py() { $PY "$ROOT/bench/inference_pytorch.py" --model "$dir" --inputs "$M/$m-in" --threads 2 --iters "$ITERS" "$@"; }
-    # Python as it starts (OpenBLAS detects this CPU as Haswell; glibc's default heap) ...
+    pyk() { env $ENGINE_ENV $PY "$ROOT/bench/inference_pytorch.py" --model "$dir" --inputs "$M/$m-in" --threads 2 --iters "$ITERS" "$@"; }
+    # Python as it starts (OpenBLAS's own detection; glibc's default heap) ...
     py | sed 's/"impl": "pytorch-eager"/"impl": "pytorch-eager-default"/'
-    # ... with the engine's kernels ...
-    OPENBLAS_CORETYPE=SkylakeX py | sed 's/"impl": "pytorch-eager"/"impl": "pytorch-eager-skylakex"/'
+    # ... with the engine's kernels (the same as the default where the engine picks none) ...
+    pyk | sed 's/"impl": "pytorch-eager"/"impl": "pytorch-eager-engine-kernels"/'
     # ... and with the heap settings partasm's network commands use (cli/main.cpp mallopt:
     # freed blocks are kept instead of unmapped, so big activations do not page-fault each call),
     # in both encoder layouts: the strongest Python baseline we found.
     H="glibc.malloc.mmap_max=0:glibc.malloc.trim_threshold=2147483647"
-    OPENBLAS_CORETYPE=SkylakeX GLIBC_TUNABLES=$H py | sed 's/"impl": "pytorch-eager"/"impl": "pytorch-eager-skylakex-heap"/'
-    OPENBLAS_CORETYPE=SkylakeX GLIBC_TUNABLES=$H py --batch-first 0 | sed 's/"impl": "pytorch-eager"/"impl": "pytorch-eager-skylakex-heap-seqfirst"/'
+    GLIBC_TUNABLES=$H pyk | sed 's/"impl": "pytorch-eager"/"impl": "pytorch-eager-engine-kernels-heap"/'
+    GLIBC_TUNABLES=$H pyk --batch-first 0 | sed 's/"impl": "pytorch-eager"/"impl": "pytorch-eager-engine-kernels-heap-seqfirst"/'
   done
 done
 } | tee "$M/log"

@@ -9,6 +9,7 @@
 #include "cli/command.h"
 #include "cli/default_model.h"
 #include "cli/batch_flags.h"
+#include "cli/refine_flags.h"
 #include "cli/import_options.h"
 #include "io/error.h"
 #include "cli/torch_binary.h"
@@ -42,7 +43,12 @@ struct AssembleArgs {
     int thumbnail_size = 512;
     BatchFlags batch{.shard_size = 16};
     ImportFlags import;
+    RefineFlags refine;
 };
+
+// What assemble refines without --refine / --no-refine / --refine-steps (docs/assembly.md
+// "Refinement": chosen on the val splits).
+constexpr const char* kDefaultRefineSteps = "none";
 
 // The --select names, from the rule table (pipeline/assembly/score.h).
 std::vector<std::string> selection_rule_names() {
@@ -94,6 +100,7 @@ pipeline::AssembleOptions assemble_options(const AssembleArgs& c) {
     o.fixed = split_names(c.fixed);
     o.placement = pipeline::parse_placement(c.placement);
     o.selection.rule = pipeline::parse_selection_rule(c.select);
+    o.refine = c.refine.options(kDefaultRefineSteps);
     return o;
 }
 
@@ -196,6 +203,7 @@ PARTASM_COMMAND(
         app.add_flag("--thumbnails", c->thumbnails, "Batch: also write <id>.png");
         add_batch_flags(app, c->batch, "Batch: ", "kits");
         add_import_flags(app, c->import);
+        add_refine_flags(app, c->refine, kDefaultRefineSteps);
         return [c, &global] {
             if (!c->model.empty() && !c->poses.empty())
                 throw Error(ErrorKind::usage, "assemble: give --model or --poses, not both");

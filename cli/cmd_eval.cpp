@@ -6,6 +6,7 @@
 #include "cli/command.h"
 #include "cli/torch_binary.h"
 #include "cli/default_model.h"
+#include "cli/refine_flags.h"
 #include "io/error.h"
 #include "model/train/evaluate.h"
 
@@ -30,6 +31,7 @@ PARTASM_COMMAND(
         auto o = std::make_shared<model::EvalOptions>();
         auto json = std::make_shared<bool>(false);
         auto no_inprocess = std::make_shared<bool>(false);
+        auto refine = std::make_shared<RefineFlags>();
         app.add_option("--model", o->model,
                        "Run folder or model.json (default: the bundled model); with --ablation a folder of runs");
         app.add_option("--data", o->data, "Preprocessed dataset folder (manifest.json)")->required();
@@ -60,8 +62,10 @@ PARTASM_COMMAND(
             ->capture_default_str()
             ->check(CLI::PositiveNumber);
         app.add_flag("--json", *json, "Print the report as JSON instead of Markdown");
-        return [o, json, no_inprocess] {
+        add_refine_flags(app, *refine, "none");
+        return [o, json, no_inprocess, refine] {
             o->inprocess = !*no_inprocess;
+            o->refine = refine->options("none");
             return run_eval(*o, *json);
         };
     });

@@ -45,15 +45,27 @@ std::string assembly_report_json(const AssemblyReport& report) {
             rows.push_back({p.matrix(r, 0), p.matrix(r, 1), p.matrix(r, 2), p.matrix(r, 3)});
         j["parts"].push_back({{"name", p.name}, {"matrix", rows}, {"class", p.class_id}});
     }
+    const auto candidate_json = [](const AssemblyReport::Candidate& k) {
+        return nlohmann::ordered_json{{"penetrating_pairs", k.penetrating_pairs},
+                                      {"contact_pairs", k.contact_pairs},
+                                      {"components", k.components},
+                                      {"asymmetry", k.asymmetry},
+                                      {"agreement", k.agreement}};
+    };
     if (!report.selection.candidates.empty()) {
         nlohmann::ordered_json c = nlohmann::ordered_json::array();
-        for (const AssemblyReport::Candidate& k : report.selection.candidates)
-            c.push_back({{"penetrating_pairs", k.penetrating_pairs},
-                         {"contact_pairs", k.contact_pairs},
-                         {"components", k.components},
-                         {"asymmetry", k.asymmetry},
-                         {"agreement", k.agreement}});
+        for (const AssemblyReport::Candidate& k : report.selection.candidates) c.push_back(candidate_json(k));
         j["selection"] = {{"rule", report.selection.rule}, {"chosen", report.selection.chosen}, {"candidates", c}};
+    }
+    if (!report.refine.steps.empty()) {
+        const AssemblyReport::Refine& f = report.refine;
+        j["refine"] = {{"steps", f.steps},
+                       {"snapped", f.snapped},
+                       {"contacts_closed", f.contacts_closed},
+                       {"symmetrized", f.symmetrized},
+                       {"floored", f.floored},
+                       {"before", candidate_json(f.before)},
+                       {"after", candidate_json(f.after)}};
     }
     nlohmann::ordered_json t = nlohmann::ordered_json::object();
     for (const auto& [stage, ms] : report.timings_ms) t[stage] = std::round(ms * 1000.0) / 1000.0;
@@ -64,6 +76,25 @@ std::string assembly_report_json(const AssemblyReport& report) {
 void write_assembly_report(const AssemblyReport& report, const std::string& path) {
     write_file_atomic(path, assembly_report_json(report));
 }
+
+namespace {
+
+AssemblyReport::Candidate parse_candidate(const nlohmann::ordered_json& c, const std::string& what) {
+    if (!c.is_object()) throw bad(what, "a candidate's scores are not an object");
+    AssemblyReport::Candidate k;
+    try {
+        k.penetrating_pairs = c.value("penetrating_pairs", 0);
+        k.contact_pairs = c.value("contact_pairs", 0);
+        k.components = c.value("components", 0);
+        k.asymmetry = c.value("asymmetry", 0.0);
+        k.agreement = c.value("agreement", 0.0);
+    } catch (const nlohmann::json::exception&) {
+        throw bad(what, "a candidate score has the wrong type");
+    }
+    return k;
+}
+
+}  // namespace
 
 AssemblyReport parse_assembly_report(const std::string& text, const std::string& what) {
     nlohmann::ordered_json j;
@@ -106,16 +137,26 @@ AssemblyReport parse_assembly_report(const std::string& text, const std::string&
         r.selection.chosen = sel["chosen"].get<int>();
         for (const auto& c : sel["candidates"]) {
             if (!c.is_object()) throw bad(what, "a selection candidate is not an object");
-            AssemblyReport::Candidate k;
-            k.penetrating_pairs = c.value("penetrating_pairs", 0);
-            k.contact_pairs = c.value("contact_pairs", 0);
-            k.components = c.value("components", 0);
-            k.asymmetry = c.value("asymmetry", 0.0);
-            k.agreement = c.value("agreement", 0.0);
-            r.selection.candidates.push_back(k);
+            r.selection.candidates.push_back(parse_candidate(c, what));
         }
         if (r.selection.chosen < 0 || std::size_t(r.selection.chosen) >= r.selection.candidates.size())
             throw bad(what, "\"selection\": \"chosen\" is not one of the candidates");
+    }
+    if (j.contains("refine")) {
+        const auto& f = j["refine"];
+        if (!f.is_object() || !f.contains("steps") || !f["steps"].is_string())
+            throw bad(what, "\"refine\" needs \"steps\"");
+        try {
+            r.refine.steps = f["steps"].get<std::string>();
+            r.refine.snapped = f.value("snapped", 0);
+            r.refine.contacts_closed = f.value("contacts_closed", 0);
+            r.refine.symmetrized = f.value("symmetrized", 0);
+            r.refine.floored = f.value("floored", 0);
+        } catch (const nlohmann::json::exception&) {
+            throw bad(what, "\"refine\": a count is not an integer");
+        }
+        if (f.contains("before")) r.refine.before = parse_candidate(f["before"], what);
+        if (f.contains("after")) r.refine.after = parse_candidate(f["after"], what);
     }
     if (j.contains("timings_ms")) {
         if (!j["timings_ms"].is_object()) throw bad(what, "\"timings_ms\" is not an object");

@@ -3,6 +3,8 @@
 //   {"schema": "partasm.assembly/1", "model": "...",
 //    "parts": [{"name": "leg_0", "matrix": [[4 x 4, row-major]], "class": 0}, ...],
 //    "selection": {"rule": "symmetry", "chosen": 0, "candidates": [{...}, ...]},   (--samples K > 1)
+//    "refine": {"steps": "snap,contact,symmetry,floor", "snapped": 3, "contacts_closed": 1,
+//               "symmetrized": 2, "floored": 4, "before": {...}, "after": {...}},  (--refine)
 //    "timings_ms": {"import": 3.1, ...}}
 //
 // `matrix` maps the part's coordinates as given in the kit (the kit's scene frame, file units)
@@ -35,11 +37,19 @@ struct AssemblyReport {
         int chosen = 0;    ///< index into candidates (0: the zero-noise one)
         std::vector<Candidate> candidates;
     };
+    /// What the refinement (pipeline/assembly/refine.h) did, with the chosen candidate's scores
+    /// before and after it (penetrating_pairs, contact_pairs, components, asymmetry; agreement 0).
+    struct Refine {
+        std::string steps;  ///< the steps that ran; empty: no refinement (no "refine" key)
+        int snapped = 0, contacts_closed = 0, symmetrized = 0, floored = 0;
+        Candidate before, after;
+    };
     std::string model;  ///< which pose provider made it (model path, "poses:<file>")
     std::vector<Part> parts;
     /// Empty candidates (a single sample): no "selection" key. Deterministic, but
     /// diff_assembly_reports compares the parts only.
     Selection selection;
+    Refine refine;
     /// Wall-clock milliseconds per stage, in the order the stages ran. Not deterministic:
     /// comparisons (diff_assembly_reports) ignore it.
     std::vector<std::pair<std::string, double>> timings_ms;

@@ -3,6 +3,8 @@
 #   partasm synth  -> synthetic furniture of every category (seeded)
 #   partasm preprocess -> HDF5 data set (seeded sampling)
 #   partasm train  -> run folder with checkpoints, metrics.jsonl and the model files
+#   partasm preprocess of the real furniture corpus (Sweet Home 3D libraries, docs/dataset.md)
+#   partasm train --init run -> stage 1 fine-tuned on synth + the corpus's train split (run-mix)
 #   partasm train --stage inprocess -> the in-process decoder on the frozen encoder (run-inprocess)
 # and copies the final model files (encoder + decoder) into assets/models/default/.
 #
@@ -15,6 +17,11 @@
 #                 with --epochs N (which stretches the cosine schedule: a warm restart)
 #                 [with the default CONFIG: "30 52", the bundled model's schedule; with another
 #                 CONFIG: empty, the config's own epochs]
+#   FURNITURE     the real corpus's inputs [/usr/share/sweethome3d/furniture: scripts/install-deps.sh --data]
+#   CORPUS_REPEAT copies of the corpus's train split per fine-tuning epoch [4]
+#   FINETUNE_CONFIG   fine-tuning config [assets/models/default.finetune.json]
+#   STAGE1_INIT   a model to fine-tune instead of training stage 1 here (the shipped run used the
+#                 previous bundled model, whose encoder is stage 1's result) [empty: stage 1 runs]
 #   INPROCESS_CONFIG  decoder stage config [assets/models/default.inprocess.json]
 #   THREADS       threads for every step [all cores]
 #   DEST          where the model files are copied [assets/models/default]
@@ -40,6 +47,10 @@ else
   legs="${STAGE1_EPOCHS-30 52}"
 fi
 threads="${THREADS:-$(nproc)}"
+furniture="${FURNITURE:-/usr/share/sweethome3d/furniture}"
+corpus_repeat="${CORPUS_REPEAT:-4}"
+ft_config="${FINETUNE_CONFIG:-$root/assets/models/default.finetune.json}"
+stage1_init="${STAGE1_INIT:-}"
 [[ -x "$partasm" ]] || { echo "make-model: $partasm not built (run make build)" >&2; exit 1; }
 mkdir -p "$work"
 
@@ -55,27 +66,48 @@ echo "make-model: preprocess" >&2
 
 steps=()
 [[ -n "${MAX_STEPS:-}" ]] && steps=(--max-steps "$MAX_STEPS")
-# One leg per entry of STAGE1_EPOCHS (or one with the config's epochs); a finished leg resumes
-# as a no-op, so running the script again continues wherever it stopped.
-read -r -a legs_arr <<< "$legs"
-[[ ${#legs_arr[@]} -gt 0 ]] || legs_arr=("")
-for epochs in "${legs_arr[@]}"; do
-  resume=()
-  [[ -f "$work/run/checkpoint.safetensors" ]] && resume=(--resume)
-  ep=()
-  [[ -n "$epochs" ]] && ep=(--epochs "$epochs")
-  echo "make-model: train with $config ${ep[*]} ${resume[*]}" >&2
-  "$partasm" --threads "$threads" train --data "$work/data" --out "$work/run" --config "$config" \
-    "${ep[@]}" "${resume[@]}" "${steps[@]}"
-done
+if [[ -z "$stage1_init" ]]; then
+  # One leg per entry of STAGE1_EPOCHS (or one with the config's epochs); a finished leg resumes
+  # as a no-op, so running the script again continues wherever it stopped.
+  read -r -a legs_arr <<< "$legs"
+  [[ ${#legs_arr[@]} -gt 0 ]] || legs_arr=("")
+  for epochs in "${legs_arr[@]}"; do
+    resume=()
+    [[ -f "$work/run/checkpoint.safetensors" ]] && resume=(--resume)
+    ep=()
+    [[ -n "$epochs" ]] && ep=(--epochs "$epochs")
+    echo "make-model: train with $config ${ep[*]} ${resume[*]}" >&2
+    "$partasm" --threads "$threads" train --data "$work/data" --out "$work/run" --config "$config" \
+      "${ep[@]}" "${resume[@]}" "${steps[@]}"
+  done
+  stage1_init="$work/run"
+fi
+
+# Stage 1, fine-tuned on synth + the real corpus's train split (upweighted CORPUS_REPEAT times).
+# The corpus is preprocessed as the real benchmark's (same seed and part limit; its split is fixed
+# by entry id, so its val and test shapes are never trained on).
+if [[ ! -f "$work/corpus/manifest.json" ]]; then
+  [[ -e "$furniture" ]] || { echo "make-model: $furniture not found (scripts/install-deps.sh --data)" >&2; exit 1; }
+  echo "make-model: preprocess the real corpus $furniture" >&2
+  rm -rf "$work/corpus"
+  "$partasm" --threads "$threads" preprocess "$furniture" --out "$work/corpus" --seed 7 --max-parts 20 \
+    --progress lines || [[ -f "$work/corpus/manifest.json" ]]
+fi
+mix_resume=()
+[[ -f "$work/run-mix/checkpoint.safetensors" ]] && mix_resume=(--resume)
+echo "make-model: fine-tune $stage1_init on synth + corpus x$corpus_repeat with $ft_config ${mix_resume[*]}" >&2
+"$partasm" --threads "$threads" train --data "$work/data" --data "$work/corpus" --data-repeat 1 \
+  --data-repeat "$corpus_repeat" --out "$work/run-mix" --config "$ft_config" --init "$stage1_init" \
+  "${mix_resume[@]}" "${steps[@]}"
 
 # Stage 2: the in-process decoder (paper III-A "Decoder") on the frozen encoder of stage 1.
 ip_config="${INPROCESS_CONFIG:-$root/assets/models/default.inprocess.json}"
 ip_resume=()
 [[ -f "$work/run-inprocess/checkpoint.safetensors" ]] && ip_resume=(--resume)
 echo "make-model: train the in-process decoder with $ip_config ${ip_resume[*]}" >&2
-"$partasm" --threads "$threads" train --data "$work/data" --out "$work/run-inprocess" --config "$ip_config" \
-  --init "$work/run" "${ip_resume[@]}"
+"$partasm" --threads "$threads" train --data "$work/data" --data "$work/corpus" --data-repeat 1 \
+  --data-repeat "$corpus_repeat" --out "$work/run-inprocess" --config "$ip_config" \
+  --init "$work/run-mix" "${ip_resume[@]}"
 
 dest="${DEST:-$root/assets/models/default}"
 mkdir -p "$dest"
@@ -83,6 +115,7 @@ cp "$work/run-inprocess/model.json" "$work/run-inprocess/model.safetensors" "$de
 # The training logs are data about the model, not part of it: kept apart, not installed.
 logs="${LOGS:-$root/assets/training-logs/default}"
 mkdir -p "$logs"
-cp "$work/run/metrics.jsonl" "$logs/metrics.jsonl"
+[[ -f "$work/run/metrics.jsonl" ]] && cp "$work/run/metrics.jsonl" "$logs/metrics.jsonl"
+cp "$work/run-mix/metrics.jsonl" "$logs/metrics-finetune.jsonl"
 cp "$work/run-inprocess/metrics.jsonl" "$logs/metrics-inprocess.jsonl"
 echo "make-model: wrote $dest and $logs" >&2

@@ -284,7 +284,11 @@ ModelResults evaluate_model(const AssemblyModel& model, const std::vector<io::Sh
         const std::size_t c1 = std::min(records.size(), c0 + kChunk);
         std::vector<const io::ShapeRecord*> ptrs;
         for (std::size_t i = c0; i < c1; ++i) ptrs.push_back(&records[i]);
-        const std::vector<ShapePrediction> pred = model.predict(ptrs, po);
+        std::vector<ShapePrediction> pred = model.predict(ptrs, po);
+        if (o.refine.any())
+            for (std::size_t b = 0; b < ptrs.size(); ++b)
+                for (std::vector<io::PoseMatrix>& layers : pred[b].poses)
+                    layers.back() = pipeline::refine_poses(*ptrs[b], layers.back(), o.refine);
         const ChunkScores c = score_chunk(ptrs, pred, o.samples, mo, n);
         for (std::size_t b = 0; b < ptrs.size(); ++b) add_shape(res, *ptrs[b], c0 + b, pred[b], c, b, o.samples, candidates);
     }

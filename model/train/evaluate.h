@@ -12,6 +12,7 @@
 
 #include "io/shape_record.h"
 #include "model/train/metrics.h"
+#include "pipeline/assembly/refine.h"
 #include "pipeline/report/eval_report.h"
 
 namespace partasm::model {
@@ -39,6 +40,9 @@ struct EvalOptions {
     std::string device = "cpu";
     int batch_size = 16;
     MetricOptions metrics;
+    /// Refinement of every sample's final poses before they are scored (pipeline/assembly/refine.h);
+    /// all steps off (the default): the network's poses as they are.
+    pipeline::RefineOptions refine = pipeline::with_refine_steps("none");
 };
 
 /// The reference's SCD (DGL-Net's shape_chamfer_dist): the Chamfer between the assembled shapes

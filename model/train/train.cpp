@@ -780,11 +780,14 @@ void Trainer::end_epoch(const ProgressMode& progress, LoopState& state, std::int
                   {"val_shapes", v.shapes},
                   {"val_by_source", val_by_source_json(by_source)}});
         if (progress.bar) fmt::print(stderr, "\n");
+        // With several data sets, each one's PA: " (data: PA 46.42%; corpus: PA 5.22%)".
         std::string per_source;
-        if (by_source.size() > 1)
-            for (std::size_t k = 0; k < by_source.size(); ++k)
-                per_source += fmt::format("{} {}: PA {:.2f}%", k == 0 ? " (" : ";", fs::path(o_.data[k].path).filename().string(),
-                                          100 * by_source[k].pooled_pa()) + (k + 1 == by_source.size() ? ")" : "");
+        for (std::size_t k = 0; by_source.size() > 1 && k < by_source.size(); ++k) {
+            fs::path name = fs::path(o_.data[k].path).lexically_normal();
+            if (name.filename().empty()) name = name.parent_path();  // "data/" -> "data"
+            per_source += fmt::format("{}{}: PA {:.2f}%{}", k == 0 ? " (" : "; ", name.filename().string(),
+                                      100 * by_source[k].pooled_pa(), k + 1 == by_source.size() ? ")" : "");
+        }
         spdlog::info("epoch {}: loss {:.4f}, val SCD {:.5f} PA {:.2f}% CA {:.2f}%{}", ep,
                      epoch_loss / std::max<std::int64_t>(1, epoch_steps), v.mean_scd(), 100 * v.pooled_pa(),
                      100 * v.ca(), per_source);

@@ -150,6 +150,14 @@ AssemblyResult assemble_kit(const io::Scene& kit, PoseProvider& provider, const 
         });
     }
     result.poses = candidates[std::size_t(result.selected)];
+    if (options.refine.any() && fixed.empty()) {
+        timed("refine", result.timings_ms, [&] {
+            result.refine_steps = refine_steps_text(options.refine);
+            result.before_refine = score_assembly(prepared, result.poses, options.selection);
+            result.poses = refine_poses(prepared.record, result.poses, options.refine, &result.refine);
+            result.after_refine = score_assembly(prepared, result.poses, options.selection);
+        });
+    }
 
     timed("compose", result.timings_ms, [&] {
         // With fixed parts the poses live in the kit's normalized space (PoseProvider::predict).
@@ -183,6 +191,14 @@ io::AssemblyReport make_assembly_report(const AssemblyResult& result) {
         r.parts.push_back({result.assembled.parts[i].name, result.kit_to_assembled[i],
                            i < result.classes.size() ? result.classes[i] : 0});
     r.timings_ms = result.timings_ms;
+    if (!result.refine_steps.empty()) {
+        const auto score = [](const AssemblyScore& s) {
+            return io::AssemblyReport::Candidate{s.penetrating_pairs, s.contact_pairs, s.components, s.asymmetry, 0.0};
+        };
+        r.refine = {result.refine_steps,           result.refine.snapped,      result.refine.contacts_closed,
+                    result.refine.symmetrized,     result.refine.floored,      score(result.before_refine),
+                    score(result.after_refine)};
+    }
     if (!result.scores.empty()) {
         r.selection.rule = to_string(result.selection_rule);
         r.selection.chosen = result.selected;

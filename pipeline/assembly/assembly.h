@@ -1,7 +1,8 @@
 // Kit -> assembled model: `partasm assemble` (docs/assembly.md).
 //
 // import -> prepare_kit (canonical frames, sampling, equivalence) -> PoseProvider (candidate
-// poses) -> selection among candidates (pipeline/assembly/score.h) -> each part's pose composed
+// poses) -> selection among candidates (pipeline/assembly/score.h) -> refinement
+// (pipeline/assembly/refine.h) -> each part's pose composed
 // with its canonical transform -> the ORIGINAL meshes with their materials, one node per part
 // with the kit's names, file units, +Y up -> thumbnail, report (io/assembly_report.h).
 #pragma once
@@ -16,6 +17,7 @@
 #include "pipeline/assembly/kit.h"
 #include "pipeline/assembly/score.h"
 #include "pipeline/assembly/pose_provider.h"
+#include "pipeline/assembly/refine.h"
 #include "pipeline/render/renderer.h"
 
 namespace partasm::pipeline {
@@ -45,6 +47,9 @@ struct AssembleOptions {
     std::vector<std::string> fixed;
     Placement placement = Placement::floor;
     SelectionOptions selection;
+    /// Refinement of the chosen candidate (not with fixed parts, whose poses live in the kit's
+    /// space). Default: every step off; `partasm assemble` sets its own default (--refine).
+    RefineOptions refine = with_refine_steps("none");
 };
 
 struct AssemblyResult {
@@ -59,7 +64,11 @@ struct AssemblyResult {
     int selected = 0;          ///< index of the chosen candidate
     std::vector<AssemblyScore> scores;  ///< one per candidate when samples > 1, else empty
     SelectionRule selection_rule = SelectionRule::symmetry;  ///< the rule that chose `selected`
-    StageTimings timings_ms;            ///< frames, sampling, equivalence, inference, selection, compose
+    /// The refinement: steps that ran ("" when none), what changed, the scores before and after.
+    std::string refine_steps;
+    RefineSummary refine;
+    AssemblyScore before_refine, after_refine;
+    StageTimings timings_ms;            ///< frames, sampling, equivalence, inference, selection, refine, compose
 };
 
 /// Assembles a kit in memory. Throws Error(input) for a kit with more parts than

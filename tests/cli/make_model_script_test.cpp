@@ -27,11 +27,15 @@ TEST(MakeModelScript, RunsEveryStageLegByLegAndResumesAsANoOp) {
     const std::string tiny = R"("layers": 1, "d_model": 16, "heads": 2, "ff_dim": 32, "points": 32, "noise_dim": 2,
         "batch_size": 2, "samples": 2, "match_points": 8, "val_shapes": 4, "seed": 3, "lr": 0.001)";
     test::write_text(dir / "stage1.json", "{" + tiny + R"(, "epochs": 1})");
+    test::write_text(dir / "finetune.json", "{" + tiny + R"(, "epochs": 1, "augment_flip": 0.2, "augment_noise": 0.002})");
     test::write_text(dir / "stage2.json",
                      "{" + tiny + R"(, "epochs": 1, "stage": "inprocess", "decoder_layers": 1, "part_drop": 0.2})");
     const fs::path build = fs::path(test::executable()).parent_path();
+    // The synth set stands in for the real corpus (FURNITURE): any input preprocess takes.
     const std::string cmd = "SYNTH_COUNT=3 THREADS=1 STAGE1_EPOCHS='1 2' CONFIG=" +
                             test::shell_quote((dir / "stage1.json").string()) +
+                            " FINETUNE_CONFIG=" + test::shell_quote((dir / "finetune.json").string()) +
+                            " CORPUS_REPEAT=2 FURNITURE=" + test::shell_quote((dir / "work" / "synth").string()) +
                             " INPROCESS_CONFIG=" + test::shell_quote((dir / "stage2.json").string()) +
                             " DEST=" + test::shell_quote((dir / "dest").string()) +
                             " LOGS=" + test::shell_quote((dir / "logs").string()) + " bash " +
@@ -57,9 +61,17 @@ TEST(MakeModelScript, RunsEveryStageLegByLegAndResumesAsANoOp) {
     const nlohmann::json m1 = nlohmann::json::parse(test::read_text(dir / "work" / "run" / "model.json"));
     EXPECT_EQ(m1["training"]["options"]["epochs"], 2);
 
-    // Stage 2 and the copy: the in-process model, with both logs beside it.
+    // The fine-tuning leg: stage 1's weights on both data sets, the corpus twice per epoch.
+    const nlohmann::json mix = nlohmann::json::parse(test::read_text(dir / "work" / "run-mix" / "model.json"));
+    ASSERT_EQ(mix["dataset"]["sources"].size(), 2u) << mix["dataset"].dump();
+    EXPECT_EQ(mix["dataset"]["sources"][1]["repeat"], 2);
+    EXPECT_EQ(mix["training"]["options"]["init"], (dir / "work" / "run").string());
+    EXPECT_DOUBLE_EQ(mix["training"]["options"]["augment_flip"].get<double>(), 0.2);
+
+    // Stage 2 and the copy: the in-process model, with the three logs beside it.
     for (const char* f : {"model.json", "model.safetensors"}) EXPECT_TRUE(fs::exists(dir / "dest" / f)) << f;
-    for (const char* f : {"metrics.jsonl", "metrics-inprocess.jsonl"}) EXPECT_TRUE(fs::exists(dir / "logs" / f)) << f;
+    for (const char* f : {"metrics.jsonl", "metrics-finetune.jsonl", "metrics-inprocess.jsonl"})
+        EXPECT_TRUE(fs::exists(dir / "logs" / f)) << f;
     const nlohmann::json m2 = nlohmann::json::parse(test::read_text(dir / "dest" / "model.json"));
     EXPECT_EQ(m2["stage"], "inprocess");
     EXPECT_EQ(m2["architecture"]["part_order"], "size");
@@ -68,6 +80,8 @@ TEST(MakeModelScript, RunsEveryStageLegByLegAndResumesAsANoOp) {
     const test::RunResult again = test::run_shell(cmd, 600);
     ASSERT_EQ(again.exit_code, 0) << again.err;
     EXPECT_EQ(read_jsonl(dir / "work" / "run" / "metrics.jsonl").size(), log.size());
+    EXPECT_EQ(read_jsonl(dir / "logs" / "metrics-finetune.jsonl").size(),
+              read_jsonl(dir / "work" / "run-mix" / "metrics.jsonl").size());
     const auto ip = read_jsonl(dir / "work" / "run-inprocess" / "metrics.jsonl");
     EXPECT_EQ(read_jsonl(dir / "logs" / "metrics-inprocess.jsonl").size(), ip.size());
 }

@@ -1,0 +1,138 @@
+// pipeline/assembly/refine.h: each step on hand-made poses of box-shaped parts.
+#include "pipeline/assembly/refine.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <random>
+
+#include "io/error.h"
+
+namespace partasm::pipeline {
+namespace {
+
+// Points on the surface of a box of full extents `size` centred at the canonical origin.
+io::PointMatrix box_surface(const Eigen::Vector3f& size, int n, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(-0.5f, 0.5f);
+    io::PointMatrix p(n, 3);
+    for (int i = 0; i < n; ++i) {
+        Eigen::Vector3f x(u(rng), u(rng), u(rng));
+        x[i % 3] = (i / 3) % 2 ? 0.5f : -0.5f;  // on a face
+        p.row(i) = x.cwiseProduct(size).transpose();
+    }
+    return p;
+}
+
+struct Part {
+    Eigen::Vector3f size;
+    Eigen::Vector3f t;
+    Eigen::Quaternionf q = Eigen::Quaternionf::Identity();
+    int cls;
+};
+
+io::ShapeRecord record_of(const std::vector<Part>& parts, io::PoseMatrix& poses) {
+    io::ShapeRecord r;
+    poses = io::PoseMatrix::Zero(Eigen::Index(parts.size()), 7);
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+        r.part_names.push_back("p" + std::to_string(i));
+        r.part_labels.push_back("");
+        r.points.push_back(box_surface(parts[i].size, 300, 7 + unsigned(i)));
+        r.equivalence.push_back(parts[i].cls);
+        const Part& p = parts[i];
+        poses.row(Eigen::Index(i)) << p.t.x(), p.t.y(), p.t.z(), p.q.w(), p.q.x(), p.q.y(), p.q.z();
+    }
+    r.poses = poses;
+    r.contacts = io::ContactMatrix::Zero(Eigen::Index(parts.size() * parts.size()), 4);
+    return r;
+}
+
+Eigen::Quaternionf quat(const io::PoseMatrix& p, Eigen::Index i) { return {p(i, 3), p(i, 4), p(i, 5), p(i, 6)}; }
+
+TEST(Refine, SnapsRotationsNearAnAxisAlignedOneAndKeepsTheOthers) {
+    const Eigen::Quaternionf quarter(Eigen::AngleAxisf(float(M_PI / 2), Eigen::Vector3f::UnitY()));
+    const Eigen::Quaternionf near = quarter * Eigen::Quaternionf(Eigen::AngleAxisf(0.08f, Eigen::Vector3f(1, 1, 0).normalized()));
+    const Eigen::Quaternionf far(Eigen::AngleAxisf(0.35f, Eigen::Vector3f::UnitZ()));  // 20 degrees
+    io::PoseMatrix poses;
+    const io::ShapeRecord r = record_of({{{0.5f, 0.2f, 0.1f}, {0, 0, 0}, near, 0}, {{0.3f, 0.1f, 0.05f}, {0, 1, 0}, far, 1}}, poses);
+    RefineSummary s;
+    const io::PoseMatrix out = refine_poses(r, poses, with_refine_steps("snap"), &s);
+    EXPECT_EQ(s.snapped, 1);
+    EXPECT_LT(quat(out, 0).angularDistance(quarter), 1e-5f);
+    EXPECT_LT(quat(out, 1).angularDistance(far), 1e-5f);
+    EXPECT_EQ(out.row(0).head<3>(), poses.row(0).head<3>());  // translations untouched
+    RefineOptions wide = with_refine_steps("snap");
+    wide.snap_degrees = 25;
+    EXPECT_LT(quat(refine_poses(r, poses, wide), 1).angularDistance(Eigen::Quaternionf::Identity()), 1e-5f);
+}
+
+TEST(Refine, ClosesSmallGapsAndLeavesDistantParts) {
+    // A thin panel 0.03 above a big one (a gap to close) and a small box 0.3 away (not meant to touch).
+    io::PoseMatrix poses;
+    const io::ShapeRecord r = record_of({{{0.8f, 0.1f, 0.8f}, {0, 0, 0}, Eigen::Quaternionf::Identity(), 0},
+                                         {{0.4f, 0.05f, 0.4f}, {0, 0.105f, 0}, Eigen::Quaternionf::Identity(), 1},
+                                         {{0.1f, 0.1f, 0.1f}, {0.75f, 0, 0}, Eigen::Quaternionf::Identity(), 2}},
+                                        poses);
+    RefineSummary s;
+    const RefineOptions o = with_refine_steps("contact");
+    const io::PoseMatrix out = refine_poses(r, poses, o, &s);
+    EXPECT_EQ(s.contacts_closed, 1);
+    // The panel's bottom was 0.03 above the big one's top (0.105 - 0.025 - 0.05); it comes down to
+    // half the touch distance: 0.105 - (0.03 - 0.008) = 0.083 (sampled points: a few mm either way).
+    EXPECT_NEAR(out(1, 1), 0.105f - (0.03f - 0.5f * float(o.contact_touch)), 0.006f);
+    EXPECT_LT(out(1, 1), poses(1, 1));
+    EXPECT_EQ(out.row(2), poses.row(2));
+    EXPECT_EQ(out.row(0), poses.row(0));
+}
+
+TEST(Refine, PutsMirrorPairsExactlyMirrorWiseAndCentresLoneParts) {
+    io::PoseMatrix poses;
+    const io::ShapeRecord r = record_of({{{0.1f, 0.5f, 0.1f}, {0.30f, 0.0f, 0.2f}, Eigen::Quaternionf::Identity(), 0},
+                                         {{0.1f, 0.5f, 0.1f}, {-0.28f, 0.01f, 0.2f}, Eigen::Quaternionf::Identity(), 0},
+                                         {{0.6f, 0.1f, 0.6f}, {0.01f, 0.3f, 0.0f}, Eigen::Quaternionf::Identity(), 1},
+                                         {{0.2f, 0.2f, 0.2f}, {0.4f, 0.3f, 0.0f}, Eigen::Quaternionf::Identity(), 2}},
+                                        poses);
+    RefineSummary s;
+    const io::PoseMatrix out = refine_poses(r, poses, with_refine_steps("symmetry"), &s);
+    EXPECT_EQ(s.symmetrized, 3);
+    EXPECT_FLOAT_EQ(out(0, 0), 0.29f);
+    EXPECT_FLOAT_EQ(out(1, 0), -0.29f);
+    EXPECT_FLOAT_EQ(out(0, 1), 0.005f);
+    EXPECT_FLOAT_EQ(out(1, 1), 0.005f);
+    EXPECT_FLOAT_EQ(out(2, 0), 0.0f);
+    EXPECT_EQ(out.row(3), poses.row(3));  // far from the plane: left where it is
+}
+
+TEST(Refine, LowersPartsThatStopShortOfTheFloor) {
+    io::PoseMatrix poses;
+    const io::ShapeRecord r = record_of({{{0.1f, 0.5f, 0.1f}, {0.3f, 0.0f, 0.0f}, Eigen::Quaternionf::Identity(), 0},
+                                         {{0.1f, 0.5f, 0.1f}, {-0.3f, 0.02f, 0.0f}, Eigen::Quaternionf::Identity(), 0},
+                                         {{0.7f, 0.1f, 0.7f}, {0.0f, 0.3f, 0.0f}, Eigen::Quaternionf::Identity(), 1}},
+                                        poses);
+    RefineSummary s;
+    const io::PoseMatrix out = refine_poses(r, poses, with_refine_steps("floor"), &s);
+    EXPECT_EQ(s.floored, 1);
+    EXPECT_NEAR(out(1, 1), 0.0f, 1e-6f);
+    EXPECT_EQ(out.row(2), poses.row(2));  // the top is far from the floor
+    EXPECT_EQ(out, refine_poses(r, poses, with_refine_steps("floor")));  // deterministic
+}
+
+TEST(Refine, StepListsParseAndPrint) {
+    EXPECT_EQ(refine_steps_text(with_refine_steps("floor,snap")), "snap,floor");
+    EXPECT_EQ(refine_steps_text(with_refine_steps("none")), "none");
+    EXPECT_FALSE(with_refine_steps("").any());
+    EXPECT_TRUE(with_refine_steps("contact").contact);
+    try {
+        with_refine_steps("snap,glue");
+        FAIL();
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::usage);
+        EXPECT_NE(std::string(e.what()).find("'glue'"), std::string::npos) << e.what();
+    }
+    io::PoseMatrix poses;
+    const io::ShapeRecord r = record_of({{{0.1f, 0.1f, 0.1f}, {0, 0, 0}, Eigen::Quaternionf::Identity(), 0}}, poses);
+    EXPECT_THROW(refine_poses(r, io::PoseMatrix::Zero(2, 7)), Error);
+}
+
+}  // namespace
+}  // namespace partasm::pipeline
