@@ -2,8 +2,11 @@
 #include "model/train/augment.h"
 
 #include <Eigen/Geometry>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <array>
 #include <map>
+#include <string>
 
 namespace partasm::model {
 namespace {
@@ -17,10 +20,182 @@ double normal(std::mt19937_64& rng) {
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
 }
 
+// A canonical frame fitted to a point cloud (object space): the rule of
+// pipeline/geometry/canonical_frame.h on points instead of triangles.
+void fit_frame(const Eigen::MatrixX3d& x, Eigen::Matrix3d& axes, Eigen::Vector3d& centre) {
+    centre = x.colwise().mean().transpose();
+    const Eigen::MatrixX3d d = x.rowwise() - centre.transpose();
+    const Eigen::Matrix3d cov = d.transpose() * d / double(std::max<Eigen::Index>(1, x.rows()));
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov);
+    axes << solver.eigenvectors().col(2), solver.eigenvectors().col(1), solver.eigenvectors().col(0);
+    if (axes.determinant() < 0) axes.col(2) = -axes.col(2);
+    const Eigen::MatrixX3d f = d * axes;
+    std::array<int, 3> order{0, 1, 2};
+    std::array<bool, 3> skewed{};
+    std::array<double, 3> key{};
+    for (int a = 0; a < 3; ++a) {
+        const double second = f.col(a).squaredNorm() / double(std::max<Eigen::Index>(1, f.rows()));
+        const double third = f.col(a).array().cube().mean();
+        const double sigma = std::sqrt(std::max(second, 0.0));
+        skewed[std::size_t(a)] = sigma > 0 && std::abs(third) >= 1e-3 * sigma * sigma * sigma;
+        int big = 0;
+        for (int k = 1; k < 3; ++k)
+            if (std::abs(axes(k, a)) > std::abs(axes(big, a)) + 1e-12) big = k;
+        key[std::size_t(a)] = skewed[std::size_t(a)] ? (third > 0 ? 1.0 : -1.0) : (axes(big, a) >= 0 ? 1.0 : -1.0);
+    }
+    std::stable_sort(order.begin(), order.end(),
+                     [&](int a, int b) { return skewed[std::size_t(a)] && !skewed[std::size_t(b)]; });
+    for (int k = 0; k < 2; ++k) axes.col(order[std::size_t(k)]) *= key[std::size_t(order[std::size_t(k)])];
+    const int last = order[2];
+    axes.col(last) = axes.col((last + 1) % 3).cross(axes.col((last + 2) % 3));
+}
+
+Eigen::Matrix3d rotation_of(const io::PoseMatrix& poses, Eigen::Index i) {
+    return Eigen::Quaterniond(poses(i, 3), poses(i, 4), poses(i, 5), poses(i, 6)).normalized().toRotationMatrix();
+}
+
+Eigen::Vector3d translation_of(const io::PoseMatrix& poses, Eigen::Index i) {
+    return Eigen::Vector3d(poses(i, 0), poses(i, 1), poses(i, 2));
+}
+
+// The merge groups of one shape (AugmentOptions::merge): whole classes, then touching pairs.
+std::vector<std::vector<std::size_t>> merge_groups(const io::ShapeRecord& r, std::mt19937_64& rng) {
+    const std::size_t P = r.part_count();
+    std::vector<std::size_t> parent(P);
+    for (std::size_t i = 0; i < P; ++i) parent[i] = i;
+    const auto find = [&](std::size_t x) {
+        while (parent[x] != x) x = parent[x] = parent[parent[x]];
+        return x;
+    };
+    std::map<std::int32_t, std::vector<std::size_t>> classes;
+    for (std::size_t i = 0; i < P; ++i) classes[r.equivalence[i]].push_back(i);
+    for (const auto& [c, members] : classes)
+        if (members.size() > 1 && uniform01(rng) < 0.5)
+            for (std::size_t m : members) parent[find(m)] = find(members[0]);
+    for (std::size_t i = 0; i < P; ++i)
+        for (std::size_t j = i + 1; j < P; ++j)
+            if (r.contacts(r.contact_row(i, j), 0) > 0.5f && find(i) != find(j) && uniform01(rng) < 0.25)
+                parent[find(j)] = find(i);
+    std::map<std::size_t, std::vector<std::size_t>> by_root;
+    for (std::size_t i = 0; i < P; ++i) by_root[find(i)].push_back(i);
+    std::vector<std::vector<std::size_t>> groups;
+    for (auto& [root, members] : by_root)
+        if (members.size() > 1) groups.push_back(members);
+    return groups;
+}
+
 }  // namespace
+
+io::ShapeRecord merge_parts(const io::ShapeRecord& r, const std::vector<std::vector<std::size_t>>& groups) {
+    const std::size_t P = r.part_count();
+    const Eigen::Index n = r.points.empty() ? 0 : r.points.front().rows();
+    // New part k: the record parts it is made of; owner[i]: the new part of record part i.
+    std::vector<std::vector<std::size_t>> members;
+    std::vector<std::size_t> owner(P, P);
+    for (std::size_t i = 0; i < P; ++i) {
+        if (owner[i] != P) continue;
+        std::vector<std::size_t> m = {i};
+        for (const auto& g : groups)
+            if (std::find(g.begin(), g.end(), i) != g.end()) m = g;
+        std::sort(m.begin(), m.end());
+        for (std::size_t x : m) owner[x] = members.size();
+        members.push_back(m);
+    }
+    const std::size_t Q = members.size();
+    io::ShapeRecord out;
+    out.shape_id = r.shape_id;
+    out.category = r.category;
+    out.split = r.split;
+    out.source = r.source;
+    out.scale = r.scale;
+    out.centre = r.centre;
+    out.poses = io::PoseMatrix::Zero(Eigen::Index(Q), 7);
+    out.contacts = io::ContactMatrix::Zero(Eigen::Index(Q * Q), 4);
+    std::vector<Eigen::Matrix3d> rot(Q);
+    std::vector<Eigen::Vector3d> tr(Q);
+    std::vector<std::int32_t> cls(Q);
+    std::int32_t next_class = 1 + (r.equivalence.empty() ? 0 : *std::max_element(r.equivalence.begin(), r.equivalence.end()));
+    for (std::size_t k = 0; k < Q; ++k) {
+        const std::vector<std::size_t>& m = members[k];
+        std::string name;
+        for (std::size_t x : m) name += (name.empty() ? "" : "+") + r.part_names[x];
+        out.part_names.push_back(name);
+        out.part_labels.push_back(m.size() == 1 ? r.part_labels[m[0]] : "");
+        if (m.size() == 1) {
+            out.points.push_back(r.points[m[0]]);
+            rot[k] = rotation_of(r.poses, Eigen::Index(m[0]));
+            tr[k] = translation_of(r.poses, Eigen::Index(m[0]));
+            cls[k] = r.equivalence[m[0]];
+            continue;
+        }
+        // Object-space points of the members in turn: point j of the result is point j / |m| of
+        // member j % |m| (clouds are in farthest-point order, so each member's prefix is spread).
+        Eigen::MatrixX3d x(n, 3);
+        for (Eigen::Index j = 0; j < n; ++j) {
+            const std::size_t who = m[std::size_t(j) % m.size()];
+            const Eigen::Index row = std::min<Eigen::Index>(j / Eigen::Index(m.size()), r.points[who].rows() - 1);
+            x.row(j) = (rotation_of(r.poses, Eigen::Index(who)) * r.points[who].row(row).transpose().cast<double>() +
+                        translation_of(r.poses, Eigen::Index(who)))
+                           .transpose();
+        }
+        fit_frame(x, rot[k], tr[k]);
+        out.points.push_back(((x.rowwise() - tr[k].transpose()) * rot[k]).cast<float>());
+        cls[k] = next_class++;
+    }
+    // Contacts: a merged part touches what any member touched, at that member's point.
+    for (std::size_t i = 0; i < P; ++i)
+        for (std::size_t j = 0; j < P; ++j) {
+            const std::size_t a = owner[i], b = owner[j];
+            if (a == b || r.contacts(r.contact_row(i, j), 0) < 0.5f) continue;
+            const Eigen::Index row = Eigen::Index(a * Q + b);
+            if (out.contacts(row, 0) > 0.5f) continue;
+            const Eigen::Vector3d at = rotation_of(r.poses, Eigen::Index(i)) *
+                                           r.contacts.row(r.contact_row(i, j)).tail<3>().transpose().cast<double>() +
+                                       translation_of(r.poses, Eigen::Index(i));
+            const Eigen::Vector3d local = rot[a].transpose() * (at - tr[a]);
+            out.contacts.row(row) << 1.0f, float(local.x()), float(local.y()), float(local.z());
+        }
+    // Renormalize when a merged part is larger than every old one (scale = largest extent).
+    double extent = 0;
+    for (const io::PointMatrix& c : out.points)
+        if (c.rows()) extent = std::max(extent, double((c.colwise().maxCoeff() - c.colwise().minCoeff()).maxCoeff()));
+    const double old_extent = [&] {
+        double e = 0;
+        for (const io::PointMatrix& c : r.points)
+            if (c.rows()) e = std::max(e, double((c.colwise().maxCoeff() - c.colwise().minCoeff()).maxCoeff()));
+        return e;
+    }();
+    const double shrink = old_extent > 0 && extent > old_extent ? old_extent / extent : 1.0;
+    for (std::size_t k = 0; k < Q; ++k) {
+        if (shrink != 1.0) {
+            out.points[k] *= float(shrink);
+            tr[k] *= shrink;
+        }
+        Eigen::Quaterniond q(rot[k]);
+        q.normalize();
+        if (q.w() < 0) q.coeffs() = -q.coeffs();
+        out.poses.row(Eigen::Index(k)) << float(tr[k].x()), float(tr[k].y()), float(tr[k].z()), float(q.w()),
+            float(q.x()), float(q.y()), float(q.z());
+    }
+    if (shrink != 1.0) {
+        out.contacts.rightCols<3>() *= float(shrink);
+        out.scale = r.scale / shrink;
+    }
+    // Classes renumbered in order of first appearance.
+    std::map<std::int32_t, std::int32_t> renumber;
+    for (std::int32_t c : cls) {
+        const auto it = renumber.emplace(c, std::int32_t(renumber.size())).first;
+        out.equivalence.push_back(it->second);
+    }
+    return out;
+}
 
 io::ShapeRecord augment_shape(const io::ShapeRecord& record, const AugmentOptions& o, std::mt19937_64& rng) {
     io::ShapeRecord r = record;
+    if (o.merge > 0 && r.part_count() > 1 && uniform01(rng) < o.merge) {
+        const std::vector<std::vector<std::size_t>> groups = merge_groups(r, rng);
+        if (!groups.empty()) r = merge_parts(r, groups);
+    }
     const std::size_t P = r.part_count();
     // Per-part linear map of the canonical frame: L = F * S (flip after scale; both diagonal).
     std::vector<Eigen::Vector3f> diag(P, Eigen::Vector3f::Ones());

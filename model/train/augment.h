@@ -10,9 +10,18 @@
 //   same factors s (uniform in [1 - a, 1 + a] per axis): c' = S c, poses unchanged, contact
 //   points scaled alike. Identical parts stay identical.
 // - Surface noise: Gaussian noise of sigma on every point (contact points unchanged).
+// - Part merging: real models group their pieces by material (a chair's four legs and its
+//   rails are one metal "part", docs/dataset.md), synth's never do. With probability `merge`
+//   per shape, each equivalence class of several parts becomes one part with probability 1/2,
+//   then each remaining pair of touching parts is merged with probability 1/4. A merged part's
+//   cloud takes its members' points in turn (n in all), its canonical frame is refitted on them
+//   by the rule of pipeline/geometry/canonical_frame.h (PCA axes by decreasing variance, signs
+//   by the third moment, else by the axis's largest object-space component, right-handed), and
+//   the record is renormalized when a merged part is larger than the old scale.
 #pragma once
 
 #include <random>
+#include <vector>
 
 #include "io/shape_record.h"
 
@@ -22,8 +31,15 @@ struct AugmentOptions {
     double flip = 0.0;   ///< probability per part of a frame flip (one of the three, uniformly)
     double scale = 0.0;  ///< per class and axis, scale factor uniform in [1 - scale, 1 + scale]
     double noise = 0.0;  ///< point noise sigma (normalized units)
-    bool active() const { return flip > 0 || scale > 0 || noise > 0; }
+    double merge = 0.0;  ///< probability per shape of merging parts (above)
+    bool active() const { return flip > 0 || scale > 0 || noise > 0 || merge > 0; }
 };
+
+/// `record` with the parts of each group merged into one (groups: disjoint lists of part
+/// indices; parts in no group stay as they are, in their order; each merged part takes the place
+/// of its group's first member). Equivalence ids are renumbered in order of first appearance,
+/// merged parts getting classes of their own.
+io::ShapeRecord merge_parts(const io::ShapeRecord& record, const std::vector<std::vector<std::size_t>>& groups);
 
 /// The augmented copy of `record` (normals, when present, follow the flips; they are dropped
 /// when scaled, as training never reads them). Deterministic for a given rng state.

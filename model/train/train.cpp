@@ -252,7 +252,7 @@ private:
 class Trainer {
 public:
     explicit Trainer(const TrainOptions& options)
-        : o_(options), augment_{options.augment_flip, options.augment_scale, options.augment_noise} {}
+        : o_(options), augment_{options.augment_flip, options.augment_scale, options.augment_noise, options.augment_merge} {}
     TrainSummary run();
 
 private:

@@ -52,6 +52,7 @@ struct TrainOptions {
     double augment_scale = 0.0;  ///< each canonical axis of each equivalence class scaled by a
                                  ///< factor uniform in [1 - a, 1 + a] (same for the whole class)
     double augment_noise = 0.0;  ///< Gaussian surface noise on every point (normalized units, sigma)
+    double augment_merge = 0.0;  ///< probability per shape of merging parts into material-like groups
     double weight_translation = 1.0;     ///< lambda_t
     double weight_rotation = 10.0;       ///< lambda_r
     double weight_shape = 1.0;           ///< lambda_s

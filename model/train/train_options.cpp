@@ -42,6 +42,8 @@ std::vector<OptionSpec> train_option_specs(TrainOptions& o) {
         {"augment_flip", "probability of turning a part's canonical frame to another valid sign choice", &o.augment_flip},
         {"augment_scale", "per-class, per-axis scale jitter: factors in [1 - a, 1 + a]", &o.augment_scale},
         {"augment_noise", "Gaussian point noise sigma (normalized units)", &o.augment_noise},
+        {"augment_merge", "probability per shape of merging parts into groups, as real models group them by material",
+         &o.augment_merge},
         {"weight_translation", "lambda_t", &o.weight_translation},
         {"weight_rotation", "lambda_r", &o.weight_rotation},
         {"weight_shape", "lambda_s", &o.weight_shape},
@@ -125,6 +127,7 @@ void validate_train_options(const TrainOptions& o) {
     need(o.augment_flip >= 0 && o.augment_flip <= 1, "augment-flip", "must be in [0, 1]");
     need(o.augment_scale >= 0 && o.augment_scale < 1, "augment-scale", "must be in [0, 1)");
     need(o.augment_noise >= 0 && o.augment_noise <= 0.1, "augment-noise", "must be in [0, 0.1]");
+    need(o.augment_merge >= 0 && o.augment_merge <= 1, "augment-merge", "must be in [0, 1]");
     need(o.match_points >= 1, "match-points", "must be >= 1");
     need(o.shape_loss_points >= 0, "shape-loss-points", "must be >= 0");
     need(o.val_shapes >= 0, "val-shapes", "must be >= 0");

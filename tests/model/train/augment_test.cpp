@@ -93,6 +93,63 @@ TEST(Augment, NoiseHasTheGivenSigmaAndIsDeterministicForASeed) {
     EXPECT_EQ(a.contacts, r.contacts);
 }
 
+TEST(Augment, MergedPartsKeepTheirPointsWhereTheyWereInAFreshCanonicalFrame) {
+    const io::ShapeRecord r = test::make_shape("s", 4, 40, 9);  // parts 0, 1 one class; contacts 0-1, 1-2, 2-3
+    const io::ShapeRecord m = merge_parts(r, {{0, 1}});
+    ASSERT_EQ(m.part_count(), 3u);
+    EXPECT_EQ(m.part_names[0], "p0+p1");
+    EXPECT_EQ(m.part_names[1], "p2");
+    EXPECT_EQ(m.points[0].rows(), 40);
+    // The merged part is larger than any old one: the shape is renormalized by k = old scale /
+    // new scale (normalized units = file units / scale).
+    const float k = float(r.scale / m.scale);
+    EXPECT_LT(k, 1.0f);
+    // Every point of the merged cloud, posed, is a posed point of one of the members.
+    const io::PointMatrix merged = assembled(m, 0) / k, a = assembled(r, 0), b = assembled(r, 1);
+    for (Eigen::Index k = 0; k < merged.rows(); ++k) {
+        const float da = (a.rowwise() - merged.row(k)).rowwise().norm().minCoeff();
+        const float db = (b.rowwise() - merged.row(k)).rowwise().norm().minCoeff();
+        EXPECT_LT(std::min(da, db), 1e-4f) << k;
+    }
+    // A fresh frame: centred on the cloud, axes by decreasing variance.
+    const Eigen::RowVector3f mean = m.points[0].colwise().mean();
+    EXPECT_LT(mean.norm(), 1e-4f);
+    const Eigen::Vector3f var = (m.points[0].rowwise() - mean).array().square().colwise().mean().transpose();
+    EXPECT_GE(var[0], var[1]);
+    EXPECT_GE(var[1], var[2]);
+    // Untouched parts as they were; classes renumbered, the merged part a class of its own.
+    EXPECT_TRUE(m.points[1].isApprox(r.points[2] * k));
+    EXPECT_TRUE(m.poses.row(1).head<3>().isApprox(r.poses.row(2).head<3>() * k));
+    EXPECT_EQ(m.poses.row(1).tail<4>(), r.poses.row(2).tail<4>());
+    EXPECT_EQ(m.equivalence, (std::vector<std::int32_t>{0, 1, 2}));
+    // The merged part touches part 2 (as member 1 did), at the same place in the object.
+    ASSERT_EQ(m.contacts(m.contact_row(0, 1), 0), 1.0f);
+    const auto place = [](const io::ShapeRecord& s, std::size_t i, std::size_t j) {
+        const Eigen::Quaternionf q(s.poses(i, 3), s.poses(i, 4), s.poses(i, 5), s.poses(i, 6));
+        return Eigen::Vector3f(q.normalized() * Eigen::Vector3f(s.contacts.row(s.contact_row(i, j)).tail<3>().transpose()) +
+                               Eigen::Vector3f(s.poses(i, 0), s.poses(i, 1), s.poses(i, 2)));
+    };
+    EXPECT_LT((place(m, 0, 1) / k - place(r, 1, 2)).norm(), 1e-4f);
+    EXPECT_TRUE(m.contacts.row(m.contact_row(1, 0)).tail<3>().isApprox(r.contacts.row(r.contact_row(2, 1)).tail<3>() * k));
+    EXPECT_EQ(m.contacts(m.contact_row(0, 2), 0), 0.0f);  // no member touched part 3
+}
+
+TEST(Augment, MergingIsDrawnPerShapeAndNeverLeavesAnEmptyShape) {
+    AugmentOptions o;
+    o.merge = 1.0;
+    int merged = 0;
+    for (unsigned seed = 0; seed < 20; ++seed) {
+        const io::ShapeRecord r = test::make_shape("s", 5, 30, 40 + seed);
+        std::mt19937_64 rng(seed);
+        const io::ShapeRecord a = augment_shape(r, o, rng);
+        ASSERT_GE(a.part_count(), 1u);
+        ASSERT_LE(a.part_count(), r.part_count());
+        merged += a.part_count() < r.part_count();
+        EXPECT_NO_THROW(io::validate_shape_record(a));
+    }
+    EXPECT_GT(merged, 5);
+}
+
 TEST(Augment, NothingAskedLeavesTheRecordAsItIs) {
     const io::ShapeRecord r = test::make_shape("s", 3, 20, 1);
     std::mt19937_64 rng(1);
