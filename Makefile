@@ -25,7 +25,11 @@ $(BUILD)/CMakeCache.txt:
 build: deps $(BUILD)/CMakeCache.txt
 	cmake --build $(BUILD) -j $(JOBS)
 
-demo: build
+# The demo builds only what it runs: the torch-free `partasm` executable (no tests, benchmarks or
+# libtorch trainer; `make test` builds those).
+demo: deps $(BUILD)/CMakeCache.txt
+	@echo "make demo: building partasm (only what the demo runs; make test builds the rest)"
+	cmake --build $(BUILD) -j $(JOBS) --target partasm
 	@bash scripts/demo.sh $(BUILD)/partasm $(OUT)
 
 test: build

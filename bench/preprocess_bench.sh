@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Throughput and peak memory of `partasm preprocess` (docs/benchmarks.md, "## Preprocess").
 #
-#   bash bench/preprocess_bench.sh build/cli/partasm [WORKDIR]
+#   bash bench/preprocess_bench.sh build/partasm [WORKDIR]
 #
 # Input: the 10-part chairs among `partasm synth --category chair --count 600 --seed 0`
 # (given to preprocess as a list file), 1000 points per part, shards of 8 shapes. Runs, each

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <cstdlib>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -125,7 +126,9 @@ PARTASM_COMMAND(
                          s.val_pa >= 0 ? fmt::format("; val SCD {:.5f} PA {:.2f}% CA {:.2f}%", s.val_scd,
                                                      100 * s.val_pa, 100 * s.val_ca)
                                        : std::string());
-            spdlog::info("model: {}/model.json", o.out);
+            // Only rank 0 writes the model (WORLD_SIZE > 1: model/train/train.h).
+            const char* rank = std::getenv("RANK");
+            if (!rank || std::string(rank) == "0") spdlog::info("model: {}/model.json", o.out);
             return 0;
         };
     });

@@ -41,9 +41,10 @@ inline void add_scene_in_out_args(CLI::App& app, std::string& file, std::string&
 inline void add_import_flags(CLI::App& app, ImportFlags& flags) {
     app.add_option("--split", flags.split,
                    "How meshes become parts: node (one part per mesh node), mesh (per mesh, e.g. per "
-                   "material), components (per connected component)")
+                   "material), components (per connected component), material (one part per material, "
+                   "across nodes: as furniture libraries group their pieces)")
         ->capture_default_str()
-        ->check(CLI::IsMember({"node", "mesh", "components"}));
+        ->check(CLI::IsMember({"node", "mesh", "components", "material"}));
     app.add_option("--max-triangles", flags.max_triangles, "Refuse parts with more triangles than this")
         ->capture_default_str();
     app.add_option("--min-part-area", flags.min_part_area_share,

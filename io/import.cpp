@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <Eigen/LU>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numeric>
@@ -42,6 +43,7 @@ SplitPolicy parse_split_policy(const std::string& text) {
     if (text == "node") return SplitPolicy::node;
     if (text == "mesh") return SplitPolicy::mesh;
     if (text == "components") return SplitPolicy::components;
+    if (text == "material") return SplitPolicy::material;
     throw Error(ErrorKind::usage, "unknown split policy '" + text + "' (node, mesh or components)");
 }
 
@@ -50,6 +52,7 @@ const char* to_string(SplitPolicy policy) {
         case SplitPolicy::node: return "node";
         case SplitPolicy::mesh: return "mesh";
         case SplitPolicy::components: return "components";
+        case SplitPolicy::material: return "material";
     }
     return "node";
 }
@@ -639,6 +642,59 @@ void split_components(Scene& scene) {
     scene.parts = std::move(parts);
 }
 
+// One part per material (SplitPolicy::material): every part's triangles grouped by material,
+// the groups of one material from all parts merged into the frame of the first piece found.
+// Triangles without a material form one "no_material" part.
+void split_materials(Scene& scene) {
+    std::vector<Part> out;
+    std::map<int, std::size_t> group;  // material -> index in out
+    for (Part& p : scene.parts) {
+        const auto tris = static_cast<std::size_t>(p.mesh.triangles.rows());
+        std::vector<int> tri_material(tris, -1);
+        for (const MaterialRange& r : p.materials)
+            for (std::uint32_t f = r.first_triangle; f < r.first_triangle + r.triangle_count && f < tris; ++f)
+                tri_material[f] = r.material;
+        std::map<int, int> id;  // material -> piece index, in order of first triangle
+        std::vector<int> materials;
+        for (int m : tri_material)
+            if (id.emplace(m, int(id.size())).second) materials.push_back(m);
+        std::vector<int> piece(tris);
+        for (std::size_t f = 0; f < tris; ++f) piece[f] = id[tri_material[f]];
+        for (std::size_t c = 0; c < materials.size(); ++c) {
+            Part q = materials.size() == 1 ? std::move(p) : extract_component(p, piece, int(c));
+            const int m = materials[c];
+            const auto it = group.find(m);
+            if (it == group.end()) {
+                q.label.clear();
+                group.emplace(m, out.size());
+                out.push_back(std::move(q));
+            } else {
+                Part& g = out[it->second];
+                append_part_mesh(g, q, g.transform.inverse() * q.transform);
+            }
+            if (materials.size() == 1) break;  // p was moved
+        }
+    }
+    std::set<std::string> used;
+    for (auto& [m, k] : group) {
+        const std::string base =
+            m >= 0 && std::size_t(m) < scene.materials.size() && !scene.materials[std::size_t(m)].name.empty()
+                ? sanitize_name(scene.materials[std::size_t(m)].name)
+                : (m >= 0 ? "material_" + std::to_string(m) : "no_material");
+        std::string name = base;
+        for (int n = 1; used.count(name); ++n) name = base + "_" + std::to_string(n);
+        used.insert(name);
+        out[k].name = name;
+    }
+    scene.parts = std::move(out);
+}
+
+// The split policies that run after the node graph is read.
+void split_parts(Scene& scene, SplitPolicy policy) {
+    if (policy == SplitPolicy::components) split_components(scene);
+    if (policy == SplitPolicy::material) split_materials(scene);
+}
+
 void check_finite(const Scene& scene, const std::string& file) {
     for (const Part& p : scene.parts) {
         if (!p.mesh.positions.allFinite())
@@ -713,7 +769,7 @@ Scene import_file(const std::string& file, const ImportOptions& options) {
 
     Converter conv{ai, options, file, scene, {}};
     conv.visit_all(ai->mRootNode);
-    if (options.split == SplitPolicy::components) split_components(scene);
+    split_parts(scene, options.split);
     check_finite(scene, file);
     if (scene.triangle_count() == 0) throw Error(ErrorKind::format, file + ": no triangles");
     return scene;
@@ -769,7 +825,7 @@ Scene import_directory(const std::string& dir, const ImportOptions& options) {
                                               std::to_string(options.max_triangles_per_part));
         scene.parts.push_back(std::move(part));
     }
-    if (options.split == SplitPolicy::components) split_components(scene);
+    split_parts(scene, options.split);
     return scene;
 }
 
@@ -941,7 +997,7 @@ Scene import_scene_from_memory(const MemoryModel& model, const ImportOptions& op
         scene.materials.push_back(convert_material(ai, ai->mMaterials[m], label, folder, &model.read));
     Converter conv{ai, options, label, scene, {}};
     conv.visit_all(ai->mRootNode);
-    if (options.split == SplitPolicy::components) split_components(scene);
+    split_parts(scene, options.split);
     check_finite(scene, label);
     if (scene.triangle_count() == 0) throw Error(ErrorKind::format, label + ": no triangles");
     return scene;

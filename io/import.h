@@ -14,9 +14,12 @@ enum class SplitPolicy {
     node,        ///< one part per node that carries meshes (its meshes merged); the default
     mesh,        ///< one part per mesh instance (node x mesh): files split by material
     components,  ///< one part per connected component of each node's geometry (welded by position)
+    /// one part per material: all the geometry of one material, whatever node it is in, merged
+    /// (how furniture libraries split their models; named after the material)
+    material,
 };
 
-/// Parses "node" / "mesh" / "components"; throws Error(usage) otherwise.
+/// Parses "node" / "mesh" / "components" / "material"; throws Error(usage) otherwise.
 SplitPolicy parse_split_policy(const std::string& text);
 const char* to_string(SplitPolicy policy);
 

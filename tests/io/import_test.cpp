@@ -120,8 +120,35 @@ TEST(ImportScene, DuplicateNodeNamesAreMadeUnique) {
     EXPECT_EQ(r.parts[5].name, "part_5");
 }
 
+TEST(ImportScene, MaterialPolicyMergesEachMaterialAcrossNodes) {
+    test::TempDir tmp;
+    const std::string path = (tmp / "two.glb").string();
+    io::export_scene(two_material_scene(), path);
+    io::ImportOptions o;
+    o.split = io::SplitPolicy::material;
+    const io::Scene s = io::import_scene(path, o);
+    // "red": the first box of the double node and the single node; "blue": the second box.
+    ASSERT_EQ(s.parts.size(), 2u);
+    EXPECT_EQ(s.parts[0].name, "red");
+    EXPECT_EQ(s.parts[1].name, "blue");
+    EXPECT_EQ(s.parts[0].mesh.triangle_count(), 24u);
+    EXPECT_EQ(s.parts[1].mesh.triangle_count(), 12u);
+    EXPECT_EQ(s.parts[0].material(), 0);
+    EXPECT_EQ(s.parts[1].material(), 1);
+    // The geometry stays where it was: same world bounds as the node split.
+    o.split = io::SplitPolicy::node;
+    const io::Scene by_node = io::import_scene(path, o);
+    EXPECT_TRUE(io::world_bounds(s).min.isApprox(io::world_bounds(by_node).min, 1e-5));
+    EXPECT_TRUE(io::world_bounds(s).max.isApprox(io::world_bounds(by_node).max, 1e-5));
+    std::size_t tris = 0;
+    for (const io::Part& p : s.parts) tris += p.mesh.triangle_count();
+    EXPECT_EQ(tris, by_node.triangle_count());
+}
+
 TEST(ImportScene, ParsesSplitPolicyNames) {
     EXPECT_EQ(io::parse_split_policy("components"), io::SplitPolicy::components);
+    EXPECT_EQ(io::parse_split_policy("material"), io::SplitPolicy::material);
+    EXPECT_STREQ(io::to_string(io::SplitPolicy::material), "material");
     EXPECT_THROW(io::parse_split_policy("faces"), Error);
 }
 
