@@ -3,8 +3,10 @@
 #   partasm synth  -> synthetic furniture of every category (seeded)
 #   partasm preprocess -> HDF5 data set (seeded sampling)
 #   partasm train  -> run folder with checkpoints, metrics.jsonl and the model files
-#   partasm preprocess of the real furniture corpus (Sweet Home 3D libraries, docs/dataset.md)
-#   partasm train --init run -> stage 1 fine-tuned on synth + the corpus's train split (run-mix)
+#   partasm preprocess of the real furniture corpus (Sweet Home 3D libraries, every category,
+#                      docs/dataset.md) and of the synth shapes split by material (data-material)
+#   partasm train --init run -> stage 1 fine-tuned on synth + synth by material + the corpus's
+#                      train split (run-mix)
 #   partasm train --stage inprocess -> the in-process decoder on the frozen encoder (run-inprocess)
 # and copies the final model files (encoder + decoder) into assets/models/default/.
 #
@@ -18,7 +20,7 @@
 #                 [with the default CONFIG: "30 52", the bundled model's schedule; with another
 #                 CONFIG: empty, the config's own epochs]
 #   FURNITURE     the real corpus's inputs [/usr/share/sweethome3d/furniture: scripts/install-deps.sh --data]
-#   CORPUS_REPEAT copies of the corpus's train split per fine-tuning epoch [4]
+#   CORPUS_REPEAT copies of the corpus's train split per fine-tuning epoch [3]
 #   FINETUNE_CONFIG   fine-tuning config [assets/models/default.finetune.json]
 #   STAGE1_INIT   a model to fine-tune instead of training stage 1 here (the shipped run used the
 #                 previous bundled model, whose encoder is stage 1's result) [empty: stage 1 runs]
@@ -48,7 +50,7 @@ else
 fi
 threads="${THREADS:-$(nproc)}"
 furniture="${FURNITURE:-/usr/share/sweethome3d/furniture}"
-corpus_repeat="${CORPUS_REPEAT:-4}"
+corpus_repeat="${CORPUS_REPEAT:-3}"
 ft_config="${FINETUNE_CONFIG:-$root/assets/models/default.finetune.json}"
 stage1_init="${STAGE1_INIT:-}"
 [[ -x "$partasm" ]] || { echo "make-model: $partasm not built (run make build)" >&2; exit 1; }
@@ -83,30 +85,35 @@ if [[ -z "$stage1_init" ]]; then
   stage1_init="$work/run"
 fi
 
-# Stage 1, fine-tuned on synth + the real corpus's train split (upweighted CORPUS_REPEAT times).
-# The corpus is preprocessed as the real benchmark's (same seed and part limit; its split is fixed
-# by entry id, so its val and test shapes are never trained on).
+# Stage 1, fine-tuned on real-looking data: the synth shapes as they are, the same shapes split
+# by material (as furniture libraries split their models: a chair's legs and rails one part), and
+# the real corpus's train split, upweighted CORPUS_REPEAT times. The corpus is every category of
+# the libraries, preprocessed with the real benchmark's seed and part limit; its split is fixed by
+# entry id, so the benchmark's val and test shapes are never trained on.
 if [[ ! -f "$work/corpus/manifest.json" ]]; then
   [[ -e "$furniture" ]] || { echo "make-model: $furniture not found (scripts/install-deps.sh --data)" >&2; exit 1; }
   echo "make-model: preprocess the real corpus $furniture" >&2
   rm -rf "$work/corpus"
   "$partasm" --threads "$threads" preprocess "$furniture" --out "$work/corpus" --seed 7 --max-parts 20 \
-    --progress lines || [[ -f "$work/corpus/manifest.json" ]]
+    --all-categories --progress lines || [[ -f "$work/corpus/manifest.json" ]]
 fi
+echo "make-model: preprocess synth by material" >&2
+"$partasm" --threads "$threads" preprocess "$work/synth" --out "$work/data-material" --seed "$seed" --split material \
+  --resume --progress lines
+mix_data=(--data "$work/data" --data "$work/data-material" --data "$work/corpus" --data-repeat 1 --data-repeat 1
+          --data-repeat "$corpus_repeat")
 mix_resume=()
 [[ -f "$work/run-mix/checkpoint.safetensors" ]] && mix_resume=(--resume)
-echo "make-model: fine-tune $stage1_init on synth + corpus x$corpus_repeat with $ft_config ${mix_resume[*]}" >&2
-"$partasm" --threads "$threads" train --data "$work/data" --data "$work/corpus" --data-repeat 1 \
-  --data-repeat "$corpus_repeat" --out "$work/run-mix" --config "$ft_config" --init "$stage1_init" \
-  "${mix_resume[@]}" "${steps[@]}"
+echo "make-model: fine-tune $stage1_init with $ft_config ${mix_resume[*]}" >&2
+"$partasm" --threads "$threads" train "${mix_data[@]}" --out "$work/run-mix" --config "$ft_config" \
+  --init "$stage1_init" "${mix_resume[@]}" "${steps[@]}"
 
 # Stage 2: the in-process decoder (paper III-A "Decoder") on the frozen encoder of stage 1.
 ip_config="${INPROCESS_CONFIG:-$root/assets/models/default.inprocess.json}"
 ip_resume=()
 [[ -f "$work/run-inprocess/checkpoint.safetensors" ]] && ip_resume=(--resume)
 echo "make-model: train the in-process decoder with $ip_config ${ip_resume[*]}" >&2
-"$partasm" --threads "$threads" train --data "$work/data" --data "$work/corpus" --data-repeat 1 \
-  --data-repeat "$corpus_repeat" --out "$work/run-inprocess" --config "$ip_config" \
+"$partasm" --threads "$threads" train "${mix_data[@]}" --out "$work/run-inprocess" --config "$ip_config" \
   --init "$work/run-mix" "${ip_resume[@]}"
 
 dest="${DEST:-$root/assets/models/default}"
