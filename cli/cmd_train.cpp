@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -121,11 +122,18 @@ PARTASM_COMMAND(
             }
             model::apply_train_config(o, flags_json(*a));
             const model::TrainSummary s = model::train(o);
-            spdlog::info("{} steps, {} epochs{}; last loss {:.5f}{}", s.steps, s.epochs_done,
-                         s.stopped_early ? " (stopped before the last epoch)" : "", s.last_loss,
-                         s.val_pa >= 0 ? fmt::format("; val SCD {:.5f} PA {:.2f}% CA {:.2f}%", s.val_scd,
-                                                     100 * s.val_pa, 100 * s.val_ca)
-                                       : std::string());
+            const std::string val = s.val_pa >= 0 ? fmt::format("; val SCD {:.5f} PA {:.2f}% CA {:.2f}%", s.val_scd,
+                                                                100 * s.val_pa, 100 * s.val_ca)
+                                                    : std::string();
+            const std::string last = std::isnan(s.last_loss) ? "none" : fmt::format("{:.5f}", s.last_loss);
+            if (s.steps == s.start_step)
+                spdlog::info("nothing to train: {} is at step {} of {} (epoch {:.1f}); last loss {}{}", o.out, s.steps,
+                             s.total_steps, s.epochs, last, val);
+            else
+                spdlog::info("{} steps this run (steps {}..{} of {}, {} epochs completed, epoch {:.1f} of the run{}); "
+                             "last loss {}{}",
+                             s.steps - s.start_step, s.start_step + 1, s.steps, s.total_steps, s.epochs_done, s.epochs,
+                             s.stopped_early ? ", stopped before the last" : "", last, val);
             // Only rank 0 writes the model (WORLD_SIZE > 1: model/train/train.h).
             const char* rank = std::getenv("RANK");
             if (!rank || std::string(rank) == "0") spdlog::info("model: {}/model.json", o.out);

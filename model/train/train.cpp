@@ -306,6 +306,7 @@ private:
     bool rank0_ = true;
     nlohmann::json last_val_ = nullptr;
     std::unique_ptr<std::ofstream> log_;
+    double logged_last_loss_ = std::nan("");  // the last step loss in the log kept on resume
 };
 
 void Trainer::setup_device() {
@@ -502,6 +503,8 @@ std::pair<double, std::int64_t> Trainer::prepare_log(std::int64_t resume_step) {
             const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
             if (!j.is_object() || j.value("step", std::int64_t{-1}) > resume_step) continue;
             kept += line + "\n";
+            if (!j.contains("val_pa") && j.contains("loss") && j["loss"].is_number())
+                logged_last_loss_ = j["loss"].get<double>();
             if (!j.contains("val_pa") && j.value("epoch", std::int64_t{0}) == epoch && j.contains("loss") &&
                 j["loss"].is_number()) {
                 epoch_sum.first += j["loss"].get<double>();
@@ -832,6 +835,9 @@ TrainSummary Trainer::run() {
     const StopSignals stop_signals;
 
     TrainSummary summary;
+    summary.start_step = step;
+    summary.total_steps = total_steps_;
+    summary.last_loss = logged_last_loss_;
     if (o_.stage != "inprocess") net_->train();
     if (decoder_) decoder_->train();
     using clock = LoopState::clock;
@@ -860,6 +866,7 @@ TrainSummary Trainer::run() {
     write_model(step);
     dist_->barrier();
     summary.steps = step;
+    summary.epochs = static_cast<double>(step) / static_cast<double>(steps_per_epoch_);
     summary.stopped_early = summary.stopped_early || step < total_steps_;
     if (!last_val_.is_null()) {
         summary.val_scd = last_val_.value("val_scd", -1.0);

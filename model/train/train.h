@@ -91,9 +91,14 @@ nlohmann::json train_options_json(const TrainOptions& options);
 void validate_train_options(const TrainOptions& options);
 
 struct TrainSummary {
-    std::int64_t steps = 0;      ///< optimiser steps taken in total
-    int epochs_done = 0;         ///< completed epochs
-    double last_loss = 0.0;      ///< loss of the last step
+    std::int64_t steps = 0;        ///< the run's optimiser steps at the end (all invocations)
+    std::int64_t start_step = 0;   ///< the step this invocation started at (0, or the resumed one)
+    std::int64_t total_steps = 0;  ///< the run's schedule: steps per epoch x epochs
+    int epochs_done = 0;           ///< epochs completed by this invocation
+    double epochs = 0.0;           ///< the run's epochs at the end (steps / steps per epoch)
+    /// Loss of the run's last step: this invocation's, or (when it trained nothing) the last one
+    /// logged before; NaN when there is none.
+    double last_loss = 0.0;
     double val_scd = -1, val_pa = -1, val_ca = -1;  ///< last validation (-1: none)
     bool stopped_early = false;  ///< max_steps reached before the last epoch
 };

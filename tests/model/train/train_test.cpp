@@ -1,4 +1,5 @@
 // Training end to end on tiny synthetic datasets, through the public API (no torch here).
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -322,6 +323,23 @@ TEST(TrainCli, TrainsFromAConfigFileAndWritesTheLog) {
     EXPECT_EQ(model["architecture"]["layers"], 1);
     EXPECT_EQ(model["training"]["options"]["epochs"], 2);
     EXPECT_EQ(model["dataset"]["manifest_sha256"].get<std::string>().size(), 64u);
+    EXPECT_NE(r.err.find("4 steps this run (steps 1..4 of 4, 2 epochs completed"), std::string::npos) << r.err;
+    // A resume that stretches the run reports what it did; one of a finished run, that there was
+    // nothing to do, with the true last loss from the log (issue 19 item 8).
+    const std::string out = " --out " + test::shell_quote((dir / "run").string());
+    const test::RunResult more = test::run_partasm(base + " --epochs 3 --resume" + out);
+    ASSERT_EQ(more.exit_code, 0) << more.err;
+    EXPECT_NE(more.err.find("2 steps this run (steps 5..6 of 6, 1 epochs completed"), std::string::npos) << more.err;
+    const test::RunResult again = test::run_partasm(base + " --epochs 3 --resume" + out);
+    ASSERT_EQ(again.exit_code, 0) << again.err;
+    const std::string last = read_log(dir / "run").size() ? [&] {
+        std::string l;
+        for (const auto& j : read_log(dir / "run"))
+            if (!j.contains("val_pa")) l = fmt::format("{:.5f}", j["loss"].get<double>());
+        return l;
+    }() : "";
+    EXPECT_NE(again.err.find("nothing to train"), std::string::npos) << again.err;
+    EXPECT_NE(again.err.find("last loss " + last), std::string::npos) << again.err;
     // Usage errors: unknown config key, bad value, existing run.
     test::write_text(dir / "bad.json", R"({"layerz": 2})");
     const test::RunResult bad = test::run_partasm("train --data " + test::shell_quote((dir / "data").string()) +
