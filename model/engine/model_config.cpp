@@ -52,9 +52,12 @@ void ModelConfig::validate() const {
     need(layers >= 1 && layers <= 64, "layers", "must be in [1, 64]");
     need(d_model >= 8 && d_model <= 4096, "d_model", "must be in [8, 4096]");
     need(heads >= 1 && d_model % heads == 0, "heads", fmt::format("must divide d_model ({})", d_model));
-    need(ff_dim >= 1, "ff_dim", "must be positive");
-    need(points >= 1, "points", "must be positive");
-    need(noise_dim >= 0, "noise_dim", "must be >= 0");
+    // Upper bounds keep a hostile model.json from asking for unbounded work or memory before
+    // anything is allocated (docs/model.md "Model files"; issue 19): each is far above any
+    // trained model's (the paper's: 6 layers, d_model 256, ff 512, 1000 points, noise 64).
+    need(ff_dim >= 1 && ff_dim <= kMaxFfDim, "ff_dim", fmt::format("must be in [1, {}]", kMaxFfDim));
+    need(points >= 1 && points <= kMaxPoints, "points", fmt::format("must be in [1, {}]", kMaxPoints));
+    need(noise_dim >= 0 && noise_dim <= kMaxNoiseDim, "noise_dim", fmt::format("must be in [0, {}]", kMaxNoiseDim));
     need(max_parts >= 2 && max_parts <= 256, "max_parts", "must be in [2, 256]");
     need(decoder_layers >= 1 && decoder_layers <= 64, "decoder_layers", "must be in [1, 64]");
     need(dropout >= 0.0 && dropout < 1.0, "dropout", "must be in [0, 1)");

@@ -26,6 +26,12 @@ enum class Architecture {
 Architecture parse_architecture(const std::string& text);
 const char* to_string(Architecture arch);
 
+/// Upper bounds of the sizes a config may ask for (ModelConfig::validate), besides layers and
+/// decoder_layers <= 64, d_model <= 4096 and max_parts <= 256.
+inline constexpr int kMaxFfDim = 16384;
+inline constexpr int kMaxPoints = 8192;  ///< points per part the network reads (sampled per kit part)
+inline constexpr int kMaxNoiseDim = 1024;
+
 /// Network hyper-parameters. Defaults follow the paper (III-A, IV-B).
 struct ModelConfig {
     Architecture architecture = Architecture::transformer;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <sstream>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <random>
@@ -119,6 +120,9 @@ struct ShapeOutcome {
 struct ModelResults {
     std::string stage;
     AggByCategory best_per_metric, by_scd, zero_noise, inprocess;
+    // Diagnostics of the zero-noise sample: its rotations with the true translations, and the
+    // true rotations with its translations (which of the two is wrong).
+    AggByCategory rotation_only, translation_only;
     // Per selection rule (pipeline/assembly/score.h): the kept candidate's metrics, and per shape
     // (kept candidate's correct parts - zero-noise candidate's, parts) for the paired bootstrap.
     std::map<pipeline::SelectionRule, AggByCategory> by_rule;
@@ -201,7 +205,8 @@ void add_selection_rules(ModelResults& res, const io::ShapeRecord& r, const Shap
 /// Adds shape b of a chunk (record `r`, index `index` into the evaluated records) to every table
 /// and to the outcomes.
 void add_shape(ModelResults& res, const io::ShapeRecord& r, std::size_t index, const ShapePrediction& pred,
-               const ChunkScores& c, std::size_t b, int samples, std::ostream* candidates) {
+               const ChunkScores& c, std::size_t b, int samples, std::ostream* candidates, const MetricOptions& mo,
+               int n) {
     const auto& scores = c.scores;
     const auto& dgl = c.dgl;
     const std::string& cat = r.category;
@@ -220,6 +225,32 @@ void add_shape(ModelResults& res, const io::ShapeRecord& r, std::size_t index, c
     add(res.best_per_metric, cat, best, best_dgl);
     add(res.by_scd, cat, scores[std::size_t(by_scd)][b], dgl[std::size_t(by_scd)][b]);
     add(res.zero_noise, cat, scores[0][b], dgl[0][b]);
+    {
+        // Each predicted part is paired with the true part of its class nearest to it (identical
+        // parts may trade places), and the halves are swapped between the pair.
+        const io::PoseMatrix& p0 = pred.final_poses(0);
+        const auto P = Eigen::Index(r.part_count());
+        std::vector<bool> used(std::size_t(P), false);
+        io::PoseMatrix rotation_only = p0, translation_only = p0;
+        for (Eigen::Index i = 0; i < P; ++i) {
+            Eigen::Index best = i;
+            float best_d = std::numeric_limits<float>::infinity();
+            for (Eigen::Index j = 0; j < P; ++j) {
+                if (used[std::size_t(j)] || r.equivalence[std::size_t(j)] != r.equivalence[std::size_t(i)]) continue;
+                const float d = (p0.row(i).head<3>() - r.poses.row(j).head<3>()).squaredNorm();
+                if (d < best_d) best_d = d, best = j;
+            }
+            used[std::size_t(best)] = true;
+            rotation_only.row(i).head<3>() = r.poses.row(best).head<3>();
+            translation_only.row(i).tail<4>() = r.poses.row(best).tail<4>();
+        }
+        const std::vector<ShapeScore> sc = score_shapes({&r, &r}, {rotation_only, translation_only}, mo);
+        const io::PointMatrix truth = posed_points(r, r.poses, n);
+        add(res.rotation_only, cat, sc[0],
+            dgl_shape_chamfer(posed_points(r, rotation_only, n), truth, kReferenceMaxParts, n));
+        add(res.translation_only, cat, sc[1],
+            dgl_shape_chamfer(posed_points(r, translation_only, n), truth, kReferenceMaxParts, n));
+    }
     if (r.normals.size() == r.part_count()) add_selection_rules(res, r, pred, c, b, samples, candidates);
     res.outcomes.push_back({index, by_scd, scores[std::size_t(by_scd)][b], pred.final_poses(std::size_t(by_scd))});
 }
@@ -290,7 +321,8 @@ ModelResults evaluate_model(const AssemblyModel& model, const std::vector<io::Sh
                 for (std::vector<io::PoseMatrix>& layers : pred[b].poses)
                     layers.back() = pipeline::refine_poses(*ptrs[b], layers.back(), o.refine);
         const ChunkScores c = score_chunk(ptrs, pred, o.samples, mo, n);
-        for (std::size_t b = 0; b < ptrs.size(); ++b) add_shape(res, *ptrs[b], c0 + b, pred[b], c, b, o.samples, candidates);
+        for (std::size_t b = 0; b < ptrs.size(); ++b)
+            add_shape(res, *ptrs[b], c0 + b, pred[b], c, b, o.samples, candidates, mo, n);
     }
     if (with_inprocess && model.has_inprocess_decoder()) evaluate_inprocess(res, model, records, po, mo, n);
     return res;
@@ -394,6 +426,14 @@ pipeline::EvalReport evaluate(const EvalOptions& o) {
                                            "all metrics of that sample.",
                                            r.by_scd));
         report.tables.push_back(make_table("Zero noise (single sample)", "Sample 0, noise set to zero.", r.zero_noise));
+        report.tables.push_back(make_table("Zero noise, predicted rotations with the true translations",
+                                           "A diagnostic: what sample 0 would score if only its translations were "
+                                           "replaced by the truth (its rotation errors alone).",
+                                           r.rotation_only));
+        report.tables.push_back(make_table("Zero noise, true rotations with the predicted translations",
+                                           "A diagnostic: sample 0's translations with the true rotations (its "
+                                           "translation errors alone).",
+                                           r.translation_only));
         if (!r.by_rule.empty() && o.samples > 1) {
             const pipeline::SelectionRule def = pipeline::SelectionOptions{}.rule;
             report.tables.push_back(make_table(

@@ -165,12 +165,21 @@ TEST(EvalCli, WritesTablesAndReportForEveryMetric) {
     const auto j = nlohmann::json::parse(test::read_text(out / "report" / "report.json"));
     std::vector<std::string> titles;
     for (const auto& tab : j["tables"]) titles.push_back(tab["title"]);
-    ASSERT_EQ(titles.size(), 6u);
+    ASSERT_EQ(titles.size(), 8u);
     EXPECT_EQ(titles[0], "Min-of-3, best sample per metric");
     EXPECT_EQ(titles[2], "Zero noise (single sample)");
-    EXPECT_EQ(titles[3], "Min-of-3, selected without ground truth");
-    EXPECT_EQ(titles[4], "Min-of-3, selection rules compared");
-    EXPECT_EQ(titles[5], "In-process (paper Eq. 12)");
+    EXPECT_EQ(titles[3], "Zero noise, predicted rotations with the true translations");
+    EXPECT_EQ(titles[4], "Zero noise, true rotations with the predicted translations");
+    EXPECT_EQ(titles[5], "Min-of-3, selected without ground truth");
+    EXPECT_EQ(titles[6], "Min-of-3, selection rules compared");
+    EXPECT_EQ(titles[7], "In-process (paper Eq. 12)");
+    // The diagnostics score the same shapes.
+    for (int t = 3; t <= 4; ++t) {
+        const auto& all = j["tables"][t]["rows"][2];
+        EXPECT_EQ(all["shapes"], 2);
+        EXPECT_GE(all["pa"].get<double>(), 0.0);
+        EXPECT_LE(all["pa"].get<double>(), 1.0);
+    }
     // Per category rows plus "all"; Min-of-N is never worse than the zero-noise sample.
     const auto& best = j["tables"][0]["rows"];
     const auto& zero = j["tables"][2]["rows"];
@@ -178,7 +187,7 @@ TEST(EvalCli, WritesTablesAndReportForEveryMetric) {
     EXPECT_EQ(best[2]["name"], "all");
     EXPECT_GE(best[2]["pa"].get<double>(), zero[2]["pa"].get<double>());
     // The selected sample is one of the samples: never better than the best per metric.
-    const auto& selected = j["tables"][3]["rows"];
+    const auto& selected = j["tables"][5]["rows"];
     EXPECT_EQ(selected[2]["shapes"], 2);
     EXPECT_LE(selected[2]["pa"].get<double>(), best[2]["pa"].get<double>() + 1e-12);
     EXPECT_GE(selected[2]["scd"].get<double>(), best[2]["scd"].get<double>() - 1e-12);
@@ -186,14 +195,14 @@ TEST(EvalCli, WritesTablesAndReportForEveryMetric) {
     EXPECT_GT(best[2]["scd"].get<double>(), best[2]["scd_dgl"].get<double>());  // P/20 of it, roughly
     // The rules table: zero noise, then every --select rule, the default (symmetry) first, whose
     // row is the "all" row of the selected table; the note gives each rule's PA difference.
-    const auto& rules = j["tables"][4]["rows"];
+    const auto& rules = j["tables"][6]["rows"];
     ASSERT_EQ(rules.size(), 5u);
     EXPECT_EQ(rules[0]["name"], "zero noise (sample 0)");
     EXPECT_EQ(rules[0]["pa"], zero[2]["pa"]);
     EXPECT_EQ(rules[1]["name"], "--select symmetry");
     EXPECT_EQ(rules[1]["pa"], selected[2]["pa"]);
     EXPECT_EQ(rules[4]["name"], "--select consensus");
-    const std::string note = j["tables"][4]["note"];
+    const std::string note = j["tables"][6]["note"];
     for (const char* rule : {"symmetry", "defects", "contacts", "consensus"})
         EXPECT_NE(note.find(std::string(" ") + rule + " "), std::string::npos) << note;
     EXPECT_NE(note.find("of 2 shapes changed"), std::string::npos) << note;
