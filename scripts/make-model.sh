@@ -19,6 +19,9 @@
 #                 with --epochs N (which stretches the cosine schedule: a warm restart)
 #                 [with the default CONFIG: "30 52", the bundled model's schedule; with another
 #                 CONFIG: empty, the config's own epochs]
+#   FINETUNE      1: run the fine-tuning leg on real-looking data (below) and build stage 2 on it;
+#                 0: stage 2 on stage 1 directly, as the shipped model was made [0; the leg has not
+#                 yet beaten the shipped model on the val splits: docs/model-card.md]
 #   FURNITURE     the real corpus's inputs [/usr/share/sweethome3d/furniture: scripts/install-deps.sh --data]
 #   CORPUS_REPEAT copies of the corpus's train split per fine-tuning epoch [3]
 #   FINETUNE_CONFIG   fine-tuning config [assets/models/default.finetune.json]
@@ -53,6 +56,7 @@ furniture="${FURNITURE:-/usr/share/sweethome3d/furniture}"
 corpus_repeat="${CORPUS_REPEAT:-3}"
 ft_config="${FINETUNE_CONFIG:-$root/assets/models/default.finetune.json}"
 stage1_init="${STAGE1_INIT:-}"
+finetune="${FINETUNE:-0}"
 [[ -x "$partasm" ]] || { echo "make-model: $partasm not built (run make build)" >&2; exit 1; }
 mkdir -p "$work"
 
@@ -85,28 +89,33 @@ if [[ -z "$stage1_init" ]]; then
   stage1_init="$work/run"
 fi
 
-# Stage 1, fine-tuned on real-looking data: the synth shapes as they are, the same shapes split
-# by material (as furniture libraries split their models: a chair's legs and rails one part), and
-# the real corpus's train split, upweighted CORPUS_REPEAT times. The corpus is every category of
-# the libraries, preprocessed with the real benchmark's seed and part limit; its split is fixed by
-# entry id, so the benchmark's val and test shapes are never trained on.
-if [[ ! -f "$work/corpus/manifest.json" ]]; then
-  [[ -e "$furniture" ]] || { echo "make-model: $furniture not found (scripts/install-deps.sh --data)" >&2; exit 1; }
-  echo "make-model: preprocess the real corpus $furniture" >&2
-  rm -rf "$work/corpus"
-  "$partasm" --threads "$threads" preprocess "$furniture" --out "$work/corpus" --seed 7 --max-parts 20 \
-    --all-categories --progress lines || [[ -f "$work/corpus/manifest.json" ]]
+mix_data=(--data "$work/data")
+encoder="$stage1_init"
+if [[ "$finetune" == 1 ]]; then
+  # Stage 1, fine-tuned on real-looking data: the synth shapes as they are, the same shapes split
+  # by material (as furniture libraries split their models: a chair's legs and rails one part), and
+  # the real corpus's train split, upweighted CORPUS_REPEAT times. The corpus is every category of
+  # the libraries, preprocessed with the real benchmark's seed and part limit; its split is fixed by
+  # entry id, so the benchmark's val and test shapes are never trained on.
+  if [[ ! -f "$work/corpus/manifest.json" ]]; then
+    [[ -e "$furniture" ]] || { echo "make-model: $furniture not found (scripts/install-deps.sh --data)" >&2; exit 1; }
+    echo "make-model: preprocess the real corpus $furniture" >&2
+    rm -rf "$work/corpus"
+    "$partasm" --threads "$threads" preprocess "$furniture" --out "$work/corpus" --seed 7 --max-parts 20 \
+      --all-categories --progress lines || [[ -f "$work/corpus/manifest.json" ]]
+  fi
+  echo "make-model: preprocess synth by material" >&2
+  "$partasm" --threads "$threads" preprocess "$work/synth" --out "$work/data-material" --seed "$seed" --split material \
+    --resume --progress lines
+  mix_data=(--data "$work/data" --data "$work/data-material" --data "$work/corpus" --data-repeat 1 --data-repeat 1
+              --data-repeat "$corpus_repeat")
+  mix_resume=()
+  [[ -f "$work/run-mix/checkpoint.safetensors" ]] && mix_resume=(--resume)
+  echo "make-model: fine-tune $stage1_init with $ft_config ${mix_resume[*]}" >&2
+  "$partasm" --threads "$threads" train "${mix_data[@]}" --out "$work/run-mix" --config "$ft_config" \
+    --init "$stage1_init" "${mix_resume[@]}" "${steps[@]}"
+  encoder="$work/run-mix"
 fi
-echo "make-model: preprocess synth by material" >&2
-"$partasm" --threads "$threads" preprocess "$work/synth" --out "$work/data-material" --seed "$seed" --split material \
-  --resume --progress lines
-mix_data=(--data "$work/data" --data "$work/data-material" --data "$work/corpus" --data-repeat 1 --data-repeat 1
-          --data-repeat "$corpus_repeat")
-mix_resume=()
-[[ -f "$work/run-mix/checkpoint.safetensors" ]] && mix_resume=(--resume)
-echo "make-model: fine-tune $stage1_init with $ft_config ${mix_resume[*]}" >&2
-"$partasm" --threads "$threads" train "${mix_data[@]}" --out "$work/run-mix" --config "$ft_config" \
-  --init "$stage1_init" "${mix_resume[@]}" "${steps[@]}"
 
 # Stage 2: the in-process decoder (paper III-A "Decoder") on the frozen encoder of stage 1.
 ip_config="${INPROCESS_CONFIG:-$root/assets/models/default.inprocess.json}"
@@ -114,7 +123,7 @@ ip_resume=()
 [[ -f "$work/run-inprocess/checkpoint.safetensors" ]] && ip_resume=(--resume)
 echo "make-model: train the in-process decoder with $ip_config ${ip_resume[*]}" >&2
 "$partasm" --threads "$threads" train "${mix_data[@]}" --out "$work/run-inprocess" --config "$ip_config" \
-  --init "$work/run-mix" "${ip_resume[@]}"
+  --init "$encoder" "${ip_resume[@]}"
 
 dest="${DEST:-$root/assets/models/default}"
 mkdir -p "$dest"
@@ -123,6 +132,6 @@ cp "$work/run-inprocess/model.json" "$work/run-inprocess/model.safetensors" "$de
 logs="${LOGS:-$root/assets/training-logs/default}"
 mkdir -p "$logs"
 [[ -f "$work/run/metrics.jsonl" ]] && cp "$work/run/metrics.jsonl" "$logs/metrics.jsonl"
-cp "$work/run-mix/metrics.jsonl" "$logs/metrics-finetune.jsonl"
+[[ "$finetune" == 1 ]] && cp "$work/run-mix/metrics.jsonl" "$logs/metrics-finetune.jsonl"
 cp "$work/run-inprocess/metrics.jsonl" "$logs/metrics-inprocess.jsonl"
 echo "make-model: wrote $dest and $logs" >&2

@@ -35,7 +35,7 @@ TEST(MakeModelScript, RunsEveryStageLegByLegAndResumesAsANoOp) {
     const std::string cmd = "SYNTH_COUNT=3 THREADS=1 STAGE1_EPOCHS='1 2' CONFIG=" +
                             test::shell_quote((dir / "stage1.json").string()) +
                             " FINETUNE_CONFIG=" + test::shell_quote((dir / "finetune.json").string()) +
-                            " CORPUS_REPEAT=2 FURNITURE=" + test::shell_quote((dir / "work" / "synth").string()) +
+                            " FINETUNE=1 CORPUS_REPEAT=2 FURNITURE=" + test::shell_quote((dir / "work" / "synth").string()) +
                             " INPROCESS_CONFIG=" + test::shell_quote((dir / "stage2.json").string()) +
                             " DEST=" + test::shell_quote((dir / "dest").string()) +
                             " LOGS=" + test::shell_quote((dir / "logs").string()) + " bash " +
