@@ -1,7 +1,8 @@
 # partasm: the two commands of the README, and a few more for developers.
 #   make demo    install dependencies, build (Release), run the main job on the bundled sample
 #   make test    install dependencies, build (Release), run every test
-#   make model   regenerate the bundled default model from seeds (synth -> preprocess -> train; hours)
+#   make model   regenerate the bundled default model from seeds (synth -> preprocess -> train ->
+#                fine-tune on the real corpus; hours; needs scripts/install-deps.sh --data)
 # Others: make build | asan-test | bench | docs | install PREFIX=... | clean
 #         make real-bench MODEL=...   the real-furniture benchmark (install-deps.sh --data)
 

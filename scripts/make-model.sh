@@ -3,10 +3,9 @@
 #   partasm synth  -> synthetic furniture of every category (seeded)
 #   partasm preprocess -> HDF5 data set (seeded sampling)
 #   partasm train  -> run folder with checkpoints, metrics.jsonl and the model files
-#   partasm preprocess of the real furniture corpus (Sweet Home 3D libraries, every category,
-#                      docs/dataset.md) and of the synth shapes split by material (data-material)
-#   partasm train --init run -> stage 1 fine-tuned on synth + synth by material + the corpus's
-#                      train split (run-mix)
+#   partasm preprocess of the real furniture corpus (Sweet Home 3D libraries, docs/dataset.md)
+#   partasm train --init run -> stage 1 fine-tuned on synth + the corpus's train split, with
+#                      augmentations (run-mix)
 #   partasm train --stage inprocess -> the in-process decoder on the frozen encoder (run-inprocess)
 # and copies the final model files (encoder + decoder) into assets/models/default/.
 #
@@ -19,11 +18,11 @@
 #                 with --epochs N (which stretches the cosine schedule: a warm restart)
 #                 [with the default CONFIG: "30 52", the bundled model's schedule; with another
 #                 CONFIG: empty, the config's own epochs]
-#   FINETUNE      1: run the fine-tuning leg on real-looking data (below) and build stage 2 on it;
-#                 0: stage 2 on stage 1 directly, as the shipped model was made [0; the leg has not
-#                 yet beaten the shipped model on the val splits: docs/model-card.md]
+#   FINETUNE      1: run the fine-tuning leg on synth + the real corpus (below) and build stage 2
+#                 on it, as the shipped model was made (docs/model-card.md); 0: stage 2 on stage 1
+#                 directly, as the model of 2026-12-12 was [1]
 #   FURNITURE     the real corpus's inputs [/usr/share/sweethome3d/furniture: scripts/install-deps.sh --data]
-#   CORPUS_REPEAT copies of the corpus's train split per fine-tuning epoch [3]
+#   CORPUS_REPEAT copies of the corpus's train split per fine-tuning epoch [4]
 #   FINETUNE_CONFIG   fine-tuning config [assets/models/default.finetune.json]
 #   STAGE1_INIT   a model to fine-tune instead of training stage 1 here (the shipped run used the
 #                 previous bundled model, whose encoder is stage 1's result) [empty: stage 1 runs]
@@ -53,10 +52,10 @@ else
 fi
 threads="${THREADS:-$(nproc)}"
 furniture="${FURNITURE:-/usr/share/sweethome3d/furniture}"
-corpus_repeat="${CORPUS_REPEAT:-3}"
+corpus_repeat="${CORPUS_REPEAT:-4}"
 ft_config="${FINETUNE_CONFIG:-$root/assets/models/default.finetune.json}"
 stage1_init="${STAGE1_INIT:-}"
-finetune="${FINETUNE:-0}"
+finetune="${FINETUNE:-1}"
 [[ -x "$partasm" ]] || { echo "make-model: $partasm not built (run make build)" >&2; exit 1; }
 mkdir -p "$work"
 
@@ -92,23 +91,19 @@ fi
 mix_data=(--data "$work/data")
 encoder="$stage1_init"
 if [[ "$finetune" == 1 ]]; then
-  # Stage 1, fine-tuned on real-looking data: the synth shapes as they are, the same shapes split
-  # by material (as furniture libraries split their models: a chair's legs and rails one part), and
-  # the real corpus's train split, upweighted CORPUS_REPEAT times. The corpus is every category of
-  # the libraries, preprocessed with the real benchmark's seed and part limit; its split is fixed by
-  # entry id, so the benchmark's val and test shapes are never trained on.
+  # Stage 1, fine-tuned on synth and the real corpus's train split (upweighted CORPUS_REPEAT
+  # times), with the augmentations of FINETUNE_CONFIG. The corpus is preprocessed as the real
+  # benchmark's (same seed and part limit); its split is fixed by entry id, so the benchmark's val
+  # and test shapes are never trained on. (Also tried, and worse on the val splits: the synth
+  # shapes split by material and the corpus of every category; docs/model-card.md.)
   if [[ ! -f "$work/corpus/manifest.json" ]]; then
     [[ -e "$furniture" ]] || { echo "make-model: $furniture not found (scripts/install-deps.sh --data)" >&2; exit 1; }
     echo "make-model: preprocess the real corpus $furniture" >&2
     rm -rf "$work/corpus"
     "$partasm" --threads "$threads" preprocess "$furniture" --out "$work/corpus" --seed 7 --max-parts 20 \
-      --all-categories --progress lines || [[ -f "$work/corpus/manifest.json" ]]
+      --progress lines || [[ -f "$work/corpus/manifest.json" ]]
   fi
-  echo "make-model: preprocess synth by material" >&2
-  "$partasm" --threads "$threads" preprocess "$work/synth" --out "$work/data-material" --seed "$seed" --split material \
-    --resume --progress lines
-  mix_data=(--data "$work/data" --data "$work/data-material" --data "$work/corpus" --data-repeat 1 --data-repeat 1
-              --data-repeat "$corpus_repeat")
+  mix_data=(--data "$work/data" --data "$work/corpus" --data-repeat 1 --data-repeat "$corpus_repeat")
   mix_resume=()
   [[ -f "$work/run-mix/checkpoint.safetensors" ]] && mix_resume=(--resume)
   echo "make-model: fine-tune $stage1_init with $ft_config ${mix_resume[*]}" >&2

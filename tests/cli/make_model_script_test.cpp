@@ -61,10 +61,10 @@ TEST(MakeModelScript, RunsEveryStageLegByLegAndResumesAsANoOp) {
     const nlohmann::json m1 = nlohmann::json::parse(test::read_text(dir / "work" / "run" / "model.json"));
     EXPECT_EQ(m1["training"]["options"]["epochs"], 2);
 
-    // The fine-tuning leg: stage 1's weights on the three data sets, the corpus twice per epoch.
+    // The fine-tuning leg: stage 1's weights on both data sets, the corpus twice per epoch.
     const nlohmann::json mix = nlohmann::json::parse(test::read_text(dir / "work" / "run-mix" / "model.json"));
-    ASSERT_EQ(mix["dataset"]["sources"].size(), 3u) << mix["dataset"].dump();  // synth, synth by material, corpus
-    EXPECT_EQ(mix["dataset"]["sources"][2]["repeat"], 2);
+    ASSERT_EQ(mix["dataset"]["sources"].size(), 2u) << mix["dataset"].dump();  // synth, corpus
+    EXPECT_EQ(mix["dataset"]["sources"][1]["repeat"], 2);
     EXPECT_EQ(mix["training"]["options"]["init"], (dir / "work" / "run").string());
     EXPECT_DOUBLE_EQ(mix["training"]["options"]["augment_flip"].get<double>(), 0.2);
 
