@@ -50,6 +50,14 @@ void fit_frame(const Eigen::MatrixX3d& x, Eigen::Matrix3d& axes, Eigen::Vector3d
     axes.col(last) = axes.col((last + 1) % 3).cross(axes.col((last + 2) % 3));
 }
 
+// The largest canonical bounding-box extent over the clouds (the normalization scale's rule).
+double largest_extent(const std::vector<io::PointMatrix>& clouds) {
+    double e = 0;
+    for (const io::PointMatrix& c : clouds)
+        if (c.rows()) e = std::max(e, double((c.colwise().maxCoeff() - c.colwise().minCoeff()).maxCoeff()));
+    return e;
+}
+
 Eigen::Matrix3d rotation_of(const io::PoseMatrix& poses, Eigen::Index i) {
     return Eigen::Quaterniond(poses(i, 3), poses(i, 4), poses(i, 5), poses(i, 6)).normalized().toRotationMatrix();
 }
@@ -156,15 +164,7 @@ io::ShapeRecord merge_parts(const io::ShapeRecord& r, const std::vector<std::vec
             out.contacts.row(row) << 1.0f, float(local.x()), float(local.y()), float(local.z());
         }
     // Renormalize when a merged part is larger than every old one (scale = largest extent).
-    double extent = 0;
-    for (const io::PointMatrix& c : out.points)
-        if (c.rows()) extent = std::max(extent, double((c.colwise().maxCoeff() - c.colwise().minCoeff()).maxCoeff()));
-    const double old_extent = [&] {
-        double e = 0;
-        for (const io::PointMatrix& c : r.points)
-            if (c.rows()) e = std::max(e, double((c.colwise().maxCoeff() - c.colwise().minCoeff()).maxCoeff()));
-        return e;
-    }();
+    const double extent = largest_extent(out.points), old_extent = largest_extent(r.points);
     const double shrink = old_extent > 0 && extent > old_extent ? old_extent / extent : 1.0;
     for (std::size_t k = 0; k < Q; ++k) {
         if (shrink != 1.0) {

@@ -74,7 +74,7 @@ double closest_pair(const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b, Vec3& 
     return std::sqrt(best);
 }
 
-void snap(const io::ShapeRecord&, std::vector<PartPose>& parts, const RefineOptions& o, RefineSummary& s) {
+void snap(std::vector<PartPose>& parts, const RefineOptions& o, RefineSummary& s) {
     const double min_trace = 1.0 + 2.0 * std::cos(o.snap_degrees * M_PI / 180.0);  // trace of R A^T at the limit
     for (PartPose& p : parts) {
         double best = -4;
@@ -189,7 +189,7 @@ io::PoseMatrix refine_poses(const io::ShapeRecord& record, const io::PoseMatrix&
     RefineSummary s;
     std::vector<PartPose> parts(P);
     for (std::size_t i = 0; i < P; ++i) parts[i] = read_pose(poses, Eigen::Index(i));
-    if (o.snap) snap(record, parts, o, s);
+    if (o.snap) snap(parts, o, s);
     if (o.contact) close_contacts(record, parts, o, s);
     if (o.symmetry) symmetrize(record, parts, o, s);
     if (o.floor && P > 1) floor_parts(record, parts, o, s);
