@@ -9,6 +9,7 @@ option(PARTASM_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitize
 option(PARTASM_WITH_MPI "Distributed preprocessing through Open MPI (when found)" ON)
 option(PARTASM_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(PARTASM_USE_CCACHE "Compile through ccache when it is installed (faster rebuilds)" ON)
+option(PARTASM_FUZZ "Build only io/ and the libFuzzer targets of tests/fuzz (clang; scripts/fuzz.sh)" OFF)
 
 if(PARTASM_USE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   find_program(PARTASM_CCACHE ccache)
@@ -64,6 +65,19 @@ add_custom_target(partasm_version_file
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/git_version.cmake
   BYPRODUCTS ${PARTASM_GENERATED_DIR}/partasm_version.cpp
   COMMENT "Stamping git hash")
+
+if(PARTASM_FUZZ)
+  # io/ and its fuzz targets only, all with ASan + UBSan and libFuzzer's coverage hooks.
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PARTASM_FUZZ needs clang (CXX=clang++): libFuzzer is part of clang")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+  add_subdirectory(io)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 add_subdirectory(io)
 set(PARTASM_LINKS_MPI OFF)  # set by pipeline/ when it links MPI (partasmConfig.cmake)

@@ -13,7 +13,7 @@ CMAKE_GEN  := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 PREFIX     ?= /usr/local
 OUT        ?= out
 
-.PHONY: all deps build demo test asan-test bench docs install clean model ablation real-bench
+.PHONY: all deps build demo test asan-test bench docs install clean model ablation real-bench fuzz-test
 
 all: build
 
@@ -50,6 +50,13 @@ asan-test: deps
 	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	      ctest --output-on-failure -j $(JOBS) -L 'unit|golden' -R '$(ASAN_EGL_TESTS)' --timeout 900
 
+# The libFuzzer targets (tests/fuzz, scripts/fuzz.sh; run by .ci/run): every seed and regression
+# input once, then FUZZ_SECONDS of fuzzing each.
+FUZZ_SECONDS ?= 15
+fuzz-test: deps
+	bash scripts/fuzz.sh --regress
+	bash scripts/fuzz.sh $(FUZZ_SECONDS)
+
 # Resumable: running it again continues the training where it stopped (docs/model-card.md).
 model: build
 	@bash scripts/make-model.sh $(BUILD) work/model
@@ -73,4 +80,4 @@ install: build
 	cmake --install $(BUILD) --prefix $(PREFIX)
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD) $(OUT)
+	rm -rf $(BUILD) $(ASAN_BUILD) build-fuzz $(OUT)

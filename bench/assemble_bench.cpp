@@ -6,7 +6,8 @@
 //   assemble_bench --write-dataset DIR  a one-shape dataset (the cabinet, 1000 points per part;
 //                                     split train and val) to train a paper-size model for timing
 //   assemble_bench [benchmark flags]  in-process: run_assembly with known poses, stage by stage
-//                                     (import, frames, sampling, ..., refine, export; counters in ms)
+//                                     (import, frames, sampling, ..., refine, export; counters in
+//                                     ms)
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Geometry>
@@ -48,8 +49,8 @@ io::Mesh grid_box(const Eigen::Vector3f& size, int n) {
                 }
             for (int i = 0; i < n; ++i)
                 for (int j = 0; j < n; ++j) {
-                    const std::uint32_t a = base + std::uint32_t(i * (n + 1) + j), b = a + std::uint32_t(n + 1),
-                                        c = b + 1, d = a + 1;
+                    const std::uint32_t a = base + std::uint32_t(i * (n + 1) + j),
+                                        b = a + std::uint32_t(n + 1), c = b + 1, d = a + 1;
                     if (sign > 0) {
                         tri.push_back({a, b, c});
                         tri.push_back({a, c, d});
@@ -66,7 +67,8 @@ io::Mesh grid_box(const Eigen::Vector3f& size, int n) {
         m.normals.row(Eigen::Index(k)) = nrm[k].transpose();
     }
     m.triangles.resize(Eigen::Index(tri.size()), 3);
-    for (std::size_t k = 0; k < tri.size(); ++k) m.triangles.row(Eigen::Index(k)) = tri[k].transpose();
+    for (std::size_t k = 0; k < tri.size(); ++k)
+        m.triangles.row(Eigen::Index(k)) = tri[k].transpose();
     return m;
 }
 
@@ -77,7 +79,8 @@ io::Scene cabinet20() {
     s.format = "bench";
     s.unit_scale = 1.0;
     s.materials = {io::Material{.name = "wood", .base_color = {0.6f, 0.45f, 0.3f, 1.0f}}};
-    auto add = [&](const std::string& name, const Eigen::Vector3f& size, const Eigen::Vector3d& at) {
+    auto add = [&](const std::string& name, const Eigen::Vector3f& size,
+                   const Eigen::Vector3d& at) {
         io::Part p;
         p.name = name;
         p.mesh = grid_box(size, 14);
@@ -91,13 +94,16 @@ io::Scene cabinet20() {
     add("top", {float(w + t), float(t), float(d)}, {0, lift + h, 0});
     add("bottom", {float(w + t), float(t), float(d)}, {0, lift, 0});
     add("back", {float(w), float(h), float(t)}, {0, lift + h / 2, -d / 2});
-    for (int i = 0; i < 3; ++i) add("shelf_" + std::to_string(i), {float(w - t), float(t), float(d - t)}, {0, lift + h * (i + 1) / 4.0, 0});
+    for (int i = 0; i < 3; ++i)
+        add("shelf_" + std::to_string(i), {float(w - t), float(t), float(d - t)},
+            {0, lift + h * (i + 1) / 4.0, 0});
     for (int i = 0; i < 4; ++i)
         add("door_" + std::to_string(i), {float(w / 2 - 0.01), float(h / 2 - 0.01), float(t)},
             {(i % 2 ? 1 : -1) * w / 4, lift + (i / 2 ? 0.75 : 0.25) * h, d / 2 + t / 2});
     for (int i = 0; i < 4; ++i)
         add("leg_" + std::to_string(i), {0.04f, float(lift), 0.04f},
-            {(i % 2 ? 1 : -1) * (w / 2 - 0.03), lift / 2 - t / 2, (i / 2 ? 1 : -1) * (d / 2 - 0.03)});
+            {(i % 2 ? 1 : -1) * (w / 2 - 0.03), lift / 2 - t / 2,
+             (i / 2 ? 1 : -1) * (d / 2 - 0.03)});
     for (int i = 0; i < 4; ++i)
         add("handle_" + std::to_string(i), {0.015f, 0.12f, 0.02f},
             {(i % 2 ? 1 : -1) * 0.05, lift + (i / 2 ? 0.75 : 0.25) * h, d / 2 + t + 0.01});
@@ -111,7 +117,8 @@ void write_kit(const fs::path& dir) {
     io::export_scene(s.kit, (dir / "kit20.glb").string());
     io::AssemblyReport truth;
     truth.model = "truth";
-    for (std::size_t i = 0; i < scene.parts.size(); ++i) truth.parts.push_back({scene.parts[i].name, s.kit_to_assembled[i], 0});
+    for (std::size_t i = 0; i < scene.parts.size(); ++i)
+        truth.parts.push_back({scene.parts[i].name, s.kit_to_assembled[i], 0});
     io::write_assembly_report(truth, (dir / "kit20.poses.json").string());
 }
 
@@ -120,7 +127,8 @@ void write_dataset(const fs::path& dir) {
     write_kit(dir);
     const io::Scene scene = cabinet20();
     const auto s = pipeline::scramble_scene(scene, 1);
-    pipeline::KnownPoseProvider truth = pipeline::load_known_poses((dir / "kit20.poses.json").string());
+    pipeline::KnownPoseProvider truth =
+        pipeline::load_known_poses((dir / "kit20.poses.json").string());
     pipeline::PreparedKit k = pipeline::prepare_kit(s.kit);
     k.record.poses = truth.predict(k, {}).front();
     std::vector<io::ShapeRecord> records{k.record, k.record};
@@ -154,20 +162,23 @@ void write_dataset(const fs::path& dir) {
 void BM_AssembleKit20(benchmark::State& state) {
     const fs::path dir = fs::temp_directory_path() / "partasm_assemble_bench";
     write_kit(dir);
-    pipeline::KnownPoseProvider provider = pipeline::load_known_poses((dir / "kit20.poses.json").string());
+    pipeline::KnownPoseProvider provider =
+        pipeline::load_known_poses((dir / "kit20.poses.json").string());
     pipeline::AssembleJob job;
     job.kit = (dir / "kit20.glb").string();
     job.output = (dir / "out.glb").string();
     job.options.samples = int(state.range(0));
     if (state.range(1)) job.thumbnail = (dir / "out.png").string();
     // Third argument: every refinement step (pipeline/assembly/refine.h), timed as "refine".
-    if (state.range(2)) job.options.refine = pipeline::with_refine_steps("snap,contact,symmetry,floor");
+    if (state.range(2))
+        job.options.refine = pipeline::with_refine_steps("snap,contact,symmetry,floor");
     std::map<std::string, double> sums;
     for (auto _ : state) {
         const auto r = pipeline::run_assembly(job, provider);
         for (const auto& [stage, ms] : r.timings_ms) sums[stage] += ms;
     }
-    for (const auto& [stage, ms] : sums) state.counters[stage + "_ms"] = ms / double(state.iterations());
+    for (const auto& [stage, ms] : sums)
+        state.counters[stage + "_ms"] = ms / double(state.iterations());
     fs::remove_all(dir);
 }
 BENCHMARK(BM_AssembleKit20)

@@ -20,7 +20,8 @@ struct ChairDetail {
     int cylinder_rings = 34;     ///< along
 };
 
-inline io::Part make_box(const std::string& name, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, int n) {
+inline io::Part make_box(const std::string& name, const Eigen::Vector3f& lo,
+                         const Eigen::Vector3f& hi, int n) {
     io::Part part;
     part.name = name;
     io::Mesh& m = part.mesh;
@@ -60,13 +61,14 @@ inline io::Part make_box(const std::string& name, const Eigen::Vector3f& lo, con
 }
 
 /// A closed cylinder from `from` to `to` (its axis), smooth side normals, flat caps.
-inline io::Part make_cylinder(const std::string& name, const Eigen::Vector3f& from, const Eigen::Vector3f& to,
-                              float radius, int segments, int rings) {
+inline io::Part make_cylinder(const std::string& name, const Eigen::Vector3f& from,
+                              const Eigen::Vector3f& to, float radius, int segments, int rings) {
     io::Part part;
     part.name = name;
     io::Mesh& m = part.mesh;
     const Eigen::Vector3f axis = (to - from).normalized();
-    const Eigen::Vector3f ref = std::abs(axis.y()) < 0.9f ? Eigen::Vector3f::UnitY() : Eigen::Vector3f::UnitX();
+    const Eigen::Vector3f ref =
+        std::abs(axis.y()) < 0.9f ? Eigen::Vector3f::UnitY() : Eigen::Vector3f::UnitX();
     const Eigen::Vector3f u = axis.cross(ref).normalized(), w = axis.cross(u);
     const int side_v = segments * (rings + 1);
     m.positions.resize(side_v + 2 * (segments + 1), 3);
@@ -77,12 +79,14 @@ inline io::Part make_cylinder(const std::string& name, const Eigen::Vector3f& fr
         for (int s = 0; s < segments; ++s) {
             const float a = 2.0f * std::numbers::pi_v<float> * s / segments;
             const Eigen::Vector3f dir = std::cos(a) * u + std::sin(a) * w;
-            m.positions.row(v) = (from + (to - from) * (float(r) / rings) + radius * dir).transpose();
+            m.positions.row(v) =
+                (from + (to - from) * (float(r) / rings) + radius * dir).transpose();
             m.normals.row(v++) = dir.transpose();
         }
     for (int r = 0; r < rings; ++r)
         for (int s = 0; s < segments; ++s) {
-            const auto a = std::uint32_t(r * segments + s), b = std::uint32_t(r * segments + (s + 1) % segments);
+            const auto a = std::uint32_t(r * segments + s),
+                       b = std::uint32_t(r * segments + (s + 1) % segments);
             const auto c = a + std::uint32_t(segments), d = b + std::uint32_t(segments);
             m.triangles.row(t++) << a, b, d;
             m.triangles.row(t++) << a, d, c;
@@ -95,11 +99,13 @@ inline io::Part make_cylinder(const std::string& name, const Eigen::Vector3f& fr
         m.normals.row(v++) = nn.transpose();
         for (int s = 0; s < segments; ++s) {
             const float a = 2.0f * std::numbers::pi_v<float> * s / segments;
-            m.positions.row(v) = (centre + radius * (std::cos(a) * u + std::sin(a) * w)).transpose();
+            m.positions.row(v) =
+                (centre + radius * (std::cos(a) * u + std::sin(a) * w)).transpose();
             m.normals.row(v++) = nn.transpose();
         }
         for (int s = 0; s < segments; ++s) {
-            const auto a = c0 + 1 + std::uint32_t(s), b = c0 + 1 + std::uint32_t((s + 1) % segments);
+            const auto a = c0 + 1 + std::uint32_t(s),
+                       b = c0 + 1 + std::uint32_t((s + 1) % segments);
             if (cap)
                 m.triangles.row(t++) << c0, a, b;
             else
@@ -128,11 +134,14 @@ inline io::Scene make_chair(unsigned seed, const ChairDetail& d = {}) {
     box("seat", {-w, seat_y - th, -depth}, {w, seat_y, depth});
     int leg = 0;
     for (float x : {-lx, lx})
-        for (float z : {-lz, lz}) cyl("leg_" + std::to_string(leg++), {x, 0, z}, {x, seat_y - th, z}, leg_r);
+        for (float z : {-lz, lz})
+            cyl("leg_" + std::to_string(leg++), {x, 0, z}, {x, seat_y - th, z}, leg_r);
     cyl("back_post_0", {-lx, seat_y, -lz}, {-lx, seat_y + back_h, -lz}, leg_r);
     cyl("back_post_1", {lx, seat_y, -lz}, {lx, seat_y + back_h, -lz}, leg_r);
-    box("back_top_rail", {-lx, seat_y + back_h - 0.08f, -lz - 0.015f}, {lx, seat_y + back_h, -lz + 0.015f});
-    box("back_bottom_rail", {-lx, seat_y + 0.04f, -lz - 0.012f}, {lx, seat_y + 0.08f, -lz + 0.012f});
+    box("back_top_rail", {-lx, seat_y + back_h - 0.08f, -lz - 0.015f},
+        {lx, seat_y + back_h, -lz + 0.015f});
+    box("back_bottom_rail", {-lx, seat_y + 0.04f, -lz - 0.012f},
+        {lx, seat_y + 0.08f, -lz + 0.012f});
     for (int i = 0; i < 3; ++i) {
         const float x = -lx * 0.5f + lx * 0.5f * i;
         box("back_slat_" + std::to_string(i), {x - 0.025f, seat_y + 0.08f, -lz - 0.008f},
@@ -145,8 +154,10 @@ inline io::Scene make_chair(unsigned seed, const ChairDetail& d = {}) {
     cyl("stretcher_right", {lx, sy, -lz}, {lx, sy, lz}, leg_r * 0.6f);
     for (int side = 0; side < 2; ++side) {
         const float x = side ? w + 0.01f : -w - 0.01f;
-        cyl("arm_post_" + std::to_string(side), {x, seat_y, lz * 0.6f}, {x, seat_y + 0.2f, lz * 0.6f}, leg_r * 0.8f);
-        box("armrest_" + std::to_string(side), {x - 0.03f, seat_y + 0.2f, -lz}, {x + 0.03f, seat_y + 0.23f, lz});
+        cyl("arm_post_" + std::to_string(side), {x, seat_y, lz * 0.6f},
+            {x, seat_y + 0.2f, lz * 0.6f}, leg_r * 0.8f);
+        box("armrest_" + std::to_string(side), {x - 0.03f, seat_y + 0.2f, -lz},
+            {x + 0.03f, seat_y + 0.23f, lz});
     }
     return sc;
 }

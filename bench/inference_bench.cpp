@@ -26,6 +26,7 @@
 #include <random>
 #include <string>
 
+#include "bench/bench_args.h"
 #include "model/train/assembly_model.h"
 #include "model/engine/engine.h"
 #include "model/train/network_file.h"
@@ -62,38 +63,64 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// Writes the shapes and the engine's zero-noise poses as raw arrays for an outside check
+// (points.f32, equivalence.i32, poses.f32, shape.json).
+void dump_shapes(const InferenceEngine& engine, const std::vector<io::ShapeRecord>& shapes,
+                 int parts, const std::string& dump_dir) {
+    const ModelConfig& c = engine.config();
+    fs::create_directories(dump_dir);
+    std::vector<const io::ShapeRecord*> ptrs;
+    for (const io::ShapeRecord& r : shapes) ptrs.push_back(&r);
+    PredictOptions o;
+    o.samples = 1;
+    o.batch_size = static_cast<int>(ptrs.size());
+    o.zero_noise_first = true;
+    const auto out = engine.predict(ptrs, o);
+    std::ofstream pts(fs::path(dump_dir) / "points.f32", std::ios::binary),
+        eq(fs::path(dump_dir) / "equivalence.i32", std::ios::binary),
+        poses(fs::path(dump_dir) / "poses.f32", std::ios::binary);
+    for (std::size_t s = 0; s < shapes.size(); ++s) {
+        for (int p = 0; p < parts; ++p) {
+            const io::PointMatrix& cloud = shapes[s].points[std::size_t(p)];  // row-major n x 3
+            pts.write(reinterpret_cast<const char*>(cloud.data()),
+                      std::streamsize(sizeof(float)) * c.points * 3);
+            const std::int32_t e = std::int32_t(shapes[s].equivalence[std::size_t(p)]);
+            eq.write(reinterpret_cast<const char*>(&e), sizeof e);
+            for (int k = 0; k < 7; ++k) {
+                const float v = out[s].final_poses(0)(p, k);
+                poses.write(reinterpret_cast<const char*>(&v), sizeof v);
+            }
+        }
+    }
+    std::ofstream(fs::path(dump_dir) / "shape.json")
+        << nlohmann::json{{"batch", shapes.size()}, {"parts", parts}, {"points", c.points}}.dump()
+        << "\n";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
     // As cli/main.cpp does for the network commands.
     mallopt(M_MMAP_MAX, 0);
     mallopt(M_TRIM_THRESHOLD, std::numeric_limits<int>::max());
-    std::map<std::string, int> a = {{"layers", 6},  {"d-model", 256}, {"heads", 8},   {"ff-dim", 512},
-                                    {"points", 1000}, {"noise-dim", 64}, {"parts", 20}, {"batch", 8},
-                                    {"samples", 1}, {"iters", 10},    {"threads", 2}, {"chunk", 256}, {"torch", 1}};
-    std::string model_dir, keep_dir, dump_dir;
-    for (int i = 1; i + 1 < argc; i += 2) {
-        const std::string k = std::string(argv[i]).substr(2);
-        if (k == "model" || k == "keep" || k == "dump") {
-            (k == "model" ? model_dir : k == "keep" ? keep_dir : dump_dir) = argv[i + 1];
-            continue;
-        }
-        if (!a.count(k)) {
-            std::fprintf(stderr, "unknown option %s\n", argv[i]);
-            return 1;
-        }
-        a[k] = std::atoi(argv[i + 1]);
-    }
+    std::map<std::string, int> a = {
+        {"layers", 6},     {"d-model", 256}, {"heads", 8}, {"ff-dim", 512}, {"points", 1000},
+        {"noise-dim", 64}, {"parts", 20},    {"batch", 8}, {"samples", 1},  {"iters", 10},
+        {"threads", 2},    {"chunk", 256},   {"torch", 1}};
+    std::map<std::string, std::string> paths = {{"model", ""}, {"keep", ""}, {"dump", ""}};
+    if (!bench::parse_bench_args(argc, argv, a, &paths)) return 1;
+    std::string model_dir = paths["model"];
+    const std::string keep_dir = paths["keep"], dump_dir = paths["dump"];
     set_thread_count(a["threads"]);            // libtorch
     pipeline::set_thread_count(a["threads"]);  // TBB (engine)
     fs::path tmp;
     if (model_dir.empty()) {
-        ModelConfig c{.layers = a["layers"], .d_model = a["d-model"], .heads = a["heads"], .ff_dim = a["ff-dim"],
-                      .points = a["points"], .noise_dim = a["noise-dim"], .max_parts = std::max(20, a["parts"])};
+        const ModelConfig c = bench::bench_model_config(a, std::max(20, a["parts"]));
         torch::manual_seed(0);
         auto net = make_network(c);
         const fs::path dir = keep_dir.empty()
-                                 ? fs::temp_directory_path() / ("partasm_inference_bench_" + std::to_string(::getpid()))
+                                 ? fs::temp_directory_path() /
+                                       ("partasm_inference_bench_" + std::to_string(::getpid()))
                                  : fs::path(keep_dir);
         if (keep_dir.empty()) tmp = dir;
         fs::create_directories(dir);
@@ -108,37 +135,13 @@ int main(int argc, char** argv) {
     t_load = std::chrono::steady_clock::now();
     const AssemblyModel torch_model = AssemblyModel::load(model_dir);
     const double torch_load_ms = 1000.0 * seconds_since(t_load);
-    std::printf("{\"load_ms\": {\"engine\": %.1f, \"libtorch\": %.1f}}\n", engine_load_ms, torch_load_ms);
+    std::printf("{\"load_ms\": {\"engine\": %.1f, \"libtorch\": %.1f}}\n", engine_load_ms,
+                torch_load_ms);
     const ModelConfig& c = engine.config();
     std::vector<io::ShapeRecord> shapes;
-    for (int i = 0; i < a["batch"]; ++i) shapes.push_back(random_shape(a["parts"], c.points, 100u + unsigned(i)));
-    if (!dump_dir.empty()) {
-        fs::create_directories(dump_dir);
-        std::vector<const io::ShapeRecord*> ptrs;
-        for (const io::ShapeRecord& r : shapes) ptrs.push_back(&r);
-        PredictOptions o;
-        o.samples = 1;
-        o.batch_size = static_cast<int>(ptrs.size());
-        o.zero_noise_first = true;
-        const auto out = engine.predict(ptrs, o);
-        std::ofstream pts(fs::path(dump_dir) / "points.f32", std::ios::binary),
-            eq(fs::path(dump_dir) / "equivalence.i32", std::ios::binary),
-            poses(fs::path(dump_dir) / "poses.f32", std::ios::binary);
-        for (std::size_t s = 0; s < shapes.size(); ++s) {
-            for (int p = 0; p < a["parts"]; ++p) {
-                const io::PointMatrix& cloud = shapes[s].points[std::size_t(p)];  // row-major n x 3
-                pts.write(reinterpret_cast<const char*>(cloud.data()), std::streamsize(sizeof(float)) * c.points * 3);
-                const std::int32_t e = std::int32_t(shapes[s].equivalence[std::size_t(p)]);
-                eq.write(reinterpret_cast<const char*>(&e), sizeof e);
-                for (int k = 0; k < 7; ++k) {
-                    const float v = out[s].final_poses(0)(p, k);
-                    poses.write(reinterpret_cast<const char*>(&v), sizeof v);
-                }
-            }
-        }
-        std::ofstream(fs::path(dump_dir) / "shape.json")
-            << nlohmann::json{{"batch", shapes.size()}, {"parts", a["parts"]}, {"points", c.points}}.dump() << "\n";
-    }
+    for (int i = 0; i < a["batch"]; ++i)
+        shapes.push_back(random_shape(a["parts"], c.points, 100u + unsigned(i)));
+    if (!dump_dir.empty()) dump_shapes(engine, shapes, a["parts"], dump_dir);
     for (const int batch : {1, a["batch"]}) {
         std::vector<const io::ShapeRecord*> ptrs;
         for (int i = 0; i < batch; ++i) ptrs.push_back(&shapes[std::size_t(i)]);
@@ -158,7 +161,9 @@ int main(int argc, char** argv) {
             if (eng) {
                 const auto x = torch_model.predict(ptrs, o), y = engine.predict(ptrs, o);
                 for (std::size_t i = 0; i < x.size(); ++i)
-                    max_diff = std::max<double>(max_diff, (x[i].final_poses(0) - y[i].final_poses(0)).cwiseAbs().maxCoeff());
+                    max_diff = std::max<double>(
+                        max_diff,
+                        (x[i].final_poses(0) - y[i].final_poses(0)).cwiseAbs().maxCoeff());
             }
             nlohmann::json j = {{"impl", impl},
                                 {"batch", batch},

@@ -55,18 +55,24 @@ void BM_ContactSheet100(benchmark::State& state) {
         benchmark::DoNotOptimize(pipeline::compose_contact_sheet(cells));
     }
 }
-BENCHMARK(BM_ContactSheet100)->Arg(128)->ArgName("cell")->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_ContactSheet100)
+    ->Arg(128)
+    ->ArgName("cell")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
 
 int write_models(const std::string& dir) {
     namespace fs = std::filesystem;
     fs::create_directories(fs::path(dir) / "sheet");
     const io::Scene chair = bench::make_chair(1);
     io::export_scene(chair, (fs::path(dir) / "chair_50k.glb").string());
-    fmt::print("{}/chair_50k.glb: {} parts, {} triangles\n", dir, chair.parts.size(), chair.triangle_count());
+    fmt::print("{}/chair_50k.glb: {} parts, {} triangles\n", dir, chair.parts.size(),
+               chair.triangle_count());
     for (unsigned i = 0; i < 100; ++i)
         io::export_scene(bench::make_chair(i, kSheetDetail),
                          (fs::path(dir) / "sheet" / fmt::format("chair_{:03}.glb", i)).string());
-    fmt::print("{}/sheet: 100 chairs of {} triangles\n", dir, bench::make_chair(0, kSheetDetail).triangle_count());
+    fmt::print("{}/sheet: 100 chairs of {} triangles\n", dir,
+               bench::make_chair(0, kSheetDetail).triangle_count());
     return 0;
 }
 

@@ -157,13 +157,20 @@ int main(int argc, char** argv) {
         for (int i = 1; i < argc; ++i) {
             const std::string arg = argv[i];
             const bool has_value = i + 1 < argc;
-            if (arg == "--threads" && has_value) a.threads = std::atoi(argv[++i]);
-            else if (arg == "--repeat" && has_value) a.repeat = std::max(1, std::atoi(argv[++i]));
-            else if (arg == "--points" && has_value) a.sample.points = std::atoi(argv[++i]);
-            else if (arg == "--oversampling" && has_value) a.sample.oversampling = std::atoi(argv[++i]);
-            else if (arg == "--mode" && has_value) a.sample.mode = pipeline::parse_sample_mode(argv[++i]);
-            else if (!arg.empty() && arg[0] != '-' && a.file.empty()) a.file = arg;
-            else return usage();
+            if (arg == "--threads" && has_value)
+                a.threads = std::atoi(argv[++i]);
+            else if (arg == "--repeat" && has_value)
+                a.repeat = std::max(1, std::atoi(argv[++i]));
+            else if (arg == "--points" && has_value)
+                a.sample.points = std::atoi(argv[++i]);
+            else if (arg == "--oversampling" && has_value)
+                a.sample.oversampling = std::atoi(argv[++i]);
+            else if (arg == "--mode" && has_value)
+                a.sample.mode = pipeline::parse_sample_mode(argv[++i]);
+            else if (!arg.empty() && arg[0] != '-' && a.file.empty())
+                a.file = arg;
+            else
+                return usage();
         }
         if (a.file.empty()) return usage();
         return run(a);

@@ -42,18 +42,25 @@ int main(int argc, char** argv) {
             }
             return std::string(argv[++i]);
         };
-        if (!std::strcmp(argv[i], "--count")) count = std::atoi(next("--count").c_str());
-        else if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(next("--threads").c_str());
-        else if (!std::strcmp(argv[i], "--repeat")) repeat = std::atoi(next("--repeat").c_str());
-        else if (!std::strcmp(argv[i], "--out")) out = next("--out");
+        if (!std::strcmp(argv[i], "--count"))
+            count = std::atoi(next("--count").c_str());
+        else if (!std::strcmp(argv[i], "--threads"))
+            threads = std::atoi(next("--threads").c_str());
+        else if (!std::strcmp(argv[i], "--repeat"))
+            repeat = std::atoi(next("--repeat").c_str());
+        else if (!std::strcmp(argv[i], "--out"))
+            out = next("--out");
         else {
-            std::fprintf(stderr, "usage: synth_bench [--count N] [--threads T] [--repeat R] [--out DIR]\n");
+            std::fprintf(stderr,
+                         "usage: synth_bench [--count N] [--threads T] [--repeat R] [--out DIR]\n");
             return 1;
         }
     }
     namespace fs = std::filesystem;
     const bool own_dir = out.empty();
-    if (own_dir) out = (fs::temp_directory_path() / ("partasm-synth-bench-" + std::to_string(::getpid()))).string();
+    if (own_dir)
+        out = (fs::temp_directory_path() / ("partasm-synth-bench-" + std::to_string(::getpid())))
+                  .string();
 
     nlohmann::ordered_json j;
     j["count_per_category"] = count;

@@ -1,5 +1,6 @@
-// Training-step throughput of partasm's C++ trainer pieces (model/train/nn.h), on the same synthetic
-// batch as bench/train_throughput.py (its Python PyTorch twin). scripts/bench-train.sh runs both.
+// Training-step throughput of partasm's C++ trainer pieces (model/train/nn.h), on the same
+// synthetic batch as bench/train_throughput.py (its Python PyTorch twin). scripts/bench-train.sh
+// runs both.
 //
 // Usage: train_bench --threads 2 --batch 8 --parts 10 --points 256 --layers 6 --d-model 256
 //                    --samples 5 --steps 5 --warmup 1
@@ -12,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "bench/bench_args.h"
 #include "model/train/batch.h"
 #include "model/train/losses.h"
 #include "model/train/networks.h"
@@ -19,36 +21,32 @@
 using namespace partasm::model;
 
 int main(int argc, char** argv) {
-    std::map<std::string, int> a = {{"threads", 2},    {"batch", 8},       {"parts", 10},   {"points", 256},
-                                    {"layers", 6},     {"d-model", 256},   {"heads", 8},    {"ff-dim", 512},
-                                    {"noise-dim", 64}, {"max-parts", 20},  {"samples", 5},  {"shape-points", 0},
-                                    {"steps", 5},      {"warmup", 1},        {"profile", 0}};
-    for (int i = 1; i + 1 < argc; i += 2) {
-        const std::string k = std::string(argv[i]).substr(2);
-        if (!a.count(k)) {
-            std::fprintf(stderr, "unknown option %s\n", argv[i]);
-            return 1;
-        }
-        a[k] = std::atoi(argv[i + 1]);
-    }
+    std::map<std::string, int> a = {{"threads", 2},    {"batch", 8},    {"parts", 10},
+                                    {"points", 256},   {"layers", 6},   {"d-model", 256},
+                                    {"heads", 8},      {"ff-dim", 512}, {"noise-dim", 64},
+                                    {"max-parts", 20}, {"samples", 5},  {"shape-points", 0},
+                                    {"steps", 5},      {"warmup", 1},   {"profile", 0}};
+    if (!partasm::bench::parse_bench_args(argc, argv, a)) return 1;
     torch::set_num_threads(a["threads"]);
     torch::manual_seed(0);
-    ModelConfig c{.layers = a["layers"], .d_model = a["d-model"], .heads = a["heads"], .ff_dim = a["ff-dim"],
-                  .points = a["points"], .noise_dim = a["noise-dim"], .max_parts = a["max-parts"]};
+    const ModelConfig c = partasm::bench::bench_model_config(a, a["max-parts"]);
     auto net = make_network(c);
     net->train();
-    // Same AdamW as the trainer's (model/train/train.cpp) is arithmetic-equal to torch's; torch's is used here.
-    torch::optim::AdamW opt(net->parameters(), torch::optim::AdamWOptions(1.5e-4).weight_decay(1e-4));
+    // Same AdamW as the trainer's (model/train/train.cpp) is arithmetic-equal to torch's; torch's
+    // is used here.
+    torch::optim::AdamW opt(net->parameters(),
+                            torch::optim::AdamWOptions(1.5e-4).weight_decay(1e-4));
 
     // The batch of train_throughput.py's make_batch: parts 0,1 and 2,3 equivalent, half the shapes
     // with two padded slots.
     const std::int64_t B = a["batch"], P = a["parts"], n = a["points"], S = a["samples"];
     Batch b;
     b.points = torch::rand({B, P, n, 3}) - 0.5;
-    b.poses = torch::cat({torch::rand({B, P, 3}) - 0.5, torch::nn::functional::normalize(
-                                                            torch::randn({B, P, 4}),
-                                                            torch::nn::functional::NormalizeFuncOptions().dim(-1))},
-                         -1);
+    b.poses = torch::cat(
+        {torch::rand({B, P, 3}) - 0.5,
+         torch::nn::functional::normalize(torch::randn({B, P, 4}),
+                                          torch::nn::functional::NormalizeFuncOptions().dim(-1))},
+        -1);
     b.equivalence = torch::arange(P, torch::kInt64).repeat({B, 1});
     b.equivalence.select(1, 1).fill_(0);
     b.equivalence.select(1, 3).fill_(2);
@@ -70,7 +68,8 @@ int main(int argc, char** argv) {
         auto lap = [&, t = std::chrono::steady_clock::now()](const char* what) mutable {
             if (!a["profile"]) return;
             const auto now = std::chrono::steady_clock::now();
-            std::fprintf(stderr, "%s %.3f s  ", what, std::chrono::duration<double>(now - t).count());
+            std::fprintf(stderr, "%s %.3f s  ", what,
+                         std::chrono::duration<double>(now - t).count());
             t = now;
         };
         const auto layers = net->forward(make_input(b, c, noise, S));
@@ -84,9 +83,11 @@ int main(int argc, char** argv) {
             torch::NoGradGuard ng;
             lap("-");
             for (const torch::Tensor& pred : layers)
-                match_assignment(pred, rep.poses, rep.points, rep.equivalence, rep.mask, o.match_points);
+                match_assignment(pred, rep.poses, rep.points, rep.equivalence, rep.mask,
+                                 o.match_points);
             lap("matching");
-            for (const torch::Tensor& pred : layers) pose_losses(pred, rep.poses, rep.points, rep.mask, o.shape_points);
+            for (const torch::Tensor& pred : layers)
+                pose_losses(pred, rep.poses, rep.points, rep.mask, o.shape_points);
             lap("pose_losses");
             std::fprintf(stderr, "\n");
         }
@@ -99,10 +100,20 @@ int main(int argc, char** argv) {
         }
     }
     const double mean = total / a["steps"], cpu_mean = cpu_total / a["steps"];
-    nlohmann::json j = {{"impl", "cpp"},       {"threads", a["threads"]}, {"batch", B},        {"parts", P},
-                        {"points", n},         {"layers", c.layers},      {"d_model", c.d_model}, {"samples", S},
-                        {"shape_points", o.shape_points}, {"step_s", mean}, {"shapes_per_s", B / mean},
-                        {"cpu_s_per_step", cpu_mean}, {"shapes_per_cpu_s", B / cpu_mean}, {"loss", last_loss}};
+    nlohmann::json j = {{"impl", "cpp"},
+                        {"threads", a["threads"]},
+                        {"batch", B},
+                        {"parts", P},
+                        {"points", n},
+                        {"layers", c.layers},
+                        {"d_model", c.d_model},
+                        {"samples", S},
+                        {"shape_points", o.shape_points},
+                        {"step_s", mean},
+                        {"shapes_per_s", B / mean},
+                        {"cpu_s_per_step", cpu_mean},
+                        {"shapes_per_cpu_s", B / cpu_mean},
+                        {"loss", last_loss}};
     std::printf("%s\n", j.dump().c_str());
     return 0;
 }

@@ -53,7 +53,8 @@ constexpr const char* kDefaultRefineSteps = "none";
 // The --select names, from the rule table (pipeline/assembly/score.h).
 std::vector<std::string> selection_rule_names() {
     std::vector<std::string> names;
-    for (pipeline::SelectionRule r : pipeline::all_selection_rules()) names.emplace_back(pipeline::to_string(r));
+    for (pipeline::SelectionRule r : pipeline::all_selection_rules())
+        names.emplace_back(pipeline::to_string(r));
     return names;
 }
 
@@ -81,8 +82,8 @@ std::shared_ptr<pipeline::PoseProvider> load_model_provider(const AssembleArgs& 
 #endif
 }
 
-std::shared_ptr<pipeline::PoseProvider> provider_for(const AssembleArgs& c, const pipeline::InputItem* item,
-                                                     bool batch) {
+std::shared_ptr<pipeline::PoseProvider> provider_for(const AssembleArgs& c,
+                                                     const pipeline::InputItem* item, bool batch) {
     if (!c.poses.empty()) {
         std::string path = c.poses;
         // In batch mode --poses is a folder with <id>.json per kit.
@@ -105,7 +106,9 @@ pipeline::AssembleOptions assemble_options(const AssembleArgs& c) {
 }
 
 int run_single(const AssembleArgs& c) {
-    if (c.output.empty()) throw Error(ErrorKind::usage, "assemble: give -o OUT.(glb|gltf|obj), or --out-dir for batches");
+    if (c.output.empty())
+        throw Error(ErrorKind::usage,
+                    "assemble: give -o OUT.(glb|gltf|obj), or --out-dir for batches");
     pipeline::AssembleJob job;
     job.kit = c.kits[0];
     job.import = c.import.options();
@@ -119,15 +122,19 @@ int run_single(const AssembleArgs& c) {
         with_context(c.kits[0], [&] { return pipeline::run_assembly(job, *provider); });
     double total = 0;
     for (const auto& [stage, ms] : r.timings_ms) total += ms;
-    spdlog::info("assemble: wrote {} ({} parts, {}{}; {:.0f} ms)", c.output, r.assembled.parts.size(), r.model,
-                 r.scores.empty() ? "" : fmt::format(", sample {} of {}", r.selected, r.scores.size()), total);
+    spdlog::info(
+        "assemble: wrote {} ({} parts, {}{}; {:.0f} ms)", c.output, r.assembled.parts.size(),
+        r.model,
+        r.scores.empty() ? "" : fmt::format(", sample {} of {}", r.selected, r.scores.size()),
+        total);
     return 0;
 }
 
 int run_batch(const AssembleArgs& c, const GlobalOptions& global) {
     if (!c.output.empty() || !c.thumbnail.empty() || !c.report.empty())
-        throw Error(ErrorKind::usage, "assemble --out-dir: -o, --thumbnail and --report name single files; "
-                                      "use --format and --thumbnails in batch mode");
+        throw Error(ErrorKind::usage,
+                    "assemble --out-dir: -o, --thumbnail and --report name single files; "
+                    "use --format and --thumbnails in batch mode");
     const std::vector<pipeline::InputItem> items = pipeline::discover_inputs(c.kits);
     pipeline::AssembleBatchOptions o;
     o.out_dir = c.out_dir;
@@ -143,32 +150,45 @@ int run_batch(const AssembleArgs& c, const GlobalOptions& global) {
     if (c.poses.empty()) shared = provider_for(c, nullptr, true);
     const pipeline::BatchSummary s = pipeline::run_assembly_batch(
         items,
-        [&](const pipeline::InputItem& item) { return shared ? shared : provider_for(c, &item, true); }, o);
-    fmt::print("assemble: {} of {} kits assembled, {} failed{}; {}/{} shards ({} skipped); {:.2f} kits/s\n",
-               s.succeeded, s.selected_items, s.failed, s.failed ? " (failures.jsonl)" : "",
-               s.shards_written + s.shards_skipped, s.shards, s.shards_skipped, s.items_per_second());
-    // Failed kits are recorded in failures.jsonl; the batch then exits as a processing failure.
-    return s.failed ? exit_code(ErrorKind::geometry) : 0;
+        [&](const pipeline::InputItem& item) {
+            return shared ? shared : provider_for(c, &item, true);
+        },
+        o);
+    fmt::print(
+        "assemble: {} of {} kits assembled, {} failed{}; {}/{} shards ({} skipped); {:.2f} "
+        "kits/s\n",
+        s.succeeded, s.selected_items, s.failed, s.failed ? " (failures.jsonl)" : "",
+        s.shards_written + s.shards_skipped, s.shards, s.shards_skipped, s.items_per_second());
+    // Failed kits are recorded in failures.jsonl (docs/cli.md, "Batches").
+    return batch_exit("assemble " + c.out_dir, s.failed, s.processed, s.first_failure,
+                      (fs::path(c.out_dir) / "failures.jsonl").string(), c.import.strict);
 }
 
 }  // namespace
 
 PARTASM_COMMAND(
-    "assemble", "Assemble a kit of parts in arbitrary poses into a model (GLB/glTF/OBJ), or many with --out-dir", 50,
-    [](CLI::App& app, const GlobalOptions& global) -> std::function<int()> {
+    "assemble",
+    "Assemble a kit of parts in arbitrary poses into a model (GLB/glTF/OBJ), or many with "
+    "--out-dir",
+    50, [](CLI::App& app, const GlobalOptions& global) -> std::function<int()> {
         auto c = std::make_shared<AssembleArgs>();
-        app.add_option("kits", c->kits,
-                       "Kit: a model file or folder of part files; with --out-dir also folders of kits, "
-                       "list files (.txt) and manifests")
+        app.add_option(
+               "kits", c->kits,
+               "Kit: a model file or folder of part files; with --out-dir also folders of kits, "
+               "list files (.txt) and manifests")
             ->required();
         app.add_option("-o,--output", c->output, "Assembled model (.glb, .gltf or .obj)");
-        app.add_option("--model", c->model,
-                       "Model folder (model.json + model.safetensors); default: the bundled model "
-                       "(share/partasm/models/default beside the executable, or $PARTASM_DEFAULT_MODEL)");
-        app.add_option("--poses", c->poses,
-                       "Known poses instead of a model: an assembly report or a scramble report (batch: a "
-                       "folder of <id>.json)");
-        app.add_option("--device", c->device, "Inference device: cpu, cuda or auto (cuda and auto: libtorch, run by partasm-torch)")
+        app.add_option(
+            "--model", c->model,
+            "Model folder (model.json + model.safetensors); default: the bundled model "
+            "(share/partasm/models/default beside the executable, or $PARTASM_DEFAULT_MODEL)");
+        app.add_option(
+            "--poses", c->poses,
+            "Known poses instead of a model: an assembly report or a scramble report (batch: a "
+            "folder of <id>.json)");
+        app.add_option("--device", c->device,
+                       "Inference device: cpu, cuda or auto (cuda and auto: libtorch, run by "
+                       "partasm-torch)")
             ->capture_default_str()
             ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
         app.add_option("--thumbnail", c->thumbnail, "Write a PNG thumbnail of the assembled model");
@@ -178,25 +198,31 @@ PARTASM_COMMAND(
                        "(docs/assembly.md: measured no more accurate than 1)")
             ->capture_default_str()
             ->check(CLI::Range(1, 1000));
-        app.add_option("--select", c->select,
-                       "Rule keeping one of --samples candidates: symmetry (the zero-noise one unless another "
-                       "is clearly more mirror-symmetric), defects (fewest interpenetrating and floating "
-                       "parts), contacts (defects, then most contacts), consensus (most agreement with the "
-                       "other candidates)")
+        app.add_option(
+               "--select", c->select,
+               "Rule keeping one of --samples candidates: symmetry (the zero-noise one unless "
+               "another "
+               "is clearly more mirror-symmetric), defects (fewest interpenetrating and floating "
+               "parts), contacts (defects, then most contacts), consensus (most agreement with the "
+               "other candidates)")
             ->capture_default_str()
             ->check(CLI::IsMember(selection_rule_names()));
         app.add_option("--seed", c->seed, "Seed of sampling and noise")->capture_default_str();
-        app.add_option("--fixed", c->fixed,
-                       "Comma-separated parts that stay where they are in the kit (needs a model with an "
-                       "in-process decoder)");
-        app.add_option("--placement", c->placement,
-                       "floor (bounding-box bottom centre at the origin) or centre (normalized origin)")
+        app.add_option(
+            "--fixed", c->fixed,
+            "Comma-separated parts that stay where they are in the kit (needs a model with an "
+            "in-process decoder)");
+        app.add_option(
+               "--placement", c->placement,
+               "floor (bounding-box bottom centre at the origin) or centre (normalized origin)")
             ->capture_default_str()
             ->check(CLI::IsMember({"floor", "centre", "center"}));
-        app.add_option("--thumbnail-size", c->thumbnail_size, "Thumbnail width and height in pixels")
+        app.add_option("--thumbnail-size", c->thumbnail_size,
+                       "Thumbnail width and height in pixels")
             ->capture_default_str()
             ->check(CLI::Range(16, 4096));
-        app.add_option("--out-dir", c->out_dir, "Batch: assemble every kit into this folder (<id>.<format>, <id>.json)");
+        app.add_option("--out-dir", c->out_dir,
+                       "Batch: assemble every kit into this folder (<id>.<format>, <id>.json)");
         app.add_option("--format", c->format, "Batch: output format")
             ->capture_default_str()
             ->check(CLI::IsMember({"glb", "gltf", "obj"}));

@@ -14,20 +14,23 @@ struct ConvertArgs {
     ImportFlags import;
 };
 
-PARTASM_COMMAND("convert", "Convert a model to .glb, .gltf or .obj, one node per part", 20,
-                [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
-                    auto args = std::make_shared<ConvertArgs>();
-                    app.add_option("IN", args->in, "Model file or folder of part files")->required();
-                    app.add_option("OUT", args->out, "Output file: .glb, .gltf (+ .bin) or .obj (+ .mtl)")->required();
-                    add_import_flags(app, args->import);
-                    return [args] {
-                        io::export_format_for(args->out);  // refuse a bad extension before reading
-                        const io::Scene s = io::import_scene(args->in, args->import.options());
-                        io::export_scene(s, args->out);
-                        spdlog::info("wrote {} ({} parts, {} triangles)", args->out, s.parts.size(), s.triangle_count());
-                        return 0;
-                    };
-                });
+PARTASM_COMMAND(
+    "convert", "Convert a model to .glb, .gltf or .obj, one node per part", 20,
+    [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
+        auto args = std::make_shared<ConvertArgs>();
+        app.add_option("IN", args->in, "Model file or folder of part files")->required();
+        app.add_option("OUT", args->out, "Output file: .glb, .gltf (+ .bin) or .obj (+ .mtl)")
+            ->required();
+        add_import_flags(app, args->import);
+        return [args] {
+            io::export_format_for(args->out);  // refuse a bad extension before reading
+            const io::Scene s = io::import_scene(args->in, args->import.options());
+            io::export_scene(s, args->out);
+            spdlog::info("wrote {} ({} parts, {} triangles)", args->out, s.parts.size(),
+                         s.triangle_count());
+            return 0;
+        };
+    });
 
 }  // namespace
 }  // namespace partasm::cli

@@ -71,8 +71,8 @@ int run_image_diff(const DiffArgs& c) {
         j["within_tolerance"] = ok;
         std::printf("%s\n", j.dump(2).c_str());
     } else if (!d.same_size) {
-        std::printf("sizes differ: %dx%d vs %dx%d\nresult: outside tolerance\n", a.width,
-                    a.height, b.width, b.height);
+        std::printf("sizes differ: %dx%d vs %dx%d\nresult: outside tolerance\n", a.width, a.height,
+                    b.width, b.height);
     } else {
         if (std::isinf(d.psnr))
             std::printf("psnr: inf dB (identical)\n");
@@ -95,10 +95,11 @@ int run_scene_diff(const DiffArgs& c, bool reports) {
     pipeline::SceneDiffOptions options;
     options.tolerance = c.tolerance;
     const pipeline::SceneDiff d =
-        reports ? pipeline::diff_assembly_reports(io::read_assembly_report(c.a), io::read_assembly_report(c.b),
-                                                  options)
+        reports ? pipeline::diff_assembly_reports(io::read_assembly_report(c.a),
+                                                  io::read_assembly_report(c.b), options)
                 : pipeline::diff_scenes(io::import_scene(c.a), io::import_scene(c.b), options);
-    const std::string text = c.json ? pipeline::scene_diff_json(d, options) : pipeline::scene_diff_text(d, options);
+    const std::string text =
+        c.json ? pipeline::scene_diff_json(d, options) : pipeline::scene_diff_text(d, options);
     std::fputs(text.c_str(), stdout);
     return d.within_tolerance ? 0 : 1;
 }
@@ -107,7 +108,8 @@ int run_diff(const DiffArgs& c) {
     const std::string ea = lower_extension(c.a), eb = lower_extension(c.b);
     if (is_image_extension(ea) && is_image_extension(eb)) return run_image_diff(c);
     if (ea == ".json" && eb == ".json") return run_scene_diff(c, true);
-    if (io::is_importable_extension(ea) && io::is_importable_extension(eb)) return run_scene_diff(c, false);
+    if (io::is_importable_extension(ea) && io::is_importable_extension(eb))
+        return run_scene_diff(c, false);
     throw Error(ErrorKind::usage, "diff: cannot compare '" + c.a + "' and '" + c.b +
                                       "': give two images (.png, .jpg, .bmp, .tga), two assembly "
                                       "reports (.json) or two models (.glb, .gltf, .obj, ...)");
@@ -119,8 +121,7 @@ PARTASM_COMMAND(
     "diff",
     "Compare two images (PSNR, diff image), two assembled models (part names, transforms, "
     "geometry hashes) or two assembly reports; exit 0 within tolerance, 1 outside",
-    61,
-    [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
+    61, [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
         auto c = std::make_shared<DiffArgs>();
         app.add_option("a", c->a, "First file (reference)")->required();
         app.add_option("b", c->b, "Second file")->required();
@@ -136,7 +137,8 @@ PARTASM_COMMAND(
                        "(file units) that count as equal")
             ->capture_default_str()
             ->check(CLI::NonNegativeNumber);
-        app.add_option("--out", c->out, "Images: write a diff image (PNG), differing pixels in red");
+        app.add_option("--out", c->out,
+                       "Images: write a diff image (PNG), differing pixels in red");
         app.add_flag("--json", c->json, "Print the result as JSON");
         return [c] { return run_diff(*c); };
     });

@@ -18,7 +18,8 @@ int run_eval(const model::EvalOptions& given, bool json) {
     model::EvalOptions o = given;
     if (o.model.empty()) o.model = resolve_default_model();
     const pipeline::EvalReport r = model::evaluate(o);
-    std::fputs((json ? pipeline::eval_report_json(r) : pipeline::eval_report_markdown(r)).c_str(), stdout);
+    std::fputs((json ? pipeline::eval_report_json(r) : pipeline::eval_report_markdown(r)).c_str(),
+               stdout);
     if (!o.report_dir.empty()) spdlog::info("eval: wrote {}/report.{{json,md,html}}", o.report_dir);
     return 0;
 }
@@ -33,24 +34,33 @@ PARTASM_COMMAND(
         auto no_inprocess = std::make_shared<bool>(false);
         auto refine = std::make_shared<RefineFlags>();
         app.add_option("--model", o->model,
-                       "Run folder or model.json (default: the bundled model); with --ablation a folder of runs");
-        app.add_option("--data", o->data, "Preprocessed dataset folder (manifest.json)")->required();
-        app.add_option("--split", o->split, "Split to evaluate (all: every shape, e.g. a data set of real models)")
+                       "Run folder or model.json (default: the bundled model); with --ablation a "
+                       "folder of runs");
+        app.add_option("--data", o->data, "Preprocessed dataset folder (manifest.json)")
+            ->required();
+        app.add_option("--split", o->split,
+                       "Split to evaluate (all: every shape, e.g. a data set of real models)")
             ->capture_default_str()
             ->check(CLI::IsMember({"train", "val", "test", "all"}));
         app.add_option("--samples", o->samples, "Noise samples per shape (sample 0 has zero noise)")
             ->capture_default_str()
             ->check(CLI::Range(1, 1000));
         app.add_option("--seed", o->seed, "Noise seed")->capture_default_str();
-        app.add_option("--report", o->report_dir, "Write report.json, report.md, report.html and thumbs/ here");
+        app.add_option("--report", o->report_dir,
+                       "Write report.json, report.md, report.html and thumbs/ here");
         app.add_option("--candidates", o->candidates_file,
-                       "Write JSONL: per shape, every sample's metrics and selection scores (study of --samples rules)");
+                       "Write JSONL: per shape, every sample's metrics and selection scores (study "
+                       "of --samples rules)");
         app.add_option("--shuffle-parts", o->shuffle_parts,
-                       "Put every shape's parts in a random order first (this seed), as kits come in any order")
+                       "Put every shape's parts in a random order first (this seed), as kits come "
+                       "in any order")
             ->check(CLI::NonNegativeNumber);
-        app.add_flag("--ablation", o->ablation, "Evaluate every run folder inside --model and tabulate them");
-        app.add_flag("--no-inprocess", *no_inprocess, "Skip the in-process metrics of models with a decoder");
-        app.add_option("--gallery", o->gallery, "Best and worst shapes shown with thumbnails in the report")
+        app.add_flag("--ablation", o->ablation,
+                     "Evaluate every run folder inside --model and tabulate them");
+        app.add_flag("--no-inprocess", *no_inprocess,
+                     "Skip the in-process metrics of models with a decoder");
+        app.add_option("--gallery", o->gallery,
+                       "Best and worst shapes shown with thumbnails in the report")
             ->capture_default_str()
             ->check(CLI::NonNegativeNumber);
         app.add_option("--max-shapes", o->max_shapes, "Evaluate at most this many shapes; 0 = all")

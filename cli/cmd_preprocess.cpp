@@ -1,6 +1,7 @@
 // partasm preprocess INPUT... --out DATASET: models -> sharded training data (docs/dataset.md).
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -20,7 +21,6 @@ struct PreprocessArgs {
     int points = pipeline::RecordOptions{}.points;
     std::size_t max_parts = pipeline::RecordOptions{}.max_parts;
     std::string format = "hdf5";
-    bool strict = false;
     std::string category;
     bool all_categories = false;
     std::uint64_t seed = 0;
@@ -65,17 +65,17 @@ int run(const PreprocessArgs& a, const GlobalOptions& global) {
                                         {"ranks", s.ranks}};
             std::cout << j.dump(2) << "\n";
         } else {
-            fmt::print("{}: {} of {} shapes written, {} failed{}; {}/{} shards; {:.2f} shapes/s{}\n",
-                       a.out, s.succeeded, s.inputs, s.failed,
-                       s.failed ? " (failures.jsonl)" : "", s.shards_done, s.shards,
-                       s.batch.items_per_second(),
-                       s.manifest_written ? "" : "; manifest pending (--resume once all shards are done)");
+            fmt::print(
+                "{}: {} of {} shapes written, {} failed{}; {}/{} shards; {:.2f} shapes/s{}\n",
+                a.out, s.succeeded, s.inputs, s.failed, s.failed ? " (failures.jsonl)" : "",
+                s.shards_done, s.shards, s.batch.items_per_second(),
+                s.manifest_written ? "" : "; manifest pending (--resume once all shards are done)");
         }
     }
-    if (s.inputs == 0) throw Error(ErrorKind::input, "preprocess: no model files found in the inputs");
-    if (s.succeeded == 0 && s.failed > 0) return exit_code(s.first_failure_kind.value_or(ErrorKind::geometry));
-    if (a.strict && s.failed > 0) return exit_code(s.first_failure_kind.value_or(ErrorKind::geometry));
-    return 0;
+    if (s.inputs == 0)
+        throw Error(ErrorKind::input, "preprocess: no model files found in the inputs");
+    return batch_exit("preprocess " + a.out, s.failed, s.succeeded + s.failed, s.first_failure,
+                      (std::filesystem::path(a.out) / "failures.jsonl").string(), a.import.strict);
 }
 
 PARTASM_COMMAND(
@@ -87,24 +87,29 @@ PARTASM_COMMAND(
                        "annotation folders, or list files (.txt/.list)")
             ->required();
         app.add_option("--out", a->out, "Dataset folder to write (created)")->required();
-        app.add_option("-n,--points", a->points, "Points per part")->capture_default_str()->check(CLI::PositiveNumber);
+        app.add_option("-n,--points", a->points, "Points per part")
+            ->capture_default_str()
+            ->check(CLI::PositiveNumber);
         app.add_option("--max-parts", a->max_parts, "Skip shapes with more parts than this")
             ->capture_default_str()
             ->check(CLI::PositiveNumber);
-        app.add_option("--format", a->format, "Output: hdf5 shards, or dgl (DGL-Net arrays as .npy)")
+        app.add_option("--format", a->format,
+                       "Output: hdf5 shards, or dgl (DGL-Net arrays as .npy)")
             ->capture_default_str()
             ->check(CLI::IsMember({"hdf5", "dgl"}));
-        app.add_flag("--strict", a->strict, "Exit non-zero when any shape fails");
-        app.add_option("--category", a->category, "Category of every shape (overrides manifest/path)");
+        app.add_option("--category", a->category,
+                       "Category of every shape (overrides manifest/path)");
         app.add_flag("--all-categories", a->all_categories,
-                     "Furniture libraries (.sh3f): keep the entries outside chair, table, sofa, bed, storage "
+                     "Furniture libraries (.sh3f): keep the entries outside chair, table, sofa, "
+                     "bed, storage "
                      "and lamp too");
         app.add_option("--seed", a->seed, "Seed of the sampling")->capture_default_str();
         app.add_option("--sample-mode", a->sample_mode, "Surface sampling: outer or all")
             ->capture_default_str()
             ->check(CLI::IsMember({"outer", "all"}));
-        app.add_flag("--random-subset", a->random_subset,
-                     "Uniform random points instead of farthest-point thinning (as DGL-Net's data)");
+        app.add_flag(
+            "--random-subset", a->random_subset,
+            "Uniform random points instead of farthest-point thinning (as DGL-Net's data)");
         add_batch_flags(app, a->batch, "", "Shapes");
         app.add_flag("--json", a->json, "Print the summary as JSON");
         add_import_flags(app, a->import);

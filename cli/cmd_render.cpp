@@ -70,7 +70,8 @@ int run_render(const RenderArgs& c) {
     io::Image image;
     std::vector<pipeline::SheetFailure> failures;
     if (c.inputs.size() == 1) {
-        const io::Scene scene = with_context(c.inputs[0], [&] { return io::import_scene(c.inputs[0], import); });
+        const io::Scene scene =
+            with_context(c.inputs[0], [&] { return io::import_scene(c.inputs[0], import); });
         image = with_context(c.inputs[0], [&] {
             if (views.size() == 1) {
                 options.view = views[0];
@@ -79,14 +80,15 @@ int run_render(const RenderArgs& c) {
             return pipeline::render_view_sheet(renderer, scene, views, options, sheet);
         });
     } else {
-        image = pipeline::render_model_sheet(renderer, c.inputs, import, views, options, sheet, &failures);
+        image = pipeline::render_model_sheet(renderer, c.inputs, import, views, options, sheet,
+                                             &failures);
     }
     io::write_png(image, c.output);
     spdlog::info("render: wrote {} ({}x{})", c.output, image.width, image.height);
     // A sheet of several files goes on past a failing one; the exit code still reports it.
     if (!failures.empty()) {
-        std::fprintf(stderr, "partasm: render: %zu of %zu files failed (grey cells)\n", failures.size(),
-                     c.inputs.size());
+        std::fprintf(stderr, "partasm: render: %zu of %zu files failed (grey cells)\n",
+                     failures.size(), c.inputs.size());
         return exit_code(failures.front().kind);
     }
     return 0;
@@ -120,7 +122,8 @@ PARTASM_COMMAND(
             ->check(CLI::Range(1, 16384));
         app.add_option("--height", c->height, "Height of each view (overrides --size)")
             ->check(CLI::Range(1, 16384));
-        app.add_option("--background", c->background, "white or transparent")->capture_default_str();
+        app.add_option("--background", c->background, "white or transparent")
+            ->capture_default_str();
         app.add_option("--projection", c->projection, "perspective or orthographic")
             ->capture_default_str();
         app.add_flag("--outline", c->outline, "Dark outlines on silhouettes and part boundaries");

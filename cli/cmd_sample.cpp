@@ -46,8 +46,13 @@ io::PointCloud to_cloud(const io::Scene& scene, const std::vector<pipeline::Part
             const Eigen::Matrix3d a = t.topLeftCorner<3, 3>();
             const Eigen::Matrix3d normal_map = a.inverse().transpose();
             for (Eigen::Index k = 0; k < p.rows(); ++k) {
-                p.row(k) = (a * p.row(k).cast<double>().transpose() + t.topRightCorner<3, 1>()).cast<float>().transpose();
-                n.row(k) = (normal_map * n.row(k).cast<double>().transpose()).normalized().cast<float>().transpose();
+                p.row(k) = (a * p.row(k).cast<double>().transpose() + t.topRightCorner<3, 1>())
+                               .cast<float>()
+                               .transpose();
+                n.row(k) = (normal_map * n.row(k).cast<double>().transpose())
+                               .normalized()
+                               .cast<float>()
+                               .transpose();
             }
         }
         cloud.points.middleRows(row, p.rows()) = p;
@@ -58,47 +63,49 @@ io::PointCloud to_cloud(const io::Scene& scene, const std::vector<pipeline::Part
     return cloud;
 }
 
-PARTASM_COMMAND("sample", "Sample each part's surface to a point cloud (PLY with normals and part ids)", 30,
-                [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
-                    auto args = std::make_shared<SampleArgs>();
-                    add_scene_file_arg(app, args->file);
-                    app.add_option("-o,--output", args->out, "Output .ply")->required();
-                    app.add_option("-n,--points", args->points, "Points per part (exactly)")
-                        ->capture_default_str()
-                        ->check(CLI::PositiveNumber);
-                    app.add_option("--mode", args->mode,
-                                   "outer: surface reachable from outside; all: every surface, interior too")
-                        ->capture_default_str()
-                        ->check(CLI::IsMember({"outer", "all"}));
-                    app.add_option("--seed", args->seed, "Random seed")->capture_default_str();
-                    app.add_option("--frame", args->frame,
-                                   "Coordinates written: scene (as assembled), local (each part's mesh "
-                                   "frame) or canonical (each part's canonical frame)")
-                        ->capture_default_str()
-                        ->check(CLI::IsMember({"scene", "local", "canonical"}));
-                    app.add_flag("--random", args->random,
-                                 "Keep a uniform random subset of the hits instead of farthest-point sampling");
-                    add_import_flags(app, args->import);
-                    return [args] {
-                        const io::Scene scene = io::import_scene(args->file, args->import.options());
-                        pipeline::SampleOptions o;
-                        o.points = args->points;
-                        o.mode = pipeline::parse_sample_mode(args->mode);
-                        o.seed = args->seed;
-                        o.farthest_point = !args->random;
-                        const auto samples = with_context(scene.source, [&] { return pipeline::sample_parts(scene, o); });
-                        io::PointCloud cloud = to_cloud(scene, samples, args->frame);
-                        cloud.comments.push_back("partasm sample: mode " + args->mode + ", seed " +
-                                                 std::to_string(args->seed) + ", frame " + args->frame +
-                                                 ", " + std::to_string(args->points) + " points per part");
-                        io::write_point_cloud_ply(args->out, cloud);
-                        std::size_t fallback = 0;
-                        for (const auto& s : samples) fallback += s.used_fallback;
-                        spdlog::info("wrote {} ({} parts x {} points, {} by area fallback)", args->out,
-                                     samples.size(), args->points, fallback);
-                        return 0;
-                    };
-                });
+PARTASM_COMMAND(
+    "sample", "Sample each part's surface to a point cloud (PLY with normals and part ids)", 30,
+    [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
+        auto args = std::make_shared<SampleArgs>();
+        add_scene_file_arg(app, args->file);
+        app.add_option("-o,--output", args->out, "Output .ply")->required();
+        app.add_option("-n,--points", args->points, "Points per part (exactly)")
+            ->capture_default_str()
+            ->check(CLI::PositiveNumber);
+        app.add_option("--mode", args->mode,
+                       "outer: surface reachable from outside; all: every surface, interior too")
+            ->capture_default_str()
+            ->check(CLI::IsMember({"outer", "all"}));
+        app.add_option("--seed", args->seed, "Random seed")->capture_default_str();
+        app.add_option("--frame", args->frame,
+                       "Coordinates written: scene (as assembled), local (each part's mesh "
+                       "frame) or canonical (each part's canonical frame)")
+            ->capture_default_str()
+            ->check(CLI::IsMember({"scene", "local", "canonical"}));
+        app.add_flag("--random", args->random,
+                     "Keep a uniform random subset of the hits instead of farthest-point sampling");
+        add_import_flags(app, args->import);
+        return [args] {
+            const io::Scene scene = io::import_scene(args->file, args->import.options());
+            pipeline::SampleOptions o;
+            o.points = args->points;
+            o.mode = pipeline::parse_sample_mode(args->mode);
+            o.seed = args->seed;
+            o.farthest_point = !args->random;
+            const auto samples =
+                with_context(scene.source, [&] { return pipeline::sample_parts(scene, o); });
+            io::PointCloud cloud = to_cloud(scene, samples, args->frame);
+            cloud.comments.push_back("partasm sample: mode " + args->mode + ", seed " +
+                                     std::to_string(args->seed) + ", frame " + args->frame + ", " +
+                                     std::to_string(args->points) + " points per part");
+            io::write_point_cloud_ply(args->out, cloud);
+            std::size_t fallback = 0;
+            for (const auto& s : samples) fallback += s.used_fallback;
+            spdlog::info("wrote {} ({} parts x {} points, {} by area fallback)", args->out,
+                         samples.size(), args->points, fallback);
+            return 0;
+        };
+    });
 
 }  // namespace
 }  // namespace partasm::cli

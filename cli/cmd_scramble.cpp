@@ -23,46 +23,50 @@ struct ScrambleArgs {
     ImportFlags import;
 };
 
-PARTASM_COMMAND("scramble", "Turn an assembled model into a kit: each part moved by a random rigid motion", 32,
-                [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
-                    auto args = std::make_shared<ScrambleArgs>();
-                    add_scene_in_out_args(app, args->file, args->out);
-                    app.add_option("--seed", args->seed, "Random seed")->capture_default_str();
-                    app.add_option("--report", args->report,
-                                   "JSON with each part's true kit -> assembled transform");
-                    app.add_flag("--no-rotate", args->no_rotate, "Translate only");
-                    app.add_flag("--shuffle-order", args->shuffle_order,
-                                 "Also write the parts in a random order (kits come in any order)");
-                    app.add_option("--translation-range", args->translation_range,
-                                   "Largest offset per axis, as a fraction of the model's bounding-box diagonal")
-                        ->capture_default_str()
-                        ->check(CLI::NonNegativeNumber);
-                    add_import_flags(app, args->import);
-                    return [args] {
-                        io::export_format_for(args->out);
-                        const io::Scene scene = io::import_scene(args->file, args->import.options());
-                        pipeline::ScrambleOptions o;
-                        o.rotate = !args->no_rotate;
-                        o.translation_range = args->translation_range;
-                        o.shuffle_order = args->shuffle_order;
-                        const pipeline::ScrambledScene kit = pipeline::scramble_scene(scene, args->seed, o);
-                        io::export_scene(kit.kit, args->out);
-                        if (!args->report.empty()) {
-                            nlohmann::ordered_json j;
-                            j["source"] = scene.source;
-                            j["seed"] = args->seed;
-                            j["units"] = "file units, scene frame";
-                            j["parts"] = nlohmann::ordered_json::array();
-                            for (std::size_t i = 0; i < kit.kit.parts.size(); ++i)  // kit order
-                                j["parts"].push_back(nlohmann::ordered_json{{"name", kit.kit.parts[i].name},
-                                                      {"kit_to_assembled", matrix_json(kit.kit_to_assembled[i])},
-                                                      {"pose", pose_json(kit.kit_to_assembled[i])}});
-                            io::write_file_atomic(args->report, j.dump(2) + "\n");
-                        }
-                        spdlog::info("wrote {} ({} parts scrambled, seed {})", args->out, scene.parts.size(), args->seed);
-                        return 0;
-                    };
-                });
+PARTASM_COMMAND(
+    "scramble", "Turn an assembled model into a kit: each part moved by a random rigid motion", 32,
+    [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
+        auto args = std::make_shared<ScrambleArgs>();
+        add_scene_in_out_args(app, args->file, args->out);
+        app.add_option("--seed", args->seed, "Random seed")->capture_default_str();
+        app.add_option("--report", args->report,
+                       "JSON with each part's true kit -> assembled transform");
+        app.add_flag("--no-rotate", args->no_rotate, "Translate only");
+        app.add_flag("--shuffle-order", args->shuffle_order,
+                     "Also write the parts in a random order (kits come in any order)");
+        app.add_option(
+               "--translation-range", args->translation_range,
+               "Largest offset per axis, as a fraction of the model's bounding-box diagonal")
+            ->capture_default_str()
+            ->check(CLI::NonNegativeNumber);
+        add_import_flags(app, args->import);
+        return [args] {
+            io::export_format_for(args->out);
+            const io::Scene scene = io::import_scene(args->file, args->import.options());
+            pipeline::ScrambleOptions o;
+            o.rotate = !args->no_rotate;
+            o.translation_range = args->translation_range;
+            o.shuffle_order = args->shuffle_order;
+            const pipeline::ScrambledScene kit = pipeline::scramble_scene(scene, args->seed, o);
+            io::export_scene(kit.kit, args->out);
+            if (!args->report.empty()) {
+                nlohmann::ordered_json j;
+                j["source"] = scene.source;
+                j["seed"] = args->seed;
+                j["units"] = "file units, scene frame";
+                j["parts"] = nlohmann::ordered_json::array();
+                for (std::size_t i = 0; i < kit.kit.parts.size(); ++i)  // kit order
+                    j["parts"].push_back(nlohmann::ordered_json{
+                        {"name", kit.kit.parts[i].name},
+                        {"kit_to_assembled", matrix_json(kit.kit_to_assembled[i])},
+                        {"pose", pose_json(kit.kit_to_assembled[i])}});
+                io::write_file_atomic(args->report, j.dump(2) + "\n");
+            }
+            spdlog::info("wrote {} ({} parts scrambled, seed {})", args->out, scene.parts.size(),
+                         args->seed);
+            return 0;
+        };
+    });
 
 }  // namespace
 }  // namespace partasm::cli

@@ -15,9 +15,9 @@ namespace partasm::cli {
 
 /// Options shared by every subcommand (declared in main.cpp).
 struct GlobalOptions {
-    int verbose = 0;    ///< -v: per-item detail, -vv: debug
-    bool quiet = false; ///< -q: warnings and errors only
-    int threads = 0;    ///< --threads: worker threads, 0 = all cores
+    int verbose = 0;     ///< -v: per-item detail, -vv: debug
+    bool quiet = false;  ///< -q: warnings and errors only
+    int threads = 0;     ///< --threads: worker threads, 0 = all cores
 };
 
 /// One subcommand: `setup` declares its options on `app` and returns the function that runs it
@@ -41,5 +41,6 @@ struct CommandRegistrar {
 #define PARTASM_COMMAND_CAT(a, b) PARTASM_COMMAND_CAT2(a, b)
 /// Registers a Command at static-initialisation time.
 #define PARTASM_COMMAND(...)                                                                  \
-    static ::partasm::cli::CommandRegistrar PARTASM_COMMAND_CAT(partasm_command_, __LINE__){ \
-        ::partasm::cli::Command{__VA_ARGS__}}
+    static ::partasm::cli::CommandRegistrar PARTASM_COMMAND_CAT(partasm_command_, __LINE__) { \
+        ::partasm::cli::Command { __VA_ARGS__ }                                               \
+    }

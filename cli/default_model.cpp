@@ -1,4 +1,5 @@
-// Finding the bundled default model next to the executable, in the install prefix or the source tree.
+// Finding the bundled default model next to the executable, in the install prefix or the source
+// tree.
 #include "cli/default_model.h"
 
 #include <cstdlib>
@@ -29,8 +30,9 @@ std::string resolve_default_model() {
         if (fs::exists(c / "model.json", ec)) return c.string();
         looked += (looked.empty() ? "" : ", ") + c.string();
     }
-    throw Error(ErrorKind::model, "no --model given and the bundled default model is missing (looked in " + looked +
-                                      "); pass --model DIR or set PARTASM_DEFAULT_MODEL");
+    throw Error(ErrorKind::model,
+                "no --model given and the bundled default model is missing (looked in " + looked +
+                    "); pass --model DIR or set PARTASM_DEFAULT_MODEL");
 }
 
 }  // namespace partasm::cli

@@ -22,6 +22,8 @@ inline nlohmann::ordered_json pose_json(const Eigen::Matrix4d& m) {
     return {m(0, 3), m(1, 3), m(2, 3), q.w(), q.x(), q.y(), q.z()};
 }
 
-inline nlohmann::ordered_json vector_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+inline nlohmann::ordered_json vector_json(const Eigen::Vector3d& v) {
+    return {v.x(), v.y(), v.z()};
+}
 
 }  // namespace partasm::cli

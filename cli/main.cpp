@@ -81,7 +81,8 @@ int main(int argc, char** argv) {
     partasm::cli::set_process_arguments(argv);
 #ifndef PARTASM_WITH_TORCH
     // partasm has no libtorch: train and eval (their --help included) run in partasm-torch.
-    if (const std::string sub = partasm::cli::subcommand_of(argc, argv); sub == "train" || sub == "eval") {
+    if (const std::string sub = partasm::cli::subcommand_of(argc, argv);
+        sub == "train" || sub == "eval") {
         try {
             partasm::cli::exec_torch_binary();
         } catch (const partasm::Error& e) {
@@ -92,9 +93,11 @@ int main(int argc, char** argv) {
     passive_openmp(argc, argv);
     keep_heap_memory(argc, argv);
     using namespace partasm;
-    CLI::App app{"partasm: turns furniture meshes made of separate parts into assembled 3D models."};
+    CLI::App app{
+        "partasm: turns furniture meshes made of separate parts into assembled 3D models."};
     app.name("partasm");
-    app.set_version_flag("--version", std::string("partasm ") + version_string() + " (" + git_hash() + ")");
+    app.set_version_flag("--version",
+                         std::string("partasm ") + version_string() + " (" + git_hash() + ")");
     app.require_subcommand(1);
     app.fallthrough();
     app.get_formatter()->column_width(34);
@@ -107,8 +110,9 @@ int main(int argc, char** argv) {
         ->check(CLI::NonNegativeNumber);
 
     auto& commands = cli::command_registry();
-    std::stable_sort(commands.begin(), commands.end(),
-                     [](const cli::Command& a, const cli::Command& b) { return a.order < b.order; });
+    std::stable_sort(
+        commands.begin(), commands.end(),
+        [](const cli::Command& a, const cli::Command& b) { return a.order < b.order; });
     std::vector<std::pair<CLI::App*, std::function<int()>>> runners;
     for (const cli::Command& c : commands) {
         CLI::App* sub = app.add_subcommand(c.name, c.summary);

@@ -28,14 +28,17 @@ struct RefineFlags {
 
 /// Declares the flags; `default_steps` is what the command does without them (for the help).
 inline void add_refine_flags(CLI::App& app, RefineFlags& f, const std::string& default_steps) {
-    auto* on = app.add_flag("--refine", f.on, "Refine the poses with every step (snap, contact, symmetry, floor)");
+    auto* on = app.add_flag("--refine", f.on,
+                            "Refine the poses with every step (snap, contact, symmetry, floor)");
     auto* off = app.add_flag("--no-refine", f.off, "The network's poses as they are");
     on->excludes(off);
-    app.add_option("--refine-steps", f.steps,
-                   "Refinement steps, comma-separated: snap, contact, symmetry, floor, or none (default: " +
-                       default_steps + ")")
+    app.add_option(
+           "--refine-steps", f.steps,
+           "Refinement steps, comma-separated: snap, contact, symmetry, floor, or none (default: " +
+               default_steps + ")")
         ->excludes(off);
-    app.add_option("--snap-degrees", f.snap_degrees, "Largest angle to an axis-aligned rotation that snaps")
+    app.add_option("--snap-degrees", f.snap_degrees,
+                   "Largest angle to an axis-aligned rotation that snaps")
         ->capture_default_str()
         ->check(CLI::Range(0.0, 45.0));
 }

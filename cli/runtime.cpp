@@ -11,7 +11,7 @@ namespace partasm::cli {
 void apply_runtime(const GlobalOptions& global) {
     pipeline::set_thread_count(global.threads);  // TBB (geometry stages, the inference engine)
 #ifdef PARTASM_WITH_TORCH
-    model::set_thread_count(global.threads);     // libtorch intra-op threads (training, inference)
+    model::set_thread_count(global.threads);  // libtorch intra-op threads (training, inference)
 #endif
 }
 

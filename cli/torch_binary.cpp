@@ -41,10 +41,10 @@ std::string subcommand_of(int argc, char** argv) {
 void exec_torch_binary() {
     const std::string exe = torch_executable();
     if (g_argv) execv(exe.c_str(), g_argv);
-    throw Error(ErrorKind::input,
-                fmt::format("partasm-torch ({}): {}; train, eval and --device cuda|auto need the libtorch executable "
-                            "installed next to partasm",
-                            exe, g_argv ? std::strerror(errno) : "no arguments"));
+    throw Error(ErrorKind::input, fmt::format("partasm-torch ({}): {}; train, eval and --device "
+                                              "cuda|auto need the libtorch executable "
+                                              "installed next to partasm",
+                                              exe, g_argv ? std::strerror(errno) : "no arguments"));
 }
 
 }  // namespace partasm::cli

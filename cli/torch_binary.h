@@ -11,10 +11,12 @@ namespace partasm::cli {
 
 /// Name, summary and --help position of the commands that need libtorch, shared by their
 /// definitions (cmd_train.cpp, cmd_eval.cpp) and partasm's forwarding entries.
-inline constexpr const char* kTrainSummary = "Train the assembly network on a preprocessed dataset (docs/model.md)";
+inline constexpr const char* kTrainSummary =
+    "Train the assembly network on a preprocessed dataset (docs/model.md)";
 inline constexpr int kTrainOrder = 60;
 inline constexpr const char* kEvalSummary =
-    "Evaluate a trained model on a dataset split: SCD, PA, CA, Min-of-N, zero noise, in-process; report";
+    "Evaluate a trained model on a dataset split: SCD, PA, CA, Min-of-N, zero noise, in-process; "
+    "report";
 inline constexpr int kEvalOrder = 55;
 
 /// <folder of /proc/self/exe>/partasm-torch.

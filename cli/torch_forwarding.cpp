@@ -17,8 +17,12 @@ std::function<int()> forward(CLI::App& app) {
 }  // namespace
 
 PARTASM_COMMAND("train", kTrainSummary, kTrainOrder,
-                [](CLI::App& app, const GlobalOptions&) -> std::function<int()> { return forward(app); });
+                [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
+                    return forward(app);
+                });
 PARTASM_COMMAND("eval", kEvalSummary, kEvalOrder,
-                [](CLI::App& app, const GlobalOptions&) -> std::function<int()> { return forward(app); });
+                [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
+                    return forward(app);
+                });
 
 }  // namespace partasm::cli

@@ -54,8 +54,11 @@ std::string assembly_report_json(const AssemblyReport& report) {
     };
     if (!report.selection.candidates.empty()) {
         nlohmann::ordered_json c = nlohmann::ordered_json::array();
-        for (const AssemblyReport::Candidate& k : report.selection.candidates) c.push_back(candidate_json(k));
-        j["selection"] = {{"rule", report.selection.rule}, {"chosen", report.selection.chosen}, {"candidates", c}};
+        for (const AssemblyReport::Candidate& k : report.selection.candidates)
+            c.push_back(candidate_json(k));
+        j["selection"] = {{"rule", report.selection.rule},
+                          {"chosen", report.selection.chosen},
+                          {"candidates", c}};
     }
     if (!report.refine.steps.empty()) {
         const AssemblyReport::Refine& f = report.refine;
@@ -79,7 +82,8 @@ void write_assembly_report(const AssemblyReport& report, const std::string& path
 
 namespace {
 
-AssemblyReport::Candidate parse_candidate(const nlohmann::ordered_json& c, const std::string& what) {
+AssemblyReport::Candidate parse_candidate(const nlohmann::ordered_json& c,
+                                          const std::string& what) {
     if (!c.is_object()) throw bad(what, "a candidate's scores are not an object");
     AssemblyReport::Candidate k;
     try {
@@ -111,7 +115,8 @@ AssemblyReport parse_assembly_report(const std::string& text, const std::string&
         if (!j["model"].is_string()) throw bad(what, "\"model\" is not a string");
         r.model = j["model"].get<std::string>();
     }
-    if (!j.contains("parts") || !j["parts"].is_array()) throw bad(what, "\"parts\" is not an array");
+    if (!j.contains("parts") || !j["parts"].is_array())
+        throw bad(what, "\"parts\" is not an array");
     std::set<std::string> names;
     for (const auto& p : j["parts"]) {
         if (!p.is_object() || !p.contains("name") || !p["name"].is_string())
@@ -130,8 +135,9 @@ AssemblyReport parse_assembly_report(const std::string& text, const std::string&
     }
     if (j.contains("selection")) {
         const auto& sel = j["selection"];
-        const bool ok = sel.is_object() && sel.contains("rule") && sel["rule"].is_string() && sel.contains("chosen") &&
-                        sel["chosen"].is_number_integer() && sel.contains("candidates") && sel["candidates"].is_array();
+        const bool ok = sel.is_object() && sel.contains("rule") && sel["rule"].is_string() &&
+                        sel.contains("chosen") && sel["chosen"].is_number_integer() &&
+                        sel.contains("candidates") && sel["candidates"].is_array();
         if (!ok) throw bad(what, "\"selection\" needs \"rule\", \"chosen\" and \"candidates\"");
         r.selection.rule = sel["rule"].get<std::string>();
         r.selection.chosen = sel["chosen"].get<int>();
@@ -139,7 +145,8 @@ AssemblyReport parse_assembly_report(const std::string& text, const std::string&
             if (!c.is_object()) throw bad(what, "a selection candidate is not an object");
             r.selection.candidates.push_back(parse_candidate(c, what));
         }
-        if (r.selection.chosen < 0 || std::size_t(r.selection.chosen) >= r.selection.candidates.size())
+        if (r.selection.chosen < 0 ||
+            std::size_t(r.selection.chosen) >= r.selection.candidates.size())
             throw bad(what, "\"selection\": \"chosen\" is not one of the candidates");
     }
     if (j.contains("refine")) {

@@ -2,8 +2,8 @@
 //
 //   {"schema": "partasm.assembly/1", "model": "...",
 //    "parts": [{"name": "leg_0", "matrix": [[4 x 4, row-major]], "class": 0}, ...],
-//    "selection": {"rule": "symmetry", "chosen": 0, "candidates": [{...}, ...]},   (--samples K > 1)
-//    "refine": {"steps": "snap,contact,symmetry,floor", "snapped": 3, "contacts_closed": 1,
+//    "selection": {"rule": "symmetry", "chosen": 0, "candidates": [{...}, ...]},   (--samples K >
+//    1) "refine": {"steps": "snap,contact,symmetry,floor", "snapped": 3, "contacts_closed": 1,
 //               "symmetrized": 2, "floored": 4, "before": {...}, "after": {...}},  (--refine)
 //    "timings_ms": {"import": 3.1, ...}}
 //

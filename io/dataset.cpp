@@ -12,6 +12,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "io/atomic_file.h"
@@ -123,7 +124,8 @@ class ShardWriter {
 public:
     ShardWriter(hid_t file, const std::string& ctx) : file_(file), ctx_(ctx) {
         // No modification times on any object: the same records give the same bytes.
-        dcpl_ = H5Handle(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, ErrorKind::output, ctx + ": plist");
+        dcpl_ =
+            H5Handle(H5Pcreate(H5P_DATASET_CREATE), H5Pclose, ErrorKind::output, ctx + ": plist");
         check(H5Pset_obj_track_times(dcpl_, false), ErrorKind::output, ctx + ": plist");
         gcpl_ = H5Handle(H5Pcreate(H5P_GROUP_CREATE), H5Pclose, ErrorKind::output, ctx + ": plist");
         check(H5Pset_obj_track_times(gcpl_, false), ErrorKind::output, ctx + ": plist");
@@ -139,8 +141,9 @@ public:
                  const std::vector<hsize_t>& dims, const void* data) {
         H5Handle space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
                        H5Sclose, ErrorKind::output, ctx_ + ": dataspace " + name);
-        H5Handle d(H5Dcreate2(parent, name.c_str(), file_type, space, H5P_DEFAULT, dcpl_, H5P_DEFAULT),
-                   H5Dclose, ErrorKind::output, ctx_ + ": cannot create dataset " + name);
+        H5Handle d(
+            H5Dcreate2(parent, name.c_str(), file_type, space, H5P_DEFAULT, dcpl_, H5P_DEFAULT),
+            H5Dclose, ErrorKind::output, ctx_ + ": cannot create dataset " + name);
         hsize_t total = 1;
         for (hsize_t v : dims) total *= v;
         if (total > 0)
@@ -164,12 +167,14 @@ public:
 
     void attr(hid_t obj, const std::string& name, hid_t file_type, hid_t mem_type,
               const std::vector<hsize_t>& dims, const void* data) {
-        H5Handle space(dims.empty() ? H5Screate(H5S_SCALAR)
-                                    : H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+        H5Handle space(dims.empty()
+                           ? H5Screate(H5S_SCALAR)
+                           : H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
                        H5Sclose, ErrorKind::output, ctx_ + ": dataspace");
-        H5Handle a(H5Acreate2(obj, name.c_str(), file_type, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
-                   ErrorKind::output, ctx_ + ": cannot create attribute " + name);
-        check(H5Awrite(a, mem_type, data), ErrorKind::output, ctx_ + ": cannot write attribute " + name);
+        H5Handle a(H5Acreate2(obj, name.c_str(), file_type, space, H5P_DEFAULT, H5P_DEFAULT),
+                   H5Aclose, ErrorKind::output, ctx_ + ": cannot create attribute " + name);
+        check(H5Awrite(a, mem_type, data), ErrorKind::output,
+              ctx_ + ": cannot write attribute " + name);
     }
 
     void shape(hid_t parent, const std::string& name, const ShapeRecord& r) {
@@ -239,35 +244,47 @@ public:
         r.split = read_string_attr(g, "split");
         r.source = read_string_attr(g, "source");
         read_attr(g, "scale", H5T_NATIVE_DOUBLE, &r.scale);
-        read_attr(g, "centre", H5T_NATIVE_DOUBLE, r.centre.data());
-        std::vector<hsize_t> dims;
-        std::vector<float> pts = read_floats(g, "points", dims);
-        if (dims.size() != 3 || dims[2] != 3) throw Error(ErrorKind::format, path_ + ": " + name + "/points is not P x n x 3");
-        const std::size_t p = dims[0], n = dims[1];
+        read_attr(g, "centre", H5T_NATIVE_DOUBLE, r.centre.data(), 3);
+        // Every dataset's extent is checked before anything is allocated (io/shape_record.h).
+        const std::vector<hsize_t> pd = dataset_dims(g, "points");
+        if (pd.size() != 3 || pd[2] != 3)
+            throw Error(ErrorKind::format, path_ + ": " + name + "/points is not P x n x 3");
+        if (pd[0] == 0 || pd[0] > kMaxShapeParts || pd[1] == 0 || pd[1] > kMaxPointsPerPart ||
+            pd[0] * pd[1] > kMaxShapePoints)
+            throw Error(ErrorKind::format,
+                        fmt::format("{}: {}/points is {} x {} x 3, over the limits (at most {} "
+                                    "parts, {} points per part, {} points per shape)",
+                                    path_, name, pd[0], pd[1], kMaxShapeParts, kMaxPointsPerPart,
+                                    kMaxShapePoints));
+        const std::size_t p = pd[0], n = pd[1];
+        const std::vector<float> pts = read_floats(g, name, "points", pd);
         r.points.resize(p);
         for (std::size_t i = 0; i < p; ++i) {
             r.points[i].resize(static_cast<Eigen::Index>(n), 3);
             std::memcpy(r.points[i].data(), pts.data() + i * n * 3, n * 3 * sizeof(float));
         }
         if (H5Lexists(g, "normals", H5P_DEFAULT) > 0) {
-            std::vector<float> nrm = read_floats(g, "normals", dims);
+            const std::vector<float> nrm = read_floats(g, name, "normals", pd);
             r.normals.resize(p);
             for (std::size_t i = 0; i < p; ++i) {
                 r.normals[i].resize(static_cast<Eigen::Index>(n), 3);
                 std::memcpy(r.normals[i].data(), nrm.data() + i * n * 3, n * 3 * sizeof(float));
             }
         }
-        std::vector<float> poses = read_floats(g, "poses", dims);
-        r.poses = Eigen::Map<PoseMatrix>(poses.data(), static_cast<Eigen::Index>(poses.size() / 7), 7);
-        std::vector<float> contacts = read_floats(g, "contacts", dims);
-        r.contacts = Eigen::Map<ContactMatrix>(contacts.data(),
-                                               static_cast<Eigen::Index>(contacts.size() / 4), 4);
+        std::vector<float> poses = read_floats(g, name, "poses", {p, 7});
+        r.poses = Eigen::Map<PoseMatrix>(poses.data(), static_cast<Eigen::Index>(p), 7);
+        std::vector<float> contacts = read_floats(g, name, "contacts", {p, p, 4});
+        r.contacts =
+            Eigen::Map<ContactMatrix>(contacts.data(), static_cast<Eigen::Index>(p * p), 4);
         {
+            expect_dims(g, name, "equivalence", {p});
             H5Handle d = open_dataset(g, "equivalence");
             r.equivalence.resize(p);
             check(H5Dread(d, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, r.equivalence.data()),
                   ErrorKind::format, path_ + ": cannot read equivalence");
         }
+        expect_dims(g, name, "part_names", {p});
+        expect_dims(g, name, "part_labels", {p});
         r.part_names = read_strings(g, "part_names");
         r.part_labels = read_strings(g, "part_labels");
         try {
@@ -284,16 +301,35 @@ private:
                         path_ + ": missing dataset " + name);
     }
 
-    std::vector<float> read_floats(hid_t g, const std::string& name, std::vector<hsize_t>& dims) {
+    std::vector<hsize_t> dataset_dims(hid_t g, const std::string& name) {
         H5Handle d = open_dataset(g, name);
         H5Handle space(H5Dget_space(d), H5Sclose, ErrorKind::format, path_ + ": " + name);
         const int rank = H5Sget_simple_extent_ndims(space);
-        if (rank < 0 || rank > 8) throw Error(ErrorKind::format, path_ + ": " + name + ": bad rank");
-        dims.assign(static_cast<std::size_t>(rank), 0);
+        if (rank < 0 || rank > 8)
+            throw Error(ErrorKind::format, path_ + ": " + name + ": bad rank");
+        std::vector<hsize_t> dims(static_cast<std::size_t>(rank), 0);
         H5Sget_simple_extent_dims(space, dims.data(), nullptr);
+        return dims;
+    }
+
+    // Error(format) unless dataset `name` of shape group `shape` has exactly the extent `want`.
+    void expect_dims(hid_t g, const std::string& shape, const std::string& name,
+                     const std::vector<hsize_t>& want) {
+        const std::vector<hsize_t> dims = dataset_dims(g, name);
+        if (dims != want)
+            throw Error(ErrorKind::format,
+                        fmt::format("{}: {}/{} is [{}], expected [{}]", path_, shape, name,
+                                    fmt::join(dims, " x "), fmt::join(want, " x ")));
+    }
+
+    // The floats of dataset `name`, whose extent must be `want` (bounded by the caller).
+    std::vector<float> read_floats(hid_t g, const std::string& shape, const std::string& name,
+                                   const std::vector<hsize_t>& want) {
+        expect_dims(g, shape, name, want);
         hsize_t total = 1;
-        for (hsize_t v : dims) total *= v;
+        for (hsize_t v : want) total *= v;
         std::vector<float> out(total);
+        H5Handle d = open_dataset(g, name);
         if (total > 0)
             check(H5Dread(d, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()),
                   ErrorKind::format, path_ + ": cannot read " + name);
@@ -324,10 +360,17 @@ private:
         return s;
     }
 
-    void read_attr(hid_t obj, const std::string& name, hid_t mem_type, void* out) {
+    // Reads an attribute of exactly `count` elements into `out` (sized for them).
+    void read_attr(hid_t obj, const std::string& name, hid_t mem_type, void* out,
+                   hssize_t count = 1) {
         H5Handle a(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose, ErrorKind::format,
                    path_ + ": missing attribute " + name);
-        check(H5Aread(a, mem_type, out), ErrorKind::format, path_ + ": cannot read attribute " + name);
+        H5Handle space(H5Aget_space(a), H5Sclose, ErrorKind::format, path_ + ": " + name);
+        if (H5Sget_simple_extent_npoints(space) != count)
+            throw Error(ErrorKind::format, fmt::format("{}: attribute {} does not hold {} value{}",
+                                                       path_, name, count, count == 1 ? "" : "s"));
+        check(H5Aread(a, mem_type, out), ErrorKind::format,
+              path_ + ": cannot read attribute " + name);
     }
 
     std::string path_;
@@ -349,8 +392,8 @@ void write_hdf5_shard(const std::string& path, const std::vector<ShapeRecord>& r
         // Fixed bounds: the file format does not change with the library that writes it.
         check(H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18), ErrorKind::output,
               path + ": plist");
-        H5Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl, fapl), H5Fclose, ErrorKind::output,
-                      path + ": cannot create " + tmp);
+        H5Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl, fapl), H5Fclose,
+                      ErrorKind::output, path + ": cannot create " + tmp);
         {
             ShardWriter w(file, path);
             w.attr(file, "format", "partasm-shard");
@@ -364,7 +407,8 @@ void write_hdf5_shard(const std::string& path, const std::vector<ShapeRecord>& r
             for (const ShapeRecord& r : records) ids.push_back(r.shape_id);
             w.strings(file, "shape_ids", ids);
             H5Handle shapes = w.group(file, "shapes");
-            for (std::size_t k = 0; k < records.size(); ++k) w.shape(shapes, slot_name(k), records[k]);
+            for (std::size_t k = 0; k < records.size(); ++k)
+                w.shape(shapes, slot_name(k), records[k]);
         }
         check(file.close(), ErrorKind::output, path + ": cannot close " + tmp);
     }
@@ -393,7 +437,8 @@ std::vector<ShapeRecord> read_hdf5_shard(const std::string& path) {
 std::string dgl_file_stem(const std::string& shape_id) {
     std::string s = shape_id;
     for (char& c : s)
-        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-')) c = '_';
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-'))
+            c = '_';
     if (s.empty() || s[0] == '.') s = "_" + s;
     return s;
 }
@@ -417,7 +462,8 @@ std::vector<std::string> write_dgl_shapes(const std::string& root,
         const std::size_t p = r.part_count(), n = r.points_per_part();
         const std::string dir = dgl_shape_dir(r.shape_id);
         fs::create_directories(fs::path(root) / dir, ec);
-        if (ec) throw Error(ErrorKind::output, root + "/" + dir + ": cannot create: " + ec.message());
+        if (ec)
+            throw Error(ErrorKind::output, root + "/" + dir + ": cannot create: " + ec.message());
         const auto put = [&](const std::string& rel, const std::string& bytes) {
             write_file_atomic((fs::path(root) / rel).string(), bytes);
             files.push_back(rel);
@@ -451,6 +497,10 @@ ShapeRecord read_dgl_shape(const std::string& root, const std::string& shape_id)
     if (pcs.shape.size() != 3 || pcs.shape[2] != 3)
         throw Error(ErrorKind::format, root + "/" + dir + "/part_pcs.npy: not P x n x 3");
     const std::size_t p = pcs.shape[0], n = pcs.shape[1];
+    if (p > kMaxShapeParts || n > kMaxPointsPerPart || p * n > kMaxShapePoints)
+        throw Error(ErrorKind::format, root + "/" + dir + "/part_pcs.npy: " + std::to_string(p) +
+                                           " x " + std::to_string(n) +
+                                           " x 3 is over the limits of io/shape_record.h");
     const std::vector<float> pts = pcs.values<float>();
     r.points.resize(p);
     for (std::size_t i = 0; i < p; ++i) {
@@ -464,7 +514,8 @@ ShapeRecord read_dgl_shape(const std::string& root, const std::string& shape_id)
     r.contacts = Eigen::Map<ContactMatrix>(c.data(), static_cast<Eigen::Index>(c.size() / 4), 4);
     r.part_names = read_npy((base / dir / "part_names.npy").string()).strings();
     r.part_labels = read_npy((base / dir / "part_labels.npy").string()).strings();
-    const std::vector<double> norm = read_npy((base / dir / "normalization.npy").string()).values<double>();
+    const std::vector<double> norm =
+        read_npy((base / dir / "normalization.npy").string()).values<double>();
     if (norm.size() == 4) {
         r.scale = norm[0];
         r.centre = Eigen::Vector3d(norm[1], norm[2], norm[3]);
@@ -481,6 +532,17 @@ std::size_t Manifest::count_split(const std::string& split) const {
     return n;
 }
 
+json attribution_to_json(const ShapeAttribution& a) {
+    return {{"library", a.library}, {"entry", a.entry},     {"entry_id", a.entry_id},
+            {"name", a.name},       {"creator", a.creator}, {"license", a.license}};
+}
+
+ShapeAttribution attribution_from_json(const json& j) {
+    return {j.at("library").get<std::string>(),  j.at("entry").get<int>(),
+            j.at("entry_id").get<std::string>(), j.at("name").get<std::string>(),
+            j.at("creator").get<std::string>(),  j.at("license").get<std::string>()};
+}
+
 void write_manifest(const std::string& path, const Manifest& m) {
     json j;
     j["format"] = "partasm-dataset";
@@ -493,18 +555,23 @@ void write_manifest(const std::string& path, const Manifest& m) {
     }
     json shards = json::array();
     for (const ManifestShard& s : m.shards)
-        shards.push_back({{"index", s.index}, {"name", s.name}, {"files", s.files},
-                          {"shape_count", s.shape_count}, {"sha256", s.sha256}});
+        shards.push_back({{"index", s.index},
+                          {"name", s.name},
+                          {"files", s.files},
+                          {"shape_count", s.shape_count},
+                          {"sha256", s.sha256}});
     j["shards"] = shards;
     json shapes = json::array();
     for (const ManifestShape& s : m.shapes) {
-        json x = {{"id", s.id}, {"category", s.category}, {"split", s.split},
-                  {"source", s.source}, {"shard", s.shard}, {"slot", s.slot},
+        json x = {{"id", s.id},
+                  {"category", s.category},
+                  {"split", s.split},
+                  {"source", s.source},
+                  {"shard", s.shard},
+                  {"slot", s.slot},
                   {"part_count", s.part_count}};
         const ShapeAttribution& a = s.attribution;
-        if (!a.library.empty())
-            x["attribution"] = {{"library", a.library}, {"entry", a.entry},     {"entry_id", a.entry_id},
-                                {"name", a.name},       {"creator", a.creator}, {"license", a.license}};
+        if (!a.library.empty()) x["attribution"] = attribution_to_json(a);
         shapes.push_back(x);
     }
     j["shapes"] = shapes;
@@ -528,16 +595,15 @@ Manifest read_manifest(const std::string& path) {
         for (const json& s : j.at("shards"))
             m.shards.push_back({s.at("index").get<std::size_t>(), s.at("name").get<std::string>(),
                                 s.at("files").get<std::vector<std::string>>(),
-                                s.at("shape_count").get<std::size_t>(), s.at("sha256").get<std::string>()});
+                                s.at("shape_count").get<std::size_t>(),
+                                s.at("sha256").get<std::string>()});
         for (const json& s : j.at("shapes")) {
             m.shapes.push_back({s.at("id").get<std::string>(), s.at("category").get<std::string>(),
                                 s.at("split").get<std::string>(), s.at("source").get<std::string>(),
                                 s.at("shard").get<std::size_t>(), s.at("slot").get<std::size_t>(),
-                                s.at("part_count").get<std::size_t>()});
+                                s.at("part_count").get<std::size_t>(), {}});
             if (const auto a = s.find("attribution"); a != s.end())
-                m.shapes.back().attribution = {a->at("library").get<std::string>(), a->at("entry").get<int>(),
-                                               a->at("entry_id").get<std::string>(), a->at("name").get<std::string>(),
-                                               a->at("creator").get<std::string>(), a->at("license").get<std::string>()};
+                m.shapes.back().attribution = attribution_from_json(*a);
         }
         m.input_count = j.at("counts").at("inputs").get<std::size_t>();
         m.failure_count = j.at("counts").at("failed").get<std::size_t>();
@@ -558,7 +624,8 @@ ShapeRecord DatasetReader::read(std::size_t i) const {
     const ManifestShape& s = manifest_.shapes[i];
     ShapeRecord r;
     if (manifest_.format == DatasetFormat::hdf5) {
-        r = read_hdf5_shape((fs::path(dir_) / shard_name(s.shard, DatasetFormat::hdf5)).string(), s.slot);
+        r = read_hdf5_shape((fs::path(dir_) / shard_name(s.shard, DatasetFormat::hdf5)).string(),
+                            s.slot);
     } else {
         r = read_dgl_shape(dir_, s.id);
         r.category = s.category;

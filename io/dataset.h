@@ -12,6 +12,8 @@
 #include <string_view>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "io/shape_record.h"
 
 namespace partasm::io {
@@ -85,6 +87,11 @@ struct ShapeAttribution {
     std::string creator;   ///< creator#N
     std::string license;   ///< the library's licence
 };
+
+/// The "attribution" object of manifest.json and of the shard sidecars, both ways; the reader
+/// throws nlohmann::json::exception on a missing or mistyped field.
+nlohmann::json attribution_to_json(const ShapeAttribution& a);
+ShapeAttribution attribution_from_json(const nlohmann::json& j);
 
 struct ManifestShape {
     std::string id;

@@ -31,17 +31,20 @@ const char* to_string(ErrorKind kind) {
 }
 
 std::optional<ErrorKind> parse_error_kind(std::string_view name) {
-    for (ErrorKind k : {ErrorKind::usage, ErrorKind::input, ErrorKind::format, ErrorKind::geometry, ErrorKind::model,
-                        ErrorKind::output})
+    for (ErrorKind k : {ErrorKind::usage, ErrorKind::input, ErrorKind::format, ErrorKind::geometry,
+                        ErrorKind::model, ErrorKind::output})
         if (name == to_string(k)) return k;
     return std::nullopt;
 }
 
-Error::Error(ErrorKind kind, const std::string& message) : std::runtime_error(message), kind_(kind) {}
+Error::Error(ErrorKind kind, const std::string& message)
+    : std::runtime_error(message), kind_(kind) {}
 
 Error Error::with_context(std::string_view context) const {
     std::string msg(context);
     msg += ": ";
+    // A message that names the context already (an importer's "<file>: ...") keeps it once.
+    if (std::string_view(what()).substr(0, msg.size()) == msg) return *this;
     msg += what();
     return Error(kind_, msg);
 }

@@ -19,9 +19,10 @@ namespace partasm {
 enum class ErrorKind {
     usage,     ///< bad command line or option value                 -> exit 1
     input,     ///< an input cannot be read (missing, empty, refused) -> exit 2
-    format,    ///< an input is read but malformed (garbage, NaN)     -> exit 2
-    geometry,  ///< processing failed on valid input (zero-area part) -> exit 3
-    model,     ///< model file or inference failure                   -> exit 3
+    format,    ///< an input (scene, data set, model file, checkpoint) is read but malformed,
+               ///< out of range or over a limit                    -> exit 2
+    geometry,  ///< processing failed on valid input                  -> exit 3
+    model,     ///< inference failed (no default model installed, no BLAS, bad poses) -> exit 3
     output,    ///< an output cannot be written                       -> exit 4
 };
 
@@ -41,7 +42,8 @@ public:
 
     ErrorKind kind() const { return kind_; }
 
-    /// A copy of this error whose message is "<context>: <message>".
+    /// A copy of this error whose message is "<context>: <message>"; unchanged when the message
+    /// starts with "<context>: " already (a file name is never said twice).
     Error with_context(std::string_view context) const;
 
 private:

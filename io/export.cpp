@@ -25,11 +25,13 @@ using ojson = nlohmann::ordered_json;
 
 ExportFormat export_format_for(const std::string& path) {
     std::string ext = fs::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     if (ext == ".glb") return ExportFormat::glb;
     if (ext == ".gltf") return ExportFormat::gltf;
     if (ext == ".obj") return ExportFormat::obj;
-    throw Error(ErrorKind::usage, path + ": unknown output format '" + ext + "' (use .glb, .gltf or .obj)");
+    throw Error(ErrorKind::usage,
+                path + ": unknown output format '" + ext + "' (use .glb, .gltf or .obj)");
 }
 
 namespace {
@@ -65,7 +67,8 @@ private:
 };
 
 std::string mime_for(const std::string& bytes) {
-    if (bytes.size() >= 8 && std::memcmp(bytes.data(), "\x89PNG\r\n\x1a\n", 8) == 0) return "image/png";
+    if (bytes.size() >= 8 && std::memcmp(bytes.data(), "\x89PNG\r\n\x1a\n", 8) == 0)
+        return "image/png";
     if (bytes.size() >= 3 && std::memcmp(bytes.data(), "\xff\xd8\xff", 3) == 0) return "image/jpeg";
     return "";
 }
@@ -91,7 +94,10 @@ struct GltfDocument {
 class GltfWriter {
 public:
     GltfWriter(const Scene& scene, const std::string& out_path, const ExportOptions& options)
-        : scene_(scene), out_path_(out_path), out_dir_(fs::absolute(out_path).parent_path()), options_(options) {}
+        : scene_(scene),
+          out_path_(out_path),
+          out_dir_(fs::absolute(out_path).parent_path()),
+          options_(options) {}
 
     void write_asset();
     void write_materials();
@@ -124,7 +130,8 @@ void GltfWriter::write_asset() {
     ojson& j = doc_.json;
     j["asset"] = {{"version", "2.0"}, {"generator", options_.generator + " " + version_string()}};
     if (scene_.unit_scale > 0 || scene_.up_axis != UpAxis::y)
-        j["asset"]["extras"] = {{"unit_scale", scene_.unit_scale}, {"up_axis", to_string(scene_.up_axis)}};
+        j["asset"]["extras"] = {{"unit_scale", scene_.unit_scale},
+                                {"up_axis", to_string(scene_.up_axis)}};
     if (!scene_.copyright.empty()) j["asset"]["copyright"] = scene_.copyright;
     for (const auto& [key, value] : scene_.metadata) j["asset"]["extras"][key] = value;
     j["scene"] = 0;
@@ -145,7 +152,8 @@ ojson GltfWriter::write_image(const Material& m, const fs::path& full) {
         const std::string bytes = embedded ? m.base_color_image : read_file(full.string());
         const std::string mime = mime_for(bytes);
         if (!mime.empty()) {
-            img["bufferView"] = add_view(doc_.bin.append(bytes.data(), bytes.size()), bytes.size(), 0);
+            img["bufferView"] =
+                add_view(doc_.bin.append(bytes.data(), bytes.size()), bytes.size(), 0);
             img["mimeType"] = mime;
         }
     } else {
@@ -157,9 +165,10 @@ ojson GltfWriter::write_image(const Material& m, const fs::path& full) {
 int GltfWriter::texture_of(const Material& m) {
     // Key: the texture's path, or its bytes for embedded ones, so shared textures are
     // written once.
-    const std::string key = m.base_color_texture.empty()
-                                ? "embedded:" + m.base_color_image
-                                : (fs::path(scene_.base_dir) / m.base_color_texture).lexically_normal().string();
+    const std::string key =
+        m.base_color_texture.empty()
+            ? "embedded:" + m.base_color_image
+            : (fs::path(scene_.base_dir) / m.base_color_texture).lexically_normal().string();
     auto it = texture_of_path_.find(key);
     if (it != texture_of_path_.end()) return it->second;
     int tex = -1;
@@ -175,8 +184,9 @@ int GltfWriter::texture_of(const Material& m) {
         }
     }
     if (tex < 0)
-        spdlog::warn("{}: texture of material '{}' cannot be written (missing, or not PNG/JPEG), dropped",
-                     out_path_, m.name);
+        spdlog::warn(
+            "{}: texture of material '{}' cannot be written (missing, or not PNG/JPEG), dropped",
+            out_path_, m.name);
     texture_of_path_.emplace(key, tex);
     return tex;
 }
@@ -186,8 +196,9 @@ void GltfWriter::write_materials() {
         ojson mat;
         if (!m.name.empty()) mat["name"] = m.name;
         ojson pbr;
-        pbr["baseColorFactor"] = {std::clamp(m.base_color[0], 0.f, 1.f), std::clamp(m.base_color[1], 0.f, 1.f),
-                                  std::clamp(m.base_color[2], 0.f, 1.f), std::clamp(m.base_color[3], 0.f, 1.f)};
+        pbr["baseColorFactor"] = {
+            std::clamp(m.base_color[0], 0.f, 1.f), std::clamp(m.base_color[1], 0.f, 1.f),
+            std::clamp(m.base_color[2], 0.f, 1.f), std::clamp(m.base_color[3], 0.f, 1.f)};
         pbr["metallicFactor"] = std::clamp(m.metallic, 0.f, 1.f);
         pbr["roughnessFactor"] = std::clamp(m.roughness, 0.f, 1.f);
         if (!m.base_color_texture.empty() || !m.base_color_image.empty()) {
@@ -255,9 +266,11 @@ ojson GltfWriter::write_primitives(const Part& part, const ojson& attributes) {
             std::vector<std::uint16_t> idx(count);
             for (std::size_t t = 0; t < r.triangle_count; ++t)
                 for (int k = 0; k < 3; ++k)
-                    idx[3 * t + k] = static_cast<std::uint16_t>(src.triangles(r.first_triangle + t, k));
+                    idx[3 * t + k] =
+                        static_cast<std::uint16_t>(src.triangles(r.first_triangle + t, k));
             off = doc_.bin.append(idx.data(), idx.size() * 2);
-            for (auto i : idx) lo = std::min<std::uint32_t>(lo, i), hi = std::max<std::uint32_t>(hi, i);
+            for (auto i : idx)
+                lo = std::min<std::uint32_t>(lo, i), hi = std::max<std::uint32_t>(hi, i);
         }
         (void)lo;
         (void)hi;
@@ -266,7 +279,8 @@ ojson GltfWriter::write_primitives(const Part& part, const ojson& attributes) {
                               {"count", count},
                               {"type", "SCALAR"}});
         ojson prim = {{"attributes", attributes}, {"indices", accessors_.size() - 1}, {"mode", 4}};
-        if (r.material >= 0 && r.material < static_cast<int>(scene_.materials.size())) prim["material"] = r.material;
+        if (r.material >= 0 && r.material < static_cast<int>(scene_.materials.size()))
+            prim["material"] = r.material;
         primitives.push_back(prim);
     }
     return primitives;
@@ -352,8 +366,8 @@ GltfDocument GltfWriter::finish(bool glb) {
     return std::move(doc_);
 }
 
-GltfDocument build_gltf(const Scene& scene, const std::string& out_path, const ExportOptions& options,
-                        bool glb) {
+GltfDocument build_gltf(const Scene& scene, const std::string& out_path,
+                        const ExportOptions& options, bool glb) {
     GltfWriter w(scene, out_path, options);
     w.write_asset();
     w.write_materials();
@@ -384,7 +398,8 @@ void write_glb(const Scene& scene, const std::string& path, const ExportOptions&
 
 void write_gltf(const Scene& scene, const std::string& path, const ExportOptions& options) {
     GltfDocument doc = build_gltf(scene, path, options, false);
-    const fs::path bin_path = fs::path(path).parent_path() / (fs::path(path).stem().string() + ".bin");
+    const fs::path bin_path =
+        fs::path(path).parent_path() / (fs::path(path).stem().string() + ".bin");
     write_file_atomic(bin_path.string(), doc.bin.bytes());
     write_file_atomic(path, doc.json.dump(1, '\t') + "\n");
 }
@@ -402,7 +417,8 @@ void write_obj(const Scene& scene, const std::string& path, const ExportOptions&
     std::vector<std::string> mat_names;
     std::set<std::string> used;
     for (std::size_t i = 0; i < scene.materials.size(); ++i) {
-        std::string n = obj_name(scene.materials[i].name.empty() ? "material_" + std::to_string(i) : scene.materials[i].name);
+        std::string n = obj_name(scene.materials[i].name.empty() ? "material_" + std::to_string(i)
+                                                                 : scene.materials[i].name);
         const std::string base = n;
         for (int k = 1; used.count(n); ++k) n = base + "_" + std::to_string(k);
         used.insert(n);
@@ -438,16 +454,19 @@ void write_obj(const Scene& scene, const std::string& path, const ExportOptions&
                                static_cast<float>(n.y()), static_cast<float>(n.z()));
             }
         std::vector<MaterialRange> ranges = part.materials;
-        if (ranges.empty()) ranges.push_back({0, static_cast<std::uint32_t>(m.triangle_count()), -1});
+        if (ranges.empty())
+            ranges.push_back({0, static_cast<std::uint32_t>(m.triangle_count()), -1});
         for (const MaterialRange& rg : ranges) {
             if (rg.material >= 0 && rg.material < static_cast<int>(mat_names.size()))
                 fmt::format_to(std::back_inserter(obj), "usemtl {}\n", mat_names[rg.material]);
-            for (std::uint32_t f = rg.first_triangle; f < rg.first_triangle + rg.triangle_count; ++f) {
+            for (std::uint32_t f = rg.first_triangle; f < rg.first_triangle + rg.triangle_count;
+                 ++f) {
                 obj.push_back('f');
                 for (int k = 0; k < 3; ++k) {
                     const std::size_t i = m.triangles(f, k);
                     if (has_uv && has_n)
-                        fmt::format_to(std::back_inserter(obj), " {}/{}/{}", v_base + i, vt_base + i, vn_base + i);
+                        fmt::format_to(std::back_inserter(obj), " {}/{}/{}", v_base + i,
+                                       vt_base + i, vn_base + i);
                     else if (has_n)
                         fmt::format_to(std::back_inserter(obj), " {}//{}", v_base + i, vn_base + i);
                     else if (has_uv)
@@ -468,24 +487,28 @@ void write_obj(const Scene& scene, const std::string& path, const ExportOptions&
         fmt::format_to(std::back_inserter(mtl), "# {} {}\n", options.generator, version_string());
         for (std::size_t i = 0; i < scene.materials.size(); ++i) {
             const Material& m = scene.materials[i];
-            fmt::format_to(std::back_inserter(mtl), "newmtl {}\nKd {} {} {}\nd {}\nPr {}\nPm {}\n", mat_names[i],
-                           m.base_color[0], m.base_color[1], m.base_color[2], m.base_color[3], m.roughness,
-                           m.metallic);
+            fmt::format_to(std::back_inserter(mtl), "newmtl {}\nKd {} {} {}\nd {}\nPr {}\nPm {}\n",
+                           mat_names[i], m.base_color[0], m.base_color[1], m.base_color[2],
+                           m.base_color[3], m.roughness, m.metallic);
             if (!m.base_color_texture.empty()) {
-                const fs::path full = (fs::path(scene.base_dir) / m.base_color_texture).lexically_normal();
-                fmt::format_to(std::back_inserter(mtl), "map_Kd {}\n", full.lexically_relative(out_dir).generic_string());
+                const fs::path full =
+                    (fs::path(scene.base_dir) / m.base_color_texture).lexically_normal();
+                fmt::format_to(std::back_inserter(mtl), "map_Kd {}\n",
+                               full.lexically_relative(out_dir).generic_string());
             } else if (!m.base_color_image.empty()) {
                 // OBJ cannot embed: the image goes beside the .mtl.
                 const std::string mime = mime_for(m.base_color_image);
                 if (!mime.empty()) {
                     const std::string name = fs::path(path).stem().string() + "_" + mat_names[i] +
                                              (mime == "image/png" ? ".png" : ".jpg");
-                    write_file_atomic((fs::path(path).parent_path() / name).string(), m.base_color_image);
+                    write_file_atomic((fs::path(path).parent_path() / name).string(),
+                                      m.base_color_image);
                     fmt::format_to(std::back_inserter(mtl), "map_Kd {}\n", name);
                 }
             }
         }
-        write_file_atomic((fs::path(path).parent_path() / mtl_name).string(), std::string_view(mtl.data(), mtl.size()));
+        write_file_atomic((fs::path(path).parent_path() / mtl_name).string(),
+                          std::string_view(mtl.data(), mtl.size()));
     }
     write_file_atomic(path, std::string_view(obj.data(), obj.size()));
 }

@@ -35,7 +35,8 @@ void blit(Image& dst, const Image& src, int x, int y) {
     const int x0 = std::max(0, x), x1 = std::min(dst.width, x + src.width);
     if (x1 <= x0) return;
     for (int row = std::max(0, y); row < std::min(dst.height, y + src.height); ++row)
-        std::memcpy(dst.at(x0, row), src.at(x0 - x, row - y), static_cast<std::size_t>(x1 - x0) * 4);
+        std::memcpy(dst.at(x0, row), src.at(x0 - x, row - y),
+                    static_cast<std::size_t>(x1 - x0) * 4);
 }
 
 namespace {

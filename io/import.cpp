@@ -10,6 +10,7 @@
 #include <assimp/material.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <openssl/evp.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -25,10 +26,12 @@
 #include <numeric>
 #include <optional>
 #include <set>
+#include <string_view>
 #include <unordered_map>
 
 #include "io/atomic_file.h"
 #include "io/error.h"
+#include "io/gltf_indices.h"
 #include "io/text.h"
 #include "io/import_memory.h"
 #include "io/sh3f_library.h"
@@ -68,8 +71,8 @@ std::string lower_extension(const fs::path& p) {
 }
 
 // Files that travel beside models but are not models themselves.
-const std::set<std::string> kNotModels = {"mtl", "bin", "png", "jpg", "jpeg", "json", "txt", "md",
-                                          "ktx2", "webp", "tga", "bmp", "dds", "hdr", "exr"};
+const std::set<std::string> kNotModels = {"mtl",  "bin",  "png", "jpg", "jpeg", "json", "txt", "md",
+                                          "ktx2", "webp", "tga", "bmp", "dds",  "hdr",  "exr"};
 
 // ---- pre-checks: what assimp is never handed ---------------------------------------------------
 
@@ -79,15 +82,64 @@ std::uint32_t read_u32(const std::string& s, std::size_t off) {
     return v;  // GLB is little-endian, as is every platform partasm builds on
 }
 
+// The bytes of a data: URI ("data:<type>;base64,<payload>"); nothing for another encoding.
+std::string decode_data_uri(const std::string& uri) {
+    const auto comma = uri.find(',');
+    if (comma == std::string::npos || uri.rfind(";base64", comma) == std::string::npos) return {};
+    std::string payload = uri.substr(comma + 1);
+    payload.erase(std::remove_if(payload.begin(), payload.end(),
+                                 [](unsigned char c) { return std::isspace(c); }),
+                  payload.end());
+    if (payload.size() % 4 != 0) return {};
+    std::string out(payload.size() / 4 * 3, '\0');
+    const int n = EVP_DecodeBlock(reinterpret_cast<unsigned char*>(out.data()),
+                                  reinterpret_cast<const unsigned char*>(payload.data()),
+                                  static_cast<int>(payload.size()));
+    if (n < 0) return {};
+    std::size_t len = std::size_t(n);
+    for (std::size_t k = payload.size(); k > 0 && payload[k - 1] == '=' && len > 0; --k) --len;
+    out.resize(len);
+    return out;
+}
+
+// Triangles whose indices point past their vertex count (io/gltf_indices.h), the buffers read
+// from the GLB's BIN chunk, data: URIs or the files beside the glTF (already checked for size).
+std::uint64_t count_dropped_triangles(const std::string& file, const json& doc,
+                                      std::string_view glb_bin) {
+    std::vector<std::optional<std::string>> cache;
+    const json* buffers = doc.contains("buffers") ? &doc["buffers"] : nullptr;
+    const auto buffer = [&](std::size_t b) -> std::string_view {
+        if (!buffers || b >= buffers->size()) return {};
+        cache.resize(buffers->size());
+        const json& buf = (*buffers)[b];
+        if (!buf.contains("uri")) return glb_bin;
+        if (!cache[b]) {
+            const std::string uri = buf["uri"].get<std::string>();
+            cache[b] = is_data_uri(uri) ? decode_data_uri(uri)
+                                        : read_file(resolve_reference(file, uri, "buffer"));
+        }
+        return *cache[b];
+    };
+    try {
+        return count_out_of_range_triangles(doc, buffer);
+    } catch (const json::exception& e) {
+        throw Error(ErrorKind::format, file + ": malformed mesh or accessor: " + e.what());
+    }
+}
+
 /// Checks buffers, views and accessors for bounds, and that every uri stays inside the folder.
-void check_gltf_document(const std::string& file, const json& doc, std::uint64_t glb_bin_size,
-                         bool is_glb) {
-    auto fail = [&](const std::string& what) { return Error(ErrorKind::format, file + ": " + what); };
+std::uint64_t check_gltf_document(const std::string& file, const json& doc,
+                                  std::string_view glb_bin, bool is_glb) {
+    const std::uint64_t glb_bin_size = glb_bin.size();
+    auto fail = [&](const std::string& what) {
+        return Error(ErrorKind::format, file + ": " + what);
+    };
     if (!doc.is_object()) throw fail("glTF JSON is not an object");
     auto asset = doc.find("asset");
     if (asset == doc.end() || !asset->is_object() || !asset->contains("version"))
         throw fail("not glTF: missing asset.version");
-    if (!(*asset)["version"].is_string() || (*asset)["version"].get<std::string>().rfind("2", 0) != 0)
+    if (!(*asset)["version"].is_string() ||
+        (*asset)["version"].get<std::string>().rfind("2", 0) != 0)
         throw fail("unsupported glTF version (only 2.x)");
 
     std::vector<std::uint64_t> buffer_sizes;
@@ -95,7 +147,8 @@ void check_gltf_document(const std::string& file, const json& doc, std::uint64_t
         if (!it->is_array()) throw fail("buffers is not an array");
         for (std::size_t b = 0; b < it->size(); ++b) {
             const json& buf = (*it)[b];
-            if (!buf.is_object() || !buf.contains("byteLength") || !buf["byteLength"].is_number_unsigned())
+            if (!buf.is_object() || !buf.contains("byteLength") ||
+                !buf["byteLength"].is_number_unsigned())
                 throw fail("buffer " + std::to_string(b) + " has no valid byteLength");
             const std::uint64_t len = buf["byteLength"].get<std::uint64_t>();
             buffer_sizes.push_back(len);
@@ -126,7 +179,8 @@ void check_gltf_document(const std::string& file, const json& doc, std::uint64_t
             const auto b = view.value("buffer", std::uint64_t(~0ull));
             const auto off = view.value("byteOffset", std::uint64_t(0));
             const auto len = view.value("byteLength", std::uint64_t(0));
-            if (b >= buffer_sizes.size()) throw fail("bufferView " + std::to_string(v) + " names no buffer");
+            if (b >= buffer_sizes.size())
+                throw fail("bufferView " + std::to_string(v) + " names no buffer");
             if (off > buffer_sizes[b] || len > buffer_sizes[b] - off)
                 throw fail("bufferView " + std::to_string(v) + " runs past the end of its buffer");
             view_sizes.push_back(len);
@@ -135,26 +189,33 @@ void check_gltf_document(const std::string& file, const json& doc, std::uint64_t
     if (auto it = doc.find("accessors"); it != doc.end()) {
         if (!it->is_array()) throw fail("accessors is not an array");
         static const std::map<std::string, int> kComponents = {
-            {"SCALAR", 1}, {"VEC2", 2}, {"VEC3", 3}, {"VEC4", 4}, {"MAT2", 4}, {"MAT3", 9}, {"MAT4", 16}};
+            {"SCALAR", 1}, {"VEC2", 2}, {"VEC3", 3}, {"VEC4", 4},
+            {"MAT2", 4},   {"MAT3", 9}, {"MAT4", 16}};
         for (std::size_t a = 0; a < it->size(); ++a) {
             const json& acc = (*it)[a];
             if (acc.contains("sparse")) throw fail("sparse accessors are not supported");
             if (!acc.contains("bufferView")) continue;  // all zeros by spec
             const auto v = acc.value("bufferView", std::uint64_t(~0ull));
-            if (v >= view_sizes.size()) throw fail("accessor " + std::to_string(a) + " names no bufferView");
+            if (v >= view_sizes.size())
+                throw fail("accessor " + std::to_string(a) + " names no bufferView");
             const auto count = acc.value("count", std::uint64_t(0));
             const int ctype = acc.value("componentType", 0);
-            const int csize = (ctype == 5120 || ctype == 5121) ? 1 : (ctype == 5122 || ctype == 5123) ? 2 : 4;
+            const int csize = (ctype == 5120 || ctype == 5121)   ? 1
+                              : (ctype == 5122 || ctype == 5123) ? 2
+                                                                 : 4;
             const auto comps = kComponents.find(acc.value("type", std::string()));
-            if (comps == kComponents.end()) throw fail("accessor " + std::to_string(a) + " has an unknown type");
+            if (comps == kComponents.end())
+                throw fail("accessor " + std::to_string(a) + " has an unknown type");
             const std::uint64_t elem = static_cast<std::uint64_t>(csize) * comps->second;
             std::uint64_t stride = elem;
             const json& view = doc["bufferViews"][v];
-            if (view.contains("byteStride")) stride = std::max<std::uint64_t>(elem, view.value("byteStride", elem));
+            if (view.contains("byteStride"))
+                stride = std::max<std::uint64_t>(elem, view.value("byteStride", elem));
             const auto off = acc.value("byteOffset", std::uint64_t(0));
             if (count == 0) continue;
             if (count > (1ull << 40) || off + (count - 1) * stride + elem > view_sizes[v])
-                throw fail("accessor " + std::to_string(a) + " runs past the end of its bufferView");
+                throw fail("accessor " + std::to_string(a) +
+                           " runs past the end of its bufferView");
         }
     }
     if (auto it = doc.find("images"); it != doc.end() && it->is_array()) {
@@ -165,13 +226,18 @@ void check_gltf_document(const std::string& file, const json& doc, std::uint64_t
             if (!is_data_uri(uri)) resolve_reference(file, uri, "image");
         }
     }
+    return count_dropped_triangles(file, doc, glb_bin);
 }
 
-void check_glb(const std::string& file, const std::string& bytes) {
-    auto fail = [&](const std::string& what) { return Error(ErrorKind::format, file + ": " + what); };
+// Returns the number of triangles assimp will drop (count_dropped_triangles).
+std::uint64_t check_glb(const std::string& file, const std::string& bytes) {
+    auto fail = [&](const std::string& what) {
+        return Error(ErrorKind::format, file + ": " + what);
+    };
     if (bytes.size() < 12) throw fail("truncated GLB: " + std::to_string(bytes.size()) + " bytes");
     if (bytes.compare(0, 4, "glTF") != 0) throw fail("not a GLB file (bad magic)");
-    if (read_u32(bytes, 4) != 2) throw fail("unsupported GLB version " + std::to_string(read_u32(bytes, 4)));
+    if (read_u32(bytes, 4) != 2)
+        throw fail("unsupported GLB version " + std::to_string(read_u32(bytes, 4)));
     const std::uint64_t length = read_u32(bytes, 8);
     if (length > bytes.size())
         throw fail("truncated GLB: header says " + std::to_string(length) + " bytes, file has " +
@@ -191,21 +257,24 @@ void check_glb(const std::string& file, const std::string& bytes) {
     }
     json doc;
     try {
-        doc = json::parse(bytes.begin() + 20, bytes.begin() + 20 + static_cast<std::ptrdiff_t>(json_len));
+        doc = json::parse(bytes.begin() + 20,
+                          bytes.begin() + 20 + static_cast<std::ptrdiff_t>(json_len));
     } catch (const json::exception& e) {
         throw fail(std::string("GLB JSON chunk is not valid JSON: ") + e.what());
     }
-    check_gltf_document(file, doc, bin_size, true);
+    const std::string_view bin =
+        bin_size > 0 ? std::string_view(bytes).substr(bin_at + 8, bin_size) : std::string_view();
+    return check_gltf_document(file, doc, bin, true);
 }
 
-void check_gltf(const std::string& file, const std::string& bytes) {
+std::uint64_t check_gltf(const std::string& file, const std::string& bytes) {
     json doc;
     try {
         doc = json::parse(bytes);
     } catch (const json::exception& e) {
         throw Error(ErrorKind::format, file + ": not valid glTF JSON: " + e.what());
     }
-    check_gltf_document(file, doc, 0, false);
+    return check_gltf_document(file, doc, {}, false);
 }
 
 bool token_is_non_finite(std::string_view tok) {
@@ -226,12 +295,16 @@ void check_obj(const std::string& file, const std::string& bytes,
         std::string_view line(bytes.data() + pos, end - pos);
         ++line_no;
         pos = end + 1;
-        while (!line.empty() && (line.front() == ' ' || line.front() == '\t')) line.remove_prefix(1);
+        while (!line.empty() && (line.front() == ' ' || line.front() == '\t'))
+            line.remove_prefix(1);
         if (line.size() < 2) continue;
-        if (line[0] == 'v' && (line[1] == ' ' || line[1] == '\t' || ((line[1] == 'n' || line[1] == 't') && line.size() > 2 && (line[2] == ' ' || line[2] == '\t')))) {
+        if (line[0] == 'v' && (line[1] == ' ' || line[1] == '\t' ||
+                               ((line[1] == 'n' || line[1] == 't') && line.size() > 2 &&
+                                (line[2] == ' ' || line[2] == '\t')))) {
             std::size_t i = 0;
             while (i < line.size()) {
-                while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
+                while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r'))
+                    ++i;
                 std::size_t j = i;
                 while (j < line.size() && line[j] != ' ' && line[j] != '\t' && line[j] != '\r') ++j;
                 if (j > i && token_is_non_finite(line.substr(i, j - i)))
@@ -240,10 +313,13 @@ void check_obj(const std::string& file, const std::string& bytes,
                                                        std::string(line.substr(i, j - i)) + "'");
                 i = j;
             }
-        } else if (line.rfind("mtllib", 0) == 0 && line.size() > 6 && (line[6] == ' ' || line[6] == '\t')) {
+        } else if (line.rfind("mtllib", 0) == 0 && line.size() > 6 &&
+                   (line[6] == ' ' || line[6] == '\t')) {
             std::string name(line.substr(7));
-            while (!name.empty() && std::isspace(static_cast<unsigned char>(name.back()))) name.pop_back();
-            while (!name.empty() && std::isspace(static_cast<unsigned char>(name.front()))) name.erase(0, 1);
+            while (!name.empty() && std::isspace(static_cast<unsigned char>(name.back())))
+                name.pop_back();
+            while (!name.empty() && std::isspace(static_cast<unsigned char>(name.front())))
+                name.erase(0, 1);
             if (!name.empty()) check_library(name);
         }
     }
@@ -252,8 +328,11 @@ void check_obj(const std::string& file, const std::string& bytes,
 /// PLY: assimp's parser can loop forever on a malformed header, so the header is checked here:
 /// magic, format, element declarations, end_header, and enough data for the declared counts.
 void check_ply(const std::string& file, const std::string& bytes) {
-    auto fail = [&](const std::string& what) { return Error(ErrorKind::format, file + ": " + what); };
-    if (bytes.compare(0, 3, "ply") != 0 || bytes.size() < 4 || (bytes[3] != '\n' && bytes[3] != '\r'))
+    auto fail = [&](const std::string& what) {
+        return Error(ErrorKind::format, file + ": " + what);
+    };
+    if (bytes.compare(0, 3, "ply") != 0 || bytes.size() < 4 ||
+        (bytes[3] != '\n' && bytes[3] != '\r'))
         throw fail("not a PLY file (bad magic)");
     const std::size_t end = bytes.find("end_header", 0);
     if (end == std::string::npos || end > (1u << 20)) throw fail("PLY header has no end_header");
@@ -270,19 +349,22 @@ void check_ply(const std::string& file, const std::string& bytes) {
         std::string line = bytes.substr(pos, nl - pos);
         pos = nl + 1;
         while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
-        if (line.empty() || line.rfind("comment", 0) == 0 || line.rfind("obj_info", 0) == 0) continue;
+        if (line.empty() || line.rfind("comment", 0) == 0 || line.rfind("obj_info", 0) == 0)
+            continue;
         for (unsigned char c : line)
             if (c < 0x20 && c != '\t') throw fail("PLY header is not text");
         if (line.rfind("format ", 0) == 0) {
             format = line.substr(7);
             binary = format.rfind("binary_", 0) == 0;
-            if (format.rfind("ascii", 0) != 0 && !binary) throw fail("unknown PLY format '" + format + "'");
+            if (format.rfind("ascii", 0) != 0 && !binary)
+                throw fail("unknown PLY format '" + format + "'");
         } else if (line.rfind("element ", 0) == 0) {
             const auto sp = line.rfind(' ');
             char* stop = nullptr;
             const std::string count = line.substr(sp + 1);
             current_count = std::strtoull(count.c_str(), &stop, 10);
-            if (count.empty() || *stop != '\0') throw fail("PLY element count '" + count + "' is not a number");
+            if (count.empty() || *stop != '\0')
+                throw fail("PLY element count '" + count + "' is not a number");
             min_lines += current_count;
         } else if (line.rfind("property ", 0) == 0) {
             // A list property takes at least its count byte; a scalar at least one byte.
@@ -293,9 +375,11 @@ void check_ply(const std::string& file, const std::string& bytes) {
     }
     if (format.empty()) throw fail("PLY header has no format line");
     const std::uint64_t have = bytes.size() - body;
-    if (binary && have < min_bytes) throw fail("truncated PLY: body too short for the declared elements");
+    if (binary && have < min_bytes)
+        throw fail("truncated PLY: body too short for the declared elements");
     if (!binary) {
-        const auto lines = static_cast<std::uint64_t>(std::count(bytes.begin() + static_cast<std::ptrdiff_t>(body), bytes.end(), '\n'));
+        const auto lines = static_cast<std::uint64_t>(
+            std::count(bytes.begin() + static_cast<std::ptrdiff_t>(body), bytes.end(), '\n'));
         if (lines + 1 < min_lines) throw fail("truncated PLY: fewer lines than declared elements");
     }
 }
@@ -304,7 +388,8 @@ void check_ply(const std::string& file, const std::string& bytes) {
 
 Eigen::Matrix4d to_eigen(const aiMatrix4x4& m) {
     Eigen::Matrix4d r;
-    r << m.a1, m.a2, m.a3, m.a4, m.b1, m.b2, m.b3, m.b4, m.c1, m.c2, m.c3, m.c4, m.d1, m.d2, m.d3, m.d4;
+    r << m.a1, m.a2, m.a3, m.a4, m.b1, m.b2, m.b3, m.b4, m.c1, m.c2, m.c3, m.c4, m.d1, m.d2, m.d3,
+        m.d4;
     return r;
 }
 
@@ -323,14 +408,16 @@ std::string join_member(const std::string& folder, const std::string& reference)
 void read_member_texture(const ReadMember& read, const std::string& file, const std::string& folder,
                          std::string reference, Material& out) {
     // Some .mtl files end map_Kd lines with blanks, which assimp keeps.
-    while (!reference.empty() && std::isspace(static_cast<unsigned char>(reference.back()))) reference.pop_back();
+    while (!reference.empty() && std::isspace(static_cast<unsigned char>(reference.back())))
+        reference.pop_back();
     if (!is_safe_member_reference(reference)) {
         spdlog::warn("{}: texture '{}' leaves the archive folder; dropped", file, reference);
         return;
     }
     try {
         std::string bytes = read(join_member(folder, reference));
-        const bool png = bytes.size() >= 8 && std::memcmp(bytes.data(), "\x89PNG\r\n\x1a\n", 8) == 0;
+        const bool png =
+            bytes.size() >= 8 && std::memcmp(bytes.data(), "\x89PNG\r\n\x1a\n", 8) == 0;
         const bool jpeg = bytes.size() >= 3 && std::memcmp(bytes.data(), "\xff\xd8\xff", 3) == 0;
         if (png || jpeg)
             out.base_color_image = std::move(bytes);
@@ -358,7 +445,8 @@ Material convert_material(const aiScene* ai, const aiMaterial* m, const std::str
     if (m->Get(AI_MATKEY_METALLIC_FACTOR, f) == aiReturn_SUCCESS) out.metallic = f;
     if (m->Get(AI_MATKEY_ROUGHNESS_FACTOR, f) == aiReturn_SUCCESS) out.roughness = f;
     int two_sided = 0;
-    if (m->Get(AI_MATKEY_TWOSIDED, two_sided) == aiReturn_SUCCESS) out.double_sided = two_sided != 0;
+    if (m->Get(AI_MATKEY_TWOSIDED, two_sided) == aiReturn_SUCCESS)
+        out.double_sided = two_sided != 0;
     for (aiTextureType t : {aiTextureType_BASE_COLOR, aiTextureType_DIFFUSE}) {
         aiString path;
         if (m->GetTexture(t, 0, &path) != aiReturn_SUCCESS) continue;
@@ -367,7 +455,8 @@ Material convert_material(const aiScene* ai, const aiMaterial* m, const std::str
         if (const aiTexture* tex = ai->GetEmbeddedTexture(p.c_str())) {
             // Compressed embedded images (mHeight == 0) are carried as their encoded bytes.
             if (tex->mHeight == 0 && tex->pcData && tex->mWidth > 0)
-                out.base_color_image.assign(reinterpret_cast<const char*>(tex->pcData), tex->mWidth);
+                out.base_color_image.assign(reinterpret_cast<const char*>(tex->pcData),
+                                            tex->mWidth);
             break;
         }
         if (p[0] == '*' || is_data_uri(p)) break;
@@ -378,7 +467,8 @@ Material convert_material(const aiScene* ai, const aiMaterial* m, const std::str
         try {
             const std::string full = resolve_reference(file, p, "texture");
             if (fs::exists(full))
-                out.base_color_texture = fs::path(full).lexically_relative(base_dir).generic_string();
+                out.base_color_texture =
+                    fs::path(full).lexically_relative(base_dir).generic_string();
             else
                 spdlog::debug("{}: texture '{}' not found, dropped", file, p);
         } catch (const Error& e) {
@@ -444,9 +534,10 @@ struct Converter {
             ++t;
         }
         if (tris > 0) {
-            const int mat = static_cast<int>(m->mMaterialIndex) < static_cast<int>(scene.materials.size())
-                                ? static_cast<int>(m->mMaterialIndex)
-                                : -1;
+            const int mat =
+                static_cast<int>(m->mMaterialIndex) < static_cast<int>(scene.materials.size())
+                    ? static_cast<int>(m->mMaterialIndex)
+                    : -1;
             MaterialRange r{static_cast<std::uint32_t>(f0), static_cast<std::uint32_t>(tris), mat};
             if (!part.materials.empty() && part.materials.back().material == mat)
                 part.materials.back().triangle_count += r.triangle_count;
@@ -457,7 +548,8 @@ struct Converter {
 
     void check_limit(const std::string& name, std::size_t tris) const {
         if (tris > options.max_triangles_per_part)
-            throw Error(ErrorKind::input, file + ": part '" + name + "' has " + std::to_string(tris) +
+            throw Error(ErrorKind::input, file + ": part '" + name + "' has " +
+                                              std::to_string(tris) +
                                               " triangles, over the limit of " +
                                               std::to_string(options.max_triangles_per_part));
     }
@@ -497,8 +589,8 @@ struct Converter {
     }
 
     /// One node's parts; `global` and `here` return its transform and path for its children.
-    void visit(const aiNode* node, const Eigen::Matrix4d& parent, const std::string& path, Eigen::Matrix4d& global,
-               std::string& here) {
+    void visit(const aiNode* node, const Eigen::Matrix4d& parent, const std::string& path,
+               Eigen::Matrix4d& global, std::string& here) {
         global = parent * to_eigen(node->mTransformation);
         const std::string node_name = sanitize_name(node->mName.C_Str());
         const std::string label = sanitize_name(node_label(node));
@@ -509,7 +601,8 @@ struct Converter {
                     const aiMesh* m = ai->mMeshes[node->mMeshes[k]];
                     std::string base = node_name;
                     if (node->mNumMeshes > 1)
-                        base += "_" + (m->mName.length > 0 ? sanitize_name(m->mName.C_Str()) : std::to_string(k));
+                        base += "_" + (m->mName.length > 0 ? sanitize_name(m->mName.C_Str())
+                                                           : std::to_string(k));
                     check_limit(base, m->mNumFaces);
                     Part part;
                     part.name = unique_name(base);
@@ -521,14 +614,16 @@ struct Converter {
                 }
             } else {
                 std::size_t tris = 0;
-                for (unsigned k = 0; k < node->mNumMeshes; ++k) tris += ai->mMeshes[node->mMeshes[k]]->mNumFaces;
+                for (unsigned k = 0; k < node->mNumMeshes; ++k)
+                    tris += ai->mMeshes[node->mMeshes[k]]->mNumFaces;
                 check_limit(node_name, tris);
                 Part part;
                 part.name = unique_name(node_name);
                 part.label = label;
                 part.transform = global;
                 part.source = file + "#" + here;
-                for (unsigned k = 0; k < node->mNumMeshes; ++k) append_mesh(part, ai->mMeshes[node->mMeshes[k]]);
+                for (unsigned k = 0; k < node->mNumMeshes; ++k)
+                    append_mesh(part, ai->mMeshes[node->mMeshes[k]]);
                 if (part.mesh.triangle_count() > 0) scene.parts.push_back(std::move(part));
             }
         }
@@ -541,7 +636,8 @@ std::vector<int> triangle_components(const Mesh& mesh, int& count) {
     std::vector<int> weld(static_cast<std::size_t>(nv));
     std::map<std::array<float, 3>, int> first;
     for (Eigen::Index v = 0; v < nv; ++v) {
-        const std::array<float, 3> key{mesh.positions(v, 0), mesh.positions(v, 1), mesh.positions(v, 2)};
+        const std::array<float, 3> key{mesh.positions(v, 0), mesh.positions(v, 1),
+                                       mesh.positions(v, 2)};
         weld[v] = first.emplace(key, static_cast<int>(v)).first->second;
     }
     std::vector<int> parent(static_cast<std::size_t>(nv));
@@ -633,7 +729,8 @@ void split_components(Scene& scene) {
         for (int c = 0; c < count; ++c) {
             Part q = extract_component(p, comp, c);
             std::string name = p.name + "_" + std::to_string(c);
-            for (int k = 1; used.count(name); ++k) name = p.name + "_" + std::to_string(c) + "_" + std::to_string(k);
+            for (int k = 1; used.count(name); ++k)
+                name = p.name + "_" + std::to_string(c) + "_" + std::to_string(k);
             used.insert(name);
             q.name = name;
             parts.push_back(std::move(q));
@@ -652,7 +749,8 @@ void split_materials(Scene& scene) {
         const auto tris = static_cast<std::size_t>(p.mesh.triangles.rows());
         std::vector<int> tri_material(tris, -1);
         for (const MaterialRange& r : p.materials)
-            for (std::uint32_t f = r.first_triangle; f < r.first_triangle + r.triangle_count && f < tris; ++f)
+            for (std::uint32_t f = r.first_triangle;
+                 f < r.first_triangle + r.triangle_count && f < tris; ++f)
                 tri_material[f] = r.material;
         std::map<int, int> id;  // material -> piece index, in order of first triangle
         std::vector<int> materials;
@@ -677,10 +775,10 @@ void split_materials(Scene& scene) {
     }
     std::set<std::string> used;
     for (auto& [m, k] : group) {
-        const std::string base =
-            m >= 0 && std::size_t(m) < scene.materials.size() && !scene.materials[std::size_t(m)].name.empty()
-                ? sanitize_name(scene.materials[std::size_t(m)].name)
-                : (m >= 0 ? "material_" + std::to_string(m) : "no_material");
+        const std::string base = m >= 0 && std::size_t(m) < scene.materials.size() &&
+                                         !scene.materials[std::size_t(m)].name.empty()
+                                     ? sanitize_name(scene.materials[std::size_t(m)].name)
+                                     : (m >= 0 ? "material_" + std::to_string(m) : "no_material");
         std::string name = base;
         for (int n = 1; used.count(name); ++n) name = base + "_" + std::to_string(n);
         used.insert(name);
@@ -698,20 +796,64 @@ void split_parts(Scene& scene, SplitPolicy policy) {
 void check_finite(const Scene& scene, const std::string& file) {
     for (const Part& p : scene.parts) {
         if (!p.mesh.positions.allFinite())
-            throw Error(ErrorKind::format, file + ": part '" + p.name + "' has non-finite vertex coordinates");
+            throw Error(ErrorKind::format,
+                        file + ": part '" + p.name + "' has non-finite vertex coordinates");
         if (!p.transform.allFinite())
-            throw Error(ErrorKind::format, file + ": part '" + p.name + "' has a non-finite transform");
+            throw Error(ErrorKind::format,
+                        file + ": part '" + p.name + "' has a non-finite transform");
     }
+}
+
+// Parts without surface (every triangle degenerate, or a singular transform) are left out, with a
+// warning naming them: nothing could be sampled, framed or seen of them, and every command
+// treats them the same (docs/cli.md). A file with no part left is Error(format).
+void drop_zero_area_parts(Scene& scene, const std::string& file) {
+    std::vector<double> area;
+    double total = 0;
+    for (const Part& p : scene.parts) {
+        area.push_back(surface_area(p));
+        if (std::isfinite(area.back())) total += area.back();
+    }
+    std::vector<std::string> dropped;
+    for (std::size_t i = 0; i < scene.parts.size(); ++i)
+        if (!(area[i] > 1e-12 * total)) dropped.push_back(scene.parts[i].name);
+    if (dropped.empty()) return;
+    std::vector<Part> kept;
+    for (std::size_t i = 0; i < scene.parts.size(); ++i)
+        if (area[i] > 1e-12 * total) kept.push_back(std::move(scene.parts[i]));
+    if (kept.empty())
+        throw Error(ErrorKind::format, file + ": no part has a surface (all triangles degenerate)");
+    std::string names;
+    for (std::size_t i = 0; i < dropped.size() && i < 5; ++i)
+        names += (i ? ", '" : "'") + dropped[i] + "'";
+    if (dropped.size() > 5) names += ", ...";
+    spdlog::warn("{}: {} part{} without surface area left out: {}", file, dropped.size(),
+                 dropped.size() == 1 ? "" : "s", names);
+    scene.parts = std::move(kept);
+}
+
+// Triangles that import loses to out-of-range indices: Error(format) under options.strict, a
+// warning otherwise.
+void refuse_or_warn_dropped(const std::string& file, std::uint64_t dropped,
+                            const ImportOptions& options) {
+    if (dropped == 0) return;
+    const std::string what = std::to_string(dropped) + " triangle" + (dropped == 1 ? "" : "s") +
+                             " with vertex indices past the vertex count";
+    if (options.strict) throw Error(ErrorKind::format, file + ": " + what + " (--strict)");
+    spdlog::warn("{}: {} dropped (--strict refuses the file)", file, what);
 }
 
 // The post-processing steps of every import (docs/architecture.md "Import"): never the ones that
 // merge parts or flatten the node graph.
-constexpr unsigned kImportSteps = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType |
-                                  aiProcess_GenSmoothNormals | aiProcess_ValidateDataStructure;
+constexpr unsigned kImportSteps = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                                  aiProcess_SortByPType | aiProcess_GenSmoothNormals |
+                                  aiProcess_ValidateDataStructure;
 
-// Points and lines dropped, normals generated at 60 degrees, no FBX pivots, animations or skeletons.
+// Points and lines dropped, normals generated at 60 degrees, no FBX pivots, animations or
+// skeletons.
 void configure_importer(Assimp::Importer& importer) {
-    importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+    importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE,
+                                aiPrimitiveType_POINT | aiPrimitiveType_LINE);
     importer.SetPropertyFloat(AI_CONFIG_PP_GSN_MAX_SMOOTHING_ANGLE, 60.0f);
     importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
     importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_ANIMATIONS, false);
@@ -725,14 +867,19 @@ Scene import_file(const std::string& file, const ImportOptions& options) {
     if (size == 0) throw Error(ErrorKind::input, file + ": empty file");
     const std::string ext = lower_extension(file);
     if (!is_importable_extension(ext))
-        throw Error(ErrorKind::input, file + ": unsupported format '" + (ext.empty() ? "(no extension)" : "." + ext) + "'");
+        throw Error(ErrorKind::input, file + ": unsupported format '" +
+                                          (ext.empty() ? "(no extension)" : "." + ext) + "'");
 
+    std::uint64_t dropped = 0;  // triangles assimp will drop (bad indices)
     if (ext == "glb" || ext == "gltf" || ext == "obj" || ext == "ply") {
         const std::string bytes = read_file(file);
-        if (ext == "glb") check_glb(file, bytes);
-        if (ext == "gltf") check_gltf(file, bytes);
+        if (ext == "glb") dropped = check_glb(file, bytes);
+        if (ext == "gltf") dropped = check_gltf(file, bytes);
+        refuse_or_warn_dropped(file, dropped, options);
         if (ext == "obj")
-            check_obj(file, bytes, [&](const std::string& name) { resolve_reference(file, name, "material library"); });
+            check_obj(file, bytes, [&](const std::string& name) {
+                resolve_reference(file, name, "material library");
+            });
         if (ext == "ply") check_ply(file, bytes);
     }
 
@@ -758,11 +905,14 @@ Scene import_file(const std::string& file, const ImportOptions& options) {
     }
     if (ai->mMetaData) {
         int up = 1;
-        if (ai->mMetaData->Get("UpAxis", up)) scene.up_axis = up == 0 ? UpAxis::x : up == 2 ? UpAxis::z : UpAxis::y;
+        if (ai->mMetaData->Get("UpAxis", up))
+            scene.up_axis = up == 0 ? UpAxis::x : up == 2 ? UpAxis::z : UpAxis::y;
         double unit = 0.0;
         float unit_f = 0.0f;
-        if (ai->mMetaData->Get("UnitScaleFactor", unit) && unit > 0) scene.unit_scale = unit / 100.0;
-        else if (ai->mMetaData->Get("UnitScaleFactor", unit_f) && unit_f > 0) scene.unit_scale = unit_f / 100.0;
+        if (ai->mMetaData->Get("UnitScaleFactor", unit) && unit > 0)
+            scene.unit_scale = unit / 100.0;
+        else if (ai->mMetaData->Get("UnitScaleFactor", unit_f) && unit_f > 0)
+            scene.unit_scale = unit_f / 100.0;
     }
     for (unsigned m = 0; m < ai->mNumMaterials; ++m)
         scene.materials.push_back(convert_material(ai, ai->mMaterials[m], file, scene.base_dir));
@@ -772,6 +922,7 @@ Scene import_file(const std::string& file, const ImportOptions& options) {
     split_parts(scene, options.split);
     check_finite(scene, file);
     if (scene.triangle_count() == 0) throw Error(ErrorKind::format, file + ": no triangles");
+    drop_zero_area_parts(scene, file);
     return scene;
 }
 
@@ -826,6 +977,7 @@ Scene import_directory(const std::string& dir, const ImportOptions& options) {
         scene.parts.push_back(std::move(part));
     }
     split_parts(scene, options.split);
+    drop_zero_area_parts(scene, dir);
     return scene;
 }
 
@@ -859,13 +1011,13 @@ Scene import_scene(const std::string& path, const ImportOptions& options) {
     return import_file(path, options);
 }
 
-
 bool is_safe_member_reference(const std::string& reference) {
     if (reference.empty() || reference[0] == '/' || reference[0] == '\\') return false;
     if (reference.size() >= 2 && reference[1] == ':') return false;  // "C:..." (and "x:" schemes)
     const auto colon = reference.find(':');
     const auto slash = reference.find_first_of("/\\");
-    if (colon != std::string::npos && (slash == std::string::npos || colon < slash)) return false;  // scheme
+    if (colon != std::string::npos && (slash == std::string::npos || colon < slash))
+        return false;  // scheme
     std::size_t start = 0;
     while (start <= reference.size()) {
         std::size_t end = reference.find_first_of("/\\", start);
@@ -896,7 +1048,8 @@ std::string drop_two_vertex_faces(const std::string& bytes) {
             int refs = 0;
             bool in_token = false;
             for (std::size_t k = i + 1; k < line.size(); ++k) {
-                const bool blank = line[k] == ' ' || line[k] == '\t' || line[k] == '\r' || line[k] == '\n';
+                const bool blank =
+                    line[k] == ' ' || line[k] == '\t' || line[k] == '\r' || line[k] == '\n';
                 if (!blank && !in_token) ++refs;
                 in_token = !blank;
             }
@@ -917,10 +1070,12 @@ public:
     bool Exists(const char* path) const override { return fetch(path) != nullptr; }
     char getOsSeparator() const override { return '/'; }
     Assimp::IOStream* Open(const char* path, const char* mode) override {
-        if (std::strchr(mode, 'w') || std::strchr(mode, 'a') || std::strchr(mode, '+')) return nullptr;
+        if (std::strchr(mode, 'w') || std::strchr(mode, 'a') || std::strchr(mode, '+'))
+            return nullptr;
         const std::string* bytes = fetch(path);
         if (!bytes) return nullptr;
-        return new Assimp::MemoryIOStream(reinterpret_cast<const std::uint8_t*>(bytes->data()), bytes->size());
+        return new Assimp::MemoryIOStream(reinterpret_cast<const std::uint8_t*>(bytes->data()),
+                                          bytes->size());
     }
     void Close(Assimp::IOStream* stream) override { delete stream; }
 
@@ -930,7 +1085,8 @@ private:
         std::replace(path.begin(), path.end(), '\\', '/');
         while (path.rfind("./", 0) == 0) path.erase(0, 2);
         for (std::size_t at; (at = path.find("//")) != std::string::npos;) path.erase(at, 1);
-        if (auto it = cache_.find(path); it != cache_.end()) return it->second ? &*it->second : nullptr;
+        if (auto it = cache_.find(path); it != cache_.end())
+            return it->second ? &*it->second : nullptr;
         std::optional<std::string> bytes;
         if (path == model_.path) {
             bytes = model_.bytes;
@@ -954,25 +1110,29 @@ private:
 
 Scene import_scene_from_memory(const MemoryModel& model, const ImportOptions& options) {
     const std::string& label = model.label;
-    if (model.bytes.empty()) throw Error(ErrorKind::input, label + ": empty model '" + model.path + "'");
+    if (model.bytes.empty())
+        throw Error(ErrorKind::input, label + ": empty model '" + model.path + "'");
     const std::string ext = lower_extension(model.path);
     if (!is_importable_extension(ext))
         throw Error(ErrorKind::input, label + ": unsupported model format '" + model.path + "'");
     const auto slash = model.path.rfind('/');
-    const std::string folder = slash == std::string::npos ? std::string() : model.path.substr(0, slash);
+    const std::string folder =
+        slash == std::string::npos ? std::string() : model.path.substr(0, slash);
     std::string obj_bytes;
     if (ext == "obj") {
         obj_bytes = drop_two_vertex_faces(model.bytes);
         check_obj(label, model.bytes, [&](const std::string& name) {
             if (!is_safe_member_reference(name))
-                throw Error(ErrorKind::input, label + ": material library '" + name +
-                                                  "' leaves the archive folder (absolute path, scheme or '..')");
+                throw Error(ErrorKind::input,
+                            label + ": material library '" + name +
+                                "' leaves the archive folder (absolute path, scheme or '..')");
         });
     }
-    if (ext == "glb") check_glb(label, model.bytes);
+    if (ext == "glb") refuse_or_warn_dropped(label, check_glb(label, model.bytes), options);
     if (ext == "ply") check_ply(label, model.bytes);
     if (ext == "gltf")
-        throw Error(ErrorKind::input, label + ": glTF with external buffers is not read from an archive");
+        throw Error(ErrorKind::input,
+                    label + ": glTF with external buffers is not read from an archive");
 
     MemoryModel served = model;  // outlives the importer, whose IOSystem refers to it
     if (ext == "obj") served.bytes = std::move(obj_bytes);
@@ -994,12 +1154,14 @@ Scene import_scene_from_memory(const MemoryModel& model, const ImportOptions& op
     scene.format = ext;
     if (ext == "glb") scene.unit_scale = 1.0;
     for (unsigned m = 0; m < ai->mNumMaterials; ++m)
-        scene.materials.push_back(convert_material(ai, ai->mMaterials[m], label, folder, &model.read));
+        scene.materials.push_back(
+            convert_material(ai, ai->mMaterials[m], label, folder, &model.read));
     Converter conv{ai, options, label, scene, {}};
     conv.visit_all(ai->mRootNode);
     split_parts(scene, options.split);
     check_finite(scene, label);
     if (scene.triangle_count() == 0) throw Error(ErrorKind::format, label + ": no triangles");
+    drop_zero_area_parts(scene, label);
     return scene;
 }
 

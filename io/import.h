@@ -32,6 +32,9 @@ struct ImportOptions {
     /// of the object's are merged into the part they touch or lie nearest to (default 0.5 %; 0
     /// keeps every part). Other inputs keep their parts as they are.
     double min_part_area_share = 0.005;
+    /// Refuse, as Error(format), a file that would lose data on import: glTF/GLB triangles whose
+    /// indices point past their vertex count (default off: they are dropped with a warning).
+    bool strict = false;
 };
 
 /// Reads a scene file (one 3D asset), a folder of part files, or one entry of a furniture library

@@ -17,10 +17,11 @@ using ReadMember = std::function<std::string(const std::string& path)>;
 
 /// What a model in memory is and where it sits.
 struct MemoryModel {
-    std::string label;   ///< names the model in messages and Part::source ("LIB.sh3f#3")
-    std::string path;    ///< its path inside the archive ("dir/chair.obj"); the extension picks the reader
-    std::string bytes;   ///< its contents
-    ReadMember read;     ///< serves the files it references
+    std::string label;  ///< names the model in messages and Part::source ("LIB.sh3f#3")
+    std::string
+        path;  ///< its path inside the archive ("dir/chair.obj"); the extension picks the reader
+    std::string bytes;  ///< its contents
+    ReadMember read;    ///< serves the files it references
 };
 
 /// Like import_scene, for a model in memory: the same pre-checks (an OBJ's coordinates are

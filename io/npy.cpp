@@ -21,15 +21,25 @@ static_assert(std::endian::native == std::endian::little, "npy writer assumes li
 template <class T>
 const char* descr_of();
 template <>
-const char* descr_of<float>() { return "<f4"; }
+const char* descr_of<float>() {
+    return "<f4";
+}
 template <>
-const char* descr_of<double>() { return "<f8"; }
+const char* descr_of<double>() {
+    return "<f8";
+}
 template <>
-const char* descr_of<std::int32_t>() { return "<i4"; }
+const char* descr_of<std::int32_t>() {
+    return "<i4";
+}
 template <>
-const char* descr_of<std::int64_t>() { return "<i8"; }
+const char* descr_of<std::int64_t>() {
+    return "<i8";
+}
 template <>
-const char* descr_of<std::uint8_t>() { return "|u1"; }
+const char* descr_of<std::uint8_t>() {
+    return "|u1";
+}
 
 std::size_t product(const std::vector<std::size_t>& shape) {
     return std::accumulate(shape.begin(), shape.end(), std::size_t{1}, std::multiplies<>());
@@ -46,8 +56,8 @@ std::string shape_text(const std::vector<std::size_t>& shape) {
 }
 
 std::string header_bytes(const std::string& descr, const std::vector<std::size_t>& shape) {
-    std::string dict = "{'descr': '" + descr + "', 'fortran_order': False, 'shape': " +
-                       shape_text(shape) + ", }";
+    std::string dict =
+        "{'descr': '" + descr + "', 'fortran_order': False, 'shape': " + shape_text(shape) + ", }";
     // Magic (6) + version (2) + length (2) + dict + padding + '\n' is a multiple of 64.
     const std::size_t unpadded = 10 + dict.size() + 1;
     dict.append((64 - unpadded % 64) % 64, ' ');
@@ -117,8 +127,10 @@ std::vector<std::string> NpyArray::strings() const {
     for (std::size_t e = 0; e < element_count(); ++e) {
         std::string s;
         for (std::size_t k = 0; k < width; ++k) {
-            const auto* p = reinterpret_cast<const unsigned char*>(data.data() + 4 * (e * width + k));
-            const char32_t c = p[0] | (p[1] << 8) | (p[2] << 16) | (static_cast<char32_t>(p[3]) << 24);
+            const auto* p =
+                reinterpret_cast<const unsigned char*>(data.data() + 4 * (e * width + k));
+            const char32_t c =
+                p[0] | (p[1] << 8) | (p[2] << 16) | (static_cast<char32_t>(p[3]) << 24);
             if (c == 0) break;
             if (c < 0x80) {
                 s += static_cast<char>(c);
@@ -157,7 +169,10 @@ std::string encode_npy_strings(const std::vector<std::string>& strings) {
         for (std::size_t i = 0; i < s.size();) {
             const auto c0 = static_cast<unsigned char>(s[i]);
             int extra = c0 < 0x80 ? 0 : c0 < 0xe0 ? 1 : c0 < 0xf0 ? 2 : 3;
-            char32_t c = extra == 0 ? c0 : extra == 1 ? (c0 & 0x1f) : extra == 2 ? (c0 & 0x0f) : (c0 & 0x07);
+            char32_t c = extra == 0   ? c0
+                         : extra == 1 ? (c0 & 0x1f)
+                         : extra == 2 ? (c0 & 0x0f)
+                                      : (c0 & 0x07);
             ++i;
             for (int k = 0; k < extra && i < s.size(); ++k, ++i)
                 c = (c << 6) | (static_cast<unsigned char>(s[i]) & 0x3f);
@@ -180,17 +195,21 @@ NpyArray decode_npy(std::string_view bytes, const std::string& what) {
     const int major = static_cast<unsigned char>(bytes[6]);
     std::size_t header_len = 0, offset = 0;
     if (major == 1) {
-        header_len = static_cast<unsigned char>(bytes[8]) | (static_cast<unsigned char>(bytes[9]) << 8);
+        header_len =
+            static_cast<unsigned char>(bytes[8]) | (static_cast<unsigned char>(bytes[9]) << 8);
         offset = 10;
     } else if (major == 2 || major == 3) {
         if (bytes.size() < 12) throw Error(ErrorKind::format, what + ": truncated header");
         for (int b = 0; b < 4; ++b)
-            header_len |= static_cast<std::size_t>(static_cast<unsigned char>(bytes[8 + b])) << (8 * b);
+            header_len |= static_cast<std::size_t>(static_cast<unsigned char>(bytes[8 + b]))
+                          << (8 * b);
         offset = 12;
     } else {
-        throw Error(ErrorKind::format, what + ": unsupported .npy version " + std::to_string(major));
+        throw Error(ErrorKind::format,
+                    what + ": unsupported .npy version " + std::to_string(major));
     }
-    if (bytes.size() < offset + header_len) throw Error(ErrorKind::format, what + ": truncated header");
+    if (bytes.size() < offset + header_len)
+        throw Error(ErrorKind::format, what + ": truncated header");
     const std::string dict(bytes.substr(offset, header_len));
     NpyArray a;
     std::string descr = dict_value(dict, "descr", what);
@@ -205,14 +224,20 @@ NpyArray decode_npy(std::string_view bytes, const std::string& what) {
         if (i >= shape.size() || shape[i] == ')') break;
         std::size_t j = i;
         while (j < shape.size() && std::isdigit(static_cast<unsigned char>(shape[j]))) ++j;
-        if (j == i) throw Error(ErrorKind::format, what + ": bad shape " + shape);
+        // At most 15 digits a dimension and 2^40 elements in all: the product cannot wrap.
+        if (j == i || j - i > 15) throw Error(ErrorKind::format, what + ": bad shape " + shape);
         a.shape.push_back(std::stoull(shape.substr(i, j - i)));
         i = j;
     }
+    double elements = 1;
+    for (std::size_t d : a.shape) elements *= double(d);
+    if (a.shape.size() > 16 || elements > double(1ull << 40))
+        throw Error(ErrorKind::format, what + ": shape " + shape + " is over the size limit");
     const std::size_t need = a.element_count() * item_size(a.descr, what);
     const std::size_t data_at = offset + header_len;
     if (bytes.size() - data_at != need)
-        throw Error(ErrorKind::format, what + ": data is " + std::to_string(bytes.size() - data_at) +
+        throw Error(ErrorKind::format, what + ": data is " +
+                                           std::to_string(bytes.size() - data_at) +
                                            " bytes, shape needs " + std::to_string(need));
     a.data = std::string(bytes.substr(data_at));
     return a;
@@ -221,7 +246,8 @@ NpyArray decode_npy(std::string_view bytes, const std::string& what) {
 NpyArray read_npy(const std::string& path) { return decode_npy(read_file(path), path); }
 
 template std::string encode_npy<float>(const float*, std::size_t, const std::vector<std::size_t>&);
-template std::string encode_npy<double>(const double*, std::size_t, const std::vector<std::size_t>&);
+template std::string encode_npy<double>(const double*, std::size_t,
+                                        const std::vector<std::size_t>&);
 template std::string encode_npy<std::int32_t>(const std::int32_t*, std::size_t,
                                               const std::vector<std::size_t>&);
 template std::string encode_npy<std::int64_t>(const std::int64_t*, std::size_t,

@@ -23,7 +23,8 @@ bool is_partnet_dir(const std::string& dir) {
 namespace {
 
 void collect_leaves(const json& node, std::vector<const json*>& leaves, const std::string& ctx) {
-    if (!node.is_object()) throw Error(ErrorKind::format, ctx + ": hierarchy node is not an object");
+    if (!node.is_object())
+        throw Error(ErrorKind::format, ctx + ": hierarchy node is not an object");
     const auto children = node.find("children");
     if (children != node.end() && children->is_array() && !children->empty()) {
         for (const json& c : *children) collect_leaves(c, leaves, ctx);
@@ -51,8 +52,8 @@ PartNetShape import_partnet(const std::string& dir, const ImportOptions& options
     collect_leaves(root, leaves, hierarchy_path);
 
     PartNetShape out;
-    out.anno_id = base.filename().empty() ? base.parent_path().filename().string()
-                                          : base.filename().string();
+    out.anno_id =
+        base.filename().empty() ? base.parent_path().filename().string() : base.filename().string();
     out.category = root.value("name", "");
     std::transform(out.category.begin(), out.category.end(), out.category.begin(),
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
@@ -75,7 +76,8 @@ PartNetShape import_partnet(const std::string& dir, const ImportOptions& options
         for (int k = 1; used.count(part.name); ++k) part.name = name + "_" + std::to_string(k);
         used.insert(part.name);
         for (const json& o : *objs) {
-            if (!o.is_string()) throw Error(ErrorKind::format, hierarchy_path + ": obj name is not a string");
+            if (!o.is_string())
+                throw Error(ErrorKind::format, hierarchy_path + ": obj name is not a string");
             const std::string file = (base / "objs" / (o.get<std::string>() + ".obj")).string();
             if (part.source.empty()) part.source = file;
             const Scene one = with_context(dir, [&] { return import_scene(file, per_file); });
@@ -89,7 +91,8 @@ PartNetShape import_partnet(const std::string& dir, const ImportOptions& options
                                               " triangles, over the limit");
         scene.parts.push_back(std::move(part));
     }
-    if (scene.parts.empty()) throw Error(ErrorKind::format, hierarchy_path + ": no leaf part with geometry");
+    if (scene.parts.empty())
+        throw Error(ErrorKind::format, hierarchy_path + ": no leaf part with geometry");
     return out;
 }
 

@@ -31,8 +31,10 @@ void write_point_cloud_ply(const std::string& path, const PointCloud& cloud) {
     const Eigen::Index n = cloud.points.rows();
     const bool normals = cloud.normals.rows() > 0;
     const bool ids = !cloud.part_id.empty();
-    PARTASM_ASSERT(!normals || cloud.normals.rows() == n, "write_point_cloud_ply: one normal per point");
-    PARTASM_ASSERT(!ids || Eigen::Index(cloud.part_id.size()) == n, "write_point_cloud_ply: one part id per point");
+    PARTASM_ASSERT(!normals || cloud.normals.rows() == n,
+                   "write_point_cloud_ply: one normal per point");
+    PARTASM_ASSERT(!ids || Eigen::Index(cloud.part_id.size()) == n,
+                   "write_point_cloud_ply: one part id per point");
 
     std::string out = "ply\nformat binary_little_endian 1.0\n";
     for (const std::string& c : cloud.comments) out += "comment " + one_line(c) + "\n";
@@ -55,7 +57,9 @@ void write_point_cloud_ply(const std::string& path, const PointCloud& cloud) {
 
 PointCloud read_point_cloud_ply(const std::string& path) {
     const std::string bytes = read_file(path);
-    auto fail = [&](const std::string& what) { return Error(ErrorKind::format, path + ": " + what); };
+    auto fail = [&](const std::string& what) {
+        return Error(ErrorKind::format, path + ": " + what);
+    };
     const std::size_t end = bytes.find("end_header\n");
     if (bytes.rfind("ply\n", 0) != 0 || end == std::string::npos) throw fail("not a PLY file");
     std::istringstream header(bytes.substr(0, end));
@@ -77,25 +81,32 @@ PointCloud read_point_cloud_ply(const std::string& path) {
             std::string name;
             ls >> name;
             in_vertex = name == "vertex";
-            if (in_vertex) ls >> count;
-            else throw fail("only a vertex element is supported");
+            if (in_vertex)
+                ls >> count;
+            else
+                throw fail("only a vertex element is supported");
         } else if (word == "property" && in_vertex) {
             std::string type, name;
             ls >> type >> name;
-            if (type == "float" || type == "float32") props.push_back({name, true});
-            else if (type == "int" || type == "int32") props.push_back({name, false});
-            else throw fail("unsupported property type '" + type + "'");
+            if (type == "float" || type == "float32")
+                props.push_back({name, true});
+            else if (type == "int" || type == "int32")
+                props.push_back({name, false});
+            else
+                throw fail("unsupported property type '" + type + "'");
         }
     }
     if (count < 0) throw fail("no vertex element");
-    if (format != "binary_little_endian" && format != "ascii") throw fail("unsupported format '" + format + "'");
+    if (format != "binary_little_endian" && format != "ascii")
+        throw fail("unsupported format '" + format + "'");
     auto index_of = [&](const std::string& name) {
         for (std::size_t k = 0; k < props.size(); ++k)
             if (props[k].name == name) return int(k);
         return -1;
     };
     const int ix = index_of("x"), iy = index_of("y"), iz = index_of("z");
-    const int inx = index_of("nx"), iny = index_of("ny"), inz = index_of("nz"), iid = index_of("part_id");
+    const int inx = index_of("nx"), iny = index_of("ny"), inz = index_of("nz"),
+              iid = index_of("part_id");
     if (ix < 0 || iy < 0 || iz < 0) throw fail("no x, y, z properties");
     const bool normals = inx >= 0 && iny >= 0 && inz >= 0;
 
@@ -124,8 +135,11 @@ PointCloud read_point_cloud_ply(const std::string& path) {
                 pos += 4;
             }
         }
-        cloud.points.row(i) << float(values[std::size_t(ix)]), float(values[std::size_t(iy)]), float(values[std::size_t(iz)]);
-        if (normals) cloud.normals.row(i) << float(values[std::size_t(inx)]), float(values[std::size_t(iny)]), float(values[std::size_t(inz)]);
+        cloud.points.row(i) << float(values[std::size_t(ix)]), float(values[std::size_t(iy)]),
+            float(values[std::size_t(iz)]);
+        if (normals)
+            cloud.normals.row(i) << float(values[std::size_t(inx)]),
+                float(values[std::size_t(iny)]), float(values[std::size_t(inz)]);
         if (iid >= 0) cloud.part_id[std::size_t(i)] = std::int32_t(values[std::size_t(iid)]);
     }
     return cloud;

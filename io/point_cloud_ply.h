@@ -11,9 +11,9 @@ namespace partasm::io {
 
 /// A point cloud made of the samples of several parts.
 struct PointCloud {
-    MatrixX3f points;                  ///< N x 3, any frame (the writer does not transform)
-    MatrixX3f normals;                 ///< N x 3 unit normals, or 0 rows
-    std::vector<std::int32_t> part_id; ///< N part indices, or empty
+    MatrixX3f points;                     ///< N x 3, any frame (the writer does not transform)
+    MatrixX3f normals;                    ///< N x 3 unit normals, or 0 rows
+    std::vector<std::int32_t> part_id;    ///< N part indices, or empty
     std::vector<std::string> part_names;  ///< written as header comments "part <id> <name>"
     std::vector<std::string> comments;    ///< more header comments (one line each)
 };

@@ -12,7 +12,11 @@ bool is_valid_utf8(std::string_view s) {
     std::size_t i = 0;
     while (i < s.size()) {
         const auto c = static_cast<unsigned char>(s[i]);
-        int extra = c < 0x80 ? 0 : (c >> 5) == 0x6 ? 1 : (c >> 4) == 0xE ? 2 : (c >> 3) == 0x1E ? 3 : -1;
+        int extra = c < 0x80           ? 0
+                    : (c >> 5) == 0x6  ? 1
+                    : (c >> 4) == 0xE  ? 2
+                    : (c >> 3) == 0x1E ? 3
+                                       : -1;
         if (extra < 0 || (extra == 1 && c < 0xC2)) return false;
         if (i + static_cast<std::size_t>(extra) >= s.size() && extra > 0) return false;
         for (int k = 1; k <= extra; ++k)
@@ -68,7 +72,9 @@ std::map<std::string, std::string> parse_properties(std::string_view raw, const 
         while (end < text.size() && text[end] != '\n' && text[end] != '\r') ++end;
         line.assign(text, pos, end - pos);
         // "\r\n", "\n" and "\r" all end a line.
-        if (end < text.size() && text[end] == '\r' && end + 1 < text.size() && text[end + 1] == '\n') ++end;
+        if (end < text.size() && text[end] == '\r' && end + 1 < text.size() &&
+            text[end + 1] == '\n')
+            ++end;
         pos = end + 1;
         ++line_no;
         return true;
@@ -83,7 +89,8 @@ std::map<std::string, std::string> parse_properties(std::string_view raw, const 
         LogicalLine logical{physical.substr(b), line_no};
         for (;;) {
             std::size_t slashes = 0;
-            for (auto it = logical.text.rbegin(); it != logical.text.rend() && *it == '\\'; ++it) ++slashes;
+            for (auto it = logical.text.rbegin(); it != logical.text.rend() && *it == '\\'; ++it)
+                ++slashes;
             if (slashes % 2 == 0) break;
             logical.text.pop_back();
             if (!next_physical(physical)) break;
@@ -123,17 +130,22 @@ std::map<std::string, std::string> parse_properties(std::string_view raw, const 
                 case 'u': {
                     auto hex4 = [&](std::size_t at) -> std::uint32_t {
                         if (at + 4 > s.size())
-                            throw Error(ErrorKind::format, name + ":" + std::to_string(logical.line_no) +
+                            throw Error(ErrorKind::format, name + ":" +
+                                                               std::to_string(logical.line_no) +
                                                                ": malformed \\uXXXX escape");
                         std::uint32_t v = 0;
                         for (std::size_t k = at; k < at + 4; ++k) {
                             const char h = s[k];
                             v <<= 4;
-                            if (h >= '0' && h <= '9') v |= static_cast<std::uint32_t>(h - '0');
-                            else if (h >= 'a' && h <= 'f') v |= static_cast<std::uint32_t>(h - 'a' + 10);
-                            else if (h >= 'A' && h <= 'F') v |= static_cast<std::uint32_t>(h - 'A' + 10);
+                            if (h >= '0' && h <= '9')
+                                v |= static_cast<std::uint32_t>(h - '0');
+                            else if (h >= 'a' && h <= 'f')
+                                v |= static_cast<std::uint32_t>(h - 'a' + 10);
+                            else if (h >= 'A' && h <= 'F')
+                                v |= static_cast<std::uint32_t>(h - 'A' + 10);
                             else
-                                throw Error(ErrorKind::format, name + ":" + std::to_string(logical.line_no) +
+                                throw Error(ErrorKind::format, name + ":" +
+                                                                   std::to_string(logical.line_no) +
                                                                    ": malformed \\uXXXX escape");
                         }
                         return v;

@@ -19,6 +19,7 @@ namespace partasm::io {
 ///
 /// Throws Error(format) "<name>:<line>: ..." for a malformed \u escape; `name` is only used in
 /// messages.
-std::map<std::string, std::string> parse_properties(std::string_view bytes, const std::string& name);
+std::map<std::string, std::string> parse_properties(std::string_view bytes,
+                                                    const std::string& name);
 
 }  // namespace partasm::io

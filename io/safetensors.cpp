@@ -20,9 +20,9 @@ struct DTypeInfo {
 };
 
 constexpr DTypeInfo kDTypes[] = {
-    {TensorDType::f64, "F64", 8},  {TensorDType::f32, "F32", 4}, {TensorDType::f16, "F16", 2},
-    {TensorDType::bf16, "BF16", 2}, {TensorDType::i64, "I64", 8}, {TensorDType::i32, "I32", 4},
-    {TensorDType::i16, "I16", 2},  {TensorDType::i8, "I8", 1},   {TensorDType::u8, "U8", 1},
+    {TensorDType::f64, "F64", 8},      {TensorDType::f32, "F32", 4}, {TensorDType::f16, "F16", 2},
+    {TensorDType::bf16, "BF16", 2},    {TensorDType::i64, "I64", 8}, {TensorDType::i32, "I32", 4},
+    {TensorDType::i16, "I16", 2},      {TensorDType::i8, "I8", 1},   {TensorDType::u8, "U8", 1},
     {TensorDType::boolean, "BOOL", 1},
 };
 
@@ -69,7 +69,8 @@ bool checked_bytes(const std::vector<std::int64_t>& shape, std::size_t elem, std
     for (std::int64_t d : shape) {
         if (d < 0) return false;
         n *= static_cast<unsigned __int128>(d);
-        if (n > static_cast<unsigned __int128>(std::numeric_limits<std::int64_t>::max())) return false;
+        if (n > static_cast<unsigned __int128>(std::numeric_limits<std::int64_t>::max()))
+            return false;
     }
     out = static_cast<std::uint64_t>(n);
     return true;
@@ -96,8 +97,9 @@ std::int64_t NamedTensor::numel() const {
 }
 
 const NamedTensor* SafetensorsFile::find(const std::string& name) const {
-    auto it = std::lower_bound(tensors.begin(), tensors.end(), name,
-                               [](const NamedTensor& t, const std::string& n) { return t.name < n; });
+    auto it =
+        std::lower_bound(tensors.begin(), tensors.end(), name,
+                         [](const NamedTensor& t, const std::string& n) { return t.name < n; });
     if (it != tensors.end() && it->name == name) return &*it;
     for (const NamedTensor& t : tensors)  // unsorted input (built by hand)
         if (t.name == name) return &t;
@@ -119,14 +121,16 @@ std::string encode_safetensors(const SafetensorsFile& file) {
     for (std::size_t i = 0; i < order.size(); ++i) {
         const NamedTensor& t = *order[i];
         if (t.name.empty() || t.name == "__metadata__")
-            throw Error(ErrorKind::format, fmt::format("safetensors: invalid tensor name '{}'", t.name));
+            throw Error(ErrorKind::format,
+                        fmt::format("safetensors: invalid tensor name '{}'", t.name));
         if (i > 0 && order[i - 1]->name == t.name)
-            throw Error(ErrorKind::format, fmt::format("safetensors: duplicate tensor '{}'", t.name));
+            throw Error(ErrorKind::format,
+                        fmt::format("safetensors: duplicate tensor '{}'", t.name));
         std::uint64_t bytes = 0;
         if (!checked_bytes(t.shape, dtype_size(t.dtype), bytes) || bytes != t.bytes.size())
             throw Error(ErrorKind::format,
-                        fmt::format("safetensors: tensor '{}' has {} bytes, its shape needs {}", t.name,
-                                    t.bytes.size(), bytes));
+                        fmt::format("safetensors: tensor '{}' has {} bytes, its shape needs {}",
+                                    t.name, t.bytes.size(), bytes));
         header[t.name] = {{"dtype", to_string(t.dtype)},
                           {"shape", t.shape},
                           {"data_offsets", {offset, offset + bytes}}};
@@ -144,10 +148,13 @@ std::string encode_safetensors(const SafetensorsFile& file) {
 }
 
 SafetensorsFile decode_safetensors(std::string_view bytes, const std::string& what) {
-    if (bytes.size() < 8) fail(what, fmt::format("{} bytes, too short for a header length", bytes.size()));
+    if (bytes.size() < 8)
+        fail(what, fmt::format("{} bytes, too short for a header length", bytes.size()));
     std::uint64_t n = 0;
-    for (int i = 0; i < 8; ++i) n |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes[i])) << (8 * i);
-    if (n > kMaxHeaderBytes) fail(what, fmt::format("header length {} exceeds the 100 MB limit", n));
+    for (int i = 0; i < 8; ++i)
+        n |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes[i])) << (8 * i);
+    if (n > kMaxHeaderBytes)
+        fail(what, fmt::format("header length {} exceeds the 100 MB limit", n));
     if (n > bytes.size() - 8)
         fail(what, fmt::format("header length {} but only {} bytes follow", n, bytes.size() - 8));
     const std::string_view text = bytes.substr(8, n);
@@ -167,15 +174,18 @@ SafetensorsFile decode_safetensors(std::string_view bytes, const std::string& wh
         if (name == "__metadata__") {
             if (!entry.is_object()) fail(what, "__metadata__ is not an object");
             for (const auto& [k, v] : entry.items()) {
-                if (!v.is_string()) fail(what, fmt::format("__metadata__ value '{}' is not a string", k));
+                if (!v.is_string())
+                    fail(what, fmt::format("__metadata__ value '{}' is not a string", k));
                 out.metadata[k] = v.get<std::string>();
             }
             continue;
         }
         const std::string where = fmt::format("tensor '{}'", name);
         if (!entry.is_object()) fail(what, where + " is not an object");
-        if (!entry.contains("dtype") || !entry["dtype"].is_string()) fail(what, where + ": no dtype");
-        if (!entry.contains("shape") || !entry["shape"].is_array()) fail(what, where + ": no shape");
+        if (!entry.contains("dtype") || !entry["dtype"].is_string())
+            fail(what, where + ": no dtype");
+        if (!entry.contains("shape") || !entry["shape"].is_array())
+            fail(what, where + ": no shape");
         if (!entry.contains("data_offsets") || !entry["data_offsets"].is_array() ||
             entry["data_offsets"].size() != 2)
             fail(what, where + ": data_offsets is not [begin, end]");
@@ -190,7 +200,8 @@ SafetensorsFile decode_safetensors(std::string_view bytes, const std::string& wh
             }
         if (!known) fail(what, fmt::format("{}: unknown dtype '{}'", where, dtype));
         for (const auto& d : entry["shape"]) {
-            if (!d.is_number_unsigned()) fail(what, where + ": shape entries must be non-negative integers");
+            if (!d.is_number_unsigned())
+                fail(what, where + ": shape entries must be non-negative integers");
             const std::uint64_t v = d.get<std::uint64_t>();
             if (v > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
                 fail(what, where + ": dimension too large");
@@ -202,12 +213,12 @@ SafetensorsFile decode_safetensors(std::string_view bytes, const std::string& wh
             fail(what, where + ": data_offsets must be non-negative integers");
         const std::uint64_t b = off[0].get<std::uint64_t>(), e = off[1].get<std::uint64_t>();
         if (b > e || e > buffer.size())
-            fail(what, fmt::format("{}: data_offsets [{}, {}] outside the {}-byte buffer", where, b, e,
-                                   buffer.size()));
+            fail(what, fmt::format("{}: data_offsets [{}, {}] outside the {}-byte buffer", where, b,
+                                   e, buffer.size()));
         std::uint64_t need = 0;
         if (!checked_bytes(t.shape, dtype_size(t.dtype), need) || need != e - b)
-            fail(what, fmt::format("{}: {} bytes in data_offsets, shape and dtype need {}", where, e - b,
-                                   need));
+            fail(what, fmt::format("{}: {} bytes in data_offsets, shape and dtype need {}", where,
+                                   e - b, need));
         t.bytes.assign(buffer.data() + b, e - b);
         spans.push_back({b, e, out.tensors.size()});
         out.tensors.push_back(std::move(t));

@@ -37,8 +37,8 @@ struct NamedTensor {
 };
 
 struct SafetensorsFile {
-    std::vector<NamedTensor> tensors;                ///< sorted by name
-    std::map<std::string, std::string> metadata;     ///< "__metadata__"
+    std::vector<NamedTensor> tensors;             ///< sorted by name
+    std::map<std::string, std::string> metadata;  ///< "__metadata__"
     const NamedTensor* find(const std::string& name) const;
 };
 

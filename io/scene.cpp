@@ -37,12 +37,26 @@ void Part::set_material(int m) {
     if (m >= 0) materials.push_back({0, static_cast<std::uint32_t>(mesh.triangle_count()), m});
 }
 
+double surface_area(const Part& part) {
+    const Eigen::MatrixX3d p = world_positions(part);
+    const MatrixX3u& t = part.mesh.triangles;
+    double area = 0;
+    for (Eigen::Index f = 0; f < t.rows(); ++f) {
+        const Eigen::Vector3d a = p.row(t(f, 0)).transpose(), b = p.row(t(f, 1)).transpose(),
+                              c = p.row(t(f, 2)).transpose();
+        area += 0.5 * (b - a).cross(c - a).norm();
+    }
+    return area;
+}
+
 void append_part_mesh(Part& a, const Part& b, const Eigen::Matrix4d& b_to_a) {
     Mesh& ma = a.mesh;
     const Mesh& mb = b.mesh;
     const auto va = ma.positions.rows(), fa = ma.triangles.rows();
-    const bool keep_normals = (va == 0 || ma.normals.rows() == va) && mb.normals.rows() == mb.positions.rows();
-    const bool keep_uvs = (va == 0 || ma.uvs.rows() == va) && mb.uvs.rows() == mb.positions.rows() && mb.uvs.rows() > 0;
+    const bool keep_normals =
+        (va == 0 || ma.normals.rows() == va) && mb.normals.rows() == mb.positions.rows();
+    const bool keep_uvs = (va == 0 || ma.uvs.rows() == va) &&
+                          mb.uvs.rows() == mb.positions.rows() && mb.uvs.rows() > 0;
     const Eigen::Matrix3d r = b_to_a.topLeftCorner<3, 3>();
     const Eigen::Vector3d t = b_to_a.topRightCorner<3, 1>();
     const Eigen::Matrix3d nr = r.inverse().transpose();
@@ -77,7 +91,8 @@ void append_part_mesh(Part& a, const Part& b, const Eigen::Matrix4d& b_to_a) {
     for (MaterialRange r2 : b.materials) {
         r2.first_triangle += static_cast<std::uint32_t>(fa);
         if (!a.materials.empty() && a.materials.back().material == r2.material &&
-            a.materials.back().first_triangle + a.materials.back().triangle_count == r2.first_triangle)
+            a.materials.back().first_triangle + a.materials.back().triangle_count ==
+                r2.first_triangle)
             a.materials.back().triangle_count += r2.triangle_count;
         else
             a.materials.push_back(r2);
@@ -98,7 +113,8 @@ void Bounds::extend(const Bounds& b) {
 Eigen::MatrixX3d world_positions(const Part& part) {
     const Eigen::Matrix3d r = part.transform.topLeftCorner<3, 3>();
     const Eigen::Vector3d t = part.transform.topRightCorner<3, 1>();
-    Eigen::MatrixX3d w = (part.mesh.positions.cast<double>() * r.transpose()).rowwise() + t.transpose();
+    Eigen::MatrixX3d w =
+        (part.mesh.positions.cast<double>() * r.transpose()).rowwise() + t.transpose();
     return w;
 }
 
@@ -121,7 +137,8 @@ void compute_vertex_normals(Mesh& mesh) {
     mesh.normals = MatrixX3f::Zero(mesh.positions.rows(), 3);
     for (Eigen::Index f = 0; f < mesh.triangles.rows(); ++f) {
         const auto i = mesh.triangles(f, 0), j = mesh.triangles(f, 1), k = mesh.triangles(f, 2);
-        const Eigen::Vector3f a = mesh.positions.row(i), b = mesh.positions.row(j), c = mesh.positions.row(k);
+        const Eigen::Vector3f a = mesh.positions.row(i), b = mesh.positions.row(j),
+                              c = mesh.positions.row(k);
         const Eigen::Vector3f n = (b - a).cross(c - a);  // length = 2 * area: area weighting
         mesh.normals.row(i) += n.transpose();
         mesh.normals.row(j) += n.transpose();

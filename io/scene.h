@@ -100,7 +100,9 @@ struct Bounds {
     Eigen::Vector3d max{-1e300, -1e300, -1e300};
 
     bool empty() const { return min.x() > max.x(); }
-    Eigen::Vector3d size() const { return empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(max - min); }
+    Eigen::Vector3d size() const {
+        return empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(max - min);
+    }
     Eigen::Vector3d center() const { return 0.5 * (min + max); }
     void extend(const Eigen::Vector3d& p);
     void extend(const Bounds& b);
@@ -112,6 +114,9 @@ Bounds world_bounds(const Part& part);
 Bounds world_bounds(const Scene& scene);
 /// The part's vertices in the scene frame, #V x 3 double.
 Eigen::MatrixX3d world_positions(const Part& part);
+
+/// The part's surface area in the scene frame (its transform applied), in squared scene units.
+double surface_area(const Part& part);
 
 /// Appends b's triangles (and material ranges) to a; b's vertices are first mapped by
 /// `b_to_a` (4x4, b local -> a local). Normals/UVs are kept only when both meshes have them.

@@ -36,7 +36,8 @@ constexpr const char* kCatalogMember = "PluginFurnitureCatalog.properties";
 constexpr zip_uint64_t kMaxMemberBytes = 1ull << 30;
 
 std::string lower(std::string s) {
-    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    std::transform(s.begin(), s.end(), s.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     return s;
 }
 
@@ -64,7 +65,8 @@ bool member_from_catalog(const std::string& path, std::string& member) {
     return true;
 }
 
-// ---- categories ----------------------------------------------------------------------------------
+// ---- categories
+// ----------------------------------------------------------------------------------
 
 std::vector<std::string> words_of(const std::string& name) {
     std::vector<std::string> words;
@@ -85,7 +87,8 @@ bool has_phrase(const std::vector<std::string>& words, const std::string& phrase
     const std::vector<std::string> p = words_of(phrase);
     if (p.empty() || p.size() > words.size()) return false;
     for (std::size_t i = 0; i + p.size() <= words.size(); ++i)
-        if (std::equal(p.begin(), p.end(), words.begin() + static_cast<std::ptrdiff_t>(i))) return true;
+        if (std::equal(p.begin(), p.end(), words.begin() + static_cast<std::ptrdiff_t>(i)))
+            return true;
     return false;
 }
 
@@ -97,24 +100,25 @@ struct CategoryRule {
 /// The table of docs/dataset.md ("Categories"), first match wins. Sofas come before chairs
 /// ("Sofa 3 seats"), lamps before tables ("Desk lamp"), storage before tables ("TV stand").
 const CategoryRule kRules[] = {
-    {"sofa", "sofa"},        {"sofa", "couch"},
-    {"lamp", "lamp"},        {"lamp", "chandelier"},
-    {"storage", "cabinet"},  {"storage", "bookcase"},  {"storage", "shelves"},   {"storage", "shelf"},
-    {"storage", "wardrobe"}, {"storage", "dresser"},   {"storage", "cupboard"},  {"storage", "drawers"},
-    {"storage", "chest"},    {"storage", "tv stand"},  {"storage", "tv unit"},   {"storage", "locker"},
-    {"bed", "bed"},          {"bed", "crib"},
-    {"chair", "chair"},      {"chair", "armchair"},    {"chair", "stool"},       {"chair", "seat"},
-    {"table", "table"},      {"table", "desk"},
+    {"sofa", "sofa"},       {"sofa", "couch"},       {"lamp", "lamp"},
+    {"lamp", "chandelier"}, {"storage", "cabinet"},  {"storage", "bookcase"},
+    {"storage", "shelves"}, {"storage", "shelf"},    {"storage", "wardrobe"},
+    {"storage", "dresser"}, {"storage", "cupboard"}, {"storage", "drawers"},
+    {"storage", "chest"},   {"storage", "tv stand"}, {"storage", "tv unit"},
+    {"storage", "locker"},  {"bed", "bed"},          {"bed", "crib"},
+    {"chair", "chair"},     {"chair", "armchair"},   {"chair", "stool"},
+    {"chair", "seat"},      {"table", "table"},      {"table", "desk"},
 };
 
 /// Names that hold a rule's word but are not that furniture.
-const char* const kNotFurniture[] = {"table tennis", "table fan",  "pool table", "football table",
-                                     "wheelchair",   "lamppost",   "street lamp", "lamp artwork",
-                                     "chest freezer", "outdoor lamp", "camping lamp", "candle",
-                                     "flashlight"};
+const char* const kNotFurniture[] = {
+    "table tennis", "table fan",   "pool table",   "football table", "wheelchair",
+    "lamppost",     "street lamp", "lamp artwork", "chest freezer",  "outdoor lamp",
+    "camping lamp", "candle",      "flashlight"};
 
 /// Catalog categories whose entries are never furniture.
-const char* const kNotFurnitureCatalogs[] = {"characters", "vehicles", "doors and windows", "staircases"};
+const char* const kNotFurnitureCatalogs[] = {"characters", "vehicles", "doors and windows",
+                                             "staircases"};
 
 }  // namespace
 
@@ -130,7 +134,8 @@ std::string furniture_category(const std::string& name, const std::string& catal
     for (const CategoryRule& r : kRules)
         if (has_phrase(words, r.phrase)) return r.category;
     // The catalog's "Lights" are lamps whatever their name ("Hanging light", "Wall spotlight").
-    if (cat == "lights" && !has_phrase(words, "street") && !has_phrase(words, "park")) return "lamp";
+    if (cat == "lights" && !has_phrase(words, "street") && !has_phrase(words, "park"))
+        return "lamp";
     return "";
 }
 
@@ -147,7 +152,8 @@ bool split_sh3f_address(const std::string& address, std::string& library, int& i
     int v = 0;
     const auto r = std::from_chars(n.data(), n.data() + n.size(), v);
     if (n.empty() || r.ec != std::errc() || r.ptr != n.data() + n.size() || v < 1)
-        throw Error(ErrorKind::input, address + ": entry index '" + n + "' is not a positive number");
+        throw Error(ErrorKind::input,
+                    address + ": entry index '" + n + "' is not a positive number");
     index = v;
     return true;
 }
@@ -173,14 +179,17 @@ Sh3fPlacement sh3f_placement(const Sh3fCatalog& catalog, const Sh3fEntry& entry)
             v.push_back(x);
         }
         if (v.size() != 9)
-            throw Error(ErrorKind::format, where + ": malformed modelRotation '" + entry.model_rotation +
+            throw Error(ErrorKind::format, where + ": malformed modelRotation '" +
+                                               entry.model_rotation +
                                                "' (9 numbers, a row-major 3x3 rotation)");
         for (int r = 0; r < 3; ++r)
             for (int c = 0; c < 3; ++c) p.rotation(r, c) = v[static_cast<std::size_t>(3 * r + c)];
-        const double off = (p.rotation.transpose() * p.rotation - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+        const double off = (p.rotation.transpose() * p.rotation - Eigen::Matrix3d::Identity())
+                               .cwiseAbs()
+                               .maxCoeff();
         if (off > 1e-3 || p.rotation.determinant() <= 0)
-            throw Error(ErrorKind::format, where + ": malformed modelRotation '" + entry.model_rotation +
-                                               "' (not a rotation)");
+            throw Error(ErrorKind::format, where + ": malformed modelRotation '" +
+                                               entry.model_rotation + "' (not a rotation)");
     }
     const std::pair<const char*, const std::string*> sizes[3] = {
         {"width", &entry.width}, {"height", &entry.height}, {"depth", &entry.depth}};
@@ -194,7 +203,8 @@ Sh3fPlacement sh3f_placement(const Sh3fCatalog& catalog, const Sh3fEntry& entry)
     return p;
 }
 
-// ---- the archive ----------------------------------------------------------------------------------
+// ---- the archive
+// ----------------------------------------------------------------------------------
 
 struct Sh3fLibrary::Archive {
     std::string file;
@@ -220,7 +230,8 @@ struct Sh3fLibrary::Archive {
             zip_source_free(src);
             const std::string why = zip_error_strerror(&err);
             zip_error_fini(&err);
-            throw Error(ErrorKind::format, file + ": not a valid ZIP archive (truncated or corrupt): " + why);
+            throw Error(ErrorKind::format,
+                        file + ": not a valid ZIP archive (truncated or corrupt): " + why);
         }
         zip_error_fini(&err);
     }
@@ -234,17 +245,21 @@ struct Sh3fLibrary::Archive {
     std::string read(const std::string& member, const std::string& where) const {
         std::lock_guard<std::mutex> lock(mutex);
         const zip_int64_t index = zip_name_locate(zip, member.c_str(), 0);
-        if (index < 0) throw Error(ErrorKind::input, where + ": '" + member + "' is not in the archive");
+        if (index < 0)
+            throw Error(ErrorKind::input, where + ": '" + member + "' is not in the archive");
         zip_stat_t st;
         zip_stat_init(&st);
-        if (zip_stat_index(zip, static_cast<zip_uint64_t>(index), 0, &st) != 0 || !(st.valid & ZIP_STAT_SIZE))
+        if (zip_stat_index(zip, static_cast<zip_uint64_t>(index), 0, &st) != 0 ||
+            !(st.valid & ZIP_STAT_SIZE))
             throw Error(ErrorKind::input, where + ": '" + member + "': unreadable archive entry");
         if (st.size > kMaxMemberBytes)
-            throw Error(ErrorKind::input, where + ": '" + member + "' is " + std::to_string(st.size) +
-                                              " bytes, over the limit of " + std::to_string(kMaxMemberBytes));
+            throw Error(ErrorKind::input,
+                        where + ": '" + member + "' is " + std::to_string(st.size) +
+                            " bytes, over the limit of " + std::to_string(kMaxMemberBytes));
         zip_file_t* f = zip_fopen_index(zip, static_cast<zip_uint64_t>(index), 0);
         if (!f)
-            throw Error(ErrorKind::input, where + ": '" + member + "' cannot be opened: " + zip_strerror(zip));
+            throw Error(ErrorKind::input,
+                        where + ": '" + member + "' cannot be opened: " + zip_strerror(zip));
         std::string out(static_cast<std::size_t>(st.size), '\0');
         std::size_t have = 0;
         std::string why;
@@ -255,7 +270,8 @@ struct Sh3fLibrary::Archive {
                 break;
             }
             if (n == 0) {
-                why = "ends after " + std::to_string(have) + " of " + std::to_string(out.size()) + " bytes";
+                why = "ends after " + std::to_string(have) + " of " + std::to_string(out.size()) +
+                      " bytes";
                 break;
             }
             have += static_cast<std::size_t>(n);
@@ -267,7 +283,8 @@ struct Sh3fLibrary::Archive {
         }
         zip_fclose(f);
         if (!why.empty())
-            throw Error(ErrorKind::input, where + ": '" + member + "' is corrupt in the archive: " + why);
+            throw Error(ErrorKind::input,
+                        where + ": '" + member + "' is corrupt in the archive: " + why);
         return out;
     }
 };
@@ -282,16 +299,19 @@ Sh3fLibrary::Sh3fLibrary(const std::string& file) : archive_(std::make_unique<Ar
 
     catalog_.file = file;
     if (!archive_->has(kCatalogMember))
-        throw Error(ErrorKind::format, file + ": not a furniture library: no " + std::string(kCatalogMember));
-    const std::map<std::string, std::string> props =
-        with_context(file, [&] { return parse_properties(archive_->read(kCatalogMember, file), kCatalogMember); });
+        throw Error(ErrorKind::format,
+                    file + ": not a furniture library: no " + std::string(kCatalogMember));
+    const std::map<std::string, std::string> props = with_context(file, [&] {
+        return parse_properties(archive_->read(kCatalogMember, file), kCatalogMember);
+    });
     if (archive_->has("LICENSE.TXT")) catalog_.license_text = archive_->read("LICENSE.TXT", file);
 
     std::map<int, Sh3fEntry> entries;
     for (const auto& [key, value] : props) {
         const auto hash = key.rfind('#');
         if (hash == std::string::npos) {
-            // Catalog text is printed and written as it is read: names from input files rule (io/text.h).
+            // Catalog text is printed and written as it is read: names from input files rule
+            // (io/text.h).
             if (key == "id") catalog_.id = sanitize_name(value);
             if (key == "name") catalog_.name = sanitize_name(value);
             if (key == "license") catalog_.license = sanitize_name(value);
@@ -301,29 +321,44 @@ Sh3fLibrary::Sh3fLibrary(const std::string& file) : archive_(std::make_unique<Ar
         const char* first = key.data() + hash + 1;
         const char* last = key.data() + key.size();
         const auto r = std::from_chars(first, last, n);
-        if (r.ec != std::errc() || r.ptr != last || n < 1) continue;  // "id" of the form "a#b": not a block key
+        if (r.ec != std::errc() || r.ptr != last || n < 1)
+            continue;  // "id" of the form "a#b": not a block key
         const std::string field = key.substr(0, hash);
         Sh3fEntry& e = entries[n];
         e.index = n;
-        if (field == "id") e.id = sanitize_name(value);
-        else if (field == "name") e.name = sanitize_name(value);
-        else if (field == "category") e.catalog_category = sanitize_name(value);
-        else if (field == "model") e.model = value;
-        else if (field == "modelRotation") e.model_rotation = value;
-        else if (field == "width") e.width = value;
-        else if (field == "depth") e.depth = value;
-        else if (field == "height") e.height = value;
-        else if (field == "creator") e.creator = sanitize_name(value);
-        else if (field == "multiPartModel") e.multi_part = parse_bool(value);
-        else if (field == "doorOrWindow") e.door_or_window = parse_bool(value);
+        if (field == "id")
+            e.id = sanitize_name(value);
+        else if (field == "name")
+            e.name = sanitize_name(value);
+        else if (field == "category")
+            e.catalog_category = sanitize_name(value);
+        else if (field == "model")
+            e.model = value;
+        else if (field == "modelRotation")
+            e.model_rotation = value;
+        else if (field == "width")
+            e.width = value;
+        else if (field == "depth")
+            e.depth = value;
+        else if (field == "height")
+            e.height = value;
+        else if (field == "creator")
+            e.creator = sanitize_name(value);
+        else if (field == "multiPartModel")
+            e.multi_part = parse_bool(value);
+        else if (field == "doorOrWindow")
+            e.door_or_window = parse_bool(value);
     }
     if (catalog_.license.empty()) {
         // Third-party libraries may name their licence in LICENSE.TXT only.
         std::istringstream in(catalog_.license_text);
         for (std::string line; std::getline(in, line);) {
             const std::string l = lower(line);
-            if (l.find("license") == std::string::npos || l.find("creative commons") == std::string::npos) continue;
-            while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
+            if (l.find("license") == std::string::npos ||
+                l.find("creative commons") == std::string::npos)
+                continue;
+            while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back())))
+                line.pop_back();
             std::size_t b = 0;
             while (b < line.size() && std::isspace(static_cast<unsigned char>(line[b]))) ++b;
             catalog_.license = sanitize_name(line.substr(b));
@@ -335,7 +370,8 @@ Sh3fLibrary::Sh3fLibrary(const std::string& file) : archive_(std::make_unique<Ar
         e.category = furniture_category(e.name, e.catalog_category, e.door_or_window);
         catalog_.entries.push_back(std::move(e));
     }
-    if (catalog_.entries.empty()) throw Error(ErrorKind::format, file + ": the catalog lists no models");
+    if (catalog_.entries.empty())
+        throw Error(ErrorKind::format, file + ": the catalog lists no models");
 }
 
 Sh3fLibrary::~Sh3fLibrary() = default;
@@ -349,17 +385,6 @@ std::string Sh3fLibrary::read_member(const std::string& path) const {
 }
 
 namespace {
-
-double triangle_area_sum(const Mesh& m) {
-    double a = 0;
-    for (Eigen::Index f = 0; f < m.triangles.rows(); ++f) {
-        const Eigen::Vector3d p0 = m.positions.row(m.triangles(f, 0)).cast<double>();
-        const Eigen::Vector3d p1 = m.positions.row(m.triangles(f, 1)).cast<double>();
-        const Eigen::Vector3d p2 = m.positions.row(m.triangles(f, 2)).cast<double>();
-        a += 0.5 * (p1 - p0).cross(p2 - p0).norm();
-    }
-    return a;
-}
 
 double box_gap(const Bounds& a, const Bounds& b) {
     Eigen::Vector3d d;
@@ -375,7 +400,8 @@ double vertex_gap(const Mesh& a, const Mesh& b) {
     double best = 1e300;
     for (Eigen::Index i = 0; i < a.positions.rows(); i += sa)
         for (Eigen::Index j = 0; j < b.positions.rows(); j += sb)
-            best = std::min(best, static_cast<double>((a.positions.row(i) - b.positions.row(j)).squaredNorm()));
+            best = std::min(
+                best, static_cast<double>((a.positions.row(i) - b.positions.row(j)).squaredNorm()));
     return std::sqrt(best);
 }
 
@@ -389,7 +415,7 @@ std::size_t merge_small_parts(Scene& scene, double min_share) {
     std::vector<double> area;
     std::vector<Bounds> box;
     for (const Part& p : scene.parts) {
-        area.push_back(triangle_area_sum(p.mesh) * std::abs(p.transform.block<3, 3>(0, 0).determinant()));
+        area.push_back(surface_area(p));
         box.push_back(world_bounds(p));
     }
     while (scene.parts.size() > 1) {
@@ -397,7 +423,9 @@ std::size_t merge_small_parts(Scene& scene, double min_share) {
         for (double a : area) total += a;
         std::size_t small = scene.parts.size();
         for (std::size_t i = 0; i < scene.parts.size(); ++i)
-            if (area[i] < min_share * total && (small == scene.parts.size() || area[i] < area[small])) small = i;
+            if (area[i] < min_share * total &&
+                (small == scene.parts.size() || area[i] < area[small]))
+                small = i;
         if (small == scene.parts.size()) break;
         const Bounds& sb = box[small];
         // The part it touches (bounding boxes meet; closest vertices), else the nearest box.
@@ -420,7 +448,8 @@ std::size_t merge_small_parts(Scene& scene, double min_share) {
             }
         }
         Part& t = scene.parts[target];
-        const Eigen::Matrix4d small_to_target = t.transform.inverse() * scene.parts[small].transform;
+        const Eigen::Matrix4d small_to_target =
+            t.transform.inverse() * scene.parts[small].transform;
         append_part_mesh(t, scene.parts[small], small_to_target);
         area[target] += area[small];
         box[target].extend(box[small]);
@@ -465,12 +494,15 @@ Scene Sh3fLibrary::import_entry(int index, const ImportOptions& options) const {
     const std::string where = catalog_.file + "#" + std::to_string(index);
     const Sh3fEntry* e = catalog_.find(index);
     if (!e) {
-        throw Error(ErrorKind::input, where + ": no entry " + std::to_string(index) + " (the catalog has " +
+        throw Error(ErrorKind::input, where + ": no entry " + std::to_string(index) +
+                                          " (the catalog has " +
                                           std::to_string(catalog_.entries.size()) + " entries, " +
                                           std::to_string(catalog_.entries.front().index) + " to " +
                                           std::to_string(catalog_.entries.back().index) + ")");
     }
-    if (e->model.empty()) throw Error(ErrorKind::format, where + ": the catalog names no model#" + std::to_string(index));
+    if (e->model.empty())
+        throw Error(ErrorKind::format,
+                    where + ": the catalog names no model#" + std::to_string(index));
     const Sh3fPlacement placement = sh3f_placement(catalog_, *e);
     std::string member;
     if (!member_from_catalog(e->model, member))
@@ -497,7 +529,8 @@ Scene Sh3fLibrary::import_entry(int index, const ImportOptions& options) const {
     Bounds b;
     for (const Part& p : scene.parts) {
         const Eigen::MatrixX3d w = world_positions(p);
-        for (Eigen::Index v = 0; v < w.rows(); ++v) b.extend(placement.rotation * w.row(v).transpose());
+        for (Eigen::Index v = 0; v < w.rows(); ++v)
+            b.extend(placement.rotation * w.row(v).transpose());
     }
     const Eigen::Vector3d extent = b.size();
     Eigen::Matrix4d scale = Eigen::Matrix4d::Identity();
@@ -506,22 +539,26 @@ Scene Sh3fLibrary::import_entry(int index, const ImportOptions& options) const {
         scale(k, k) = extent[k] > 1e-12 ? placement.size_m[k] / extent[k] : 1.0;
     Eigen::Matrix4d move = Eigen::Matrix4d::Identity();
     const Eigen::Vector3d c = b.center();
-    move.block<3, 1>(0, 3) = Eigen::Vector3d(-c.x() * scale(0, 0), -b.min.y() * scale(1, 1), -c.z() * scale(2, 2));
+    move.block<3, 1>(0, 3) =
+        Eigen::Vector3d(-c.x() * scale(0, 0), -b.min.y() * scale(1, 1), -c.z() * scale(2, 2));
     bake(scene, move * scale * rot);
     for (Part& p : scene.parts) p.source = where + "#" + p.name;
     const std::size_t before = scene.parts.size();
     const std::size_t merged = merge_small_parts(scene, options.min_part_area_share);
     if (merged)
-        spdlog::debug("{}: {} of {} parts below {:.2g} % of the surface merged into their neighbours", where, merged,
-                      before, 100.0 * options.min_part_area_share);
+        spdlog::debug(
+            "{}: {} of {} parts below {:.2g} % of the surface merged into their neighbours", where,
+            merged, before, 100.0 * options.min_part_area_share);
 
     scene.source = where;
     scene.base_dir.clear();
     scene.unit_scale = 1.0;
     scene.up_axis = UpAxis::y;
-    const std::string license = catalog_.license.empty() ? std::string("see LICENSE.TXT of ") + catalog_.file
-                                                         : catalog_.license;
-    scene.copyright = (e->creator.empty() ? std::string() : e->creator + "; ") + catalog_.name + ", " + license;
+    const std::string license = catalog_.license.empty()
+                                    ? std::string("see LICENSE.TXT of ") + catalog_.file
+                                    : catalog_.license;
+    scene.copyright =
+        (e->creator.empty() ? std::string() : e->creator + "; ") + catalog_.name + ", " + license;
     scene.metadata = {{"library", catalog_.name},
                       {"library_file", fs::path(catalog_.file).filename().string()},
                       {"entry", std::to_string(index)},
@@ -532,7 +569,8 @@ Scene Sh3fLibrary::import_entry(int index, const ImportOptions& options) const {
     return scene;
 }
 
-// ---- the cache ------------------------------------------------------------------------------------
+// ---- the cache
+// ------------------------------------------------------------------------------------
 
 std::shared_ptr<const Sh3fLibrary> open_sh3f_library(const std::string& file) {
     struct Cached {
@@ -540,15 +578,15 @@ std::shared_ptr<const Sh3fLibrary> open_sh3f_library(const std::string& file) {
         std::shared_ptr<const Sh3fLibrary> library;
     };
     static std::mutex mutex;
-    static std::list<Cached> cache;  // most recent first
+    static std::list<Cached> cache;   // most recent first
     constexpr std::size_t kKeep = 5;  // the five libraries of sweethome3d-furniture
 
     std::error_code ec;
     const auto size = fs::file_size(file, ec);
     if (ec) throw Error(ErrorKind::input, file + ": no such file");
     const auto time = fs::last_write_time(file, ec).time_since_epoch().count();
-    const std::string key = fs::absolute(file).lexically_normal().string() + "|" + std::to_string(size) + "|" +
-                            std::to_string(time);
+    const std::string key = fs::absolute(file).lexically_normal().string() + "|" +
+                            std::to_string(size) + "|" + std::to_string(time);
     {
         std::lock_guard<std::mutex> lock(mutex);
         for (auto it = cache.begin(); it != cache.end(); ++it) {

@@ -27,21 +27,21 @@ struct Sh3fEntry {
     std::string name;              ///< name#N ("Armchair")
     std::string catalog_category;  ///< category#N: a room ("Living room", "Lights", ...)
     std::string category;          ///< ours (furniture_category()), or empty: not furniture we use
-    std::string model;             ///< model#N: the model's member path, archive-rooted ("/a/b.obj")
-    std::string model_rotation;    ///< modelRotation#N: 9 numbers, row-major 3x3; empty: identity
+    std::string model;           ///< model#N: the model's member path, archive-rooted ("/a/b.obj")
+    std::string model_rotation;  ///< modelRotation#N: 9 numbers, row-major 3x3; empty: identity
     std::string width, depth, height;  ///< width#N, depth#N, height#N as written (cm)
-    std::string creator;           ///< creator#N (attribution), may be empty
-    bool multi_part = false;       ///< multiPartModel#N
-    bool door_or_window = false;   ///< doorOrWindow#N
+    std::string creator;               ///< creator#N (attribution), may be empty
+    bool multi_part = false;           ///< multiPartModel#N
+    bool door_or_window = false;       ///< doorOrWindow#N
 };
 
 /// The catalog of a library.
 struct Sh3fCatalog {
-    std::string file;          ///< the .sh3f path as given
-    std::string id, name;      ///< the library's id= and name=
-    std::string license;       ///< license= of the catalog (e.g. "Public domain"); LICENSE.TXT's first
-                               ///< line that names a licence when the catalog has none
-    std::string license_text;  ///< LICENSE.TXT, or empty
+    std::string file;      ///< the .sh3f path as given
+    std::string id, name;  ///< the library's id= and name=
+    std::string license;   ///< license= of the catalog (e.g. "Public domain"); LICENSE.TXT's first
+                           ///< line that names a licence when the catalog has none
+    std::string license_text;        ///< LICENSE.TXT, or empty
     std::vector<Sh3fEntry> entries;  ///< in index order
 
     /// The entry with this index, or nullptr.
@@ -51,8 +51,9 @@ struct Sh3fCatalog {
 /// How an entry is placed (Sweet Home 3D's placement): the model's vertices v (file units) go
 /// to  S * R * v + t  in metres, Y up, front +Z, centred in x and z with its bottom at y = 0.
 struct Sh3fPlacement {
-    Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  ///< modelRotation (row-major as written)
-    Eigen::Vector3d size_m{0, 0, 0};                         ///< width (x), height (y), depth (z), metres
+    Eigen::Matrix3d rotation =
+        Eigen::Matrix3d::Identity();  ///< modelRotation (row-major as written)
+    Eigen::Vector3d size_m{0, 0, 0};  ///< width (x), height (y), depth (z), metres
 };
 
 /// Parses and checks an entry's rotation and size. Throws Error(format)

@@ -17,6 +17,12 @@
 
 namespace partasm::io {
 
+/// Limits on a record read from a file (HDF5 shards, DGL-Net arrays), checked before anything is
+/// allocated; a record beyond them is Error(format) (docs/dataset.md "Limits").
+constexpr std::size_t kMaxShapeParts = 1024;         ///< parts per shape
+constexpr std::size_t kMaxPointsPerPart = 1u << 20;  ///< points per part (1,048,576)
+constexpr std::size_t kMaxShapePoints = 1u << 24;    ///< parts x points (16,777,216: 192 MB)
+
 /// P x 7 float poses, one row per part: [tx, ty, tz, qw, qx, qy, qz] (DGL-Net convention):
 /// translation in normalized units and a unit quaternion, mapping the part's canonical frame to
 /// normalized object space (canonical -> assembled).

@@ -18,10 +18,14 @@ int decode_utf8(std::string_view s, std::size_t i, std::uint32_t& cp) {
         cp = c;
         return 1;
     }
-    if (c >= 0xC2 && c <= 0xDF) len = 2, cp = c & 0x1F;
-    else if (c >= 0xE0 && c <= 0xEF) len = 3, cp = c & 0x0F;
-    else if (c >= 0xF0 && c <= 0xF4) len = 4, cp = c & 0x07;
-    else return 0;
+    if (c >= 0xC2 && c <= 0xDF)
+        len = 2, cp = c & 0x1F;
+    else if (c >= 0xE0 && c <= 0xEF)
+        len = 3, cp = c & 0x0F;
+    else if (c >= 0xF0 && c <= 0xF4)
+        len = 4, cp = c & 0x07;
+    else
+        return 0;
     if (i + len > s.size()) return 0;
     for (int k = 1; k < len; ++k) {
         if ((b(k) & 0xC0) != 0x80) return 0;
@@ -45,8 +49,10 @@ std::string sanitize_name(std::string_view text) {
             ++i;
             continue;
         }
-        if (cp < 0x20 || (cp >= 0x7F && cp <= 0x9F)) out += '_';
-        else out.append(text.substr(i, std::size_t(len)));
+        if (cp < 0x20 || (cp >= 0x7F && cp <= 0x9F))
+            out += '_';
+        else
+            out.append(text.substr(i, std::size_t(len)));
         i += std::size_t(len);
     }
     return out;

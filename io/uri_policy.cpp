@@ -59,7 +59,8 @@ std::string resolve_reference(const std::string& referencing_file, const std::st
     };
     if (uri.empty()) throw refuse("is empty");
     const std::string path = percent_decode(uri);
-    if (has_scheme(path)) throw refuse("has a scheme; only relative paths and data: URIs are allowed");
+    if (has_scheme(path))
+        throw refuse("has a scheme; only relative paths and data: URIs are allowed");
     if (path.front() == '/' || path.front() == '\\') throw refuse("is an absolute path");
     if (path.find('\\') != std::string::npos) throw refuse("contains a backslash");
     if (path.find('\0') != std::string::npos) throw refuse("contains a NUL byte");

@@ -12,8 +12,7 @@ namespace partasm::pipeline {
 /// An Error raised inside a named stage of an item's processing; the driver records the stage.
 class StageError : public Error {
 public:
-    StageError(std::string stage, const Error& error)
-        : Error(error), stage_(std::move(stage)) {}
+    StageError(std::string stage, const Error& error) : Error(error), stage_(std::move(stage)) {}
     const std::string& stage() const { return stage_; }
 
 private:

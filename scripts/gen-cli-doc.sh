@@ -19,12 +19,26 @@ stderr, results to stdout. Errors are one line, `partasm: error: <file>: <what i
 |---|---|
 | 0 | success |
 | 1 | usage error (bad option or value) |
-| 2 | an input cannot be read (missing, empty, malformed, refused reference, over a limit) |
-| 3 | processing failed on valid input |
+| 2 | an input cannot be read: missing, empty, malformed, a refused reference, over a limit. Model files and training checkpoints are inputs too: a SHA-256 mismatch, a truncated file, a bad header, a configuration value out of range, a missing or misshapen tensor all exit 2 |
+| 3 | processing failed on valid input (no canonical frame, no surface hit, non-finite poses), or inference could not run (no default model installed, OpenBLAS missing, no CUDA device) |
 | 4 | an output cannot be written |
 
-Commands with their own exit codes (such as `diff`, which exits 1 when inputs differ beyond
-tolerance) say so below.
+Every non-zero exit prints exactly one `partasm: error:` line on stderr (the file named once),
+and no output file is left behind, partial or whole. Commands with their own exit codes (such
+as `diff`, which exits 1 when inputs differ beyond tolerance) say so below.
+
+**Batches** (`preprocess`, `assemble --out-dir`) go on past a failed input, record it in
+`failures.jsonl` (file, stage, kind, reason) and finish everything else. They exit 0 when at
+least one input succeeded, and otherwise (every input failed, or any failed under `--strict`)
+with one error line, `<command> <out>: N of M inputs failed (<out>/failures.jsonl); the first:
+<file>: <reason>`, and the exit code of that first failure's kind.
+
+**Parts without surface.** A part whose triangles are all degenerate (zero area, e.g. a flattened
+helper mesh) is left out at import by every command, with a warning naming it; a file with no
+part left is exit 2 ("no part has a surface").
+
+**Data that would be lost.** glTF/GLB triangles whose vertex indices point past their vertex
+count are dropped by the importer: a warning says how many; `--strict` refuses the file (exit 2).
 
 Names from input files (node, mesh, material and part names, file stems of part folders) are
 made valid UTF-8 and free of control characters once, at import, the same for every command:
@@ -32,8 +46,18 @@ each byte that is not valid UTF-8 becomes U+FFFD, each control character (U+0000
 U+007F-U+009F) becomes `_` (io/text.h). Failure records (`failures.jsonl`) hold their messages
 and file names the same way.
 
-Limits: node hierarchies nest at most 1024 levels (deeper: exit 2, "node hierarchy deeper than
-1024 levels"); at most `--max-triangles` triangles per part.
+**Limits**, each checked before anything is allocated (over one: exit 2, the limit named):
+
+| what | limit |
+|---|---|
+| node hierarchy depth | 1024 levels ("node hierarchy deeper than 1024 levels") |
+| triangles per part | `--max-triangles` (5,000,000) |
+| glTF/GLB | every accessor inside its bufferView, every view inside its buffer, every buffer inside its file or BIN chunk; at most 2^40 elements an accessor |
+| PLY | element counts that the body can hold; a header of at most 1 MiB |
+| OBJ | counts are the file's own lines (bounded by its size) |
+| model.json `architecture` | layers 1-64, d_model 8-4096, ff_dim 1-16384, points 1-8192, noise_dim 0-1024, max_parts 2-256, decoder_layers 1-64 |
+| safetensors (model weights, checkpoints) | header at most 100 MiB and 16 levels deep, at most 16 dimensions a tensor, every tensor's bytes equal to its shape x dtype and inside the file |
+| HDF5 shards, DGL-Net `.npy` arrays | at most 1024 parts a shape, 1,048,576 points a part, 16,777,216 points a shape; every dataset exactly the extent its shape needs; `.npy` arrays at most 2^40 elements |
 
 ## partasm
 

@@ -25,6 +25,7 @@ packages=(
   libopenmpi-dev openmpi-bin
   # tests
   libgtest-dev libgmock-dev libbenchmark-dev
+  clang libclang-rt-14-dev  # libFuzzer targets of tests/fuzz (scripts/fuzz.sh, make fuzz-test)
   python3 python3-numpy python3-h5py
 
 )

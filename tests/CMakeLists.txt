@@ -16,9 +16,11 @@ set(PARTASM_TEST_DEFINITIONS
   PARTASM_EXECUTABLE="$<TARGET_FILE:partasm>"
   PARTASM_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
 
-add_library(partasm_test_support STATIC support/test_support.cpp support/fixtures.cpp)
+add_library(partasm_test_support STATIC support/test_support.cpp support/fixtures.cpp
+            support/hostile_inputs.cpp)
 target_include_directories(partasm_test_support PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(partasm_test_support PUBLIC partasm::io GTest::gtest)
+target_link_libraries(partasm_test_support PUBLIC partasm::io GTest::gtest
+                      PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(partasm_test_support PUBLIC ${PARTASM_TEST_DEFINITIONS})
 
 # partasm_test_folder(<folder> <library target> [LABEL <label>])  (default label: unit)

@@ -1,4 +1,5 @@
-// Loading OpenBLAS at run time (dlopen) with kernels chosen from the CPU's flags, and sgemm through it.
+// Loading OpenBLAS at run time (dlopen) with kernels chosen from the CPU's flags, and sgemm through
+// it.
 #include "model/engine/blas.h"
 
 #include <dlfcn.h>
@@ -16,8 +17,8 @@ namespace {
 
 // cblas.h's values (CBLAS_ORDER / CBLAS_TRANSPOSE).
 constexpr int kRowMajor = 101, kNoTrans = 111, kTrans = 112;
-using SgemmFn = void (*)(int, int, int, int, int, int, float, const float*, int, const float*, int, float, float*,
-                         int);
+using SgemmFn = void (*)(int, int, int, int, int, int, float, const float*, int, const float*, int,
+                         float, float*, int);
 using SetThreadsFn = void (*)(int);
 
 struct Api {
@@ -28,16 +29,19 @@ Api load() {
     if (!std::getenv("OPENBLAS_NUM_THREADS")) setenv("OPENBLAS_NUM_THREADS", "1", 1);
 #if defined(__x86_64__)
     __builtin_cpu_init();
-    if (!std::getenv("OPENBLAS_CORETYPE") && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-        __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl"))
+    if (!std::getenv("OPENBLAS_CORETYPE") && __builtin_cpu_supports("avx512f") &&
+        __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq") &&
+        __builtin_cpu_supports("avx512vl"))
         setenv("OPENBLAS_CORETYPE", "SkylakeX", 1);
 #endif
     void* h = dlopen("libopenblas.so.0", RTLD_NOW | RTLD_LOCAL);
     if (!h) {
         const char* why = dlerror();
-        throw Error(ErrorKind::model, fmt::format("libopenblas.so.0: cannot be loaded ({}); the inference engine needs "
-                                                  "OpenBLAS (Debian: libopenblas0)",
-                                                  why ? why : "?"));
+        throw Error(
+            ErrorKind::model,
+            fmt::format("libopenblas.so.0: cannot be loaded ({}); the inference engine needs "
+                        "OpenBLAS (Debian: libopenblas0)",
+                        why ? why : "?"));
     }
     Api api;
     api.sgemm = reinterpret_cast<SgemmFn>(dlsym(h, "cblas_sgemm"));
@@ -66,10 +70,10 @@ const Api& api() {
 
 void ensure_loaded() { api(); }
 
-void sgemm_row_major(bool trans_a, bool trans_b, int m, int n, int k, float alpha, const float* a, int lda,
-                     const float* b, int ldb, float beta, float* c, int ldc) {
-    api().sgemm(kRowMajor, trans_a ? kTrans : kNoTrans, trans_b ? kTrans : kNoTrans, m, n, k, alpha, a, lda, b, ldb,
-                beta, c, ldc);
+void sgemm_row_major(bool trans_a, bool trans_b, int m, int n, int k, float alpha, const float* a,
+                     int lda, const float* b, int ldb, float beta, float* c, int ldc) {
+    api().sgemm(kRowMajor, trans_a ? kTrans : kNoTrans, trans_b ? kTrans : kNoTrans, m, n, k, alpha,
+                a, lda, b, ldb, beta, c, ldc);
 }
 
 }  // namespace partasm::model::blas

@@ -9,10 +9,10 @@
 namespace partasm::model::blas {
 
 /// Y = alpha * op(A) op(B) + beta * Y, row-major (cblas_sgemm with CblasRowMajor).
-void sgemm_row_major(bool trans_a, bool trans_b, int m, int n, int k, float alpha, const float* a, int lda,
-                     const float* b, int ldb, float beta, float* c, int ldc);
+void sgemm_row_major(bool trans_a, bool trans_b, int m, int n, int k, float alpha, const float* a,
+                     int lda, const float* b, int ldb, float beta, float* c, int ldc);
 
-/// Loads OpenBLAS now (idempotent, thread-safe). Throws Error(model) when it cannot be loaded.
+/// Loads OpenBLAS now (idempotent, thread-safe). Throws Error(model) when it cannot be loaded (exit 3: the installation, not an input).
 void ensure_loaded();
 
 }  // namespace partasm::model::blas

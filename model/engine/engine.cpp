@@ -1,5 +1,5 @@
-// The torch-free inference engine (model/engine/engine.h). Mirrors model/train/networks.cpp layer by layer;
-// tensor names are those libtorch gives the modules (net.pointnet.l1.weight, ...).
+// The torch-free inference engine (model/engine/engine.h). Mirrors model/train/networks.cpp layer
+// by layer; tensor names are those libtorch gives the modules (net.pointnet.l1.weight, ...).
 #include "model/engine/engine.h"
 
 #include <fmt/format.h>
@@ -20,19 +20,22 @@
 
 namespace partasm::model {
 
-std::vector<float> shape_noise(std::uint64_t seed, std::size_t index, int samples, int max_parts, int noise_dim,
-                               bool zero_first) {
-    const std::size_t per_sample = static_cast<std::size_t>(max_parts) * static_cast<std::size_t>(noise_dim);
+std::vector<float> shape_noise(std::uint64_t seed, std::size_t index, int samples, int max_parts,
+                               int noise_dim, bool zero_first) {
+    const std::size_t per_sample =
+        static_cast<std::size_t>(max_parts) * static_cast<std::size_t>(noise_dim);
     std::vector<float> out(per_sample * static_cast<std::size_t>(samples), 0.0f);
     for (int s = 0; s < samples; ++s) {
         if (zero_first && s == 0) continue;
         // Sample s of shape `index`: its own stream, so that adding samples keeps the others.
-        pipeline::Random rng(pipeline::mix64(seed ^ pipeline::mix64(index)), static_cast<std::uint64_t>(s));
+        pipeline::Random rng(pipeline::mix64(seed ^ pipeline::mix64(index)),
+                             static_cast<std::uint64_t>(s));
         float* v = out.data() + per_sample * static_cast<std::size_t>(s);
         for (std::size_t k = 0; k < per_sample; ++k) {
             // Box-Muller; 1 - u lies in (0, 1].
             const double u1 = 1.0 - rng.uniform(), u2 = rng.uniform();
-            v[k] = static_cast<float>(std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2));
+            v[k] = static_cast<float>(std::sqrt(-2.0 * std::log(u1)) *
+                                      std::cos(6.283185307179586 * u2));
         }
     }
     return out;
@@ -44,11 +47,13 @@ void check_placed_masks(const std::vector<const io::ShapeRecord*>& shapes,
         throw Error(ErrorKind::usage, "predict_inprocess: one placed-mask per shape is needed");
     for (std::size_t i = 0; i < shapes.size(); ++i) {
         if (placed[i].size() != shapes[i]->part_count())
-            throw Error(ErrorKind::usage, fmt::format("{}: placed mask has {} entries for {} parts", shapes[i]->shape_id,
-                                                      placed[i].size(), shapes[i]->part_count()));
+            throw Error(ErrorKind::usage, fmt::format("{}: placed mask has {} entries for {} parts",
+                                                      shapes[i]->shape_id, placed[i].size(),
+                                                      shapes[i]->part_count()));
         if (std::find(placed[i].begin(), placed[i].end(), true) == placed[i].end())
-            throw Error(ErrorKind::usage, fmt::format("{}: in-process assembly needs at least one placed part",
-                                                      shapes[i]->shape_id));
+            throw Error(ErrorKind::usage,
+                        fmt::format("{}: in-process assembly needs at least one placed part",
+                                    shapes[i]->shape_id));
     }
 }
 
@@ -86,8 +91,8 @@ struct PredictorW {
 };
 
 // Y (rows x out) = X (rows x in, leading dimension ldx) W^T + b, optionally ReLU.
-void gemm_bias(const float* X, int rows, int in, int ldx, const float* W, const float* b, int out, float* Y,
-               bool relu) {
+void gemm_bias(const float* X, int rows, int in, int ldx, const float* W, const float* b, int out,
+               float* Y, bool relu) {
     if (rows == 0) return;
     blas::sgemm_row_major(false, true, rows, out, in, 1.0f, X, ldx, W, in, 0.0f, Y, out);
     for (int r = 0; r < rows; ++r) {
@@ -117,18 +122,20 @@ void add_norm(float* x, const float* y, int rows, int d, const Norm& n) {
         for (int k = 0; k < d; ++k) var += (v[k] - mean) * (v[k] - mean);
         var /= d;
         const double inv = 1.0 / std::sqrt(var + 1e-5);
-        for (int k = 0; k < d; ++k) v[k] = static_cast<float>((v[k] - mean) * inv) * n.g[k] + n.b[k];
+        for (int k = 0; k < d; ++k)
+            v[k] = static_cast<float>((v[k] - mean) * inv) * n.g[k] + n.b[k];
     }
 }
 
 // Multi-head attention of Lq queries over Lk keys/values (torch.nn.MultiheadAttention with a key
 // padding mask): key_valid[j] false = ignored. A query row whose keys are all ignored gets zeros
 // (libtorch gives NaN there; such rows are never used as results).
-void attention(const Attention& A, const float* xq, int Lq, const float* xkv, int Lk, const std::vector<char>& key_valid,
-               int heads, float* out) {
+void attention(const Attention& A, const float* xq, int Lq, const float* xkv, int Lk,
+               const std::vector<char>& key_valid, int heads, float* out) {
     const int d = A.out_proj.out, hd = d / heads;
-    std::vector<float> q(static_cast<std::size_t>(Lq) * d), kv(static_cast<std::size_t>(Lk) * 2 * d),
-        ctx(static_cast<std::size_t>(Lq) * d, 0.0f), score(static_cast<std::size_t>(Lk));
+    std::vector<float> q(static_cast<std::size_t>(Lq) * d),
+        kv(static_cast<std::size_t>(Lk) * 2 * d), ctx(static_cast<std::size_t>(Lq) * d, 0.0f),
+        score(static_cast<std::size_t>(Lk));
     gemm_bias(xq, Lq, d, d, A.in_proj.w, A.in_proj.b, d, q.data(), false);
     gemm_bias(xkv, Lk, d, d, A.in_proj.w + static_cast<std::size_t>(d) * d, A.in_proj.b + d, 2 * d,
               kv.data(), false);
@@ -167,7 +174,8 @@ void attention(const Attention& A, const float* xq, int Lq, const float* xkv, in
 
 // FFN + post-norm: x = norm(x + linear2(relu(linear1(x)))).
 void feed_forward(float* x, int rows, const Linear& l1, const Linear& l2, const Norm& n) {
-    std::vector<float> f(static_cast<std::size_t>(rows) * l1.out), g(static_cast<std::size_t>(rows) * l2.out);
+    std::vector<float> f(static_cast<std::size_t>(rows) * l1.out),
+        g(static_cast<std::size_t>(rows) * l2.out);
     linear(x, rows, l1, f.data(), true);
     linear(f.data(), rows, l2, g.data());
     add_norm(x, g.data(), rows, l2.out, n);
@@ -175,8 +183,8 @@ void feed_forward(float* x, int rows, const Linear& l1, const Linear& l2, const 
 
 // PosePredictor: rows x d -> rows x 7 [t (tanh), q (+[1,0,0,0], normalized)].
 void predict_poses(const PredictorW& P, const float* x, int rows, float* pose) {
-    std::vector<float> a(static_cast<std::size_t>(rows) * P.l1.out), b(static_cast<std::size_t>(rows) * P.l2.out),
-        c(static_cast<std::size_t>(rows) * 7);
+    std::vector<float> a(static_cast<std::size_t>(rows) * P.l1.out),
+        b(static_cast<std::size_t>(rows) * P.l2.out), c(static_cast<std::size_t>(rows) * 7);
     linear(x, rows, P.l1, a.data(), true);
     linear(a.data(), rows, P.l2, b.data(), true);
     linear(b.data(), rows, P.l3, c.data());
@@ -185,7 +193,8 @@ void predict_poses(const PredictorW& P, const float* x, int rows, float* pose) {
         float* p = pose + static_cast<std::size_t>(r) * 7;
         for (int k = 0; k < 3; ++k) p[k] = std::tanh(y[k]);
         const float qw = y[3] + 1.0f;
-        const float norm = std::max(std::sqrt(qw * qw + y[4] * y[4] + y[5] * y[5] + y[6] * y[6]), 1e-8f);
+        const float norm =
+            std::max(std::sqrt(qw * qw + y[4] * y[4] + y[5] * y[5] + y[6] * y[6]), 1e-8f);
         p[3] = qw / norm;
         for (int k = 4; k < 7; ++k) p[k] = y[k] / norm;
     }
@@ -202,27 +211,34 @@ void identity_rows(float* pose, int rows) {
 // Reads the tensors of a model file into the engine's structs, checking names and shapes.
 class TensorReader {
 public:
-    TensorReader(const io::SafetensorsFile& file, std::string what) : file_(file), what_(std::move(what)) {}
+    TensorReader(const io::SafetensorsFile& file, std::string what)
+        : file_(file), what_(std::move(what)) {}
 
     /// The tensor's floats, in place in the file's bytes (F32 little-endian, as this machine).
     const float* get(const std::string& name, const std::vector<std::int64_t>& shape) {
         const io::NamedTensor* n = file_.find(name);
-        if (!n) throw Error(ErrorKind::model, fmt::format("{}: tensor '{}' is missing", what_, name));
+        if (!n)
+            throw Error(ErrorKind::format, fmt::format("{}: tensor '{}' is missing", what_, name));
         if (n->shape != shape)
-            throw Error(ErrorKind::model, fmt::format("{}: tensor '{}' has shape [{}], the model needs [{}]", what_,
-                                                      name, fmt::join(n->shape, ", "), fmt::join(shape, ", ")));
+            throw Error(ErrorKind::format,
+                        fmt::format("{}: tensor '{}' has shape [{}], the model needs [{}]", what_,
+                                    name, fmt::join(n->shape, ", "), fmt::join(shape, ", ")));
         if (n->dtype != io::TensorDType::f32)
-            throw Error(ErrorKind::model, fmt::format("{}: tensor '{}': dtype {}, expected F32", what_, name,
-                                                      io::to_string(n->dtype)));
+            throw Error(ErrorKind::format, fmt::format("{}: tensor '{}': dtype {}, expected F32",
+                                                       what_, name, io::to_string(n->dtype)));
         const auto count = static_cast<std::size_t>(n->numel());
         if (count * 4 != n->bytes.size() || count == 0)
-            throw Error(ErrorKind::model, fmt::format("{}: tensor '{}': byte size does not match its shape", what_, name));
+            throw Error(
+                ErrorKind::format,
+                fmt::format("{}: tensor '{}': byte size does not match its shape", what_, name));
         const auto* v = reinterpret_cast<const float*>(n->bytes.data());
         if (reinterpret_cast<std::uintptr_t>(v) % alignof(float) != 0)
-            throw Error(ErrorKind::model, fmt::format("{}: tensor '{}': misaligned data", what_, name));
+            throw Error(ErrorKind::format,
+                        fmt::format("{}: tensor '{}': misaligned data", what_, name));
         for (std::size_t k = 0; k < count; ++k)
             if (!std::isfinite(v[k]))
-                throw Error(ErrorKind::model, fmt::format("{}: tensor '{}' holds NaN or infinity", what_, name));
+                throw Error(ErrorKind::format,
+                            fmt::format("{}: tensor '{}' holds NaN or infinity", what_, name));
         used_.insert(name);
         return v;
     }
@@ -234,7 +250,9 @@ public:
         l.b = get(prefix + ".bias", {out});
         return l;
     }
-    Norm norm(const std::string& prefix, int d) { return {get(prefix + ".weight", {d}), get(prefix + ".bias", {d})}; }
+    Norm norm(const std::string& prefix, int d) {
+        return {get(prefix + ".weight", {d}), get(prefix + ".bias", {d})};
+    }
     Attention attention(const std::string& prefix, int d) {
         Attention a;
         a.in_proj.in = d;
@@ -245,17 +263,19 @@ public:
         return a;
     }
     PointNetW pointnet(const std::string& prefix, int d) {
-        return {linear(prefix + ".l1", 3, 64), linear(prefix + ".l2", 64, 128), linear(prefix + ".l3", 128, 256),
-                linear(prefix + ".l4", 256, d)};
+        return {linear(prefix + ".l1", 3, 64), linear(prefix + ".l2", 64, 128),
+                linear(prefix + ".l3", 128, 256), linear(prefix + ".l4", 256, d)};
     }
     PredictorW predictor(const std::string& prefix, int in) {
-        return {linear(prefix + ".l1", in, 256), linear(prefix + ".l2", 256, 256), linear(prefix + ".l3", 256, 7)};
+        return {linear(prefix + ".l1", in, 256), linear(prefix + ".l2", 256, 256),
+                linear(prefix + ".l3", 256, 7)};
     }
     /// Every tensor of the file must have been read.
     void check_all_used() const {
         for (const io::NamedTensor& n : file_.tensors)
             if (!used_.count(n.name))
-                throw Error(ErrorKind::model, fmt::format("{}: unexpected tensor '{}'", what_, n.name));
+                throw Error(ErrorKind::format,
+                            fmt::format("{}: unexpected tensor '{}'", what_, n.name));
     }
 
 private:
@@ -301,18 +321,19 @@ struct ShapeInput {
 ShapeInput shape_input(const io::ShapeRecord& r, const ModelConfig& c) {
     const auto parts = static_cast<std::int64_t>(r.part_count());
     if (parts > c.max_parts)
-        throw Error(ErrorKind::format, fmt::format("{}: {} parts, the model takes at most {}", r.shape_id, parts, c.max_parts));
+        throw Error(ErrorKind::format, fmt::format("{}: {} parts, the model takes at most {}",
+                                                   r.shape_id, parts, c.max_parts));
     if (parts == 0) throw Error(ErrorKind::format, fmt::format("{}: no parts", r.shape_id));
     if (static_cast<int>(r.points_per_part()) < c.points)
-        throw Error(ErrorKind::format,
-                    fmt::format("{}: {} points per part, the model needs {}", r.shape_id, r.points_per_part(), c.points));
+        throw Error(ErrorKind::format, fmt::format("{}: {} points per part, the model needs {}",
+                                                   r.shape_id, r.points_per_part(), c.points));
     if (static_cast<std::int64_t>(r.points.size()) != parts || r.poses.rows() != parts ||
         static_cast<std::int64_t>(r.equivalence.size()) != parts)
         throw Error(ErrorKind::format, fmt::format("{}: inconsistent record sizes", r.shape_id));
     for (const io::PointMatrix& cloud : r.points)
         if (cloud.rows() < c.points)
-            throw Error(ErrorKind::format, fmt::format("{}: {} points per part, the model needs {}", r.shape_id,
-                                                       cloud.rows(), c.points));
+            throw Error(ErrorKind::format, fmt::format("{}: {} points per part, the model needs {}",
+                                                       r.shape_id, cloud.rows(), c.points));
     ShapeInput in;
     in.record = &r;
     in.parts = static_cast<int>(parts);
@@ -337,7 +358,8 @@ ShapeInput shape_input(const io::ShapeRecord& r, const ModelConfig& c) {
 std::vector<float> masked_encoding(const ShapeInput& in, int E, const std::vector<char>& valid) {
     std::vector<float> e = in.encoding;
     for (int i = 0; i < in.parts; ++i)
-        if (!valid[static_cast<std::size_t>(i)]) std::fill_n(e.begin() + static_cast<std::ptrdiff_t>(i) * E, E, 0.0f);
+        if (!valid[static_cast<std::size_t>(i)])
+            std::fill_n(e.begin() + static_cast<std::ptrdiff_t>(i) * E, E, 0.0f);
     return e;
 }
 
@@ -361,7 +383,8 @@ std::vector<float> pointnet_features(const Weights& w, const ShapeInput& in) {
         s.h2.resize(static_cast<std::size_t>(C) * 128);
         s.h3.resize(static_cast<std::size_t>(C) * 256);
         s.h4.resize(static_cast<std::size_t>(C) * d);
-        const float* x = in.record->points[static_cast<std::size_t>(part)].data() + static_cast<std::size_t>(c0) * 3;
+        const float* x = in.record->points[static_cast<std::size_t>(part)].data() +
+                         static_cast<std::size_t>(c0) * 3;
         // 3 -> 64: K = 3 is too thin for a GEMM.
         for (int r = 0; r < rows; ++r) {
             const float* p = x + static_cast<std::size_t>(r) * 3;
@@ -398,7 +421,8 @@ std::vector<float> pointnet_features(const Weights& w, const ShapeInput& in) {
 }
 
 // rows x (a | b | c) concatenation.
-std::vector<float> concat_rows(int rows, std::initializer_list<std::pair<const float*, int>> blocks) {
+std::vector<float> concat_rows(int rows,
+                               std::initializer_list<std::pair<const float*, int>> blocks) {
     int width = 0;
     for (const auto& b : blocks) width += b.second;
     std::vector<float> out(static_cast<std::size_t>(rows) * width);
@@ -406,7 +430,8 @@ std::vector<float> concat_rows(int rows, std::initializer_list<std::pair<const f
         float* o = out.data() + static_cast<std::size_t>(r) * width;
         for (const auto& [ptr, wd] : blocks) {
             if (wd == 0) continue;
-            std::copy(ptr + static_cast<std::size_t>(r) * wd, ptr + static_cast<std::size_t>(r + 1) * wd, o);
+            std::copy(ptr + static_cast<std::size_t>(r) * wd,
+                      ptr + static_cast<std::size_t>(r + 1) * wd, o);
             o += wd;
         }
     }
@@ -415,9 +440,11 @@ std::vector<float> concat_rows(int rows, std::initializer_list<std::pair<const f
 
 // The transformer encoder for one noise sample: P rows. Returns the per-layer poses (P x 7 each)
 // and the last layer's features in `features`.
-std::vector<std::vector<float>> encoder_forward(const Weights& w, const std::vector<float>& f, const float* noise,
-                                                const std::vector<float>& encoding, const std::vector<char>& valid,
-                                                int P, std::vector<float>* features) {
+std::vector<std::vector<float>> encoder_forward(const Weights& w, const std::vector<float>& f,
+                                                const float* noise,
+                                                const std::vector<float>& encoding,
+                                                const std::vector<char>& valid, int P,
+                                                std::vector<float>* features) {
     const ModelConfig& c = w.c;
     const int d = c.d_model, E = c.encoding_dim();
     std::vector<float> h(static_cast<std::size_t>(P) * d), x(static_cast<std::size_t>(P) * d),
@@ -429,7 +456,8 @@ std::vector<std::vector<float>> encoder_forward(const Weights& w, const std::vec
     identity_rows(pose.data(), P);
     std::vector<std::vector<float>> out;
     for (int l = 0; l < c.layers; ++l) {
-        const std::vector<float> in = concat_rows(P, {{h.data(), d}, {pose.data(), 7}, {encoding.data(), E}});
+        const std::vector<float> in =
+            concat_rows(P, {{h.data(), d}, {pose.data(), 7}, {encoding.data(), E}});
         linear(in.data(), P, w.layer_proj[static_cast<std::size_t>(l)], x.data());
         const EncoderLayer& L = w.layers[static_cast<std::size_t>(l)];
         attention(L.self_attn, x.data(), P, x.data(), P, valid, c.heads, a.data());
@@ -443,7 +471,8 @@ std::vector<std::vector<float>> encoder_forward(const Weights& w, const std::vec
     return out;
 }
 
-std::vector<std::vector<float>> global_forward(const Weights& w, const std::vector<float>& f, const float* noise,
+std::vector<std::vector<float>> global_forward(const Weights& w, const std::vector<float>& f,
+                                               const float* noise,
                                                const std::vector<float>& encoding, int P) {
     const ModelConfig& c = w.c;
     const int d = c.d_model;
@@ -453,8 +482,9 @@ std::vector<std::vector<float>> global_forward(const Weights& w, const std::vect
         for (int p = 0; p < P; ++p) m = std::max(m, f[static_cast<std::size_t>(p) * d + k]);
         for (int p = 0; p < P; ++p) g[static_cast<std::size_t>(p) * d + k] = m;
     }
-    const std::vector<float> in =
-        concat_rows(P, {{f.data(), d}, {g.data(), d}, {noise, c.noise_dim}, {encoding.data(), c.encoding_dim()}});
+    const std::vector<float> in = concat_rows(
+        P,
+        {{f.data(), d}, {g.data(), d}, {noise, c.noise_dim}, {encoding.data(), c.encoding_dim()}});
     std::vector<float> h(static_cast<std::size_t>(P) * d), pose(static_cast<std::size_t>(P) * 7);
     linear(in.data(), P, w.hidden, h.data(), true);
     predict_poses(w.predictor, h.data(), P, pose.data());
@@ -471,7 +501,9 @@ void check_options(const PredictOptions& o) {
     if (o.samples < 1) throw Error(ErrorKind::usage, "predict: samples must be >= 1");
     if (o.batch_size < 1) throw Error(ErrorKind::usage, "predict: batch_size must be >= 1");
     if (o.device != "cpu")
-        throw Error(ErrorKind::usage, fmt::format("device '{}': the inference engine runs on the CPU only", o.device));
+        throw Error(
+            ErrorKind::usage,
+            fmt::format("device '{}': the inference engine runs on the CPU only", o.device));
 }
 
 }  // namespace
@@ -504,22 +536,27 @@ InferenceEngine InferenceEngine::from_contents(ModelFileContents m, const Engine
         for (int l = 0; l < c.layers; ++l) {
             const std::string p = fmt::format("net.layers.{}", l);
             w->layer_proj.push_back(r.linear(fmt::format("net.layer_proj.{}", l), d + 7 + E, d));
-            w->layers.push_back({r.attention(p + ".self_attn", d), r.linear(p + ".linear1", d, c.ff_dim),
-                                 r.linear(p + ".linear2", c.ff_dim, d), r.norm(p + ".norm1", d), r.norm(p + ".norm2", d)});
+            w->layers.push_back({r.attention(p + ".self_attn", d),
+                                 r.linear(p + ".linear1", d, c.ff_dim),
+                                 r.linear(p + ".linear2", c.ff_dim, d), r.norm(p + ".norm1", d),
+                                 r.norm(p + ".norm2", d)});
         }
     }
     w->predictor = r.predictor("net.predictor", d);
     if (m.inprocess) {
         if (c.architecture != Architecture::transformer)
-            throw Error(ErrorKind::model, fmt::format("{}: an in-process model needs the transformer", m.json_path));
+            throw Error(ErrorKind::format,
+                        fmt::format("{}: an in-process model needs the transformer", m.json_path));
         w->dec_input_proj = r.linear("decoder.input_proj", d + c.noise_dim, d);
         w->dec_memory_pose_proj = r.linear("decoder.memory_pose_proj", 7, d);
         for (int l = 0; l < c.decoder_layers; ++l) {
             const std::string p = fmt::format("decoder.layers.{}", l);
-            w->dec_layer_proj.push_back(r.linear(fmt::format("decoder.layer_proj.{}", l), d + 7 + E, d));
-            w->dec_layers.push_back({r.attention(p + ".self_attn", d), r.attention(p + ".multihead_attn", d),
-                                     r.linear(p + ".linear1", d, c.ff_dim), r.linear(p + ".linear2", c.ff_dim, d),
-                                     r.norm(p + ".norm1", d), r.norm(p + ".norm2", d), r.norm(p + ".norm3", d)});
+            w->dec_layer_proj.push_back(
+                r.linear(fmt::format("decoder.layer_proj.{}", l), d + 7 + E, d));
+            w->dec_layers.push_back(
+                {r.attention(p + ".self_attn", d), r.attention(p + ".multihead_attn", d),
+                 r.linear(p + ".linear1", d, c.ff_dim), r.linear(p + ".linear2", c.ff_dim, d),
+                 r.norm(p + ".norm1", d), r.norm(p + ".norm2", d), r.norm(p + ".norm3", d)});
         }
         w->dec_predictor = r.predictor("decoder.predictor", d);
     }
@@ -531,8 +568,8 @@ const ModelConfig& InferenceEngine::config() const { return w_->c; }
 const nlohmann::json& InferenceEngine::info() const { return w_->info; }
 bool InferenceEngine::has_inprocess_decoder() const { return w_->inprocess; }
 
-std::vector<ShapePrediction> InferenceEngine::predict(const std::vector<const io::ShapeRecord*>& given,
-                                                      const PredictOptions& o) const {
+std::vector<ShapePrediction> InferenceEngine::predict(
+    const std::vector<const io::ShapeRecord*>& given, const PredictOptions& o) const {
     check_options(o);
     const Weights& w = *w_;
     const ModelConfig& c = w.c;
@@ -541,21 +578,24 @@ std::vector<ShapePrediction> InferenceEngine::predict(const std::vector<const io
     std::vector<ShapeInput> inputs;
     for (const io::ShapeRecord* r : shapes) inputs.push_back(shape_input(*r, c));
     std::vector<ShapePrediction> out(shapes.size());
-    const std::size_t per_sample = static_cast<std::size_t>(c.max_parts) * static_cast<std::size_t>(c.noise_dim);
+    const std::size_t per_sample =
+        static_cast<std::size_t>(c.max_parts) * static_cast<std::size_t>(c.noise_dim);
     tbb::parallel_for(std::size_t(0), shapes.size(), [&](std::size_t i) {
         const ShapeInput& in = inputs[i];
         const int P = in.parts;
         const std::vector<float> f = pointnet_features(w, in);
-        const std::vector<float> noise = shape_noise(o.seed, i, o.samples, c.max_parts, c.noise_dim, o.zero_noise_first);
+        const std::vector<float> noise =
+            shape_noise(o.seed, i, o.samples, c.max_parts, c.noise_dim, o.zero_noise_first);
         const std::vector<char> valid(static_cast<std::size_t>(P), 1);
         ShapePrediction& pred = out[i];
         pred.poses.resize(static_cast<std::size_t>(o.samples));
         tbb::parallel_for(0, o.samples, [&](int s) {
             // The first P slots of the sample's max_parts x noise_dim noise (as the padded batch).
             const float* ns = noise.data() + per_sample * static_cast<std::size_t>(s);
-            const std::vector<std::vector<float>> layers = c.architecture == Architecture::global
-                                                               ? global_forward(w, f, ns, in.encoding, P)
-                                                               : encoder_forward(w, f, ns, in.encoding, valid, P, nullptr);
+            const std::vector<std::vector<float>> layers =
+                c.architecture == Architecture::global
+                    ? global_forward(w, f, ns, in.encoding, P)
+                    : encoder_forward(w, f, ns, in.encoding, valid, P, nullptr);
             for (const std::vector<float>& l : layers) {
                 pred.poses[static_cast<std::size_t>(s)].push_back(to_pose_matrix(l, P));
                 order.restore(i, pred.poses[static_cast<std::size_t>(s)].back());
@@ -566,44 +606,53 @@ std::vector<ShapePrediction> InferenceEngine::predict(const std::vector<const io
 }
 
 std::vector<std::vector<io::PoseMatrix>> InferenceEngine::predict_inprocess(
-    const std::vector<const io::ShapeRecord*>& given, const std::vector<std::vector<bool>>& given_placed,
-    const PredictOptions& o) const {
+    const std::vector<const io::ShapeRecord*>& given,
+    const std::vector<std::vector<bool>>& given_placed, const PredictOptions& o) const {
     check_options(o);
     const Weights& w = *w_;
     if (!w.inprocess)
-        throw Error(ErrorKind::usage, "predict_inprocess: this model has no in-process decoder (stage assembly)");
+        throw Error(ErrorKind::usage,
+                    "predict_inprocess: this model has no in-process decoder (stage assembly)");
     check_placed_masks(given, given_placed);  // model/engine/prediction.h
     const ModelConfig& c = w.c;
     const NetworkOrder order(given, c.part_order, c.points);  // model/engine/part_order.h
     const std::vector<const io::ShapeRecord*>& shapes = order.records();
     std::vector<std::vector<bool>> placed;
-    for (std::size_t i = 0; i < given.size(); ++i) placed.push_back(order.to_network(i, given_placed[i]));
+    for (std::size_t i = 0; i < given.size(); ++i)
+        placed.push_back(order.to_network(i, given_placed[i]));
     const int d = c.d_model, E = c.encoding_dim();
     std::vector<ShapeInput> inputs;
     for (std::size_t i = 0; i < shapes.size(); ++i) inputs.push_back(shape_input(*shapes[i], c));
     std::vector<std::vector<io::PoseMatrix>> out(shapes.size());
-    const std::size_t per_sample = static_cast<std::size_t>(c.max_parts) * static_cast<std::size_t>(c.noise_dim);
+    const std::size_t per_sample =
+        static_cast<std::size_t>(c.max_parts) * static_cast<std::size_t>(c.noise_dim);
     tbb::parallel_for(std::size_t(0), shapes.size(), [&](std::size_t i) {
         const ShapeInput& in = inputs[i];
         const io::ShapeRecord& rec = *in.record;
         const int P = in.parts;
-        std::vector<char> is_placed(static_cast<std::size_t>(P)), is_query(static_cast<std::size_t>(P));
+        std::vector<char> is_placed(static_cast<std::size_t>(P)),
+            is_query(static_cast<std::size_t>(P));
         for (int p = 0; p < P; ++p) {
             is_placed[static_cast<std::size_t>(p)] = placed[i][static_cast<std::size_t>(p)] ? 1 : 0;
             is_query[static_cast<std::size_t>(p)] = placed[i][static_cast<std::size_t>(p)] ? 0 : 1;
         }
         const std::vector<float> f = pointnet_features(w, in);
-        // Memory: the encoder over the placed parts (zero noise, one sample), plus their known poses.
+        // Memory: the encoder over the placed parts (zero noise, one sample), plus their known
+        // poses.
         std::vector<float> memory;
         const std::vector<float> zero_noise(per_sample, 0.0f);
-        encoder_forward(w, f, zero_noise.data(), masked_encoding(in, E, is_placed), is_placed, P, &memory);
-        std::vector<float> record_poses(static_cast<std::size_t>(P) * 7), mem_pose(static_cast<std::size_t>(P) * d);
+        encoder_forward(w, f, zero_noise.data(), masked_encoding(in, E, is_placed), is_placed, P,
+                        &memory);
+        std::vector<float> record_poses(static_cast<std::size_t>(P) * 7),
+            mem_pose(static_cast<std::size_t>(P) * d);
         for (int p = 0; p < P; ++p)
-            for (int k = 0; k < 7; ++k) record_poses[static_cast<std::size_t>(p) * 7 + k] = rec.poses(p, k);
+            for (int k = 0; k < 7; ++k)
+                record_poses[static_cast<std::size_t>(p) * 7 + k] = rec.poses(p, k);
         linear(record_poses.data(), P, w.dec_memory_pose_proj, mem_pose.data());
         for (std::size_t k = 0; k < memory.size(); ++k) memory[k] += mem_pose[k];
         const std::vector<float> enc_q = masked_encoding(in, E, is_query);
-        const std::vector<float> noise = shape_noise(o.seed, i, o.samples, c.max_parts, c.noise_dim, o.zero_noise_first);
+        const std::vector<float> noise =
+            shape_noise(o.seed, i, o.samples, c.max_parts, c.noise_dim, o.zero_noise_first);
         out[i].resize(static_cast<std::size_t>(o.samples));
         tbb::parallel_for(0, o.samples, [&](int s) {
             const float* ns = noise.data() + per_sample * static_cast<std::size_t>(s);
@@ -615,12 +664,14 @@ std::vector<std::vector<io::PoseMatrix>> InferenceEngine::predict_inprocess(
             }
             identity_rows(pose.data(), P);
             for (int l = 0; l < c.decoder_layers; ++l) {
-                const std::vector<float> lin = concat_rows(P, {{h.data(), d}, {pose.data(), 7}, {enc_q.data(), E}});
+                const std::vector<float> lin =
+                    concat_rows(P, {{h.data(), d}, {pose.data(), 7}, {enc_q.data(), E}});
                 linear(lin.data(), P, w.dec_layer_proj[static_cast<std::size_t>(l)], x.data());
                 const DecoderLayer& L = w.dec_layers[static_cast<std::size_t>(l)];
                 attention(L.self_attn, x.data(), P, x.data(), P, is_query, c.heads, a.data());
                 add_norm(x.data(), a.data(), P, d, L.norm1);
-                attention(L.cross_attn, x.data(), P, memory.data(), P, is_placed, c.heads, a.data());
+                attention(L.cross_attn, x.data(), P, memory.data(), P, is_placed, c.heads,
+                          a.data());
                 add_norm(x.data(), a.data(), P, d, L.norm2);
                 feed_forward(x.data(), P, L.linear1, L.linear2, L.norm3);
                 h.swap(x);
@@ -629,7 +680,8 @@ std::vector<std::vector<io::PoseMatrix>> InferenceEngine::predict_inprocess(
             // Placed parts keep their record poses.
             for (int p = 0; p < P; ++p)
                 if (is_placed[static_cast<std::size_t>(p)])
-                    for (int k = 0; k < 7; ++k) pose[static_cast<std::size_t>(p) * 7 + k] = rec.poses(p, k);
+                    for (int k = 0; k < 7; ++k)
+                        pose[static_cast<std::size_t>(p) * 7 + k] = rec.poses(p, k);
             out[i][static_cast<std::size_t>(s)] = to_pose_matrix(pose, P);
             order.restore(i, out[i][static_cast<std::size_t>(s)]);
         });

@@ -1,6 +1,6 @@
-// The torch-free inference engine: the forward pass of every network of model/train/networks.cpp (the
-// instance-encoded transformer, B-Global, the in-process decoder) on the CPU, from a model file
-// (docs/model.md "Inference engine"). Small matrices in plain loops, the GEMMs through
+// The torch-free inference engine: the forward pass of every network of model/train/networks.cpp
+// (the instance-encoded transformer, B-Global, the in-process decoder) on the CPU, from a model
+// file (docs/model.md "Inference engine"). Small matrices in plain loops, the GEMMs through
 // cblas_sgemm (OpenBLAS, one thread per call); shapes, noise samples and PointNet point chunks run
 // in parallel on TBB (pipeline::set_thread_count). Its poses equal libtorch's within 1e-4
 // (tests/model/engine/engine_test.cpp). Library partasm_model_engine: does not link libtorch.
@@ -29,11 +29,12 @@ struct EngineOptions {
 class InferenceEngine : public Predictor {
 public:
     /// Loads a run folder or model.json (read_model_file's checks), then every tensor the
-    /// architecture needs: Error(model) "<weights file>: tensor '<name>' is missing" / "has shape
+    /// architecture needs: Error(format) "<weights file>: tensor '<name>' is missing" / "has shape
     /// [..], the model needs [..]" / "holds NaN or infinity" / "unexpected tensor '<name>'".
     static InferenceEngine load(const std::string& path, const EngineOptions& options = {});
     /// The same from a file already read; keeps contents.tensors (the weights are used in place).
-    static InferenceEngine from_contents(ModelFileContents contents, const EngineOptions& options = {});
+    static InferenceEngine from_contents(ModelFileContents contents,
+                                         const EngineOptions& options = {});
 
     InferenceEngine(InferenceEngine&&) noexcept;
     InferenceEngine& operator=(InferenceEngine&&) noexcept;
@@ -48,9 +49,10 @@ public:
     std::vector<ShapePrediction> predict(const std::vector<const io::ShapeRecord*>& shapes,
                                          const PredictOptions& options = {}) const override;
     /// Predictor::predict_inprocess. Thread-safe.
-    std::vector<std::vector<io::PoseMatrix>> predict_inprocess(const std::vector<const io::ShapeRecord*>& shapes,
-                                                               const std::vector<std::vector<bool>>& placed,
-                                                               const PredictOptions& options = {}) const override;
+    std::vector<std::vector<io::PoseMatrix>> predict_inprocess(
+        const std::vector<const io::ShapeRecord*>& shapes,
+        const std::vector<std::vector<bool>>& placed,
+        const PredictOptions& options = {}) const override;
 
     struct Weights;
 

@@ -16,7 +16,9 @@ public:
     /// report's "model" field (default: the path as given). Throws as InferenceEngine::load.
     explicit EnginePoseProvider(const std::string& path, std::string name = {});
 
-    const InferenceEngine& engine() const { return static_cast<const InferenceEngine&>(predictor()); }
+    const InferenceEngine& engine() const {
+        return static_cast<const InferenceEngine&>(predictor());
+    }
 };
 
 }  // namespace partasm::model

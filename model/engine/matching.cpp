@@ -37,7 +37,8 @@ std::vector<int> solve_assignment(const std::vector<double>& cost_in, int n) {
             int j1 = 0;
             for (int j = 1; j <= n; ++j) {
                 if (used[j]) continue;
-                const double cur = cost[static_cast<std::size_t>(i0 - 1) * n + (j - 1)] - u[i0] - v[j];
+                const double cur =
+                    cost[static_cast<std::size_t>(i0 - 1) * n + (j - 1)] - u[i0] - v[j];
                 if (cur < minv[j]) {
                     minv[j] = cur;
                     way[j] = j0;

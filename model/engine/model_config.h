@@ -29,25 +29,26 @@ const char* to_string(Architecture arch);
 /// Upper bounds of the sizes a config may ask for (ModelConfig::validate), besides layers and
 /// decoder_layers <= 64, d_model <= 4096 and max_parts <= 256.
 inline constexpr int kMaxFfDim = 16384;
-inline constexpr int kMaxPoints = 8192;  ///< points per part the network reads (sampled per kit part)
+inline constexpr int kMaxPoints =
+    8192;  ///< points per part the network reads (sampled per kit part)
 inline constexpr int kMaxNoiseDim = 1024;
 
 /// Network hyper-parameters. Defaults follow the paper (III-A, IV-B).
 struct ModelConfig {
     Architecture architecture = Architecture::transformer;
-    int layers = 6;          ///< encoder layers; each one predicts poses (intermediate supervision)
-    int d_model = 256;       ///< part feature / attention width
-    int heads = 8;           ///< attention heads (d_model must be divisible)
-    int ff_dim = 512;        ///< feed-forward width inside each attention layer
-    int points = 1000;       ///< points per part the network sees (first `points` of each cloud)
-    int noise_dim = 64;      ///< per-part Gaussian noise for Min-of-N; 0 disables
-    int max_parts = 20;      ///< N_max: slots of the inter-class one-hot, most parts per shape
+    int layers = 6;      ///< encoder layers; each one predicts poses (intermediate supervision)
+    int d_model = 256;   ///< part feature / attention width
+    int heads = 8;       ///< attention heads (d_model must be divisible)
+    int ff_dim = 512;    ///< feed-forward width inside each attention layer
+    int points = 1000;   ///< points per part the network sees (first `points` of each cloud)
+    int noise_dim = 64;  ///< per-part Gaussian noise for Min-of-N; 0 disables
+    int max_parts = 20;  ///< N_max: slots of the inter-class one-hot, most parts per shape
     EncodingMode encoding = EncodingMode::both;
     int decoder_layers = 6;  ///< in-process decoder layers (paper IV-F)
     double dropout = 0.0;    ///< attention/FFN dropout
-    /// The order the network sees the parts in (model/engine/part_order.h): "size" (sorted by canonical
-    /// size; independent of the input order) or "dataset" (the records' own order: model files
-    /// written before this field existed read as "dataset").
+    /// The order the network sees the parts in (model/engine/part_order.h): "size" (sorted by
+    /// canonical size; independent of the input order) or "dataset" (the records' own order: model
+    /// files written before this field existed read as "dataset").
     std::string part_order = "size";
 
     /// Encoding width: 0, max_parts or 2 * max_parts.

@@ -29,7 +29,8 @@ public:
         const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
         struct stat st {};
         if (fd >= 0 && ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
-            void* p = ::mmap(nullptr, static_cast<std::size_t>(st.st_size), PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+            void* p = ::mmap(nullptr, static_cast<std::size_t>(st.st_size), PROT_READ,
+                             MAP_PRIVATE | MAP_POPULATE, fd, 0);
             if (p != MAP_FAILED) {
                 map_ = p;
                 size_ = static_cast<std::size_t>(st.st_size);
@@ -43,7 +44,9 @@ public:
     }
     WeightsBytes(const WeightsBytes&) = delete;
     WeightsBytes& operator=(const WeightsBytes&) = delete;
-    std::string_view view() const { return map_ ? std::string_view(static_cast<const char*>(map_), size_) : copy_; }
+    std::string_view view() const {
+        return map_ ? std::string_view(static_cast<const char*>(map_), size_) : copy_;
+    }
 
 private:
     void* map_ = nullptr;
@@ -51,9 +54,7 @@ private:
     std::string copy_;
 };
 
-}  // namespace
-
-ModelFileContents read_model_file(const std::string& path) {
+ModelFileContents read_model_file_checked(const std::string& path) {
     fs::path json_path = path;
     if (fs::is_directory(json_path)) json_path /= "model.json";
     const std::string what = json_path.string();
@@ -62,35 +63,49 @@ ModelFileContents read_model_file(const std::string& path) {
     out.json_path = what;
     out.info = nlohmann::json::parse(text, nullptr, false);
     if (out.info.is_discarded() || !out.info.is_object())
-        throw Error(ErrorKind::model, fmt::format("{}: not a JSON object", what));
+        throw Error(ErrorKind::format, fmt::format("{}: not a JSON object", what));
     if (out.info.value("format", "") != "partasm-model")
-        throw Error(ErrorKind::model, fmt::format("{}: not a partasm model file (format tag)", what));
+        throw Error(ErrorKind::format,
+                    fmt::format("{}: not a partasm model file (format tag)", what));
     if (out.info.value("format_version", 0) != 1)
-        throw Error(ErrorKind::model, fmt::format("{}: format_version {} is not supported (expected {})", what,
-                                                  out.info.value("format_version", 0), 1));
-    if (!out.info.contains("architecture")) throw Error(ErrorKind::model, fmt::format("{}: no architecture", what));
+        throw Error(ErrorKind::format,
+                    fmt::format("{}: format_version {} is not supported (expected {})", what,
+                                out.info.value("format_version", 0), 1));
+    if (!out.info.contains("architecture"))
+        throw Error(ErrorKind::format, fmt::format("{}: no architecture", what));
     try {
         out.config = model_config_from_json(out.info["architecture"]);
     } catch (const Error& e) {
-        throw Error(ErrorKind::model, fmt::format("{}: {}", what, e.what()));
+        throw Error(ErrorKind::format, fmt::format("{}: {}", what, e.what()));
     }
     const std::string weights_name = out.info.value("weights", "model.safetensors");
     if (weights_name.find('/') != std::string::npos || weights_name.find('\\') != std::string::npos)
-        throw Error(ErrorKind::model, fmt::format("{}: weights '{}' must be a file next to it", what, weights_name));
+        throw Error(ErrorKind::format,
+                    fmt::format("{}: weights '{}' must be a file next to it", what, weights_name));
     out.weights_path = (json_path.parent_path() / weights_name).string();
     const WeightsBytes file(out.weights_path);
     const std::string_view bytes = file.view();
     const std::string sha = out.info.value("weights_sha256", "");
     if (!sha.empty() && sha != io::sha256_hex(bytes))
-        throw Error(ErrorKind::model,
-                    fmt::format("{}: SHA-256 does not match model.json (corrupt or replaced)", out.weights_path));
-    try {
-        out.tensors = io::decode_safetensors(bytes, out.weights_path);
-    } catch (const Error& e) {
-        throw Error(ErrorKind::model, e.what());
-    }
+        throw Error(ErrorKind::format,
+                    fmt::format("{}: SHA-256 does not match model.json (corrupt or replaced)",
+                                out.weights_path));
+    out.tensors = io::decode_safetensors(bytes, out.weights_path);
     out.inprocess = out.info.value("stage", "assembly") == "inprocess";
     return out;
+}
+
+}  // namespace
+
+ModelFileContents read_model_file(const std::string& path) {
+    try {
+        return read_model_file_checked(path);
+    } catch (const nlohmann::json::exception& e) {
+        // A field of the wrong JSON type ("format_version": "1", "stage": 3).
+        fs::path json_path = path;
+        if (fs::is_directory(json_path)) json_path /= "model.json";
+        throw Error(ErrorKind::format, json_path.string() + ": " + e.what());
+    }
 }
 
 }  // namespace partasm::model

@@ -1,7 +1,7 @@
 // Reading a model file (model.json + model.safetensors, docs/model.md) without libtorch: the
 // checks every loader shares (format tag and version, architecture, weights' SHA-256, safetensors
-// layout). The libtorch loader (model/train/network_file.h load_model) and the inference engine (model/engine/engine.h)
-// both start here.
+// layout). The libtorch loader (model/train/network_file.h load_model) and the inference engine
+// (model/engine/engine.h) both start here.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -22,7 +22,8 @@ struct ModelFileContents {
 };
 
 /// Reads a run folder (model.json inside) or a model.json path. Throws Error(input) for a
-/// missing/unreadable file, Error(model) "<file>: <problem>" for anything that does not fit.
+/// missing/unreadable file, Error(format) "<file>: <problem>" for anything that does not fit
+/// (both exit 2: a model file is an input).
 /// Tensor names and shapes are checked by the loaders.
 ModelFileContents read_model_file(const std::string& path);
 

@@ -32,7 +32,8 @@ void check_part_order(const std::string& part_order);
 class NetworkOrder {
 public:
     /// part_order "dataset" keeps the records (no copies); "size" permutes copies of them.
-    NetworkOrder(const std::vector<const io::ShapeRecord*>& shapes, const std::string& part_order, int points);
+    NetworkOrder(const std::vector<const io::ShapeRecord*>& shapes, const std::string& part_order,
+                 int points);
     const std::vector<const io::ShapeRecord*>& records() const { return ptrs_; }
     /// Rows of poses for shape i (network order) put back in the caller's part order.
     void restore(std::size_t i, io::PoseMatrix& poses) const;

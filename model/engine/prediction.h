@@ -1,5 +1,5 @@
-// What inference takes and gives, shared by the libtorch model (model/train/assembly_model.h) and the
-// torch-free engine (model/engine/engine.h). No torch types.
+// What inference takes and gives, shared by the libtorch model (model/train/assembly_model.h) and
+// the torch-free engine (model/engine/engine.h). No torch types.
 #pragma once
 
 #include <cstdint>
@@ -11,10 +11,10 @@
 namespace partasm::model {
 
 struct PredictOptions {
-    int samples = 1;             ///< noise samples per shape (the reference evaluates 10)
-    std::uint64_t seed = 0;      ///< noise seed; sample s of the shape at position i in the call
-                                 ///< gets the same noise whatever batch_size is
-    int batch_size = 16;         ///< shapes per forward pass (memory vs speed only)
+    int samples = 1;         ///< noise samples per shape (the reference evaluates 10)
+    std::uint64_t seed = 0;  ///< noise seed; sample s of the shape at position i in the call
+                             ///< gets the same noise whatever batch_size is
+    int batch_size = 16;     ///< shapes per forward pass (memory vs speed only)
     /// Sample 0 gets zero noise: the deterministic single-sample prediction (paper Fig. 8 "zero
     /// noise"); samples 1.. keep their noise.
     bool zero_noise_first = false;
@@ -34,8 +34,8 @@ struct ShapePrediction {
 /// (pipeline/random.h), so that the libtorch model and the engine draw the same noise for a seed
 /// and a shape's noise does not depend on the batch it is grouped with. With zero_first, sample 0
 /// is all zeros.
-std::vector<float> shape_noise(std::uint64_t seed, std::size_t index, int samples, int max_parts, int noise_dim,
-                               bool zero_first);
+std::vector<float> shape_noise(std::uint64_t seed, std::size_t index, int samples, int max_parts,
+                               int noise_dim, bool zero_first);
 
 /// The placed-masks of an in-process call: one per shape, one entry per part, and at least one
 /// placed part (with none the decoder would attend to an empty memory). Throws Error(usage)

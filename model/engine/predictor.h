@@ -39,8 +39,8 @@ public:
     /// shape and sample, P x 7 poses (placed rows copied from the record). Throws Error(usage)
     /// (check_placed_masks).
     virtual std::vector<std::vector<io::PoseMatrix>> predict_inprocess(
-        const std::vector<const io::ShapeRecord*>& shapes, const std::vector<std::vector<bool>>& placed,
-        const PredictOptions& options = {}) const = 0;
+        const std::vector<const io::ShapeRecord*>& shapes,
+        const std::vector<std::vector<bool>>& placed, const PredictOptions& options = {}) const = 0;
 
 protected:
     Predictor() = default;

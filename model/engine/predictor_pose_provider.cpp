@@ -1,18 +1,21 @@
-// One pose provider for both Predictor implementations: a kit's candidates from predict or predict_inprocess.
+// One pose provider for both Predictor implementations: a kit's candidates from predict or
+// predict_inprocess.
 #include "model/engine/predictor_pose_provider.h"
 
 #include "pipeline/assembly/kit.h"
 
 namespace partasm::model {
 
-PredictorPoseProvider::PredictorPoseProvider(std::shared_ptr<const Predictor> predictor, std::string name,
-                                             PredictOptions base, bool serialise)
+PredictorPoseProvider::PredictorPoseProvider(std::shared_ptr<const Predictor> predictor,
+                                             std::string name, PredictOptions base, bool serialise)
     : predictor_(std::move(predictor)),
       name_(std::move(name)),
       base_(std::move(base)),
       mutex_(serialise ? std::make_unique<std::mutex>() : nullptr) {}
 
-std::size_t PredictorPoseProvider::max_parts() const { return std::size_t(predictor_->config().max_parts); }
+std::size_t PredictorPoseProvider::max_parts() const {
+    return std::size_t(predictor_->config().max_parts);
+}
 
 int PredictorPoseProvider::points() const { return predictor_->config().points; }
 

@@ -18,8 +18,8 @@ public:
     /// `name` goes to the report's "model" field. `base` carries the device and batch settings
     /// (samples, seed and zero noise come from each request). With `serialise`, predict calls run
     /// one at a time (for implementations that parallelise inside each call).
-    PredictorPoseProvider(std::shared_ptr<const Predictor> predictor, std::string name, PredictOptions base,
-                          bool serialise);
+    PredictorPoseProvider(std::shared_ptr<const Predictor> predictor, std::string name,
+                          PredictOptions base, bool serialise);
 
     std::string name() const override { return name_; }
     std::size_t max_parts() const override;
@@ -30,7 +30,8 @@ public:
     /// The request's candidates for one kit: K samples of final poses (P x 7). Sample 0 is the
     /// zero-noise prediction when request.zero_noise_first; with fixed parts the decoder places
     /// the others around their kit poses (Predictor::predict_inprocess). Thread-safe.
-    std::vector<io::PoseMatrix> predict(const pipeline::PreparedKit& kit, const pipeline::PoseRequest& request) override;
+    std::vector<io::PoseMatrix> predict(const pipeline::PreparedKit& kit,
+                                        const pipeline::PoseRequest& request) override;
 
 protected:
     const Predictor& predictor() const { return *predictor_; }

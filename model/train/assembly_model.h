@@ -20,7 +20,7 @@ class AssemblyModel : public Predictor {
 public:
     /// Loads a run folder (model.json inside) or a model.json path. Checks the format tag and
     /// version, the architecture, the weights' SHA-256 and every tensor's name, shape and
-    /// finiteness. Throws Error(input) for a missing/unreadable file, Error(model) for anything
+    /// finiteness. Throws Error(input) for a missing/unreadable file, Error(format) for anything
     /// that does not fit (never crashes on a corrupt file).
     static AssemblyModel load(const std::string& path);
 
@@ -37,9 +37,10 @@ public:
     std::vector<ShapePrediction> predict(const std::vector<const io::ShapeRecord*>& shapes,
                                          const PredictOptions& options = {}) const override;
     /// Predictor::predict_inprocess.
-    std::vector<std::vector<io::PoseMatrix>> predict_inprocess(const std::vector<const io::ShapeRecord*>& shapes,
-                                                               const std::vector<std::vector<bool>>& placed,
-                                                               const PredictOptions& options = {}) const override;
+    std::vector<std::vector<io::PoseMatrix>> predict_inprocess(
+        const std::vector<const io::ShapeRecord*>& shapes,
+        const std::vector<std::vector<bool>>& placed,
+        const PredictOptions& options = {}) const override;
 
     struct Impl;
 

@@ -11,7 +11,8 @@
 namespace partasm::model {
 namespace {
 
-// Uniform in [0, 1) from the top 53 bits (std::uniform_real_distribution is implementation-defined).
+// Uniform in [0, 1) from the top 53 bits (std::uniform_real_distribution is
+// implementation-defined).
 double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 // Standard normal by Box-Muller (std::normal_distribution is implementation-defined).
@@ -27,7 +28,8 @@ void fit_frame(const Eigen::MatrixX3d& x, Eigen::Matrix3d& axes, Eigen::Vector3d
     const Eigen::MatrixX3d d = x.rowwise() - centre.transpose();
     const Eigen::Matrix3d cov = d.transpose() * d / double(std::max<Eigen::Index>(1, x.rows()));
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov);
-    axes << solver.eigenvectors().col(2), solver.eigenvectors().col(1), solver.eigenvectors().col(0);
+    axes << solver.eigenvectors().col(2), solver.eigenvectors().col(1),
+        solver.eigenvectors().col(0);
     if (axes.determinant() < 0) axes.col(2) = -axes.col(2);
     const Eigen::MatrixX3d f = d * axes;
     std::array<int, 3> order{0, 1, 2};
@@ -41,11 +43,14 @@ void fit_frame(const Eigen::MatrixX3d& x, Eigen::Matrix3d& axes, Eigen::Vector3d
         int big = 0;
         for (int k = 1; k < 3; ++k)
             if (std::abs(axes(k, a)) > std::abs(axes(big, a)) + 1e-12) big = k;
-        key[std::size_t(a)] = skewed[std::size_t(a)] ? (third > 0 ? 1.0 : -1.0) : (axes(big, a) >= 0 ? 1.0 : -1.0);
+        key[std::size_t(a)] =
+            skewed[std::size_t(a)] ? (third > 0 ? 1.0 : -1.0) : (axes(big, a) >= 0 ? 1.0 : -1.0);
     }
-    std::stable_sort(order.begin(), order.end(),
-                     [&](int a, int b) { return skewed[std::size_t(a)] && !skewed[std::size_t(b)]; });
-    for (int k = 0; k < 2; ++k) axes.col(order[std::size_t(k)]) *= key[std::size_t(order[std::size_t(k)])];
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+        return skewed[std::size_t(a)] && !skewed[std::size_t(b)];
+    });
+    for (int k = 0; k < 2; ++k)
+        axes.col(order[std::size_t(k)]) *= key[std::size_t(order[std::size_t(k)])];
     const int last = order[2];
     axes.col(last) = axes.col((last + 1) % 3).cross(axes.col((last + 2) % 3));
 }
@@ -54,12 +59,15 @@ void fit_frame(const Eigen::MatrixX3d& x, Eigen::Matrix3d& axes, Eigen::Vector3d
 double largest_extent(const std::vector<io::PointMatrix>& clouds) {
     double e = 0;
     for (const io::PointMatrix& c : clouds)
-        if (c.rows()) e = std::max(e, double((c.colwise().maxCoeff() - c.colwise().minCoeff()).maxCoeff()));
+        if (c.rows())
+            e = std::max(e, double((c.colwise().maxCoeff() - c.colwise().minCoeff()).maxCoeff()));
     return e;
 }
 
 Eigen::Matrix3d rotation_of(const io::PoseMatrix& poses, Eigen::Index i) {
-    return Eigen::Quaterniond(poses(i, 3), poses(i, 4), poses(i, 5), poses(i, 6)).normalized().toRotationMatrix();
+    return Eigen::Quaterniond(poses(i, 3), poses(i, 4), poses(i, 5), poses(i, 6))
+        .normalized()
+        .toRotationMatrix();
 }
 
 Eigen::Vector3d translation_of(const io::PoseMatrix& poses, Eigen::Index i) {
@@ -82,7 +90,8 @@ std::vector<std::vector<std::size_t>> merge_groups(const io::ShapeRecord& r, std
             for (std::size_t m : members) parent[find(m)] = find(members[0]);
     for (std::size_t i = 0; i < P; ++i)
         for (std::size_t j = i + 1; j < P; ++j)
-            if (r.contacts(r.contact_row(i, j), 0) > 0.5f && find(i) != find(j) && uniform01(rng) < 0.25)
+            if (r.contacts(r.contact_row(i, j), 0) > 0.5f && find(i) != find(j) &&
+                uniform01(rng) < 0.25)
                 parent[find(j)] = find(i);
     std::map<std::size_t, std::vector<std::size_t>> by_root;
     for (std::size_t i = 0; i < P; ++i) by_root[find(i)].push_back(i);
@@ -94,7 +103,8 @@ std::vector<std::vector<std::size_t>> merge_groups(const io::ShapeRecord& r, std
 
 }  // namespace
 
-io::ShapeRecord merge_parts(const io::ShapeRecord& r, const std::vector<std::vector<std::size_t>>& groups) {
+io::ShapeRecord merge_parts(const io::ShapeRecord& r,
+                            const std::vector<std::vector<std::size_t>>& groups) {
     const std::size_t P = r.part_count();
     const Eigen::Index n = r.points.empty() ? 0 : r.points.front().rows();
     // New part k: the record parts it is made of; owner[i]: the new part of record part i.
@@ -122,7 +132,9 @@ io::ShapeRecord merge_parts(const io::ShapeRecord& r, const std::vector<std::vec
     std::vector<Eigen::Matrix3d> rot(Q);
     std::vector<Eigen::Vector3d> tr(Q);
     std::vector<std::int32_t> cls(Q);
-    std::int32_t next_class = 1 + (r.equivalence.empty() ? 0 : *std::max_element(r.equivalence.begin(), r.equivalence.end()));
+    std::int32_t next_class =
+        1 +
+        (r.equivalence.empty() ? 0 : *std::max_element(r.equivalence.begin(), r.equivalence.end()));
     for (std::size_t k = 0; k < Q; ++k) {
         const std::vector<std::size_t>& m = members[k];
         std::string name;
@@ -141,8 +153,10 @@ io::ShapeRecord merge_parts(const io::ShapeRecord& r, const std::vector<std::vec
         Eigen::MatrixX3d x(n, 3);
         for (Eigen::Index j = 0; j < n; ++j) {
             const std::size_t who = m[std::size_t(j) % m.size()];
-            const Eigen::Index row = std::min<Eigen::Index>(j / Eigen::Index(m.size()), r.points[who].rows() - 1);
-            x.row(j) = (rotation_of(r.poses, Eigen::Index(who)) * r.points[who].row(row).transpose().cast<double>() +
+            const Eigen::Index row =
+                std::min<Eigen::Index>(j / Eigen::Index(m.size()), r.points[who].rows() - 1);
+            x.row(j) = (rotation_of(r.poses, Eigen::Index(who)) *
+                            r.points[who].row(row).transpose().cast<double>() +
                         translation_of(r.poses, Eigen::Index(who)))
                            .transpose();
         }
@@ -157,9 +171,10 @@ io::ShapeRecord merge_parts(const io::ShapeRecord& r, const std::vector<std::vec
             if (a == b || r.contacts(r.contact_row(i, j), 0) < 0.5f) continue;
             const Eigen::Index row = Eigen::Index(a * Q + b);
             if (out.contacts(row, 0) > 0.5f) continue;
-            const Eigen::Vector3d at = rotation_of(r.poses, Eigen::Index(i)) *
-                                           r.contacts.row(r.contact_row(i, j)).tail<3>().transpose().cast<double>() +
-                                       translation_of(r.poses, Eigen::Index(i));
+            const Eigen::Vector3d at =
+                rotation_of(r.poses, Eigen::Index(i)) *
+                    r.contacts.row(r.contact_row(i, j)).tail<3>().transpose().cast<double>() +
+                translation_of(r.poses, Eigen::Index(i));
             const Eigen::Vector3d local = rot[a].transpose() * (at - tr[a]);
             out.contacts.row(row) << 1.0f, float(local.x()), float(local.y()), float(local.z());
         }
@@ -174,8 +189,8 @@ io::ShapeRecord merge_parts(const io::ShapeRecord& r, const std::vector<std::vec
         Eigen::Quaterniond q(rot[k]);
         q.normalize();
         if (q.w() < 0) q.coeffs() = -q.coeffs();
-        out.poses.row(Eigen::Index(k)) << float(tr[k].x()), float(tr[k].y()), float(tr[k].z()), float(q.w()),
-            float(q.x()), float(q.y()), float(q.z());
+        out.poses.row(Eigen::Index(k)) << float(tr[k].x()), float(tr[k].y()), float(tr[k].z()),
+            float(q.w()), float(q.x()), float(q.y()), float(q.z());
     }
     if (shrink != 1.0) {
         out.contacts.rightCols<3>() *= float(shrink);
@@ -190,7 +205,8 @@ io::ShapeRecord merge_parts(const io::ShapeRecord& r, const std::vector<std::vec
     return out;
 }
 
-io::ShapeRecord augment_shape(const io::ShapeRecord& record, const AugmentOptions& o, std::mt19937_64& rng) {
+io::ShapeRecord augment_shape(const io::ShapeRecord& record, const AugmentOptions& o,
+                              std::mt19937_64& rng) {
     io::ShapeRecord r = record;
     if (o.merge > 0 && r.part_count() > 1 && uniform01(rng) < o.merge) {
         const std::vector<std::vector<std::size_t>> groups = merge_groups(r, rng);
@@ -202,11 +218,13 @@ io::ShapeRecord augment_shape(const io::ShapeRecord& record, const AugmentOption
     if (o.scale > 0) {
         std::map<std::int32_t, Eigen::Vector3f> per_class;
         for (std::size_t i = 0; i < P; ++i) {
-            const std::int32_t c = i < r.equivalence.size() ? r.equivalence[i] : static_cast<std::int32_t>(i);
+            const std::int32_t c =
+                i < r.equivalence.size() ? r.equivalence[i] : static_cast<std::int32_t>(i);
             auto it = per_class.find(c);
             if (it == per_class.end()) {
                 Eigen::Vector3f s;
-                for (int a = 0; a < 3; ++a) s[a] = static_cast<float>(1.0 + o.scale * (2.0 * uniform01(rng) - 1.0));
+                for (int a = 0; a < 3; ++a)
+                    s[a] = static_cast<float>(1.0 + o.scale * (2.0 * uniform01(rng) - 1.0));
                 it = per_class.emplace(c, s).first;
             }
             diag[i] = it->second;
@@ -226,7 +244,8 @@ io::ShapeRecord augment_shape(const io::ShapeRecord& record, const AugmentOption
             for (std::size_t j = 0; j < P; ++j) {
                 const Eigen::Index row = r.contact_row(i, j);
                 if (r.contacts(row, 0) != 0)
-                    r.contacts.row(row).tail<3>() = r.contacts.row(row).tail<3>().cwiseProduct(L.transpose());
+                    r.contacts.row(row).tail<3>() =
+                        r.contacts.row(row).tail<3>().cwiseProduct(L.transpose());
             }
         }
         if (flip[i] != Eigen::Vector3f::Ones()) {
@@ -240,7 +259,8 @@ io::ShapeRecord augment_shape(const io::ShapeRecord& record, const AugmentOption
             r.poses(i, 5) = q2.y();
             r.poses(i, 6) = q2.z();
             if (i < r.normals.size())
-                r.normals[i] = (r.normals[i].array().rowwise() * flip[i].transpose().array()).matrix();
+                r.normals[i] =
+                    (r.normals[i].array().rowwise() * flip[i].transpose().array()).matrix();
         }
     }
     if (o.scale > 0) r.normals.clear();

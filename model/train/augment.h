@@ -39,10 +39,12 @@ struct AugmentOptions {
 /// indices; parts in no group stay as they are, in their order; each merged part takes the place
 /// of its group's first member). Equivalence ids are renumbered in order of first appearance,
 /// merged parts getting classes of their own.
-io::ShapeRecord merge_parts(const io::ShapeRecord& record, const std::vector<std::vector<std::size_t>>& groups);
+io::ShapeRecord merge_parts(const io::ShapeRecord& record,
+                            const std::vector<std::vector<std::size_t>>& groups);
 
 /// The augmented copy of `record` (normals, when present, follow the flips; they are dropped
 /// when scaled, as training never reads them). Deterministic for a given rng state.
-io::ShapeRecord augment_shape(const io::ShapeRecord& record, const AugmentOptions& options, std::mt19937_64& rng);
+io::ShapeRecord augment_shape(const io::ShapeRecord& record, const AugmentOptions& options,
+                              std::mt19937_64& rng);
 
 }  // namespace partasm::model

@@ -8,13 +8,14 @@
 namespace partasm::model {
 
 Batch Batch::to(const torch::Device& device) const {
-    return {points.to(device), poses.to(device), equivalence.to(device), slots.to(device), mask.to(device),
-            contacts.to(device)};
+    return {points.to(device), poses.to(device), equivalence.to(device),
+            slots.to(device),  mask.to(device),  contacts.to(device)};
 }
 
 Batch Batch::slice(std::int64_t begin, std::int64_t end) const {
-    return {points.slice(0, begin, end), poses.slice(0, begin, end), equivalence.slice(0, begin, end),
-            slots.slice(0, begin, end), mask.slice(0, begin, end), contacts.slice(0, begin, end)};
+    return {points.slice(0, begin, end),      poses.slice(0, begin, end),
+            equivalence.slice(0, begin, end), slots.slice(0, begin, end),
+            mask.slice(0, begin, end),        contacts.slice(0, begin, end)};
 }
 
 Batch Batch::repeat(std::int64_t times) const {
@@ -32,12 +33,12 @@ Batch make_batch(const std::vector<const io::ShapeRecord*>& records, int points,
     for (const io::ShapeRecord* r : records) {
         const auto parts = static_cast<std::int64_t>(r->part_count());
         if (parts > max_parts)
-            throw Error(ErrorKind::format,
-                        fmt::format("{}: {} parts, the model takes at most {}", r->shape_id, parts, max_parts));
+            throw Error(ErrorKind::format, fmt::format("{}: {} parts, the model takes at most {}",
+                                                       r->shape_id, parts, max_parts));
         if (parts == 0) throw Error(ErrorKind::format, fmt::format("{}: no parts", r->shape_id));
         if (static_cast<int>(r->points_per_part()) < points)
-            throw Error(ErrorKind::format, fmt::format("{}: {} points per part, the model needs {}", r->shape_id,
-                                                       r->points_per_part(), points));
+            throw Error(ErrorKind::format, fmt::format("{}: {} points per part, the model needs {}",
+                                                       r->shape_id, r->points_per_part(), points));
         P = std::max(P, parts);
     }
     const std::int64_t n = points;
@@ -58,8 +59,10 @@ Batch make_batch(const std::vector<const io::ShapeRecord*>& records, int points,
         const io::ShapeRecord& r = *records[s];
         const auto parts = static_cast<std::int64_t>(r.part_count());
         if (static_cast<std::int64_t>(r.points.size()) != parts || r.poses.rows() != parts ||
-            static_cast<std::int64_t>(r.equivalence.size()) != parts || r.contacts.rows() != parts * parts)
-            throw Error(ErrorKind::format, fmt::format("{}: inconsistent record sizes", r.shape_id));
+            static_cast<std::int64_t>(r.equivalence.size()) != parts ||
+            r.contacts.rows() != parts * parts)
+            throw Error(ErrorKind::format,
+                        fmt::format("{}: inconsistent record sizes", r.shape_id));
         for (std::int64_t i = 0; i < parts; ++i) {
             mask[s][i] = true;
             eq[s][i] = std::min<std::int64_t>(r.equivalence[i], max_parts - 1);
@@ -80,14 +83,18 @@ NetInput make_input(const Batch& batch, const ModelConfig& config, const torch::
     in.points = batch.points;
     in.mask = batch.mask;
     in.samples = samples;
-    in.encoding = instance_encoding(batch.slots, batch.equivalence, batch.mask, config.encoding, config.max_parts);
+    in.encoding = instance_encoding(batch.slots, batch.equivalence, batch.mask, config.encoding,
+                                    config.max_parts);
     if (noise.defined()) {
         in.noise = noise;
     } else {
-        PARTASM_ASSERT(samples == 1 || config.noise_dim == 0, "make_input: several samples need noise");
-        in.noise = torch::zeros({samples * batch.size(), batch.slot_count(), config.noise_dim}, batch.points.options());
+        PARTASM_ASSERT(samples == 1 || config.noise_dim == 0,
+                       "make_input: several samples need noise");
+        in.noise = torch::zeros({samples * batch.size(), batch.slot_count(), config.noise_dim},
+                                batch.points.options());
     }
-    PARTASM_ASSERT(in.noise.size(0) == samples * batch.size() && in.noise.size(1) == batch.slot_count() &&
+    PARTASM_ASSERT(in.noise.size(0) == samples * batch.size() &&
+                       in.noise.size(1) == batch.slot_count() &&
                        in.noise.size(2) == config.noise_dim,
                    "make_input: noise must be (S * B) x P x noise_dim");
     return in;

@@ -18,30 +18,33 @@ ShapeMetrics shape_metrics(const torch::Tensor& pred_in, const Batch& batch, dou
                            double ca_threshold, int match_points) {
     torch::NoGradGuard no_grad;
     const std::int64_t B = batch.size(), P = batch.slot_count(), n = batch.points.size(2);
-    const torch::Tensor perm = match_assignment(pred_in, batch.poses, batch.points, batch.equivalence, batch.mask,
-                                              match_points);
+    const torch::Tensor perm = match_assignment(pred_in, batch.poses, batch.points,
+                                                batch.equivalence, batch.mask, match_points);
     const torch::Tensor pred = scatter_slots(pred_in, perm);  // prediction per ground-truth slot
     ShapeMetrics m;
     const torch::Tensor posed_pred = transform_points(pred, batch.points);  // B x P x n x 3
     const torch::Tensor posed_gt = transform_points(batch.poses, batch.points);
 
     // PA: per-part Chamfer between the part under predicted and true pose < tau_p.
-    const torch::Tensor part_cd = chamfer_distance(posed_pred.reshape({B * P, n, 3}), posed_gt.reshape({B * P, n, 3}))
-                                      .reshape({B, P});
+    const torch::Tensor part_cd =
+        chamfer_distance(posed_pred.reshape({B * P, n, 3}), posed_gt.reshape({B * P, n, 3}))
+            .reshape({B, P});
     m.parts = batch.mask.sum(1);
     m.parts_correct = ((part_cd < pa_threshold) & batch.mask).sum(1);
 
     // SCD over the real parts' points (not the reference's 20 padded slots).
     const torch::Tensor valid = batch.mask.unsqueeze(-1).expand({B, P, n}).reshape({B, P * n});
-    m.scd = chamfer_distance(posed_pred.reshape({B, P * n, 3}), posed_gt.reshape({B, P * n, 3}), valid, valid);
+    m.scd = chamfer_distance(posed_pred.reshape({B, P * n, 3}), posed_gt.reshape({B, P * n, 3}),
+                             valid, valid);
 
     // CA: every ordered contact pair (i, j): c_ij posed by part i, c_ji posed by part j.
-    const torch::Tensor flag = batch.contacts.select(-1, 0) > 0.5;  // B x P x P
-    const torch::Tensor cij = batch.contacts.narrow(-1, 1, 3).unsqueeze(-2);                // B x P x P x 1 x 3
+    const torch::Tensor flag = batch.contacts.select(-1, 0) > 0.5;            // B x P x P
+    const torch::Tensor cij = batch.contacts.narrow(-1, 1, 3).unsqueeze(-2);  // B x P x P x 1 x 3
     const torch::Tensor cji = batch.contacts.transpose(1, 2).narrow(-1, 1, 3).unsqueeze(-2);
     const torch::Tensor pi = pred.unsqueeze(2).expand({B, P, P, 7});
     const torch::Tensor pj = pred.unsqueeze(1).expand({B, P, P, 7});
-    const torch::Tensor d = (transform_points(pi, cij) - transform_points(pj, cji)).square().sum(-1).squeeze(-1);
+    const torch::Tensor d =
+        (transform_points(pi, cij) - transform_points(pj, cji)).square().sum(-1).squeeze(-1);
     const torch::Tensor pair_mask = flag & batch.mask.unsqueeze(2) & batch.mask.unsqueeze(1);
     m.contacts = pair_mask.sum({1, 2});
     m.contacts_correct = ((d < ca_threshold) & pair_mask).sum({1, 2});
@@ -58,17 +61,19 @@ torch::Tensor poses_tensor(const std::vector<io::PoseMatrix>& poses, std::int64_
 }
 
 io::PoseMatrix pose_matrix(const torch::Tensor& poses, std::int64_t b, std::int64_t parts) {
-    const torch::Tensor row = poses.select(0, b).narrow(0, 0, parts).to(torch::kCPU, torch::kFloat32).contiguous();
+    const torch::Tensor row =
+        poses.select(0, b).narrow(0, 0, parts).to(torch::kCPU, torch::kFloat32).contiguous();
     io::PoseMatrix m(parts, 7);
     std::copy(row.data_ptr<float>(), row.data_ptr<float>() + parts * 7, m.data());
     return m;
 }
 
 std::vector<ShapeScore> score_shapes(const std::vector<const io::ShapeRecord*>& truth,
-                                     const std::vector<io::PoseMatrix>& predicted, const MetricOptions& o) {
+                                     const std::vector<io::PoseMatrix>& predicted,
+                                     const MetricOptions& o) {
     if (truth.size() != predicted.size())
-        throw Error(ErrorKind::usage, fmt::format("score_shapes: {} shapes but {} predictions", truth.size(),
-                                                  predicted.size()));
+        throw Error(ErrorKind::usage, fmt::format("score_shapes: {} shapes but {} predictions",
+                                                  truth.size(), predicted.size()));
     std::vector<ShapeScore> out(truth.size());
     constexpr std::size_t kChunk = 16;
     for (std::size_t c0 = 0; c0 < truth.size(); c0 += kChunk) {
@@ -79,15 +84,16 @@ std::vector<ShapeScore> score_shapes(const std::vector<const io::ShapeRecord*>& 
         std::size_t max_parts = 1;
         for (std::size_t i = 0; i < recs.size(); ++i) {
             if (static_cast<std::size_t>(preds[i].rows()) != recs[i]->part_count())
-                throw Error(ErrorKind::usage, fmt::format("{}: {} parts but {} predicted poses", recs[i]->shape_id,
-                                                          recs[i]->part_count(), preds[i].rows()));
+                throw Error(ErrorKind::usage,
+                            fmt::format("{}: {} parts but {} predicted poses", recs[i]->shape_id,
+                                        recs[i]->part_count(), preds[i].rows()));
             n = std::min(n, static_cast<int>(recs[i]->points_per_part()));
             max_parts = std::max(max_parts, recs[i]->part_count());
         }
         if (o.points > 0) n = std::min(n, o.points);
         const Batch batch = make_batch(recs, n, static_cast<int>(max_parts));
-        const ShapeMetrics m = shape_metrics(poses_tensor(preds, batch.slot_count()), batch, o.pa_threshold,
-                                             o.ca_threshold, o.match_points);
+        const ShapeMetrics m = shape_metrics(poses_tensor(preds, batch.slot_count()), batch,
+                                             o.pa_threshold, o.ca_threshold, o.match_points);
         for (std::size_t i = 0; i < recs.size(); ++i) {
             ShapeScore& s = out[c0 + i];
             const auto b = static_cast<std::int64_t>(i);
@@ -122,8 +128,10 @@ void MetricTotals::merge(const MetricTotals& o) {
 }
 
 nlohmann::json MetricTotals::to_json() const {
-    return {{"shapes", shapes}, {"scd", mean_scd()},    {"pa", pooled_pa()}, {"pa_per_shape", per_shape_pa()},
-            {"ca", ca()},       {"parts", parts},       {"contacts", contacts}};
+    return {{"shapes", shapes},    {"scd", mean_scd()},
+            {"pa", pooled_pa()},   {"pa_per_shape", per_shape_pa()},
+            {"ca", ca()},          {"parts", parts},
+            {"contacts", contacts}};
 }
 
 }  // namespace partasm::model

@@ -15,14 +15,15 @@ namespace partasm::model {
 /// Per-shape evaluation of final poses (after matching): SCD over real parts, parts within the
 /// PA threshold, contact pairs within the CA threshold.
 struct ShapeMetrics {
-    torch::Tensor scd;              ///< B float
-    torch::Tensor parts_correct;    ///< B int64
-    torch::Tensor parts;            ///< B int64
-    torch::Tensor contacts_correct; ///< B int64
-    torch::Tensor contacts;         ///< B int64
+    torch::Tensor scd;               ///< B float
+    torch::Tensor parts_correct;     ///< B int64
+    torch::Tensor parts;             ///< B int64
+    torch::Tensor contacts_correct;  ///< B int64
+    torch::Tensor contacts;          ///< B int64
 };
-ShapeMetrics shape_metrics(const torch::Tensor& pred, const Batch& batch, double pa_threshold = 0.01,
-                           double ca_threshold = 0.01, int match_points = 100);
+ShapeMetrics shape_metrics(const torch::Tensor& pred, const Batch& batch,
+                           double pa_threshold = 0.01, double ca_threshold = 0.01,
+                           int match_points = 100);
 /// B x P x 7 float tensor of per-shape pose matrices (padded with identity up to P rows).
 torch::Tensor poses_tensor(const std::vector<io::PoseMatrix>& poses, std::int64_t P);
 /// Row b of a B x P x 7 tensor as a parts x 7 PoseMatrix.

@@ -21,8 +21,8 @@ constexpr int kTile = 8;
 // The inner loop: 8 queries against m candidates. Compiled twice (AVX2 and baseline x86-64,
 // chosen at load time by the CPU), since the baseline build has only 4-wide SSE.
 __attribute__((target_clones("avx2", "default"))) void nearest_tile(
-    const float* qx, const float* qy, const float* qz, const float* px, const float* py, const float* pz,
-    std::int64_t m, float* best, std::int32_t* idx) {
+    const float* qx, const float* qy, const float* qz, const float* px, const float* py,
+    const float* pz, std::int64_t m, float* best, std::int32_t* idx) {
     for (std::int64_t j = 0; j < m; ++j) {
         const float x = px[j], y = py[j], z = pz[j];
         const auto jj = static_cast<std::int32_t>(j);
@@ -36,8 +36,8 @@ __attribute__((target_clones("avx2", "default"))) void nearest_tile(
     }
 }
 
-void nearest_cpu(const float* a, const float* b, const bool* b_valid, std::int64_t M, std::int64_t n, std::int64_t m,
-                 std::int64_t* out) {
+void nearest_cpu(const float* a, const float* b, const bool* b_valid, std::int64_t M,
+                 std::int64_t n, std::int64_t m, std::int64_t* out) {
     constexpr int K = kTile;
     constexpr float kFar = 1e18f;
     const std::int64_t tiles = (n + K - 1) / K;
@@ -82,16 +82,19 @@ torch::Tensor masked_mean(const torch::Tensor& values, const torch::Tensor& vali
     return (values * w).sum(-1) / w.sum(-1).clamp_min(1.0);
 }
 
-torch::Tensor nearest_indices(const torch::Tensor& a_in, const torch::Tensor& b_in, const torch::Tensor& b_valid_in) {
+torch::Tensor nearest_indices(const torch::Tensor& a_in, const torch::Tensor& b_in,
+                              const torch::Tensor& b_valid_in) {
     torch::NoGradGuard no_grad;
     if (a_in.device().is_cpu() && b_in.size(1) < std::numeric_limits<std::int32_t>::max()) {
         const torch::Tensor a = a_in.detach().to(torch::kFloat32).contiguous();
         const torch::Tensor b = b_in.detach().to(torch::kFloat32).contiguous();
-        const torch::Tensor bv = b_valid_in.defined() ? b_valid_in.to(torch::kBool).contiguous() : torch::Tensor();
+        const torch::Tensor bv =
+            b_valid_in.defined() ? b_valid_in.to(torch::kBool).contiguous() : torch::Tensor();
         torch::Tensor out = torch::empty({a.size(0), a.size(1)}, torch::kInt64);
         if (a.numel() > 0 && b.size(1) > 0)
-            nearest_cpu(a.data_ptr<float>(), b.data_ptr<float>(), bv.defined() ? bv.data_ptr<bool>() : nullptr,
-                        a.size(0), a.size(1), b.size(1), out.data_ptr<std::int64_t>());
+            nearest_cpu(a.data_ptr<float>(), b.data_ptr<float>(),
+                        bv.defined() ? bv.data_ptr<bool>() : nullptr, a.size(0), a.size(1),
+                        b.size(1), out.data_ptr<std::int64_t>());
         else
             out.zero_();
         return out;
@@ -99,34 +102,39 @@ torch::Tensor nearest_indices(const torch::Tensor& a_in, const torch::Tensor& b_
     return nearest_indices_gemm(a_in, b_in, b_valid_in);
 }
 
-torch::Tensor nearest_indices_gemm(const torch::Tensor& a, const torch::Tensor& b, const torch::Tensor& b_valid) {
+torch::Tensor nearest_indices_gemm(const torch::Tensor& a, const torch::Tensor& b,
+                                   const torch::Tensor& b_valid) {
     torch::NoGradGuard no_grad;
     const std::int64_t M = a.size(0), n = a.size(1), m = b.size(1);
     torch::Tensor out = torch::empty({M, n}, a.options().dtype(torch::kInt64));
-    const torch::Tensor a2 = a.square().sum(-1, true);              // M x n x 1
-    const torch::Tensor b2 = b.square().sum(-1).unsqueeze(1);       // M x 1 x m
-    const torch::Tensor bt = b.transpose(1, 2);                     // M x 3 x m
+    const torch::Tensor a2 = a.square().sum(-1, true);         // M x n x 1
+    const torch::Tensor b2 = b.square().sum(-1).unsqueeze(1);  // M x 1 x m
+    const torch::Tensor bt = b.transpose(1, 2);                // M x 3 x m
     torch::Tensor invalid;
     if (b_valid.defined()) invalid = b_valid.logical_not().unsqueeze(1);  // M x 1 x m
-    const std::int64_t rows = std::max<std::int64_t>(1, std::min(n, kDistanceBlock / std::max<std::int64_t>(m, 1)));
-    const std::int64_t per_chunk = std::max<std::int64_t>(1, kDistanceBlock / std::max<std::int64_t>(rows * m, 1));
+    const std::int64_t rows =
+        std::max<std::int64_t>(1, std::min(n, kDistanceBlock / std::max<std::int64_t>(m, 1)));
+    const std::int64_t per_chunk =
+        std::max<std::int64_t>(1, kDistanceBlock / std::max<std::int64_t>(rows * m, 1));
     for (std::int64_t m0 = 0; m0 < M; m0 += per_chunk) {
         const std::int64_t m1 = std::min(M, m0 + per_chunk);
         for (std::int64_t r0 = 0; r0 < n; r0 += rows) {
             const std::int64_t r1 = std::min(n, r0 + rows);
             const torch::Tensor ac = a.slice(0, m0, m1).slice(1, r0, r1);
             // |a|^2 + |b|^2 - 2 a.b, one batched GEMM per block.
-            torch::Tensor d = torch::baddbmm(a2.slice(0, m0, m1).slice(1, r0, r1) + b2.slice(0, m0, m1), ac,
-                                             bt.slice(0, m0, m1), 1.0, -2.0);
-            if (invalid.defined()) d.masked_fill_(invalid.slice(0, m0, m1), std::numeric_limits<float>::infinity());
+            torch::Tensor d =
+                torch::baddbmm(a2.slice(0, m0, m1).slice(1, r0, r1) + b2.slice(0, m0, m1), ac,
+                               bt.slice(0, m0, m1), 1.0, -2.0);
+            if (invalid.defined())
+                d.masked_fill_(invalid.slice(0, m0, m1), std::numeric_limits<float>::infinity());
             out.slice(0, m0, m1).slice(1, r0, r1).copy_(d.argmin(-1));
         }
     }
     return out;
 }
 
-torch::Tensor chamfer_distance(const torch::Tensor& a, const torch::Tensor& b, const torch::Tensor& a_valid,
-                               const torch::Tensor& b_valid) {
+torch::Tensor chamfer_distance(const torch::Tensor& a, const torch::Tensor& b,
+                               const torch::Tensor& a_valid, const torch::Tensor& b_valid) {
     const torch::Tensor ab = nearest_indices(a, b, b_valid);  // M x n into b
     const torch::Tensor ba = nearest_indices(b, a, a_valid);  // M x m into a
     const torch::Tensor nb = b.gather(1, ab.unsqueeze(-1).expand({-1, -1, 3}));

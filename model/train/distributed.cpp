@@ -39,8 +39,9 @@ int env_int(const char* name, int fallback, int lo, int hi) {
         if (used != text.size() || v < lo || v > hi) throw std::out_of_range(name);
         return static_cast<int>(v);
     } catch (const std::exception&) {
-        throw Error(ErrorKind::usage, fmt::format("environment {}='{}': expected an integer in [{}, {}]", name, text,
-                                                  lo, hi));
+        throw Error(ErrorKind::usage,
+                    fmt::format("environment {}='{}': expected an integer in [{}, {}]", name, text,
+                                lo, hi));
     }
 }
 
@@ -63,8 +64,10 @@ std::unique_ptr<DistributedContext> DistributedContext::from_env() {
     ctx->rank_ = env_int("RANK", -1, 0, ctx->world_ - 1);
     if (ctx->rank_ < 0) throw Error(ErrorKind::usage, "environment: WORLD_SIZE > 1 needs RANK");
 #if !PARTASM_HAVE_GLOO
-    throw Error(ErrorKind::usage, fmt::format("WORLD_SIZE={}: this partasm was built without gloo (libgloo-dev), "
-                                              "so distributed training is unavailable", ctx->world_));
+    throw Error(ErrorKind::usage,
+                fmt::format("WORLD_SIZE={}: this partasm was built without gloo (libgloo-dev), "
+                            "so distributed training is unavailable",
+                            ctx->world_));
 #else
     const std::string addr = env_or("MASTER_ADDR", "127.0.0.1");
     const int port = env_int("MASTER_PORT", 29500, 1, 65535);
@@ -82,18 +85,22 @@ std::unique_ptr<DistributedContext> DistributedContext::from_env() {
         // GLOO_SOCKET_IFNAME picks the interface as in PyTorch; otherwise the one that reaches
         // MASTER_ADDR's host name resolution (loopback for 127.0.0.1).
         const std::string ifname = env_or("GLOO_SOCKET_IFNAME", "");
-        options->devices.push_back(ifname.empty() ? c10d::ProcessGroupGloo::createDeviceForHostname(addr)
-                                                  : c10d::ProcessGroupGloo::createDeviceForInterface(ifname));
-        ctx->impl_->group =
-            c10::make_intrusive<c10d::ProcessGroupGloo>(ctx->impl_->store, ctx->rank_, ctx->world_, options);
+        options->devices.push_back(ifname.empty()
+                                       ? c10d::ProcessGroupGloo::createDeviceForHostname(addr)
+                                       : c10d::ProcessGroupGloo::createDeviceForInterface(ifname));
+        ctx->impl_->group = c10::make_intrusive<c10d::ProcessGroupGloo>(
+            ctx->impl_->store, ctx->rank_, ctx->world_, options);
     } catch (const c10::Error& e) {
-        throw Error(ErrorKind::input, fmt::format("distributed rendezvous at {}:{} (rank {} of {}): {}", addr, port,
-                                                  ctx->rank_, ctx->world_, e.what_without_backtrace()));
+        throw Error(ErrorKind::input,
+                    fmt::format("distributed rendezvous at {}:{} (rank {} of {}): {}", addr, port,
+                                ctx->rank_, ctx->world_, e.what_without_backtrace()));
     } catch (const std::exception& e) {
-        throw Error(ErrorKind::input, fmt::format("distributed rendezvous at {}:{} (rank {} of {}): {}", addr, port,
-                                                  ctx->rank_, ctx->world_, e.what()));
+        throw Error(ErrorKind::input,
+                    fmt::format("distributed rendezvous at {}:{} (rank {} of {}): {}", addr, port,
+                                ctx->rank_, ctx->world_, e.what()));
     }
-    spdlog::info("distributed: rank {} of {} via {}:{} (gloo)", ctx->rank_, ctx->world_, addr, port);
+    spdlog::info("distributed: rank {} of {} via {}:{} (gloo)", ctx->rank_, ctx->world_, addr,
+                 port);
     return ctx;
 #endif
 }
@@ -105,7 +112,8 @@ namespace {
 // call instead of one per parameter), then copy back.
 torch::Tensor flatten_cpu(const std::vector<torch::Tensor>& tensors) {
     std::vector<torch::Tensor> flat;
-    for (const torch::Tensor& t : tensors) flat.push_back(t.detach().to(torch::kCPU, torch::kFloat32).reshape({-1}));
+    for (const torch::Tensor& t : tensors)
+        flat.push_back(t.detach().to(torch::kCPU, torch::kFloat32).reshape({-1}));
     return torch::cat(flat);
 }
 

@@ -59,7 +59,8 @@ pipeline::MetricRow make_row(const std::string& name, const Agg& a) {
     return r;
 }
 
-pipeline::MetricTable make_table(const std::string& title, const std::string& note, const AggByCategory& a) {
+pipeline::MetricTable make_table(const std::string& title, const std::string& note,
+                                 const AggByCategory& a) {
     pipeline::MetricTable t{title, note, {}};
     for (const auto& [cat, agg] : a)
         if (!cat.empty()) t.rows.push_back(make_row(cat, agg));
@@ -142,8 +143,9 @@ struct ChunkScores {
     std::vector<std::vector<double>> dgl;
 };
 
-ChunkScores score_chunk(const std::vector<const io::ShapeRecord*>& ptrs, const std::vector<ShapePrediction>& pred,
-                        int samples, const MetricOptions& mo, int n) {
+ChunkScores score_chunk(const std::vector<const io::ShapeRecord*>& ptrs,
+                        const std::vector<ShapePrediction>& pred, int samples,
+                        const MetricOptions& mo, int n) {
     constexpr int max_parts = kReferenceMaxParts;
     const std::size_t b_count = ptrs.size();
     ChunkScores c;
@@ -154,17 +156,21 @@ ChunkScores score_chunk(const std::vector<const io::ShapeRecord*>& ptrs, const s
         for (std::size_t b = 0; b < b_count; ++b) ps.push_back(pred[b].final_poses(std::size_t(s)));
         c.scores[std::size_t(s)] = score_shapes(ptrs, ps, mo);
         for (std::size_t b = 0; b < b_count; ++b)
-            c.dgl[std::size_t(s)][b] = dgl_shape_chamfer(posed_points(*ptrs[b], ps[b], n),
-                                                         posed_points(*ptrs[b], ptrs[b]->poses, n), max_parts, n);
+            c.dgl[std::size_t(s)][b] =
+                dgl_shape_chamfer(posed_points(*ptrs[b], ps[b], n),
+                                  posed_points(*ptrs[b], ptrs[b]->poses, n), max_parts, n);
     }
     return c;
 }
 
 /// One line of the candidates file: per sample, its metrics and its ground-truth-free scores.
-void write_candidates_line(std::ostream& out, const io::ShapeRecord& r, const ChunkScores& c, std::size_t b,
-                           const std::vector<pipeline::AssemblyScore>& cand, int samples) {
-    nlohmann::json line = {{"shape_id", r.shape_id}, {"category", r.category},
-                           {"parts", r.part_count()}, {"samples", nlohmann::json::array()}};
+void write_candidates_line(std::ostream& out, const io::ShapeRecord& r, const ChunkScores& c,
+                           std::size_t b, const std::vector<pipeline::AssemblyScore>& cand,
+                           int samples) {
+    nlohmann::json line = {{"shape_id", r.shape_id},
+                           {"category", r.category},
+                           {"parts", r.part_count()},
+                           {"samples", nlohmann::json::array()}};
     for (int s = 0; s < samples; ++s) {
         const ShapeScore& sc = c.scores[std::size_t(s)][b];
         const pipeline::AssemblyScore& a = cand[std::size_t(s)];
@@ -185,7 +191,8 @@ void write_candidates_line(std::ostream& out, const io::ShapeRecord& r, const Ch
 // What `assemble --samples K` keeps: the candidate chosen without ground truth
 // (pipeline/assembly/score.h), scored against the truth. Needs the records' normals.
 void add_selection_rules(ModelResults& res, const io::ShapeRecord& r, const ShapePrediction& pred,
-                         const ChunkScores& c, std::size_t b, int samples, std::ostream* candidates) {
+                         const ChunkScores& c, std::size_t b, int samples,
+                         std::ostream* candidates) {
     const std::string& cat = r.category;
     pipeline::PreparedKit kit;
     kit.record = r;
@@ -196,17 +203,17 @@ void add_selection_rules(ModelResults& res, const io::ShapeRecord& r, const Shap
     for (const pipeline::SelectionRule rule : pipeline::all_selection_rules()) {
         const std::size_t chosen = std::size_t(pipeline::select_assembly(cand, rule));
         add(res.by_rule[rule], cat, c.scores[chosen][b], c.dgl[chosen][b]);
-        res.rule_gain[rule].emplace_back(c.scores[chosen][b].parts_correct - c.scores[0][b].parts_correct,
-                                         c.scores[0][b].parts);
+        res.rule_gain[rule].emplace_back(
+            c.scores[chosen][b].parts_correct - c.scores[0][b].parts_correct, c.scores[0][b].parts);
         res.rule_changed[rule] += chosen != 0;
     }
 }
 
 /// Adds shape b of a chunk (record `r`, index `index` into the evaluated records) to every table
 /// and to the outcomes.
-void add_shape(ModelResults& res, const io::ShapeRecord& r, std::size_t index, const ShapePrediction& pred,
-               const ChunkScores& c, std::size_t b, int samples, std::ostream* candidates, const MetricOptions& mo,
-               int n) {
+void add_shape(ModelResults& res, const io::ShapeRecord& r, std::size_t index,
+               const ShapePrediction& pred, const ChunkScores& c, std::size_t b, int samples,
+               std::ostream* candidates, const MetricOptions& mo, int n) {
     const auto& scores = c.scores;
     const auto& dgl = c.dgl;
     const std::string& cat = r.category;
@@ -236,7 +243,9 @@ void add_shape(ModelResults& res, const io::ShapeRecord& r, std::size_t index, c
             Eigen::Index best = i;
             float best_d = std::numeric_limits<float>::infinity();
             for (Eigen::Index j = 0; j < P; ++j) {
-                if (used[std::size_t(j)] || r.equivalence[std::size_t(j)] != r.equivalence[std::size_t(i)]) continue;
+                if (used[std::size_t(j)] ||
+                    r.equivalence[std::size_t(j)] != r.equivalence[std::size_t(i)])
+                    continue;
                 const float d = (p0.row(i).head<3>() - r.poses.row(j).head<3>()).squaredNorm();
                 if (d < best_d) best_d = d, best = j;
             }
@@ -244,21 +253,25 @@ void add_shape(ModelResults& res, const io::ShapeRecord& r, std::size_t index, c
             rotation_only.row(i).head<3>() = r.poses.row(best).head<3>();
             translation_only.row(i).tail<4>() = r.poses.row(best).tail<4>();
         }
-        const std::vector<ShapeScore> sc = score_shapes({&r, &r}, {rotation_only, translation_only}, mo);
+        const std::vector<ShapeScore> sc =
+            score_shapes({&r, &r}, {rotation_only, translation_only}, mo);
         const io::PointMatrix truth = posed_points(r, r.poses, n);
         add(res.rotation_only, cat, sc[0],
             dgl_shape_chamfer(posed_points(r, rotation_only, n), truth, kReferenceMaxParts, n));
         add(res.translation_only, cat, sc[1],
             dgl_shape_chamfer(posed_points(r, translation_only, n), truth, kReferenceMaxParts, n));
     }
-    if (r.normals.size() == r.part_count()) add_selection_rules(res, r, pred, c, b, samples, candidates);
-    res.outcomes.push_back({index, by_scd, scores[std::size_t(by_scd)][b], pred.final_poses(std::size_t(by_scd))});
+    if (r.normals.size() == r.part_count())
+        add_selection_rules(res, r, pred, c, b, samples, candidates);
+    res.outcomes.push_back(
+        {index, by_scd, scores[std::size_t(by_scd)][b], pred.final_poses(std::size_t(by_scd))});
 }
 
 // Paper Eq. 12: each part removed in turn and placed by the decoder among the others'
 // true poses; the metrics of that one part, averaged over the parts of the shape.
-void evaluate_inprocess(ModelResults& res, const AssemblyModel& model, const std::vector<io::ShapeRecord>& records,
-                        const PredictOptions& po, const MetricOptions& mo, int n) {
+void evaluate_inprocess(ModelResults& res, const AssemblyModel& model,
+                        const std::vector<io::ShapeRecord>& records, const PredictOptions& po,
+                        const MetricOptions& mo, int n) {
     constexpr int max_parts = kReferenceMaxParts;
     PredictOptions ip = po;
     ip.samples = 1;
@@ -289,7 +302,8 @@ void evaluate_inprocess(ModelResults& res, const AssemblyModel& model, const std
             agg.contacts_correct += std::max(0, sc[i].contacts_correct - pairs_without_i);
             agg.contacts += pairs_with_i;
             scd += sc[i].scd;
-            dgl_sum += dgl_shape_chamfer(posed_points(r, ps[i], n), posed_points(r, r.poses, n), max_parts, n);
+            dgl_sum += dgl_shape_chamfer(posed_points(r, ps[i], n), posed_points(r, r.poses, n),
+                                         max_parts, n);
         }
         agg.parts = int(p);
         agg.scd = scd / double(p);
@@ -324,13 +338,15 @@ ModelResults evaluate_model(const AssemblyModel& model, const std::vector<io::Sh
         for (std::size_t b = 0; b < ptrs.size(); ++b)
             add_shape(res, *ptrs[b], c0 + b, pred[b], c, b, o.samples, candidates, mo, n);
     }
-    if (with_inprocess && model.has_inprocess_decoder()) evaluate_inprocess(res, model, records, po, mo, n);
+    if (with_inprocess && model.has_inprocess_decoder())
+        evaluate_inprocess(res, model, records, po, mo, n);
     return res;
 }
 
 std::string safe_file_name(const std::string& id) {
     std::string s;
-    for (char c : id) s += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
+    for (char c : id)
+        s += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
     return s;
 }
 
@@ -342,7 +358,8 @@ std::vector<io::ShapeRecord> read_split(const EvalOptions& o) {
     else
         idx = reader.indices(o.split);
     if (o.max_shapes > 0 && idx.size() > o.max_shapes) idx.resize(o.max_shapes);
-    if (idx.empty()) throw Error(ErrorKind::usage, o.data + ": no shapes in split '" + o.split + "'");
+    if (idx.empty())
+        throw Error(ErrorKind::usage, o.data + ": no shapes in split '" + o.split + "'");
     std::vector<io::ShapeRecord> records;
     for (std::size_t i : idx) records.push_back(reader.read(i));
     if (o.shuffle_parts >= 0)
@@ -351,7 +368,8 @@ std::vector<io::ShapeRecord> read_split(const EvalOptions& o) {
             std::iota(order.begin(), order.end(), std::size_t(0));
             // FNV-1a, not std::hash: the same order with every standard library.
             std::mt19937_64 rng(std::uint64_t(o.shuffle_parts) ^ io::fnv1a_64(r.shape_id));
-            for (std::size_t k = order.size(); k > 1; --k) std::swap(order[k - 1], order[rng() % k]);
+            for (std::size_t k = order.size(); k > 1; --k)
+                std::swap(order[k - 1], order[rng() % k]);
             r = io::permute_parts(r, order);
         }
     return records;
@@ -359,27 +377,157 @@ std::vector<io::ShapeRecord> read_split(const EvalOptions& o) {
 
 }  // namespace
 
-io::PointMatrix posed_points(const io::ShapeRecord& record, const io::PoseMatrix& poses, int points) {
+io::PointMatrix posed_points(const io::ShapeRecord& record, const io::PoseMatrix& poses,
+                             int points) {
     const Eigen::Index n = points > 0 ? points : Eigen::Index(record.points_per_part());
     io::PointMatrix out(Eigen::Index(record.part_count()) * n, 3);
     for (std::size_t i = 0; i < record.part_count(); ++i) {
         const Eigen::Matrix4d m = pipeline::pose_to_matrix(poses.row(Eigen::Index(i)));
         const Eigen::Matrix3f r = m.topLeftCorner<3, 3>().cast<float>();
         const Eigen::RowVector3f t = m.topRightCorner<3, 1>().cast<float>().transpose();
-        out.middleRows(Eigen::Index(i) * n, n) = (record.points[i].topRows(n) * r.transpose()).rowwise() + t;
+        out.middleRows(Eigen::Index(i) * n, n) =
+            (record.points[i].topRows(n) * r.transpose()).rowwise() + t;
     }
     return out;
 }
 
-double dgl_shape_chamfer(const io::PointMatrix& pred, const io::PointMatrix& truth, int max_parts, int n) {
+double dgl_shape_chamfer(const io::PointMatrix& pred, const io::PointMatrix& truth, int max_parts,
+                         int n) {
     torch::NoGradGuard no_grad;
     // Padded slots are points at the origin in both shapes: they match each other at distance 0
     // and attract real points that are closer to the origin than to the other shape.
     const torch::Tensor origin = torch::zeros({1, 3});
     const torch::Tensor a = to_tensor(pred), b = to_tensor(truth);
-    const double sum = nearest_sum(a, torch::cat({b, origin})) + nearest_sum(b, torch::cat({a, origin}));
+    const double sum =
+        nearest_sum(a, torch::cat({b, origin})) + nearest_sum(b, torch::cat({a, origin}));
     return sum / (double(std::max(max_parts, 1)) * double(std::max(n, 1)));
 }
+
+namespace {
+
+void add_ablation_tables(pipeline::EvalReport& report, const std::vector<io::ShapeRecord>& records,
+                         const EvalOptions& o) {
+    const std::string k = std::to_string(o.samples);
+    std::vector<fs::path> runs;
+    for (const auto& e : fs::directory_iterator(o.model))
+        if (e.is_directory() && fs::exists(e.path() / "model.json")) runs.push_back(e.path());
+    std::sort(runs.begin(), runs.end());
+    if (runs.empty())
+        throw Error(ErrorKind::input,
+                    o.model + ": --ablation: no run folders with a model.json inside");
+    pipeline::MetricTable best{
+        "Ablation: Min-of-" + k + ", best per metric", "One row per run folder.", {}};
+    pipeline::MetricTable zero{"Ablation: zero noise", "Sample 0 (zero noise) of each run.", {}};
+    for (const fs::path& run : runs) {
+        const AssemblyModel m = AssemblyModel::load(run.string());
+        const ModelResults r = evaluate_model(m, records, o, false, nullptr);
+        const std::string name = fmt::format("{} (encoding {}, {} layers)", run.filename().string(),
+                                             to_string(m.config().encoding), m.config().layers);
+        best.rows.push_back(make_row(name, r.best_per_metric.at("")));
+        zero.rows.push_back(make_row(name, r.zero_noise.at("")));
+        spdlog::info("eval: {}: PA {:.2f}%", name, 100 * best.rows.back().pa);
+    }
+    report.tables = {best, zero};
+}
+
+void add_result_tables(pipeline::EvalReport& report, const ModelResults& r, int samples) {
+    const std::string k = std::to_string(samples);
+    report.tables.push_back(make_table("Min-of-" + k + ", best sample per metric",
+                                       "As the reference: min SCD, max PA and max CA over the " +
+                                           k + " samples, each chosen separately.",
+                                       r.best_per_metric));
+    report.tables.push_back(
+        make_table("Min-of-" + k + ", one sample per shape by SCD",
+                   "As the paper's matching distance: the sample with the smallest SCD, "
+                   "all metrics of that sample.",
+                   r.by_scd));
+    report.tables.push_back(
+        make_table("Zero noise (single sample)", "Sample 0, noise set to zero.", r.zero_noise));
+    report.tables.push_back(
+        make_table("Zero noise, predicted rotations with the true translations",
+                   "A diagnostic: what sample 0 would score if only its translations were "
+                   "replaced by the truth (its rotation errors alone).",
+                   r.rotation_only));
+    report.tables.push_back(
+        make_table("Zero noise, true rotations with the predicted translations",
+                   "A diagnostic: sample 0's translations with the true rotations (its "
+                   "translation errors alone).",
+                   r.translation_only));
+    if (!r.by_rule.empty() && samples > 1) {
+        const pipeline::SelectionRule def = pipeline::SelectionOptions{}.rule;
+        report.tables.push_back(make_table("Min-of-" + k + ", selected without ground truth",
+                                           "The sample `partasm assemble --samples " + k +
+                                               "` keeps with its default rule (--select " +
+                                               pipeline::to_string(def) +
+                                               ", docs/assembly.md), scored against the truth.",
+                                           r.by_rule.at(def)));
+        pipeline::MetricTable rules{"Min-of-" + k + ", selection rules compared", "", {}};
+        rules.rows.push_back(make_row("zero noise (sample 0)", r.zero_noise.at("")));
+        std::string note =
+            "Every shape of the split; the sample each `--select` rule keeps. PA minus the "
+            "zero-noise "
+            "sample's PA, with a 95 % paired bootstrap interval over shapes (2000 resamples):";
+        for (const pipeline::SelectionRule rule : pipeline::all_selection_rules()) {
+            rules.rows.push_back(make_row(std::string("--select ") + pipeline::to_string(rule),
+                                          r.by_rule.at(rule).at("")));
+            const PaDelta d = bootstrap_pa_delta(r.rule_gain.at(rule));
+            note += fmt::format(" {} {:+.2f} [{:+.2f}, {:+.2f}] points ({} of {} shapes changed);",
+                                pipeline::to_string(rule), 100 * d.mean, 100 * d.low, 100 * d.high,
+                                r.rule_changed.at(rule), r.rule_gain.at(rule).size());
+        }
+        note.back() = '.';
+        rules.note = note;
+        report.tables.push_back(rules);
+    }
+    if (!r.inprocess.empty())
+        report.tables.push_back(make_table(
+            "In-process (paper Eq. 12)",
+            std::string("Each part removed in turn and placed by the decoder among the others' "
+                        "true poses; "
+                        "that part's metrics, averaged over the parts.") +
+                (r.inprocess_skipped
+                     ? fmt::format(" {} one-part shape(s) left out: nothing to place among.",
+                                   r.inprocess_skipped)
+                     : std::string()),
+            r.inprocess));
+}
+
+// The best and worst shapes by SCD, each drawn truth beside prediction, into report_dir/thumbs.
+void add_galleries(pipeline::EvalReport& report, const std::vector<io::ShapeRecord>& records,
+                   const ModelResults& r, const EvalOptions& o) {
+    std::vector<ShapeOutcome> sorted = r.outcomes;
+    std::stable_sort(
+        sorted.begin(), sorted.end(),
+        [](const ShapeOutcome& a, const ShapeOutcome& b) { return a.score.scd < b.score.scd; });
+    const std::size_t g = std::min<std::size_t>(std::size_t(o.gallery), sorted.size());
+    try {
+        pipeline::Renderer renderer;
+        pipeline::RenderOptions ro;
+        ro.width = 512;
+        ro.height = 256;
+        fs::create_directories(fs::path(o.report_dir) / "thumbs");
+        auto gallery = [&](const std::string& title, std::vector<ShapeOutcome> list) {
+            pipeline::GallerySection sec{title, {}};
+            for (const ShapeOutcome& s : list) {
+                const io::ShapeRecord& rec = records[s.index];
+                const std::string file = "thumbs/" + safe_file_name(rec.shape_id) + ".png";
+                io::write_png(pipeline::render_truth_beside_prediction(renderer, rec, s.poses, ro),
+                              (fs::path(o.report_dir) / file).string());
+                sec.shapes.push_back(
+                    {rec.shape_id, rec.category, s.score.scd, s.score.part_accuracy(),
+                     s.score.contacts ? double(s.score.contacts_correct) / s.score.contacts : 0.0,
+                     file});
+            }
+            report.galleries.push_back(sec);
+        };
+        gallery("Best", std::vector<ShapeOutcome>(sorted.begin(), sorted.begin() + long(g)));
+        gallery("Worst", std::vector<ShapeOutcome>(sorted.end() - long(g), sorted.end()));
+    } catch (const Error& e) {
+        spdlog::warn("eval: no thumbnails: {}", e.what());
+    }
+}
+
+}  // namespace
 
 pipeline::EvalReport evaluate(const EvalOptions& o) {
     if (o.samples < 1) throw Error(ErrorKind::usage, "eval: --samples must be at least 1");
@@ -389,120 +537,27 @@ pipeline::EvalReport evaluate(const EvalOptions& o) {
     report.data = o.data;
     report.split = o.split;
     report.samples = o.samples;
-    const std::string k = std::to_string(o.samples);
-
     if (o.ablation) {
-        std::vector<fs::path> runs;
-        for (const auto& e : fs::directory_iterator(o.model))
-            if (e.is_directory() && fs::exists(e.path() / "model.json")) runs.push_back(e.path());
-        std::sort(runs.begin(), runs.end());
-        if (runs.empty()) throw Error(ErrorKind::input, o.model + ": --ablation: no run folders with a model.json inside");
-        pipeline::MetricTable best{"Ablation: Min-of-" + k + ", best per metric", "One row per run folder.", {}};
-        pipeline::MetricTable zero{"Ablation: zero noise", "Sample 0 (zero noise) of each run.", {}};
-        for (const fs::path& run : runs) {
-            const AssemblyModel m = AssemblyModel::load(run.string());
-            const ModelResults r = evaluate_model(m, records, o, false, nullptr);
-            const std::string name = fmt::format("{} (encoding {}, {} layers)", run.filename().string(),
-                                                 to_string(m.config().encoding), m.config().layers);
-            best.rows.push_back(make_row(name, r.best_per_metric.at("")));
-            zero.rows.push_back(make_row(name, r.zero_noise.at("")));
-            spdlog::info("eval: {}: PA {:.2f}%", name, 100 * best.rows.back().pa);
-        }
-        report.tables = {best, zero};
+        add_ablation_tables(report, records, o);
     } else {
         const AssemblyModel m = AssemblyModel::load(o.model);
         std::ostringstream candidates;
-        const ModelResults r = evaluate_model(m, records, o, o.inprocess, o.candidates_file.empty() ? nullptr : &candidates);
+        const ModelResults r = evaluate_model(m, records, o, o.inprocess,
+                                              o.candidates_file.empty() ? nullptr : &candidates);
         if (!o.candidates_file.empty()) {
             io::write_file_atomic(o.candidates_file, candidates.str());
             spdlog::info("eval: wrote {}", o.candidates_file);
         }
-        report.tables.push_back(make_table("Min-of-" + k + ", best sample per metric",
-                                           "As the reference: min SCD, max PA and max CA over the " + k +
-                                               " samples, each chosen separately.",
-                                           r.best_per_metric));
-        report.tables.push_back(make_table("Min-of-" + k + ", one sample per shape by SCD",
-                                           "As the paper's matching distance: the sample with the smallest SCD, "
-                                           "all metrics of that sample.",
-                                           r.by_scd));
-        report.tables.push_back(make_table("Zero noise (single sample)", "Sample 0, noise set to zero.", r.zero_noise));
-        report.tables.push_back(make_table("Zero noise, predicted rotations with the true translations",
-                                           "A diagnostic: what sample 0 would score if only its translations were "
-                                           "replaced by the truth (its rotation errors alone).",
-                                           r.rotation_only));
-        report.tables.push_back(make_table("Zero noise, true rotations with the predicted translations",
-                                           "A diagnostic: sample 0's translations with the true rotations (its "
-                                           "translation errors alone).",
-                                           r.translation_only));
-        if (!r.by_rule.empty() && o.samples > 1) {
-            const pipeline::SelectionRule def = pipeline::SelectionOptions{}.rule;
-            report.tables.push_back(make_table(
-                "Min-of-" + k + ", selected without ground truth",
-                "The sample `partasm assemble --samples " + k + "` keeps with its default rule (--select " +
-                    pipeline::to_string(def) + ", docs/assembly.md), scored against the truth.",
-                r.by_rule.at(def)));
-            pipeline::MetricTable rules{"Min-of-" + k + ", selection rules compared", "", {}};
-            rules.rows.push_back(make_row("zero noise (sample 0)", r.zero_noise.at("")));
-            std::string note = "Every shape of the split; the sample each `--select` rule keeps. PA minus the zero-noise "
-                               "sample's PA, with a 95 % paired bootstrap interval over shapes (2000 resamples):";
-            for (const pipeline::SelectionRule rule : pipeline::all_selection_rules()) {
-                rules.rows.push_back(make_row(std::string("--select ") + pipeline::to_string(rule), r.by_rule.at(rule).at("")));
-                const PaDelta d = bootstrap_pa_delta(r.rule_gain.at(rule));
-                note += fmt::format(" {} {:+.2f} [{:+.2f}, {:+.2f}] points ({} of {} shapes changed);",
-                                    pipeline::to_string(rule), 100 * d.mean, 100 * d.low, 100 * d.high,
-                                    r.rule_changed.at(rule), r.rule_gain.at(rule).size());
-            }
-            note.back() = '.';
-            rules.note = note;
-            report.tables.push_back(rules);
-        }
-        if (!r.inprocess.empty())
-            report.tables.push_back(make_table(
-                "In-process (paper Eq. 12)",
-                std::string("Each part removed in turn and placed by the decoder among the others' true poses; "
-                            "that part's metrics, averaged over the parts.") +
-                    (r.inprocess_skipped ? fmt::format(" {} one-part shape(s) left out: nothing to place among.",
-                                                       r.inprocess_skipped)
-                                         : std::string()),
-                r.inprocess));
+        add_result_tables(report, r, o.samples);
         for (const ShapeOutcome& s : r.outcomes) {
             const io::ShapeRecord& rec = records[s.index];
-            report.shapes.push_back({rec.shape_id, rec.category, int(rec.part_count()), s.sample, s.score.scd,
-                                     s.score.part_accuracy(),
-                                     s.score.contacts ? double(s.score.contacts_correct) / s.score.contacts : 0.0,
-                                     s.score.contacts});
+            report.shapes.push_back(
+                {rec.shape_id, rec.category, int(rec.part_count()), s.sample, s.score.scd,
+                 s.score.part_accuracy(),
+                 s.score.contacts ? double(s.score.contacts_correct) / s.score.contacts : 0.0,
+                 s.score.contacts});
         }
-        if (!o.report_dir.empty() && o.gallery > 0) {
-            std::vector<ShapeOutcome> sorted = r.outcomes;
-            std::stable_sort(sorted.begin(), sorted.end(),
-                             [](const ShapeOutcome& a, const ShapeOutcome& b) { return a.score.scd < b.score.scd; });
-            const std::size_t g = std::min<std::size_t>(std::size_t(o.gallery), sorted.size());
-            try {
-                pipeline::Renderer renderer;
-                pipeline::RenderOptions ro;
-                ro.width = 512;
-                ro.height = 256;
-                fs::create_directories(fs::path(o.report_dir) / "thumbs");
-                auto gallery = [&](const std::string& title, std::vector<ShapeOutcome> list) {
-                    pipeline::GallerySection sec{title, {}};
-                    for (const ShapeOutcome& s : list) {
-                        const io::ShapeRecord& rec = records[s.index];
-                        const std::string file = "thumbs/" + safe_file_name(rec.shape_id) + ".png";
-                        io::write_png(pipeline::render_truth_beside_prediction(renderer, rec, s.poses, ro),
-                                      (fs::path(o.report_dir) / file).string());
-                        sec.shapes.push_back({rec.shape_id, rec.category, s.score.scd, s.score.part_accuracy(),
-                                              s.score.contacts ? double(s.score.contacts_correct) / s.score.contacts
-                                                               : 0.0,
-                                              file});
-                    }
-                    report.galleries.push_back(sec);
-                };
-                gallery("Best", std::vector<ShapeOutcome>(sorted.begin(), sorted.begin() + long(g)));
-                gallery("Worst", std::vector<ShapeOutcome>(sorted.end() - long(g), sorted.end()));
-            } catch (const Error& e) {
-                spdlog::warn("eval: no thumbnails: {}", e.what());
-            }
-        }
+        if (!o.report_dir.empty() && o.gallery > 0) add_galleries(report, records, r, o);
     }
     if (!o.report_dir.empty()) pipeline::write_eval_report(report, o.report_dir);
     return report;

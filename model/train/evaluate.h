@@ -40,22 +40,25 @@ struct EvalOptions {
     std::string device = "cpu";
     int batch_size = 16;
     MetricOptions metrics;
-    /// Refinement of every sample's final poses before they are scored (pipeline/assembly/refine.h);
-    /// all steps off (the default): the network's poses as they are.
+    /// Refinement of every sample's final poses before they are scored
+    /// (pipeline/assembly/refine.h); all steps off (the default): the network's poses as they are.
     pipeline::RefineOptions refine = pipeline::with_refine_steps("none");
 };
 
 /// The reference's SCD (DGL-Net's shape_chamfer_dist): the Chamfer between the assembled shapes
-/// averaged over max_parts slots of n points (evaluate passes 20, the reference's padding) instead of the real parts' points, the padded slots
-/// being points at the origin on both sides. pred/truth: the shapes' posed points (P*n x 3 each,
-/// normalized units). This is what the published tables report (REFERENCE.md "Known reference bug").
-double dgl_shape_chamfer(const io::PointMatrix& pred, const io::PointMatrix& truth, int max_parts, int n);
+/// averaged over max_parts slots of n points (evaluate passes 20, the reference's padding) instead
+/// of the real parts' points, the padded slots being points at the origin on both sides.
+/// pred/truth: the shapes' posed points (P*n x 3 each, normalized units). This is what the
+/// published tables report (REFERENCE.md "Known reference bug").
+double dgl_shape_chamfer(const io::PointMatrix& pred, const io::PointMatrix& truth, int max_parts,
+                         int n);
 
 /// A record's points posed by `poses` (P x 7), P*n x 3.
-io::PointMatrix posed_points(const io::ShapeRecord& record, const io::PoseMatrix& poses, int points = 0);
+io::PointMatrix posed_points(const io::ShapeRecord& record, const io::PoseMatrix& poses,
+                             int points = 0);
 
 /// Runs the evaluation; writes the report when report_dir is set. Throws Error(input/format) for
-/// the dataset, Error(model) for the model, Error(usage) for an empty split.
+/// the dataset, Error(input/format) for the model file, Error(usage) for an empty split.
 pipeline::EvalReport evaluate(const EvalOptions& options);
 
 }  // namespace partasm::model

@@ -11,8 +11,9 @@
 
 namespace partasm::model {
 
-LossTerms pose_losses(const torch::Tensor& pred, const torch::Tensor& gt, const torch::Tensor& points,
-                      const torch::Tensor& mask, std::int64_t shape_points) {
+LossTerms pose_losses(const torch::Tensor& pred, const torch::Tensor& gt,
+                      const torch::Tensor& points, const torch::Tensor& mask,
+                      std::int64_t shape_points) {
     const std::int64_t B = pred.size(0), P = pred.size(1), n = points.size(2);
     LossTerms t;
     // Translation: |t - t*|^2 per part (paper eq. 3), averaged over real parts.
@@ -23,10 +24,13 @@ LossTerms pose_losses(const torch::Tensor& pred, const torch::Tensor& gt, const 
     // evaluated on the real parts only, then scattered back.
     const torch::Tensor rows = mask.reshape({-1}).nonzero().squeeze(1);
     const torch::Tensor flat_pts = points.reshape({B * P, n, 3}).index_select(0, rows);
-    const torch::Tensor rp = quaternion_rotate(pred.reshape({B * P, 7}).index_select(0, rows).narrow(-1, 3, 4), flat_pts);
-    const torch::Tensor rg = quaternion_rotate(gt.reshape({B * P, 7}).index_select(0, rows).narrow(-1, 3, 4), flat_pts);
+    const torch::Tensor rp = quaternion_rotate(
+        pred.reshape({B * P, 7}).index_select(0, rows).narrow(-1, 3, 4), flat_pts);
+    const torch::Tensor rg =
+        quaternion_rotate(gt.reshape({B * P, 7}).index_select(0, rows).narrow(-1, 3, 4), flat_pts);
     const torch::Tensor cd = chamfer_distance(rp, rg);
-    const torch::Tensor per_part = torch::zeros({B * P}, cd.options()).index_add(0, rows, cd).reshape({B, P});
+    const torch::Tensor per_part =
+        torch::zeros({B * P}, cd.options()).index_add(0, rows, cd).reshape({B, P});
     t.rotation = masked_mean(per_part, mask);
 
     // Shape: Chamfer between the assembled shapes (eq. 5), real parts' points only.
@@ -44,10 +48,11 @@ ObjectiveResult min_of_n_objective(const std::vector<torch::Tensor>& layer_poses
     torch::Tensor total;
     for (const torch::Tensor& pred : layer_poses) {
         // Matching per layer: each refinement step is compared with its own best slot order.
-        const torch::Tensor perm =
-            match_assignment(pred, rep.poses, rep.points, rep.equivalence, rep.mask, o.match_points);
+        const torch::Tensor perm = match_assignment(pred, rep.poses, rep.points, rep.equivalence,
+                                                    rep.mask, o.match_points);
         const torch::Tensor term =
-            pose_losses(pred, gather_slots(rep.poses, perm), rep.points, rep.mask, o.shape_points).total(o.weights);
+            pose_losses(pred, gather_slots(rep.poses, perm), rep.points, rep.mask, o.shape_points)
+                .total(o.weights);
         total = total.defined() ? total + term : term;
     }
     const std::int64_t B = rep.size() / samples;
@@ -58,10 +63,9 @@ ObjectiveResult min_of_n_objective(const std::vector<torch::Tensor>& layer_poses
 
 // ---- tensors: matching predictions to ground-truth slots ---------------------------------------
 
-
-
-torch::Tensor match_assignment(const torch::Tensor& pred, const torch::Tensor& gt, const torch::Tensor& points,
-                               const torch::Tensor& equivalence, const torch::Tensor& mask, int match_points) {
+torch::Tensor match_assignment(const torch::Tensor& pred, const torch::Tensor& gt,
+                               const torch::Tensor& points, const torch::Tensor& equivalence,
+                               const torch::Tensor& mask, int match_points) {
     torch::NoGradGuard no_grad;
     const std::int64_t B = pred.size(0), P = pred.size(1);
     torch::Tensor perm = torch::arange(P, torch::kInt64).unsqueeze(0).repeat({B, 1});
@@ -107,7 +111,8 @@ torch::Tensor match_assignment(const torch::Tensor& pred, const torch::Tensor& g
     using torch::indexing::Slice;
     const torch::Tensor a = transform_points(pred.index({r, pi}), pts.index({r, pi}));
     const torch::Tensor c = transform_points(gt.index({r, pj}), pts.index({r, pj}));
-    const torch::Tensor cost = chamfer_distance(a, c).to(torch::kCPU).to(torch::kFloat64).contiguous();
+    const torch::Tensor cost =
+        chamfer_distance(a, c).to(torch::kCPU).to(torch::kFloat64).contiguous();
     const double* cp = cost.data_ptr<double>();
 
     auto pa = perm.accessor<std::int64_t, 2>();
@@ -127,7 +132,8 @@ torch::Tensor gather_slots(const torch::Tensor& gt, const torch::Tensor& perm) {
 }
 
 torch::Tensor scatter_slots(const torch::Tensor& pred, const torch::Tensor& perm) {
-    return torch::zeros_like(pred).scatter(1, perm.unsqueeze(-1).expand({-1, -1, pred.size(-1)}), pred);
+    return torch::zeros_like(pred).scatter(1, perm.unsqueeze(-1).expand({-1, -1, pred.size(-1)}),
+                                           pred);
 }
 
 }  // namespace partasm::model

@@ -35,16 +35,18 @@ struct LossTerms {
 /// mask B x P. Points of padded slots never contribute. The shape Chamfer uses the first
 /// `shape_points` points of every part (0 = all n): it costs O((P n)^2) per shape, the part-wise
 /// terms only O(P n^2).
-LossTerms pose_losses(const torch::Tensor& pred, const torch::Tensor& gt, const torch::Tensor& points,
-                      const torch::Tensor& mask, std::int64_t shape_points = 0);
+LossTerms pose_losses(const torch::Tensor& pred, const torch::Tensor& gt,
+                      const torch::Tensor& points, const torch::Tensor& mask,
+                      std::int64_t shape_points = 0);
 
 /// Matching of predictions to ground-truth slots inside each equivalence class of >= 2 real
 /// parts (REFERENCE.md "Training"): Hungarian assignment on the Chamfer distance between part i
 /// posed by the prediction and part j posed by the truth, using the first `match_points` points
 /// of each part. No gradient. Returns perm (B x P int64): part i is matched to slot perm[i]
 /// (identity outside classes and in padded slots).
-torch::Tensor match_assignment(const torch::Tensor& pred, const torch::Tensor& gt, const torch::Tensor& points,
-                               const torch::Tensor& equivalence, const torch::Tensor& mask, int match_points = 100);
+torch::Tensor match_assignment(const torch::Tensor& pred, const torch::Tensor& gt,
+                               const torch::Tensor& points, const torch::Tensor& equivalence,
+                               const torch::Tensor& mask, int match_points = 100);
 /// gt reordered by perm: row i becomes gt[perm[i]] (the truth each prediction is compared with).
 torch::Tensor gather_slots(const torch::Tensor& gt, const torch::Tensor& perm);
 /// pred moved to the slots it was matched to: row perm[i] becomes pred[i].
@@ -59,12 +61,13 @@ struct ObjectiveResult {
 };
 struct ObjectiveOptions {
     LossWeights weights;
-    int match_points = 100;        ///< points per part in the matching cost
-    std::int64_t shape_points = 0; ///< points per part in the shape Chamfer (0 = all)
+    int match_points = 100;         ///< points per part in the matching cost
+    std::int64_t shape_points = 0;  ///< points per part in the shape Chamfer (0 = all)
 };
 /// `repeated` is the batch repeated `samples` times (Batch::repeat); its mask may differ from the
 /// network's input mask (PartDrop: dropped parts are neither seen nor supervised).
-ObjectiveResult min_of_n_objective(const std::vector<torch::Tensor>& layer_poses, const Batch& repeated,
-                                   std::int64_t samples, const ObjectiveOptions& options);
+ObjectiveResult min_of_n_objective(const std::vector<torch::Tensor>& layer_poses,
+                                   const Batch& repeated, std::int64_t samples,
+                                   const ObjectiveOptions& options);
 
 }  // namespace partasm::model

@@ -28,11 +28,11 @@ struct MetricOptions {
 
 /// Scores of one shape.
 struct ShapeScore {
-    double scd = 0.0;           ///< Chamfer between the assembled predicted and true shapes
-    int parts_correct = 0;      ///< parts within pa_threshold
-    int parts = 0;              ///< real parts
-    int contacts_correct = 0;   ///< ordered contact pairs within ca_threshold
-    int contacts = 0;           ///< ordered contact pairs in the ground truth
+    double scd = 0.0;          ///< Chamfer between the assembled predicted and true shapes
+    int parts_correct = 0;     ///< parts within pa_threshold
+    int parts = 0;             ///< real parts
+    int contacts_correct = 0;  ///< ordered contact pairs within ca_threshold
+    int contacts = 0;          ///< ordered contact pairs in the ground truth
     double part_accuracy() const { return parts ? double(parts_correct) / parts : 0.0; }
 };
 
@@ -40,7 +40,8 @@ struct ShapeScore {
 /// against each record's ground truth. Throws Error(usage) when the counts or part numbers do
 /// not match.
 std::vector<ShapeScore> score_shapes(const std::vector<const io::ShapeRecord*>& truth,
-                                     const std::vector<io::PoseMatrix>& predicted, const MetricOptions& options = {});
+                                     const std::vector<io::PoseMatrix>& predicted,
+                                     const MetricOptions& options = {});
 
 /// Sums over a set of shapes.
 struct MetricTotals {

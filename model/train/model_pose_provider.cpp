@@ -15,6 +15,7 @@ PredictOptions on_device(std::string device) {
 
 ModelPoseProvider::ModelPoseProvider(const std::string& path, std::string name, std::string device)
     : PredictorPoseProvider(std::make_shared<const AssemblyModel>(AssemblyModel::load(path)),
-                            name.empty() ? path : std::move(name), on_device(std::move(device)), true) {}
+                            name.empty() ? path : std::move(name), on_device(std::move(device)),
+                            true) {}
 
 }  // namespace partasm::model

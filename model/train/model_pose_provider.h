@@ -15,7 +15,8 @@ public:
     /// Loads the model (AssemblyModel::load: run folder or model.json). `name` goes to the
     /// report's "model" field (default: the path as given). Throws as AssemblyModel::load.
     /// Inference calls are serialised; libtorch parallelises inside each.
-    explicit ModelPoseProvider(const std::string& path, std::string name = {}, std::string device = "cpu");
+    explicit ModelPoseProvider(const std::string& path, std::string name = {},
+                               std::string device = "cpu");
 
     const AssemblyModel& model() const { return static_cast<const AssemblyModel&>(predictor()); }
 };

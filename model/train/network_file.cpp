@@ -34,40 +34,48 @@ io::NamedTensor named_from_tensor(const std::string& name, const torch::Tensor& 
     n.name = name;
     n.dtype = io::TensorDType::f32;
     n.shape.assign(c.sizes().begin(), c.sizes().end());
-    n.bytes.assign(reinterpret_cast<const char*>(c.data_ptr<float>()), static_cast<std::size_t>(c.numel()) * 4);
+    n.bytes.assign(reinterpret_cast<const char*>(c.data_ptr<float>()),
+                   static_cast<std::size_t>(c.numel()) * 4);
     return n;
 }
 
 torch::Tensor tensor_from_named(const io::NamedTensor& n) {
     if (n.dtype != io::TensorDType::f32)
-        throw Error(ErrorKind::model, fmt::format("tensor '{}': dtype {}, expected F32", n.name, io::to_string(n.dtype)));
+        throw Error(ErrorKind::format, fmt::format("tensor '{}': dtype {}, expected F32", n.name,
+                                                  io::to_string(n.dtype)));
     torch::Tensor t = torch::empty(n.shape, torch::kFloat32);
     if (static_cast<std::size_t>(t.numel()) * 4 != n.bytes.size())
-        throw Error(ErrorKind::model, fmt::format("tensor '{}': byte size does not match its shape", n.name));
+        throw Error(ErrorKind::format,
+                    fmt::format("tensor '{}': byte size does not match its shape", n.name));
     if (!n.bytes.empty()) std::memcpy(t.data_ptr<float>(), n.bytes.data(), n.bytes.size());
     return t;
 }
 
-void append_module_tensors(torch::nn::Module& module, const std::string& prefix, io::SafetensorsFile& out) {
-    for (const auto& [name, t] : module_entries(module)) out.tensors.push_back(named_from_tensor(prefix + name, t));
+void append_module_tensors(torch::nn::Module& module, const std::string& prefix,
+                           io::SafetensorsFile& out) {
+    for (const auto& [name, t] : module_entries(module))
+        out.tensors.push_back(named_from_tensor(prefix + name, t));
 }
 
-void load_module_tensors(torch::nn::Module& module, const io::SafetensorsFile& file, const std::string& prefix,
-                         const std::string& what) {
+void load_module_tensors(torch::nn::Module& module, const io::SafetensorsFile& file,
+                         const std::string& prefix, const std::string& what) {
     torch::NoGradGuard no_grad;
     auto entries = module_entries(module);
     std::size_t expected = 0;
     for (auto& [name, t] : entries) {
         const std::string full = prefix + name;
         const io::NamedTensor* n = file.find(full);
-        if (!n) throw Error(ErrorKind::model, fmt::format("{}: tensor '{}' is missing", what, full));
+        if (!n)
+            throw Error(ErrorKind::format, fmt::format("{}: tensor '{}' is missing", what, full));
         std::vector<std::int64_t> want(t.sizes().begin(), t.sizes().end());
         if (n->shape != want)
-            throw Error(ErrorKind::model, fmt::format("{}: tensor '{}' has shape [{}], the model needs [{}]", what, full,
-                                                      fmt::join(n->shape, ", "), fmt::join(want, ", ")));
+            throw Error(ErrorKind::format,
+                        fmt::format("{}: tensor '{}' has shape [{}], the model needs [{}]", what,
+                                    full, fmt::join(n->shape, ", "), fmt::join(want, ", ")));
         torch::Tensor v = with_context(what, [&] { return tensor_from_named(*n); });
         if (!torch::isfinite(v).all().item<bool>())
-            throw Error(ErrorKind::model, fmt::format("{}: tensor '{}' holds NaN or infinity", what, full));
+            throw Error(ErrorKind::format,
+                        fmt::format("{}: tensor '{}' holds NaN or infinity", what, full));
         t.copy_(v.to(t.device(), t.scalar_type()));
         ++expected;
     }
@@ -79,7 +87,9 @@ void load_module_tensors(torch::nn::Module& module, const io::SafetensorsFile& f
             if (n.name.rfind(prefix, 0) != 0) continue;
             bool known = false;
             for (auto& e : entries) known = known || prefix + e.first == n.name;
-            if (!known) throw Error(ErrorKind::model, fmt::format("{}: unexpected tensor '{}'", what, n.name));
+            if (!known)
+                throw Error(ErrorKind::format,
+                            fmt::format("{}: unexpected tensor '{}'", what, n.name));
         }
     }
 }
@@ -109,7 +119,9 @@ void write_model_files(const std::string& dir, AssemblyNetImpl& net, InprocessDe
     j["weights_sha256"] = io::sha256_hex(bytes);
     // What a user needs to feed the network and read its output (REFERENCE.md).
     j["conventions"] = {
-        {"pose", "[tx, ty, tz, qw, qx, qy, qz], part canonical frame -> normalised object space, x = R(q) c + t"},
+        {"pose",
+         "[tx, ty, tz, qw, qx, qy, qz], part canonical frame -> normalised object space, x = R(q) "
+         "c + t"},
         {"translation", "tanh, in (-1, 1) normalised units"},
         {"rotation", "unit quaternion: raw output + [1, 0, 0, 0], then normalised"},
         {"normalisation", "x_norm = (x_object - centre) / scale; scale = largest part box extent"},
@@ -135,7 +147,8 @@ LoadedModel load_model(const std::string& path) {
     } else {
         for (const io::NamedTensor& n : file.tensors)
             if (n.name.rfind("net.", 0) != 0)
-                throw Error(ErrorKind::model, fmt::format("{}: unexpected tensor '{}'", weights, n.name));
+                throw Error(ErrorKind::format,
+                            fmt::format("{}: unexpected tensor '{}'", weights, n.name));
     }
     out.net->eval();
     return out;

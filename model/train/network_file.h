@@ -15,12 +15,13 @@
 namespace partasm::model {
 
 /// Every parameter and buffer of `module` as F32 tensors named "<prefix><dotted name>".
-void append_module_tensors(torch::nn::Module& module, const std::string& prefix, io::SafetensorsFile& out);
+void append_module_tensors(torch::nn::Module& module, const std::string& prefix,
+                           io::SafetensorsFile& out);
 /// Loads the tensors named "<prefix>..." into `module`; every parameter/buffer must be present with
-/// the same shape and dtype, and no other "<prefix>" tensor may exist. Throws Error(model)
+/// the same shape and dtype, and no other "<prefix>" tensor may exist. Throws Error(format)
 /// "<what>: tensor '<name>': ..." otherwise.
-void load_module_tensors(torch::nn::Module& module, const io::SafetensorsFile& file, const std::string& prefix,
-                         const std::string& what);
+void load_module_tensors(torch::nn::Module& module, const io::SafetensorsFile& file,
+                         const std::string& prefix, const std::string& what);
 torch::Tensor tensor_from_named(const io::NamedTensor& t);
 io::NamedTensor named_from_tensor(const std::string& name, const torch::Tensor& t);
 
@@ -38,7 +39,7 @@ void write_model_files(const std::string& dir, AssemblyNetImpl& net, InprocessDe
                        const nlohmann::json& extra);
 /// Loads a model from a run folder or its model.json. Checks the format tag, the config, the
 /// weights' SHA-256, and every tensor's name and shape. Throws Error(input) for a missing file,
-/// Error(model) for anything that does not fit.
+/// Error(format) for anything that does not fit.
 LoadedModel load_model(const std::string& path);
 
 }  // namespace partasm::model

@@ -47,7 +47,6 @@ torch::Tensor PosePredictorImpl::forward(const torch::Tensor& features) {
 // ---- instance_encoding.cpp ----
 // Instance encoding, paper III-A and Algorithm 1.
 
-
 torch::Tensor instance_encoding(const torch::Tensor& slots, const torch::Tensor& equivalence,
                                 const torch::Tensor& mask, EncodingMode mode, int max_parts) {
     const auto options = torch::TensorOptions().dtype(torch::kFloat32).device(slots.device());
@@ -77,7 +76,8 @@ void add_refinement_layers(const ModelConfig& c, int count, torch::nn::ModuleLis
                            torch::nn::ModuleList& layers) {
     for (int l = 0; l < count; ++l) {
         layer_proj->push_back(torch::nn::Linear(c.d_model + 7 + c.encoding_dim(), c.d_model));
-        layers->push_back(Layer(LayerOptions(c.d_model, c.heads).dim_feedforward(c.ff_dim).dropout(c.dropout)));
+        layers->push_back(
+            Layer(LayerOptions(c.d_model, c.heads).dim_feedforward(c.ff_dim).dropout(c.dropout)));
     }
 }
 
@@ -86,11 +86,13 @@ void add_refinement_layers(const ModelConfig& c, int count, torch::nn::ModuleLis
 AssemblyTransformerImpl::AssemblyTransformerImpl(const ModelConfig& c) : AssemblyNetImpl(c) {
     config.validate();
     pointnet = register_module("pointnet", PointNet(c.d_model));
-    input_proj = register_module("input_proj", torch::nn::Linear(c.d_model + c.noise_dim, c.d_model));
+    input_proj =
+        register_module("input_proj", torch::nn::Linear(c.d_model + c.noise_dim, c.d_model));
     // Positional encoding is omitted (paper III-A): the instance encoding, attached to the
     // input of every attention layer, is what tells parts apart.
-    add_refinement_layers<torch::nn::TransformerEncoderLayer, torch::nn::TransformerEncoderLayerOptions>(
-        c, c.layers, layer_proj, layers);
+    add_refinement_layers<torch::nn::TransformerEncoderLayer,
+                          torch::nn::TransformerEncoderLayerOptions>(c, c.layers, layer_proj,
+                                                                     layers);
     register_module("layer_proj", layer_proj);
     register_module("layers", layers);
     predictor = register_module("predictor", PosePredictor(c.d_model));
@@ -101,7 +103,8 @@ std::vector<torch::Tensor> AssemblyTransformerImpl::forward(const NetInput& inpu
     return forward_features(input, features);
 }
 
-std::vector<torch::Tensor> AssemblyTransformerImpl::forward_features(const NetInput& in, torch::Tensor& features) {
+std::vector<torch::Tensor> AssemblyTransformerImpl::forward_features(const NetInput& in,
+                                                                     torch::Tensor& features) {
     const auto S = in.samples, B = in.points.size(0), P = in.points.size(1);
     // PointNet once per shape, then one copy per noise sample.
     torch::Tensor h = repeat_samples(pointnet(in.points), S);  // (S B) x P x d
@@ -117,7 +120,8 @@ std::vector<torch::Tensor> AssemblyTransformerImpl::forward_features(const NetIn
         if (config.encoding_dim() > 0) cat.push_back(encoding);
         torch::Tensor x = layer_proj[l]->as<torch::nn::Linear>()->forward(torch::cat(cat, -1));
         // libtorch's attention is sequence-first: P x B x d.
-        x = layers[l]->as<torch::nn::TransformerEncoderLayer>()->forward(x.transpose(0, 1), {}, padding);
+        x = layers[l]->as<torch::nn::TransformerEncoderLayer>()->forward(x.transpose(0, 1), {},
+                                                                         padding);
         h = x.transpose(0, 1);
         // Each layer's pose is fed to the next (coarse-to-fine refinement, DGL-Net style).
         pose = predictor(h);
@@ -129,18 +133,19 @@ std::vector<torch::Tensor> AssemblyTransformerImpl::forward_features(const NetIn
 
 std::shared_ptr<AssemblyNetImpl> make_network(const ModelConfig& config) {
     config.validate();
-    if (config.architecture == Architecture::global) return std::make_shared<GlobalBaselineImpl>(config);
+    if (config.architecture == Architecture::global)
+        return std::make_shared<GlobalBaselineImpl>(config);
     return std::make_shared<AssemblyTransformerImpl>(config);
 }
 
 // ---- global_baseline.cpp ----
 // B-Global (paper Table I, after Li et al. 2020 / Schor et al. 2019): no relation reasoning.
 
-
 GlobalBaselineImpl::GlobalBaselineImpl(const ModelConfig& c) : AssemblyNetImpl(c) {
     config.validate();
     pointnet = register_module("pointnet", PointNet(c.d_model));
-    hidden = register_module("hidden", torch::nn::Linear(2 * c.d_model + c.noise_dim + c.encoding_dim(), c.d_model));
+    hidden = register_module(
+        "hidden", torch::nn::Linear(2 * c.d_model + c.noise_dim + c.encoding_dim(), c.d_model));
     predictor = register_module("predictor", PosePredictor(c.d_model));
 }
 
@@ -160,24 +165,23 @@ std::vector<torch::Tensor> GlobalBaselineImpl::forward(const NetInput& in) {
 // ---- inprocess_decoder.cpp ----
 // In-process assembly decoder, paper III-A ("Decoder") and IV-F.
 
-
 InprocessDecoderImpl::InprocessDecoderImpl(const ModelConfig& c) : config(c) {
     config.validate();
-    input_proj = register_module("input_proj", torch::nn::Linear(c.d_model + c.noise_dim, c.d_model));
+    input_proj =
+        register_module("input_proj", torch::nn::Linear(c.d_model + c.noise_dim, c.d_model));
     memory_pose_proj = register_module("memory_pose_proj", torch::nn::Linear(7, c.d_model));
-    add_refinement_layers<torch::nn::TransformerDecoderLayer, torch::nn::TransformerDecoderLayerOptions>(
-        c, c.decoder_layers, layer_proj, layers);
+    add_refinement_layers<torch::nn::TransformerDecoderLayer,
+                          torch::nn::TransformerDecoderLayerOptions>(c, c.decoder_layers,
+                                                                     layer_proj, layers);
     register_module("layer_proj", layer_proj);
     register_module("layers", layers);
     predictor = register_module("predictor", PosePredictor(c.d_model));
 }
 
-std::vector<torch::Tensor> InprocessDecoderImpl::forward(const torch::Tensor& query_features,
-                                                         const torch::Tensor& query_mask,
-                                                         const torch::Tensor& query_encoding,
-                                                         const torch::Tensor& noise, const torch::Tensor& memory,
-                                                         const torch::Tensor& memory_poses,
-                                                         const torch::Tensor& memory_mask) {
+std::vector<torch::Tensor> InprocessDecoderImpl::forward(
+    const torch::Tensor& query_features, const torch::Tensor& query_mask,
+    const torch::Tensor& query_encoding, const torch::Tensor& noise, const torch::Tensor& memory,
+    const torch::Tensor& memory_poses, const torch::Tensor& memory_mask) {
     const auto B = query_features.size(0), Q = query_features.size(1);
     torch::Tensor h = query_features;
     if (config.noise_dim > 0) h = torch::cat({h, noise}, -1);
@@ -192,8 +196,8 @@ std::vector<torch::Tensor> InprocessDecoderImpl::forward(const torch::Tensor& qu
         std::vector<torch::Tensor> cat = {h, pose};
         if (config.encoding_dim() > 0) cat.push_back(query_encoding);
         torch::Tensor x = layer_proj[l]->as<torch::nn::Linear>()->forward(torch::cat(cat, -1));
-        x = layers[l]->as<torch::nn::TransformerDecoderLayer>()->forward(x.transpose(0, 1), mem, {}, {},
-                                                                         query_padding, memory_padding);
+        x = layers[l]->as<torch::nn::TransformerDecoderLayer>()->forward(
+            x.transpose(0, 1), mem, {}, {}, query_padding, memory_padding);
         h = x.transpose(0, 1);
         pose = predictor(h);
         out.push_back(pose);

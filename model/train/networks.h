@@ -90,9 +90,11 @@ struct InprocessDecoderImpl : torch::nn::Module {
     /// query_encoding B x Q x E, noise B x Q x noise_dim, memory B x M x d_model (encoder
     /// features of the placed parts), memory_poses B x M x 7 (their known poses, embedded and
     /// added to the memory), memory_mask B x M. Returns decoder_layers pose tensors B x Q x 7.
-    std::vector<torch::Tensor> forward(const torch::Tensor& query_features, const torch::Tensor& query_mask,
-                                       const torch::Tensor& query_encoding, const torch::Tensor& noise,
-                                       const torch::Tensor& memory, const torch::Tensor& memory_poses,
+    std::vector<torch::Tensor> forward(const torch::Tensor& query_features,
+                                       const torch::Tensor& query_mask,
+                                       const torch::Tensor& query_encoding,
+                                       const torch::Tensor& noise, const torch::Tensor& memory,
+                                       const torch::Tensor& memory_poses,
                                        const torch::Tensor& memory_mask);
     ModelConfig config;
     torch::nn::Linear input_proj{nullptr}, memory_pose_proj{nullptr};

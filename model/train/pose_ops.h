@@ -3,7 +3,6 @@
 
 #include <torch/torch.h>
 
-
 namespace partasm::model {
 
 /// Rotates points (... x n x 3) by unit quaternions (... x 4, [w, x, y, z]).

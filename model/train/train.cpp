@@ -57,7 +57,8 @@ constexpr const char* kCheckpointTag = "partasm-checkpoint";
 constexpr int kCheckpointVersion = 1;
 // Options that may change between a run and its --resume (they do not change the trajectory,
 // except epochs, which stretches the learning-rate schedule: documented).
-const char* const kResumeMutable[] = {"epochs", "max_steps", "checkpoint_minutes", "progress", "device"};
+const char* const kResumeMutable[] = {"epochs", "max_steps", "checkpoint_minutes", "progress",
+                                      "device"};
 
 std::atomic<bool> g_stop{false};
 extern "C" void on_stop_signal(int) { g_stop.store(true); }
@@ -116,19 +117,23 @@ Split load_split(const io::DatasetReader& reader, const std::string& split, cons
             continue;
         }
         if (static_cast<int>(r.part_count()) > o.model.max_parts || r.part_count() == 0) {
-            spdlog::warn("skipping {}: {} parts (the model takes 1..{})", r.shape_id, r.part_count(),
-                         o.model.max_parts);
+            spdlog::warn("skipping {}: {} parts (the model takes 1..{})", r.shape_id,
+                         r.part_count(), o.model.max_parts);
             ++out.skipped;
             continue;
         }
         if (static_cast<int>(r.points_per_part()) < o.model.points)
-            throw Error(ErrorKind::usage,
-                        fmt::format("--points {}: {} has only {} points per part (preprocess with more, or lower "
-                                    "--points)",
-                                    o.model.points, r.shape_id, r.points_per_part()));
+            throw Error(
+                ErrorKind::usage,
+                fmt::format(
+                    "--points {}: {} has only {} points per part (preprocess with more, or lower "
+                    "--points)",
+                    o.model.points, r.shape_id, r.points_per_part()));
         io::ShapeRecord c = compact(std::move(r), o.model.points);
-        // The network's part order (model/engine/part_order.h): the same permutation inference applies.
-        if (o.model.part_order == "size") c = io::permute_parts(c, size_part_order(c, o.model.points));
+        // The network's part order (model/engine/part_order.h): the same permutation inference
+        // applies.
+        if (o.model.part_order == "size")
+            c = io::permute_parts(c, size_part_order(c, o.model.points));
         out.shapes.push_back(std::move(c));
     }
     return out;
@@ -188,10 +193,12 @@ struct AdamW {
     }
 };
 
-double learning_rate(const TrainOptions& o, std::int64_t step, std::int64_t total_steps, std::int64_t steps_per_epoch) {
+double learning_rate(const TrainOptions& o, std::int64_t step, std::int64_t total_steps,
+                     std::int64_t steps_per_epoch) {
     double lr = o.lr;
     if (o.lr_schedule == "cosine") {
-        const double progress = total_steps > 0 ? static_cast<double>(step) / static_cast<double>(total_steps) : 0.0;
+        const double progress =
+            total_steps > 0 ? static_cast<double>(step) / static_cast<double>(total_steps) : 0.0;
         lr *= 0.5 * (1.0 + std::cos(M_PI * std::min(1.0, progress)));
     } else if (o.lr_schedule == "step") {
         const std::int64_t epoch = step / std::max<std::int64_t>(1, steps_per_epoch);
@@ -213,7 +220,8 @@ StepRandom step_random(const TrainOptions& o, std::int64_t step, std::int64_t gl
     StepRandom r;
     const ModelConfig& c = o.model;
     at::Generator gen = step_generator(o.seed, 2, static_cast<std::uint64_t>(step));
-    r.noise = torch::randn({o.samples, global_batch, c.max_parts, c.noise_dim}, gen, torch::kFloat32);
+    r.noise =
+        torch::randn({o.samples, global_batch, c.max_parts, c.noise_dim}, gen, torch::kFloat32);
     if (o.part_drop > 0 || o.stage == "inprocess")
         r.keep = torch::rand({global_batch, c.max_parts}, gen, torch::kFloat32);
     return r;
@@ -236,7 +244,9 @@ struct LoopState {
 /// Sets g_stop on SIGINT and SIGTERM while it lives; restores the previous handlers.
 class StopSignals {
 public:
-    StopSignals() : old_int_(std::signal(SIGINT, on_stop_signal)), old_term_(std::signal(SIGTERM, on_stop_signal)) {}
+    StopSignals()
+        : old_int_(std::signal(SIGINT, on_stop_signal)),
+          old_term_(std::signal(SIGTERM, on_stop_signal)) {}
     ~StopSignals() {
         std::signal(SIGINT, old_int_);
         std::signal(SIGTERM, old_term_);
@@ -252,7 +262,9 @@ private:
 class Trainer {
 public:
     explicit Trainer(const TrainOptions& options)
-        : o_(options), augment_{options.augment_flip, options.augment_scale, options.augment_noise, options.augment_merge} {}
+        : o_(options),
+          augment_{options.augment_flip, options.augment_scale, options.augment_noise,
+                   options.augment_merge} {}
     TrainSummary run();
 
 private:
@@ -263,10 +275,11 @@ private:
     std::int64_t start_or_resume(LoopState& state);
     ProgressMode progress_mode() const;
     /// Logs one step to metrics.jsonl and, when due, to the progress display.
-    void report_step(const ProgressMode& progress, LoopState& state, std::int64_t step, std::int64_t epoch,
-                     double loss, std::int64_t shapes, double step_seconds);
+    void report_step(const ProgressMode& progress, LoopState& state, std::int64_t step,
+                     std::int64_t epoch, double loss, std::int64_t shapes, double step_seconds);
     /// At the end of an epoch: validation when due, its log line and summary figures.
-    void end_epoch(const ProgressMode& progress, LoopState& state, std::int64_t step, TrainSummary& summary);
+    void end_epoch(const ProgressMode& progress, LoopState& state, std::int64_t step,
+                   TrainSummary& summary);
     /// Writes checkpoint and model when due or when any rank got a stop signal; returns
     /// whether to stop.
     bool checkpoint_or_stop(LoopState& state, std::int64_t step, TrainSummary& summary);
@@ -276,7 +289,8 @@ private:
     void save_checkpoint(std::int64_t step);
     std::int64_t load_checkpoint();
     void write_model(std::int64_t step);
-    double train_step(std::int64_t step, std::int64_t epoch, std::int64_t k, std::int64_t& shapes_out);
+    double train_step(std::int64_t step, std::int64_t epoch, std::int64_t k,
+                      std::int64_t& shapes_out);
     /// Validation over every val shape; `by_source[k]`: the shapes of data set k alone.
     MetricTotals validate(std::int64_t step, std::vector<MetricTotals>* by_source = nullptr);
     void log_line(const nlohmann::json& j);
@@ -322,7 +336,8 @@ void Trainer::load_data() {
     for (std::size_t k = 0; k < o_.data.size(); ++k) {
         const DataSource& src = o_.data[k];
         if (src.repeat < 1)
-            throw Error(ErrorKind::usage, fmt::format("--data-repeat {} for {}: must be >= 1", src.repeat, src.path));
+            throw Error(ErrorKind::usage,
+                        fmt::format("--data-repeat {} for {}: must be >= 1", src.repeat, src.path));
         const io::DatasetReader reader(src.path);
         SourceInfo info;
         info.manifest_sha = io::sha256_files({(fs::path(src.path) / "manifest.json").string()});
@@ -331,10 +346,11 @@ void Trainer::load_data() {
         info.train = tr.shapes.size();
         info.val = va.shapes.size();
         if (tr.skipped + va.skipped > 0)
-            spdlog::warn("{}: {} shapes skipped ({} train, {} val)", src.path, tr.skipped + va.skipped, tr.skipped,
-                         va.skipped);
+            spdlog::warn("{}: {} shapes skipped ({} train, {} val)", src.path,
+                         tr.skipped + va.skipped, tr.skipped, va.skipped);
         if (tr.shapes.empty())
-            throw Error(ErrorKind::input, fmt::format("{}: no usable shapes in the train split", src.path));
+            throw Error(ErrorKind::input,
+                        fmt::format("{}: no usable shapes in the train split", src.path));
         for (io::ShapeRecord& r : tr.shapes) {
             for (int c = 0; c < src.repeat; ++c) train_index_.push_back(train_.size());
             train_.push_back(std::move(r));
@@ -350,10 +366,12 @@ void Trainer::load_data() {
     steps_per_epoch_ = (n + global_batch_ - 1) / global_batch_;
     total_steps_ = steps_per_epoch_ * o_.epochs;
     if (rank0_)
-        spdlog::info("train: {} shapes per epoch ({} distinct, {} data set(s); {} val), {} steps per epoch, batch {} "
-                     "x {} process(es), {} on {}",
-                     n, train_.size(), o_.data.size(), val_.size(), steps_per_epoch_, o_.batch_size,
-                     dist_->world_size(), to_string(o_.model.architecture), device_.str());
+        spdlog::info(
+            "train: {} shapes per epoch ({} distinct, {} data set(s); {} val), {} steps per epoch, "
+            "batch {} "
+            "x {} process(es), {} on {}",
+            n, train_.size(), o_.data.size(), val_.size(), steps_per_epoch_, o_.batch_size,
+            dist_->world_size(), to_string(o_.model.architecture), device_.str());
 }
 
 void Trainer::build_model() {
@@ -361,7 +379,8 @@ void Trainer::build_model() {
     if (o_.stage == "inprocess") {
         LoadedModel init = load_model(o_.init);
         if (init.config.architecture != Architecture::transformer)
-            throw Error(ErrorKind::usage, "--init: the in-process decoder needs a transformer model");
+            throw Error(ErrorKind::usage,
+                        "--init: the in-process decoder needs a transformer model");
         // The encoder's architecture comes from the assembly model; only the decoder's own
         // options (decoder_layers) are taken from this run.
         ModelConfig c = init.config;
@@ -369,7 +388,8 @@ void Trainer::build_model() {
         o_.model = c;
         net_ = init.net;
         decoder_ = InprocessDecoder(o_.model);
-        for (auto& p : net_->parameters()) p.set_requires_grad(false);  // frozen encoder (paper IV-B)
+        for (auto& p : net_->parameters())
+            p.set_requires_grad(false);  // frozen encoder (paper IV-B)
         net_->eval();
     } else if (!o_.init.empty()) {
         // Fine-tuning: the architecture and the encoder weights of the given model; a decoder it
@@ -380,7 +400,8 @@ void Trainer::build_model() {
         o_.model = c;
         net_ = init.net;
         for (auto& p : net_->parameters()) p.set_requires_grad(true);
-        if (rank0_) spdlog::info("fine-tuning {} ({} layers, d_model {})", o_.init, c.layers, c.d_model);
+        if (rank0_)
+            spdlog::info("fine-tuning {} ({} layers, d_model {})", o_.init, c.layers, c.d_model);
     } else {
         net_ = make_network(o_.model);
     }
@@ -413,23 +434,21 @@ void Trainer::save_checkpoint(std::int64_t step) {
 
 std::int64_t Trainer::load_checkpoint() {
     const std::string path = (fs::path(o_.out) / "checkpoint.safetensors").string();
-    io::SafetensorsFile file;
-    try {
-        file = io::read_safetensors(path);
-    } catch (const Error& e) {
-        if (e.kind() == ErrorKind::format) throw Error(ErrorKind::model, e.what());
-        throw;
-    }
+    const io::SafetensorsFile file = io::read_safetensors(path);
     auto meta = [&](const char* key) -> std::string {
         auto it = file.metadata.find(key);
         if (it == file.metadata.end())
-            throw Error(ErrorKind::model, fmt::format("{}: not a partasm checkpoint (no '{}')", path, key));
+            throw Error(ErrorKind::format,
+                        fmt::format("{}: not a partasm checkpoint (no '{}')", path, key));
         return it->second;
     };
-    if (meta("format") != kCheckpointTag || meta("format_version") != std::to_string(kCheckpointVersion))
-        throw Error(ErrorKind::model, fmt::format("{}: not a version {} partasm checkpoint", path, kCheckpointVersion));
+    if (meta("format") != kCheckpointTag ||
+        meta("format_version") != std::to_string(kCheckpointVersion))
+        throw Error(ErrorKind::format, fmt::format("{}: not a version {} partasm checkpoint", path,
+                                                   kCheckpointVersion));
     nlohmann::json saved = nlohmann::json::parse(meta("options"), nullptr, false);
-    if (!saved.is_object()) throw Error(ErrorKind::model, fmt::format("{}: unreadable options", path));
+    if (!saved.is_object())
+        throw Error(ErrorKind::format, fmt::format("{}: unreadable options", path));
     // Runs started before part_order existed saw the data set's order (model/engine/part_order.h).
     if (!saved.contains("part_order")) saved["part_order"] = "dataset";
     const nlohmann::json now = train_options_json(o_);
@@ -438,22 +457,28 @@ std::int64_t Trainer::load_checkpoint() {
         for (const char* k : kResumeMutable) mutable_key = mutable_key || key == k;
         if (mutable_key || key == "init") continue;
         if (!now.contains(key) || now[key] != value)
-            throw Error(ErrorKind::usage,
-                        fmt::format("--resume: option '{}' was {} in {}, now {} (resume with the same options or "
-                                    "--config)",
-                                    key, value.dump(), o_.out, now.contains(key) ? now[key].dump() : "absent"));
+            throw Error(
+                ErrorKind::usage,
+                fmt::format(
+                    "--resume: option '{}' was {} in {}, now {} (resume with the same options or "
+                    "--config)",
+                    key, value.dump(), o_.out, now.contains(key) ? now[key].dump() : "absent"));
     }
     load_module_tensors(*net_, file, "net.", path);
     if (decoder_) load_module_tensors(*decoder_, file, "decoder.", path);
     torch::NoGradGuard no_grad;
     for (std::size_t i = 0; i < params_.names.size(); ++i) {
-        for (auto [prefix, dst] : {std::pair{"adam.m.", &adam_.m[i]}, std::pair{"adam.v.", &adam_.v[i]}}) {
+        for (auto [prefix, dst] :
+             {std::pair{"adam.m.", &adam_.m[i]}, std::pair{"adam.v.", &adam_.v[i]}}) {
             const std::string name = prefix + params_.names[i];
             const io::NamedTensor* t = file.find(name);
-            if (!t) throw Error(ErrorKind::model, fmt::format("{}: tensor '{}' is missing", path, name));
+            if (!t)
+                throw Error(ErrorKind::format,
+                            fmt::format("{}: tensor '{}' is missing", path, name));
             torch::Tensor v = with_context(path, [&] { return tensor_from_named(*t); });
             if (v.sizes() != dst->sizes())
-                throw Error(ErrorKind::model, fmt::format("{}: tensor '{}' has the wrong shape", path, name));
+                throw Error(ErrorKind::format,
+                            fmt::format("{}: tensor '{}' has the wrong shape", path, name));
             dst->copy_(v.to(dst->device()));
         }
     }
@@ -463,7 +488,7 @@ std::int64_t Trainer::load_checkpoint() {
         if (last_val_.is_discarded()) last_val_ = nullptr;
         return std::stoll(meta("step"));
     } catch (const std::logic_error&) {
-        throw Error(ErrorKind::model, fmt::format("{}: malformed step counters", path));
+        throw Error(ErrorKind::format, fmt::format("{}: malformed step counters", path));
     }
 }
 
@@ -483,10 +508,11 @@ void Trainer::write_model(std::int64_t step) {
                         {"train_shapes", train_.size()},
                         {"val_shapes", val_.size()},
                         {"sources", sources}};
-    extra["training"] = {{"steps", step},
-                         {"epochs", static_cast<double>(step) / static_cast<double>(steps_per_epoch_)},
-                         {"options", train_options_json(o_)},
-                         {"last_validation", last_val_}};
+    extra["training"] = {
+        {"steps", step},
+        {"epochs", static_cast<double>(step) / static_cast<double>(steps_per_epoch_)},
+        {"options", train_options_json(o_)},
+        {"last_validation", last_val_}};
     write_model_files(o_.out, *net_, decoder_ ? decoder_.ptr().get() : nullptr, extra);
 }
 
@@ -505,8 +531,8 @@ std::pair<double, std::int64_t> Trainer::prepare_log(std::int64_t resume_step) {
             kept += line + "\n";
             if (!j.contains("val_pa") && j.contains("loss") && j["loss"].is_number())
                 logged_last_loss_ = j["loss"].get<double>();
-            if (!j.contains("val_pa") && j.value("epoch", std::int64_t{0}) == epoch && j.contains("loss") &&
-                j["loss"].is_number()) {
+            if (!j.contains("val_pa") && j.value("epoch", std::int64_t{0}) == epoch &&
+                j.contains("loss") && j["loss"].is_number()) {
                 epoch_sum.first += j["loss"].get<double>();
                 ++epoch_sum.second;
             }
@@ -524,7 +550,8 @@ void Trainer::log_line(const nlohmann::json& j) {
     log_->flush();
 }
 
-std::vector<const io::ShapeRecord*> Trainer::global_chunk(std::int64_t epoch, std::int64_t k) const {
+std::vector<const io::ShapeRecord*> Trainer::global_chunk(std::int64_t epoch,
+                                                          std::int64_t k) const {
     const std::vector<std::size_t> order = epoch_order(train_index_.size(), o_.seed, epoch);
     const auto n = static_cast<std::int64_t>(order.size());
     std::vector<const io::ShapeRecord*> out;
@@ -533,7 +560,8 @@ std::vector<const io::ShapeRecord*> Trainer::global_chunk(std::int64_t epoch, st
     return out;
 }
 
-double Trainer::train_step(std::int64_t step, std::int64_t epoch, std::int64_t k, std::int64_t& shapes_out) {
+double Trainer::train_step(std::int64_t step, std::int64_t epoch, std::int64_t k,
+                           std::int64_t& shapes_out) {
     const std::vector<const io::ShapeRecord*> chunk = global_chunk(epoch, k);
     const auto G = static_cast<std::int64_t>(chunk.size());
     const std::int64_t per_rank = (G + dist_->world_size() - 1) / dist_->world_size();
@@ -553,10 +581,12 @@ double Trainer::train_step(std::int64_t step, std::int64_t epoch, std::int64_t k
         if (augment_.active()) {
             augmented.reserve(local.size());
             for (std::size_t i = 0; i < local.size(); ++i) {
-                std::mt19937_64 rng(derive_seed(o_.seed, 4, static_cast<std::uint64_t>(step) * 1000003u +
-                                                                static_cast<std::uint64_t>(b0) + i));
+                std::mt19937_64 rng(derive_seed(o_.seed, 4,
+                                                static_cast<std::uint64_t>(step) * 1000003u +
+                                                    static_cast<std::uint64_t>(b0) + i));
                 io::ShapeRecord r = augment_shape(*local[i], augment_, rng);
-                if (o_.model.part_order == "size") r = io::permute_parts(r, size_part_order(r, o_.model.points));
+                if (o_.model.part_order == "size")
+                    r = io::permute_parts(r, size_part_order(r, o_.model.points));
                 augmented.push_back(std::move(r));
             }
             for (std::size_t i = 0; i < local.size(); ++i) local[i] = &augmented[i];
@@ -564,8 +594,10 @@ double Trainer::train_step(std::int64_t step, std::int64_t epoch, std::int64_t k
         const Batch cpu = make_batch(local, o_.model.points, o_.model.max_parts);
         const std::int64_t B = cpu.size(), P = cpu.slot_count();
         Batch batch = cpu.to(device_);
-        const torch::Tensor noise =
-            rnd.noise.slice(1, b0, b1).narrow(2, 0, P).reshape({S * B, P, o_.model.noise_dim}).to(device_);
+        const torch::Tensor noise = rnd.noise.slice(1, b0, b1)
+                                        .narrow(2, 0, P)
+                                        .reshape({S * B, P, o_.model.noise_dim})
+                                        .to(device_);
         ObjectiveOptions obj;
         obj.weights = {o_.weight_translation, o_.weight_rotation, o_.weight_shape};
         obj.match_points = o_.match_points;
@@ -593,11 +625,12 @@ double Trainer::train_step(std::int64_t step, std::int64_t epoch, std::int64_t k
                 torch::NoGradGuard no_grad;
                 qf = enc->pointnet(batch.points);
             }
-            const torch::Tensor enc_q = instance_encoding(batch.slots, batch.equivalence, query, o_.model.encoding,
-                                                          o_.model.max_parts);
+            const torch::Tensor enc_q = instance_encoding(batch.slots, batch.equivalence, query,
+                                                          o_.model.encoding, o_.model.max_parts);
             const auto layer_poses =
-                decoder_->forward(repeat_samples(qf, S), repeat_samples(query, S), repeat_samples(enc_q, S), noise,
-                                  repeat_samples(memory, S), repeat_samples(batch.poses, S), repeat_samples(placed, S));
+                decoder_->forward(repeat_samples(qf, S), repeat_samples(query, S),
+                                  repeat_samples(enc_q, S), noise, repeat_samples(memory, S),
+                                  repeat_samples(batch.poses, S), repeat_samples(placed, S));
             Batch rep = batch.repeat(S);
             rep.mask = repeat_samples(query, S);
             per_shape = min_of_n_objective(layer_poses, rep, S, obj).per_shape;
@@ -608,8 +641,10 @@ double Trainer::train_step(std::int64_t step, std::int64_t epoch, std::int64_t k
                 // least one part stays); dropped parts are neither seen nor supervised.
                 const torch::Tensor u = rnd.keep.slice(0, b0, b1).narrow(1, 0, P).to(device_);
                 torch::Tensor keep = (u >= o_.part_drop) & batch.mask;
-                const torch::Tensor first = torch::one_hot(std::get<1>(u.masked_fill(batch.mask.logical_not(), 2.0).min(1)), P)
-                                                .to(torch::kBool);
+                const torch::Tensor first =
+                    torch::one_hot(std::get<1>(u.masked_fill(batch.mask.logical_not(), 2.0).min(1)),
+                                   P)
+                        .to(torch::kBool);
                 keep = keep | (first & (keep.sum(1, true) == 0));
                 input.mask = keep;
             }
@@ -633,11 +668,13 @@ double Trainer::train_step(std::int64_t step, std::int64_t epoch, std::int64_t k
     grads.push_back(loss_sum);
     dist_->all_reduce_sum(grads);
     if (o_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(params_.params, o_.grad_clip);
-    adam_.step(params_.params, learning_rate(o_, step, total_steps_, steps_per_epoch_), o_.weight_decay);
+    adam_.step(params_.params, learning_rate(o_, step, total_steps_, steps_per_epoch_),
+               o_.weight_decay);
     const double loss = loss_sum.item<double>();
     if (!std::isfinite(loss))
-        throw Error(ErrorKind::model, fmt::format("step {}: the loss is {} (try a lower --lr or --grad-clip)", step + 1,
-                                                  loss));
+        throw Error(ErrorKind::model,
+                    fmt::format("step {}: the loss is {} (try a lower --lr or --grad-clip)",
+                                step + 1, loss));
     return loss;
 }
 
@@ -651,13 +688,16 @@ MetricTotals Trainer::validate(std::int64_t step, std::vector<MetricTotals>* by_
     constexpr std::size_t kChunk = 16;
     for (std::size_t c0 = 0; c0 < val_.size(); c0 += kChunk) {
         std::vector<const io::ShapeRecord*> recs;
-        for (std::size_t i = c0; i < std::min(val_.size(), c0 + kChunk); ++i) recs.push_back(&val_[i]);
+        for (std::size_t i = c0; i < std::min(val_.size(), c0 + kChunk); ++i)
+            recs.push_back(&val_[i]);
         const Batch batch = make_batch(recs, o_.model.points, o_.model.max_parts).to(device_);
         const std::int64_t B = batch.size(), P = batch.slot_count();
         // Fixed validation noise (seed stream 3, chunk index): every validation sees the same.
         at::Generator gen = step_generator(o_.seed, 3, c0);
-        const torch::Tensor noise = torch::randn({S * B, P, o_.model.noise_dim}, gen, torch::kFloat32).to(device_);
-        torch::Tensor final_poses = net_->forward(make_input(batch, o_.model, noise, S)).back();  // (S B) x P x 7
+        const torch::Tensor noise =
+            torch::randn({S * B, P, o_.model.noise_dim}, gen, torch::kFloat32).to(device_);
+        torch::Tensor final_poses =
+            net_->forward(make_input(batch, o_.model, noise, S)).back();  // (S B) x P x 7
         // Best sample per shape by SCD, then its PA and CA (one assembly per shape).
         std::vector<ShapeMetrics> per_sample;
         for (std::int64_t s = 0; s < S; ++s)
@@ -665,7 +705,8 @@ MetricTotals Trainer::validate(std::int64_t step, std::vector<MetricTotals>* by_
         for (std::int64_t b = 0; b < B; ++b) {
             std::int64_t best = 0;
             for (std::int64_t s = 1; s < S; ++s)
-                if (per_sample[s].scd[b].item<double>() < per_sample[best].scd[b].item<double>()) best = s;
+                if (per_sample[s].scd[b].item<double>() < per_sample[best].scd[b].item<double>())
+                    best = s;
             const ShapeMetrics& m = per_sample[best];
             ShapeScore sc;
             sc.scd = m.scd[b].item<double>();
@@ -687,14 +728,19 @@ void Trainer::prepare_run_folder() {
     const fs::path out(o_.out);
     const fs::path ckpt = out / "checkpoint.safetensors";
     if (o_.resume && !fs::exists(ckpt))
-        throw Error(ErrorKind::usage, fmt::format("--resume: {} has no checkpoint.safetensors", o_.out));
-    if (!o_.resume && rank0_ && fs::exists(out) && !fs::is_empty(out))
         throw Error(ErrorKind::usage,
-                    fmt::format("{}: the run folder exists and is not empty (use --resume to continue it)", o_.out));
+                    fmt::format("--resume: {} has no checkpoint.safetensors", o_.out));
+    if (!o_.resume && rank0_ && fs::exists(out) && !fs::is_empty(out))
+        throw Error(
+            ErrorKind::usage,
+            fmt::format("{}: the run folder exists and is not empty (use --resume to continue it)",
+                        o_.out));
     if (rank0_) {
         std::error_code ec;
         fs::create_directories(out, ec);
-        if (ec) throw Error(ErrorKind::output, fmt::format("{}: cannot create the run folder: {}", o_.out, ec.message()));
+        if (ec)
+            throw Error(ErrorKind::output,
+                        fmt::format("{}: cannot create the run folder: {}", o_.out, ec.message()));
     }
 }
 
@@ -708,7 +754,8 @@ std::int64_t Trainer::start_or_resume(LoopState& state) {
     state.epoch_loss = resumed_loss;
     state.epoch_steps = resumed_steps;
     if (rank0_ && !o_.resume)
-        io::write_file_atomic((fs::path(o_.out) / "train_config.json").string(), train_options_json(o_).dump(2) + "\n");
+        io::write_file_atomic((fs::path(o_.out) / "train_config.json").string(),
+                              train_options_json(o_).dump(2) + "\n");
     dist_->barrier();
     return step;
 }
@@ -716,13 +763,15 @@ std::int64_t Trainer::start_or_resume(LoopState& state) {
 ProgressMode Trainer::progress_mode() const {
     const bool tty = isatty(2) != 0;
     ProgressMode m;
-    m.bar = rank0_ && (o_.progress == "bar" || o_.progress == "on" || (o_.progress == "auto" && tty));
+    m.bar =
+        rank0_ && (o_.progress == "bar" || o_.progress == "on" || (o_.progress == "auto" && tty));
     m.lines = rank0_ && (o_.progress == "lines" || (o_.progress == "auto" && !tty));
     return m;
 }
 
-void Trainer::report_step(const ProgressMode& progress, LoopState& state, std::int64_t step, std::int64_t epoch,
-                          double loss, std::int64_t shapes, double step_seconds) {
+void Trainer::report_step(const ProgressMode& progress, LoopState& state, std::int64_t step,
+                          std::int64_t epoch, double loss, std::int64_t shapes,
+                          double step_seconds) {
     using clock = LoopState::clock;
     const double elapsed = std::chrono::duration<double>(clock::now() - state.t_start).count();
     const double rate = static_cast<double>(state.shapes_seen) / std::max(1e-9, elapsed);
@@ -734,13 +783,15 @@ void Trainer::report_step(const ProgressMode& progress, LoopState& state, std::i
               {"step_s", step_seconds},
               {"shapes_per_s", rate}});
     const bool bar = progress.bar;
-    const auto progress_due = clock::now() - state.t_bar > (bar ? std::chrono::milliseconds(250) : std::chrono::seconds(10));
+    const auto progress_due = clock::now() - state.t_bar >
+                              (bar ? std::chrono::milliseconds(250) : std::chrono::seconds(10));
     if ((bar || progress.lines) && (progress_due || step == state.stop_at)) {
         state.t_bar = clock::now();
-        const double eta =
-            static_cast<double>(state.stop_at - step) * elapsed / static_cast<double>(step - state.start_step);
-        const std::string text = fmt::format("epoch {}/{} step {}/{} loss {:.4f} {:.1f} shapes/s ETA {}", epoch + 1,
-                                             o_.epochs, step, state.stop_at, loss, rate, format_duration(eta));
+        const double eta = static_cast<double>(state.stop_at - step) * elapsed /
+                           static_cast<double>(step - state.start_step);
+        const std::string text =
+            fmt::format("epoch {}/{} step {}/{} loss {:.4f} {:.1f} shapes/s ETA {}", epoch + 1,
+                        o_.epochs, step, state.stop_at, loss, rate, format_duration(eta));
         if (bar)
             fmt::print(stderr, "\r\x1b[K{}", text);
         else
@@ -760,7 +811,8 @@ nlohmann::json Trainer::val_by_source_json(const std::vector<MetricTotals>& by_s
     return out;
 }
 
-void Trainer::end_epoch(const ProgressMode& progress, LoopState& state, std::int64_t step, TrainSummary& summary) {
+void Trainer::end_epoch(const ProgressMode& progress, LoopState& state, std::int64_t step,
+                        TrainSummary& summary) {
     ++summary.epochs_done;
     const std::int64_t ep = step / steps_per_epoch_;
     const double epoch_loss = state.epoch_loss;
@@ -768,7 +820,10 @@ void Trainer::end_epoch(const ProgressMode& progress, LoopState& state, std::int
     if (rank0_ && !val_.empty() && (ep % o_.val_every == 0 || step == total_steps_)) {
         std::vector<MetricTotals> by_source;
         const MetricTotals v = validate(step, &by_source);
-        last_val_ = {{"step", step}, {"epoch", ep}, {"val_scd", v.mean_scd()}, {"val_pa", v.pooled_pa()},
+        last_val_ = {{"step", step},
+                     {"epoch", ep},
+                     {"val_scd", v.mean_scd()},
+                     {"val_pa", v.pooled_pa()},
                      {"val_ca", v.ca()}};
         summary.val_scd = v.mean_scd();
         summary.val_pa = v.pooled_pa();
@@ -788,12 +843,13 @@ void Trainer::end_epoch(const ProgressMode& progress, LoopState& state, std::int
         for (std::size_t k = 0; by_source.size() > 1 && k < by_source.size(); ++k) {
             fs::path name = fs::path(o_.data[k].path).lexically_normal();
             if (name.filename().empty()) name = name.parent_path();  // "data/" -> "data"
-            per_source += fmt::format("{}{}: PA {:.2f}%{}", k == 0 ? " (" : "; ", name.filename().string(),
-                                      100 * by_source[k].pooled_pa(), k + 1 == by_source.size() ? ")" : "");
+            per_source +=
+                fmt::format("{}{}: PA {:.2f}%{}", k == 0 ? " (" : "; ", name.filename().string(),
+                            100 * by_source[k].pooled_pa(), k + 1 == by_source.size() ? ")" : "");
         }
         spdlog::info("epoch {}: loss {:.4f}, val SCD {:.5f} PA {:.2f}% CA {:.2f}%{}", ep,
-                     epoch_loss / std::max<std::int64_t>(1, epoch_steps), v.mean_scd(), 100 * v.pooled_pa(),
-                     100 * v.ca(), per_source);
+                     epoch_loss / std::max<std::int64_t>(1, epoch_steps), v.mean_scd(),
+                     100 * v.pooled_pa(), 100 * v.ca(), per_source);
     }
     state.epoch_loss = 0.0;
     state.epoch_steps = 0;
@@ -806,13 +862,16 @@ bool Trainer::checkpoint_or_stop(LoopState& state, std::int64_t step, TrainSumma
     std::vector<torch::Tensor> flag = {stop};
     dist_->all_reduce_sum(flag);
     const bool stopping = flag[0].item<float>() > 0;
-    if (stopping || clock::now() - state.t_ckpt > std::chrono::duration<double>(60.0 * o_.checkpoint_minutes)) {
+    if (stopping ||
+        clock::now() - state.t_ckpt > std::chrono::duration<double>(60.0 * o_.checkpoint_minutes)) {
         save_checkpoint(step);
         write_model(step);
         state.t_ckpt = clock::now();
     }
     if (stopping) {
-        if (rank0_) spdlog::warn("stopped by a signal at step {} (checkpoint written; --resume continues)", step);
+        if (rank0_)
+            spdlog::warn("stopped by a signal at step {} (checkpoint written; --resume continues)",
+                         step);
         summary.stopped_early = true;
     }
     return stopping;

@@ -33,10 +33,10 @@ struct TrainOptions {
     /// A trained model (run folder or model.json) to start from. inprocess: the frozen encoder
     /// (required). assembly: its encoder's weights and architecture, fine-tuned (optional).
     std::string init;
-    int epochs = 1000;               ///< paper IV-B
-    int batch_size = 64;             ///< shapes per step per process
-    double lr = 1.5e-4;              ///< AdamW learning rate (paper IV-B)
-    double weight_decay = 1e-4;      ///< AdamW weight decay
+    int epochs = 1000;                   ///< paper IV-B
+    int batch_size = 64;                 ///< shapes per step per process
+    double lr = 1.5e-4;                  ///< AdamW learning rate (paper IV-B)
+    double weight_decay = 1e-4;          ///< AdamW weight decay
     std::string lr_schedule = "cosine";  ///< "constant", "cosine" (to 0 at the last step), "step"
     int lr_step_epochs = 100;            ///< "step": multiply by lr_gamma every this many epochs
     double lr_gamma = 0.5;               ///< "step" factor
@@ -51,22 +51,25 @@ struct TrainOptions {
                                  ///< three other equally valid sign choices (a 180-degree turn)
     double augment_scale = 0.0;  ///< each canonical axis of each equivalence class scaled by a
                                  ///< factor uniform in [1 - a, 1 + a] (same for the whole class)
-    double augment_noise = 0.0;  ///< Gaussian surface noise on every point (normalized units, sigma)
-    double augment_merge = 0.0;  ///< probability per shape of merging parts into material-like groups
-    double weight_translation = 1.0;     ///< lambda_t
-    double weight_rotation = 10.0;       ///< lambda_r
-    double weight_shape = 1.0;           ///< lambda_s
-    int match_points = 100;              ///< points per part in the Hungarian matching cost
-    int shape_loss_points = 0;           ///< points per part in the shape Chamfer loss (0 = all)
-    int val_shapes = 256;                ///< validation shapes used (first of the val split; 0 = all)
-    int val_every = 1;                   ///< validate every this many epochs
-    std::int64_t seed = 0;               ///< weights, shuffling, noise
-    double checkpoint_minutes = 5.0;     ///< checkpoint interval (also at the end and on stop)
-    std::int64_t max_steps = 0;          ///< stop (with a checkpoint) after this step; 0 = no limit
-    std::int64_t max_shapes = 0;         ///< use at most this many training shapes; 0 = all
-    std::string device = "auto";         ///< "auto" (CUDA when available), "cpu", "cuda"
-    std::string progress = "auto";       ///< "bar", "lines" (one every 10 s), "none"; "auto": bar on a
-                                         ///< TTY, else lines (as the batch commands); "on"/"off" = bar/none
+    double augment_noise =
+        0.0;  ///< Gaussian surface noise on every point (normalized units, sigma)
+    double augment_merge =
+        0.0;  ///< probability per shape of merging parts into material-like groups
+    double weight_translation = 1.0;  ///< lambda_t
+    double weight_rotation = 10.0;    ///< lambda_r
+    double weight_shape = 1.0;        ///< lambda_s
+    int match_points = 100;           ///< points per part in the Hungarian matching cost
+    int shape_loss_points = 0;        ///< points per part in the shape Chamfer loss (0 = all)
+    int val_shapes = 256;             ///< validation shapes used (first of the val split; 0 = all)
+    int val_every = 1;                ///< validate every this many epochs
+    std::int64_t seed = 0;            ///< weights, shuffling, noise
+    double checkpoint_minutes = 5.0;  ///< checkpoint interval (also at the end and on stop)
+    std::int64_t max_steps = 0;       ///< stop (with a checkpoint) after this step; 0 = no limit
+    std::int64_t max_shapes = 0;      ///< use at most this many training shapes; 0 = all
+    std::string device = "auto";      ///< "auto" (CUDA when available), "cpu", "cuda"
+    std::string progress =
+        "auto";  ///< "bar", "lines" (one every 10 s), "none"; "auto": bar on a
+                 ///< TTY, else lines (as the batch commands); "on"/"off" = bar/none
 };
 
 /// One entry of the option table: snake_case name (JSON key; the CLI flag is the kebab-case
@@ -100,14 +103,14 @@ struct TrainSummary {
     /// logged before; NaN when there is none.
     double last_loss = 0.0;
     double val_scd = -1, val_pa = -1, val_ca = -1;  ///< last validation (-1: none)
-    bool stopped_early = false;  ///< max_steps reached before the last epoch
+    bool stopped_early = false;                     ///< max_steps reached before the last epoch
 };
 
 /// Trains (single process, or one rank of a distributed job when WORLD_SIZE > 1 in the
 /// environment: MASTER_ADDR, MASTER_PORT, WORLD_SIZE, RANK as torchrun/Slurm set them).
 /// Rank 0 writes out/metrics.jsonl, out/checkpoint.safetensors and, at the end, out/model.json +
 /// out/model.safetensors. Throws Error(usage) for bad options or an existing run without
-/// --resume, Error(input/format) for the dataset, Error(model) for a checkpoint that does not fit.
+/// --resume, Error(input/format) for the dataset, Error(format) for a checkpoint that does not fit.
 TrainSummary train(const TrainOptions& options);
 
 /// Whether this build can train with several processes (c10d gloo compiled in).

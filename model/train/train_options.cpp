@@ -1,4 +1,5 @@
-// TrainOptions from JSON configs and the command line, with every value checked (model/train/train.h).
+// TrainOptions from JSON configs and the command line, with every value checked
+// (model/train/train.h).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -23,9 +24,13 @@ std::vector<OptionSpec> train_option_specs(TrainOptions& o) {
         {"max_parts", "N_max: most parts per shape, inter-class one-hot length", &m.max_parts},
         {"decoder_layers", "in-process decoder layers", &m.decoder_layers},
         {"dropout", "attention / feed-forward dropout", &m.dropout},
-        {"part_order", "order the network sees the parts in: size (input-order independent) | dataset", &m.part_order},
+        {"part_order",
+         "order the network sees the parts in: size (input-order independent) | dataset",
+         &m.part_order},
         {"stage", "assembly | inprocess (train a decoder on a frozen encoder)", &o.stage},
-        {"init", "trained model to start from: the frozen encoder (inprocess) or weights to fine-tune (assembly)",
+        {"init",
+         "trained model to start from: the frozen encoder (inprocess) or weights to fine-tune "
+         "(assembly)",
          &o.init},
         {"epochs", "training epochs", &o.epochs},
         {"batch_size", "shapes per step per process", &o.batch_size},
@@ -39,16 +44,22 @@ std::vector<OptionSpec> train_option_specs(TrainOptions& o) {
         {"samples", "Min-of-N noise samples per shape", &o.samples},
         {"val_samples", "noise samples per validation shape (best SCD kept)", &o.val_samples},
         {"part_drop", "PartDrop probability of dropping each input part", &o.part_drop},
-        {"augment_flip", "probability of turning a part's canonical frame to another valid sign choice", &o.augment_flip},
-        {"augment_scale", "per-class, per-axis scale jitter: factors in [1 - a, 1 + a]", &o.augment_scale},
+        {"augment_flip",
+         "probability of turning a part's canonical frame to another valid sign choice",
+         &o.augment_flip},
+        {"augment_scale", "per-class, per-axis scale jitter: factors in [1 - a, 1 + a]",
+         &o.augment_scale},
         {"augment_noise", "Gaussian point noise sigma (normalized units)", &o.augment_noise},
-        {"augment_merge", "probability per shape of merging parts into groups, as real models group them by material",
+        {"augment_merge",
+         "probability per shape of merging parts into groups, as real models group them by "
+         "material",
          &o.augment_merge},
         {"weight_translation", "lambda_t", &o.weight_translation},
         {"weight_rotation", "lambda_r", &o.weight_rotation},
         {"weight_shape", "lambda_s", &o.weight_shape},
         {"match_points", "points per part in the matching cost", &o.match_points},
-        {"shape_loss_points", "points per part in the shape Chamfer loss (0 = all)", &o.shape_loss_points},
+        {"shape_loss_points", "points per part in the shape Chamfer loss (0 = all)",
+         &o.shape_loss_points},
         {"val_shapes", "validation shapes per pass (0 = the whole val split)", &o.val_shapes},
         {"val_every", "validate every this many epochs", &o.val_every},
         {"seed", "random seed (weights, shuffling, noise)", &o.seed},
@@ -66,24 +77,35 @@ void apply_train_config(TrainOptions& o, const nlohmann::json& config) {
     for (auto item = config.begin(); item != config.end(); ++item) {
         const std::string key = item.key();  // not a structured binding: captured below (clang 14)
         const nlohmann::json& v = item.value();
-        auto it = std::find_if(specs.begin(), specs.end(), [&](const OptionSpec& s) { return s.name == key; });
-        if (it == specs.end()) throw Error(ErrorKind::usage, fmt::format("config: unknown key '{}'", key));
+        auto it = std::find_if(specs.begin(), specs.end(),
+                               [&](const OptionSpec& s) { return s.name == key; });
+        if (it == specs.end())
+            throw Error(ErrorKind::usage, fmt::format("config: unknown key '{}'", key));
         std::visit(
             [&](auto* p) {
                 using T = std::remove_pointer_t<decltype(p)>;
                 if constexpr (std::is_same_v<T, Architecture> || std::is_same_v<T, EncodingMode>) {
-                    if (!v.is_string()) throw Error(ErrorKind::usage, fmt::format("config: '{}' must be a string", key));
-                    if constexpr (std::is_same_v<T, Architecture>) *p = parse_architecture(v.get<std::string>());
-                    else *p = parse_encoding_mode(v.get<std::string>());
+                    if (!v.is_string())
+                        throw Error(ErrorKind::usage,
+                                    fmt::format("config: '{}' must be a string", key));
+                    if constexpr (std::is_same_v<T, Architecture>)
+                        *p = parse_architecture(v.get<std::string>());
+                    else
+                        *p = parse_encoding_mode(v.get<std::string>());
                 } else if constexpr (std::is_same_v<T, std::string>) {
-                    if (!v.is_string()) throw Error(ErrorKind::usage, fmt::format("config: '{}' must be a string", key));
+                    if (!v.is_string())
+                        throw Error(ErrorKind::usage,
+                                    fmt::format("config: '{}' must be a string", key));
                     *p = v.get<std::string>();
                 } else if constexpr (std::is_same_v<T, double>) {
-                    if (!v.is_number()) throw Error(ErrorKind::usage, fmt::format("config: '{}' must be a number", key));
+                    if (!v.is_number())
+                        throw Error(ErrorKind::usage,
+                                    fmt::format("config: '{}' must be a number", key));
                     *p = v.get<double>();
                 } else {
                     if (!v.is_number_integer())
-                        throw Error(ErrorKind::usage, fmt::format("config: '{}' must be an integer", key));
+                        throw Error(ErrorKind::usage,
+                                    fmt::format("config: '{}' must be an integer", key));
                     *p = v.get<T>();
                 }
             },
@@ -98,8 +120,10 @@ nlohmann::json train_options_json(const TrainOptions& o_in) {
         std::visit(
             [&](auto* p) {
                 using T = std::remove_pointer_t<decltype(p)>;
-                if constexpr (std::is_same_v<T, Architecture> || std::is_same_v<T, EncodingMode>) j[s.name] = to_string(*p);
-                else j[s.name] = *p;
+                if constexpr (std::is_same_v<T, Architecture> || std::is_same_v<T, EncodingMode>)
+                    j[s.name] = to_string(*p);
+                else
+                    j[s.name] = *p;
             },
             s.target);
     return j;
@@ -110,14 +134,15 @@ void validate_train_options(const TrainOptions& o) {
         if (!ok) throw Error(ErrorKind::usage, fmt::format("--{}: {}", name, what));
     };
     o.model.validate();
-    need(o.stage == "assembly" || o.stage == "inprocess", "stage", "expected assembly or inprocess");
+    need(o.stage == "assembly" || o.stage == "inprocess", "stage",
+         "expected assembly or inprocess");
     need(o.stage != "inprocess" || !o.init.empty(), "init", "required with --stage inprocess");
     need(o.epochs >= 1, "epochs", "must be >= 1");
     need(o.batch_size >= 1, "batch-size", "must be >= 1");
     need(o.lr > 0, "lr", "must be > 0");
     need(o.weight_decay >= 0, "weight-decay", "must be >= 0");
-    need(o.lr_schedule == "constant" || o.lr_schedule == "cosine" || o.lr_schedule == "step", "lr-schedule",
-         "expected constant, cosine or step");
+    need(o.lr_schedule == "constant" || o.lr_schedule == "cosine" || o.lr_schedule == "step",
+         "lr-schedule", "expected constant, cosine or step");
     need(o.lr_step_epochs >= 1, "lr-step-epochs", "must be >= 1");
     need(o.warmup_steps >= 0, "warmup-steps", "must be >= 0");
     need(o.grad_clip >= 0, "grad-clip", "must be >= 0");
@@ -135,10 +160,11 @@ void validate_train_options(const TrainOptions& o) {
     need(o.checkpoint_minutes > 0, "checkpoint-minutes", "must be > 0");
     need(o.max_steps >= 0, "max-steps", "must be >= 0");
     need(o.max_shapes >= 0, "max-shapes", "must be >= 0");
-    need(o.device == "auto" || o.device == "cpu" || o.device == "cuda", "device", "expected auto, cpu or cuda");
+    need(o.device == "auto" || o.device == "cpu" || o.device == "cuda", "device",
+         "expected auto, cpu or cuda");
     // "on" and "off" are the older spellings of "bar" and "none" (kept for existing configs).
-    need(o.progress == "auto" || o.progress == "bar" || o.progress == "lines" || o.progress == "none" ||
-             o.progress == "on" || o.progress == "off",
+    need(o.progress == "auto" || o.progress == "bar" || o.progress == "lines" ||
+             o.progress == "none" || o.progress == "on" || o.progress == "off",
          "progress", "expected auto, bar, lines or none");
 }
 

@@ -87,9 +87,12 @@ Placement parse_placement(const std::string& text) {
     throw Error(ErrorKind::usage, "placement must be floor or centre, not '" + text + "'");
 }
 
-const char* to_string(Placement placement) { return placement == Placement::floor ? "floor" : "centre"; }
+const char* to_string(Placement placement) {
+    return placement == Placement::floor ? "floor" : "centre";
+}
 
-AssemblyResult assemble_kit(const io::Scene& kit, PoseProvider& provider, const AssembleOptions& options) {
+AssemblyResult assemble_kit(const io::Scene& kit, PoseProvider& provider,
+                            const AssembleOptions& options) {
     AssemblyResult result;
     result.model = provider.name();
     const std::size_t p = kit.parts.size();
@@ -97,10 +100,11 @@ AssemblyResult assemble_kit(const io::Scene& kit, PoseProvider& provider, const 
     in_stage("parts", [&] {
         if (p == 0) throw Error(ErrorKind::format, "kit has no parts");
         if (provider.max_parts() > 0 && p > provider.max_parts())
-            throw Error(ErrorKind::input,
-                        "kit has " + std::to_string(p) + " parts; " + provider.name() + " assembles at most " +
-                            std::to_string(provider.max_parts()) +
-                            " (merge small parts, or import with a coarser --split; docs/assembly.md)");
+            throw Error(
+                ErrorKind::input,
+                "kit has " + std::to_string(p) + " parts; " + provider.name() +
+                    " assembles at most " + std::to_string(provider.max_parts()) +
+                    " (merge small parts, or import with a coarser --split; docs/assembly.md)");
         if (options.samples < 1) throw Error(ErrorKind::usage, "--samples must be at least 1");
         for (const std::string& name : options.fixed) {
             const int i = kit.find_part(name);
@@ -108,8 +112,8 @@ AssemblyResult assemble_kit(const io::Scene& kit, PoseProvider& provider, const 
             fixed.push_back(i);
         }
         if (!fixed.empty() && !provider.supports_fixed())
-            throw Error(ErrorKind::usage, "--fixed needs a model with an in-process decoder; " + provider.name() +
-                                              " has none");
+            throw Error(ErrorKind::usage, "--fixed needs a model with an in-process decoder; " +
+                                              provider.name() + " has none");
         if (!fixed.empty() && fixed.size() == p)
             throw Error(ErrorKind::usage, "--fixed names every part: nothing to place");
     });
@@ -125,27 +129,34 @@ AssemblyResult assemble_kit(const io::Scene& kit, PoseProvider& provider, const 
     request.fixed = fixed;
     const std::vector<io::PoseMatrix> candidates =
         timed("inference", result.timings_ms, [&] { return provider.predict(prepared, request); });
-    if (candidates.empty()) throw StageError("inference", Error(ErrorKind::model, provider.name() + " gave no poses"));
+    if (candidates.empty())
+        throw StageError("inference", Error(ErrorKind::model, provider.name() + " gave no poses"));
     for (const io::PoseMatrix& c : candidates) {
         if (std::size_t(c.rows()) != p)
-            throw StageError("inference", Error(ErrorKind::model, provider.name() + " gave " + std::to_string(c.rows()) +
-                                                                       " poses for " + std::to_string(p) + " parts"));
+            throw StageError(
+                "inference",
+                Error(ErrorKind::model, provider.name() + " gave " + std::to_string(c.rows()) +
+                                            " poses for " + std::to_string(p) + " parts"));
         if (!c.allFinite())
-            throw StageError("inference", Error(ErrorKind::model, provider.name() + " gave non-finite poses"));
+            throw StageError("inference",
+                             Error(ErrorKind::model, provider.name() + " gave non-finite poses"));
     }
 
     if (candidates.size() > 1) {
         timed("selection", result.timings_ms, [&] {
             result.scores = score_candidates(prepared, candidates, options.selection,
                                              options.selection.rule == SelectionRule::consensus);
-            result.selected = select_assembly(result.scores, options.selection.rule, options.selection);
+            result.selected =
+                select_assembly(result.scores, options.selection.rule, options.selection);
             result.selection_rule = options.selection.rule;
             for (std::size_t k = 0; k < result.scores.size(); ++k) {
                 const AssemblyScore& s = result.scores[k];
-                spdlog::debug("assemble: sample {}: {} interpenetrating pairs, {} contact pairs, {} components, "
-                              "asymmetry {:.3g}, agreement {:.3f}{}",
-                              k, s.penetrating_pairs, s.contact_pairs, s.components, s.asymmetry, s.agreement,
-                              int(k) == result.selected ? " (chosen)" : "");
+                spdlog::debug(
+                    "assemble: sample {}: {} interpenetrating pairs, {} contact pairs, {} "
+                    "components, "
+                    "asymmetry {:.3g}, agreement {:.3f}{}",
+                    k, s.penetrating_pairs, s.contact_pairs, s.components, s.asymmetry, s.agreement,
+                    int(k) == result.selected ? " (chosen)" : "");
             }
         });
     }
@@ -154,27 +165,32 @@ AssemblyResult assemble_kit(const io::Scene& kit, PoseProvider& provider, const 
         timed("refine", result.timings_ms, [&] {
             result.refine_steps = refine_steps_text(options.refine);
             result.before_refine = score_assembly(prepared, result.poses, options.selection);
-            result.poses = refine_poses(prepared.record, result.poses, options.refine, &result.refine);
+            result.poses =
+                refine_poses(prepared.record, result.poses, options.refine, &result.refine);
             result.after_refine = score_assembly(prepared, result.poses, options.selection);
         });
     }
 
     timed("compose", result.timings_ms, [&] {
         // With fixed parts the poses live in the kit's normalized space (PoseProvider::predict).
-        const Eigen::Vector3d base = fixed.empty() ? Eigen::Vector3d::Zero() : prepared.record.centre;
+        const Eigen::Vector3d base =
+            fixed.empty() ? Eigen::Vector3d::Zero() : prepared.record.centre;
         result.kit_to_assembled.resize(p);
         for (std::size_t i = 0; i < p; ++i)
-            result.kit_to_assembled[i] = kit_to_assembled(prepared, i, result.poses.row(Eigen::Index(i)), base);
+            result.kit_to_assembled[i] =
+                kit_to_assembled(prepared, i, result.poses.row(Eigen::Index(i)), base);
         for (int i : fixed) result.kit_to_assembled[std::size_t(i)] = Eigen::Matrix4d::Identity();
 
         result.assembled = kit;
         result.assembled.up_axis = fixed.empty() ? io::UpAxis::y : kit.up_axis;
         for (std::size_t i = 0; i < p; ++i)
-            result.assembled.parts[i].transform = result.kit_to_assembled[i] * kit.parts[i].transform;
+            result.assembled.parts[i].transform =
+                result.kit_to_assembled[i] * kit.parts[i].transform;
         if (fixed.empty() && options.placement == Placement::floor) {
             const io::Bounds b = io::world_bounds(result.assembled);
             Eigen::Matrix4d shift = Eigen::Matrix4d::Identity();
-            shift.topRightCorner<3, 1>() = -Eigen::Vector3d(b.center().x(), b.min.y(), b.center().z());
+            shift.topRightCorner<3, 1>() =
+                -Eigen::Vector3d(b.center().x(), b.min.y(), b.center().z());
             for (std::size_t i = 0; i < p; ++i) {
                 result.kit_to_assembled[i] = shift * result.kit_to_assembled[i];
                 result.assembled.parts[i].transform = shift * result.assembled.parts[i].transform;
@@ -193,17 +209,19 @@ io::AssemblyReport make_assembly_report(const AssemblyResult& result) {
     r.timings_ms = result.timings_ms;
     if (!result.refine_steps.empty()) {
         const auto score = [](const AssemblyScore& s) {
-            return io::AssemblyReport::Candidate{s.penetrating_pairs, s.contact_pairs, s.components, s.asymmetry, 0.0};
+            return io::AssemblyReport::Candidate{s.penetrating_pairs, s.contact_pairs, s.components,
+                                                 s.asymmetry, 0.0};
         };
-        r.refine = {result.refine_steps,           result.refine.snapped,      result.refine.contacts_closed,
-                    result.refine.symmetrized,     result.refine.floored,      score(result.before_refine),
+        r.refine = {result.refine_steps,       result.refine.snapped, result.refine.contacts_closed,
+                    result.refine.symmetrized, result.refine.floored, score(result.before_refine),
                     score(result.after_refine)};
     }
     if (!result.scores.empty()) {
         r.selection.rule = to_string(result.selection_rule);
         r.selection.chosen = result.selected;
         for (const AssemblyScore& s : result.scores)
-            r.selection.candidates.push_back({s.penetrating_pairs, s.contact_pairs, s.components, s.asymmetry, s.agreement});
+            r.selection.candidates.push_back(
+                {s.penetrating_pairs, s.contact_pairs, s.components, s.asymmetry, s.agreement});
     }
     return r;
 }
@@ -211,7 +229,8 @@ io::AssemblyReport make_assembly_report(const AssemblyResult& result) {
 AssemblyResult run_assembly(const AssembleJob& job, PoseProvider& provider) {
     StageTimings timings;
     in_stage("export", [&] { io::export_format_for(job.output); });
-    const io::Scene kit = timed("import", timings, [&] { return io::import_scene(job.kit, job.import); });
+    const io::Scene kit =
+        timed("import", timings, [&] { return io::import_scene(job.kit, job.import); });
     AssemblyResult result = assemble_kit(kit, provider, job.options);
     timings.insert(timings.end(), result.timings_ms.begin(), result.timings_ms.end());
     io::Image thumbnail;
@@ -226,7 +245,8 @@ AssemblyResult run_assembly(const AssembleJob& job, PoseProvider& provider) {
     });
     result.timings_ms = timings;
     if (!job.report.empty())
-        in_stage("report", [&] { io::write_assembly_report(make_assembly_report(result), job.report); });
+        in_stage("report",
+                 [&] { io::write_assembly_report(make_assembly_report(result), job.report); });
     return result;
 }
 

@@ -59,32 +59,34 @@ struct AssemblyResult {
     /// Per part, kit scene frame -> assembled frame (the report's "matrix").
     std::vector<Eigen::Matrix4d> kit_to_assembled;
     std::vector<int> classes;  ///< equivalence class per part
-    io::PoseMatrix poses;      ///< the chosen candidate's poses (normalized, canonical -> assembled)
-    std::string model;         ///< provider name
-    int selected = 0;          ///< index of the chosen candidate
+    io::PoseMatrix poses;  ///< the chosen candidate's poses (normalized, canonical -> assembled)
+    std::string model;     ///< provider name
+    int selected = 0;      ///< index of the chosen candidate
     std::vector<AssemblyScore> scores;  ///< one per candidate when samples > 1, else empty
     SelectionRule selection_rule = SelectionRule::symmetry;  ///< the rule that chose `selected`
     /// The refinement: steps that ran ("" when none), what changed, the scores before and after.
     std::string refine_steps;
     RefineSummary refine;
     AssemblyScore before_refine, after_refine;
-    StageTimings timings_ms;            ///< frames, sampling, equivalence, inference, selection, refine, compose
+    StageTimings
+        timings_ms;  ///< frames, sampling, equivalence, inference, selection, refine, compose
 };
 
 /// Assembles a kit in memory. Throws Error(input) for a kit with more parts than
 /// provider.max_parts() or an unknown --fixed name, Error(usage) for --fixed with a provider that
-/// cannot keep parts, and the Errors of the stages (pipeline/batch/batch_driver.h StageError names the stage:
-/// "parts", "prepare", "inference", "selection", "compose").
-AssemblyResult assemble_kit(const io::Scene& kit, PoseProvider& provider, const AssembleOptions& options);
+/// cannot keep parts, and the Errors of the stages (pipeline/batch/batch_driver.h StageError names
+/// the stage: "parts", "prepare", "inference", "selection", "compose").
+AssemblyResult assemble_kit(const io::Scene& kit, PoseProvider& provider,
+                            const AssembleOptions& options);
 
 /// The report of a result (timings as given).
 io::AssemblyReport make_assembly_report(const AssemblyResult& result);
 
 /// One `partasm assemble` run over files.
 struct AssembleJob {
-    std::string kit;     ///< model file or folder of part files
+    std::string kit;  ///< model file or folder of part files
     io::ImportOptions import;
-    std::string output;  ///< .glb, .gltf or .obj
+    std::string output;     ///< .glb, .gltf or .obj
     std::string thumbnail;  ///< PNG path, or empty
     std::string report;     ///< JSON path, or empty
     AssembleOptions options;

@@ -24,21 +24,29 @@ std::string shard_path(const std::string& out_dir, std::size_t shard) {
 }
 
 nlohmann::ordered_json failure_json(const ItemFailure& f, const std::string& id) {
-    return {{"item", f.item}, {"id", id}, {"file", f.file}, {"stage", f.stage}, {"kind", to_string(f.kind)}, {"reason", f.reason}};
+    return {{"item", f.item},
+            {"id", id},
+            {"file", f.file},
+            {"stage", f.stage},
+            {"kind", to_string(f.kind)},
+            {"reason", f.reason}};
 }
 
 void make_dirs(const fs::path& dir) {
     std::error_code ec;
     fs::create_directories(dir, ec);
-    if (ec) throw Error(ErrorKind::output, dir.string() + ": cannot create folder: " + ec.message());
+    if (ec)
+        throw Error(ErrorKind::output, dir.string() + ": cannot create folder: " + ec.message());
 }
 
 }  // namespace
 
-BatchSummary run_assembly_batch(const std::vector<InputItem>& items, const ProviderForItem& provider,
+BatchSummary run_assembly_batch(const std::vector<InputItem>& items,
+                                const ProviderForItem& provider,
                                 const AssembleBatchOptions& options) {
     if (options.format != "glb" && options.format != "gltf" && options.format != "obj")
-        throw Error(ErrorKind::usage, "--format must be glb, gltf or obj, not '" + options.format + "'");
+        throw Error(ErrorKind::usage,
+                    "--format must be glb, gltf or obj, not '" + options.format + "'");
     make_dirs(fs::path(options.out_dir) / "shards");
 
     ShardedJob job;
@@ -68,10 +76,13 @@ BatchSummary run_assembly_batch(const std::vector<InputItem>& items, const Provi
         j["items"] = nlohmann::ordered_json::array();
         for (std::size_t i = first; i < end; ++i) j["items"].push_back(items[i].id);
         j["failures"] = nlohmann::ordered_json::array();
-        for (const ItemFailure& f : failures) j["failures"].push_back(failure_json(f, items[f.item].id));
+        for (const ItemFailure& f : failures)
+            j["failures"].push_back(failure_json(f, items[f.item].id));
         io::write_file_atomic(shard_path(options.out_dir, shard), j.dump(2) + "\n");
     };
-    job.shard_done = [&](std::size_t shard) { return fs::exists(shard_path(options.out_dir, shard)); };
+    job.shard_done = [&](std::size_t shard) {
+        return fs::exists(shard_path(options.out_dir, shard));
+    };
 
     BatchOptions batch = options.batch;
     if (batch.unit == "items") batch.unit = "kits";

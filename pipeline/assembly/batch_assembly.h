@@ -1,6 +1,7 @@
-// `partasm assemble` over many kits (a folder, list files or manifests; pipeline/batch/preprocess_inputs.h)
-// into an output folder, on the batch driver (pipeline/batch/batch_driver.h): parallel, progress, failures
-// recorded and skipped, resumable, `--shard i/n` (docs/assembly.md "Batch").
+// `partasm assemble` over many kits (a folder, list files or manifests;
+// pipeline/batch/preprocess_inputs.h) into an output folder, on the batch driver
+// (pipeline/batch/batch_driver.h): parallel, progress, failures recorded and skipped, resumable,
+// `--shard i/n` (docs/assembly.md "Batch").
 //
 // Layout of OUT_DIR:
 //   <id>.<format>        the assembled model of kit <id> (ids may contain folders: "chair/c_01")
@@ -40,7 +41,8 @@ using ProviderForItem = std::function<std::shared_ptr<PoseProvider>(const InputI
 
 /// Assembles every item. Throws Error(usage) for a bad format, Error(output) when OUT_DIR or a
 /// shard record cannot be written; per-kit errors become failure records.
-BatchSummary run_assembly_batch(const std::vector<InputItem>& items, const ProviderForItem& provider,
+BatchSummary run_assembly_batch(const std::vector<InputItem>& items,
+                                const ProviderForItem& provider,
                                 const AssembleBatchOptions& options);
 
 }  // namespace partasm::pipeline

@@ -29,11 +29,13 @@ Eigen::Matrix<float, 1, 7> matrix_to_pose(const Eigen::Matrix4d& m) {
     q.normalize();
     if (q.w() < 0) q.coeffs() = -q.coeffs();
     Eigen::Matrix<float, 1, 7> p;
-    p << float(m(0, 3)), float(m(1, 3)), float(m(2, 3)), float(q.w()), float(q.x()), float(q.y()), float(q.z());
+    p << float(m(0, 3)), float(m(1, 3)), float(m(2, 3)), float(q.w()), float(q.x()), float(q.y()),
+        float(q.z());
     return p;
 }
 
-Eigen::Matrix4d kit_to_assembled(const PreparedKit& kit, std::size_t i, const Eigen::Matrix<float, 1, 7>& pose,
+Eigen::Matrix4d kit_to_assembled(const PreparedKit& kit, std::size_t i,
+                                 const Eigen::Matrix<float, 1, 7>& pose,
                                  const Eigen::Vector3d& offset) {
     Eigen::Matrix4d m = pose_to_matrix(pose);
     m.topRightCorner<3, 1>() = m.topRightCorner<3, 1>() * kit.record.scale + offset;
@@ -60,8 +62,8 @@ PreparedKit prepare_kit(const io::Scene& kit, const KitOptions& options) {
     }
     scene = bake_transforms(scene);
 
-    // Exactly the conventions of the training records (pipeline/geometry/shape_record_builder.h); the
-    // kit's poses are the parts' poses where they lie in the kit.
+    // Exactly the conventions of the training records (pipeline/geometry/shape_record_builder.h);
+    // the kit's poses are the parts' poses where they lie in the kit.
     RecordOptions ro;
     ro.points = options.points;
     ro.seed = options.seed;
@@ -71,19 +73,21 @@ PreparedKit prepare_kit(const io::Scene& kit, const KitOptions& options) {
     ro.equivalence = options.equivalence;
     PreparedKit out;
     double normalization_ms = 0;
-    PartRecords parts = build_part_records(scene, ro, [&](const char* stage, const std::function<void()>& f) {
-        const auto t0 = std::chrono::steady_clock::now();
-        f();
-        const double ms = ms_since(t0);
-        // Reported stages: "frames" (frames + scale), "sampling" (sampling + poses), "equivalence".
-        const std::string name = stage;
-        if (name == "normalization")
-            normalization_ms = ms;
-        else if (name == "frames" || name == "sampling" || name == "equivalence")
-            out.timings_ms.emplace_back(name, ms);
-        else if (!out.timings_ms.empty())
-            out.timings_ms.back().second += ms;
-    });
+    PartRecords parts =
+        build_part_records(scene, ro, [&](const char* stage, const std::function<void()>& f) {
+            const auto t0 = std::chrono::steady_clock::now();
+            f();
+            const double ms = ms_since(t0);
+            // Reported stages: "frames" (frames + scale), "sampling" (sampling + poses),
+            // "equivalence".
+            const std::string name = stage;
+            if (name == "normalization")
+                normalization_ms = ms;
+            else if (name == "frames" || name == "sampling" || name == "equivalence")
+                out.timings_ms.emplace_back(name, ms);
+            else if (!out.timings_ms.empty())
+                out.timings_ms.back().second += ms;
+        });
     if (!out.timings_ms.empty() && out.timings_ms.front().first == "frames")
         out.timings_ms.front().second += normalization_ms;
 

@@ -4,11 +4,11 @@
 //
 // The conventions are those of the dataset records the network is trained on (io/shape_record.h,
 // docs/dataset.md "Per shape"): node transforms are applied to the geometry before the frames are
-// fitted, canonical frames by pipeline/geometry/canonical_frame.h, scale = largest canonical extent over
-// the parts, centre = the centre of the kit's bounding box, points sampled by
-// pipeline/geometry/surface_sampling.h (outer surface, farthest-point thinned), equivalence by canonical
-// extents. A kit is not assembled, so its record carries no contacts (all zero) and its poses are
-// the parts' poses in the kit (canonical -> normalized kit space).
+// fitted, canonical frames by pipeline/geometry/canonical_frame.h, scale = largest canonical extent
+// over the parts, centre = the centre of the kit's bounding box, points sampled by
+// pipeline/geometry/surface_sampling.h (outer surface, farthest-point thinned), equivalence by
+// canonical extents. A kit is not assembled, so its record carries no contacts (all zero) and its
+// poses are the parts' poses in the kit (canonical -> normalized kit space).
 #pragma once
 
 #include <Eigen/Core>

@@ -12,12 +12,14 @@
 
 namespace partasm::pipeline {
 
-KnownPoseProvider::KnownPoseProvider(std::string name, std::map<std::string, Eigen::Matrix4d> kit_to_assembled)
+KnownPoseProvider::KnownPoseProvider(std::string name,
+                                     std::map<std::string, Eigen::Matrix4d> kit_to_assembled)
     : name_(std::move(name)), transforms_(std::move(kit_to_assembled)) {}
 
 const Eigen::Matrix4d& KnownPoseProvider::transform_of(const std::string& part) const {
     const auto it = transforms_.find(part);
-    if (it == transforms_.end()) throw Error(ErrorKind::input, name_ + ": no transform for kit part '" + part + "'");
+    if (it == transforms_.end())
+        throw Error(ErrorKind::input, name_ + ": no transform for kit part '" + part + "'");
     return it->second;
 }
 
@@ -27,7 +29,8 @@ Eigen::Vector3d KnownPoseProvider::known_assembly_centre(const PreparedKit& kit)
         const Eigen::Matrix4d& m = transform_of(kit.record.part_names[i]);
         const io::Bounds& b = kit.kit_bounds[i];
         for (int corner = 0; corner < 8; ++corner) {
-            const Eigen::Vector3d c((corner & 1) ? b.max.x() : b.min.x(), (corner & 2) ? b.max.y() : b.min.y(),
+            const Eigen::Vector3d c((corner & 1) ? b.max.x() : b.min.x(),
+                                    (corner & 2) ? b.max.y() : b.min.y(),
                                     (corner & 4) ? b.max.z() : b.min.z());
             assembled.extend((m * c.homogeneous()).head<3>());
         }
@@ -35,9 +38,12 @@ Eigen::Vector3d KnownPoseProvider::known_assembly_centre(const PreparedKit& kit)
     return assembled.center();
 }
 
-std::vector<io::PoseMatrix> KnownPoseProvider::predict(const PreparedKit& kit, const PoseRequest& request) {
+std::vector<io::PoseMatrix> KnownPoseProvider::predict(const PreparedKit& kit,
+                                                       const PoseRequest& request) {
     if (!request.fixed.empty())
-        throw Error(ErrorKind::usage, "--fixed needs a model with an in-process decoder; known poses cannot keep parts in place");
+        throw Error(ErrorKind::usage,
+                    "--fixed needs a model with an in-process decoder; known poses cannot keep "
+                    "parts in place");
     const std::size_t p = kit.part_count();
     const Eigen::Vector3d centre = known_assembly_centre(kit);
     io::PoseMatrix poses(Eigen::Index(p), 7);
@@ -59,7 +65,8 @@ KnownPoseProvider load_known_poses(const std::string& path) {
     }
     std::map<std::string, Eigen::Matrix4d> transforms;
     if (j.is_object() && j.contains("schema")) {
-        for (const auto& part : io::parse_assembly_report(text, path).parts) transforms[part.name] = part.matrix;
+        for (const auto& part : io::parse_assembly_report(text, path).parts)
+            transforms[part.name] = part.matrix;
     } else if (j.is_object() && j.contains("parts") && j["parts"].is_array()) {
         // partasm scramble --report: {"parts": [{"name", "kit_to_assembled": 4x4 rows}]}
         for (const auto& part : j["parts"]) {
@@ -77,14 +84,19 @@ KnownPoseProvider load_known_poses(const std::string& path) {
                     if (ok) m(r, c) = v.get<double>();
                 }
             }
-            if (!ok) throw Error(ErrorKind::format, path + ": part '" + part["name"].get<std::string>() +
-                                                        "': kit_to_assembled is not 4 x 4 finite numbers");
+            if (!ok)
+                throw Error(ErrorKind::format,
+                            path + ": part '" + part["name"].get<std::string>() +
+                                "': kit_to_assembled is not 4 x 4 finite numbers");
             transforms[part["name"].get<std::string>()] = m;
         }
     } else {
-        throw Error(ErrorKind::format, path + ": neither an assembly report (partasm.assembly/1) nor a scramble report");
+        throw Error(
+            ErrorKind::format,
+            path + ": neither an assembly report (partasm.assembly/1) nor a scramble report");
     }
-    return KnownPoseProvider("poses:" + std::filesystem::path(path).filename().string(), std::move(transforms));
+    return KnownPoseProvider("poses:" + std::filesystem::path(path).filename().string(),
+                             std::move(transforms));
 }
 
 }  // namespace partasm::pipeline

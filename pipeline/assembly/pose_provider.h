@@ -46,7 +46,8 @@ public:
     /// space (x_norm = (x_kit - record.centre) / record.scale) and the fixed parts' rows are their
     /// kit poses. Throws Error(model) when inference fails, Error(input) for a kit it cannot
     /// take.
-    virtual std::vector<io::PoseMatrix> predict(const PreparedKit& kit, const PoseRequest& request) = 0;
+    virtual std::vector<io::PoseMatrix> predict(const PreparedKit& kit,
+                                                const PoseRequest& request) = 0;
 };
 
 /// Known kit -> assembled transforms by part name: every sample is the same assembly.
@@ -59,7 +60,8 @@ public:
     /// Poses in normalized space centred on known_assembly_centre (so that Placement::centre
     /// reproduces the known assembly shifted by that centre). Throws Error(input) naming a kit
     /// part that has no transform.
-    std::vector<io::PoseMatrix> predict(const PreparedKit& kit, const PoseRequest& request) override;
+    std::vector<io::PoseMatrix> predict(const PreparedKit& kit,
+                                        const PoseRequest& request) override;
 
     /// The centre predict() uses: the centre of the box around the kit parts' boxes moved by
     /// their known transforms (file units, assembled frame).

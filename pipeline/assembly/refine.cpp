@@ -24,7 +24,8 @@ const std::vector<Mat3>& axis_rotations() {
         do {
             for (int signs = 0; signs < 8; ++signs) {
                 Mat3 m = Mat3::Zero();
-                for (int r = 0; r < 3; ++r) m(r, perm[std::size_t(r)]) = (signs >> r & 1) ? -1.0 : 1.0;
+                for (int r = 0; r < 3; ++r)
+                    m(r, perm[std::size_t(r)]) = (signs >> r & 1) ? -1.0 : 1.0;
                 if (m.determinant() > 0) out.push_back(m);
             }
         } while (std::next_permutation(perm.begin(), perm.end()));
@@ -48,8 +49,8 @@ void write_pose(io::PoseMatrix& poses, Eigen::Index i, const PartPose& p) {
     Eigen::Quaterniond q(p.r);
     q.normalize();
     if (q.w() < 0) q.coeffs() = -q.coeffs();
-    poses.row(i) << float(p.t.x()), float(p.t.y()), float(p.t.z()), float(q.w()), float(q.x()), float(q.y()),
-        float(q.z());
+    poses.row(i) << float(p.t.x()), float(p.t.y()), float(p.t.z()), float(q.w()), float(q.x()),
+        float(q.y()), float(q.z());
 }
 
 // Part points posed, the first `n` of the cloud.
@@ -75,7 +76,8 @@ double closest_pair(const Eigen::MatrixX3d& a, const Eigen::MatrixX3d& b, Vec3& 
 }
 
 void snap(std::vector<PartPose>& parts, const RefineOptions& o, RefineSummary& s) {
-    const double min_trace = 1.0 + 2.0 * std::cos(o.snap_degrees * M_PI / 180.0);  // trace of R A^T at the limit
+    const double min_trace =
+        1.0 + 2.0 * std::cos(o.snap_degrees * M_PI / 180.0);  // trace of R A^T at the limit
     for (PartPose& p : parts) {
         double best = -4;
         const Mat3* nearest = nullptr;
@@ -90,8 +92,8 @@ void snap(std::vector<PartPose>& parts, const RefineOptions& o, RefineSummary& s
     }
 }
 
-void close_contacts(const io::ShapeRecord& rec, std::vector<PartPose>& parts, const RefineOptions& o,
-                    RefineSummary& s) {
+void close_contacts(const io::ShapeRecord& rec, std::vector<PartPose>& parts,
+                    const RefineOptions& o, RefineSummary& s) {
     const std::size_t P = parts.size();
     if (P < 2) return;
     // Smallest parts first (by canonical bounding-box diagonal): small parts move onto big ones.
@@ -102,7 +104,8 @@ void close_contacts(const io::ShapeRecord& rec, std::vector<PartPose>& parts, co
     }
     std::vector<std::size_t> order(P);
     std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return size[a] < size[b]; });
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return size[a] < size[b]; });
     std::vector<bool> moved(P, false);
     for (int round = 0; round < o.contact_rounds; ++round) {
         std::vector<Eigen::MatrixX3d> pts(P);
@@ -129,7 +132,8 @@ void close_contacts(const io::ShapeRecord& rec, std::vector<PartPose>& parts, co
     }
 }
 
-void symmetrize(const io::ShapeRecord& rec, std::vector<PartPose>& parts, const RefineOptions& o, RefineSummary& s) {
+void symmetrize(const io::ShapeRecord& rec, std::vector<PartPose>& parts, const RefineOptions& o,
+                RefineSummary& s) {
     const std::size_t P = parts.size();
     std::vector<bool> paired(P, false);
     for (std::size_t i = 0; i < P; ++i) {
@@ -141,7 +145,8 @@ void symmetrize(const io::ShapeRecord& rec, std::vector<PartPose>& parts, const 
         for (std::size_t k = i + 1; k < P; ++k) {
             if (paired[k] || rec.equivalence[k] != rec.equivalence[i]) continue;
             const double d = (m - parts[k].t).norm();
-            if (d < best_d && std::abs(parts[i].t.x()) > 0.5 * o.symmetry_tolerance) best_d = d, best = k;
+            if (d < best_d && std::abs(parts[i].t.x()) > 0.5 * o.symmetry_tolerance)
+                best_d = d, best = k;
         }
         if (best < P) {
             const Vec3 a = parts[i].t, b = parts[best].t;
@@ -156,18 +161,22 @@ void symmetrize(const io::ShapeRecord& rec, std::vector<PartPose>& parts, const 
     for (std::size_t i = 0; i < P; ++i) {
         if (paired[i]) continue;
         bool has_twin = false;  // a part with class mates that found no mirror partner stays
-        for (std::size_t k = 0; k < P; ++k) has_twin = has_twin || (k != i && rec.equivalence[k] == rec.equivalence[i]);
-        if (!has_twin && std::abs(parts[i].t.x()) < 0.5 * o.symmetry_tolerance && parts[i].t.x() != 0.0) {
+        for (std::size_t k = 0; k < P; ++k)
+            has_twin = has_twin || (k != i && rec.equivalence[k] == rec.equivalence[i]);
+        if (!has_twin && std::abs(parts[i].t.x()) < 0.5 * o.symmetry_tolerance &&
+            parts[i].t.x() != 0.0) {
             parts[i].t.x() = 0.0;
             ++s.symmetrized;
         }
     }
 }
 
-void floor_parts(const io::ShapeRecord& rec, std::vector<PartPose>& parts, const RefineOptions& o, RefineSummary& s) {
+void floor_parts(const io::ShapeRecord& rec, std::vector<PartPose>& parts, const RefineOptions& o,
+                 RefineSummary& s) {
     const std::size_t P = parts.size();
     std::vector<double> bottom(P);
-    for (std::size_t i = 0; i < P; ++i) bottom[i] = posed(rec.points[i], parts[i], o.points).col(1).minCoeff();
+    for (std::size_t i = 0; i < P; ++i)
+        bottom[i] = posed(rec.points[i], parts[i], o.points).col(1).minCoeff();
     const double floor = *std::min_element(bottom.begin(), bottom.end());
     for (std::size_t i = 0; i < P; ++i) {
         const double gap = bottom[i] - floor;
@@ -180,12 +189,13 @@ void floor_parts(const io::ShapeRecord& rec, std::vector<PartPose>& parts, const
 
 }  // namespace
 
-io::PoseMatrix refine_poses(const io::ShapeRecord& record, const io::PoseMatrix& poses, const RefineOptions& o,
-                            RefineSummary* summary) {
+io::PoseMatrix refine_poses(const io::ShapeRecord& record, const io::PoseMatrix& poses,
+                            const RefineOptions& o, RefineSummary* summary) {
     const std::size_t P = record.part_count();
-    if (std::size_t(poses.rows()) != P || record.points.size() != P || record.equivalence.size() != P)
-        throw Error(ErrorKind::model, "refine: " + std::to_string(poses.rows()) + " poses for " + std::to_string(P) +
-                                          " parts");
+    if (std::size_t(poses.rows()) != P || record.points.size() != P ||
+        record.equivalence.size() != P)
+        throw Error(ErrorKind::model, "refine: " + std::to_string(poses.rows()) + " poses for " +
+                                          std::to_string(P) + " parts");
     RefineSummary s;
     std::vector<PartPose> parts(P);
     for (std::size_t i = 0; i < P; ++i) parts[i] = read_pose(poses, Eigen::Index(i));
@@ -204,13 +214,18 @@ RefineOptions with_refine_steps(const std::string& steps, RefineOptions base) {
     if (steps.empty() || steps == "none") return base;
     std::stringstream in(steps);
     for (std::string step; std::getline(in, step, ',');) {
-        if (step == "snap") base.snap = true;
-        else if (step == "contact") base.contact = true;
-        else if (step == "symmetry") base.symmetry = true;
-        else if (step == "floor") base.floor = true;
+        if (step == "snap")
+            base.snap = true;
+        else if (step == "contact")
+            base.contact = true;
+        else if (step == "symmetry")
+            base.symmetry = true;
+        else if (step == "floor")
+            base.floor = true;
         else
             throw Error(ErrorKind::usage,
-                        "--refine-steps: unknown step '" + step + "' (expected snap, contact, symmetry, floor or none)");
+                        "--refine-steps: unknown step '" + step +
+                            "' (expected snap, contact, symmetry, floor or none)");
     }
     return base;
 }

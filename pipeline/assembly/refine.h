@@ -36,7 +36,8 @@ struct RefineOptions {
     double contact_touch = 0.016;
     int contact_rounds = 2;
     bool symmetry = true;
-    /// Mirror pairs: |mirror(t_i) - t_k| below this (normalized units); a lone part: |x| below half.
+    /// Mirror pairs: |mirror(t_i) - t_k| below this (normalized units); a lone part: |x| below
+    /// half.
     double symmetry_tolerance = 0.04;
     bool floor = true;
     /// Parts whose lowest point is within this of the object's lowest point reach it.
@@ -47,7 +48,8 @@ struct RefineOptions {
     bool any() const { return snap || contact || symmetry || floor; }
 };
 
-/// What a refinement changed: parts snapped, moved to close a contact, made symmetric, put on the floor.
+/// What a refinement changed: parts snapped, moved to close a contact, made symmetric, put on the
+/// floor.
 struct RefineSummary {
     int snapped = 0, contacts_closed = 0, symmetrized = 0, floored = 0;
 };
@@ -61,7 +63,8 @@ io::PoseMatrix refine_poses(const io::ShapeRecord& record, const io::PoseMatrix&
 /// naming an unknown step.
 RefineOptions with_refine_steps(const std::string& steps, RefineOptions base = {});
 
-/// The steps switched on, comma-separated in the canonical order ("snap,contact,symmetry,floor"), or "none".
+/// The steps switched on, comma-separated in the canonical order ("snap,contact,symmetry,floor"),
+/// or "none".
 std::string refine_steps_text(const RefineOptions& options);
 
 }  // namespace partasm::pipeline

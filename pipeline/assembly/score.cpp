@@ -19,7 +19,8 @@ namespace {
 // One k-d tree per part over its canonical points (nanoflann), built once per kit: a posed
 // part is its tree plus the rigid pose, and a query point is mapped into the part's canonical
 // frame instead of moving the part's points.
-using PartTree = nanoflann::KDTreeEigenMatrixAdaptor<io::PointMatrix, 3, nanoflann::metric_L2_Simple>;
+using PartTree =
+    nanoflann::KDTreeEigenMatrixAdaptor<io::PointMatrix, 3, nanoflann::metric_L2_Simple>;
 
 struct Posed {
     const io::PointMatrix* canonical = nullptr;  // canonical points (the tree's data)
@@ -32,8 +33,8 @@ struct Posed {
     int probes = 0;            // the first `probes` rows are the probes
 };
 
-Posed pose_part(const PreparedKit& kit, const PartTree& tree, std::size_t i, const Eigen::Matrix<float, 1, 7>& pose,
-                int probes) {
+Posed pose_part(const PreparedKit& kit, const PartTree& tree, std::size_t i,
+                const Eigen::Matrix<float, 1, 7>& pose, int probes) {
     const Eigen::Matrix4d m = pose_to_matrix(pose);
     Posed p;
     p.canonical = &kit.record.points[i];
@@ -58,7 +59,8 @@ struct PairResult {
 // `depth`, and inside b's box. Also the minimum squared distance between the whole point sets
 // (the reference's contact test), computed in the same pass over a's points.
 // rows: how many of a's points to scan (all for the distance, a.probes for penetration only).
-int count_inside(const Posed& a, const Posed& b, double depth, Eigen::Index rows, double& min_squared) {
+int count_inside(const Posed& a, const Posed& b, double depth, Eigen::Index rows,
+                 double& min_squared) {
     int inside = 0;
     const Eigen::Matrix3d to_b = b.r.transpose();
     for (Eigen::Index k = 0; k < rows; ++k) {
@@ -69,15 +71,18 @@ int count_inside(const Posed& a, const Posed& b, double depth, Eigen::Index rows
         b.tree->query(q.data(), 1, &best, &d);
         min_squared = std::min(min_squared, double(d));
         if (k >= a.probes) continue;
-        const bool in_box = (p.array() >= b.min.array()).all() && (p.array() <= b.max.array()).all();
-        if (in_box && (q - b.canonical->row(best).transpose()).dot(b.normals->row(best).transpose()) < -depth)
+        const bool in_box =
+            (p.array() >= b.min.array()).all() && (p.array() <= b.max.array()).all();
+        if (in_box &&
+            (q - b.canonical->row(best).transpose()).dot(b.normals->row(best).transpose()) < -depth)
             ++inside;
     }
     return inside;
 }
 
 int find_root(std::vector<int>& parent, int x) {
-    while (parent[std::size_t(x)] != x) x = parent[std::size_t(x)] = parent[std::size_t(parent[std::size_t(x)])];
+    while (parent[std::size_t(x)] != x)
+        x = parent[std::size_t(x)] = parent[std::size_t(parent[std::size_t(x)])];
     return x;
 }
 
@@ -96,8 +101,8 @@ Trees build_trees(const PreparedKit& kit) {
     return trees;
 }
 
-AssemblyScore score_with_trees(const PreparedKit& kit, const Trees& trees, const io::PoseMatrix& poses,
-                               const SelectionOptions& options) {
+AssemblyScore score_with_trees(const PreparedKit& kit, const Trees& trees,
+                               const io::PoseMatrix& poses, const SelectionOptions& options) {
     const std::size_t n = kit.part_count();
     PARTASM_ASSERT(std::size_t(poses.rows()) == n, "score_assembly: one pose per part");
     PARTASM_ASSERT(kit.record.normals.size() == n, "score_assembly: the kit needs normals");
@@ -159,7 +164,8 @@ AssemblyScore score_with_trees(const PreparedKit& kit, const Trees& trees, const
         row += p.points.rows();
     }
     if (total > 0) {
-        using CloudTree = nanoflann::KDTreeEigenMatrixAdaptor<Eigen::MatrixX3d, 3, nanoflann::metric_L2_Simple>;
+        using CloudTree =
+            nanoflann::KDTreeEigenMatrixAdaptor<Eigen::MatrixX3d, 3, nanoflann::metric_L2_Simple>;
         const CloudTree tree(3, std::cref(cloud), 16);
         double sum = 0;
         Eigen::Index queries = 0;
@@ -202,7 +208,8 @@ std::vector<std::vector<int>> part_agreement(const PreparedKit& kit, const Trees
                                              const SelectionOptions& options) {
     const std::size_t K = candidates.size(), n = kit.part_count();
     // matrices[s][i]: candidate s's pose of part i (canonical -> normalized object space).
-    std::vector<std::vector<Eigen::Matrix4d>> matrices(K, std::vector<Eigen::Matrix4d>(n)), inverses = matrices;
+    std::vector<std::vector<Eigen::Matrix4d>> matrices(K, std::vector<Eigen::Matrix4d>(n)),
+        inverses = matrices;
     for (std::size_t s = 0; s < K; ++s)
         for (std::size_t i = 0; i < n; ++i) {
             matrices[s][i] = pose_to_matrix(candidates[s].row(Eigen::Index(i)));
@@ -213,15 +220,17 @@ std::vector<std::vector<int>> part_agreement(const PreparedKit& kit, const Trees
     tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
         const io::PointMatrix& cloud = kit.record.points[i];
         const Eigen::Index m = std::min<Eigen::Index>(options.agreement_points, cloud.rows());
-        std::vector<std::size_t> cls;  // part i's class: the places another candidate may have put it
+        std::vector<std::size_t>
+            cls;  // part i's class: the places another candidate may have put it
         for (std::size_t j = 0; j < n; ++j)
             if (j == i || (eq.size() == n && eq[i] >= 0 && eq[j] == eq[i])) cls.push_back(j);
         for (std::size_t s = 0; s < K; ++s)
             for (std::size_t t = 0; t < K; ++t) {
                 if (t == s) continue;
                 for (std::size_t j : cls) {
-                    const double cd = directed_mean(cloud, *trees[i], matrices[s][i], inverses[t][j], m) +
-                                      directed_mean(cloud, *trees[i], matrices[t][j], inverses[s][i], m);
+                    const double cd =
+                        directed_mean(cloud, *trees[i], matrices[s][i], inverses[t][j], m) +
+                        directed_mean(cloud, *trees[i], matrices[t][j], inverses[s][i], m);
                     if (cd < options.agreement_threshold) {
                         ++agree[i][s];
                         break;
@@ -234,16 +243,19 @@ std::vector<std::vector<int>> part_agreement(const PreparedKit& kit, const Trees
 
 }  // namespace
 
-AssemblyScore score_assembly(const PreparedKit& kit, const io::PoseMatrix& poses, const SelectionOptions& options) {
+AssemblyScore score_assembly(const PreparedKit& kit, const io::PoseMatrix& poses,
+                             const SelectionOptions& options) {
     return score_with_trees(kit, build_trees(kit), poses, options);
 }
 
-std::vector<AssemblyScore> score_candidates(const PreparedKit& kit, const std::vector<io::PoseMatrix>& candidates,
+std::vector<AssemblyScore> score_candidates(const PreparedKit& kit,
+                                            const std::vector<io::PoseMatrix>& candidates,
                                             const SelectionOptions& options, bool agreement) {
     const Trees trees = build_trees(kit);
     std::vector<AssemblyScore> scores;
     scores.reserve(candidates.size());
-    for (const io::PoseMatrix& c : candidates) scores.push_back(score_with_trees(kit, trees, c, options));
+    for (const io::PoseMatrix& c : candidates)
+        scores.push_back(score_with_trees(kit, trees, c, options));
     const std::size_t K = candidates.size(), n = kit.part_count();
     if (!agreement || K < 2 || n == 0) return scores;
 
@@ -261,10 +273,8 @@ bool better_assembly(const AssemblyScore& a, const AssemblyScore& b, SelectionRu
         case SelectionRule::consensus:
             if (a.agreement != b.agreement) return a.agreement > b.agreement;
             return a.defects() < b.defects();
-        case SelectionRule::symmetry:
-            return a.asymmetry < b.asymmetry;
-        case SelectionRule::defects_only:
-            return a.defects() < b.defects();
+        case SelectionRule::symmetry: return a.asymmetry < b.asymmetry;
+        case SelectionRule::defects_only: return a.defects() < b.defects();
         case SelectionRule::defects_then_contacts:
             if (a.defects() != b.defects()) return a.defects() < b.defects();
             if (a.contact_pairs != b.contact_pairs) return a.contact_pairs > b.contact_pairs;
@@ -273,12 +283,15 @@ bool better_assembly(const AssemblyScore& a, const AssemblyScore& b, SelectionRu
     return false;
 }
 
-int select_assembly(const std::vector<AssemblyScore>& scores, SelectionRule rule, const SelectionOptions& options) {
+int select_assembly(const std::vector<AssemblyScore>& scores, SelectionRule rule,
+                    const SelectionOptions& options) {
     if (scores.empty()) return 0;
     if (rule == SelectionRule::symmetry) {
         // Candidate 0 (zero noise) stays unless another is clearly more symmetric: lower
         // log(asymmetry + floor) by more than the margin.
-        const auto key = [&](const AssemblyScore& s) { return std::log(s.asymmetry + options.symmetry_floor); };
+        const auto key = [&](const AssemblyScore& s) {
+            return std::log(s.asymmetry + options.symmetry_floor);
+        };
         int best = 0;
         double best_key = key(scores[0]) - options.symmetry_margin;
         for (std::size_t k = 1; k < scores.size(); ++k)
@@ -304,12 +317,13 @@ const char* to_string(SelectionRule rule) {
 SelectionRule parse_selection_rule(const std::string& name) {
     for (SelectionRule r : all_selection_rules())
         if (name == to_string(r)) return r;
-    throw Error(ErrorKind::usage, "unknown selection rule '" + name + "' (defects, contacts, consensus, symmetry)");
+    throw Error(ErrorKind::usage,
+                "unknown selection rule '" + name + "' (defects, contacts, consensus, symmetry)");
 }
 
 std::vector<SelectionRule> all_selection_rules() {
-    return {SelectionRule::symmetry, SelectionRule::defects_only, SelectionRule::defects_then_contacts,
-            SelectionRule::consensus};
+    return {SelectionRule::symmetry, SelectionRule::defects_only,
+            SelectionRule::defects_then_contacts, SelectionRule::consensus};
 }
 
 }  // namespace partasm::pipeline

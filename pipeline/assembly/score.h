@@ -25,10 +25,11 @@ namespace partasm::pipeline {
 /// more than the noise of the measurement; `symmetry` is the only one that is not measurably
 /// worse, the others are 1-2 points of PA worse on the test split.
 enum class SelectionRule {
-    symmetry,               ///< "symmetry": candidate 0 unless another is clearly more mirror-symmetric
-    defects_only,           ///< "defects": fewest defects; among equals the lowest candidate
-    defects_then_contacts,  ///< "contacts": fewest defects, then most contact pairs, then least inside fraction
-    consensus,              ///< "consensus": most agreement with the other candidates, then fewest defects
+    symmetry,      ///< "symmetry": candidate 0 unless another is clearly more mirror-symmetric
+    defects_only,  ///< "defects": fewest defects; among equals the lowest candidate
+    defects_then_contacts,  ///< "contacts": fewest defects, then most contact pairs, then least
+                            ///< inside fraction
+    consensus,  ///< "consensus": most agreement with the other candidates, then fewest defects
 };
 
 struct SelectionOptions {
@@ -66,7 +67,8 @@ struct AssemblyScore {
     int penetrating_pairs = 0;  ///< unordered part pairs that interpenetrate
     int contact_pairs = 0;      ///< unordered part pairs in contact
     int components = 0;         ///< connected components of the contact graph (1 = all connected)
-    double inside_fraction = 0.0;  ///< mean over parts of the largest fraction of its probes inside one other part
+    double inside_fraction =
+        0.0;  ///< mean over parts of the largest fraction of its probes inside one other part
     /// Mean squared distance (normalized units) from the assembled probe points mirrored in the
     /// plane x = 0 (normalized object space: +Y up, front +Z) to the nearest probe point: 0 for
     /// a left-right symmetric assembly.
@@ -86,8 +88,10 @@ AssemblyScore score_assembly(const PreparedKit& kit, const io::PoseMatrix& poses
 /// Scores every candidate (score_assembly, with the part trees built once) and, with
 /// `agreement`, fills in their agreement with each other (what the consensus rule needs; it
 /// costs about as much as the rest of the scoring).
-std::vector<AssemblyScore> score_candidates(const PreparedKit& kit, const std::vector<io::PoseMatrix>& candidates,
-                                            const SelectionOptions& options = {}, bool agreement = true);
+std::vector<AssemblyScore> score_candidates(const PreparedKit& kit,
+                                            const std::vector<io::PoseMatrix>& candidates,
+                                            const SelectionOptions& options = {},
+                                            bool agreement = true);
 
 /// Whether a is better than b under `rule`, with no preference for either index (equal scores:
 /// neither). symmetry: lower asymmetry; select_assembly adds the margin for candidate 0.
@@ -96,7 +100,8 @@ bool better_assembly(const AssemblyScore& a, const AssemblyScore& b,
 
 /// Index of the candidate `rule` keeps (the lowest index among equals; for symmetry, candidate
 /// 0 unless another beats it by options.symmetry_margin).
-int select_assembly(const std::vector<AssemblyScore>& scores, SelectionRule rule = SelectionOptions{}.rule,
+int select_assembly(const std::vector<AssemblyScore>& scores,
+                    SelectionRule rule = SelectionOptions{}.rule,
                     const SelectionOptions& options = {});
 
 /// "symmetry", "defects", "contacts", "consensus" (the names of `--select`).

@@ -145,6 +145,31 @@ private:
     bool drew_ = false;
 };
 
+// One shard being run: its item range, how many of its items are still to finish, and the
+// failures recorded so far.
+struct ShardState {
+    std::size_t index = 0, first = 0, end = 0;
+    std::atomic<std::size_t> remaining{0};
+    std::mutex mutex;
+    std::vector<ItemFailure> failures;
+};
+
+// Runs one item; every exception becomes the item's failure record (its file name left empty).
+std::optional<ItemFailure> process_item(const ShardedJob& job, std::size_t item) {
+    try {
+        job.process(item);
+        return std::nullopt;
+    } catch (const StageError& e) {
+        return ItemFailure{item, "", e.stage(), e.kind(), io::sanitize_name(e.what())};
+    } catch (const Error& e) {
+        return ItemFailure{item, "", "process", e.kind(), io::sanitize_name(e.what())};
+    } catch (const std::bad_alloc&) {
+        return ItemFailure{item, "", "process", ErrorKind::geometry, "out of memory"};
+    } catch (const std::exception& e) {
+        return ItemFailure{item, "", "process", ErrorKind::geometry, io::sanitize_name(e.what())};
+    }
+}
+
 }  // namespace
 
 BatchSummary run_sharded_batch(const ShardedJob& job, const BatchOptions& options) {
@@ -157,12 +182,6 @@ BatchSummary run_sharded_batch(const ShardedJob& job, const BatchOptions& option
     summary.shards = shard_count(job.item_count, options.shard_size);
 
     // The shards to run now, and their items in index order.
-    struct ShardState {
-        std::size_t index = 0, first = 0, end = 0;
-        std::atomic<std::size_t> remaining{0};
-        std::mutex mutex;
-        std::vector<ItemFailure> failures;
-    };
     std::vector<std::unique_ptr<ShardState>> shards;
     std::vector<std::size_t> shard_of_slot;  // per item to run: index into `shards`
     std::vector<std::size_t> items;
@@ -191,7 +210,7 @@ BatchSummary run_sharded_batch(const ShardedJob& job, const BatchOptions& option
                      summary.shards_skipped);
 
     std::atomic<std::size_t> next{0}, done{0}, failed{0}, written{0};
-    std::mutex fatal_mutex;
+    std::mutex fatal_mutex, first_failure_mutex;
     std::exception_ptr fatal;
     std::atomic<bool> stop{false};
 
@@ -203,6 +222,11 @@ BatchSummary run_sharded_batch(const ShardedJob& job, const BatchOptions& option
         }
         std::sort(failures.begin(), failures.end(),
                   [](const ItemFailure& a, const ItemFailure& b) { return a.item < b.item; });
+        if (!failures.empty()) {
+            std::lock_guard<std::mutex> lock(first_failure_mutex);
+            if (!summary.first_failure || failures.front().item < summary.first_failure->item)
+                summary.first_failure = failures.front();
+        }
         try {
             job.finish_shard(s.index, s.first, s.end, failures);
             ++written;
@@ -216,20 +240,10 @@ BatchSummary run_sharded_batch(const ShardedJob& job, const BatchOptions& option
     const auto run_item = [&](std::size_t slot) {
         const std::size_t item = items[slot];
         ShardState& s = *shards[shard_of_slot[slot]];
-        std::optional<ItemFailure> failure;
-        try {
-            job.process(item);
-        } catch (const StageError& e) {
-            failure = ItemFailure{item, "", e.stage(), e.kind(), io::sanitize_name(e.what())};
-        } catch (const Error& e) {
-            failure = ItemFailure{item, "", "process", e.kind(), io::sanitize_name(e.what())};
-        } catch (const std::bad_alloc&) {
-            failure = ItemFailure{item, "", "process", ErrorKind::geometry, "out of memory"};
-        } catch (const std::exception& e) {
-            failure = ItemFailure{item, "", "process", ErrorKind::geometry, io::sanitize_name(e.what())};
-        }
+        std::optional<ItemFailure> failure = process_item(job, item);
         if (failure) {
-            failure->file = io::sanitize_name(job.item_file ? job.item_file(item) : std::to_string(item));
+            failure->file =
+                io::sanitize_name(job.item_file ? job.item_file(item) : std::to_string(item));
             spdlog::debug("{}{}: {} failed: {}", options.prefix, failure->file, failure->stage,
                           failure->reason);
             ++failed;
@@ -242,7 +256,8 @@ BatchSummary run_sharded_batch(const ShardedJob& job, const BatchOptions& option
 
     {
         Progress progress(items.size(), options, done, failed);
-        const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
+        const int threads =
+            options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
         tbb::task_arena arena(threads);
         // One pulling loop per thread keeps dispatch in index order; nested TBB parallelism of
         // the item function (e.g. over parts) runs inside the same arena.

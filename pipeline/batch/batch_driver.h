@@ -41,7 +41,7 @@ struct ItemFailure {
     std::string file;      ///< the input it came from
     std::string stage;     ///< "import", "sampling", ... ("process" when unknown)
     ErrorKind kind = ErrorKind::geometry;
-    std::string reason;    ///< the error message
+    std::string reason;  ///< the error message
 };
 
 enum class ProgressMode {
@@ -79,9 +79,12 @@ struct BatchSummary {
     std::size_t processed = 0;       ///< items run now
     std::size_t succeeded = 0;       ///< of those, without failure
     std::size_t failed = 0;
-    std::size_t shards = 0;           ///< all shards
-    std::size_t shards_written = 0;   ///< finished now
-    std::size_t shards_skipped = 0;   ///< already finished (resume)
+    std::size_t shards = 0;          ///< all shards
+    std::size_t shards_written = 0;  ///< finished now
+    std::size_t shards_skipped = 0;  ///< already finished (resume)
+    /// The failure of the lowest item index among the items run now (its file, stage, kind and
+    /// reason: what a batch's one error line names), if any failed.
+    std::optional<ItemFailure> first_failure;
     double seconds = 0.0;
     double items_per_second() const { return seconds > 0 ? processed / seconds : 0.0; }
 };

@@ -36,7 +36,8 @@ bool mpi_available() {
 }
 
 DistributedScope::DistributedScope() : uncaught_(std::uncaught_exceptions()) {
-    if (const char* local = std::getenv("OMPI_COMM_WORLD_LOCAL_SIZE")) local_size_ = std::max(1, std::atoi(local));
+    if (const char* local = std::getenv("OMPI_COMM_WORLD_LOCAL_SIZE"))
+        local_size_ = std::max(1, std::atoi(local));
 #if defined(PARTASM_HAVE_MPI)
     if (!launched_by_mpi()) return;
     int initialised = 0;

@@ -51,7 +51,8 @@ std::string preprocess_config_json(const PreprocessOptions& o) {
                    {"min_part_area_share", o.import.min_part_area_share}};
     j["all_categories"] = o.all_categories;
     j["split_rule"] =
-        "given, else fnv1a_64(shape id; furniture libraries: catalog entry id) % 100: <70 train, <80 val, else test";
+        "given, else fnv1a_64(shape id; furniture libraries: catalog entry id) % 100: <70 train, "
+        "<80 val, else test";
     return j.dump();
 }
 
@@ -71,14 +72,19 @@ struct Sidecar {
 };
 
 json failure_json(const ItemFailure& f, const std::string& id) {
-    return {{"file", f.file}, {"id", id}, {"stage", f.stage}, {"kind", to_string(f.kind)}, {"reason", f.reason}};
+    return {{"file", f.file},
+            {"id", id},
+            {"stage", f.stage},
+            {"kind", to_string(f.kind)},
+            {"reason", f.reason}};
 }
 
 /// The sidecar of shard k if it is complete and made with this configuration (with
 /// `check_files`: and its files match its checksum). A sidecar of another configuration is an
 /// Error(usage) when `strict_config` (resume), else treated as missing.
-std::optional<Sidecar> load_sidecar(const fs::path& out, std::size_t k, const std::string& config_sha,
-                                    bool check_files, bool strict_config) {
+std::optional<Sidecar> load_sidecar(const fs::path& out, std::size_t k,
+                                    const std::string& config_sha, bool check_files,
+                                    bool strict_config) {
     const fs::path path = out / sidecar_name(k);
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) return std::nullopt;
@@ -91,9 +97,10 @@ std::optional<Sidecar> load_sidecar(const fs::path& out, std::size_t k, const st
     }
     if (j.value("config_sha256", "") != config_sha) {
         if (!strict_config) return std::nullopt;
-        throw Error(ErrorKind::usage, path.string() +
-                                          ": this dataset folder was made with a different configuration; "
-                                          "use a new --out or run without --resume");
+        throw Error(ErrorKind::usage,
+                    path.string() +
+                        ": this dataset folder was made with a different configuration; "
+                        "use a new --out or run without --resume");
     }
     Sidecar s;
     try {
@@ -105,11 +112,10 @@ std::optional<Sidecar> load_sidecar(const fs::path& out, std::size_t k, const st
         for (const json& x : j.at("shapes")) {
             s.shapes.push_back({x.at("id").get<std::string>(), x.at("category").get<std::string>(),
                                 x.at("split").get<std::string>(), x.at("source").get<std::string>(),
-                                k, x.at("slot").get<std::size_t>(), x.at("part_count").get<std::size_t>()});
+                                k, x.at("slot").get<std::size_t>(),
+                                x.at("part_count").get<std::size_t>(), {}});
             if (const auto a = x.find("attribution"); a != x.end())
-                s.shapes.back().attribution = {a->at("library").get<std::string>(), a->at("entry").get<int>(),
-                                               a->at("entry_id").get<std::string>(), a->at("name").get<std::string>(),
-                                               a->at("creator").get<std::string>(), a->at("license").get<std::string>()};
+                s.shapes.back().attribution = io::attribution_from_json(*a);
         }
         for (const json& f : j.at("failures")) s.failures.push_back(f);
     } catch (const json::exception& e) {
@@ -152,7 +158,8 @@ void remove_shards_from(const fs::path& out, std::size_t count) {
         const std::string ext = e.path().extension().string();
         if (name.rfind("shard-", 0) != 0 || (ext != ".json" && ext != ".h5")) continue;
         const std::string digits = e.path().stem().string().substr(6);
-        if (digits.empty() || digits.size() > 12 || digits.find_first_not_of("0123456789") != std::string::npos)
+        if (digits.empty() || digits.size() > 12 ||
+            digits.find_first_not_of("0123456789") != std::string::npos)
             continue;
         if (std::stoull(digits) >= count) fs::remove(e.path(), ec);
     }
@@ -176,7 +183,8 @@ void write_merged(const fs::path& out, const PreprocessOptions& options, const s
         // DGL-Net's split lists ({category}.{split}.npy), as plain unicode arrays of shape ids.
         std::map<std::string, std::vector<std::string>> lists;
         for (const io::ManifestShape& s : m.shapes)
-            lists[(s.category.empty() ? std::string("all") : io::dgl_file_stem(s.category)) + "." + s.split]
+            lists[(s.category.empty() ? std::string("all") : io::dgl_file_stem(s.category)) + "." +
+                  s.split]
                 .push_back(s.id);
         for (const auto& [name, ids] : lists)
             io::write_file_atomic((out / (name + ".npy")).string(), io::encode_npy_strings(ids));
@@ -188,8 +196,10 @@ void write_merged(const fs::path& out, const PreprocessOptions& options, const s
 void check_preprocess_options(const PreprocessOptions& options) {
     if (options.out.empty()) throw Error(ErrorKind::usage, "preprocess: --out is required");
     if (options.inputs.empty()) throw Error(ErrorKind::usage, "preprocess: no inputs");
-    if (options.record.points < 1) throw Error(ErrorKind::usage, "preprocess: -n must be at least 1");
-    if (options.shard_size < 1) throw Error(ErrorKind::usage, "preprocess: --shard-size must be at least 1");
+    if (options.record.points < 1)
+        throw Error(ErrorKind::usage, "preprocess: -n must be at least 1");
+    if (options.shard_size < 1)
+        throw Error(ErrorKind::usage, "preprocess: --shard-size must be at least 1");
 }
 
 /// --threads, or (0) the cores shared among the ranks on this node.
@@ -218,7 +228,8 @@ void create_dataset_folder(const PreprocessOptions& options) {
 }
 
 /// On rank 0, removes what an earlier run left in the dataset folder that is not part of this one.
-void clean_dataset_folder(const PreprocessRun& run, std::size_t shards, const DistributedScope& mpi) {
+void clean_dataset_folder(const PreprocessRun& run, std::size_t shards,
+                          const DistributedScope& mpi) {
     const PreprocessOptions& options = run.options;
     std::error_code ec;
     const bool whole_job = options.shard.count == 1;
@@ -260,7 +271,8 @@ io::ShapeRecord process_input(const PreprocessOptions& options, const InputItem&
     if (!item.attribution.library.empty())
         in_stage("parts", [&] {
             if (scene.parts.size() < 2)
-                throw Error(ErrorKind::input, item.path + ": " + std::to_string(scene.parts.size()) +
+                throw Error(ErrorKind::input, item.path + ": " +
+                                                  std::to_string(scene.parts.size()) +
                                                   " part after merging small parts (fewer than 2)");
         });
     RecordOptions record = options.record;
@@ -311,12 +323,10 @@ void write_shard(const PreprocessRun& run, std::size_t k,
     json shapes = json::array();
     for (std::size_t slot = 0; slot < records.size(); ++slot) {
         const io::ShapeRecord& r = records[slot];
-        json x = {{"id", r.shape_id}, {"category", r.category}, {"split", r.split},
-                  {"source", r.source}, {"slot", slot}, {"part_count", r.part_count()}};
+        json x = {{"id", r.shape_id},   {"category", r.category}, {"split", r.split},
+                  {"source", r.source}, {"slot", slot},           {"part_count", r.part_count()}};
         const io::ShapeAttribution& a = run.items[item_of[slot]].attribution;
-        if (!a.library.empty())
-            x["attribution"] = {{"library", a.library}, {"entry", a.entry},     {"entry_id", a.entry_id},
-                                {"name", a.name},       {"creator", a.creator}, {"license", a.license}};
+        if (!a.library.empty()) x["attribution"] = io::attribution_to_json(a);
         shapes.push_back(x);
     }
     j["shapes"] = shapes;
@@ -346,8 +356,9 @@ bool same_items(const PreprocessRun& run, std::size_t k, const Sidecar& s) {
 bool shard_done(const PreprocessRun& run, std::size_t k) {
     const std::optional<Sidecar> s = load_sidecar(run.out, k, run.config_sha, true, true);
     if (s && !same_items(run, k, *s)) {
-        spdlog::warn("{}{}: made from other inputs than the shard's shapes now; the shard is redone", run.prefix,
-                     s->shard.name);
+        spdlog::warn(
+            "{}{}: made from other inputs than the shard's shapes now; the shard is redone",
+            run.prefix, s->shard.name);
         return false;
     }
     return s.has_value();
@@ -355,7 +366,8 @@ bool shard_done(const PreprocessRun& run, std::size_t k) {
 
 /// Reads the sidecars of all shards into `sidecars`, counts this job's shapes and failures in
 /// `summary`; returns whether every shard is done.
-bool collect_sidecars(const PreprocessRun& run, PreprocessSummary& summary, std::vector<Sidecar>& sidecars) {
+bool collect_sidecars(const PreprocessRun& run, PreprocessSummary& summary,
+                      std::vector<Sidecar>& sidecars) {
     bool complete = true;
     for (std::size_t k = 0; k < summary.shards; ++k) {
         std::optional<Sidecar> s = load_sidecar(run.out, k, run.config_sha, false, false);
@@ -368,9 +380,13 @@ bool collect_sidecars(const PreprocessRun& run, PreprocessSummary& summary, std:
         if (run.options.shard.selects(k)) {
             summary.succeeded += s->shapes.size();
             summary.failed += s->failures.size();
-            if (!summary.first_failure_kind && !s->failures.empty())
-                summary.first_failure_kind =
-                    parse_error_kind(s->failures.front().value("kind", "")).value_or(ErrorKind::geometry);
+            if (!summary.first_failure && !s->failures.empty()) {
+                const json& f = s->failures.front();
+                summary.first_failure =
+                    ItemFailure{0, f.value("file", ""), f.value("stage", ""),
+                                parse_error_kind(f.value("kind", "")).value_or(ErrorKind::geometry),
+                                f.value("reason", "")};
+            }
         }
         sidecars.push_back(std::move(*s));
     }
@@ -397,7 +413,8 @@ PreprocessSummary run_preprocess(const PreprocessOptions& options) {
 
     create_dataset_folder(options);
     const std::string config = preprocess_config_json(options);
-    const PreprocessRun run{options, items, fs::path(options.out), config, io::sha256_hex(config), mpi.log_prefix()};
+    const PreprocessRun run{
+        options, items, fs::path(options.out), config, io::sha256_hex(config), mpi.log_prefix()};
     clean_dataset_folder(run, summary.shards, mpi);
     mpi.barrier();
     if (mpi.rank() == 0)
@@ -410,12 +427,14 @@ PreprocessSummary run_preprocess(const PreprocessOptions& options) {
         [&](std::size_t i) { return process_input(options, items[i]); },
         [&](std::size_t k, std::vector<std::pair<std::size_t, io::ShapeRecord>>& results,
             const std::vector<ItemFailure>& failures) { write_shard(run, k, results, failures); },
-        [&](std::size_t k) { return shard_done(run, k); }, preprocess_batch_options(options, mpi, run.prefix));
-    spdlog::info("{}processed {} shapes in {} ({:.2f} shapes/s): {} ok, {} failed; {} shard(s) written, "
-                 "{} already done",
-                 run.prefix, summary.batch.processed, format_duration(summary.batch.seconds),
-                 summary.batch.items_per_second(), summary.batch.succeeded, summary.batch.failed,
-                 summary.batch.shards_written, summary.batch.shards_skipped);
+        [&](std::size_t k) { return shard_done(run, k); },
+        preprocess_batch_options(options, mpi, run.prefix));
+    spdlog::info(
+        "{}processed {} shapes in {} ({:.2f} shapes/s): {} ok, {} failed; {} shard(s) written, "
+        "{} already done",
+        run.prefix, summary.batch.processed, format_duration(summary.batch.seconds),
+        summary.batch.items_per_second(), summary.batch.succeeded, summary.batch.failed,
+        summary.batch.shards_written, summary.batch.shards_skipped);
 
     mpi.barrier();
     // Every rank reads the sidecars (so all agree on the exit status); rank 0 writes the merge.
@@ -424,9 +443,10 @@ PreprocessSummary run_preprocess(const PreprocessOptions& options) {
         if (mpi.rank() == 0) write_merged(run.out, options, config, items.size(), sidecars);
         summary.manifest_written = true;
     } else if (mpi.rank() == 0) {
-        spdlog::info("{} of {} shards are done; manifest.json is written once all are (run again with "
-                     "--resume to merge)",
-                     summary.shards_done, summary.shards);
+        spdlog::info(
+            "{} of {} shards are done; manifest.json is written once all are (run again with "
+            "--resume to merge)",
+            summary.shards_done, summary.shards);
     }
     mpi.barrier();
     return summary;

@@ -19,32 +19,33 @@ struct PreprocessOptions {
     std::vector<std::string> inputs;  ///< INPUT arguments (pipeline/batch/preprocess_inputs.h)
     std::string out;                  ///< dataset folder (created)
     io::DatasetFormat format = io::DatasetFormat::hdf5;
-    RecordOptions record;     ///< per shape; record.seed is replaced per shape
-    std::uint64_t seed = 0;   ///< run seed; shape seed = mix64(seed) ^ fnv1a_64(shape id)
+    RecordOptions record;    ///< per shape; record.seed is replaced per shape
+    std::uint64_t seed = 0;  ///< run seed; shape seed = mix64(seed) ^ fnv1a_64(shape id)
     /// Shapes per shard. Default 64. Part of the configuration: resume needs the same value.
     std::size_t shard_size = 64;
-    ShardSelection shard;     ///< --shard i/n
-    bool resume = false;      ///< skip shards whose sidecar and files are complete
-    std::string category;     ///< overrides every category when set
+    ShardSelection shard;  ///< --shard i/n
+    bool resume = false;   ///< skip shards whose sidecar and files are complete
+    std::string category;  ///< overrides every category when set
     /// Furniture libraries: keep the entries outside our categories too (--all-categories).
     bool all_categories = false;
-    int threads = 0;          ///< 0: all cores (divided between MPI ranks on one node)
+    int threads = 0;  ///< 0: all cores (divided between MPI ranks on one node)
     ProgressMode progress = ProgressMode::automatic;
     double progress_interval_s = 10.0;
     io::ImportOptions import;
 };
 
 struct PreprocessSummary {
-    std::size_t inputs = 0;        ///< shapes found in the inputs
-    std::size_t shards = 0;        ///< shards of the whole dataset
-    std::size_t shards_done = 0;   ///< shards finished on disk (all processes)
+    std::size_t inputs = 0;       ///< shapes found in the inputs
+    std::size_t shards = 0;       ///< shards of the whole dataset
+    std::size_t shards_done = 0;  ///< shards finished on disk (all processes)
     /// Over the shards this job selected (--shard i/n, all MPI ranks together), counted from
     /// their sidecars: shapes written and inputs that failed.
     std::size_t succeeded = 0;
     std::size_t failed = 0;
-    std::optional<ErrorKind> first_failure_kind;  ///< the kind of the first failure, if any
-    bool manifest_written = false;   ///< every shard was done, manifest.json (re)written
-    BatchSummary batch;              ///< what this process ran
+    /// The first failure of the first shard with any (as its sidecar records it; item left 0).
+    std::optional<ItemFailure> first_failure;
+    bool manifest_written = false;  ///< every shard was done, manifest.json (re)written
+    BatchSummary batch;             ///< what this process ran
     int rank = 0, ranks = 1;
 };
 

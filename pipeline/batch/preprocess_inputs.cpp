@@ -26,7 +26,8 @@ bool is_synth_manifest(const fs::path& file) {
     if (!fs::is_regular_file(file, ec)) return false;
     try {
         const json j = json::parse(io::read_file(file.string()));
-        return j.is_object() && j.contains("shapes") && j["shapes"].is_array() && j.contains("generator");
+        return j.is_object() && j.contains("shapes") && j["shapes"].is_array() &&
+               j.contains("generator");
     } catch (const std::exception&) {
         return false;
     }
@@ -39,7 +40,8 @@ void add_synth(const fs::path& manifest, std::vector<InputItem>& out) {
         for (const json& s : j.at("shapes")) {
             InputItem item;
             item.path = (manifest.parent_path() / s.at("file").get<std::string>()).string();
-            item.id = s.contains("id") ? s.at("id").get<std::string>() : fs::path(item.path).stem().string();
+            item.id = s.contains("id") ? s.at("id").get<std::string>()
+                                       : fs::path(item.path).stem().string();
             item.category = s.value("category", "");
             item.split = s.value("split", "");
             out.push_back(std::move(item));
@@ -51,7 +53,8 @@ void add_synth(const fs::path& manifest, std::vector<InputItem>& out) {
 
 std::string lower_ext(const fs::path& p) {
     std::string e = p.extension().string();
-    std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    std::transform(e.begin(), e.end(), e.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     return e;
 }
 
@@ -72,8 +75,9 @@ void add_folder(const fs::path& root, const fs::path& dir, std::vector<InputItem
     }
     std::vector<fs::directory_entry> entries;
     for (const auto& e : fs::directory_iterator(dir)) entries.push_back(e);
-    std::sort(entries.begin(), entries.end(),
-              [](const auto& a, const auto& b) { return a.path().filename() < b.path().filename(); });
+    std::sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) {
+        return a.path().filename() < b.path().filename();
+    });
     for (const auto& e : entries) {
         const std::string name = e.path().filename().string();
         if (!name.empty() && name[0] == '.') continue;  // hidden files, our own temporaries
@@ -87,7 +91,8 @@ void add_folder(const fs::path& root, const fs::path& dir, std::vector<InputItem
             fs::path rel = e.path().lexically_relative(root);
             rel.replace_extension();
             item.id = rel.generic_string();
-            if (e.path().parent_path() != root) item.category = e.path().parent_path().filename().string();
+            if (e.path().parent_path() != root)
+                item.category = e.path().parent_path().filename().string();
             out.push_back(std::move(item));
         }
     }
@@ -105,7 +110,8 @@ void add_argument(const fs::path& arg, std::vector<InputItem>& out) {
         out.push_back(std::move(item));
         return;
     }
-    if (!fs::exists(arg, ec)) throw Error(ErrorKind::input, arg.string() + ": no such file or folder");
+    if (!fs::exists(arg, ec))
+        throw Error(ErrorKind::input, arg.string() + ": no such file or folder");
     if (fs::is_directory(arg, ec)) {
         add_folder(arg, arg, out);
         return;
@@ -128,7 +134,8 @@ void add_list(const fs::path& list, std::vector<InputItem>& out) {
     std::string line;
     while (std::getline(in, line)) {
         // '#' starts a comment at the start of a line or after a blank: "LIB.sh3f#3" is an entry.
-        for (std::size_t hash = line.find('#'); hash != std::string::npos; hash = line.find('#', hash + 1)) {
+        for (std::size_t hash = line.find('#'); hash != std::string::npos;
+             hash = line.find('#', hash + 1)) {
             if (hash == 0 || line[hash - 1] == ' ' || line[hash - 1] == '\t') {
                 line.erase(hash);
                 break;
@@ -153,15 +160,16 @@ void add_list(const fs::path& list, std::vector<InputItem>& out) {
 }
 
 /// Replaces each item naming a furniture library by its entries (header: "a furniture library").
-std::vector<InputItem> expand_libraries(std::vector<InputItem> items, const DiscoverOptions& options) {
+std::vector<InputItem> expand_libraries(std::vector<InputItem> items,
+                                        const DiscoverOptions& options) {
     std::vector<InputItem> out;
     for (InputItem& item : items) {
         std::string address_library;
         int address_entry = 0;
         const bool address = item.kind == InputItem::Kind::model &&
                              io::split_sh3f_address(item.path, address_library, address_entry);
-        if (!address &&
-            (item.kind != InputItem::Kind::model || !io::is_sh3f_path(item.path) || !fs::is_regular_file(item.path))) {
+        if (!address && (item.kind != InputItem::Kind::model || !io::is_sh3f_path(item.path) ||
+                         !fs::is_regular_file(item.path))) {
             out.push_back(std::move(item));
             continue;
         }
@@ -188,22 +196,27 @@ std::vector<InputItem> expand_libraries(std::vector<InputItem> items, const Disc
             x.path = file + "#" + std::to_string(e.index);
             const auto hash = e.id.rfind('#');
             const std::string local = e.id.empty() ? "entry" + std::to_string(e.index)
-                                                   : hash == std::string::npos ? e.id : e.id.substr(hash + 1);
+                                      : hash == std::string::npos ? e.id
+                                                                  : e.id.substr(hash + 1);
             x.id = stem + "/" + local;
             // A library found in a folder has that folder's name as category; ours wins. An entry
             // of a list file keeps the list's category column.
             x.category = address && !item.category.empty() ? item.category : e.category;
-            const std::string split_key = e.id.empty() ? stem + "#" + std::to_string(e.index) : e.id;
+            const std::string split_key =
+                e.id.empty() ? stem + "#" + std::to_string(e.index) : e.id;
             x.split = item.split.empty() ? io::split_for_shape_id(split_key) : item.split;
-            x.attribution = {fs::path(file).filename().string(), e.index, e.id, e.name, e.creator, c.license};
+            x.attribution = {
+                fs::path(file).filename().string(), e.index, e.id, e.name, e.creator, c.license};
             out.push_back(std::move(x));
         }
         if (address) {
-            if (!c.find(address_entry)) out.push_back(std::move(item));  // fails on import: "no entry N"
+            if (!c.find(address_entry))
+                out.push_back(std::move(item));  // fails on import: "no entry N"
             continue;
         }
-        spdlog::info("{}: {} of {} entries{}", item.path, c.entries.size() - left_out, c.entries.size(),
-                     left_out ? " (the rest are outside our categories; --all-categories keeps them)" : "");
+        spdlog::info(
+            "{}: {} of {} entries{}", item.path, c.entries.size() - left_out, c.entries.size(),
+            left_out ? " (the rest are outside our categories; --all-categories keeps them)" : "");
     }
     return out;
 }
@@ -218,8 +231,10 @@ std::vector<InputItem> discover_inputs(const std::vector<std::string>& arguments
     std::map<std::string, int> seen;
     for (InputItem& item : out) {
         if (!options.category.empty()) item.category = options.category;
-        if (item.split != "" && item.split != "train" && item.split != "val" && item.split != "test")
-            throw Error(ErrorKind::format, item.path + ": split '" + item.split + "' is not train, val or test");
+        if (item.split != "" && item.split != "train" && item.split != "val" &&
+            item.split != "test")
+            throw Error(ErrorKind::format,
+                        item.path + ": split '" + item.split + "' is not train, val or test");
         const int n = ++seen[item.id];
         if (n > 1) {
             std::string id = item.id + "_" + std::to_string(n);

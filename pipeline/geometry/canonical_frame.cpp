@@ -37,7 +37,7 @@ struct RecordingDiagonalizeTraits {
     using Covariance_matrix = std::array<double, 6>;
 
     struct Record {
-        Eigen::Vector3d values = Eigen::Vector3d::Zero();   // ascending
+        Eigen::Vector3d values = Eigen::Vector3d::Zero();       // ascending
         Eigen::Matrix3d vectors = Eigen::Matrix3d::Identity();  // columns, same order
         bool ok = false;
     };
@@ -124,9 +124,8 @@ Moments moments(const std::vector<Kernel::Triangle_3>& triangles, const Eigen::V
             const double f1 = axes.col(a).dot(p[0]), f2 = axes.col(a).dot(p[1]),
                          f3 = axes.col(a).dot(p[2]);
             const double h2 = f1 * f1 + f2 * f2 + f3 * f3 + f1 * f2 + f2 * f3 + f3 * f1;
-            const double h3 = f1 * f1 * f1 + f2 * f2 * f2 + f3 * f3 * f3 +
-                              f1 * f1 * (f2 + f3) + f2 * f2 * (f1 + f3) + f3 * f3 * (f1 + f2) +
-                              f1 * f2 * f3;
+            const double h3 = f1 * f1 * f1 + f2 * f2 * f2 + f3 * f3 * f3 + f1 * f1 * (f2 + f3) +
+                              f2 * f2 * (f1 + f3) + f3 * f3 * (f1 + f2) + f1 * f2 * f3;
             m.second[a] += area / 6.0 * h2;
             m.third[a] += area / 10.0 * h3;
         }
@@ -153,8 +152,8 @@ Eigen::Vector3d orthogonal_from_local(const Eigen::Vector3d& axis) {
 // with the part, so a rigidly moved part gets the same axes up to a symmetry of its outline:
 // a square panel's axes follow its edges whatever its rotation. Returns {u, v} with
 // u x v = normal. A hull with fewer than 3 points keeps the starting basis.
-std::pair<Eigen::Vector3d, Eigen::Vector3d> in_plane_axes(const std::vector<Eigen::Vector3d>& vertices,
-                                                          const Eigen::Vector3d& normal) {
+std::pair<Eigen::Vector3d, Eigen::Vector3d> in_plane_axes(
+    const std::vector<Eigen::Vector3d>& vertices, const Eigen::Vector3d& normal) {
     using K2 = CGAL::Exact_predicates_inexact_constructions_kernel;
     const Eigen::Vector3d e1 = orthogonal_from_local(normal);
     const Eigen::Vector3d e2 = normal.cross(e1);
@@ -167,8 +166,10 @@ std::pair<Eigen::Vector3d, Eigen::Vector3d> in_plane_axes(const std::vector<Eige
     std::vector<K2::Point_2> rect;
     CGAL::min_rectangle_2(hull.begin(), hull.end(), std::back_inserter(rect));
     if (rect.size() != 4) return {e1, e2};
-    const Eigen::Vector2d a(CGAL::to_double(rect[1].x() - rect[0].x()), CGAL::to_double(rect[1].y() - rect[0].y()));
-    const Eigen::Vector2d b(CGAL::to_double(rect[2].x() - rect[1].x()), CGAL::to_double(rect[2].y() - rect[1].y()));
+    const Eigen::Vector2d a(CGAL::to_double(rect[1].x() - rect[0].x()),
+                            CGAL::to_double(rect[1].y() - rect[0].y()));
+    const Eigen::Vector2d b(CGAL::to_double(rect[2].x() - rect[1].x()),
+                            CGAL::to_double(rect[2].y() - rect[1].y()));
     if (a.norm() == 0 || b.norm() == 0) return {e1, e2};
     const Eigen::Vector2d d = (a.norm() >= b.norm() ? a : b).normalized();
     const Eigen::Vector3d u = (d.x() * e1 + d.y() * e2).normalized();
@@ -197,7 +198,8 @@ std::vector<Kernel::Triangle_3> surface_triangles(const io::Mesh& mesh, std::vec
             if (v >= nv)
                 throw Error(ErrorKind::format,
                             "triangle " + std::to_string(f) + " refers to a missing vertex");
-            p[k] = Kernel::Point_3(mesh.positions(v, 0), mesh.positions(v, 1), mesh.positions(v, 2));
+            p[k] =
+                Kernel::Point_3(mesh.positions(v, 0), mesh.positions(v, 1), mesh.positions(v, 2));
             used[v] = 1;
         }
         Kernel::Triangle_3 t(p[0], p[1], p[2]);
@@ -209,15 +211,17 @@ std::vector<Kernel::Triangle_3> surface_triangles(const io::Mesh& mesh, std::vec
 
 /// Eigen-decomposition of the area covariance (ascending) and the area-weighted centroid `c`,
 /// by CGAL's fitting or the closed form (options.covariance).
-RecordingDiagonalizeTraits::Record decompose_covariance(const std::vector<Kernel::Triangle_3>& triangles,
-                                                        const CanonicalFrameOptions& options, Eigen::Vector3d& c) {
+RecordingDiagonalizeTraits::Record decompose_covariance(
+    const std::vector<Kernel::Triangle_3>& triangles, const CanonicalFrameOptions& options,
+    Eigen::Vector3d& c) {
     RecordingDiagonalizeTraits::Record rec;
     if (options.covariance == FrameCovariance::cgal) {
         Kernel::Plane_3 plane;
         Kernel::Point_3 centroid;
         RecordingDiagonalizeTraits::record().ok = false;
         CGAL::linear_least_squares_fitting_3(triangles.begin(), triangles.end(), plane, centroid,
-                                             CGAL::Dimension_tag<2>(), Kernel(), RecordingDiagonalizeTraits());
+                                             CGAL::Dimension_tag<2>(), Kernel(),
+                                             RecordingDiagonalizeTraits());
         rec = RecordingDiagonalizeTraits::record();
         c = Eigen::Vector3d(centroid.x(), centroid.y(), centroid.z());
     } else {
@@ -235,8 +239,8 @@ RecordingDiagonalizeTraits::Record decompose_covariance(const std::vector<Kernel
 // Degenerate eigenspaces: pick axes from the geometry, not from the (arbitrary) basis
 // the eigensolver returned, so that they move with the part (docs/geometry.md).
 void resolve_tied_axes(const io::Mesh& mesh, const std::vector<Kernel::Triangle_3>& triangles,
-                       const std::vector<char>& used, const Eigen::Vector3d& c, const bool (&tie)[2],
-                       Eigen::Matrix3d& axes) {
+                       const std::vector<char>& used, const Eigen::Vector3d& c,
+                       const bool (&tie)[2], Eigen::Matrix3d& axes) {
     const auto nv = static_cast<std::uint32_t>(mesh.positions.rows());
     std::vector<Eigen::Vector3d> vertices;
     vertices.reserve(std::size_t(nv));
@@ -282,25 +286,29 @@ void orient_axes(const Moments& m, const CanonicalFrameOptions& options, Eigen::
     std::array<double, 3> key{};
     for (int a = 0; a < 3; ++a) {
         const double sigma = std::sqrt(std::max(m.second[a], 0.0));
-        skewed[std::size_t(a)] = sigma > 0 && std::abs(m.third[a]) >= options.skew_tie * sigma * sigma * sigma;
-        key[std::size_t(a)] = skewed[std::size_t(a)] ? (m.third[a] > 0 ? 1.0 : -1.0)
-                                                     : component_sign(axes.col(a));
+        skewed[std::size_t(a)] =
+            sigma > 0 && std::abs(m.third[a]) >= options.skew_tie * sigma * sigma * sigma;
+        key[std::size_t(a)] =
+            skewed[std::size_t(a)] ? (m.third[a] > 0 ? 1.0 : -1.0) : component_sign(axes.col(a));
     }
-    std::stable_sort(order.begin(), order.end(),
-                     [&](int x, int y) { return skewed[std::size_t(x)] && !skewed[std::size_t(y)]; });
-    for (int k = 0; k < 2; ++k) axes.col(order[std::size_t(k)]) *= key[std::size_t(order[std::size_t(k)])];
+    std::stable_sort(order.begin(), order.end(), [&](int x, int y) {
+        return skewed[std::size_t(x)] && !skewed[std::size_t(y)];
+    });
+    for (int k = 0; k < 2; ++k)
+        axes.col(order[std::size_t(k)]) *= key[std::size_t(order[std::size_t(k)])];
     const int last = order[2];
     axes.col(last) = axes.col((last + 1) % 3).cross(axes.col((last + 2) % 3));
 }
 
 /// Extents of the used vertices along the canonical axes (columns of `axes`, origin c).
-Eigen::Vector3d canonical_extents(const io::Mesh& mesh, const std::vector<char>& used, const Eigen::Vector3d& c,
-                                  const Eigen::Matrix3d& axes) {
+Eigen::Vector3d canonical_extents(const io::Mesh& mesh, const std::vector<char>& used,
+                                  const Eigen::Vector3d& c, const Eigen::Matrix3d& axes) {
     const auto nv = static_cast<std::uint32_t>(mesh.positions.rows());
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
     for (std::uint32_t v = 0; v < nv; ++v) {
         if (!used[v]) continue;
-        const Eigen::Vector3d q = axes.transpose() * (mesh.positions.row(v).cast<double>().transpose() - c);
+        const Eigen::Vector3d q =
+            axes.transpose() * (mesh.positions.row(v).cast<double>().transpose() - c);
         lo = lo.cwiseMin(q);
         hi = hi.cwiseMax(q);
     }
@@ -328,7 +336,9 @@ CanonicalFrame fit_canonical_frame(const io::Mesh& mesh, const CanonicalFrameOpt
     axes << rec.vectors.col(2), rec.vectors.col(1), rec.vectors.col(0);
     const Eigen::Vector3d lambda(rec.values[2], rec.values[1], rec.values[0]);
     CanonicalFrame frame;
-    auto tied = [&](double hi, double lo) { return hi - lo <= options.variance_tie * std::abs(hi); };
+    auto tied = [&](double hi, double lo) {
+        return hi - lo <= options.variance_tie * std::abs(hi);
+    };
     frame.variance_tie[0] = tied(lambda[0], lambda[1]);
     frame.variance_tie[1] = tied(lambda[1], lambda[2]);
     if (frame.variance_tie[0] || frame.variance_tie[1])
@@ -353,15 +363,18 @@ io::MatrixX3f to_canonical_points(const CanonicalFrame& frame, const io::MatrixX
     const Eigen::Vector3d t = m.topRightCorner<3, 1>();
     io::MatrixX3f out(local_points.rows(), 3);
     for (Eigen::Index i = 0; i < local_points.rows(); ++i)
-        out.row(i) = (r * local_points.row(i).cast<double>().transpose() + t).cast<float>().transpose();
+        out.row(i) =
+            (r * local_points.row(i).cast<double>().transpose() + t).cast<float>().transpose();
     return out;
 }
 
-io::MatrixX3f to_canonical_normals(const CanonicalFrame& frame, const io::MatrixX3f& local_normals) {
+io::MatrixX3f to_canonical_normals(const CanonicalFrame& frame,
+                                   const io::MatrixX3f& local_normals) {
     const Eigen::Matrix3d r = frame.canonical_to_local.topLeftCorner<3, 3>().transpose();
     io::MatrixX3f out(local_normals.rows(), 3);
     for (Eigen::Index i = 0; i < local_normals.rows(); ++i)
-        out.row(i) = (r * local_normals.row(i).cast<double>().transpose()).cast<float>().transpose();
+        out.row(i) =
+            (r * local_normals.row(i).cast<double>().transpose()).cast<float>().transpose();
     return out;
 }
 

@@ -54,11 +54,13 @@ void build_surface(const io::Part& part, double scale, const ContactOptions& opt
     const io::Mesh& mesh = part.mesh;
     std::vector<Eigen::Vector3d> world(std::size_t(mesh.positions.rows()));
     for (Eigen::Index v = 0; v < mesh.positions.rows(); ++v) {
-        world[std::size_t(v)] = apply(part.transform, mesh.positions.row(v).cast<double>().transpose()) / scale;
+        world[std::size_t(v)] =
+            apply(part.transform, mesh.positions.row(v).cast<double>().transpose()) / scale;
         s.bounds.extend(world[std::size_t(v)]);
     }
     for (Eigen::Index f = 0; f < mesh.triangles.rows(); ++f) {
-        const Triangle t(to_point(world[mesh.triangles(f, 0)]), to_point(world[mesh.triangles(f, 1)]),
+        const Triangle t(to_point(world[mesh.triangles(f, 0)]),
+                         to_point(world[mesh.triangles(f, 1)]),
                          to_point(world[mesh.triangles(f, 2)]));
         if (!t.is_degenerate()) s.triangles.push_back(t);
     }
@@ -69,7 +71,8 @@ void build_surface(const io::Part& part, double scale, const ContactOptions& opt
     const PartSamples samples = sample_triangles_uniform(mesh, options.probe_points, seed);
     s.probes.reserve(std::size_t(samples.points.rows()) + world.size());
     for (Eigen::Index k = 0; k < samples.points.rows(); ++k)
-        s.probes.push_back(to_point(apply(part.transform, samples.points.row(k).cast<double>().transpose()) / scale));
+        s.probes.push_back(to_point(
+            apply(part.transform, samples.points.row(k).cast<double>().transpose()) / scale));
     for (const auto& w : world) s.probes.push_back(to_point(w));
 }
 
@@ -112,8 +115,9 @@ ClosestPair closest_pair(const PartSurface& a, const PartSurface& b) {
 
 }  // namespace
 
-std::vector<Contact> find_contacts(const io::Scene& scene, const std::vector<CanonicalFrame>& frames,
-                                   double scale, const ContactOptions& options) {
+std::vector<Contact> find_contacts(const io::Scene& scene,
+                                   const std::vector<CanonicalFrame>& frames, double scale,
+                                   const ContactOptions& options) {
     PARTASM_ASSERT(frames.size() == scene.parts.size(), "find_contacts: one frame per part");
     if (!(scale > 0)) throw Error(ErrorKind::usage, "contacts: object scale must be positive");
     const std::size_t n = scene.parts.size();
@@ -149,7 +153,8 @@ std::vector<Contact> find_contacts(const io::Scene& scene, const std::vector<Can
     // Normalized world point -> part canonical frame, normalized units.
     auto to_canonical = [&](int part, const Point& p) {
         const Eigen::Matrix4d world_to_canonical =
-            frames[std::size_t(part)].local_to_canonical() * scene.parts[std::size_t(part)].transform.inverse();
+            frames[std::size_t(part)].local_to_canonical() *
+            scene.parts[std::size_t(part)].transform.inverse();
         return Eigen::Vector3d(apply(world_to_canonical, to_vector(p) * scale) / scale);
     };
     std::vector<Contact> contacts;
@@ -160,8 +165,9 @@ std::vector<Contact> find_contacts(const io::Scene& scene, const std::vector<Can
         contacts.push_back({i, j, to_canonical(i, c.on_i), c.squared_distance});
         contacts.push_back({j, i, to_canonical(j, c.on_j), c.squared_distance});
     }
-    std::sort(contacts.begin(), contacts.end(),
-              [](const Contact& a, const Contact& b) { return a.i < b.i || (a.i == b.i && a.j < b.j); });
+    std::sort(contacts.begin(), contacts.end(), [](const Contact& a, const Contact& b) {
+        return a.i < b.i || (a.i == b.i && a.j < b.j);
+    });
     return contacts;
 }
 

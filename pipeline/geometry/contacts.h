@@ -37,7 +37,8 @@ struct Contact {
 /// (fit_canonical_frame of scene.parts[i].mesh), scale the object scale (object_scale).
 /// Pairs whose world boxes are farther apart than the threshold are skipped without queries.
 /// Parallel over pairs; the result does not depend on the thread count.
-std::vector<Contact> find_contacts(const io::Scene& scene, const std::vector<CanonicalFrame>& frames,
-                                   double scale, const ContactOptions& options = {});
+std::vector<Contact> find_contacts(const io::Scene& scene,
+                                   const std::vector<CanonicalFrame>& frames, double scale,
+                                   const ContactOptions& options = {});
 
 }  // namespace partasm::pipeline

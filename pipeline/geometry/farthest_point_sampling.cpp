@@ -42,7 +42,8 @@ inline bool beats(float d, std::int32_t i, float best_d, std::int32_t best_i) {
 // remain; appends the leaves in order. Ties in the coordinate go by index (deterministic).
 // coords[a] is the array of coordinate a of every point.
 void split(const std::array<std::vector<float>, 3>& coords, std::vector<std::int32_t>& order,
-           std::size_t begin, std::size_t end, std::vector<std::pair<std::size_t, std::size_t>>& leaves) {
+           std::size_t begin, std::size_t end,
+           std::vector<std::pair<std::size_t, std::size_t>>& leaves) {
     if (end - begin <= kBucket) {
         leaves.emplace_back(begin, end);
         return;
@@ -132,8 +133,9 @@ std::vector<int> farthest_point_sampling(const io::MatrixX3f& points, int count)
         bk.best_d = std::numeric_limits<float>::max();
     }
 
-    const I4 none{std::numeric_limits<std::int32_t>::max(), std::numeric_limits<std::int32_t>::max(),
-                  std::numeric_limits<std::int32_t>::max(), std::numeric_limits<std::int32_t>::max()};
+    const I4 none{
+        std::numeric_limits<std::int32_t>::max(), std::numeric_limits<std::int32_t>::max(),
+        std::numeric_limits<std::int32_t>::max(), std::numeric_limits<std::int32_t>::max()};
     for (int k = 0; k < count; ++k) {
         picked.push_back(int(next));
         const std::size_t s = slot_of[next];

@@ -24,8 +24,9 @@ std::vector<CanonicalFrame> fit_canonical_frames(const io::Scene& scene,
     std::vector<std::exception_ptr> errors(n);
     tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
         try {
-            frames[i] = with_context("part '" + scene.parts[i].name + "'",
-                                     [&] { return fit_canonical_frame(scene.parts[i].mesh, options); });
+            frames[i] = with_context("part '" + scene.parts[i].name + "'", [&] {
+                return fit_canonical_frame(scene.parts[i].mesh, options);
+            });
         } catch (...) {
             errors[i] = std::current_exception();
         }

@@ -16,7 +16,8 @@ Eigen::Matrix3d random_rotation(Random& rng) {
     const double u1 = rng.uniform(), u2 = rng.uniform(), u3 = rng.uniform();
     const double a = std::sqrt(1.0 - u1), b = std::sqrt(u1);
     const double t1 = 2.0 * std::numbers::pi * u2, t2 = 2.0 * std::numbers::pi * u3;
-    const Eigen::Quaterniond q(b * std::cos(t2), a * std::sin(t1), a * std::cos(t1), b * std::sin(t2));
+    const Eigen::Quaterniond q(b * std::cos(t2), a * std::sin(t1), a * std::cos(t1),
+                               b * std::sin(t2));
     return q.normalized().toRotationMatrix();
 }
 
@@ -39,7 +40,8 @@ ScrambledScene scramble_scene(const io::Scene& scene, std::uint64_t seed,
     out.kit_to_assembled.reserve(scene.parts.size());
     for (std::size_t i = 0; i < scene.parts.size(); ++i) {
         Random rng(mix64(seed) ^ 0x5C7A3B1Eull, i);
-        const Eigen::Matrix3d r = options.rotate ? random_rotation(rng) : Eigen::Matrix3d::Identity();
+        const Eigen::Matrix3d r =
+            options.rotate ? random_rotation(rng) : Eigen::Matrix3d::Identity();
         const Eigen::Vector3d offset(rng.uniform(-range, range), rng.uniform(-range, range),
                                      rng.uniform(-range, range));
         const Eigen::Vector3d c = io::world_bounds(scene.parts[i]).center();

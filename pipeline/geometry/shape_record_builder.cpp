@@ -20,19 +20,24 @@ io::Scene bake_transforms(const io::Scene& scene) {
         const Eigen::Vector3d t = m.topRightCorner<3, 1>();
         for (Eigen::Index v = 0; v < part.mesh.positions.rows(); ++v)
             part.mesh.positions.row(v) =
-                (a * part.mesh.positions.row(v).cast<double>().transpose() + t).cast<float>().transpose();
+                (a * part.mesh.positions.row(v).cast<double>().transpose() + t)
+                    .cast<float>()
+                    .transpose();
         if (part.mesh.normals.rows() > 0) {
             const Eigen::Matrix3d n = a.inverse().transpose();
             for (Eigen::Index v = 0; v < part.mesh.normals.rows(); ++v)
-                part.mesh.normals.row(v) =
-                    (n * part.mesh.normals.row(v).cast<double>().transpose()).normalized().cast<float>().transpose();
+                part.mesh.normals.row(v) = (n * part.mesh.normals.row(v).cast<double>().transpose())
+                                               .normalized()
+                                               .cast<float>()
+                                               .transpose();
         }
         part.transform = Eigen::Matrix4d::Identity();
     }
     return out;
 }
 
-PartRecords build_part_records(const io::Scene& scene, const RecordOptions& options, const StageRunner& run_stage) {
+PartRecords build_part_records(const io::Scene& scene, const RecordOptions& options,
+                               const StageRunner& run_stage) {
     auto run = [&](const char* stage, const std::function<void()>& f) {
         if (run_stage)
             run_stage(stage, f);
@@ -71,17 +76,20 @@ PartRecords build_part_records(const io::Scene& scene, const RecordOptions& opti
             io::PointMatrix pts = to_canonical_points(frame, samples[i].points);
             pts /= static_cast<float>(scale);
             r.points.push_back(std::move(pts));
-            if (options.normals) r.normals.push_back(to_canonical_normals(frame, samples[i].normals));
+            if (options.normals)
+                r.normals.push_back(to_canonical_normals(frame, samples[i].normals));
             const Eigen::Matrix3d rot = frame.canonical_to_local.topLeftCorner<3, 3>();
-            const Eigen::Vector3d t = (frame.canonical_to_local.topRightCorner<3, 1>() - centre) / scale;
+            const Eigen::Vector3d t =
+                (frame.canonical_to_local.topRightCorner<3, 1>() - centre) / scale;
             if (!(rot.determinant() > 0.5))
-                throw Error(ErrorKind::geometry, "part '" + part.name + "': canonical frame is not a rotation");
+                throw Error(ErrorKind::geometry,
+                            "part '" + part.name + "': canonical frame is not a rotation");
             Eigen::Quaterniond q(rot);
             q.normalize();
             if (q.w() < 0) q.coeffs() = -q.coeffs();
-            r.poses.row(static_cast<Eigen::Index>(i)) << static_cast<float>(t.x()), static_cast<float>(t.y()),
-                static_cast<float>(t.z()), static_cast<float>(q.w()), static_cast<float>(q.x()),
-                static_cast<float>(q.y()), static_cast<float>(q.z());
+            r.poses.row(static_cast<Eigen::Index>(i)) << static_cast<float>(t.x()),
+                static_cast<float>(t.y()), static_cast<float>(t.z()), static_cast<float>(q.w()),
+                static_cast<float>(q.x()), static_cast<float>(q.y()), static_cast<float>(q.z());
             extents.push_back(frame.extents);
         }
     });
@@ -102,9 +110,9 @@ io::ShapeRecord build_shape_record(const io::Scene& input, const RecordOptions& 
                                               std::to_string(options.max_parts) + " (--max-parts)");
     });
     const io::Scene scene = bake_transforms(input);
-    PartRecords parts = build_part_records(scene, options, [](const char* stage, const std::function<void()>& f) {
-        in_stage(stage, f);
-    });
+    PartRecords parts = build_part_records(
+        scene, options,
+        [](const char* stage, const std::function<void()>& f) { in_stage(stage, f); });
     io::ShapeRecord r = std::move(parts.record);
 
     ContactOptions copt = options.contacts;
@@ -112,9 +120,10 @@ io::ShapeRecord build_shape_record(const io::Scene& input, const RecordOptions& 
     const std::vector<Contact> contacts =
         in_stage("contacts", [&] { return find_contacts(scene, parts.frames, r.scale, copt); });
     for (const Contact& c : contacts) {
-        const auto row = r.contact_row(static_cast<std::size_t>(c.i), static_cast<std::size_t>(c.j));
-        r.contacts.row(row) << 1.0f, static_cast<float>(c.point_i.x()), static_cast<float>(c.point_i.y()),
-            static_cast<float>(c.point_i.z());
+        const auto row =
+            r.contact_row(static_cast<std::size_t>(c.i), static_cast<std::size_t>(c.j));
+        r.contacts.row(row) << 1.0f, static_cast<float>(c.point_i.x()),
+            static_cast<float>(c.point_i.y()), static_cast<float>(c.point_i.z());
     }
     return r;
 }

@@ -57,8 +57,8 @@ io::Scene bake_transforms(const io::Scene& scene);
 
 /// What a record needs beyond its parts' geometry, kept for the caller.
 struct PartRecords {
-    io::ShapeRecord record;               ///< everything but contacts (all zero) and the ids
-    std::vector<CanonicalFrame> frames;   ///< per part, canonical -> scene
+    io::ShapeRecord record;              ///< everything but contacts (all zero) and the ids
+    std::vector<CanonicalFrame> frames;  ///< per part, canonical -> scene
 };
 
 /// Runs `f` as the named stage (error context, timing); the default just calls it.
@@ -69,6 +69,7 @@ using StageRunner = std::function<void(const char* stage, const std::function<vo
 /// normalization, sampling, poses (canonical -> normalized scene), equivalence. `baked` must come
 /// from bake_transforms. Stages "frames", "normalization", "sampling", "pose", "equivalence"
 /// run through `run`.
-PartRecords build_part_records(const io::Scene& baked, const RecordOptions& options, const StageRunner& run = {});
+PartRecords build_part_records(const io::Scene& baked, const RecordOptions& options,
+                               const StageRunner& run = {});
 
 }  // namespace partasm::pipeline

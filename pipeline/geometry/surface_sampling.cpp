@@ -39,8 +39,8 @@ constexpr int kMaxWave = 64;
 
 [[noreturn]] void throw_embree(RTCDevice device, const char* what) {
     const RTCError code = device ? rtcGetDeviceError(device) : RTC_ERROR_UNKNOWN;
-    throw Error(ErrorKind::geometry,
-                std::string("embree: ") + what + " failed (error " + std::to_string(int(code)) + ")");
+    throw Error(ErrorKind::geometry, std::string("embree: ") + what + " failed (error " +
+                                         std::to_string(int(code)) + ")");
 }
 
 class EmbreeDevice {
@@ -103,10 +103,9 @@ void check_mesh(const io::Mesh& mesh) {
     for (Eigen::Index f = 0; f < mesh.triangles.rows(); ++f)
         for (int k = 0; k < 3; ++k)
             if (mesh.triangles(f, k) >= v)
-                throw Error(ErrorKind::format, "triangle " + std::to_string(f) +
-                                                   " refers to vertex " +
-                                                   std::to_string(mesh.triangles(f, k)) +
-                                                   " of " + std::to_string(v));
+                throw Error(ErrorKind::format,
+                            "triangle " + std::to_string(f) + " refers to vertex " +
+                                std::to_string(mesh.triangles(f, k)) + " of " + std::to_string(v));
 }
 
 // Cumulative triangle areas (double), for area-weighted sampling and the zero-area check.
@@ -161,7 +160,8 @@ public:
         radius_ = std::max(0.5 * box.size().norm(), 1e-30);
         half_ = 0.5 * box.size();
         // Face pair areas (x, y, z faces), cumulative, for picking the face a line enters by.
-        const double ax = half_.y() * half_.z(), ay = half_.x() * half_.z(), az = half_.x() * half_.y();
+        const double ax = half_.y() * half_.z(), ay = half_.x() * half_.z(),
+                     az = half_.x() * half_.y();
         face_cum_ = {ax, ax + ay, ax + ay + az};
 
         RTCDevice device = scene_.device();
@@ -253,7 +253,8 @@ public:
     }
 
 private:
-    static RTCRayHit make_ray(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double tfar) {
+    static RTCRayHit make_ray(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                              double tfar) {
         RTCRayHit rh{};
         rh.ray.org_x = float(origin.x());
         rh.ray.org_y = float(origin.y());
@@ -380,8 +381,8 @@ std::vector<Sample> cast_lines(const io::Mesh& mesh, const SampleOptions& option
 
 void check_options(const SampleOptions& options) {
     if (options.points < 1)
-        throw Error(ErrorKind::usage, "sampling: points must be >= 1, got " +
-                                          std::to_string(options.points));
+        throw Error(ErrorKind::usage,
+                    "sampling: points must be >= 1, got " + std::to_string(options.points));
     if (options.oversampling < 1)
         throw Error(ErrorKind::usage, "sampling: oversampling must be >= 1, got " +
                                           std::to_string(options.oversampling));
@@ -419,8 +420,7 @@ PartSamples sample_part(const io::Part& part, const SampleOptions& options) {
         const io::Mesh& mesh = part.mesh;
         check_mesh(mesh);
         const std::vector<double> cum = cumulative_areas(mesh);
-        if (cum.empty() || !(cum.back() > 0))
-            throw Error(ErrorKind::geometry, "zero surface area");
+        if (cum.empty() || !(cum.back() > 0)) throw Error(ErrorKind::geometry, "zero surface area");
 
         const std::size_t n = static_cast<std::size_t>(options.points);
         const std::size_t target = n * static_cast<std::size_t>(options.oversampling);

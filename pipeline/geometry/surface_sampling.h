@@ -1,6 +1,7 @@
 // Surface sampling of parts: isotropic random lines through each part's bounding box, cast
 // with Embree 3, whose hits are uniformly distributed over the surface area (Cauchy-Crofton),
-// thinned to exactly n points by farthest-point sampling (pipeline/geometry/farthest_point_sampling.h).
+// thinned to exactly n points by farthest-point sampling
+// (pipeline/geometry/farthest_point_sampling.h).
 //
 // Determinism: the result depends only on the mesh, the options and the seed; never on the
 // thread count (rays are generated in fixed blocks from counter-based random streams and
@@ -53,9 +54,9 @@ struct SampleOptions {
 /// stages of one part run one after the other, the line casting itself in parallel). For
 /// benchmarks and logs; never part of any output.
 struct SampleTimings {
-    double bvh_build_s = 0.0;  ///< Embree scene (BVH) build
-    double rays_s = 0.0;       ///< line casting and hit collection (or the fallback sampling)
-    double fps_s = 0.0;        ///< farthest-point sampling (or taking the first n)
+    double bvh_build_s = 0.0;    ///< Embree scene (BVH) build
+    double rays_s = 0.0;         ///< line casting and hit collection (or the fallback sampling)
+    double fps_s = 0.0;          ///< farthest-point sampling (or taking the first n)
     std::size_t candidates = 0;  ///< candidate points gathered before thinning
 };
 

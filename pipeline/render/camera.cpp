@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <numbers>
 
 #include "io/error.h"
@@ -28,6 +29,22 @@ Basis scene_basis(io::UpAxis up) {
     return {x, y, z};
 }
 
+// The direction from the centre towards the eye, and the screen's up, of a named view.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> view_direction(View view, const Basis& b) {
+    switch (view) {
+        case View::iso: {
+            const double az = std::numbers::pi / 4, el = std::numbers::pi / 6;
+            return {std::cos(el) * (std::cos(az) * b.front + std::sin(az) * b.right) +
+                        std::sin(el) * b.up,
+                    b.up};
+        }
+        case View::front: return {b.front, b.up};
+        case View::side: return {b.right, b.up};
+        case View::top: return {b.up, -b.front};
+    }
+    return {b.front, b.up};
+}
+
 }  // namespace
 
 Camera fit_camera(const io::Bounds& in_bounds, io::UpAxis up_axis, const RenderOptions& options) {
@@ -46,19 +63,7 @@ Camera fit_camera(const io::Bounds& in_bounds, io::UpAxis up_axis, const RenderO
         diag = bounds.size().norm();
     }
     const Basis b = scene_basis(up_axis);
-    Eigen::Vector3d dir = b.front, screen_up = b.up;
-    switch (options.view) {
-        case View::iso: {
-            const double az = std::numbers::pi / 4, el = std::numbers::pi / 6;
-            dir = std::cos(el) * (std::cos(az) * b.front + std::sin(az) * b.right) +
-                  std::sin(el) * b.up;
-            screen_up = b.up;
-            break;
-        }
-        case View::front: dir = b.front; screen_up = b.up; break;
-        case View::side: dir = b.right; screen_up = b.up; break;
-        case View::top: dir = b.up; screen_up = -b.front; break;
-    }
+    const auto [dir, screen_up] = view_direction(options.view, b);
     const Eigen::Vector3d cz = dir.normalized();
     const Eigen::Vector3d cx = screen_up.cross(cz).normalized();
     const Eigen::Vector3d cy = cz.cross(cx);
@@ -77,11 +82,15 @@ Camera fit_camera(const io::Bounds& in_bounds, io::UpAxis up_axis, const RenderO
     double ox = 0, oy = 0, distance = 0;
     Eigen::Matrix4d proj = Eigen::Matrix4d::Zero();
     if (options.projection == Projection::orthographic) {
-        double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300, zmin = 1e300, zmax = -1e300;
+        double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300, zmin = 1e300,
+               zmax = -1e300;
         for (const auto& r : rel) {
-            xmin = std::min(xmin, r.x()); xmax = std::max(xmax, r.x());
-            ymin = std::min(ymin, r.y()); ymax = std::max(ymax, r.y());
-            zmin = std::min(zmin, r.z()); zmax = std::max(zmax, r.z());
+            xmin = std::min(xmin, r.x());
+            xmax = std::max(xmax, r.x());
+            ymin = std::min(ymin, r.y());
+            ymax = std::max(ymax, r.y());
+            zmin = std::min(zmin, r.z());
+            zmax = std::max(zmax, r.z());
         }
         ox = 0.5 * (xmin + xmax);
         oy = 0.5 * (ymin + ymax);

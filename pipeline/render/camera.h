@@ -15,7 +15,7 @@ struct Camera {
     Eigen::Matrix4d view = Eigen::Matrix4d::Identity();        ///< scene frame -> view space
     Eigen::Matrix4d projection = Eigen::Matrix4d::Identity();  ///< view space -> clip space
     Eigen::Vector3d eye = Eigen::Vector3d::Zero();             ///< scene frame
-    double near_plane = 0.1;  ///< view-space distances, file units
+    double near_plane = 0.1;                                   ///< view-space distances, file units
     double far_plane = 100.0;
 };
 

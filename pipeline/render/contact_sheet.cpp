@@ -32,10 +32,11 @@ io::Image compose_contact_sheet(const std::vector<SheetCell>& cells,
     const long long width = static_cast<long long>(columns) * (cell_w + pad) + pad;
     const long long height = static_cast<long long>(rows) * (cell_h + caption_h + pad) + pad;
     if (width > 32768 || height > 32768)
-        throw Error(ErrorKind::usage,
-                    fmt::format("contact sheet: {} x {} pixels is too large (at most 32768 a side); "
-                                "use a smaller size or more columns",
-                                width, height));
+        throw Error(
+            ErrorKind::usage,
+            fmt::format("contact sheet: {} x {} pixels is too large (at most 32768 a side); "
+                        "use a smaller size or more columns",
+                        width, height));
     const bool white = options.background == Background::white;
     io::Image sheet(static_cast<int>(width), static_cast<int>(height),
                     white ? std::array<std::uint8_t, 4>{255, 255, 255, 255}
@@ -89,19 +90,19 @@ io::Image render_model_sheet(Renderer& renderer, const std::vector<std::string>&
             spdlog::warn("contact sheet: {}", e.what());
             failed.push_back({path, e.kind(), e.what()});
             // A grey cell in place of the views, so that the grid keeps its layout.
-            images.assign(views.size(), io::Image(options.width, options.height, {200, 200, 200, 255}));
+            images.assign(views.size(),
+                          io::Image(options.width, options.height, {200, 200, 200, 255}));
             for (std::size_t v = 0; v < views.size(); ++v)
-                cells.push_back({std::move(images[v]), views.size() > 1
-                                                           ? stem + " (" + to_string(views[v]) + ", failed)"
-                                                           : stem + " (failed)"});
+                cells.push_back({std::move(images[v]),
+                                 views.size() > 1 ? stem + " (" + to_string(views[v]) + ", failed)"
+                                                  : stem + " (failed)"});
             continue;
         }
         for (std::size_t v = 0; v < views.size(); ++v)
             cells.push_back({std::move(images[v]),
                              views.size() > 1 ? stem + " (" + to_string(views[v]) + ")" : stem});
     }
-    if (failed.size() == paths.size())
-        throw Error(failed.front().kind, failed.front().message);
+    if (failed.size() == paths.size()) throw Error(failed.front().kind, failed.front().message);
     if (failures) failures->insert(failures->end(), failed.begin(), failed.end());
     ContactSheetOptions layout = sheet;
     if (layout.columns <= 0 && views.size() > 1 && paths.size() > 1)

@@ -21,8 +21,8 @@ struct ContactSheetOptions {
     int padding = 8;
     /// A caption line under each cell (file stem and/or view name).
     bool captions = true;
-    /// Integer scale of the caption font (pipeline/render/image_text.h); 0 (default): cell width / 256,
-    /// at least 1.
+    /// Integer scale of the caption font (pipeline/render/image_text.h); 0 (default): cell width /
+    /// 256, at least 1.
     int caption_scale = 0;
     /// Sheet background (white, or transparent between the cells).
     Background background = Background::white;

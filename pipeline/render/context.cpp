@@ -16,7 +16,8 @@ namespace partasm::pipeline {
 namespace {
 
 Error egl_error(const std::string& what) {
-    return Error(ErrorKind::geometry, what + " (EGL error 0x" + fmt::format("{:04x}", eglGetError()) + ")");
+    return Error(ErrorKind::geometry,
+                 what + " (EGL error 0x" + fmt::format("{:04x}", eglGetError()) + ")");
 }
 
 struct EglProcs {
@@ -155,24 +156,32 @@ struct GlContext::Impl {
             throw egl_error(name + ": eglInitialize failed");
         display = candidate;
         if (!eglBindAPI(EGL_OPENGL_ES_API)) throw egl_error(name + ": no OpenGL ES API");
-        const EGLint config_attribs[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_ES3_BIT,
-                                         EGL_SURFACE_TYPE,    EGL_PBUFFER_BIT,
-                                         EGL_RED_SIZE,        8,
-                                         EGL_GREEN_SIZE,      8,
-                                         EGL_BLUE_SIZE,       8,
-                                         EGL_ALPHA_SIZE,      8,
+        const EGLint config_attribs[] = {EGL_RENDERABLE_TYPE,
+                                         EGL_OPENGL_ES3_BIT,
+                                         EGL_SURFACE_TYPE,
+                                         EGL_PBUFFER_BIT,
+                                         EGL_RED_SIZE,
+                                         8,
+                                         EGL_GREEN_SIZE,
+                                         8,
+                                         EGL_BLUE_SIZE,
+                                         8,
+                                         EGL_ALPHA_SIZE,
+                                         8,
                                          EGL_NONE};
         EGLConfig config = nullptr;
         EGLint configs = 0;
         if (!eglChooseConfig(display, config_attribs, &config, 1, &configs) || configs < 1)
             throw egl_error(name + ": no OpenGL ES 3 config");
-        const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 3,
-                                          EGL_CONTEXT_MINOR_VERSION, 0, EGL_NONE};
+        const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION,
+                                          0, EGL_NONE};
         context = eglCreateContext(display, config, EGL_NO_CONTEXT, context_attribs);
-        if (context == EGL_NO_CONTEXT) throw egl_error(name + ": cannot create an OpenGL ES 3 context");
+        if (context == EGL_NO_CONTEXT)
+            throw egl_error(name + ": cannot create an OpenGL ES 3 context");
         const char* display_ext = eglQueryString(display, EGL_EXTENSIONS);
-        const bool surfaceless = display_ext && std::string(display_ext).find(
-                                                    "EGL_KHR_surfaceless_context") != std::string::npos;
+        const bool surfaceless =
+            display_ext &&
+            std::string(display_ext).find("EGL_KHR_surfaceless_context") != std::string::npos;
         if (!surfaceless) {
             // All drawing goes to framebuffer objects; the pbuffer only satisfies eglMakeCurrent.
             const EGLint pbuffer_attribs[] = {EGL_WIDTH, 1, EGL_HEIGHT, 1, EGL_NONE};
@@ -202,18 +211,20 @@ GlContext::GlContext(const EglOptions& options) : impl_(std::make_unique<Impl>()
 
     if (options.device >= 0) {
         if (options.device >= static_cast<int>(devices.size()))
-            throw Error(ErrorKind::usage,
-                        fmt::format("EGL device {} does not exist: this machine has {} EGL "
-                                    "device(s) (indices 0..{})",
-                                    options.device, devices.size(),
-                                    static_cast<int>(devices.size()) - 1));
+            throw Error(
+                ErrorKind::usage,
+                fmt::format("EGL device {} does not exist: this machine has {} EGL "
+                            "device(s) (indices 0..{})",
+                            options.device, devices.size(), static_cast<int>(devices.size()) - 1));
         if (!device_platform)
-            throw Error(ErrorKind::geometry, "EGL: the device platform (EGL_EXT_platform_device) "
-                                             "is not available");
+            throw Error(ErrorKind::geometry,
+                        "EGL: the device platform (EGL_EXT_platform_device) "
+                        "is not available");
         const auto info = describe_device(devices[options.device], options.device);
-        const std::string name = fmt::format("EGL device {}{}", options.device,
-                                             info.software ? " (software)" : "");
-        EGLDisplay d = p.get_platform_display(EGL_PLATFORM_DEVICE_EXT, devices[options.device], nullptr);
+        const std::string name =
+            fmt::format("EGL device {}{}", options.device, info.software ? " (software)" : "");
+        EGLDisplay d =
+            p.get_platform_display(EGL_PLATFORM_DEVICE_EXT, devices[options.device], nullptr);
         if (!impl_->open(d, name, &why)) throw Error(ErrorKind::geometry, "EGL: " + why);
         return;
     }
@@ -230,14 +241,16 @@ GlContext::GlContext(const EglOptions& options) : impl_(std::make_unique<Impl>()
         }
     }
     if (p.get_platform_display && p.has("EGL_MESA_platform_surfaceless")) {
-        EGLDisplay d = p.get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+        EGLDisplay d =
+            p.get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
         if (impl_->open(d, "EGL surfaceless", &why)) return;
     } else {
         why = "neither a hardware EGL device nor Mesa's surfaceless platform is available";
     }
-    throw Error(ErrorKind::geometry,
-                "EGL: no display could be opened: " + why +
-                    " (install Mesa's EGL and llvmpipe: libegl-mesa0 libgl1-mesa-dri, or a GPU driver)");
+    throw Error(
+        ErrorKind::geometry,
+        "EGL: no display could be opened: " + why +
+            " (install Mesa's EGL and llvmpipe: libegl-mesa0 libgl1-mesa-dri, or a GPU driver)");
 }
 
 GlContext::~GlContext() = default;

@@ -39,7 +39,8 @@ ImageDiff diff_images(const io::Image& a, const io::Image& b, const ImageDiffOpt
             const double lum = (0.2126 * pa[0] + 0.7152 * pa[1] + 0.0722 * pa[2]) / 255.0;
             const double alpha = pa[3] / 255.0;
             const double shown = alpha * lum + (1.0 - alpha);
-            out[0] = out[1] = out[2] = static_cast<std::uint8_t>(std::lround(255.0 * (0.75 + 0.25 * shown)));
+            out[0] = out[1] = out[2] =
+                static_cast<std::uint8_t>(std::lround(255.0 * (0.75 + 0.25 * shown)));
         }
     }
     const double values = static_cast<double>(d.pixel_count) * 4.0;

@@ -15,12 +15,12 @@ struct ImageDiffOptions {
 };
 
 struct ImageDiff {
-    bool same_size = false;    ///< when false, nothing else is computed (psnr 0)
-    double mse = 0.0;          ///< mean squared difference over all RGBA channel values (0..255)
+    bool same_size = false;  ///< when false, nothing else is computed (psnr 0)
+    double mse = 0.0;        ///< mean squared difference over all RGBA channel values (0..255)
     /// Peak signal-to-noise ratio in dB, 10 log10(255^2 / mse), over RGBA; +infinity for
     /// identical images.
     double psnr = 0.0;
-    int max_abs_diff = 0;            ///< largest channel difference, 0..255
+    int max_abs_diff = 0;  ///< largest channel difference, 0..255
     std::size_t differing_pixels = 0;
     std::size_t pixel_count = 0;
     /// Same size as the inputs: the first image as faint grey, differing pixels in red, darker

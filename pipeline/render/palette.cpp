@@ -11,10 +11,10 @@ namespace partasm::pipeline {
 
 std::array<std::uint8_t, 3> palette_color(int index) {
     static constexpr std::array<std::array<std::uint8_t, 3>, 20> kPalette{{
-        {66, 133, 244}, {234, 67, 53},   {251, 188, 5},   {52, 168, 83},   {171, 71, 188},
-        {255, 112, 67}, {0, 172, 193},   {236, 64, 122},  {124, 179, 66},  {92, 107, 192},
-        {255, 167, 38}, {38, 166, 154},  {141, 110, 99},  {120, 144, 156}, {212, 225, 87},
-        {126, 87, 194}, {41, 182, 246},  {239, 83, 80},   {102, 187, 106}, {255, 202, 40},
+        {66, 133, 244}, {234, 67, 53},  {251, 188, 5},  {52, 168, 83},   {171, 71, 188},
+        {255, 112, 67}, {0, 172, 193},  {236, 64, 122}, {124, 179, 66},  {92, 107, 192},
+        {255, 167, 38}, {38, 166, 154}, {141, 110, 99}, {120, 144, 156}, {212, 225, 87},
+        {126, 87, 194}, {41, 182, 246}, {239, 83, 80},  {102, 187, 106}, {255, 202, 40},
     }};
     if (index < 0) return {160, 160, 160};
     if (index < static_cast<int>(kPalette.size())) return kPalette[index];
@@ -25,12 +25,36 @@ std::array<std::uint8_t, 3> palette_color(int index) {
     const double p = v * (1 - s), q = v * (1 - s * f), t = v * (1 - s * (1 - f));
     double r = v, g = t, bl = p;
     switch (sector) {
-        case 0: r = v; g = t; bl = p; break;
-        case 1: r = q; g = v; bl = p; break;
-        case 2: r = p; g = v; bl = t; break;
-        case 3: r = p; g = q; bl = v; break;
-        case 4: r = t; g = p; bl = v; break;
-        default: r = v; g = p; bl = q; break;
+        case 0:
+            r = v;
+            g = t;
+            bl = p;
+            break;
+        case 1:
+            r = q;
+            g = v;
+            bl = p;
+            break;
+        case 2:
+            r = p;
+            g = v;
+            bl = t;
+            break;
+        case 3:
+            r = p;
+            g = q;
+            bl = v;
+            break;
+        case 4:
+            r = t;
+            g = p;
+            bl = v;
+            break;
+        default:
+            r = v;
+            g = p;
+            bl = q;
+            break;
     }
     const auto byte = [](double x) { return static_cast<std::uint8_t>(std::lround(x * 255.0)); };
     return {byte(r), byte(g), byte(bl)};

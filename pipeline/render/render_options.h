@@ -26,9 +26,9 @@ const char* to_string(View view);
 
 /// How parts get their colour.
 enum class ColorMode {
-    part,        ///< palette_color(part index)
-    class_id,    ///< palette_color(equivalence class id): RenderOptions::class_ids
-    material,    ///< the file's materials: base colour times base-colour texture
+    part,      ///< palette_color(part index)
+    class_id,  ///< palette_color(equivalence class id): RenderOptions::class_ids
+    material,  ///< the file's materials: base colour times base-colour texture
 };
 
 /// "part" / "class" / "material"; throws Error(usage) otherwise.

@@ -77,7 +77,8 @@ T gen() {
 void check_gl(const char* what) {
     const GLenum e = glGetError();
     if (e != GL_NO_ERROR)
-        throw Error(ErrorKind::geometry, fmt::format("OpenGL: {} failed (error 0x{:04x})", what, e));
+        throw Error(ErrorKind::geometry,
+                    fmt::format("OpenGL: {} failed (error 0x{:04x})", what, e));
 }
 
 // ---- shaders (GLSL ES 3.00) ----------------------------------------------------------------
@@ -208,18 +209,22 @@ Framebuffer make_framebuffer(int width, int height, int samples, bool with_depth
     fb.color = gen<glGenRenderbuffers, GlRenderbuffer>();
     glBindRenderbuffer(GL_RENDERBUFFER, fb.color.get());
     glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_RGBA8, width, height);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, fb.color.get());
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
+                              fb.color.get());
     if (with_depth) {
         fb.depth = gen<glGenRenderbuffers, GlRenderbuffer>();
         glBindRenderbuffer(GL_RENDERBUFFER, fb.depth.get());
-        glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH_COMPONENT24, width, height);
-        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, fb.depth.get());
+        glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_DEPTH_COMPONENT24, width,
+                                         height);
+        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER,
+                                  fb.depth.get());
     }
     const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
     if (status != GL_FRAMEBUFFER_COMPLETE)
-        throw Error(ErrorKind::geometry,
-                    fmt::format("OpenGL: {}x{} framebuffer with {} samples is incomplete (0x{:04x})",
-                                width, height, samples, status));
+        throw Error(
+            ErrorKind::geometry,
+            fmt::format("OpenGL: {}x{} framebuffer with {} samples is incomplete (0x{:04x})", width,
+                        height, samples, status));
     check_gl("creating a framebuffer");
     return fb;
 }
@@ -281,7 +286,8 @@ struct Renderer::Impl {
     }
 
     void ensure_targets(int width, int height, int samples) {
-        if (targets.width == width && targets.height == height && targets.samples == samples) return;
+        if (targets.width == width && targets.height == height && targets.samples == samples)
+            return;
         targets = Targets{};
         if (samples > 1) targets.multisample = make_framebuffer(width, height, samples, true);
         targets.resolve = make_framebuffer(width, height, 0, samples <= 1);
@@ -310,14 +316,16 @@ struct Renderer::Impl {
                                         std::size_t count) {
                 buf = gen<glGenBuffers, GlBuffer>();
                 glBindBuffer(GL_ARRAY_BUFFER, buf.get());
-                glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(count * comps * sizeof(float)),
-                             data, GL_STATIC_DRAW);
+                glBufferData(GL_ARRAY_BUFFER,
+                             static_cast<GLsizeiptr>(count * comps * sizeof(float)), data,
+                             GL_STATIC_DRAW);
                 glEnableVertexAttribArray(loc);
                 glVertexAttribPointer(loc, comps, GL_FLOAT, GL_FALSE, 0, nullptr);
             };
             upload_attr(gp.positions, 0, 3, mesh.positions.data(), mesh.vertex_count());
             gp.has_normals = mesh.normals.rows() == mesh.positions.rows();
-            if (gp.has_normals) upload_attr(gp.normals, 1, 3, mesh.normals.data(), mesh.vertex_count());
+            if (gp.has_normals)
+                upload_attr(gp.normals, 1, 3, mesh.normals.data(), mesh.vertex_count());
             gp.has_uvs = mesh.uvs.rows() == mesh.positions.rows() && mesh.uvs.rows() > 0;
             if (gp.has_uvs) upload_attr(gp.uvs, 2, 2, mesh.uvs.data(), mesh.vertex_count());
             gp.indices = gen<glGenBuffers, GlBuffer>();
@@ -346,7 +354,8 @@ struct Renderer::Impl {
                 dr.triangle_count = tri_count;
                 if (options.color != ColorMode::material) {
                     const auto c = palette[i];
-                    dr.color = {srgb_to_linear(c[0]), srgb_to_linear(c[1]), srgb_to_linear(c[2]), 1.0f};
+                    dr.color = {srgb_to_linear(c[0]), srgb_to_linear(c[1]), srgb_to_linear(c[2]),
+                                1.0f};
                 }
                 gp.ranges.push_back(dr);
             }
@@ -437,18 +446,18 @@ struct Renderer::Impl {
                     glActiveTexture(GL_TEXTURE0);
                     glBindTexture(GL_TEXTURE_2D, r.texture);
                 }
-                glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(r.triangle_count * 3),
-                               GL_UNSIGNED_INT,
-                               reinterpret_cast<const void*>(
-                                   static_cast<std::uintptr_t>(r.first_triangle) * 3 * sizeof(std::uint32_t)));
+                glDrawElements(
+                    GL_TRIANGLES, static_cast<GLsizei>(r.triangle_count * 3), GL_UNSIGNED_INT,
+                    reinterpret_cast<const void*>(static_cast<std::uintptr_t>(r.first_triangle) *
+                                                  3 * sizeof(std::uint32_t)));
             }
         }
         glBindVertexArray(0);
         check_gl("drawing");
     }
 
-    io::Image render_one(const std::vector<GpuPart>& parts, const io::Bounds& bounds,
-                         io::UpAxis up, RenderOptions options, int samples) {
+    io::Image render_one(const std::vector<GpuPart>& parts, const io::Bounds& bounds, io::UpAxis up,
+                         RenderOptions options, int samples) {
         const Camera cam = fit_camera(bounds, up, options);
         orthographic_ = options.projection == Projection::orthographic;
         const int w = options.width, h = options.height;
@@ -461,7 +470,8 @@ struct Renderer::Impl {
         glViewport(0, 0, w, h);
         glBindFramebuffer(GL_FRAMEBUFFER,
                           samples > 1 ? targets.multisample.fbo.get() : targets.resolve.fbo.get());
-        glClearColor(white ? 1.0f : 0.0f, white ? 1.0f : 0.0f, white ? 1.0f : 0.0f, white ? 1.0f : 0.0f);
+        glClearColor(white ? 1.0f : 0.0f, white ? 1.0f : 0.0f, white ? 1.0f : 0.0f,
+                     white ? 1.0f : 0.0f);
         glClearDepthf(1.0f);
         glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
         draw_parts(parts, cam, shade.get(), false);
@@ -485,7 +495,8 @@ struct Renderer::Impl {
             std::uint8_t* p = &image.pixels[i * 4];
             const int a = p[3];
             if (a == 0 || a == 255) continue;
-            for (int c = 0; c < 3; ++c) p[c] = static_cast<std::uint8_t>(std::min(255, (p[c] * 255 + a / 2) / a));
+            for (int c = 0; c < 3; ++c)
+                p[c] = static_cast<std::uint8_t>(std::min(255, (p[c] * 255 + a / 2) / a));
         }
     }
 
@@ -544,8 +555,9 @@ struct Renderer::Impl {
     std::vector<io::Image> render_views(const io::Scene& scene, const std::vector<View>& views,
                                         const RenderOptions& options) {
         if (options.width > max_size || options.height > max_size)
-            throw Error(ErrorKind::usage, fmt::format("image size {}x{} exceeds this GL's limit of {}",
-                                                      options.width, options.height, max_size));
+            throw Error(ErrorKind::usage,
+                        fmt::format("image size {}x{} exceeds this GL's limit of {}", options.width,
+                                    options.height, max_size));
         if (options.width < 1 || options.height < 1)
             throw Error(ErrorKind::usage, "image size must be at least 1 x 1");
         if (scene.triangle_count() == 0)
@@ -596,7 +608,8 @@ io::Image Renderer::render(const io::Scene& scene, const RenderOptions& options)
     return std::move(impl_->render_views(scene, {options.view}, options).front());
 }
 
-std::vector<io::Image> Renderer::render_views(const io::Scene& scene, const std::vector<View>& views,
+std::vector<io::Image> Renderer::render_views(const io::Scene& scene,
+                                              const std::vector<View>& views,
                                               const RenderOptions& options) {
     return impl_->render_views(scene, views, options);
 }

@@ -33,8 +33,10 @@ std::string html_escape(const std::string& s) {
 std::string md_escape(const std::string& s) {
     std::string out;
     for (char c : s) {
-        if (c == '|') out += "\\|";
-        else out += c;
+        if (c == '|')
+            out += "\\|";
+        else
+            out += c;
     }
     return out;
 }
@@ -55,8 +57,14 @@ std::string eval_report_json(const EvalReport& r) {
     for (const MetricTable& t : r.tables) {
         nlohmann::ordered_json rows = nlohmann::ordered_json::array();
         for (const MetricRow& m : t.rows)
-            rows.push_back({{"name", m.name}, {"shapes", m.shapes}, {"parts", m.parts}, {"contacts", m.contacts},
-                            {"scd", m.scd}, {"scd_dgl", m.scd_dgl}, {"pa", m.pa}, {"pa_per_shape", m.pa_per_shape},
+            rows.push_back({{"name", m.name},
+                            {"shapes", m.shapes},
+                            {"parts", m.parts},
+                            {"contacts", m.contacts},
+                            {"scd", m.scd},
+                            {"scd_dgl", m.scd_dgl},
+                            {"pa", m.pa},
+                            {"pa_per_shape", m.pa_per_shape},
                             {"ca", m.ca}});
         j["tables"].push_back({{"title", t.title}, {"note", t.note}, {"rows", rows}});
     }
@@ -64,41 +72,55 @@ std::string eval_report_json(const EvalReport& r) {
     for (const GallerySection& g : r.galleries) {
         nlohmann::ordered_json shapes = nlohmann::ordered_json::array();
         for (const GalleryShape& s : g.shapes)
-            shapes.push_back({{"shape_id", s.shape_id}, {"category", s.category}, {"scd", s.scd}, {"pa", s.pa},
-                              {"ca", s.ca}, {"image", s.image}});
+            shapes.push_back({{"shape_id", s.shape_id},
+                              {"category", s.category},
+                              {"scd", s.scd},
+                              {"pa", s.pa},
+                              {"ca", s.ca},
+                              {"image", s.image}});
         j["galleries"].push_back({{"title", g.title}, {"shapes", shapes}});
     }
     j["shapes"] = nlohmann::ordered_json::array();
     for (const ShapeRow& s : r.shapes)
-        j["shapes"].push_back({{"shape_id", s.shape_id}, {"category", s.category}, {"parts", s.parts},
-                               {"sample", s.sample}, {"scd", s.scd}, {"pa", s.pa}, {"ca", s.ca},
+        j["shapes"].push_back({{"shape_id", s.shape_id},
+                               {"category", s.category},
+                               {"parts", s.parts},
+                               {"sample", s.sample},
+                               {"scd", s.scd},
+                               {"pa", s.pa},
+                               {"ca", s.ca},
                                {"contacts", s.contacts}});
     return j.dump(2) + "\n";
 }
 
 std::string eval_report_markdown(const EvalReport& r) {
-    std::string md = fmt::format("# partasm eval: {}\n\nData `{}`, split `{}`, {} noise sample{} per shape.\n"
-                                 "SCD: squared-distance Chamfer averaged over the real parts (corrected) and the "
-                                 "reference's 20-slot average (DGL); PA pooled over parts and averaged per shape; "
-                                 "CA over ordered contact pairs (REFERENCE.md \"Metrics\").\n",
-                                 md_escape(r.model), md_escape(r.data), md_escape(r.split), r.samples,
-                                 r.samples == 1 ? "" : "s");
+    std::string md = fmt::format(
+        "# partasm eval: {}\n\nData `{}`, split `{}`, {} noise sample{} per shape.\n"
+        "SCD: squared-distance Chamfer averaged over the real parts (corrected) and the "
+        "reference's 20-slot average (DGL); PA pooled over parts and averaged per shape; "
+        "CA over ordered contact pairs (REFERENCE.md \"Metrics\").\n",
+        md_escape(r.model), md_escape(r.data), md_escape(r.split), r.samples,
+        r.samples == 1 ? "" : "s");
     for (const MetricTable& t : r.tables) {
         md += fmt::format("\n## {}\n\n", md_escape(t.title));
         if (!t.note.empty()) md += md_escape(t.note) + "\n\n";
-        md += "| | shapes | SCD | SCD (DGL) | PA % (pooled) | PA % (per shape) | CA % |\n"
-              "|---|---:|---:|---:|---:|---:|---:|\n";
+        md +=
+            "| | shapes | SCD | SCD (DGL) | PA % (pooled) | PA % (per shape) | CA % |\n"
+            "|---|---:|---:|---:|---:|---:|---:|\n";
         for (const MetricRow& m : t.rows)
-            md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", md_escape(m.name), m.shapes, scd3(m.scd),
-                              scd3(m.scd_dgl), pct(m.pa), pct(m.pa_per_shape), pct(m.ca));
+            md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", md_escape(m.name), m.shapes,
+                              scd3(m.scd), scd3(m.scd_dgl), pct(m.pa), pct(m.pa_per_shape),
+                              pct(m.ca));
     }
     for (const GallerySection& g : r.galleries) {
-        md += fmt::format("\n## {}\n\n| shape | category | SCD | PA % | CA % | truth / prediction |\n"
-                          "|---|---|---:|---:|---:|---|\n",
-                          md_escape(g.title));
+        md += fmt::format(
+            "\n## {}\n\n| shape | category | SCD | PA % | CA % | truth / prediction |\n"
+            "|---|---|---:|---:|---:|---|\n",
+            md_escape(g.title));
         for (const GalleryShape& s : g.shapes)
-            md += fmt::format("| {} | {} | {} | {} | {} | ![{}]({}) |\n", md_escape(s.shape_id), md_escape(s.category),
-                              scd3(s.scd), pct(s.pa), pct(s.ca), md_escape(s.shape_id), s.image);
+            md += fmt::format("| {} | {} | {} | {} | {} | ![{}]({}) |\n", md_escape(s.shape_id),
+                              md_escape(s.category), scd3(s.scd), pct(s.pa), pct(s.ca),
+                              md_escape(s.shape_id), s.image);
     }
     return md;
 }
@@ -119,36 +141,43 @@ std::string eval_report_html(const EvalReport& r) {
         "figcaption{font-size:12px;margin-top:4px}\n"
         "</style></head>\n<body>\n";
     h += "<h1>partasm eval: " + html_escape(r.model) + "</h1>\n";
-    h += fmt::format("<p>Data <code>{}</code>, split <code>{}</code>, {} noise sample{} per shape. SCD is the "
-                     "squared-distance Chamfer averaged over the real parts (corrected) and over the "
-                     "reference's 20 padded slots (DGL); PA pooled over parts and averaged per shape; CA over "
-                     "ordered contact pairs.</p>\n",
-                     html_escape(r.data), html_escape(r.split), r.samples, r.samples == 1 ? "" : "s");
+    h += fmt::format(
+        "<p>Data <code>{}</code>, split <code>{}</code>, {} noise sample{} per shape. SCD is the "
+        "squared-distance Chamfer averaged over the real parts (corrected) and over the "
+        "reference's 20 padded slots (DGL); PA pooled over parts and averaged per shape; CA over "
+        "ordered contact pairs.</p>\n",
+        html_escape(r.data), html_escape(r.split), r.samples, r.samples == 1 ? "" : "s");
     for (const MetricTable& t : r.tables) {
         h += "<h2>" + html_escape(t.title) + "</h2>\n";
         if (!t.note.empty()) h += "<p>" + html_escape(t.note) + "</p>\n";
-        h += "<table class=\"metrics\"><thead><tr><th></th><th>shapes</th><th>SCD</th><th>SCD (DGL)</th>"
+        h += "<table class=\"metrics\"><thead><tr><th></th><th>shapes</th><th>SCD</th><th>SCD "
+             "(DGL)</th>"
              "<th>PA % (pooled)</th><th>PA % (per shape)</th><th>CA %</th></tr></thead><tbody>\n";
         for (const MetricRow& m : t.rows)
-            h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-                             html_escape(m.name), m.shapes, scd3(m.scd), scd3(m.scd_dgl), pct(m.pa),
-                             pct(m.pa_per_shape), pct(m.ca));
+            h += fmt::format(
+                "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</"
+                "td></tr>\n",
+                html_escape(m.name), m.shapes, scd3(m.scd), scd3(m.scd_dgl), pct(m.pa),
+                pct(m.pa_per_shape), pct(m.ca));
         h += "</tbody></table>\n";
     }
     for (const GallerySection& g : r.galleries) {
-        h += "<h2>" + html_escape(g.title) + " (truth left, prediction right)</h2>\n<div class=\"gallery\">\n";
+        h += "<h2>" + html_escape(g.title) +
+             " (truth left, prediction right)</h2>\n<div class=\"gallery\">\n";
         for (const GalleryShape& s : g.shapes)
-            h += fmt::format("<figure><img src=\"{}\" alt=\"{}\"><figcaption>{} ({}) SCD {} PA {}% CA "
-                             "{}%</figcaption></figure>\n",
-                             html_escape(s.image), html_escape(s.shape_id), html_escape(s.shape_id),
-                             html_escape(s.category), scd3(s.scd), pct(s.pa), pct(s.ca));
+            h += fmt::format(
+                "<figure><img src=\"{}\" alt=\"{}\"><figcaption>{} ({}) SCD {} PA {}% CA "
+                "{}%</figcaption></figure>\n",
+                html_escape(s.image), html_escape(s.shape_id), html_escape(s.shape_id),
+                html_escape(s.category), scd3(s.scd), pct(s.pa), pct(s.ca));
         h += "</div>\n";
     }
     // For headless checks (tests/pipeline/report/eval_report_test.cpp): what actually rendered.
     h += "<script>\nwindow.addEventListener('load', () => {\n"
          "  const imgs = [...document.images];\n"
          "  document.body.dataset.imagesTotal = imgs.length;\n"
-         "  document.body.dataset.imagesLoaded = imgs.filter(i => i.complete && i.naturalWidth > 0).length;\n"
+         "  document.body.dataset.imagesLoaded = imgs.filter(i => i.complete && i.naturalWidth > "
+         "0).length;\n"
          "  document.body.dataset.tablesRendered = [...document.querySelectorAll('table')]"
          ".filter(t => t.offsetHeight > 0 && t.rows.length > 1).length;\n"
          "});\n</script>\n</body></html>\n";
@@ -165,9 +194,10 @@ void write_eval_report(const EvalReport& report, const std::string& dir) {
     io::write_file_atomic((d / "report.html").string(), eval_report_html(report));
 }
 
-io::Scene posed_cloud_scene(const io::ShapeRecord& record, const io::PoseMatrix& poses, double point_radius,
-                            const Eigen::Vector3d& offset) {
-    PARTASM_ASSERT(std::size_t(poses.rows()) == record.part_count(), "posed_cloud_scene: one pose per part");
+io::Scene posed_cloud_scene(const io::ShapeRecord& record, const io::PoseMatrix& poses,
+                            double point_radius, const Eigen::Vector3d& offset) {
+    PARTASM_ASSERT(std::size_t(poses.rows()) == record.part_count(),
+                   "posed_cloud_scene: one pose per part");
     static const int kOctahedron[8][3] = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4},
                                           {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
     io::Scene scene;
@@ -182,7 +212,8 @@ io::Scene posed_cloud_scene(const io::ShapeRecord& record, const io::PoseMatrix&
         part.mesh.triangles.resize(pts.rows() * 8, 3);
         for (Eigen::Index k = 0; k < pts.rows(); ++k) {
             const Eigen::Vector3d c =
-                m.topLeftCorner<3, 3>() * pts.row(k).cast<double>().transpose() + m.topRightCorner<3, 1>() + offset;
+                m.topLeftCorner<3, 3>() * pts.row(k).cast<double>().transpose() +
+                m.topRightCorner<3, 1>() + offset;
             for (int a = 0; a < 3; ++a)
                 for (int s = 0; s < 2; ++s) {
                     Eigen::Vector3d v = c;
@@ -191,7 +222,8 @@ io::Scene posed_cloud_scene(const io::ShapeRecord& record, const io::PoseMatrix&
                 }
             for (int f = 0; f < 8; ++f)
                 part.mesh.triangles.row(k * 8 + f) << std::uint32_t(k * 6 + kOctahedron[f][0]),
-                    std::uint32_t(k * 6 + kOctahedron[f][1]), std::uint32_t(k * 6 + kOctahedron[f][2]);
+                    std::uint32_t(k * 6 + kOctahedron[f][1]),
+                    std::uint32_t(k * 6 + kOctahedron[f][2]);
         }
         io::compute_vertex_normals(part.mesh);
         scene.parts.push_back(std::move(part));

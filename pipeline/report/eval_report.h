@@ -1,6 +1,6 @@
 // The report of `partasm eval` (docs/evaluation.md): report.json, report.md and report.html in one
-// folder, with thumbnails (truth beside prediction) of the best and worst shapes. Model-independent:
-// the evaluation in model/ fills the tables, this writes them.
+// folder, with thumbnails (truth beside prediction) of the best and worst shapes.
+// Model-independent: the evaluation in model/ fills the tables, this writes them.
 #pragma once
 
 #include <cstddef>
@@ -19,9 +19,10 @@ struct MetricRow {
     std::size_t shapes = 0;
     long long parts = 0;     ///< real parts over the shapes
     long long contacts = 0;  ///< ordered contact pairs over the shapes
-    double scd = 0.0;        ///< shape Chamfer, averaged over the real parts' points, mean over shapes
-    double scd_dgl = 0.0;    ///< the reference's SCD (20 padded slots; REFERENCE.md "Known reference bug")
-    double pa = 0.0;         ///< part accuracy pooled over all parts (reference), 0..1
+    double scd = 0.0;  ///< shape Chamfer, averaged over the real parts' points, mean over shapes
+    double scd_dgl =
+        0.0;          ///< the reference's SCD (20 padded slots; REFERENCE.md "Known reference bug")
+    double pa = 0.0;  ///< part accuracy pooled over all parts (reference), 0..1
     double pa_per_shape = 0.0;  ///< part accuracy averaged per shape, 0..1
     double ca = 0.0;            ///< connectivity accuracy over ordered contact pairs, 0..1
 };
@@ -67,9 +68,10 @@ struct EvalReport {
 };
 
 /// {"schema": "partasm.eval/1", "model", "data", "split", "samples", "tables": [{"title", "note",
-/// "rows": [{"name", "shapes", "parts", "contacts", "scd", "scd_dgl", "pa", "pa_per_shape", "ca"}]}],
-/// "galleries": [{"title", "shapes": [{"shape_id", "category", "scd", "pa", "ca", "image"}]}],
-/// "shapes": [{"shape_id", "category", "parts", "sample", "scd", "pa", "ca", "contacts"}]}
+/// "rows": [{"name", "shapes", "parts", "contacts", "scd", "scd_dgl", "pa", "pa_per_shape",
+/// "ca"}]}], "galleries": [{"title", "shapes": [{"shape_id", "category", "scd", "pa", "ca",
+/// "image"}]}], "shapes": [{"shape_id", "category", "parts", "sample", "scd", "pa", "ca",
+/// "contacts"}]}
 std::string eval_report_json(const EvalReport& report);
 /// GitHub-flavoured Markdown: one table per MetricTable (SCD x 1e3, PA and CA in %).
 std::string eval_report_markdown(const EvalReport& report);
@@ -85,12 +87,14 @@ void write_eval_report(const EvalReport& report, const std::string& dir);
 /// A scene of a shape's point clouds posed by `poses` (P x 7, canonical -> normalized), each
 /// point a small octahedron of radius `point_radius` (normalized units), one part per record
 /// part, shifted by `offset`. For thumbnails of dataset shapes, which have no meshes.
-io::Scene posed_cloud_scene(const io::ShapeRecord& record, const io::PoseMatrix& poses, double point_radius,
+io::Scene posed_cloud_scene(const io::ShapeRecord& record, const io::PoseMatrix& poses,
+                            double point_radius,
                             const Eigen::Vector3d& offset = Eigen::Vector3d::Zero());
 
 /// Truth (left, record.poses) beside prediction (right) in one image, parts coloured alike on
 /// both sides, +Y up. Uses `renderer`; options.color is forced to class colours by part index.
 io::Image render_truth_beside_prediction(Renderer& renderer, const io::ShapeRecord& record,
-                                         const io::PoseMatrix& predicted, RenderOptions options = {});
+                                         const io::PoseMatrix& predicted,
+                                         RenderOptions options = {});
 
 }  // namespace partasm::pipeline

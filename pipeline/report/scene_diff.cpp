@@ -67,7 +67,8 @@ void finish(SceneDiff& d) {
     d.within_tolerance = d.only_in_a.empty() && d.only_in_b.empty();
     for (const PartDiff& p : d.parts) {
         d.max_transform_diff = std::max(d.max_transform_diff, p.transform_diff);
-        if (p.vertex_distance > 0) d.max_vertex_distance = std::max(d.max_vertex_distance, p.vertex_distance);
+        if (p.vertex_distance > 0)
+            d.max_vertex_distance = std::max(d.max_vertex_distance, p.vertex_distance);
         if (!p.within_tolerance) d.within_tolerance = false;
     }
 }
@@ -107,9 +108,8 @@ SceneDiff diff_scenes(const io::Scene& a, const io::Scene& b, const SceneDiffOpt
         p.hash_b = geometry_hash(pb.mesh);
         p.same_topology = same_topology(pa.mesh, pb.mesh);
         p.vertex_distance = p.same_topology ? vertex_distance(pa, pb) : -1.0;
-        p.within_tolerance =
-            (p.hash_a == p.hash_b && p.transform_diff <= options.tolerance) ||
-            (p.same_topology && p.vertex_distance <= options.tolerance);
+        p.within_tolerance = (p.hash_a == p.hash_b && p.transform_diff <= options.tolerance) ||
+                             (p.same_topology && p.vertex_distance <= options.tolerance);
         d.parts.push_back(p);
     }
     finish(d);
@@ -177,8 +177,10 @@ std::string scene_diff_text(const SceneDiff& d, const SceneDiffOptions& options)
     for (const PartDiff& p : d.parts) {
         if (p.within_tolerance) continue;
         ++differing;
-        std::string what = fmt::format("part '{}': transform diff {:.3g}", p.name, p.transform_diff);
-        if (p.hash_a != p.hash_b) what += fmt::format(", geometry {} vs {}", hex(p.hash_a), hex(p.hash_b));
+        std::string what =
+            fmt::format("part '{}': transform diff {:.3g}", p.name, p.transform_diff);
+        if (p.hash_a != p.hash_b)
+            what += fmt::format(", geometry {} vs {}", hex(p.hash_a), hex(p.hash_b));
         if (!p.same_topology)
             what += ", different topology";
         else if (p.vertex_distance > 0)
@@ -186,8 +188,9 @@ std::string scene_diff_text(const SceneDiff& d, const SceneDiffOptions& options)
         if (p.class_a != p.class_b) what += fmt::format(", class {} vs {}", p.class_a, p.class_b);
         out += what + "\n";
     }
-    out += fmt::format("{} common parts, {} differing; max transform diff {:.3g}, max vertex distance {:.3g}\n",
-                       d.parts.size(), differing, d.max_transform_diff, d.max_vertex_distance);
+    out += fmt::format(
+        "{} common parts, {} differing; max transform diff {:.3g}, max vertex distance {:.3g}\n",
+        d.parts.size(), differing, d.max_transform_diff, d.max_vertex_distance);
     out += fmt::format("result: {} tolerance ({:g})\n", d.within_tolerance ? "within" : "outside",
                        options.tolerance);
     return out;

@@ -48,7 +48,8 @@ struct ChairPlan {
 
 ChairPlan plan_chair(ShapeBuilder& b, Rng& rng) {
     ChairPlan c;
-    c.base_kind = pick_feature(b, rng, "base", {0.55, 0.2, 0.12, 0.13}, {"four_leg", "swivel", "sled", "cantilever"});
+    c.base_kind = pick_feature(b, rng, "base", {0.55, 0.2, 0.12, 0.13},
+                               {"four_leg", "swivel", "sled", "cantilever"});
     c.four_leg = c.base_kind == 0, c.swivel = c.base_kind == 1;
 
     if (c.four_leg) c.stretcher = rng.weighted({0.35, 0.25, 0.25, 0.15});
@@ -78,8 +79,10 @@ ChairPlan plan_chair(ShapeBuilder& b, Rng& rng) {
         const double span = W - 2 * inset - 2 * lt;
         const double moved = keep_apart(span, c.yb, 0.16, rng);
         W += moved - span;
-        if (c.stretcher != 1) D = W;
-        else D = keep_apart(D, W, 0.2, rng);
+        if (c.stretcher != 1)
+            D = W;
+        else
+            D = keep_apart(D, W, 0.2, rng);
         const double zspan = D - 2 * inset - 2 * lt;
         if (c.stretcher == 1) D += keep_apart(zspan, c.yb, 0.16, rng) - zspan;
     }
@@ -89,8 +92,8 @@ ChairPlan plan_chair(ShapeBuilder& b, Rng& rng) {
 }
 
 /// The H stretcher: two side bars between front and back legs, one middle bar between them.
-void add_h_stretcher(ShapeBuilder& b, const Palette& pal, const ChairPlan& c, const std::vector<int>& legs,
-                     double hs, double hw, double st, int bar_segs) {
+void add_h_stretcher(ShapeBuilder& b, const Palette& pal, const ChairPlan& c,
+                     const std::vector<int>& legs, double hs, double hw, double st, int bar_segs) {
     b.feature("stretcher", "h");
     const double lz = 2.0 * (c.leg_z - hw);
     const auto sides = b.add_copies(
@@ -107,19 +110,23 @@ void add_h_stretcher(ShapeBuilder& b, const Palette& pal, const ChairPlan& c, co
     b.contact(mid, sides[1]);
 }
 
-void add_four_leg_base(ShapeBuilder& b, const Palette& pal, Rng& rng, const ChairPlan& c, int seat) {
+void add_four_leg_base(ShapeBuilder& b, const Palette& pal, Rng& rng, const ChairPlan& c,
+                       int seat) {
     const double lt = c.lt, yb = c.yb, leg_x = c.leg_x, leg_z = c.leg_z;
     static const char* styles[] = {"square", "tapered_square", "round", "tapered_round"};
     b.feature("leg", styles[c.leg_style]);
-    const double bottom_ratio = (c.leg_style == 1 || c.leg_style == 3) ? rng.uniform(0.55, 0.8) : 1.0;
-    auto half_width = [&](double y) { return 0.5 * lt * (bottom_ratio + (1.0 - bottom_ratio) * y / yb); };
-    io::Mesh leg = c.round ? make_tapered_cylinder(0.5 * lt * bottom_ratio, 0.5 * lt * bottom_ratio, yb,
-                                                   1.0 / bottom_ratio, c.round_segs)
+    const double bottom_ratio =
+        (c.leg_style == 1 || c.leg_style == 3) ? rng.uniform(0.55, 0.8) : 1.0;
+    auto half_width = [&](double y) {
+        return 0.5 * lt * (bottom_ratio + (1.0 - bottom_ratio) * y / yb);
+    };
+    io::Mesh leg = c.round ? make_tapered_cylinder(0.5 * lt * bottom_ratio, 0.5 * lt * bottom_ratio,
+                                                   yb, 1.0 / bottom_ratio, c.round_segs)
                            : make_tapered_square(lt * bottom_ratio, lt, yb);
-    const auto legs = b.add_copies("leg", kBasePath, leg,
-                                   {at(leg_x, 0, leg_z), at(-leg_x, 0, leg_z),
-                                    at(-leg_x, 0, -leg_z), at(leg_x, 0, -leg_z)},
-                                   pal.wood);
+    const auto legs = b.add_copies(
+        "leg", kBasePath, leg,
+        {at(leg_x, 0, leg_z), at(-leg_x, 0, leg_z), at(-leg_x, 0, -leg_z), at(leg_x, 0, -leg_z)},
+        pal.wood);
     b.contact(legs, seat);
     const double hs = rng.uniform(0.12, 0.24);
     const double hw = half_width(hs);
@@ -131,15 +138,16 @@ void add_four_leg_base(ShapeBuilder& b, const Palette& pal, Rng& rng, const Chai
     } else if (c.stretcher == 2) {
         b.feature("stretcher", "box");
         const double l = 2.0 * (leg_x - hw);
-        add_leg_frame(b, "stretcher", kBasePath, bar_x(l, st, c.round, bar_segs), Vec3(leg_x, hs, leg_z), legs,
-                      pal.wood);
+        add_leg_frame(b, "stretcher", kBasePath, bar_x(l, st, c.round, bar_segs),
+                      Vec3(leg_x, hs, leg_z), legs, pal.wood);
     } else if (c.stretcher == 3) {
         b.feature("stretcher", "ring");
         const double rt = 0.5 * st;
         const double major = std::sqrt(2.0) * leg_x - hw - rt;
-        const int ring = b.add("foot_ring", kBasePath,
-                               make_torus(major, rt, segments(rng, 24, 48, 8), segments(rng, 8, 12, 4)),
-                               at(0, hs, 0), pal.metal);
+        const int ring =
+            b.add("foot_ring", kBasePath,
+                  make_torus(major, rt, segments(rng, 24, 48, 8), segments(rng, 8, 12, 4)),
+                  at(0, hs, 0), pal.metal);
         b.contact(legs, ring);
     }
 }
@@ -154,12 +162,13 @@ void add_swivel_base(ShapeBuilder& b, const Palette& pal, Rng& rng, const ChairP
     const double lh = rng.uniform(0.025, 0.04), lw = rng.uniform(0.035, 0.05);
     const double yh = 2.0 * rw;
     const double rc = rng.uniform(0.6, 0.85) * rh;
-    const int hub = b.add("star_hub", kBasePath,
-                          make_tapered_cylinder(rh, rh, hh, 1.0, n * rng.integer(3, 6)), at(0, yh, 0),
-                          pal.metal);
-    const int col = b.add("gas_lift", kBasePath,
-                          make_tapered_cylinder(rc, rc, yb - yh - hh, 1.0, segments(rng, 12, 32, 4)),
-                          at(0, yh + hh, 0), pal.metal);
+    const int hub =
+        b.add("star_hub", kBasePath, make_tapered_cylinder(rh, rh, hh, 1.0, n * rng.integer(3, 6)),
+              at(0, yh, 0), pal.metal);
+    const int col =
+        b.add("gas_lift", kBasePath,
+              make_tapered_cylinder(rc, rc, yb - yh - hh, 1.0, segments(rng, 12, 32, 4)),
+              at(0, yh + hh, 0), pal.metal);
     b.contact(col, hub);
     b.contact(col, seat);
     const double len = reach - rh;
@@ -202,16 +211,17 @@ void add_tube_base(ShapeBuilder& b, const Palette& pal, Rng& rng, const ChairPla
         cross_y = r;
         cross_z = zb + 0.03;
     }
-    const io::Mesh tube = make_swept_tube(round_corners(path, bend, rng.integer(4, 8)),
-                                          Vec3::UnitX(), r, tube_segs);
-    const auto frames = b.add_copies(c.base_kind == 2 ? "sled_frame" : "cantilever_frame", kBasePath,
-                                     tube, {at(fx, 0, 0), at(-fx, 0, 0)}, pal.metal);
+    const io::Mesh tube =
+        make_swept_tube(round_corners(path, bend, rng.integer(4, 8)), Vec3::UnitX(), r, tube_segs);
+    const auto frames = b.add_copies(c.base_kind == 2 ? "sled_frame" : "cantilever_frame",
+                                     kBasePath, tube, {at(fx, 0, 0), at(-fx, 0, 0)}, pal.metal);
     b.contact(frames, seat);
     if (rng.chance(0.6)) {
         b.feature("stretcher", "crossbar");
-        const int bar = b.add("stretcher", kBasePath,
-                              bar_x(2.0 * (fx - r), rng.uniform(0.6, 0.9) * 2.0 * r, true, tube_segs),
-                              at(0, cross_y, cross_z), pal.metal);
+        const int bar =
+            b.add("stretcher", kBasePath,
+                  bar_x(2.0 * (fx - r), rng.uniform(0.6, 0.9) * 2.0 * r, true, tube_segs),
+                  at(0, cross_y, cross_z), pal.metal);
         b.contact(frames, bar);
     }
 }
@@ -224,15 +234,17 @@ struct ChairBack {
     double zp = 0.0, tb = 0.0, recline = 0.0, front_z = 0.0;
 };
 
-ChairBack add_solid_back(ShapeBuilder& b, const Palette& pal, Rng& rng, const ChairPlan& c, int seat, double hb,
-                         bool cushion) {
+ChairBack add_solid_back(ShapeBuilder& b, const Palette& pal, Rng& rng, const ChairPlan& c,
+                         int seat, double hb, bool cushion) {
     ChairBack back;
     back.tb = rng.uniform(0.015, 0.04);
-    back.recline = cushion ? 0.0 : rng.uniform(0.0, 0.2);  // cushions sit flush against upright panels
+    back.recline =
+        cushion ? 0.0 : rng.uniform(0.0, 0.2);  // cushions sit flush against upright panels
     back.zp = -0.5 * c.D + c.inset;
     const double tb = back.tb, recline = back.recline, zp = back.zp;
     const double wp = 2.0 * c.leg_x + c.lt;
-    const double rcp = rng.chance(0.5) ? rng.uniform(0.3, 1.0) * std::min(0.5 * c.lt, 0.45 * wp) : 0.0;
+    const double rcp =
+        rng.chance(0.5) ? rng.uniform(0.3, 1.0) * std::min(0.5 * c.lt, 0.45 * wp) : 0.0;
     io::Mesh m = transformed(make_rounded_box(Vec3(wp, tb, hb), rcp, 0.0, rng.integer(2, 5), 0),
                              rot(Vec3::UnitX(), 0.5 * kPi));
     const Affine place = at(0, c.H, zp) * rot(Vec3::UnitX(), -recline) * at(0, 0.5 * hb, 0.5 * tb);
@@ -243,8 +255,9 @@ ChairBack add_solid_back(ShapeBuilder& b, const Palette& pal, Rng& rng, const Ch
 }
 
 /// Ladder back: n rails between the posts, at least 2 cm apart.
-void add_back_rails(ShapeBuilder& b, const Palette& pal, Rng& rng, const ChairPlan& c, const std::vector<int>& posts,
-                    double hb, int budget, double span, double rd, double rh, double rail_top) {
+void add_back_rails(ShapeBuilder& b, const Palette& pal, Rng& rng, const ChairPlan& c,
+                    const std::vector<int>& posts, double hb, int budget, double span, double rd,
+                    double rh, double rail_top) {
     const double H = c.H;
     int n = std::clamp(rng.integer(2, 5), 2, std::max(2, budget - 2));
     const double y0 = H + std::max(0.14, 0.35 * hb), y1 = rail_top - 0.5 * rh;
@@ -253,14 +266,15 @@ void add_back_rails(ShapeBuilder& b, const Palette& pal, Rng& rng, const ChairPl
     const double rail_h = std::min(rh, y1 - y0 - 0.02);
     std::vector<Affine> rails;
     for (int k = 0; k < n; ++k) rails.push_back(at(0, y1 - (y1 - y0) * k / (n - 1), -c.leg_z));
-    const auto r = b.add_copies("back_rail", kBackPath, make_box(Vec3(span, rail_h, rd)), rails, pal.wood);
+    const auto r =
+        b.add_copies("back_rail", kBackPath, make_box(Vec3(span, rail_h, rd)), rails, pal.wood);
     for (int id : r) b.contact(posts, id);
 }
 
 /// Slat or spindle back: a top rail on the posts, upright slats or spindles from the seat to it.
 void add_back_uprights(ShapeBuilder& b, const Palette& pal, Rng& rng, const ChairPlan& c, int seat,
-                       const std::vector<int>& posts, int back_kind, int budget, double span, double rd, double rh,
-                       double rail_top) {
+                       const std::vector<int>& posts, int back_kind, int budget, double span,
+                       double rd, double rh, double rail_top) {
     const double H = c.H;
     const int rail = b.add("back_top_rail", kBackPath, make_box(Vec3(span, rh, rd)),
                            at(0, rail_top - 0.5 * rh, -c.leg_z), pal.wood);
@@ -272,14 +286,16 @@ void add_back_uprights(ShapeBuilder& b, const Palette& pal, Rng& rng, const Chai
     n = std::min(n, std::max(1, budget - 3));
     while (n > 1 && (span - n * w) / (n + 1) < 0.02) --n;
     const double gap = (span - n * w) / (n + 1);
-    const io::Mesh m = spindle ? make_tapered_cylinder(0.5 * w, 0.5 * w, vh, 1.0, segments(rng, 8, 16, 4))
-                               : make_box(Vec3(w, vh, std::min(rd, rng.uniform(0.012, 0.025))));
+    const io::Mesh m =
+        spindle ? make_tapered_cylinder(0.5 * w, 0.5 * w, vh, 1.0, segments(rng, 8, 16, 4))
+                : make_box(Vec3(w, vh, std::min(rd, rng.uniform(0.012, 0.025))));
     std::vector<Affine> where;
     for (int k = 0; k < n; ++k) {
         const double x = -0.5 * span + gap + 0.5 * w + k * (w + gap);
         where.push_back(at(x, spindle ? H : H + 0.5 * vh, -c.leg_z));
     }
-    const auto v = b.add_copies(spindle ? "back_spindle" : "back_slat", kBackPath, m, where, pal.wood);
+    const auto v =
+        b.add_copies(spindle ? "back_spindle" : "back_slat", kBackPath, m, where, pal.wood);
     for (int id : v) {
         b.contact(id, seat);
         b.contact(id, rail);
@@ -287,16 +303,16 @@ void add_back_uprights(ShapeBuilder& b, const Palette& pal, Rng& rng, const Chai
 }
 
 /// Two back posts on the seat's back legs, with rails (ladder), slats or spindles between them.
-ChairBack add_post_back(ShapeBuilder& b, const Palette& pal, Rng& rng, const ChairPlan& c, int seat, int back_kind,
-                        double hb, int budget) {
+ChairBack add_post_back(ShapeBuilder& b, const Palette& pal, Rng& rng, const ChairPlan& c, int seat,
+                        int back_kind, double hb, int budget) {
     ChairBack back;
     const double H = c.H, lt = c.lt, leg_x = c.leg_x, leg_z = c.leg_z;
     const int post_segs = segments(rng, 8, 24, 4);
     const io::Mesh post = c.round ? make_tapered_cylinder(0.5 * lt, 0.5 * lt, hb, 1.0, post_segs)
                                   : make_box(Vec3(lt, hb, lt));
     const double py = c.round ? H : H + 0.5 * hb;
-    back.posts = b.add_copies("back_post", kBackPath, post, {at(leg_x, py, -leg_z), at(-leg_x, py, -leg_z)},
-                              pal.wood);
+    back.posts = b.add_copies("back_post", kBackPath, post,
+                              {at(leg_x, py, -leg_z), at(-leg_x, py, -leg_z)}, pal.wood);
     b.contact(back.posts, seat);
     back.front_z = -leg_z + 0.5 * lt;
     const double span = 2.0 * (leg_x - 0.5 * lt);
@@ -306,7 +322,8 @@ ChairBack add_post_back(ShapeBuilder& b, const Palette& pal, Rng& rng, const Cha
     if (back_kind == 2)
         add_back_rails(b, pal, rng, c, back.posts, hb, budget, span, rd, rh, rail_top);
     else
-        add_back_uprights(b, pal, rng, c, seat, back.posts, back_kind, budget, span, rd, rh, rail_top);
+        add_back_uprights(b, pal, rng, c, seat, back.posts, back_kind, budget, span, rd, rh,
+                          rail_top);
     return back;
 }
 
@@ -317,8 +334,8 @@ struct ChairArms {
 };
 
 /// Two arm supports on the seat, an arm rest on each reaching back to the posts or the panel.
-ChairArms add_arms(ShapeBuilder& b, const Palette& pal, Rng& rng, const ChairPlan& c, int seat, const ChairBack& back,
-                   int back_kind, double ha) {
+ChairArms add_arms(ShapeBuilder& b, const Palette& pal, Rng& rng, const ChairPlan& c, int seat,
+                   const ChairBack& back, int back_kind, double ha) {
     ChairArms arms;
     const double H = c.H, D = c.D, inset = c.inset, leg_x = c.leg_x;
     b.feature("arms", "arms");
@@ -326,8 +343,9 @@ ChairArms add_arms(ShapeBuilder& b, const Palette& pal, Rng& rng, const ChairPla
     const double sd = rng.uniform(0.025, 0.05);
     arms.support_depth = sd;
     const double zs = 0.5 * D - inset - 0.5 * sd;
-    const auto supports = b.add_copies("arm_support", kArmPath, make_box(Vec3(arms.support_w, ha, sd)),
-                                       {at(leg_x, H + 0.5 * ha, zs), at(-leg_x, H + 0.5 * ha, zs)}, pal.wood);
+    const auto supports =
+        b.add_copies("arm_support", kArmPath, make_box(Vec3(arms.support_w, ha, sd)),
+                     {at(leg_x, H + 0.5 * ha, zs), at(-leg_x, H + 0.5 * ha, zs)}, pal.wood);
     b.contact(supports, seat);
     arms.supports = supports;
     const double aw = arms.support_w + rng.uniform(0.0, 0.03), at_ = rng.uniform(0.02, 0.035);
@@ -351,8 +369,8 @@ ChairArms add_arms(ShapeBuilder& b, const Palette& pal, Rng& rng, const ChairPla
 }
 
 /// A seat cushion between the back and the seat's front edge (and between the arms).
-void add_cushion(ShapeBuilder& b, const Palette& pal, Rng& rng, const ChairPlan& c, int seat, const ChairBack& back,
-                 bool has_arms, const ChairArms& arms) {
+void add_cushion(ShapeBuilder& b, const Palette& pal, Rng& rng, const ChairPlan& c, int seat,
+                 const ChairBack& back, bool has_arms, const ChairArms& arms) {
     const double H = c.H, D = c.D, inset = c.inset;
     const double tb = back.tb, recline = back.recline;
     b.feature("cushion", "cushion");
@@ -370,9 +388,10 @@ void add_cushion(ShapeBuilder& b, const Palette& pal, Rng& rng, const ChairPlan&
     // Rounded corners: the cushion's flat back touches the back posts only where they are
     // clear of the corner (contact_if_touching below decides).
     if (has_arms) cr = std::min(cr, 0.6 * arms.support_depth);
-    const int cu = b.add("seat_cushion", kSeatPath,
-                         make_rounded_box(Vec3(2.0 * xh, ct, z1 - z0), cr, cb, rng.integer(2, 4), rng.integer(2, 4)),
-                         at(0, H + 0.5 * ct, 0.5 * (z0 + z1)), pal.fabric);
+    const int cu = b.add(
+        "seat_cushion", kSeatPath,
+        make_rounded_box(Vec3(2.0 * xh, ct, z1 - z0), cr, cb, rng.integer(2, 4), rng.integer(2, 4)),
+        at(0, H + 0.5 * ct, 0.5 * (z0 + z1)), pal.fabric);
     b.contact(cu, seat);
     b.contact_if_touching(back.posts, cu);
     if (back.panel >= 0) b.contact_if_touching(back.panel, cu);
@@ -390,27 +409,35 @@ SynthShape generate_chair(Rng& rng, int index) {
                                             rng.integer(1, 4), rng.integer(1, 3)),
                            at(0.0, c.yb + 0.5 * c.ts, 0.0), pal.wood);
 
-    if (c.four_leg) add_four_leg_base(b, pal, rng, c, seat);
-    else if (c.swivel) add_swivel_base(b, pal, rng, c, seat);
-    else add_tube_base(b, pal, rng, c, seat);
+    if (c.four_leg)
+        add_four_leg_base(b, pal, rng, c, seat);
+    else if (c.swivel)
+        add_swivel_base(b, pal, rng, c, seat);
+    else
+        add_tube_base(b, pal, rng, c, seat);
 
     const bool arms = rng.chance(0.35);
     const bool cushion = rng.chance(0.3);
-    const int back_kind = c.swivel ? 0 : rng.weighted({0.3, 0.25, 0.25, 0.2});  // solid slat ladder spindle
+    const int back_kind =
+        c.swivel ? 0 : rng.weighted({0.3, 0.25, 0.25, 0.2});  // solid slat ladder spindle
     static const char* back_names[] = {"solid", "slat", "ladder", "spindle"};
     b.feature("back", back_names[back_kind]);
     double hb = c.swivel ? rng.uniform(0.42, 0.6) : rng.uniform(0.35, 0.55);
     // Back posts (height hb) are taller than the legs; a solid back panel is clearly taller or
     // lower than the seat is deep, or it would pass for a second seat.
-    if (back_kind != 0) hb = std::max(hb, c.yb * rng.uniform(1.22, 1.45));
-    else hb = keep_apart(hb, c.D, 0.3, rng, c.swivel ? 1 : 0);
+    if (back_kind != 0)
+        hb = std::max(hb, c.yb * rng.uniform(1.22, 1.45));
+    else
+        hb = keep_apart(hb, c.D, 0.3, rng, c.swivel ? 1 : 0);
     const double ha = rng.uniform(0.18, 0.25);
     // Parts still to come, so that the total stays <= 20.
     const int budget = 20 - b.part_count() - (arms ? 4 : 0) - (cushion ? 1 : 0);
-    const ChairBack back = back_kind == 0 ? add_solid_back(b, pal, rng, c, seat, hb, cushion)
-                                          : add_post_back(b, pal, rng, c, seat, back_kind, hb, budget);
+    const ChairBack back = back_kind == 0
+                               ? add_solid_back(b, pal, rng, c, seat, hb, cushion)
+                               : add_post_back(b, pal, rng, c, seat, back_kind, hb, budget);
 
-    const ChairArms arm_parts = arms ? add_arms(b, pal, rng, c, seat, back, back_kind, ha) : ChairArms{};
+    const ChairArms arm_parts =
+        arms ? add_arms(b, pal, rng, c, seat, back, back_kind, ha) : ChairArms{};
     if (cushion) add_cushion(b, pal, rng, c, seat, back, arms, arm_parts);
     return b.finish(Category::chair, index);
 }

@@ -28,7 +28,8 @@ io::Mesh make_shade(ShadeShape& s, int segs) {
     for (int i = 0; i <= steps; ++i) {
         const double u = static_cast<double>(i) / steps;
         if (s.type == 2)
-            outer.emplace_back(rb + (s.r_top - rb) * std::sin(0.5 * kPi * u), s.h * (1.0 - std::cos(0.5 * kPi * u)));
+            outer.emplace_back(rb + (s.r_top - rb) * std::sin(0.5 * kPi * u),
+                               s.h * (1.0 - std::cos(0.5 * kPi * u)));
         else
             outer.emplace_back(rb + (s.r_top - rb) * u, s.h * u);
     }
@@ -61,7 +62,8 @@ io::Mesh make_bulb(double rb, double lb, int segs, int stacks) {
     return make_lathe_solid(p, segs);
 }
 
-const std::string kBasePath = "lamp/lamp_base", kBodyPath = "lamp/lamp_body", kHeadPath = "lamp/lamp_head";
+const std::string kBasePath = "lamp/lamp_base", kBodyPath = "lamp/lamp_body",
+                  kHeadPath = "lamp/lamp_head";
 
 /// The head's meshes, opening upward: socket (height hs) on which the bulb stands and whose
 /// side the shade's lip grips at lip_in above the socket's bottom.
@@ -94,7 +96,8 @@ LampHead make_lamp_head(ShapeBuilder& b, Rng& rng, int kind) {
     head.socket = make_tapered_cylinder(sh.rs, sh.rs, hs, 1.0, segs);
     const double rb = std::min(rng.uniform(0.025, 0.035), 0.8 * sh.min_inner);
     const double lb = std::min(rb * rng.uniform(2.6, 3.2), 0.9 * (sh.h - hs));
-    head.bulb_up = make_bulb(rb, std::max(lb, 2.6 * rb), segments(rng, 12, 24, 4), rng.integer(6, 10));
+    head.bulb_up =
+        make_bulb(rb, std::max(lb, 2.6 * rb), segments(rng, 12, 24, 4), rng.integer(6, 10));
     head.lip_in = rng.uniform(0.0, hs - sh.lip);  // lip position along the socket
     return head;
 }
@@ -109,13 +112,15 @@ constexpr LampBaseRanges kFloorBase{0.7, 0.02, 0.05, 0.12, 0.2, 48, 0.04};
 constexpr LampBaseRanges kDeskBase{0.6, 0.015, 0.04, 0.07, 0.11, 40, 0.03};
 
 /// A base standing on y = 0; returns the part, its height in `height`.
-int add_lamp_base(ShapeBuilder& b, const Palette& pal, Rng& rng, const LampBaseRanges& r, double* height) {
+int add_lamp_base(ShapeBuilder& b, const Palette& pal, Rng& rng, const LampBaseRanges& r,
+                  double* height) {
     const bool disc = rng.chance(r.disc_chance);
     b.feature("base", disc ? "disc" : "box");
     const double hbase = *height = rng.uniform(r.height_lo, r.height_hi);
     const double base_r = rng.uniform(r.radius_lo, r.radius_hi);
     const io::Mesh base_mesh =
-        disc ? make_tapered_cylinder(base_r, base_r, hbase, 1.0, segments(rng, 16, r.max_segments, 4))
+        disc ? make_tapered_cylinder(base_r, base_r, hbase, 1.0,
+                                     segments(rng, 16, r.max_segments, 4))
              : make_rounded_box(Vec3(2 * base_r, hbase, 2 * base_r * rng.uniform(0.8, 1.2)),
                                 rng.uniform(0.0, r.max_corner), 0.0, 3, 0);
     return b.add("lamp_base", kBasePath, base_mesh, at(0, disc ? 0.0 : 0.5 * hbase, 0), pal.metal);
@@ -129,9 +134,9 @@ void add_floor_lamp(ShapeBuilder& b, const Palette& pal, Rng& rng, const LampHea
     const double len = rng.uniform(1.1, 1.5) / n, rp = rng.uniform(0.008, 0.015);
     std::vector<Affine> where;
     for (int k = 0; k < n; ++k) where.push_back(at(0, hbase + k * len, 0));
-    const auto poles = b.add_copies("pole", kBodyPath,
-                                    make_tapered_cylinder(rp, rp, len, 1.0, segments(rng, 8, 20, 4)), where,
-                                    pal.metal);
+    const auto poles = b.add_copies(
+        "pole", kBodyPath, make_tapered_cylinder(rp, rp, len, 1.0, segments(rng, 8, 20, 4)), where,
+        pal.metal);
     b.contact(poles[0], base);
     for (int k = 1; k < n; ++k)
         b.contact(poles[static_cast<std::size_t>(k - 1)], poles[static_cast<std::size_t>(k)]);
@@ -140,7 +145,8 @@ void add_floor_lamp(ShapeBuilder& b, const Palette& pal, Rng& rng, const LampHea
     b.contact(sock, poles.back());
     const int bulb = b.add("bulb", kHeadPath, head.bulb_up, at(0, ys + head.hs, 0), pal.light);
     b.contact(bulb, sock);
-    const int shade = b.add("shade", kHeadPath, head.shade_up, at(0, ys + head.lip_in, 0), pal.fabric);
+    const int shade =
+        b.add("shade", kHeadPath, head.shade_up, at(0, ys + head.lip_in, 0), pal.fabric);
     b.contact(shade, sock);
 }
 
@@ -161,8 +167,8 @@ int add_down_head(ShapeBuilder& b, const Palette& pal, const DownHead& d, const 
     const double x = socket_top.x(), y = socket_top.y(), z = socket_top.z();
     const int sock = b.add("socket", kHeadPath, d.head.socket, at(x, y - hs, z), pal.metal);
     const int bulb = b.add("bulb", kHeadPath, d.bulb, at(x, y - hs, z), pal.light);
-    const int shade =
-        b.add("shade", kHeadPath, d.shade, at(x, y - hs + d.head.sh.lip + d.head.lip_in, z), pal.fabric);
+    const int shade = b.add("shade", kHeadPath, d.shade,
+                            at(x, y - hs + d.head.sh.lip + d.head.lip_in, z), pal.fabric);
     b.contact(bulb, sock);
     b.contact(shade, sock);
     return sock;
@@ -175,12 +181,14 @@ void add_desk_lamp(ShapeBuilder& b, const Palette& pal, Rng& rng, const DownHead
     double hbase = 0.0;
     const int base = add_lamp_base(b, pal, rng, kDeskBase, &hbase);
     // Joints smaller than the socket, which they would otherwise match in size.
-    const double rj = std::min(rng.uniform(0.012, 0.02), 0.7 * sh.rs), ra = rng.uniform(0.35, 0.5) * rj;
+    const double rj = std::min(rng.uniform(0.012, 0.02), 0.7 * sh.rs),
+                 ra = rng.uniform(0.35, 0.5) * rj;
     // Arm angles from +Y toward +Z; the arms' end discs on the middle joint stay apart.
     const double a0 = rng.uniform(-0.2, 0.4), a1 = std::min(rng.uniform(1.9, 2.3), a0 + 2.05);
     // Arms long enough that the shade hangs clear of the riser.
     const double reach = std::max(sh.r_bottom, sh.r_top) + rj + 0.03;
-    const double la = std::max(rng.uniform(0.2, 0.35), reach / (std::sin(a0) + std::sin(a1)) - 2 * rj);
+    const double la =
+        std::max(rng.uniform(0.2, 0.35), reach / (std::sin(a0) + std::sin(a1)) - 2 * rj);
     const Vec3 d0(0, std::cos(a0), std::sin(a0)), d1(0, std::cos(a1), std::sin(a1));
     const Vec3 c0 = Vec3::Zero(), c1 = c0 + (2 * rj + la) * d0, c2 = c1 + (2 * rj + la) * d1;
     // Riser tall enough that the shade clears the base.
@@ -188,21 +196,22 @@ void add_desk_lamp(ShapeBuilder& b, const Palette& pal, Rng& rng, const DownHead
     double hp = rng.uniform(0.04, 0.12);
     hp = std::max(hp, below + 0.04 - rj);
     const double rp = rng.uniform(0.5, 0.9) * rj;
-    const int post = b.add("riser", kBodyPath, make_tapered_cylinder(rp, rp, hp, 1.0, segments(rng, 8, 20, 4)),
-                           at(0, hbase, 0), pal.metal);
+    const int post =
+        b.add("riser", kBodyPath, make_tapered_cylinder(rp, rp, hp, 1.0, segments(rng, 8, 20, 4)),
+              at(0, hbase, 0), pal.metal);
     b.contact(post, base);
     const Vec3 o(0, hbase + hp + rj, 0);
     const io::Mesh joint = make_sphere(rj, segments(rng, 16, 24, 4), rng.integer(12, 16));
-    const auto joints = b.add_copies("joint", kBodyPath, joint,
-                                     {at(0, o.y(), 0), at(0, o.y() + c1.y(), c1.z()), at(0, o.y() + c2.y(), c2.z())},
-                                     pal.metal);
+    const auto joints = b.add_copies(
+        "joint", kBodyPath, joint,
+        {at(0, o.y(), 0), at(0, o.y() + c1.y(), c1.z()), at(0, o.y() + c2.y(), c2.z())}, pal.metal);
     b.contact(joints[0], post);
     const io::Mesh arm = make_tapered_cylinder(ra, ra, la, 1.0, segments(rng, 8, 16, 4));
-    const auto arms = b.add_copies(
-        "arm", kBodyPath, arm,
-        {at(0, o.y(), 0) * rot(Vec3::UnitX(), a0) * at(0, rj, 0),
-         at(0, o.y() + c1.y(), c1.z()) * rot(Vec3::UnitX(), a1) * at(0, rj, 0)},
-        pal.metal);
+    const auto arms =
+        b.add_copies("arm", kBodyPath, arm,
+                     {at(0, o.y(), 0) * rot(Vec3::UnitX(), a0) * at(0, rj, 0),
+                      at(0, o.y() + c1.y(), c1.z()) * rot(Vec3::UnitX(), a1) * at(0, rj, 0)},
+                     pal.metal);
     b.contact(arms[0], joints[0]);
     b.contact(arms[0], joints[1]);
     b.contact(arms[1], joints[1]);
@@ -218,15 +227,17 @@ void add_hanging_lamp(ShapeBuilder& b, const Palette& pal, Rng& rng, const DownH
     const double rcan = rng.uniform(0.04, 0.07), hcan = rng.uniform(0.02, 0.04);
     const double drop = rng.uniform(0.3, 0.9);
     const double y_can = 0.0;  // canopy bottom; the floor shift moves everything up
-    const int canopy = b.add("canopy", kBodyPath,
-                             make_tapered_cylinder(rcan, rcan, hcan, rng.uniform(0.6, 1.0), segments(rng, 16, 32, 4)),
-                             at(0, y_can, 0), pal.metal);
+    const int canopy = b.add(
+        "canopy", kBodyPath,
+        make_tapered_cylinder(rcan, rcan, hcan, rng.uniform(0.6, 1.0), segments(rng, 16, 32, 4)),
+        at(0, y_can, 0), pal.metal);
     double y_end = 0.0;
     if (chain) {
         const int n = rng.integer(3, 7);
         const double R = rng.uniform(0.012, 0.02), rt = rng.uniform(0.15, 0.25) * R;
-        const io::Mesh link = transformed(make_torus(R, rt, segments(rng, 12, 24, 4), 4 * rng.integer(2, 3)),
-                                          rot(Vec3::UnitX(), 0.5 * kPi));
+        const io::Mesh link =
+            transformed(make_torus(R, rt, segments(rng, 12, 24, 4), 4 * rng.integer(2, 3)),
+                        rot(Vec3::UnitX(), 0.5 * kPi));
         std::vector<Affine> where;
         const double yc0 = y_can - R - rt;
         for (int k = 0; k < n; ++k) {
@@ -242,7 +253,8 @@ void add_hanging_lamp(ShapeBuilder& b, const Palette& pal, Rng& rng, const DownH
         b.contact(sock, links.back());
     } else {
         const double rc = rng.uniform(0.003, 0.005);
-        const int cord = b.add("cord", kBodyPath, make_tapered_cylinder(rc, rc, drop, 1.0, segments(rng, 8, 12, 4)),
+        const int cord = b.add("cord", kBodyPath,
+                               make_tapered_cylinder(rc, rc, drop, 1.0, segments(rng, 8, 12, 4)),
                                at(0, y_can - drop, 0), pal.metal);
         b.contact(cord, canopy);
         const int sock = add_down_head(b, pal, head, Vec3(0, y_can - drop, 0));
@@ -261,8 +273,10 @@ SynthShape generate_lamp(Rng& rng, int index) {
         add_floor_lamp(b, pal, rng, head);
     } else {
         const DownHead down(head);
-        if (kind == 1) add_desk_lamp(b, pal, rng, down);
-        else add_hanging_lamp(b, pal, rng, down);
+        if (kind == 1)
+            add_desk_lamp(b, pal, rng, down);
+        else
+            add_hanging_lamp(b, pal, rng, down);
     }
     return b.finish(Category::lamp, index);
 }

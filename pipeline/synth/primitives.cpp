@@ -145,7 +145,8 @@ io::Mesh make_rounded_box(const Vec3& size, double corner, double bevel, int cor
     std::vector<Ring> rings;
     for (int s = bevel_segments; s >= 1; --s) {  // bottom bevel, from the bottom face up
         const double phi = 0.5 * kPi * s / bevel_segments;
-        rings.push_back(ring(bevel * (1.0 - std::cos(phi)), -h.y() + bevel * (1.0 - std::sin(phi))));
+        rings.push_back(
+            ring(bevel * (1.0 - std::cos(phi)), -h.y() + bevel * (1.0 - std::sin(phi))));
     }
     rings.push_back(ring(0.0, -h.y() + bevel));
     rings.push_back(ring(0.0, h.y() - bevel));
@@ -156,7 +157,8 @@ io::Mesh make_rounded_box(const Vec3& size, double corner, double bevel, int cor
     return mesh_from_rings(rings, false);
 }
 
-io::Mesh make_tapered_cylinder(double rx, double rz, double height, double top_scale, int segments) {
+io::Mesh make_tapered_cylinder(double rx, double rz, double height, double top_scale,
+                               int segments) {
     std::vector<Ring> rings{circle_ring(rx, rz, 0.0, segments),
                             circle_ring(rx * top_scale, rz * top_scale, height, segments)};
     return mesh_from_rings(rings, false);

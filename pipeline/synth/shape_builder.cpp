@@ -86,11 +86,12 @@ int ShapeBuilder::add(const std::string& label, const std::string& path, const i
 std::vector<int> ShapeBuilder::add_copies(const std::string& label, const std::string& path,
                                           const io::Mesh& mesh,
                                           const std::vector<Affine>& placements, int material) {
-    return add_copies(std::vector<std::string>(placements.size(), label), path, mesh, placements, material);
+    return add_copies(std::vector<std::string>(placements.size(), label), path, mesh, placements,
+                      material);
 }
 
-std::vector<int> ShapeBuilder::add_copies(const std::vector<std::string>& labels, const std::string& path,
-                                          const io::Mesh& mesh,
+std::vector<int> ShapeBuilder::add_copies(const std::vector<std::string>& labels,
+                                          const std::string& path, const io::Mesh& mesh,
                                           const std::vector<Affine>& placements, int material) {
     PARTASM_ASSERT(!placements.empty(), "add_copies: no placement");
     PARTASM_ASSERT(labels.size() == placements.size(), "add_copies: one label per placement");
@@ -106,7 +107,8 @@ std::vector<int> ShapeBuilder::add_copies(const std::vector<std::string>& labels
     std::vector<int> ids;
     const int group = groups_++;
     for (std::size_t k = 0; k < placements.size(); ++k) {
-        parts_.push_back({labels[k], path, centred, (placements[k] * offset).matrix(), material, group});
+        parts_.push_back(
+            {labels[k], path, centred, (placements[k] * offset).matrix(), material, group});
         ids.push_back(static_cast<int>(parts_.size()) - 1);
     }
     return ids;
@@ -162,7 +164,8 @@ SynthShape ShapeBuilder::finish(Category category, int index) {
         s.copy_group.push_back(it->second);
     }
     for (const auto& [a, b] : maybe_contacts_)
-        if (part_distance(s.scene.parts[static_cast<std::size_t>(a)], s.scene.parts[static_cast<std::size_t>(b)]) < 1e-3)
+        if (part_distance(s.scene.parts[static_cast<std::size_t>(a)],
+                          s.scene.parts[static_cast<std::size_t>(b)]) < 1e-3)
             contacts_.emplace_back(a, b);
     std::sort(contacts_.begin(), contacts_.end());
     contacts_.erase(std::unique(contacts_.begin(), contacts_.end()), contacts_.end());
@@ -189,11 +192,12 @@ double keep_apart(double x, double ref, double gap, Rng& rng, int up) {
     const double extra = rng.uniform(0.02, 0.1);
     const bool go_up = up > 0 || (up == 0 && rng.chance(0.5));
     // |x' - ref| / mean(x', ref) >= gap for x' = ref (1 + f) or ref (1 - g):
-    return go_up ? ref * (1.0 + gap / (1.0 - 0.5 * gap) + extra) : ref * (1.0 - gap / (1.0 + 0.5 * gap) - extra);
+    return go_up ? ref * (1.0 + gap / (1.0 - 0.5 * gap) + extra)
+                 : ref * (1.0 - gap / (1.0 + 0.5 * gap) - extra);
 }
 
-int pick_feature(ShapeBuilder& b, Rng& rng, const std::string& axis, const std::vector<double>& weights,
-                 const std::vector<std::string>& names) {
+int pick_feature(ShapeBuilder& b, Rng& rng, const std::string& axis,
+                 const std::vector<double>& weights, const std::vector<std::string>& names) {
     PARTASM_ASSERT(weights.size() == names.size(), "pick_feature: one name per weight");
     const int k = rng.weighted(weights);
     b.feature(axis, names[static_cast<std::size_t>(k)]);
@@ -235,19 +239,23 @@ io::Mesh make_handle(Rng& rng, bool* is_knob) {
             segments(rng, 8, 20, 4));
         return transformed(knob, rot(Vec3::UnitX(), 0.5 * kPi));
     }
-    const double len = rng.uniform(0.08, 0.16), off = rng.uniform(0.025, 0.04), r = rng.uniform(0.005, 0.008);
-    std::vector<Vec3> path{{-0.5 * len, 0, 0}, {-0.5 * len, 0, off}, {0.5 * len, 0, off}, {0.5 * len, 0, 0}};
-    return make_swept_tube(round_corners(path, 0.4 * off, 4), Vec3::UnitY(), r, segments(rng, 8, 12, 4));
+    const double len = rng.uniform(0.08, 0.16), off = rng.uniform(0.025, 0.04),
+                 r = rng.uniform(0.005, 0.008);
+    std::vector<Vec3> path{
+        {-0.5 * len, 0, 0}, {-0.5 * len, 0, off}, {0.5 * len, 0, off}, {0.5 * len, 0, 0}};
+    return make_swept_tube(round_corners(path, 0.4 * off, 4), Vec3::UnitY(), r,
+                           segments(rng, 8, 12, 4));
 }
 
 std::vector<int> add_leg_frame(ShapeBuilder& b, const std::string& label, const std::string& path,
-                               const io::Mesh& bar, const Vec3& corner, const std::vector<int>& legs,
-                               int material) {
+                               const io::Mesh& bar, const Vec3& corner,
+                               const std::vector<int>& legs, int material) {
     constexpr double kPi = 3.14159265358979323846;
     const double x = corner.x(), y = corner.y(), z = corner.z();
-    const auto s = b.add_copies(label, path, bar,
-                                {at(0, y, z), at(0, y, -z), at_rot_y(x, y, 0, 0.5 * kPi), at_rot_y(-x, y, 0, 0.5 * kPi)},
-                                material);
+    const auto s = b.add_copies(
+        label, path, bar,
+        {at(0, y, z), at(0, y, -z), at_rot_y(x, y, 0, 0.5 * kPi), at_rot_y(-x, y, 0, 0.5 * kPi)},
+        material);
     b.contact(s[0], legs[0]), b.contact(s[0], legs[1]);
     b.contact(s[1], legs[2]), b.contact(s[1], legs[3]);
     b.contact(s[2], legs[0]), b.contact(s[2], legs[3]);

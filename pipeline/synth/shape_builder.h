@@ -112,8 +112,8 @@ double keep_apart(double x, double ref, double gap, Rng& rng, int up = 0);
 
 /// Draws one of `names` with the given (unnormalized) weights (Rng::weighted), records it as
 /// the value of feature `axis` and returns its index.
-int pick_feature(ShapeBuilder& b, Rng& rng, const std::string& axis, const std::vector<double>& weights,
-                 const std::vector<std::string>& names);
+int pick_feature(ShapeBuilder& b, Rng& rng, const std::string& axis,
+                 const std::vector<double>& weights, const std::vector<std::string>& names);
 
 /// A furniture palette: a few materials per shape.
 struct Palette {
@@ -133,8 +133,8 @@ io::Mesh make_handle(Rng& rng, bool* is_knob);
 /// the front (z) and the back (-z), then turned about +Y along the sides at x and -x. Each bar
 /// touches the two legs at its ends. Returns the bars in that order (aprons, box stretchers).
 std::vector<int> add_leg_frame(ShapeBuilder& b, const std::string& label, const std::string& path,
-                               const io::Mesh& bar, const Vec3& corner, const std::vector<int>& legs,
-                               int material);
+                               const io::Mesh& bar, const Vec3& corner,
+                               const std::vector<int>& legs, int material);
 
 /// Category generators (chair.cpp, table.cpp, ...); each returns a finished shape.
 SynthShape generate_chair(Rng& rng, int index);

@@ -26,23 +26,29 @@ struct StoragePlan {
 
 StoragePlan plan_storage(ShapeBuilder& b, Rng& rng) {
     StoragePlan p;
-    const int kind = p.kind = pick_feature(b, rng, "type", {0.35, 0.35, 0.3}, {"bookcase", "cabinet", "drawer_unit"});
+    const int kind = p.kind =
+        pick_feature(b, rng, "type", {0.35, 0.35, 0.3}, {"bookcase", "cabinet", "drawer_unit"});
     double &W = p.W, &D = p.D, &H = p.H;
-    if (kind == 0) W = rng.uniform(0.6, 1.0), D = rng.uniform(0.25, 0.4), H = rng.uniform(0.9, 2.0);
-    else if (kind == 1) W = rng.uniform(0.5, 1.2), D = rng.uniform(0.35, 0.6), H = rng.uniform(0.6, 1.2);
-    else W = rng.uniform(0.4, 0.9), D = rng.uniform(0.4, 0.55), H = rng.uniform(0.5, 1.2);
+    if (kind == 0)
+        W = rng.uniform(0.6, 1.0), D = rng.uniform(0.25, 0.4), H = rng.uniform(0.9, 2.0);
+    else if (kind == 1)
+        W = rng.uniform(0.5, 1.2), D = rng.uniform(0.35, 0.6), H = rng.uniform(0.6, 1.2);
+    else
+        W = rng.uniform(0.4, 0.9), D = rng.uniform(0.4, 0.55), H = rng.uniform(0.5, 1.2);
     // Back panel vs sides (width vs depth), sides vs boards (height vs width).
     if (kind != 0) W = keep_apart(W, D, 0.25, rng, kind == 1 ? 1 : 0);
     if (kind != 0) H = keep_apart(H, W, 0.25, rng, 1);
     // Drawer units have no shelves, so their fronts touch only the bottom and top boards.
-    p.t = rng.uniform(0.015, 0.025), p.tb = rng.uniform(0.015, 0.025), p.bt = rng.uniform(0.004, 0.008);
+    p.t = rng.uniform(0.015, 0.025), p.tb = rng.uniform(0.015, 0.025),
+    p.bt = rng.uniform(0.004, 0.008);
     // Top: an inset board between the sides (cut like the bottom panel and shelves, one copy
     // group), or an overlay top on the sides, thicker and overhanging.
     const bool overlay = p.overlay = rng.chance(0.5);
     b.feature("top", overlay ? "overlay" : "inset");
     p.ov = overlay ? rng.uniform(0.03, 0.07) : 0.0, p.tt = overlay ? rng.uniform(0.025, 0.04) : 0.0;
 
-    const int base_kind = p.base_kind = pick_feature(b, rng, "base", {0.3, 0.4, 0.3}, {"none", "plinth", "legs"});
+    const int base_kind = p.base_kind =
+        pick_feature(b, rng, "base", {0.3, 0.4, 0.3}, {"none", "plinth", "legs"});
     p.hb = base_kind == 0 ? 0.0 : base_kind == 1 ? rng.uniform(0.07, 0.12) : rng.uniform(0.1, 0.2);
     return p;
 }
@@ -62,16 +68,19 @@ Carcass add_carcass(ShapeBuilder& b, const Palette& pal, Rng& rng, const Storage
     const bool overlay = p.overlay;
     const double y0 = p.hb, y1 = H - tt, hs = y1 - y0;
     const double iw = W - 2 * t, bd = D - bt, zb = 0.5 * bt;  // boards: width, depth, centre z
-    c.sides = b.add_copies("side_panel", kBodyPath, make_box(Vec3(t, hs, D)),
-                           {at(0.5 * W - 0.5 * t, y0 + 0.5 * hs, 0), at(-0.5 * W + 0.5 * t, y0 + 0.5 * hs, 0)},
-                           pal.wood);
-    c.back = b.add("back_panel", kBodyPath, make_box(Vec3(iw, hs, bt)), at(0, y0 + 0.5 * hs, -0.5 * D + 0.5 * bt),
-                   pal.wood2);
+    c.sides = b.add_copies(
+        "side_panel", kBodyPath, make_box(Vec3(t, hs, D)),
+        {at(0.5 * W - 0.5 * t, y0 + 0.5 * hs, 0), at(-0.5 * W + 0.5 * t, y0 + 0.5 * hs, 0)},
+        pal.wood);
+    c.back = b.add("back_panel", kBodyPath, make_box(Vec3(iw, hs, bt)),
+                   at(0, y0 + 0.5 * hs, -0.5 * D + 0.5 * bt), pal.wood2);
     b.contact(c.sides, c.back);
 
     int shelves = 0;
-    if (p.kind == 0) shelves = std::clamp(static_cast<int>(hs / rng.uniform(0.25, 0.4)) - 1, 1, overlay ? 6 : 5);
-    else if (p.kind == 1) shelves = rng.integer(0, 2);
+    if (p.kind == 0)
+        shelves = std::clamp(static_cast<int>(hs / rng.uniform(0.25, 0.4)) - 1, 1, overlay ? 6 : 5);
+    else if (p.kind == 1)
+        shelves = rng.integer(0, 2);
     std::vector<std::string> labels{"bottom_panel"};
     c.board_at = {at(0, y0 + 0.5 * tb, zb)};
     for (int k = 1; k <= shelves; ++k) {
@@ -91,8 +100,8 @@ Carcass add_carcass(ShapeBuilder& b, const Palette& pal, Rng& rng, const Storage
     }
     c.top = overlay ? -1 : c.boards.back();
     if (overlay) {
-        c.top = b.add("top_panel", kBodyPath, make_box(Vec3(W + 2 * ov, tt, D + ov)), at(0, H - 0.5 * tt, 0.5 * ov),
-                      pal.wood);
+        c.top = b.add("top_panel", kBodyPath, make_box(Vec3(W + 2 * ov, tt, D + ov)),
+                      at(0, H - 0.5 * tt, 0.5 * ov), pal.wood);
         b.contact(c.sides, c.top);
         b.contact(c.back, c.top);
     }
@@ -100,7 +109,8 @@ Carcass add_carcass(ShapeBuilder& b, const Palette& pal, Rng& rng, const Storage
 }
 
 /// A plinth or four legs under the bottom panel (nothing for base_kind 0).
-void add_storage_base(ShapeBuilder& b, const Palette& pal, Rng& rng, const StoragePlan& p, const Carcass& c) {
+void add_storage_base(ShapeBuilder& b, const Palette& pal, Rng& rng, const StoragePlan& p,
+                      const Carcass& c) {
     const double W = p.W, D = p.D, hb = p.hb;
     if (p.base_kind == 1) {
         const double pr = rng.uniform(0.04, 0.07);
@@ -113,12 +123,13 @@ void add_storage_base(ShapeBuilder& b, const Palette& pal, Rng& rng, const Stora
         const double ls = rng.uniform(0.03, 0.06), li = rng.uniform(0.01, 0.05);
         const bool round = rng.chance(0.5);
         const double taper = rng.uniform(0.5, 1.0);
-        const io::Mesh leg = round ? make_tapered_cylinder(0.5 * ls * taper, 0.5 * ls * taper, hb, 1.0 / taper,
-                                                           segments(rng, 8, 24, 4))
+        const io::Mesh leg = round ? make_tapered_cylinder(0.5 * ls * taper, 0.5 * ls * taper, hb,
+                                                           1.0 / taper, segments(rng, 8, 24, 4))
                                    : make_tapered_square(ls * taper, ls, hb);
         const double lx = 0.5 * W - li - 0.5 * ls, lz = 0.5 * D - li - 0.5 * ls;
-        const auto legs = b.add_copies("leg", kBasePath, leg,
-                                       {at(lx, 0, lz), at(-lx, 0, lz), at(-lx, 0, -lz), at(lx, 0, -lz)}, pal.wood2);
+        const auto legs = b.add_copies(
+            "leg", kBasePath, leg, {at(lx, 0, lz), at(-lx, 0, lz), at(-lx, 0, -lz), at(lx, 0, -lz)},
+            pal.wood2);
         b.contact(legs, c.bottom);
         b.contact_if_touching(legs[0], c.sides[0]), b.contact_if_touching(legs[3], c.sides[0]);
         b.contact_if_touching(legs[1], c.sides[1]), b.contact_if_touching(legs[2], c.sides[1]);
@@ -127,7 +138,8 @@ void add_storage_base(ShapeBuilder& b, const Palette& pal, Rng& rng, const Stora
 
 /// Contacts of a front covering the height range [lo, hi] with the boards whose y range (of
 /// thickness tb) meets it.
-void contact_covered_boards(ShapeBuilder& b, const Carcass& c, double tb, int front, double lo, double hi) {
+void contact_covered_boards(ShapeBuilder& b, const Carcass& c, double tb, int front, double lo,
+                            double hi) {
     for (std::size_t k = 0; k < c.boards.size(); ++k) {
         const double y = c.board_at[k].translation().y();
         if (y + 0.5 * tb >= lo - 1e-9 && y - 0.5 * tb <= hi + 1e-9) b.contact(front, c.boards[k]);
@@ -135,7 +147,8 @@ void contact_covered_boards(ShapeBuilder& b, const Carcass& c, double tb, int fr
 }
 
 /// Cabinet fronts: one or two doors with handles, and a drawer above them.
-void add_doors(ShapeBuilder& b, const Palette& pal, Rng& rng, const StoragePlan& p, const Carcass& c) {
+void add_doors(ShapeBuilder& b, const Palette& pal, Rng& rng, const StoragePlan& p,
+               const Carcass& c) {
     const double W = p.W, D = p.D, H = p.H, tt = p.tt, hb = p.hb;
     const std::vector<int>& sides = c.sides;
     int doors = (W > 0.7 || rng.chance(0.3)) ? 2 : 1;
@@ -148,7 +161,8 @@ void add_doors(ShapeBuilder& b, const Palette& pal, Rng& rng, const StoragePlan&
     const double fh = drawer ? rng.uniform(0.14, 0.22) : 0.0;
     const double dt = rng.uniform(0.015, 0.022), dw = W / doors, dh = H - tt - hb - fh;
     std::vector<Affine> where;
-    for (int k = 0; k < doors; ++k) where.push_back(at(-0.5 * W + dw * (k + 0.5), hb + 0.5 * dh, 0.5 * D + 0.5 * dt));
+    for (int k = 0; k < doors; ++k)
+        where.push_back(at(-0.5 * W + dw * (k + 0.5), hb + 0.5 * dh, 0.5 * D + 0.5 * dt));
     const auto d = b.add_copies("door", kFrontPath, make_box(Vec3(dw, dh, dt)), where, pal.wood2);
     if (doors == 2) b.contact(d[0], d[1]);
     bool knob = false;
@@ -171,7 +185,8 @@ void add_doors(ShapeBuilder& b, const Palette& pal, Rng& rng, const StoragePlan&
         b.contact(drawer_front, c.top);
         contact_covered_boards(b, c, p.tb, drawer_front, hb + dh, H - tt);
         // The doors' handle, turned horizontal for bars: one copy group.
-        ha.push_back(at(0, hb + dh + 0.5 * fh, 0.5 * D + dt) * (knob ? Affine::Identity() : rot(Vec3::UnitZ(), -0.5 * kPi)));
+        ha.push_back(at(0, hb + dh + 0.5 * fh, 0.5 * D + dt) *
+                     (knob ? Affine::Identity() : rot(Vec3::UnitZ(), -0.5 * kPi)));
     }
     const auto hd = b.add_copies("handle", kFrontPath, h, ha, pal.metal);
     if (drawer) b.contact(hd.back(), drawer_front);
@@ -180,20 +195,24 @@ void add_doors(ShapeBuilder& b, const Palette& pal, Rng& rng, const StoragePlan&
         b.contact(hd[ku], d[ku]);
         b.contact(d[ku], sides[k == 0 ? 1u : 0u]);
         if (doors == 1) b.contact(d[ku], sides[0]);
-        contact_covered_boards(b, c, p.tb, d[ku], hb, hb + dh);  // board fronts are flush with the carcass
+        contact_covered_boards(b, c, p.tb, d[ku], hb,
+                               hb + dh);  // board fronts are flush with the carcass
         if (!drawer) b.contact(d[ku], c.top);
     }
 }
 
 /// Drawer-unit fronts: n stacked drawer fronts, one or two handles each.
-void add_drawer_fronts(ShapeBuilder& b, const Palette& pal, Rng& rng, const StoragePlan& p, const Carcass& c) {
+void add_drawer_fronts(ShapeBuilder& b, const Palette& pal, Rng& rng, const StoragePlan& p,
+                       const Carcass& c) {
     const double W = p.W, D = p.D, H = p.H, tt = p.tt, hb = p.hb;
     const int n = rng.integer(2, 5);
     const double dt = rng.uniform(0.015, 0.022), fh = (H - tt - hb) / n;
     std::vector<Affine> where;
     for (int k = 0; k < n; ++k) where.push_back(at(0, hb + fh * (k + 0.5), 0.5 * D + 0.5 * dt));
-    const auto f = b.add_copies("drawer_front", kFrontPath, make_box(Vec3(W, fh, dt)), where, pal.wood2);
-    for (int k = 1; k < n; ++k) b.contact(f[static_cast<std::size_t>(k - 1)], f[static_cast<std::size_t>(k)]);
+    const auto f =
+        b.add_copies("drawer_front", kFrontPath, make_box(Vec3(W, fh, dt)), where, pal.wood2);
+    for (int k = 1; k < n; ++k)
+        b.contact(f[static_cast<std::size_t>(k - 1)], f[static_cast<std::size_t>(k)]);
     bool knob = false;
     const io::Mesh handle = make_handle(rng, &knob);
     b.feature("handle", knob ? "knob" : "bar");
@@ -205,10 +224,12 @@ void add_drawer_fronts(ShapeBuilder& b, const Palette& pal, Rng& rng, const Stor
             ha.push_back(at(x, hb + fh * (k + 0.5), 0.5 * D + dt));
         }
     const auto hd = b.add_copies("handle", kFrontPath, handle, ha, pal.metal);
-    for (std::size_t i = 0; i < hd.size(); ++i) b.contact(hd[i], f[i / static_cast<std::size_t>(per)]);
+    for (std::size_t i = 0; i < hd.size(); ++i)
+        b.contact(hd[i], f[i / static_cast<std::size_t>(per)]);
     for (int id : f) b.contact(c.sides, id);
     for (int k = 0; k < n; ++k)
-        contact_covered_boards(b, c, p.tb, f[static_cast<std::size_t>(k)], hb + fh * k, hb + fh * (k + 1));
+        contact_covered_boards(b, c, p.tb, f[static_cast<std::size_t>(k)], hb + fh * k,
+                               hb + fh * (k + 1));
     b.contact(f.back(), c.top);
 }
 
@@ -220,8 +241,10 @@ SynthShape generate_storage(Rng& rng, int index) {
     const StoragePlan p = plan_storage(b, rng);
     const Carcass c = add_carcass(b, pal, rng, p);
     add_storage_base(b, pal, rng, p, c);
-    if (p.kind == 1) add_doors(b, pal, rng, p, c);
-    else if (p.kind == 2) add_drawer_fronts(b, pal, rng, p, c);
+    if (p.kind == 1)
+        add_doors(b, pal, rng, p, c);
+    else if (p.kind == 2)
+        add_drawer_fronts(b, pal, rng, p, c);
     return b.finish(Category::storage, index);
 }
 

@@ -38,12 +38,13 @@ const char* to_string(Category c) {
 Category category_from_string(const std::string& name) {
     for (Category c : all_categories())
         if (name == to_string(c)) return c;
-    throw Error(ErrorKind::usage, "unknown category '" + name + "' (chair, table, lamp, storage, bed)");
+    throw Error(ErrorKind::usage,
+                "unknown category '" + name + "' (chair, table, lamp, storage, bed)");
 }
 
 const std::vector<Category>& all_categories() {
-    static const std::vector<Category> all{Category::chair, Category::table, Category::lamp, Category::storage,
-                                           Category::bed};
+    static const std::vector<Category> all{Category::chair, Category::table, Category::lamp,
+                                           Category::storage, Category::bed};
     return all;
 }
 
@@ -70,12 +71,10 @@ const std::vector<VariantAxis>& variant_axes(Category c) {
                                                   {"base", {"none", "plinth", "legs"}},
                                                   {"doors", {"none", "one", "two"}},
                                                   {"handle", {"none", "knob", "bar"}}};
-    static const std::vector<VariantAxis> bed{{"type", {"bed", "bench"}},
-                                              {"headboard", {"none", "panel", "slatted"}},
-                                              {"footboard", {"none", "footboard"}},
-                                              {"legs", {"none", "four_legs", "panel"}},
-                                              {"backrest", {"none", "backrest"}},
-                                              {"pillow", {"none", "pillow", "bolster"}}};
+    static const std::vector<VariantAxis> bed{
+        {"type", {"bed", "bench"}},           {"headboard", {"none", "panel", "slatted"}},
+        {"footboard", {"none", "footboard"}}, {"legs", {"none", "four_legs", "panel"}},
+        {"backrest", {"none", "backrest"}},   {"pillow", {"none", "pillow", "bolster"}}};
     switch (c) {
         case Category::chair: return chair;
         case Category::table: return table;
@@ -104,7 +103,8 @@ SynthShape generate_shape(Category category, std::uint64_t seed, int index) {
         }
         s.redraws = attempt;
         const std::size_t n = s.scene.parts.size();
-        const bool ok = n >= 2 && n <= 20 && copy_groups_match_extents(s, kGeneratorEquivalenceThreshold);
+        const bool ok =
+            n >= 2 && n <= 20 && copy_groups_match_extents(s, kGeneratorEquivalenceThreshold);
         PARTASM_ASSERT(ok || attempt < 4095, "synth: no valid draw after 4096 attempts");
         if (ok) return s;
     }
@@ -173,7 +173,8 @@ ordered_json entry_json(const SynthShape& s) {
     j["labels"] = labels;
     j["copy_group"] = s.copy_group;
     std::map<int, std::vector<std::string>> groups;
-    for (std::size_t i = 0; i < s.copy_group.size(); ++i) groups[s.copy_group[i]].push_back(s.scene.parts[i].name);
+    for (std::size_t i = 0; i < s.copy_group.size(); ++i)
+        groups[s.copy_group[i]].push_back(s.scene.parts[i].name);
     ordered_json cg = ordered_json::array();
     for (const auto& [g, names] : groups)
         if (names.size() >= 2) cg.push_back(names);
@@ -181,7 +182,8 @@ ordered_json entry_json(const SynthShape& s) {
     j["hierarchy"] = hierarchy_json(s);
     ordered_json contacts = ordered_json::array();
     for (const auto& [a, b] : s.contacts)
-        contacts.push_back({s.scene.parts[static_cast<std::size_t>(a)].name, s.scene.parts[static_cast<std::size_t>(b)].name});
+        contacts.push_back({s.scene.parts[static_cast<std::size_t>(a)].name,
+                            s.scene.parts[static_cast<std::size_t>(b)].name});
     j["contacts"] = contacts;
     j["triangles"] = s.scene.triangle_count();
     return j;
@@ -222,12 +224,15 @@ std::string manifest_entry_json(const SynthShape& shape) { return entry_json(sha
 
 SynthStats generate_dataset(const SynthOptions& options) {
     if (options.count < 0) throw Error(ErrorKind::usage, "synth: --count must be >= 0");
-    const std::vector<Category> cats = options.categories.empty() ? all_categories() : options.categories;
+    const std::vector<Category> cats =
+        options.categories.empty() ? all_categories() : options.categories;
     const bool write = !options.out_dir.empty();
     if (write) {
         std::error_code ec;
         std::filesystem::create_directories(options.out_dir, ec);
-        if (ec) throw Error(ErrorKind::output, options.out_dir + ": cannot create folder: " + ec.message());
+        if (ec)
+            throw Error(ErrorKind::output,
+                        options.out_dir + ": cannot create folder: " + ec.message());
     }
     const auto start = std::chrono::steady_clock::now();
     const std::size_t total = cats.size() * static_cast<std::size_t>(options.count);
@@ -246,7 +251,9 @@ SynthStats generate_dataset(const SynthOptions& options) {
                 summaries[i] = summarise(s);
                 if (write) {
                     entries[i] = entry_json(s).dump();
-                    io::export_scene(s.scene, (std::filesystem::path(options.out_dir) / (s.id + ".glb")).string(), eo);
+                    io::export_scene(
+                        s.scene,
+                        (std::filesystem::path(options.out_dir) / (s.id + ".glb")).string(), eo);
                 }
             } catch (const Error& e) {
                 errors[i] = e.what();
@@ -255,7 +262,8 @@ SynthStats generate_dataset(const SynthOptions& options) {
     };
     if (options.threads > 0) {
         tbb::task_arena arena(options.threads);
-        arena.execute([&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, total, 8), work); });
+        arena.execute(
+            [&] { tbb::parallel_for(tbb::blocked_range<std::size_t>(0, total, 8), work); });
     } else {
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, total, 8), work);
     }
@@ -266,14 +274,17 @@ SynthStats generate_dataset(const SynthOptions& options) {
         // Assembled by hand from the per-shape entries so that the file is written in index
         // order and in one piece.
         std::string manifest = "{\"generator\":" + ordered_json(generator_version()).dump() +
-                               ",\"seed\":" + std::to_string(options.seed) + ",\"count_per_category\":" +
-                               std::to_string(options.count) + ",\"frame\":{\"up\":\"+Y\",\"front\":\"+Z\",\"unit\":\"m\",\"floor_y\":0},\"shapes\":[\n";
+                               ",\"seed\":" + std::to_string(options.seed) +
+                               ",\"count_per_category\":" + std::to_string(options.count) +
+                               ",\"frame\":{\"up\":\"+Y\",\"front\":\"+Z\",\"unit\":\"m\",\"floor_"
+                               "y\":0},\"shapes\":[\n";
         for (std::size_t i = 0; i < total; ++i) {
             manifest += entries[i];
             manifest += i + 1 < total ? ",\n" : "\n";
         }
         manifest += "]}\n";
-        io::write_file_atomic((std::filesystem::path(options.out_dir) / "manifest.json").string(), manifest);
+        io::write_file_atomic((std::filesystem::path(options.out_dir) / "manifest.json").string(),
+                              manifest);
     }
 
     SynthStats st;
@@ -316,10 +327,11 @@ std::string format_stats_text(const SynthStats& stats) {
     o << "shapes: " << stats.shapes << "  (" << stats.seconds << " s, "
       << (stats.seconds > 0 ? stats.shapes / stats.seconds : 0.0) << " shapes/s)\n";
     for (const auto& [name, pc] : stats.categories) {
-        o << "\n== " << name << ": " << pc.shapes << " shapes, parts min " << pc.min_parts << " mean " << pc.mean_parts
-          << " max " << pc.max_parts << ", triangles/shape " << pc.mean_triangles << ", parts with a copy "
-          << 100.0 * pc.parts_in_copy_groups << "%, distinct variants " << pc.distinct_variants
-          << ", re-draws/shape " << pc.mean_redraws << "\n";
+        o << "\n== " << name << ": " << pc.shapes << " shapes, parts min " << pc.min_parts
+          << " mean " << pc.mean_parts << " max " << pc.max_parts << ", triangles/shape "
+          << pc.mean_triangles << ", parts with a copy " << 100.0 * pc.parts_in_copy_groups
+          << "%, distinct variants " << pc.distinct_variants << ", re-draws/shape "
+          << pc.mean_redraws << "\n";
         o << "part count histogram:\n";
         for (const auto& [n, c] : pc.part_count_histogram)
             o << "  " << (n < 10 ? " " : "") << n << ": " << c << "\n";

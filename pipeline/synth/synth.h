@@ -92,8 +92,8 @@ struct SynthOptions {
 struct SynthStats {
     struct PerCategory {
         int shapes = 0;
-        std::map<int, int> part_count_histogram;   ///< parts per shape -> shapes
-        std::map<int, int> group_size_histogram;   ///< copy-group size (>= 2) -> groups
+        std::map<int, int> part_count_histogram;  ///< parts per shape -> shapes
+        std::map<int, int> group_size_histogram;  ///< copy-group size (>= 2) -> groups
         /// axis -> value -> shapes
         std::map<std::string, std::map<std::string, int>> variant_coverage;
         int min_parts = 0, max_parts = 0;

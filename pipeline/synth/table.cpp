@@ -14,8 +14,8 @@ constexpr double kPi = 3.14159265358979323846;
 
 io::Mesh round_top(double r, double t, double bevel, int segs) {
     if (bevel <= 0.0) return make_tapered_cylinder(r, r, t, 1.0, segs);
-    return make_lathe_solid({{0, 0}, {r - bevel, 0}, {r, bevel}, {r, t - bevel}, {r - bevel, t}, {0, t}},
-                            segs);
+    return make_lathe_solid(
+        {{0, 0}, {r - bevel, 0}, {r, bevel}, {r, t - bevel}, {r - bevel, t}, {0, t}}, segs);
 }
 
 const std::string kTopPath = "table/tabletop", kBasePath = "table/table_base",
@@ -31,7 +31,8 @@ struct TableTop {
 
 TableTop add_table_top(ShapeBuilder& b, const Palette& pal, Rng& rng) {
     TableTop t;
-    const int kind = t.kind = pick_feature(b, rng, "base", {0.5, 0.2, 0.3}, {"four_leg", "trestle", "pedestal"});
+    const int kind = t.kind =
+        pick_feature(b, rng, "base", {0.5, 0.2, 0.3}, {"four_leg", "trestle", "pedestal"});
     const bool round = t.round = kind == 0 ? rng.chance(0.2) : kind == 2 ? rng.chance(0.7) : false;
     b.feature("top", round ? "round" : "rect");
 
@@ -46,13 +47,15 @@ TableTop add_table_top(ShapeBuilder& b, const Palette& pal, Rng& rng) {
     if (kind == 2 && !round) W = rng.uniform(0.6, 1.0), D = rng.uniform(0.6, 1.0);
     if (std::abs(W - D) < 0.2 * 0.5 * (W + D)) D = (kind == 2 && !round) ? W : 0.75 * W;
     const double R = t.R = round ? rng.uniform(0.3, kind == 2 ? 0.6 : 0.55) : 0.0;
-    const double bevel = t.bevel = rng.chance(0.5) ? rng.uniform(0.002, std::min(0.01, tt / 3)) : 0.0;
+    const double bevel = t.bevel =
+        rng.chance(0.5) ? rng.uniform(0.002, std::min(0.01, tt / 3)) : 0.0;
     const double corner = t.corner =
         round ? 0.0 : (rng.chance(0.6) ? rng.uniform(0.005, kind == 1 ? 0.04 : 0.1) : 0.0);
     const io::Mesh top_mesh = round ? round_top(R, tt, bevel, segments(rng, 24, 64, 8))
-                                    : make_rounded_box(Vec3(W, tt, D), corner, bevel, rng.integer(2, 6),
-                                                       rng.integer(1, 3));
-    t.part = b.add("tabletop", kTopPath, top_mesh, round ? at(0, yt, 0) : at(0, yt + 0.5 * tt, 0), pal.wood);
+                                    : make_rounded_box(Vec3(W, tt, D), corner, bevel,
+                                                       rng.integer(2, 6), rng.integer(1, 3));
+    t.part = b.add("tabletop", kTopPath, top_mesh, round ? at(0, yt, 0) : at(0, yt + 0.5 * tt, 0),
+                   pal.wood);
     return t;
 }
 
@@ -81,11 +84,12 @@ TableLegs add_table_legs(ShapeBuilder& b, const Palette& pal, Rng& rng, const Ta
         lx = 0.5 * t.W - inset - 0.5 * lt;
         lz = 0.5 * t.D - inset - 0.5 * lt;
     }
-    const io::Mesh leg = round_leg ? make_tapered_cylinder(0.5 * lt * br, 0.5 * lt * br, yt, 1.0 / br,
-                                                           segments(rng, 8, 32, 8))
+    const io::Mesh leg = round_leg ? make_tapered_cylinder(0.5 * lt * br, 0.5 * lt * br, yt,
+                                                           1.0 / br, segments(rng, 8, 32, 8))
                                    : make_tapered_square(lt * br, lt, yt);
-    l.ids = b.add_copies("leg", kBasePath, leg,
-                         {at(lx, 0, lz), at(-lx, 0, lz), at(-lx, 0, -lz), at(lx, 0, -lz)}, pal.wood);
+    l.ids =
+        b.add_copies("leg", kBasePath, leg,
+                     {at(lx, 0, lz), at(-lx, 0, lz), at(-lx, 0, -lz), at(lx, 0, -lz)}, pal.wood);
     b.contact(l.ids, t.part);
     return l;
 }
@@ -96,8 +100,8 @@ struct Aprons {
 };
 
 /// Drawers in the front apron's place: one between two short aprons, or two side by side.
-void add_table_drawers(ShapeBuilder& b, const Palette& pal, Rng& rng, const TableTop& t, const TableLegs& l,
-                       const Aprons& a, int drawers) {
+void add_table_drawers(ShapeBuilder& b, const Palette& pal, Rng& rng, const TableTop& t,
+                       const TableLegs& l, const Aprons& a, int drawers) {
     const double yt = t.yt, lz = l.lz, lenx = a.lenx, ah = a.ah, at_ = a.at_, ya = a.ya;
     const std::vector<int>& legs = l.ids;
     const int top = t.part;
@@ -140,26 +144,31 @@ void add_table_drawers(ShapeBuilder& b, const Palette& pal, Rng& rng, const Tabl
 }
 
 /// Aprons between the legs under the top, with drawers in the front of rectangular tables.
-void add_aprons(ShapeBuilder& b, const Palette& pal, Rng& rng, const TableTop& t, const TableLegs& l) {
+void add_aprons(ShapeBuilder& b, const Palette& pal, Rng& rng, const TableTop& t,
+                const TableLegs& l) {
     const double yt = t.yt, lx = l.lx, lz = l.lz;
     const std::vector<int>& legs = l.ids;
     b.feature("apron", "apron");
     Aprons a;
-    const double ah = a.ah = rng.uniform(0.06, t.coffee ? 0.09 : 0.12), at_ = a.at_ = rng.uniform(0.018, 0.025);
+    const double ah = a.ah = rng.uniform(0.06, t.coffee ? 0.09 : 0.12),
+                 at_ = a.at_ = rng.uniform(0.018, 0.025);
     const double ya = a.ya = yt - 0.5 * ah;
     // Against the leg's widest section under the top (tapered legs grow upward).
-    const double lenx = a.lenx = 2.0 * (lx - l.half_width(yt)), lenz = 2.0 * (lz - l.half_width(yt));
+    const double lenx = a.lenx = 2.0 * (lx - l.half_width(yt)),
+                 lenz = 2.0 * (lz - l.half_width(yt));
     const int drawers = t.round ? 0 : rng.weighted({0.6, 0.25, 0.15});
     std::vector<int> aprons;
     if (std::abs(lenx - lenz) < 1e-9) {
-        aprons = add_leg_frame(b, "apron", kBasePath, make_box(Vec3(lenx, ah, at_)), Vec3(lx, ya, lz), legs, pal.wood);
+        aprons = add_leg_frame(b, "apron", kBasePath, make_box(Vec3(lenx, ah, at_)),
+                               Vec3(lx, ya, lz), legs, pal.wood);
     } else {
         std::vector<Affine> xs{at(0, ya, -lz)};
         if (drawers == 0) xs.insert(xs.begin(), at(0, ya, lz));
-        const auto ax = b.add_copies("apron", kBasePath, make_box(Vec3(lenx, ah, at_)), xs, pal.wood);
-        const auto az = b.add_copies("apron", kBasePath, make_box(Vec3(lenz, ah, at_)),
-                                     {at_rot_y(lx, ya, 0, 0.5 * kPi), at_rot_y(-lx, ya, 0, 0.5 * kPi)},
-                                     pal.wood);
+        const auto ax =
+            b.add_copies("apron", kBasePath, make_box(Vec3(lenx, ah, at_)), xs, pal.wood);
+        const auto az = b.add_copies(
+            "apron", kBasePath, make_box(Vec3(lenz, ah, at_)),
+            {at_rot_y(lx, ya, 0, 0.5 * kPi), at_rot_y(-lx, ya, 0, 0.5 * kPi)}, pal.wood);
         const int back = ax.back();
         b.contact(back, legs[2]), b.contact(back, legs[3]);
         if (drawers == 0) b.contact(ax[0], legs[0]), b.contact(ax[0], legs[1]);
@@ -182,8 +191,8 @@ void add_four_leg_base(ShapeBuilder& b, const Palette& pal, Rng& rng, const Tabl
         const double h = l.half_width(ys + 0.5 * th);
         const double sx = l.round ? l.lx - h / std::sqrt(2.0) : l.lx - h;
         const double sz = l.round ? l.lz - h / std::sqrt(2.0) : l.lz - h;
-        const int shelf = b.add("shelf", kBasePath, make_box(Vec3(2 * sx, th, 2 * sz)), at(0, ys + 0.5 * th, 0),
-                                pal.wood);
+        const int shelf = b.add("shelf", kBasePath, make_box(Vec3(2 * sx, th, 2 * sz)),
+                                at(0, ys + 0.5 * th, 0), pal.wood);
         b.contact(l.ids, shelf);
     }
 }
@@ -194,17 +203,20 @@ void add_trestle_base(ShapeBuilder& b, const Palette& pal, Rng& rng, const Table
     const int top = t.part;
     const double xe = 0.5 * t.W - rng.uniform(0.1, 0.25);
     // Feet clearly longer than the cleats under the top, so they do not pass for copies.
-    const double hf = rng.uniform(0.04, 0.07), wf = rng.uniform(0.06, 0.1), lf = rng.uniform(0.8, 0.95) * D;
+    const double hf = rng.uniform(0.04, 0.07), wf = rng.uniform(0.06, 0.1),
+                 lf = rng.uniform(0.8, 0.95) * D;
     const double hc = rng.uniform(0.03, 0.06), lc = rng.uniform(0.5, 0.7) * lf;
     const double wu = std::min(rng.uniform(0.04, 0.08), wf), du = rng.uniform(0.08, 0.3);
     const double hu = yt - hc - hf;
-    const auto feet = b.add_copies("trestle_foot", kBasePath,
-                                   make_rounded_box(Vec3(wf, hf, lf), rng.uniform(0.0, 0.03), 0.0, 3, 0),
-                                   {at(xe, 0.5 * hf, 0), at(-xe, 0.5 * hf, 0)}, pal.wood);
+    const auto feet =
+        b.add_copies("trestle_foot", kBasePath,
+                     make_rounded_box(Vec3(wf, hf, lf), rng.uniform(0.0, 0.03), 0.0, 3, 0),
+                     {at(xe, 0.5 * hf, 0), at(-xe, 0.5 * hf, 0)}, pal.wood);
     const auto ups = b.add_copies("trestle_upright", kBasePath, make_box(Vec3(wu, hu, du)),
                                   {at(xe, hf + 0.5 * hu, 0), at(-xe, hf + 0.5 * hu, 0)}, pal.wood);
-    const auto cleats = b.add_copies("trestle_cleat", kBasePath, make_box(Vec3(wf, hc, lc)),
-                                     {at(xe, yt - 0.5 * hc, 0), at(-xe, yt - 0.5 * hc, 0)}, pal.wood);
+    const auto cleats =
+        b.add_copies("trestle_cleat", kBasePath, make_box(Vec3(wf, hc, lc)),
+                     {at(xe, yt - 0.5 * hc, 0), at(-xe, yt - 0.5 * hc, 0)}, pal.wood);
     for (int k = 0; k < 2; ++k) {
         const auto ku = static_cast<std::size_t>(k);
         b.contact(ups[ku], feet[ku]);
@@ -231,10 +243,11 @@ void add_pedestal_base(ShapeBuilder& b, const Palette& pal, Rng& rng, const Tabl
     const double hd = feet ? 0.0 : rng.uniform(0.02, 0.06);
     const double taper = feet ? rng.uniform(0.6, 1.0) : rng.uniform(0.6, 1.4);
     const double col_h = yt - hs - hd;
-    const int col = b.add("column", kBasePath,
-                          make_tapered_cylinder(rc, rc, col_h, taper, feet ? nf * rng.integer(3, 8)
-                                                                           : segments(rng, 12, 40, 4)),
-                          at(0, hd, 0), pal.wood);
+    const int col =
+        b.add("column", kBasePath,
+              make_tapered_cylinder(rc, rc, col_h, taper,
+                                    feet ? nf * rng.integer(3, 8) : segments(rng, 12, 40, 4)),
+              at(0, hd, 0), pal.wood);
     if (support) {
         const int sp = b.add("top_support", kBasePath,
                              make_tapered_cylinder(rs, rs, hs, 1.0, segments(rng, 16, 40, 4)),
@@ -245,8 +258,10 @@ void add_pedestal_base(ShapeBuilder& b, const Palette& pal, Rng& rng, const Tabl
         b.contact(col, top);
     }
     if (feet) {
-        const double lf = rng.uniform(0.2, 0.35), hf = rng.uniform(0.03, 0.06), wf = rng.uniform(0.04, 0.07);
-        const io::Mesh foot = make_rounded_box(Vec3(lf, hf, wf), rng.uniform(0.0, 0.4) * wf, 0.0, 2, 0);
+        const double lf = rng.uniform(0.2, 0.35), hf = rng.uniform(0.03, 0.06),
+                     wf = rng.uniform(0.04, 0.07);
+        const io::Mesh foot =
+            make_rounded_box(Vec3(lf, hf, wf), rng.uniform(0.0, 0.4) * wf, 0.0, 2, 0);
         std::vector<Affine> where;
         const double r0 = rc;
         for (int k = 0; k < nf; ++k)
@@ -255,9 +270,10 @@ void add_pedestal_base(ShapeBuilder& b, const Palette& pal, Rng& rng, const Tabl
         b.contact(f, col);
     } else {
         const double rd = rng.uniform(0.18, 0.32);
-        const int disc = b.add("base_disc", kBasePath, round_top(rd, hd, rng.uniform(0.0, 0.4) * hd,
-                                                                 segments(rng, 16, 48, 4)),
-                               at(0, 0, 0), pal.wood);
+        const int disc =
+            b.add("base_disc", kBasePath,
+                  round_top(rd, hd, rng.uniform(0.0, 0.4) * hd, segments(rng, 16, 48, 4)),
+                  at(0, 0, 0), pal.wood);
         b.contact(disc, col);
     }
 }
@@ -268,9 +284,12 @@ SynthShape generate_table(Rng& rng, int index) {
     ShapeBuilder b("table");
     const Palette pal = make_palette(b, rng);
     const TableTop t = add_table_top(b, pal, rng);
-    if (t.kind == 0) add_four_leg_base(b, pal, rng, t);
-    else if (t.kind == 1) add_trestle_base(b, pal, rng, t);
-    else add_pedestal_base(b, pal, rng, t);
+    if (t.kind == 0)
+        add_four_leg_base(b, pal, rng, t);
+    else if (t.kind == 1)
+        add_trestle_base(b, pal, rng, t);
+    else
+        add_pedestal_base(b, pal, rng, t);
     return b.finish(Category::table, index);
 }
 

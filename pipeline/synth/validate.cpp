@@ -37,7 +37,8 @@ WorldPart world_part(const io::Part& p, double spacing) {
     }
     w.probes = w.v;
     for (Eigen::Index t = 0; t < p.mesh.triangles.rows(); ++t) {
-        const std::array<std::uint32_t, 3> f{p.mesh.triangles(t, 0), p.mesh.triangles(t, 1), p.mesh.triangles(t, 2)};
+        const std::array<std::uint32_t, 3> f{p.mesh.triangles(t, 0), p.mesh.triangles(t, 1),
+                                             p.mesh.triangles(t, 2)};
         w.f.push_back(f);
         const V3 &a = w.v[f[0]], &b = w.v[f[1]], &c = w.v[f[2]];
         const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
@@ -46,7 +47,8 @@ WorldPart world_part(const io::Part& p, double spacing) {
         for (int i = 0; i <= k; ++i)
             for (int j = 0; i + j <= k; ++j) {
                 if ((i == 0 && j == 0) || i == k || j == k) continue;  // corners are vertices
-                w.probes.push_back(a + (b - a) * (static_cast<double>(i) / k) + (c - a) * (static_cast<double>(j) / k));
+                w.probes.push_back(a + (b - a) * (static_cast<double>(i) / k) +
+                                   (c - a) * (static_cast<double>(j) / k));
             }
     }
     return w;
@@ -76,7 +78,8 @@ double point_triangle_sq(const V3& p, const V3& a, const V3& b, const V3& c) {
 
 double distance_sq_to(const WorldPart& w, const V3& p) {
     double best = 1e300;
-    for (const auto& f : w.f) best = std::min(best, point_triangle_sq(p, w.v[f[0]], w.v[f[1]], w.v[f[2]]));
+    for (const auto& f : w.f)
+        best = std::min(best, point_triangle_sq(p, w.v[f[0]], w.v[f[1]], w.v[f[2]]));
     return best;
 }
 
@@ -103,12 +106,14 @@ struct PairResult {
 };
 
 /// Probes of a against b: closest approach and deepest probe inside b.
-void probe_pair(const WorldPart& a, const WorldPart& b, double contact_tol, double depth_tol, PairResult& r) {
+void probe_pair(const WorldPart& a, const WorldPart& b, double contact_tol, double depth_tol,
+                PairResult& r) {
     for (const V3& p : a.probes) {
         if (!inside_box(p, b.lo, b.hi, contact_tol)) continue;
         const double d = std::sqrt(distance_sq_to(b, p));
         r.min_distance = std::min(r.min_distance, d);
-        if (d > depth_tol && d > r.max_depth && inside_box(p, b.lo, b.hi, 0.0) && winding(b, p) > 0.5)
+        if (d > depth_tol && d > r.max_depth && inside_box(p, b.lo, b.hi, 0.0) &&
+            winding(b, p) > 0.5)
             r.max_depth = d;
     }
 }
@@ -123,7 +128,8 @@ std::string fmt(const char* f, double a) {
 
 double part_distance(const io::Part& pa, const io::Part& pb, double spacing, double cutoff) {
     const WorldPart a = world_part(pa, spacing), b = world_part(pb, spacing);
-    if (!((a.lo.array() <= b.hi.array() + cutoff).all() && (b.lo.array() <= a.hi.array() + cutoff).all()))
+    if (!((a.lo.array() <= b.hi.array() + cutoff).all() &&
+          (b.lo.array() <= a.hi.array() + cutoff).all()))
         return std::max(cutoff, 1e300);
     PairResult r;
     probe_pair(a, b, cutoff, 1e300, r);
@@ -145,7 +151,8 @@ Eigen::Vector3d principal_extents(const io::Mesh& mesh) {
         area += w;
         first += w * s / 3.0;
         // Second moment of a uniform triangle: A/12 (sum v v^T + s s^T).
-        second += w / 12.0 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
+        second += w / 12.0 *
+                  (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
     }
     if (area <= 0.0) return V3::Zero();
     const V3 mean = first / area;
@@ -174,8 +181,9 @@ std::vector<int> extent_classes(const std::vector<Eigen::Vector3d>& extents, dou
     for (std::size_t i = 0; i < n; ++i)
         for (std::size_t j = i + 1; j < n; ++j) {
             const double ni = extents[i].norm(), nj = extents[j].norm();
-            const bool equal = (ni == 0.0 && nj == 0.0) ||
-                               (ni + nj > 0.0 && (extents[i] - extents[j]).norm() / (0.5 * (ni + nj)) < threshold);
+            const bool equal =
+                (ni == 0.0 && nj == 0.0) ||
+                (ni + nj > 0.0 && (extents[i] - extents[j]).norm() / (0.5 * (ni + nj)) < threshold);
             if (equal) parent[find(i)] = find(j);
         }
     std::vector<int> ids(n);
@@ -218,8 +226,11 @@ std::vector<std::string> check_part_meshes(const SynthShape& shape) {
             const auto it = edges.find(rev);
             if (count != 1 || it == edges.end() || it->second != 1) ++bad;
         }
-        if (bad) problems.push_back(p.name + ": " + std::to_string(bad) + " directed edges without exactly one opposite");
-        if (degenerate) problems.push_back(p.name + ": " + std::to_string(degenerate) + " zero-area triangles");
+        if (bad)
+            problems.push_back(p.name + ": " + std::to_string(bad) +
+                               " directed edges without exactly one opposite");
+        if (degenerate)
+            problems.push_back(p.name + ": " + std::to_string(degenerate) + " zero-area triangles");
         double vol = 0.0;
         for (Eigen::Index t = 0; t < m.triangles.rows(); ++t) {
             const V3 a = m.positions.row(m.triangles(t, 0)).cast<double>().transpose();
@@ -227,8 +238,10 @@ std::vector<std::string> check_part_meshes(const SynthShape& shape) {
             const V3 c = m.positions.row(m.triangles(t, 2)).cast<double>().transpose();
             vol += a.dot(b.cross(c)) / 6.0;
         }
-        if (!(vol > 0.0)) problems.push_back(p.name + ": volume " + fmt("%g", vol) + " is not positive");
-        if (p.transform.topLeftCorner<3, 3>().determinant() < 0.0) problems.push_back(p.name + ": reflecting transform");
+        if (!(vol > 0.0))
+            problems.push_back(p.name + ": volume " + fmt("%g", vol) + " is not positive");
+        if (p.transform.topLeftCorner<3, 3>().determinant() < 0.0)
+            problems.push_back(p.name + ": reflecting transform");
     }
     return problems;
 }
@@ -247,19 +260,23 @@ std::vector<std::string> validate_shape(const SynthShape& shape, const ValidateO
     }
     // Floor at y = 0.
     const io::Bounds box = io::world_bounds(shape.scene);
-    if (std::abs(box.min.y()) > 1e-5) problems.push_back("lowest point at y = " + fmt("%g", box.min.y()));
+    if (std::abs(box.min.y()) > 1e-5)
+        problems.push_back("lowest point at y = " + fmt("%g", box.min.y()));
 
     // Copy groups: exact copies, sizes <= 8, and the same partition as the extent classes.
     std::map<int, std::vector<int>> groups;
     for (int i = 0; i < n; ++i) groups[shape.copy_group[static_cast<std::size_t>(i)]].push_back(i);
     for (const auto& [g, members] : groups) {
-        if (members.size() > 8) problems.push_back("copy group of " + std::to_string(members.size()) + " parts");
+        if (members.size() > 8)
+            problems.push_back("copy group of " + std::to_string(members.size()) + " parts");
         const io::Mesh& m0 = parts[static_cast<std::size_t>(members[0])].mesh;
         for (int i : members) {
             const io::Mesh& m = parts[static_cast<std::size_t>(i)].mesh;
-            if (m.positions.rows() != m0.positions.rows() || m.triangles.rows() != m0.triangles.rows() ||
-                m.positions != m0.positions || m.triangles != m0.triangles)
-                problems.push_back(parts[static_cast<std::size_t>(i)].name + ": not an exact copy of " +
+            if (m.positions.rows() != m0.positions.rows() ||
+                m.triangles.rows() != m0.triangles.rows() || m.positions != m0.positions ||
+                m.triangles != m0.triangles)
+                problems.push_back(parts[static_cast<std::size_t>(i)].name +
+                                   ": not an exact copy of " +
                                    parts[static_cast<std::size_t>(members[0])].name);
         }
     }
@@ -268,11 +285,15 @@ std::vector<std::string> validate_shape(const SynthShape& shape, const ValidateO
     const std::vector<int> classes = extent_classes(extents, 0.1);
     for (int i = 0; i < n; ++i)
         for (int j = i + 1; j < n; ++j) {
-            const bool same_group = shape.copy_group[static_cast<std::size_t>(i)] == shape.copy_group[static_cast<std::size_t>(j)];
-            const bool same_class = classes[static_cast<std::size_t>(i)] == classes[static_cast<std::size_t>(j)];
+            const bool same_group = shape.copy_group[static_cast<std::size_t>(i)] ==
+                                    shape.copy_group[static_cast<std::size_t>(j)];
+            const bool same_class =
+                classes[static_cast<std::size_t>(i)] == classes[static_cast<std::size_t>(j)];
             if (same_group != same_class)
-                problems.push_back(parts[static_cast<std::size_t>(i)].name + " and " + parts[static_cast<std::size_t>(j)].name +
-                                   (same_group ? ": copies but not equivalent by extents" : ": equivalent by extents but not copies"));
+                problems.push_back(parts[static_cast<std::size_t>(i)].name + " and " +
+                                   parts[static_cast<std::size_t>(j)].name +
+                                   (same_group ? ": copies but not equivalent by extents"
+                                               : ": equivalent by extents but not copies"));
         }
 
     // Contacts and interpenetration.
@@ -283,12 +304,16 @@ std::vector<std::string> validate_shape(const SynthShape& shape, const ValidateO
     const double tol = options.contact_tolerance;
     for (int i = 0; i < n; ++i)
         for (int j = i + 1; j < n; ++j) {
-            const WorldPart &a = w[static_cast<std::size_t>(i)], &b = w[static_cast<std::size_t>(j)];
-            const bool boxes_near = ((a.lo.array() <= b.hi.array() + tol).all() && (b.lo.array() <= a.hi.array() + tol).all());
+            const WorldPart &a = w[static_cast<std::size_t>(i)],
+                            &b = w[static_cast<std::size_t>(j)];
+            const bool boxes_near = ((a.lo.array() <= b.hi.array() + tol).all() &&
+                                     (b.lo.array() <= a.hi.array() + tol).all());
             const bool is_declared = declared.count({i, j}) > 0;
-            const std::string names = parts[static_cast<std::size_t>(i)].name + " - " + parts[static_cast<std::size_t>(j)].name;
+            const std::string names = parts[static_cast<std::size_t>(i)].name + " - " +
+                                      parts[static_cast<std::size_t>(j)].name;
             if (!boxes_near) {
-                if (is_declared) problems.push_back(names + ": declared contact, but their boxes are apart");
+                if (is_declared)
+                    problems.push_back(names + ": declared contact, but their boxes are apart");
                 continue;
             }
             PairResult r;  // keep in step with part_distance
@@ -296,11 +321,14 @@ std::vector<std::string> validate_shape(const SynthShape& shape, const ValidateO
             probe_pair(b, a, tol, options.penetration_tolerance, r);
             const bool touching = r.min_distance < tol;
             if (is_declared && !touching)
-                problems.push_back(names + ": declared contact, but " + fmt("%.4f", r.min_distance) + " m apart");
+                problems.push_back(names + ": declared contact, but " +
+                                   fmt("%.4f", r.min_distance) + " m apart");
             if (!is_declared && touching && options.require_declared_contacts)
-                problems.push_back(names + ": touching (" + fmt("%.5f", r.min_distance) + " m) but not declared");
+                problems.push_back(names + ": touching (" + fmt("%.5f", r.min_distance) +
+                                   " m) but not declared");
             if (r.max_depth > options.penetration_tolerance)
-                problems.push_back(names + ": interpenetrate by " + fmt("%.4f", r.max_depth) + " m");
+                problems.push_back(names + ": interpenetrate by " + fmt("%.4f", r.max_depth) +
+                                   " m");
         }
     return problems;
 }

@@ -18,8 +18,8 @@ namespace partasm::pipeline::synth {
 
 /// Bounding-box extents of a mesh along its area-weighted principal axes (PCA of the
 /// triangles' surface), sorted in decreasing order; mesh units. A cheap stand-in for the
-/// geometry stage's canonical extents (pipeline/geometry/canonical_frame.h); for exact copies it gives
-/// identical results, as that does.
+/// geometry stage's canonical extents (pipeline/geometry/canonical_frame.h); for exact copies it
+/// gives identical results, as that does.
 Eigen::Vector3d principal_extents(const io::Mesh& mesh);
 
 /// Classes of the relation ||e_i - e_j|| / ((||e_i|| + ||e_j||) / 2) < threshold, closed
@@ -30,7 +30,8 @@ std::vector<int> extent_classes(const std::vector<Eigen::Vector3d>& extents, dou
 /// validate_shape measures it: surface probes (vertices and points `spacing` apart on the
 /// triangles) of each part against the other's triangles; pairs whose boxes are farther apart
 /// than `cutoff` return a value >= cutoff without probing.
-double part_distance(const io::Part& a, const io::Part& b, double spacing = 0.02, double cutoff = 1e-3);
+double part_distance(const io::Part& a, const io::Part& b, double spacing = 0.02,
+                     double cutoff = 1e-3);
 
 /// Whether the extent classes at `threshold` are exactly the shape's copy groups.
 bool copy_groups_match_extents(const SynthShape& shape, double threshold);
@@ -47,7 +48,8 @@ struct ValidateOptions {
 };
 
 /// Runs every check on one shape; returns one line per problem found (empty: valid).
-std::vector<std::string> validate_shape(const SynthShape& shape, const ValidateOptions& options = {});
+std::vector<std::string> validate_shape(const SynthShape& shape,
+                                        const ValidateOptions& options = {});
 
 /// Checks only that each part's mesh is closed (every directed edge has exactly one
 /// opposite), free of zero-area triangles and outward oriented (positive volume).

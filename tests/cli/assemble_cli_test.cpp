@@ -26,7 +26,8 @@ void write_kit(const fs::path& dir, const std::string& stem, std::uint64_t seed)
     io::export_scene(s.kit, (dir / (stem + ".glb")).string());
     io::AssemblyReport truth;
     truth.model = "truth";
-    for (std::size_t i = 0; i < chair.parts.size(); ++i) truth.parts.push_back({chair.parts[i].name, s.kit_to_assembled[i], 0});
+    for (std::size_t i = 0; i < chair.parts.size(); ++i)
+        truth.parts.push_back({chair.parts[i].name, s.kit_to_assembled[i], 0});
     io::write_assembly_report(truth, (dir / (stem + ".truth.json")).string());
 }
 
@@ -36,9 +37,10 @@ TEST(AssembleCli, KnownPosesGiveTheOriginalChairThumbnailAndReport) {
     test::TempDir dir;
     write_kit(dir.path(), "kit", 5);
     io::export_scene(test::make_chair_scene(), (dir / "chair.glb").string());
-    const auto r = run_partasm("assemble " + q(dir / "kit.glb") + " -o " + q(dir / "out.glb") + " --poses " +
-                               q(dir / "kit.truth.json") + " --thumbnail " + q(dir / "out.png") +
-                               " --thumbnail-size 64 --report " + q(dir / "out.json"));
+    const auto r =
+        run_partasm("assemble " + q(dir / "kit.glb") + " -o " + q(dir / "out.glb") + " --poses " +
+                    q(dir / "kit.truth.json") + " --thumbnail " + q(dir / "out.png") +
+                    " --thumbnail-size 64 --report " + q(dir / "out.json"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_TRUE(fs::exists(dir / "out.png"));
     const auto rep = nlohmann::json::parse(test::read_text(dir / "out.json"));
@@ -47,7 +49,8 @@ TEST(AssembleCli, KnownPosesGiveTheOriginalChairThumbnailAndReport) {
     EXPECT_EQ(rep["parts"].size(), 6u);
     EXPECT_TRUE(rep["timings_ms"].contains("sampling"));
     // The chair fixture stands on the floor already, so floor placement gives it back exactly.
-    const auto d = run_partasm("diff " + q(dir / "chair.glb") + " " + q(dir / "out.glb") + " --tol 1e-5");
+    const auto d =
+        run_partasm("diff " + q(dir / "chair.glb") + " " + q(dir / "out.glb") + " --tol 1e-5");
     EXPECT_EQ(d.exit_code, 0) << d.out << d.err;
     EXPECT_NE(d.out.find("result: within"), std::string::npos) << d.out;
 }
@@ -56,7 +59,8 @@ TEST(AssembleCli, UsageAndModelErrors) {
     test::TempDir dir;
     write_kit(dir.path(), "kit", 5);
     // No -o.
-    auto r = run_partasm("assemble " + q(dir / "kit.glb") + " --poses " + q(dir / "kit.truth.json"));
+    auto r =
+        run_partasm("assemble " + q(dir / "kit.glb") + " --poses " + q(dir / "kit.truth.json"));
     EXPECT_EQ(r.exit_code, 1) << r.err;
     // Unknown output format: nothing is read or written.
     r = run_partasm("assemble " + q(dir / "kit.glb") + " -o " + q(dir / "out.xyz") + " --poses " +
@@ -74,8 +78,9 @@ TEST(AssembleCli, UsageAndModelErrors) {
     EXPECT_NE(r.err.find("--select"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir / "out.glb"));
     // No bundled model: a clear model error (exit 3) naming where it looked.
-    r = test::run_shell("PARTASM_DEFAULT_MODEL=" + q(dir / "nowhere") + " " + shell_quote(test::executable()) +
-                  " assemble " + q(dir / "kit.glb") + " -o " + q(dir / "out.glb"));
+    r = test::run_shell("PARTASM_DEFAULT_MODEL=" + q(dir / "nowhere") + " " +
+                        shell_quote(test::executable()) + " assemble " + q(dir / "kit.glb") +
+                        " -o " + q(dir / "out.glb"));
     EXPECT_EQ(r.exit_code, 3) << r.err;
     EXPECT_NE(r.err.find("default model"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir / "out.glb"));
@@ -88,14 +93,17 @@ TEST(AssembleCli, BatchRecordsFailuresResumesAndShards) {
     fs::create_directories(poses);
     for (int k = 0; k < 3; ++k) {
         write_kit(kits, "c" + std::to_string(k), 10 + k);
-        fs::rename(kits / ("c" + std::to_string(k) + ".truth.json"), poses / ("c" + std::to_string(k) + ".json"));
+        fs::rename(kits / ("c" + std::to_string(k) + ".truth.json"),
+                   poses / ("c" + std::to_string(k) + ".json"));
     }
     test::write_text(kits / "broken.glb", "not a glb");
     fs::copy_file(poses / "c0.json", poses / "broken.json");
-    const std::string base = "assemble " + q(kits) + " --out-dir " + q(out) + " --poses " + q(poses) +
-                             " --shard-size 2 --progress none";
+    const std::string base = "assemble " + q(kits) + " --out-dir " + q(out) + " --poses " +
+                             q(poses) + " --shard-size 2 --progress none";
+    // One kit fails: the batch goes on and, as preprocess, exits 0 when some kits were
+    // assembled; --strict (below) makes any failure the batch's one error.
     auto r = run_partasm(base + " --thumbnails --thumbnail-size 32");
-    EXPECT_EQ(r.exit_code, 3) << r.err;  // one kit failed
+    EXPECT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find("3 of 4 kits assembled, 1 failed"), std::string::npos) << r.out;
     for (int k = 0; k < 3; ++k) {
         const std::string id = "c" + std::to_string(k);
@@ -108,6 +116,16 @@ TEST(AssembleCli, BatchRecordsFailuresResumesAndShards) {
     const auto f = nlohmann::json::parse(failures.substr(0, failures.find('\n')));
     EXPECT_EQ(f["id"], "broken");
     EXPECT_EQ(f["stage"], "import");
+    {
+        const auto strict = run_partasm("assemble " + q(kits) + " --out-dir " + q(dir / "strict") +
+                                        " --poses " + q(poses) + " --progress none --strict");
+        EXPECT_EQ(strict.exit_code, 2) << strict.err;  // broken.glb is malformed: its kind
+        EXPECT_EQ(strict.err.find("partasm: error: "), strict.err.rfind("partasm: error: "))
+            << strict.err;
+        EXPECT_NE(strict.err.find("1 of 4 inputs failed"), std::string::npos) << strict.err;
+        EXPECT_NE(strict.err.find("broken.glb: truncated GLB"), std::string::npos) << strict.err;
+        EXPECT_TRUE(fs::exists(dir / "strict" / "c2.glb"));  // the rest still assembled
+    }
     // Resume: every shard is finished, nothing is redone.
     r = run_partasm(base + " --resume");
     EXPECT_NE(r.out.find("(2 skipped)"), std::string::npos) << r.out;

@@ -46,10 +46,15 @@ protected:
         test::write_text(dir / "no_triangles.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\n");
         test::write_text(dir / "escaping_mtl.obj", "mtllib ../../etc/passwd\n" + tri_obj);
         std::string big = "o big\n";
-        for (int i = 0; i < 30; ++i) big += "v " + std::to_string(i) + " 0 0\nv " + std::to_string(i) + " 1 0\nv " + std::to_string(i) + " 0 1\n";
-        for (int i = 0; i < 30; ++i) big += "f " + std::to_string(3 * i + 1) + " " + std::to_string(3 * i + 2) + " " + std::to_string(3 * i + 3) + "\n";
+        for (int i = 0; i < 30; ++i)
+            big += "v " + std::to_string(i) + " 0 0\nv " + std::to_string(i) + " 1 0\nv " +
+                   std::to_string(i) + " 0 1\n";
+        for (int i = 0; i < 30; ++i)
+            big += "f " + std::to_string(3 * i + 1) + " " + std::to_string(3 * i + 2) + " " +
+                   std::to_string(3 * i + 3) + "\n";
         test::write_text(dir / "too_many_triangles.obj", big);
-        const std::string gltf_head = R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":12,"uri":")";
+        const std::string gltf_head =
+            R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":12,"uri":")";
         test::write_text(dir / "buffer_parent.gltf", gltf_head + R"(../../etc/passwd"}]})");
         test::write_text(dir / "buffer_absolute.gltf", gltf_head + R"(/etc/passwd"}]})");
         test::write_text(dir / "buffer_scheme.gltf", gltf_head + R"(file:///etc/passwd"}]})");
@@ -66,8 +71,9 @@ TEST_P(BadInput, OneLineErrorExitTwoNoOutput) {
     const fs::path out = tmp_.path() / "out.glb";
     std::string extra;
     if (c.name == "too_many_triangles") extra = " --max-triangles 20";
-    const auto r = test::run_partasm("convert " + test::shell_quote(in.string()) + " " +
-                                     test::shell_quote(out.string()) + extra, 60);
+    const auto r = test::run_partasm(
+        "convert " + test::shell_quote(in.string()) + " " + test::shell_quote(out.string()) + extra,
+        60);
     EXPECT_EQ(r.exit_code, 2) << r.err;
     const std::string prefix = "partasm: error: " + in.string() + ":";
     EXPECT_EQ(r.err.rfind(prefix, 0), 0u) << r.err;
@@ -80,25 +86,23 @@ TEST_P(BadInput, OneLineErrorExitTwoNoOutput) {
 
 INSTANTIATE_TEST_SUITE_P(
     Files, BadInput,
-    ::testing::Values(BadCase{"empty", "empty.glb", "empty file"},
-                      BadCase{"garbage_glb", "garbage.glb", "not a GLB"},
-                      BadCase{"garbage_obj", "garbage.obj", ""},
-                      BadCase{"garbage_fbx", "garbage.fbx", ""},
-                      BadCase{"garbage_gltf", "garbage.gltf", "not valid glTF JSON"},
-                      BadCase{"garbage_stl", "garbage.stl", ""},
-                      BadCase{"garbage_ply", "garbage.ply", ""},
-                      BadCase{"truncated", "truncated.glb", "truncated GLB"},
-                      BadCase{"truncated_header", "truncated_header.glb", "truncated GLB"},
-                      BadCase{"nan", "nan.obj", "non-finite"},
-                      BadCase{"inf", "inf.obj", "non-finite"},
-                      BadCase{"no_triangles", "no_triangles.obj", "no triangles"},
-                      BadCase{"escaping_mtl", "escaping_mtl.obj", "outside the input's folder"},
-                      BadCase{"too_many_triangles", "too_many_triangles.obj", "over the limit of 20"},
-                      BadCase{"buffer_parent", "buffer_parent.gltf", "outside the input's folder"},
-                      BadCase{"buffer_absolute", "buffer_absolute.gltf", "absolute path"},
-                      BadCase{"buffer_scheme", "buffer_scheme.gltf", "scheme"},
-                      BadCase{"image_parent", "image_parent.gltf", "outside the input's folder"},
-                      BadCase{"buffer_missing", "buffer_missing.gltf", "cannot be read"}),
+    ::testing::Values(
+        BadCase{"empty", "empty.glb", "empty file"},
+        BadCase{"garbage_glb", "garbage.glb", "not a GLB"},
+        BadCase{"garbage_obj", "garbage.obj", ""}, BadCase{"garbage_fbx", "garbage.fbx", ""},
+        BadCase{"garbage_gltf", "garbage.gltf", "not valid glTF JSON"},
+        BadCase{"garbage_stl", "garbage.stl", ""}, BadCase{"garbage_ply", "garbage.ply", ""},
+        BadCase{"truncated", "truncated.glb", "truncated GLB"},
+        BadCase{"truncated_header", "truncated_header.glb", "truncated GLB"},
+        BadCase{"nan", "nan.obj", "non-finite"}, BadCase{"inf", "inf.obj", "non-finite"},
+        BadCase{"no_triangles", "no_triangles.obj", "no triangles"},
+        BadCase{"escaping_mtl", "escaping_mtl.obj", "outside the input's folder"},
+        BadCase{"too_many_triangles", "too_many_triangles.obj", "over the limit of 20"},
+        BadCase{"buffer_parent", "buffer_parent.gltf", "outside the input's folder"},
+        BadCase{"buffer_absolute", "buffer_absolute.gltf", "absolute path"},
+        BadCase{"buffer_scheme", "buffer_scheme.gltf", "scheme"},
+        BadCase{"image_parent", "image_parent.gltf", "outside the input's folder"},
+        BadCase{"buffer_missing", "buffer_missing.gltf", "cannot be read"}),
     [](const ::testing::TestParamInfo<BadCase>& i) { return i.param.name; });
 
 TEST(BadInputCli, MissingFileIsExitTwo) {
@@ -133,8 +137,9 @@ TEST(BadInputCli, NonUtf8GarbageAmongGoodInputsIsRecordedAndTheBatchGoesOn) {
     std::string garbage;
     for (int i = 0; i < 512; ++i) garbage += static_cast<char>(0x80 + (i * 37) % 128);
     test::write_text(tmp / "in" / "garbage.gltf", garbage);
-    const auto r = test::run_partasm("-q preprocess " + test::shell_quote((tmp / "in").string()) + " --out " +
-                                     test::shell_quote((tmp / "data").string()) + " -n 64 --progress none");
+    const auto r =
+        test::run_partasm("-q preprocess " + test::shell_quote((tmp / "in").string()) + " --out " +
+                          test::shell_quote((tmp / "data").string()) + " -n 64 --progress none");
     EXPECT_EQ(r.exit_code, 0) << r.err;
     EXPECT_TRUE(fs::exists(tmp / "data" / "manifest.json")) << r.err;
     const std::string failures = test::read_text(tmp / "data" / "failures.jsonl");

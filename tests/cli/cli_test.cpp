@@ -30,7 +30,8 @@ TEST(Cli, VersionCarriesGitHash) {
 TEST(Cli, InfoJsonDescribesParts) {
     test::TempDir tmp;
     io::export_scene(test::make_chair_scene(), (tmp / "chair.glb").string());
-    const auto r = test::run_partasm("info --json " + test::shell_quote((tmp / "chair.glb").string()));
+    const auto r =
+        test::run_partasm("info --json " + test::shell_quote((tmp / "chair.glb").string()));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     ASSERT_EQ(j["parts"].size(), 6u);
@@ -56,11 +57,13 @@ TEST(Cli, InfoTextGoesToStdoutLogsToStderr) {
 TEST(Cli, ConvertObjToGlbAndBack) {
     test::TempDir tmp;
     io::export_scene(test::make_chair_scene(), (tmp / "chair.obj").string());
-    const auto a = test::run_partasm("-q convert " + test::shell_quote((tmp / "chair.obj").string()) + " " +
-                                     test::shell_quote((tmp / "chair.glb").string()));
+    const auto a =
+        test::run_partasm("-q convert " + test::shell_quote((tmp / "chair.obj").string()) + " " +
+                          test::shell_quote((tmp / "chair.glb").string()));
     ASSERT_EQ(a.exit_code, 0) << a.err;
     EXPECT_TRUE(a.err.empty()) << a.err;
-    const auto b = test::run_partasm("info --json " + test::shell_quote((tmp / "chair.glb").string()));
+    const auto b =
+        test::run_partasm("info --json " + test::shell_quote((tmp / "chair.glb").string()));
     ASSERT_EQ(b.exit_code, 0) << b.err;
     EXPECT_EQ(nlohmann::json::parse(b.out)["parts"].size(), 6u);
 }
@@ -81,10 +84,12 @@ TEST(Cli, ConvertSplitComponents) {
     }
     one.parts.push_back(all);
     io::export_scene(one, (tmp / "merged.glb").string());
-    const auto r = test::run_partasm("convert --split components " + test::shell_quote((tmp / "merged.glb").string()) +
-                                     " " + test::shell_quote((tmp / "split.glb").string()));
+    const auto r = test::run_partasm("convert --split components " +
+                                     test::shell_quote((tmp / "merged.glb").string()) + " " +
+                                     test::shell_quote((tmp / "split.glb").string()));
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    const auto info = test::run_partasm("info --json " + test::shell_quote((tmp / "split.glb").string()));
+    const auto info =
+        test::run_partasm("info --json " + test::shell_quote((tmp / "split.glb").string()));
     EXPECT_EQ(nlohmann::json::parse(info.out)["parts"].size(), 6u);
 }
 

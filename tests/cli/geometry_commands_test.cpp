@@ -32,18 +32,21 @@ const std::vector<BoxPart> kChair = {
 std::string chair_obj(bool with_flat_part = false) {
     std::ostringstream out;
     int base = 1;
-    const int quads[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
+    const int quads[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4},
+                             {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
     for (const BoxPart& p : kChair) {
         out << "o " << p.name << "\n";
         for (int i = 0; i < 8; ++i)
-            out << "v " << (i & 1 ? p.hi.x() : p.lo.x()) << " " << (i & 2 ? p.hi.y() : p.lo.y()) << " "
-                << (i & 4 ? p.hi.z() : p.lo.z()) << "\n";
+            out << "v " << (i & 1 ? p.hi.x() : p.lo.x()) << " " << (i & 2 ? p.hi.y() : p.lo.y())
+                << " " << (i & 4 ? p.hi.z() : p.lo.z()) << "\n";
         for (const auto& q : quads)
-            out << "f " << base + q[0] << " " << base + q[1] << " " << base + q[2] << "\nf " << base + q[0] << " "
-                << base + q[2] << " " << base + q[3] << "\n";
+            out << "f " << base + q[0] << " " << base + q[1] << " " << base + q[2] << "\nf "
+                << base + q[0] << " " << base + q[2] << " " << base + q[3] << "\n";
         base += 8;
     }
-    if (with_flat_part) out << "o flat_part\nv 0 0 0\nv 1 1 1\nv 2 2 2\nf " << base << " " << base + 1 << " " << base + 2 << "\n";
+    if (with_flat_part)
+        out << "o flat_part\nv 0 0 0\nv 1 1 1\nv 2 2 2\nf " << base << " " << base + 1 << " "
+            << base + 2 << "\n";
     return out.str();
 }
 
@@ -59,7 +62,8 @@ protected:
 
 TEST_F(GeometryCommands, SampleWritesNPointsPerPartWithIdsAndNormals) {
     const std::string out = (dir_ / "points.ply").string();
-    const auto r = run_partasm("sample " + shell_quote(input_) + " -n 200 --seed 5 -o " + shell_quote(out));
+    const auto r =
+        run_partasm("sample " + shell_quote(input_) + " -n 200 --seed 5 -o " + shell_quote(out));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const io::PointCloud cloud = io::read_point_cloud_ply(out);
     ASSERT_EQ(cloud.points.rows(), 6 * 200);
@@ -84,28 +88,60 @@ TEST_F(GeometryCommands, SampleWritesNPointsPerPartWithIdsAndNormals) {
 
 TEST_F(GeometryCommands, SampleGivesTheSameFileForAnyThreadCount) {
     const std::string a = (dir_ / "a.ply").string(), b = (dir_ / "b.ply").string();
-    ASSERT_EQ(run_partasm("--threads 1 sample " + shell_quote(input_) + " -n 100 --mode all -o " + shell_quote(a)).exit_code, 0);
-    ASSERT_EQ(run_partasm("--threads 2 sample " + shell_quote(input_) + " -n 100 --mode all -o " + shell_quote(b)).exit_code, 0);
+    ASSERT_EQ(run_partasm("--threads 1 sample " + shell_quote(input_) + " -n 100 --mode all -o " +
+                          shell_quote(a))
+                  .exit_code,
+              0);
+    ASSERT_EQ(run_partasm("--threads 2 sample " + shell_quote(input_) + " -n 100 --mode all -o " +
+                          shell_quote(b))
+                  .exit_code,
+              0);
     EXPECT_EQ(test::read_text(a), test::read_text(b));
 }
 
-TEST_F(GeometryCommands, SampleFailsOnAZeroAreaPartNamingIt) {
+TEST_F(GeometryCommands, AZeroAreaPartIsLeftOutTheSameWayByEveryCommand) {
+    // One policy at import (docs/cli.md): a part without surface is left out with a warning
+    // naming it; the rest of the file is used by every command.
     const std::string bad = (dir_ / "bad.obj").string();
     test::write_text(bad, chair_obj(true));
-    const auto r = run_partasm("sample " + shell_quote(bad) + " -o " + shell_quote((dir_ / "x.ply").string()));
-    EXPECT_EQ(r.exit_code, 3) << r.err;
-    EXPECT_NE(r.err.find("flat_part"), std::string::npos) << r.err;
-    EXPECT_FALSE(std::filesystem::exists(dir_ / "x.ply"));
+    const std::string q = shell_quote(bad);
+    const std::vector<std::string> commands = {
+        "info " + q + " --json",
+        "convert " + q + " " + shell_quote((dir_ / "x.glb").string()),
+        "sample " + q + " -n 50 -o " + shell_quote((dir_ / "x.ply").string()),
+        "normalize " + q + " -o " + shell_quote((dir_ / "n.glb").string()),
+        "preprocess " + q + " --out " + shell_quote((dir_ / "ds").string()) +
+            " -n 32 --progress none --strict"};
+    for (const std::string& c : commands) {
+        const auto r = run_partasm(c);
+        EXPECT_EQ(r.exit_code, 0) << c << "\n" << r.err;
+        EXPECT_NE(r.err.find("part without surface area left out: 'flat_part'"), std::string::npos)
+            << c << "\n" << r.err;
+    }
+    const auto info = nlohmann::json::parse(run_partasm("-q info " + q + " --json").out);
+    EXPECT_EQ(info["parts"].size(), 6u) << info.dump();
+    EXPECT_EQ(io::import_scene((dir_ / "x.glb").string()).parts.size(), 6u);
+    // Nothing but degenerate parts: the file has nothing to use, an input error (exit 2).
+    const std::string flat = (dir_ / "flat.obj").string();
+    test::write_text(flat, "o flat_part\nv 0 0 0\nv 1 1 1\nv 2 2 2\nf 1 2 3\n");
+    const auto r = run_partasm("sample " + shell_quote(flat) + " -o " +
+                               shell_quote((dir_ / "y.ply").string()));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("no part has a surface"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir_ / "y.ply"));
 }
 
 TEST_F(GeometryCommands, SampleRefusesAnUnknownMode) {
-    const auto r = run_partasm("sample " + shell_quote(input_) + " --mode inner -o " + shell_quote((dir_ / "x.ply").string()));
+    const auto r = run_partasm("sample " + shell_quote(input_) + " --mode inner -o " +
+                               shell_quote((dir_ / "x.ply").string()));
     EXPECT_EQ(r.exit_code, 1) << r.err;
 }
 
 TEST_F(GeometryCommands, NormalizeReportsFramesClassesAndContacts) {
-    const std::string out = (dir_ / "canonical.glb").string(), report = (dir_ / "frames.json").string();
-    const auto r = run_partasm("normalize " + shell_quote(input_) + " -o " + shell_quote(out) + " --report " + shell_quote(report));
+    const std::string out = (dir_ / "canonical.glb").string(),
+                      report = (dir_ / "frames.json").string();
+    const auto r = run_partasm("normalize " + shell_quote(input_) + " -o " + shell_quote(out) +
+                               " --report " + shell_quote(report));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto j = nlohmann::json::parse(test::read_text(report));
     EXPECT_NEAR(j["scale"].get<double>(), 0.5, 1e-6);
@@ -121,18 +157,21 @@ TEST_F(GeometryCommands, NormalizeReportsFramesClassesAndContacts) {
     for (std::size_t i = 0; i < 6; ++i) {
         const int k = normalized.find_part(original.parts[i].name);
         ASSERT_GE(k, 0) << original.parts[i].name;
-        const io::Bounds a = io::world_bounds(original.parts[i]), b = io::world_bounds(normalized.parts[std::size_t(k)]);
+        const io::Bounds a = io::world_bounds(original.parts[i]),
+                         b = io::world_bounds(normalized.parts[std::size_t(k)]);
         EXPECT_LT((a.min / 0.5 - b.min).norm(), 1e-5);
         EXPECT_LT((a.max / 0.5 - b.max).norm(), 1e-5);
         // Mesh centred at its area centroid (a box's centre).
-        const Eigen::Vector3f mean = normalized.parts[std::size_t(k)].mesh.positions.colwise().mean();
+        const Eigen::Vector3f mean =
+            normalized.parts[std::size_t(k)].mesh.positions.colwise().mean();
         EXPECT_LT(mean.norm(), 1e-5);
     }
 }
 
 TEST_F(GeometryCommands, ScrambleTruthRestoresTheAssembly) {
     const std::string kit = (dir_ / "kit.glb").string(), truth = (dir_ / "truth.json").string();
-    const auto r = run_partasm("scramble " + shell_quote(input_) + " --seed 9 -o " + shell_quote(kit) + " --report " + shell_quote(truth));
+    const auto r = run_partasm("scramble " + shell_quote(input_) + " --seed 9 -o " +
+                               shell_quote(kit) + " --report " + shell_quote(truth));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto j = nlohmann::json::parse(test::read_text(truth));
     const io::Scene original = io::import_scene(input_);
@@ -141,7 +180,8 @@ TEST_F(GeometryCommands, ScrambleTruthRestoresTheAssembly) {
     for (const auto& p : j["parts"]) {
         Eigen::Matrix4d m;
         for (int a = 0; a < 4; ++a)
-            for (int b = 0; b < 4; ++b) m(a, b) = p["kit_to_assembled"][std::size_t(a)][std::size_t(b)].get<double>();
+            for (int b = 0; b < 4; ++b)
+                m(a, b) = p["kit_to_assembled"][std::size_t(a)][std::size_t(b)].get<double>();
         const int ko = original.find_part(p["name"].get<std::string>());
         const int ks = scrambled.find_part(p["name"].get<std::string>());
         ASSERT_GE(ko, 0);

@@ -24,23 +24,29 @@ std::vector<nlohmann::json> read_jsonl(const fs::path& path) {
 
 TEST(MakeModelScript, RunsEveryStageLegByLegAndResumesAsANoOp) {
     test::TempDir dir;
-    const std::string tiny = R"("layers": 1, "d_model": 16, "heads": 2, "ff_dim": 32, "points": 32, "noise_dim": 2,
+    const std::string tiny =
+        R"("layers": 1, "d_model": 16, "heads": 2, "ff_dim": 32, "points": 32, "noise_dim": 2,
         "batch_size": 2, "samples": 2, "match_points": 8, "val_shapes": 4, "seed": 3, "lr": 0.001)";
     test::write_text(dir / "stage1.json", "{" + tiny + R"(, "epochs": 1})");
-    test::write_text(dir / "finetune.json", "{" + tiny + R"(, "epochs": 1, "augment_flip": 0.2, "augment_noise": 0.002})");
-    test::write_text(dir / "stage2.json",
-                     "{" + tiny + R"(, "epochs": 1, "stage": "inprocess", "decoder_layers": 1, "part_drop": 0.2})");
+    test::write_text(dir / "finetune.json",
+                     "{" + tiny + R"(, "epochs": 1, "augment_flip": 0.2, "augment_noise": 0.002})");
+    test::write_text(
+        dir / "stage2.json",
+        "{" + tiny +
+            R"(, "epochs": 1, "stage": "inprocess", "decoder_layers": 1, "part_drop": 0.2})");
     const fs::path build = fs::path(test::executable()).parent_path();
     // The synth set stands in for the real corpus (FURNITURE): any input preprocess takes.
-    const std::string cmd = "SYNTH_COUNT=3 THREADS=1 STAGE1_EPOCHS='1 2' CONFIG=" +
-                            test::shell_quote((dir / "stage1.json").string()) +
-                            " FINETUNE_CONFIG=" + test::shell_quote((dir / "finetune.json").string()) +
-                            " FINETUNE=1 CORPUS_REPEAT=2 FURNITURE=" + test::shell_quote((dir / "work" / "synth").string()) +
-                            " INPROCESS_CONFIG=" + test::shell_quote((dir / "stage2.json").string()) +
-                            " DEST=" + test::shell_quote((dir / "dest").string()) +
-                            " LOGS=" + test::shell_quote((dir / "logs").string()) + " bash " +
-                            test::shell_quote(std::string(PARTASM_SOURCE_DIR) + "/scripts/make-model.sh") + " " +
-                            test::shell_quote(build.string()) + " " + test::shell_quote((dir / "work").string());
+    const std::string cmd =
+        "SYNTH_COUNT=3 THREADS=1 STAGE1_EPOCHS='1 2' CONFIG=" +
+        test::shell_quote((dir / "stage1.json").string()) +
+        " FINETUNE_CONFIG=" + test::shell_quote((dir / "finetune.json").string()) +
+        " FINETUNE=1 CORPUS_REPEAT=2 FURNITURE=" +
+        test::shell_quote((dir / "work" / "synth").string()) +
+        " INPROCESS_CONFIG=" + test::shell_quote((dir / "stage2.json").string()) +
+        " DEST=" + test::shell_quote((dir / "dest").string()) +
+        " LOGS=" + test::shell_quote((dir / "logs").string()) + " bash " +
+        test::shell_quote(std::string(PARTASM_SOURCE_DIR) + "/scripts/make-model.sh") + " " +
+        test::shell_quote(build.string()) + " " + test::shell_quote((dir / "work").string());
     const test::RunResult r = test::run_shell(cmd, 600);
     ASSERT_EQ(r.exit_code, 0) << r.err;
 
@@ -58,18 +64,21 @@ TEST(MakeModelScript, RunsEveryStageLegByLegAndResumesAsANoOp) {
     const double first_of_leg2 = steps[per_epoch]["lr"].get<double>();
     EXPECT_GT(first_of_leg2, last_of_leg1) << "the second leg restarts the schedule";
     EXPECT_NEAR(first_of_leg2, 0.0005, 0.0001) << "cosine at half of two epochs: half the peak";
-    const nlohmann::json m1 = nlohmann::json::parse(test::read_text(dir / "work" / "run" / "model.json"));
+    const nlohmann::json m1 =
+        nlohmann::json::parse(test::read_text(dir / "work" / "run" / "model.json"));
     EXPECT_EQ(m1["training"]["options"]["epochs"], 2);
 
     // The fine-tuning leg: stage 1's weights on both data sets, the corpus twice per epoch.
-    const nlohmann::json mix = nlohmann::json::parse(test::read_text(dir / "work" / "run-mix" / "model.json"));
+    const nlohmann::json mix =
+        nlohmann::json::parse(test::read_text(dir / "work" / "run-mix" / "model.json"));
     ASSERT_EQ(mix["dataset"]["sources"].size(), 2u) << mix["dataset"].dump();  // synth, corpus
     EXPECT_EQ(mix["dataset"]["sources"][1]["repeat"], 2);
     EXPECT_EQ(mix["training"]["options"]["init"], (dir / "work" / "run").string());
     EXPECT_DOUBLE_EQ(mix["training"]["options"]["augment_flip"].get<double>(), 0.2);
 
     // Stage 2 and the copy: the in-process model, with the three logs beside it.
-    for (const char* f : {"model.json", "model.safetensors"}) EXPECT_TRUE(fs::exists(dir / "dest" / f)) << f;
+    for (const char* f : {"model.json", "model.safetensors"})
+        EXPECT_TRUE(fs::exists(dir / "dest" / f)) << f;
     for (const char* f : {"metrics.jsonl", "metrics-finetune.jsonl", "metrics-inprocess.jsonl"})
         EXPECT_TRUE(fs::exists(dir / "logs" / f)) << f;
     const nlohmann::json m2 = nlohmann::json::parse(test::read_text(dir / "dest" / "model.json"));

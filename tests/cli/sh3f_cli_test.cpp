@@ -37,8 +37,8 @@ TEST_F(Sh3fCli, InfoListsEntriesAsJson) {
     EXPECT_EQ(j["license"], "Public domain (test)");
     ASSERT_EQ(j["entries"].size(), 2u);
     const json& chair = j["entries"][0];
-    for (const char* key : {"index", "id", "name", "catalog_category", "category", "parts", "triangles", "width_m",
-                            "depth_m", "height_m", "creator", "license"})
+    for (const char* key : {"index", "id", "name", "catalog_category", "category", "parts",
+                            "triangles", "width_m", "depth_m", "height_m", "creator", "license"})
         EXPECT_TRUE(chair.contains(key)) << key;
     EXPECT_EQ(chair["index"], 1);
     EXPECT_EQ(chair["category"], "chair");
@@ -64,11 +64,13 @@ TEST_F(Sh3fCli, EntryIsAnInputOfEveryCommand) {
     const fs::path glb = tmp_ / "chair.glb";
     const auto conv = test::run_partasm("convert " + entry + " " + q(glb));
     ASSERT_EQ(conv.exit_code, 0) << conv.err;
-    const auto v = test::run_shell("node " + q(fs::path(PARTASM_TOOLS_DIR) / "validate-gltf.js") + " " + q(glb));
+    const auto v = test::run_shell("node " + q(fs::path(PARTASM_TOOLS_DIR) / "validate-gltf.js") +
+                                   " " + q(glb));
     EXPECT_EQ(v.exit_code, 0) << v.out << v.err;
     EXPECT_NE(v.out.find("\"errors\":0"), std::string::npos) << v.out;
 
-    const auto kit = test::run_partasm("scramble " + entry + " -o " + q(tmp_ / "kit.glb") + " --seed 1");
+    const auto kit =
+        test::run_partasm("scramble " + entry + " -o " + q(tmp_ / "kit.glb") + " --seed 1");
     EXPECT_EQ(kit.exit_code, 0) << kit.err;
     const auto norm = test::run_partasm("normalize " + entry + " -o " + q(tmp_ / "norm.glb"));
     EXPECT_EQ(norm.exit_code, 0) << norm.err;
@@ -96,7 +98,8 @@ TEST_P(Sh3fBadInput, OneLineErrorExitTwoNoOutput) {
         test::write_text(lib, bytes.substr(0, bytes.size() * 2 / 3));
     } else {
         std::string cat = test::sh3f_fixture_catalog();
-        if (!c.catalog_from.empty()) cat.replace(cat.find(c.catalog_from), c.catalog_from.size(), c.catalog_to);
+        if (!c.catalog_from.empty())
+            cat.replace(cat.find(c.catalog_from), c.catalog_from.size(), c.catalog_to);
         test::write_zip(lib, test::sh3f_fixture_members(cat));
     }
     const std::string address = lib.string() + "#" + std::to_string(c.entry);
@@ -113,13 +116,14 @@ TEST_P(Sh3fBadInput, OneLineErrorExitTwoNoOutput) {
 
 INSTANTIATE_TEST_SUITE_P(
     Cases, Sh3fBadInput,
-    ::testing::Values(BadSh3f{"truncated", "", "", 1, "ZIP"},
-                      BadSh3f{"missing_model", "/test/lamp.obj", "/test/none.obj", 2, "not in the archive"},
-                      BadSh3f{"dotdot", "/test/lamp.obj", "/test/../../x.obj", 2, "leaves the archive"},
-                      BadSh3f{"absolute", "/test/lamp.obj", "C:/x.obj", 2, "leaves the archive"},
-                      BadSh3f{"no_such_entry", "", "", 5, "no entry 5"},
-                      BadSh3f{"rotation", "1 0 0 0 0 1 0 -1 0", "1 0 0 nope", 2, "malformed modelRotation"},
-                      BadSh3f{"size", "depth#1=40", "depth#1=0", 1, "not a positive size"}),
+    ::testing::Values(
+        BadSh3f{"truncated", "", "", 1, "ZIP"},
+        BadSh3f{"missing_model", "/test/lamp.obj", "/test/none.obj", 2, "not in the archive"},
+        BadSh3f{"dotdot", "/test/lamp.obj", "/test/../../x.obj", 2, "leaves the archive"},
+        BadSh3f{"absolute", "/test/lamp.obj", "C:/x.obj", 2, "leaves the archive"},
+        BadSh3f{"no_such_entry", "", "", 5, "no entry 5"},
+        BadSh3f{"rotation", "1 0 0 0 0 1 0 -1 0", "1 0 0 nope", 2, "malformed modelRotation"},
+        BadSh3f{"size", "depth#1=40", "depth#1=0", 1, "not a positive size"}),
     [](const ::testing::TestParamInfo<BadSh3f>& i) { return i.param.name; });
 
 TEST_F(Sh3fCli, PreprocessRecordsSplitAttributionAndFailures) {
@@ -130,8 +134,9 @@ TEST_F(Sh3fCli, PreprocessRecordsSplitAttributionAndFailures) {
     const fs::path other = tmp_ / "Other.sh3f";
     test::write_zip(other, test::sh3f_fixture_members(cat));
     const fs::path data = tmp_ / "data";
-    const auto r = test::run_partasm("-q preprocess " + q(lib_) + " " + q(other) + " --out " + q(data) +
-                                     " -n 64 --progress none", 300);
+    const auto r = test::run_partasm("-q preprocess " + q(lib_) + " " + q(other) + " --out " +
+                                         q(data) + " -n 64 --progress none",
+                                     300);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const io::Manifest m = io::read_manifest((data / "manifest.json").string());
     ASSERT_EQ(m.shapes.size(), 3u);
@@ -149,7 +154,8 @@ TEST_F(Sh3fCli, PreprocessRecordsSplitAttributionAndFailures) {
     const std::string failures = test::read_text(data / "failures.jsonl");
     const json f = json::parse(failures.substr(0, failures.find('\n')));
     EXPECT_EQ(f["file"], other.string() + "#2");
-    EXPECT_NE(f["reason"].get<std::string>().find("malformed modelRotation"), std::string::npos) << failures;
+    EXPECT_NE(f["reason"].get<std::string>().find("malformed modelRotation"), std::string::npos)
+        << failures;
 }
 
 TEST(Sh3fCliReal, InfoListsBlendSwapCc0AndAChairConvertsToValidGlb) {
@@ -159,7 +165,8 @@ TEST(Sh3fCliReal, InfoListsBlendSwapCc0AndAChairConvertsToValidGlb) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const json j = json::parse(r.out);
     std::size_t attributed = 0;
-    for (const json& e : j["entries"]) attributed += !e["creator"].get<std::string>().empty() && !e.contains("error");
+    for (const json& e : j["entries"])
+        attributed += !e["creator"].get<std::string>().empty() && !e.contains("error");
     EXPECT_GE(attributed, 150u);
 
     // The first multi-part chair converts to a valid GLB standing on y = 0, 0.4 to 1.6 m high.
@@ -175,7 +182,8 @@ TEST(Sh3fCliReal, InfoListsBlendSwapCc0AndAChairConvertsToValidGlb) {
     const fs::path glb = tmp / "chair.glb";
     const auto conv = test::run_partasm("convert " + test::shell_quote(entry) + " " + q(glb));
     ASSERT_EQ(conv.exit_code, 0) << conv.err;
-    const auto v = test::run_shell("node " + q(fs::path(PARTASM_TOOLS_DIR) / "validate-gltf.js") + " " + q(glb));
+    const auto v = test::run_shell("node " + q(fs::path(PARTASM_TOOLS_DIR) / "validate-gltf.js") +
+                                   " " + q(glb));
     EXPECT_NE(v.out.find("\"errors\":0"), std::string::npos) << v.out << v.err;
     const auto info = test::run_partasm("info --json " + q(glb));
     ASSERT_EQ(info.exit_code, 0) << info.err;

@@ -28,7 +28,8 @@ TEST(SynthCommand, WritesOneGlbPerShapeAndTheManifest) {
                                       test::shell_quote((tmp / "again").string()));
     ASSERT_EQ(r2.exit_code, 0) << r2.err;
     for (const auto& e : fs::directory_iterator(tmp / "set"))
-        EXPECT_EQ(test::read_text(e.path()), test::read_text(tmp / "again" / e.path().filename())) << e.path();
+        EXPECT_EQ(test::read_text(e.path()), test::read_text(tmp / "again" / e.path().filename()))
+            << e.path();
 }
 
 TEST(SynthCommand, StatsAsTextAndJson) {
@@ -47,7 +48,8 @@ TEST(SynthCommand, UsageAndOutputErrorsHaveTheirExitCodes) {
     EXPECT_EQ(test::run_partasm("synth --count 1").exit_code, 1);  // neither --out nor --stats
     test::TempDir tmp;
     test::write_text(tmp / "file", "x");
-    const auto r = test::run_partasm("synth --count 1 --out " + test::shell_quote((tmp / "file").string()));
+    const auto r =
+        test::run_partasm("synth --count 1 --out " + test::shell_quote((tmp / "file").string()));
     EXPECT_EQ(r.exit_code, 4) << r.err;
     EXPECT_NE(r.err.find("file"), std::string::npos) << r.err;
 }

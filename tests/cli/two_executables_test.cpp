@@ -15,7 +15,9 @@ namespace {
 namespace fs = std::filesystem;
 using test::shell_quote;
 
-std::string torch_exe() { return (fs::path(test::executable()).parent_path() / "partasm-torch").string(); }
+std::string torch_exe() {
+    return (fs::path(test::executable()).parent_path() / "partasm-torch").string();
+}
 
 TEST(TwoExecutables, PartasmDoesNotLinkLibtorch) {
     const auto r = test::run_shell("ldd " + shell_quote(test::executable()));
@@ -41,11 +43,14 @@ TEST(TwoExecutables, TrainAndEvalRunInPartasmTorch) {
 TEST(TwoExecutables, MissingPartasmTorchIsAnInputError) {
     test::TempDir dir;
     fs::copy_file(test::executable(), dir.path() / "partasm");
-    const auto r = test::run_shell(shell_quote((dir.path() / "partasm").string()) + " train --help");
+    const auto r =
+        test::run_shell(shell_quote((dir.path() / "partasm").string()) + " train --help");
     EXPECT_EQ(r.exit_code, 2) << r.out << r.err;
     EXPECT_NE(r.err.find("partasm-torch"), std::string::npos) << r.err;
     // Commands that need no libtorch still run.
-    EXPECT_EQ(test::run_shell(shell_quote((dir.path() / "partasm").string()) + " --version").exit_code, 0);
+    EXPECT_EQ(
+        test::run_shell(shell_quote((dir.path() / "partasm").string()) + " --version").exit_code,
+        0);
 }
 
 // The engine (partasm) and libtorch (partasm-torch) assemble a kit with the bundled model alike:
@@ -54,13 +59,16 @@ TEST(TwoExecutables, EngineAndLibtorchAssembleAlike) {
     test::TempDir dir;
     const auto s = pipeline::scramble_scene(test::make_chair_scene(), 3);
     io::export_scene(s.kit, (dir.path() / "kit.glb").string());
-    const std::string args = " -q assemble " + shell_quote((dir.path() / "kit.glb").string()) + " --samples 3 --seed 2";
+    const std::string args =
+        " -q assemble " + shell_quote((dir.path() / "kit.glb").string()) + " --samples 3 --seed 2";
     const auto a = test::run_shell(shell_quote(test::executable()) + args + " -o " +
                                    shell_quote((dir.path() / "a.glb").string()) + " --report " +
                                    shell_quote((dir.path() / "a.json").string()));
-    const auto b = test::run_shell(shell_quote(torch_exe()) + args + " -o " + shell_quote((dir.path() / "b.glb").string()) +
-                                   " --report " + shell_quote((dir.path() / "b.json").string()));
-    if (a.exit_code == 3 && a.err.find("default model") != std::string::npos) GTEST_SKIP() << "no bundled model";
+    const auto b = test::run_shell(shell_quote(torch_exe()) + args + " -o " +
+                                   shell_quote((dir.path() / "b.glb").string()) + " --report " +
+                                   shell_quote((dir.path() / "b.json").string()));
+    if (a.exit_code == 3 && a.err.find("default model") != std::string::npos)
+        GTEST_SKIP() << "no bundled model";
     ASSERT_EQ(a.exit_code, 0) << a.err;
     ASSERT_EQ(b.exit_code, 0) << b.err;
     const io::AssemblyReport ra = io::read_assembly_report((dir.path() / "a.json").string());
@@ -74,7 +82,8 @@ TEST(TwoExecutables, EngineAndLibtorchAssembleAlike) {
     ASSERT_EQ(ra.parts.size(), rb.parts.size());
     for (std::size_t i = 0; i < ra.parts.size(); ++i) {
         EXPECT_EQ(ra.parts[i].name, rb.parts[i].name);
-        EXPECT_LT((ra.parts[i].matrix - rb.parts[i].matrix).cwiseAbs().maxCoeff(), 1e-3) << ra.parts[i].name;
+        EXPECT_LT((ra.parts[i].matrix - rb.parts[i].matrix).cwiseAbs().maxCoeff(), 1e-3)
+            << ra.parts[i].name;
     }
 }
 

@@ -31,7 +31,9 @@ bool updating() {
     return v && std::string(v) == "1";
 }
 
-fs::path case_dir(const std::string& name) { return fs::path(PARTASM_GOLDEN_DIR) / "assembly" / name; }
+fs::path case_dir(const std::string& name) {
+    return fs::path(PARTASM_GOLDEN_DIR) / "assembly" / name;
+}
 
 // Inputs of a case: the scene scrambled into a kit, with the true poses as a report.
 void write_inputs(const io::Scene& scene, std::uint64_t seed, const fs::path& dir) {
@@ -40,13 +42,15 @@ void write_inputs(const io::Scene& scene, std::uint64_t seed, const fs::path& di
     io::export_scene(s.kit, (dir / "kit.glb").string());
     io::AssemblyReport truth;
     truth.model = "truth";
-    for (std::size_t i = 0; i < scene.parts.size(); ++i) truth.parts.push_back({scene.parts[i].name, s.kit_to_assembled[i], 0});
+    for (std::size_t i = 0; i < scene.parts.size(); ++i)
+        truth.parts.push_back({scene.parts[i].name, s.kit_to_assembled[i], 0});
     io::write_assembly_report(truth, (dir / "poses.json").string());
 }
 
 std::string assemble_args(const fs::path& in, const fs::path& out) {
-    return "assemble " + shell_quote((in / "kit.glb").string()) + " --poses " + shell_quote((in / "poses.json").string()) +
-           " --seed 0 -o " + shell_quote((out / "expected.glb").string()) + " --report " +
+    return "assemble " + shell_quote((in / "kit.glb").string()) + " --poses " +
+           shell_quote((in / "poses.json").string()) + " --seed 0 -o " +
+           shell_quote((out / "expected.glb").string()) + " --report " +
            shell_quote((out / "expected.json").string()) + " --thumbnail " +
            shell_quote((out / "expected.png").string()) + " --thumbnail-size 128";
 }
@@ -65,11 +69,13 @@ void run_case(const std::string& name, const io::Scene& scene, std::uint64_t see
     test::TempDir tmp;
     const auto r = test::run_partasm(assemble_args(dir, tmp.path()));
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    const auto model = test::run_partasm("diff " + shell_quote((dir / "expected.glb").string()) + " " +
-                                         shell_quote((tmp / "expected.glb").string()) + " --tol 1e-5");
+    const auto model =
+        test::run_partasm("diff " + shell_quote((dir / "expected.glb").string()) + " " +
+                          shell_quote((tmp / "expected.glb").string()) + " --tol 1e-5");
     EXPECT_EQ(model.exit_code, 0) << model.out << model.err;
-    const auto report = test::run_partasm("diff " + shell_quote((dir / "expected.json").string()) + " " +
-                                          shell_quote((tmp / "expected.json").string()) + " --tol 1e-5");
+    const auto report =
+        test::run_partasm("diff " + shell_quote((dir / "expected.json").string()) + " " +
+                          shell_quote((tmp / "expected.json").string()) + " --tol 1e-5");
     EXPECT_EQ(report.exit_code, 0) << report.out << report.err;
     EXPECT_EQ(io::read_assembly_report((dir / "expected.json").string()).model,
               io::read_assembly_report((tmp / "expected.json").string()).model);
@@ -86,7 +92,8 @@ TEST(AssemblyGolden, RotatedChairInCentimetres) {
     // Units are kept: the same chair in centimetres, turned on its side in the input.
     io::Scene s = test::make_chair_scene();
     for (io::Part& p : s.parts) {
-        for (Eigen::Index v = 0; v < p.mesh.positions.rows(); ++v) p.mesh.positions.row(v) *= 100.0f;
+        for (Eigen::Index v = 0; v < p.mesh.positions.rows(); ++v)
+            p.mesh.positions.row(v) *= 100.0f;
         p.transform.topRightCorner<3, 1>() *= 100.0;
         p.transform = test::make_transform({1, 0, 0}, 1.2, {5, 0, 0}) * p.transform;
     }

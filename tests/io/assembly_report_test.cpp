@@ -61,7 +61,8 @@ TEST(AssemblyReport, SelectionOfSeveralCandidates) {
     const auto j = nlohmann::ordered_json::parse(text);
     std::vector<std::string> keys;
     for (const auto& [k, v] : j.items()) keys.push_back(k);
-    EXPECT_EQ(keys, (std::vector<std::string>{"schema", "model", "parts", "selection", "timings_ms"}));
+    EXPECT_EQ(keys,
+              (std::vector<std::string>{"schema", "model", "parts", "selection", "timings_ms"}));
     EXPECT_EQ(j["selection"]["rule"], "symmetry");
     EXPECT_EQ(j["selection"]["candidates"][1]["contact_pairs"], 5);
     const auto back = io::parse_assembly_report(text);

@@ -53,7 +53,8 @@ void expect_same(const ShapeRecord& a, const ShapeRecord& b) {
     EXPECT_EQ(a.part_labels, b.part_labels);
     EXPECT_EQ(a.equivalence, b.equivalence);
     ASSERT_EQ(a.points.size(), b.points.size());
-    for (std::size_t i = 0; i < a.points.size(); ++i) EXPECT_MATRIX_NEAR(a.points[i], b.points[i], 0.0);
+    for (std::size_t i = 0; i < a.points.size(); ++i)
+        EXPECT_MATRIX_NEAR(a.points[i], b.points[i], 0.0);
     EXPECT_MATRIX_NEAR(a.poses, b.poses, 0.0);
     EXPECT_MATRIX_NEAR(a.contacts, b.contacts, 0.0);
     EXPECT_EQ(a.scale, b.scale);
@@ -68,7 +69,8 @@ bool have_h5py() { return python("import h5py, numpy") == 0; }
 
 TEST(Hdf5Shard, RoundTripsRecords) {
     TempDir tmp;
-    const std::vector<ShapeRecord> recs = {make_record("a/b c", 3, 50, 1), make_record("x", 1, 50, 2)};
+    const std::vector<ShapeRecord> recs = {make_record("a/b c", 3, 50, 1),
+                                           make_record("x", 1, 50, 2)};
     const std::string path = (tmp / "shard-00000.h5").string();
     write_hdf5_shard(path, recs, 0);
     EXPECT_EQ(hdf5_shard_size(path), 2u);
@@ -88,7 +90,8 @@ TEST(Hdf5Shard, RoundTripsRecords) {
 
 TEST(Hdf5Shard, IsByteIdenticalForTheSameRecords) {
     TempDir tmp;
-    const std::vector<ShapeRecord> recs = {make_record("s0", 4, 100, 3), make_record("s1", 2, 100, 4)};
+    const std::vector<ShapeRecord> recs = {make_record("s0", 4, 100, 3),
+                                           make_record("s1", 2, 100, 4)};
     write_hdf5_shard((tmp / "a.h5").string(), recs, 7);
     write_hdf5_shard((tmp / "b.h5").string(), recs, 7);
     EXPECT_EQ(test::read_text(tmp / "a.h5"), test::read_text(tmp / "b.h5"));
@@ -117,7 +120,9 @@ TEST(Hdf5Shard, ReadsWithH5pyAlone) {
     write_hdf5_shard(path, {make_record("s0", 3, 20, 6)}, 0);
     const std::string script =
         "import h5py, numpy as np\n"
-        "f = h5py.File('" + path + "', 'r')\n"
+        "f = h5py.File('" +
+        path +
+        "', 'r')\n"
         "assert f.attrs['format'] == 'partasm-shard'\n"
         "assert int(f.attrs['shape_count']) == 1\n"
         "assert [s.decode() for s in f['shape_ids'][()]] == ['s0']\n"
@@ -144,11 +149,18 @@ TEST(Npy, NumpyLoadsWithoutPickle) {
     const std::string d = tmp.path().string();
     const std::string script =
         "import numpy as np\n"
-        "f = np.load('" + d + "/f.npy', allow_pickle=False)\n"
-        "assert f.shape == (2, 3) and f.dtype == np.float32 and f[1, 2] == 6.0 and f[0, 2] == 3.25\n"
-        "i = np.load('" + d + "/i.npy', allow_pickle=False)\n"
+        "f = np.load('" +
+        d +
+        "/f.npy', allow_pickle=False)\n"
+        "assert f.shape == (2, 3) and f.dtype == np.float32 and f[1, 2] == 6.0 and f[0, 2] == "
+        "3.25\n"
+        "i = np.load('" +
+        d +
+        "/i.npy', allow_pickle=False)\n"
         "assert i.shape == (3,) and i.dtype == np.int32 and list(i) == [4, 5, 6]\n"
-        "s = np.load('" + d + "/s.npy', allow_pickle=False)\n"
+        "s = np.load('" +
+        d +
+        "/s.npy', allow_pickle=False)\n"
         "assert list(s) == ['leg', '', 'b\\u00e9'], s\n";
     EXPECT_EQ(python(script), 0) << script;
     // ... and our reader agrees.
@@ -181,15 +193,19 @@ TEST(DglLayout, RoundTripsShapes) {
 
 TEST(Manifest, RoundTripsAndReaderFindsShapes) {
     TempDir tmp;
-    const std::vector<ShapeRecord> recs = {make_record("s0", 2, 10, 9), make_record("s1", 3, 10, 10)};
+    const std::vector<ShapeRecord> recs = {make_record("s0", 2, 10, 9),
+                                           make_record("s1", 3, 10, 10)};
     write_hdf5_shard((tmp / shard_name(0, DatasetFormat::hdf5)).string(), recs, 0);
     Manifest m;
     m.config_json = R"({"points": 10})";
-    m.shards.push_back({0, shard_name(0, DatasetFormat::hdf5), {shard_name(0, DatasetFormat::hdf5)}, 2,
+    m.shards.push_back({0,
+                        shard_name(0, DatasetFormat::hdf5),
+                        {shard_name(0, DatasetFormat::hdf5)},
+                        2,
                         sha256_files({(tmp / shard_name(0, DatasetFormat::hdf5)).string()})});
     for (std::size_t k = 0; k < recs.size(); ++k)
-        m.shapes.push_back({recs[k].shape_id, "chair", recs[k].split, recs[k].source, 0, k,
-                            recs[k].part_count()});
+        m.shapes.push_back(
+            {recs[k].shape_id, "chair", recs[k].split, recs[k].source, 0, k, recs[k].part_count()});
     m.input_count = 3;
     m.failure_count = 1;
     write_manifest((tmp / "manifest.json").string(), m);
@@ -225,7 +241,8 @@ TEST(Split, IsStableAndRoughly70_10_20) {
 }
 
 TEST(Sha256, MatchesKnownVector) {
-    EXPECT_EQ(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+    EXPECT_EQ(sha256_hex("abc"),
+              "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
 }
 
 }  // namespace

@@ -129,7 +129,9 @@ TEST(Export, PassesKhronosValidator) {
     EXPECT_NE(r.out.find("\"errors\":0"), std::string::npos) << r.out;
     // And the baked part still lands where it was.
     const io::Scene back = io::import_scene((tmp / "chair.glb").string());
-    const double err = (io::world_positions(back.parts[0]) - io::world_positions(s.parts[0])).cwiseAbs().maxCoeff();
+    const double err = (io::world_positions(back.parts[0]) - io::world_positions(s.parts[0]))
+                           .cwiseAbs()
+                           .maxCoeff();
     EXPECT_LE(err, 1e-6);
 }
 
@@ -140,8 +142,10 @@ namespace partasm {
 namespace {
 
 const std::string kRedPixelPng(
-    "\x89\x50\x4e\x47\x0d\x0a\x1a\x0a\x00\x00\x00\x0d\x49\x48\x44\x52\x00\x00\x00\x01\x00\x00\x00\x01\x08\x02"
-    "\x00\x00\x00\x90\x77\x53\xde\x00\x00\x00\x0c\x49\x44\x41\x54\x78\x9c\x63\xf8\xcf\xc0\x00\x00\x03\x01\x01"
+    "\x89\x50\x4e\x47\x0d\x0a\x1a\x0a\x00\x00\x00\x0d\x49\x48\x44\x52\x00\x00\x00\x01\x00\x00\x00"
+    "\x01\x08\x02"
+    "\x00\x00\x00\x90\x77\x53\xde\x00\x00\x00\x0c\x49\x44\x41\x54\x78\x9c\x63\xf8\xcf\xc0\x00\x00"
+    "\x03\x01\x01"
     "\x00\xc9\xfe\x92\xef\x00\x00\x00\x00\x49\x45\x4e\x44\xae\x42\x60\x82",
     69);
 
@@ -165,8 +169,9 @@ TEST(Export, TexturesAreCarriedThroughFormats) {
     const std::string tex = c.materials[c.parts[0].material()].base_color_texture;
     ASSERT_FALSE(tex.empty());
     EXPECT_EQ(test::read_text(tmp / tex), kRedPixelPng);
-    const auto r = test::run_shell("node " + test::shell_quote(std::string(PARTASM_TOOLS_DIR) + "/validate-gltf.js") +
-                                   " " + test::shell_quote((tmp / "b.glb").string()));
+    const auto r = test::run_shell(
+        "node " + test::shell_quote(std::string(PARTASM_TOOLS_DIR) + "/validate-gltf.js") + " " +
+        test::shell_quote((tmp / "b.glb").string()));
     EXPECT_EQ(r.exit_code, 0) << r.out;
 }
 

@@ -8,6 +8,7 @@
 #include "io/error.h"
 #include "io/export.h"
 #include "tests/support/fixtures.h"
+#include "tests/support/hostile_inputs.h"
 #include "tests/support/test_support.h"
 
 namespace partasm {
@@ -155,7 +156,8 @@ TEST(ImportScene, ParsesSplitPolicyNames) {
 TEST(ImportScene, ImportableExtensions) {
     for (const char* e : {"glb", ".gltf", "OBJ", "fbx", "ply", "stl", "dae", "3mf"})
         EXPECT_TRUE(io::is_importable_extension(e)) << e;
-    for (const char* e : {"mtl", "bin", "png", "", "docx"}) EXPECT_FALSE(io::is_importable_extension(e)) << e;
+    for (const char* e : {"mtl", "bin", "png", "", "docx"})
+        EXPECT_FALSE(io::is_importable_extension(e)) << e;
 }
 
 }  // namespace
@@ -166,10 +168,12 @@ namespace {
 
 TEST(ImportScene, ReadsAsciiPly) {
     test::TempDir tmp;
-    test::write_text(tmp / "t.ply",
-                     "ply\nformat ascii 1.0\ncomment one triangle\nelement vertex 3\nproperty float x\n"
-                     "property float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n"
-                     "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+    test::write_text(
+        tmp / "t.ply",
+        "ply\nformat ascii 1.0\ncomment one triangle\nelement vertex 3\nproperty float x\n"
+        "property float y\nproperty float z\nelement face 1\nproperty list uchar int "
+        "vertex_indices\n"
+        "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
     const io::Scene s = io::import_scene((tmp / "t.ply").string());
     ASSERT_EQ(s.parts.size(), 1u);
     EXPECT_EQ(s.triangle_count(), 1u);
@@ -177,9 +181,10 @@ TEST(ImportScene, ReadsAsciiPly) {
 
 TEST(ImportScene, RefusesPlyWithTooFewElements) {
     test::TempDir tmp;
-    test::write_text(tmp / "t.ply",
-                     "ply\nformat ascii 1.0\nelement vertex 300\nproperty float x\nproperty float y\n"
-                     "property float z\nend_header\n0 0 0\n");
+    test::write_text(
+        tmp / "t.ply",
+        "ply\nformat ascii 1.0\nelement vertex 300\nproperty float x\nproperty float y\n"
+        "property float z\nend_header\n0 0 0\n");
     EXPECT_THROW(io::import_scene((tmp / "t.ply").string()), Error);
 }
 
@@ -191,28 +196,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A glTF whose first node carries a one-triangle mesh and whose nodes then nest `depth` levels
-// deep (node k's only child is node k + 1), with its buffer in a .bin beside it.
-fs::path write_nested_gltf(const fs::path& dir, int depth) {
-    const float tri[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
-    test::write_text(dir / "tri.bin", std::string(reinterpret_cast<const char*>(tri), sizeof tri));
-    std::string nodes;
-    for (int k = 0; k < depth; ++k) {
-        if (k) nodes += ",";
-        nodes += "{\"name\":\"n" + std::to_string(k) + "\"";
-        if (k == 0) nodes += ",\"mesh\":0";
-        if (k + 1 < depth) nodes += ",\"children\":[" + std::to_string(k + 1) + "]";
-        nodes += "}";
-    }
-    const std::string gltf =
-        R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[)" + nodes +
-        R"(],"meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],)"
-        R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],)"
-        R"("bufferViews":[{"buffer":0,"byteLength":36}],"buffers":[{"uri":"tri.bin","byteLength":36}]})";
-    const fs::path path = dir / ("nested" + std::to_string(depth) + ".gltf");
-    test::write_text(path, gltf);
-    return path;
-}
+using test::write_nested_gltf;
 
 TEST(ImportScene, DeepNodeHierarchyIsReadWithoutRecursion) {
     test::TempDir tmp;
@@ -230,8 +214,11 @@ TEST(ImportScene, NodeHierarchyPastTheDepthLimitIsAFormatError) {
         FAIL() << "a 5000-level hierarchy was accepted";
     } catch (const Error& e) {
         EXPECT_EQ(e.kind(), ErrorKind::format);
-        EXPECT_NE(std::string(e.what()).find("node hierarchy deeper than 1024 levels"), std::string::npos) << e.what();
-        EXPECT_EQ(std::string(e.what()).rfind(file.string(), 0), 0u) << "names the file: " << e.what();
+        EXPECT_NE(std::string(e.what()).find("node hierarchy deeper than 1024 levels"),
+                  std::string::npos)
+            << e.what();
+        EXPECT_EQ(std::string(e.what()).rfind(file.string(), 0), 0u)
+            << "names the file: " << e.what();
     }
 }
 
@@ -239,8 +226,9 @@ TEST(ImportScene, NamesAreValidUtf8WithoutControlCharacters) {
     // An OBJ group name with an invalid byte and an ANSI escape sequence: convert and assemble
     // used to fail on it (invalid UTF-8 in JSON), info printed the escape to the terminal.
     test::TempDir tmp;
-    test::write_text(tmp / "bad.obj", "o chair\xff\x1b[31mred\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
-                                      "o leg\nv 0 0 1\nv 1 0 1\nv 0 1 1\nf 4 5 6\n");
+    test::write_text(tmp / "bad.obj",
+                     "o chair\xff\x1b[31mred\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
+                     "o leg\nv 0 0 1\nv 1 0 1\nv 0 1 1\nf 4 5 6\n");
     const io::Scene s = io::import_scene((tmp / "bad.obj").string());
     ASSERT_EQ(s.parts.size(), 2u);
     EXPECT_EQ(s.parts[0].name, "chair\xEF\xBF\xBD_[31mred");

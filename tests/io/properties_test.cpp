@@ -10,7 +10,8 @@ namespace {
 
 TEST(ParseProperties, SeparatorsCommentsAndBlanks) {
     const auto p = io::parse_properties(
-        "# comment\n! also a comment\n\n  a=1\nb : 2\nc 3\nd\te=4\nempty=\nkey\\ with\\=sep=v\n", "t");
+        "# comment\n! also a comment\n\n  a=1\nb : 2\nc 3\nd\te=4\nempty=\nkey\\ with\\=sep=v\n",
+        "t");
     EXPECT_EQ(p.at("a"), "1");
     EXPECT_EQ(p.at("b"), "2");
     EXPECT_EQ(p.at("c"), "3");
@@ -21,14 +22,16 @@ TEST(ParseProperties, SeparatorsCommentsAndBlanks) {
 }
 
 TEST(ParseProperties, ContinuationLinesDropLeadingBlanks) {
-    const auto p = io::parse_properties("name#2=Desk \\\n    lamp\r\nx=a\\\\\ny=1\\\r\n  2\\\n", "t");
+    const auto p =
+        io::parse_properties("name#2=Desk \\\n    lamp\r\nx=a\\\\\ny=1\\\r\n  2\\\n", "t");
     EXPECT_EQ(p.at("name#2"), "Desk lamp");
     EXPECT_EQ(p.at("x"), "a\\");  // an even number of backslashes does not continue
     EXPECT_EQ(p.at("y"), "12");   // a continuation at the end of the file ends the value
 }
 
 TEST(ParseProperties, EscapesAndUnicode) {
-    const auto p = io::parse_properties("a=tab\\there\\nnl\nb=Bill 10\\u20ac\nc=\\uD83D\\uDE00\nd=\\q\n", "t");
+    const auto p =
+        io::parse_properties("a=tab\\there\\nnl\nb=Bill 10\\u20ac\nc=\\uD83D\\uDE00\nd=\\q\n", "t");
     EXPECT_EQ(p.at("a"), "tab\there\nnl");
     EXPECT_EQ(p.at("b"), "Bill 10\xE2\x82\xAC");
     EXPECT_EQ(p.at("c"), "\xF0\x9F\x98\x80");  // a surrogate pair is one code point

@@ -80,8 +80,8 @@ TEST(Safetensors, ReadsAHandWrittenFileOfAnotherWriter) {
     // What huggingface's writer produces for {"x": F32 [2]} (no padding, no metadata).
     float v[2] = {1.5f, -2.0f};
     const std::string buffer(reinterpret_cast<const char*>(v), 8);
-    const SafetensorsFile f =
-        decode_safetensors(with_header(R"({"x":{"dtype":"F32","shape":[2],"data_offsets":[0,8]}})", buffer));
+    const SafetensorsFile f = decode_safetensors(
+        with_header(R"({"x":{"dtype":"F32","shape":[2],"data_offsets":[0,8]}})", buffer));
     ASSERT_EQ(f.tensors.size(), 1u);
     EXPECT_EQ(f.tensors[0].bytes, buffer);
 }
@@ -99,20 +99,33 @@ TEST(Safetensors, RefusesCorruptFiles) {
     const std::string buf(8, '\0');
     expect_format_error(with_header("[1, 2]  ", buf), "does not start");
     expect_format_error(with_header("{\"a\": 1", buf), "not a JSON object");
-    expect_format_error(with_header(std::string(40, '[') + std::string(40, ']'), buf), "does not start");
-    expect_format_error(with_header("{\"a\":" + std::string(40, '[') + std::string(40, ']') + "}", buf), "nests");
-    expect_format_error(with_header(R"({"x":{"dtype":"F99","shape":[2],"data_offsets":[0,8]}})", buf), "unknown dtype");
-    expect_format_error(with_header(R"({"x":{"dtype":"F32","shape":[3],"data_offsets":[0,8]}})", buf), "need");
-    expect_format_error(with_header(R"({"x":{"dtype":"F32","shape":[-2],"data_offsets":[0,8]}})", buf), "non-negative");
-    expect_format_error(with_header(R"({"x":{"dtype":"F32","shape":[2],"data_offsets":[0,16]}})", buf), "outside");
-    expect_format_error(with_header(R"({"x":{"dtype":"F32","shape":[2],"data_offsets":[8,0]}})", buf), "outside");
-    expect_format_error(with_header(R"({"x":{"dtype":"F32","shape":[1],"data_offsets":[0,4]}})", buf), "cover");
+    expect_format_error(with_header(std::string(40, '[') + std::string(40, ']'), buf),
+                        "does not start");
     expect_format_error(
-        with_header(R"({"x":{"dtype":"F32","shape":[2],"data_offsets":[0,8]},"y":{"dtype":"F32","shape":[2],"data_offsets":[0,8]}})",
-                    buf),
+        with_header("{\"a\":" + std::string(40, '[') + std::string(40, ']') + "}", buf), "nests");
+    expect_format_error(
+        with_header(R"({"x":{"dtype":"F99","shape":[2],"data_offsets":[0,8]}})", buf),
+        "unknown dtype");
+    expect_format_error(
+        with_header(R"({"x":{"dtype":"F32","shape":[3],"data_offsets":[0,8]}})", buf), "need");
+    expect_format_error(
+        with_header(R"({"x":{"dtype":"F32","shape":[-2],"data_offsets":[0,8]}})", buf),
+        "non-negative");
+    expect_format_error(
+        with_header(R"({"x":{"dtype":"F32","shape":[2],"data_offsets":[0,16]}})", buf), "outside");
+    expect_format_error(
+        with_header(R"({"x":{"dtype":"F32","shape":[2],"data_offsets":[8,0]}})", buf), "outside");
+    expect_format_error(
+        with_header(R"({"x":{"dtype":"F32","shape":[1],"data_offsets":[0,4]}})", buf), "cover");
+    expect_format_error(
+        with_header(
+            R"({"x":{"dtype":"F32","shape":[2],"data_offsets":[0,8]},"y":{"dtype":"F32","shape":[2],"data_offsets":[0,8]}})",
+            buf),
         "overlap");
     expect_format_error(
-        with_header(R"({"x":{"dtype":"F32","shape":[4611686018427387904,4],"data_offsets":[0,8]}})", buf), "need");
+        with_header(R"({"x":{"dtype":"F32","shape":[4611686018427387904,4],"data_offsets":[0,8]}})",
+                    buf),
+        "need");
     expect_format_error(with_header(R"({"__metadata__":{"k":1}})", ""), "not a string");
     expect_format_error(with_header(R"({"x":{"dtype":"F32","shape":[2]}})", buf), "data_offsets");
 }

@@ -126,7 +126,8 @@ TEST_F(Sh3fFixture, KeepsMaterialsTexturesAndAttributionInGlb) {
     const std::string glb = (tmp_ / "chair.glb").string();
     io::export_scene(s, glb);
     const std::string bytes = test::read_text(glb);
-    EXPECT_NE(bytes.find("\"copyright\":\"Jane Doe; Test furniture, Public domain (test)\""), std::string::npos);
+    EXPECT_NE(bytes.find("\"copyright\":\"Jane Doe; Test furniture, Public domain (test)\""),
+              std::string::npos);
     EXPECT_NE(bytes.find("\"creator\":\"Jane Doe\""), std::string::npos);
     EXPECT_NE(bytes.find("image/png"), std::string::npos);
     const io::Scene back = io::import_scene(glb);
@@ -170,7 +171,8 @@ TEST(Sh3fAddress, Splits) {
 // ---- bad input: one error naming LIB.sh3f#N, kind input/format (exit 2) ----------------------
 
 void expect_entry_error(const Error& e, const std::string& address, const std::string& what) {
-    EXPECT_TRUE(e.kind() == ErrorKind::input || e.kind() == ErrorKind::format) << to_string(e.kind());
+    EXPECT_TRUE(e.kind() == ErrorKind::input || e.kind() == ErrorKind::format)
+        << to_string(e.kind());
     const std::string m = e.what();
     EXPECT_EQ(m.rfind(address + ": ", 0), 0u) << m;
     EXPECT_NE(m.find(what), std::string::npos) << m;
@@ -200,7 +202,8 @@ TEST_F(Sh3fFixture, CorruptMemberFailsItsCrc) {
     for (std::size_t k = at + name.size() + 40; k < at + name.size() + 80; ++k) bytes[k] ^= 0x5A;
     const std::string bad = (tmp_ / "Crc.sh3f").string();
     test::write_text(bad, bytes);
-    expect_entry_error(import_error(bad + "#1"), bad + "#1", "test/chair/chair.obj' is corrupt in the archive");
+    expect_entry_error(import_error(bad + "#1"), bad + "#1",
+                       "test/chair/chair.obj' is corrupt in the archive");
 }
 
 TEST_F(Sh3fFixture, MissingModel) {
@@ -222,10 +225,11 @@ TEST_F(Sh3fFixture, ModelPathLeavingTheArchive) {
 }
 
 TEST_F(Sh3fFixture, MaterialLibraryLeavingTheArchive) {
-    const std::string lib = variant("Mtl.sh3f", test::sh3f_fixture_catalog(), [](test::Sh3fMembers& m) {
-        std::string& obj = m["test/chair/chair.obj"];
-        obj.replace(0, obj.find('\n'), "mtllib ../../../etc/passwd");
-    });
+    const std::string lib =
+        variant("Mtl.sh3f", test::sh3f_fixture_catalog(), [](test::Sh3fMembers& m) {
+            std::string& obj = m["test/chair/chair.obj"];
+            obj.replace(0, obj.find('\n'), "mtllib ../../../etc/passwd");
+        });
     expect_entry_error(import_error(lib + "#1"), lib + "#1", "material library");
 }
 
@@ -241,7 +245,8 @@ TEST_F(Sh3fFixture, MalformedRotationAndSizes) {
     std::string size = test::sh3f_fixture_catalog();
     size.replace(size.find("height#1=90"), 11, "height#1=-9");
     const std::string lib3 = variant("Size.sh3f", size);
-    expect_entry_error(import_error(lib3 + "#1"), lib3 + "#1", "height '-9' is not a positive size");
+    expect_entry_error(import_error(lib3 + "#1"), lib3 + "#1",
+                       "height '-9' is not a positive size");
     std::string zero = test::sh3f_fixture_catalog();
     zero.replace(zero.find("width#1=50"), 10, "width#1=0x");
     const std::string lib4 = variant("Zero.sh3f", zero);
@@ -322,7 +327,8 @@ TEST(Sh3fCatalogText, ControlCharactersFromEscapesNeverReachTheOutput) {
     std::string catalog = test::sh3f_fixture_catalog();
     const std::string jane = "creator#1=Jane Doe\n";
     ASSERT_NE(catalog.find(jane), std::string::npos);
-    catalog.replace(catalog.find(jane), jane.size(), "creator#1=Jane\\u001b[31m\\npartasm: error: forged\n");
+    catalog.replace(catalog.find(jane), jane.size(),
+                    "creator#1=Jane\\u001b[31m\\npartasm: error: forged\n");
     test::write_zip(tmp / "lib.sh3f", test::sh3f_fixture_members(catalog));
     const io::Sh3fLibrary lib((tmp / "lib.sh3f").string());
     const io::Sh3fEntry* e = lib.catalog().find(1);

@@ -51,7 +51,8 @@ TEST(ShapeRecord, PermutePartsMovesEveryPerPartField) {
 TEST(ShapeRecord, PermutePartsRefusesWhatIsNotAPermutation) {
     const io::ShapeRecord r = three_parts();
     for (const std::vector<std::size_t>& bad :
-         {std::vector<std::size_t>{0, 1}, std::vector<std::size_t>{0, 1, 1}, std::vector<std::size_t>{0, 1, 3}}) {
+         {std::vector<std::size_t>{0, 1}, std::vector<std::size_t>{0, 1, 1},
+          std::vector<std::size_t>{0, 1, 3}}) {
         try {
             io::permute_parts(r, bad);
             FAIL();

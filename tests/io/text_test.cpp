@@ -14,9 +14,12 @@ TEST(SanitizeName, KeepsValidNames) {
 }
 
 TEST(SanitizeName, ReplacesInvalidBytesOneByOne) {
-    EXPECT_EQ(sanitize_name("a\xFF" "b"), "a\xEF\xBF\xBD" "b");
-    EXPECT_EQ(sanitize_name("\xC3"), "\xEF\xBF\xBD");                          // truncated sequence
-    EXPECT_EQ(sanitize_name("\xC0\xAF"), "\xEF\xBF\xBD\xEF\xBF\xBD");          // overlong '/'
+    EXPECT_EQ(sanitize_name("a\xFF"
+                            "b"),
+              "a\xEF\xBF\xBD"
+              "b");
+    EXPECT_EQ(sanitize_name("\xC3"), "\xEF\xBF\xBD");                  // truncated sequence
+    EXPECT_EQ(sanitize_name("\xC0\xAF"), "\xEF\xBF\xBD\xEF\xBF\xBD");  // overlong '/'
     EXPECT_EQ(sanitize_name("\xED\xA0\x80"), "\xEF\xBF\xBD\xEF\xBF\xBD\xEF\xBF\xBD");  // surrogate
     EXPECT_EQ(sanitize_name("\xF4\x90\x80\x80").substr(0, 3), "\xEF\xBF\xBD");  // past U+10FFFF
 }

@@ -16,15 +16,17 @@ TEST(UriPolicy, AcceptsPathsInsideTheFolder) {
     test::TempDir tmp;
     const std::string file = (tmp / "m.gltf").string();
     EXPECT_EQ(io::resolve_reference(file, "a.bin", "buffer"), (tmp / "a.bin").string());
-    EXPECT_EQ(io::resolve_reference(file, "tex/wood%20grain.png", "image"), (tmp / "tex" / "wood grain.png").string());
+    EXPECT_EQ(io::resolve_reference(file, "tex/wood%20grain.png", "image"),
+              (tmp / "tex" / "wood grain.png").string());
     EXPECT_EQ(io::resolve_reference(file, "tex/../a.bin", "buffer"), (tmp / "a.bin").string());
 }
 
 TEST(UriPolicy, RefusesEverythingElse) {
     test::TempDir tmp;
     const std::string file = (tmp / "m.gltf").string();
-    for (const char* uri : {"../a.bin", "../../etc/passwd", "/etc/passwd", "file:///etc/passwd",
-                            "http://example.com/a.bin", "C:/a.bin", "%2e%2e/a.bin", "a\\..\\..\\b", ""}) {
+    for (const char* uri :
+         {"../a.bin", "../../etc/passwd", "/etc/passwd", "file:///etc/passwd",
+          "http://example.com/a.bin", "C:/a.bin", "%2e%2e/a.bin", "a\\..\\..\\b", ""}) {
         try {
             io::resolve_reference(file, uri, "buffer");
             ADD_FAILURE() << "accepted " << uri;
@@ -39,7 +41,8 @@ TEST(UriPolicy, RefusesSymlinkLeadingOutside) {
     test::TempDir tmp;
     fs::create_directories(tmp / "model");
     fs::create_directory_symlink("/etc", tmp / "model" / "link");
-    EXPECT_THROW(io::resolve_reference((tmp / "model" / "m.gltf").string(), "link/passwd", "buffer"), Error);
+    EXPECT_THROW(
+        io::resolve_reference((tmp / "model" / "m.gltf").string(), "link/passwd", "buffer"), Error);
 }
 
 TEST(UriPolicy, DataUris) {

@@ -30,8 +30,9 @@ inline io::PointMatrix box_points(const Eigen::Vector3f& size, int n, std::mt199
 /// (one equivalence class) when `twins`; random poses (translation in [-0.6, 0.6]^3, a
 /// rotation of at most `max_angle` radians about a random axis); contacts between consecutive
 /// parts.
-inline io::ShapeRecord make_shape(const std::string& id, int parts, int points, unsigned seed, bool twins = true,
-                                  const std::string& split = "train", float max_angle = 3.14159265f) {
+inline io::ShapeRecord make_shape(const std::string& id, int parts, int points, unsigned seed,
+                                  bool twins = true, const std::string& split = "train",
+                                  float max_angle = 3.14159265f) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> size(0.15f, 0.8f), pos(-0.6f, 0.6f), unit(-1.0f, 1.0f);
     io::ShapeRecord r;
@@ -46,7 +47,8 @@ inline io::ShapeRecord make_shape(const std::string& id, int parts, int points, 
         r.part_names.push_back("p" + std::to_string(i));
         r.part_labels.push_back("");
         const bool twin = twins && i < 2;
-        const Eigen::Vector3f s = twin ? twin_size : Eigen::Vector3f(size(rng), size(rng), size(rng));
+        const Eigen::Vector3f s =
+            twin ? twin_size : Eigen::Vector3f(size(rng), size(rng), size(rng));
         // Equivalent parts share one point sample, as copies of one mesh sampled alike would.
         r.points.push_back(twin && i == 1 ? r.points[0] : box_points(s, points, rng));
         r.equivalence.push_back(twin && i == 1 ? 0 : next_class++);
@@ -62,7 +64,8 @@ inline io::ShapeRecord make_shape(const std::string& id, int parts, int points, 
         return q.conjugate() * (x - Eigen::Vector3f(r.poses(i, 0), r.poses(i, 1), r.poses(i, 2)));
     };
     for (int i = 0; i + 1 < parts; ++i) {
-        const Eigen::Vector3f x = 0.5f * (r.poses.row(i).head<3>() + r.poses.row(i + 1).head<3>()).transpose();
+        const Eigen::Vector3f x =
+            0.5f * (r.poses.row(i).head<3>() + r.poses.row(i + 1).head<3>()).transpose();
         const Eigen::Vector3f a = to_part(i, x), b = to_part(i + 1, x);
         r.contacts.row(r.contact_row(i, i + 1)) << 1.0f, a.x(), a.y(), a.z();
         r.contacts.row(r.contact_row(i + 1, i)) << 1.0f, b.x(), b.y(), b.z();
@@ -71,7 +74,8 @@ inline io::ShapeRecord make_shape(const std::string& id, int parts, int points, 
 }
 
 /// Writes the records as a one-shard HDF5 dataset under `dir` (manifest.json + shard-00000.h5).
-inline void write_dataset(const std::filesystem::path& dir, const std::vector<io::ShapeRecord>& records) {
+inline void write_dataset(const std::filesystem::path& dir,
+                          const std::vector<io::ShapeRecord>& records) {
     std::filesystem::create_directories(dir);
     const std::string shard = io::shard_name(0, io::DatasetFormat::hdf5);
     io::write_hdf5_shard((dir / shard).string(), records, 0);
@@ -99,7 +103,8 @@ inline void write_dataset(const std::filesystem::path& dir, const std::vector<io
 
 /// A tiny, fast training configuration for tests (2 layers of width 32, 32 points, 8 slots,
 /// 2 noise samples, 3 epochs at a constant lr of 1e-3, seed 5, no progress bar).
-inline model::TrainOptions tiny_train_options(const std::filesystem::path& data, const std::filesystem::path& out) {
+inline model::TrainOptions tiny_train_options(const std::filesystem::path& data,
+                                              const std::filesystem::path& out) {
     model::TrainOptions o;
     o.data = {{data.string(), 1}};
     o.out = out.string();

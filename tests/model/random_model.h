@@ -10,8 +10,8 @@ namespace partasm::test {
 
 /// Writes a model of config `c` (with an in-process decoder when `inprocess`) to `dir`, weights
 /// from seed `seed` scaled up so that every layer matters.
-inline void write_random_model(const std::filesystem::path& dir, const model::ModelConfig& c, bool inprocess,
-                               std::uint64_t seed) {
+inline void write_random_model(const std::filesystem::path& dir, const model::ModelConfig& c,
+                               bool inprocess, std::uint64_t seed) {
     std::filesystem::create_directories(dir);
     torch::manual_seed(static_cast<std::int64_t>(seed));
     auto net = model::make_network(c);

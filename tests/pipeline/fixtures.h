@@ -54,7 +54,8 @@ inline io::Mesh make_asymmetric_mesh() {
 inline io::Mesh transformed(const io::Mesh& mesh, const Eigen::Matrix4d& m) {
     io::Mesh out = mesh;
     for (Eigen::Index i = 0; i < out.positions.rows(); ++i) {
-        const Eigen::Vector4d p(mesh.positions(i, 0), mesh.positions(i, 1), mesh.positions(i, 2), 1.0);
+        const Eigen::Vector4d p(mesh.positions(i, 0), mesh.positions(i, 1), mesh.positions(i, 2),
+                                1.0);
         out.positions.row(i) = (m * p).head<3>().cast<float>().transpose();
     }
     return out;
@@ -63,11 +64,13 @@ inline io::Mesh transformed(const io::Mesh& mesh, const Eigen::Matrix4d& m) {
 /// A random rigid motion (rotation from a random unit quaternion, translation in [-5, 5]^3).
 inline Eigen::Matrix4d random_rigid(std::uint64_t seed) {
     pipeline::Random rng(seed);
-    Eigen::Quaterniond q(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+    Eigen::Quaterniond q(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1),
+                         rng.uniform(-1, 1));
     q.normalize();
     Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
     m.topLeftCorner<3, 3>() = q.toRotationMatrix();
-    m.topRightCorner<3, 1>() = Eigen::Vector3d(rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-5, 5));
+    m.topRightCorner<3, 1>() =
+        Eigen::Vector3d(rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-5, 5));
     return m;
 }
 

@@ -24,9 +24,11 @@ inline io::Part make_box_part(const std::string& name, const Eigen::Vector3f& si
     const Eigen::Vector3f h = size / 2;
     p.mesh.positions.resize(8, 3);
     for (int i = 0; i < 8; ++i)
-        p.mesh.positions.row(i) << (i & 1 ? h.x() : -h.x()), (i & 2 ? h.y() : -h.y()), (i & 4 ? h.z() : -h.z());
-    const std::uint32_t tris[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
-                                       {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+        p.mesh.positions.row(i) << (i & 1 ? h.x() : -h.x()), (i & 2 ? h.y() : -h.y()),
+            (i & 4 ? h.z() : -h.z());
+    const std::uint32_t tris[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6},
+                                       {0, 1, 4}, {1, 5, 4}, {2, 6, 3}, {3, 6, 7},
+                                       {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
     p.mesh.triangles.resize(12, 3);
     for (int f = 0; f < 12; ++f) p.mesh.triangles.row(f) << tris[f][0], tris[f][1], tris[f][2];
     return p;
@@ -51,16 +53,20 @@ inline io::Scene make_chair(int variant, int parts = 10) {
         for (double sz : {-1.0, 1.0})
             s.parts.push_back(make_box_part("leg_" + std::to_string(k++), {0.05f, leg, 0.05f},
                                             translation(sx * o, leg / 2, sz * o), "leg"));
-    s.parts.push_back(make_box_part("back", {w, 0.5f, 0.04f}, translation(0, leg + 0.05 + 0.25, -o), "back"));
+    s.parts.push_back(
+        make_box_part("back", {w, 0.5f, 0.04f}, translation(0, leg + 0.05 + 0.25, -o), "back"));
     // Rotated arms: canonical frames are not axis-aligned with the object.
     Eigen::Matrix4d arm = translation(-w / 2 - 0.02, leg + 0.2, 0);
     arm.topLeftCorner<3, 3>() = Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     s.parts.push_back(make_box_part("arm_0", {0.04f, 0.3f, w * 0.8f}, arm, "arm"));
     arm(0, 3) = w / 2 + 0.02;
-    arm.topLeftCorner<3, 3>() = Eigen::AngleAxisd(-0.2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    arm.topLeftCorner<3, 3>() =
+        Eigen::AngleAxisd(-0.2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     s.parts.push_back(make_box_part("arm_1", {0.04f, 0.3f, w * 0.8f}, arm, "arm"));
-    s.parts.push_back(make_box_part("stretcher_0", {w - 0.1f, 0.03f, 0.03f}, translation(0, 0.15, -o), "stretcher"));
-    s.parts.push_back(make_box_part("stretcher_1", {w - 0.1f, 0.03f, 0.03f}, translation(0, 0.15, o), "stretcher"));
+    s.parts.push_back(make_box_part("stretcher_0", {w - 0.1f, 0.03f, 0.03f},
+                                    translation(0, 0.15, -o), "stretcher"));
+    s.parts.push_back(make_box_part("stretcher_1", {w - 0.1f, 0.03f, 0.03f},
+                                    translation(0, 0.15, o), "stretcher"));
     s.parts.resize(static_cast<std::size_t>(std::clamp(parts, 1, 10)));
     return s;
 }

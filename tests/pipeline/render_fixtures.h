@@ -54,7 +54,8 @@ inline Coverage measure_coverage(const io::Image& image, int min_alpha = 128) {
 
 /// Pixels that are not pure white (for white backgrounds).
 inline Coverage measure_non_white(const io::Image& image) {
-    return measure_pixels(image, [](const std::uint8_t* p) { return !(p[0] == 255 && p[1] == 255 && p[2] == 255); });
+    return measure_pixels(
+        image, [](const std::uint8_t* p) { return !(p[0] == 255 && p[1] == 255 && p[2] == 255); });
 }
 
 }  // namespace partasm::test

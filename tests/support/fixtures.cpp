@@ -41,7 +41,8 @@ io::Mesh make_box(const Eigen::Vector3f& size) {
     return m;
 }
 
-Eigen::Matrix4d make_transform(const Eigen::Vector3d& axis, double angle, const Eigen::Vector3d& t) {
+Eigen::Matrix4d make_transform(const Eigen::Vector3d& axis, double angle,
+                               const Eigen::Vector3d& t) {
     Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
     m.topLeftCorner<3, 3>() = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
     m.topRightCorner<3, 1>() = t;
@@ -54,7 +55,8 @@ io::Scene make_chair_scene() {
     s.unit_scale = 1.0;
     s.materials = {io::Material{.name = "wood", .base_color = {0.6f, 0.4f, 0.2f, 1.0f}},
                    io::Material{.name = "fabric", .base_color = {0.2f, 0.3f, 0.8f, 1.0f}}};
-    auto add = [&s](std::string name, std::string label, io::Mesh mesh, const Eigen::Vector3d& at, int material) {
+    auto add = [&s](std::string name, std::string label, io::Mesh mesh, const Eigen::Vector3d& at,
+                    int material) {
         io::Part p;
         p.name = std::move(name);
         p.label = std::move(label);
@@ -65,7 +67,8 @@ io::Scene make_chair_scene() {
     };
     const double lx[4] = {-0.2, 0.2, -0.2, 0.2}, lz[4] = {-0.2, -0.2, 0.2, 0.2};
     for (int i = 0; i < 4; ++i)
-        add("leg_" + std::to_string(i), "leg", make_box({0.04f, 0.45f, 0.04f}), {lx[i], 0.225, lz[i]}, 0);
+        add("leg_" + std::to_string(i), "leg", make_box({0.04f, 0.45f, 0.04f}),
+            {lx[i], 0.225, lz[i]}, 0);
     add("seat", "seat", make_box({0.44f, 0.05f, 0.44f}), {0, 0.475, 0}, 1);
     add("back", "back", make_box({0.44f, 0.45f, 0.04f}), {0, 0.725, -0.2}, 1);
     return s;

@@ -40,8 +40,8 @@ inline void write_zip(const std::filesystem::path& path, const Sh3fMembers& memb
 
 /// An axis-aligned box as OBJ text: `o name`, 8 vertices from `min` to `max`, 12 triangles with
 /// outward winding; `first` is the 1-based index of its first vertex in the file.
-inline std::string obj_box(const std::string& name, const std::string& material, double x0, double y0, double z0,
-                           double x1, double y1, double z1, int first) {
+inline std::string obj_box(const std::string& name, const std::string& material, double x0,
+                           double y0, double z0, double x1, double y1, double z1, int first) {
     std::string s = "o " + name + "\n";
     if (!material.empty()) s += "usemtl " + material + "\n";
     const double xs[2] = {x0, x1}, ys[2] = {y0, y1}, zs[2] = {z0, z1};
@@ -51,7 +51,8 @@ inline std::string obj_box(const std::string& name, const std::string& material,
     s += "vt 0 0\nvt 1 0\nvt 1 1\n";
     // Faces of the cube over corners 0..7 (bit 0: x, bit 1: y, bit 2: z), counter-clockwise seen
     // from outside.
-    const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+    const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                             {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
     for (const auto& q : quads) {
         auto v = [&](int k) { return std::to_string(first + q[k]) + "/1"; };
         s += "f " + v(0) + " " + v(1) + " " + v(2) + "\nf " + v(0) + " " + v(2) + " " + v(3) + "\n";
@@ -102,8 +103,9 @@ inline Sh3fMembers sh3f_fixture_members(const std::string& catalog = sh3f_fixtur
     chair += obj_box("pin", "metal", 2.4, 3.9, 1.9, 2.5, 4.0, 2.0, 17);
     chair += obj_box("leg", "metal", 0, 0, 0, 0.5, 4, 0.5, 25);
     m["test/chair/chair.obj"] = chair;
-    m["test/chair/chair.mtl"] = "newmtl wood\nKd 0.6 0.4 0.2\nmap_Kd textures/wood.png\n"
-                                "newmtl metal\nKd 0.5 0.5 0.5\n";
+    m["test/chair/chair.mtl"] =
+        "newmtl wood\nKd 0.6 0.4 0.2\nmap_Kd textures/wood.png\n"
+        "newmtl metal\nKd 0.5 0.5 0.5\n";
     io::Image img(2, 2, {200, 150, 100, 255});
     m["test/chair/textures/wood.png"] = io::encode_png(img);
     // Lamp modelled Z-up: base 3 x 3 x 1, stem up to z = 6.
@@ -115,6 +117,8 @@ inline Sh3fMembers sh3f_fixture_members(const std::string& catalog = sh3f_fixtur
 }
 
 /// Writes the fixture library to `path`.
-inline void write_sh3f_fixture(const std::filesystem::path& path) { write_zip(path, sh3f_fixture_members()); }
+inline void write_sh3f_fixture(const std::filesystem::path& path) {
+    write_zip(path, sh3f_fixture_members());
+}
 
 }  // namespace partasm::test

@@ -53,14 +53,13 @@ std::string read_text(const std::filesystem::path& path);
 }  // namespace partasm::test
 
 /// Max-norm comparison of two equally shaped matrices, printing both on failure.
-#define EXPECT_MATRIX_NEAR(a, b, tol)                                                          \
-    do {                                                                                       \
-        const auto& pa_a_ = (a);                                                               \
-        const auto& pa_b_ = (b);                                                               \
-        ASSERT_EQ(pa_a_.rows(), pa_b_.rows());                                                 \
-        ASSERT_EQ(pa_a_.cols(), pa_b_.cols());                                                 \
-        const double pa_d_ = (pa_a_.template cast<double>() - pa_b_.template cast<double>())  \
-                                 .cwiseAbs()                                                   \
-                                 .maxCoeff();                                                  \
-        EXPECT_LE(pa_d_, (tol)) << #a " =\n" << pa_a_ << "\n" #b " =\n" << pa_b_;             \
+#define EXPECT_MATRIX_NEAR(a, b, tol)                                                              \
+    do {                                                                                           \
+        const auto& pa_a_ = (a);                                                                   \
+        const auto& pa_b_ = (b);                                                                   \
+        ASSERT_EQ(pa_a_.rows(), pa_b_.rows());                                                     \
+        ASSERT_EQ(pa_a_.cols(), pa_b_.cols());                                                     \
+        const double pa_d_ =                                                                       \
+            (pa_a_.template cast<double>() - pa_b_.template cast<double>()).cwiseAbs().maxCoeff(); \
+        EXPECT_LE(pa_d_, (tol)) << #a " =\n" << pa_a_ << "\n" #b " =\n" << pa_b_;                  \
     } while (0)

@@ -1,5 +1,5 @@
-// The torch-free inference engine (model/engine/engine.h) against libtorch (model/train/assembly_model.h):
-// the same model files, the same noise, the same poses within 1e-4.
+// The torch-free inference engine (model/engine/engine.h) against libtorch
+// (model/train/assembly_model.h): the same model files, the same noise, the same poses within 1e-4.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -22,8 +22,16 @@ namespace fs = std::filesystem;
 constexpr double kTolerance = 1e-4;
 
 ModelConfig small_config(Architecture arch, EncodingMode enc, int noise_dim) {
-    return {.architecture = arch, .layers = 3, .d_model = 32, .heads = 4, .ff_dim = 48, .points = 40,
-            .noise_dim = noise_dim, .max_parts = 8, .encoding = enc, .decoder_layers = 2};
+    return {.architecture = arch,
+            .layers = 3,
+            .d_model = 32,
+            .heads = 4,
+            .ff_dim = 48,
+            .points = 40,
+            .noise_dim = noise_dim,
+            .max_parts = 8,
+            .encoding = enc,
+            .decoder_layers = 2};
 }
 
 using test::write_random_model;
@@ -31,7 +39,8 @@ using test::write_random_model;
 std::vector<io::ShapeRecord> shapes_of(const std::vector<int>& parts, int points, unsigned seed) {
     std::vector<io::ShapeRecord> out;
     for (std::size_t i = 0; i < parts.size(); ++i)
-        out.push_back(test::make_shape("s" + std::to_string(i), parts[i], points, seed + unsigned(i), i % 2 == 0));
+        out.push_back(test::make_shape("s" + std::to_string(i), parts[i], points,
+                                       seed + unsigned(i), i % 2 == 0));
     return out;
 }
 
@@ -48,8 +57,8 @@ double max_abs_diff(const io::PoseMatrix& a, const io::PoseMatrix& b) {
 }
 
 // Every layer of every sample of every shape, torch (padded batches of 3) vs the engine.
-void expect_same_predictions(const std::string& model_dir, const std::vector<io::ShapeRecord>& recs, int samples,
-                             bool zero_first) {
+void expect_same_predictions(const std::string& model_dir, const std::vector<io::ShapeRecord>& recs,
+                             int samples, bool zero_first) {
     const AssemblyModel torch_model = AssemblyModel::load(model_dir);
     const InferenceEngine engine = InferenceEngine::load(model_dir, EngineOptions{16});
     PredictOptions o;
@@ -92,18 +101,18 @@ TEST_P(EngineParity, RandomModelGivesLibtorchPoses) {
     expect_same_predictions(dir.path().string(), shapes_of({4}, 40, 40), 2, false);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Architectures, EngineParity,
-    ::testing::Values(Case{Architecture::transformer, EncodingMode::both, 4},
-                      Case{Architecture::transformer, EncodingMode::inter, 4},
-                      Case{Architecture::transformer, EncodingMode::intra, 0},
-                      Case{Architecture::transformer, EncodingMode::none, 4},
-                      Case{Architecture::global, EncodingMode::both, 4},
-                      Case{Architecture::global, EncodingMode::none, 0}),
-    [](const ::testing::TestParamInfo<Case>& info) {
-        return std::string(to_string(info.param.arch)) + "_" + to_string(info.param.enc) + "_noise" +
-               std::to_string(info.param.noise_dim);
-    });
+INSTANTIATE_TEST_SUITE_P(Architectures, EngineParity,
+                         ::testing::Values(Case{Architecture::transformer, EncodingMode::both, 4},
+                                           Case{Architecture::transformer, EncodingMode::inter, 4},
+                                           Case{Architecture::transformer, EncodingMode::intra, 0},
+                                           Case{Architecture::transformer, EncodingMode::none, 4},
+                                           Case{Architecture::global, EncodingMode::both, 4},
+                                           Case{Architecture::global, EncodingMode::none, 0}),
+                         [](const ::testing::TestParamInfo<Case>& info) {
+                             return std::string(to_string(info.param.arch)) + "_" +
+                                    to_string(info.param.enc) + "_noise" +
+                                    std::to_string(info.param.noise_dim);
+                         });
 
 void expect_same_inprocess(const std::string& model_dir, const std::vector<io::ShapeRecord>& recs) {
     const AssemblyModel torch_model = AssemblyModel::load(model_dir);
@@ -128,16 +137,19 @@ void expect_same_inprocess(const std::string& model_dir, const std::vector<io::S
         ASSERT_EQ(a[i].size(), 2u);
         ASSERT_EQ(b[i].size(), 2u);
         for (std::size_t s = 0; s < 2; ++s) {
-            EXPECT_LT(max_abs_diff(a[i][s], b[i][s]), kTolerance) << "shape " << i << " sample " << s;
+            EXPECT_LT(max_abs_diff(a[i][s], b[i][s]), kTolerance)
+                << "shape " << i << " sample " << s;
             for (std::size_t p = 0; p < placed[i].size(); ++p)
-                if (placed[i][p]) EXPECT_EQ(b[i][s].row(Eigen::Index(p)), recs[i].poses.row(Eigen::Index(p)));
+                if (placed[i][p])
+                    EXPECT_EQ(b[i][s].row(Eigen::Index(p)), recs[i].poses.row(Eigen::Index(p)));
         }
     }
 }
 
 TEST(EngineParity, InprocessDecoderGivesLibtorchPoses) {
     test::TempDir dir;
-    write_random_model(dir.path(), small_config(Architecture::transformer, EncodingMode::both, 4), true, 9);
+    write_random_model(dir.path(), small_config(Architecture::transformer, EncodingMode::both, 4),
+                       true, 9);
     expect_same_inprocess(dir.path().string(), shapes_of({2, 6, 8, 4}, 40, 60));
 }
 
@@ -145,7 +157,8 @@ TEST(EngineParity, InprocessDecoderGivesLibtorchPoses) {
 // implementations refuse it, naming the shape.
 TEST(EngineParity, InprocessWithNothingPlacedIsAUsageError) {
     test::TempDir dir;
-    write_random_model(dir.path(), small_config(Architecture::transformer, EncodingMode::both, 4), true, 9);
+    write_random_model(dir.path(), small_config(Architecture::transformer, EncodingMode::both, 4),
+                       true, 9);
     const auto recs = shapes_of({3}, 40, 60);
     const std::vector<std::vector<bool>> none = {std::vector<bool>(3, false)};
     for (int impl = 0; impl < 2; ++impl) {
@@ -157,7 +170,8 @@ TEST(EngineParity, InprocessWithNothingPlacedIsAUsageError) {
             ADD_FAILURE() << "implementation " << impl << " accepted a mask with nothing placed";
         } catch (const Error& e) {
             EXPECT_EQ(e.kind(), ErrorKind::usage);
-            EXPECT_NE(std::string(e.what()).find("at least one placed part"), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find("at least one placed part"), std::string::npos)
+                << e.what();
             EXPECT_NE(std::string(e.what()).find(recs[0].shape_id), std::string::npos) << e.what();
         }
     }
@@ -167,7 +181,8 @@ TEST(EngineParity, InprocessWithNothingPlacedIsAUsageError) {
 TEST(EngineParity, TinyTrainedModelsGiveLibtorchPoses) {
     test::TempDir dir;
     std::vector<io::ShapeRecord> recs;
-    for (int i = 0; i < 4; ++i) recs.push_back(test::make_shape("t" + std::to_string(i), 3 + i % 3, 32, 300 + i, true));
+    for (int i = 0; i < 4; ++i)
+        recs.push_back(test::make_shape("t" + std::to_string(i), 3 + i % 3, 32, 300 + i, true));
     test::write_dataset(dir.path() / "data", recs);
     TrainOptions o = test::tiny_train_options(dir.path() / "data", dir.path() / "assembly");
     o.epochs = 2;
@@ -186,7 +201,8 @@ TEST(EngineParity, TinyTrainedModelsGiveLibtorchPoses) {
 // provider and the libtorch one give the same candidates.
 TEST(EngineParity, PoseProvidersAgreeWithAndWithoutFixedParts) {
     test::TempDir dir;
-    write_random_model(dir.path(), small_config(Architecture::transformer, EncodingMode::both, 4), true, 13);
+    write_random_model(dir.path(), small_config(Architecture::transformer, EncodingMode::both, 4),
+                       true, 13);
     EnginePoseProvider engine(dir.path().string(), "m");
     ModelPoseProvider torch_provider(dir.path().string(), "m");
     EXPECT_EQ(engine.name(), "m");
@@ -203,13 +219,15 @@ TEST(EngineParity, PoseProvidersAgreeWithAndWithoutFixedParts) {
         const auto a = torch_provider.predict(kit, req), b = engine.predict(kit, req);
         ASSERT_EQ(a.size(), 3u);
         ASSERT_EQ(b.size(), 3u);
-        for (std::size_t s = 0; s < 3; ++s) EXPECT_LT(max_abs_diff(a[s], b[s]), kTolerance) << "sample " << s;
+        for (std::size_t s = 0; s < 3; ++s)
+            EXPECT_LT(max_abs_diff(a[s], b[s]), kTolerance) << "sample " << s;
         for (int f : fixed) EXPECT_EQ(b[1].row(f), kit.record.poses.row(f));
     }
 }
 
 TEST(EngineParity, NoiseIsSeededAndSampleZeroIsZero) {
-    const auto a = shape_noise(3, 1, 3, 8, 4, true), b = shape_noise(3, 1, 3, 8, 4, true), c = shape_noise(3, 2, 3, 8, 4, true);
+    const auto a = shape_noise(3, 1, 3, 8, 4, true), b = shape_noise(3, 1, 3, 8, 4, true),
+               c = shape_noise(3, 2, 3, 8, 4, true);
     ASSERT_EQ(a.size(), 3u * 8u * 4u);
     EXPECT_EQ(a, b);
     EXPECT_NE(a, c);
@@ -232,7 +250,7 @@ void expect_engine_error(const fs::path& dir, const std::string& needle) {
         InferenceEngine::load(dir.string());
         FAIL() << "loaded: " << needle;
     } catch (const Error& e) {
-        EXPECT_EQ(e.kind(), ErrorKind::model) << e.what();
+        EXPECT_EQ(e.kind(), ErrorKind::format) << e.what();
         EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
         EXPECT_NE(std::string(e.what()).find("model.safetensors"), std::string::npos) << e.what();
     }
@@ -255,7 +273,9 @@ TEST(EngineLoad, MissingOrMisshapedTensorsAreModelErrors) {
         test::TempDir d;
         write_random_model(d.path(), c, false, 1);
         edit_weights(d.path(), [](io::SafetensorsFile& f) {
-            std::erase_if(f.tensors, [](const io::NamedTensor& t) { return t.name == "net.layers.1.norm2.bias"; });
+            std::erase_if(f.tensors, [](const io::NamedTensor& t) {
+                return t.name == "net.layers.1.norm2.bias";
+            });
         });
         expect_engine_error(d.path(), "tensor 'net.layers.1.norm2.bias' is missing");
     }
@@ -268,7 +288,9 @@ TEST(EngineLoad, MissingOrMisshapedTensorsAreModelErrors) {
                     t.shape = {64, 128};
                 }
         });
-        expect_engine_error(d.path(), "tensor 'net.pointnet.l2.weight' has shape [64, 128], the model needs [128, 64]");
+        expect_engine_error(
+            d.path(),
+            "tensor 'net.pointnet.l2.weight' has shape [64, 128], the model needs [128, 64]");
     }
     {
         test::TempDir d;
@@ -277,8 +299,9 @@ TEST(EngineLoad, MissingOrMisshapedTensorsAreModelErrors) {
             io::NamedTensor t = f.tensors.front();
             t.name = "net.extra";
             f.tensors.push_back(t);
-            std::sort(f.tensors.begin(), f.tensors.end(),
-                      [](const io::NamedTensor& a, const io::NamedTensor& b) { return a.name < b.name; });
+            std::sort(
+                f.tensors.begin(), f.tensors.end(),
+                [](const io::NamedTensor& a, const io::NamedTensor& b) { return a.name < b.name; });
         });
         expect_engine_error(d.path(), "unexpected tensor 'net.extra'");
     }
@@ -294,7 +317,8 @@ TEST(EngineLoad, MissingOrMisshapedTensorsAreModelErrors) {
 
 TEST(EngineLoad, RefusesShapesItCannotTakeAndOtherDevices) {
     test::TempDir d;
-    write_random_model(d.path(), small_config(Architecture::transformer, EncodingMode::both, 4), false, 1);
+    write_random_model(d.path(), small_config(Architecture::transformer, EncodingMode::both, 4),
+                       false, 1);
     const InferenceEngine engine = InferenceEngine::load(d.path().string());
     const auto too_many = shapes_of({9}, 40, 1), too_few = shapes_of({3}, 20, 1);
     EXPECT_THROW(engine.predict(pointers(too_many)), Error);
@@ -308,7 +332,8 @@ TEST(EngineLoad, RefusesShapesItCannotTakeAndOtherDevices) {
     } catch (const Error& e) {
         EXPECT_EQ(e.kind(), ErrorKind::usage);
     }
-    EXPECT_THROW(engine.predict_inprocess(pointers(ok), {{true, false, false}}), Error);  // no decoder
+    EXPECT_THROW(engine.predict_inprocess(pointers(ok), {{true, false, false}}),
+                 Error);  // no decoder
 }
 
 }  // namespace

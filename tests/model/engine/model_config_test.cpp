@@ -15,14 +15,15 @@ TEST(ModelConfig, DefaultsAndThePaperSizesAreValid) {
 }
 
 TEST(ModelConfig, HostileSizesAreRefusedAsFormatErrorsNamingTheField) {
-    for (const auto& [key, value] : std::vector<std::pair<std::string, long long>>{{"points", 1000000},
-                                                                                   {"points", 0},
-                                                                                   {"ff_dim", 1 << 20},
-                                                                                   {"noise_dim", 100000},
-                                                                                   {"d_model", 1 << 16},
-                                                                                   {"layers", 1000},
-                                                                                   {"max_parts", 100000},
-                                                                                   {"decoder_layers", 500}}) {
+    for (const auto& [key, value] :
+         std::vector<std::pair<std::string, long long>>{{"points", 1000000},
+                                                        {"points", 0},
+                                                        {"ff_dim", 1 << 20},
+                                                        {"noise_dim", 100000},
+                                                        {"d_model", 1 << 16},
+                                                        {"layers", 1000},
+                                                        {"max_parts", 100000},
+                                                        {"decoder_layers", 500}}) {
         nlohmann::json j = to_json(ModelConfig{});
         j[key] = value;
         try {

@@ -1,5 +1,5 @@
-// The network's part order (model/engine/part_order.h): sorted by canonical size, so that predictions
-// do not depend on the order the parts come in; "dataset" keeps the old behaviour.
+// The network's part order (model/engine/part_order.h): sorted by canonical size, so that
+// predictions do not depend on the order the parts come in; "dataset" keeps the old behaviour.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -30,7 +30,8 @@ TEST(PartOrder, SortsBySizeThenClassThenIndex) {
     ASSERT_EQ(order.size(), 5u);
     for (std::size_t k = 1; k < order.size(); ++k) EXPECT_GE(size[order[k - 1]], size[order[k]]);
     // The twins (parts 0 and 1, one class, identical clouds) are adjacent, in index order.
-    const auto a = std::find(order.begin(), order.end(), 0u), b = std::find(order.begin(), order.end(), 1u);
+    const auto a = std::find(order.begin(), order.end(), 0u),
+               b = std::find(order.begin(), order.end(), 1u);
     EXPECT_EQ(b - a, 1);
     // Permuting the input gives the same parts in the same slots (up to the twins).
     const std::vector<std::size_t> reversed = {4, 3, 2, 1, 0};
@@ -72,16 +73,25 @@ TEST(PartOrder, ConfigDefaultsToSizeAndOldFilesReadAsDataset) {
 }
 
 ModelConfig tiny(const std::string& part_order) {
-    return {.layers = 2, .d_model = 32, .heads = 4, .ff_dim = 48, .points = 40, .noise_dim = 4, .max_parts = 8,
-            .decoder_layers = 2, .part_order = part_order};
+    return {.layers = 2,
+            .d_model = 32,
+            .heads = 4,
+            .ff_dim = 48,
+            .points = 40,
+            .noise_dim = 4,
+            .max_parts = 8,
+            .decoder_layers = 2,
+            .part_order = part_order};
 }
 
 // Largest difference between the poses of r (rows in r's order) and those of the permuted
 // record p (rows in p's order: p's row k is r's row perm[k]).
-double permuted_diff(const io::PoseMatrix& a, const io::PoseMatrix& b, const std::vector<std::size_t>& perm) {
+double permuted_diff(const io::PoseMatrix& a, const io::PoseMatrix& b,
+                     const std::vector<std::size_t>& perm) {
     double d = 0;
     for (std::size_t k = 0; k < perm.size(); ++k)
-        d = std::max<double>(d, (a.row(Eigen::Index(perm[k])) - b.row(Eigen::Index(k))).cwiseAbs().maxCoeff());
+        d = std::max<double>(
+            d, (a.row(Eigen::Index(perm[k])) - b.row(Eigen::Index(k))).cwiseAbs().maxCoeff());
     return d;
 }
 
@@ -104,20 +114,26 @@ TEST(PartOrder, PredictionsDoNotDependOnTheInputOrder) {
         const auto a = impl ? engine.predict({&r}, o) : torch_model.predict({&r}, o);
         const auto b = impl ? engine.predict({&p}, o) : torch_model.predict({&p}, o);
         for (int s = 0; s < 3; ++s)
-            EXPECT_LT(permuted_diff(a[0].final_poses(std::size_t(s)), b[0].final_poses(std::size_t(s)), perm), 1e-5)
+            EXPECT_LT(permuted_diff(a[0].final_poses(std::size_t(s)),
+                                    b[0].final_poses(std::size_t(s)), perm),
+                      1e-5)
                 << (impl ? "engine" : "libtorch") << " sample " << s;
         // In-process: parts 0 and 2 of r placed, the rest predicted.
         std::vector<bool> placed_r = {true, false, true, false, false, false}, placed_p(6);
         for (std::size_t k = 0; k < 6; ++k) placed_p[k] = placed_r[perm[k]];
-        const auto ia = impl ? engine.predict_inprocess({&r}, {placed_r}, o) : torch_model.predict_inprocess({&r}, {placed_r}, o);
-        const auto ib = impl ? engine.predict_inprocess({&p}, {placed_p}, o) : torch_model.predict_inprocess({&p}, {placed_p}, o);
+        const auto ia = impl ? engine.predict_inprocess({&r}, {placed_r}, o)
+                             : torch_model.predict_inprocess({&r}, {placed_r}, o);
+        const auto ib = impl ? engine.predict_inprocess({&p}, {placed_p}, o)
+                             : torch_model.predict_inprocess({&p}, {placed_p}, o);
         for (int s = 0; s < 3; ++s)
             EXPECT_LT(permuted_diff(ia[0][std::size_t(s)], ib[0][std::size_t(s)], perm), 1e-5)
                 << (impl ? "engine" : "libtorch") << " in-process sample " << s;
         EXPECT_EQ(ia[0][0].row(0), r.poses.row(0));  // placed parts keep their poses
     }
     const InferenceEngine old = InferenceEngine::load((dir / "dataset").string());
-    EXPECT_GT(permuted_diff(old.predict({&r}, o)[0].final_poses(0), old.predict({&p}, o)[0].final_poses(0), perm), 1e-3);
+    EXPECT_GT(permuted_diff(old.predict({&r}, o)[0].final_poses(0),
+                            old.predict({&p}, o)[0].final_poses(0), perm),
+              1e-3);
 }
 
 }  // namespace

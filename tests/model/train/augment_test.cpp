@@ -16,7 +16,8 @@ io::PointMatrix assembled(const io::ShapeRecord& r, std::size_t i) {
     const Eigen::Vector3f t(r.poses(i, 0), r.poses(i, 1), r.poses(i, 2));
     io::PointMatrix out(r.points[i].rows(), 3);
     for (Eigen::Index k = 0; k < out.rows(); ++k)
-        out.row(k) = (q.normalized() * Eigen::Vector3f(r.points[i].row(k).transpose()) + t).transpose();
+        out.row(k) =
+            (q.normalized() * Eigen::Vector3f(r.points[i].row(k).transpose()) + t).transpose();
     return out;
 }
 
@@ -29,9 +30,11 @@ TEST(Augment, FlipsTurnTheFrameButKeepTheAssembledPointsAndContacts) {
     ASSERT_EQ(a.part_count(), r.part_count());
     for (std::size_t i = 0; i < r.part_count(); ++i) {
         // Every part was flipped: its canonical points differ, two axes negated, one kept.
-        const Eigen::Array3f ratio = (a.points[i].row(0).array() / r.points[i].row(0).array()).transpose();
+        const Eigen::Array3f ratio =
+            (a.points[i].row(0).array() / r.points[i].row(0).array()).transpose();
         EXPECT_EQ((ratio < 0).count(), 2) << "part " << i;
-        EXPECT_NEAR((assembled(a, i) - assembled(r, i)).cwiseAbs().maxCoeff(), 0.0f, 1e-5f) << "part " << i;
+        EXPECT_NEAR((assembled(a, i) - assembled(r, i)).cwiseAbs().maxCoeff(), 0.0f, 1e-5f)
+            << "part " << i;
         EXPECT_GE(a.poses(i, 3), 0.0f);
         EXPECT_NEAR(Eigen::Vector4f(a.poses.row(i).tail<4>().transpose()).norm(), 1.0f, 1e-5f);
         // A contact point keeps its place in the assembled object.
@@ -39,9 +42,11 @@ TEST(Augment, FlipsTurnTheFrameButKeepTheAssembledPointsAndContacts) {
             const Eigen::Index row = r.contact_row(i, j);
             if (r.contacts(row, 0) == 0) continue;
             const auto place = [&](const io::ShapeRecord& s) {
-                const Eigen::Quaternionf q(s.poses(i, 3), s.poses(i, 4), s.poses(i, 5), s.poses(i, 6));
-                return Eigen::Vector3f(q.normalized() * Eigen::Vector3f(s.contacts.row(row).tail<3>().transpose()) +
-                                       Eigen::Vector3f(s.poses(i, 0), s.poses(i, 1), s.poses(i, 2)));
+                const Eigen::Quaternionf q(s.poses(i, 3), s.poses(i, 4), s.poses(i, 5),
+                                           s.poses(i, 6));
+                return Eigen::Vector3f(
+                    q.normalized() * Eigen::Vector3f(s.contacts.row(row).tail<3>().transpose()) +
+                    Eigen::Vector3f(s.poses(i, 0), s.poses(i, 1), s.poses(i, 2)));
             };
             EXPECT_NEAR((place(a) - place(r)).norm(), 0.0f, 1e-5f) << i << "," << j;
         }
@@ -57,14 +62,17 @@ TEST(Augment, ScaleIsOneFactorPerClassAndAxisWithinItsRange) {
     o.scale = 0.2;
     const io::ShapeRecord a = augment_shape(r, o, rng);
     auto factors = [&](std::size_t i) {
-        return Eigen::Array3f((a.points[i].row(3).array() / r.points[i].row(3).array()).transpose());
+        return Eigen::Array3f(
+            (a.points[i].row(3).array() / r.points[i].row(3).array()).transpose());
     };
     EXPECT_TRUE(factors(0).isApprox(factors(1), 1e-5f));  // identical parts stay identical
     EXPECT_TRUE(a.points[0].isApprox(a.points[1]));
     for (std::size_t i = 0; i < r.part_count(); ++i) {
-        EXPECT_TRUE((factors(i) >= 0.8f - 1e-5f).all() && (factors(i) <= 1.2f + 1e-5f).all()) << factors(i);
+        EXPECT_TRUE((factors(i) >= 0.8f - 1e-5f).all() && (factors(i) <= 1.2f + 1e-5f).all())
+            << factors(i);
         // The factor is the same for every point of the part.
-        const Eigen::Array3f f5 = (a.points[i].row(5).array() / r.points[i].row(5).array()).transpose();
+        const Eigen::Array3f f5 =
+            (a.points[i].row(5).array() / r.points[i].row(5).array()).transpose();
         EXPECT_TRUE(f5.isApprox(factors(i), 1e-4f));
     }
     EXPECT_FALSE(factors(0).isApprox(factors(2), 1e-3f));  // other classes draw their own
@@ -76,7 +84,8 @@ TEST(Augment, NoiseHasTheGivenSigmaAndIsDeterministicForASeed) {
     AugmentOptions o;
     o.noise = 0.01;
     std::mt19937_64 rng1(4), rng2(4), rng3(5);
-    const io::ShapeRecord a = augment_shape(r, o, rng1), b = augment_shape(r, o, rng2), c = augment_shape(r, o, rng3);
+    const io::ShapeRecord a = augment_shape(r, o, rng1), b = augment_shape(r, o, rng2),
+                          c = augment_shape(r, o, rng3);
     double sum = 0, sum2 = 0;
     long n = 0;
     for (std::size_t i = 0; i < r.part_count(); ++i) {
@@ -94,7 +103,8 @@ TEST(Augment, NoiseHasTheGivenSigmaAndIsDeterministicForASeed) {
 }
 
 TEST(Augment, MergedPartsKeepTheirPointsWhereTheyWereInAFreshCanonicalFrame) {
-    const io::ShapeRecord r = test::make_shape("s", 4, 40, 9);  // parts 0, 1 one class; contacts 0-1, 1-2, 2-3
+    const io::ShapeRecord r =
+        test::make_shape("s", 4, 40, 9);  // parts 0, 1 one class; contacts 0-1, 1-2, 2-3
     const io::ShapeRecord m = merge_parts(r, {{0, 1}});
     ASSERT_EQ(m.part_count(), 3u);
     EXPECT_EQ(m.part_names[0], "p0+p1");
@@ -114,7 +124,8 @@ TEST(Augment, MergedPartsKeepTheirPointsWhereTheyWereInAFreshCanonicalFrame) {
     // A fresh frame: centred on the cloud, axes by decreasing variance.
     const Eigen::RowVector3f mean = m.points[0].colwise().mean();
     EXPECT_LT(mean.norm(), 1e-4f);
-    const Eigen::Vector3f var = (m.points[0].rowwise() - mean).array().square().colwise().mean().transpose();
+    const Eigen::Vector3f var =
+        (m.points[0].rowwise() - mean).array().square().colwise().mean().transpose();
     EXPECT_GE(var[0], var[1]);
     EXPECT_GE(var[1], var[2]);
     // Untouched parts as they were; classes renumbered, the merged part a class of its own.
@@ -126,11 +137,15 @@ TEST(Augment, MergedPartsKeepTheirPointsWhereTheyWereInAFreshCanonicalFrame) {
     ASSERT_EQ(m.contacts(m.contact_row(0, 1), 0), 1.0f);
     const auto place = [](const io::ShapeRecord& s, std::size_t i, std::size_t j) {
         const Eigen::Quaternionf q(s.poses(i, 3), s.poses(i, 4), s.poses(i, 5), s.poses(i, 6));
-        return Eigen::Vector3f(q.normalized() * Eigen::Vector3f(s.contacts.row(s.contact_row(i, j)).tail<3>().transpose()) +
-                               Eigen::Vector3f(s.poses(i, 0), s.poses(i, 1), s.poses(i, 2)));
+        return Eigen::Vector3f(
+            q.normalized() *
+                Eigen::Vector3f(s.contacts.row(s.contact_row(i, j)).tail<3>().transpose()) +
+            Eigen::Vector3f(s.poses(i, 0), s.poses(i, 1), s.poses(i, 2)));
     };
     EXPECT_LT((place(m, 0, 1) / k - place(r, 1, 2)).norm(), 1e-4f);
-    EXPECT_TRUE(m.contacts.row(m.contact_row(1, 0)).tail<3>().isApprox(r.contacts.row(r.contact_row(2, 1)).tail<3>() * k));
+    EXPECT_TRUE(m.contacts.row(m.contact_row(1, 0))
+                    .tail<3>()
+                    .isApprox(r.contacts.row(r.contact_row(2, 1)).tail<3>() * k));
     EXPECT_EQ(m.contacts(m.contact_row(0, 2), 0), 0.0f);  // no member touched part 3
 }
 

@@ -48,7 +48,7 @@ io::ShapeRecord legs_and_bar() {
     r.contacts = io::ContactMatrix::Zero(16, 4);
     for (int i = 0; i < 3; ++i) {
         const float x = -0.3f + 0.3f * i;
-        r.contacts.row(r.contact_row(i, 3)) << 1, 0, 0.2f, 0;   // top of leg i
+        r.contacts.row(r.contact_row(i, 3)) << 1, 0, 0.2f, 0;     // top of leg i
         r.contacts.row(r.contact_row(3, i)) << 1, x, -0.025f, 0;  // under the bar
     }
     return r;
@@ -128,7 +128,8 @@ struct TinyRuns {
         data = dir / "data";
         std::vector<io::ShapeRecord> recs;
         for (int i = 0; i < 4; ++i)
-            recs.push_back(test::make_shape("s" + std::to_string(i), 3 + i % 2, 32, 100 + i, true, i < 2 ? "train" : "test", 0.5f));
+            recs.push_back(test::make_shape("s" + std::to_string(i), 3 + i % 2, 32, 100 + i, true,
+                                            i < 2 ? "train" : "test", 0.5f));
         recs[2].category = "other";
         // Normals (outward from each box centre) let eval score the candidates as assemble does.
         for (io::ShapeRecord& r : recs)
@@ -156,10 +157,11 @@ TinyRuns& runs() {
 TEST(EvalCli, WritesTablesAndReportForEveryMetric) {
     TinyRuns& t = runs();
     test::TempDir out;
-    const auto r = test::run_partasm("eval --model " + test::shell_quote(t.inprocess.string()) + " --data " +
-                                     test::shell_quote(t.data.string()) + " --samples 3 --gallery 1 --report " +
-                                     test::shell_quote((out / "report").string()) + " --candidates " +
-                                     test::shell_quote((out / "candidates.jsonl").string()));
+    const auto r = test::run_partasm(
+        "eval --model " + test::shell_quote(t.inprocess.string()) + " --data " +
+        test::shell_quote(t.data.string()) + " --samples 3 --gallery 1 --report " +
+        test::shell_quote((out / "report").string()) + " --candidates " +
+        test::shell_quote((out / "candidates.jsonl").string()));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find("| all | 2 |"), std::string::npos) << r.out;
     const auto j = nlohmann::json::parse(test::read_text(out / "report" / "report.json"));
@@ -192,7 +194,8 @@ TEST(EvalCli, WritesTablesAndReportForEveryMetric) {
     EXPECT_LE(selected[2]["pa"].get<double>(), best[2]["pa"].get<double>() + 1e-12);
     EXPECT_GE(selected[2]["scd"].get<double>(), best[2]["scd"].get<double>() - 1e-12);
     EXPECT_LE(best[2]["scd"].get<double>(), zero[2]["scd"].get<double>() + 1e-12);
-    EXPECT_GT(best[2]["scd"].get<double>(), best[2]["scd_dgl"].get<double>());  // P/20 of it, roughly
+    EXPECT_GT(best[2]["scd"].get<double>(),
+              best[2]["scd_dgl"].get<double>());  // P/20 of it, roughly
     // The rules table: zero noise, then every --select rule, the default (symmetry) first, whose
     // row is the "all" row of the selected table; the note gives each rule's PA difference.
     const auto& rules = j["tables"][6]["rows"];
@@ -211,15 +214,17 @@ TEST(EvalCli, WritesTablesAndReportForEveryMetric) {
     std::vector<nlohmann::json> lines;
     {
         std::istringstream in(test::read_text(out / "candidates.jsonl"));
-        for (std::string line; std::getline(in, line);) lines.push_back(nlohmann::json::parse(line));
+        for (std::string line; std::getline(in, line);)
+            lines.push_back(nlohmann::json::parse(line));
     }
     ASSERT_EQ(lines.size(), 2u);
     EXPECT_EQ(lines[0]["shape_id"], "s2");
     int zero_correct = 0, parts = 0;
     for (const auto& l : lines) {
         ASSERT_EQ(l["samples"].size(), 3u);
-        for (const char* key : {"scd", "parts_correct", "contacts", "contacts_correct", "penetrating_pairs",
-                                "contact_pairs", "components", "inside_fraction", "agreement", "asymmetry"})
+        for (const char* key :
+             {"scd", "parts_correct", "contacts", "contacts_correct", "penetrating_pairs",
+              "contact_pairs", "components", "inside_fraction", "agreement", "asymmetry"})
             EXPECT_TRUE(l["samples"][0].contains(key)) << key;
         const double a = l["samples"][1]["agreement"];
         EXPECT_GE(a, 0.0);
@@ -229,7 +234,8 @@ TEST(EvalCli, WritesTablesAndReportForEveryMetric) {
     }
     EXPECT_NEAR(double(zero_correct) / parts, zero[2]["pa"].get<double>(), 1e-12);
     ASSERT_EQ(j["galleries"].size(), 2u);
-    EXPECT_TRUE(fs::exists(out / "report" / j["galleries"][0]["shapes"][0]["image"].get<std::string>()));
+    EXPECT_TRUE(
+        fs::exists(out / "report" / j["galleries"][0]["shapes"][0]["image"].get<std::string>()));
     EXPECT_TRUE(fs::exists(out / "report" / "report.html"));
     EXPECT_TRUE(fs::exists(out / "report" / "report.md"));
     // One row per evaluated shape (the test split: s2, s3), with that shape's metrics.
@@ -245,8 +251,9 @@ TEST(EvalCli, WritesTablesAndReportForEveryMetric) {
 
 TEST(EvalCli, SplitAllEvaluatesEveryShape) {
     TinyRuns& t = runs();
-    const auto r = test::run_partasm("eval --model " + test::shell_quote(t.assembly.string()) + " --data " +
-                                     test::shell_quote(t.data.string()) + " --split all --samples 1 --json");
+    const auto r =
+        test::run_partasm("eval --model " + test::shell_quote(t.assembly.string()) + " --data " +
+                          test::shell_quote(t.data.string()) + " --split all --samples 1 --json");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j["split"], "all");
@@ -265,15 +272,17 @@ TEST(EvalCli, OnePartShapesAreLeftOutOfInProcess) {
     for (io::ShapeRecord& r : recs)
         for (const io::PointMatrix& p : r.points) r.normals.push_back(p.rowwise().normalized());
     test::write_dataset(dir / "data", recs);
-    const auto r = test::run_partasm("eval --model " + test::shell_quote(t.inprocess.string()) + " --data " +
-                                     test::shell_quote((dir / "data").string()) + " --samples 1 --json");
+    const auto r =
+        test::run_partasm("eval --model " + test::shell_quote(t.inprocess.string()) + " --data " +
+                          test::shell_quote((dir / "data").string()) + " --samples 1 --json");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     bool found = false;
     for (const auto& table : j["tables"]) {
         if (table["title"].get<std::string>().rfind("In-process", 0) != 0) continue;
         found = true;
-        EXPECT_NE(table["note"].get<std::string>().find("1 one-part shape(s) left out"), std::string::npos)
+        EXPECT_NE(table["note"].get<std::string>().find("1 one-part shape(s) left out"),
+                  std::string::npos)
             << table["note"];
         EXPECT_EQ(table["rows"].back()["shapes"], 1);
     }
@@ -289,8 +298,9 @@ TEST(EvalCli, OnePartShapesAreLeftOutOfInProcess) {
 // in-process SCD agrees only to a few percent (PA and CA exactly, here).
 TEST(EvalCli, ShuffledPartsGiveTheSameMetricsToASizeOrderModel) {
     TinyRuns& t = runs();
-    const std::string base = "eval --model " + test::shell_quote(t.inprocess.string()) + " --data " +
-                             test::shell_quote(t.data.string()) + " --split all --samples 2 --gallery 0 --json";
+    const std::string base = "eval --model " + test::shell_quote(t.inprocess.string()) +
+                             " --data " + test::shell_quote(t.data.string()) +
+                             " --split all --samples 2 --gallery 0 --json";
     const auto a = test::run_partasm(base);
     const auto b = test::run_partasm(base + " --shuffle-parts 5");
     ASSERT_EQ(a.exit_code, 0) << a.err;
@@ -301,12 +311,14 @@ TEST(EvalCli, ShuffledPartsGiveTheSameMetricsToASizeOrderModel) {
         const auto& ra = ja["tables"][k]["rows"];
         const auto& rb = jb["tables"][k]["rows"];
         ASSERT_EQ(ra.size(), rb.size());
-        const bool inprocess = ja["tables"][k]["title"].get<std::string>().rfind("In-process", 0) == 0;
+        const bool inprocess =
+            ja["tables"][k]["title"].get<std::string>().rfind("In-process", 0) == 0;
         for (std::size_t r = 0; r < ra.size(); ++r)
             for (const char* key : {"pa", "ca", "scd"}) {
                 const double x = ra[r][key].get<double>(), y = rb[r][key].get<double>();
                 const double tol = inprocess && std::string(key) == "scd" ? 0.05 * x : 1e-6;
-                EXPECT_NEAR(x, y, tol) << ja["tables"][k]["title"] << " / " << ra[r]["name"] << " / " << key;
+                EXPECT_NEAR(x, y, tol)
+                    << ja["tables"][k]["title"] << " / " << ra[r]["name"] << " / " << key;
             }
     }
     EXPECT_NE(test::run_partasm(base + " --shuffle-parts -1").exit_code, 0);
@@ -314,13 +326,15 @@ TEST(EvalCli, ShuffledPartsGiveTheSameMetricsToASizeOrderModel) {
 
 TEST(EvalCli, AblationTabulatesEveryRun) {
     TinyRuns& t = runs();
-    const auto r = test::run_partasm("eval --ablation --model " + test::shell_quote((t.dir / "runs").string()) +
-                                     " --data " + test::shell_quote(t.data.string()) + " --samples 2 --json");
+    const auto r = test::run_partasm("eval --ablation --model " +
+                                     test::shell_quote((t.dir / "runs").string()) + " --data " +
+                                     test::shell_quote(t.data.string()) + " --samples 2 --json");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     ASSERT_EQ(j["tables"].size(), 2u);
     ASSERT_EQ(j["tables"][0]["rows"].size(), 2u);
-    EXPECT_NE(j["tables"][0]["rows"][0]["name"].get<std::string>().find("a_assembly"), std::string::npos);
+    EXPECT_NE(j["tables"][0]["rows"][0]["name"].get<std::string>().find("a_assembly"),
+              std::string::npos);
 }
 
 TEST(AssembleModelCli, AssemblesKitsDeterministicallyAndKeepsFixedParts) {
@@ -328,8 +342,9 @@ TEST(AssembleModelCli, AssemblesKitsDeterministicallyAndKeepsFixedParts) {
     test::TempDir dir;
     const auto s = pipeline::scramble_scene(test::make_chair_scene(), 9);
     io::export_scene(s.kit, (dir / "kit.glb").string());
-    const std::string base = "assemble " + test::shell_quote((dir / "kit.glb").string()) + " --model " +
-                             test::shell_quote(t.assembly.string()) + " --samples 3 --seed 4 -o ";
+    const std::string base = "assemble " + test::shell_quote((dir / "kit.glb").string()) +
+                             " --model " + test::shell_quote(t.assembly.string()) +
+                             " --samples 3 --seed 4 -o ";
     auto r = test::run_partasm(base + test::shell_quote((dir / "a.glb").string()) + " --report " +
                                test::shell_quote((dir / "a.json").string()));
     ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -346,10 +361,10 @@ TEST(AssembleModelCli, AssemblesKitsDeterministicallyAndKeepsFixedParts) {
     // The assembly model has no decoder; the in-process one keeps the seat in place.
     r = test::run_partasm(base + test::shell_quote((dir / "c.glb").string()) + " --fixed seat");
     EXPECT_EQ(r.exit_code, 1) << r.err;
-    r = test::run_partasm("assemble " + test::shell_quote((dir / "kit.glb").string()) + " --model " +
-                          test::shell_quote(t.inprocess.string()) + " --fixed seat,back -o " +
-                          test::shell_quote((dir / "d.glb").string()) + " --report " +
-                          test::shell_quote((dir / "d.json").string()));
+    r = test::run_partasm("assemble " + test::shell_quote((dir / "kit.glb").string()) +
+                          " --model " + test::shell_quote(t.inprocess.string()) +
+                          " --fixed seat,back -o " + test::shell_quote((dir / "d.glb").string()) +
+                          " --report " + test::shell_quote((dir / "d.json").string()));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const io::AssemblyReport d = io::read_assembly_report((dir / "d.json").string());
     EXPECT_EQ(d.parts[4].name, "seat");
@@ -363,8 +378,9 @@ TEST(AssembleModelCli, AssemblesKitsDeterministicallyAndKeepsFixedParts) {
             big.parts.push_back(p);
         }
     io::export_scene(big, (dir / "big.glb").string());
-    r = test::run_partasm("assemble " + test::shell_quote((dir / "big.glb").string()) + " --model " +
-                          test::shell_quote(t.assembly.string()) + " -o " + test::shell_quote((dir / "e.glb").string()));
+    r = test::run_partasm("assemble " + test::shell_quote((dir / "big.glb").string()) +
+                          " --model " + test::shell_quote(t.assembly.string()) + " -o " +
+                          test::shell_quote((dir / "e.glb").string()));
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_NE(r.err.find("at most 8"), std::string::npos) << r.err;
 }

@@ -28,13 +28,22 @@ namespace {
 namespace fs = std::filesystem;
 
 ModelConfig tiny_config(Architecture arch = Architecture::transformer) {
-    return {.architecture = arch, .layers = 2, .d_model = 16, .heads = 2, .ff_dim = 32, .points = 32,
-            .noise_dim = 4, .max_parts = 8, .decoder_layers = 1};
+    return {.architecture = arch,
+            .layers = 2,
+            .d_model = 16,
+            .heads = 2,
+            .ff_dim = 32,
+            .points = 32,
+            .noise_dim = 4,
+            .max_parts = 8,
+            .decoder_layers = 1};
 }
 
 Batch sample_batch(int shapes, int parts, int points, unsigned seed) {
     std::vector<io::ShapeRecord> recs;
-    for (int i = 0; i < shapes; ++i) recs.push_back(test::make_shape("s" + std::to_string(i), parts - (i % 2), points, seed + i));
+    for (int i = 0; i < shapes; ++i)
+        recs.push_back(
+            test::make_shape("s" + std::to_string(i), parts - (i % 2), points, seed + i));
     std::vector<const io::ShapeRecord*> ptrs;
     for (const auto& r : recs) ptrs.push_back(&r);
     return make_batch(ptrs, points, 8);
@@ -57,7 +66,8 @@ TEST(Chamfer, MatchesBruteForceAndIgnoresInvalidPoints) {
     bv.slice(1, 40).fill_(false);
     const torch::Tensor cm = chamfer_distance(a, b, av, bv);
     for (int m = 0; m < 3; ++m)
-        EXPECT_NEAR(cm[m].item<double>(), brute_chamfer(a[m].slice(0, 0, 30), b[m].slice(0, 0, 40)), 1e-5);
+        EXPECT_NEAR(cm[m].item<double>(), brute_chamfer(a[m].slice(0, 0, 30), b[m].slice(0, 0, 40)),
+                    1e-5);
 }
 
 TEST(Chamfer, DirectAndGemmNearestNeighboursAgree) {
@@ -65,7 +75,8 @@ TEST(Chamfer, DirectAndGemmNearestNeighboursAgree) {
     const torch::Tensor a = torch::randn({4, 37, 3}), b = torch::randn({4, 53, 3});
     torch::Tensor bv = torch::rand({4, 53}) > 0.3;
     for (const torch::Tensor& valid : {torch::Tensor(), bv}) {
-        const torch::Tensor i1 = nearest_indices(a, b, valid), i2 = nearest_indices_gemm(a, b, valid);
+        const torch::Tensor i1 = nearest_indices(a, b, valid),
+                            i2 = nearest_indices_gemm(a, b, valid);
         // Compare distances (indices may differ on exact ties only).
         const auto dist = [&](const torch::Tensor& idx) {
             return (a - b.gather(1, idx.unsqueeze(-1).expand({-1, -1, 3}))).square().sum(-1);
@@ -90,7 +101,8 @@ TEST(Chamfer, GradientEqualsTheCdistFormulation) {
 }
 
 TEST(Geometry, QuaternionRotationMatchesEigen) {
-    const Eigen::Quaternionf q = Eigen::Quaternionf(Eigen::AngleAxisf(0.7f, Eigen::Vector3f(1, 2, 3).normalized()));
+    const Eigen::Quaternionf q =
+        Eigen::Quaternionf(Eigen::AngleAxisf(0.7f, Eigen::Vector3f(1, 2, 3).normalized()));
     const torch::Tensor qt = torch::tensor({q.w(), q.x(), q.y(), q.z()}).reshape({1, 4});
     const torch::Tensor p = torch::tensor({0.3f, -1.0f, 2.0f}).reshape({1, 1, 3});
     const torch::Tensor r = quaternion_rotate(qt, p).reshape({3});
@@ -100,7 +112,10 @@ TEST(Geometry, QuaternionRotationMatchesEigen) {
 
 TEST(Losses, HandMadeCases) {
     // One shape, two parts that are the same square of 4 points; identity ground truth.
-    const torch::Tensor pts = torch::tensor(std::vector<float>{1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0}).reshape({1, 1, 4, 3}).repeat({1, 2, 1, 1});
+    const torch::Tensor pts =
+        torch::tensor(std::vector<float>{1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0})
+            .reshape({1, 1, 4, 3})
+            .repeat({1, 2, 1, 1});
     const torch::Tensor mask = torch::ones({1, 2}, torch::kBool);
     const torch::Tensor gt = identity_poses({1, 2}, torch::kFloat32);
     // Perfect prediction: every term zero.
@@ -126,7 +141,8 @@ TEST(Losses, HandMadeCases) {
     EXPECT_NEAR(pose_losses(rot, gt, pts, mask).rotation.item<double>(), 0.0, 1e-6);
     rot[0][1][3] = std::cos(M_PI / 8);
     rot[0][1][6] = std::sin(M_PI / 8);
-    EXPECT_NEAR(pose_losses(rot, gt, pts, mask).rotation.item<double>(), (2 - std::sqrt(2.0)), 1e-5);
+    EXPECT_NEAR(pose_losses(rot, gt, pts, mask).rotation.item<double>(), (2 - std::sqrt(2.0)),
+                1e-5);
     // Weights 1 / 10 / 1.
     EXPECT_NEAR(t.total(LossWeights{}).item<double>(), 0.125 + 0.125, 1e-6);
     // A padded slot with garbage changes nothing.
@@ -201,8 +217,9 @@ TEST(Matching, SwapsIdenticalPartsAndOnlyThose) {
     EXPECT_EQ(perm[0][1].item<std::int64_t>(), 0);
     EXPECT_EQ(perm[0][2].item<std::int64_t>(), 2);
     // After matching the swapped pair costs nothing.
-    const LossTerms t = pose_losses(pred.narrow(1, 0, 2), gather_slots(b.poses, perm).narrow(1, 0, 2),
-                                    b.points.narrow(1, 0, 2), b.mask.narrow(1, 0, 2));
+    const LossTerms t =
+        pose_losses(pred.narrow(1, 0, 2), gather_slots(b.poses, perm).narrow(1, 0, 2),
+                    b.points.narrow(1, 0, 2), b.mask.narrow(1, 0, 2));
     EXPECT_NEAR(t.translation.item<double>(), 0.0, 1e-10);
     EXPECT_NEAR(t.shape.item<double>(), 0.0, 1e-10);
     // The metrics match too: parts 0 and 1 are correct, part 2 is not.
@@ -213,7 +230,8 @@ TEST(Matching, SwapsIdenticalPartsAndOnlyThose) {
 }
 
 TEST(Metrics, PerfectAndDisplacedPredictions) {
-    std::vector<io::ShapeRecord> recs = {test::make_shape("a", 4, 100, 1), test::make_shape("b", 3, 100, 2)};
+    std::vector<io::ShapeRecord> recs = {test::make_shape("a", 4, 100, 1),
+                                         test::make_shape("b", 3, 100, 2)};
     std::vector<const io::ShapeRecord*> ptrs{&recs[0], &recs[1]};
     std::vector<io::PoseMatrix> truth{recs[0].poses, recs[1].poses};
     MetricTotals t;
@@ -241,7 +259,8 @@ TEST(InstanceEncoding, OneHotsOfSlotAndClassZeroOnPadding) {
     const torch::Tensor mask = torch::tensor({true, true, false}).reshape({1, 3});
     const torch::Tensor v = instance_encoding(slots, eq, mask, EncodingMode::both, 4);
     ASSERT_EQ(v.size(2), 8);
-    const torch::Tensor want = torch::tensor(std::vector<float>{1, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0})
+    const torch::Tensor want = torch::tensor(std::vector<float>{1, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0,
+                                                                1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0})
                                    .reshape({1, 3, 8});
     EXPECT_TRUE(torch::equal(v, want));
     EXPECT_EQ(instance_encoding(slots, eq, mask, EncodingMode::none, 4).size(2), 0);
@@ -260,7 +279,8 @@ TEST_P(NetworkTest, PermutingPartsPermutesPosesConsistently) {
     const std::int64_t S = 2;
     const torch::Tensor noise = torch::randn({S * 2, b.slot_count(), c.noise_dim});
     const auto out = net->forward(make_input(b, c, noise, S));
-    ASSERT_EQ(out.size(), static_cast<std::size_t>(GetParam() == Architecture::transformer ? c.layers : 1));
+    ASSERT_EQ(out.size(),
+              static_cast<std::size_t>(GetParam() == Architecture::transformer ? c.layers : 1));
     // Reverse the parts: points, classes, mask, noise and the slot index travel together.
     const torch::Tensor idx = torch::arange(b.slot_count() - 1, -1, -1, torch::kInt64);
     Batch p = b;
@@ -306,9 +326,11 @@ TEST_P(NetworkTest, OutputsAreUnitQuaternionsAndBoundedTranslations) {
     const ModelConfig c = tiny_config(GetParam());
     auto net = make_network(c);
     Batch b = sample_batch(3, 4, 32, 21);
-    const auto out = net->forward(make_input(b, c, torch::randn({3, b.slot_count(), c.noise_dim}), 1));
+    const auto out =
+        net->forward(make_input(b, c, torch::randn({3, b.slot_count(), c.noise_dim}), 1));
     for (const torch::Tensor& t : out) {
-        EXPECT_TRUE(torch::allclose(t.narrow(-1, 3, 4).norm(2, -1), torch::ones({3, b.slot_count()}), 1e-5, 1e-5));
+        EXPECT_TRUE(torch::allclose(t.narrow(-1, 3, 4).norm(2, -1),
+                                    torch::ones({3, b.slot_count()}), 1e-5, 1e-5));
         EXPECT_LT(t.narrow(-1, 0, 3).abs().max().item<float>(), 1.0f);
     }
 }
@@ -323,9 +345,11 @@ TEST(InprocessDecoder, QueriesPosesWithMaskedMemory) {
     dec->eval();
     torch::NoGradGuard ng;
     const torch::Tensor q = torch::randn({2, 4, c.d_model}), mem = torch::randn({2, 4, c.d_model});
-    const torch::Tensor qm = torch::tensor({true, false, false, false, false, true, false, false}).reshape({2, 4});
+    const torch::Tensor qm =
+        torch::tensor({true, false, false, false, false, true, false, false}).reshape({2, 4});
     const torch::Tensor mm = qm.logical_not();
-    const torch::Tensor enc = torch::zeros({2, 4, c.encoding_dim()}), noise = torch::randn({2, 4, c.noise_dim});
+    const torch::Tensor enc = torch::zeros({2, 4, c.encoding_dim()}),
+                        noise = torch::randn({2, 4, c.noise_dim});
     const torch::Tensor poses = torch::randn({2, 4, 7});
     const auto out = dec->forward(q, qm, enc, noise, mem, poses, mm);
     ASSERT_EQ(out.size(), 1u);
@@ -336,7 +360,8 @@ TEST(InprocessDecoder, QueriesPosesWithMaskedMemory) {
     EXPECT_TRUE(torch::allclose(out[0][0][0], out2[0][0][0], 1e-5, 1e-6));
 }
 
-// ---- model files ---------------------------------------------------------------------------------
+// ---- model files
+// ---------------------------------------------------------------------------------
 
 struct ModelDir {
     test::TempDir dir;
@@ -345,7 +370,8 @@ struct ModelDir {
     ModelDir() {
         torch::manual_seed(7);
         net = make_network(config);
-        write_model_files(dir.path().string(), *net, nullptr, {{"dataset", {{"manifest_sha256", "x"}}}});
+        write_model_files(dir.path().string(), *net, nullptr,
+                          {{"dataset", {{"manifest_sha256", "x"}}}});
     }
     std::string json() const { return (dir.path() / "model.json").string(); }
     std::string weights() const { return (dir.path() / "model.safetensors").string(); }
@@ -356,7 +382,7 @@ void expect_model_error(const std::string& path, const std::string& needle) {
         AssemblyModel::load(path);
         FAIL() << "loaded: " << needle;
     } catch (const Error& e) {
-        EXPECT_EQ(e.kind(), ErrorKind::model) << e.what();
+        EXPECT_EQ(e.kind(), ErrorKind::format) << e.what();
         EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
     }
 }
@@ -427,7 +453,9 @@ TEST(ModelFile, RefusesCorruptOrMismatchedFiles) {
         expect_model_error(m.json(), "format");
         test::write_text(m.json(), "not json");
         expect_model_error(m.json(), "JSON");
-        nlohmann::json j = {{"format", "partasm-model"}, {"format_version", 1}, {"architecture", to_json(m.config)},
+        nlohmann::json j = {{"format", "partasm-model"},
+                            {"format_version", 1},
+                            {"architecture", to_json(m.config)},
                             {"weights", "../etc/passwd"}};
         test::write_text(m.json(), j.dump());
         expect_model_error(m.json(), "next to it");

@@ -24,7 +24,8 @@ namespace fs = std::filesystem;
 std::vector<io::ShapeRecord> four_shapes(int points) {
     std::vector<io::ShapeRecord> recs;
     for (int i = 0; i < 4; ++i)
-        recs.push_back(test::make_shape("train_" + std::to_string(i), 3 + i % 2, points, 100 + i, true, "train", 0.5f));
+        recs.push_back(test::make_shape("train_" + std::to_string(i), 3 + i % 2, points, 100 + i,
+                                        true, "train", 0.5f));
     for (int i = 0; i < 2; ++i) {
         io::ShapeRecord v = recs[i];
         v.shape_id = "val_" + std::to_string(i);
@@ -34,7 +35,9 @@ std::vector<io::ShapeRecord> four_shapes(int points) {
     return recs;
 }
 
-TrainOptions tiny_options(const fs::path& data, const fs::path& out) { return test::tiny_train_options(data, out); }
+TrainOptions tiny_options(const fs::path& data, const fs::path& out) {
+    return test::tiny_train_options(data, out);
+}
 
 std::vector<nlohmann::json> read_log(const fs::path& run) {
     std::vector<nlohmann::json> out;
@@ -73,8 +76,10 @@ TEST(Train, TinyModelOverfitsFourShapesToFullPartAccuracy) {
     for (const ShapeScore& sc : score_shapes(ptrs, final_poses)) t.add(sc);
     std::string curve;
     for (const auto& j : read_log(dir / "run"))
-        if (j["step"].get<int>() % 50 == 0 && !j.contains("val_pa")) curve += j["loss"].dump() + " ";
-    EXPECT_DOUBLE_EQ(t.pooled_pa(), 1.0) << t.to_json().dump() << "\nloss every 50 steps: " << curve;
+        if (j["step"].get<int>() % 50 == 0 && !j.contains("val_pa"))
+            curve += j["loss"].dump() + " ";
+    EXPECT_DOUBLE_EQ(t.pooled_pa(), 1.0)
+        << t.to_json().dump() << "\nloss every 50 steps: " << curve;
     EXPECT_DOUBLE_EQ(t.ca(), 1.0) << t.to_json().dump();
     EXPECT_LT(t.mean_scd(), 0.01);
     // The validation pass saw the two val copies and logged SCD/PA/CA.
@@ -106,14 +111,16 @@ TEST(Train, ResumeRepeatsTheUninterruptedRun) {
     second.resume = true;
     const TrainSummary b = train(second);
     EXPECT_EQ(b.steps, 6);
-    const auto l1 = step_lines(read_log(dir / "straight")), l2 = step_lines(read_log(dir / "split"));
+    const auto l1 = step_lines(read_log(dir / "straight")),
+               l2 = step_lines(read_log(dir / "split"));
     ASSERT_EQ(l1.size(), 6u);
     ASSERT_EQ(l2.size(), 6u);
     for (std::size_t i = 0; i < 6; ++i) {
         EXPECT_EQ(l1[i]["step"], l2[i]["step"]);
         EXPECT_EQ(l1[i]["loss"].get<double>(), l2[i]["loss"].get<double>()) << "step " << i + 1;
     }
-    EXPECT_EQ(test::read_text(dir / "straight" / "model.safetensors"), test::read_text(dir / "split" / "model.safetensors"));
+    EXPECT_EQ(test::read_text(dir / "straight" / "model.safetensors"),
+              test::read_text(dir / "split" / "model.safetensors"));
     // Validation lines too, including the epoch mean of the epoch that was interrupted.
     const auto val_lines = [](const std::vector<nlohmann::json>& log) {
         std::vector<std::string> out;
@@ -144,12 +151,15 @@ TEST(Train, AugmentedRunResumesExactlyAndDiffersFromThePlainOne) {
     second.max_steps = 0;
     second.resume = true;
     train(second);
-    const auto lp = step_lines(read_log(dir / "plain")), l1 = step_lines(read_log(dir / "straight")),
+    const auto lp = step_lines(read_log(dir / "plain")),
+               l1 = step_lines(read_log(dir / "straight")),
                l2 = step_lines(read_log(dir / "split"));
     ASSERT_EQ(l1.size(), 4u);
     ASSERT_EQ(l2.size(), 4u);
-    for (std::size_t i = 0; i < 4; ++i) EXPECT_EQ(l1[i]["loss"].get<double>(), l2[i]["loss"].get<double>()) << i;
-    EXPECT_NE(lp[0]["loss"].get<double>(), l1[0]["loss"].get<double>());  // the augmentation took effect
+    for (std::size_t i = 0; i < 4; ++i)
+        EXPECT_EQ(l1[i]["loss"].get<double>(), l2[i]["loss"].get<double>()) << i;
+    EXPECT_NE(lp[0]["loss"].get<double>(),
+              l1[0]["loss"].get<double>());  // the augmentation took effect
     // Resuming with other augmentation options is refused like any other changed option.
     TrainOptions changed = second;
     changed.augment_noise = 0.02;
@@ -161,7 +171,8 @@ TEST(Train, SeveralDataSetsWithRepeatsMakeOneEpochAndAreValidatedOneByOne) {
     test::write_dataset(dir / "a", four_shapes(32));
     std::vector<io::ShapeRecord> other;
     for (int i = 0; i < 2; ++i)
-        other.push_back(test::make_shape("b_" + std::to_string(i), 3, 32, 300 + i, true, i == 0 ? "train" : "val", 0.5f));
+        other.push_back(test::make_shape("b_" + std::to_string(i), 3, 32, 300 + i, true,
+                                         i == 0 ? "train" : "val", 0.5f));
     test::write_dataset(dir / "b", other);
     TrainOptions o = tiny_options(dir / "a", dir / "run");
     o.data.push_back({(dir / "b").string(), 3});
@@ -203,7 +214,8 @@ TEST(Train, FineTuningStartsFromTheModelAndTakesItsArchitecture) {
     EXPECT_EQ(b.config().d_model, a.config().d_model);
     const auto recs = four_shapes(32);
     std::vector<const io::ShapeRecord*> ptrs = {&recs[0]};
-    const io::PoseMatrix pa = a.predict(ptrs)[0].final_poses(0), pb = b.predict(ptrs)[0].final_poses(0);
+    const io::PoseMatrix pa = a.predict(ptrs)[0].final_poses(0),
+                         pb = b.predict(ptrs)[0].final_poses(0);
     EXPECT_LT((pa - pb).cwiseAbs().maxCoeff(), 1e-4f);
     // From scratch with the same options the prediction is another one.
     TrainOptions scratch = ft;
@@ -211,7 +223,8 @@ TEST(Train, FineTuningStartsFromTheModelAndTakesItsArchitecture) {
     scratch.model.d_model = 32;
     scratch.out = (dir / "scratch").string();
     train(scratch);
-    const io::PoseMatrix pc = AssemblyModel::load((dir / "scratch").string()).predict(ptrs)[0].final_poses(0);
+    const io::PoseMatrix pc =
+        AssemblyModel::load((dir / "scratch").string()).predict(ptrs)[0].final_poses(0);
     EXPECT_GT((pa - pc).cwiseAbs().maxCoeff(), 1e-3f);
 }
 
@@ -273,7 +286,8 @@ TEST(Train, GlobalBaselineAndInprocessDecoderTrain) {
     g.epochs = 2;
     const TrainSummary gs = train(g);
     EXPECT_EQ(gs.steps, 4);
-    EXPECT_EQ(AssemblyModel::load((dir / "global").string()).config().architecture, Architecture::global);
+    EXPECT_EQ(AssemblyModel::load((dir / "global").string()).config().architecture,
+              Architecture::global);
 
     TrainOptions a = tiny_options(dir / "data", dir / "assembly");
     a.epochs = 2;
@@ -299,37 +313,47 @@ TEST(Train, GlobalBaselineAndInprocessDecoderTrain) {
     ASSERT_EQ(out[0].size(), 2u);
     EXPECT_MATRIX_NEAR(out[0][1].row(0), recs[0].poses.row(0), 0.0);
     EXPECT_MATRIX_NEAR(out[0][1].row(2), recs[0].poses.row(2), 0.0);
-    EXPECT_THROW(AssemblyModel::load((dir / "assembly").string()).predict_inprocess({&recs[0]}, placed), Error);
+    EXPECT_THROW(
+        AssemblyModel::load((dir / "assembly").string()).predict_inprocess({&recs[0]}, placed),
+        Error);
 }
 
 TEST(TrainCli, TrainsFromAConfigFileAndWritesTheLog) {
     test::TempDir dir;
     test::write_dataset(dir / "data", four_shapes(32));
-    test::write_text(dir / "cfg.json",
-                     R"({"layers": 1, "d_model": 16, "heads": 2, "ff_dim": 32, "points": 32, "noise_dim": 2,
+    test::write_text(
+        dir / "cfg.json",
+        R"({"layers": 1, "d_model": 16, "heads": 2, "ff_dim": 32, "points": 32, "noise_dim": 2,
                          "max_parts": 8, "batch_size": 2, "samples": 2, "epochs": 5})");
-    const std::string base = "--threads 1 train --data " + test::shell_quote((dir / "data").string()) + " --config " +
+    const std::string base = "--threads 1 train --data " +
+                             test::shell_quote((dir / "data").string()) + " --config " +
                              test::shell_quote((dir / "cfg.json").string()) + " --progress off";
     // Flags override the config file.
-    const test::RunResult r = test::run_partasm(base + " --epochs 2 --out " + test::shell_quote((dir / "run").string()));
+    const test::RunResult r =
+        test::run_partasm(base + " --epochs 2 --out " + test::shell_quote((dir / "run").string()));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto log = read_log(dir / "run");
     ASSERT_EQ(log.size(), 2u * 2 + 2);  // 2 epochs of 2 steps, one validation line each
     EXPECT_EQ(log[0]["step"], 1);
     EXPECT_EQ(log[0]["epoch"], 1);
     EXPECT_TRUE(log[0].contains("loss"));
-    EXPECT_TRUE(log[2].contains("val_scd") && log[2].contains("val_pa") && log[2].contains("val_ca"));
+    EXPECT_TRUE(log[2].contains("val_scd") && log[2].contains("val_pa") &&
+                log[2].contains("val_ca"));
     const nlohmann::json model = nlohmann::json::parse(test::read_text(dir / "run" / "model.json"));
     EXPECT_EQ(model["architecture"]["layers"], 1);
     EXPECT_EQ(model["training"]["options"]["epochs"], 2);
     EXPECT_EQ(model["dataset"]["manifest_sha256"].get<std::string>().size(), 64u);
-    EXPECT_NE(r.err.find("4 steps this run (steps 1..4 of 4, 2 epochs completed"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("4 steps this run (steps 1..4 of 4, 2 epochs completed"),
+              std::string::npos)
+        << r.err;
     // A resume that stretches the run reports what it did; one of a finished run, that there was
     // nothing to do, with the true last loss from the log (issue 19 item 8).
     const std::string out = " --out " + test::shell_quote((dir / "run").string());
     const test::RunResult more = test::run_partasm(base + " --epochs 3 --resume" + out);
     ASSERT_EQ(more.exit_code, 0) << more.err;
-    EXPECT_NE(more.err.find("2 steps this run (steps 5..6 of 6, 1 epochs completed"), std::string::npos) << more.err;
+    EXPECT_NE(more.err.find("2 steps this run (steps 5..6 of 6, 1 epochs completed"),
+              std::string::npos)
+        << more.err;
     const test::RunResult again = test::run_partasm(base + " --epochs 3 --resume" + out);
     ASSERT_EQ(again.exit_code, 0) << again.err;
     const std::string last = read_log(dir / "run").size() ? [&] {
@@ -342,15 +366,22 @@ TEST(TrainCli, TrainsFromAConfigFileAndWritesTheLog) {
     EXPECT_NE(again.err.find("last loss " + last), std::string::npos) << again.err;
     // Usage errors: unknown config key, bad value, existing run.
     test::write_text(dir / "bad.json", R"({"layerz": 2})");
-    const test::RunResult bad = test::run_partasm("train --data " + test::shell_quote((dir / "data").string()) +
-                                                  " --out " + test::shell_quote((dir / "r2").string()) + " --config " +
-                                                  test::shell_quote((dir / "bad.json").string()));
+    const test::RunResult bad =
+        test::run_partasm("train --data " + test::shell_quote((dir / "data").string()) + " --out " +
+                          test::shell_quote((dir / "r2").string()) + " --config " +
+                          test::shell_quote((dir / "bad.json").string()));
     EXPECT_EQ(bad.exit_code, 1);
     EXPECT_NE(bad.err.find("layerz"), std::string::npos) << bad.err;
-    EXPECT_EQ(test::run_partasm(base + " --layers two --out " + test::shell_quote((dir / "r3").string())).exit_code, 1);
-    EXPECT_EQ(test::run_partasm(base + " --out " + test::shell_quote((dir / "run").string())).exit_code, 1);
+    EXPECT_EQ(
+        test::run_partasm(base + " --layers two --out " + test::shell_quote((dir / "r3").string()))
+            .exit_code,
+        1);
+    EXPECT_EQ(
+        test::run_partasm(base + " --out " + test::shell_quote((dir / "run").string())).exit_code,
+        1);
     // A missing dataset is an input error.
-    EXPECT_EQ(test::run_partasm("train --data /nonexistent/ds --out " + test::shell_quote((dir / "r4").string()))
+    EXPECT_EQ(test::run_partasm("train --data /nonexistent/ds --out " +
+                                test::shell_quote((dir / "r4").string()))
                   .exit_code,
               2);
 }
@@ -358,9 +389,10 @@ TEST(TrainCli, TrainsFromAConfigFileAndWritesTheLog) {
 TEST(TrainCli, ProgressTakesTheBatchCommandsValues) {
     test::TempDir dir;
     test::write_dataset(dir / "data", four_shapes(32));
-    const std::string base = "--threads 1 train --data " + test::shell_quote((dir / "data").string()) +
-                             " --layers 1 --d-model 16 --heads 2 --ff-dim 32 --points 32 --noise-dim 2 "
-                             "--max-parts 8 --batch-size 2 --samples 2 --epochs 1";
+    const std::string base =
+        "--threads 1 train --data " + test::shell_quote((dir / "data").string()) +
+        " --layers 1 --d-model 16 --heads 2 --ff-dim 32 --points 32 --noise-dim 2 "
+        "--max-parts 8 --batch-size 2 --samples 2 --epochs 1";
     // lines: plain progress lines (every 10 s and at the end), as preprocess and assemble print.
     const test::RunResult lines = test::run_partasm(base + " --progress lines --out " +
                                                     test::shell_quote((dir / "a").string()));
@@ -373,7 +405,8 @@ TEST(TrainCli, ProgressTakesTheBatchCommandsValues) {
         ASSERT_EQ(quiet.exit_code, 0) << quiet.err;
         EXPECT_EQ(quiet.err.find("step 2/2"), std::string::npos) << quiet.err;
     }
-    const test::RunResult automatic = test::run_partasm(base + " --out " + test::shell_quote((dir / "c").string()));
+    const test::RunResult automatic =
+        test::run_partasm(base + " --out " + test::shell_quote((dir / "c").string()));
     ASSERT_EQ(automatic.exit_code, 0) << automatic.err;
     EXPECT_NE(automatic.err.find("step 2/2"), std::string::npos) << automatic.err;
     const test::RunResult bad = test::run_partasm(base + " --progress loud --out " +
@@ -386,25 +419,29 @@ TEST(TrainDistributed, TwoProcessesFollowTheCombinedBatch) {
     if (!distributed_available()) GTEST_SKIP() << "built without gloo (libgloo-dev)";
     test::TempDir dir;
     test::write_dataset(dir / "data", four_shapes(32));
-    const std::string common = "--threads 1 train --data " + test::shell_quote((dir / "data").string()) +
-                               " --layers 1 --d-model 16 --heads 2 --ff-dim 32 --points 32 --noise-dim 2 "
-                               "--max-parts 8 --samples 2 --epochs 3 --progress off";
-    const test::RunResult one =
-        test::run_partasm(common + " --batch-size 4 --out " + test::shell_quote((dir / "one").string()));
+    const std::string common =
+        "--threads 1 train --data " + test::shell_quote((dir / "data").string()) +
+        " --layers 1 --d-model 16 --heads 2 --ff-dim 32 --points 32 --noise-dim 2 "
+        "--max-parts 8 --samples 2 --epochs 3 --progress off";
+    const test::RunResult one = test::run_partasm(common + " --batch-size 4 --out " +
+                                                  test::shell_quote((dir / "one").string()));
     ASSERT_EQ(one.exit_code, 0) << one.err;
     std::mt19937 rng(std::random_device{}());
     const int port = 20000 + static_cast<int>(rng() % 20000);
     const std::string exe = test::shell_quote(test::executable());
-    const std::string env = "MASTER_ADDR=127.0.0.1 MASTER_PORT=" + std::to_string(port) + " WORLD_SIZE=2";
+    const std::string env =
+        "MASTER_ADDR=127.0.0.1 MASTER_PORT=" + std::to_string(port) + " WORLD_SIZE=2";
     const std::string two = env + " RANK=1 " + exe + " " + common + " --batch-size 2 --out " +
-                            test::shell_quote((dir / "two").string()) + " & " + env + " RANK=0 " + exe + " " + common +
-                            " --batch-size 2 --out " + test::shell_quote((dir / "two").string()) + "; r=$?; wait; exit $r";
+                            test::shell_quote((dir / "two").string()) + " & " + env + " RANK=0 " +
+                            exe + " " + common + " --batch-size 2 --out " +
+                            test::shell_quote((dir / "two").string()) + "; r=$?; wait; exit $r";
     const test::RunResult r = test::run_shell(two, 120);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto a = step_lines(read_log(dir / "one")), b = step_lines(read_log(dir / "two"));
     ASSERT_EQ(a.size(), b.size());
     for (std::size_t i = 0; i < a.size(); ++i)
-        EXPECT_NEAR(a[i]["loss"].get<double>(), b[i]["loss"].get<double>(), 1e-4 * (1 + a[i]["loss"].get<double>()))
+        EXPECT_NEAR(a[i]["loss"].get<double>(), b[i]["loss"].get<double>(),
+                    1e-4 * (1 + a[i]["loss"].get<double>()))
             << "step " << i + 1;
 }
 

@@ -31,7 +31,8 @@ pipeline::ScrambledScene scrambled_chair(std::uint64_t seed = 7) {
 
 KnownPoseProvider truth_provider(const pipeline::ScrambledScene& s) {
     std::map<std::string, Eigen::Matrix4d> m;
-    for (std::size_t i = 0; i < s.kit.parts.size(); ++i) m[s.kit.parts[i].name] = s.kit_to_assembled[i];
+    for (std::size_t i = 0; i < s.kit.parts.size(); ++i)
+        m[s.kit.parts[i].name] = s.kit_to_assembled[i];
     return KnownPoseProvider("truth", m);
 }
 
@@ -48,7 +49,8 @@ public:
         : candidates_(std::move(c)), max_parts_(max_parts) {}
     std::string name() const override { return "candidates"; }
     std::size_t max_parts() const override { return max_parts_; }
-    std::vector<io::PoseMatrix> predict(const pipeline::PreparedKit&, const pipeline::PoseRequest&) override {
+    std::vector<io::PoseMatrix> predict(const pipeline::PreparedKit&,
+                                        const pipeline::PoseRequest&) override {
         return candidates_;
     }
 
@@ -157,7 +159,8 @@ TEST(Assemble, ComposesPredictedPosesWithCanonicalFrames) {
     const pipeline::PreparedKit k = pipeline::prepare_kit(s.kit, fast_options().kit);
     io::PoseMatrix poses(6, 7);
     for (int i = 0; i < 6; ++i)
-        poses.row(i) = pipeline::matrix_to_pose(test::make_transform({0, 1, 1}, 0.3 * i, {0.1 * i, 0.5, -0.2}));
+        poses.row(i) = pipeline::matrix_to_pose(
+            test::make_transform({0, 1, 1}, 0.3 * i, {0.1 * i, 0.5, -0.2}));
     FixedCandidates provider({poses});
     AssembleOptions o = fast_options();
     o.placement = pipeline::Placement::centre;
@@ -240,8 +243,8 @@ TEST(AssemblyScore, SinkingAPartOrLettingItFloatIsWorse) {
     const pipeline::PreparedKit k = pipeline::prepare_kit(s.kit, {});
     const io::PoseMatrix truth = truth_poses(s, k);
     io::PoseMatrix floating = truth, sunk = truth;
-    floating(5, 2) += 2.0f;                                  // back 2 normalized units away
-    sunk(4, 1) -= float(0.2 / k.record.scale);               // seat 0.2 m down, through the legs
+    floating(5, 2) += 2.0f;                     // back 2 normalized units away
+    sunk(4, 1) -= float(0.2 / k.record.scale);  // seat 0.2 m down, through the legs
     const auto st = pipeline::score_assembly(k, truth);
     const auto sf = pipeline::score_assembly(k, floating);
     const auto ss = pipeline::score_assembly(k, sunk);
@@ -251,7 +254,8 @@ TEST(AssemblyScore, SinkingAPartOrLettingItFloatIsWorse) {
     EXPECT_TRUE(pipeline::better_assembly(st, sf));
     EXPECT_TRUE(pipeline::better_assembly(st, ss));
     EXPECT_EQ(pipeline::select_assembly({sf, ss, st}, pipeline::SelectionRule::defects_only), 2);
-    EXPECT_EQ(pipeline::select_assembly({st, st}, pipeline::SelectionRule::defects_only), 0);  // ties keep the first
+    EXPECT_EQ(pipeline::select_assembly({st, st}, pipeline::SelectionRule::defects_only),
+              0);  // ties keep the first
 }
 
 // The test chair is left-right symmetric: its truth mirrors onto itself in the plane x = 0 of
@@ -284,7 +288,8 @@ TEST(AssemblyScore, SymmetryRuleKeepsCandidateZeroUnlessClearlyMoreSymmetric) {
     };
     const auto rule = pipeline::SelectionRule::symmetry;
     const pipeline::SelectionOptions o;  // margin 0.3 on log(asymmetry + 1e-4)
-    EXPECT_EQ(pipeline::select_assembly({with(1e-3), with(0.9e-3)}, rule, o), 0);  // 10 % better: not enough
+    EXPECT_EQ(pipeline::select_assembly({with(1e-3), with(0.9e-3)}, rule, o),
+              0);  // 10 % better: not enough
     EXPECT_EQ(pipeline::select_assembly({with(1e-3), with(0.5e-3), with(0.6e-3)}, rule, o), 1);
     EXPECT_EQ(pipeline::select_assembly({with(1e-6), with(1e-8)}, rule, o), 0);  // below the floor
     EXPECT_EQ(pipeline::select_assembly({with(1e-3), with(0.5e-3), with(0.1e-3)}, rule, o), 2);
@@ -360,7 +365,8 @@ TEST(AssemblyScore, MatchesABruteForceScan) {
         std::vector<Eigen::MatrixX3d> pts(n), nrm(n);
         for (std::size_t i = 0; i < n; ++i) {
             const Eigen::Matrix4d m = pipeline::pose_to_matrix(p.row(Eigen::Index(i)));
-            pts[i] = (k.record.points[i].cast<double>() * m.topLeftCorner<3, 3>().transpose()).rowwise() +
+            pts[i] = (k.record.points[i].cast<double>() * m.topLeftCorner<3, 3>().transpose())
+                         .rowwise() +
                      m.topRightCorner<3, 1>().transpose();
             nrm[i] = k.record.normals[i].cast<double>() * m.topLeftCorner<3, 3>().transpose();
         }
@@ -376,16 +382,20 @@ TEST(AssemblyScore, MatchesABruteForceScan) {
                     const Eigen::Vector3d lo = b.colwise().minCoeff(), hi = b.colwise().maxCoeff();
                     for (Eigen::Index q = 0; q < a.rows(); ++q) {
                         Eigen::Index best = 0;
-                        dmin = std::min(dmin, (b.rowwise() - a.row(q)).rowwise().squaredNorm().minCoeff(&best));
+                        dmin = std::min(
+                            dmin, (b.rowwise() - a.row(q)).rowwise().squaredNorm().minCoeff(&best));
                         const Eigen::Vector3d x = a.row(q).transpose();
-                        if (q < o.probe_points && (x.array() >= lo.array()).all() && (x.array() <= hi.array()).all() &&
-                            (x - b.row(best).transpose()).dot(bn.row(best).transpose()) < -o.penetration_depth)
+                        if (q < o.probe_points && (x.array() >= lo.array()).all() &&
+                            (x.array() <= hi.array()).all() &&
+                            (x - b.row(best).transpose()).dot(bn.row(best).transpose()) <
+                                -o.penetration_depth)
                             ++inside[dir];
                     }
                 }
                 contacts += dmin < o.contact_threshold;
                 const int probes = std::min<int>(o.probe_points, int(pts[i].rows()));
-                penetrating += inside[0] > o.penetration_fraction * probes || inside[1] > o.penetration_fraction * probes;
+                penetrating += inside[0] > o.penetration_fraction * probes ||
+                               inside[1] > o.penetration_fraction * probes;
             }
         const pipeline::AssemblyScore sc = pipeline::score_assembly(k, p, o);
         EXPECT_EQ(sc.contact_pairs, contacts) << "trial " << trial;
@@ -430,10 +440,12 @@ TEST(KnownPoses, ReadsAssemblyAndScrambleReports) {
     io::write_assembly_report(rep, (dir / "r.json").string());
     const auto from_report = pipeline::load_known_poses((dir / "r.json").string());
     EXPECT_EQ(from_report.name(), "poses:r.json");
-    test::write_text(dir / "s.json",
-                     R"({"parts": [{"name": "a", "kit_to_assembled": [[1,0,0,1],[0,1,0,2],[0,0,1,3],[0,0,0,1]]}]})");
+    test::write_text(
+        dir / "s.json",
+        R"({"parts": [{"name": "a", "kit_to_assembled": [[1,0,0,1],[0,1,0,2],[0,0,1,3],[0,0,0,1]]}]})");
     EXPECT_NO_THROW(pipeline::load_known_poses((dir / "s.json").string()));
-    test::write_text(dir / "bad.json", R"({"parts": [{"name": "a", "kit_to_assembled": [[1,0,0]]}]})");
+    test::write_text(dir / "bad.json",
+                     R"({"parts": [{"name": "a", "kit_to_assembled": [[1,0,0]]}]})");
     try {
         pipeline::load_known_poses((dir / "bad.json").string());
         FAIL();
@@ -474,8 +486,8 @@ TEST(RunAssembly, WritesModelThumbnailAndReportOrNothing) {
         stages.push_back(stage);
         EXPECT_GE(ms, 0.0);
     }
-    EXPECT_EQ(stages, (std::vector<std::string>{"import", "frames", "sampling", "equivalence", "inference",
-                                                "compose", "thumbnail", "export"}));
+    EXPECT_EQ(stages, (std::vector<std::string>{"import", "frames", "sampling", "equivalence",
+                                                "inference", "compose", "thumbnail", "export"}));
     const io::Scene back = io::import_scene(job.output);
     ASSERT_EQ(back.parts.size(), 6u);
     for (std::size_t i = 0; i < 6; ++i) EXPECT_EQ(back.parts[i].name, r.assembled.parts[i].name);

@@ -47,14 +47,19 @@ io::ShapeRecord record_of(const std::vector<Part>& parts, io::PoseMatrix& poses)
     return r;
 }
 
-Eigen::Quaternionf quat(const io::PoseMatrix& p, Eigen::Index i) { return {p(i, 3), p(i, 4), p(i, 5), p(i, 6)}; }
+Eigen::Quaternionf quat(const io::PoseMatrix& p, Eigen::Index i) {
+    return {p(i, 3), p(i, 4), p(i, 5), p(i, 6)};
+}
 
 TEST(Refine, SnapsRotationsNearAnAxisAlignedOneAndKeepsTheOthers) {
     const Eigen::Quaternionf quarter(Eigen::AngleAxisf(float(M_PI / 2), Eigen::Vector3f::UnitY()));
-    const Eigen::Quaternionf near = quarter * Eigen::Quaternionf(Eigen::AngleAxisf(0.08f, Eigen::Vector3f(1, 1, 0).normalized()));
+    const Eigen::Quaternionf near = quarter * Eigen::Quaternionf(Eigen::AngleAxisf(
+                                                  0.08f, Eigen::Vector3f(1, 1, 0).normalized()));
     const Eigen::Quaternionf far(Eigen::AngleAxisf(0.35f, Eigen::Vector3f::UnitZ()));  // 20 degrees
     io::PoseMatrix poses;
-    const io::ShapeRecord r = record_of({{{0.5f, 0.2f, 0.1f}, {0, 0, 0}, near, 0}, {{0.3f, 0.1f, 0.05f}, {0, 1, 0}, far, 1}}, poses);
+    const io::ShapeRecord r = record_of(
+        {{{0.5f, 0.2f, 0.1f}, {0, 0, 0}, near, 0}, {{0.3f, 0.1f, 0.05f}, {0, 1, 0}, far, 1}},
+        poses);
     RefineSummary s;
     const io::PoseMatrix out = refine_poses(r, poses, with_refine_steps("snap"), &s);
     EXPECT_EQ(s.snapped, 1);
@@ -63,22 +68,26 @@ TEST(Refine, SnapsRotationsNearAnAxisAlignedOneAndKeepsTheOthers) {
     EXPECT_EQ(out.row(0).head<3>(), poses.row(0).head<3>());  // translations untouched
     RefineOptions wide = with_refine_steps("snap");
     wide.snap_degrees = 25;
-    EXPECT_LT(quat(refine_poses(r, poses, wide), 1).angularDistance(Eigen::Quaternionf::Identity()), 1e-5f);
+    EXPECT_LT(quat(refine_poses(r, poses, wide), 1).angularDistance(Eigen::Quaternionf::Identity()),
+              1e-5f);
 }
 
 TEST(Refine, ClosesSmallGapsAndLeavesDistantParts) {
-    // A thin panel 0.03 above a big one (a gap to close) and a small box 0.3 away (not meant to touch).
+    // A thin panel 0.03 above a big one (a gap to close) and a small box 0.3 away (not meant to
+    // touch).
     io::PoseMatrix poses;
-    const io::ShapeRecord r = record_of({{{0.8f, 0.1f, 0.8f}, {0, 0, 0}, Eigen::Quaternionf::Identity(), 0},
-                                         {{0.4f, 0.05f, 0.4f}, {0, 0.105f, 0}, Eigen::Quaternionf::Identity(), 1},
-                                         {{0.1f, 0.1f, 0.1f}, {0.75f, 0, 0}, Eigen::Quaternionf::Identity(), 2}},
-                                        poses);
+    const io::ShapeRecord r =
+        record_of({{{0.8f, 0.1f, 0.8f}, {0, 0, 0}, Eigen::Quaternionf::Identity(), 0},
+                   {{0.4f, 0.05f, 0.4f}, {0, 0.105f, 0}, Eigen::Quaternionf::Identity(), 1},
+                   {{0.1f, 0.1f, 0.1f}, {0.75f, 0, 0}, Eigen::Quaternionf::Identity(), 2}},
+                  poses);
     RefineSummary s;
     const RefineOptions o = with_refine_steps("contact");
     const io::PoseMatrix out = refine_poses(r, poses, o, &s);
     EXPECT_EQ(s.contacts_closed, 1);
     // The panel's bottom was 0.03 above the big one's top (0.105 - 0.025 - 0.05); it comes down to
-    // half the touch distance: 0.105 - (0.03 - 0.008) = 0.083 (sampled points: a few mm either way).
+    // half the touch distance: 0.105 - (0.03 - 0.008) = 0.083 (sampled points: a few mm either
+    // way).
     EXPECT_NEAR(out(1, 1), 0.105f - (0.03f - 0.5f * float(o.contact_touch)), 0.006f);
     EXPECT_LT(out(1, 1), poses(1, 1));
     EXPECT_EQ(out.row(2), poses.row(2));
@@ -87,11 +96,12 @@ TEST(Refine, ClosesSmallGapsAndLeavesDistantParts) {
 
 TEST(Refine, PutsMirrorPairsExactlyMirrorWiseAndCentresLoneParts) {
     io::PoseMatrix poses;
-    const io::ShapeRecord r = record_of({{{0.1f, 0.5f, 0.1f}, {0.30f, 0.0f, 0.2f}, Eigen::Quaternionf::Identity(), 0},
-                                         {{0.1f, 0.5f, 0.1f}, {-0.28f, 0.01f, 0.2f}, Eigen::Quaternionf::Identity(), 0},
-                                         {{0.6f, 0.1f, 0.6f}, {0.01f, 0.3f, 0.0f}, Eigen::Quaternionf::Identity(), 1},
-                                         {{0.2f, 0.2f, 0.2f}, {0.4f, 0.3f, 0.0f}, Eigen::Quaternionf::Identity(), 2}},
-                                        poses);
+    const io::ShapeRecord r =
+        record_of({{{0.1f, 0.5f, 0.1f}, {0.30f, 0.0f, 0.2f}, Eigen::Quaternionf::Identity(), 0},
+                   {{0.1f, 0.5f, 0.1f}, {-0.28f, 0.01f, 0.2f}, Eigen::Quaternionf::Identity(), 0},
+                   {{0.6f, 0.1f, 0.6f}, {0.01f, 0.3f, 0.0f}, Eigen::Quaternionf::Identity(), 1},
+                   {{0.2f, 0.2f, 0.2f}, {0.4f, 0.3f, 0.0f}, Eigen::Quaternionf::Identity(), 2}},
+                  poses);
     RefineSummary s;
     const io::PoseMatrix out = refine_poses(r, poses, with_refine_steps("symmetry"), &s);
     EXPECT_EQ(s.symmetrized, 3);
@@ -105,10 +115,11 @@ TEST(Refine, PutsMirrorPairsExactlyMirrorWiseAndCentresLoneParts) {
 
 TEST(Refine, LowersPartsThatStopShortOfTheFloor) {
     io::PoseMatrix poses;
-    const io::ShapeRecord r = record_of({{{0.1f, 0.5f, 0.1f}, {0.3f, 0.0f, 0.0f}, Eigen::Quaternionf::Identity(), 0},
-                                         {{0.1f, 0.5f, 0.1f}, {-0.3f, 0.02f, 0.0f}, Eigen::Quaternionf::Identity(), 0},
-                                         {{0.7f, 0.1f, 0.7f}, {0.0f, 0.3f, 0.0f}, Eigen::Quaternionf::Identity(), 1}},
-                                        poses);
+    const io::ShapeRecord r =
+        record_of({{{0.1f, 0.5f, 0.1f}, {0.3f, 0.0f, 0.0f}, Eigen::Quaternionf::Identity(), 0},
+                   {{0.1f, 0.5f, 0.1f}, {-0.3f, 0.02f, 0.0f}, Eigen::Quaternionf::Identity(), 0},
+                   {{0.7f, 0.1f, 0.7f}, {0.0f, 0.3f, 0.0f}, Eigen::Quaternionf::Identity(), 1}},
+                  poses);
     RefineSummary s;
     const io::PoseMatrix out = refine_poses(r, poses, with_refine_steps("floor"), &s);
     EXPECT_EQ(s.floored, 1);
@@ -130,7 +141,8 @@ TEST(Refine, StepListsParseAndPrint) {
         EXPECT_NE(std::string(e.what()).find("'glue'"), std::string::npos) << e.what();
     }
     io::PoseMatrix poses;
-    const io::ShapeRecord r = record_of({{{0.1f, 0.1f, 0.1f}, {0, 0, 0}, Eigen::Quaternionf::Identity(), 0}}, poses);
+    const io::ShapeRecord r =
+        record_of({{{0.1f, 0.1f, 0.1f}, {0, 0, 0}, Eigen::Quaternionf::Identity(), 0}}, poses);
     EXPECT_THROW(refine_poses(r, io::PoseMatrix::Zero(2, 7)), Error);
 }
 

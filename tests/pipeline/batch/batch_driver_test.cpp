@@ -22,7 +22,8 @@ BatchSummary run(std::size_t n, const BatchOptions& options, Recorded& rec,
     return run_sharded_batch<int>(
         n, [](std::size_t i) { return "item" + std::to_string(i); },
         [](std::size_t i) -> int {
-            if (i % 5 == 4) in_stage("sampling", [&] { throw Error(ErrorKind::geometry, "no surface"); });
+            if (i % 5 == 4)
+                in_stage("sampling", [&] { throw Error(ErrorKind::geometry, "no surface"); });
             if (i == 7) throw Error(ErrorKind::input, "unreadable");
             return static_cast<int>(i * i);
         },
@@ -89,13 +90,13 @@ TEST(BatchDriver, AShardWriteFailureIsFatal) {
     BatchOptions o;
     o.shard_size = 2;
     o.progress = ProgressMode::none;
-    EXPECT_THROW(run_sharded_batch<int>(
-                     6, nullptr, [](std::size_t i) { return static_cast<int>(i); },
-                     [](std::size_t, std::vector<std::pair<std::size_t, int>>&, const std::vector<ItemFailure>&) {
-                         throw Error(ErrorKind::output, "disk full");
-                     },
-                     nullptr, o),
-                 Error);
+    EXPECT_THROW(
+        run_sharded_batch<int>(
+            6, nullptr, [](std::size_t i) { return static_cast<int>(i); },
+            [](std::size_t, std::vector<std::pair<std::size_t, int>>&,
+               const std::vector<ItemFailure>&) { throw Error(ErrorKind::output, "disk full"); },
+            nullptr, o),
+        Error);
 }
 
 TEST(BatchDriver, ProgressLinesDoNotDisturbResults) {
@@ -121,7 +122,8 @@ TEST(ShardSelection, ParsesAndCombinesWithRanks) {
             for (std::size_t k = 0; k < 24; ++k)
                 if (w.selects(k)) {
                     ++owners[k];
-                    EXPECT_TRUE((ShardSelection{job, 2}.selects(k))) << "rank's shard outside its job";
+                    EXPECT_TRUE((ShardSelection{job, 2}.selects(k)))
+                        << "rank's shard outside its job";
                 }
         }
     for (std::size_t k = 0; k < 24; ++k) EXPECT_EQ(owners[k], 1) << "shard " << k;

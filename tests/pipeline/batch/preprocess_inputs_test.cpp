@@ -1,4 +1,5 @@
-// Finding the shapes of `partasm preprocess` in furniture libraries (pipeline/batch/preprocess_inputs.h).
+// Finding the shapes of `partasm preprocess` in furniture libraries
+// (pipeline/batch/preprocess_inputs.h).
 #include "pipeline/batch/preprocess_inputs.h"
 
 #include <gtest/gtest.h>
@@ -51,7 +52,8 @@ TEST(DiscoverInputs, EntriesOutsideOurCategoriesNeedAllCategories) {
 TEST(DiscoverInputs, ListFileNamesEntriesAndKeepsComments) {
     test::TempDir tmp;
     test::write_sh3f_fixture(tmp / "Test.sh3f");
-    test::write_text(tmp / "list.txt", "# a comment\nTest.sh3f#2\tstorage   # trailing comment\nTest.sh3f#1\n");
+    test::write_text(tmp / "list.txt",
+                     "# a comment\nTest.sh3f#2\tstorage   # trailing comment\nTest.sh3f#1\n");
     const auto items = pipeline::discover_inputs({(tmp / "list.txt").string()});
     ASSERT_EQ(items.size(), 2u);
     EXPECT_EQ(items[0].path, (tmp / "Test.sh3f").string() + "#2");

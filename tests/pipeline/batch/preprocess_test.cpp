@@ -42,7 +42,8 @@ void expect_same_tree(const fs::path& a, const fs::path& b) {
     for (const auto& [k, v] : ta) na.push_back(k);
     for (const auto& [k, v] : tb) nb.push_back(k);
     ASSERT_EQ(na, nb) << a << " and " << b << " hold different files";
-    for (const auto& [k, v] : ta) EXPECT_TRUE(v == tb.at(k)) << k << " differs between " << a << " and " << b;
+    for (const auto& [k, v] : ta)
+        EXPECT_TRUE(v == tb.at(k)) << k << " differs between " << a << " and " << b;
 }
 
 std::vector<json> read_jsonl(const fs::path& p) {
@@ -54,11 +55,13 @@ std::vector<json> read_jsonl(const fs::path& p) {
 }
 
 test::RunResult preprocess(const fs::path& in, const fs::path& out, const std::string& extra = "") {
-    return test::run_partasm("preprocess " + shell_quote(in.string()) + " --out " + shell_quote(out.string()) +
-                             kSmall + " " + extra);
+    return test::run_partasm("preprocess " + shell_quote(in.string()) + " --out " +
+                             shell_quote(out.string()) + kSmall + " " + extra);
 }
 
-bool have_h5py() { return test::run_shell("/usr/bin/python3 -c 'import h5py, numpy'").exit_code == 0; }
+bool have_h5py() {
+    return test::run_shell("/usr/bin/python3 -c 'import h5py, numpy'").exit_code == 0;
+}
 
 TEST(Preprocess, WritesShardsThatH5pyReads) {
     TempDir tmp;
@@ -75,7 +78,8 @@ TEST(Preprocess, WritesShardsThatH5pyReads) {
     EXPECT_EQ(m["shapes"][0]["id"], "chair/chair_000");
     EXPECT_EQ(m["shapes"][0]["category"], "chair");
     EXPECT_EQ(m["shapes"][0]["split"], io::split_for_shape_id("chair/chair_000"));
-    EXPECT_EQ(m["shards"][0]["sha256"], io::sha256_files({(tmp / "ds" / "shard-00000.h5").string()}));
+    EXPECT_EQ(m["shards"][0]["sha256"],
+              io::sha256_files({(tmp / "ds" / "shard-00000.h5").string()}));
     EXPECT_TRUE(test::read_text(tmp / "ds" / "failures.jsonl").empty());
 
     io::DatasetReader reader((tmp / "ds").string());
@@ -154,12 +158,27 @@ TEST(Preprocess, RecordsCorruptInputsAndFinishesTheRest) {
     for (std::size_t i = 0; i < reader.size(); ++i) EXPECT_EQ(reader.read(i).part_count(), 10u);
 
     // --strict turns the same run into a failure; nothing usable at all is a failure too.
-    EXPECT_NE(preprocess(tmp / "in", tmp / "ds2", "--max-parts 10 --strict").exit_code, 0);
+    // Either way the run ends with exactly one error line: the count, the failures file and the
+    // first failure, whose kind gives the exit code (docs/cli.md "Batches").
+    const auto one_error_line = [](const std::string& err) {
+        std::size_t n = 0;
+        for (std::size_t at = 0; (at = err.find("partasm: error: ", at)) != std::string::npos; ++at)
+            ++n;
+        return n == 1;
+    };
+    const auto strict = preprocess(tmp / "in", tmp / "ds2", "--max-parts 10 --strict");
+    EXPECT_EQ(strict.exit_code, 2) << strict.err;  // the first failure is a malformed file
+    EXPECT_TRUE(one_error_line(strict.err)) << strict.err;
+    EXPECT_NE(strict.err.find("4 of 7 inputs failed"), std::string::npos) << strict.err;
+    EXPECT_NE(strict.err.find("failures.jsonl"), std::string::npos) << strict.err;
+    EXPECT_TRUE(fs::exists(tmp / "ds2" / "manifest.json"));  // the batch still ran to its end
     TempDir bad;
     fs::create_directories(bad / "in");
     test::write_text(bad / "in" / "x.glb", "garbage");
     const auto none = preprocess(bad / "in", bad / "ds");
     EXPECT_EQ(none.exit_code, 2) << none.out << none.err;
+    EXPECT_TRUE(one_error_line(none.err)) << none.err;
+    EXPECT_NE(none.err.find("x.glb: truncated GLB"), std::string::npos) << none.err;
 }
 
 TEST(Preprocess, IsByteIdenticalAcrossRunsAndThreadCounts) {
@@ -174,23 +193,26 @@ TEST(Preprocess, KillNineThenResumeEqualsAnUninterruptedRun) {
     TempDir tmp;
     test::write_chairs(tmp / "in", 8, 6);
     const std::string args = "preprocess " + shell_quote((tmp / "in").string()) + " --out " +
-                             shell_quote((tmp / "killed").string()) + " --shard-size 1 -n 128 --progress none";
-    const auto full = test::run_partasm("preprocess " + shell_quote((tmp / "in").string()) + " --out " +
-                                        shell_quote((tmp / "full").string()) +
+                             shell_quote((tmp / "killed").string()) +
+                             " --shard-size 1 -n 128 --progress none";
+    const auto full = test::run_partasm("preprocess " + shell_quote((tmp / "in").string()) +
+                                        " --out " + shell_quote((tmp / "full").string()) +
                                         " --shard-size 1 -n 128 --progress none -q");
     ASSERT_EQ(full.exit_code, 0) << full.err;
     // Start, wait for the second finished shard, kill -9 (no chance to clean up).
-    const std::string script = shell_quote(test::executable()) + " " + args + " -q & pid=$!; i=0; " +
-                               "while [ ! -e " + shell_quote((tmp / "killed" / "shard-00001.json").string()) +
-                               " ] && [ $i -lt 3000 ]; do sleep 0.005; i=$((i+1)); done; kill -9 $pid; wait $pid; "
-                               "echo status=$?";
+    const std::string script =
+        shell_quote(test::executable()) + " " + args + " -q & pid=$!; i=0; " + "while [ ! -e " +
+        shell_quote((tmp / "killed" / "shard-00001.json").string()) +
+        " ] && [ $i -lt 3000 ]; do sleep 0.005; i=$((i+1)); done; kill -9 $pid; wait $pid; "
+        "echo status=$?";
     const auto killed = test::run_shell(script);
     EXPECT_NE(killed.out.find("status=137"), std::string::npos)
         << "the run should have been killed mid-way: " << killed.out << killed.err;
     EXPECT_FALSE(fs::exists(tmp / "killed" / "manifest.json")) << "killed before the end";
     // Whatever is on disk is complete: every shard that exists is a readable HDF5 shard.
     for (const auto& e : fs::directory_iterator(tmp / "killed"))
-        if (e.path().extension() == ".h5") EXPECT_NO_THROW(io::read_hdf5_shard(e.path().string())) << e.path();
+        if (e.path().extension() == ".h5")
+            EXPECT_NO_THROW(io::read_hdf5_shard(e.path().string())) << e.path();
     const auto resumed = test::run_partasm(args + " --resume");
     ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
     EXPECT_NE(resumed.err.find("finished already"), std::string::npos) << resumed.err;
@@ -215,8 +237,9 @@ TEST(Preprocess, ResumeRefusesAnotherConfiguration) {
     TempDir tmp;
     test::write_chairs(tmp / "in", 2, 3);
     ASSERT_EQ(preprocess(tmp / "in", tmp / "ds").exit_code, 0);
-    const auto r = test::run_partasm("preprocess " + shell_quote((tmp / "in").string()) + " --out " +
-                                     shell_quote((tmp / "ds").string()) + " -n 32 --resume -q");
+    const auto r =
+        test::run_partasm("preprocess " + shell_quote((tmp / "in").string()) + " --out " +
+                          shell_quote((tmp / "ds").string()) + " -n 32 --resume -q");
     EXPECT_EQ(r.exit_code, 1) << r.err;
     EXPECT_NE(r.err.find("different configuration"), std::string::npos) << r.err;
 }
@@ -227,7 +250,8 @@ TEST(Preprocess, ShardJobsThenMergeEqualOneRun) {
     ASSERT_EQ(preprocess(tmp / "in", tmp / "one", "--shard-size 2").exit_code, 0);
     const auto j0 = preprocess(tmp / "in", tmp / "jobs", "--shard-size 2 --shard 0/2");
     ASSERT_EQ(j0.exit_code, 0) << j0.err;
-    EXPECT_FALSE(fs::exists(tmp / "jobs" / "manifest.json")) << "manifest before all shards are done";
+    EXPECT_FALSE(fs::exists(tmp / "jobs" / "manifest.json"))
+        << "manifest before all shards are done";
     ASSERT_EQ(preprocess(tmp / "in", tmp / "jobs", "--shard-size 2 --shard 1/2").exit_code, 0);
     expect_same_tree(tmp / "one", tmp / "jobs");
 }
@@ -276,11 +300,13 @@ TEST(Preprocess, ReadsPartasmSynthOutputWithItsGroundTruth) {
         const auto groups = s["copy_group"].get<std::vector<int>>();
         for (std::size_t i = 0; i < groups.size(); ++i)
             for (std::size_t j = 0; j < groups.size(); ++j)
-                if (groups[i] == groups[j]) EXPECT_EQ(rec.equivalence[i], rec.equivalence[j]) << s["id"] << i << j;
+                if (groups[i] == groups[j])
+                    EXPECT_EQ(rec.equivalence[i], rec.equivalence[j]) << s["id"] << i << j;
         std::map<std::string, std::size_t> index;
         for (std::size_t i = 0; i < rec.part_names.size(); ++i) index[rec.part_names[i]] = i;
         for (const json& c : s["contacts"]) {
-            const std::size_t a = index.at(c[0].get<std::string>()), b = index.at(c[1].get<std::string>());
+            const std::size_t a = index.at(c[0].get<std::string>()),
+                              b = index.at(c[1].get<std::string>());
             EXPECT_EQ(rec.contacts(rec.contact_row(a, b), 0), 1.0f) << s["id"] << ": " << c.dump();
             EXPECT_EQ(rec.contacts(rec.contact_row(b, a), 0), 1.0f) << s["id"] << ": " << c.dump();
         }
@@ -292,7 +318,8 @@ TEST(Preprocess, ReadsSynthManifestsAndListFiles) {
     fs::create_directories(tmp / "synth");
     io::export_scene(test::make_chair(0, 3), (tmp / "synth" / "a.glb").string());
     io::export_scene(test::make_chair(1, 3), (tmp / "synth" / "b.glb").string());
-    test::write_text(tmp / "synth" / "manifest.json", R"({"generator": "partasm synth", "seed": 1, "shapes": [
+    test::write_text(tmp / "synth" / "manifest.json",
+                     R"({"generator": "partasm synth", "seed": 1, "shapes": [
         {"id": "stool_1", "file": "b.glb", "category": "stool", "variant": 0, "parts": []},
         {"id": "table_0", "file": "a.glb", "category": "table", "variant": 1, "parts": [], "split": "val"}]})");
     test::write_text(tmp / "list.txt", "# comment\nsynth/a.glb\tbench\ttest\n");
@@ -319,7 +346,8 @@ TEST(Preprocess, DglFormatIsPlainNpy) {
     ASSERT_EQ(reader.size(), 2u);
     EXPECT_EQ(reader.read(1).part_count(), 4u);
     EXPECT_TRUE(reader.verify().empty());
-    if (test::run_shell("/usr/bin/python3 -c 'import numpy'").exit_code != 0) GTEST_SKIP() << "no numpy";
+    if (test::run_shell("/usr/bin/python3 -c 'import numpy'").exit_code != 0)
+        GTEST_SKIP() << "no numpy";
     const std::string script =
         "import numpy as np, glob, sys, os\n"
         "d = sys.argv[1]\n"
@@ -333,7 +361,8 @@ TEST(Preprocess, DglFormatIsPlainNpy) {
         "assert pcs.shape == (4, 64, 3) and pcs.dtype == np.float32\n"
         "assert np.load(sd + '/part_poses.npy', allow_pickle=False).shape == (4, 7)\n"
         "assert np.load(sd + '/geo_part_ids.npy', allow_pickle=False).shape == (4,)\n"
-        "c = np.load(os.path.join(d, 'contact_points', 'pairs_with_contact_points_chair_chair_001_level3.npy'), allow_pickle=False)\n"
+        "c = np.load(os.path.join(d, 'contact_points', "
+        "'pairs_with_contact_points_chair_chair_001_level3.npy'), allow_pickle=False)\n"
         "assert c.shape == (4, 4, 4)\n";
     const auto py = test::run_shell("/usr/bin/python3 -c " + shell_quote(script) + " " +
                                     shell_quote((tmp / "ds").string()));
@@ -347,11 +376,11 @@ TEST(Preprocess, TwoMpiRanksEqualOneProcess) {
     test::write_chairs(tmp / "in", 5, 4);
     ASSERT_EQ(preprocess(tmp / "in", tmp / "one", "--shard-size 2").exit_code, 0);
     // Open MPI's own allocations outlive MPI_Finalize: no leak check for the ranks (ASan builds).
-    const auto r = test::run_shell("ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0\" "
-                                   "mpirun --allow-run-as-root --oversubscribe -np 2 " +
-                                   shell_quote(test::executable()) + " preprocess " +
-                                   shell_quote((tmp / "in").string()) + " --out " +
-                                   shell_quote((tmp / "mpi").string()) + kSmall + " --shard-size 2");
+    const auto r = test::run_shell(
+        "ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0\" "
+        "mpirun --allow-run-as-root --oversubscribe -np 2 " +
+        shell_quote(test::executable()) + " preprocess " + shell_quote((tmp / "in").string()) +
+        " --out " + shell_quote((tmp / "mpi").string()) + kSmall + " --shard-size 2");
     if (r.exit_code != 0 && r.err.find("shard") == std::string::npos &&
         (r.err.find("mpirun") != std::string::npos || r.err.find("PMIx") != std::string::npos ||
          r.err.find("ORTE") != std::string::npos))

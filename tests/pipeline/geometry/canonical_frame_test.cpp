@@ -26,14 +26,16 @@ double set_distance(const io::MatrixX3f& a, const io::MatrixX3f& b) {
     double worst = 0;
     for (Eigen::Index i = 0; i < a.rows(); ++i) {
         double best = 1e300;
-        for (Eigen::Index k = 0; k < b.rows(); ++k) best = std::min(best, double((a.row(i) - b.row(k)).norm()));
+        for (Eigen::Index k = 0; k < b.rows(); ++k)
+            best = std::min(best, double((a.row(i) - b.row(k)).norm()));
         worst = std::max(worst, best);
     }
     return worst;
 }
 
 // A mesh of the single triangle (a, b, c).
-io::Mesh one_triangle(const Eigen::RowVector3f& a, const Eigen::RowVector3f& b, const Eigen::RowVector3f& c) {
+io::Mesh one_triangle(const Eigen::RowVector3f& a, const Eigen::RowVector3f& b,
+                      const Eigen::RowVector3f& c) {
     io::Mesh m;
     m.positions.resize(3, 3);
     m.positions << a, b, c;
@@ -64,7 +66,8 @@ TEST(CanonicalFrame, AxesByDecreasingVarianceWithPositiveSkew) {
     EXPECT_GT(f.variances[1], f.variances[2]);
     // Third moments of a dense area sample along each canonical axis: the two axes fixed by the
     // sign rule are positive (the third follows from right-handedness).
-    const io::MatrixX3f pts = pipeline::to_canonical_points(f, pipeline::sample_triangles_uniform(mesh, 200000, 5).points);
+    const io::MatrixX3f pts = pipeline::to_canonical_points(
+        f, pipeline::sample_triangles_uniform(mesh, 200000, 5).points);
     const Eigen::Vector3d mean = pts.cast<double>().colwise().mean();
     EXPECT_LT(mean.norm(), 0.01) << "origin at the area centroid";
     Eigen::Vector3d m3 = Eigen::Vector3d::Zero(), m2 = Eigen::Vector3d::Zero();
@@ -85,7 +88,8 @@ TEST(CanonicalFrame, AxesByDecreasingVarianceWithPositiveSkew) {
 // the box: the canonical vertex SET is the same.
 TEST(CanonicalFrame, SymmetricPartGivesASymmetricCopy) {
     const io::Mesh box = test::make_box_mesh({0, 0, 0}, {1, 2, 3});
-    const io::MatrixX3f c0 = pipeline::to_canonical_points(pipeline::fit_canonical_frame(box), box.positions);
+    const io::MatrixX3f c0 =
+        pipeline::to_canonical_points(pipeline::fit_canonical_frame(box), box.positions);
     for (std::uint64_t seed = 1; seed <= 5; ++seed) {
         const io::Mesh moved = test::transformed(box, test::random_rigid(seed));
         const CanonicalFrame f = pipeline::fit_canonical_frame(moved);
@@ -98,10 +102,10 @@ TEST(CanonicalFrame, SymmetricPartGivesASymmetricCopy) {
 TEST(CanonicalFrame, DegenerateShapesGetValidDeterministicFrames) {
     const io::Mesh triangle = one_triangle({0, 0, 0}, {2, 0, 0}, {0, 1, 0});
     const std::vector<io::Mesh> shapes = {
-        test::make_box_mesh({-1, -1, -1}, {1, 1, 1}),             // cube: all variances equal
-        test::make_box_mesh({0, 0, 0}, {1, 1, 0.01}),             // square panel: two equal
-        test::make_box_mesh({0, 0, 0}, {0.1, 0.1, 3}),            // square rod: two equal
-        test::make_box_mesh({0, 0, 0}, {1, 2, 0}),                // flat (zero-thickness) panel
+        test::make_box_mesh({-1, -1, -1}, {1, 1, 1}),   // cube: all variances equal
+        test::make_box_mesh({0, 0, 0}, {1, 1, 0.01}),   // square panel: two equal
+        test::make_box_mesh({0, 0, 0}, {0.1, 0.1, 3}),  // square rod: two equal
+        test::make_box_mesh({0, 0, 0}, {1, 2, 0}),      // flat (zero-thickness) panel
         triangle,
     };
     for (std::size_t k = 0; k < shapes.size(); ++k) {
@@ -115,7 +119,9 @@ TEST(CanonicalFrame, DegenerateShapesGetValidDeterministicFrames) {
     const CanonicalFrame cube = pipeline::fit_canonical_frame(shapes[0]);
     EXPECT_TRUE(cube.variance_tie[0] && cube.variance_tie[1]);
     // The cube's axes follow its edges: the rotation is a signed permutation.
-    EXPECT_TRUE((cube.canonical_to_local.topLeftCorner<3, 3>().cwiseAbs().colwise().maxCoeff().isOnes(1e-9)));
+    EXPECT_TRUE(
+        (cube.canonical_to_local.topLeftCorner<3, 3>().cwiseAbs().colwise().maxCoeff().isOnes(
+            1e-9)));
     EXPECT_MATRIX_NEAR(cube.extents, Eigen::Vector3d(2, 2, 2), 1e-9);
     const CanonicalFrame rod = pipeline::fit_canonical_frame(shapes[2]);
     EXPECT_TRUE(rod.variance_tie[1]);
@@ -130,9 +136,9 @@ TEST(CanonicalFrame, DegenerateShapesGetValidDeterministicFrames) {
 // set and its box extents (on which the object scale depends).
 TEST(CanonicalFrame, DegenerateShapesIgnoreRigidMotion) {
     const std::vector<io::Mesh> shapes = {
-        test::make_box_mesh({0, 0, 0}, {0.45, 0.45, 0.04}),   // square seat
-        test::make_box_mesh({0, 0, 0}, {0.04, 0.04, 0.7}),    // square leg
-        test::make_box_mesh({-1, -1, -1}, {1, 1, 1}),         // cube
+        test::make_box_mesh({0, 0, 0}, {0.45, 0.45, 0.04}),  // square seat
+        test::make_box_mesh({0, 0, 0}, {0.04, 0.04, 0.7}),   // square leg
+        test::make_box_mesh({-1, -1, -1}, {1, 1, 1}),        // cube
     };
     for (std::size_t k = 0; k < shapes.size(); ++k) {
         SCOPED_TRACE("shape " + std::to_string(k));
@@ -152,7 +158,8 @@ TEST(CanonicalFrame, DegenerateShapesIgnoreRigidMotion) {
 TEST(CanonicalFrame, ClosedFormEqualsCgal) {
     pipeline::CanonicalFrameOptions cgal;
     cgal.covariance = pipeline::FrameCovariance::cgal;
-    std::vector<io::Mesh> shapes = {test::make_asymmetric_mesh(), test::make_box_mesh({0, 0, 0}, {0.45, 0.45, 0.04}),
+    std::vector<io::Mesh> shapes = {test::make_asymmetric_mesh(),
+                                    test::make_box_mesh({0, 0, 0}, {0.45, 0.45, 0.04}),
                                     test::make_box_mesh({0, 0, 0}, {1, 2, 3})};
     // Far from the origin too (cancellation).
     Eigen::Matrix4d far = test::random_rigid(3);

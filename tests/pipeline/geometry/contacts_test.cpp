@@ -26,8 +26,8 @@ Fitted fit(const io::Scene& s) {
 
 // A contact point back in world coordinates (file units).
 Eigen::Vector3d to_world(const io::Scene& s, const Fitted& f, const pipeline::Contact& c) {
-    const Eigen::Matrix4d canonical_to_world = s.parts[std::size_t(c.i)].transform *
-                                               f.frames[std::size_t(c.i)].canonical_to_local;
+    const Eigen::Matrix4d canonical_to_world =
+        s.parts[std::size_t(c.i)].transform * f.frames[std::size_t(c.i)].canonical_to_local;
     const Eigen::Vector4d p((c.point_i * f.scale).homogeneous());
     return (canonical_to_world * p).head<3>();
 }
@@ -37,7 +37,8 @@ io::Scene two_boxes(double gap) {
     s.parts.push_back(test::make_part("base", test::make_box_mesh({0, 0, 0}, {1, 1, 1})));
     Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
     t.topRightCorner<3, 1>() = Eigen::Vector3d(0.5, 0.5, 1.25 + gap);
-    s.parts.push_back(test::make_part("top", test::make_box_mesh({-0.25, -0.25, -0.25}, {0.25, 0.25, 0.25}), t));
+    s.parts.push_back(
+        test::make_part("top", test::make_box_mesh({-0.25, -0.25, -0.25}, {0.25, 0.25, 0.25}), t));
     return s;
 }
 
@@ -88,9 +89,11 @@ TEST(Contacts, FindsContactsAwayFromVertices) {
     io::Scene s;
     s.parts.push_back(test::make_part("base", test::make_box_mesh({-0.1, -2, 0}, {0.1, 2, 1})));
     Eigen::Matrix4d t = Eigen::Matrix4d::Identity();
-    t.topLeftCorner<3, 3>() = Eigen::AngleAxisd(std::acos(-1.0) / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    t.topLeftCorner<3, 3>() =
+        Eigen::AngleAxisd(std::acos(-1.0) / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     t.topRightCorner<3, 1>() = Eigen::Vector3d(0, 0, 1.1);
-    s.parts.push_back(test::make_part("cross", test::make_box_mesh({-0.1, -2, -0.1}, {0.1, 2, 0.1}), t));
+    s.parts.push_back(
+        test::make_part("cross", test::make_box_mesh({-0.1, -2, -0.1}, {0.1, 2, 0.1}), t));
     const Fitted f = fit(s);
     const auto c = pipeline::find_contacts(s, f.frames, f.scale);
     ASSERT_EQ(c.size(), 2u);
@@ -121,7 +124,8 @@ TEST(Contacts, ChairFixture) {
         if (c.i >= 1 && c.i <= 4) EXPECT_NEAR(w.z(), 0.45, 1e-6) << "leg " << c.i;
         if (c.i == 5) EXPECT_NEAR(w.z(), 0.5, 1e-6);
         // Canonical frame, normalized units: inside the part's normalized half-diagonal.
-        EXPECT_LE(c.point_i.norm(), 0.5 * f.frames[std::size_t(c.i)].extents.norm() / f.scale + 1e-6);
+        EXPECT_LE(c.point_i.norm(),
+                  0.5 * f.frames[std::size_t(c.i)].extents.norm() / f.scale + 1e-6);
     }
 }
 

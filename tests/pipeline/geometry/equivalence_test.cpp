@@ -25,9 +25,9 @@ std::vector<int> partition_of(const std::vector<int>& ids) {
 TEST(Equivalence, ChairClassesRegardlessOfInputOrder) {
     const std::vector<Eigen::Vector3d> parts = {
         {0.45, 0.05, 0.05}, {0.05, 0.45, 0.05}, {0.45, 0.05, 0.05}, {0.05, 0.05, 0.45},  // legs
-        {0.5, 0.5, 0.05},                                                                 // seat
-        {0.5, 0.47, 0.05},                                                                // back
-        {0.3, 0.1, 0.02},                                                                 // odd
+        {0.5, 0.5, 0.05},                                                                // seat
+        {0.5, 0.47, 0.05},                                                               // back
+        {0.3, 0.1, 0.02},                                                                // odd
     };
     const std::vector<int> expected_class = {0, 0, 0, 0, 1, 1, 2};
     std::vector<int> order = {0, 1, 2, 3, 4, 5, 6};
@@ -71,8 +71,9 @@ TEST(Equivalence, ThresholdAndAxisOrderAreConfigurable) {
     pipeline::EquivalenceOptions unsorted;
     unsorted.sort_extents = false;
     EXPECT_EQ(pipeline::find_equivalence_classes(e, unsorted), (std::vector<int>{0, 0, 1}));
-    EXPECT_EQ(pipeline::find_equivalence_classes({Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}),
-              (std::vector<int>{0, 0}));
+    EXPECT_EQ(
+        pipeline::find_equivalence_classes({Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()}),
+        (std::vector<int>{0, 0}));
     EXPECT_TRUE(pipeline::find_equivalence_classes({}).empty());
 }
 

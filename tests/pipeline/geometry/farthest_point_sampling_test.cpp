@@ -63,13 +63,15 @@ std::vector<int> reference_fps(const io::MatrixX3f& p, int count) {
     std::vector<float> d(std::size_t(p.rows()));
     std::size_t next = 0;
     for (Eigen::Index i = 0; i < p.rows(); ++i)
-        if ((p.row(i) - c).squaredNorm() > (p.row(Eigen::Index(next)) - c).squaredNorm()) next = std::size_t(i);
+        if ((p.row(i) - c).squaredNorm() > (p.row(Eigen::Index(next)) - c).squaredNorm())
+            next = std::size_t(i);
     std::fill(d.begin(), d.end(), std::numeric_limits<float>::max());
     std::vector<int> out;
     for (int k = 0; k < count; ++k) {
         out.push_back(int(next));
         for (Eigen::Index i = 0; i < p.rows(); ++i) {
-            const float dx = p(i, 0) - p(Eigen::Index(next), 0), dy = p(i, 1) - p(Eigen::Index(next), 1),
+            const float dx = p(i, 0) - p(Eigen::Index(next), 0),
+                        dy = p(i, 1) - p(Eigen::Index(next), 1),
                         dz = p(i, 2) - p(Eigen::Index(next), 2);
             d[std::size_t(i)] = std::min(d[std::size_t(i)], dx * dx + dy * dy + dz * dz);
         }
@@ -87,7 +89,7 @@ TEST(FarthestPointSampling, PrunedPicksEqualThePlainScan) {
             io::MatrixX3f p(n, 3);
             for (int i = 0; i < n; ++i)
                 for (int k = 0; k < 3; ++k) p(i, k) = u(rng);
-            if (shape == 1) p.col(2).setZero();  // flat: a panel
+            if (shape == 1) p.col(2).setZero();                       // flat: a panel
             if (shape == 2) p = (p * 2.0f).array().round().matrix();  // many duplicates and ties
             const int count = std::min(n, 600);
             EXPECT_EQ(pipeline::farthest_point_sampling(p, count), reference_fps(p, count))

@@ -46,7 +46,8 @@ TEST(Normalization, ScaleOfAKitWithSquarePartsEqualsTheAssembledScale) {
         // A kit file stores each part's moved vertices (no node transform to undo).
         io::Scene kit = s;
         for (std::size_t i = 0; i < kit.parts.size(); ++i)
-            kit.parts[i].mesh = test::transformed(kit.parts[i].mesh, test::random_rigid(seed * 100 + i));
+            kit.parts[i].mesh =
+                test::transformed(kit.parts[i].mesh, test::random_rigid(seed * 100 + i));
         EXPECT_NEAR(pipeline::object_scale(kit), assembled, 1e-5 * assembled) << "seed " << seed;
     }
 }
@@ -80,7 +81,8 @@ TEST(Normalization, NormalizedSceneKeepsTheAssembly) {
         // The mesh is centred at its area centroid.
         const io::Mesh& m = n.parts[i].mesh;
         EXPECT_LT(std::abs(m.positions.col(0).maxCoeff() - m.positions.col(0).minCoeff() -
-                           frames[i].extents[0] / scale), 1e-5);
+                           frames[i].extents[0] / scale),
+                  1e-5);
     }
 }
 

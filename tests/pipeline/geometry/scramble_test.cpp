@@ -20,15 +20,18 @@ TEST(Scramble, TruthTransformsRestoreTheAssembly) {
     ASSERT_EQ(k.kit_to_assembled.size(), s.parts.size());
     for (std::size_t i = 0; i < s.parts.size(); ++i) {
         expect_rigid(k.kit_to_assembled[i]);
-        EXPECT_MATRIX_NEAR(k.kit_to_assembled[i] * k.kit.parts[i].transform, s.parts[i].transform, 1e-12);
+        EXPECT_MATRIX_NEAR(k.kit_to_assembled[i] * k.kit.parts[i].transform, s.parts[i].transform,
+                           1e-12);
         EXPECT_TRUE(k.kit.parts[i].mesh.positions == s.parts[i].mesh.positions);
-        EXPECT_GT((k.kit.parts[i].transform - s.parts[i].transform).norm(), 1e-3) << "part " << i << " did not move";
+        EXPECT_GT((k.kit.parts[i].transform - s.parts[i].transform).norm(), 1e-3)
+            << "part " << i << " did not move";
     }
 }
 
 TEST(Scramble, DeterministicPerSeed) {
     const io::Scene s = test::make_box_chair_scene();
-    const auto a = pipeline::scramble_scene(s, 5), b = pipeline::scramble_scene(s, 5), c = pipeline::scramble_scene(s, 6);
+    const auto a = pipeline::scramble_scene(s, 5), b = pipeline::scramble_scene(s, 5),
+               c = pipeline::scramble_scene(s, 6);
     for (std::size_t i = 0; i < s.parts.size(); ++i) {
         EXPECT_TRUE(a.kit_to_assembled[i] == b.kit_to_assembled[i]);
         EXPECT_FALSE(a.kit_to_assembled[i] == c.kit_to_assembled[i]);
@@ -63,7 +66,8 @@ TEST(Scramble, ShuffledOrderKeepsEachPartsMotion) {
     }
     EXPECT_TRUE(moved) << "seed 4 should reorder " << s.parts.size() << " parts";
     const auto again = pipeline::scramble_scene(s, 4, o);
-    for (std::size_t i = 0; i < k.kit.parts.size(); ++i) EXPECT_EQ(again.kit.parts[i].name, k.kit.parts[i].name);
+    for (std::size_t i = 0; i < k.kit.parts.size(); ++i)
+        EXPECT_EQ(again.kit.parts[i].name, k.kit.parts[i].name);
 }
 
 }  // namespace

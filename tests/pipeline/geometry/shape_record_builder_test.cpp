@@ -34,7 +34,8 @@ TEST(ShapeRecordBuilder, PosesMapCanonicalPointsOntoTheAssembledParts) {
         // Points posed back into the object must lie on the part's own box, in object units.
         const io::Part& part = scene.parts[i];
         const Eigen::Matrix4d world_to_local = part.transform.inverse();
-        const Eigen::Vector3d half = (part.mesh.positions.colwise().maxCoeff().cast<double>()).transpose();
+        const Eigen::Vector3d half =
+            (part.mesh.positions.colwise().maxCoeff().cast<double>()).transpose();
         double worst = 0;
         for (Eigen::Index k = 0; k < r.points[i].rows(); ++k) {
             const Eigen::Vector3d c = r.points[i].row(k).cast<double>().transpose();
@@ -44,7 +45,8 @@ TEST(ShapeRecordBuilder, PosesMapCanonicalPointsOntoTheAssembledParts) {
             const Eigen::Vector3d d = half - local.cwiseAbs();
             worst = std::max({worst, -d.minCoeff(), std::abs(d.minCoeff())});
         }
-        EXPECT_LT(worst, 1e-4) << "part " << part.name << ": posed points off the box surface by " << worst;
+        EXPECT_LT(worst, 1e-4) << "part " << part.name << ": posed points off the box surface by "
+                               << worst;
     }
 }
 
@@ -66,10 +68,12 @@ TEST(ShapeRecordBuilder, FindsEquivalentPartsAndContacts) {
         EXPECT_EQ(r.contacts(r.contact_row(leg, 0), 0), 1.0f) << "leg " << leg << "-seat";
     }
     EXPECT_EQ(r.contacts(r.contact_row(1, 2), 0), 0.0f);
-    for (std::size_t i = 0; i < r.part_count(); ++i) EXPECT_EQ(r.contacts(r.contact_row(i, i), 0), 0.0f);
+    for (std::size_t i = 0; i < r.part_count(); ++i)
+        EXPECT_EQ(r.contacts(r.contact_row(i, i), 0), 0.0f);
     // A contact point of the leg lies on its top face: canonical frame, normalized units.
     const Eigen::Vector3f pt = r.contacts.row(r.contact_row(1, 0)).tail<3>();
-    const Eigen::Vector3f ext = (r.points[1].colwise().maxCoeff() - r.points[1].colwise().minCoeff());
+    const Eigen::Vector3f ext =
+        (r.points[1].colwise().maxCoeff() - r.points[1].colwise().minCoeff());
     EXPECT_LE(pt.norm(), ext.norm()) << "contact point far outside the leg: " << pt.transpose();
 }
 
@@ -77,12 +81,14 @@ TEST(ShapeRecordBuilder, IsDeterministicAndSeeded) {
     const io::Scene scene = test::make_chair(1);
     const io::ShapeRecord a = build_shape_record(scene, small_options());
     const io::ShapeRecord b = build_shape_record(scene, small_options());
-    for (std::size_t i = 0; i < a.part_count(); ++i) EXPECT_MATRIX_NEAR(a.points[i], b.points[i], 0.0);
+    for (std::size_t i = 0; i < a.part_count(); ++i)
+        EXPECT_MATRIX_NEAR(a.points[i], b.points[i], 0.0);
     EXPECT_MATRIX_NEAR(a.poses, b.poses, 0.0);
     RecordOptions other = small_options();
     other.seed = 8;
     const io::ShapeRecord c = build_shape_record(scene, other);
-    EXPECT_GT((a.points[0] - c.points[0]).cwiseAbs().maxCoeff(), 0.0f) << "the seed changes the samples";
+    EXPECT_GT((a.points[0] - c.points[0]).cwiseAbs().maxCoeff(), 0.0f)
+        << "the seed changes the samples";
     EXPECT_MATRIX_NEAR(a.poses, c.poses, 1e-6);
 }
 

@@ -71,7 +71,8 @@ TEST(SurfaceSampling, HitsAreUniformOverAreaChiSquare) {
         double chi2 = 0;
         for (int f = 0; f < 6; ++f) {
             const double expected = o.points * area[std::size_t(f)] / 22.0;
-            chi2 += (count[std::size_t(f)] - expected) * (count[std::size_t(f)] - expected) / expected;
+            chi2 +=
+                (count[std::size_t(f)] - expected) * (count[std::size_t(f)] - expected) / expected;
         }
         EXPECT_LT(chi2, 20.52) << "mode " << pipeline::to_string(mode);
     }
@@ -81,7 +82,8 @@ TEST(SurfaceSampling, HitsAreUniformOverAreaChiSquare) {
 // never does.
 TEST(SurfaceSampling, OuterNeverSamplesInteriorDuplicateFace) {
     io::Mesh mesh = test::make_box_mesh({0, 0, 0}, {1, 1, 1});
-    io::Mesh wall = test::make_box_mesh({0.5, 0.1, 0.1}, {0.5, 0.9, 0.9});  // flat: two coplanar quads
+    io::Mesh wall =
+        test::make_box_mesh({0.5, 0.1, 0.1}, {0.5, 0.9, 0.9});  // flat: two coplanar quads
     test::append_mesh(mesh, wall);
     const io::Part part = test::make_part("box_with_wall", mesh);
     auto on_wall = [](const pipeline::PartSamples& s) {
@@ -102,10 +104,13 @@ TEST(SurfaceSampling, OuterNeverSamplesInteriorDuplicateFace) {
 
 TEST(SurfaceSampling, OuterNormalsFaceOutwardsWhateverTheWinding) {
     io::Mesh mesh = test::make_box_mesh({-1, -1, -1}, {1, 1, 1});
-    for (Eigen::Index f = 0; f < mesh.triangles.rows(); f += 2) std::swap(mesh.triangles(f, 1), mesh.triangles(f, 2));
-    const pipeline::PartSamples s = pipeline::sample_part(test::make_part("flipped", mesh), SampleOptions{});
+    for (Eigen::Index f = 0; f < mesh.triangles.rows(); f += 2)
+        std::swap(mesh.triangles(f, 1), mesh.triangles(f, 2));
+    const pipeline::PartSamples s =
+        pipeline::sample_part(test::make_part("flipped", mesh), SampleOptions{});
     for (Eigen::Index i = 0; i < s.points.rows(); ++i)
-        ASSERT_GT(s.normals.row(i).dot(s.points.row(i)), 0.0f) << "inward normal at " << s.points.row(i);
+        ASSERT_GT(s.normals.row(i).dot(s.points.row(i)), 0.0f)
+            << "inward normal at " << s.points.row(i);
 }
 
 TEST(SurfaceSampling, ZeroAreaPartIsAnErrorNamingThePart) {
@@ -182,7 +187,8 @@ TEST(SurfaceSampling, ErrorsComeFromTheLowestFailingPart) {
         pipeline::sample_parts(s, SampleOptions{});
         FAIL() << "no error";
     } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("'" + s.parts[2].name + "'"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("'" + s.parts[2].name + "'"), std::string::npos)
+            << e.what();
     }
 }
 

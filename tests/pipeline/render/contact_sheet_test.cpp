@@ -48,14 +48,16 @@ TEST(ContactSheet, ViewSheetOfOneModel) {
     Renderer r;
     RenderOptions o;
     o.width = o.height = 96;
-    const io::Image sheet = render_view_sheet(r, s, {View::iso, View::front, View::side, View::top}, o);
+    const io::Image sheet =
+        render_view_sheet(r, s, {View::iso, View::front, View::side, View::top}, o);
     EXPECT_EQ(sheet.width, 2 * (96 + 8) + 8);
     // Each quadrant holds a rendering.
     for (int i = 0; i < 4; ++i) {
         const int x = 8 + (i % 2) * 104, y = 8 + (i / 2) * (96 + 14 + 8);
         io::Image cell(96, 96);
         for (int yy = 0; yy < 96; ++yy)
-            for (int xx = 0; xx < 96; ++xx) std::copy_n(sheet.at(x + xx, y + yy), 4, cell.at(xx, yy));
+            for (int xx = 0; xx < 96; ++xx)
+                std::copy_n(sheet.at(x + xx, y + yy), 4, cell.at(xx, yy));
         EXPECT_GT(test::measure_non_white(cell).pixels, 500u) << "view " << i;
     }
 }
@@ -105,7 +107,8 @@ TEST(ContactSheet, ModelSheetFromFiles) {
     }
     // When every file fails there is no sheet: the first error is thrown.
     try {
-        render_model_sheet(r, {paths.back(), (dir / "also_missing.glb").string()}, {}, {View::iso}, o);
+        render_model_sheet(r, {paths.back(), (dir / "also_missing.glb").string()}, {}, {View::iso},
+                           o);
         FAIL() << "no error when every file fails";
     } catch (const Error& e) {
         EXPECT_NE(std::string(e.what()).find("missing.glb"), std::string::npos) << e.what();

@@ -19,8 +19,10 @@ TEST(ImageText, DrawsWithinItsMeasuredBox) {
     for (int y = 0; y < img.height; ++y)
         for (int x = 0; x < img.width; ++x)
             if (img.at(x, y)[0] == 0) {
-                x0 = std::min(x0, x); x1 = std::max(x1, x);
-                y0 = std::min(y0, y); y1 = std::max(y1, y);
+                x0 = std::min(x0, x);
+                x1 = std::max(x1, x);
+                y0 = std::min(y0, y);
+                y1 = std::max(y1, y);
             }
     ASSERT_GE(x1, 0) << "nothing drawn";
     EXPECT_GE(x0, 5);

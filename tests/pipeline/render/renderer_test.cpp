@@ -98,8 +98,10 @@ TEST(RenderSilhouette, PerspectiveBoundingBoxMatchesCameraProjection) {
         const Eigen::Vector3d p((i & 1) ? b.max.x() : b.min.x(), (i & 2) ? b.max.y() : b.min.y(),
                                 (i & 4) ? b.max.z() : b.min.z());
         const Eigen::Vector2d px = project_to_pixel(cam, p, o.width, o.height);
-        x0 = std::min(x0, px.x()); x1 = std::max(x1, px.x());
-        y0 = std::min(y0, px.y()); y1 = std::max(y1, px.y());
+        x0 = std::min(x0, px.x());
+        x1 = std::max(x1, px.x());
+        y0 = std::min(y0, px.y());
+        y1 = std::max(y1, px.y());
     }
     const auto c = measure_coverage(img);
     EXPECT_NEAR(c.x0, x0, 1.0);
@@ -111,7 +113,8 @@ TEST(RenderSilhouette, PerspectiveBoundingBoxMatchesCameraProjection) {
     EXPECT_LE(x1, 0.92 * 240 + 0.5);
     EXPECT_GE(y0, 0.08 * 180 - 0.5);
     EXPECT_LE(y1, 0.92 * 180 + 0.5);
-    const double slack = std::min({x0 - 0.08 * 240, 0.92 * 240 - x1, y0 - 0.08 * 180, 0.92 * 180 - y1});
+    const double slack =
+        std::min({x0 - 0.08 * 240, 0.92 * 240 - x1, y0 - 0.08 * 180, 0.92 * 180 - y1});
     EXPECT_LT(slack, 1.0) << "the box should touch the margin";
 }
 
@@ -122,7 +125,8 @@ TEST(RenderViews, ViewsLookAlongTheDocumentedAxes) {
     const auto aspect = [&](View v) {
         RenderOptions o = ortho_front(240, 0.1);
         o.view = v;
-        const auto c = measure_coverage(keep(renderer().render(s, o), std::string("view_") + to_string(v)));
+        const auto c =
+            measure_coverage(keep(renderer().render(s, o), std::string("view_") + to_string(v)));
         return double(c.x1 - c.x0) / double(c.y1 - c.y0);
     };
     EXPECT_NEAR(aspect(View::front), 1.0 / 3.0, 0.02);
@@ -321,7 +325,8 @@ TEST(RenderContext, ExplicitDeviceZeroRenders) {
 }
 
 TEST(RenderOptionsParsing, NamesRoundTripAndUnknownNamesAreUsageErrors) {
-    for (View v : {View::iso, View::front, View::side, View::top}) EXPECT_EQ(parse_view(to_string(v)), v);
+    for (View v : {View::iso, View::front, View::side, View::top})
+        EXPECT_EQ(parse_view(to_string(v)), v);
     EXPECT_EQ(parse_views("iso,front,top").size(), 3u);
     EXPECT_THROW(parse_views(""), Error);
     EXPECT_THROW(parse_view("back"), Error);
@@ -334,7 +339,8 @@ TEST(RenderOptionsParsing, NamesRoundTripAndUnknownNamesAreUsageErrors) {
 TEST(RenderPalette, IsStableAndDistinct) {
     EXPECT_EQ(palette_color(0), palette_color(0));
     for (int i = 0; i < 40; ++i)
-        for (int j = i + 1; j < 40; ++j) EXPECT_NE(palette_color(i), palette_color(j)) << i << " " << j;
+        for (int j = i + 1; j < 40; ++j)
+            EXPECT_NE(palette_color(i), palette_color(j)) << i << " " << j;
 }
 
 }  // namespace

@@ -25,7 +25,8 @@ io::ShapeRecord chair_record() {
     o.points = 300;
     pipeline::PreparedKit k = pipeline::prepare_kit(s.kit, o);
     std::map<std::string, Eigen::Matrix4d> m;
-    for (std::size_t i = 0; i < s.kit.parts.size(); ++i) m[s.kit.parts[i].name] = s.kit_to_assembled[i];
+    for (std::size_t i = 0; i < s.kit.parts.size(); ++i)
+        m[s.kit.parts[i].name] = s.kit_to_assembled[i];
     pipeline::KnownPoseProvider truth("truth", m);
     k.record.poses = truth.predict(k, {}).front();
     k.record.shape_id = "chair_0001";
@@ -42,8 +43,10 @@ pipeline::EvalReport sample_report(const fs::path& dir) {
     ro.width = 256;
     ro.height = 128;
     fs::create_directories(dir / "thumbs");
-    io::write_png(pipeline::render_truth_beside_prediction(renderer, r, r.poses, ro), (dir / "thumbs/best.png").string());
-    io::write_png(pipeline::render_truth_beside_prediction(renderer, r, moved, ro), (dir / "thumbs/worst.png").string());
+    io::write_png(pipeline::render_truth_beside_prediction(renderer, r, r.poses, ro),
+                  (dir / "thumbs/best.png").string());
+    io::write_png(pipeline::render_truth_beside_prediction(renderer, r, moved, ro),
+                  (dir / "thumbs/worst.png").string());
 
     pipeline::EvalReport rep;
     rep.model = "runs/chair";
@@ -53,10 +56,12 @@ pipeline::EvalReport sample_report(const fs::path& dir) {
     pipeline::MetricTable t;
     t.title = "Min-of-10, best per metric";
     t.note = "Reference selection: min SCD, max PA, max CA separately.";
-    t.rows = {{"chair", 2, 12, 20, 0.0054, 0.0016, 0.628, 0.61, 0.4845}, {"all", 2, 12, 20, 0.0054, 0.0016, 0.628, 0.61, 0.4845}};
+    t.rows = {{"chair", 2, 12, 20, 0.0054, 0.0016, 0.628, 0.61, 0.4845},
+              {"all", 2, 12, 20, 0.0054, 0.0016, 0.628, 0.61, 0.4845}};
     rep.tables = {t};
-    rep.galleries = {{"Best", {{"chair_0001", "chair", 0.0, 1.0, 1.0, "thumbs/best.png"}}},
-                     {"Worst", {{"chair_0001", "chair", 0.02, 5.0 / 6.0, 0.5, "thumbs/worst.png"}}}};
+    rep.galleries = {
+        {"Best", {{"chair_0001", "chair", 0.0, 1.0, 1.0, "thumbs/best.png"}}},
+        {"Worst", {{"chair_0001", "chair", 0.02, 5.0 / 6.0, 0.5, "thumbs/worst.png"}}}};
     return rep;
 }
 
@@ -69,7 +74,8 @@ TEST(EvalReport, WritesJsonMarkdownAndHtml) {
     EXPECT_EQ(j["tables"][0]["rows"][0]["pa"], 0.628);
     EXPECT_EQ(j["galleries"][1]["shapes"][0]["image"], "thumbs/worst.png");
     const std::string md = test::read_text(dir / "report.md");
-    EXPECT_NE(md.find("| chair | 2 | 0.0054 | 0.0016 | 62.80 | 61.00 | 48.45 |"), std::string::npos) << md;
+    EXPECT_NE(md.find("| chair | 2 | 0.0054 | 0.0016 | 62.80 | 61.00 | 48.45 |"), std::string::npos)
+        << md;
     EXPECT_NE(md.find("![chair_0001](thumbs/best.png)"), std::string::npos) << md;
     const std::string html = test::read_text(dir / "report.html");
     EXPECT_NE(html.find("<table class=\"metrics\">"), std::string::npos);
@@ -111,14 +117,16 @@ TEST(EvalReport, RendersInHeadlessChromium) {
     if (which.exit_code != 0) GTEST_SKIP() << "chromium not installed";
     test::TempDir dir;
     pipeline::write_eval_report(sample_report(dir.path()), dir.path().string());
-    const auto r = test::run_shell("chromium --headless --no-sandbox --disable-gpu --virtual-time-budget=5000 "
-                                   "--user-data-dir=" + test::shell_quote((dir / "profile").string()) +
-                                       " --dump-dom " + test::shell_quote("file://" + (dir / "report.html").string()) +
-                                       " 2>/dev/null",
-                                   120);
+    const auto r = test::run_shell(
+        "chromium --headless --no-sandbox --disable-gpu --virtual-time-budget=5000 "
+        "--user-data-dir=" +
+            test::shell_quote((dir / "profile").string()) + " --dump-dom " +
+            test::shell_quote("file://" + (dir / "report.html").string()) + " 2>/dev/null",
+        120);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     std::smatch m;
-    ASSERT_TRUE(std::regex_search(r.out, m, std::regex("data-images-total=\"(\\d+)\""))) << r.out.substr(0, 500);
+    ASSERT_TRUE(std::regex_search(r.out, m, std::regex("data-images-total=\"(\\d+)\"")))
+        << r.out.substr(0, 500);
     EXPECT_EQ(m[1], "2");
     ASSERT_TRUE(std::regex_search(r.out, m, std::regex("data-images-loaded=\"(\\d+)\"")));
     EXPECT_EQ(m[1], "2") << "an image of the report did not load";

@@ -45,7 +45,8 @@ TEST(SceneDiff, GeometryHashSeesChangedVertices) {
     const auto d = pipeline::diff_scenes(a, b);
     EXPECT_NE(d.parts[0].hash_a, d.parts[0].hash_b);
     EXPECT_FALSE(d.within_tolerance);
-    EXPECT_EQ(pipeline::geometry_hash(a.parts[0].mesh), pipeline::geometry_hash(a.parts[1].mesh));  // same leg
+    EXPECT_EQ(pipeline::geometry_hash(a.parts[0].mesh),
+              pipeline::geometry_hash(a.parts[1].mesh));  // same leg
     // Baking the transform into the vertices (as OBJ does) is still the same model.
     io::Scene baked = a;
     for (io::Part& p : baked.parts) {
@@ -89,7 +90,8 @@ TEST(SceneDiff, GlbRoundTripIsWithinTolerance) {
 TEST(SceneDiff, ReportsCompareMatricesAndClassesButNotTimings) {
     io::AssemblyReport a;
     a.model = "m";
-    a.parts = {{"leg", test::make_transform({0, 1, 0}, 0.3, {1, 0, 0}), 0}, {"seat", Eigen::Matrix4d::Identity(), 1}};
+    a.parts = {{"leg", test::make_transform({0, 1, 0}, 0.3, {1, 0, 0}), 0},
+               {"seat", Eigen::Matrix4d::Identity(), 1}};
     a.timings_ms = {{"import", 1.0}};
     io::AssemblyReport b = a;
     b.timings_ms = {{"import", 99.0}};

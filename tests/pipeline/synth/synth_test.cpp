@@ -34,10 +34,12 @@ int validate_count() {
     return v ? std::atoi(v) : 25;
 }
 
-std::string category_name(const ::testing::TestParamInfo<Category>& info) { return to_string(info.param); }
+std::string category_name(const ::testing::TestParamInfo<Category>& info) {
+    return to_string(info.param);
+}
 
-const auto kCategories = ::testing::Values(Category::chair, Category::table, Category::lamp, Category::storage,
-                                           Category::bed);
+const auto kCategories = ::testing::Values(Category::chair, Category::table, Category::lamp,
+                                           Category::storage, Category::bed);
 
 class SynthCategory : public ::testing::TestWithParam<Category> {};
 
@@ -60,8 +62,10 @@ TEST_P(SynthCategory, CopyGroupsAreTheGeometryStagesEquivalenceClasses) {
     for (int i = 0; i < validate_count(); ++i) {
         const SynthShape s = generate_shape(GetParam(), 11, i);
         std::vector<Eigen::Vector3d> extents;
-        for (const io::Part& p : s.scene.parts) extents.push_back(pipeline::fit_canonical_frame(p.mesh).extents);
-        EXPECT_EQ(pipeline::find_equivalence_classes(extents), s.copy_group) << s.id << " " << s.variant;
+        for (const io::Part& p : s.scene.parts)
+            extents.push_back(pipeline::fit_canonical_frame(p.mesh).extents);
+        EXPECT_EQ(pipeline::find_equivalence_classes(extents), s.copy_group)
+            << s.id << " " << s.variant;
     }
 }
 
@@ -75,7 +79,8 @@ TEST_P(SynthCategory, GeneratorContactsAreFoundByTheGeometryStage) {
         ASSERT_FALSE(s.contacts.empty()) << s.id;
         for (const auto& [a, b] : s.contacts)
             EXPECT_TRUE(pairs.count({a, b}) && pairs.count({b, a}))
-                << s.id << ": " << s.scene.parts[std::size_t(a)].name << " - " << s.scene.parts[std::size_t(b)].name;
+                << s.id << ": " << s.scene.parts[std::size_t(a)].name << " - "
+                << s.scene.parts[std::size_t(b)].name;
     }
 }
 
@@ -165,7 +170,9 @@ TEST(Synth, NoDuplicatesAmongTenThousandShapes) {
         for (int i = 0; i < 2000; ++i) {
             const SynthShape s = generate_shape(c, 0, i);
             std::size_t h = std::hash<std::string>{}(s.variant);
-            auto mix = [&h](std::size_t v) { h ^= v + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2); };
+            auto mix = [&h](std::size_t v) {
+                h ^= v + 0x9e3779b97f4a7c15ull + (h << 6) + (h >> 2);
+            };
             for (const io::Part& p : s.scene.parts) {
                 mix(std::hash<std::string>{}(p.name));
                 mix(p.mesh.vertex_count());
@@ -212,7 +219,8 @@ TEST(Synth, ManifestFollowsTheContractAndMatchesTheFiles) {
     EXPECT_EQ(m["seed"], 17);
     ASSERT_EQ(m["shapes"].size(), 6u);
     for (const auto& s : m["shapes"]) {
-        for (const char* key : {"id", "file", "category", "variant", "parts"}) EXPECT_TRUE(s.contains(key)) << key;
+        for (const char* key : {"id", "file", "category", "variant", "parts"})
+            EXPECT_TRUE(s.contains(key)) << key;
         const io::Scene scene = io::import_scene((tmp / s["file"].get<std::string>()).string());
         ASSERT_EQ(scene.parts.size(), s["parts"].size());
         for (std::size_t k = 0; k < scene.parts.size(); ++k) {
@@ -235,7 +243,8 @@ TEST(Synth, StatsTextAndJsonCarryHistogramsGroupsAndCoverage) {
     const SynthStats st = generate_dataset(o);
     EXPECT_EQ(st.shapes, 200);
     const std::string text = format_stats_text(st);
-    for (const char* s : {"part count histogram", "copy-group sizes", "variant coverage", "== chair", "== bed"})
+    for (const char* s :
+         {"part count histogram", "copy-group sizes", "variant coverage", "== chair", "== bed"})
         EXPECT_NE(text.find(s), std::string::npos) << s;
     const auto j = nlohmann::json::parse(format_stats_json(st));
     EXPECT_EQ(j["shapes"], 200);
@@ -260,13 +269,15 @@ TEST(SynthValidate, FindsAnOpenMeshAndAnInterpenetration) {
     SynthShape moved = s;
     moved.scene.parts[1].transform(1, 3) += 0.05;  // a leg pushed up into the top
     bool found = false;
-    for (const auto& p : validate_shape(moved)) found |= p.find("interpenetrate") != std::string::npos;
+    for (const auto& p : validate_shape(moved))
+        found |= p.find("interpenetrate") != std::string::npos;
     EXPECT_TRUE(found);
     SynthShape open = s;
     auto& tri = open.scene.parts[0].mesh.triangles;
     tri.conservativeResize(tri.rows() - 1, 3);
     found = false;
-    for (const auto& p : check_part_meshes(open)) found |= p.find("directed edges") != std::string::npos;
+    for (const auto& p : check_part_meshes(open))
+        found |= p.find("directed edges") != std::string::npos;
     EXPECT_TRUE(found);
 }
 

@@ -25,7 +25,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const nlohmann::json j = nlohmann::json::parse(bytes.begin(), bytes.end(), nullptr, false);
     if (!j.is_discarded()) {
         try {
-            (void)partasm::model::model_config_from_json(j.is_object() && j.contains("architecture") ? j["architecture"] : j);
+            (void)partasm::model::model_config_from_json(
+                j.is_object() && j.contains("architecture") ? j["architecture"] : j);
         } catch (const partasm::Error&) {
         }
     }
