@@ -598,10 +598,14 @@ Manifest read_manifest(const std::string& path) {
                                 s.at("shape_count").get<std::size_t>(),
                                 s.at("sha256").get<std::string>()});
         for (const json& s : j.at("shapes")) {
-            m.shapes.push_back({s.at("id").get<std::string>(), s.at("category").get<std::string>(),
-                                s.at("split").get<std::string>(), s.at("source").get<std::string>(),
-                                s.at("shard").get<std::size_t>(), s.at("slot").get<std::size_t>(),
-                                s.at("part_count").get<std::size_t>(), {}});
+            m.shapes.push_back({s.at("id").get<std::string>(),
+                                s.at("category").get<std::string>(),
+                                s.at("split").get<std::string>(),
+                                s.at("source").get<std::string>(),
+                                s.at("shard").get<std::size_t>(),
+                                s.at("slot").get<std::size_t>(),
+                                s.at("part_count").get<std::size_t>(),
+                                {}});
             if (const auto a = s.find("attribution"); a != s.end())
                 m.shapes.back().attribution = attribution_from_json(*a);
         }

@@ -36,6 +36,13 @@ ExportFormat export_format_for(const std::string& path) {
 
 namespace {
 
+// Text for one OBJ comment line: no line breaks.
+std::string obj_comment(std::string text) {
+    std::replace_if(
+        text.begin(), text.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
+    return text;
+}
+
 /// Whether the upper 3x3 has orthogonal columns, i.e. decomposes into rotation x scale as glTF
 /// requires of node matrices.
 bool is_trs(const Eigen::Matrix4d& m) {
@@ -349,6 +356,23 @@ GltfDocument GltfWriter::finish(bool glb) {
     ojson& j = doc_.json;
     ojson scene_nodes = ojson::array();
     for (std::size_t i = 0; i < nodes_.size(); ++i) scene_nodes.push_back(i);
+    // glTF's unit is the metre and its up axis +Y: a scene in other units or Z-up gets one root
+    // node that scales and turns it, so that every viewer sees it the right size and way up.
+    // The node says what it is (extras), and import takes it off again: parts read back in the
+    // file units and frame they were written in (io/import.cpp, docs/architecture.md "Export").
+    const Eigen::Matrix4d units = to_metres_y_up(scene_.unit_scale, scene_.up_axis);
+    if (!units.isIdentity()) {
+        ojson mat = ojson::array();
+        for (int c = 0; c < 4; ++c)
+            for (int r = 0; r < 4; ++r) mat.push_back(units(r, c));
+        nodes_.push_back({{"name", kUnitNodeName},
+                          {"matrix", mat},
+                          {"children", scene_nodes},
+                          {"extras",
+                           {{kUnitScaleKey, scene_.unit_scale > 0 ? scene_.unit_scale : 1.0},
+                            {kUpAxisKey, to_string(scene_.up_axis)}}}});
+        scene_nodes = ojson::array({nodes_.size() - 1});
+    }
     j["scenes"] = ojson::array({{{"nodes", scene_nodes}}});
     j["nodes"] = nodes_;
     j["meshes"] = meshes_;
@@ -427,6 +451,13 @@ void write_obj(const Scene& scene, const std::string& path, const ExportOptions&
 
     fmt::memory_buffer obj;
     fmt::format_to(std::back_inserter(obj), "# {} {}\n", options.generator, version_string());
+    // OBJ has no unit: say it (the vertices stay in file units, as read).
+    fmt::format_to(std::back_inserter(obj), "# units: {}, up axis {}\n",
+                   scene.unit_scale > 0 ? fmt::format("1 unit = {:g} m", scene.unit_scale)
+                                        : std::string("not known"),
+                   to_string(scene.up_axis));
+    if (!scene.copyright.empty())
+        fmt::format_to(std::back_inserter(obj), "# copyright: {}\n", obj_comment(scene.copyright));
     if (!scene.materials.empty()) fmt::format_to(std::back_inserter(obj), "mtllib {}\n", mtl_name);
     std::size_t v_base = 1, vt_base = 1, vn_base = 1;
     for (const Part& part : scene.parts) {

@@ -82,6 +82,44 @@ std::uint32_t read_u32(const std::string& s, std::size_t off) {
     return v;  // GLB is little-endian, as is every platform partasm builds on
 }
 
+// What import takes from a glTF document besides what assimp reads: the triangles assimp will
+// drop, and the source's attribution (asset.copyright, asset.extras) that every command writing a
+// model keeps (io/export.cpp).
+struct GltfFacts {
+    std::uint64_t dropped_triangles = 0;
+    std::string copyright;
+    std::vector<std::pair<std::string, std::string>> metadata;
+};
+
+// asset.copyright and the string (or number) members of asset.extras, as Scene::copyright and
+// Scene::metadata; without a copyright, one is made from extras' author and licence (as
+// Sketchfab's exports carry them). partasm's own unit_scale/up_axis extras are not attribution.
+void read_gltf_attribution(const json& doc, GltfFacts& facts) {
+    const auto asset = doc.find("asset");
+    if (asset == doc.end() || !asset->is_object()) return;
+    if (const auto c = asset->find("copyright"); c != asset->end() && c->is_string())
+        facts.copyright = sanitize_name(c->get<std::string>());
+    const auto extras = asset->find("extras");
+    if (extras == asset->end() || !extras->is_object()) return;
+    std::string author, license;
+    for (const auto& [key, value] : extras->items()) {
+        if (key == "unit_scale" || key == "up_axis") continue;
+        std::string text;
+        if (value.is_string())
+            text = value.get<std::string>();
+        else if (value.is_number() || value.is_boolean())
+            text = value.dump();
+        else
+            continue;
+        text = sanitize_name(text);
+        if (key == "author") author = text;
+        if (key == "license" || key == "licence") license = text;
+        facts.metadata.emplace_back(sanitize_name(key), text);
+    }
+    if (facts.copyright.empty() && !author.empty())
+        facts.copyright = license.empty() ? author : author + ", " + license;
+}
+
 // The bytes of a data: URI ("data:<type>;base64,<payload>"); nothing for another encoding.
 std::string decode_data_uri(const std::string& uri) {
     const auto comma = uri.find(',');
@@ -128,8 +166,8 @@ std::uint64_t count_dropped_triangles(const std::string& file, const json& doc,
 }
 
 /// Checks buffers, views and accessors for bounds, and that every uri stays inside the folder.
-std::uint64_t check_gltf_document(const std::string& file, const json& doc,
-                                  std::string_view glb_bin, bool is_glb) {
+GltfFacts check_gltf_document(const std::string& file, const json& doc, std::string_view glb_bin,
+                              bool is_glb) {
     const std::uint64_t glb_bin_size = glb_bin.size();
     auto fail = [&](const std::string& what) {
         return Error(ErrorKind::format, file + ": " + what);
@@ -226,11 +264,13 @@ std::uint64_t check_gltf_document(const std::string& file, const json& doc,
             if (!is_data_uri(uri)) resolve_reference(file, uri, "image");
         }
     }
-    return count_dropped_triangles(file, doc, glb_bin);
+    GltfFacts facts;
+    facts.dropped_triangles = count_dropped_triangles(file, doc, glb_bin);
+    read_gltf_attribution(doc, facts);
+    return facts;
 }
 
-// Returns the number of triangles assimp will drop (count_dropped_triangles).
-std::uint64_t check_glb(const std::string& file, const std::string& bytes) {
+GltfFacts check_glb(const std::string& file, const std::string& bytes) {
     auto fail = [&](const std::string& what) {
         return Error(ErrorKind::format, file + ": " + what);
     };
@@ -267,7 +307,7 @@ std::uint64_t check_glb(const std::string& file, const std::string& bytes) {
     return check_gltf_document(file, doc, bin, true);
 }
 
-std::uint64_t check_gltf(const std::string& file, const std::string& bytes) {
+GltfFacts check_gltf(const std::string& file, const std::string& bytes) {
     json doc;
     try {
         doc = json::parse(bytes);
@@ -484,6 +524,9 @@ Material convert_material(const aiScene* ai, const aiMaterial* m, const std::str
 // Deepest node hierarchy read (docs/cli.md "Limits"); real scenes nest a few dozen levels.
 constexpr std::size_t kMaxNodeDepth = 1024;
 
+// The node assimp's glTF reader puts above a scene with several root nodes.
+constexpr std::string_view kAssimpRootName = "ROOT";
+
 struct Converter {
     const aiScene* ai;
     const ImportOptions& options;
@@ -588,9 +631,38 @@ struct Converter {
         }
     }
 
+    /// The root node partasm's glTF writer adds to put a scene in metres and +Y up (io/scene.h
+    /// kUnitNodeName): recognised by its name and extras, its units and up axis become the
+    /// scene's again. Returns whether `node` is one.
+    bool take_unit_node(const aiNode* node) {
+        if (std::string_view(node->mName.C_Str()) != kUnitNodeName || !node->mMetaData ||
+            node->mNumMeshes > 0)
+            return false;
+        double unit = 0;
+        float unit_f = 0;
+        if (!node->mMetaData->Get(kUnitScaleKey, unit)) {
+            if (!node->mMetaData->Get(kUnitScaleKey, unit_f)) return false;
+            unit = unit_f;
+        }
+        if (!(unit > 0) || !std::isfinite(unit)) return false;
+        aiString up;
+        node->mMetaData->Get(kUpAxisKey, up);
+        const std::string_view u = up.C_Str();
+        scene.unit_scale = unit;
+        scene.up_axis = u == "+Z" ? UpAxis::z : u == "+X" ? UpAxis::x : UpAxis::y;
+        return true;
+    }
+
     /// One node's parts; `global` and `here` return its transform and path for its children.
     void visit(const aiNode* node, const Eigen::Matrix4d& parent, const std::string& path,
                Eigen::Matrix4d& global, std::string& here) {
+        if (path.empty() || path == kAssimpRootName) {
+            if (take_unit_node(node)) {  // its transform is not the parts'
+                global = parent;
+                here = path;
+                return;
+            }
+        }
         global = parent * to_eigen(node->mTransformation);
         const std::string node_name = sanitize_name(node->mName.C_Str());
         const std::string label = sanitize_name(node_label(node));
@@ -870,12 +942,12 @@ Scene import_file(const std::string& file, const ImportOptions& options) {
         throw Error(ErrorKind::input, file + ": unsupported format '" +
                                           (ext.empty() ? "(no extension)" : "." + ext) + "'");
 
-    std::uint64_t dropped = 0;  // triangles assimp will drop (bad indices)
+    GltfFacts gltf;
     if (ext == "glb" || ext == "gltf" || ext == "obj" || ext == "ply") {
         const std::string bytes = read_file(file);
-        if (ext == "glb") dropped = check_glb(file, bytes);
-        if (ext == "gltf") dropped = check_gltf(file, bytes);
-        refuse_or_warn_dropped(file, dropped, options);
+        if (ext == "glb") gltf = check_glb(file, bytes);
+        if (ext == "gltf") gltf = check_gltf(file, bytes);
+        refuse_or_warn_dropped(file, gltf.dropped_triangles, options);
         if (ext == "obj")
             check_obj(file, bytes, [&](const std::string& name) {
                 resolve_reference(file, name, "material library");
@@ -917,6 +989,8 @@ Scene import_file(const std::string& file, const ImportOptions& options) {
     for (unsigned m = 0; m < ai->mNumMaterials; ++m)
         scene.materials.push_back(convert_material(ai, ai->mMaterials[m], file, scene.base_dir));
 
+    scene.copyright = gltf.copyright;
+    scene.metadata = gltf.metadata;
     Converter conv{ai, options, file, scene, {}};
     conv.visit_all(ai->mRootNode);
     split_parts(scene, options.split);
@@ -1128,7 +1202,9 @@ Scene import_scene_from_memory(const MemoryModel& model, const ImportOptions& op
                                 "' leaves the archive folder (absolute path, scheme or '..')");
         });
     }
-    if (ext == "glb") refuse_or_warn_dropped(label, check_glb(label, model.bytes), options);
+    GltfFacts gltf;
+    if (ext == "glb") gltf = check_glb(label, model.bytes);
+    refuse_or_warn_dropped(label, gltf.dropped_triangles, options);
     if (ext == "ply") check_ply(label, model.bytes);
     if (ext == "gltf")
         throw Error(ErrorKind::input,
@@ -1156,6 +1232,8 @@ Scene import_scene_from_memory(const MemoryModel& model, const ImportOptions& op
     for (unsigned m = 0; m < ai->mNumMaterials; ++m)
         scene.materials.push_back(
             convert_material(ai, ai->mMaterials[m], label, folder, &model.read));
+    scene.copyright = gltf.copyright;
+    scene.metadata = gltf.metadata;
     Converter conv{ai, options, label, scene, {}};
     conv.visit_all(ai->mRootNode);
     split_parts(scene, options.split);

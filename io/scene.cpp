@@ -37,6 +37,14 @@ void Part::set_material(int m) {
     if (m >= 0) materials.push_back({0, static_cast<std::uint32_t>(mesh.triangle_count()), m});
 }
 
+Eigen::Matrix4d to_metres_y_up(double unit_scale, UpAxis up) {
+    Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+    if (up == UpAxis::z) m.topLeftCorner<3, 3>() << 1, 0, 0, 0, 0, 1, 0, -1, 0;
+    if (up == UpAxis::x) m.topLeftCorner<3, 3>() << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+    if (unit_scale > 0) m.topLeftCorner<3, 3>() *= unit_scale;
+    return m;
+}
+
 double surface_area(const Part& part) {
     const Eigen::MatrixX3d p = world_positions(part);
     const MatrixX3u& t = part.mesh.triangles;

@@ -72,6 +72,17 @@ enum class UpAxis { y, z, x };
 
 const char* to_string(UpAxis axis);
 
+/// The transform from a scene's frame (`unit_scale` metres per file unit, 0: unknown, taken as
+/// metres; up axis `up`) to glTF's (metres, +Y up): the uniform scale, then the rotation that
+/// turns `up` onto +Y (Z-up: (x, y, z) -> (x, z, -y); X-up: (x, y, z) -> (-y, x, z)).
+Eigen::Matrix4d to_metres_y_up(double unit_scale, UpAxis up);
+
+/// The root node partasm's glTF writer adds when to_metres_y_up is not the identity, and the
+/// extras keys on it that let import take it off again (io/export.cpp, io/import.cpp).
+inline constexpr const char* kUnitNodeName = "partasm_units";
+inline constexpr const char* kUnitScaleKey = "partasm_unit_scale";
+inline constexpr const char* kUpAxisKey = "partasm_up_axis";
+
 /// A 3D asset made of parts (in these docs "model" means the network).
 struct Scene {
     std::vector<Part> parts;

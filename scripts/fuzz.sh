@@ -31,6 +31,7 @@ if ((${#targets[@]} == 0)); then
 fi
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1}"
+export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$root/tests/fuzz/lsan.supp}"
 status=0
 for t in "${targets[@]}"; do
   exe="$out/tests/fuzz/$t"

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "io/error.h"
@@ -173,6 +174,115 @@ TEST(Export, TexturesAreCarriedThroughFormats) {
         "node " + test::shell_quote(std::string(PARTASM_TOOLS_DIR) + "/validate-gltf.js") + " " +
         test::shell_quote((tmp / "b.glb").string()));
     EXPECT_EQ(r.exit_code, 0) << r.out;
+}
+
+}  // namespace
+}  // namespace partasm
+
+namespace partasm {
+namespace {
+
+// A centimetre, Z-up chair: the scene an FBX in cm gives.
+io::Scene centimetre_z_up_chair() {
+    io::Scene s = rotated_chair();
+    for (io::Part& p : s.parts) p.transform.topRightCorner<3, 1>() *= 100.0;
+    for (io::Part& p : s.parts) p.mesh.positions *= 100.0f;
+    s.unit_scale = 0.01;
+    s.up_axis = io::UpAxis::z;
+    return s;
+}
+
+TEST(ExportUnits, GltfIsInMetresYUpAndReadsBackInFileUnits) {
+    test::TempDir tmp;
+    const io::Scene s = centimetre_z_up_chair();
+    const std::string path = (tmp / "chair.gltf").string();
+    io::export_scene(s, path);
+    const auto j = nlohmann::json::parse(test::read_text(path));
+    // One root node that scales by 0.01 and turns +Z up onto +Y; the parts below it.
+    ASSERT_EQ(j["scenes"][0]["nodes"].size(), 1u);
+    const nlohmann::json& root = j["nodes"][j["scenes"][0]["nodes"][0].get<int>()];
+    EXPECT_EQ(root["name"], io::kUnitNodeName);
+    EXPECT_EQ(root["children"].size(), s.parts.size());
+    Eigen::Matrix4d m;
+    for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 4; ++r) m(r, c) = root["matrix"][4 * c + r].get<double>();
+    // A point 90 cm up (+Z) is 0.9 m up (+Y) in the glTF.
+    const Eigen::Vector4d up = m * Eigen::Vector4d(0, 0, 90, 1);
+    EXPECT_NEAR(up.y(), 0.9, 1e-12);
+    EXPECT_NEAR(up.x(), 0.0, 1e-12);
+    EXPECT_NEAR(up.z(), 0.0, 1e-12);
+    // Every vertex: glTF height (+Y, metres) = source height (+Z, centimetres) / 100.
+    for (const io::Part& p : s.parts)
+        for (Eigen::Index v = 0; v < p.mesh.positions.rows(); ++v) {
+            const Eigen::Vector4d x =
+                p.transform * Eigen::Vector4d(p.mesh.positions(v, 0), p.mesh.positions(v, 1),
+                                              p.mesh.positions(v, 2), 1);
+            EXPECT_NEAR((m * x).y(), 0.01 * x.z(), 1e-9);
+        }
+    // Read back: the same parts in centimetres, Z up, as partasm wrote them.
+    for (const char* ext : {".gltf", ".glb"}) {
+        const std::string file = (tmp / (std::string("chair") + ext)).string();
+        io::export_scene(s, file);
+        const io::Scene back = io::import_scene(file);
+        EXPECT_DOUBLE_EQ(back.unit_scale, 0.01) << ext;
+        EXPECT_EQ(back.up_axis, io::UpAxis::z) << ext;
+        ASSERT_EQ(back.parts.size(), s.parts.size()) << ext;
+        for (std::size_t i = 0; i < s.parts.size(); ++i)
+            EXPECT_LE((back.parts[i].transform - s.parts[i].transform).cwiseAbs().maxCoeff(), 1e-5)
+                << ext << " " << s.parts[i].name;
+    }
+    // The Khronos validator accepts the root node (its matrix is TRS: a uniform scale and a turn).
+    const auto v = test::run_shell("node " + test::shell_quote(validator_script()) + " " +
+                                   test::shell_quote((tmp / "chair.glb").string()));
+    EXPECT_EQ(v.exit_code, 0) << v.out << v.err;
+    EXPECT_NE(v.out.find("\"errors\":0"), std::string::npos) << v.out;
+    // A scene in metres, Y up, gets no root node.
+    io::export_scene(rotated_chair(), (tmp / "m.gltf").string());
+    const auto jm = nlohmann::json::parse(test::read_text(tmp / "m.gltf"));
+    EXPECT_EQ(jm["scenes"][0]["nodes"].size(), jm["nodes"].size());
+}
+
+TEST(ExportUnits, ObjStatesItsUnitAndAttribution) {
+    test::TempDir tmp;
+    io::Scene s = centimetre_z_up_chair();
+    s.copyright = "Jane Doe, CC-BY-4.0";
+    io::export_scene(s, (tmp / "chair.obj").string());
+    const std::string obj = test::read_text(tmp / "chair.obj");
+    EXPECT_NE(obj.find("# units: 1 unit = 0.01 m, up axis +Z\n"), std::string::npos)
+        << obj.substr(0, 200);
+    EXPECT_NE(obj.find("# copyright: Jane Doe, CC-BY-4.0\n"), std::string::npos);
+}
+
+TEST(ExportAttribution, EveryCommandThatWritesAModelKeepsTheSourcesAttribution) {
+    // A Sketchfab-style glTF: author, licence, source and title in asset.extras, no copyright.
+    test::TempDir tmp;
+    const std::string src = (tmp / "src.gltf").string();
+    io::export_scene(rotated_chair(), src);
+    auto j = nlohmann::json::parse(test::read_text(src));
+    j["asset"]["extras"] = {{"author", "Jane Doe (https://example.org/jane)"},
+                            {"license", "CC-BY-4.0 (http://creativecommons.org/licenses/by/4.0/)"},
+                            {"source", "https://example.org/chair"},
+                            {"title", "Chair"}};
+    test::write_text(src, j.dump());
+    const io::Scene in = io::import_scene(src);
+    EXPECT_EQ(in.copyright,
+              "Jane Doe (https://example.org/jane), CC-BY-4.0 "
+              "(http://creativecommons.org/licenses/by/4.0/)");
+    const std::string q = test::shell_quote(src);
+    const auto out = [&](const char* name) { return (tmp / name).string(); };
+    const std::vector<std::pair<std::string, std::string>> commands = {
+        {"convert " + q + " " + test::shell_quote(out("c.glb")), out("c.glb")},
+        {"scramble " + q + " -o " + test::shell_quote(out("s.glb")), out("s.glb")},
+        {"normalize " + q + " -o " + test::shell_quote(out("n.gltf")), out("n.gltf")}};
+    for (const auto& [command, file] : commands) {
+        const auto r = test::run_partasm(command);
+        ASSERT_EQ(r.exit_code, 0) << command << "\n" << r.err;
+        const io::Scene back = io::import_scene(file);
+        EXPECT_EQ(back.copyright, in.copyright) << command;
+        std::map<std::string, std::string> meta(back.metadata.begin(), back.metadata.end());
+        EXPECT_EQ(meta["title"], "Chair") << command;
+        EXPECT_EQ(meta["source"], "https://example.org/chair") << command;
+    }
 }
 
 }  // namespace
