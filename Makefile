@@ -51,11 +51,9 @@ asan-test: deps
 	      ctest --output-on-failure -j $(JOBS) -L 'unit|golden' -R '$(ASAN_EGL_TESTS)' --timeout 900
 
 # The libFuzzer targets (tests/fuzz, scripts/fuzz.sh; run by .ci/run): every seed and regression
-# input once, then FUZZ_SECONDS of fuzzing each.
-FUZZ_SECONDS ?= 15
+# input once, then a fixed-seed run of a fixed number of inputs per target (reproducible).
 fuzz-test: deps
-	bash scripts/fuzz.sh --regress
-	bash scripts/fuzz.sh $(FUZZ_SECONDS)
+	bash scripts/fuzz.sh --ci
 
 # Resumable: running it again continues the training where it stopped (docs/model-card.md).
 model: build

@@ -17,7 +17,7 @@ work="${2:-$(mktemp -d)}"
 mkdir -p "$work"
 py=/usr/bin/python3
 
-"$exe" synth --category chair --count 600 --seed 0 --out "$work/synth" -q
+"$exe" synth --category chair --count 600 --seed 0 --out-dir "$work/synth" -q
 "$py" - "$work/synth/manifest.json" "$work/chairs10.txt" <<'EOF'
 import json, sys
 m = json.load(open(sys.argv[1]))
@@ -40,19 +40,19 @@ time_run() {
   rss[$name]=$(awk -F': ' '/Maximum resident set size/{print $2}' "$work/$name.time")
 }
 
-time_run p1t1 "$exe" preprocess "$work/chairs10.txt" --out "$work/p1t1" "${common[@]}" --threads 1
-time_run p1t2 "$exe" preprocess "$work/chairs10.txt" --out "$work/p1t2" "${common[@]}" --threads 2
+time_run p1t1 "$exe" preprocess "$work/chairs10.txt" --out-dir "$work/p1t1" "${common[@]}" --threads 1
+time_run p1t2 "$exe" preprocess "$work/chairs10.txt" --out-dir "$work/p1t2" "${common[@]}" --threads 2
 runs=(p1t1 p1t2)
 if command -v mpirun > /dev/null; then
   # /usr/bin/time -v reports the largest RSS over the process tree's children: one rank.
   time_run mpi2 mpirun --allow-run-as-root --oversubscribe -np 2 "$exe" preprocess "$work/chairs10.txt" \
-    --out "$work/mpi2" "${common[@]}" --threads 1
+    --out-dir "$work/mpi2" "${common[@]}" --threads 1
   runs+=(mpi2)
 fi
 # Two job-array style processes side by side, then a --resume pass that writes the manifest.
-time_run jobs2 bash -c "'$exe' preprocess '$work/chairs10.txt' --out '$work/jobs2' ${common[*]} --threads 1 --shard 0/2 &
-  '$exe' preprocess '$work/chairs10.txt' --out '$work/jobs2' ${common[*]} --threads 1 --shard 1/2; wait"
-"$exe" preprocess "$work/chairs10.txt" --out "$work/jobs2" "${common[@]}" --resume > /dev/null
+time_run jobs2 bash -c "'$exe' preprocess '$work/chairs10.txt' --out-dir '$work/jobs2' ${common[*]} --threads 1 --shard 0/2 &
+  '$exe' preprocess '$work/chairs10.txt' --out-dir '$work/jobs2' ${common[*]} --threads 1 --shard 1/2; wait"
+"$exe" preprocess "$work/chairs10.txt" --out-dir "$work/jobs2" "${common[@]}" --resume > /dev/null
 runs+=(jobs2)
 
 for r in "${runs[@]}"; do

@@ -136,6 +136,8 @@ int run_batch(const AssembleArgs& c, const GlobalOptions& global) {
                     "assemble --out-dir: -o, --thumbnail and --report name single files; "
                     "use --format and --thumbnails in batch mode");
     const std::vector<pipeline::InputItem> items = pipeline::discover_inputs(c.kits);
+    spdlog::info("assemble: {} kit{} into {}{}", items.size(), items.size() == 1 ? "" : "s",
+                 c.out_dir, c.batch.resume ? " (resuming)" : "");
     pipeline::AssembleBatchOptions o;
     o.out_dir = c.out_dir;
     o.format = c.format;
@@ -192,7 +194,8 @@ PARTASM_COMMAND(
             ->capture_default_str()
             ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
         app.add_option("--thumbnail", c->thumbnail, "Write a PNG thumbnail of the assembled model");
-        app.add_option("--report", c->report, "Write the partasm.assembly/1 JSON report");
+        app.add_option("--report", c->report,
+                       "Write the partasm.assembly/1 JSON report ('-': standard output)");
         app.add_option("--samples", c->samples,
                        "Candidate assemblies (the first with zero noise); one is kept by --select "
                        "(docs/assembly.md: measured no more accurate than 1)")

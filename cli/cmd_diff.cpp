@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.h"
+#include "cli/option_alias.h"
 #include "io/error.h"
 #include "io/assembly_report.h"
 #include "io/image.h"
@@ -137,8 +138,9 @@ PARTASM_COMMAND(
                        "(file units) that count as equal")
             ->capture_default_str()
             ->check(CLI::NonNegativeNumber);
-        app.add_option("--out", c->out,
+        app.add_option("-o,--output", c->out,
                        "Images: write a diff image (PNG), differing pixels in red");
+        add_deprecated_alias(app, "--out", "--output", c->out);
         app.add_flag("--json", c->json, "Print the result as JSON");
         return [c] { return run_diff(*c); };
     });

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include "cli/command.h"
+#include "cli/option_alias.h"
 #include "cli/torch_binary.h"
 #include "cli/default_model.h"
 #include "cli/refine_flags.h"
@@ -38,16 +39,19 @@ PARTASM_COMMAND(
                        "folder of runs");
         app.add_option("--data", o->data, "Preprocessed dataset folder (manifest.json)")
             ->required();
-        app.add_option("--split", o->split,
+        app.add_option("--data-split", o->split,
                        "Split to evaluate (all: every shape, e.g. a data set of real models)")
             ->capture_default_str()
             ->check(CLI::IsMember({"train", "val", "test", "all"}));
+        // The spelling of earlier releases; --split is the import policy everywhere else.
+        add_deprecated_alias(app, "--split", "--data-split", o->split);
         app.add_option("--samples", o->samples, "Noise samples per shape (sample 0 has zero noise)")
             ->capture_default_str()
             ->check(CLI::Range(1, 1000));
         app.add_option("--seed", o->seed, "Noise seed")->capture_default_str();
-        app.add_option("--report", o->report_dir,
+        app.add_option("--report-dir", o->report_dir,
                        "Write report.json, report.md, report.html and thumbs/ here");
+        add_deprecated_alias(app, "--report", "--report-dir", o->report_dir);
         app.add_option("--candidates", o->candidates_file,
                        "Write JSONL: per shape, every sample's metrics and selection scores (study "
                        "of --samples rules)");
@@ -74,6 +78,9 @@ PARTASM_COMMAND(
         app.add_flag("--json", *json, "Print the report as JSON instead of Markdown");
         add_refine_flags(app, *refine, "none");
         return [o, json, no_inprocess, refine] {
+            if (o->split != "train" && o->split != "val" && o->split != "test" &&
+                o->split != "all")
+                throw Error(ErrorKind::usage, "eval: --data-split must be train, val, test or all");
             o->inprocess = !*no_inprocess;
             o->refine = refine->options("none");
             return run_eval(*o, *json);

@@ -31,7 +31,7 @@ PARTASM_COMMAND(
         add_scene_in_out_args(app, args->file, args->out);
         app.add_option("--report", args->report,
                        "JSON with the scale, each part's frame, pose, extents and equivalence "
-                       "class, and the contacts");
+                       "class, and the contacts ('-': standard output)");
         app.add_flag("--at-origin", args->at_origin,
                      "Give every part the identity transform (parts overlap at the origin) "
                      "instead of its canonical -> scene pose");
@@ -91,7 +91,7 @@ PARTASM_COMMAND(
                                                {"j", c.j},
                                                {"point_i", vector_json(c.point_i)},
                                                {"squared_distance", c.squared_distance}});
-                io::write_file_atomic(args->report, j.dump(2) + "\n");
+                io::write_text_output(args->report, j.dump(2) + "\n");
             }
             spdlog::info("wrote {} ({} parts, scale {:.6g})", args->out, out.parts.size(), scale);
             return 0;

@@ -1,4 +1,4 @@
-// partasm preprocess INPUT... --out DATASET: models -> sharded training data (docs/dataset.md).
+// partasm preprocess INPUT... --out-dir DATASET: models -> sharded training data (docs/dataset.md).
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.h"
+#include "cli/option_alias.h"
 #include "cli/batch_flags.h"
 #include "cli/import_options.h"
 #include "io/error.h"
@@ -32,6 +33,7 @@ struct PreprocessArgs {
 };
 
 int run(const PreprocessArgs& a, const GlobalOptions& global) {
+    if (a.out.empty()) throw Error(ErrorKind::usage, "preprocess: --out-dir DIR is required");
     pipeline::PreprocessOptions o;
     o.inputs = a.inputs;
     o.out = a.out;
@@ -86,7 +88,8 @@ PARTASM_COMMAND(
                        "Model files, folders (recursive), partasm synth output, PartNet "
                        "annotation folders, or list files (.txt/.list)")
             ->required();
-        app.add_option("--out", a->out, "Dataset folder to write (created)")->required();
+        app.add_option("--out-dir", a->out, "Dataset folder to write (created; required)");
+        add_deprecated_alias(app, "--out", "--out-dir", a->out);
         app.add_option("-n,--points", a->points, "Points per part")
             ->capture_default_str()
             ->check(CLI::PositiveNumber);

@@ -29,8 +29,9 @@ PARTASM_COMMAND(
         auto args = std::make_shared<ScrambleArgs>();
         add_scene_in_out_args(app, args->file, args->out);
         app.add_option("--seed", args->seed, "Random seed")->capture_default_str();
-        app.add_option("--report", args->report,
-                       "JSON with each part's true kit -> assembled transform");
+        app.add_option(
+            "--report", args->report,
+            "JSON with each part's true kit -> assembled transform ('-': standard output)");
         app.add_flag("--no-rotate", args->no_rotate, "Translate only");
         app.add_flag("--shuffle-order", args->shuffle_order,
                      "Also write the parts in a random order (kits come in any order)");
@@ -60,7 +61,7 @@ PARTASM_COMMAND(
                         {"name", kit.kit.parts[i].name},
                         {"kit_to_assembled", matrix_json(kit.kit_to_assembled[i])},
                         {"pose", pose_json(kit.kit_to_assembled[i])}});
-                io::write_file_atomic(args->report, j.dump(2) + "\n");
+                io::write_text_output(args->report, j.dump(2) + "\n");
             }
             spdlog::info("wrote {} ({} parts scrambled, seed {})", args->out, scene.parts.size(),
                          args->seed);

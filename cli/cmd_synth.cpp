@@ -1,4 +1,4 @@
-// partasm synth --category chair|table|lamp|storage|bed|all --count N --seed S --out DIR [--stats]
+// partasm synth --category chair|table|lamp|storage|bed|all --count N --seed S --out-dir DIR [--stats]
 // [--json]: procedural PartNet-like furniture with ground truth (docs/dataset.md, "synth").
 #include <spdlog/spdlog.h>
 
@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "cli/command.h"
+#include "cli/option_alias.h"
 #include "io/error.h"
 #include "pipeline/synth/synth.h"
 
@@ -33,14 +34,15 @@ PARTASM_COMMAND(
             ->check(CLI::NonNegativeNumber);
         app.add_option("--seed", args->seed, "Data-set seed (same seed: byte-identical files)")
             ->capture_default_str();
-        app.add_option("--out", args->out,
+        app.add_option("--out-dir", args->out,
                        "Output folder for <id>.glb and manifest.json (optional with --stats)");
+        add_deprecated_alias(app, "--out", "--out-dir", args->out);
         app.add_flag("--stats", args->stats,
                      "Print part-count histograms, copy-group sizes and variant coverage");
         app.add_flag("--json", args->json, "Print the statistics as JSON");
         return [args, &global] {
             if (args->out.empty() && !args->stats && !args->json)
-                throw Error(ErrorKind::usage, "synth: give --out DIR and/or --stats");
+                throw Error(ErrorKind::usage, "synth: give --out-dir DIR and/or --stats");
             pipeline::synth::SynthOptions o;
             if (args->category != "all")
                 o.categories = {pipeline::synth::category_from_string(args->category)};

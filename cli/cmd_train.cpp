@@ -1,4 +1,4 @@
-// partasm train --data DATASET [--data DATASET2 ...] [--data-repeat N ...] --out RUN [--config
+// partasm train --data DATASET [--data DATASET2 ...] [--data-repeat N ...] --out-dir RUN [--config
 // cfg.json] [--resume] [--<option> VALUE ...] Every training option comes from
 // model::train_option_specs(): the flag --d-model and the config key d_model are the same option.
 // Precedence: defaults < --config file < flags.
@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.h"
+#include "cli/option_alias.h"
 #include "cli/torch_binary.h"
 #include "io/atomic_file.h"
 #include "io/error.h"
@@ -95,9 +96,9 @@ PARTASM_COMMAND(
                        "Copies per epoch of each --data's train split, in the order of --data "
                        "(default 1 each)")
             ->check(CLI::PositiveNumber);
-        app.add_option("--out", a->options.out,
-                       "Run folder: metrics.jsonl, checkpoint, model.json/.safetensors")
-            ->required();
+        app.add_option("--out-dir", a->options.out,
+                       "Run folder: metrics.jsonl, checkpoint, model.json/.safetensors (required)");
+        add_deprecated_alias(app, "--out", "--out-dir", a->options.out);
         app.add_option("--config", a->config,
                        "JSON object of training options (keys as the flags, snake_case)");
         app.add_flag("--resume", a->options.resume,
@@ -120,6 +121,7 @@ PARTASM_COMMAND(
         }
         return [a] {
             model::TrainOptions& o = a->options;
+            if (o.out.empty()) throw Error(ErrorKind::usage, "train: --out-dir DIR is required");
             if (a->repeat.size() > a->data.size())
                 throw Error(ErrorKind::usage, fmt::format("--data-repeat: {} values for {} --data",
                                                           a->repeat.size(), a->data.size()));

@@ -15,8 +15,10 @@
 #include <unistd.h>
 
 #include "cli/command.h"
+#include "cli/option_alias.h"
 #include "cli/runtime.h"
 #include "cli/torch_binary.h"
+#include "cli/usage_hint.h"
 #include "io/error.h"
 #include "io/log.h"
 #include "io/version.h"
@@ -129,20 +131,25 @@ int main(int argc, char** argv) {
     } catch (const CLI::CallForVersion& e) {
         return app.exit(e);
     } catch (const CLI::ParseError& e) {
-        return print_error(std::string(e.what()) + " (see partasm --help)", 1);
+        std::vector<std::string> names;
+        for (const cli::Command& c : commands) names.push_back(c.name);
+        return print_error(
+            cli::usage_error_message(e.what(), cli::subcommand_of(argc, argv), names),
+            exit_code(ErrorKind::usage));
     }
 
     try {
         io::init_logging(global.verbose, global.quiet);
+        for (const std::string& note : cli::deprecation_notes()) spdlog::warn("{}", note);
         cli::apply_runtime(global);
         for (auto& [sub, run] : runners)
             if (sub->parsed()) return run();
-        return print_error("no command given (see partasm --help)", 1);
+        return print_error("no command given (see partasm --help)", exit_code(ErrorKind::usage));
     } catch (const Error& e) {
         return print_error(e.what(), exit_code(e.kind()));
     } catch (const std::bad_alloc&) {
-        return print_error("out of memory", 3);
+        return print_error("out of memory", exit_code(ErrorKind::geometry));
     } catch (const std::exception& e) {
-        return print_error(e.what(), 3);
+        return print_error(e.what(), exit_code(ErrorKind::geometry));
     }
 }

@@ -77,7 +77,7 @@ std::string assembly_report_json(const AssemblyReport& report) {
 }
 
 void write_assembly_report(const AssemblyReport& report, const std::string& path) {
-    write_file_atomic(path, assembly_report_json(report));
+    write_text_output(path, assembly_report_json(report));
 }
 
 namespace {

@@ -59,7 +59,7 @@ struct AssemblyReport {
 std::string assembly_report_json(const AssemblyReport& report);
 
 /// Writes the report atomically. Throws Error(output) naming the path.
-void write_assembly_report(const AssemblyReport& report, const std::string& path);
+void write_assembly_report(const AssemblyReport& report, const std::string& path);  // "-": stdout
 
 /// Parses a report. Throws Error(format) "<what>: ..." when the text is not JSON, the schema is
 /// not partasm.assembly/1, or a field is missing or of the wrong shape (matrix not 4 x 4 finite

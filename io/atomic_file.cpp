@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -112,6 +113,12 @@ std::string read_file(const std::string& path) {
     ss << f.rdbuf();
     if (f.bad()) throw Error(ErrorKind::input, path + ": read error");
     return ss.str();
+}
+
+void write_text_output(const std::string& path, std::string_view text) {
+    if (path != "-") return write_file_atomic(path, text);
+    if (std::fwrite(text.data(), 1, text.size(), stdout) != text.size() || std::fflush(stdout) != 0)
+        throw Error(ErrorKind::output, "standard output: cannot write");
 }
 
 }  // namespace partasm::io

@@ -11,6 +11,10 @@ namespace partasm::io {
 /// neither the target nor a temporary file behind.
 void write_file_atomic(const std::string& path, std::string_view bytes);
 
+/// A text output a user names (`--report PATH`): "-" writes it to standard output, any other path
+/// as write_file_atomic. Throws Error(output) when it cannot be written.
+void write_text_output(const std::string& path, std::string_view text);
+
 /// A file that another library writes by name (HDF5, ...), published atomically: write it at
 /// temp_path() (a hidden name in the target's folder), then commit() flushes it to disk and renames
 /// it over the target. Destroyed without commit(), it removes the temporary file.

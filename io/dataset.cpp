@@ -12,6 +12,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <set>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -620,12 +621,35 @@ Manifest read_manifest(const std::string& path) {
     return m;
 }
 
+struct DatasetReader::Checked {
+    std::mutex mutex;
+    std::set<std::size_t> shards;
+};
+
 DatasetReader::DatasetReader(const std::string& dir)
-    : dir_(dir), manifest_(read_manifest((fs::path(dir) / "manifest.json").string())) {}
+    : dir_(dir),
+      manifest_(read_manifest((fs::path(dir) / "manifest.json").string())),
+      checked_(std::make_shared<Checked>()) {}
+
+void DatasetReader::check_shard(std::size_t shard) const {
+    std::lock_guard<std::mutex> lock(checked_->mutex);
+    if (checked_->shards.count(shard)) return;
+    for (const ManifestShard& s : manifest_.shards) {
+        if (s.index != shard || s.sha256.empty()) continue;
+        std::vector<std::string> paths;
+        for (const std::string& f : s.files) paths.push_back((fs::path(dir_) / f).string());
+        if (sha256_files(paths) != s.sha256)
+            throw Error(ErrorKind::format,
+                        (fs::path(dir_) / s.name).string() +
+                            ": SHA-256 does not match manifest.json (corrupt or replaced)");
+    }
+    checked_->shards.insert(shard);
+}
 
 ShapeRecord DatasetReader::read(std::size_t i) const {
     PARTASM_ASSERT(i < manifest_.shapes.size(), "DatasetReader::read: index out of range");
     const ManifestShape& s = manifest_.shapes[i];
+    check_shard(s.shard);
     ShapeRecord r;
     if (manifest_.format == DatasetFormat::hdf5) {
         r = read_hdf5_shape((fs::path(dir_) / shard_name(s.shard, DatasetFormat::hdf5)).string(),

@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -135,6 +136,9 @@ public:
     /// Number of shapes (manifest order).
     std::size_t size() const { return manifest_.shapes.size(); }
     /// Shape i in manifest order. Throws Error(input/format) when its shard is missing or bad.
+    /// The first read from a shard checks the shard's files against the SHA-256 in the manifest
+    /// (Error(format) on a mismatch), so that a corrupt file never reaches libhdf5, which is not
+    /// hardened against one (it can loop forever on a corrupt global heap: docs/dataset.md).
     ShapeRecord read(std::size_t i) const;
     /// Manifest indices of the shapes in a split ("train", "val", "test"), in manifest order.
     std::vector<std::size_t> indices(const std::string& split) const;
@@ -142,8 +146,12 @@ public:
     std::vector<std::string> verify() const;
 
 private:
+    void check_shard(std::size_t shard) const;
+
     std::string dir_;
     Manifest manifest_;
+    struct Checked;  ///< the shards whose checksum matched, behind a mutex (read() is const)
+    std::shared_ptr<Checked> checked_;
 };
 
 }  // namespace partasm::io

@@ -43,8 +43,10 @@ Error::Error(ErrorKind kind, const std::string& message)
 Error Error::with_context(std::string_view context) const {
     std::string msg(context);
     msg += ": ";
-    // A message that names the context already (an importer's "<file>: ...") keeps it once.
-    if (std::string_view(what()).substr(0, msg.size()) == msg) return *this;
+    // A message that names the context already (an importer's "<file>: ..." or "<file>:31: ...")
+    // keeps it once.
+    if (std::string_view(what()).substr(0, context.size() + 1) == msg.substr(0, msg.size() - 1))
+        return *this;
     msg += what();
     return Error(kind_, msg);
 }

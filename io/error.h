@@ -43,7 +43,7 @@ public:
     ErrorKind kind() const { return kind_; }
 
     /// A copy of this error whose message is "<context>: <message>"; unchanged when the message
-    /// starts with "<context>: " already (a file name is never said twice).
+    /// starts with "<context>:" already (a file name is never said twice).
     Error with_context(std::string_view context) const;
 
 private:

@@ -131,6 +131,7 @@ private:
           views_ = ojson::array(), materials_ = ojson::array(), images_ = ojson::array(),
           textures_ = ojson::array();
     std::map<std::string, int> texture_of_path_;
+    std::vector<int> material_index_;  ///< scene material -> glTF material, -1: not written
 };
 
 void GltfWriter::write_asset() {
@@ -199,7 +200,19 @@ int GltfWriter::texture_of(const Material& m) {
 }
 
 void GltfWriter::write_materials() {
-    for (const Material& m : scene_.materials) {
+    // Only the materials some triangle uses (assimp adds a default one that nothing may use),
+    // renumbered in their order.
+    std::vector<bool> used(scene_.materials.size(), false);
+    for (const Part& part : scene_.parts)
+        for (const MaterialRange& r : part.materials)
+            if (r.triangle_count > 0 && r.material >= 0 &&
+                r.material < static_cast<int>(used.size()))
+                used[std::size_t(r.material)] = true;
+    material_index_.assign(scene_.materials.size(), -1);
+    for (std::size_t i = 0; i < scene_.materials.size(); ++i) {
+        if (!used[i]) continue;
+        material_index_[i] = static_cast<int>(materials_.size());
+        const Material& m = scene_.materials[i];
         ojson mat;
         if (!m.name.empty()) mat["name"] = m.name;
         ojson pbr;
@@ -286,8 +299,9 @@ ojson GltfWriter::write_primitives(const Part& part, const ojson& attributes) {
                               {"count", count},
                               {"type", "SCALAR"}});
         ojson prim = {{"attributes", attributes}, {"indices", accessors_.size() - 1}, {"mode", 4}};
-        if (r.material >= 0 && r.material < static_cast<int>(scene_.materials.size()))
-            prim["material"] = r.material;
+        if (r.material >= 0 && r.material < static_cast<int>(material_index_.size()) &&
+            material_index_[std::size_t(r.material)] >= 0)
+            prim["material"] = material_index_[std::size_t(r.material)];
         primitives.push_back(prim);
     }
     return primitives;

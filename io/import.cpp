@@ -166,11 +166,22 @@ std::uint64_t count_dropped_triangles(const std::string& file, const json& doc,
 }
 
 /// Checks buffers, views and accessors for bounds, and that every uri stays inside the folder.
-GltfFacts check_gltf_document(const std::string& file, const json& doc, std::string_view glb_bin,
-                              bool is_glb) {
+GltfFacts check_gltf_fields(const std::string& file, const json& doc, std::string_view glb_bin,
+                            bool is_glb) {
     const std::uint64_t glb_bin_size = glb_bin.size();
     auto fail = [&](const std::string& what) {
         return Error(ErrorKind::format, file + ": " + what);
+    };
+    // An index, count, offset or enum field: absent gives `absent`; anything but a non-negative
+    // integer (a string, 1.5, 4e68) is refused (nlohmann would convert a float with undefined
+    // behaviour: gltf_fuzz).
+    const auto uint_field = [&](const json& obj, const char* key, std::uint64_t absent) {
+        const auto it = obj.find(key);
+        if (it == obj.end()) return absent;
+        if (it->is_number_unsigned()) return it->get<std::uint64_t>();
+        if (it->is_number_integer() && it->get<std::int64_t>() >= 0)
+            return static_cast<std::uint64_t>(it->get<std::int64_t>());
+        throw fail(std::string("'") + key + "' is not a non-negative integer");
     };
     if (!doc.is_object()) throw fail("glTF JSON is not an object");
     auto asset = doc.find("asset");
@@ -214,9 +225,9 @@ GltfFacts check_gltf_document(const std::string& file, const json& doc, std::str
         if (!it->is_array()) throw fail("bufferViews is not an array");
         for (std::size_t v = 0; v < it->size(); ++v) {
             const json& view = (*it)[v];
-            const auto b = view.value("buffer", std::uint64_t(~0ull));
-            const auto off = view.value("byteOffset", std::uint64_t(0));
-            const auto len = view.value("byteLength", std::uint64_t(0));
+            const auto b = uint_field(view, "buffer", ~0ull);
+            const auto off = uint_field(view, "byteOffset", 0);
+            const auto len = uint_field(view, "byteLength", 0);
             if (b >= buffer_sizes.size())
                 throw fail("bufferView " + std::to_string(v) + " names no buffer");
             if (off > buffer_sizes[b] || len > buffer_sizes[b] - off)
@@ -232,12 +243,13 @@ GltfFacts check_gltf_document(const std::string& file, const json& doc, std::str
         for (std::size_t a = 0; a < it->size(); ++a) {
             const json& acc = (*it)[a];
             if (acc.contains("sparse")) throw fail("sparse accessors are not supported");
+            (void)uint_field(acc, "count", 0);              // read by the index count too
             if (!acc.contains("bufferView")) continue;  // all zeros by spec
-            const auto v = acc.value("bufferView", std::uint64_t(~0ull));
+            const auto v = uint_field(acc, "bufferView", ~0ull);
             if (v >= view_sizes.size())
                 throw fail("accessor " + std::to_string(a) + " names no bufferView");
-            const auto count = acc.value("count", std::uint64_t(0));
-            const int ctype = acc.value("componentType", 0);
+            const auto count = uint_field(acc, "count", 0);
+            const auto ctype = uint_field(acc, "componentType", 0);
             const int csize = (ctype == 5120 || ctype == 5121)   ? 1
                               : (ctype == 5122 || ctype == 5123) ? 2
                                                                  : 4;
@@ -248,12 +260,35 @@ GltfFacts check_gltf_document(const std::string& file, const json& doc, std::str
             std::uint64_t stride = elem;
             const json& view = doc["bufferViews"][v];
             if (view.contains("byteStride"))
-                stride = std::max<std::uint64_t>(elem, view.value("byteStride", elem));
-            const auto off = acc.value("byteOffset", std::uint64_t(0));
+                stride = std::max<std::uint64_t>(elem, uint_field(view, "byteStride", elem));
+            const auto off = uint_field(acc, "byteOffset", 0);
             if (count == 0) continue;
             if (count > (1ull << 40) || off + (count - 1) * stride + elem > view_sizes[v])
                 throw fail("accessor " + std::to_string(a) +
                            " runs past the end of its bufferView");
+        }
+    }
+    // Primitive modes: partasm reads triangles (points and lines are dropped), and assimp 5.2's
+    // glTF reader dereferences a null face on some LINE_LOOP primitives (found by gltf_fuzz;
+    // tests/fuzz/regressions/gltf_fuzz): a file with one is refused rather than handed to it.
+    if (auto it = doc.find("meshes"); it != doc.end()) {
+        if (!it->is_array()) throw fail("meshes is not an array");
+        for (std::size_t m = 0; m < it->size(); ++m) {
+            const json& mesh = (*it)[m];
+            if (!mesh.is_object() || !mesh.contains("primitives")) continue;
+            if (!mesh["primitives"].is_array())
+                throw fail("mesh " + std::to_string(m) + ": primitives is not an array");
+            for (const json& prim : mesh["primitives"]) {
+                if (!prim.is_object()) throw fail("mesh " + std::to_string(m) + ": bad primitive");
+                const auto mode = uint_field(prim, "mode", 4);
+                if (mode > 6)
+                    throw fail("mesh " + std::to_string(m) + ": unknown primitive mode " +
+                               std::to_string(mode));
+                if (mode == 2)
+                    throw fail("mesh " + std::to_string(m) +
+                               ": LINE_LOOP primitives are refused (the glTF reader, assimp "
+                               "5.2, can crash on them; partasm reads only triangles)");
+            }
         }
     }
     if (auto it = doc.find("images"); it != doc.end() && it->is_array()) {
@@ -268,6 +303,17 @@ GltfFacts check_gltf_document(const std::string& file, const json& doc, std::str
     facts.dropped_triangles = count_dropped_triangles(file, doc, glb_bin);
     read_gltf_attribution(doc, facts);
     return facts;
+}
+
+// check_gltf_fields, with a field of the wrong JSON type ("buffer": [], "count": "3") refused as
+// the file's format error instead of escaping as a library exception (found by gltf_fuzz).
+GltfFacts check_gltf_document(const std::string& file, const json& doc, std::string_view glb_bin,
+                              bool is_glb) {
+    try {
+        return check_gltf_fields(file, doc, glb_bin, is_glb);
+    } catch (const json::exception& e) {
+        throw Error(ErrorKind::format, file + ": malformed glTF: " + e.what());
+    }
 }
 
 GltfFacts check_glb(const std::string& file, const std::string& bytes) {

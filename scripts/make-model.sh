@@ -62,12 +62,12 @@ mkdir -p "$work"
 if [[ ! -f "$work/synth/manifest.json" ]]; then
   echo "make-model: synth $count shapes per category, seed $seed" >&2
   rm -rf "$work/synth.tmp"
-  "$partasm" --threads "$threads" synth --category all --count "$count" --seed "$seed" --out "$work/synth.tmp"
+  "$partasm" --threads "$threads" synth --category all --count "$count" --seed "$seed" --out-dir "$work/synth.tmp"
   mv "$work/synth.tmp" "$work/synth"
 fi
 
 echo "make-model: preprocess" >&2
-"$partasm" --threads "$threads" preprocess "$work/synth" --out "$work/data" --seed "$seed" --resume --progress lines
+"$partasm" --threads "$threads" preprocess "$work/synth" --out-dir "$work/data" --seed "$seed" --resume --progress lines
 
 steps=()
 [[ -n "${MAX_STEPS:-}" ]] && steps=(--max-steps "$MAX_STEPS")
@@ -82,7 +82,7 @@ if [[ -z "$stage1_init" ]]; then
     ep=()
     [[ -n "$epochs" ]] && ep=(--epochs "$epochs")
     echo "make-model: train with $config ${ep[*]} ${resume[*]}" >&2
-    "$partasm" --threads "$threads" train --data "$work/data" --out "$work/run" --config "$config" \
+    "$partasm" --threads "$threads" train --data "$work/data" --out-dir "$work/run" --config "$config" \
       "${ep[@]}" "${resume[@]}" "${steps[@]}"
   done
   stage1_init="$work/run"
@@ -100,14 +100,14 @@ if [[ "$finetune" == 1 ]]; then
     [[ -e "$furniture" ]] || { echo "make-model: $furniture not found (scripts/install-deps.sh --data)" >&2; exit 1; }
     echo "make-model: preprocess the real corpus $furniture" >&2
     rm -rf "$work/corpus"
-    "$partasm" --threads "$threads" preprocess "$furniture" --out "$work/corpus" --seed 7 --max-parts 20 \
+    "$partasm" --threads "$threads" preprocess "$furniture" --out-dir "$work/corpus" --seed 7 --max-parts 20 \
       --progress lines || [[ -f "$work/corpus/manifest.json" ]]
   fi
   mix_data=(--data "$work/data" --data "$work/corpus" --data-repeat 1 --data-repeat "$corpus_repeat")
   mix_resume=()
   [[ -f "$work/run-mix/checkpoint.safetensors" ]] && mix_resume=(--resume)
   echo "make-model: fine-tune $stage1_init with $ft_config ${mix_resume[*]}" >&2
-  "$partasm" --threads "$threads" train "${mix_data[@]}" --out "$work/run-mix" --config "$ft_config" \
+  "$partasm" --threads "$threads" train "${mix_data[@]}" --out-dir "$work/run-mix" --config "$ft_config" \
     --init "$stage1_init" "${mix_resume[@]}" "${steps[@]}"
   encoder="$work/run-mix"
 fi
@@ -117,7 +117,7 @@ ip_config="${INPROCESS_CONFIG:-$root/assets/models/default.inprocess.json}"
 ip_resume=()
 [[ -f "$work/run-inprocess/checkpoint.safetensors" ]] && ip_resume=(--resume)
 echo "make-model: train the in-process decoder with $ip_config ${ip_resume[*]}" >&2
-"$partasm" --threads "$threads" train "${mix_data[@]}" --out "$work/run-inprocess" --config "$ip_config" \
+"$partasm" --threads "$threads" train "${mix_data[@]}" --out-dir "$work/run-inprocess" --config "$ip_config" \
   --init "$encoder" "${ip_resume[@]}"
 
 dest="${DEST:-$root/assets/models/default}"

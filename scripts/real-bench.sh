@@ -2,7 +2,7 @@
 # The real benchmark (docs/dataset.md, "The real benchmark"): the test split of the Sweet Home 3D
 # furniture corpus plus the multi-part furniture of ../shared/data/real, each
 #   1. preprocessed into one data set (truth = the model as published) and evaluated with
-#      `partasm eval --split all`, once with one zero-noise sample and once Min-of-N,
+#      `partasm eval --data-split all`, once with one zero-noise sample and once Min-of-N,
 #   2. scrambled into a kit (`partasm scramble`) and assembled (`partasm assemble`), as a user
 #      would, for a contact sheet (original | assembled).
 # It prints PA / CA / SCD per category and per source, single sample and Min-of-N. Keep the
@@ -36,7 +36,7 @@ mkdir -p "$out/kits" "$out/assembled"
 
 # 1. The corpus (all libraries; the split is fixed by entry id, docs/dataset.md).
 if [[ ! -f "$corpus/manifest.json" ]]; then
-  "$partasm" -q preprocess "$furniture" --out "$corpus" --seed "$seed" --max-parts "$max_parts" --progress none || true
+  "$partasm" -q preprocess "$furniture" --out-dir "$corpus" --seed "$seed" --max-parts "$max_parts" --progress none || true
 fi
 
 # 2. The benchmark inputs: corpus test entries (LIB.sh3f#N) and the real multi-part models.
@@ -68,11 +68,11 @@ if os.path.exists(index):
             print(f'{os.path.join(real, m["path"])}\t{category(m["path"])}')
 PY
 rm -rf "$out/data"
-"$partasm" -q preprocess "$list" --out "$out/data" --seed "$seed" --max-parts "$max_parts" --progress none || true
-"$partasm" -q eval "${model[@]}" --data "$out/data" --split all --samples 1 --seed "$seed" --gallery 0 \
-  --report "$out/eval-1" > /dev/null
-"$partasm" -q eval "${model[@]}" --data "$out/data" --split all --samples "$samples" --seed "$seed" --gallery 6 \
-  --report "$out/eval-N" > /dev/null
+"$partasm" -q preprocess "$list" --out-dir "$out/data" --seed "$seed" --max-parts "$max_parts" --progress none || true
+"$partasm" -q eval "${model[@]}" --data "$out/data" --data-split all --samples 1 --seed "$seed" --gallery 0 \
+  --report-dir "$out/eval-1" > /dev/null
+"$partasm" -q eval "${model[@]}" --data "$out/data" --data-split all --samples "$samples" --seed "$seed" --gallery 6 \
+  --report-dir "$out/eval-N" > /dev/null
 
 # 3. Kits, assembled with the model, for the contact sheet (the first SHEET shapes).
 status="$out/assemble.tsv"

@@ -2,7 +2,7 @@
 # How the default model does on real furniture (docs/model-card.md, "Real furniture"): every model
 # of ../shared/data/real (index.json) is
 #   1. preprocessed into a data set (truth = the model as published) and evaluated with
-#      `partasm eval --split all` (SCD / PA / CA per model, Min-of-N),
+#      `partasm eval --data-split all` (SCD / PA / CA per model, Min-of-N),
 #   2. scrambled into a kit with `partasm scramble` and assembled with `partasm assemble`
 #      (GLB + thumbnail; one zero-noise sample, the default), as a user would; a contact sheet
 #      shows original | assembled.
@@ -33,9 +33,9 @@ list="$out/models.txt"
 printf "$real/%s\n" "${paths[@]}" > "$list"
 
 rm -rf "$out/data"
-"$partasm" -q preprocess "$list" --out "$out/data" --seed "$seed" --progress none || true
-"$partasm" -q eval "${model[@]}" --data "$out/data" --split all --samples "$samples" --seed "$seed" \
-  --gallery 6 --report "$out/eval" > "$out/eval.md"
+"$partasm" -q preprocess "$list" --out-dir "$out/data" --seed "$seed" --progress none || true
+"$partasm" -q eval "${model[@]}" --data "$out/data" --data-split all --samples "$samples" --seed "$seed" \
+  --gallery 6 --report-dir "$out/eval" > "$out/eval.md"
 
 status="$out/assemble.tsv"
 : > "$status"

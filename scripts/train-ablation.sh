@@ -39,12 +39,12 @@ for v in "${variants[@]}"; do
   [[ -f "$run/checkpoint.safetensors" ]] && resume=(--resume)
   echo "train-ablation: $v (${args[*]}) ${resume[*]}" >&2
   start=$(date +%s)
-  "$partasm" --threads "$threads" train --data "$data" --out "$run" --config "$config" "${args[@]}" "${resume[@]}" --progress off
+  "$partasm" --threads "$threads" train --data "$data" --out-dir "$run" --config "$config" "${args[@]}" "${resume[@]}" --progress off
   echo "train-ablation: $v trained in $(( $(date +%s) - start )) s" >&2
 done
 
 echo "train-ablation: eval --ablation (Min-of-$samples, test split)" >&2
 start=$(date +%s)
-"$partasm" --threads "$threads" eval --ablation --model "$work" --data "$data" --split test \
+"$partasm" --threads "$threads" eval --ablation --model "$work" --data "$data" --data-split test \
   --samples "$samples" --no-inprocess --gallery 0 --report "$work-report" > "$work-report.md"
 echo "train-ablation: evaluated in $(( $(date +%s) - start )) s; table: $work-report.md" >&2

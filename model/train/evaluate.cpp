@@ -520,8 +520,10 @@ void add_galleries(pipeline::EvalReport& report, const std::vector<io::ShapeReco
             }
             report.galleries.push_back(sec);
         };
+        // Disjoint on small splits (the worst take what the best leave), each worst first.
+        const std::size_t w = std::min(g, sorted.size() - g);
         gallery("Best", std::vector<ShapeOutcome>(sorted.begin(), sorted.begin() + long(g)));
-        gallery("Worst", std::vector<ShapeOutcome>(sorted.end() - long(g), sorted.end()));
+        gallery("Worst", std::vector<ShapeOutcome>(sorted.rbegin(), sorted.rbegin() + long(w)));
     } catch (const Error& e) {
         spdlog::warn("eval: no thumbnails: {}", e.what());
     }

@@ -28,7 +28,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 std::string preprocess_config_json(const PreprocessOptions& o) {
-    // Only what changes the output: not --out, --resume, --shard, threads or progress, so that
+    // Only what changes the output: not --out-dir, --resume, --shard, threads or progress, so that
     // every process of one dataset, and a resumed run, agree on it.
     json j;
     j["partasm_version"] = version_string();
@@ -100,7 +100,7 @@ std::optional<Sidecar> load_sidecar(const fs::path& out, std::size_t k,
         throw Error(ErrorKind::usage,
                     path.string() +
                         ": this dataset folder was made with a different configuration; "
-                        "use a new --out or run without --resume");
+                        "use a new --out-dir or run without --resume");
     }
     Sidecar s;
     try {
@@ -194,7 +194,7 @@ void write_merged(const fs::path& out, const PreprocessOptions& options, const s
 }
 
 void check_preprocess_options(const PreprocessOptions& options) {
-    if (options.out.empty()) throw Error(ErrorKind::usage, "preprocess: --out is required");
+    if (options.out.empty()) throw Error(ErrorKind::usage, "preprocess: --out-dir is required");
     if (options.inputs.empty()) throw Error(ErrorKind::usage, "preprocess: no inputs");
     if (options.record.points < 1)
         throw Error(ErrorKind::usage, "preprocess: -n must be at least 1");

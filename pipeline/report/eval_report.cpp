@@ -30,6 +30,23 @@ std::string html_escape(const std::string& s) {
     return out;
 }
 
+// A table note as HTML: escaped, its Markdown `code` spans as <code> (the notes are written for
+// report.md, where the backticks render).
+std::string html_note(const std::string& s) {
+    std::string out;
+    bool in_code = false;
+    for (char c : s) {
+        if (c == '`') {
+            out += in_code ? "</code>" : "<code>";
+            in_code = !in_code;
+        } else {
+            out += html_escape(std::string(1, c));
+        }
+    }
+    if (in_code) out += "</code>";
+    return out;
+}
+
 std::string md_escape(const std::string& s) {
     std::string out;
     for (char c : s) {
@@ -149,7 +166,7 @@ std::string eval_report_html(const EvalReport& r) {
         html_escape(r.data), html_escape(r.split), r.samples, r.samples == 1 ? "" : "s");
     for (const MetricTable& t : r.tables) {
         h += "<h2>" + html_escape(t.title) + "</h2>\n";
-        if (!t.note.empty()) h += "<p>" + html_escape(t.note) + "</p>\n";
+        if (!t.note.empty()) h += "<p>" + html_note(t.note) + "</p>\n";
         h += "<table class=\"metrics\"><thead><tr><th></th><th>shapes</th><th>SCD</th><th>SCD "
              "(DGL)</th>"
              "<th>PA % (pooled)</th><th>PA % (per shape)</th><th>CA %</th></tr></thead><tbody>\n";

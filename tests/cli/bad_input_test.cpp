@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "io/export.h"
 #include "tests/support/fixtures.h"
@@ -128,6 +129,32 @@ TEST(BadInputCli, UsageErrorsAreExitOne) {
     EXPECT_EQ(test::run_partasm("info --split faces x.glb").exit_code, 1);
 }
 
+TEST(BadInputCli, UnknownCommandsGetTheNearestOneAndOptionErrorsTheirHelp) {
+    auto r = test::run_partasm("assembel kit.glb");
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_EQ(r.err,
+              "partasm: error: unknown command 'assembel'; did you mean 'assemble'? (see partasm "
+              "--help)\n");
+    r = test::run_partasm("frobnicate");
+    EXPECT_EQ(r.err, "partasm: error: unknown command 'frobnicate' (see partasm --help)\n");
+    r = test::run_partasm("convert a.glb b.glb --bogus");
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find("--bogus"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("(see partasm convert --help)\n"), std::string::npos) << r.err;
+}
+
+TEST(BadInputCli, ADashReportGoesToStandardOutput) {
+    test::TempDir tmp;
+    io::export_scene(test::make_chair_scene(), (tmp / "c.glb").string());
+    const auto r =
+        test::run_partasm("-q scramble " + test::shell_quote((tmp / "c.glb").string()) + " -o " +
+                          test::shell_quote((tmp / "k.glb").string()) + " --report -");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(nlohmann::json::parse(r.out)["parts"].size(), 6u) << r.out;
+    EXPECT_FALSE(fs::exists(fs::current_path() / "-"));
+}
+
 TEST(BadInputCli, NonUtf8GarbageAmongGoodInputsIsRecordedAndTheBatchGoesOn) {
     // A .gltf of random bytes (not UTF-8) used to end preprocess with exit 3 and
     // "[json.exception.type_error.316] invalid UTF-8 byte": no manifest, no failures.jsonl.
@@ -138,7 +165,7 @@ TEST(BadInputCli, NonUtf8GarbageAmongGoodInputsIsRecordedAndTheBatchGoesOn) {
     for (int i = 0; i < 512; ++i) garbage += static_cast<char>(0x80 + (i * 37) % 128);
     test::write_text(tmp / "in" / "garbage.gltf", garbage);
     const auto r =
-        test::run_partasm("-q preprocess " + test::shell_quote((tmp / "in").string()) + " --out " +
+        test::run_partasm("-q preprocess " + test::shell_quote((tmp / "in").string()) + " --out-dir " +
                           test::shell_quote((tmp / "data").string()) + " -n 64 --progress none");
     EXPECT_EQ(r.exit_code, 0) << r.err;
     EXPECT_TRUE(fs::exists(tmp / "data" / "manifest.json")) << r.err;

@@ -110,7 +110,7 @@ TEST_F(GeometryCommands, AZeroAreaPartIsLeftOutTheSameWayByEveryCommand) {
         "convert " + q + " " + shell_quote((dir_ / "x.glb").string()),
         "sample " + q + " -n 50 -o " + shell_quote((dir_ / "x.ply").string()),
         "normalize " + q + " -o " + shell_quote((dir_ / "n.glb").string()),
-        "preprocess " + q + " --out " + shell_quote((dir_ / "ds").string()) +
+        "preprocess " + q + " --out-dir " + shell_quote((dir_ / "ds").string()) +
             " -n 32 --progress none --strict"};
     for (const std::string& c : commands) {
         const auto r = run_partasm(c);

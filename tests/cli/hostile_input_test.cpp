@@ -61,23 +61,35 @@ TEST(HostileInput, SceneFilesThroughEveryCommand) {
     }
 }
 
+// Named for the EGL group of make asan-test (Mesa's llvmpipe leaks at exit; Makefile).
+TEST(HostileInputRender, EveryFileRendersOrFailsWithOneLine) {
+    test::TempDir dir;
+    const auto files = test::write_hostile_scenes(dir / "in");
+    int k = 0;
+    for (const test::HostileFile& f : files) {
+        const fs::path out = dir / ("r" + std::to_string(k++) + ".png");
+        const std::string command = "render " + shell_quote(f.path.string()) + " -o " +
+                                    shell_quote(out.string()) + " --width 64 --height 64";
+        expect_clean_outcome(f, command, test::run_partasm(command, 60), out);
+    }
+}
+
 TEST(HostileInput, ABatchRecordsEachHostileFileAndGoesOn) {
     test::TempDir dir;
     const auto files = test::write_hostile_scenes(dir / "in");
     io::export_scene(test::make_chair_scene(), (dir / "in" / "good_chair.glb").string());
-    const auto r = test::run_partasm("preprocess " + shell_quote((dir / "in").string()) + " --out " +
-                                         shell_quote((dir / "ds").string()) +
-                                         " -n 32 --progress none",
-                                     120);
+    const auto r =
+        test::run_partasm("preprocess " + shell_quote((dir / "in").string()) + " --out-dir " +
+                              shell_quote((dir / "ds").string()) + " -n 32 --progress none",
+                          120);
     EXPECT_EQ(r.exit_code, 0) << r.err;
     const std::string failures = test::read_text(dir / "ds" / "failures.jsonl");
     std::size_t unreadable = 0;
     for (const test::HostileFile& f : files) {
         if (f.readable) continue;
         ++unreadable;
-        EXPECT_NE(failures.find(f.path.filename().string()), std::string::npos)
-            << f.name << "\n"
-            << failures;
+        EXPECT_NE(failures.find(f.path.filename().string()), std::string::npos) << f.name << "\n"
+                                                                                << failures;
     }
     EXPECT_EQ(std::size_t(std::count(failures.begin(), failures.end(), '\n')), unreadable)
         << failures;

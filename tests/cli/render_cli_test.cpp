@@ -130,7 +130,7 @@ TEST(DiffCli, ExitCodesFollowThePsnrTolerance) {
     EXPECT_NE(r.out.find("max_abs_diff: 10"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("differing_pixels: 1 of 200"), std::string::npos) << r.out;
     const std::string pd = (dir / "d.png").string();
-    r = run_partasm("diff " + shell_quote(pa) + " " + shell_quote(pb) + " --psnr 60 --out " +
+    r = run_partasm("diff " + shell_quote(pa) + " " + shell_quote(pb) + " --psnr 60 -o " +
                     shell_quote(pd));
     EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
     EXPECT_EQ(io::read_png(pd).width, 20);

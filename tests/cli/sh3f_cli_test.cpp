@@ -134,7 +134,7 @@ TEST_F(Sh3fCli, PreprocessRecordsSplitAttributionAndFailures) {
     const fs::path other = tmp_ / "Other.sh3f";
     test::write_zip(other, test::sh3f_fixture_members(cat));
     const fs::path data = tmp_ / "data";
-    const auto r = test::run_partasm("-q preprocess " + q(lib_) + " " + q(other) + " --out " +
+    const auto r = test::run_partasm("-q preprocess " + q(lib_) + " " + q(other) + " --out-dir " +
                                          q(data) + " -n 64 --progress none",
                                      300);
     ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -13,7 +13,7 @@ namespace fs = std::filesystem;
 
 TEST(SynthCommand, WritesOneGlbPerShapeAndTheManifest) {
     test::TempDir tmp;
-    const auto r = test::run_partasm("-q synth --category lamp --count 3 --seed 4 --out " +
+    const auto r = test::run_partasm("-q synth --category lamp --count 3 --seed 4 --out-dir " +
                                      test::shell_quote((tmp / "set").string()));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto m = nlohmann::json::parse(test::read_text(tmp / "set" / "manifest.json"));
@@ -24,7 +24,7 @@ TEST(SynthCommand, WritesOneGlbPerShapeAndTheManifest) {
         EXPECT_TRUE(fs::exists(tmp / "set" / s["file"].get<std::string>()));
     }
     // The same command again gives the same bytes.
-    const auto r2 = test::run_partasm("-q synth --category lamp --count 3 --seed 4 --out " +
+    const auto r2 = test::run_partasm("-q synth --category lamp --count 3 --seed 4 --out-dir " +
                                       test::shell_quote((tmp / "again").string()));
     ASSERT_EQ(r2.exit_code, 0) << r2.err;
     for (const auto& e : fs::directory_iterator(tmp / "set"))
@@ -45,11 +45,11 @@ TEST(SynthCommand, StatsAsTextAndJson) {
 
 TEST(SynthCommand, UsageAndOutputErrorsHaveTheirExitCodes) {
     EXPECT_EQ(test::run_partasm("synth --category sofa --count 1 --stats").exit_code, 1);
-    EXPECT_EQ(test::run_partasm("synth --count 1").exit_code, 1);  // neither --out nor --stats
+    EXPECT_EQ(test::run_partasm("synth --count 1").exit_code, 1);  // neither --out-dir nor --stats
     test::TempDir tmp;
     test::write_text(tmp / "file", "x");
     const auto r =
-        test::run_partasm("synth --count 1 --out " + test::shell_quote((tmp / "file").string()));
+        test::run_partasm("synth --count 1 --out-dir " + test::shell_quote((tmp / "file").string()));
     EXPECT_EQ(r.exit_code, 4) << r.err;
     EXPECT_NE(r.err.find("file"), std::string::npos) << r.err;
 }

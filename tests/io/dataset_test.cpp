@@ -222,6 +222,18 @@ TEST(Manifest, RoundTripsAndReaderFindsShapes) {
         test::write_text(tmp / "shard-00000.h5", bytes);
     }
     EXPECT_EQ(reader.verify(), std::vector<std::string>{"shard-00000.h5"});
+    // A new reader refuses to read from it (libhdf5 never sees the corrupt bytes); the reader
+    // above checked the shard before it was spoilt and keeps reading it.
+    DatasetReader fresh(tmp.path().string());
+    try {
+        (void)fresh.read(0);
+        ADD_FAILURE() << "read a shard whose checksum does not match";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::format);
+        EXPECT_NE(std::string(e.what()).find("shard-00000.h5: SHA-256 does not match"),
+                  std::string::npos)
+            << e.what();
+    }
 }
 
 TEST(Split, IsStableAndRoughly70_10_20) {

@@ -287,3 +287,31 @@ TEST(ExportAttribution, EveryCommandThatWritesAModelKeepsTheSourcesAttribution) 
 
 }  // namespace
 }  // namespace partasm
+
+namespace partasm {
+namespace {
+
+TEST(ExportMaterials, OnlyUsedMaterialsAreWrittenAndPartsKeepTheirs) {
+    io::Scene s = rotated_chair();
+    s.materials.clear();
+    for (const char* name : {"unused_default", "oak", "steel"}) {
+        io::Material m;
+        m.name = name;
+        s.materials.push_back(m);
+    }
+    for (std::size_t i = 0; i < s.parts.size(); ++i) s.parts[i].set_material(i % 2 ? 2 : 1);
+    test::TempDir tmp;
+    io::export_scene(s, (tmp / "chair.gltf").string());
+    const auto j = nlohmann::json::parse(test::read_text(tmp / "chair.gltf"));
+    ASSERT_EQ(j["materials"].size(), 2u);
+    EXPECT_EQ(j["materials"][0]["name"], "oak");
+    EXPECT_EQ(j["materials"][1]["name"], "steel");
+    const io::Scene back = io::import_scene((tmp / "chair.gltf").string());
+    for (std::size_t i = 0; i < s.parts.size(); ++i)
+        EXPECT_EQ(back.materials[std::size_t(back.parts[i].material())].name,
+                  i % 2 ? "steel" : "oak")
+            << s.parts[i].name;
+}
+
+}  // namespace
+}  // namespace partasm

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "io/error.h"
 #include "io/export.h"
@@ -235,6 +236,35 @@ TEST(ImportScene, NamesAreValidUtf8WithoutControlCharacters) {
     EXPECT_EQ(s.parts[1].name, "leg");
     io::export_scene(s, (tmp / "bad.glb").string());  // names go into glTF JSON
     EXPECT_EQ(io::import_scene((tmp / "bad.glb").string()).parts[0].name, s.parts[0].name);
+}
+
+}  // namespace
+}  // namespace partasm
+
+namespace partasm {
+namespace {
+
+TEST(ImportScene, LineLoopPrimitivesAreRefusedBeforeAssimpSeesThem) {
+    // assimp 5.2's glTF reader can dereference a null face on a LINE_LOOP primitive (gltf_fuzz,
+    // tests/fuzz/regressions/gltf_fuzz): the file is refused with a format error instead.
+    test::TempDir tmp;
+    const std::string file = (tmp / "chair.gltf").string();
+    io::export_scene(test::make_chair_scene(), file);
+    auto j = nlohmann::json::parse(test::read_text(file));
+    j["meshes"][1]["primitives"][0]["mode"] = 2;
+    test::write_text(file, j.dump());
+    try {
+        io::import_scene(file);
+        FAIL() << "a LINE_LOOP primitive was handed to assimp";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::format);
+        EXPECT_NE(std::string(e.what()).find(file + ": mesh 1: LINE_LOOP primitives are refused"),
+                  std::string::npos)
+            << e.what();
+    }
+    j["meshes"][1]["primitives"][0]["mode"] = 9;
+    test::write_text(file, j.dump());
+    EXPECT_THROW(io::import_scene(file), Error);
 }
 
 }  // namespace

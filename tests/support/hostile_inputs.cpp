@@ -59,8 +59,8 @@ std::string two_box_obj(const std::string& a, const std::string& b, const std::s
 std::vector<HostileFile> write_hostile_scenes(const fs::path& dir) {
     fs::create_directories(dir);
     std::vector<HostileFile> out;
-    const auto add = [&](const std::string& name, const std::string& file,
-                         const std::string& bytes, bool readable) {
+    const auto add = [&](const std::string& name, const std::string& file, const std::string& bytes,
+                         bool readable) {
         write_text(dir / file, bytes);
         out.push_back({name, dir / file, readable});
     };
@@ -106,6 +106,10 @@ std::vector<HostileFile> write_hostile_scenes(const fs::path& dir) {
         fs::remove(dir / "whole.glb");
         add("a GLB cut in half", "half.glb", glb.substr(0, glb.size() / 2), false);
     }
+    add("a glTF field of the wrong JSON type", "typed.gltf",
+        R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":4,"uri":"data:,AAAA"}],)"
+        R"("bufferViews":[{"buffer":[0],"byteLength":4}]})",
+        false);
     add("a buffer outside the folder", "escape.gltf",
         R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":4,"uri":"../../etc/passwd"}]})",
         false);

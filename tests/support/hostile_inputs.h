@@ -22,8 +22,8 @@ struct HostileFile {
 
 /// Writes the hostile scene files into `dir`: a 5000-level node hierarchy, random non-UTF-8
 /// bytes as .gltf, part names with invalid UTF-8 and terminal escapes, glTF indices past the
-/// vertex count, a zero-area part, non-finite coordinates, a GLB cut in half, a buffer outside
-/// the folder.
+/// vertex count, a zero-area part, non-finite coordinates, a GLB cut in half, a field of the
+/// wrong JSON type, a buffer outside the folder.
 std::vector<HostileFile> write_hostile_scenes(const std::filesystem::path& dir);
 
 /// Copies of the model folder `model` (model.json + model.safetensors) spoilt one way each, in

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "io/assembly_report.h"
@@ -159,7 +160,7 @@ TEST(EvalCli, WritesTablesAndReportForEveryMetric) {
     test::TempDir out;
     const auto r = test::run_partasm(
         "eval --model " + test::shell_quote(t.inprocess.string()) + " --data " +
-        test::shell_quote(t.data.string()) + " --samples 3 --gallery 1 --report " +
+        test::shell_quote(t.data.string()) + " --samples 3 --gallery 1 --report-dir " +
         test::shell_quote((out / "report").string()) + " --candidates " +
         test::shell_quote((out / "candidates.jsonl").string()));
     ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -251,14 +252,44 @@ TEST(EvalCli, WritesTablesAndReportForEveryMetric) {
 
 TEST(EvalCli, SplitAllEvaluatesEveryShape) {
     TinyRuns& t = runs();
-    const auto r =
-        test::run_partasm("eval --model " + test::shell_quote(t.assembly.string()) + " --data " +
-                          test::shell_quote(t.data.string()) + " --split all --samples 1 --json");
+    const auto r = test::run_partasm("eval --model " + test::shell_quote(t.assembly.string()) +
+                                     " --data " + test::shell_quote(t.data.string()) +
+                                     " --data-split all --samples 1 --json");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     EXPECT_EQ(j["split"], "all");
     ASSERT_EQ(j["shapes"].size(), 4u);
     EXPECT_EQ(j["tables"][0]["rows"].back()["shapes"], 4);
+}
+
+TEST(EvalCli, GalleriesAreDisjointWorstFirstAndTheOldSplitSpellingWarns) {
+    TinyRuns& t = runs();
+    test::TempDir dir;
+    const std::string base = "eval --model " + test::shell_quote(t.assembly.string()) + " --data " +
+                             test::shell_quote(t.data.string()) +
+                             " --samples 1 --json --gallery 3 --report-dir ";
+    const auto r =
+        test::run_partasm(base + test::shell_quote((dir / "a").string()) + " --data-split all");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    // Four shapes, three asked for: the best three, then the one left as the worst.
+    ASSERT_EQ(j["galleries"].size(), 2u);
+    ASSERT_EQ(j["galleries"][0]["shapes"].size(), 3u);
+    ASSERT_EQ(j["galleries"][1]["shapes"].size(), 1u);
+    std::set<std::string> best;
+    for (const auto& s : j["galleries"][0]["shapes"]) best.insert(s["shape_id"].get<std::string>());
+    EXPECT_FALSE(best.count(j["galleries"][1]["shapes"][0]["shape_id"].get<std::string>()));
+    double worst_best = 0;
+    for (const auto& s : j["galleries"][0]["shapes"])
+        worst_best = std::max(worst_best, s["scd"].get<double>());
+    EXPECT_GE(j["galleries"][1]["shapes"][0]["scd"].get<double>(), worst_best);
+    // The spelling of earlier releases still works, with a warning.
+    const auto old =
+        test::run_partasm(base + test::shell_quote((dir / "b").string()) + " --split all");
+    ASSERT_EQ(old.exit_code, 0) << old.err;
+    EXPECT_NE(old.err.find("eval: --split is deprecated, use --data-split"), std::string::npos)
+        << old.err;
+    EXPECT_EQ(nlohmann::json::parse(old.out)["tables"], j["tables"]);
 }
 
 // Paper Eq. 12 places each part among the others: a one-part shape (real furniture has some)
@@ -300,7 +331,7 @@ TEST(EvalCli, ShuffledPartsGiveTheSameMetricsToASizeOrderModel) {
     TinyRuns& t = runs();
     const std::string base = "eval --model " + test::shell_quote(t.inprocess.string()) +
                              " --data " + test::shell_quote(t.data.string()) +
-                             " --split all --samples 2 --gallery 0 --json";
+                             " --data-split all --samples 2 --gallery 0 --json";
     const auto a = test::run_partasm(base);
     const auto b = test::run_partasm(base + " --shuffle-parts 5");
     ASSERT_EQ(a.exit_code, 0) << a.err;

@@ -330,7 +330,7 @@ TEST(TrainCli, TrainsFromAConfigFileAndWritesTheLog) {
                              test::shell_quote((dir / "cfg.json").string()) + " --progress off";
     // Flags override the config file.
     const test::RunResult r =
-        test::run_partasm(base + " --epochs 2 --out " + test::shell_quote((dir / "run").string()));
+        test::run_partasm(base + " --epochs 2 --out-dir " + test::shell_quote((dir / "run").string()));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const auto log = read_log(dir / "run");
     ASSERT_EQ(log.size(), 2u * 2 + 2);  // 2 epochs of 2 steps, one validation line each
@@ -348,7 +348,7 @@ TEST(TrainCli, TrainsFromAConfigFileAndWritesTheLog) {
         << r.err;
     // A resume that stretches the run reports what it did; one of a finished run, that there was
     // nothing to do, with the true last loss from the log (issue 19 item 8).
-    const std::string out = " --out " + test::shell_quote((dir / "run").string());
+    const std::string out = " --out-dir " + test::shell_quote((dir / "run").string());
     const test::RunResult more = test::run_partasm(base + " --epochs 3 --resume" + out);
     ASSERT_EQ(more.exit_code, 0) << more.err;
     EXPECT_NE(more.err.find("2 steps this run (steps 5..6 of 6, 1 epochs completed"),
@@ -367,20 +367,20 @@ TEST(TrainCli, TrainsFromAConfigFileAndWritesTheLog) {
     // Usage errors: unknown config key, bad value, existing run.
     test::write_text(dir / "bad.json", R"({"layerz": 2})");
     const test::RunResult bad =
-        test::run_partasm("train --data " + test::shell_quote((dir / "data").string()) + " --out " +
+        test::run_partasm("train --data " + test::shell_quote((dir / "data").string()) + " --out-dir " +
                           test::shell_quote((dir / "r2").string()) + " --config " +
                           test::shell_quote((dir / "bad.json").string()));
     EXPECT_EQ(bad.exit_code, 1);
     EXPECT_NE(bad.err.find("layerz"), std::string::npos) << bad.err;
     EXPECT_EQ(
-        test::run_partasm(base + " --layers two --out " + test::shell_quote((dir / "r3").string()))
+        test::run_partasm(base + " --layers two --out-dir " + test::shell_quote((dir / "r3").string()))
             .exit_code,
         1);
     EXPECT_EQ(
-        test::run_partasm(base + " --out " + test::shell_quote((dir / "run").string())).exit_code,
+        test::run_partasm(base + " --out-dir " + test::shell_quote((dir / "run").string())).exit_code,
         1);
     // A missing dataset is an input error.
-    EXPECT_EQ(test::run_partasm("train --data /nonexistent/ds --out " +
+    EXPECT_EQ(test::run_partasm("train --data /nonexistent/ds --out-dir " +
                                 test::shell_quote((dir / "r4").string()))
                   .exit_code,
               2);
@@ -394,22 +394,22 @@ TEST(TrainCli, ProgressTakesTheBatchCommandsValues) {
         " --layers 1 --d-model 16 --heads 2 --ff-dim 32 --points 32 --noise-dim 2 "
         "--max-parts 8 --batch-size 2 --samples 2 --epochs 1";
     // lines: plain progress lines (every 10 s and at the end), as preprocess and assemble print.
-    const test::RunResult lines = test::run_partasm(base + " --progress lines --out " +
+    const test::RunResult lines = test::run_partasm(base + " --progress lines --out-dir " +
                                                     test::shell_quote((dir / "a").string()));
     ASSERT_EQ(lines.exit_code, 0) << lines.err;
     EXPECT_NE(lines.err.find("epoch 1/1 step 2/2 loss"), std::string::npos) << lines.err;
     // none (and the older "off"): no progress lines; auto off a terminal means lines.
     for (const char* mode : {"none", "off"}) {
-        const test::RunResult quiet = test::run_partasm(base + " --progress " + mode + " --out " +
+        const test::RunResult quiet = test::run_partasm(base + " --progress " + mode + " --out-dir " +
                                                         test::shell_quote((dir / mode).string()));
         ASSERT_EQ(quiet.exit_code, 0) << quiet.err;
         EXPECT_EQ(quiet.err.find("step 2/2"), std::string::npos) << quiet.err;
     }
     const test::RunResult automatic =
-        test::run_partasm(base + " --out " + test::shell_quote((dir / "c").string()));
+        test::run_partasm(base + " --out-dir " + test::shell_quote((dir / "c").string()));
     ASSERT_EQ(automatic.exit_code, 0) << automatic.err;
     EXPECT_NE(automatic.err.find("step 2/2"), std::string::npos) << automatic.err;
-    const test::RunResult bad = test::run_partasm(base + " --progress loud --out " +
+    const test::RunResult bad = test::run_partasm(base + " --progress loud --out-dir " +
                                                   test::shell_quote((dir / "d").string()));
     EXPECT_EQ(bad.exit_code, 1);
     EXPECT_NE(bad.err.find("expected auto, bar, lines or none"), std::string::npos) << bad.err;
@@ -423,7 +423,7 @@ TEST(TrainDistributed, TwoProcessesFollowTheCombinedBatch) {
         "--threads 1 train --data " + test::shell_quote((dir / "data").string()) +
         " --layers 1 --d-model 16 --heads 2 --ff-dim 32 --points 32 --noise-dim 2 "
         "--max-parts 8 --samples 2 --epochs 3 --progress off";
-    const test::RunResult one = test::run_partasm(common + " --batch-size 4 --out " +
+    const test::RunResult one = test::run_partasm(common + " --batch-size 4 --out-dir " +
                                                   test::shell_quote((dir / "one").string()));
     ASSERT_EQ(one.exit_code, 0) << one.err;
     std::mt19937 rng(std::random_device{}());
@@ -431,9 +431,9 @@ TEST(TrainDistributed, TwoProcessesFollowTheCombinedBatch) {
     const std::string exe = test::shell_quote(test::executable());
     const std::string env =
         "MASTER_ADDR=127.0.0.1 MASTER_PORT=" + std::to_string(port) + " WORLD_SIZE=2";
-    const std::string two = env + " RANK=1 " + exe + " " + common + " --batch-size 2 --out " +
+    const std::string two = env + " RANK=1 " + exe + " " + common + " --batch-size 2 --out-dir " +
                             test::shell_quote((dir / "two").string()) + " & " + env + " RANK=0 " +
-                            exe + " " + common + " --batch-size 2 --out " +
+                            exe + " " + common + " --batch-size 2 --out-dir " +
                             test::shell_quote((dir / "two").string()) + "; r=$?; wait; exit $r";
     const test::RunResult r = test::run_shell(two, 120);
     ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -55,7 +55,7 @@ std::vector<json> read_jsonl(const fs::path& p) {
 }
 
 test::RunResult preprocess(const fs::path& in, const fs::path& out, const std::string& extra = "") {
-    return test::run_partasm("preprocess " + shell_quote(in.string()) + " --out " +
+    return test::run_partasm("preprocess " + shell_quote(in.string()) + " --out-dir " +
                              shell_quote(out.string()) + kSmall + " " + extra);
 }
 
@@ -192,11 +192,11 @@ TEST(Preprocess, IsByteIdenticalAcrossRunsAndThreadCounts) {
 TEST(Preprocess, KillNineThenResumeEqualsAnUninterruptedRun) {
     TempDir tmp;
     test::write_chairs(tmp / "in", 8, 6);
-    const std::string args = "preprocess " + shell_quote((tmp / "in").string()) + " --out " +
+    const std::string args = "preprocess " + shell_quote((tmp / "in").string()) + " --out-dir " +
                              shell_quote((tmp / "killed").string()) +
                              " --shard-size 1 -n 128 --progress none";
     const auto full = test::run_partasm("preprocess " + shell_quote((tmp / "in").string()) +
-                                        " --out " + shell_quote((tmp / "full").string()) +
+                                        " --out-dir " + shell_quote((tmp / "full").string()) +
                                         " --shard-size 1 -n 128 --progress none -q");
     ASSERT_EQ(full.exit_code, 0) << full.err;
     // Start, wait for the second finished shard, kill -9 (no chance to clean up).
@@ -238,7 +238,7 @@ TEST(Preprocess, ResumeRefusesAnotherConfiguration) {
     test::write_chairs(tmp / "in", 2, 3);
     ASSERT_EQ(preprocess(tmp / "in", tmp / "ds").exit_code, 0);
     const auto r =
-        test::run_partasm("preprocess " + shell_quote((tmp / "in").string()) + " --out " +
+        test::run_partasm("preprocess " + shell_quote((tmp / "in").string()) + " --out-dir " +
                           shell_quote((tmp / "ds").string()) + " -n 32 --resume -q");
     EXPECT_EQ(r.exit_code, 1) << r.err;
     EXPECT_NE(r.err.find("different configuration"), std::string::npos) << r.err;
@@ -281,7 +281,7 @@ TEST(Preprocess, ReadsPartNetLayout) {
 
 TEST(Preprocess, ReadsPartasmSynthOutputWithItsGroundTruth) {
     TempDir tmp;
-    const auto synth = test::run_partasm("synth --category chair --count 3 --seed 3 -q --out " +
+    const auto synth = test::run_partasm("synth --category chair --count 3 --seed 3 -q --out-dir " +
                                          shell_quote((tmp / "synth").string()));
     ASSERT_EQ(synth.exit_code, 0) << synth.err;
     const auto r = preprocess(tmp / "synth" / "manifest.json", tmp / "ds");
@@ -324,7 +324,7 @@ TEST(Preprocess, ReadsSynthManifestsAndListFiles) {
         {"id": "table_0", "file": "a.glb", "category": "table", "variant": 1, "parts": [], "split": "val"}]})");
     test::write_text(tmp / "list.txt", "# comment\nsynth/a.glb\tbench\ttest\n");
     const auto r = test::run_partasm("preprocess " + shell_quote((tmp / "synth").string()) + " " +
-                                     shell_quote((tmp / "list.txt").string()) + " --out " +
+                                     shell_quote((tmp / "list.txt").string()) + " --out-dir " +
                                      shell_quote((tmp / "ds").string()) + kSmall);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const io::Manifest m = io::read_manifest((tmp / "ds" / "manifest.json").string());
@@ -380,7 +380,7 @@ TEST(Preprocess, TwoMpiRanksEqualOneProcess) {
         "ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0\" "
         "mpirun --allow-run-as-root --oversubscribe -np 2 " +
         shell_quote(test::executable()) + " preprocess " + shell_quote((tmp / "in").string()) +
-        " --out " + shell_quote((tmp / "mpi").string()) + kSmall + " --shard-size 2");
+        " --out-dir " + shell_quote((tmp / "mpi").string()) + kSmall + " --shard-size 2");
     if (r.exit_code != 0 && r.err.find("shard") == std::string::npos &&
         (r.err.find("mpirun") != std::string::npos || r.err.find("PMIx") != std::string::npos ||
          r.err.find("ORTE") != std::string::npos))

@@ -90,6 +90,18 @@ TEST(EvalReport, EscapesNamesInHtml) {
     EXPECT_NE(html.find("&lt;script&gt;"), std::string::npos);
 }
 
+TEST(EvalReport, HtmlRendersTheNotesCodeSpans) {
+    pipeline::EvalReport rep;
+    pipeline::MetricTable t;
+    t.title = "Rules";
+    t.note = "The sample `partasm assemble --samples 4` keeps; `a<b`.";
+    rep.tables = {t};
+    const std::string html = pipeline::eval_report_html(rep);
+    EXPECT_NE(html.find("<code>partasm assemble --samples 4</code>"), std::string::npos) << html;
+    EXPECT_NE(html.find("<code>a&lt;b</code>"), std::string::npos) << html;
+    EXPECT_EQ(html.find('`'), std::string::npos) << html;
+}
+
 TEST(EvalReport, TruthBesidePredictionShowsBothHalves) {
     const io::ShapeRecord r = chair_record();
     pipeline::Renderer renderer;
