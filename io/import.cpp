@@ -165,6 +165,36 @@ std::uint64_t count_dropped_triangles(const std::string& file, const json& doc,
     }
 }
 
+// Primitive modes: partasm reads triangles (points and lines are dropped), and assimp 5.2's
+// glTF reader dereferences a null face on some LINE_LOOP primitives (found by gltf_fuzz;
+// tests/fuzz/regressions/gltf_fuzz): a file with one is refused rather than handed to it.
+template <class UintField>
+void check_gltf_primitives(const std::string& file, const json& doc, const UintField& uint_field) {
+    auto fail = [&](const std::string& what) {
+        return Error(ErrorKind::format, file + ": " + what);
+    };
+    if (auto it = doc.find("meshes"); it != doc.end()) {
+        if (!it->is_array()) throw fail("meshes is not an array");
+        for (std::size_t m = 0; m < it->size(); ++m) {
+            const json& mesh = (*it)[m];
+            if (!mesh.is_object() || !mesh.contains("primitives")) continue;
+            if (!mesh["primitives"].is_array())
+                throw fail("mesh " + std::to_string(m) + ": primitives is not an array");
+            for (const json& prim : mesh["primitives"]) {
+                if (!prim.is_object()) throw fail("mesh " + std::to_string(m) + ": bad primitive");
+                const auto mode = uint_field(prim, "mode", 4);
+                if (mode > 6)
+                    throw fail("mesh " + std::to_string(m) + ": unknown primitive mode " +
+                               std::to_string(mode));
+                if (mode == 2)
+                    throw fail("mesh " + std::to_string(m) +
+                               ": LINE_LOOP primitives are refused (the glTF reader, assimp "
+                               "5.2, can crash on them; partasm reads only triangles)");
+            }
+        }
+    }
+}
+
 /// Checks buffers, views and accessors for bounds, and that every uri stays inside the folder.
 GltfFacts check_gltf_fields(const std::string& file, const json& doc, std::string_view glb_bin,
                             bool is_glb) {
@@ -243,7 +273,7 @@ GltfFacts check_gltf_fields(const std::string& file, const json& doc, std::strin
         for (std::size_t a = 0; a < it->size(); ++a) {
             const json& acc = (*it)[a];
             if (acc.contains("sparse")) throw fail("sparse accessors are not supported");
-            (void)uint_field(acc, "count", 0);              // read by the index count too
+            (void)uint_field(acc, "count", 0);          // read by the index count too
             if (!acc.contains("bufferView")) continue;  // all zeros by spec
             const auto v = uint_field(acc, "bufferView", ~0ull);
             if (v >= view_sizes.size())
@@ -268,29 +298,7 @@ GltfFacts check_gltf_fields(const std::string& file, const json& doc, std::strin
                            " runs past the end of its bufferView");
         }
     }
-    // Primitive modes: partasm reads triangles (points and lines are dropped), and assimp 5.2's
-    // glTF reader dereferences a null face on some LINE_LOOP primitives (found by gltf_fuzz;
-    // tests/fuzz/regressions/gltf_fuzz): a file with one is refused rather than handed to it.
-    if (auto it = doc.find("meshes"); it != doc.end()) {
-        if (!it->is_array()) throw fail("meshes is not an array");
-        for (std::size_t m = 0; m < it->size(); ++m) {
-            const json& mesh = (*it)[m];
-            if (!mesh.is_object() || !mesh.contains("primitives")) continue;
-            if (!mesh["primitives"].is_array())
-                throw fail("mesh " + std::to_string(m) + ": primitives is not an array");
-            for (const json& prim : mesh["primitives"]) {
-                if (!prim.is_object()) throw fail("mesh " + std::to_string(m) + ": bad primitive");
-                const auto mode = uint_field(prim, "mode", 4);
-                if (mode > 6)
-                    throw fail("mesh " + std::to_string(m) + ": unknown primitive mode " +
-                               std::to_string(mode));
-                if (mode == 2)
-                    throw fail("mesh " + std::to_string(m) +
-                               ": LINE_LOOP primitives are refused (the glTF reader, assimp "
-                               "5.2, can crash on them; partasm reads only triangles)");
-            }
-        }
-    }
+    check_gltf_primitives(file, doc, uint_field);
     if (auto it = doc.find("images"); it != doc.end() && it->is_array()) {
         for (const json& img : *it) {
             if (!img.is_object() || !img.contains("uri")) continue;
