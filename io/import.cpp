@@ -158,11 +158,7 @@ std::uint64_t count_dropped_triangles(const std::string& file, const json& doc,
         }
         return *cache[b];
     };
-    try {
-        return count_out_of_range_triangles(doc, buffer);
-    } catch (const json::exception& e) {
-        throw Error(ErrorKind::format, file + ": malformed mesh or accessor: " + e.what());
-    }
+    return count_out_of_range_triangles(doc, buffer);  // json errors: check_gltf_document
 }
 
 // Primitive modes: partasm reads triangles (points and lines are dropped), and assimp 5.2's

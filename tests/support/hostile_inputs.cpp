@@ -7,6 +7,7 @@
 
 #include "io/export.h"
 #include "tests/support/fixtures.h"
+#include "tests/support/sh3f_fixture.h"
 #include "tests/support/test_support.h"
 
 namespace partasm::test {
@@ -36,22 +37,9 @@ fs::path write_nested_gltf(const fs::path& dir, int depth) {
 
 namespace {
 
-// An OBJ of two unit boxes named `a` and `b` (then whatever `extra` appends).
+// An OBJ of two unit boxes named `a` and `b` side by side (then whatever `extra` appends).
 std::string two_box_obj(const std::string& a, const std::string& b, const std::string& extra) {
-    std::string s;
-    for (int k = 0; k < 2; ++k) {
-        s += "o " + std::string(k ? b : a) + "\n";
-        for (int i = 0; i < 8; ++i)
-            s += "v " + std::to_string((i & 1) + 2 * k) + " " + std::to_string((i >> 1) & 1) + " " +
-                 std::to_string((i >> 2) & 1) + "\n";
-        const int o = 8 * k + 1;
-        const int quads[6][4] = {{0, 4, 6, 2}, {1, 3, 7, 5}, {0, 1, 5, 4},
-                                 {2, 6, 7, 3}, {0, 2, 3, 1}, {4, 5, 7, 6}};
-        for (const auto& q : quads)
-            s += "f " + std::to_string(o + q[0]) + " " + std::to_string(o + q[1]) + " " +
-                 std::to_string(o + q[2]) + " " + std::to_string(o + q[3]) + "\n";
-    }
-    return s + extra;
+    return obj_box(a, "", 0, 0, 0, 1, 1, 1, 1) + obj_box(b, "", 2, 0, 0, 3, 1, 1, 9) + extra;
 }
 
 }  // namespace
