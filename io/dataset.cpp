@@ -5,6 +5,7 @@
 #include <hdf5.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstring>
@@ -113,9 +114,24 @@ void check(herr_t rc, ErrorKind kind, const std::string& what) {
     if (rc < 0) throw Error(kind, what);
 }
 
-H5Handle string_type(ErrorKind kind, const std::string& ctx) {
+// What to say of a shard or manifest of another layout version.
+std::string shard_version_message(const std::string& path, int version) {
+    if (version >= 1 && version < kDatasetLayoutVersion)
+        return fmt::format(
+            "{}: shard layout {} (variable-length strings), which this partasm no longer reads; "
+            "re-run partasm preprocess to write layout {}",
+            path, version, kDatasetLayoutVersion);
+    return fmt::format("{}: shard layout {}, this partasm reads layout {}", path, version,
+                       kDatasetLayoutVersion);
+}
+
+// Fixed-length UTF-8 string type of `size` bytes (at least 1), padded with NULs. Layout 2 stores
+// every string this way: variable-length strings live in HDF5's global heap, whose reader in
+// libhdf5 1.10 crashes or loops on a corrupt heap (tests/fuzz/upstream/README.md).
+H5Handle string_type(std::size_t size, ErrorKind kind, const std::string& ctx) {
     H5Handle t(H5Tcopy(H5T_C_S1), H5Tclose, kind, ctx + ": string type");
-    check(H5Tset_size(t, H5T_VARIABLE), kind, ctx + ": string type");
+    check(H5Tset_size(t, std::max<std::size_t>(size, 1)), kind, ctx + ": string type");
+    check(H5Tset_strpad(t, H5T_STR_NULLPAD), kind, ctx + ": string type");
     check(H5Tset_cset(t, H5T_CSET_UTF8), kind, ctx + ": string type");
     return t;
 }
@@ -130,7 +146,6 @@ public:
         check(H5Pset_obj_track_times(dcpl_, false), ErrorKind::output, ctx + ": plist");
         gcpl_ = H5Handle(H5Pcreate(H5P_GROUP_CREATE), H5Pclose, ErrorKind::output, ctx + ": plist");
         check(H5Pset_obj_track_times(gcpl_, false), ErrorKind::output, ctx + ": plist");
-        str_ = string_type(ErrorKind::output, ctx);
     }
 
     H5Handle group(hid_t parent, const std::string& name) {
@@ -152,18 +167,22 @@ public:
                   ctx_ + ": cannot write dataset " + name);
     }
 
+    // A (values.size(),) dataset of fixed-length strings as long as the longest value.
     void strings(hid_t parent, const std::string& name, const std::vector<std::string>& values) {
-        std::vector<const char*> ptrs;
-        for (const std::string& s : values) ptrs.push_back(s.c_str());
-        dataset(parent, name, str_, str_, {values.size()}, ptrs.data());
+        std::size_t width = 1;
+        for (const std::string& v : values) width = std::max(width, v.size());
+        std::vector<char> buf(values.size() * width, '\0');
+        for (std::size_t i = 0; i < values.size(); ++i)
+            std::memcpy(buf.data() + i * width, values[i].data(), values[i].size());
+        H5Handle type = string_type(width, ErrorKind::output, ctx_);
+        dataset(parent, name, type, type, {values.size()}, buf.data());
     }
 
     void attr(hid_t obj, const std::string& name, const std::string& value) {
-        H5Handle space(H5Screate(H5S_SCALAR), H5Sclose, ErrorKind::output, ctx_ + ": dataspace");
-        H5Handle a(H5Acreate2(obj, name.c_str(), str_, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose,
-                   ErrorKind::output, ctx_ + ": cannot create attribute " + name);
-        const char* p = value.c_str();
-        check(H5Awrite(a, str_, &p), ErrorKind::output, ctx_ + ": cannot write attribute " + name);
+        H5Handle type = string_type(value.size(), ErrorKind::output, ctx_);
+        std::string padded = value;
+        if (padded.empty()) padded.push_back('\0');
+        attr(obj, name, type, type, {}, padded.data());
     }
 
     void attr(hid_t obj, const std::string& name, hid_t file_type, hid_t mem_type,
@@ -205,7 +224,7 @@ public:
 
     hid_t file_;
     std::string ctx_;
-    H5Handle dcpl_, gcpl_, str_;
+    H5Handle dcpl_, gcpl_;
 };
 
 std::string slot_name(std::size_t slot) {
@@ -224,7 +243,14 @@ public:
         if (!fs::is_regular_file(path, ec)) throw Error(ErrorKind::input, path + ": no such shard");
         file_ = H5Handle(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose,
                          ErrorKind::format, path + ": not an HDF5 file");
-        str_ = string_type(ErrorKind::format, path);
+        // The layout version first: it is a number, and an older layout's strings are the
+        // variable-length kind this reader does not touch.
+        if (H5Aexists(file_, "version") <= 0)
+            throw Error(ErrorKind::format, path + ": not a partasm shard (no version attribute)");
+        std::int32_t version = 0;
+        read_attr(file_, "version", H5T_NATIVE_INT32, &version);
+        if (version != kDatasetLayoutVersion)
+            throw Error(ErrorKind::format, shard_version_message(path, version));
         const std::string fmt = read_string_attr(file_, "format");
         if (fmt != "partasm-shard") throw Error(ErrorKind::format, path + ": not a partasm shard");
     }
@@ -337,28 +363,65 @@ private:
         return out;
     }
 
+    // The byte width of a string datatype, which must be fixed-length and at most
+    // kMaxStringBytes wide; Error(format) naming `what` otherwise.
+    std::size_t fixed_string_width(hid_t type, const std::string& what) {
+        if (H5Tget_class(type) != H5T_STRING)
+            throw Error(ErrorKind::format, path_ + ": " + what + " is not a string");
+        if (H5Tis_variable_str(type) != 0)
+            throw Error(ErrorKind::format, path_ + ": " + what +
+                                               " is a variable-length string (not shard layout " +
+                                               std::to_string(kDatasetLayoutVersion) + ")");
+        const std::size_t width = H5Tget_size(type);
+        if (width == 0 || width > kMaxStringBytes)
+            throw Error(ErrorKind::format,
+                        fmt::format("{}: {} is a string of {} bytes (at most {})", path_, what,
+                                    width, kMaxStringBytes));
+        return width;
+    }
+
+    // `count` fixed-length strings of `width` bytes, NUL-padded, from `buf`.
+    static std::vector<std::string> split_strings(const std::vector<char>& buf, std::size_t count,
+                                                  std::size_t width) {
+        std::vector<std::string> out;
+        out.reserve(count);
+        for (std::size_t i = 0; i < count; ++i) {
+            const char* b = buf.data() + i * width;
+            out.emplace_back(b, strnlen(b, width));
+        }
+        return out;
+    }
+
+    // Dataset `name`, whose extent the caller has checked, as strings.
     std::vector<std::string> read_strings(hid_t g, const std::string& name) {
         H5Handle d = open_dataset(g, name);
+        H5Handle type(H5Dget_type(d), H5Tclose, ErrorKind::format, path_ + ": " + name);
+        const std::size_t width = fixed_string_width(type, name);
         H5Handle space(H5Dget_space(d), H5Sclose, ErrorKind::format, path_ + ": " + name);
         const hssize_t n = H5Sget_simple_extent_npoints(space);
-        std::vector<char*> ptrs(static_cast<std::size_t>(std::max<hssize_t>(n, 0)), nullptr);
-        std::vector<std::string> out;
-        if (ptrs.empty()) return out;
-        check(H5Dread(d, str_, H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()), ErrorKind::format,
+        if (n < 0 || static_cast<std::size_t>(n) > kMaxShapeParts)
+            throw Error(ErrorKind::format, path_ + ": " + name + ": bad extent");
+        if (n == 0) return {};
+        std::vector<char> buf(static_cast<std::size_t>(n) * width, '\0');
+        H5Handle mem = string_type(width, ErrorKind::format, path_);
+        check(H5Dread(d, mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()), ErrorKind::format,
               path_ + ": cannot read " + name);
-        for (char* p : ptrs) out.emplace_back(p ? p : "");
-        H5Dvlen_reclaim(str_, space, H5P_DEFAULT, ptrs.data());
-        return out;
+        return split_strings(buf, static_cast<std::size_t>(n), width);
     }
 
     std::string read_string_attr(hid_t obj, const std::string& name) {
         H5Handle a(H5Aopen(obj, name.c_str(), H5P_DEFAULT), H5Aclose, ErrorKind::format,
                    path_ + ": missing attribute " + name);
-        char* p = nullptr;
-        check(H5Aread(a, str_, &p), ErrorKind::format, path_ + ": cannot read attribute " + name);
-        std::string s = p ? p : "";
-        H5free_memory(p);
-        return s;
+        H5Handle type(H5Aget_type(a), H5Tclose, ErrorKind::format, path_ + ": " + name);
+        const std::size_t width = fixed_string_width(type, "attribute " + name);
+        H5Handle space(H5Aget_space(a), H5Sclose, ErrorKind::format, path_ + ": " + name);
+        if (H5Sget_simple_extent_npoints(space) != 1)
+            throw Error(ErrorKind::format, path_ + ": attribute " + name + " is not one string");
+        std::vector<char> buf(width, '\0');
+        H5Handle mem = string_type(width, ErrorKind::format, path_);
+        check(H5Aread(a, mem, buf.data()), ErrorKind::format,
+              path_ + ": cannot read attribute " + name);
+        return split_strings(buf, 1, width).front();
     }
 
     // Reads an attribute of exactly `count` elements into `out` (sized for them).
@@ -375,7 +438,7 @@ private:
     }
 
     std::string path_;
-    H5Handle file_, str_;
+    H5Handle file_;
 };
 
 }  // namespace
@@ -592,6 +655,11 @@ Manifest read_manifest(const std::string& path) {
             throw Error(ErrorKind::format, path + ": not a partasm dataset manifest");
         m.version = j.at("version").get<int>();
         m.format = parse_dataset_format(j.at("shard_format").get<std::string>());
+        // Layout 1 differs from 2 only in the HDF5 shards' strings: a dgl data set of either
+        // version reads alike.
+        if (m.version != kDatasetLayoutVersion &&
+            !(m.version == 1 && m.format == DatasetFormat::dgl))
+            throw Error(ErrorKind::format, shard_version_message(path, m.version));
         m.config_json = j.at("config").dump();
         for (const json& s : j.at("shards"))
             m.shards.push_back({s.at("index").get<std::size_t>(), s.at("name").get<std::string>(),

@@ -28,8 +28,12 @@ enum class DatasetFormat {
 DatasetFormat parse_dataset_format(const std::string& text);
 const char* to_string(DatasetFormat format);
 
-/// Version of the shard layout written to every shard and the manifest.
-inline constexpr int kDatasetLayoutVersion = 1;
+/// Version of the shard layout written to every shard and the manifest. 2 (2026-12-17): every
+/// HDF5 string fixed-length; 1: variable-length strings, no longer read (re-run preprocess).
+inline constexpr int kDatasetLayoutVersion = 2;
+
+/// The longest string a shard may hold (an attribute or one element of a string dataset).
+inline constexpr std::size_t kMaxStringBytes = 65536;
 
 // ---- stable hashing and checksums --------------------------------------------------------------
 

@@ -11,6 +11,8 @@
 #                                                the same inputs on every machine, so CI is not
 #                                                flaky, about 15 s a target
 #
+#   FUZZ_FORK=1 bash scripts/fuzz.sh ...         fork mode: fuzz on past crashes and hangs
+#
 # Seeds: tests/fuzz/corpus/<target>. A crash leaves its input in build-fuzz/crashes/<target>/ and
 # ends the script non-zero: fix it, and keep the input in tests/fuzz/regressions/<target>/ so
 # that --regress and --ci run it from then on. Inputs that break a Debian library itself are
@@ -42,10 +44,9 @@ export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1}"
 export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$root/tests/fuzz/lsan.supp}"
 
 # Inputs per target of the --ci run (about 15 s each on one core of a 2-core CI machine; the
-# targets run at very different speeds). shard_fuzz has none: libhdf5 itself breaks on some
-# mutated shards within a minute (tests/fuzz/upstream/README.md), which partasm cannot fix.
+# targets run at very different speeds).
 declare -A ci_runs=([gltf_fuzz]=12000 [obj_fuzz]=80 [sh3f_fuzz]=800 [model_file_fuzz]=150000
-                    [report_fuzz]=100000 [shard_fuzz]=0)
+                    [report_fuzz]=100000 [shard_fuzz]=2000)
 
 status=0
 run_target() {  # target, then libFuzzer arguments after the common ones
@@ -78,10 +79,10 @@ for t in "${targets[@]}"; do
       echo "fuzz: $t for ${seconds}s (corpus $out/corpus/$t, seeds $seeds)"
       mkdir -p "$out/corpus/$t"
       extra=()
-      # libhdf5 loops forever or corrupts memory on some corrupt files (tests/fuzz/upstream): fuzz
-      # on past them in forked children; each one still leaves its input in crashes/ and makes
-      # the script fail, for a look at where it broke (grep the log for "#1 ").
-      [[ "$t" == shard_fuzz ]] && extra=(-fork=1 -ignore_timeouts=1 -ignore_crashes=1)
+      # Fork mode fuzzes on past a crash or hang in forked children (each still leaves its input in
+      # crashes/ and fails the script): for a library that breaks often, as libhdf5 did on layout-1
+      # shards (tests/fuzz/upstream/README.md). FUZZ_FORK=1 turns it on for any target.
+      [[ "${FUZZ_FORK:-0}" == 1 ]] && extra=(-fork=1 -ignore_timeouts=1 -ignore_crashes=1)
       run_target "$t" "${extra[@]}" -max_total_time="$seconds" -print_final_stats=1 \
         "$out/corpus/$t" "${inputs[@]}"
       grep -E "^(Done|stat::number_of_executed_units|stat::peak_rss_mb)" "$out/$t.log" | sort -u || true

@@ -66,6 +66,13 @@ if [[ ! -f "$work/synth/manifest.json" ]]; then
   mv "$work/synth.tmp" "$work/synth"
 fi
 
+# A data set of an older shard layout (manifest "version" other than 2, docs/dataset.md) cannot be
+# read any more nor resumed: it is made again.
+stale_dataset() { [[ -f "$1/manifest.json" ]] && ! grep -Eq '^  "version": 2,?$' "$1/manifest.json"; }
+if stale_dataset "$work/data"; then
+  echo "make-model: $work/data has an older shard layout; preprocessing it again" >&2
+  rm -rf "$work/data"
+fi
 echo "make-model: preprocess" >&2
 "$partasm" --threads "$threads" preprocess "$work/synth" --out-dir "$work/data" --seed "$seed" --resume --progress lines
 
@@ -96,6 +103,7 @@ if [[ "$finetune" == 1 ]]; then
   # benchmark's (same seed and part limit); its split is fixed by entry id, so the benchmark's val
   # and test shapes are never trained on. (Also tried, and worse on the val splits: the synth
   # shapes split by material and the corpus of every category; docs/model-card.md.)
+  stale_dataset "$work/corpus" && rm -rf "$work/corpus"
   if [[ ! -f "$work/corpus/manifest.json" ]]; then
     [[ -e "$furniture" ]] || { echo "make-model: $furniture not found (scripts/install-deps.sh --data)" >&2; exit 1; }
     echo "make-model: preprocess the real corpus $furniture" >&2

@@ -34,7 +34,12 @@ model=()
 [[ -d "$furniture" ]] || { echo "real-bench: $furniture not found (scripts/install-deps.sh --data)" >&2; exit 1; }
 mkdir -p "$out/kits" "$out/assembled"
 
-# 1. The corpus (all libraries; the split is fixed by entry id, docs/dataset.md).
+# 1. The corpus (all libraries; the split is fixed by entry id, docs/dataset.md). One of an older
+# shard layout (manifest "version" other than 2) cannot be read: say so rather than fail later.
+if [[ -f "$corpus/manifest.json" ]] && ! grep -Eq '^  "version": 2,?$' "$corpus/manifest.json"; then
+  echo "real-bench: $corpus has an older shard layout: delete it (it is made again) or re-run partasm preprocess" >&2
+  exit 2
+fi
 if [[ ! -f "$corpus/manifest.json" ]]; then
   "$partasm" -q preprocess "$furniture" --out-dir "$corpus" --seed "$seed" --max-parts "$max_parts" --progress none || true
 fi

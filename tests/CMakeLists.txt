@@ -46,7 +46,9 @@ endfunction()
 
 partasm_test_folder(io partasm::io)
 # The furniture-library tests write their .sh3f fixtures with libzip (tests/support/sh3f_fixture.h).
-target_link_libraries(partasm_io_tests PRIVATE PkgConfig::PARTASM_LIBZIP)
+# The shard tests also write old-layout and crafted shards with the HDF5 C API.
+find_package(HDF5 REQUIRED COMPONENTS C)
+target_link_libraries(partasm_io_tests PRIVATE PkgConfig::PARTASM_LIBZIP hdf5::hdf5)
 partasm_test_folder(pipeline partasm::pipeline)
 target_link_libraries(partasm_pipeline_tests PRIVATE PkgConfig::PARTASM_LIBZIP)
 partasm_test_folder(model partasm_train_torch)

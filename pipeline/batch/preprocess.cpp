@@ -32,6 +32,7 @@ std::string preprocess_config_json(const PreprocessOptions& o) {
     // every process of one dataset, and a resumed run, agree on it.
     json j;
     j["partasm_version"] = version_string();
+    j["layout"] = io::kDatasetLayoutVersion;  // a resumed run never mixes shard layouts
     j["inputs"] = o.inputs;
     j["format"] = io::to_string(o.format);
     j["points"] = o.record.points;
@@ -110,10 +111,14 @@ std::optional<Sidecar> load_sidecar(const fs::path& out, std::size_t k,
         s.shard.shape_count = j.at("shape_count").get<std::size_t>();
         s.shard.sha256 = j.at("sha256").get<std::string>();
         for (const json& x : j.at("shapes")) {
-            s.shapes.push_back({x.at("id").get<std::string>(), x.at("category").get<std::string>(),
-                                x.at("split").get<std::string>(), x.at("source").get<std::string>(),
-                                k, x.at("slot").get<std::size_t>(),
-                                x.at("part_count").get<std::size_t>(), {}});
+            s.shapes.push_back({x.at("id").get<std::string>(),
+                                x.at("category").get<std::string>(),
+                                x.at("split").get<std::string>(),
+                                x.at("source").get<std::string>(),
+                                k,
+                                x.at("slot").get<std::size_t>(),
+                                x.at("part_count").get<std::size_t>(),
+                                {}});
             if (const auto a = x.find("attribution"); a != x.end())
                 s.shapes.back().attribution = io::attribution_from_json(*a);
         }

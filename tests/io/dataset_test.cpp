@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <random>
+
+#include <hdf5.h>
 
 #include "io/error.h"
 #include "io/npy.h"
@@ -113,6 +116,82 @@ TEST(Hdf5Shard, RejectsGarbageAndInvalidRecords) {
     EXPECT_FALSE(fs::exists(tmp / "x.h5"));
 }
 
+// A shard file holding only the two file attributes a reader looks at first, written with the
+// HDF5 C API as an older or crafted writer would: `version` (int32) and `format`, a string of
+// variable length (layout 1) or fixed length.
+void write_header_only_shard(const std::string& path, std::int32_t version, bool vlen_format) {
+    const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    ASSERT_GE(file, 0);
+    const hid_t scalar = H5Screate(H5S_SCALAR);
+    const hid_t v = H5Acreate2(file, "version", H5T_STD_I32LE, scalar, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(v, H5T_NATIVE_INT32, &version);
+    H5Aclose(v);
+    const hid_t str = H5Tcopy(H5T_C_S1);
+    const char* text = "partasm-shard";
+    H5Tset_size(str, vlen_format ? H5T_VARIABLE : std::strlen(text));
+    const hid_t f = H5Acreate2(file, "format", str, scalar, H5P_DEFAULT, H5P_DEFAULT);
+    if (vlen_format)
+        H5Awrite(f, str, &text);
+    else
+        H5Awrite(f, str, text);
+    H5Aclose(f);
+    H5Tclose(str);
+    H5Sclose(scalar);
+    H5Fclose(file);
+}
+
+std::string read_error(const std::string& path) {
+    try {
+        (void)read_hdf5_shard(path);
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::format) << e.what();
+        return e.what();
+    }
+    ADD_FAILURE() << path << " was read";
+    return "";
+}
+
+TEST(Hdf5Shard, RefusesVariableLengthStringsAndOtherLayouts) {
+    TempDir tmp;
+    // Layout 1, as partasm wrote it before 2026-12-17: refused before any string is read.
+    const std::string old = (tmp / "old.h5").string();
+    write_header_only_shard(old, 1, true);
+    const std::string old_msg = read_error(old);
+    EXPECT_NE(old_msg.find("shard layout 1"), std::string::npos) << old_msg;
+    EXPECT_NE(old_msg.find("re-run partasm preprocess"), std::string::npos) << old_msg;
+    // Layout 2 claimed, but a variable-length string inside: refused by its type alone.
+    const std::string crafted = (tmp / "crafted.h5").string();
+    write_header_only_shard(crafted, 2, true);
+    const std::string crafted_msg = read_error(crafted);
+    EXPECT_NE(crafted_msg.find("variable-length string"), std::string::npos) << crafted_msg;
+    // A future layout.
+    const std::string future = (tmp / "future.h5").string();
+    write_header_only_shard(future, 9, false);
+    EXPECT_NE(read_error(future).find("shard layout 9, this partasm reads layout 2"),
+              std::string::npos);
+    // No version attribute at all.
+    const std::string bare = (tmp / "bare.h5").string();
+    H5Fclose(H5Fcreate(bare.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
+    EXPECT_NE(read_error(bare).find("not a partasm shard"), std::string::npos);
+}
+
+TEST(Hdf5Shard, KeepsLongEmptyAndUtf8StringsExactly) {
+    TempDir tmp;
+    ShapeRecord r = make_record("chaise-longue_\xc3\xa9t\xc3\xa9", 3, 10, 8);
+    r.part_names = {"", std::string(300, 'x'),
+                    "d\xc3\xa9"
+                    "coration"};
+    r.part_labels = {"", "", ""};
+    r.source = "";
+    const std::string path = (tmp / "s.h5").string();
+    write_hdf5_shard(path, {r}, 0);
+    const ShapeRecord back = read_hdf5_shape(path, 0);
+    EXPECT_EQ(back.shape_id, r.shape_id);
+    EXPECT_EQ(back.part_names, r.part_names);
+    EXPECT_EQ(back.part_labels, r.part_labels);
+    EXPECT_EQ(back.source, "");
+}
+
 TEST(Hdf5Shard, ReadsWithH5pyAlone) {
     if (!have_h5py()) GTEST_SKIP() << "/usr/bin/python3 with h5py not available";
     TempDir tmp;
@@ -123,11 +202,11 @@ TEST(Hdf5Shard, ReadsWithH5pyAlone) {
         "f = h5py.File('" +
         path +
         "', 'r')\n"
-        "assert f.attrs['format'] == 'partasm-shard'\n"
+        "assert f.attrs['format'] == b'partasm-shard' and int(f.attrs['version']) == 2\n"
         "assert int(f.attrs['shape_count']) == 1\n"
         "assert [s.decode() for s in f['shape_ids'][()]] == ['s0']\n"
         "g = f['shapes/000000']\n"
-        "assert g.attrs['shape_id'] == 's0' and g.attrs['category'] == 'chair'\n"
+        "assert g.attrs['shape_id'].decode() == 's0' and g.attrs['category'] == b'chair'\n"
         "assert g['points'].shape == (3, 20, 3) and g['points'].dtype == np.float32\n"
         "assert g['normals'].shape == (3, 20, 3)\n"
         "assert g['poses'].shape == (3, 7)\n"
@@ -234,6 +313,27 @@ TEST(Manifest, RoundTripsAndReaderFindsShapes) {
                   std::string::npos)
             << e.what();
     }
+}
+
+TEST(Manifest, RefusesAnHdf5DataSetOfLayout1AndNamesTheFix) {
+    TempDir tmp;
+    Manifest m;
+    m.config_json = "{}";
+    m.version = 1;
+    write_manifest((tmp / "manifest.json").string(), m);
+    try {
+        DatasetReader reader(tmp.path().string());
+        ADD_FAILURE() << "read a layout-1 HDF5 data set";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::format);
+        EXPECT_NE(std::string(e.what()).find("manifest.json: shard layout 1"), std::string::npos)
+            << e.what();
+        EXPECT_NE(std::string(e.what()).find("re-run partasm preprocess"), std::string::npos);
+    }
+    // The dgl layout did not change: its layout-1 data sets still read.
+    m.format = DatasetFormat::dgl;
+    write_manifest((tmp / "manifest.json").string(), m);
+    EXPECT_EQ(DatasetReader(tmp.path().string()).size(), 0u);
 }
 
 TEST(Split, IsStableAndRoughly70_10_20) {

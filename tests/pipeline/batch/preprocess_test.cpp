@@ -99,7 +99,7 @@ TEST(Preprocess, WritesShardsThatH5pyReads) {
         "s = m['shapes'][2]\n"
         "f = h5py.File(d + '/' + m['shards'][s['shard']]['name'], 'r')\n"
         "g = f['shapes/%06d' % s['slot']]\n"
-        "assert g.attrs['shape_id'] == s['id'], g.attrs['shape_id']\n"
+        "assert g.attrs['shape_id'].decode() == s['id'], g.attrs['shape_id']\n"
         "P = s['part_count']\n"
         "assert g['points'].shape == (P, 64, 3) and g['points'].dtype == np.float32\n"
         "assert g['normals'].shape == (P, 64, 3)\n"
