@@ -4,6 +4,8 @@
 #include <spdlog/spdlog.h>
 
 #include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "cli/command.h"
@@ -32,9 +34,10 @@ struct AssembleArgs {
     std::vector<std::string> kits;
     std::string output, out_dir, format = "glb";
     std::string model, poses;
-    std::string device = "cpu";
+    std::string device = "auto";
     std::string thumbnail, report;
     bool thumbnails = false;
+    bool json = false;
     int samples = 1;
     std::string select = "symmetry";
     std::uint64_t seed = 0;
@@ -68,6 +71,11 @@ std::vector<std::string> split_names(const std::string& text) {
 }
 
 std::shared_ptr<pipeline::PoseProvider> load_model_provider(const AssembleArgs& c) {
+#ifndef PARTASM_WITH_TORCH
+    // partasm: the torch-free engine on the CPU (its "auto"); cuda needs libtorch, before anything
+    // else is looked at.
+    if (c.device == "cuda") exec_torch_binary();
+#endif
     // The report names the model as given, or "default" for the bundled one (not its absolute
     // path, so reports are the same on every machine).
     const std::string path = c.model.empty() ? resolve_default_model() : c.model;
@@ -76,8 +84,6 @@ std::shared_ptr<pipeline::PoseProvider> load_model_provider(const AssembleArgs& 
     // partasm-torch: libtorch on any device (the reference path; docs/benchmarks.md compares).
     return std::make_shared<model::ModelPoseProvider>(path, name, c.device);
 #else
-    // partasm: the torch-free engine on the CPU; other devices need libtorch.
-    if (c.device != "cpu") exec_torch_binary();
     return std::make_shared<model::EnginePoseProvider>(path, name);
 #endif
 }
@@ -156,11 +162,26 @@ int run_batch(const AssembleArgs& c, const GlobalOptions& global) {
             return shared ? shared : provider_for(c, &item, true);
         },
         o);
-    fmt::print(
-        "assemble: {} of {} kits assembled, {} failed{}; {}/{} shards ({} skipped); {:.2f} "
-        "kits/s\n",
-        s.succeeded, s.selected_items, s.failed, s.failed ? " (failures.jsonl)" : "",
-        s.shards_written + s.shards_skipped, s.shards, s.shards_skipped, s.items_per_second());
+    if (c.json)
+        std::cout << nlohmann::ordered_json{{"out_dir", c.out_dir},
+                                            {"kits", s.items},
+                                            {"selected", s.selected_items},
+                                            {"processed_now", s.processed},
+                                            {"succeeded", s.succeeded},
+                                            {"failed", s.failed},
+                                            {"shards", s.shards},
+                                            {"shards_written", s.shards_written},
+                                            {"shards_skipped", s.shards_skipped},
+                                            {"seconds", s.seconds},
+                                            {"kits_per_second", s.items_per_second()}}
+                         .dump(2)
+                  << "\n";
+    else
+        fmt::print(
+            "assemble: {} of {} kits assembled, {} failed{}; {}/{} shards ({} skipped); {:.2f} "
+            "kits/s\n",
+            s.succeeded, s.selected_items, s.failed, s.failed ? " (failures.jsonl)" : "",
+            s.shards_written + s.shards_skipped, s.shards, s.shards_skipped, s.items_per_second());
     // Failed kits are recorded in failures.jsonl (docs/cli.md, "Batches").
     return batch_exit("assemble " + c.out_dir, s.failed, s.processed, s.first_failure,
                       (fs::path(c.out_dir) / "failures.jsonl").string(), c.import.strict);
@@ -189,8 +210,9 @@ PARTASM_COMMAND(
             "Known poses instead of a model: an assembly report or a scramble report (batch: a "
             "folder of <id>.json)");
         app.add_option("--device", c->device,
-                       "Inference device: cpu, cuda or auto (cuda and auto: libtorch, run by "
-                       "partasm-torch)")
+                       "Inference device: cpu, cuda or auto (the best this executable has: "
+                       "partasm's CPU engine; in partasm-torch CUDA when a GPU is present). cuda "
+                       "runs the command in partasm-torch")
             ->capture_default_str()
             ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
         app.add_option("--thumbnail", c->thumbnail, "Write a PNG thumbnail of the assembled model");
@@ -230,6 +252,9 @@ PARTASM_COMMAND(
             ->capture_default_str()
             ->check(CLI::IsMember({"glb", "gltf", "obj"}));
         app.add_flag("--thumbnails", c->thumbnails, "Batch: also write <id>.png");
+        app.add_flag("--json", c->json,
+                     "Print the summary as JSON on standard output (batch: the counts; one "
+                     "kit: its assembly report, as --report -)");
         add_batch_flags(app, c->batch, "Batch: ", "kits");
         add_import_flags(app, c->import);
         add_refine_flags(app, c->refine, kDefaultRefineSteps);
@@ -239,6 +264,12 @@ PARTASM_COMMAND(
             if (!c->out_dir.empty()) return run_batch(*c, global);
             if (c->kits.size() != 1)
                 throw Error(ErrorKind::usage, "assemble: several kits need --out-dir");
+            if (c->json) {
+                if (!c->report.empty() && c->report != "-")
+                    throw Error(ErrorKind::usage,
+                                "assemble: --json prints the report; give it or --report FILE");
+                c->report = "-";
+            }
             return run_single(*c);
         };
     });

@@ -1,5 +1,8 @@
 // partasm convert IN OUT: any importable model to glTF/GLB/OBJ, one node per part.
+#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+
+#include <iostream>
 
 #include "cli/command.h"
 #include "cli/import_options.h"
@@ -11,6 +14,7 @@ namespace {
 
 struct ConvertArgs {
     std::string in, out;
+    bool json = false;
     ImportFlags import;
 };
 
@@ -21,6 +25,8 @@ PARTASM_COMMAND(
         app.add_option("IN", args->in, "Model file or folder of part files")->required();
         app.add_option("OUT", args->out, "Output file: .glb, .gltf (+ .bin) or .obj (+ .mtl)")
             ->required();
+        app.add_flag("--json", args->json,
+                     "Print a summary as JSON (input, output, parts, triangles, vertices, units)");
         add_import_flags(app, args->import);
         return [args] {
             io::export_format_for(args->out);  // refuse a bad extension before reading
@@ -28,6 +34,15 @@ PARTASM_COMMAND(
             io::export_scene(s, args->out);
             spdlog::info("wrote {} ({} parts, {} triangles)", args->out, s.parts.size(),
                          s.triangle_count());
+            if (args->json)
+                std::cout << nlohmann::ordered_json{{"input", args->in},
+                                                    {"output", args->out},
+                                                    {"parts", s.parts.size()},
+                                                    {"triangles", s.triangle_count()},
+                                                    {"vertices", s.vertex_count()},
+                                                    {"source_unit_scale", s.unit_scale}}
+                                 .dump(2)
+                          << "\n";
             return 0;
         };
     });

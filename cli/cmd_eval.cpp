@@ -29,9 +29,10 @@ int run_eval(const model::EvalOptions& given, bool json) {
 
 PARTASM_COMMAND(
     "eval", kEvalSummary, kEvalOrder,
-    [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
+    [](CLI::App& app, const GlobalOptions& global) -> std::function<int()> {
         auto o = std::make_shared<model::EvalOptions>();
         auto json = std::make_shared<bool>(false);
+        auto progress = std::make_shared<std::string>("auto");
         auto no_inprocess = std::make_shared<bool>(false);
         auto refine = std::make_shared<RefineFlags>();
         app.add_option("--model", o->model,
@@ -69,17 +70,24 @@ PARTASM_COMMAND(
             ->check(CLI::NonNegativeNumber);
         app.add_option("--max-shapes", o->max_shapes, "Evaluate at most this many shapes; 0 = all")
             ->capture_default_str();
-        app.add_option("--device", o->device, "cpu, cuda or auto")
+        app.add_option("--device", o->device, "cpu, cuda or auto (CUDA when a GPU is present)")
             ->capture_default_str()
             ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
         app.add_option("--batch-size", o->batch_size, "Shapes per forward pass")
             ->capture_default_str()
             ->check(CLI::PositiveNumber);
         app.add_flag("--json", *json, "Print the report as JSON instead of Markdown");
+        app.add_option("--progress", *progress,
+                       "Shapes evaluated on stderr: auto (bar on a TTY, lines otherwise), bar, "
+                       "lines, none (-q: none)")
+            ->capture_default_str()
+            ->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
         add_refine_flags(app, *refine, "none");
-        return [o, json, no_inprocess, refine] {
-            if (o->split != "train" && o->split != "val" && o->split != "test" &&
-                o->split != "all")
+        return [o, json, no_inprocess, refine, progress, &global] {
+            o->progress = global.quiet && *progress == "auto"
+                              ? pipeline::ProgressMode::none
+                              : pipeline::parse_progress_mode(*progress);
+            if (o->split != "train" && o->split != "val" && o->split != "test" && o->split != "all")
                 throw Error(ErrorKind::usage, "eval: --data-split must be train, val, test or all");
             o->inprocess = !*no_inprocess;
             o->refine = refine->options("none");

@@ -2,6 +2,8 @@
 // random rigid motion, with the true kit -> assembled transforms.
 #include <spdlog/spdlog.h>
 
+#include <iostream>
+
 #include "cli/command.h"
 #include "cli/geometry_json.h"
 #include "cli/import_options.h"
@@ -19,6 +21,7 @@ struct ScrambleArgs {
     std::uint64_t seed = 0;
     bool no_rotate = false;
     bool shuffle_order = false;
+    bool json = false;
     double translation_range = pipeline::ScrambleOptions{}.translation_range;
     ImportFlags import;
 };
@@ -40,8 +43,13 @@ PARTASM_COMMAND(
                "Largest offset per axis, as a fraction of the model's bounding-box diagonal")
             ->capture_default_str()
             ->check(CLI::NonNegativeNumber);
+        app.add_flag("--json", args->json,
+                     "Print a summary as JSON (input, output, parts, seed, report)");
         add_import_flags(app, args->import);
         return [args] {
+            if (args->json && args->report == "-")
+                throw Error(ErrorKind::usage,
+                            "scramble: --json and --report - both write to standard output");
             io::export_format_for(args->out);
             const io::Scene scene = io::import_scene(args->file, args->import.options());
             pipeline::ScrambleOptions o;
@@ -65,6 +73,16 @@ PARTASM_COMMAND(
             }
             spdlog::info("wrote {} ({} parts scrambled, seed {})", args->out, scene.parts.size(),
                          args->seed);
+            if (args->json)
+                std::cout << nlohmann::ordered_json{{"input", args->file},
+                                                    {"output", args->out},
+                                                    {"parts", scene.parts.size()},
+                                                    {"seed", args->seed},
+                                                    {"rotated", !args->no_rotate},
+                                                    {"shuffled", args->shuffle_order},
+                                                    {"report", args->report}}
+                                 .dump(2)
+                          << "\n";
             return 0;
         };
     });

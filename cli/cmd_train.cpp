@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -27,6 +28,7 @@ struct TrainArgs {
     std::vector<int> repeat;
     std::map<std::string, std::string> raw;  ///< option name -> value text as given
     std::map<std::string, CLI::Option*> flags;
+    bool json = false;
 };
 
 std::string kebab(std::string s) {
@@ -102,7 +104,9 @@ PARTASM_COMMAND(
         app.add_option("--config", a->config,
                        "JSON object of training options (keys as the flags, snake_case)");
         app.add_flag("--resume", a->options.resume,
-                     "Continue the run in --out from its checkpoint");
+                     "Continue the run in --out-dir from its checkpoint");
+        app.add_flag("--json", a->json,
+                     "Print the run's summary as JSON on standard output (rank 0)");
         for (const model::OptionSpec& s : model::train_option_specs(a->options)) {
             CLI::Option* opt = app.add_option("--" + kebab(s.name), a->raw[s.name], s.help);
             opt->default_str(default_text(s));
@@ -157,7 +161,28 @@ PARTASM_COMMAND(
                     s.epochs, s.stopped_early ? ", stopped before the last" : "", last, val);
             // Only rank 0 writes the model (WORLD_SIZE > 1: model/train/train.h).
             const char* rank = std::getenv("RANK");
-            if (!rank || std::string(rank) == "0") spdlog::info("model: {}/model.json", o.out);
+            const bool rank0 = !rank || std::string(rank) == "0";
+            if (rank0) spdlog::info("model: {}/model.json", o.out);
+            if (rank0 && a->json) {
+                const auto or_null = [](double v) {
+                    return v < 0 || std::isnan(v) ? nlohmann::ordered_json()
+                                                  : nlohmann::ordered_json(v);
+                };
+                std::cout << nlohmann::ordered_json{{"out_dir", o.out},
+                                                    {"model", o.out + "/model.json"},
+                                                    {"start_step", s.start_step},
+                                                    {"steps", s.steps},
+                                                    {"total_steps", s.total_steps},
+                                                    {"epochs_done", s.epochs_done},
+                                                    {"epochs", s.epochs},
+                                                    {"stopped_early", s.stopped_early},
+                                                    {"last_loss", or_null(s.last_loss)},
+                                                    {"val_scd", or_null(s.val_scd)},
+                                                    {"val_pa", or_null(s.val_pa)},
+                                                    {"val_ca", or_null(s.val_ca)}}
+                                 .dump(2)
+                          << "\n";
+            }
             return 0;
         };
     });

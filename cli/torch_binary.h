@@ -1,7 +1,7 @@
 // The two executables (docs/architecture.md "Two executables"): `partasm` does not link
 // libtorch and runs every command but train and eval itself (assemble through the torch-free
 // engine); `partasm-torch` is the full CLI. `partasm train|eval ...` (and `assemble --device
-// cuda|auto`) replace the process by partasm-torch, found next to /proc/self/exe, with the same
+// cuda`) replace the process by partasm-torch, found next to /proc/self/exe, with the same
 // arguments.
 #pragma once
 

@@ -500,7 +500,7 @@ io::PoseMatrix to_pose_matrix(const std::vector<float>& rows, int P) {
 void check_options(const PredictOptions& o) {
     if (o.samples < 1) throw Error(ErrorKind::usage, "predict: samples must be >= 1");
     if (o.batch_size < 1) throw Error(ErrorKind::usage, "predict: batch_size must be >= 1");
-    if (o.device != "cpu")
+    if (o.device != "cpu" && o.device != "auto")
         throw Error(
             ErrorKind::usage,
             fmt::format("device '{}': the inference engine runs on the CPU only", o.device));

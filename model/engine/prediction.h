@@ -18,7 +18,8 @@ struct PredictOptions {
     /// Sample 0 gets zero noise: the deterministic single-sample prediction (paper Fig. 8 "zero
     /// noise"); samples 1.. keep their noise.
     bool zero_noise_first = false;
-    std::string device = "cpu";  ///< "cpu", "cuda" or "auto"
+    std::string device =
+        "auto";  ///< "cpu", "cuda" or "auto" (libtorch: CUDA when present; the engine: CPU)
 };
 
 /// The network's poses for one shape: poses[sample][layer] is P x 7 ([tx, ty, tz, qw, qx, qy,

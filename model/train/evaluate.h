@@ -13,6 +13,7 @@
 #include "io/shape_record.h"
 #include "model/train/metrics.h"
 #include "pipeline/assembly/refine.h"
+#include "pipeline/batch/progress.h"
 #include "pipeline/report/eval_report.h"
 
 namespace partasm::model {
@@ -37,8 +38,11 @@ struct EvalOptions {
     bool inprocess = true;
     int gallery = 4;             ///< best and worst shapes with thumbnails (0: none)
     std::size_t max_shapes = 0;  ///< evaluate at most this many shapes of the split; 0 = all
-    std::string device = "cpu";
+    std::string device = "auto";
     int batch_size = 16;
+    /// Progress on stderr (shapes done, rate, ETA) of the pass over the split and of the
+    /// in-process pass: a bar on a terminal, lines every 10 s otherwise (automatic).
+    pipeline::ProgressMode progress = pipeline::ProgressMode::automatic;
     MetricOptions metrics;
     /// Refinement of every sample's final poses before they are scored
     /// (pipeline/assembly/refine.h); all steps off (the default): the network's poses as they are.

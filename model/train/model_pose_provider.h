@@ -16,7 +16,7 @@ public:
     /// report's "model" field (default: the path as given). Throws as AssemblyModel::load.
     /// Inference calls are serialised; libtorch parallelises inside each.
     explicit ModelPoseProvider(const std::string& path, std::string name = {},
-                               std::string device = "cpu");
+                               std::string device = "auto");
 
     const AssemblyModel& model() const { return static_cast<const AssemblyModel&>(predictor()); }
 };

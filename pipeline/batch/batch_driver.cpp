@@ -40,14 +40,6 @@ ShardSelection combine_selection(const ShardSelection& job, int rank, int ranks)
     return ShardSelection{r * job.count + job.index, job.count * k};
 }
 
-ProgressMode parse_progress_mode(const std::string& text) {
-    if (text == "auto") return ProgressMode::automatic;
-    if (text == "bar") return ProgressMode::bar;
-    if (text == "lines") return ProgressMode::lines;
-    if (text == "none") return ProgressMode::none;
-    throw Error(ErrorKind::usage, "unknown progress mode '" + text + "' (auto, bar, lines, none)");
-}
-
 std::size_t shard_count(std::size_t items, std::size_t shard_size) {
     return shard_size == 0 ? 0 : (items + shard_size - 1) / shard_size;
 }
@@ -55,95 +47,6 @@ std::size_t shard_count(std::size_t items, std::size_t shard_size) {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-/// Draws progress from its own thread until stopped: a bar redrawn in place on a TTY, or a
-/// plain log line every interval.
-class Progress {
-public:
-    Progress(std::size_t total, const BatchOptions& options, const std::atomic<std::size_t>& done,
-             const std::atomic<std::size_t>& failed)
-        : total_(total), options_(options), done_(done), failed_(failed), start_(Clock::now()) {
-        mode_ = options.progress;
-        if (mode_ == ProgressMode::automatic)
-            mode_ = io::stderr_is_tty() ? ProgressMode::bar : ProgressMode::lines;
-        if (mode_ == ProgressMode::none || total_ == 0) return;
-        thread_ = std::thread([this] { loop(); });
-    }
-    ~Progress() { stop(); }
-
-    void stop() {
-        {
-            std::lock_guard<std::mutex> lock(mutex_);
-            if (stopped_) return;
-            stopped_ = true;
-        }
-        cv_.notify_all();
-        if (thread_.joinable()) thread_.join();
-        if (mode_ == ProgressMode::bar && drew_) {
-            draw();
-            std::fputc('\n', stderr);
-            std::fflush(stderr);
-        }
-    }
-
-private:
-    void loop() {
-        const auto period = mode_ == ProgressMode::bar
-                                ? std::chrono::milliseconds(200)
-                                : std::chrono::milliseconds(static_cast<long long>(
-                                      std::max(0.05, options_.progress_interval_s) * 1000));
-        std::unique_lock<std::mutex> lock(mutex_);
-        while (!cv_.wait_for(lock, period, [this] { return stopped_; })) {
-            if (mode_ == ProgressMode::bar)
-                draw();
-            else
-                line();
-        }
-    }
-
-    void rates(double& elapsed, double& rate, double& eta) const {
-        elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
-        const std::size_t d = done_.load();
-        rate = elapsed > 0 ? d / elapsed : 0.0;
-        eta = rate > 0 ? (total_ - std::min(d, total_)) / rate : -1.0;
-    }
-
-    void draw() {
-        double elapsed, rate, eta;
-        rates(elapsed, rate, eta);
-        const std::size_t d = std::min(done_.load(), total_);
-        constexpr int kWidth = 30;
-        const int filled = static_cast<int>(kWidth * d / std::max<std::size_t>(total_, 1));
-        std::string bar(static_cast<std::size_t>(filled), '=');
-        if (filled < kWidth) bar += '>';
-        bar.resize(kWidth, ' ');
-        std::fprintf(stderr, "\r%s[%s] %zu/%zu %s, %.1f/s, %zu failed, ETA %s   ",
-                     options_.prefix.c_str(), bar.c_str(), d, total_, options_.unit.c_str(), rate,
-                     failed_.load(), eta < 0 ? "?" : format_duration(eta).c_str());
-        std::fflush(stderr);
-        drew_ = true;
-    }
-
-    void line() {
-        double elapsed, rate, eta;
-        rates(elapsed, rate, eta);
-        spdlog::info("{}{}/{} {} ({:.1f}/s, {} failed, elapsed {}, ETA {})", options_.prefix,
-                     std::min(done_.load(), total_), total_, options_.unit, rate, failed_.load(),
-                     format_duration(elapsed), eta < 0 ? "?" : format_duration(eta));
-    }
-
-    std::size_t total_;
-    const BatchOptions& options_;
-    const std::atomic<std::size_t>& done_;
-    const std::atomic<std::size_t>& failed_;
-    Clock::time_point start_;
-    ProgressMode mode_;
-    std::thread thread_;
-    std::mutex mutex_;
-    std::condition_variable cv_;
-    bool stopped_ = false;
-    bool drew_ = false;
-};
 
 // One shard being run: its item range, how many of its items are still to finish, and the
 // failures recorded so far.
@@ -255,7 +158,10 @@ BatchSummary run_sharded_batch(const ShardedJob& job, const BatchOptions& option
     };
 
     {
-        Progress progress(items.size(), options, done, failed);
+        ProgressDisplay progress(
+            items.size(),
+            {options.progress, options.progress_interval_s, options.unit, options.prefix}, done,
+            &failed);
         const int threads =
             options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
         tbb::task_arena arena(threads);

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "io/error.h"
+#include "pipeline/batch/progress.h"
 #include "pipeline/duration.h"
 #include "pipeline/stage_error.h"
 
@@ -43,16 +44,6 @@ struct ItemFailure {
     ErrorKind kind = ErrorKind::geometry;
     std::string reason;  ///< the error message
 };
-
-enum class ProgressMode {
-    automatic,  ///< a redrawn bar on a TTY (stderr), a plain line every interval otherwise
-    bar,        ///< always the bar
-    lines,      ///< always plain lines
-    none,
-};
-
-/// "auto" / "bar" / "lines" / "none"; throws Error(usage) otherwise.
-ProgressMode parse_progress_mode(const std::string& text);
 
 struct BatchOptions {
     /// Items per shard (>= 1). Default 64.

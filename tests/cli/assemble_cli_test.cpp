@@ -53,6 +53,16 @@ TEST(AssembleCli, KnownPosesGiveTheOriginalChairThumbnailAndReport) {
         run_partasm("diff " + q(dir / "chair.glb") + " " + q(dir / "out.glb") + " --tol 1e-5");
     EXPECT_EQ(d.exit_code, 0) << d.out << d.err;
     EXPECT_NE(d.out.find("result: within"), std::string::npos) << d.out;
+    // --json: one kit's report on standard output, as --report -.
+    const auto j = run_partasm("-q assemble " + q(dir / "kit.glb") + " -o " + q(dir / "j.glb") +
+                               " --poses " + q(dir / "kit.truth.json") + " --json");
+    ASSERT_EQ(j.exit_code, 0) << j.err;
+    EXPECT_EQ(nlohmann::json::parse(j.out)["parts"].size(), 6u);
+    EXPECT_EQ(
+        run_partasm("assemble " + q(dir / "kit.glb") + " -o " + q(dir / "k.glb") + " --poses " +
+                    q(dir / "kit.truth.json") + " --json --report " + q(dir / "k.json"))
+            .exit_code,
+        1);
 }
 
 TEST(AssembleCli, UsageAndModelErrors) {
@@ -129,6 +139,13 @@ TEST(AssembleCli, BatchRecordsFailuresResumesAndShards) {
     // Resume: every shard is finished, nothing is redone.
     r = run_partasm(base + " --resume");
     EXPECT_NE(r.out.find("(2 skipped)"), std::string::npos) << r.out;
+    r = run_partasm(base + " --resume --json");
+    {
+        const auto j = nlohmann::json::parse(r.out);
+        EXPECT_EQ(j["kits"], 4);
+        EXPECT_EQ(j["shards_skipped"], 2);
+        EXPECT_EQ(j["processed_now"], 0);
+    }
     // A shard selection runs only its shards.
     const fs::path out2 = dir / "out2";
     r = run_partasm("assemble " + q(kits) + " --out-dir " + q(out2) + " --poses " + q(poses) +

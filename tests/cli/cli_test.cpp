@@ -68,6 +68,36 @@ TEST(Cli, ConvertObjToGlbAndBack) {
     EXPECT_EQ(nlohmann::json::parse(b.out)["parts"].size(), 6u);
 }
 
+// convert and scramble print their summaries as JSON for scripts (--json), logs stay on stderr.
+TEST(Cli, ConvertAndScrambleSummariesAsJson) {
+    test::TempDir tmp;
+    io::export_scene(test::make_chair_scene(), (tmp / "chair.obj").string());
+    const auto c =
+        test::run_partasm("convert --json " + test::shell_quote((tmp / "chair.obj").string()) +
+                          " " + test::shell_quote((tmp / "chair.glb").string()));
+    ASSERT_EQ(c.exit_code, 0) << c.err;
+    const auto cj = nlohmann::json::parse(c.out);
+    EXPECT_EQ(cj["parts"], 6);
+    EXPECT_EQ(cj["output"], (tmp / "chair.glb").string());
+    EXPECT_GT(cj["triangles"].get<int>(), 0);
+    EXPECT_GT(cj["vertices"].get<int>(), 0);
+    const std::string kit = test::shell_quote((tmp / "kit.glb").string());
+    const auto s =
+        test::run_partasm("scramble --json --seed 4 " +
+                          test::shell_quote((tmp / "chair.glb").string()) + " -o " + kit);
+    ASSERT_EQ(s.exit_code, 0) << s.err;
+    const auto sj = nlohmann::json::parse(s.out);
+    EXPECT_EQ(sj["parts"], 6);
+    EXPECT_EQ(sj["seed"], 4);
+    EXPECT_EQ(sj["rotated"], true);
+    // Two things on standard output at once is refused before anything is written.
+    const auto both = test::run_partasm("scramble --json --report - " +
+                                        test::shell_quote((tmp / "chair.glb").string()) + " -o " +
+                                        test::shell_quote((tmp / "kit2.glb").string()));
+    EXPECT_EQ(both.exit_code, 1) << both.err;
+    EXPECT_FALSE(fs::exists(tmp / "kit2.glb"));
+}
+
 TEST(Cli, ConvertSplitComponents) {
     test::TempDir tmp;
     // Merge all chair parts into one node; --split components recovers the 6 boxes.

@@ -53,6 +53,36 @@ TEST(TwoExecutables, MissingPartasmTorchIsAnInputError) {
         0);
 }
 
+// --device has one default, auto, in every command that takes it; partasm's auto is its own CPU
+// engine, so a default assemble needs no partasm-torch.
+TEST(TwoExecutables, DeviceHasOneDefaultEverywhere) {
+    for (const char* cmd : {"assemble", "eval", "train"}) {
+        const auto r = test::run_partasm(std::string(cmd) + " --help");
+        ASSERT_EQ(r.exit_code, 0) << cmd << r.err;
+        const std::size_t at = r.out.find("--device");
+        ASSERT_NE(at, std::string::npos) << cmd;
+        const std::string line = r.out.substr(at, r.out.find('\n', at) - at);
+        EXPECT_NE(line.find("=auto"), std::string::npos) << cmd << ": " << line;
+    }
+    test::TempDir dir;
+    fs::copy_file(test::executable(), dir.path() / "partasm");
+    const auto s = pipeline::scramble_scene(test::make_chair_scene(), 3);
+    io::export_scene(s.kit, (dir.path() / "kit.glb").string());
+    const std::string alone = shell_quote((dir.path() / "partasm").string());
+    const std::string kit = shell_quote((dir.path() / "kit.glb").string());
+    const std::string model = std::string(PARTASM_SOURCE_DIR) + "/assets/models/default";
+    if (!fs::exists(model + "/model.json")) GTEST_SKIP() << "no bundled model";
+    const auto r = test::run_shell("PARTASM_DEFAULT_MODEL=" + shell_quote(model) + " " + alone +
+                                   " -q assemble " + kit + " -o " +
+                                   shell_quote((dir.path() / "out.glb").string()));
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(fs::exists(dir.path() / "out.glb"));
+    const auto cuda = test::run_shell(alone + " -q assemble " + kit + " --device cuda -o " +
+                                      shell_quote((dir.path() / "cuda.glb").string()));
+    EXPECT_EQ(cuda.exit_code, 2) << cuda.err;
+    EXPECT_NE(cuda.err.find("partasm-torch"), std::string::npos) << cuda.err;
+}
+
 // The engine (partasm) and libtorch (partasm-torch) assemble a kit with the bundled model alike:
 // the same transforms within 1e-3 (so the same selected sample).
 TEST(TwoExecutables, EngineAndLibtorchAssembleAlike) {

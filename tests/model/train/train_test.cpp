@@ -329,9 +329,18 @@ TEST(TrainCli, TrainsFromAConfigFileAndWritesTheLog) {
                              test::shell_quote((dir / "data").string()) + " --config " +
                              test::shell_quote((dir / "cfg.json").string()) + " --progress off";
     // Flags override the config file.
-    const test::RunResult r =
-        test::run_partasm(base + " --epochs 2 --out-dir " + test::shell_quote((dir / "run").string()));
+    const test::RunResult r = test::run_partasm(base + " --epochs 2 --json --out-dir " +
+                                                test::shell_quote((dir / "run").string()));
     ASSERT_EQ(r.exit_code, 0) << r.err;
+    {
+        const auto summary = nlohmann::json::parse(r.out);  // --json: the summary alone
+        EXPECT_EQ(summary["steps"], 4);
+        EXPECT_EQ(summary["total_steps"], 4);
+        EXPECT_EQ(summary["start_step"], 0);
+        EXPECT_EQ(summary["epochs_done"], 2);
+        EXPECT_TRUE(summary["val_pa"].is_number());
+        EXPECT_EQ(summary["model"], (dir / "run").string() + "/model.json");
+    }
     const auto log = read_log(dir / "run");
     ASSERT_EQ(log.size(), 2u * 2 + 2);  // 2 epochs of 2 steps, one validation line each
     EXPECT_EQ(log[0]["step"], 1);
@@ -367,18 +376,18 @@ TEST(TrainCli, TrainsFromAConfigFileAndWritesTheLog) {
     // Usage errors: unknown config key, bad value, existing run.
     test::write_text(dir / "bad.json", R"({"layerz": 2})");
     const test::RunResult bad =
-        test::run_partasm("train --data " + test::shell_quote((dir / "data").string()) + " --out-dir " +
-                          test::shell_quote((dir / "r2").string()) + " --config " +
+        test::run_partasm("train --data " + test::shell_quote((dir / "data").string()) +
+                          " --out-dir " + test::shell_quote((dir / "r2").string()) + " --config " +
                           test::shell_quote((dir / "bad.json").string()));
     EXPECT_EQ(bad.exit_code, 1);
     EXPECT_NE(bad.err.find("layerz"), std::string::npos) << bad.err;
-    EXPECT_EQ(
-        test::run_partasm(base + " --layers two --out-dir " + test::shell_quote((dir / "r3").string()))
-            .exit_code,
-        1);
-    EXPECT_EQ(
-        test::run_partasm(base + " --out-dir " + test::shell_quote((dir / "run").string())).exit_code,
-        1);
+    EXPECT_EQ(test::run_partasm(base + " --layers two --out-dir " +
+                                test::shell_quote((dir / "r3").string()))
+                  .exit_code,
+              1);
+    EXPECT_EQ(test::run_partasm(base + " --out-dir " + test::shell_quote((dir / "run").string()))
+                  .exit_code,
+              1);
     // A missing dataset is an input error.
     EXPECT_EQ(test::run_partasm("train --data /nonexistent/ds --out-dir " +
                                 test::shell_quote((dir / "r4").string()))
@@ -400,8 +409,9 @@ TEST(TrainCli, ProgressTakesTheBatchCommandsValues) {
     EXPECT_NE(lines.err.find("epoch 1/1 step 2/2 loss"), std::string::npos) << lines.err;
     // none (and the older "off"): no progress lines; auto off a terminal means lines.
     for (const char* mode : {"none", "off"}) {
-        const test::RunResult quiet = test::run_partasm(base + " --progress " + mode + " --out-dir " +
-                                                        test::shell_quote((dir / mode).string()));
+        const test::RunResult quiet =
+            test::run_partasm(base + " --progress " + mode + " --out-dir " +
+                              test::shell_quote((dir / mode).string()));
         ASSERT_EQ(quiet.exit_code, 0) << quiet.err;
         EXPECT_EQ(quiet.err.find("step 2/2"), std::string::npos) << quiet.err;
     }
