@@ -117,8 +117,13 @@ private:
     /// texture written once.
     int texture_of(const Material& m);
     ojson write_image(const Material& m, const fs::path& full);
-    /// POSITION, NORMAL and (when present) TEXCOORD_0 accessors of a part's vertices.
-    ojson write_attributes(const MatrixX3f& pos, const MatrixX3f& nrm, const Mesh& src);
+    /// POSITION, NORMAL and TEXCOORD_0 accessors of a part's vertices; TEXCOORD_0 only when the
+    /// mesh has coordinates and `textured` (a material of the part has a texture written):
+    /// nothing unused is written (glTF validator UNUSED_OBJECT).
+    ojson write_attributes(const MatrixX3f& pos, const MatrixX3f& nrm, const Mesh& src,
+                           bool textured);
+    /// Whether a material some triangle of `part` uses has a texture written.
+    bool part_textured(const Part& part) const;
     /// One primitive per material range, sharing `attributes`.
     ojson write_primitives(const Part& part, const ojson& attributes);
 
@@ -131,7 +136,8 @@ private:
           views_ = ojson::array(), materials_ = ojson::array(), images_ = ojson::array(),
           textures_ = ojson::array();
     std::map<std::string, int> texture_of_path_;
-    std::vector<int> material_index_;  ///< scene material -> glTF material, -1: not written
+    std::vector<int> material_index_;      ///< scene material -> glTF material, -1: not written
+    std::vector<bool> material_textured_;  ///< scene material -> a texture was written for it
 };
 
 void GltfWriter::write_asset() {
@@ -209,6 +215,7 @@ void GltfWriter::write_materials() {
                 r.material < static_cast<int>(used.size()))
                 used[std::size_t(r.material)] = true;
     material_index_.assign(scene_.materials.size(), -1);
+    material_textured_.assign(scene_.materials.size(), false);
     for (std::size_t i = 0; i < scene_.materials.size(); ++i) {
         if (!used[i]) continue;
         material_index_[i] = static_cast<int>(materials_.size());
@@ -224,6 +231,7 @@ void GltfWriter::write_materials() {
         if (!m.base_color_texture.empty() || !m.base_color_image.empty()) {
             const int tex = texture_of(m);
             if (tex >= 0) pbr["baseColorTexture"] = {{"index", tex}};
+            material_textured_[i] = tex >= 0;
         }
         mat["pbrMetallicRoughness"] = pbr;
         if (m.double_sided) mat["doubleSided"] = true;
@@ -231,7 +239,17 @@ void GltfWriter::write_materials() {
     }
 }
 
-ojson GltfWriter::write_attributes(const MatrixX3f& pos, const MatrixX3f& nrm, const Mesh& src) {
+bool GltfWriter::part_textured(const Part& part) const {
+    for (const MaterialRange& r : part.materials)
+        if (r.triangle_count > 0 && r.material >= 0 &&
+            r.material < static_cast<int>(material_textured_.size()) &&
+            material_textured_[std::size_t(r.material)])
+            return true;
+    return false;
+}
+
+ojson GltfWriter::write_attributes(const MatrixX3f& pos, const MatrixX3f& nrm, const Mesh& src,
+                                   bool textured) {
     const auto nv = src.positions.rows();
     ojson attributes;
     {
@@ -253,7 +271,7 @@ ojson GltfWriter::write_attributes(const MatrixX3f& pos, const MatrixX3f& nrm, c
                               {"type", "VEC3"}});
         attributes["NORMAL"] = accessors_.size() - 1;
     }
-    if (src.uvs.rows() == nv && nv > 0) {
+    if (textured && src.uvs.rows() == nv && nv > 0) {
         const std::size_t off = doc_.bin.append(src.uvs.data(), sizeof(float) * 2 * nv);
         accessors_.push_back({{"bufferView", add_view(off, sizeof(float) * 2 * nv, 34962)},
                               {"componentType", 5126},
@@ -352,7 +370,7 @@ void GltfWriter::write_part(const Part& part) {
         node_m.row(3) << 0, 0, 0, 1;
     }
     const BakedVertices v = bake_vertices(part.mesh, bake);
-    const ojson attributes = write_attributes(v.pos, v.nrm, part.mesh);
+    const ojson attributes = write_attributes(v.pos, v.nrm, part.mesh, part_textured(part));
     meshes_.push_back({{"name", part.name}, {"primitives", write_primitives(part, attributes)}});
 
     ojson node = {{"name", part.name}, {"mesh", meshes_.size() - 1}};

@@ -1,7 +1,8 @@
 #!/usr/bin/env node
 // Validates glTF/GLB files with the Khronos glTF validator (npm gltf-validator).
 // Usage: node tools/validate-gltf.js FILE...   Prints one JSON summary line per file and exits
-// 1 when any file has validation errors, 2 when a file cannot be read.
+// 1 when any file has validation errors, 2 when a file cannot be read. `codes`: every issue's
+// code (errors, warnings, infos and hints), e.g. UNUSED_OBJECT.
 'use strict';
 const fs = require('fs');
 const path = require('path');
@@ -21,7 +22,8 @@ async function validate(file) {
   });
   const i = report.issues;
   const errors = i.messages.filter((m) => m.severity === 0).map((m) => `${m.code} ${m.pointer || ''}: ${m.message}`);
-  console.log(JSON.stringify({file, errors: i.numErrors, warnings: i.numWarnings, infos: i.numInfos, messages: errors}));
+  const codes = [...new Set(i.messages.map((m) => m.code))];
+  console.log(JSON.stringify({file, errors: i.numErrors, warnings: i.numWarnings, infos: i.numInfos, messages: errors, codes}));
   return i.numErrors;
 }
 

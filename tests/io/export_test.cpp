@@ -313,5 +313,40 @@ TEST(ExportMaterials, OnlyUsedMaterialsAreWrittenAndPartsKeepTheirs) {
             << s.parts[i].name;
 }
 
+// Texture coordinates are written only for parts whose material has a texture: without one
+// they are an unused accessor (glTF validator UNUSED_OBJECT).
+TEST(ExportMaterials, TexCoordsOnlyWhereATextureUsesThem) {
+    const std::string png(
+        "\x89\x50\x4e\x47\x0d\x0a\x1a\x0a\x00\x00\x00\x0d\x49\x48\x44\x52\x00\x00\x00\x01\x00"
+        "\x00\x00\x01\x08\x02\x00\x00\x00\x90\x77\x53\xde\x00\x00\x00\x0c\x49\x44\x41\x54\x78"
+        "\x9c\x63\xf8\xcf\xc0\x00\x00\x03\x01\x01\x00\xc9\xfe\x92\xef\x00\x00\x00\x00\x49\x45"
+        "\x4e\x44\xae\x42\x60\x82",
+        69);
+    io::Scene s = rotated_chair();
+    s.materials.assign(2, io::Material{});
+    s.materials[1].base_color_image = png;
+    for (std::size_t i = 0; i < s.parts.size(); ++i) {
+        io::Mesh& m = s.parts[i].mesh;
+        m.uvs = io::MatrixX2f::Constant(m.positions.rows(), 2, 0.5f);
+        s.parts[i].set_material(i == 0 ? 1 : 0);  // only part 0 is textured
+    }
+    test::TempDir tmp;
+    io::export_scene(s, (tmp / "chair.gltf").string());
+    const auto j = nlohmann::json::parse(test::read_text(tmp / "chair.gltf"));
+    ASSERT_EQ(j["meshes"].size(), s.parts.size());
+    for (std::size_t i = 0; i < s.parts.size(); ++i)
+        EXPECT_EQ(j["meshes"][i]["primitives"][0]["attributes"].contains("TEXCOORD_0"), i == 0)
+            << s.parts[i].name;
+    const auto r = test::run_shell(
+        "node " + test::shell_quote(std::string(PARTASM_TOOLS_DIR) + "/validate-gltf.js") + " " +
+        test::shell_quote((tmp / "chair.gltf").string()));
+    EXPECT_EQ(r.exit_code, 0) << r.out;
+    EXPECT_EQ(r.out.find("UNUSED_OBJECT"), std::string::npos) << r.out;
+    // The textured part keeps its coordinates through a round trip.
+    const io::Scene back = io::import_scene((tmp / "chair.gltf").string());
+    EXPECT_EQ(back.parts[0].mesh.uvs.rows(), s.parts[0].mesh.uvs.rows());
+    EXPECT_EQ(back.parts[1].mesh.uvs.rows(), 0);
+}
+
 }  // namespace
 }  // namespace partasm
