@@ -10,6 +10,7 @@
 #include "model/train/batch_metrics.h"
 #include "model/train/chamfer.h"
 #include "model/train/losses.h"
+#include "model/train/part_symmetry.h"
 #include "model/train/pose_ops.h"
 
 namespace partasm::model {
@@ -48,6 +49,34 @@ ShapeMetrics shape_metrics(const torch::Tensor& pred_in, const Batch& batch, dou
     const torch::Tensor pair_mask = flag & batch.mask.unsqueeze(2) & batch.mask.unsqueeze(1);
     m.contacts = pair_mask.sum({1, 2});
     m.contacts_correct = ((d < ca_threshold) & pair_mask).sum({1, 2});
+
+    // Symmetry-aware CA: (i, j) is correct when some g c_ij posed by part i and h c_ji posed by
+    // part j are within tau_c, g and h symmetries of parts i and j (identity included, so never
+    // below CA). Only the pairs in contact are evaluated.
+    const torch::Tensor sym = part_symmetries(batch.points, batch.mask, pa_threshold);  // B P 24
+    const torch::Tensor pairs = pair_mask.nonzero();  // C x 3: b, i, j
+    m.contacts_correct_sym = torch::zeros({B}, torch::kInt64);
+    if (pairs.size(0) > 0) {
+        const torch::Tensor b = pairs.select(1, 0), i = pairs.select(1, 1), j = pairs.select(1, 2);
+        const torch::Tensor rot = axis_rotations().to(pred.device());  // 24 x 3 x 3
+        const auto images = [&](const torch::Tensor& c) {  // C x 3 -> C x 24 x 3: g c for every g
+            return torch::einsum("gab,cb->cga", {rot, c});
+        };
+        const torch::Tensor ci = images(batch.contacts.index({b, i, j}).narrow(-1, 1, 3));
+        const torch::Tensor cj = images(batch.contacts.index({b, j, i}).narrow(-1, 1, 3));
+        const torch::Tensor wi = transform_points(pred.index({b, i}), ci);  // C x 24 x 3
+        const torch::Tensor wj = transform_points(pred.index({b, j}), cj);
+        const torch::Tensor dd = (wi.unsqueeze(2) - wj.unsqueeze(1)).square().sum(-1);  // C 24 24
+        const torch::Tensor allowed =
+            sym.index({b, i}).unsqueeze(2) & sym.index({b, j}).unsqueeze(1);
+        const torch::Tensor best =
+            dd.masked_fill(allowed.logical_not(), std::numeric_limits<float>::infinity())
+                .flatten(1)
+                .amin(1);
+        m.contacts_correct_sym.index_add_(0, b.to(torch::kCPU),
+                                          (best < ca_threshold).to(torch::kCPU, torch::kInt64));
+    }
+    m.contacts_correct_sym = m.contacts_correct_sym.to(pred.device());
     return m;
 }
 
@@ -101,6 +130,8 @@ std::vector<ShapeScore> score_shapes(const std::vector<const io::ShapeRecord*>& 
             s.parts_correct = static_cast<int>(m.parts_correct[b].item<std::int64_t>());
             s.parts = static_cast<int>(m.parts[b].item<std::int64_t>());
             s.contacts_correct = static_cast<int>(m.contacts_correct[b].item<std::int64_t>());
+            s.contacts_correct_sym =
+                static_cast<int>(m.contacts_correct_sym[b].item<std::int64_t>());
             s.contacts = static_cast<int>(m.contacts[b].item<std::int64_t>());
         }
     }
@@ -113,6 +144,7 @@ void MetricTotals::add(const ShapeScore& s) {
     parts_correct += s.parts_correct;
     contacts += s.contacts;
     contacts_correct += s.contacts_correct;
+    contacts_correct_sym += s.contacts_correct_sym;
     scd_sum += s.scd;
     shape_pa_sum += s.part_accuracy();
 }
@@ -123,15 +155,16 @@ void MetricTotals::merge(const MetricTotals& o) {
     parts_correct += o.parts_correct;
     contacts += o.contacts;
     contacts_correct += o.contacts_correct;
+    contacts_correct_sym += o.contacts_correct_sym;
     scd_sum += o.scd_sum;
     shape_pa_sum += o.shape_pa_sum;
 }
 
 nlohmann::json MetricTotals::to_json() const {
-    return {{"shapes", shapes},    {"scd", mean_scd()},
-            {"pa", pooled_pa()},   {"pa_per_shape", per_shape_pa()},
-            {"ca", ca()},          {"parts", parts},
-            {"contacts", contacts}};
+    return {{"shapes", shapes},  {"scd", mean_scd()},
+            {"pa", pooled_pa()}, {"pa_per_shape", per_shape_pa()},
+            {"ca", ca()},        {"ca_sym", ca_sym()},
+            {"parts", parts},    {"contacts", contacts}};
 }
 
 }  // namespace partasm::model

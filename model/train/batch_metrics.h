@@ -19,7 +19,11 @@ struct ShapeMetrics {
     torch::Tensor parts_correct;     ///< B int64
     torch::Tensor parts;             ///< B int64
     torch::Tensor contacts_correct;  ///< B int64
-    torch::Tensor contacts;          ///< B int64
+    /// B int64: contact pairs within the CA threshold when each contact point may be replaced by
+    /// its image under a symmetry of its part (part_symmetry.h): a part placed as its own
+    /// symmetric twin is not counted wrong.
+    torch::Tensor contacts_correct_sym;
+    torch::Tensor contacts;  ///< B int64
 };
 ShapeMetrics shape_metrics(const torch::Tensor& pred, const Batch& batch,
                            double pa_threshold = 0.01, double ca_threshold = 0.01,

@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <atomic>
 #include <filesystem>
 #include <sstream>
 #include <limits>
@@ -56,6 +57,7 @@ pipeline::MetricRow make_row(const std::string& name, const Agg& a) {
     r.pa = a.totals.pooled_pa();
     r.pa_per_shape = a.totals.per_shape_pa();
     r.ca = a.totals.ca();
+    r.ca_sym = a.totals.ca_sym();
     return r;
 }
 
@@ -178,6 +180,7 @@ void write_candidates_line(std::ostream& out, const io::ShapeRecord& r, const Ch
                                    {"parts_correct", sc.parts_correct},
                                    {"contacts", sc.contacts},
                                    {"contacts_correct", sc.contacts_correct},
+                                   {"contacts_correct_sym", sc.contacts_correct_sym},
                                    {"penetrating_pairs", a.penetrating_pairs},
                                    {"contact_pairs", a.contact_pairs},
                                    {"components", a.components},
@@ -226,6 +229,7 @@ void add_shape(ModelResults& res, const io::ShapeRecord& r, std::size_t index,
         best.scd = std::min(best.scd, sc.scd);
         best.parts_correct = std::max(best.parts_correct, sc.parts_correct);
         best.contacts_correct = std::max(best.contacts_correct, sc.contacts_correct);
+        best.contacts_correct_sym = std::max(best.contacts_correct_sym, sc.contacts_correct_sym);
         best_dgl = std::min(best_dgl, dgl[std::size_t(s)][b]);
         if (sc.scd < scores[std::size_t(by_scd)][b].scd) by_scd = s;
     }
@@ -271,11 +275,15 @@ void add_shape(ModelResults& res, const io::ShapeRecord& r, std::size_t index,
 // true poses; the metrics of that one part, averaged over the parts of the shape.
 void evaluate_inprocess(ModelResults& res, const AssemblyModel& model,
                         const std::vector<io::ShapeRecord>& records, const PredictOptions& po,
-                        const MetricOptions& mo, int n) {
+                        const MetricOptions& mo, int n, pipeline::ProgressOptions progress) {
     constexpr int max_parts = kReferenceMaxParts;
     PredictOptions ip = po;
     ip.samples = 1;
+    std::atomic<std::size_t> done{0};
+    progress.prefix += "in-process: ";
+    pipeline::ProgressDisplay display(records.size(), progress, done);
     for (const io::ShapeRecord& r : records) {
+        ++done;  // counted as it starts: the display never waits on the last shape
         const std::size_t p = r.part_count();
         // A one-part shape has nothing to place its part among: no in-process metric.
         if (p < 2) {
@@ -300,6 +308,7 @@ void evaluate_inprocess(ModelResults& res, const AssemblyModel& model,
             // The other parts sit at their true poses: they are correct, as are their contacts.
             agg.parts_correct += std::max(0, sc[i].parts_correct - int(p - 1));
             agg.contacts_correct += std::max(0, sc[i].contacts_correct - pairs_without_i);
+            agg.contacts_correct_sym += std::max(0, sc[i].contacts_correct_sym - pairs_without_i);
             agg.contacts += pairs_with_i;
             scd += sc[i].scd;
             dgl_sum += dgl_shape_chamfer(posed_points(r, ps[i], n), posed_points(r, r.poses, n),
@@ -312,7 +321,8 @@ void evaluate_inprocess(ModelResults& res, const AssemblyModel& model,
 }
 
 ModelResults evaluate_model(const AssemblyModel& model, const std::vector<io::ShapeRecord>& records,
-                            const EvalOptions& o, bool with_inprocess, std::ostream* candidates) {
+                            const EvalOptions& o, bool with_inprocess, std::ostream* candidates,
+                            const std::string& label = "") {
     ModelResults res;
     res.stage = model.stage();
     const int n = model.config().points;
@@ -324,7 +334,10 @@ ModelResults evaluate_model(const AssemblyModel& model, const std::vector<io::Sh
     po.device = o.device;
     MetricOptions mo = o.metrics;
     if (mo.points == 0) mo.points = n;
+    const pipeline::ProgressOptions progress{o.progress, 10.0, "shapes", "eval: " + label};
     constexpr std::size_t kChunk = 64;
+    std::atomic<std::size_t> done{0};
+    pipeline::ProgressDisplay display(records.size(), progress, done);
     for (std::size_t c0 = 0; c0 < records.size(); c0 += kChunk) {
         const std::size_t c1 = std::min(records.size(), c0 + kChunk);
         std::vector<const io::ShapeRecord*> ptrs;
@@ -337,9 +350,11 @@ ModelResults evaluate_model(const AssemblyModel& model, const std::vector<io::Sh
         const ChunkScores c = score_chunk(ptrs, pred, o.samples, mo, n);
         for (std::size_t b = 0; b < ptrs.size(); ++b)
             add_shape(res, *ptrs[b], c0 + b, pred[b], c, b, o.samples, candidates, mo, n);
+        done = c1;
     }
+    display.stop();
     if (with_inprocess && model.has_inprocess_decoder())
-        evaluate_inprocess(res, model, records, po, mo, n);
+        evaluate_inprocess(res, model, records, po, mo, n, progress);
     return res;
 }
 
@@ -420,7 +435,8 @@ void add_ablation_tables(pipeline::EvalReport& report, const std::vector<io::Sha
     pipeline::MetricTable zero{"Ablation: zero noise", "Sample 0 (zero noise) of each run.", {}};
     for (const fs::path& run : runs) {
         const AssemblyModel m = AssemblyModel::load(run.string());
-        const ModelResults r = evaluate_model(m, records, o, false, nullptr);
+        const ModelResults r =
+            evaluate_model(m, records, o, false, nullptr, run.filename().string() + ": ");
         const std::string name = fmt::format("{} (encoding {}, {} layers)", run.filename().string(),
                                              to_string(m.config().encoding), m.config().layers);
         best.rows.push_back(make_row(name, r.best_per_metric.at("")));

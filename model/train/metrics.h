@@ -8,7 +8,8 @@
 // - SCD averages over the real parts' points (NOT the reference's 20 padded slots, which scales
 //   its SCD by about P/20).
 // - PA: MetricTotals reports both the reference's pooled PA (correct parts / all parts) and the
-//   per-shape mean; CA pools ordered contact pairs over the whole set.
+//   per-shape mean; CA pools ordered contact pairs over the whole set. CA sym: the same, a
+//   contact point allowed to move to its image under a symmetry of its part.
 #pragma once
 
 #include <cstddef>
@@ -32,7 +33,9 @@ struct ShapeScore {
     int parts_correct = 0;     ///< parts within pa_threshold
     int parts = 0;             ///< real parts
     int contacts_correct = 0;  ///< ordered contact pairs within ca_threshold
-    int contacts = 0;          ///< ordered contact pairs in the ground truth
+    /// Those within ca_threshold modulo each part's own symmetries (model/train/part_symmetry.h)
+    int contacts_correct_sym = 0;
+    int contacts = 0;  ///< ordered contact pairs in the ground truth
     double part_accuracy() const { return parts ? double(parts_correct) / parts : 0.0; }
 };
 
@@ -46,7 +49,8 @@ std::vector<ShapeScore> score_shapes(const std::vector<const io::ShapeRecord*>& 
 /// Sums over a set of shapes.
 struct MetricTotals {
     std::size_t shapes = 0;
-    long long parts = 0, parts_correct = 0, contacts = 0, contacts_correct = 0;
+    long long parts = 0, parts_correct = 0, contacts = 0, contacts_correct = 0,
+              contacts_correct_sym = 0;
     double scd_sum = 0.0, shape_pa_sum = 0.0;
 
     void add(const ShapeScore& s);
@@ -58,7 +62,9 @@ struct MetricTotals {
     double per_shape_pa() const { return shapes ? shape_pa_sum / shapes : 0.0; }
     /// Correct ordered contact pairs / all pairs (0 when there are none).
     double ca() const { return contacts ? double(contacts_correct) / contacts : 0.0; }
-    /// {"shapes", "scd", "pa", "pa_per_shape", "ca", "parts", "contacts"}
+    /// The same, modulo each part's symmetries (>= ca()).
+    double ca_sym() const { return contacts ? double(contacts_correct_sym) / contacts : 0.0; }
+    /// {"shapes", "scd", "pa", "pa_per_shape", "ca", "ca_sym", "parts", "contacts"}
     nlohmann::json to_json() const;
 };
 

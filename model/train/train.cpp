@@ -291,8 +291,14 @@ private:
     void write_model(std::int64_t step);
     double train_step(std::int64_t step, std::int64_t epoch, std::int64_t k,
                       std::int64_t& shapes_out);
-    /// Validation over every val shape; `by_source[k]`: the shapes of data set k alone.
+    /// Validation over every val shape; `by_source[k]`: the shapes of data set k alone. Stage
+    /// inprocess: validate_inprocess.
     MetricTotals validate(std::int64_t step, std::vector<MetricTotals>* by_source = nullptr);
+    /// The decoder's own validation (paper Eq. 12, as eval's in-process table): each part of
+    /// each val shape of >= 2 parts removed in turn and placed by the decoder, zero noise, among
+    /// the others at their true poses. PA: removed parts placed right; CA: the contact pairs
+    /// involving them; SCD: the shape with that part predicted, averaged over its parts.
+    MetricTotals validate_inprocess(std::vector<MetricTotals>* by_source);
     void log_line(const nlohmann::json& j);
     nlohmann::json val_by_source_json(const std::vector<MetricTotals>& by_source) const;
     /// Opens metrics.jsonl; on resume drops lines after resume_step and returns the sum and count
@@ -678,10 +684,72 @@ double Trainer::train_step(std::int64_t step, std::int64_t epoch, std::int64_t k
     return loss;
 }
 
+MetricTotals Trainer::validate_inprocess(std::vector<MetricTotals>* by_source) {
+    MetricTotals totals;
+    torch::NoGradGuard no_grad;
+    auto* enc = dynamic_cast<AssemblyTransformerImpl*>(net_.get());
+    PARTASM_ASSERT(enc && decoder_, "validate_inprocess: needs the transformer and a decoder");
+    decoder_->eval();
+    for (std::size_t v = 0; v < val_.size(); ++v) {
+        const io::ShapeRecord& r = val_[v];
+        const std::int64_t p = static_cast<std::int64_t>(r.part_count());
+        if (p < 2) continue;  // nothing to place its one part among (as eval)
+        // Copy i of the shape asks for part i; the encoder sees the others.
+        const std::vector<const io::ShapeRecord*> copies(static_cast<std::size_t>(p), &r);
+        const Batch batch = make_batch(copies, o_.model.points, o_.model.max_parts).to(device_);
+        const std::int64_t P = batch.slot_count();
+        const torch::Tensor query =
+            torch::eye(P, torch::TensorOptions().dtype(torch::kBool).device(device_))
+                .narrow(0, 0, p) &
+            batch.mask;
+        Batch mem = batch;
+        mem.mask = batch.mask & query.logical_not();
+        torch::Tensor memory;
+        enc->forward_features(make_input(mem, o_.model, {}, 1), memory);
+        const torch::Tensor qf = enc->pointnet(batch.points);
+        const torch::Tensor enc_q = instance_encoding(batch.slots, batch.equivalence, query,
+                                                      o_.model.encoding, o_.model.max_parts);
+        const torch::Tensor noise =
+            torch::zeros({p, P, o_.model.noise_dim},
+                         torch::TensorOptions().dtype(torch::kFloat32).device(device_));
+        const torch::Tensor pred =
+            decoder_->forward(qf, query, enc_q, noise, memory, batch.poses, mem.mask).back();
+        const torch::Tensor merged = torch::where(query.unsqueeze(-1), pred, batch.poses);
+        const ShapeMetrics m = shape_metrics(merged, batch);
+        ShapeScore sc;
+        double scd = 0;
+        for (std::int64_t i = 0; i < p; ++i) {
+            int without_i = 0, with_i = 0;
+            for (std::int64_t a = 0; a < p; ++a)
+                for (std::int64_t b = 0; b < p; ++b)
+                    if (a != b && r.contacts(r.contact_row(static_cast<std::size_t>(a),
+                                                           static_cast<std::size_t>(b)),
+                                             0) > 0.5f)
+                        ++((a == i || b == i) ? with_i : without_i);
+            // The other parts sit at their true poses: right, as are their contacts.
+            sc.parts_correct += std::max<int>(
+                0, static_cast<int>(m.parts_correct[i].item<std::int64_t>()) - int(p - 1));
+            sc.contacts_correct += std::max<int>(
+                0, static_cast<int>(m.contacts_correct[i].item<std::int64_t>()) - without_i);
+            sc.contacts_correct_sym += std::max<int>(
+                0, static_cast<int>(m.contacts_correct_sym[i].item<std::int64_t>()) - without_i);
+            sc.contacts += with_i;
+            scd += m.scd[i].item<double>();
+        }
+        sc.parts = static_cast<int>(p);
+        sc.scd = scd / static_cast<double>(p);
+        totals.add(sc);
+        if (by_source) (*by_source)[val_source_[v]].add(sc);
+    }
+    decoder_->train();
+    return totals;
+}
+
 MetricTotals Trainer::validate(std::int64_t step, std::vector<MetricTotals>* by_source) {
     MetricTotals totals;
     if (by_source) by_source->assign(o_.data.size(), MetricTotals{});
     if (val_.empty()) return totals;
+    if (o_.stage == "inprocess" && decoder_) return validate_inprocess(by_source);
     torch::NoGradGuard no_grad;
     net_->eval();
     const std::int64_t S = o_.val_samples;
@@ -713,6 +781,8 @@ MetricTotals Trainer::validate(std::int64_t step, std::vector<MetricTotals>* by_
             sc.parts_correct = static_cast<int>(m.parts_correct[b].item<std::int64_t>());
             sc.parts = static_cast<int>(m.parts[b].item<std::int64_t>());
             sc.contacts_correct = static_cast<int>(m.contacts_correct[b].item<std::int64_t>());
+            sc.contacts_correct_sym =
+                static_cast<int>(m.contacts_correct_sym[b].item<std::int64_t>());
             sc.contacts = static_cast<int>(m.contacts[b].item<std::int64_t>());
             totals.add(sc);
             if (by_source) (*by_source)[val_source_[c0 + static_cast<std::size_t>(b)]].add(sc);
@@ -835,6 +905,8 @@ void Trainer::end_epoch(const ProgressMode& progress, LoopState& state, std::int
                   {"val_pa", v.pooled_pa()},
                   {"val_pa_per_shape", v.per_shape_pa()},
                   {"val_ca", v.ca()},
+                  {"val_ca_sym", v.ca_sym()},
+                  {"val_kind", o_.stage == "inprocess" ? "inprocess" : "assembly"},
                   {"val_shapes", v.shapes},
                   {"val_by_source", val_by_source_json(by_source)}});
         if (progress.bar) fmt::print(stderr, "\n");
@@ -847,8 +919,9 @@ void Trainer::end_epoch(const ProgressMode& progress, LoopState& state, std::int
                 fmt::format("{}{}: PA {:.2f}%{}", k == 0 ? " (" : "; ", name.filename().string(),
                             100 * by_source[k].pooled_pa(), k + 1 == by_source.size() ? ")" : "");
         }
-        spdlog::info("epoch {}: loss {:.4f}, val SCD {:.5f} PA {:.2f}% CA {:.2f}%{}", ep,
-                     epoch_loss / std::max<std::int64_t>(1, epoch_steps), v.mean_scd(),
+        spdlog::info("epoch {}: loss {:.4f}, val{} SCD {:.5f} PA {:.2f}% CA {:.2f}%{}", ep,
+                     epoch_loss / std::max<std::int64_t>(1, epoch_steps),
+                     o_.stage == "inprocess" ? " (in-process)" : "", v.mean_scd(),
                      100 * v.pooled_pa(), 100 * v.ca(), per_source);
     }
     state.epoch_loss = 0.0;

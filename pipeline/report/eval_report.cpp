@@ -82,7 +82,8 @@ std::string eval_report_json(const EvalReport& r) {
                             {"scd_dgl", m.scd_dgl},
                             {"pa", m.pa},
                             {"pa_per_shape", m.pa_per_shape},
-                            {"ca", m.ca}});
+                            {"ca", m.ca},
+                            {"ca_sym", m.ca_sym}});
         j["tables"].push_back({{"title", t.title}, {"note", t.note}, {"rows", rows}});
     }
     j["galleries"] = nlohmann::ordered_json::array();
@@ -122,12 +123,12 @@ std::string eval_report_markdown(const EvalReport& r) {
         md += fmt::format("\n## {}\n\n", md_escape(t.title));
         if (!t.note.empty()) md += md_escape(t.note) + "\n\n";
         md +=
-            "| | shapes | SCD | SCD (DGL) | PA % (pooled) | PA % (per shape) | CA % |\n"
-            "|---|---:|---:|---:|---:|---:|---:|\n";
+            "| | shapes | SCD | SCD (DGL) | PA % (pooled) | PA % (per shape) | CA % | CA sym % |\n"
+            "|---|---:|---:|---:|---:|---:|---:|---:|\n";
         for (const MetricRow& m : t.rows)
-            md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", md_escape(m.name), m.shapes,
-                              scd3(m.scd), scd3(m.scd_dgl), pct(m.pa), pct(m.pa_per_shape),
-                              pct(m.ca));
+            md += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} |\n", md_escape(m.name),
+                              m.shapes, scd3(m.scd), scd3(m.scd_dgl), pct(m.pa),
+                              pct(m.pa_per_shape), pct(m.ca), pct(m.ca_sym));
     }
     for (const GallerySection& g : r.galleries) {
         md += fmt::format(
@@ -169,13 +170,14 @@ std::string eval_report_html(const EvalReport& r) {
         if (!t.note.empty()) h += "<p>" + html_note(t.note) + "</p>\n";
         h += "<table class=\"metrics\"><thead><tr><th></th><th>shapes</th><th>SCD</th><th>SCD "
              "(DGL)</th>"
-             "<th>PA % (pooled)</th><th>PA % (per shape)</th><th>CA %</th></tr></thead><tbody>\n";
+             "<th>PA % (pooled)</th><th>PA % (per shape)</th><th>CA %</th><th>CA sym "
+             "%</th></tr></thead><tbody>\n";
         for (const MetricRow& m : t.rows)
             h += fmt::format(
                 "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</"
-                "td></tr>\n",
+                "td><td>{}</td></tr>\n",
                 html_escape(m.name), m.shapes, scd3(m.scd), scd3(m.scd_dgl), pct(m.pa),
-                pct(m.pa_per_shape), pct(m.ca));
+                pct(m.pa_per_shape), pct(m.ca), pct(m.ca_sym));
         h += "</tbody></table>\n";
     }
     for (const GallerySection& g : r.galleries) {

@@ -25,6 +25,7 @@ struct MetricRow {
     double pa = 0.0;  ///< part accuracy pooled over all parts (reference), 0..1
     double pa_per_shape = 0.0;  ///< part accuracy averaged per shape, 0..1
     double ca = 0.0;            ///< connectivity accuracy over ordered contact pairs, 0..1
+    double ca_sym = 0.0;        ///< the same modulo each part's symmetries, 0..1
 };
 
 struct MetricTable {

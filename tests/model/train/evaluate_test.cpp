@@ -12,6 +12,7 @@
 #include "model/train/evaluate.h"
 #include "model/train/metrics.h"
 #include "model/train/chamfer.h"
+#include "model/train/part_symmetry.h"
 #include "model/train/train.h"
 #include "pipeline/geometry/scramble.h"
 #include "tests/model/model_fixtures.h"
@@ -87,6 +88,78 @@ TEST(Metrics, SwappedIdenticalLegsAreStillRight) {
     EXPECT_EQ(s.parts_correct, 4);
     EXPECT_EQ(s.contacts_correct, 6);
     EXPECT_NEAR(s.scd, 0.0, 1e-12);
+}
+
+// A leg turned end over end (180 degrees about x) is the same leg: PA keeps it, the reference CA
+// does not (its contact point is now at the bottom), the symmetry-aware CA does.
+TEST(Metrics, SymmetryAwareCaForgivesASymmetricTwin) {
+    const io::ShapeRecord r = legs_and_bar();
+    io::PoseMatrix flipped = r.poses;
+    flipped.row(0).tail(4) << 0.0f, 1.0f, 0.0f, 0.0f;  // q = (w 0, x 1, y 0, z 0)
+    const ShapeScore s = score_of(r, flipped);
+    EXPECT_EQ(s.parts_correct, 4);
+    EXPECT_EQ(s.contacts, 6);
+    EXPECT_EQ(s.contacts_correct, 4);  // (0, bar) and (bar, 0) lost
+    EXPECT_EQ(s.contacts_correct_sym, 6);
+    // A real mistake stays one: the bar moved loses its contacts in both.
+    io::PoseMatrix moved = r.poses;
+    moved(3, 2) += 0.2f;
+    const ShapeScore m = score_of(r, moved);
+    EXPECT_EQ(m.contacts_correct, 0);
+    EXPECT_EQ(m.contacts_correct_sym, 0);
+    MetricTotals t;
+    t.add(s);
+    EXPECT_NEAR(t.ca(), 4.0 / 6.0, 1e-12);
+    EXPECT_NEAR(t.ca_sym(), 1.0, 1e-12);
+    EXPECT_NEAR(t.to_json()["ca_sym"].get<double>(), 1.0, 1e-12);
+}
+
+TEST(PartSymmetry, AxisRotationsAreTheTwentyFourProperOnes) {
+    const torch::Tensor r = axis_rotations();
+    ASSERT_EQ(r.sizes(), (std::vector<std::int64_t>{24, 3, 3}));
+    EXPECT_TRUE(torch::equal(r[0], torch::eye(3)));
+    EXPECT_TRUE(torch::allclose(torch::linalg_det(r), torch::ones({24})));
+    EXPECT_TRUE(
+        torch::allclose(torch::matmul(r, r.transpose(1, 2)), torch::eye(3).expand({24, 3, 3})));
+    EXPECT_EQ(std::get<0>(torch::unique_dim(r.reshape({24, 9}), 0)).size(0), 24);
+}
+
+TEST(PartSymmetry, BoxesHaveTheirOwnSymmetriesOnly) {
+    std::mt19937 rng(5);
+    // Three distinct extents: the identity and the three half turns about the axes. A square
+    // cross-section (the leg): also the quarter turns about its long axis and the half turns
+    // about the diagonals, 8 in all. Padded slots: the identity alone.
+    const io::PointMatrix plank = test::box_points({0.1f, 0.4f, 0.8f}, 400, rng);
+    const io::PointMatrix leg = test::box_points({0.05f, 0.4f, 0.05f}, 400, rng);
+    torch::Tensor pts = torch::zeros({1, 3, 400, 3});
+    for (int k = 0; k < 400; ++k)
+        for (int c = 0; c < 3; ++c) {
+            pts[0][0][k][c] = plank(k, c);
+            pts[0][1][k][c] = leg(k, c);
+        }
+    const torch::Tensor mask = torch::tensor({true, true, false}).reshape({1, 3});
+    const torch::Tensor sym = part_symmetries(pts, mask, 0.01);
+    ASSERT_EQ(sym.sizes(), (std::vector<std::int64_t>{1, 3, 24}));
+    EXPECT_EQ(sym[0][0].sum().item<int>(), 4);
+    EXPECT_EQ(sym[0][1].sum().item<int>(), 8);
+    EXPECT_EQ(sym[0][2].sum().item<int>(), 1);
+    EXPECT_TRUE(sym[0][0][0].item<bool>());
+    // Again, the parts in other slots beside a new one (a cube: all 24): cached and computed
+    // parts mixed in one call give what each gives alone.
+    const io::PointMatrix cube = test::box_points({0.3f, 0.3f, 0.3f}, 400, rng);
+    torch::Tensor again = torch::zeros({2, 2, 400, 3});
+    for (int k = 0; k < 400; ++k)
+        for (int c = 0; c < 3; ++c) {
+            again[0][0][k][c] = leg(k, c);
+            again[0][1][k][c] = cube(k, c);
+            again[1][0][k][c] = plank(k, c);
+        }
+    const torch::Tensor both = torch::tensor({true, true, true, false}).reshape({2, 2});
+    const torch::Tensor s2 = part_symmetries(again, both, 0.01);
+    EXPECT_TRUE(torch::equal(s2[0][0], sym[0][1]));
+    EXPECT_EQ(s2[0][1].sum().item<int>(), 24);
+    EXPECT_TRUE(torch::equal(s2[1][0], sym[0][0]));
+    EXPECT_EQ(s2[1][1].sum().item<int>(), 1);
 }
 
 TEST(Metrics, KnownChamferValue) {
@@ -303,10 +376,16 @@ TEST(EvalCli, OnePartShapesAreLeftOutOfInProcess) {
     for (io::ShapeRecord& r : recs)
         for (const io::PointMatrix& p : r.points) r.normals.push_back(p.rowwise().normalized());
     test::write_dataset(dir / "data", recs);
-    const auto r =
-        test::run_partasm("eval --model " + test::shell_quote(t.inprocess.string()) + " --data " +
-                          test::shell_quote((dir / "data").string()) + " --samples 1 --json");
+    const auto r = test::run_partasm("eval --model " + test::shell_quote(t.inprocess.string()) +
+                                     " --data " + test::shell_quote((dir / "data").string()) +
+                                     " --samples 1 --json --progress bar");
     ASSERT_EQ(r.exit_code, 0) << r.err;
+    // Progress on stderr, one bar per pass, each ending complete; stdout holds the JSON alone.
+    EXPECT_NE(r.err.find("eval: [==============================] 2/2 shapes"), std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("eval: in-process: [==============================] 2/2 shapes"),
+              std::string::npos)
+        << r.err;
     const auto j = nlohmann::json::parse(r.out);
     bool found = false;
     for (const auto& table : j["tables"]) {

@@ -10,6 +10,7 @@
 #include "io/error.h"
 #include "model/train/assembly_model.h"
 #include "model/train/metrics.h"
+#include "model/train/evaluate.h"
 #include "model/train/train.h"
 #include "tests/model/model_fixtures.h"
 #include "tests/support/test_support.h"
@@ -316,6 +317,29 @@ TEST(Train, GlobalBaselineAndInprocessDecoderTrain) {
     EXPECT_THROW(
         AssemblyModel::load((dir / "assembly").string()).predict_inprocess({&recs[0]}, placed),
         Error);
+    // The decoder's stage validates the decoder (in-process, Eq. 12), not the frozen encoder:
+    // its last validation is eval's in-process table on the same val shapes.
+    const auto log = read_log(dir / "inprocess");
+    const nlohmann::json& last = log.back();
+    ASSERT_TRUE(last.contains("val_pa")) << last;
+    EXPECT_EQ(last["val_kind"], "inprocess");
+    EvalOptions eo;
+    eo.model = (dir / "inprocess").string();
+    eo.data = (dir / "data").string();
+    eo.split = "val";
+    eo.samples = 1;
+    eo.gallery = 0;
+    eo.progress = pipeline::ProgressMode::none;
+    const pipeline::EvalReport rep = evaluate(eo);
+    bool found = false;
+    for (const pipeline::MetricTable& t : rep.tables) {
+        if (t.title.rfind("In-process", 0) != 0) continue;
+        found = true;
+        EXPECT_NEAR(last["val_pa"].get<double>(), t.rows.back().pa, 1e-9);
+        EXPECT_NEAR(last["val_ca"].get<double>(), t.rows.back().ca, 1e-9);
+        EXPECT_NEAR(last["val_scd"].get<double>(), t.rows.back().scd, 1e-5);
+    }
+    EXPECT_TRUE(found);
 }
 
 TEST(TrainCli, TrainsFromAConfigFileAndWritesTheLog) {
