@@ -5,6 +5,7 @@
 #include <tbb/info.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -185,14 +186,22 @@ void write_merged(const fs::path& out, const PreprocessOptions& options, const s
         m.failure_count += s.failures.size();
     }
     if (options.format == io::DatasetFormat::dgl) {
-        // DGL-Net's split lists ({category}.{split}.npy), as plain unicode arrays of shape ids.
-        std::map<std::string, std::vector<std::string>> lists;
-        for (const io::ManifestShape& s : m.shapes)
-            lists[(s.category.empty() ? std::string("all") : io::dgl_file_stem(s.category)) + "." +
-                  s.split]
-                .push_back(s.id);
-        for (const auto& [name, ids] : lists)
-            io::write_file_atomic((out / (name + ".npy")).string(), io::encode_npy_strings(ids));
+        // DGL-Net's split lists, <Category>.<split>.npy with the category capitalised as its
+        // loader names them (Chair.train.npy), as plain unicode arrays of shape ids; every split
+        // of every category, empty ones too (the loader opens the file of the split it is given).
+        std::map<std::string, std::map<std::string, std::vector<std::string>>> lists;
+        for (const io::ManifestShape& s : m.shapes) {
+            std::string name =
+                s.category.empty() ? std::string("all") : io::dgl_file_stem(s.category);
+            name[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(name[0])));
+            auto& splits = lists[name];
+            for (const char* split : {"train", "val", "test"}) splits[split];
+            splits[s.split].push_back(s.id);
+        }
+        for (const auto& [name, splits] : lists)
+            for (const auto& [split, ids] : splits)
+                io::write_file_atomic((out / (name + "." + split + ".npy")).string(),
+                                      io::encode_npy_strings(ids));
     }
     io::write_file_atomic((out / "failures.jsonl").string(), failures);
     io::write_manifest((out / "manifest.json").string(), m);

@@ -340,8 +340,13 @@ TEST(Preprocess, ReadsSynthManifestsAndListFiles) {
 TEST(Preprocess, DglFormatIsPlainNpy) {
     TempDir tmp;
     test::write_chairs(tmp / "in", 2, 4);
-    const auto r = preprocess(tmp / "in", tmp / "ds", "--format dgl --category Chair");
+    // The category as the input folder gives it ("chair"): the split lists are named as
+    // DGL-Net's loader opens them, capitalised, every split written even when empty.
+    const auto r = preprocess(tmp / "in", tmp / "ds", "--format dgl");
     ASSERT_EQ(r.exit_code, 0) << r.err;
+    for (const char* split : {"train", "val", "test"})
+        EXPECT_TRUE(fs::exists(tmp / "ds" / (std::string("Chair.") + split + ".npy"))) << split;
+    EXPECT_FALSE(fs::exists(tmp / "ds" / "chair.train.npy"));
     io::DatasetReader reader((tmp / "ds").string());
     ASSERT_EQ(reader.size(), 2u);
     EXPECT_EQ(reader.read(1).part_count(), 4u);
@@ -353,8 +358,7 @@ TEST(Preprocess, DglFormatIsPlainNpy) {
         "d = sys.argv[1]\n"
         "ids = []\n"
         "for s in ('train', 'val', 'test'):\n"
-        "    p = os.path.join(d, 'Chair.%s.npy' % s)\n"
-        "    if os.path.exists(p): ids += list(np.load(p, allow_pickle=False))\n"
+        "    ids += list(np.load(os.path.join(d, 'Chair.%s.npy' % s), allow_pickle=False))\n"
         "assert sorted(ids) == ['chair/chair_000', 'chair/chair_001'], ids\n"
         "sd = os.path.join(d, 'shape_data', 'chair_chair_001')\n"
         "pcs = np.load(sd + '/part_pcs.npy', allow_pickle=False)\n"
