@@ -138,6 +138,31 @@ std::vector<ShapeScore> score_shapes(const std::vector<const io::ShapeRecord*>& 
     return out;
 }
 
+ShapeScore inprocess_score(const io::ShapeRecord& r, const std::vector<ShapeScore>& copies) {
+    const std::size_t p = r.part_count();
+    if (copies.size() != p)
+        throw Error(ErrorKind::usage, fmt::format("inprocess_score: {}: {} copies for {} parts",
+                                                  r.shape_id, copies.size(), p));
+    ShapeScore agg;
+    double scd = 0;
+    for (std::size_t i = 0; i < p; ++i) {
+        int pairs_without_i = 0, pairs_with_i = 0;
+        for (std::size_t a = 0; a < p; ++a)
+            for (std::size_t b = 0; b < p; ++b)
+                if (a != b && r.contacts(r.contact_row(a, b), 0) > 0.5f)
+                    ++((a == i || b == i) ? pairs_with_i : pairs_without_i);
+        const ShapeScore& c = copies[i];
+        agg.parts_correct += std::max(0, c.parts_correct - int(p - 1));
+        agg.contacts_correct += std::max(0, c.contacts_correct - pairs_without_i);
+        agg.contacts_correct_sym += std::max(0, c.contacts_correct_sym - pairs_without_i);
+        agg.contacts += pairs_with_i;
+        scd += c.scd;
+    }
+    agg.parts = int(p);
+    agg.scd = p ? scd / double(p) : 0.0;
+    return agg;
+}
+
 void MetricTotals::add(const ShapeScore& s) {
     ++shapes;
     parts += s.parts;

@@ -296,26 +296,11 @@ void evaluate_inprocess(ModelResults& res, const AssemblyModel& model,
         const auto pred = model.predict_inprocess(copies, placed, ip);
         std::vector<io::PoseMatrix> ps;
         for (const auto& s : pred) ps.push_back(s.at(0));
-        const std::vector<ShapeScore> sc = score_shapes(copies, ps, mo);
-        ShapeScore agg;
-        double scd = 0, dgl_sum = 0;
-        for (std::size_t i = 0; i < p; ++i) {
-            int pairs_without_i = 0, pairs_with_i = 0;
-            for (std::size_t a = 0; a < p; ++a)
-                for (std::size_t b = 0; b < p; ++b)
-                    if (a != b && r.contacts(r.contact_row(a, b), 0) > 0.5f)
-                        ++((a == i || b == i) ? pairs_with_i : pairs_without_i);
-            // The other parts sit at their true poses: they are correct, as are their contacts.
-            agg.parts_correct += std::max(0, sc[i].parts_correct - int(p - 1));
-            agg.contacts_correct += std::max(0, sc[i].contacts_correct - pairs_without_i);
-            agg.contacts_correct_sym += std::max(0, sc[i].contacts_correct_sym - pairs_without_i);
-            agg.contacts += pairs_with_i;
-            scd += sc[i].scd;
+        const ShapeScore agg = inprocess_score(r, score_shapes(copies, ps, mo));
+        double dgl_sum = 0;
+        for (std::size_t i = 0; i < p; ++i)
             dgl_sum += dgl_shape_chamfer(posed_points(r, ps[i], n), posed_points(r, r.poses, n),
                                          max_parts, n);
-        }
-        agg.parts = int(p);
-        agg.scd = scd / double(p);
         add(res.inprocess, r.category, agg, dgl_sum / double(p));
     }
 }

@@ -46,6 +46,12 @@ std::vector<ShapeScore> score_shapes(const std::vector<const io::ShapeRecord*>& 
                                      const std::vector<io::PoseMatrix>& predicted,
                                      const MetricOptions& options = {});
 
+/// The in-process score of shape `r` (paper Eq. 12) from `copies[i]`, the score of the shape
+/// with part i placed by the decoder and every other part at its true pose (r.part_count()
+/// copies). Those other parts and their contacts are right by construction, so the parts and
+/// contact pairs counted are the placed part's; SCD is the mean over the copies.
+ShapeScore inprocess_score(const io::ShapeRecord& r, const std::vector<ShapeScore>& copies);
+
 /// Sums over a set of shapes.
 struct MetricTotals {
     std::size_t shapes = 0;

@@ -2,7 +2,6 @@
 #include "model/train/part_symmetry.h"
 
 #include <array>
-#include <cstring>
 #include <mutex>
 #include <string_view>
 #include <unordered_map>
@@ -73,9 +72,13 @@ torch::Tensor part_symmetries(const torch::Tensor& points, const torch::Tensor& 
         std::lock_guard<std::mutex> lock(cache().mutex);
         for (std::int64_t r = 0; r < B * P; ++r) {
             if (!is_real[r]) continue;
-            std::string key_bytes(reinterpret_cast<const char*>(data + r * k * 3), row_bytes);
-            key_bytes.append(reinterpret_cast<const char*>(&threshold), sizeof threshold);
-            const std::uint64_t key = io::fnv1a_64(key_bytes);
+            // The row's bytes, then the threshold's.
+            const std::uint64_t key =
+                io::fnv1a_64(
+                    std::string_view(reinterpret_cast<const char*>(data + r * k * 3), row_bytes)) ^
+                io::fnv1a_64(
+                    std::string_view(reinterpret_cast<const char*>(&threshold), sizeof threshold)) *
+                    0x9e3779b97f4a7c15ULL;
             keys[static_cast<std::size_t>(r)] = key;
             const auto hit = cache().sets.find(key);
             if (hit != cache().sets.end())

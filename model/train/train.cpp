@@ -715,29 +715,12 @@ MetricTotals Trainer::validate_inprocess(std::vector<MetricTotals>* by_source) {
         const torch::Tensor pred =
             decoder_->forward(qf, query, enc_q, noise, memory, batch.poses, mem.mask).back();
         const torch::Tensor merged = torch::where(query.unsqueeze(-1), pred, batch.poses);
-        const ShapeMetrics m = shape_metrics(merged, batch);
-        ShapeScore sc;
-        double scd = 0;
-        for (std::int64_t i = 0; i < p; ++i) {
-            int without_i = 0, with_i = 0;
-            for (std::int64_t a = 0; a < p; ++a)
-                for (std::int64_t b = 0; b < p; ++b)
-                    if (a != b && r.contacts(r.contact_row(static_cast<std::size_t>(a),
-                                                           static_cast<std::size_t>(b)),
-                                             0) > 0.5f)
-                        ++((a == i || b == i) ? with_i : without_i);
-            // The other parts sit at their true poses: right, as are their contacts.
-            sc.parts_correct += std::max<int>(
-                0, static_cast<int>(m.parts_correct[i].item<std::int64_t>()) - int(p - 1));
-            sc.contacts_correct += std::max<int>(
-                0, static_cast<int>(m.contacts_correct[i].item<std::int64_t>()) - without_i);
-            sc.contacts_correct_sym += std::max<int>(
-                0, static_cast<int>(m.contacts_correct_sym[i].item<std::int64_t>()) - without_i);
-            sc.contacts += with_i;
-            scd += m.scd[i].item<double>();
-        }
-        sc.parts = static_cast<int>(p);
-        sc.scd = scd / static_cast<double>(p);
+        // Scored as eval scores its in-process table (score_shapes on the posed copies).
+        std::vector<io::PoseMatrix> poses;
+        for (std::int64_t i = 0; i < p; ++i) poses.push_back(pose_matrix(merged, i, p));
+        MetricOptions mo;
+        mo.points = o_.model.points;
+        const ShapeScore sc = inprocess_score(r, score_shapes(copies, poses, mo));
         totals.add(sc);
         if (by_source) (*by_source)[val_source_[v]].add(sc);
     }
