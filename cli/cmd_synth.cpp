@@ -1,4 +1,4 @@
-// partasm synth --category chair|table|lamp|storage|bed|all --count N --seed S --out-dir DIR [--stats]
+// partasm synth --category chair|table|lamp|storage|bed|sofa|all --count N --seed S --out-dir DIR [--stats]
 // [--json]: procedural PartNet-like furniture with ground truth (docs/dataset.md, "synth").
 #include <spdlog/spdlog.h>
 
@@ -26,9 +26,9 @@ PARTASM_COMMAND(
     "synth", "Generate procedural multi-part furniture (GLB per shape + manifest.json)", 60,
     [](CLI::App& app, const GlobalOptions& global) -> std::function<int()> {
         auto args = std::make_shared<SynthArgs>();
-        app.add_option("--category", args->category, "chair, table, lamp, storage, bed or all")
+        app.add_option("--category", args->category, "chair, table, lamp, storage, bed, sofa or all")
             ->capture_default_str()
-            ->check(CLI::IsMember({"chair", "table", "lamp", "storage", "bed", "all"}));
+            ->check(CLI::IsMember({"chair", "table", "lamp", "storage", "bed", "sofa", "all"}));
         app.add_option("--count", args->count, "Shapes per category")
             ->capture_default_str()
             ->check(CLI::NonNegativeNumber);

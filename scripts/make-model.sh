@@ -59,6 +59,18 @@ finetune="${FINETUNE:-1}"
 [[ -x "$partasm" ]] || { echo "make-model: $partasm not built (run make build)" >&2; exit 1; }
 mkdir -p "$work"
 
+# A synth set of another generator version (docs/dataset.md "Generator versions") is made again,
+# and the data preprocessed from it with it.
+generator_of() { grep -o '"generator": *"[^"]*"' "$1" | head -n 1; }
+gen_probe="$work/synth.probe"
+rm -rf "$gen_probe"
+"$partasm" -q synth --count 0 --out-dir "$gen_probe"
+if [[ -f "$work/synth/manifest.json" ]] &&
+   [[ "$(generator_of "$work/synth/manifest.json")" != "$(generator_of "$gen_probe/manifest.json")" ]]; then
+  echo "make-model: $work/synth was made by another generator version; making it again" >&2
+  rm -rf "$work/synth" "$work/data"
+fi
+rm -rf "$gen_probe"
 if [[ ! -f "$work/synth/manifest.json" ]]; then
   echo "make-model: synth $count shapes per category, seed $seed" >&2
   rm -rf "$work/synth.tmp"

@@ -142,5 +142,6 @@ SynthShape generate_table(Rng& rng, int index);
 SynthShape generate_lamp(Rng& rng, int index);
 SynthShape generate_storage(Rng& rng, int index);
 SynthShape generate_bed(Rng& rng, int index);
+SynthShape generate_sofa(Rng& rng, int index);
 
 }  // namespace partasm::pipeline::synth

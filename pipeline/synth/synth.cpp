@@ -22,7 +22,7 @@
 
 namespace partasm::pipeline::synth {
 
-const char* generator_version() { return "partasm-synth 1.1"; }
+const char* generator_version() { return "partasm-synth 1.2"; }
 
 const char* to_string(Category c) {
     switch (c) {
@@ -31,6 +31,7 @@ const char* to_string(Category c) {
         case Category::lamp: return "lamp";
         case Category::storage: return "storage";
         case Category::bed: return "bed";
+        case Category::sofa: return "sofa";
     }
     return "chair";
 }
@@ -39,12 +40,12 @@ Category category_from_string(const std::string& name) {
     for (Category c : all_categories())
         if (name == to_string(c)) return c;
     throw Error(ErrorKind::usage,
-                "unknown category '" + name + "' (chair, table, lamp, storage, bed)");
+                "unknown category '" + name + "' (chair, table, lamp, storage, bed, sofa)");
 }
 
 const std::vector<Category>& all_categories() {
     static const std::vector<Category> all{Category::chair, Category::table, Category::lamp,
-                                           Category::storage, Category::bed};
+                                           Category::storage, Category::bed, Category::sofa};
     return all;
 }
 
@@ -75,12 +76,18 @@ const std::vector<VariantAxis>& variant_axes(Category c) {
         {"type", {"bed", "bench"}},           {"headboard", {"none", "panel", "slatted"}},
         {"footboard", {"none", "footboard"}}, {"legs", {"none", "four_legs", "panel"}},
         {"backrest", {"none", "backrest"}},   {"pillow", {"none", "pillow", "bolster"}}};
+    static const std::vector<VariantAxis> sofa{{"type", {"armchair", "loveseat", "sofa"}},
+                                               {"arms", {"none", "box", "rounded"}},
+                                               {"legs", {"none", "round", "square", "tapered"}},
+                                               {"back_cushions", {"none", "cushions"}},
+                                               {"pillows", {"none", "pillows"}}};
     switch (c) {
         case Category::chair: return chair;
         case Category::table: return table;
         case Category::lamp: return lamp;
         case Category::storage: return storage;
         case Category::bed: return bed;
+        case Category::sofa: return sofa;
     }
     return chair;
 }
@@ -100,6 +107,7 @@ SynthShape generate_shape(Category category, std::uint64_t seed, int index) {
             case Category::lamp: s = generate_lamp(rng, index); break;
             case Category::storage: s = generate_storage(rng, index); break;
             case Category::bed: s = generate_bed(rng, index); break;
+            case Category::sofa: s = generate_sofa(rng, index); break;
         }
         s.redraws = attempt;
         const std::size_t n = s.scene.parts.size();

@@ -25,10 +25,10 @@ namespace partasm::pipeline::synth {
 /// Version written to manifest.json ("generator"); bumped whenever output for a seed changes.
 const char* generator_version();
 
-enum class Category { chair, table, lamp, storage, bed };
+enum class Category { chair, table, lamp, storage, bed, sofa };
 
 const char* to_string(Category c);
-/// "chair" | "table" | "lamp" | "storage" | "bed"; throws Error(usage) otherwise.
+/// "chair" | "table" | "lamp" | "storage" | "bed" | "sofa"; throws Error(usage) otherwise.
 Category category_from_string(const std::string& name);
 /// All categories, in the order above.
 const std::vector<Category>& all_categories();

@@ -35,6 +35,12 @@ TEST(MakeModelScript, RunsEveryStageLegByLegAndResumesAsANoOp) {
         "{" + tiny +
             R"(, "epochs": 1, "stage": "inprocess", "decoder_layers": 1, "part_drop": 0.2})");
     const fs::path build = fs::path(test::executable()).parent_path();
+    // A synth set of an older generator version in the work folder is made again (with its data).
+    fs::create_directories(dir / "work" / "synth");
+    fs::create_directories(dir / "work" / "data");
+    test::write_text(dir / "work" / "synth" / "manifest.json",
+                     R"({"generator": "partasm-synth 0.9", "shapes": []})");
+    test::write_text(dir / "work" / "data" / "stale", "x");
     // The synth set stands in for the real corpus (FURNITURE): any input preprocess takes.
     const std::string cmd =
         "SYNTH_COUNT=3 THREADS=1 STAGE1_EPOCHS='1 2' CONFIG=" +
@@ -49,6 +55,10 @@ TEST(MakeModelScript, RunsEveryStageLegByLegAndResumesAsANoOp) {
         test::shell_quote(build.string()) + " " + test::shell_quote((dir / "work").string());
     const test::RunResult r = test::run_shell(cmd, 600);
     ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("made by another generator version"), std::string::npos) << r.err;
+    EXPECT_EQ(test::read_text(dir / "work" / "synth" / "manifest.json").find("partasm-synth 0.9"),
+              std::string::npos);
+    EXPECT_FALSE(fs::exists(dir / "work" / "data" / "stale"));
 
     // Stage 1 ran two legs: epoch 1 under a one-epoch cosine, then a resume stretched to two
     // epochs, whose first step starts again from half the peak rate (a warm restart).

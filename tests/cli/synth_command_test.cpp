@@ -44,7 +44,8 @@ TEST(SynthCommand, StatsAsTextAndJson) {
 }
 
 TEST(SynthCommand, UsageAndOutputErrorsHaveTheirExitCodes) {
-    EXPECT_EQ(test::run_partasm("synth --category sofa --count 1 --stats").exit_code, 1);
+    EXPECT_EQ(test::run_partasm("synth --category desk --count 1 --stats").exit_code, 1);
+    EXPECT_EQ(test::run_partasm("-q synth --category sofa --count 1 --stats").exit_code, 0);
     EXPECT_EQ(test::run_partasm("synth --count 1").exit_code, 1);  // neither --out-dir nor --stats
     test::TempDir tmp;
     test::write_text(tmp / "file", "x");

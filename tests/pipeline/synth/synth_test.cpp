@@ -39,7 +39,7 @@ std::string category_name(const ::testing::TestParamInfo<Category>& info) {
 }
 
 const auto kCategories = ::testing::Values(Category::chair, Category::table, Category::lamp,
-                                           Category::storage, Category::bed);
+                                           Category::storage, Category::bed, Category::sofa);
 
 class SynthCategory : public ::testing::TestWithParam<Category> {};
 
@@ -166,8 +166,10 @@ TEST(Synth, NoDuplicatesAmongTenThousandShapes) {
     // (hashed); two equal fingerprints would be two identical shapes.
     std::unordered_set<std::size_t> seen;
     int shapes = 0;
+    // Over ten thousand shapes, spread evenly over the categories.
+    const int per_category = 10000 / static_cast<int>(all_categories().size()) + 1;
     for (Category c : all_categories())
-        for (int i = 0; i < 2000; ++i) {
+        for (int i = 0; i < per_category; ++i) {
             const SynthShape s = generate_shape(c, 0, i);
             std::size_t h = std::hash<std::string>{}(s.variant);
             auto mix = [&h](std::size_t v) {
@@ -182,7 +184,7 @@ TEST(Synth, NoDuplicatesAmongTenThousandShapes) {
             EXPECT_TRUE(seen.insert(h).second) << s.id << " repeats an earlier shape";
             ++shapes;
         }
-    EXPECT_EQ(shapes, 10000);
+    EXPECT_GE(shapes, 10000);
 }
 
 TEST(Synth, DatasetFilesAreByteIdenticalAcrossThreadCounts) {
@@ -203,7 +205,7 @@ TEST(Synth, DatasetFilesAreByteIdenticalAcrossThreadCounts) {
         EXPECT_EQ(test::read_text(e.path()), test::read_text(other)) << e.path().filename();
         ++files;
     }
-    EXPECT_EQ(files, 5 * 6 + 1);
+    EXPECT_EQ(files, static_cast<int>(all_categories().size()) * 6 + 1);
 }
 
 TEST(Synth, ManifestFollowsTheContractAndMatchesTheFiles) {
@@ -241,13 +243,14 @@ TEST(Synth, StatsTextAndJsonCarryHistogramsGroupsAndCoverage) {
     SynthOptions o;
     o.count = 40;
     const SynthStats st = generate_dataset(o);
-    EXPECT_EQ(st.shapes, 200);
+    EXPECT_EQ(st.shapes, 240);
     const std::string text = format_stats_text(st);
-    for (const char* s :
-         {"part count histogram", "copy-group sizes", "variant coverage", "== chair", "== bed"})
+    for (const char* s : {"part count histogram", "copy-group sizes", "variant coverage",
+                          "== chair", "== bed", "== sofa"})
         EXPECT_NE(text.find(s), std::string::npos) << s;
     const auto j = nlohmann::json::parse(format_stats_json(st));
-    EXPECT_EQ(j["shapes"], 200);
+    EXPECT_EQ(j["shapes"], 240);
+    EXPECT_TRUE(j["categories"]["sofa"]["variant_coverage"].contains("back_cushions"));
     EXPECT_TRUE(j["categories"]["table"].contains("part_count_histogram"));
     EXPECT_TRUE(j["categories"]["lamp"]["variant_coverage"].contains("shade"));
 }
