@@ -37,8 +37,12 @@ decltype(auto) timed(const char* stage, StageTimings& timings, F&& f) {
 
 // Every thumbnail of the process is rendered on this one thread. EGL contexts made and torn down
 // on several threads (batch items), even one at a time, corrupt Mesa's state (heap corruption
-// seen with llvmpipe); on one thread they are fine. The thread is leaked on purpose: it waits
-// for work until the process ends, and no static destructor races it.
+// seen with llvmpipe); on one thread they are fine. The thread keeps one Renderer (one EGL
+// context) for the process: opening it (loading the driver, JIT-compiling the shaders: most of a
+// thumbnail's time on llvmpipe) is started by warm_up() when a job begins, so that it overlaps
+// the import, geometry and network stages, and later thumbnails of a batch reuse it. The thread
+// is leaked on purpose: it waits for work until the process ends, and no static destructor
+// races it.
 class RenderThread {
 public:
     static RenderThread& instance() {
@@ -46,15 +50,39 @@ public:
         return *thread;
     }
 
-    /// Runs f on the render thread and returns its result (or rethrows its exception).
-    io::Image run(std::function<io::Image()> f) {
-        std::packaged_task<io::Image()> task(std::move(f));
-        std::future<io::Image> result = task.get_future();
-        {
-            std::lock_guard<std::mutex> lock(mutex_);
-            queue_.push_back(std::move(task));
-        }
-        ready_.notify_one();
+    /// Opens the renderer for `egl` on the render thread and draws one triangle with `options`
+    /// (the size and multisampling of the thumbnail to come), without waiting. A failure is
+    /// dropped here: the thumbnail itself tries again and reports it in its own stage.
+    void warm_up(const EglOptions& egl, const RenderOptions& options) {
+        post([this, egl, options] {
+            try {
+                io::Scene triangle;
+                io::Part part;
+                part.name = "warm_up";
+                part.mesh.positions.resize(3, 3);
+                part.mesh.positions << 0, 0, 0, 1, 0, 0, 0, 1, 0;
+                part.mesh.triangles.resize(1, 3);
+                part.mesh.triangles << 0, 1, 2;
+                triangle.parts.push_back(std::move(part));
+                renderer(egl).render(triangle, options);
+            } catch (const std::exception& e) {
+                renderer_.reset();
+                spdlog::debug("renderer warm-up: {}", e.what());
+            }
+            return io::Image{};
+        });
+    }
+
+    /// Renders one image on the render thread with its renderer and returns it (or rethrows).
+    io::Image render(const io::Scene& scene, const RenderOptions& options, const EglOptions& egl) {
+        std::future<io::Image> result = post([this, &scene, &options, &egl] {
+            try {
+                return renderer(egl).render(scene, options);
+            } catch (...) {
+                renderer_.reset();  // a failed context is not reused
+                throw;
+            }
+        });
         return result.get();
     }
 
@@ -74,9 +102,32 @@ private:
         }).detach();
     }
 
+    std::future<io::Image> post(std::function<io::Image()> f) {
+        std::packaged_task<io::Image()> task(std::move(f));
+        std::future<io::Image> result = task.get_future();
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            queue_.push_back(std::move(task));
+        }
+        ready_.notify_one();
+        return result;
+    }
+
+    /// The renderer for `egl` (render thread only), opened on first use or when `egl` changes.
+    Renderer& renderer(const EglOptions& egl) {
+        if (!renderer_ || renderer_device_ != egl.device) {
+            renderer_.reset();
+            renderer_ = std::make_unique<Renderer>(egl);
+            renderer_device_ = egl.device;
+        }
+        return *renderer_;
+    }
+
     std::mutex mutex_;
     std::condition_variable ready_;
     std::deque<std::packaged_task<io::Image()>> queue_;
+    std::unique_ptr<Renderer> renderer_;  // render thread only
+    int renderer_device_ = -1;
 };
 
 }  // namespace
@@ -229,6 +280,7 @@ io::AssemblyReport make_assembly_report(const AssemblyResult& result) {
 AssemblyResult run_assembly(const AssembleJob& job, PoseProvider& provider) {
     StageTimings timings;
     in_stage("export", [&] { io::export_format_for(job.output); });
+    if (!job.thumbnail.empty()) RenderThread::instance().warm_up(job.egl, job.thumbnail_options);
     const io::Scene kit =
         timed("import", timings, [&] { return io::import_scene(job.kit, job.import); });
     AssemblyResult result = assemble_kit(kit, provider, job.options);
@@ -236,8 +288,8 @@ AssemblyResult run_assembly(const AssembleJob& job, PoseProvider& provider) {
     io::Image thumbnail;
     if (!job.thumbnail.empty())
         thumbnail = timed("thumbnail", timings, [&] {
-            return RenderThread::instance().run(
-                [&] { return render_thumbnail(result.assembled, job.thumbnail_options, job.egl); });
+            return RenderThread::instance().render(result.assembled, job.thumbnail_options,
+                                                   job.egl);
         });
     timed("export", timings, [&] {
         io::export_scene(result.assembled, job.output);

@@ -16,6 +16,7 @@
 #include "pipeline/assembly/score.h"
 #include "pipeline/assembly/pose_provider.h"
 #include "pipeline/geometry/scramble.h"
+#include "pipeline/stage_error.h"
 #include "tests/support/fixtures.h"
 #include "tests/support/test_support.h"
 
@@ -500,6 +501,51 @@ TEST(RunAssembly, WritesModelThumbnailAndReportOrNothing) {
     EXPECT_THROW(pipeline::run_assembly(bad, provider), Error);
     EXPECT_FALSE(std::filesystem::exists(bad.output));
     EXPECT_FALSE(std::filesystem::exists(bad.report));
+}
+
+TEST(RunAssembly, TheProcesssRendererDrawsEachThumbnailAsItsFirstAndRecoversFromFailures) {
+    // The render thread keeps one renderer, opened (and warmed up with a triangle) while the
+    // job's first stages run; its images must not depend on what it drew before. (No renderer
+    // is opened on this thread: EGL contexts on two threads upset Mesa, assembly.cpp.)
+    test::TempDir dir;
+    const auto s = scrambled_chair();
+    io::export_scene(s.kit, (dir / "kit.glb").string());
+    KnownPoseProvider provider = truth_provider(s);
+    pipeline::AssembleJob job;
+    job.kit = (dir / "kit.glb").string();
+    job.options = fast_options();
+    auto run = [&](const std::string& name, int size) {
+        job.output = (dir / (name + ".glb")).string();
+        job.thumbnail = (dir / (name + ".png")).string();
+        job.thumbnail_options.width = job.thumbnail_options.height = size;
+        pipeline::run_assembly(job, provider);
+        return io::read_png(job.thumbnail);
+    };
+    const io::Image first = run("first", 48);
+    const io::Image other = run("other", 80);
+    const io::Image again = run("again", 48);
+    ASSERT_EQ(first.width, 48);
+    ASSERT_EQ(other.width, 80);
+    EXPECT_TRUE(first.pixels == again.pixels) << "a thumbnail depends on the one drawn before";
+    std::size_t drawn = 0;  // the chair is in the picture, not only the warm-up's background
+    for (std::size_t k = 3; k < first.pixels.size(); k += 4) drawn += first.pixels[k] == 255;
+    EXPECT_GT(drawn, first.pixel_count() / 20);
+
+    // An EGL device that does not exist: the thumbnail stage fails, nothing is written, and
+    // the next job with the default device renders as before.
+    pipeline::AssembleJob bad = job;
+    bad.egl.device = 99;
+    bad.output = (dir / "bad.glb").string();
+    bad.thumbnail = (dir / "bad.png").string();
+    try {
+        pipeline::run_assembly(bad, provider);
+        ADD_FAILURE() << "EGL device 99 rendered";
+    } catch (const pipeline::StageError& e) {
+        EXPECT_EQ(e.stage(), "thumbnail") << e.what();
+    }
+    EXPECT_FALSE(std::filesystem::exists(bad.output));
+    EXPECT_FALSE(std::filesystem::exists(bad.thumbnail));
+    EXPECT_TRUE(run("recovered", 48).pixels == first.pixels);
 }
 
 }  // namespace
