@@ -394,6 +394,18 @@ void Trainer::build_model() {
         o_.model = c;
         net_ = init.net;
         decoder_ = InprocessDecoder(o_.model);
+        if (!o_.decoder_init.empty()) {
+            LoadedModel from = load_model(o_.decoder_init);
+            if (!from.decoder)
+                throw Error(ErrorKind::usage,
+                            o_.decoder_init + ": --decoder-init needs a model with an in-process "
+                                              "decoder (stage inprocess)");
+            // Through the safetensors layout, so that names and shapes are checked one by one.
+            io::SafetensorsFile weights;
+            append_module_tensors(*from.decoder, "decoder.", weights);
+            load_module_tensors(*decoder_, weights, "decoder.", o_.decoder_init);
+            if (rank0_) spdlog::info("decoder starts from {}", o_.decoder_init);
+        }
         for (auto& p : net_->parameters())
             p.set_requires_grad(false);  // frozen encoder (paper IV-B)
         net_->eval();
@@ -461,7 +473,7 @@ std::int64_t Trainer::load_checkpoint() {
     for (const auto& [key, value] : saved.items()) {
         bool mutable_key = false;
         for (const char* k : kResumeMutable) mutable_key = mutable_key || key == k;
-        if (mutable_key || key == "init") continue;
+        if (mutable_key || key == "init" || key == "decoder_init") continue;
         if (!now.contains(key) || now[key] != value)
             throw Error(
                 ErrorKind::usage,

@@ -33,6 +33,10 @@ struct TrainOptions {
     /// A trained model (run folder or model.json) to start from. inprocess: the frozen encoder
     /// (required). assembly: its encoder's weights and architecture, fine-tuned (optional).
     std::string init;
+    /// inprocess only, optional: a model with an in-process decoder (decoder options equal to
+    /// this run's) whose decoder weights this run's decoder starts from instead of random ones,
+    /// e.g. to retrain a shipped decoder on a fine-tuned encoder in fewer epochs.
+    std::string decoder_init;
     int epochs = 1000;                   ///< paper IV-B
     int batch_size = 64;                 ///< shapes per step per process
     double lr = 1.5e-4;                  ///< AdamW learning rate (paper IV-B)

@@ -32,6 +32,9 @@ std::vector<OptionSpec> train_option_specs(TrainOptions& o) {
          "trained model to start from: the frozen encoder (inprocess) or weights to fine-tune "
          "(assembly)",
          &o.init},
+        {"decoder_init",
+         "inprocess: a model with a decoder whose decoder weights this run's decoder starts from",
+         &o.decoder_init},
         {"epochs", "training epochs", &o.epochs},
         {"batch_size", "shapes per step per process", &o.batch_size},
         {"lr", "AdamW learning rate", &o.lr},
@@ -137,6 +140,8 @@ void validate_train_options(const TrainOptions& o) {
     need(o.stage == "assembly" || o.stage == "inprocess", "stage",
          "expected assembly or inprocess");
     need(o.stage != "inprocess" || !o.init.empty(), "init", "required with --stage inprocess");
+    need(o.stage == "inprocess" || o.decoder_init.empty(), "decoder-init",
+         "only with --stage inprocess");
     need(o.epochs >= 1, "epochs", "must be >= 1");
     need(o.batch_size >= 1, "batch-size", "must be >= 1");
     need(o.lr > 0, "lr", "must be > 0");

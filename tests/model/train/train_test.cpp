@@ -342,6 +342,59 @@ TEST(Train, GlobalBaselineAndInprocessDecoderTrain) {
     EXPECT_TRUE(found);
 }
 
+TEST(Train, DecoderInitStartsTheDecoderFromAnotherModelsDecoder) {
+    test::TempDir dir;
+    const auto recs = four_shapes(32);
+    test::write_dataset(dir / "data", recs);
+    TrainOptions a = tiny_options(dir / "data", dir / "assembly");
+    a.epochs = 1;
+    train(a);
+    TrainOptions d = tiny_options(dir / "data", dir / "decoder");
+    d.stage = "inprocess";
+    d.init = (dir / "assembly").string();
+    d.epochs = 2;
+    train(d);
+
+    // One step at a vanishing rate from the trained decoder: the same predictions; from
+    // scratch with the same seed: others.
+    auto one_step = [&](const std::string& name, const std::string& from) {
+        TrainOptions o = d;
+        o.out = (dir / name).string();
+        o.decoder_init = from;
+        o.lr = 1e-12;
+        o.max_steps = 1;
+        train(o);
+        return AssemblyModel::load(o.out);
+    };
+    const std::vector<std::vector<bool>> placed = {{true, false, true}};
+    PredictOptions po;
+    po.samples = 1;
+    const auto want = AssemblyModel::load((dir / "decoder").string())
+                          .predict_inprocess({&recs[0]}, placed, po)[0][0];
+    const auto warm = one_step("warm", (dir / "decoder").string())
+                          .predict_inprocess({&recs[0]}, placed, po)[0][0];
+    const auto cold = one_step("cold", "").predict_inprocess({&recs[0]}, placed, po)[0][0];
+    EXPECT_MATRIX_NEAR(warm, want, 1e-5);
+    EXPECT_GT((cold - want).cwiseAbs().maxCoeff(), 1e-3);
+    const nlohmann::json info =
+        nlohmann::json::parse(test::read_text(dir / "warm" / "model.json"));
+    EXPECT_EQ(info["training"]["options"]["decoder_init"], (dir / "decoder").string());
+
+    // A model without a decoder, a decoder of another depth, and the assembly stage: refused.
+    TrainOptions bad = d;
+    bad.out = (dir / "bad1").string();
+    bad.decoder_init = (dir / "assembly").string();
+    EXPECT_THROW(train(bad), Error);
+    bad.out = (dir / "bad2").string();
+    bad.decoder_init = (dir / "decoder").string();
+    bad.model.decoder_layers = d.model.decoder_layers + 1;
+    EXPECT_THROW(train(bad), Error);
+    TrainOptions stage1 = a;
+    stage1.out = (dir / "bad3").string();
+    stage1.decoder_init = (dir / "decoder").string();
+    EXPECT_THROW(train(stage1), Error);
+}
+
 TEST(TrainCli, TrainsFromAConfigFileAndWritesTheLog) {
     test::TempDir dir;
     test::write_dataset(dir / "data", four_shapes(32));
