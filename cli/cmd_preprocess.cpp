@@ -97,9 +97,9 @@ PARTASM_COMMAND(
             ->capture_default_str()
             ->check(CLI::PositiveNumber);
         app.add_option("--format", a->format,
-                       "Output: hdf5 shards, or dgl (DGL-Net arrays as .npy)")
+                       "Output: hdf5 shards, dgl (DGL-Net's layout: one pickled dict per shape), or npy (the same arrays, one plain .npy per field)")
             ->capture_default_str()
-            ->check(CLI::IsMember({"hdf5", "dgl"}));
+            ->check(CLI::IsMember({"hdf5", "dgl", "npy"}));
         app.add_option("--category", a->category,
                        "Category of every shape (overrides manifest/path)");
         app.add_flag("--all-categories", a->all_categories,

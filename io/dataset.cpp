@@ -20,6 +20,7 @@
 #include "io/atomic_file.h"
 #include "io/error.h"
 #include "io/npy.h"
+#include "io/npy_dict.h"
 #include "io/sha256.h"
 
 namespace partasm::io {
@@ -30,11 +31,17 @@ using nlohmann::json;
 DatasetFormat parse_dataset_format(const std::string& text) {
     if (text == "hdf5") return DatasetFormat::hdf5;
     if (text == "dgl") return DatasetFormat::dgl;
-    throw Error(ErrorKind::usage, "unknown dataset format '" + text + "' (hdf5, dgl)");
+    if (text == "npy") return DatasetFormat::npy;
+    throw Error(ErrorKind::usage, "unknown dataset format '" + text + "' (hdf5, dgl, npy)");
 }
 
 const char* to_string(DatasetFormat format) {
-    return format == DatasetFormat::hdf5 ? "hdf5" : "dgl";
+    switch (format) {
+        case DatasetFormat::hdf5: return "hdf5";
+        case DatasetFormat::dgl: return "dgl";
+        case DatasetFormat::npy: return "npy";
+    }
+    return "hdf5";
 }
 
 // ---- hashing ------------------------------------------------------------------------------------
@@ -509,14 +516,17 @@ std::string dgl_file_stem(const std::string& shape_id) {
 
 namespace {
 
-std::string dgl_shape_dir(const std::string& id) { return "shape_data/" + dgl_file_stem(id); }
+std::string npy_shape_dir(const std::string& id) { return "shape_data/" + dgl_file_stem(id); }
+std::string dgl_shape_file(const std::string& id) {
+    return "shape_data/" + dgl_file_stem(id) + "_level3.npy";
+}
 std::string dgl_contact_file(const std::string& id) {
     return "contact_points/pairs_with_contact_points_" + dgl_file_stem(id) + "_level3.npy";
 }
 
 }  // namespace
 
-std::vector<std::string> write_dgl_shapes(const std::string& root,
+std::vector<std::string> write_npy_shapes(const std::string& root,
                                           const std::vector<ShapeRecord>& records) {
     std::vector<std::string> files;
     std::error_code ec;
@@ -524,7 +534,7 @@ std::vector<std::string> write_dgl_shapes(const std::string& root,
     for (const ShapeRecord& r : records) {
         validate_shape_record(r);
         const std::size_t p = r.part_count(), n = r.points_per_part();
-        const std::string dir = dgl_shape_dir(r.shape_id);
+        const std::string dir = npy_shape_dir(r.shape_id);
         fs::create_directories(fs::path(root) / dir, ec);
         if (ec)
             throw Error(ErrorKind::output, root + "/" + dir + ": cannot create: " + ec.message());
@@ -552,9 +562,9 @@ std::vector<std::string> write_dgl_shapes(const std::string& root,
     return files;
 }
 
-ShapeRecord read_dgl_shape(const std::string& root, const std::string& shape_id) {
+ShapeRecord read_npy_shape(const std::string& root, const std::string& shape_id) {
     const fs::path base(root);
-    const std::string dir = dgl_shape_dir(shape_id);
+    const std::string dir = npy_shape_dir(shape_id);
     ShapeRecord r;
     r.shape_id = shape_id;
     const NpyArray pcs = read_npy((base / dir / "part_pcs.npy").string());
@@ -580,6 +590,114 @@ ShapeRecord read_dgl_shape(const std::string& root, const std::string& shape_id)
     r.part_labels = read_npy((base / dir / "part_labels.npy").string()).strings();
     const std::vector<double> norm =
         read_npy((base / dir / "normalization.npy").string()).values<double>();
+    if (norm.size() == 4) {
+        r.scale = norm[0];
+        r.centre = Eigen::Vector3d(norm[1], norm[2], norm[3]);
+    }
+    validate_shape_record(r);
+    return r;
+}
+
+std::vector<std::string> write_dgl_shapes(const std::string& root,
+                                          const std::vector<ShapeRecord>& records,
+                                          const std::vector<PartSymmetry>& symmetry) {
+    PARTASM_ASSERT(symmetry.empty() || symmetry.size() == records.size(),
+                   "write_dgl_shapes: one symmetry list per record");
+    std::vector<std::string> files;
+    std::error_code ec;
+    for (const char* d : {"shape_data", "contact_points"}) {
+        fs::create_directories(fs::path(root) / d, ec);
+        if (ec) throw Error(ErrorKind::output, root + "/" + d + ": cannot create: " + ec.message());
+    }
+    for (std::size_t k = 0; k < records.size(); ++k) {
+        const ShapeRecord& r = records[k];
+        validate_shape_record(r);
+        const std::size_t p = r.part_count(), n = r.points_per_part();
+        NpyDict dict;
+        std::vector<float> pts(p * n * 3);
+        for (std::size_t i = 0; i < p; ++i)
+            std::memcpy(pts.data() + i * n * 3, r.points[i].data(), n * 3 * sizeof(float));
+        dict.emplace_back("part_pcs", make_npy_array(pts.data(), pts.size(), {p, n, 3}));
+        dict.emplace_back("part_poses", make_npy_array(r.poses.data(), p * 7, {p, 7}));
+        // part_ids: semantic ids, 1.. by first appearance of each label in the shape, 0 for a
+        // part without a label. geo_part_ids: equivalence ids from 1 (DGL-Net's match_ids
+        // scans ids 1 and up and leaves 0 unmatched).
+        std::vector<std::int32_t> sem(p), geo(p);
+        std::vector<std::string> seen;
+        for (std::size_t i = 0; i < p; ++i) {
+            geo[i] = r.equivalence[i] + 1;
+            if (r.part_labels[i].empty()) continue;
+            auto it = std::find(seen.begin(), seen.end(), r.part_labels[i]);
+            if (it == seen.end()) it = seen.insert(seen.end(), r.part_labels[i]);
+            sem[i] = static_cast<std::int32_t>(it - seen.begin()) + 1;
+        }
+        dict.emplace_back("part_ids", make_npy_array(sem.data(), p, {p}));
+        dict.emplace_back("geo_part_ids", make_npy_array(geo.data(), p, {p}));
+        std::vector<float> sym(p * 3, 0.0f);
+        if (!symmetry.empty()) {
+            PARTASM_ASSERT(symmetry[k].size() == p, "write_dgl_shapes: one symmetry per part");
+            for (std::size_t i = 0; i < p; ++i)
+                for (int a = 0; a < 3; ++a) sym[i * 3 + a] = symmetry[k][i][a] ? 1.0f : 0.0f;
+        }
+        dict.emplace_back("sym", make_npy_array(sym.data(), sym.size(), {p, 3}));
+        if (!r.normals.empty()) {
+            for (std::size_t i = 0; i < p; ++i)
+                std::memcpy(pts.data() + i * n * 3, r.normals[i].data(), n * 3 * sizeof(float));
+            dict.emplace_back("part_normals", make_npy_array(pts.data(), pts.size(), {p, n, 3}));
+        }
+        dict.emplace_back("part_names", make_npy_strings(r.part_names));
+        dict.emplace_back("part_labels", make_npy_strings(r.part_labels));
+        const double norm[4] = {r.scale, r.centre.x(), r.centre.y(), r.centre.z()};
+        dict.emplace_back("normalization", make_npy_array(norm, 4, {4}));
+        const std::string file = dgl_shape_file(r.shape_id);
+        write_file_atomic((fs::path(root) / file).string(), encode_npy_dict(dict));
+        files.push_back(file);
+        const std::string contacts = dgl_contact_file(r.shape_id);
+        write_file_atomic((fs::path(root) / contacts).string(),
+                          encode_npy(r.contacts.data(), p * p * 4, {p, p, 4}));
+        files.push_back(contacts);
+    }
+    return files;
+}
+
+ShapeRecord read_dgl_shape(const std::string& root, const std::string& shape_id) {
+    const fs::path base(root);
+    const std::string path = (base / dgl_shape_file(shape_id)).string();
+    const NpyDict dict = read_npy_dict(path);
+    ShapeRecord r;
+    r.shape_id = shape_id;
+    const NpyArray& pcs = npy_dict_at(dict, "part_pcs", path);
+    if (pcs.shape.size() != 3 || pcs.shape[2] != 3)
+        throw Error(ErrorKind::format, path + ": part_pcs is not P x n x 3");
+    const std::size_t p = pcs.shape[0], n = pcs.shape[1];
+    if (p > kMaxShapeParts || n > kMaxPointsPerPart || p * n > kMaxShapePoints)
+        throw Error(ErrorKind::format, path + ": part_pcs " + std::to_string(p) + " x " +
+                                           std::to_string(n) +
+                                           " x 3 is over the limits of io/shape_record.h");
+    const auto clouds = [&](const NpyArray& a, const char* name) {
+        if (a.shape != std::vector<std::size_t>{p, n, 3})
+            throw Error(ErrorKind::format, path + ": " + name + " is not P x n x 3");
+        const std::vector<float> v = a.values<float>();
+        std::vector<PointMatrix> out(p);
+        for (std::size_t i = 0; i < p; ++i) {
+            out[i].resize(static_cast<Eigen::Index>(n), 3);
+            std::memcpy(out[i].data(), v.data() + i * n * 3, n * 3 * sizeof(float));
+        }
+        return out;
+    };
+    r.points = clouds(pcs, "part_pcs");
+    if (const NpyArray* nrm = npy_dict_find(dict, "part_normals")) r.normals = clouds(*nrm, "part_normals");
+    std::vector<float> poses = npy_dict_at(dict, "part_poses", path).values<float>();
+    r.poses = Eigen::Map<PoseMatrix>(poses.data(), static_cast<Eigen::Index>(poses.size() / 7), 7);
+    for (std::int32_t g : npy_dict_at(dict, "geo_part_ids", path).values<std::int32_t>()) {
+        if (g < 1) throw Error(ErrorKind::format, path + ": geo_part_ids below 1");
+        r.equivalence.push_back(g - 1);
+    }
+    std::vector<float> c = read_npy((base / dgl_contact_file(shape_id)).string()).values<float>();
+    r.contacts = Eigen::Map<ContactMatrix>(c.data(), static_cast<Eigen::Index>(c.size() / 4), 4);
+    r.part_names = npy_dict_at(dict, "part_names", path).strings();
+    r.part_labels = npy_dict_at(dict, "part_labels", path).strings();
+    const std::vector<double> norm = npy_dict_at(dict, "normalization", path).values<double>();
     if (norm.size() == 4) {
         r.scale = norm[0];
         r.centre = Eigen::Vector3d(norm[1], norm[2], norm[3]);
@@ -658,7 +776,7 @@ Manifest read_manifest(const std::string& path) {
         // Layout 1 differs from 2 only in the HDF5 shards' strings: a dgl data set of either
         // version reads alike.
         if (m.version != kDatasetLayoutVersion &&
-            !(m.version == 1 && m.format == DatasetFormat::dgl))
+            !(m.version == 1 && m.format != DatasetFormat::hdf5))
             throw Error(ErrorKind::format, shard_version_message(path, m.version));
         m.config_json = j.at("config").dump();
         for (const json& s : j.at("shards"))
@@ -723,7 +841,11 @@ ShapeRecord DatasetReader::read(std::size_t i) const {
         r = read_hdf5_shape((fs::path(dir_) / shard_name(s.shard, DatasetFormat::hdf5)).string(),
                             s.slot);
     } else {
-        r = read_dgl_shape(dir_, s.id);
+        // Data sets written as "dgl" before 2026-12-18 hold the npy layout: read what is there.
+        const bool dict = manifest_.format == DatasetFormat::dgl &&
+                          (fs::exists(fs::path(dir_) / dgl_shape_file(s.id)) ||
+                           !fs::exists(fs::path(dir_) / npy_shape_dir(s.id)));
+        r = dict ? read_dgl_shape(dir_, s.id) : read_npy_shape(dir_, s.id);
         r.category = s.category;
         r.split = s.split;
         r.source = s.source;

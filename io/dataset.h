@@ -13,6 +13,7 @@
 #include <string_view>
 #include <vector>
 
+#include <array>
 #include <nlohmann/json_fwd.hpp>
 
 #include "io/shape_record.h"
@@ -21,10 +22,11 @@ namespace partasm::io {
 
 enum class DatasetFormat {
     hdf5,  ///< shard-NNNNN.h5, one group per shape
-    dgl,   ///< DGL-Net's per-shape arrays as .npy (shape_data/, contact_points/)
+    dgl,   ///< DGL-Net's layout: shape_data/<stem>_level3.npy, one pickled dict per shape
+    npy,   ///< the same arrays pickle-free: shape_data/<stem>/<field>.npy, one file per field
 };
 
-/// Parses "hdf5" / "dgl"; throws Error(usage) otherwise.
+/// Parses "hdf5" / "dgl" / "npy"; throws Error(usage) otherwise.
 DatasetFormat parse_dataset_format(const std::string& text);
 const char* to_string(DatasetFormat format);
 
@@ -46,7 +48,7 @@ std::string split_for_shape_id(const std::string& shape_id);
 
 // ---- shards -------------------------------------------------------------------------------------
 
-/// "shard-00003.h5" (hdf5) or "shard-00003" (dgl: the shard's name in the manifest).
+/// "shard-00003.h5" (hdf5) or "shard-00003" (dgl, npy: the shard's name in the manifest).
 std::string shard_name(std::size_t shard_index, DatasetFormat format);
 
 /// Writes the records to one HDF5 shard at `path`, atomically. Records are validated first.
@@ -61,16 +63,33 @@ ShapeRecord read_hdf5_shape(const std::string& path, std::size_t slot);
 /// All shapes of an HDF5 shard, in slot order.
 std::vector<ShapeRecord> read_hdf5_shard(const std::string& path);
 
-/// File name stem used for a shape in the dgl layout: the id with every character outside
-/// [A-Za-z0-9._-] replaced by '_'.
+/// File name stem used for a shape in the dgl and npy layouts (and in their split lists): the id
+/// with every character outside [A-Za-z0-9._-] replaced by '_'.
 std::string dgl_file_stem(const std::string& shape_id);
 
-/// Writes the records in the dgl layout under `root` (each file atomically); returns the files
-/// written, relative to root, in a fixed order. Throws Error(format) / Error(output).
+/// DGL-Net's `sym` of one record: per part, mirror symmetry in its canonical x, y, z
+/// (pipeline/geometry/reflection_symmetry.h).
+using PartSymmetry = std::vector<std::array<bool, 3>>;
+
+/// Writes the records in DGL-Net's layout under `root` (each file atomically): per shape
+/// shape_data/<stem>_level3.npy (a pickled dict, io/npy_dict.h: part_pcs, part_poses, part_ids,
+/// geo_part_ids, sym, and partasm's part_normals, part_names, part_labels, normalization) and
+/// contact_points/pairs_with_contact_points_<stem>_level3.npy. `symmetry[k]` is record k's
+/// `sym` (empty: all zeros, unknown). Returns the files written, relative to root, in a fixed
+/// order. Throws Error(format) / Error(output).
 std::vector<std::string> write_dgl_shapes(const std::string& root,
-                                          const std::vector<ShapeRecord>& records);
-/// Reads one shape of the dgl layout back (points, poses, equivalence, contacts, names, labels).
+                                          const std::vector<ShapeRecord>& records,
+                                          const std::vector<PartSymmetry>& symmetry = {});
+/// Reads one shape of the dgl layout back (points, poses, equivalence, contacts, names, labels,
+/// normalization).
 ShapeRecord read_dgl_shape(const std::string& root, const std::string& shape_id);
+
+/// Writes the records in the pickle-free npy layout (shape_data/<stem>/<field>.npy and the same
+/// contact file); as write_dgl_shapes.
+std::vector<std::string> write_npy_shapes(const std::string& root,
+                                          const std::vector<ShapeRecord>& records);
+/// Reads one shape of the npy layout back.
+ShapeRecord read_npy_shape(const std::string& root, const std::string& shape_id);
 
 // ---- manifest -----------------------------------------------------------------------------------
 

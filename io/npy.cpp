@@ -55,7 +55,9 @@ std::string shape_text(const std::vector<std::size_t>& shape) {
     return s + ")";
 }
 
-std::string header_bytes(const std::string& descr, const std::vector<std::size_t>& shape) {
+}  // namespace
+
+std::string encode_npy_header(const std::string& descr, const std::vector<std::size_t>& shape) {
     std::string dict =
         "{'descr': '" + descr + "', 'fortran_order': False, 'shape': " + shape_text(shape) + ", }";
     // Magic (6) + version (2) + length (2) + dict + padding + '\n' is a multiple of 64.
@@ -69,7 +71,7 @@ std::string header_bytes(const std::string& descr, const std::vector<std::size_t
     return out + dict;
 }
 
-std::size_t item_size(const std::string& descr, const std::string& what) {
+std::size_t npy_item_size(const std::string& descr, const std::string& what) {
     if (descr == "<f4" || descr == "<i4") return 4;
     if (descr == "<f8" || descr == "<i8") return 8;
     if (descr == "|u1" || descr == "<u1") return 1;
@@ -80,6 +82,8 @@ std::size_t item_size(const std::string& descr, const std::string& what) {
     }
     throw Error(ErrorKind::format, what + ": unsupported dtype '" + descr + "'");
 }
+
+namespace {
 
 // Value of `key` in the header dict, as the raw text up to the next top-level ',' or '}'.
 std::string dict_value(const std::string& dict, const std::string& key, const std::string& what) {
@@ -122,7 +126,7 @@ std::vector<T> NpyArray::values() const {
 std::vector<std::string> NpyArray::strings() const {
     if (descr.compare(0, 2, "<U") != 0)
         throw Error(ErrorKind::format, "npy: dtype is '" + descr + "', expected a unicode array");
-    const std::size_t width = item_size(descr, "npy") / 4;
+    const std::size_t width = npy_item_size(descr, "npy") / 4;
     std::vector<std::string> out;
     for (std::size_t e = 0; e < element_count(); ++e) {
         std::string s;
@@ -156,12 +160,12 @@ std::vector<std::string> NpyArray::strings() const {
 template <class T>
 std::string encode_npy(const T* data, std::size_t count, const std::vector<std::size_t>& shape) {
     PARTASM_ASSERT(product(shape) == count, "npy: shape does not match the element count");
-    std::string out = header_bytes(descr_of<T>(), shape);
+    std::string out = encode_npy_header(descr_of<T>(), shape);
     out.append(reinterpret_cast<const char*>(data), count * sizeof(T));
     return out;
 }
 
-std::string encode_npy_strings(const std::vector<std::string>& strings) {
+std::string npy_unicode_bytes(const std::vector<std::string>& strings, std::string* descr) {
     std::vector<std::u32string> decoded;
     std::size_t width = 1;
     for (const std::string& s : strings) {
@@ -181,7 +185,8 @@ std::string encode_npy_strings(const std::vector<std::string>& strings) {
         width = std::max(width, u.size());
         decoded.push_back(std::move(u));
     }
-    std::string out = header_bytes("<U" + std::to_string(width), {strings.size()});
+    *descr = "<U" + std::to_string(width);
+    std::string out;
     for (const std::u32string& u : decoded) {
         for (char32_t c : u) append_utf32(out, c);
         for (std::size_t k = u.size(); k < width; ++k) append_utf32(out, 0);
@@ -189,7 +194,13 @@ std::string encode_npy_strings(const std::vector<std::string>& strings) {
     return out;
 }
 
-NpyArray decode_npy(std::string_view bytes, const std::string& what) {
+std::string encode_npy_strings(const std::vector<std::string>& strings) {
+    std::string descr;
+    const std::string data = npy_unicode_bytes(strings, &descr);
+    return encode_npy_header(descr, {strings.size()}) + data;
+}
+
+NpyHeader decode_npy_header(std::string_view bytes, const std::string& what) {
     if (bytes.size() < 10 || bytes.substr(0, 6) != std::string_view("\x93NUMPY", 6))
         throw Error(ErrorKind::format, what + ": not a .npy file");
     const int major = static_cast<unsigned char>(bytes[6]);
@@ -211,10 +222,10 @@ NpyArray decode_npy(std::string_view bytes, const std::string& what) {
     if (bytes.size() < offset + header_len)
         throw Error(ErrorKind::format, what + ": truncated header");
     const std::string dict(bytes.substr(offset, header_len));
-    NpyArray a;
+    NpyHeader h;
     std::string descr = dict_value(dict, "descr", what);
     if (descr.size() < 2) throw Error(ErrorKind::format, what + ": bad descr");
-    a.descr = descr.substr(1, descr.size() - 2);
+    h.descr = descr.substr(1, descr.size() - 2);
     if (dict_value(dict, "fortran_order", what) != "False")
         throw Error(ErrorKind::format, what + ": Fortran-order arrays are not supported");
     const std::string shape = dict_value(dict, "shape", what);
@@ -226,15 +237,24 @@ NpyArray decode_npy(std::string_view bytes, const std::string& what) {
         while (j < shape.size() && std::isdigit(static_cast<unsigned char>(shape[j]))) ++j;
         // At most 15 digits a dimension and 2^40 elements in all: the product cannot wrap.
         if (j == i || j - i > 15) throw Error(ErrorKind::format, what + ": bad shape " + shape);
-        a.shape.push_back(std::stoull(shape.substr(i, j - i)));
+        h.shape.push_back(std::stoull(shape.substr(i, j - i)));
         i = j;
     }
     double elements = 1;
-    for (std::size_t d : a.shape) elements *= double(d);
-    if (a.shape.size() > 16 || elements > double(1ull << 40))
+    for (std::size_t d : h.shape) elements *= double(d);
+    if (h.shape.size() > 16 || elements > double(1ull << 40))
         throw Error(ErrorKind::format, what + ": shape " + shape + " is over the size limit");
-    const std::size_t need = a.element_count() * item_size(a.descr, what);
-    const std::size_t data_at = offset + header_len;
+    h.data_offset = offset + header_len;
+    return h;
+}
+
+NpyArray decode_npy(std::string_view bytes, const std::string& what) {
+    NpyHeader h = decode_npy_header(bytes, what);
+    NpyArray a;
+    a.descr = std::move(h.descr);
+    a.shape = std::move(h.shape);
+    const std::size_t need = a.element_count() * npy_item_size(a.descr, what);
+    const std::size_t data_at = h.data_offset;
     if (bytes.size() - data_at != need)
         throw Error(ErrorKind::format, what + ": data is " +
                                            std::to_string(bytes.size() - data_at) +

@@ -41,6 +41,23 @@ NpyArray decode_npy(std::string_view bytes, const std::string& what = "npy");
 /// Reads a .npy file. Throws Error(input) when unreadable, Error(format) when malformed.
 NpyArray read_npy(const std::string& path);
 
+/// The header of a .npy file: its dtype (any, e.g. "|O" for pickled objects), its shape and the
+/// offset of the data that follows.
+struct NpyHeader {
+    std::string descr;
+    std::vector<std::size_t> shape;
+    std::size_t data_offset = 0;
+};
+/// Parses the header of .npy bytes (versions 1.0-3.0, C order); Error(format) as decode_npy.
+NpyHeader decode_npy_header(std::string_view bytes, const std::string& what);
+/// The header bytes (version 1.0, padded to a multiple of 64) of dtype `descr` and `shape`.
+std::string encode_npy_header(const std::string& descr, const std::vector<std::size_t>& shape);
+/// Bytes of one element of `descr` (the dtypes of NpyArray); Error(format) "<what>: ..." otherwise.
+std::size_t npy_item_size(const std::string& descr, const std::string& what);
+/// UTF-8 strings as "<U<k>" element bytes (k = the longest in code points, at least 1); the dtype
+/// is returned in `descr`.
+std::string npy_unicode_bytes(const std::vector<std::string>& strings, std::string* descr);
+
 extern template std::string encode_npy<float>(const float*, std::size_t,
                                               const std::vector<std::size_t>&);
 extern template std::string encode_npy<double>(const double*, std::size_t,

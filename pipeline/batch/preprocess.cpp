@@ -21,6 +21,7 @@
 #include "pipeline/batch/distributed.h"
 #include "pipeline/batch/parallel.h"
 #include "pipeline/batch/preprocess_inputs.h"
+#include "pipeline/geometry/reflection_symmetry.h"
 #include "pipeline/random.h"
 
 namespace partasm::pipeline {
@@ -171,7 +172,7 @@ void remove_shards_from(const fs::path& out, std::size_t count) {
     }
 }
 
-/// Writes manifest.json, failures.jsonl and (dgl) the split lists from all sidecars.
+/// Writes manifest.json, failures.jsonl and (dgl, npy) the split lists from all sidecars.
 void write_merged(const fs::path& out, const PreprocessOptions& options, const std::string& config,
                   std::size_t input_count, const std::vector<Sidecar>& sidecars) {
     io::Manifest m;
@@ -185,10 +186,11 @@ void write_merged(const fs::path& out, const PreprocessOptions& options, const s
         for (const json& f : s.failures) failures += f.dump() + "\n";
         m.failure_count += s.failures.size();
     }
-    if (options.format == io::DatasetFormat::dgl) {
+    if (options.format != io::DatasetFormat::hdf5) {
         // DGL-Net's split lists, <Category>.<split>.npy with the category capitalised as its
-        // loader names them (Chair.train.npy), as plain unicode arrays of shape ids; every split
-        // of every category, empty ones too (the loader opens the file of the split it is given).
+        // loader names them (Chair.train.npy), as plain unicode arrays of the shapes' file stems
+        // (the loader opens shape_data/<entry>_level3.npy); every split of every category, empty
+        // ones too (the loader opens the file of the split it is given).
         std::map<std::string, std::map<std::string, std::vector<std::string>>> lists;
         for (const io::ManifestShape& s : m.shapes) {
             std::string name =
@@ -196,7 +198,7 @@ void write_merged(const fs::path& out, const PreprocessOptions& options, const s
             name[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(name[0])));
             auto& splits = lists[name];
             for (const char* split : {"train", "val", "test"}) splits[split];
-            splits[s.split].push_back(s.id);
+            splits[s.split].push_back(io::dgl_file_stem(s.id));
         }
         for (const auto& [name, splits] : lists)
             for (const auto& [split, ids] : splits)
@@ -322,8 +324,15 @@ void write_shard(const PreprocessRun& run, std::size_t k,
     if (options.format == io::DatasetFormat::hdf5) {
         io::write_hdf5_shard((out / name).string(), records, k);
         files = {name};
+    } else if (options.format == io::DatasetFormat::npy) {
+        files = io::write_npy_shapes(out.string(), records);
     } else {
-        files = io::write_dgl_shapes(out.string(), records);
+        std::vector<io::PartSymmetry> symmetry;
+        for (const io::ShapeRecord& r : records) {
+            io::PartSymmetry& sym = symmetry.emplace_back();
+            for (const io::PointMatrix& part : r.points) sym.push_back(reflection_symmetry(part));
+        }
+        files = io::write_dgl_shapes(out.string(), records, symmetry);
     }
     std::vector<std::string> paths;
     for (const std::string& f : files) paths.push_back((out / f).string());

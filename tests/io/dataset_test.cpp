@@ -10,6 +10,7 @@
 
 #include "io/error.h"
 #include "io/npy.h"
+#include "io/npy_dict.h"
 #include "io/sha256.h"
 #include "tests/support/test_support.h"
 
@@ -263,11 +264,31 @@ TEST(Npy, RejectsTruncatedFiles) {
 TEST(DglLayout, RoundTripsShapes) {
     TempDir tmp;
     const std::vector<ShapeRecord> recs = {make_record("chair/0001", 3, 30, 8)};
-    const auto files = write_dgl_shapes(tmp.path().string(), recs);
-    EXPECT_FALSE(files.empty());
+    const auto files = write_dgl_shapes(tmp.path().string(), recs, {{{true, false, true},
+                                                                     {false, false, false},
+                                                                     {true, true, true}}});
+    EXPECT_EQ(files, (std::vector<std::string>{
+                         "shape_data/chair_0001_level3.npy",
+                         "contact_points/pairs_with_contact_points_chair_0001_level3.npy"}));
     for (const auto& f : files) EXPECT_TRUE(fs::exists(tmp / f)) << f;
     expect_same(read_dgl_shape(tmp.path().string(), "chair/0001"), recs[0]);
     EXPECT_EQ(dgl_file_stem("chair/0001"), "chair_0001");
+    // The dict DGL-Net reads: ids from 1, sym as given.
+    const NpyDict d = read_npy_dict((tmp / files[0]).string());
+    std::vector<std::int32_t> geo = npy_dict_at(d, "geo_part_ids", "t").values<std::int32_t>();
+    for (std::size_t i = 0; i < geo.size(); ++i) EXPECT_EQ(geo[i], recs[0].equivalence[i] + 1);
+    EXPECT_EQ(npy_dict_at(d, "sym", "t").values<float>(),
+              (std::vector<float>{1, 0, 1, 0, 0, 0, 1, 1, 1}));
+    EXPECT_EQ(npy_dict_at(d, "part_pcs", "t").shape, (std::vector<std::size_t>{3, 30, 3}));
+}
+
+TEST(NpyLayout, RoundTripsShapesOneFilePerField) {
+    TempDir tmp;
+    const std::vector<ShapeRecord> recs = {make_record("chair/0001", 3, 30, 8)};
+    const auto files = write_npy_shapes(tmp.path().string(), recs);
+    EXPECT_TRUE(fs::exists(tmp / "shape_data" / "chair_0001" / "part_pcs.npy"));
+    for (const auto& f : files) EXPECT_TRUE(fs::exists(tmp / f)) << f;
+    expect_same(read_npy_shape(tmp.path().string(), "chair/0001"), recs[0]);
 }
 
 TEST(Manifest, RoundTripsAndReaderFindsShapes) {
@@ -330,10 +351,13 @@ TEST(Manifest, RefusesAnHdf5DataSetOfLayout1AndNamesTheFix) {
             << e.what();
         EXPECT_NE(std::string(e.what()).find("re-run partasm preprocess"), std::string::npos);
     }
-    // The dgl layout did not change: its layout-1 data sets still read.
-    m.format = DatasetFormat::dgl;
-    write_manifest((tmp / "manifest.json").string(), m);
-    EXPECT_EQ(DatasetReader(tmp.path().string()).size(), 0u);
+    // The npy layout (written as "dgl" until 2026-12-18) did not change: its layout-1 data sets
+    // still read.
+    for (DatasetFormat f : {DatasetFormat::dgl, DatasetFormat::npy}) {
+        m.format = f;
+        write_manifest((tmp / "manifest.json").string(), m);
+        EXPECT_EQ(DatasetReader(tmp.path().string()).size(), 0u);
+    }
 }
 
 TEST(Split, IsStableAndRoughly70_10_20) {

@@ -337,7 +337,7 @@ TEST(Preprocess, ReadsSynthManifestsAndListFiles) {
     EXPECT_EQ(m.shapes[2].split, "test");
 }
 
-TEST(Preprocess, DglFormatIsPlainNpy) {
+TEST(Preprocess, DglFormatIsWhatDglNetsLoaderReads) {
     TempDir tmp;
     test::write_chairs(tmp / "in", 2, 4);
     // The category as the input folder gives it ("chair"): the split lists are named as
@@ -347,19 +347,67 @@ TEST(Preprocess, DglFormatIsPlainNpy) {
     for (const char* split : {"train", "val", "test"})
         EXPECT_TRUE(fs::exists(tmp / "ds" / (std::string("Chair.") + split + ".npy"))) << split;
     EXPECT_FALSE(fs::exists(tmp / "ds" / "chair.train.npy"));
+    EXPECT_TRUE(fs::exists(tmp / "ds" / "shape_data" / "chair_chair_001_level3.npy"));
+    EXPECT_FALSE(fs::exists(tmp / "ds" / "shape_data" / "chair_chair_001"));
     io::DatasetReader reader((tmp / "ds").string());
     ASSERT_EQ(reader.size(), 2u);
     EXPECT_EQ(reader.read(1).part_count(), 4u);
     EXPECT_TRUE(reader.verify().empty());
     if (test::run_shell("/usr/bin/python3 -c 'import numpy'").exit_code != 0)
         GTEST_SKIP() << "no numpy";
+    // As DGL-Net's PartNetPartDataset loads a shape (data_dynamic.py): the list without pickle,
+    // '%s' % id into the file names, the dict with allow_pickle=True and .item().
     const std::string script =
-        "import numpy as np, glob, sys, os\n"
+        "import numpy as np, sys, os\n"
+        "d = sys.argv[1]\n"
+        "ids = []\n"
+        "for s in ('train', 'val', 'test'):\n"
+        "    ids += list(np.load(os.path.join(d, 'Chair.%s.npy' % s)))\n"
+        "assert sorted(ids) == ['chair_chair_000', 'chair_chair_001'], ids\n"
+        "for shape_id in ids:\n"
+        "    cur = np.load(os.path.join(d, 'shape_data/%s_level' % shape_id + '3' + '.npy'),\n"
+        "                  allow_pickle=True).item()\n"
+        "    assert cur['part_pcs'].shape == (4, 64, 3) and cur['part_pcs'].dtype == np.float32\n"
+        "    assert cur['part_poses'].shape == (4, 7)\n"
+        "    assert cur['geo_part_ids'].shape == (4,) and cur['geo_part_ids'].min() >= 1\n"
+        "    assert cur['part_ids'].shape == (4,)\n"
+        "    assert cur['sym'].shape == (4, 3) and set(cur['sym'].ravel()) <= {0.0, 1.0}\n"
+        "    out = np.zeros((20, 64, 3), dtype=np.float32)\n"
+        "    out[:4] = cur['part_pcs']\n"
+        "    cur['part_pcs'][0, 0, 0] = 1.0  # writable, as the loader's arrays are\n"
+        "    c = np.load(os.path.join(d, 'contact_points/pairs_with_contact_points_%s_level'\n"
+        "                % shape_id + '3' + '.npy'), allow_pickle=True)\n"
+        "    assert c.shape == (4, 4, 4)\n";
+    const auto py = test::run_shell("/usr/bin/python3 -c " + shell_quote(script) + " " +
+                                    shell_quote((tmp / "ds").string()));
+    EXPECT_EQ(py.exit_code, 0) << py.err;
+}
+
+TEST(Preprocess, NpyFormatIsPlainNpyAndReadsLikeTheOthers) {
+    TempDir tmp;
+    test::write_chairs(tmp / "in", 2, 4);
+    ASSERT_EQ(preprocess(tmp / "in", tmp / "npy", "--format npy").exit_code, 0);
+    ASSERT_EQ(preprocess(tmp / "in", tmp / "h5", "").exit_code, 0);
+    io::DatasetReader reader((tmp / "npy").string()), h5((tmp / "h5").string());
+    ASSERT_EQ(reader.size(), 2u);
+    EXPECT_TRUE(reader.verify().empty());
+    for (std::size_t i = 0; i < 2; ++i) {
+        const io::ShapeRecord a = reader.read(i), b = h5.read(i);
+        EXPECT_EQ(a.part_names, b.part_names);
+        EXPECT_TRUE(a.points[0] == b.points[0]);
+        EXPECT_TRUE(a.poses == b.poses);
+    }
+    for (const char* split : {"train", "val", "test"})
+        EXPECT_TRUE(fs::exists(tmp / "npy" / (std::string("Chair.") + split + ".npy"))) << split;
+    if (test::run_shell("/usr/bin/python3 -c 'import numpy'").exit_code != 0)
+        GTEST_SKIP() << "no numpy";
+    const std::string script =
+        "import numpy as np, sys, os\n"
         "d = sys.argv[1]\n"
         "ids = []\n"
         "for s in ('train', 'val', 'test'):\n"
         "    ids += list(np.load(os.path.join(d, 'Chair.%s.npy' % s), allow_pickle=False))\n"
-        "assert sorted(ids) == ['chair/chair_000', 'chair/chair_001'], ids\n"
+        "assert sorted(ids) == ['chair_chair_000', 'chair_chair_001'], ids\n"
         "sd = os.path.join(d, 'shape_data', 'chair_chair_001')\n"
         "pcs = np.load(sd + '/part_pcs.npy', allow_pickle=False)\n"
         "assert pcs.shape == (4, 64, 3) and pcs.dtype == np.float32\n"
@@ -369,7 +417,7 @@ TEST(Preprocess, DglFormatIsPlainNpy) {
         "'pairs_with_contact_points_chair_chair_001_level3.npy'), allow_pickle=False)\n"
         "assert c.shape == (4, 4, 4)\n";
     const auto py = test::run_shell("/usr/bin/python3 -c " + shell_quote(script) + " " +
-                                    shell_quote((tmp / "ds").string()));
+                                    shell_quote((tmp / "npy").string()));
     EXPECT_EQ(py.exit_code, 0) << py.err;
 }
 

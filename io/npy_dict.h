@@ -1,0 +1,58 @@
+// A NumPy .npy file holding one pickled dict of arrays: what `numpy.save(path, {"name": array})`
+// writes and `numpy.load(path, allow_pickle=True).item()` reads back. DGL-Net's data loader reads
+// its per-shape data this way (`preprocess --format dgl`, docs/dataset.md).
+//
+// Writing: dtype object, shape (), then a pickle (protocol 3) that calls only `numpy.array` and
+// `numpy.ndarray`: the dict, each value `numpy.array(numpy.ndarray(shape, dtype, buffer))` (a
+// writable copy). Reading: that form and the one `numpy.save` itself writes (protocols 2 to 5:
+// `numpy.core.multiarray._reconstruct` / `numpy._core.multiarray._reconstruct` with BUILD states,
+// `numpy.dtype`, memo opcodes), values that are arrays of the dtypes of io/npy.h. Nothing else
+// is called: any other global, or an opcode outside that subset, is Error(format), so an
+// untrusted file cannot run code (unlike Python's own unpickler).
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "io/npy.h"
+
+namespace partasm::io {
+
+/// The dict's entries in file order (keys are unique).
+using NpyDict = std::vector<std::pair<std::string, NpyArray>>;
+
+/// An array of `count` elements of T (float, double, int32, int64, uint8) with `shape`.
+template <class T>
+NpyArray make_npy_array(const T* data, std::size_t count, const std::vector<std::size_t>& shape);
+/// A 1-D "<U<k>" array of UTF-8 strings (k = the longest, at least 1), as encode_npy_strings.
+NpyArray make_npy_strings(const std::vector<std::string>& strings);
+
+/// The bytes of the .npy file (see the top of this file). Keys must be unique (PARTASM_ASSERT).
+std::string encode_npy_dict(const NpyDict& dict);
+
+/// Parses such a file; `what` names the source in errors. Throws Error(format) "<what>: ..." for
+/// anything that is not a dict of arrays in the subset above.
+NpyDict decode_npy_dict(std::string_view bytes, const std::string& what = "npy");
+
+/// Reads a file. Throws Error(input) when unreadable, Error(format) when malformed.
+NpyDict read_npy_dict(const std::string& path);
+
+/// The entry `key`; throws Error(format) "<what>: no '<key>'" when absent.
+const NpyArray& npy_dict_at(const NpyDict& dict, const std::string& key, const std::string& what);
+/// The entry `key`, or nullptr.
+const NpyArray* npy_dict_find(const NpyDict& dict, const std::string& key);
+
+extern template NpyArray make_npy_array<float>(const float*, std::size_t,
+                                               const std::vector<std::size_t>&);
+extern template NpyArray make_npy_array<double>(const double*, std::size_t,
+                                                const std::vector<std::size_t>&);
+extern template NpyArray make_npy_array<std::int32_t>(const std::int32_t*, std::size_t,
+                                                      const std::vector<std::size_t>&);
+extern template NpyArray make_npy_array<std::int64_t>(const std::int64_t*, std::size_t,
+                                                      const std::vector<std::size_t>&);
+extern template NpyArray make_npy_array<std::uint8_t>(const std::uint8_t*, std::size_t,
+                                                      const std::vector<std::size_t>&);
+
+}  // namespace partasm::io
