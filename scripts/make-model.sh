@@ -27,6 +27,9 @@
 #   STAGE1_INIT   a model to fine-tune instead of training stage 1 here (the shipped run used the
 #                 previous bundled model, whose encoder is stage 1's result) [empty: stage 1 runs]
 #   INPROCESS_CONFIG  decoder stage config [assets/models/default.inprocess.json]
+#   INPROCESS_EPOCHS  decoder epochs instead of the config's [empty]
+#   DECODER_INIT  a model whose decoder the new decoder starts from (--decoder-init; the shipped
+#                 decoder of 2026-12-18 started from the one before, 8 epochs) [empty: random]
 #   THREADS       threads for every step [all cores]
 #   DEST          where the model files are copied [assets/models/default]
 #   LOGS          where the training logs (metrics*.jsonl) are copied [assets/training-logs/default]
@@ -136,9 +139,12 @@ fi
 ip_config="${INPROCESS_CONFIG:-$root/assets/models/default.inprocess.json}"
 ip_resume=()
 [[ -f "$work/run-inprocess/checkpoint.safetensors" ]] && ip_resume=(--resume)
-echo "make-model: train the in-process decoder with $ip_config ${ip_resume[*]}" >&2
+ip_extra=()
+[[ -n "${INPROCESS_EPOCHS:-}" ]] && ip_extra+=(--epochs "$INPROCESS_EPOCHS")
+[[ -n "${DECODER_INIT:-}" ]] && ip_extra+=(--decoder-init "$DECODER_INIT")
+echo "make-model: train the in-process decoder with $ip_config ${ip_extra[*]} ${ip_resume[*]}" >&2
 "$partasm" --threads "$threads" train "${mix_data[@]}" --out-dir "$work/run-inprocess" --config "$ip_config" \
-  --init "$encoder" "${ip_resume[@]}"
+  --init "$encoder" "${ip_extra[@]}" "${ip_resume[@]}"
 
 dest="${DEST:-$root/assets/models/default}"
 mkdir -p "$dest"
