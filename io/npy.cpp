@@ -158,11 +158,26 @@ std::vector<std::string> NpyArray::strings() const {
 }
 
 template <class T>
-std::string encode_npy(const T* data, std::size_t count, const std::vector<std::size_t>& shape) {
+NpyArray make_npy_array(const T* data, std::size_t count, const std::vector<std::size_t>& shape) {
     PARTASM_ASSERT(product(shape) == count, "npy: shape does not match the element count");
-    std::string out = encode_npy_header(descr_of<T>(), shape);
-    out.append(reinterpret_cast<const char*>(data), count * sizeof(T));
-    return out;
+    NpyArray a;
+    a.descr = descr_of<T>();
+    a.shape = shape;
+    a.data.assign(reinterpret_cast<const char*>(data), count * sizeof(T));
+    return a;
+}
+
+NpyArray make_npy_strings(const std::vector<std::string>& strings) {
+    NpyArray a;
+    a.data = npy_unicode_bytes(strings, &a.descr);
+    a.shape = {strings.size()};
+    return a;
+}
+
+template <class T>
+std::string encode_npy(const T* data, std::size_t count, const std::vector<std::size_t>& shape) {
+    const NpyArray a = make_npy_array(data, count, shape);
+    return encode_npy_header(a.descr, a.shape) + a.data;
 }
 
 std::string npy_unicode_bytes(const std::vector<std::string>& strings, std::string* descr) {
@@ -195,9 +210,8 @@ std::string npy_unicode_bytes(const std::vector<std::string>& strings, std::stri
 }
 
 std::string encode_npy_strings(const std::vector<std::string>& strings) {
-    std::string descr;
-    const std::string data = npy_unicode_bytes(strings, &descr);
-    return encode_npy_header(descr, {strings.size()}) + data;
+    const NpyArray a = make_npy_strings(strings);
+    return encode_npy_header(a.descr, a.shape) + a.data;
 }
 
 NpyHeader decode_npy_header(std::string_view bytes, const std::string& what) {
@@ -274,6 +288,15 @@ template std::string encode_npy<std::int64_t>(const std::int64_t*, std::size_t,
                                               const std::vector<std::size_t>&);
 template std::string encode_npy<std::uint8_t>(const std::uint8_t*, std::size_t,
                                               const std::vector<std::size_t>&);
+template NpyArray make_npy_array<float>(const float*, std::size_t, const std::vector<std::size_t>&);
+template NpyArray make_npy_array<double>(const double*, std::size_t,
+                                         const std::vector<std::size_t>&);
+template NpyArray make_npy_array<std::int32_t>(const std::int32_t*, std::size_t,
+                                               const std::vector<std::size_t>&);
+template NpyArray make_npy_array<std::int64_t>(const std::int64_t*, std::size_t,
+                                               const std::vector<std::size_t>&);
+template NpyArray make_npy_array<std::uint8_t>(const std::uint8_t*, std::size_t,
+                                               const std::vector<std::size_t>&);
 template std::vector<float> NpyArray::values<float>() const;
 template std::vector<double> NpyArray::values<double>() const;
 template std::vector<std::int32_t> NpyArray::values<std::int32_t>() const;

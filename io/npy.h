@@ -25,6 +25,13 @@ struct NpyArray {
     std::vector<std::string> strings() const;
 };
 
+/// An array of `count` elements of T (float, double, int32, int64, uint8) with `shape`
+/// (product(shape) == count, checked by PARTASM_ASSERT).
+template <class T>
+NpyArray make_npy_array(const T* data, std::size_t count, const std::vector<std::size_t>& shape);
+/// A 1-D "<U<k>" array of UTF-8 strings (k = the longest, at least 1), as encode_npy_strings.
+NpyArray make_npy_strings(const std::vector<std::string>& strings);
+
 /// The bytes of a .npy file holding `count` elements of T (float, double, int32, int64, uint8)
 /// with the given shape (product(shape) == count, checked by PARTASM_ASSERT).
 template <class T>
@@ -68,6 +75,16 @@ extern template std::string encode_npy<std::int64_t>(const std::int64_t*, std::s
                                                      const std::vector<std::size_t>&);
 extern template std::string encode_npy<std::uint8_t>(const std::uint8_t*, std::size_t,
                                                      const std::vector<std::size_t>&);
+extern template NpyArray make_npy_array<float>(const float*, std::size_t,
+                                               const std::vector<std::size_t>&);
+extern template NpyArray make_npy_array<double>(const double*, std::size_t,
+                                                const std::vector<std::size_t>&);
+extern template NpyArray make_npy_array<std::int32_t>(const std::int32_t*, std::size_t,
+                                                      const std::vector<std::size_t>&);
+extern template NpyArray make_npy_array<std::int64_t>(const std::int64_t*, std::size_t,
+                                                      const std::vector<std::size_t>&);
+extern template NpyArray make_npy_array<std::uint8_t>(const std::uint8_t*, std::size_t,
+                                                      const std::vector<std::size_t>&);
 extern template std::vector<float> NpyArray::values<float>() const;
 extern template std::vector<double> NpyArray::values<double>() const;
 extern template std::vector<std::int32_t> NpyArray::values<std::int32_t>() const;

@@ -5,7 +5,6 @@
 #include <cstring>
 #include <map>
 #include <memory>
-#include <numeric>
 #include <set>
 
 #include "io/atomic_file.h"
@@ -14,33 +13,6 @@
 namespace partasm::io {
 
 namespace {
-
-template <class T>
-const char* descr_of();
-template <>
-const char* descr_of<float>() {
-    return "<f4";
-}
-template <>
-const char* descr_of<double>() {
-    return "<f8";
-}
-template <>
-const char* descr_of<std::int32_t>() {
-    return "<i4";
-}
-template <>
-const char* descr_of<std::int64_t>() {
-    return "<i8";
-}
-template <>
-const char* descr_of<std::uint8_t>() {
-    return "|u1";
-}
-
-std::size_t product(const std::vector<std::size_t>& shape) {
-    return std::accumulate(shape.begin(), shape.end(), std::size_t{1}, std::multiplies<>());
-}
 
 // ---- writing ------------------------------------------------------------------------------------
 
@@ -430,7 +402,7 @@ private:
         for (std::size_t d : a.array.shape) elements *= double(d);
         if (a.array.shape.size() > 16 || elements > double(1ull << 40)) fail("array too large");
         if (a.array.descr == "|O") fail("nested object array");
-        const std::size_t need = product(a.array.shape) * npy_item_size(a.array.descr, what_);
+        const std::size_t need = a.array.element_count() * npy_item_size(a.array.descr, what_);
         if (data.size() != need)
             fail("array data is " + std::to_string(data.size()) + " bytes, its shape needs " +
                  std::to_string(need));
@@ -477,23 +449,6 @@ private:
 };
 
 }  // namespace
-
-template <class T>
-NpyArray make_npy_array(const T* data, std::size_t count, const std::vector<std::size_t>& shape) {
-    PARTASM_ASSERT(product(shape) == count, "npy: shape does not match the element count");
-    NpyArray a;
-    a.descr = descr_of<T>();
-    a.shape = shape;
-    a.data.assign(reinterpret_cast<const char*>(data), count * sizeof(T));
-    return a;
-}
-
-NpyArray make_npy_strings(const std::vector<std::string>& strings) {
-    NpyArray a;
-    a.data = npy_unicode_bytes(strings, &a.descr);
-    a.shape = {strings.size()};
-    return a;
-}
 
 std::string encode_npy_dict(const NpyDict& dict) {
     std::string out = encode_npy_header("|O", {});
@@ -546,15 +501,5 @@ const NpyArray& npy_dict_at(const NpyDict& dict, const std::string& key, const s
     if (!a) throw Error(ErrorKind::format, what + ": no '" + key + "'");
     return *a;
 }
-
-template NpyArray make_npy_array<float>(const float*, std::size_t, const std::vector<std::size_t>&);
-template NpyArray make_npy_array<double>(const double*, std::size_t,
-                                         const std::vector<std::size_t>&);
-template NpyArray make_npy_array<std::int32_t>(const std::int32_t*, std::size_t,
-                                               const std::vector<std::size_t>&);
-template NpyArray make_npy_array<std::int64_t>(const std::int64_t*, std::size_t,
-                                               const std::vector<std::size_t>&);
-template NpyArray make_npy_array<std::uint8_t>(const std::uint8_t*, std::size_t,
-                                               const std::vector<std::size_t>&);
 
 }  // namespace partasm::io

@@ -23,12 +23,6 @@ namespace partasm::io {
 /// The dict's entries in file order (keys are unique).
 using NpyDict = std::vector<std::pair<std::string, NpyArray>>;
 
-/// An array of `count` elements of T (float, double, int32, int64, uint8) with `shape`.
-template <class T>
-NpyArray make_npy_array(const T* data, std::size_t count, const std::vector<std::size_t>& shape);
-/// A 1-D "<U<k>" array of UTF-8 strings (k = the longest, at least 1), as encode_npy_strings.
-NpyArray make_npy_strings(const std::vector<std::string>& strings);
-
 /// The bytes of the .npy file (see the top of this file). Keys must be unique (PARTASM_ASSERT).
 std::string encode_npy_dict(const NpyDict& dict);
 
@@ -43,16 +37,5 @@ NpyDict read_npy_dict(const std::string& path);
 const NpyArray& npy_dict_at(const NpyDict& dict, const std::string& key, const std::string& what);
 /// The entry `key`, or nullptr.
 const NpyArray* npy_dict_find(const NpyDict& dict, const std::string& key);
-
-extern template NpyArray make_npy_array<float>(const float*, std::size_t,
-                                               const std::vector<std::size_t>&);
-extern template NpyArray make_npy_array<double>(const double*, std::size_t,
-                                                const std::vector<std::size_t>&);
-extern template NpyArray make_npy_array<std::int32_t>(const std::int32_t*, std::size_t,
-                                                      const std::vector<std::size_t>&);
-extern template NpyArray make_npy_array<std::int64_t>(const std::int64_t*, std::size_t,
-                                                      const std::vector<std::size_t>&);
-extern template NpyArray make_npy_array<std::uint8_t>(const std::uint8_t*, std::size_t,
-                                                      const std::vector<std::size_t>&);
 
 }  // namespace partasm::io
