@@ -164,8 +164,8 @@ SynthShape ShapeBuilder::finish(Category category, int index) {
         s.copy_group.push_back(it->second);
     }
     for (const auto& [a, b] : maybe_contacts_)
-        if (part_distance(s.scene.parts[static_cast<std::size_t>(a)],
-                          s.scene.parts[static_cast<std::size_t>(b)]) < 1e-3)
+        if (parts_within(s.scene.parts[static_cast<std::size_t>(a)],
+                         s.scene.parts[static_cast<std::size_t>(b)], 1e-3))
             contacts_.emplace_back(a, b);
     std::sort(contacts_.begin(), contacts_.end());
     contacts_.erase(std::unique(contacts_.begin(), contacts_.end()), contacts_.end());

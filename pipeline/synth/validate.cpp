@@ -25,6 +25,24 @@ struct WorldPart {
     V3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
 };
 
+/// Calls f with the probes of triangle abc: its centroid and the interior points of a grid
+/// `spacing` apart along its edges (at most 24 steps), corners excluded (they are vertices).
+template <class F>
+void for_each_triangle_probe(const V3& a, const V3& b, const V3& c, double spacing, F&& f) {
+    const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+    double steps = std::ceil(longest / spacing);
+    if (!(steps >= 1.0)) steps = 1.0;  // NaN, or a degenerate triangle
+    const int k = static_cast<int>(std::min(steps, 24.0));
+    f((a + b + c) / 3.0);
+    for (int i = 0; i <= k; ++i)
+        for (int j = 0; i + j <= k; ++j) {
+            if ((i == 0 && j == 0) || i == k || j == k) continue;  // corners are vertices
+            f(a + (b - a) * (static_cast<double>(i) / k) + (c - a) * (static_cast<double>(j) / k));
+        }
+}
+
+/// The part in world coordinates; with spacing > 0 also its probes (vertices, then each
+/// triangle's, for_each_triangle_probe).
 WorldPart world_part(const io::Part& p, double spacing) {
     WorldPart w;
     const Eigen::MatrixX3d pos = io::world_positions(p);
@@ -35,21 +53,14 @@ WorldPart world_part(const io::Part& p, double spacing) {
         w.lo = w.lo.cwiseMin(x);
         w.hi = w.hi.cwiseMax(x);
     }
-    w.probes = w.v;
+    if (spacing > 0) w.probes = w.v;
     for (Eigen::Index t = 0; t < p.mesh.triangles.rows(); ++t) {
         const std::array<std::uint32_t, 3> f{p.mesh.triangles(t, 0), p.mesh.triangles(t, 1),
                                              p.mesh.triangles(t, 2)};
         w.f.push_back(f);
-        const V3 &a = w.v[f[0]], &b = w.v[f[1]], &c = w.v[f[2]];
-        const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
-        const int k = std::clamp(static_cast<int>(std::ceil(longest / spacing)), 1, 24);
-        w.probes.push_back((a + b + c) / 3.0);
-        for (int i = 0; i <= k; ++i)
-            for (int j = 0; i + j <= k; ++j) {
-                if ((i == 0 && j == 0) || i == k || j == k) continue;  // corners are vertices
-                w.probes.push_back(a + (b - a) * (static_cast<double>(i) / k) +
-                                   (c - a) * (static_cast<double>(j) / k));
-            }
+        if (spacing > 0)
+            for_each_triangle_probe(w.v[f[0]], w.v[f[1]], w.v[f[2]], spacing,
+                                    [&w](const V3& q) { w.probes.push_back(q); });
     }
     return w;
 }
@@ -126,15 +137,37 @@ std::string fmt(const char* f, double a) {
 
 }  // namespace
 
-double part_distance(const io::Part& pa, const io::Part& pb, double spacing, double cutoff) {
-    const WorldPart a = world_part(pa, spacing), b = world_part(pb, spacing);
-    if (!((a.lo.array() <= b.hi.array() + cutoff).all() &&
-          (b.lo.array() <= a.hi.array() + cutoff).all()))
-        return std::max(cutoff, 1e300);
-    PairResult r;
-    probe_pair(a, b, cutoff, 1e300, r);
-    probe_pair(b, a, cutoff, 1e300, r);
-    return r.min_distance;
+bool parts_within(const io::Part& pa, const io::Part& pb, double distance, double spacing) {
+    // The probes of world_part(), made one triangle at a time and only for triangles whose box
+    // reaches the other part's: the same answer as probing them all, without building the
+    // thousands of probes of a large panel.
+    const WorldPart a = world_part(pa, 0.0), b = world_part(pb, 0.0);
+    if (!((a.lo.array() <= b.hi.array() + distance).all() &&
+          (b.lo.array() <= a.hi.array() + distance).all()))
+        return false;
+    const double limit = distance * distance;
+    const auto close = [&](const V3& p, const WorldPart& to) {
+        if (!inside_box(p, to.lo, to.hi, distance)) return false;
+        for (const auto& f : to.f)
+            if (point_triangle_sq(p, to.v[f[0]], to.v[f[1]], to.v[f[2]]) < limit) return true;
+        return false;
+    };
+    const auto any_probe_within = [&](const WorldPart& from, const WorldPart& to) {
+        for (const V3& v : from.v)
+            if (close(v, to)) return true;
+        for (const auto& f : from.f) {
+            const V3 &x = from.v[f[0]], &y = from.v[f[1]], &z = from.v[f[2]];
+            const V3 lo = x.cwiseMin(y).cwiseMin(z), hi = x.cwiseMax(y).cwiseMax(z);
+            if (!((lo.array() <= to.hi.array() + distance).all() &&
+                  (to.lo.array() <= hi.array() + distance).all()))
+                continue;
+            bool hit = false;
+            for_each_triangle_probe(x, y, z, spacing, [&](const V3& p) { hit = hit || close(p, to); });
+            if (hit) return true;
+        }
+        return false;
+    };
+    return any_probe_within(a, b) || any_probe_within(b, a);
 }
 
 Eigen::Vector3d principal_extents(const io::Mesh& mesh) {

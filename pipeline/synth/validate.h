@@ -26,12 +26,12 @@ Eigen::Vector3d principal_extents(const io::Mesh& mesh);
 /// transitively (union-find), ids dense in order of first appearance.
 std::vector<int> extent_classes(const std::vector<Eigen::Vector3d>& extents, double threshold);
 
-/// Smallest distance between the surfaces of two parts (metres), as the contact check of
-/// validate_shape measures it: surface probes (vertices and points `spacing` apart on the
-/// triangles) of each part against the other's triangles; pairs whose boxes are farther apart
-/// than `cutoff` return a value >= cutoff without probing.
-double part_distance(const io::Part& a, const io::Part& b, double spacing = 0.02,
-                     double cutoff = 1e-3);
+/// Whether the surfaces of two parts come closer than `distance` (metres), as the contact check
+/// of validate_shape measures it: surface probes (vertices and points `spacing` apart on the
+/// triangles) of each part against the other's triangles. Stops at the first probe that is
+/// close enough; pairs whose boxes are farther apart are not probed.
+bool parts_within(const io::Part& a, const io::Part& b, double distance = 1e-3,
+                  double spacing = 0.02);
 
 /// Whether the extent classes at `threshold` are exactly the shape's copy groups.
 bool copy_groups_match_extents(const SynthShape& shape, double threshold);
