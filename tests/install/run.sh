@@ -11,7 +11,7 @@ cmake --install "$build" --prefix "$tmp/prefix" >/dev/null
 test -x "$tmp/prefix/bin/partasm"
 test -x "$tmp/prefix/bin/partasm-torch"
 # partasm forwards train/eval to the partasm-torch installed beside it.
-"$tmp/prefix/bin/partasm" train --help | grep -q -- "--data"
+"$tmp/prefix/bin/partasm" train --help | grep -- "--data" >/dev/null  # not -q: an early exit would SIGPIPE partasm (pipefail)
 test -f "$tmp/prefix/include/partasm/io/scene.h"
 gen=""; command -v ninja >/dev/null && gen="-G Ninja"
 # Every component (the default), then io alone: it must configure, build and run without the
