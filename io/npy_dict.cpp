@@ -321,7 +321,6 @@ private:
             ValuePtr d = make(Value::Kind::dtype);
             d->text = descr_of_dtype(args[0]->text, '<');
             d->pending = true;
-            d->integer = 0;
             d->object = args[0];  // the type string, for BUILD's byte order
             return d;
         }

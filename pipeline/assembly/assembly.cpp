@@ -51,10 +51,13 @@ public:
     }
 
     /// Opens the renderer for `egl` on the render thread and draws one triangle with `options`
-    /// (the size and multisampling of the thumbnail to come), without waiting. A failure is
+    /// (the size and multisampling of the thumbnail to come), without waiting; nothing when it
+    /// is open already. A failure is
     /// dropped here: the thumbnail itself tries again and reports it in its own stage.
     void warm_up(const EglOptions& egl, const RenderOptions& options) {
         post([this, egl, options] {
+            // Open already (an earlier job of a batch): its shaders are compiled; nothing to do.
+            if (renderer_ && renderer_device_ == egl.device) return io::Image{};
             try {
                 io::Scene triangle;
                 io::Part part;

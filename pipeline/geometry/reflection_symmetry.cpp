@@ -1,5 +1,6 @@
 // Mirror symmetries of a canonical part cloud by brute-force nearest neighbours (n <= a few
-// thousand points, 3 axes: well under a millisecond per part at DGL-Net's 1000 points).
+// thousand points, 3 axes: 3 x 10^6 point pairs, a few milliseconds, per part at DGL-Net's 1000
+// points; only `preprocess --format dgl` calls it).
 #include "pipeline/geometry/reflection_symmetry.h"
 
 #include <algorithm>
