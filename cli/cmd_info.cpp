@@ -159,6 +159,10 @@ PARTASM_COMMAND(
             "LIB.sh3f#N");
         app.add_flag("--json", args->json, "Print JSON instead of text");
         add_import_flags(app, args->import);
+        app.footer(
+            "Vertices are those the file holds for glTF/GLB; for formats that index per face "
+            "corner (OBJ, STL, FBX, ...) the distinct corners, identical ones merged. Materials "
+            "are those the parts use.");
         return [args] {
             if (io::is_sh3f_path(args->file)) {
                 const auto lib = io::open_sh3f_library(args->file);

@@ -470,16 +470,32 @@ std::string obj_name(const std::string& s) {
 void write_obj(const Scene& scene, const std::string& path, const ExportOptions& options) {
     const fs::path out_dir = fs::absolute(path).parent_path();
     const std::string mtl_name = fs::path(path).stem().string() + ".mtl";
-    std::vector<std::string> mat_names;
+    // Only what is used is written: materials some part's triangles refer to, and texture
+    // coordinates only for parts whose material has a texture map (issue 20, item 10).
+    std::vector<bool> mat_used(scene.materials.size(), false);
+    for (const Part& part : scene.parts)
+        for (const MaterialRange& rg : part.materials)
+            if (rg.material >= 0 && rg.material < static_cast<int>(mat_used.size()) &&
+                rg.triangle_count > 0)
+                mat_used[std::size_t(rg.material)] = true;
+    const auto mat_textured = [&](int i) {
+        if (i < 0 || i >= static_cast<int>(scene.materials.size())) return false;
+        const Material& m = scene.materials[std::size_t(i)];
+        return !m.base_color_texture.empty() ||
+               (!m.base_color_image.empty() && !mime_for(m.base_color_image).empty());
+    };
+    std::vector<std::string> mat_names(scene.materials.size());
     std::set<std::string> used;
     for (std::size_t i = 0; i < scene.materials.size(); ++i) {
+        if (!mat_used[i]) continue;
         std::string n = obj_name(scene.materials[i].name.empty() ? "material_" + std::to_string(i)
                                                                  : scene.materials[i].name);
         const std::string base = n;
         for (int k = 1; used.count(n); ++k) n = base + "_" + std::to_string(k);
         used.insert(n);
-        mat_names.push_back(n);
+        mat_names[i] = n;
     }
+    const bool any_material = std::find(mat_used.begin(), mat_used.end(), true) != mat_used.end();
 
     fmt::memory_buffer obj;
     fmt::format_to(std::back_inserter(obj), "# {} {}\n", options.generator, version_string());
@@ -490,7 +506,7 @@ void write_obj(const Scene& scene, const std::string& path, const ExportOptions&
                    to_string(scene.up_axis));
     if (!scene.copyright.empty())
         fmt::format_to(std::back_inserter(obj), "# copyright: {}\n", obj_comment(scene.copyright));
-    if (!scene.materials.empty()) fmt::format_to(std::back_inserter(obj), "mtllib {}\n", mtl_name);
+    if (any_material) fmt::format_to(std::back_inserter(obj), "mtllib {}\n", mtl_name);
     std::size_t v_base = 1, vt_base = 1, vn_base = 1;
     for (const Part& part : scene.parts) {
         const Mesh& m = part.mesh;
@@ -504,7 +520,9 @@ void write_obj(const Scene& scene, const std::string& path, const ExportOptions&
             fmt::format_to(std::back_inserter(obj), "v {} {} {}\n", static_cast<float>(p.x()),
                            static_cast<float>(p.y()), static_cast<float>(p.z()));
         }
-        const bool has_uv = m.uvs.rows() == nv && nv > 0;
+        bool textured = false;
+        for (const MaterialRange& rg : part.materials) textured = textured || mat_textured(rg.material);
+        const bool has_uv = textured && m.uvs.rows() == nv && nv > 0;
         const bool has_n = m.normals.rows() == nv && nv > 0;
         if (has_uv)
             for (Eigen::Index v = 0; v < nv; ++v)
@@ -520,7 +538,8 @@ void write_obj(const Scene& scene, const std::string& path, const ExportOptions&
         if (ranges.empty())
             ranges.push_back({0, static_cast<std::uint32_t>(m.triangle_count()), -1});
         for (const MaterialRange& rg : ranges) {
-            if (rg.material >= 0 && rg.material < static_cast<int>(mat_names.size()))
+            if (rg.material >= 0 && rg.material < static_cast<int>(mat_names.size()) &&
+                !mat_names[std::size_t(rg.material)].empty())
                 fmt::format_to(std::back_inserter(obj), "usemtl {}\n", mat_names[rg.material]);
             for (std::uint32_t f = rg.first_triangle; f < rg.first_triangle + rg.triangle_count;
                  ++f) {
@@ -545,10 +564,11 @@ void write_obj(const Scene& scene, const std::string& path, const ExportOptions&
         if (has_n) vn_base += nv;
     }
 
-    if (!scene.materials.empty()) {
+    if (any_material) {
         fmt::memory_buffer mtl;
         fmt::format_to(std::back_inserter(mtl), "# {} {}\n", options.generator, version_string());
         for (std::size_t i = 0; i < scene.materials.size(); ++i) {
+            if (!mat_used[i]) continue;
             const Material& m = scene.materials[i];
             fmt::format_to(std::back_inserter(mtl), "newmtl {}\nKd {} {} {}\nd {}\nPr {}\nPm {}\n",
                            mat_names[i], m.base_color[0], m.base_color[1], m.base_color[2],

@@ -909,6 +909,29 @@ void split_materials(Scene& scene) {
     scene.parts = std::move(out);
 }
 
+// Leaves out the materials no part's triangles use (assimp adds a default material to some
+// formats, and files may hold materials of meshes no node shows), so that `info` counts what
+// the model uses and every export writes only that (issue 20, item 10).
+void drop_unused_materials(Scene& scene) {
+    std::vector<int> remap(scene.materials.size(), -1);
+    for (const Part& p : scene.parts)
+        for (const MaterialRange& r : p.materials)
+            if (r.material >= 0 && std::size_t(r.material) < remap.size() && r.triangle_count > 0)
+                remap[std::size_t(r.material)] = 0;
+    std::vector<Material> kept;
+    for (std::size_t m = 0; m < remap.size(); ++m)
+        if (remap[m] == 0) {
+            remap[m] = static_cast<int>(kept.size());
+            kept.push_back(std::move(scene.materials[m]));
+        }
+    for (Part& p : scene.parts)
+        for (MaterialRange& r : p.materials)
+            r.material = r.material >= 0 && std::size_t(r.material) < remap.size()
+                             ? remap[std::size_t(r.material)]
+                             : -1;
+    scene.materials = std::move(kept);
+}
+
 // The split policies that run after the node graph is read.
 void split_parts(Scene& scene, SplitPolicy policy) {
     if (policy == SplitPolicy::components) split_components(scene);
@@ -966,10 +989,16 @@ void refuse_or_warn_dropped(const std::string& file, std::uint64_t dropped,
 }
 
 // The post-processing steps of every import (docs/architecture.md "Import"): never the ones that
-// merge parts or flatten the node graph.
-constexpr unsigned kImportSteps = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                                  aiProcess_SortByPType | aiProcess_GenSmoothNormals |
-                                  aiProcess_ValidateDataStructure;
+// merge parts or flatten the node graph. Identical vertices are merged only for formats that
+// store their data per face corner (OBJ, STL, FBX, ...); a glTF's vertex arrays are kept as the
+// file holds them, so that `info` reports the file's own counts and GLB -> GLB keeps them.
+constexpr unsigned kImportSteps = aiProcess_Triangulate | aiProcess_SortByPType |
+                                  aiProcess_GenSmoothNormals | aiProcess_ValidateDataStructure;
+
+unsigned import_steps(const std::string& ext) {
+    return ext == "glb" || ext == "gltf" ? kImportSteps
+                                         : kImportSteps | aiProcess_JoinIdenticalVertices;
+}
 
 // Points and lines dropped, normals generated at 60 degrees, no FBX pivots, animations or
 // skeletons.
@@ -1007,7 +1036,7 @@ Scene import_file(const std::string& file, const ImportOptions& options) {
 
     Assimp::Importer importer;
     configure_importer(importer);
-    const unsigned flags = kImportSteps;
+    const unsigned flags = import_steps(ext);
     const aiScene* ai = importer.ReadFile(file, flags);
     if (!ai || !ai->mRootNode) {
         std::string why = importer.GetErrorString();
@@ -1047,6 +1076,7 @@ Scene import_file(const std::string& file, const ImportOptions& options) {
     check_finite(scene, file);
     if (scene.triangle_count() == 0) throw Error(ErrorKind::format, file + ": no triangles");
     drop_zero_area_parts(scene, file);
+    drop_unused_materials(scene);
     return scene;
 }
 
@@ -1265,7 +1295,7 @@ Scene import_scene_from_memory(const MemoryModel& model, const ImportOptions& op
     Assimp::Importer importer;
     configure_importer(importer);
     importer.SetIOHandler(new MemberIOSystem(served));  // the importer owns and deletes it
-    const unsigned flags = kImportSteps;
+    const unsigned flags = import_steps(ext);
     const aiScene* ai = importer.ReadFile(model.path, flags);
     if (!ai || !ai->mRootNode) {
         std::string why = importer.GetErrorString();
@@ -1290,6 +1320,7 @@ Scene import_scene_from_memory(const MemoryModel& model, const ImportOptions& op
     check_finite(scene, label);
     if (scene.triangle_count() == 0) throw Error(ErrorKind::format, label + ": no triangles");
     drop_zero_area_parts(scene, label);
+    drop_unused_materials(scene);
     return scene;
 }
 

@@ -27,13 +27,14 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev  # libFuzzer targets of tests/fuzz (scripts/fuzz.sh, make fuzz-test)
   python3 python3-numpy python3-h5py
+  blender  # re-reads every kind of GLB partasm writes with Blender's glTF importer (tests/cli/glb_reread_test.cpp)
 
 )
 # node + npm run the glTF validator; take Debian's only where no node is installed already
 # (a NodeSource node ships its own npm and conflicts with Debian's npm package).
 if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
 if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(python3-torch python3-open3d blender hyperfine)
+  packages+=(python3-torch python3-open3d hyperfine)
 fi
 if [[ "${1:-}" == "--data" ]]; then
   packages+=(sweethome3d-furniture)

@@ -348,5 +348,38 @@ TEST(ExportMaterials, TexCoordsOnlyWhereATextureUsesThem) {
     EXPECT_EQ(back.parts[1].mesh.uvs.rows(), 0);
 }
 
+// OBJ the same way: the .mtl names only the materials parts use, `vt` lines and `f v/vt/vn`
+// only for the textured part.
+TEST(ExportMaterials, ObjWritesOnlyUsedMaterialsAndTexCoordsWhereATextureUsesThem) {
+    io::Scene s = rotated_chair();
+    s.materials.assign(3, io::Material{});
+    s.materials[0].name = "unused_default";
+    s.materials[1].name = "painted";
+    s.materials[2].name = "textured";
+    s.materials[2].base_color_image = std::string("\xff\xd8\xff\xe0", 4) + std::string(16, 'j');
+    for (std::size_t i = 0; i < s.parts.size(); ++i) {
+        io::Mesh& m = s.parts[i].mesh;
+        m.uvs = io::MatrixX2f::Constant(m.positions.rows(), 2, 0.5f);
+        s.parts[i].set_material(i == 0 ? 2 : 1);
+    }
+    test::TempDir tmp;
+    io::export_scene(s, (tmp / "chair.obj").string());
+    const std::string mtl = test::read_text(tmp / "chair.mtl");
+    EXPECT_EQ(mtl.find("unused_default"), std::string::npos) << mtl;
+    EXPECT_NE(mtl.find("newmtl painted"), std::string::npos) << mtl;
+    EXPECT_NE(mtl.find("newmtl textured"), std::string::npos) << mtl;
+    const std::string obj = test::read_text(tmp / "chair.obj");
+    std::size_t vt = 0, pos = 0;
+    while ((pos = obj.find("\nvt ", pos)) != std::string::npos) ++vt, ++pos;
+    EXPECT_EQ(vt, std::size_t(s.parts[0].mesh.positions.rows()));
+    const io::Scene back = io::import_scene((tmp / "chair.obj").string());
+    ASSERT_EQ(back.parts.size(), s.parts.size());
+    EXPECT_EQ(back.materials.size(), 2u);
+    for (std::size_t i = 0; i < back.parts.size(); ++i)
+        EXPECT_EQ(back.materials[std::size_t(back.parts[i].material())].name,
+                  i == 0 ? "textured" : "painted")
+            << s.parts[i].name;
+}
+
 }  // namespace
 }  // namespace partasm

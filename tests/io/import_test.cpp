@@ -110,6 +110,35 @@ TEST(ImportScene, MeshInstancedByTwoNodesGivesTwoParts) {
     EXPECT_EQ(s.up_axis, io::UpAxis::y);
 }
 
+// A glTF's vertex arrays are kept as the file holds them (two triangles whose shared corners are
+// stored twice: 6 vertices, not 4), and a material no mesh uses is left out (issue 20, item 10:
+// `info` reports what the file holds and what the model uses).
+TEST(ImportScene, GltfKeepsTheFilesVerticesAndDropsUnusedMaterials) {
+    test::TempDir tmp;
+    const std::string gltf = R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],
+      "nodes":[{"name":"quad","mesh":0}],
+      "materials":[{"name":"never_used"},{"name":"paint"}],
+      "meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1,"material":1}]}],
+      "accessors":[{"bufferView":0,"componentType":5126,"count":6,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
+                   {"bufferView":1,"componentType":5123,"count":6,"type":"SCALAR"}],
+      "bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":72},{"buffer":0,"byteOffset":72,"byteLength":12}],
+      "buffers":[{"byteLength":84,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAACAPwAAAAAAAAAAAACAPwAAgD8AAAAAAAAAAAAAgD8AAAAAAAABAAIAAwAEAAUA"}]})";
+    test::write_text(tmp / "quad.gltf", gltf);
+    const io::Scene s = io::import_scene((tmp / "quad.gltf").string());
+    ASSERT_EQ(s.parts.size(), 1u);
+    EXPECT_EQ(s.vertex_count(), 6u);
+    EXPECT_EQ(s.triangle_count(), 2u);
+    ASSERT_EQ(s.materials.size(), 1u);
+    EXPECT_EQ(s.materials[0].name, "paint");
+    EXPECT_EQ(s.parts[0].material(), 0);
+    // OBJ indexes positions, normals and coordinates separately per face corner: there the
+    // distinct corners are the vertices (identical ones merged), 4 here.
+    io::export_scene(s, (tmp / "quad.obj").string());
+    const io::Scene o = io::import_scene((tmp / "quad.obj").string());
+    EXPECT_EQ(o.vertex_count(), 4u);
+    EXPECT_EQ(o.triangle_count(), 2u);
+}
+
 TEST(ImportScene, DuplicateNodeNamesAreMadeUnique) {
     test::TempDir tmp;
     io::Scene s = test::make_chair_scene();
