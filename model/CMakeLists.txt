@@ -28,6 +28,16 @@ partasm_library(train FOLDER ${CMAKE_CURRENT_SOURCE_DIR}/train
 # sources cheaper to rebuild. The torch-free ones skip it.
 target_precompile_headers(partasm_train PRIVATE <torch/torch.h>)
 set_source_files_properties(train/train_options.cpp train/augment.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+# Debian's libtorch runs at::parallel_for on OpenMP (ATen/Config.h: AT_PARALLEL_OPENMP), and that
+# template is expanded in the caller: compiled without -fopenmp its `#pragma omp parallel` is
+# ignored and the loop runs on one thread (model/train/chamfer.cpp's nearest neighbours did, at
+# any --threads). The same libgomp as libtorch's.
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+target_link_libraries(partasm_train PRIVATE OpenMP::OpenMP_CXX)
+# The nearest-neighbour kernel is compiled once per instruction set (target_clones); without
+# contraction every clone computes the same roundings (the AVX-512 one would fuse into FMAs), so
+# the nearest indices, and training, do not depend on the CPU.
+set_source_files_properties(train/chamfer.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 # Torch's headers are not warning-clean under -Wextra.
 target_compile_options(partasm_train PRIVATE -Wno-unused-parameter -Wno-sign-compare)
 

@@ -1,9 +1,16 @@
 // Nearest neighbours and the squared-distance Chamfer of REFERENCE.md (model/train/chamfer.h).
 #include "model/train/chamfer.h"
 
+#include <ATen/Config.h>
 #include <ATen/Parallel.h>
 
 #include <limits>
+
+// at::parallel_for is expanded here; on libtorch's OpenMP backend it needs this file compiled
+// with OpenMP, else it silently runs on one thread.
+#if AT_PARALLEL_OPENMP && !defined(_OPENMP)
+#error "model/train/chamfer.cpp must be compiled with -fopenmp (model/CMakeLists.txt)"
+#endif
 
 namespace partasm::model {
 namespace {
@@ -11,16 +18,19 @@ namespace {
 // Elements of one distance block computed at a time (64 MB of floats).
 constexpr std::int64_t kDistanceBlock = std::int64_t{1} << 24;
 
-// CPU nearest neighbours by direct squared differences: 8 query points at a time against every
-// candidate (the inner loop over the 8 queries vectorises: compare + blend), candidates in SoA
-// order. No M x n x m distance tensor is materialised, which is what makes the GEMM formulation
-// memory-bound for the shape Chamfer (P n points per shape). Invalid candidates are moved far
-// away. Rows in parallel through ATen's pool.
-constexpr int kTile = 8;
+// CPU nearest neighbours by direct squared differences: 16 query points at a time against every
+// candidate (the inner loop over the 16 queries vectorises: compare + blend; one candidate's
+// broadcast serves 16 queries), candidates in SoA order. No M x n x m distance tensor is
+// materialised, which is what makes the GEMM formulation memory-bound for the shape Chamfer
+// (P n points per shape). Invalid candidates are moved far away. Rows in parallel through ATen's
+// pool (OpenMP: this file must be compiled with -fopenmp, model/CMakeLists.txt).
+constexpr int kTile = 16;
 
-// The inner loop: 8 queries against m candidates. Compiled twice (AVX2 and baseline x86-64,
-// chosen at load time by the CPU), since the baseline build has only 4-wide SSE.
-__attribute__((target_clones("avx2", "default"))) void nearest_tile(
+// The inner loop: 16 queries against m candidates. Compiled three times and chosen at load time
+// from the CPU's own flags: AVX-512 (one 16-wide register per coordinate), AVX2 (two 8-wide) and
+// baseline x86-64 (4-wide SSE). Each computes the same float operations in the same order, so
+// the nearest indices do not depend on the CPU.
+__attribute__((target_clones("avx512f", "avx2", "default"))) void nearest_tile(
     const float* qx, const float* qy, const float* qz, const float* px, const float* py,
     const float* pz, std::int64_t m, float* best, std::int32_t* idx) {
     for (std::int64_t j = 0; j < m; ++j) {

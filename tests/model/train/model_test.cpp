@@ -86,6 +86,26 @@ TEST(Chamfer, DirectAndGemmNearestNeighboursAgree) {
     }
 }
 
+// The CPU kernel's rows run in parallel (OpenMP through at::parallel_for): the indices are the
+// same on one thread and on several, tile edges included (n, m not multiples of the 16-query tile).
+TEST(Chamfer, NearestIndicesDoNotDependOnTheThreadCount) {
+    torch::manual_seed(5);
+    const torch::Tensor a = torch::randn({96, 203, 3}), b = torch::randn({96, 150, 3});
+    const torch::Tensor bv = torch::rand({96, 150}) > 0.2;
+    const int before = at::get_num_threads();
+    at::set_num_threads(1);
+    const torch::Tensor one = nearest_indices(a, b, bv);
+    at::set_num_threads(2);
+    const torch::Tensor two = nearest_indices(a, b, bv);
+    at::set_num_threads(before);
+    EXPECT_TRUE(torch::equal(one, two));
+    const torch::Tensor gemm = nearest_indices_gemm(a, b, bv);
+    const auto dist = [&](const torch::Tensor& idx) {
+        return (a - b.gather(1, idx.unsqueeze(-1).expand({-1, -1, 3}))).square().sum(-1);
+    };
+    EXPECT_TRUE(torch::allclose(dist(one), dist(gemm), 1e-5, 1e-6));
+}
+
 TEST(Chamfer, GradientEqualsTheCdistFormulation) {
     torch::manual_seed(4);
     torch::Tensor a = torch::randn({2, 40, 3}).requires_grad_(true);
