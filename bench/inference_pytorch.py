@@ -71,6 +71,31 @@ class Transformer(nn.Module):
         return pose
 
 
+def size_order(points, eq, k):
+    """model/engine/part_order.cpp's "size" order of one shape's parts (P x n x 3 canonical points):
+    decreasing sum, then largest, of the first k points' box extents, then class id, then index."""
+    c = points[:, :k].numpy() if k > 0 else points.numpy()
+    e = (c.max(1) - c.min(1)).astype(np.float32)
+    total = (e[:, 0] + e[:, 1]) + e[:, 2]
+    keys = [(-float(total[i]), -float(e[i].max()), int(eq[i]), i) for i in range(len(e))]
+    return [key[3] for key in sorted(keys)]
+
+
+def to_network_order(points, eq, arch):
+    """The parts as the network sees them (ModelConfig::part_order) and each shape's order."""
+    if arch.get("part_order", "dataset") != "size":
+        return points, eq, None
+    orders, pts, eqs = [], [], []
+    for b in range(points.shape[0]):
+        order = size_order(points[b], eq[b], arch.get("points", 0))
+        renumber = {}
+        eqs.append([int(eq[b][i]) if eq[b][i] < 0 else renumber.setdefault(int(eq[b][i]), len(renumber))
+                    for i in order])
+        pts.append(points[b][order])
+        orders.append(order)
+    return torch.stack(pts), torch.tensor(eqs, dtype=eq.dtype), orders
+
+
 def read_safetensors(path):
     with open(path, "rb") as f:
         n = struct.unpack("<Q", f.read(8))[0]
@@ -108,10 +133,18 @@ def main():
     eq = torch.from_numpy(np.fromfile(os.path.join(a.inputs, "equivalence.i32"), "<i4").reshape(B, P))
     expected = torch.from_numpy(np.fromfile(os.path.join(a.inputs, "poses.f32"), "<f4").reshape(B, P, 7))
 
+    # The engine's poses are in the caller's part order; the network runs in its own (part_order).
+    points, eq, orders = to_network_order(points, eq, arch)
     with torch.inference_mode():
         encoding = net.encode(eq)
         noise = torch.zeros(B, P, arch["noise_dim"])
-        diff = float((net(points, encoding, noise) - expected).abs().max())
+        poses = net(points, encoding, noise)
+        if orders is not None:
+            back = torch.empty_like(poses)
+            for b, order in enumerate(orders):
+                back[b, order] = poses[b]
+            poses = back
+        diff = float((poses - expected).abs().max())
         for batch in (1, B):
             args = (points[:batch], encoding[:batch], noise[:batch])
             net(*args)  # warm-up
