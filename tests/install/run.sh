@@ -24,6 +24,9 @@ for components in "" "io"; do
   out="$("$tmp/build/consumer" "$src/assets/samples/chair.glb")"
   echo "components '${components:-all}': $out"
   [[ "$out" == *"4 parts"* ]]
+  if [[ -z "$components" ]]; then  # every component: a consumer of the libtorch layer links and runs
+    [[ "$("$tmp/build/consumer_train" "$src/assets/samples/chair.glb")" == *"4 parts"* ]]
+  fi
 done
 # An unknown component is refused.
 if cmake -S "$src/tests/install/consumer" -B "$tmp/bad" $gen -DCMAKE_PREFIX_PATH="$tmp/prefix" \

@@ -17,3 +17,9 @@ else()
 endif()
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE partasm::io)
+# With every component, the libtorch layer links too (its own dependencies, OpenMP among them,
+# come from partasmConfig.cmake).
+if(NOT PARTASM_COMPONENTS)  # every component found: partasm::train is usable
+  add_executable(consumer_train main.cpp)
+  target_link_libraries(consumer_train PRIVATE partasm::io partasm::train)
+endif()
