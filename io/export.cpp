@@ -208,12 +208,7 @@ int GltfWriter::texture_of(const Material& m) {
 void GltfWriter::write_materials() {
     // Only the materials some triangle uses (assimp adds a default one that nothing may use),
     // renumbered in their order.
-    std::vector<bool> used(scene_.materials.size(), false);
-    for (const Part& part : scene_.parts)
-        for (const MaterialRange& r : part.materials)
-            if (r.triangle_count > 0 && r.material >= 0 &&
-                r.material < static_cast<int>(used.size()))
-                used[std::size_t(r.material)] = true;
+    const std::vector<bool> used = used_materials(scene_);
     material_index_.assign(scene_.materials.size(), -1);
     material_textured_.assign(scene_.materials.size(), false);
     for (std::size_t i = 0; i < scene_.materials.size(); ++i) {
@@ -472,12 +467,7 @@ void write_obj(const Scene& scene, const std::string& path, const ExportOptions&
     const std::string mtl_name = fs::path(path).stem().string() + ".mtl";
     // Only what is used is written: materials some part's triangles refer to, and texture
     // coordinates only for parts whose material has a texture map (issue 20, item 10).
-    std::vector<bool> mat_used(scene.materials.size(), false);
-    for (const Part& part : scene.parts)
-        for (const MaterialRange& rg : part.materials)
-            if (rg.material >= 0 && rg.material < static_cast<int>(mat_used.size()) &&
-                rg.triangle_count > 0)
-                mat_used[std::size_t(rg.material)] = true;
+    const std::vector<bool> mat_used = used_materials(scene);
     const auto mat_textured = [&](int i) {
         if (i < 0 || i >= static_cast<int>(scene.materials.size())) return false;
         const Material& m = scene.materials[std::size_t(i)];

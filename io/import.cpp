@@ -913,14 +913,11 @@ void split_materials(Scene& scene) {
 // formats, and files may hold materials of meshes no node shows), so that `info` counts what
 // the model uses and every export writes only that (issue 20, item 10).
 void drop_unused_materials(Scene& scene) {
+    const std::vector<bool> used = used_materials(scene);
     std::vector<int> remap(scene.materials.size(), -1);
-    for (const Part& p : scene.parts)
-        for (const MaterialRange& r : p.materials)
-            if (r.material >= 0 && std::size_t(r.material) < remap.size() && r.triangle_count > 0)
-                remap[std::size_t(r.material)] = 0;
     std::vector<Material> kept;
     for (std::size_t m = 0; m < remap.size(); ++m)
-        if (remap[m] == 0) {
+        if (used[m]) {
             remap[m] = static_cast<int>(kept.size());
             kept.push_back(std::move(scene.materials[m]));
         }

@@ -141,6 +141,16 @@ Bounds world_bounds(const Scene& scene) {
     return b;
 }
 
+std::vector<bool> used_materials(const Scene& scene) {
+    std::vector<bool> used(scene.materials.size(), false);
+    for (const Part& part : scene.parts)
+        for (const MaterialRange& r : part.materials)
+            if (r.triangle_count > 0 && r.material >= 0 &&
+                r.material < static_cast<int>(used.size()))
+                used[std::size_t(r.material)] = true;
+    return used;
+}
+
 void compute_vertex_normals(Mesh& mesh) {
     mesh.normals = MatrixX3f::Zero(mesh.positions.rows(), 3);
     for (Eigen::Index f = 0; f < mesh.triangles.rows(); ++f) {

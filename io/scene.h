@@ -123,6 +123,8 @@ struct Bounds {
 Bounds world_bounds(const Part& part);
 /// Bounds of all parts in the scene frame.
 Bounds world_bounds(const Scene& scene);
+/// For each of scene.materials, whether some part's triangles use it (a range with triangles).
+std::vector<bool> used_materials(const Scene& scene);
 /// The part's vertices in the scene frame, #V x 3 double.
 Eigen::MatrixX3d world_positions(const Part& part);
 
