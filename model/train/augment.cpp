@@ -205,9 +205,56 @@ io::ShapeRecord merge_parts(const io::ShapeRecord& r,
     return out;
 }
 
+io::ShapeRecord transform_object(const io::ShapeRecord& r, const Eigen::Matrix3d& m) {
+    const std::size_t P = r.part_count();
+    io::ShapeRecord out = r;
+    out.normals.clear();
+    std::vector<Eigen::Matrix3d> rot(P);
+    std::vector<Eigen::Vector3d> tr(P);
+    for (std::size_t i = 0; i < P; ++i) {
+        const Eigen::Matrix3d R = rotation_of(r.poses, Eigen::Index(i));
+        const Eigen::Vector3d t = translation_of(r.poses, Eigen::Index(i));
+        const Eigen::MatrixX3d x =
+            ((r.points[i].cast<double>() * R.transpose()).rowwise() + t.transpose()) *
+            m.transpose();
+        fit_frame(x, rot[i], tr[i]);
+        out.points[i] = ((x.rowwise() - tr[i].transpose()) * rot[i]).cast<float>();
+    }
+    for (std::size_t i = 0; i < P; ++i)
+        for (std::size_t j = 0; j < P; ++j) {
+            const Eigen::Index row = r.contact_row(i, j);
+            if (i == j || r.contacts(row, 0) == 0) continue;
+            const Eigen::Vector3d at = m * (rotation_of(r.poses, Eigen::Index(i)) *
+                                                r.contacts.row(row).tail<3>().transpose().cast<double>() +
+                                            translation_of(r.poses, Eigen::Index(i)));
+            out.contacts.row(row).tail<3>() = (rot[i].transpose() * (at - tr[i])).transpose().cast<float>();
+        }
+    const double extent = largest_extent(out.points), old_extent = largest_extent(r.points);
+    const double grow = extent > 0 && old_extent > 0 ? old_extent / extent : 1.0;
+    for (std::size_t i = 0; i < P; ++i) {
+        out.points[i] *= float(grow);
+        tr[i] *= grow;
+        Eigen::Quaterniond q(rot[i]);
+        q.normalize();
+        if (q.w() < 0) q.coeffs() = -q.coeffs();
+        out.poses.row(Eigen::Index(i)) << float(tr[i].x()), float(tr[i].y()), float(tr[i].z()),
+            float(q.w()), float(q.x()), float(q.y()), float(q.z());
+    }
+    out.contacts.rightCols<3>() *= float(grow);
+    out.scale = r.scale / grow;
+    return out;
+}
+
 io::ShapeRecord augment_shape(const io::ShapeRecord& record, const AugmentOptions& o,
                               std::mt19937_64& rng) {
     io::ShapeRecord r = record;
+    if ((o.stretch > 0 || o.mirror > 0) && r.part_count() > 0) {
+        Eigen::Vector3d d = Eigen::Vector3d::Ones();
+        if (o.stretch > 0)
+            for (int a = 0; a < 3; ++a) d[a] = 1.0 + o.stretch * (2.0 * uniform01(rng) - 1.0);
+        if (o.mirror > 0 && uniform01(rng) < o.mirror) d[0] = -d[0];
+        if (d != Eigen::Vector3d::Ones()) r = transform_object(r, d.asDiagonal().toDenseMatrix());
+    }
     if (o.merge > 0 && r.part_count() > 1 && uniform01(rng) < o.merge) {
         const std::vector<std::vector<std::size_t>> groups = merge_groups(r, rng);
         if (!groups.empty()) r = merge_parts(r, groups);

@@ -18,8 +18,17 @@
 //   by the rule of pipeline/geometry/canonical_frame.h (PCA axes by decreasing variance, signs
 //   by the third moment, else by the axis's largest object-space component, right-handed), and
 //   the record is renormalized when a merged part is larger than the old scale.
+// - Object stretch and mirror: the whole assembled object is mapped by one linear map M of
+//   normalized object space, M = diag(s) (s per object axis uniform in [1 - a, 1 + a]: taller,
+//   wider, deeper furniture) times, with probability `mirror`, the mirror x -> -x (left-right;
+//   +Y stays up, front stays +Z). Every part's posed points x become M x; its canonical frame is
+//   refitted on them by the rule above (M turns a part's cloud in a way no rotation of its old
+//   frame can describe when the part is not axis-aligned, and a mirror changes handedness), its
+//   contacts follow, and the record is renormalized to its old largest extent. Parts of one
+//   equivalence class stay congruent under a mirror and nearly so under a small stretch.
 #pragma once
 
+#include <Eigen/Core>
 #include <random>
 #include <vector>
 
@@ -32,7 +41,11 @@ struct AugmentOptions {
     double scale = 0.0;  ///< per class and axis, scale factor uniform in [1 - scale, 1 + scale]
     double noise = 0.0;  ///< point noise sigma (normalized units)
     double merge = 0.0;  ///< probability per shape of merging parts (above)
-    bool active() const { return flip > 0 || scale > 0 || noise > 0 || merge > 0; }
+    double stretch = 0.0;  ///< per shape and object axis, stretch factor uniform in [1 - a, 1 + a]
+    double mirror = 0.0;   ///< probability per shape of mirroring the object about x = 0
+    bool active() const {
+        return flip > 0 || scale > 0 || noise > 0 || merge > 0 || stretch > 0 || mirror > 0;
+    }
 };
 
 /// `record` with the parts of each group merged into one (groups: disjoint lists of part
@@ -41,6 +54,11 @@ struct AugmentOptions {
 /// merged parts getting classes of their own.
 io::ShapeRecord merge_parts(const io::ShapeRecord& record,
                             const std::vector<std::vector<std::size_t>>& groups);
+
+/// `record` with its assembled object mapped by `m` (an invertible linear map of normalized object
+/// space): each part's posed points x become m x in a canonical frame refitted to them, contacts
+/// follow, and the record is renormalized to its old largest canonical extent (scale adjusted).
+io::ShapeRecord transform_object(const io::ShapeRecord& record, const Eigen::Matrix3d& m);
 
 /// The augmented copy of `record` (normals, when present, follow the flips; they are dropped
 /// when scaled, as training never reads them). Deterministic for a given rng state.

@@ -59,6 +59,9 @@ struct TrainOptions {
         0.0;  ///< Gaussian surface noise on every point (normalized units, sigma)
     double augment_merge =
         0.0;  ///< probability per shape of merging parts into material-like groups
+    double augment_stretch = 0.0;  ///< the whole object stretched along each of its axes by a
+                                   ///< factor uniform in [1 - a, 1 + a] (per shape)
+    double augment_mirror = 0.0;   ///< probability per shape of mirroring the object left-right
     double weight_translation = 1.0;  ///< lambda_t
     double weight_rotation = 10.0;    ///< lambda_r
     double weight_shape = 1.0;        ///< lambda_s

@@ -57,6 +57,11 @@ std::vector<OptionSpec> train_option_specs(TrainOptions& o) {
          "probability per shape of merging parts into groups, as real models group them by "
          "material",
          &o.augment_merge},
+        {"augment_stretch",
+         "per-shape stretch of the whole object along each axis: factors in [1 - a, 1 + a]",
+         &o.augment_stretch},
+        {"augment_mirror", "probability per shape of mirroring the object left-right (x = 0)",
+         &o.augment_mirror},
         {"weight_translation", "lambda_t", &o.weight_translation},
         {"weight_rotation", "lambda_r", &o.weight_rotation},
         {"weight_shape", "lambda_s", &o.weight_shape},
@@ -158,6 +163,8 @@ void validate_train_options(const TrainOptions& o) {
     need(o.augment_scale >= 0 && o.augment_scale < 1, "augment-scale", "must be in [0, 1)");
     need(o.augment_noise >= 0 && o.augment_noise <= 0.1, "augment-noise", "must be in [0, 0.1]");
     need(o.augment_merge >= 0 && o.augment_merge <= 1, "augment-merge", "must be in [0, 1]");
+    need(o.augment_stretch >= 0 && o.augment_stretch < 1, "augment-stretch", "must be in [0, 1)");
+    need(o.augment_mirror >= 0 && o.augment_mirror <= 1, "augment-mirror", "must be in [0, 1]");
     need(o.match_points >= 1, "match-points", "must be >= 1");
     need(o.shape_loss_points >= 0, "shape-loss-points", "must be >= 0");
     need(o.val_shapes >= 0, "val-shapes", "must be >= 0");

@@ -165,6 +165,87 @@ TEST(Augment, MergingIsDrawnPerShapeAndNeverLeavesAnEmptyShape) {
     EXPECT_GT(merged, 5);
 }
 
+TEST(Augment, AnObjectTransformMovesEveryPointAndContactByTheMapInFreshFrames) {
+    const io::ShapeRecord r = test::make_shape("s", 4, 40, 9);  // contacts 0-1, 1-2, 2-3
+    const Eigen::Matrix3d m = Eigen::Vector3d(-1.2, 0.8, 1.1).asDiagonal();  // mirrored, stretched
+    const io::ShapeRecord a = transform_object(r, m);
+    ASSERT_EQ(a.part_count(), r.part_count());
+    // Renormalized to the old largest extent: k = old scale / new scale.
+    const float k = float(r.scale / a.scale);
+    const auto extent = [](const io::ShapeRecord& s) {
+        float e = 0;
+        for (const io::PointMatrix& c : s.points)
+            e = std::max(e, (c.colwise().maxCoeff() - c.colwise().minCoeff()).maxCoeff());
+        return e;
+    };
+    EXPECT_NEAR(extent(a), extent(r), 1e-5f);
+    const Eigen::Matrix3f mf = m.cast<float>();
+    for (std::size_t i = 0; i < r.part_count(); ++i) {
+        // Point by point (the cloud's order is kept): posed = k M (old posed).
+        const io::PointMatrix want = (assembled(r, i) * mf.transpose()) * k;
+        EXPECT_LT((assembled(a, i) - want).cwiseAbs().maxCoeff(), 1e-4f) << "part " << i;
+        // A canonical frame: centred, axes by decreasing variance, uncorrelated; a proper rotation.
+        const Eigen::RowVector3f mean = a.points[i].colwise().mean();
+        EXPECT_LT(mean.norm(), 1e-4f);
+        const io::PointMatrix d = a.points[i].rowwise() - mean;
+        const Eigen::Matrix3f cov = d.transpose() * d / float(d.rows());
+        EXPECT_GE(cov(0, 0), cov(1, 1));
+        EXPECT_GE(cov(1, 1), cov(2, 2));
+        EXPECT_LT(std::abs(cov(0, 1)) + std::abs(cov(0, 2)) + std::abs(cov(1, 2)), 1e-5f);
+        EXPECT_GE(a.poses(i, 3), 0.0f);
+        for (std::size_t j = 0; j < r.part_count(); ++j) {
+            const Eigen::Index row = r.contact_row(i, j);
+            ASSERT_EQ(a.contacts(row, 0), r.contacts(row, 0));
+            if (r.contacts(row, 0) == 0) continue;
+            const auto place = [&](const io::ShapeRecord& s) {
+                const Eigen::Quaternionf q(s.poses(i, 3), s.poses(i, 4), s.poses(i, 5),
+                                           s.poses(i, 6));
+                return Eigen::Vector3f(
+                    q.normalized() * Eigen::Vector3f(s.contacts.row(row).tail<3>().transpose()) +
+                    Eigen::Vector3f(s.poses(i, 0), s.poses(i, 1), s.poses(i, 2)));
+            };
+            EXPECT_LT((place(a) - k * mf * place(r)).norm(), 1e-4f) << i << "," << j;
+        }
+    }
+    EXPECT_EQ(a.equivalence, r.equivalence);
+    EXPECT_TRUE(a.normals.empty());
+}
+
+TEST(Augment, StretchAndMirrorAreDrawnPerShapeWithinTheirRange) {
+    const io::ShapeRecord r = test::make_shape("s", 3, 30, 4);
+    AugmentOptions o;
+    o.stretch = 0.25;
+    o.mirror = 0.5;
+    int mirrored = 0;
+    for (int seed = 0; seed < 40; ++seed) {
+        std::mt19937_64 rng{std::uint64_t(seed)}, again{std::uint64_t(seed)};
+        const io::ShapeRecord a = augment_shape(r, o, rng);
+        const io::ShapeRecord b = augment_shape(r, o, again);
+        ASSERT_EQ(a.points[0], b.points[0]);  // deterministic for a seed
+        // The object's axis extents change by at most the stretch range (after renormalizing).
+        const auto box = [](const io::ShapeRecord& s) {
+            Eigen::Array3f lo = Eigen::Array3f::Constant(1e9f), hi = -lo;
+            for (std::size_t i = 0; i < s.part_count(); ++i) {
+                const io::PointMatrix p = assembled(s, i);
+                lo = lo.min(p.colwise().minCoeff().transpose().array());
+                hi = hi.max(p.colwise().maxCoeff().transpose().array());
+            }
+            return std::pair{lo, hi};
+        };
+        const auto [lo0, hi0] = box(r);
+        const auto [lo1, hi1] = box(a);
+        const float k = float(r.scale / a.scale);
+        const Eigen::Array3f ratio = (hi1 - lo1) / (k * (hi0 - lo0));
+        EXPECT_GE(ratio.minCoeff(), 0.75f - 1e-4f);
+        EXPECT_LE(ratio.maxCoeff(), 1.25f + 1e-4f);
+        // Mirrored: the posed first point's x changes sign (relative to the y-z stretch).
+        const float x0 = assembled(r, 0)(0, 0), x1 = assembled(a, 0)(0, 0) / k;
+        if (std::abs(x0) > 1e-2f && x0 * x1 < 0) ++mirrored;
+    }
+    EXPECT_GT(mirrored, 5);
+    EXPECT_LT(mirrored, 35);
+}
+
 TEST(Augment, NothingAskedLeavesTheRecordAsItIs) {
     const io::ShapeRecord r = test::make_shape("s", 3, 20, 1);
     std::mt19937_64 rng(1);
