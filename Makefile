@@ -3,7 +3,7 @@
 #   make test    install dependencies, build (Release), run every test
 #   make model   regenerate the bundled default model from seeds (synth -> preprocess -> train ->
 #                fine-tune on the real corpus; hours; needs scripts/install-deps.sh --data)
-# Others: make build | asan-test | bench | docs | install PREFIX=... | clean
+# Others: make build | asan-test | bench | bench-avx2 | docs | install PREFIX=... | clean
 #         make real-bench MODEL=...   the real-furniture benchmark (install-deps.sh --data)
 
 BUILD      ?= build
@@ -13,7 +13,7 @@ CMAKE_GEN  := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 PREFIX     ?= /usr/local
 OUT        ?= out
 
-.PHONY: all deps build demo test asan-test bench docs install clean model ablation real-bench fuzz-test
+.PHONY: all deps build demo test asan-test bench bench-avx2 docs install clean model ablation real-bench fuzz-test
 
 all: build
 
@@ -70,6 +70,12 @@ real-bench: build
 bench: build
 	@bash scripts/install-deps.sh --bench
 	@bash bench/run_all.sh $(BUILD)
+
+# Every program make bench runs, once, small, on an emulated CPU with AVX2 and no AVX-512 (QEMU
+# user mode, EPYC-Milan): none may need an instruction such a CPU lacks (bench/avx2_emulated.sh).
+bench-avx2: build
+	@bash scripts/install-deps.sh --bench
+	@bash bench/avx2_emulated.sh $(BUILD)
 
 docs: build
 	@bash scripts/gen-cli-doc.sh $(BUILD)/partasm > docs/cli.md

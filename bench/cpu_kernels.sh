@@ -3,8 +3,11 @@
 # (model/engine/blas.cpp): "OPENBLAS_CORETYPE=SkylakeX" when the CPU has AVX-512 F, BW, DQ and VL,
 # else empty (OpenBLAS's own detection). Nothing here forces a kernel the CPU lacks.
 # Use as:  . bench/cpu_kernels.sh;  env $ENGINE_ENV command ...
-cpu_model=$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -n 1)
-cpu_flags=$(sed -n 's/^flags[[:space:]]*: //p' /proc/cpuinfo | head -n 1)
+# PARTASM_CPUINFO names another file to read instead of /proc/cpuinfo (tests, and
+# bench/avx2_emulated.sh, which shows it an AVX2-only CPU).
+cpuinfo=${PARTASM_CPUINFO:-/proc/cpuinfo}
+cpu_model=$(sed -n 's/^model name[[:space:]]*: //p' "$cpuinfo" | head -n 1)
+cpu_flags=$(sed -n 's/^flags[[:space:]]*: //p' "$cpuinfo" | head -n 1)
 simd=""
 for f in sse4_2 avx avx2 fma avx512f avx512bw avx512dq avx512vl avx512_vnni avx512_bf16; do
   case " $cpu_flags " in *" $f "*) simd="$simd $f" ;; esac

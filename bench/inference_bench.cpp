@@ -5,13 +5,20 @@
 // Usage: inference_bench [--model DIR] [--layers 6 --d-model 256 --heads 8 --ff-dim 512
 //                        --points 1000 --noise-dim 64] [--parts 20] [--batch 8] [--samples 1]
 //                        [--iters 10] [--threads 2] [--chunk 256] [--torch 0: engine only]
-//                        [--dump DIR]
+//                        [--dump DIR] [--peak 1: measure the GEMM peak first]
 // Without --model a randomly initialised model of the given size is written to a temporary
 // folder (weights do not matter for timing); --keep DIR writes it to DIR and keeps it (for
 // `partasm assemble --model DIR`). --dump DIR writes the batch's inputs and the engine's
 // zero-noise poses as raw little-endian arrays (points.f32: B x P x points x 3, equivalence.i32:
 // B x P, poses.f32: B x P x 7, shape.json) so that bench/inference_pytorch.py can check that it
 // runs the same model before timing it. Prints one JSON line per (impl, batch).
+// --peak 1 (the default) first measures the machine's single-precision GEMM peak the way the
+// engine calls OpenBLAS (one OpenBLAS thread per worker, --threads workers at once, square
+// products of 256 and 1024: the larger rate is the peak; one JSON line "gemm_peak"), and every
+// line then has the network's GEMM work per shape (counted by the engine's sgemm wrapper:
+// gemm_gflop_per_shape), the rate that work would run at the peak (limit_shapes_per_s) and the
+// share of it reached (pct_of_gemm_peak). Arithmetic outside sgemm (the 3 -> 64 PointNet layer,
+// attention scores over at most 20 tokens, pooling) is below 1 % of it and not counted.
 #include <malloc.h>
 #include <unistd.h>
 
@@ -25,9 +32,12 @@
 #include <nlohmann/json.hpp>
 #include <random>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "bench/bench_args.h"
 #include "model/train/assembly_model.h"
+#include "model/engine/blas.h"
 #include "model/engine/engine.h"
 #include "model/train/network_file.h"
 #include "model/train/networks.h"
@@ -97,6 +107,29 @@ void dump_shapes(const InferenceEngine& engine, const std::vector<io::ShapeRecor
         << "\n";
 }
 
+// GFLOP/s of `threads` workers each running single-threaded OpenBLAS sgemm (n x n x n) at once
+// for about `seconds`, after one untimed product each.
+double gemm_rate(int threads, int n, double seconds) {
+    std::vector<std::thread> workers;
+    std::vector<std::uint64_t> done(std::size_t(threads), 0);
+    for (int t = 0; t < threads; ++t)
+        workers.emplace_back([&, t] {
+            std::vector<float> a(std::size_t(n) * n, 0.5f), b(a), c(a.size());
+            blas::sgemm_row_major(false, true, n, n, n, 1.0f, a.data(), n, b.data(), n, 0.0f,
+                                  c.data(), n);
+            const auto s0 = std::chrono::steady_clock::now();
+            while (seconds_since(s0) < seconds) {
+                blas::sgemm_row_major(false, true, n, n, n, 1.0f, a.data(), n, b.data(), n, 0.0f,
+                                      c.data(), n);
+                done[std::size_t(t)] += 2ull * n * n * n;
+            }
+        });
+    for (std::thread& w : workers) w.join();
+    std::uint64_t total = 0;
+    for (std::uint64_t d : done) total += d;
+    return double(total) / seconds / 1e9;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -106,7 +139,7 @@ int main(int argc, char** argv) {
     std::map<std::string, int> a = {
         {"layers", 6},     {"d-model", 256}, {"heads", 8}, {"ff-dim", 512}, {"points", 1000},
         {"noise-dim", 64}, {"parts", 20},    {"batch", 8}, {"samples", 1},  {"iters", 10},
-        {"threads", 2},    {"chunk", 256},   {"torch", 1}};
+        {"threads", 2},    {"chunk", 256},   {"torch", 1},  {"peak", 1}};
     std::map<std::string, std::string> paths = {{"model", ""}, {"keep", ""}, {"dump", ""}};
     if (!bench::parse_bench_args(argc, argv, a, &paths)) return 1;
     std::string model_dir = paths["model"];
@@ -137,6 +170,17 @@ int main(int argc, char** argv) {
     const double torch_load_ms = 1000.0 * seconds_since(t_load);
     std::printf("{\"load_ms\": {\"engine\": %.1f, \"libtorch\": %.1f}}\n", engine_load_ms,
                 torch_load_ms);
+    double peak = 0;
+    if (a["peak"]) {
+        const double r256 = gemm_rate(a["threads"], 256, 1.0), r1024 = gemm_rate(a["threads"], 1024, 1.0);
+        peak = std::max(r256, r1024);
+        nlohmann::json j = {{"gemm_peak", {{"gflops", peak},
+                                           {"gflops_n256", r256},
+                                           {"gflops_n1024", r1024},
+                                           {"threads", a["threads"]},
+                                           {"openblas_kernels", blas::kernel_name()}}}};
+        std::printf("%s\n", j.dump().c_str());
+    }
     const ModelConfig& c = engine.config();
     std::vector<io::ShapeRecord> shapes;
     for (int i = 0; i < a["batch"]; ++i)
@@ -150,6 +194,11 @@ int main(int argc, char** argv) {
         o.batch_size = batch;
         o.zero_noise_first = true;
         double max_diff = 0;
+        // The network's GEMM work per shape, counted on one engine call (the same for libtorch:
+        // the same network).
+        const std::uint64_t f0 = blas::sgemm_flops();
+        engine.predict(ptrs, o);
+        const double gflop_per_shape = double(blas::sgemm_flops() - f0) / 1e9 / batch;
         for (const char* impl : {"libtorch", "engine"}) {
             const bool eng = std::string(impl) == "engine";
             if (!eng && !a["torch"]) continue;
@@ -176,6 +225,12 @@ int main(int argc, char** argv) {
                                 {"ms_per_call", 1000.0 * s / a["iters"]},
                                 {"shapes_per_s", batch * a["iters"] / s}};
             if (eng) j["max_abs_diff_vs_libtorch"] = max_diff;
+            if (peak > 0 && gflop_per_shape > 0) {
+                const double limit = peak / gflop_per_shape;
+                j["gemm_gflop_per_shape"] = gflop_per_shape;
+                j["limit_shapes_per_s"] = limit;
+                j["pct_of_gemm_peak"] = 100.0 * (batch * a["iters"] / s) / limit;
+            }
             std::printf("%s\n", j.dump().c_str());
             std::fflush(stdout);
         }

@@ -14,8 +14,8 @@ export OMP_NUM_THREADS=2 OMP_WAIT_POLICY=PASSIVE
 . "$ROOT/bench/cpu_kernels.sh"
 echo "== load: $(uptime)"
 # Paper size (random weights: timing does not depend on them), then the bundled model.
-"$BUILD/bench/inference_bench" --torch 0 --iters 1 --batch 8 --threads 2 --keep "$M/paper" --dump "$M/paper-in" >/dev/null
-"$BUILD/bench/inference_bench" --torch 0 --iters 1 --batch 8 --threads 2 --model "$ROOT/assets/models/default" --dump "$M/default-in" >/dev/null
+"$BUILD/bench/inference_bench" --torch 0 --iters 1 --batch 8 --threads 2 --peak 0 --keep "$M/paper" --dump "$M/paper-in" >/dev/null
+"$BUILD/bench/inference_bench" --torch 0 --iters 1 --batch 8 --threads 2 --peak 0 --model "$ROOT/assets/models/default" --dump "$M/default-in" >/dev/null
 {
 for round in 1 2; do
   for m in paper default; do
@@ -39,18 +39,31 @@ for round in 1 2; do
   done
 done
 } | tee "$M/log"
-echo "== summary: shapes/s, best of the two rounds; engine / each Python variant"
+echo "== summary: shapes/s, best of the two rounds; engine / each Python variant; % of the GEMM peak"
 $PY - "$M/log" <<'PY'
 import collections, json, sys
 best = collections.defaultdict(float)
+gflop, peaks = {}, []
 for line in open(sys.argv[1]):
-    if line.startswith("{") and "shapes_per_s" in line:
+    if line.startswith('{"gemm_peak"'):
+        peaks.append(json.loads(line)["gemm_peak"]["gflops"])
+    elif line.startswith("{") and "shapes_per_s" in line:
         j = json.loads(line)
         key = ("paper" if j["d_model"] == 256 else "bundled", j["batch"], j["impl"])
         best[key] = max(best[key], j["shapes_per_s"])
+        if "gemm_gflop_per_shape" in j:
+            gflop[key[0]] = j["gemm_gflop_per_shape"]
+peak = max(peaks) if peaks else 0
+if peak:
+    print(f"GEMM peak (the engine's OpenBLAS, 2 threads, best of {len(peaks)} measurements): {peak:.1f} GFLOP/s")
+def pct(model, v):
+    return f"{100 * v * gflop[model] / peak:5.1f} %" if peak and model in gflop else "  -"
 for (model, batch, impl), v in sorted(best.items()):
     if impl != "engine":
         e = best[(model, batch, "engine")]
-        print(f"{model:8s} batch {batch}: engine {e:6.1f}  {impl:40s} {v:6.1f}  ratio {e / v:5.1f}x")
+        print(f"{model:8s} batch {batch}: engine {e:6.1f} ({pct(model, e)})  {impl:40s} {v:6.1f} ({pct(model, v)})  ratio {e / v:5.1f}x")
+for model, g in sorted(gflop.items()):
+    if peak:
+        print(f"{model:8s}: {g:.3f} GFLOP per shape in GEMMs: at most {peak / g:.1f} shapes/s at the peak")
 PY
 echo "== load: $(uptime)"

@@ -2,7 +2,7 @@
 # Installs partasm's build and test dependencies from Debian 12 packages.
 #
 #   scripts/install-deps.sh            build + test dependencies
-#   scripts/install-deps.sh --bench    also the comparison tools used by bench/
+#   scripts/install-deps.sh --bench    also the comparison tools used by bench/ (and qemu-user)
 #   scripts/install-deps.sh --data     also sweethome3d-furniture (real furniture corpus,
 #                                      docs/dataset.md; `make demo` / `make test` do not need it)
 #
@@ -34,7 +34,9 @@ packages=(
 # (a NodeSource node ships its own npm and conflicts with Debian's npm package).
 if ! command -v npm >/dev/null 2>&1; then packages+=(nodejs npm); fi
 if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(python3-torch python3-open3d hyperfine)
+  # qemu-user: bench/avx2_emulated.sh (make bench-avx2) runs the benchmarks' programs on an
+  # emulated AVX2-only CPU
+  packages+=(python3-torch python3-open3d hyperfine qemu-user)
 fi
 if [[ "${1:-}" == "--data" ]]; then
   packages+=(sweethome3d-furniture)

@@ -5,6 +5,7 @@
 #include <dlfcn.h>
 #include <fmt/format.h>
 
+#include <atomic>
 #include <cstdlib>
 #include <mutex>
 #include <string>
@@ -20,10 +21,14 @@ constexpr int kRowMajor = 101, kNoTrans = 111, kTrans = 112;
 using SgemmFn = void (*)(int, int, int, int, int, int, float, const float*, int, const float*, int,
                          float, float*, int);
 using SetThreadsFn = void (*)(int);
+using CoreNameFn = char* (*)();
 
 struct Api {
     SgemmFn sgemm = nullptr;
+    CoreNameFn core_name = nullptr;
 };
+
+std::atomic<std::uint64_t> flops{0};
 
 Api load() {
     if (!std::getenv("OPENBLAS_NUM_THREADS")) setenv("OPENBLAS_NUM_THREADS", "1", 1);
@@ -46,6 +51,7 @@ Api load() {
     Api api;
     api.sgemm = reinterpret_cast<SgemmFn>(dlsym(h, "cblas_sgemm"));
     if (!api.sgemm) throw Error(ErrorKind::model, "libopenblas.so.0: no cblas_sgemm");
+    api.core_name = reinterpret_cast<CoreNameFn>(dlsym(h, "openblas_get_corename"));
     // Already loaded with more threads (a process that links libtorch): one thread per call.
     if (auto set = reinterpret_cast<SetThreadsFn>(dlsym(h, "openblas_set_num_threads"))) set(1);
     return api;
@@ -70,8 +76,17 @@ const Api& api() {
 
 void ensure_loaded() { api(); }
 
+std::uint64_t sgemm_flops() { return flops.load(std::memory_order_relaxed); }
+
+std::string kernel_name() {
+    const char* name = api().core_name ? api().core_name() : nullptr;
+    return name && *name ? std::string(name) : std::string("unknown");
+}
+
 void sgemm_row_major(bool trans_a, bool trans_b, int m, int n, int k, float alpha, const float* a,
                      int lda, const float* b, int ldb, float beta, float* c, int ldc) {
+    flops.fetch_add(2ull * std::uint64_t(m) * std::uint64_t(n) * std::uint64_t(k),
+                    std::memory_order_relaxed);
     api().sgemm(kRowMajor, trans_a ? kTrans : kNoTrans, trans_b ? kTrans : kNoTrans, m, n, k, alpha,
                 a, lda, b, ldb, beta, c, ldc);
 }
