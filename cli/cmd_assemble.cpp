@@ -50,8 +50,9 @@ struct AssembleArgs {
 };
 
 // What assemble refines without --refine / --no-refine / --refine-steps (docs/assembly.md
-// "Refinement": chosen on the val splits).
-constexpr const char* kDefaultRefineSteps = "none";
+// "Refinement": chosen on the val splits). Poses given with --poses are used as they are unless
+// a refinement is asked for.
+constexpr const char* kDefaultRefineSteps = "snap,symmetry,align";
 
 // The --select names, from the rule table (pipeline/assembly/score.h).
 std::vector<std::string> selection_rule_names() {
@@ -107,7 +108,7 @@ pipeline::AssembleOptions assemble_options(const AssembleArgs& c) {
     o.fixed = split_names(c.fixed);
     o.placement = pipeline::parse_placement(c.placement);
     o.selection.rule = pipeline::parse_selection_rule(c.select);
-    o.refine = c.refine.options(kDefaultRefineSteps);
+    o.refine = c.refine.options(c.poses.empty() ? kDefaultRefineSteps : "none");
     return o;
 }
 
@@ -257,7 +258,7 @@ PARTASM_COMMAND(
                      "kit: its assembly report, as --report -)");
         add_batch_flags(app, c->batch, "Batch: ", "kits");
         add_import_flags(app, c->import);
-        add_refine_flags(app, c->refine, kDefaultRefineSteps);
+        add_refine_flags(app, c->refine, std::string(kDefaultRefineSteps) + "; none with --poses");
         return [c, &global] {
             if (!c->model.empty() && !c->poses.empty())
                 throw Error(ErrorKind::usage, "assemble: give --model or --poses, not both");

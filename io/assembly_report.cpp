@@ -66,6 +66,7 @@ std::string assembly_report_json(const AssemblyReport& report) {
                        {"snapped", f.snapped},
                        {"contacts_closed", f.contacts_closed},
                        {"symmetrized", f.symmetrized},
+                       {"aligned", f.aligned},
                        {"floored", f.floored},
                        {"before", candidate_json(f.before)},
                        {"after", candidate_json(f.after)}};
@@ -159,6 +160,7 @@ AssemblyReport parse_assembly_report(const std::string& text, const std::string&
             r.refine.contacts_closed = f.value("contacts_closed", 0);
             r.refine.symmetrized = f.value("symmetrized", 0);
             r.refine.floored = f.value("floored", 0);
+            r.refine.aligned = f.value("aligned", 0);
         } catch (const nlohmann::json::exception&) {
             throw bad(what, "\"refine\": a count is not an integer");
         }

@@ -4,7 +4,8 @@
 //    "parts": [{"name": "leg_0", "matrix": [[4 x 4, row-major]], "class": 0}, ...],
 //    "selection": {"rule": "symmetry", "chosen": 0, "candidates": [{...}, ...]},   (--samples K >
 //    1) "refine": {"steps": "snap,contact,symmetry,floor", "snapped": 3, "contacts_closed": 1,
-//               "symmetrized": 2, "floored": 4, "before": {...}, "after": {...}},  (--refine)
+//               "symmetrized": 2, "aligned": 4, "floored": 4, "before": {...}, "after": {...}},
+//               (--refine)
 //    "timings_ms": {"import": 3.1, ...}}
 //
 // `matrix` maps the part's coordinates as given in the kit (the kit's scene frame, file units)
@@ -43,6 +44,7 @@ struct AssemblyReport {
         std::string steps;  ///< the steps that ran; empty: no refinement (no "refine" key)
         int snapped = 0, contacts_closed = 0, symmetrized = 0, floored = 0;
         Candidate before, after;
+        int aligned = 0;  ///< parts moved by the align step
     };
     std::string model;  ///< which pose provider made it (model path, "poses:<file>")
     std::vector<Part> parts;

@@ -12,7 +12,9 @@
 #
 # Environment: MODEL [the bundled default], FURNITURE [/usr/share/sweethome3d/furniture],
 # CORPUS [OUT_DIR/corpus: preprocessed here from FURNITURE when it has no manifest.json],
-# SHARED [../shared], SAMPLES [10], SEED [7], MAX_PARTS [20], SHEET [40: shapes on the sheet].
+# SHARED [../shared], SAMPLES [10], SEED [7], MAX_PARTS [20], SHEET [40: shapes on the sheet],
+# REFINE [snap,symmetry,align: what `partasm assemble` refines by default; "none" for the
+# network's poses as they are] (eval --refine-steps and assemble --refine-steps alike).
 # Output in OUT_DIR [work/real-bench]: bench.txt (the tables, also printed), bench.json,
 # report.html (tables + sheet), sheet.png, eval-1/ and eval-N/ (partasm eval reports), kits/,
 # assembled/.
@@ -27,6 +29,7 @@ shared="${SHARED:-$root/../shared}"
 samples="${SAMPLES:-10}"
 seed="${SEED:-7}"
 max_parts="${MAX_PARTS:-20}"
+refine="${REFINE:-snap,symmetry,align}"
 sheet_max="${SHEET:-40}"
 model=()
 [[ -n "${MODEL:-}" ]] && model=(--model "$MODEL")
@@ -75,9 +78,9 @@ PY
 rm -rf "$out/data"
 "$partasm" -q preprocess "$list" --out-dir "$out/data" --seed "$seed" --max-parts "$max_parts" --progress none || true
 "$partasm" -q eval "${model[@]}" --data "$out/data" --data-split all --samples 1 --seed "$seed" --gallery 0 \
-  --report-dir "$out/eval-1" > /dev/null
+  --refine-steps "$refine" --report-dir "$out/eval-1" > /dev/null
 "$partasm" -q eval "${model[@]}" --data "$out/data" --data-split all --samples "$samples" --seed "$seed" --gallery 6 \
-  --report-dir "$out/eval-N" > /dev/null
+  --refine-steps "$refine" --report-dir "$out/eval-N" > /dev/null
 
 # 3. Kits, assembled with the model, for the contact sheet (the first SHEET shapes).
 status="$out/assemble.tsv"
@@ -92,7 +95,7 @@ while IFS=$'\t' read -r src _; do
   kit="$out/kits/$name.glb"
   res="$out/assembled/$name"
   if err=$("$partasm" -q scramble "$src" -o "$kit" --seed "$seed" 2>&1) &&
-     err=$("$partasm" -q assemble "$kit" "${model[@]}" -o "$res.glb" --seed "$seed" 2>&1); then
+     err=$("$partasm" -q assemble "$kit" "${model[@]}" -o "$res.glb" --seed "$seed" --refine-steps "$refine" 2>&1); then
     printf '%s\tok\t\n' "$src" >> "$status"
     sheet+=("$src" "$res.glb")
   else
@@ -102,9 +105,9 @@ done < <(python3 -c 'import json,sys; [print(s["source"]) for s in json.load(ope
 ((${#sheet[@]})) && "$partasm" -q render "${sheet[@]}" -o "$out/sheet.png" --columns 8 --size 160
 
 # 4. The tables: per category and per source, single sample and Min-of-N.
-python3 - "$out" "$samples" "$shared/data/real/index.json" "${MODEL:-bundled default}" <<'PY' | tee "$out/bench.txt"
+python3 - "$out" "$samples" "$shared/data/real/index.json" "${MODEL:-bundled default}" "$refine" <<'PY' | tee "$out/bench.txt"
 import json, os, sys, html
-out, samples, index, model = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4]
+out, samples, index, model, refine = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4], sys.argv[5]
 manifest = json.load(open(os.path.join(out, "data", "manifest.json")))
 real_source = {}
 if os.path.exists(index):
@@ -135,9 +138,9 @@ def table(rows, key):
         scd = sum(r["scd"] for r in rs) / len(rs)
         lines.append((g, len(rs), pa, ca, scd))
     return lines
-result = {"model": model, "samples": samples, "shapes": len(manifest["shapes"]),
+result = {"model": model, "refine": refine, "samples": samples, "shapes": len(manifest["shapes"]),
           "failed": manifest["counts"]["failed"], "tables": {}}
-print(f"real-bench: model {model}; {len(manifest['shapes'])} shapes ({manifest['counts']['failed']} inputs failed, "
+print(f"real-bench: model {model}; refinement {refine}; {len(manifest['shapes'])} shapes ({manifest['counts']['failed']} inputs failed, "
       f"see data/failures.jsonl); PA, CA in %, SCD x1e3, mean over shapes")
 for run, rows in runs.items():
     for by, key in (("category", lambda r: r["category"] or "-"), ("source", lambda r: source_of.get(r["shape_id"], "?"))):

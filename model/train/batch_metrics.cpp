@@ -32,6 +32,7 @@ ShapeMetrics shape_metrics(const torch::Tensor& pred_in, const Batch& batch, dou
             .reshape({B, P});
     m.parts = batch.mask.sum(1);
     m.parts_correct = ((part_cd < pa_threshold) & batch.mask).sum(1);
+    m.part_cd = part_cd.masked_fill(batch.mask.logical_not(), 0.0);
 
     // SCD over the real parts' points (not the reference's 20 padded slots).
     const torch::Tensor valid = batch.mask.unsqueeze(-1).expand({B, P, n}).reshape({B, P * n});
@@ -133,6 +134,9 @@ std::vector<ShapeScore> score_shapes(const std::vector<const io::ShapeRecord*>& 
             s.contacts_correct_sym =
                 static_cast<int>(m.contacts_correct_sym[b].item<std::int64_t>());
             s.contacts = static_cast<int>(m.contacts[b].item<std::int64_t>());
+            const torch::Tensor cd = m.part_cd[b].to(torch::kCPU, torch::kFloat32).contiguous();
+            s.part_chamfer.assign(cd.data_ptr<float>(),
+                                  cd.data_ptr<float>() + recs[i]->part_count());
         }
     }
     return out;

@@ -24,6 +24,9 @@ struct ShapeMetrics {
     /// symmetric twin is not counted wrong.
     torch::Tensor contacts_correct_sym;
     torch::Tensor contacts;  ///< B int64
+    /// B x P float: each true part's Chamfer to its matched prediction (the PA test's value; 0 in
+    /// padding slots).
+    torch::Tensor part_cd;
 };
 ShapeMetrics shape_metrics(const torch::Tensor& pred, const Batch& batch,
                            double pa_threshold = 0.01, double ca_threshold = 0.01,

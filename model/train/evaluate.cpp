@@ -558,7 +558,8 @@ pipeline::EvalReport evaluate(const EvalOptions& o) {
                 {rec.shape_id, rec.category, int(rec.part_count()), s.sample, s.score.scd,
                  s.score.part_accuracy(),
                  s.score.contacts ? double(s.score.contacts_correct) / s.score.contacts : 0.0,
-                 s.score.contacts});
+                 s.score.contacts,
+                 std::vector<double>(s.score.part_chamfer.begin(), s.score.part_chamfer.end())});
         }
         if (!o.report_dir.empty() && o.gallery > 0) add_galleries(report, records, r, o);
     }

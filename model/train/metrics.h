@@ -36,6 +36,9 @@ struct ShapeScore {
     /// Those within ca_threshold modulo each part's own symmetries (model/train/part_symmetry.h)
     int contacts_correct_sym = 0;
     int contacts = 0;  ///< ordered contact pairs in the ground truth
+    /// Per true part (the record's order): the Chamfer between it under its matched prediction and
+    /// under its true pose, the value PA compares with pa_threshold. Empty from inprocess_score.
+    std::vector<float> part_chamfer;
     double part_accuracy() const { return parts ? double(parts_correct) / parts : 0.0; }
 };
 

@@ -268,7 +268,7 @@ io::AssemblyReport make_assembly_report(const AssemblyResult& result) {
         };
         r.refine = {result.refine_steps,       result.refine.snapped, result.refine.contacts_closed,
                     result.refine.symmetrized, result.refine.floored, score(result.before_refine),
-                    score(result.after_refine)};
+                    score(result.after_refine), result.refine.aligned};
     }
     if (!result.scores.empty()) {
         r.selection.rule = to_string(result.selection_rule);

@@ -171,6 +171,45 @@ void symmetrize(const io::ShapeRecord& rec, std::vector<PartPose>& parts, const 
     }
 }
 
+void align_classes(const io::ShapeRecord& rec, std::vector<PartPose>& parts,
+                   const RefineOptions& o, RefineSummary& s) {
+    const std::size_t P = parts.size();
+    std::vector<bool> moved(P, false);
+    std::vector<std::int32_t> classes(rec.equivalence.begin(), rec.equivalence.end());
+    std::sort(classes.begin(), classes.end());
+    classes.erase(std::unique(classes.begin(), classes.end()), classes.end());
+    for (std::int32_t c : classes) {
+        std::vector<std::size_t> members;
+        for (std::size_t i = 0; i < P; ++i)
+            if (rec.equivalence[i] == c) members.push_back(i);
+        if (members.size() < 2) continue;
+        for (int axis = 0; axis < 3; ++axis) {
+            std::vector<std::size_t> order = members;
+            std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+                return parts[a].t[axis] < parts[b].t[axis];
+            });
+            for (std::size_t first = 0; first < order.size();) {
+                std::size_t last = first;
+                while (last + 1 < order.size() &&
+                       parts[order[last + 1]].t[axis] - parts[order[first]].t[axis] <
+                           o.align_tolerance)
+                    ++last;
+                if (last > first) {
+                    double mean = 0;
+                    for (std::size_t k = first; k <= last; ++k) mean += parts[order[k]].t[axis];
+                    mean /= double(last - first + 1);
+                    for (std::size_t k = first; k <= last; ++k) {
+                        if (parts[order[k]].t[axis] != mean) moved[order[k]] = true;
+                        parts[order[k]].t[axis] = mean;
+                    }
+                }
+                first = last + 1;
+            }
+        }
+    }
+    for (bool m : moved) s.aligned += m ? 1 : 0;
+}
+
 void floor_parts(const io::ShapeRecord& rec, std::vector<PartPose>& parts, const RefineOptions& o,
                  RefineSummary& s) {
     const std::size_t P = parts.size();
@@ -202,6 +241,7 @@ io::PoseMatrix refine_poses(const io::ShapeRecord& record, const io::PoseMatrix&
     if (o.snap) snap(parts, o, s);
     if (o.contact) close_contacts(record, parts, o, s);
     if (o.symmetry) symmetrize(record, parts, o, s);
+    if (o.align) align_classes(record, parts, o, s);
     if (o.floor && P > 1) floor_parts(record, parts, o, s);
     io::PoseMatrix out = poses;
     for (std::size_t i = 0; i < P; ++i) write_pose(out, Eigen::Index(i), parts[i]);
@@ -210,7 +250,7 @@ io::PoseMatrix refine_poses(const io::ShapeRecord& record, const io::PoseMatrix&
 }
 
 RefineOptions with_refine_steps(const std::string& steps, RefineOptions base) {
-    base.snap = base.contact = base.symmetry = base.floor = false;
+    base.snap = base.contact = base.symmetry = base.align = base.floor = false;
     if (steps.empty() || steps == "none") return base;
     std::stringstream in(steps);
     for (std::string step; std::getline(in, step, ',');) {
@@ -220,12 +260,14 @@ RefineOptions with_refine_steps(const std::string& steps, RefineOptions base) {
             base.contact = true;
         else if (step == "symmetry")
             base.symmetry = true;
+        else if (step == "align")
+            base.align = true;
         else if (step == "floor")
             base.floor = true;
         else
             throw Error(ErrorKind::usage,
                         "--refine-steps: unknown step '" + step +
-                            "' (expected snap, contact, symmetry, floor or none)");
+                            "' (expected snap, contact, symmetry, align, floor or none)");
     }
     return base;
 }
@@ -233,7 +275,8 @@ RefineOptions with_refine_steps(const std::string& steps, RefineOptions base) {
 std::string refine_steps_text(const RefineOptions& o) {
     std::string out;
     for (auto [on, name] : {std::pair{o.snap, "snap"}, std::pair{o.contact, "contact"},
-                            std::pair{o.symmetry, "symmetry"}, std::pair{o.floor, "floor"}})
+                            std::pair{o.symmetry, "symmetry"}, std::pair{o.align, "align"},
+                            std::pair{o.floor, "floor"}})
         if (on) {
             if (!out.empty()) out += ',';
             out += name;

@@ -11,6 +11,11 @@
 //   symmetry  two parts of one equivalence class placed nearly mirror-wise about the plane x = 0
 //             (normalized object space: +Y up, front +Z) are put exactly mirror-wise, and a part
 //             alone near that plane is centred on it;
+//   align     parts of one equivalence class whose centres nearly agree along an object axis
+//             (a chair's legs in height, a bookcase's shelves in width and depth, a bed's slats
+//             in width and height) are given exactly the same coordinate along it: along each
+//             axis the class's centres, sorted, are split into runs no wider than align_tolerance
+//             (first to last), and each run of two or more takes its mean;
 //   floor     parts whose bottom is within floor_gap of the lowest part's bottom are lowered or
 //             raised onto it.
 // Deterministic (no randomness, no thread-count dependence).
@@ -26,8 +31,8 @@ namespace partasm::pipeline {
 struct RefineOptions {
     bool snap = true;
     /// Largest rotation angle (degrees) between a predicted rotation and the nearest axis-aligned
-    /// one for it to snap.
-    double snap_degrees = 10.0;
+    /// one for it to snap. 30 chosen on the synth val split among 5-30.
+    double snap_degrees = 30.0;
     bool contact = true;
     /// Parts nearer than this (normalized units, between their closest points) are meant to touch.
     double contact_gap = 0.06;
@@ -37,33 +42,39 @@ struct RefineOptions {
     int contact_rounds = 2;
     bool symmetry = true;
     /// Mirror pairs: |mirror(t_i) - t_k| below this (normalized units); a lone part: |x| below
-    /// half.
-    double symmetry_tolerance = 0.04;
+    /// half. 0.16 chosen on the synth val split among 0.04-0.24 (docs/assembly.md).
+    double symmetry_tolerance = 0.16;
+    bool align = true;
+    /// Class mates' centres within this along an axis (normalized units: the width of a run,
+    /// first to last in sorted order) share that coordinate. 0.08 chosen on the synth val split
+    /// among 0.02-0.16.
+    double align_tolerance = 0.08;
     bool floor = true;
     /// Parts whose lowest point is within this of the object's lowest point reach it.
     double floor_gap = 0.04;
     /// Points per part used (the first ones of each cloud: farthest-point order spreads them).
     int points = 128;
 
-    bool any() const { return snap || contact || symmetry || floor; }
+    bool any() const { return snap || contact || symmetry || align || floor; }
 };
 
 /// What a refinement changed: parts snapped, moved to close a contact, made symmetric, put on the
 /// floor.
 struct RefineSummary {
-    int snapped = 0, contacts_closed = 0, symmetrized = 0, floored = 0;
+    int snapped = 0, contacts_closed = 0, symmetrized = 0, aligned = 0, floored = 0;
 };
 
 /// The refined poses of `record`'s parts (record.points: canonical clouds; record.equivalence).
 io::PoseMatrix refine_poses(const io::ShapeRecord& record, const io::PoseMatrix& poses,
                             const RefineOptions& options = {}, RefineSummary* summary = nullptr);
 
-/// The options with exactly the steps named in `steps` ("snap,contact,symmetry,floor", any subset,
+/// The options with exactly the steps named in `steps` ("snap,contact,symmetry,align,floor", any subset,
 /// any order; "none" or "" for none) switched on and the rest of `base` kept. Throws Error(usage)
 /// naming an unknown step.
 RefineOptions with_refine_steps(const std::string& steps, RefineOptions base = {});
 
-/// The steps switched on, comma-separated in the canonical order ("snap,contact,symmetry,floor"),
+/// The steps switched on, comma-separated in the canonical order
+/// ("snap,contact,symmetry,align,floor"),
 /// or "none".
 std::string refine_steps_text(const RefineOptions& options);
 

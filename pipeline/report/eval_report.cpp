@@ -107,7 +107,8 @@ std::string eval_report_json(const EvalReport& r) {
                                {"scd", s.scd},
                                {"pa", s.pa},
                                {"ca", s.ca},
-                               {"contacts", s.contacts}});
+                               {"contacts", s.contacts},
+                               {"part_cd", s.part_cd}});
     return j.dump(2) + "\n";
 }
 

@@ -65,6 +65,29 @@ TEST(AssembleCli, KnownPosesGiveTheOriginalChairThumbnailAndReport) {
         1);
 }
 
+TEST(AssembleCli, RefinesTheNetworksPosesByDefaultAndKnownPosesOnlyWhenAsked) {
+    test::TempDir dir;
+    write_kit(dir.path(), "kit", 5);
+    const auto report = [&](const std::string& args) {
+        const auto r = run_partasm("-q assemble " + q(dir / "kit.glb") + " -o " +
+                                   q(dir / "out.glb") + " --json " + args);
+        EXPECT_EQ(r.exit_code, 0) << r.err;
+        return nlohmann::json::parse(r.out);
+    };
+    // The bundled model: the default steps ran (docs/assembly.md "Refinement"), timed.
+    const auto model = report("");
+    ASSERT_TRUE(model.contains("refine")) << model.dump();
+    EXPECT_EQ(model["refine"]["steps"], "snap,symmetry,align");
+    EXPECT_TRUE(model["refine"].contains("aligned"));
+    EXPECT_TRUE(model["timings_ms"].contains("refine"));
+    EXPECT_FALSE(report("--no-refine").contains("refine"));
+    EXPECT_EQ(report("--refine")["refine"]["steps"], "snap,contact,symmetry,align,floor");
+    // Known poses are used as they are, unless a refinement is asked for.
+    const std::string poses = "--poses " + q(dir / "kit.truth.json");
+    EXPECT_FALSE(report(poses).contains("refine"));
+    EXPECT_EQ(report(poses + " --refine-steps align")["refine"]["steps"], "align");
+}
+
 TEST(AssembleCli, UsageAndModelErrors) {
     test::TempDir dir;
     write_kit(dir.path(), "kit", 5);

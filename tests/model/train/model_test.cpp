@@ -265,7 +265,18 @@ TEST(Metrics, PerfectAndDisplacedPredictions) {
     std::vector<io::PoseMatrix> moved = truth;
     moved[1](2, 0) += 2.0f;
     MetricTotals m;
-    for (const ShapeScore& s : score_shapes(ptrs, moved)) m.add(s);
+    const std::vector<ShapeScore> scores = score_shapes(ptrs, moved);
+    for (const ShapeScore& s : scores) m.add(s);
+    // Per part, the Chamfer PA tests: zero where the pose is true; for the moved part, between
+    // 2 (2 - its largest extent)^2 and 2 x 2^2 (every point 2 away or nearer, none nearer than
+    // the shift less the part's size).
+    ASSERT_EQ(scores[0].part_chamfer.size(), 4u);
+    ASSERT_EQ(scores[1].part_chamfer.size(), 3u);
+    for (float cd : scores[0].part_chamfer) EXPECT_NEAR(cd, 0.0f, 1e-9f);
+    EXPECT_NEAR(scores[1].part_chamfer[0], 0.0f, 1e-9f);
+    EXPECT_NEAR(scores[1].part_chamfer[1], 0.0f, 1e-9f);
+    EXPECT_GT(scores[1].part_chamfer[2], 2.0f * 1.2f * 1.2f);
+    EXPECT_LE(scores[1].part_chamfer[2], 8.0f + 1e-4f);
     EXPECT_EQ(m.parts_correct, 6);
     EXPECT_EQ(m.contacts_correct, 8);
     EXPECT_GT(m.mean_scd(), 0.0);

@@ -55,7 +55,7 @@ TEST(Refine, SnapsRotationsNearAnAxisAlignedOneAndKeepsTheOthers) {
     const Eigen::Quaternionf quarter(Eigen::AngleAxisf(float(M_PI / 2), Eigen::Vector3f::UnitY()));
     const Eigen::Quaternionf near = quarter * Eigen::Quaternionf(Eigen::AngleAxisf(
                                                   0.08f, Eigen::Vector3f(1, 1, 0).normalized()));
-    const Eigen::Quaternionf far(Eigen::AngleAxisf(0.35f, Eigen::Vector3f::UnitZ()));  // 20 degrees
+    const Eigen::Quaternionf far(Eigen::AngleAxisf(0.70f, Eigen::Vector3f::UnitZ()));  // 40 degrees
     io::PoseMatrix poses;
     const io::ShapeRecord r = record_of(
         {{{0.5f, 0.2f, 0.1f}, {0, 0, 0}, near, 0}, {{0.3f, 0.1f, 0.05f}, {0, 1, 0}, far, 1}},
@@ -67,7 +67,7 @@ TEST(Refine, SnapsRotationsNearAnAxisAlignedOneAndKeepsTheOthers) {
     EXPECT_LT(quat(out, 1).angularDistance(far), 1e-5f);
     EXPECT_EQ(out.row(0).head<3>(), poses.row(0).head<3>());  // translations untouched
     RefineOptions wide = with_refine_steps("snap");
-    wide.snap_degrees = 25;
+    wide.snap_degrees = 45;
     EXPECT_LT(quat(refine_poses(r, poses, wide), 1).angularDistance(Eigen::Quaternionf::Identity()),
               1e-5f);
 }
@@ -113,6 +113,37 @@ TEST(Refine, PutsMirrorPairsExactlyMirrorWiseAndCentresLoneParts) {
     EXPECT_EQ(out.row(3), poses.row(3));  // far from the plane: left where it is
 }
 
+TEST(Refine, AlignsClassMatesAlongAxesWhereTheyNearlyAgree) {
+    // Three legs of one class: heights 0, 0.03, 0.05 (one run: all take 0.08 / 3); x 0.3, -0.3,
+    // 0.32 (runs {-0.3} and {0.3, 0.32}); z 0, 0.06, 0.12 (runs no wider than 0.08 first to last:
+    // {0, 0.06} and {0.12}, not one chain). A part alone in its class stays.
+    io::PoseMatrix poses;
+    const Eigen::Vector3f leg(0.05f, 0.4f, 0.05f);
+    const io::ShapeRecord r =
+        record_of({{leg, {0.30f, 0.00f, 0.00f}, Eigen::Quaternionf::Identity(), 0},
+                   {leg, {-0.30f, 0.03f, 0.06f}, Eigen::Quaternionf::Identity(), 0},
+                   {leg, {0.32f, 0.05f, 0.12f}, Eigen::Quaternionf::Identity(), 0},
+                   {{0.6f, 0.05f, 0.6f}, {0.01f, 0.3f, 0.02f}, Eigen::Quaternionf::Identity(), 1}},
+                  poses);
+    RefineSummary s;
+    const RefineOptions o = with_refine_steps("align");
+    ASSERT_DOUBLE_EQ(o.align_tolerance, 0.08);
+    const io::PoseMatrix out = refine_poses(r, poses, o, &s);
+    EXPECT_EQ(s.aligned, 3);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(out(i, 1), 0.08f / 3.0f, 1e-6f) << i;
+    EXPECT_NEAR(out(0, 0), 0.31f, 1e-6f);
+    EXPECT_NEAR(out(2, 0), 0.31f, 1e-6f);
+    EXPECT_NEAR(out(1, 0), -0.30f, 1e-6f);
+    EXPECT_NEAR(out(0, 2), 0.03f, 1e-6f);
+    EXPECT_NEAR(out(1, 2), 0.03f, 1e-6f);
+    EXPECT_NEAR(out(2, 2), 0.12f, 1e-6f);
+    EXPECT_EQ(out.row(3), poses.row(3));
+    EXPECT_EQ(out.block(0, 3, 3, 4), poses.block(0, 3, 3, 4));  // rotations untouched
+    RefineOptions tight = o;
+    tight.align_tolerance = 0.01;
+    EXPECT_EQ(refine_poses(r, poses, tight), poses);
+}
+
 TEST(Refine, LowersPartsThatStopShortOfTheFloor) {
     io::PoseMatrix poses;
     const io::ShapeRecord r =
@@ -133,6 +164,7 @@ TEST(Refine, StepListsParseAndPrint) {
     EXPECT_EQ(refine_steps_text(with_refine_steps("none")), "none");
     EXPECT_FALSE(with_refine_steps("").any());
     EXPECT_TRUE(with_refine_steps("contact").contact);
+    EXPECT_EQ(refine_steps_text(with_refine_steps("align,symmetry,snap")), "snap,symmetry,align");
     try {
         with_refine_steps("snap,glue");
         FAIL();

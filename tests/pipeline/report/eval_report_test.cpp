@@ -62,6 +62,7 @@ pipeline::EvalReport sample_report(const fs::path& dir) {
     rep.galleries = {
         {"Best", {{"chair_0001", "chair", 0.0, 1.0, 1.0, "thumbs/best.png"}}},
         {"Worst", {{"chair_0001", "chair", 0.02, 5.0 / 6.0, 0.5, "thumbs/worst.png"}}}};
+    rep.shapes = {{"chair_0001", "chair", 3, 0, 0.02, 2.0 / 3.0, 0.5, 4, {0.001, 0.25, 0.0}}};
     return rep;
 }
 
@@ -73,6 +74,8 @@ TEST(EvalReport, WritesJsonMarkdownAndHtml) {
     EXPECT_EQ(j["schema"], "partasm.eval/1");
     EXPECT_EQ(j["tables"][0]["rows"][0]["pa"], 0.628);
     EXPECT_EQ(j["galleries"][1]["shapes"][0]["image"], "thumbs/worst.png");
+    EXPECT_EQ(j["shapes"][0]["shape_id"], "chair_0001");
+    EXPECT_EQ(j["shapes"][0]["part_cd"], nlohmann::json::parse("[0.001, 0.25, 0.0]"));
     const std::string md = test::read_text(dir / "report.md");
     EXPECT_NE(md.find("| chair | 2 | 0.0054 | 0.0016 | 62.80 | 61.00 | 48.45 |"), std::string::npos)
         << md;
