@@ -74,6 +74,16 @@ Eigen::Vector3d translation_of(const io::PoseMatrix& poses, Eigen::Index i) {
     return Eigen::Vector3d(poses(i, 0), poses(i, 1), poses(i, 2));
 }
 
+// Row i of `poses` = (t, q(R)) with q normalized and w >= 0.
+void set_pose(io::PoseMatrix& poses, Eigen::Index i, const Eigen::Matrix3d& rotation,
+              const Eigen::Vector3d& t) {
+    Eigen::Quaterniond q(rotation);
+    q.normalize();
+    if (q.w() < 0) q.coeffs() = -q.coeffs();
+    poses.row(i) << float(t.x()), float(t.y()), float(t.z()), float(q.w()), float(q.x()),
+        float(q.y()), float(q.z());
+}
+
 // The merge groups of one shape (AugmentOptions::merge): whole classes, then touching pairs.
 std::vector<std::vector<std::size_t>> merge_groups(const io::ShapeRecord& r, std::mt19937_64& rng) {
     const std::size_t P = r.part_count();
@@ -186,11 +196,7 @@ io::ShapeRecord merge_parts(const io::ShapeRecord& r,
             out.points[k] *= float(shrink);
             tr[k] *= shrink;
         }
-        Eigen::Quaterniond q(rot[k]);
-        q.normalize();
-        if (q.w() < 0) q.coeffs() = -q.coeffs();
-        out.poses.row(Eigen::Index(k)) << float(tr[k].x()), float(tr[k].y()), float(tr[k].z()),
-            float(q.w()), float(q.x()), float(q.y()), float(q.z());
+        set_pose(out.poses, Eigen::Index(k), rot[k], tr[k]);
     }
     if (shrink != 1.0) {
         out.contacts.rightCols<3>() *= float(shrink);
@@ -234,11 +240,7 @@ io::ShapeRecord transform_object(const io::ShapeRecord& r, const Eigen::Matrix3d
     for (std::size_t i = 0; i < P; ++i) {
         out.points[i] *= float(grow);
         tr[i] *= grow;
-        Eigen::Quaterniond q(rot[i]);
-        q.normalize();
-        if (q.w() < 0) q.coeffs() = -q.coeffs();
-        out.poses.row(Eigen::Index(i)) << float(tr[i].x()), float(tr[i].y()), float(tr[i].z()),
-            float(q.w()), float(q.x()), float(q.y()), float(q.z());
+        set_pose(out.poses, Eigen::Index(i), rot[i], tr[i]);
     }
     out.contacts.rightCols<3>() *= float(grow);
     out.scale = r.scale / grow;

@@ -21,6 +21,14 @@ io::PointMatrix assembled(const io::ShapeRecord& r, std::size_t i) {
     return out;
 }
 
+// Where part i's contact point with part j lies in the assembled object.
+Eigen::Vector3f contact_place(const io::ShapeRecord& s, std::size_t i, std::size_t j) {
+    const Eigen::Quaternionf q(s.poses(i, 3), s.poses(i, 4), s.poses(i, 5), s.poses(i, 6));
+    return q.normalized() *
+               Eigen::Vector3f(s.contacts.row(s.contact_row(i, j)).tail<3>().transpose()) +
+           Eigen::Vector3f(s.poses(i, 0), s.poses(i, 1), s.poses(i, 2));
+}
+
 TEST(Augment, FlipsTurnTheFrameButKeepTheAssembledPointsAndContacts) {
     const io::ShapeRecord r = test::make_shape("s", 5, 40, 3);
     std::mt19937_64 rng(11);
@@ -41,13 +49,7 @@ TEST(Augment, FlipsTurnTheFrameButKeepTheAssembledPointsAndContacts) {
         for (std::size_t j = 0; j < r.part_count(); ++j) {
             const Eigen::Index row = r.contact_row(i, j);
             if (r.contacts(row, 0) == 0) continue;
-            const auto place = [&](const io::ShapeRecord& s) {
-                const Eigen::Quaternionf q(s.poses(i, 3), s.poses(i, 4), s.poses(i, 5),
-                                           s.poses(i, 6));
-                return Eigen::Vector3f(
-                    q.normalized() * Eigen::Vector3f(s.contacts.row(row).tail<3>().transpose()) +
-                    Eigen::Vector3f(s.poses(i, 0), s.poses(i, 1), s.poses(i, 2)));
-            };
+            const auto place = [&](const io::ShapeRecord& s) { return contact_place(s, i, j); };
             EXPECT_NEAR((place(a) - place(r)).norm(), 0.0f, 1e-5f) << i << "," << j;
         }
     }
@@ -135,13 +137,7 @@ TEST(Augment, MergedPartsKeepTheirPointsWhereTheyWereInAFreshCanonicalFrame) {
     EXPECT_EQ(m.equivalence, (std::vector<std::int32_t>{0, 1, 2}));
     // The merged part touches part 2 (as member 1 did), at the same place in the object.
     ASSERT_EQ(m.contacts(m.contact_row(0, 1), 0), 1.0f);
-    const auto place = [](const io::ShapeRecord& s, std::size_t i, std::size_t j) {
-        const Eigen::Quaternionf q(s.poses(i, 3), s.poses(i, 4), s.poses(i, 5), s.poses(i, 6));
-        return Eigen::Vector3f(
-            q.normalized() *
-                Eigen::Vector3f(s.contacts.row(s.contact_row(i, j)).tail<3>().transpose()) +
-            Eigen::Vector3f(s.poses(i, 0), s.poses(i, 1), s.poses(i, 2)));
-    };
+    const auto place = contact_place;
     EXPECT_LT((place(m, 0, 1) / k - place(r, 1, 2)).norm(), 1e-4f);
     EXPECT_TRUE(m.contacts.row(m.contact_row(1, 0))
                     .tail<3>()
@@ -197,13 +193,7 @@ TEST(Augment, AnObjectTransformMovesEveryPointAndContactByTheMapInFreshFrames) {
             const Eigen::Index row = r.contact_row(i, j);
             ASSERT_EQ(a.contacts(row, 0), r.contacts(row, 0));
             if (r.contacts(row, 0) == 0) continue;
-            const auto place = [&](const io::ShapeRecord& s) {
-                const Eigen::Quaternionf q(s.poses(i, 3), s.poses(i, 4), s.poses(i, 5),
-                                           s.poses(i, 6));
-                return Eigen::Vector3f(
-                    q.normalized() * Eigen::Vector3f(s.contacts.row(row).tail<3>().transpose()) +
-                    Eigen::Vector3f(s.poses(i, 0), s.poses(i, 1), s.poses(i, 2)));
-            };
+            const auto place = [&](const io::ShapeRecord& s) { return contact_place(s, i, j); };
             EXPECT_LT((place(a) - k * mf * place(r)).norm(), 1e-4f) << i << "," << j;
         }
     }
