@@ -47,30 +47,28 @@ inline void add_refine_flags(CLI::App& app, RefineFlags& f, const std::string& d
            "(default: " +
                default_steps + ")")
         ->excludes(off);
-    app.add_option("--snap-degrees", f.snap_degrees,
-                   "Largest angle to an axis-aligned rotation that snaps")
-        ->capture_default_str()
-        ->check(CLI::Range(0.0, 45.0));
-    app.add_option("--contact-gap", f.contact_gap,
-                   "contact: parts nearer than this (normalized units) but not touching are moved "
-                   "to touch")
-        ->capture_default_str()
-        ->check(CLI::Range(0.0, 1.0));
-    app.add_option("--symmetry-tolerance", f.symmetry_tolerance,
-                   "symmetry: how far from mirror-wise (normalized units) a pair of one class may be "
-                   "to be made exactly mirror-wise")
-        ->capture_default_str()
-        ->check(CLI::Range(0.0, 1.0));
-    app.add_option("--align-tolerance", f.align_tolerance,
-                   "align: class mates whose centres are nearer than this along an axis "
-                   "(normalized units) share that coordinate")
-        ->capture_default_str()
-        ->check(CLI::Range(0.0, 1.0));
-    app.add_option("--floor-gap", f.floor_gap,
-                   "floor: parts whose bottom is within this of the lowest part's are put on the "
-                   "floor")
-        ->capture_default_str()
-        ->check(CLI::Range(0.0, 1.0));
+    // Each step's distance: a number in [0, max], its default shown in --help.
+    const auto distance = [&app](const char* name, double& value, const std::string& help,
+                                 double max) {
+        app.add_option(name, value, help)->capture_default_str()->check(CLI::Range(0.0, max));
+    };
+    distance("--snap-degrees", f.snap_degrees, "Largest angle to an axis-aligned rotation that snaps",
+             45.0);
+    distance("--contact-gap", f.contact_gap,
+             "contact: parts nearer than this (normalized units) but not touching are moved to "
+             "touch",
+             1.0);
+    distance("--symmetry-tolerance", f.symmetry_tolerance,
+             "symmetry: how far from mirror-wise (normalized units) a pair of one class may be to "
+             "be made exactly mirror-wise",
+             1.0);
+    distance("--align-tolerance", f.align_tolerance,
+             "align: class mates whose centres are nearer than this along an axis (normalized "
+             "units) share that coordinate",
+             1.0);
+    distance("--floor-gap", f.floor_gap,
+             "floor: parts whose bottom is within this of the lowest part's are put on the floor",
+             1.0);
 }
 
 }  // namespace partasm::cli
