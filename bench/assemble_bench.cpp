@@ -171,7 +171,7 @@ void BM_AssembleKit20(benchmark::State& state) {
     if (state.range(1)) job.thumbnail = (dir / "out.png").string();
     // Third argument: every refinement step (pipeline/assembly/refine.h), timed as "refine".
     if (state.range(2))
-        job.options.refine = pipeline::with_refine_steps("snap,symmetry,align");  // assemble's default
+        job.options.refine = pipeline::with_refine_steps("snap,symmetry");  // assemble's default
     std::map<std::string, double> sums;
     for (auto _ : state) {
         const auto r = pipeline::run_assembly(job, provider);

@@ -52,7 +52,7 @@ struct AssembleArgs {
 // What assemble refines without --refine / --no-refine / --refine-steps (docs/assembly.md
 // "Refinement": chosen on the val splits). Poses given with --poses are used as they are unless
 // a refinement is asked for.
-constexpr const char* kDefaultRefineSteps = "snap,symmetry,align";
+constexpr const char* kDefaultRefineSteps = "snap,symmetry";
 
 // The --select names, from the rule table (pipeline/assembly/score.h).
 std::vector<std::string> selection_rule_names() {

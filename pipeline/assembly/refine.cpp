@@ -175,6 +175,15 @@ void align_classes(const io::ShapeRecord& rec, std::vector<PartPose>& parts,
                    const RefineOptions& o, RefineSummary& s) {
     const std::size_t P = parts.size();
     std::vector<bool> moved(P, false);
+    // Each part's extent along each object axis as posed: a run may not be wider than half of its
+    // members' smallest extent, so that aligning never moves class mates onto each other (a bed's
+    // slats, a few centimetres apart along its length, stay apart).
+    std::vector<Vec3> extent(P);
+    for (std::size_t i = 0; i < P; ++i) {
+        const Eigen::MatrixX3d x = posed(rec.points[i], parts[i], o.points);
+        extent[i] = x.rows() ? Vec3(x.colwise().maxCoeff() - x.colwise().minCoeff())
+                             : Vec3::Zero();
+    }
     std::vector<std::int32_t> classes(rec.equivalence.begin(), rec.equivalence.end());
     std::sort(classes.begin(), classes.end());
     classes.erase(std::unique(classes.begin(), classes.end()), classes.end());
@@ -190,10 +199,15 @@ void align_classes(const io::ShapeRecord& rec, std::vector<PartPose>& parts,
             });
             for (std::size_t first = 0; first < order.size();) {
                 std::size_t last = first;
-                while (last + 1 < order.size() &&
-                       parts[order[last + 1]].t[axis] - parts[order[first]].t[axis] <
-                           o.align_tolerance)
+                double smallest = extent[order[first]][axis];
+                while (last + 1 < order.size()) {
+                    const double next = std::min(smallest, extent[order[last + 1]][axis]);
+                    const double width =
+                        parts[order[last + 1]].t[axis] - parts[order[first]].t[axis];
+                    if (width >= o.align_tolerance || width >= 0.5 * next) break;
+                    smallest = next;
                     ++last;
+                }
                 if (last > first) {
                     double mean = 0;
                     for (std::size_t k = first; k <= last; ++k) mean += parts[order[k]].t[axis];

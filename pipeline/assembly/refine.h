@@ -15,7 +15,9 @@
 //             (a chair's legs in height, a bookcase's shelves in width and depth, a bed's slats
 //             in width and height) are given exactly the same coordinate along it: along each
 //             axis the class's centres, sorted, are split into runs no wider than align_tolerance
-//             (first to last), and each run of two or more takes its mean;
+//             (first to last) nor than half the smallest extent of their members along that axis
+//             (so that class mates are never moved onto each other), and each run of two or more
+//             takes its mean;
 //   floor     parts whose bottom is within floor_gap of the lowest part's bottom are lowered or
 //             raised onto it.
 // Deterministic (no randomness, no thread-count dependence).

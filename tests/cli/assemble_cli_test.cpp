@@ -77,7 +77,7 @@ TEST(AssembleCli, RefinesTheNetworksPosesByDefaultAndKnownPosesOnlyWhenAsked) {
     // The bundled model: the default steps ran (docs/assembly.md "Refinement"), timed.
     const auto model = report("");
     ASSERT_TRUE(model.contains("refine")) << model.dump();
-    EXPECT_EQ(model["refine"]["steps"], "snap,symmetry,align");
+    EXPECT_EQ(model["refine"]["steps"], "snap,symmetry");
     EXPECT_TRUE(model["refine"].contains("aligned"));
     EXPECT_TRUE(model["timings_ms"].contains("refine"));
     EXPECT_FALSE(report("--no-refine").contains("refine"));

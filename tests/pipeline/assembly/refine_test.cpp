@@ -114,33 +114,41 @@ TEST(Refine, PutsMirrorPairsExactlyMirrorWiseAndCentresLoneParts) {
 }
 
 TEST(Refine, AlignsClassMatesAlongAxesWhereTheyNearlyAgree) {
-    // Three legs of one class: heights 0, 0.03, 0.05 (one run: all take 0.08 / 3); x 0.3, -0.3,
-    // 0.32 (runs {-0.3} and {0.3, 0.32}); z 0, 0.06, 0.12 (runs no wider than 0.08 first to last:
-    // {0, 0.06} and {0.12}, not one chain). A part alone in its class stays.
+    // Three legs of one class (0.05 x 0.4 x 0.05): heights 0, 0.03, 0.05 (one run: all take
+    // 0.08 / 3); x 0.3, -0.3, 0.32 (runs {-0.3} and {0.3, 0.32}); z 0, 0.02, 0.12 (runs
+    // {0, 0.02} and {0.12}). Two slats (0.6 x 0.02 x 0.04) 0.06 apart along z, within the
+    // tolerance but more than half their depth: aligning would put one onto the other, so z stays;
+    // their x (0, 0.01) is aligned. A part alone in its class stays.
     io::PoseMatrix poses;
-    const Eigen::Vector3f leg(0.05f, 0.4f, 0.05f);
-    const io::ShapeRecord r =
-        record_of({{leg, {0.30f, 0.00f, 0.00f}, Eigen::Quaternionf::Identity(), 0},
-                   {leg, {-0.30f, 0.03f, 0.06f}, Eigen::Quaternionf::Identity(), 0},
-                   {leg, {0.32f, 0.05f, 0.12f}, Eigen::Quaternionf::Identity(), 0},
-                   {{0.6f, 0.05f, 0.6f}, {0.01f, 0.3f, 0.02f}, Eigen::Quaternionf::Identity(), 1}},
-                  poses);
+    const Eigen::Vector3f leg(0.05f, 0.4f, 0.05f), slat(0.6f, 0.02f, 0.04f);
+    const Eigen::Quaternionf id = Eigen::Quaternionf::Identity();
+    const io::ShapeRecord r = record_of({{leg, {0.30f, 0.00f, 0.00f}, id, 0},
+                                         {leg, {-0.30f, 0.03f, 0.02f}, id, 0},
+                                         {leg, {0.32f, 0.05f, 0.12f}, id, 0},
+                                         {{0.6f, 0.05f, 0.6f}, {0.01f, 0.3f, 0.02f}, id, 1},
+                                         {slat, {0.00f, 0.1f, 0.30f}, id, 2},
+                                         {slat, {0.01f, 0.1f, 0.36f}, id, 2}},
+                                        poses);
     RefineSummary s;
     const RefineOptions o = with_refine_steps("align");
     ASSERT_DOUBLE_EQ(o.align_tolerance, 0.08);
     const io::PoseMatrix out = refine_poses(r, poses, o, &s);
-    EXPECT_EQ(s.aligned, 3);
+    EXPECT_EQ(s.aligned, 5);
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(out(i, 1), 0.08f / 3.0f, 1e-6f) << i;
     EXPECT_NEAR(out(0, 0), 0.31f, 1e-6f);
     EXPECT_NEAR(out(2, 0), 0.31f, 1e-6f);
     EXPECT_NEAR(out(1, 0), -0.30f, 1e-6f);
-    EXPECT_NEAR(out(0, 2), 0.03f, 1e-6f);
-    EXPECT_NEAR(out(1, 2), 0.03f, 1e-6f);
+    EXPECT_NEAR(out(0, 2), 0.01f, 1e-6f);
+    EXPECT_NEAR(out(1, 2), 0.01f, 1e-6f);
     EXPECT_NEAR(out(2, 2), 0.12f, 1e-6f);
     EXPECT_EQ(out.row(3), poses.row(3));
-    EXPECT_EQ(out.block(0, 3, 3, 4), poses.block(0, 3, 3, 4));  // rotations untouched
+    EXPECT_NEAR(out(4, 0), 0.005f, 1e-6f);
+    EXPECT_NEAR(out(5, 0), 0.005f, 1e-6f);
+    EXPECT_EQ(out(4, 2), poses(4, 2));  // the slats stay apart
+    EXPECT_EQ(out(5, 2), poses(5, 2));
+    EXPECT_EQ(out.block(0, 3, 6, 4), poses.block(0, 3, 6, 4));  // rotations untouched
     RefineOptions tight = o;
-    tight.align_tolerance = 0.01;
+    tight.align_tolerance = 0.005;
     EXPECT_EQ(refine_poses(r, poses, tight), poses);
 }
 
