@@ -169,7 +169,8 @@ void BM_AssembleKit20(benchmark::State& state) {
     job.output = (dir / "out.glb").string();
     job.options.samples = int(state.range(0));
     if (state.range(1)) job.thumbnail = (dir / "out.png").string();
-    // Third argument: every refinement step (pipeline/assembly/refine.h), timed as "refine".
+    // Third argument: assemble's default refinement steps (pipeline/assembly/refine.h), timed as
+    // "refine".
     if (state.range(2))
         job.options.refine = pipeline::with_refine_steps("snap,symmetry");  // assemble's default
     std::map<std::string, double> sums;

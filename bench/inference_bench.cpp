@@ -108,26 +108,29 @@ void dump_shapes(const InferenceEngine& engine, const std::vector<io::ShapeRecor
 }
 
 // GFLOP/s of `threads` workers each running single-threaded OpenBLAS sgemm (n x n x n) at once
-// for about `seconds`, after one untimed product each.
+// for at least `seconds`, after one untimed product each: the sum of each worker's products over
+// the time it took.
 double gemm_rate(int threads, int n, double seconds) {
     std::vector<std::thread> workers;
-    std::vector<std::uint64_t> done(std::size_t(threads), 0);
+    std::vector<double> rate(std::size_t(threads), 0.0);
     for (int t = 0; t < threads; ++t)
         workers.emplace_back([&, t] {
             std::vector<float> a(std::size_t(n) * n, 0.5f), b(a), c(a.size());
             blas::sgemm_row_major(false, true, n, n, n, 1.0f, a.data(), n, b.data(), n, 0.0f,
                                   c.data(), n);
             const auto s0 = std::chrono::steady_clock::now();
+            std::uint64_t done = 0;
             while (seconds_since(s0) < seconds) {
                 blas::sgemm_row_major(false, true, n, n, n, 1.0f, a.data(), n, b.data(), n, 0.0f,
                                       c.data(), n);
-                done[std::size_t(t)] += 2ull * n * n * n;
+                done += 2ull * n * n * n;
             }
+            rate[std::size_t(t)] = double(done) / seconds_since(s0) / 1e9;
         });
     for (std::thread& w : workers) w.join();
-    std::uint64_t total = 0;
-    for (std::uint64_t d : done) total += d;
-    return double(total) / seconds / 1e9;
+    double total = 0;
+    for (double r : rate) total += r;
+    return total;
 }
 
 }  // namespace
@@ -139,7 +142,7 @@ int main(int argc, char** argv) {
     std::map<std::string, int> a = {
         {"layers", 6},     {"d-model", 256}, {"heads", 8}, {"ff-dim", 512}, {"points", 1000},
         {"noise-dim", 64}, {"parts", 20},    {"batch", 8}, {"samples", 1},  {"iters", 10},
-        {"threads", 2},    {"chunk", 256},   {"torch", 1},  {"peak", 1}};
+        {"threads", 2},    {"chunk", 256},   {"torch", 1}, {"peak", 1}};
     std::map<std::string, std::string> paths = {{"model", ""}, {"keep", ""}, {"dump", ""}};
     if (!bench::parse_bench_args(argc, argv, a, &paths)) return 1;
     std::string model_dir = paths["model"];
@@ -172,13 +175,15 @@ int main(int argc, char** argv) {
                 torch_load_ms);
     double peak = 0;
     if (a["peak"]) {
-        const double r256 = gemm_rate(a["threads"], 256, 1.0), r1024 = gemm_rate(a["threads"], 1024, 1.0);
+        const double r256 = gemm_rate(a["threads"], 256, 1.0),
+                     r1024 = gemm_rate(a["threads"], 1024, 1.0);
         peak = std::max(r256, r1024);
-        nlohmann::json j = {{"gemm_peak", {{"gflops", peak},
-                                           {"gflops_n256", r256},
-                                           {"gflops_n1024", r1024},
-                                           {"threads", a["threads"]},
-                                           {"openblas_kernels", blas::kernel_name()}}}};
+        nlohmann::json j = {{"gemm_peak",
+                             {{"gflops", peak},
+                              {"gflops_n256", r256},
+                              {"gflops_n1024", r1024},
+                              {"threads", a["threads"]},
+                              {"openblas_kernels", blas::kernel_name()}}}};
         std::printf("%s\n", j.dump().c_str());
     }
     const ModelConfig& c = engine.config();

@@ -1,6 +1,6 @@
 // Command-line options of the pose refinement (pipeline/assembly/refine.h), shared by `assemble`
 // and `eval`: --refine / --no-refine, --refine-steps LIST, and each step's distance:
-// --snap-degrees, --contact-gap, --symmetry-tolerance, --floor-gap.
+// --snap-degrees, --contact-gap, --symmetry-tolerance, --align-tolerance, --floor-gap.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -37,8 +37,9 @@ struct RefineFlags {
 
 /// Declares the flags; `default_steps` is what the command does without them (for the help).
 inline void add_refine_flags(CLI::App& app, RefineFlags& f, const std::string& default_steps) {
-    auto* on = app.add_flag("--refine", f.on,
-                            "Refine the poses with every step (snap, contact, symmetry, align, floor)");
+    auto* on =
+        app.add_flag("--refine", f.on,
+                     "Refine the poses with every step (snap, contact, symmetry, align, floor)");
     auto* off = app.add_flag("--no-refine", f.off, "The network's poses as they are");
     on->excludes(off);
     app.add_option(
@@ -52,8 +53,8 @@ inline void add_refine_flags(CLI::App& app, RefineFlags& f, const std::string& d
                                  double max) {
         app.add_option(name, value, help)->capture_default_str()->check(CLI::Range(0.0, max));
     };
-    distance("--snap-degrees", f.snap_degrees, "Largest angle to an axis-aligned rotation that snaps",
-             45.0);
+    distance("--snap-degrees", f.snap_degrees,
+             "Largest angle to an axis-aligned rotation that snaps", 45.0);
     distance("--contact-gap", f.contact_gap,
              "contact: parts nearer than this (normalized units) but not touching are moved to "
              "touch",

@@ -42,9 +42,8 @@ struct AssemblyReport {
     /// before and after it (penetrating_pairs, contact_pairs, components, asymmetry; agreement 0).
     struct Refine {
         std::string steps;  ///< the steps that ran; empty: no refinement (no "refine" key)
-        int snapped = 0, contacts_closed = 0, symmetrized = 0, floored = 0;
+        int snapped = 0, contacts_closed = 0, symmetrized = 0, aligned = 0, floored = 0;
         Candidate before, after;
-        int aligned = 0;  ///< parts moved by the align step
     };
     std::string model;  ///< which pose provider made it (model path, "poses:<file>")
     std::vector<Part> parts;

@@ -215,13 +215,13 @@ io::ShapeRecord transform_object(const io::ShapeRecord& r, const Eigen::Matrix3d
     const std::size_t P = r.part_count();
     io::ShapeRecord out = r;
     out.normals.clear();
-    std::vector<Eigen::Matrix3d> rot(P);
-    std::vector<Eigen::Vector3d> tr(P);
+    std::vector<Eigen::Matrix3d> R(P), rot(P);  // old and refitted frames
+    std::vector<Eigen::Vector3d> t(P), tr(P);
     for (std::size_t i = 0; i < P; ++i) {
-        const Eigen::Matrix3d R = rotation_of(r.poses, Eigen::Index(i));
-        const Eigen::Vector3d t = translation_of(r.poses, Eigen::Index(i));
+        R[i] = rotation_of(r.poses, Eigen::Index(i));
+        t[i] = translation_of(r.poses, Eigen::Index(i));
         const Eigen::MatrixX3d x =
-            ((r.points[i].cast<double>() * R.transpose()).rowwise() + t.transpose()) *
+            ((r.points[i].cast<double>() * R[i].transpose()).rowwise() + t[i].transpose()) *
             m.transpose();
         fit_frame(x, rot[i], tr[i]);
         out.points[i] = ((x.rowwise() - tr[i].transpose()) * rot[i]).cast<float>();
@@ -230,10 +230,10 @@ io::ShapeRecord transform_object(const io::ShapeRecord& r, const Eigen::Matrix3d
         for (std::size_t j = 0; j < P; ++j) {
             const Eigen::Index row = r.contact_row(i, j);
             if (i == j || r.contacts(row, 0) == 0) continue;
-            const Eigen::Vector3d at = m * (rotation_of(r.poses, Eigen::Index(i)) *
-                                                r.contacts.row(row).tail<3>().transpose().cast<double>() +
-                                            translation_of(r.poses, Eigen::Index(i)));
-            out.contacts.row(row).tail<3>() = (rot[i].transpose() * (at - tr[i])).transpose().cast<float>();
+            const Eigen::Vector3d c = r.contacts.row(row).tail<3>().transpose().cast<double>();
+            const Eigen::Vector3d at = m * (R[i] * c + t[i]);
+            out.contacts.row(row).tail<3>() =
+                (rot[i].transpose() * (at - tr[i])).transpose().cast<float>();
         }
     const double extent = largest_extent(out.points), old_extent = largest_extent(r.points);
     const double grow = extent > 0 && old_extent > 0 ? old_extent / extent : 1.0;

@@ -266,9 +266,10 @@ io::AssemblyReport make_assembly_report(const AssemblyResult& result) {
             return io::AssemblyReport::Candidate{s.penetrating_pairs, s.contact_pairs, s.components,
                                                  s.asymmetry, 0.0};
         };
-        r.refine = {result.refine_steps,       result.refine.snapped, result.refine.contacts_closed,
-                    result.refine.symmetrized, result.refine.floored, score(result.before_refine),
-                    score(result.after_refine), result.refine.aligned};
+        r.refine = {result.refine_steps,           result.refine.snapped,
+                    result.refine.contacts_closed, result.refine.symmetrized,
+                    result.refine.aligned,         result.refine.floored,
+                    score(result.before_refine),   score(result.after_refine)};
     }
     if (!result.scores.empty()) {
         r.selection.rule = to_string(result.selection_rule);

@@ -171,8 +171,8 @@ void symmetrize(const io::ShapeRecord& rec, std::vector<PartPose>& parts, const 
     }
 }
 
-void align_classes(const io::ShapeRecord& rec, std::vector<PartPose>& parts,
-                   const RefineOptions& o, RefineSummary& s) {
+void align_classes(const io::ShapeRecord& rec, std::vector<PartPose>& parts, const RefineOptions& o,
+                   RefineSummary& s) {
     const std::size_t P = parts.size();
     std::vector<bool> moved(P, false);
     // Each part's extent along each object axis as posed: a run may not be wider than half of its
@@ -181,8 +181,7 @@ void align_classes(const io::ShapeRecord& rec, std::vector<PartPose>& parts,
     std::vector<Vec3> extent(P);
     for (std::size_t i = 0; i < P; ++i) {
         const Eigen::MatrixX3d x = posed(rec.points[i], parts[i], o.points);
-        extent[i] = x.rows() ? Vec3(x.colwise().maxCoeff() - x.colwise().minCoeff())
-                             : Vec3::Zero();
+        extent[i] = x.rows() ? Vec3(x.colwise().maxCoeff() - x.colwise().minCoeff()) : Vec3::Zero();
     }
     std::vector<std::int32_t> classes(rec.equivalence.begin(), rec.equivalence.end());
     std::sort(classes.begin(), classes.end());

@@ -15,7 +15,8 @@ std::string kernels_for(const std::string& flags, const std::string& preset = ""
     test::write_text(dir / "cpuinfo",
                      "processor\t: 0\nmodel name\t: Test CPU\nflags\t\t: " + flags + "\n\n");
     const std::string cmd =
-        std::string(preset.empty() ? "unset OPENBLAS_CORETYPE; " : "OPENBLAS_CORETYPE=" + preset + " ") +
+        std::string(preset.empty() ? "unset OPENBLAS_CORETYPE; "
+                                   : "OPENBLAS_CORETYPE=" + preset + " ") +
         "PARTASM_CPUINFO=" + test::shell_quote((dir / "cpuinfo").string()) + " sh -c '. " +
         test::shell_quote(std::string(PARTASM_SOURCE_DIR) + "/bench/cpu_kernels.sh") +
         " && echo \"ENGINE_ENV=$ENGINE_ENV\"'";

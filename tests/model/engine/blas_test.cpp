@@ -1,4 +1,5 @@
-// model/engine/blas.h: sgemm through the run-time loaded OpenBLAS, its FLOP counter and kernel name.
+// model/engine/blas.h: sgemm through the run-time loaded OpenBLAS, its FLOP counter and kernel
+// name.
 #include "model/engine/blas.h"
 
 #include <gtest/gtest.h>
