@@ -32,6 +32,10 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kCatalogMember = "PluginFurnitureCatalog.properties";
+/// Sweet Home 3D's own archive (sweethome3d.jar, Debian's package sweethome3d) carries the
+/// application's default catalog in the same format under this name, its models beside it.
+constexpr const char* kDefaultCatalogMember =
+    "com/eteks/sweethome3d/io/DefaultFurnitureCatalog.properties";
 /// No single member of a furniture library comes near this; a larger recorded size is corruption.
 constexpr zip_uint64_t kMaxMemberBytes = 1ull << 30;
 
@@ -140,15 +144,24 @@ std::string furniture_category(const std::string& name, const std::string& catal
 }
 
 bool is_sh3f_path(const std::string& path) {
-    return lower(fs::path(path).extension().string()) == ".sh3f";
+    const std::string ext = lower(fs::path(path).extension().string());
+    return ext == ".sh3f" || ext == ".jar";
 }
 
 bool split_sh3f_address(const std::string& address, std::string& library, int& index) {
     const std::string l = lower(address);
-    const auto at = l.rfind(".sh3f#");
+    // The last ".sh3f#" or ".jar#": a library's path may hold '#' itself.
+    std::size_t at = std::string::npos, ext = 0;
+    for (const char* e : {".sh3f#", ".jar#"}) {
+        const auto a = l.rfind(e);
+        if (a != std::string::npos && (at == std::string::npos || a > at)) {
+            at = a;
+            ext = std::char_traits<char>::length(e) - 1;
+        }
+    }
     if (at == std::string::npos) return false;
-    library = address.substr(0, at + 5);
-    const std::string n = address.substr(at + 6);
+    library = address.substr(0, at + ext);
+    const std::string n = address.substr(at + ext + 1);
     int v = 0;
     const auto r = std::from_chars(n.data(), n.data() + n.size(), v);
     if (n.empty() || r.ec != std::errc() || r.ptr != n.data() + n.size() || v < 1)
@@ -298,11 +311,14 @@ Sh3fLibrary::Sh3fLibrary(const std::string& file) : archive_(std::make_unique<Ar
     archive_->open();
 
     catalog_.file = file;
-    if (!archive_->has(kCatalogMember))
+    const char* member = archive_->has(kCatalogMember)          ? kCatalogMember
+                         : archive_->has(kDefaultCatalogMember) ? kDefaultCatalogMember
+                                                                : nullptr;
+    if (!member)
         throw Error(ErrorKind::format,
                     file + ": not a furniture library: no " + std::string(kCatalogMember));
     const std::map<std::string, std::string> props = with_context(file, [&] {
-        return parse_properties(archive_->read(kCatalogMember, file), kCatalogMember);
+        return parse_properties(archive_->read(member, file), member);
     });
     if (archive_->has("LICENSE.TXT")) catalog_.license_text = archive_->read("LICENSE.TXT", file);
 

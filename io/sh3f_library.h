@@ -3,6 +3,9 @@
 // with one block of keys per model (id#N, name#N, category#N, model#N, modelRotation#N,
 // width#N / depth#N / height#N in cm, creator#N, ...). One entry is addressed "LIB.sh3f#N",
 // N the catalog's block number; io::import_scene accepts such addresses. docs/dataset.md.
+// Sweet Home 3D's own archive (sweethome3d.jar of Debian's package sweethome3d) is read the same
+// way: its default catalog, com/eteks/sweethome3d/io/DefaultFurnitureCatalog.properties, has the
+// same keys, its models are members beside it, and its entries are "sweethome3d.jar#N".
 //
 // The archive is read into memory once and never extracted (libzip over a memory buffer, every
 // member's size and CRC checked by libzip as it is read). Member paths obey the reference policy
@@ -66,11 +69,12 @@ Sh3fPlacement sh3f_placement(const Sh3fCatalog& catalog, const Sh3fEntry& entry)
 std::string furniture_category(const std::string& name, const std::string& catalog_category,
                                bool door_or_window = false);
 
-/// Whether the path names a furniture library (extension .sh3f, any case).
+/// Whether the path names a furniture library: extension .sh3f, or .jar (Sweet Home 3D's own
+/// archive with its default catalog), any case.
 bool is_sh3f_path(const std::string& path);
 
-/// Splits "LIB.sh3f#N" into the library path and N. Returns false when `address` is not of that
-/// form (no ".sh3f#"); throws Error(input) "<address>: entry index '<x>' is not a number" when N
+/// Splits "LIB.sh3f#N" (or "LIB.jar#N") into the library path and N. Returns false when
+/// `address` is not of that form (no ".sh3f#" nor ".jar#"); throws Error(input) "<address>: entry index '<x>' is not a number" when N
 /// is not a positive integer.
 bool split_sh3f_address(const std::string& address, std::string& library, int& index);
 
@@ -79,7 +83,9 @@ class Sh3fLibrary {
 public:
     /// Reads the archive and its catalog. Throws Error(input) when the file cannot be read,
     /// Error(format) "<file>: not a ZIP archive / truncated / corrupt ..." or "<file>: no
-    /// PluginFurnitureCatalog.properties" for a bad archive or catalog.
+    /// PluginFurnitureCatalog.properties" for a bad archive or catalog (an archive with
+    /// com/eteks/sweethome3d/io/DefaultFurnitureCatalog.properties instead, Sweet Home 3D's own,
+    /// is read by that catalog).
     explicit Sh3fLibrary(const std::string& file);
     ~Sh3fLibrary();
     Sh3fLibrary(const Sh3fLibrary&) = delete;

@@ -5,6 +5,9 @@
 #   scripts/install-deps.sh --bench    also the comparison tools used by bench/ (and qemu-user)
 #   scripts/install-deps.sh --data     also sweethome3d-furniture (real furniture corpus,
 #                                      docs/dataset.md; `make demo` / `make test` do not need it)
+#                                      and the default catalog of Sweet Home 3D itself: the
+#                                      sweethome3d package's jar, extracted to $SH3D_JAR_DIR
+#                                      without the Java runtime it depends on
 #
 # Idempotent and quick when everything is present: apt is only called for
 # packages that are missing. Works as root, or through sudo otherwise.
@@ -56,6 +59,25 @@ if ((${#missing[@]})); then
   export DEBIAN_FRONTEND=noninteractive
   $SUDO apt-get update -q
   $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+# Sweet Home 3D's default catalog (docs/dataset.md "The application's own catalog") is inside the
+# application's jar; the package depends on a Java runtime (~35 packages) that partasm does not
+# need, so the package is downloaded and only its jar extracted, unless the package is installed.
+if [[ "${1:-}" == "--data" ]]; then
+  jar_dir="${SH3D_JAR_DIR:-/usr/local/share/partasm/sweethome3d}"
+  if [[ ! -f /usr/share/sweethome3d/sweethome3d.jar && ! -f "$jar_dir/sweethome3d.jar" ]]; then
+    SUDO=""
+    if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+    tmp="$(mktemp -d)"
+    trap 'rm -rf "$tmp"' EXIT
+    (cd "$tmp" && apt-get download sweethome3d >/dev/null 2>&1) ||
+      { $SUDO apt-get update -q && (cd "$tmp" && apt-get download sweethome3d); }
+    dpkg-deb -x "$tmp"/sweethome3d_*.deb "$tmp/x"
+    $SUDO mkdir -p "$jar_dir"
+    $SUDO cp "$tmp/x/usr/share/sweethome3d/sweethome3d.jar" "$tmp/x/usr/share/doc/sweethome3d/copyright" "$jar_dir/"
+    echo "install-deps: extracted $(dpkg-deb -f "$tmp"/sweethome3d_*.deb Package Version | tr '\n' ' ')jar to $jar_dir" >&2
+  fi
 fi
 
 # The Khronos glTF validator, used by the export tests; pinned in tools/package-lock.json.

@@ -163,7 +163,14 @@ TEST(Sh3fAddress, Splits) {
     EXPECT_TRUE(io::split_sh3f_address("a/B.sh3f#12", lib, n));
     EXPECT_EQ(lib, "a/B.sh3f");
     EXPECT_EQ(n, 12);
+    EXPECT_TRUE(io::split_sh3f_address("x#1/SweetHome3D.JAR#7", lib, n));  // '#' in a folder
+    EXPECT_EQ(lib, "x#1/SweetHome3D.JAR");
+    EXPECT_EQ(n, 7);
+    EXPECT_TRUE(io::split_sh3f_address("x.jar#1/B.sh3f#2", lib, n));
+    EXPECT_EQ(lib, "x.jar#1/B.sh3f");
+    EXPECT_EQ(n, 2);
     EXPECT_FALSE(io::split_sh3f_address("chair.glb", lib, n));
+    EXPECT_FALSE(io::split_sh3f_address("lib.jar", lib, n));
     EXPECT_THROW(io::split_sh3f_address("B.sh3f#x", lib, n), Error);
     EXPECT_THROW(io::split_sh3f_address("B.sh3f#0", lib, n), Error);
 }
@@ -260,6 +267,31 @@ TEST_F(Sh3fFixture, NoCatalog) {
     expect_entry_error(import_error(lib + "#1"), lib + "#1", "PluginFurnitureCatalog.properties");
 }
 
+TEST_F(Sh3fFixture, ReadsSweetHome3DsOwnArchiveByItsDefaultCatalog) {
+    // sweethome3d.jar: the application's default catalog under its class path, models beside it.
+    const std::string jar = variant("sweethome3d.jar", test::sh3f_fixture_catalog(), [](test::Sh3fMembers& m) {
+        auto node = m.extract("PluginFurnitureCatalog.properties");
+        node.key() = "com/eteks/sweethome3d/io/DefaultFurnitureCatalog.properties";
+        m.insert(std::move(node));
+        m["com/eteks/sweethome3d/SweetHome3D.class"] = "not read";
+    });
+    EXPECT_TRUE(io::is_sh3f_path(jar));
+    const io::Sh3fLibrary lib(jar);
+    ASSERT_EQ(lib.catalog().entries.size(), 2u);
+    EXPECT_EQ(lib.catalog().entries[0].category, "chair");
+    const io::Scene direct = lib.import_entry(1);
+    const io::Scene addressed = io::import_scene(jar + "#1");
+    ASSERT_EQ(addressed.parts.size(), direct.parts.size());
+    EXPECT_GE(direct.parts.size(), 2u);
+    EXPECT_EQ(addressed.source, jar + "#1");
+    // A jar with neither catalog is refused by name, like a library without its catalog.
+    const std::string other = variant("other.jar", "", [](test::Sh3fMembers& m) {
+        m.erase("PluginFurnitureCatalog.properties");
+    });
+    expect_entry_error(import_error(other + "#1"), other + "#1",
+                       "PluginFurnitureCatalog.properties");
+}
+
 TEST_F(Sh3fFixture, WholeLibraryIsNotOneModel) {
     const Error e = import_error(lib_);
     EXPECT_EQ(e.kind(), ErrorKind::input);
@@ -334,6 +366,31 @@ TEST(Sh3fCatalogText, ControlCharactersFromEscapesNeverReachTheOutput) {
     const io::Sh3fEntry* e = lib.catalog().find(1);
     ASSERT_NE(e, nullptr);
     EXPECT_EQ(e->creator, "Jane_[31m_partasm: error: forged");
+}
+
+// Sweet Home 3D's own default catalog (scripts/install-deps.sh --data extracts the jar of Debian's
+// sweethome3d package; the package itself installs it at the first path).
+TEST(Sh3fReal, DefaultCatalogOfTheApplication) {
+    std::string jar;
+    for (const char* p : {"/usr/share/sweethome3d/sweethome3d.jar",
+                          "/usr/local/share/partasm/sweethome3d/sweethome3d.jar"})
+        if (fs::is_regular_file(p)) jar = p;
+    if (jar.empty()) GTEST_SKIP() << "sweethome3d.jar absent (scripts/install-deps.sh --data)";
+    const auto lib = io::open_sh3f_library(jar);
+    std::size_t furniture = 0, chairs = 0;
+    for (const io::Sh3fEntry& e : lib->catalog().entries) {
+        furniture += !e.category.empty();
+        if (e.category != "chair" || chairs == 2) continue;
+        const io::Scene s = lib->import_entry(e.index);
+        const io::Bounds b = io::world_bounds(s);
+        EXPECT_NEAR(b.min.y(), 0.0, 1e-5) << e.name;
+        EXPECT_GE(b.size().y(), 0.3) << e.name;
+        EXPECT_LE(b.size().y(), 1.6) << e.name;
+        ++chairs;
+    }
+    EXPECT_GE(furniture, 40u);
+    EXPECT_EQ(chairs, 2u);
+    EXPECT_NE(lib->catalog().license.find("GPL"), std::string::npos) << lib->catalog().license;
 }
 
 TEST(Sh3fReal, EveryLibraryOpens) {
