@@ -3,6 +3,9 @@
 #   make test    install dependencies, build (Release), run every test
 #   make model   regenerate the bundled default model from seeds (synth -> preprocess -> train ->
 #                fine-tune on the real corpus; hours; needs scripts/install-deps.sh --data)
+#   make model-gpu   the same recipe on a GPU machine: builds against its CUDA libtorch
+#                (TORCH_DIR), trains there, leaves weights, logs and checkpoints in work/gpu-out
+#                (scripts/train-gpu.sh; MINUTES= a time budget, RESUME= an earlier output)
 # Others: make build | asan-test | bench | bench-avx2 | docs | install PREFIX=... | clean
 #         make real-bench MODEL=...   the real-furniture benchmark (install-deps.sh --data)
 
@@ -13,7 +16,7 @@ CMAKE_GEN  := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 PREFIX     ?= /usr/local
 OUT        ?= out
 
-.PHONY: all deps build demo test asan-test bench bench-avx2 docs install clean model ablation real-bench fuzz-test
+.PHONY: all deps build demo test asan-test bench bench-avx2 docs install clean model model-gpu ablation real-bench fuzz-test
 
 all: build
 
@@ -58,6 +61,10 @@ fuzz-test: deps
 # Resumable: running it again continues the training where it stopped (docs/model-card.md).
 model: build
 	@bash scripts/make-model.sh $(BUILD) work/model
+
+# No dependency on `build`: it makes its own build folder (build-gpu) against the CUDA libtorch.
+model-gpu:
+	@bash scripts/train-gpu.sh work/gpu-out
 
 ablation: build
 	@bash scripts/train-ablation.sh $(BUILD) work/ablation

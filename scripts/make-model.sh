@@ -22,6 +22,9 @@
 #                 on it, as the shipped model was made (docs/model-card.md); 0: stage 2 on stage 1
 #                 directly, as the model of 2026-12-12 was [1]
 #   FURNITURE     the real corpus's inputs [/usr/share/sweethome3d/furniture: scripts/install-deps.sh --data]
+#   CORPUS        the real corpus already preprocessed (a folder with manifest.json, as
+#                 preprocessing FURNITURE with --seed 7 --max-parts 20 makes it), used as it is
+#                 instead of WORK_DIR/corpus: for a machine without the Debian package [empty]
 #   CORPUS_REPEAT copies of the corpus's train split per fine-tuning epoch [4]
 #   FINETUNE_CONFIG   fine-tuning config [assets/models/default.finetune.json]
 #   STAGE1_INIT   a model to fine-tune instead of training stage 1 here (the shipped run used the
@@ -35,6 +38,13 @@
 #   LOGS          where the training logs (metrics*.jsonl) are copied [assets/training-logs/default]
 #   MAX_STEPS     stop training after this many steps [0 = the config's epochs]; the shipped
 #                 interim weights are MAX_STEPS=<step in assets/models/default/model.json>
+#   DEVICE        train on: auto (CUDA when this build's libtorch has it and a GPU is there),
+#                 cpu or cuda [auto]
+#   DEADLINE      a time budget: the Unix time at which training stops with a checkpoint (each
+#                 leg gets --max-minutes up to it); the script then exits 75 and running it
+#                 again resumes [empty: none]
+# Exit status: 0 with the model copied to DEST; 75 when a training leg stopped before its end
+# (DEADLINE or a signal; without MAX_STEPS): nothing copied, run the command again to continue.
 # Long: on 2 CPU cores training takes hours. It checkpoints every few minutes; running the same
 # command again resumes where it stopped (synth and preprocess are skipped when their output is
 # complete), so it can run under nohup across sessions:
@@ -93,6 +103,28 @@ echo "make-model: preprocess" >&2
 
 steps=()
 [[ -n "${MAX_STEPS:-}" ]] && steps=(--max-steps "$MAX_STEPS")
+[[ -n "${DEVICE:-}" ]] && steps+=(--device "$DEVICE")
+
+# One training leg: partasm train with ARGS, the time left to DEADLINE as --max-minutes; stops
+# the script (exit 75) when the leg ended before its last step, except under MAX_STEPS (interim
+# weights carry on to the next leg, as documented above).
+train_leg() {
+  local budget=()
+  if [[ -n "${DEADLINE:-}" ]]; then
+    local left=$(( DEADLINE - $(date +%s) ))
+    if (( left <= 0 )); then
+      echo "make-model: time budget spent; run again to continue" >&2
+      exit 75
+    fi
+    budget=(--max-minutes "$(awk -v s="$left" 'BEGIN { printf "%.3f", s / 60 }')")
+  fi
+  local summary
+  summary="$("$partasm" --threads "$threads" train "$@" "${steps[@]}" "${budget[@]}" --json)"
+  if [[ -z "${MAX_STEPS:-}" ]] && grep -q '"stopped_early": true' <<< "$summary"; then
+    echo "make-model: training stopped before its end (checkpoint written); run again to continue" >&2
+    exit 75
+  fi
+}
 if [[ -z "$stage1_init" ]]; then
   # One leg per entry of STAGE1_EPOCHS (or one with the config's epochs); a finished leg resumes
   # as a no-op, so running the script again continues wherever it stopped.
@@ -104,8 +136,7 @@ if [[ -z "$stage1_init" ]]; then
     ep=()
     [[ -n "$epochs" ]] && ep=(--epochs "$epochs")
     echo "make-model: train with $config ${ep[*]} ${resume[*]}" >&2
-    "$partasm" --threads "$threads" train --data "$work/data" --out-dir "$work/run" --config "$config" \
-      "${ep[@]}" "${resume[@]}" "${steps[@]}"
+    train_leg --data "$work/data" --out-dir "$work/run" --config "$config" "${ep[@]}" "${resume[@]}"
   done
   stage1_init="$work/run"
 fi
@@ -118,20 +149,25 @@ if [[ "$finetune" == 1 ]]; then
   # benchmark's (same seed and part limit); its split is fixed by entry id, so the benchmark's val
   # and test shapes are never trained on. (Also tried, and worse on the val splits: the synth
   # shapes split by material and the corpus of every category; docs/model-card.md.)
-  stale_dataset "$work/corpus" && rm -rf "$work/corpus"
-  if [[ ! -f "$work/corpus/manifest.json" ]]; then
+  corpus="${CORPUS:-$work/corpus}"
+  if [[ -n "${CORPUS:-}" ]]; then
+    [[ -f "$corpus/manifest.json" ]] || { echo "make-model: CORPUS=$corpus has no manifest.json" >&2; exit 1; }
+  else
+    stale_dataset "$work/corpus" && rm -rf "$work/corpus"
+  fi
+  if [[ ! -f "$corpus/manifest.json" ]]; then
     [[ -e "$furniture" ]] || { echo "make-model: $furniture not found (scripts/install-deps.sh --data)" >&2; exit 1; }
     echo "make-model: preprocess the real corpus $furniture" >&2
     rm -rf "$work/corpus"
     "$partasm" --threads "$threads" preprocess "$furniture" --out-dir "$work/corpus" --seed 7 --max-parts 20 \
       --progress lines || [[ -f "$work/corpus/manifest.json" ]]
   fi
-  mix_data=(--data "$work/data" --data "$work/corpus" --data-repeat 1 --data-repeat "$corpus_repeat")
+  mix_data=(--data "$work/data" --data "$corpus" --data-repeat 1 --data-repeat "$corpus_repeat")
   mix_resume=()
   [[ -f "$work/run-mix/checkpoint.safetensors" ]] && mix_resume=(--resume)
   echo "make-model: fine-tune $stage1_init with $ft_config ${mix_resume[*]}" >&2
-  "$partasm" --threads "$threads" train "${mix_data[@]}" --out-dir "$work/run-mix" --config "$ft_config" \
-    --init "$stage1_init" "${mix_resume[@]}" "${steps[@]}"
+  train_leg "${mix_data[@]}" --out-dir "$work/run-mix" --config "$ft_config" --init "$stage1_init" \
+    "${mix_resume[@]}"
   encoder="$work/run-mix"
 fi
 
@@ -143,8 +179,8 @@ ip_extra=()
 [[ -n "${INPROCESS_EPOCHS:-}" ]] && ip_extra+=(--epochs "$INPROCESS_EPOCHS")
 [[ -n "${DECODER_INIT:-}" ]] && ip_extra+=(--decoder-init "$DECODER_INIT")
 echo "make-model: train the in-process decoder with $ip_config ${ip_extra[*]} ${ip_resume[*]}" >&2
-"$partasm" --threads "$threads" train "${mix_data[@]}" --out-dir "$work/run-inprocess" --config "$ip_config" \
-  --init "$encoder" "${ip_extra[@]}" "${ip_resume[@]}"
+train_leg "${mix_data[@]}" --out-dir "$work/run-inprocess" --config "$ip_config" --init "$encoder" \
+  "${ip_extra[@]}" "${ip_resume[@]}"
 
 dest="${DEST:-$root/assets/models/default}"
 mkdir -p "$dest"

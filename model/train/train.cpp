@@ -57,8 +57,8 @@ constexpr const char* kCheckpointTag = "partasm-checkpoint";
 constexpr int kCheckpointVersion = 1;
 // Options that may change between a run and its --resume (they do not change the trajectory,
 // except epochs, which stretches the learning-rate schedule: documented).
-const char* const kResumeMutable[] = {"epochs", "max_steps", "checkpoint_minutes", "progress",
-                                      "device"};
+const char* const kResumeMutable[] = {"epochs",   "max_steps", "max_minutes", "checkpoint_minutes",
+                                      "progress", "device"};
 
 std::atomic<bool> g_stop{false};
 extern "C" void on_stop_signal(int) { g_stop.store(true); }
@@ -925,8 +925,12 @@ void Trainer::end_epoch(const ProgressMode& progress, LoopState& state, std::int
 
 bool Trainer::checkpoint_or_stop(LoopState& state, std::int64_t step, TrainSummary& summary) {
     using clock = LoopState::clock;
-    // Every rank must agree on stopping (a signal may reach one rank only).
-    torch::Tensor stop = torch::full({1}, g_stop.load() ? 1.0f : 0.0f);
+    // Every rank must agree on stopping (a signal may reach one rank only, and each rank reads
+    // its own clock).
+    const bool out_of_time =
+        o_.max_minutes > 0 && std::chrono::duration<double>(clock::now() - state.t_start).count() >
+                                  60.0 * o_.max_minutes;
+    torch::Tensor stop = torch::full({1}, g_stop.load() || out_of_time ? 1.0f : 0.0f);
     std::vector<torch::Tensor> flag = {stop};
     dist_->all_reduce_sum(flag);
     const bool stopping = flag[0].item<float>() > 0;
@@ -937,7 +941,11 @@ bool Trainer::checkpoint_or_stop(LoopState& state, std::int64_t step, TrainSumma
         state.t_ckpt = clock::now();
     }
     if (stopping) {
-        if (rank0_)
+        if (rank0_ && out_of_time && !g_stop.load())
+            spdlog::info("stopped at the time limit ({} min) at step {} (checkpoint written; "
+                         "--resume continues)",
+                         o_.max_minutes, step);
+        else if (rank0_)
             spdlog::warn("stopped by a signal at step {} (checkpoint written; --resume continues)",
                          step);
         summary.stopped_early = true;

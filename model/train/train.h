@@ -72,6 +72,8 @@ struct TrainOptions {
     std::int64_t seed = 0;            ///< weights, shuffling, noise
     double checkpoint_minutes = 5.0;  ///< checkpoint interval (also at the end and on stop)
     std::int64_t max_steps = 0;       ///< stop (with a checkpoint) after this step; 0 = no limit
+    double max_minutes = 0.0;  ///< stop (with a checkpoint) after this many minutes of this
+                               ///< invocation's training loop (a time budget); 0 = no limit
     std::int64_t max_shapes = 0;      ///< use at most this many training shapes; 0 = all
     std::string device = "auto";      ///< "auto" (CUDA when available), "cpu", "cuda"
     std::string progress =
@@ -110,7 +112,7 @@ struct TrainSummary {
     /// logged before; NaN when there is none.
     double last_loss = 0.0;
     double val_scd = -1, val_pa = -1, val_ca = -1;  ///< last validation (-1: none)
-    bool stopped_early = false;                     ///< max_steps reached before the last epoch
+    bool stopped_early = false;  ///< ended before the last step: max_steps, max_minutes, a signal
 };
 
 /// Trains (single process, or one rank of a distributed job when WORLD_SIZE > 1 in the

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <type_traits>
 
 #include "io/error.h"
@@ -73,6 +74,10 @@ std::vector<OptionSpec> train_option_specs(TrainOptions& o) {
         {"seed", "random seed (weights, shuffling, noise)", &o.seed},
         {"checkpoint_minutes", "minutes between checkpoints", &o.checkpoint_minutes},
         {"max_steps", "stop with a checkpoint after this many steps (0 = no limit)", &o.max_steps},
+        {"max_minutes",
+         "stop with a checkpoint after this many minutes of training (0 = no limit); --resume "
+         "continues",
+         &o.max_minutes},
         {"max_shapes", "use at most this many training shapes (0 = all)", &o.max_shapes},
         {"device", "auto | cpu | cuda", &o.device},
         {"progress", "auto (bar on a terminal, else lines) | bar | lines | none", &o.progress},
@@ -171,6 +176,7 @@ void validate_train_options(const TrainOptions& o) {
     need(o.val_every >= 1, "val-every", "must be >= 1");
     need(o.checkpoint_minutes > 0, "checkpoint-minutes", "must be > 0");
     need(o.max_steps >= 0, "max-steps", "must be >= 0");
+    need(o.max_minutes >= 0 && std::isfinite(o.max_minutes), "max-minutes", "must be >= 0");
     need(o.max_shapes >= 0, "max-shapes", "must be >= 0");
     need(o.device == "auto" || o.device == "cpu" || o.device == "cuda", "device",
          "expected auto, cpu or cuda");

@@ -132,6 +132,28 @@ TEST(Train, ResumeRepeatsTheUninterruptedRun) {
     EXPECT_EQ(val_lines(read_log(dir / "straight")), val_lines(read_log(dir / "split")));
 }
 
+TEST(Train, TimeBudgetStopsWithACheckpointThatResumesToTheSameRun) {
+    test::TempDir dir;
+    test::write_dataset(dir / "data", four_shapes(32));
+    TrainOptions straight = tiny_options(dir / "data", dir / "straight");
+    train(straight);
+    TrainOptions first = straight;
+    first.out = (dir / "budget").string();
+    first.max_minutes = 1e-9;  // spent by the first step: it stops there
+    const TrainSummary a = train(first);
+    EXPECT_TRUE(a.stopped_early);
+    EXPECT_EQ(a.steps, 1);
+    EXPECT_TRUE(fs::exists(dir / "budget" / "checkpoint.safetensors"));
+    TrainOptions second = first;
+    second.max_minutes = 0;  // mutable on resume
+    second.resume = true;
+    const TrainSummary b = train(second);
+    EXPECT_FALSE(b.stopped_early);
+    EXPECT_EQ(b.steps, 6);
+    EXPECT_EQ(test::read_text(dir / "straight" / "model.safetensors"),
+              test::read_text(dir / "budget" / "model.safetensors"));
+}
+
 TEST(Train, AugmentedRunResumesExactlyAndDiffersFromThePlainOne) {
     test::TempDir dir;
     test::write_dataset(dir / "data", four_shapes(32));
