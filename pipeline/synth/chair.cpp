@@ -1,7 +1,8 @@
 // Chairs: four legs (with none / H / box / ring stretchers), swivel (column, hub, star legs,
 // wheels), sled and cantilever tube frames; solid, slatted, ladder and spindle backs; arms;
-// seat cushions. Dimensions follow common dining/office chair ranges (seat height 0.42-0.48 m,
-// seat 0.40-0.55 m wide).
+// seat cushions; since generator 1.3 stools (no back) and three sizes: dining/office (seat
+// height 0.42-0.48 m, seat 0.40-0.55 m wide), lounge (0.36-0.42 m high, 0.55-0.72 m wide) and
+// bar (0.62-0.78 m high).
 //
 // Contact rule used throughout: parts meet on shared planes, or a flat face touches a polygon
 // vertex line of a round part (tessellations are multiples of 4 or 8 with a vertex at angle 0,
@@ -37,6 +38,8 @@ const std::string kBasePath = "chair/chair_base", kSeatPath = "chair/chair_seat"
 /// The chair's base kind, seat and leg dimensions, drawn before any part is placed.
 struct ChairPlan {
     int base_kind = 0;  // four_leg swivel sled cantilever
+    int size = 0;       // dining lounge bar
+    bool stool = false;  // no back
     bool four_leg = false, swivel = false;
     int stretcher = 0;  // none h box ring
     int leg_style = 0;  // square tapered_square round tapered_round
@@ -57,13 +60,21 @@ ChairPlan plan_chair(ShapeBuilder& b, Rng& rng) {
     if (c.stretcher == 3 && c.leg_style < 2) c.leg_style += 2;
     c.round = c.leg_style >= 2;
 
+    c.size = pick_feature(b, rng, "size", {0.7, 0.18, 0.12}, {"dining", "lounge", "bar"});
     double& W = c.W;
     double& D = c.D;
     W = rng.uniform(0.40, 0.55), D = rng.uniform(0.38, 0.52);
     if (c.swivel) W = rng.uniform(0.46, 0.56), D = rng.uniform(0.44, 0.52);
+    if (c.size == 1) W = rng.uniform(0.55, 0.72), D = rng.uniform(0.5, 0.68);
+    // Stools: four legs under a small seat and no back (half the bar chairs, a tenth of the
+    // dining ones; lounge seats without a back would be low tables).
+    c.stool = c.four_leg && c.size != 1 && rng.chance(c.size == 2 ? 0.5 : 0.1);
+    if (c.stool) W = rng.uniform(0.3, 0.42), D = rng.uniform(0.3, 0.42);
     if (c.stretcher == 2 || c.stretcher == 3) D = W;  // box / ring: square footprint, 4 copies
     if (c.stretcher == 1) D = std::min(separate(D, W, rng), 0.62);
-    c.H = rng.uniform(0.42, 0.48);
+    c.H = c.size == 1 ? rng.uniform(0.36, 0.42)
+          : c.size == 2 ? rng.uniform(0.62, 0.78)
+                        : rng.uniform(0.42, 0.48);
     c.ts = rng.uniform(0.02, c.swivel ? 0.08 : 0.06);
     c.yb = c.H - c.ts;
     c.seat_corner = rng.chance(0.6) ? rng.uniform(0.005, 0.04) : 0.0;
@@ -416,12 +427,16 @@ SynthShape generate_chair(Rng& rng, int index) {
     else
         add_tube_base(b, pal, rng, c, seat);
 
-    const bool arms = rng.chance(0.35);
-    const bool cushion = rng.chance(0.3);
+    // Stools have no back, so nothing an arm rest or a back cushion would meet.
+    const bool stool = c.stool;
+    const bool arms = !stool && rng.chance(0.35);
+    const bool cushion = !stool && rng.chance(0.3);
     const int back_kind =
-        c.swivel ? 0 : rng.weighted({0.3, 0.25, 0.25, 0.2});  // solid slat ladder spindle
-    static const char* back_names[] = {"solid", "slat", "ladder", "spindle"};
+        stool ? 4
+              : c.swivel ? 0 : rng.weighted({0.3, 0.25, 0.25, 0.2});  // solid slat ladder spindle
+    static const char* back_names[] = {"solid", "slat", "ladder", "spindle", "none"};
     b.feature("back", back_names[back_kind]);
+    if (stool) return b.finish(Category::chair, index);
     double hb = c.swivel ? rng.uniform(0.42, 0.6) : rng.uniform(0.35, 0.55);
     // Back posts (height hb) are taller than the legs; a solid back panel is clearly taller or
     // lower than the seat is deep, or it would pass for a second seat.

@@ -18,7 +18,7 @@ const std::string kBodyPath = "storage/storage_body", kBasePath = "storage/stora
 
 /// The unit's kind and outer size, board thicknesses, top style and base height.
 struct StoragePlan {
-    int kind = 0;       // bookcase cabinet drawer_unit
+    int kind = 0;       // the carcass's fronts: 0 shelves (bookcase), 1 doors, 2 drawers
     int base_kind = 0;  // none plinth legs
     bool overlay = false;
     double W = 0, D = 0, H = 0, t = 0, tb = 0, bt = 0, ov = 0, tt = 0, hb = 0;
@@ -26,18 +26,30 @@ struct StoragePlan {
 
 StoragePlan plan_storage(ShapeBuilder& b, Rng& rng) {
     StoragePlan p;
-    const int kind = p.kind =
-        pick_feature(b, rng, "type", {0.35, 0.35, 0.3}, {"bookcase", "cabinet", "drawer_unit"});
+    // Since generator 1.3 also the proportions real rooms have beside the tall units: low, wide
+    // sideboards and chests of drawers, and wardrobes up to 2.6 m wide (docs/dataset.md).
+    const int type = pick_feature(b, rng, "type", {0.22, 0.2, 0.18, 0.15, 0.13, 0.12},
+                                  {"bookcase", "cabinet", "drawer_unit", "sideboard", "chest",
+                                   "wardrobe"});
+    const int kind = p.kind = type == 0 ? 0 : (type == 2 || type == 4) ? 2 : 1;
     double &W = p.W, &D = p.D, &H = p.H;
-    if (kind == 0)
-        W = rng.uniform(0.6, 1.0), D = rng.uniform(0.25, 0.4), H = rng.uniform(0.9, 2.0);
-    else if (kind == 1)
+    if (type == 0)
+        W = rng.uniform(0.6, 1.2), D = rng.uniform(0.25, 0.4), H = rng.uniform(0.9, 2.2);
+    else if (type == 1)
         W = rng.uniform(0.5, 1.2), D = rng.uniform(0.35, 0.6), H = rng.uniform(0.6, 1.2);
-    else
+    else if (type == 2)
         W = rng.uniform(0.4, 0.9), D = rng.uniform(0.4, 0.55), H = rng.uniform(0.5, 1.2);
-    // Back panel vs sides (width vs depth), sides vs boards (height vs width).
+    else if (type == 3)
+        W = rng.uniform(1.0, 2.0), D = rng.uniform(0.35, 0.5), H = rng.uniform(0.45, 0.9);
+    else if (type == 4)
+        W = rng.uniform(0.8, 1.4), D = rng.uniform(0.4, 0.55), H = rng.uniform(0.5, 0.95);
+    else
+        W = rng.uniform(1.0, 2.6), D = rng.uniform(0.5, 0.65), H = rng.uniform(1.6, 2.4);
+    // Back panel vs sides (width vs depth), sides vs boards (height vs width): low units stay
+    // lower than wide, the others taller.
+    const bool low = type == 3 || type == 4;
     if (kind != 0) W = keep_apart(W, D, 0.25, rng, kind == 1 ? 1 : 0);
-    if (kind != 0) H = keep_apart(H, W, 0.25, rng, 1);
+    if (kind != 0) H = keep_apart(H, W, 0.25, rng, low ? -1 : 1);
     // Drawer units have no shelves, so their fronts touch only the bottom and top boards.
     p.t = rng.uniform(0.015, 0.025), p.tb = rng.uniform(0.015, 0.025),
     p.bt = rng.uniform(0.004, 0.008);

@@ -22,7 +22,7 @@
 
 namespace partasm::pipeline::synth {
 
-const char* generator_version() { return "partasm-synth 1.2"; }
+const char* generator_version() { return "partasm-synth 1.3"; }
 
 const char* to_string(Category c) {
     switch (c) {
@@ -54,7 +54,8 @@ const std::vector<VariantAxis>& variant_axes(Category c) {
         {"base", {"four_leg", "swivel", "sled", "cantilever"}},
         {"leg", {"none", "square", "tapered_square", "round", "tapered_round"}},
         {"stretcher", {"none", "h", "box", "ring", "crossbar"}},
-        {"back", {"solid", "slat", "ladder", "spindle"}},
+        {"back", {"solid", "slat", "ladder", "spindle", "none"}},
+        {"size", {"dining", "lounge", "bar"}},
         {"arms", {"none", "arms"}},
         {"cushion", {"none", "cushion"}}};
     static const std::vector<VariantAxis> table{{"base", {"four_leg", "trestle", "pedestal"}},
@@ -67,7 +68,8 @@ const std::vector<VariantAxis>& variant_axes(Category c) {
                                                {"shade", {"cone", "cylinder", "dome"}},
                                                {"base", {"none", "disc", "box"}},
                                                {"suspension", {"none", "chain", "cord"}}};
-    static const std::vector<VariantAxis> storage{{"type", {"bookcase", "cabinet", "drawer_unit"}},
+    static const std::vector<VariantAxis> storage{
+        {"type", {"bookcase", "cabinet", "drawer_unit", "sideboard", "chest", "wardrobe"}},
                                                   {"top", {"inset", "overlay"}},
                                                   {"base", {"none", "plinth", "legs"}},
                                                   {"doors", {"none", "one", "two"}},

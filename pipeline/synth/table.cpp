@@ -42,8 +42,9 @@ TableTop add_table_top(ShapeBuilder& b, const Palette& pal, Rng& rng) {
     const double yt = t.yt = H - tt;
     double& W = t.W;
     double& D = t.D;
-    W = coffee ? rng.uniform(0.7, 1.3) : rng.uniform(0.8, 1.8);
-    D = coffee ? rng.uniform(0.45, 0.75) : rng.uniform(0.6, 1.0);
+    // Since generator 1.3 as long and as narrow as real dining tables and desks get.
+    W = coffee ? rng.uniform(0.7, 1.3) : rng.uniform(0.8, 2.2);
+    D = coffee ? rng.uniform(0.45, 0.75) : rng.uniform(0.45, 1.0);
     if (kind == 2 && !round) W = rng.uniform(0.6, 1.0), D = rng.uniform(0.6, 1.0);
     if (std::abs(W - D) < 0.2 * 0.5 * (W + D)) D = (kind == 2 && !round) ? W : 0.75 * W;
     const double R = t.R = round ? rng.uniform(0.3, kind == 2 ? 0.6 : 0.55) : 0.0;

@@ -151,7 +151,7 @@ TEST_P(SynthCategory, FrameIsYUpFloorAtZeroMetres) {
         const io::Bounds b = io::world_bounds(s.scene);
         EXPECT_NEAR(b.min.y(), 0.0, 1e-5) << s.id;
         EXPECT_GT(b.size().maxCoeff(), 0.15) << s.id;  // furniture, not millimetres
-        EXPECT_LT(b.size().maxCoeff(), 2.6) << s.id;   // nor centimetres
+        EXPECT_LT(b.size().maxCoeff(), 3.2) << s.id;   // nor centimetres (wardrobes: 2.7 m)
         EXPECT_EQ(s.scene.up_axis, io::UpAxis::y);
         EXPECT_EQ(s.scene.unit_scale, 1.0);
         // Symmetric about x = 0 (left/right), as all variants are built.
