@@ -26,11 +26,12 @@
 #               continue where they stopped (on another machine too) [empty]
 #
 # OUT afterwards: status.txt (finished or stopped, the device, the times), run.tar,
-# run-mix.tar, run-inprocess.tar (each run folder without its data: checkpoint, metrics.jsonl,
-# train_config.json, model files), and when the recipe finished, model.json +
+# run-mix.tar, run-inprocess.tar (each run folder without data: checkpoint, metrics.jsonl,
+# train_config.json, model.json; the weights are in the checkpoint), and when the recipe finished, model.json +
 # model.safetensors (the model to copy into assets/models/default) and logs.tar (metrics.jsonl,
 # metrics-finetune.jsonl, metrics-inprocess.jsonl: the logs for assets/training-logs/default).
-# 7 files, each under 16 MiB with the default configs (what a lent machine's $OUT brings back).
+# 7 files, each under 16 MiB with the default configs (the largest, run-inprocess.tar, 15.4 MB:
+# what a lent machine's $OUT brings back).
 # Exit status: 0 finished; 75 stopped by MINUTES (run again with RESUME=OUT); 2 no CUDA
 # libtorch or no GPU; other: the failing step's.
 set -euo pipefail
@@ -92,7 +93,11 @@ env ${deadline[@]+"${deadline[@]}"} DEVICE="$device" DEST="$out/model" LOGS="$ou
 
 for r in "${runs[@]}"; do
   if [[ -d "$work/$r" ]]; then
-    tar -cf "$out/$r.tar.tmp" -C "$work" --exclude='*.tmp' "$r"
+    # Without model.safetensors, which the checkpoint holds (a resumed leg writes it again):
+    # the decoder's run would be 23 MB with it, 15 MB without.
+    excl=()
+    [[ -f "$work/$r/checkpoint.safetensors" ]] && excl=(--exclude="$r/model.safetensors")
+    tar -cf "$out/$r.tar.tmp" -C "$work" --exclude='*.tmp' ${excl[@]+"${excl[@]}"} "$r"
     mv "$out/$r.tar.tmp" "$out/$r.tar"
   fi
 done
