@@ -1,0 +1,63 @@
+// scripts/val-compare.sh: the model-selection table, one row per model, one column per val set,
+// pooled PA with the parts right of all (the figure docs/model-card.md's rules are written in).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "tests/support/test_support.h"
+
+namespace partasm {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string script() {
+    return test::shell_quote(std::string(PARTASM_SOURCE_DIR) + "/scripts/val-compare.sh");
+}
+
+TEST(ValCompareScript, OneRowPerModelWithThePartsRightOfAll) {
+    test::TempDir dir;
+    const std::string exe = test::shell_quote(PARTASM_EXECUTABLE);
+    const std::string data = (dir / "data").string();
+    const test::RunResult made = test::run_shell(
+        exe + " -q synth --category table --count 2 --seed 3 --out-dir " +
+            test::shell_quote((dir / "synth").string()) + " && " + exe + " -q preprocess " +
+            test::shell_quote((dir / "synth").string()) + " --out-dir " + test::shell_quote(data) +
+            " --seed 7",
+        300);
+    ASSERT_EQ(made.exit_code, 0) << made.err;
+    const std::string bin = fs::path(PARTASM_EXECUTABLE).parent_path().string();
+    const test::RunResult r = test::run_shell(
+        "PARTASM_DEFAULT_MODEL=" +
+            test::shell_quote(std::string(PARTASM_SOURCE_DIR) + "/assets/models/default") +
+            " SYNTH=/nonexistent CORPUS=/nonexistent CATALOG=/nonexistent EXTRA=" +
+            test::shell_quote(data + ":all") + " bash " + script() + " " +
+            test::shell_quote(bin) + " default default",
+        300);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("| model | data all PA % (parts) |\n|---|---:|\n"), std::string::npos)
+        << r.out;
+    // Two synth tables of 3 to 15 parts: both rows the same model, the same figure.
+    const auto first = r.out.find("| default | ");
+    ASSERT_NE(first, std::string::npos) << r.out;
+    const auto second = r.out.find("| default | ", first + 1);
+    ASSERT_NE(second, std::string::npos) << r.out;
+    const std::string row1 = r.out.substr(first, r.out.find('\n', first) - first);
+    const std::string row2 = r.out.substr(second, r.out.find('\n', second) - second);
+    EXPECT_EQ(row1, row2);
+    EXPECT_NE(row1.find(" of "), std::string::npos) << row1;
+}
+
+TEST(ValCompareScript, NoModelOrNoDataIsAUsageError) {
+    EXPECT_EQ(test::run_shell("bash " + script(), 30).exit_code, 2);
+    const test::RunResult r = test::run_shell(
+        "SYNTH=/nonexistent CORPUS=/nonexistent CATALOG=/nonexistent bash " + script() +
+            " default",
+        30);
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find("val-compare: no data set found"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace partasm
