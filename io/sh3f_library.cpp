@@ -317,9 +317,8 @@ Sh3fLibrary::Sh3fLibrary(const std::string& file) : archive_(std::make_unique<Ar
     if (!member)
         throw Error(ErrorKind::format,
                     file + ": not a furniture library: no " + std::string(kCatalogMember));
-    const std::map<std::string, std::string> props = with_context(file, [&] {
-        return parse_properties(archive_->read(member, file), member);
-    });
+    const std::map<std::string, std::string> props =
+        with_context(file, [&] { return parse_properties(archive_->read(member, file), member); });
     if (archive_->has("LICENSE.TXT")) catalog_.license_text = archive_->read("LICENSE.TXT", file);
 
     std::map<int, Sh3fEntry> entries;

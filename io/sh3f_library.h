@@ -74,8 +74,8 @@ std::string furniture_category(const std::string& name, const std::string& catal
 bool is_sh3f_path(const std::string& path);
 
 /// Splits "LIB.sh3f#N" (or "LIB.jar#N") into the library path and N. Returns false when
-/// `address` is not of that form (no ".sh3f#" nor ".jar#"); throws Error(input) "<address>: entry index '<x>' is not a number" when N
-/// is not a positive integer.
+/// `address` is not of that form (no ".sh3f#" nor ".jar#"); throws Error(input) "<address>: entry
+/// index '<x>' is not a number" when N is not a positive integer.
 bool split_sh3f_address(const std::string& address, std::string& library, int& index);
 
 /// A library read into memory: its catalog, and its entries as scenes.

@@ -37,8 +37,8 @@ const std::string kBasePath = "chair/chair_base", kSeatPath = "chair/chair_seat"
 
 /// The chair's base kind, seat and leg dimensions, drawn before any part is placed.
 struct ChairPlan {
-    int base_kind = 0;  // four_leg swivel sled cantilever
-    int size = 0;       // dining lounge bar
+    int base_kind = 0;   // four_leg swivel sled cantilever
+    int size = 0;        // dining lounge bar
     bool stool = false;  // no back
     bool four_leg = false, swivel = false;
     int stretcher = 0;  // none h box ring
@@ -72,7 +72,7 @@ ChairPlan plan_chair(ShapeBuilder& b, Rng& rng) {
     if (c.stool) W = rng.uniform(0.3, 0.42), D = rng.uniform(0.3, 0.42);
     if (c.stretcher == 2 || c.stretcher == 3) D = W;  // box / ring: square footprint, 4 copies
     if (c.stretcher == 1) D = std::min(separate(D, W, rng), 0.62);
-    c.H = c.size == 1 ? rng.uniform(0.36, 0.42)
+    c.H = c.size == 1   ? rng.uniform(0.36, 0.42)
           : c.size == 2 ? rng.uniform(0.62, 0.78)
                         : rng.uniform(0.42, 0.48);
     c.ts = rng.uniform(0.02, c.swivel ? 0.08 : 0.06);
@@ -431,9 +431,10 @@ SynthShape generate_chair(Rng& rng, int index) {
     const bool stool = c.stool;
     const bool arms = !stool && rng.chance(0.35);
     const bool cushion = !stool && rng.chance(0.3);
-    const int back_kind =
-        stool ? 4
-              : c.swivel ? 0 : rng.weighted({0.3, 0.25, 0.25, 0.2});  // solid slat ladder spindle
+    const int back_kind = stool ? 4
+                          : c.swivel
+                              ? 0
+                              : rng.weighted({0.3, 0.25, 0.25, 0.2});  // solid slat ladder spindle
     static const char* back_names[] = {"solid", "slat", "ladder", "spindle", "none"};
     b.feature("back", back_names[back_kind]);
     if (stool) return b.finish(Category::chair, index);

@@ -28,9 +28,9 @@ StoragePlan plan_storage(ShapeBuilder& b, Rng& rng) {
     StoragePlan p;
     // Since generator 1.3 also the proportions real rooms have beside the tall units: low, wide
     // sideboards and chests of drawers, and wardrobes up to 2.6 m wide (docs/dataset.md).
-    const int type = pick_feature(b, rng, "type", {0.22, 0.2, 0.18, 0.15, 0.13, 0.12},
-                                  {"bookcase", "cabinet", "drawer_unit", "sideboard", "chest",
-                                   "wardrobe"});
+    const int type =
+        pick_feature(b, rng, "type", {0.22, 0.2, 0.18, 0.15, 0.13, 0.12},
+                     {"bookcase", "cabinet", "drawer_unit", "sideboard", "chest", "wardrobe"});
     const int kind = p.kind = type == 0 ? 0 : (type == 2 || type == 4) ? 2 : 1;
     double &W = p.W, &D = p.D, &H = p.H;
     if (type == 0)

@@ -32,9 +32,9 @@ protected:
         const std::string exe = test::shell_quote(PARTASM_EXECUTABLE);
         const test::RunResult r = test::run_shell(
             exe + " -q synth --category table --count 3 --seed 5 --out-dir " +
-                test::shell_quote((dir_ / "csynth").string()) + " && " + exe +
-                " -q preprocess " + test::shell_quote((dir_ / "csynth").string()) +
-                " --out-dir " + test::shell_quote((dir_ / "corpus").string()) + " --seed 7",
+                test::shell_quote((dir_ / "csynth").string()) + " && " + exe + " -q preprocess " +
+                test::shell_quote((dir_ / "csynth").string()) + " --out-dir " +
+                test::shell_quote((dir_ / "corpus").string()) + " --seed 7",
             300);
         ASSERT_EQ(r.exit_code, 0) << r.err;
     }
@@ -43,8 +43,8 @@ protected:
         return test::run_shell(
             "DEVICE=cpu THREADS=1 SYNTH_COUNT=1 PARTASM_BIN=" + q(bin_) + " WORK=" + q(work) +
                 " CORPUS=" + q(dir_ / "corpus") + " CONFIG=" + q(dir_ / "stage1.json") +
-                " FINETUNE_CONFIG=" + q(dir_ / "finetune.json") + " INPROCESS_CONFIG=" +
-                q(dir_ / "inprocess.json") + " " + env + " bash " +
+                " FINETUNE_CONFIG=" + q(dir_ / "finetune.json") +
+                " INPROCESS_CONFIG=" + q(dir_ / "inprocess.json") + " " + env + " bash " +
                 q(fs::path(PARTASM_SOURCE_DIR) / "scripts" / "train-gpu.sh") + " " + q(out),
             600);
     }
@@ -58,16 +58,17 @@ TEST_F(TrainGpuScript, TrainsTheRecipeAndBringsBackOnlyWeightsLogsAndRuns) {
     std::set<std::string> files;
     for (const auto& e : fs::directory_iterator(dir_ / "out"))
         files.insert(e.path().filename().string());
-    EXPECT_EQ(files, (std::set<std::string>{"model.json", "model.safetensors", "logs.tar",
-                                            "run.tar", "run-mix.tar", "run-inprocess.tar",
-                                            "status.txt"}));
+    EXPECT_EQ(files,
+              (std::set<std::string>{"model.json", "model.safetensors", "logs.tar", "run.tar",
+                                     "run-mix.tar", "run-inprocess.tar", "status.txt"}));
     const test::RunResult logs =
         test::run_shell("tar -tf " + test::shell_quote((dir_ / "out" / "logs.tar").string()), 30);
     EXPECT_NE(logs.out.find("metrics-finetune.jsonl"), std::string::npos) << logs.out;
     EXPECT_NE(logs.out.find("metrics-inprocess.jsonl"), std::string::npos) << logs.out;
     EXPECT_NE(test::read_text(dir_ / "out" / "status.txt").find("status: finished"),
               std::string::npos);
-    // The model it brings back is a model: it assembles a kit (the decoder's run, encoder + decoder).
+    // The model it brings back is a model: it assembles a kit (the decoder's run, encoder +
+    // decoder).
     const std::string exe = test::shell_quote(PARTASM_EXECUTABLE);
     const test::RunResult a = test::run_shell(
         exe + " -q assemble --model " + test::shell_quote((dir_ / "out").string()) + " " +
@@ -79,7 +80,8 @@ TEST_F(TrainGpuScript, TrainsTheRecipeAndBringsBackOnlyWeightsLogsAndRuns) {
 
     // A fresh work folder (another machine) resumes from OUT's run folders: nothing is trained
     // again, and the same weights come out.
-    const test::RunResult b = script(dir_ / "work2", dir_ / "out2", "RESUME=" + test::shell_quote((dir_ / "out").string()));
+    const test::RunResult b = script(dir_ / "work2", dir_ / "out2",
+                                     "RESUME=" + test::shell_quote((dir_ / "out").string()));
     ASSERT_EQ(b.exit_code, 0) << b.err;
     EXPECT_NE(b.err.find("resuming run-mix"), std::string::npos) << b.err;
     EXPECT_NE(b.err.find("nothing to train"), std::string::npos) << b.err;

@@ -20,20 +20,20 @@ TEST(ValCompareScript, OneRowPerModelWithThePartsRightOfAll) {
     test::TempDir dir;
     const std::string exe = test::shell_quote(PARTASM_EXECUTABLE);
     const std::string data = (dir / "data").string();
-    const test::RunResult made = test::run_shell(
-        exe + " -q synth --category table --count 2 --seed 3 --out-dir " +
-            test::shell_quote((dir / "synth").string()) + " && " + exe + " -q preprocess " +
-            test::shell_quote((dir / "synth").string()) + " --out-dir " + test::shell_quote(data) +
-            " --seed 7",
-        300);
+    const test::RunResult made =
+        test::run_shell(exe + " -q synth --category table --count 2 --seed 3 --out-dir " +
+                            test::shell_quote((dir / "synth").string()) + " && " + exe +
+                            " -q preprocess " + test::shell_quote((dir / "synth").string()) +
+                            " --out-dir " + test::shell_quote(data) + " --seed 7",
+                        300);
     ASSERT_EQ(made.exit_code, 0) << made.err;
     const std::string bin = fs::path(PARTASM_EXECUTABLE).parent_path().string();
     const test::RunResult r = test::run_shell(
         "PARTASM_DEFAULT_MODEL=" +
             test::shell_quote(std::string(PARTASM_SOURCE_DIR) + "/assets/models/default") +
             " SYNTH=/nonexistent CORPUS=/nonexistent CATALOG=/nonexistent EXTRA=" +
-            test::shell_quote(data + ":all") + " bash " + script() + " " +
-            test::shell_quote(bin) + " default default",
+            test::shell_quote(data + ":all") + " bash " + script() + " " + test::shell_quote(bin) +
+            " default default",
         300);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find("| model | data all PA % (parts) |\n|---|---:|\n"), std::string::npos)
@@ -52,8 +52,7 @@ TEST(ValCompareScript, OneRowPerModelWithThePartsRightOfAll) {
 TEST(ValCompareScript, NoModelOrNoDataIsAUsageError) {
     EXPECT_EQ(test::run_shell("bash " + script(), 30).exit_code, 2);
     const test::RunResult r = test::run_shell(
-        "SYNTH=/nonexistent CORPUS=/nonexistent CATALOG=/nonexistent bash " + script() +
-            " default",
+        "SYNTH=/nonexistent CORPUS=/nonexistent CATALOG=/nonexistent bash " + script() + " default",
         30);
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_NE(r.err.find("val-compare: no data set found"), std::string::npos) << r.err;

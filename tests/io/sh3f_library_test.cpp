@@ -269,12 +269,13 @@ TEST_F(Sh3fFixture, NoCatalog) {
 
 TEST_F(Sh3fFixture, ReadsSweetHome3DsOwnArchiveByItsDefaultCatalog) {
     // sweethome3d.jar: the application's default catalog under its class path, models beside it.
-    const std::string jar = variant("sweethome3d.jar", test::sh3f_fixture_catalog(), [](test::Sh3fMembers& m) {
-        auto node = m.extract("PluginFurnitureCatalog.properties");
-        node.key() = "com/eteks/sweethome3d/io/DefaultFurnitureCatalog.properties";
-        m.insert(std::move(node));
-        m["com/eteks/sweethome3d/SweetHome3D.class"] = "not read";
-    });
+    const std::string jar =
+        variant("sweethome3d.jar", test::sh3f_fixture_catalog(), [](test::Sh3fMembers& m) {
+            auto node = m.extract("PluginFurnitureCatalog.properties");
+            node.key() = "com/eteks/sweethome3d/io/DefaultFurnitureCatalog.properties";
+            m.insert(std::move(node));
+            m["com/eteks/sweethome3d/SweetHome3D.class"] = "not read";
+        });
     EXPECT_TRUE(io::is_sh3f_path(jar));
     const io::Sh3fLibrary lib(jar);
     ASSERT_EQ(lib.catalog().entries.size(), 2u);
