@@ -928,8 +928,8 @@ bool Trainer::checkpoint_or_stop(LoopState& state, std::int64_t step, TrainSumma
     // Every rank must agree on stopping (a signal may reach one rank only, and each rank reads
     // its own clock).
     const bool out_of_time =
-        o_.max_minutes > 0 && std::chrono::duration<double>(clock::now() - state.t_start).count() >
-                                  60.0 * o_.max_minutes;
+        o_.max_minutes > 0 &&
+        std::chrono::duration<double>(clock::now() - state.t_start).count() > 60.0 * o_.max_minutes;
     torch::Tensor stop = torch::full({1}, g_stop.load() || out_of_time ? 1.0f : 0.0f);
     std::vector<torch::Tensor> flag = {stop};
     dist_->all_reduce_sum(flag);
@@ -942,9 +942,10 @@ bool Trainer::checkpoint_or_stop(LoopState& state, std::int64_t step, TrainSumma
     }
     if (stopping) {
         if (rank0_ && out_of_time && !g_stop.load())
-            spdlog::info("stopped at the time limit ({} min) at step {} (checkpoint written; "
-                         "--resume continues)",
-                         o_.max_minutes, step);
+            spdlog::info(
+                "stopped at the time limit ({} min) at step {} (checkpoint written; "
+                "--resume continues)",
+                o_.max_minutes, step);
         else if (rank0_)
             spdlog::warn("stopped by a signal at step {} (checkpoint written; --resume continues)",
                          step);

@@ -72,8 +72,8 @@ struct TrainOptions {
     std::int64_t seed = 0;            ///< weights, shuffling, noise
     double checkpoint_minutes = 5.0;  ///< checkpoint interval (also at the end and on stop)
     std::int64_t max_steps = 0;       ///< stop (with a checkpoint) after this step; 0 = no limit
-    double max_minutes = 0.0;  ///< stop (with a checkpoint) after this many minutes of this
-                               ///< invocation's training loop (a time budget); 0 = no limit
+    double max_minutes = 0.0;         ///< stop (with a checkpoint) after this many minutes of this
+                                      ///< invocation's training loop (a time budget); 0 = no limit
     std::int64_t max_shapes = 0;      ///< use at most this many training shapes; 0 = all
     std::string device = "auto";      ///< "auto" (CUDA when available), "cpu", "cuda"
     std::string progress =

@@ -70,10 +70,10 @@ const std::vector<VariantAxis>& variant_axes(Category c) {
                                                {"suspension", {"none", "chain", "cord"}}};
     static const std::vector<VariantAxis> storage{
         {"type", {"bookcase", "cabinet", "drawer_unit", "sideboard", "chest", "wardrobe"}},
-                                                  {"top", {"inset", "overlay"}},
-                                                  {"base", {"none", "plinth", "legs"}},
-                                                  {"doors", {"none", "one", "two"}},
-                                                  {"handle", {"none", "knob", "bar"}}};
+        {"top", {"inset", "overlay"}},
+        {"base", {"none", "plinth", "legs"}},
+        {"doors", {"none", "one", "two"}},
+        {"handle", {"none", "knob", "bar"}}};
     static const std::vector<VariantAxis> bed{
         {"type", {"bed", "bench"}},           {"headboard", {"none", "panel", "slatted"}},
         {"footboard", {"none", "footboard"}}, {"legs", {"none", "four_legs", "panel"}},
