@@ -62,7 +62,7 @@ if ((${#missing[@]})); then
 fi
 
 # Sweet Home 3D's default catalog (docs/dataset.md "The application's own catalog") is inside the
-# application's jar; the package depends on a Java runtime (~35 packages) that partasm does not
+# application's jar; the package depends on a Java runtime (32 packages: `apt-get install -s sweethome3d`) that partasm does not
 # need, so the package is downloaded and only its jar extracted, unless the package is installed.
 if [[ "${1:-}" == "--data" ]]; then
   jar_dir="${SH3D_JAR_DIR:-/usr/local/share/partasm/sweethome3d}"
