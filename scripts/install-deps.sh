@@ -62,8 +62,9 @@ if ((${#missing[@]})); then
 fi
 
 # Sweet Home 3D's default catalog (docs/dataset.md "The application's own catalog") is inside the
-# application's jar; the package depends on a Java runtime (32 packages: `apt-get install -s sweethome3d`) that partasm does not
-# need, so the package is downloaded and only its jar extracted, unless the package is installed.
+# application's jar; the package depends on a Java runtime and Java 3D (32 packages, `apt-get
+# install -s sweethome3d`) that partasm does not need, so the package is downloaded and only its
+# jar extracted, unless the package is installed.
 if [[ "${1:-}" == "--data" ]]; then
   jar_dir="${SH3D_JAR_DIR:-/usr/local/share/partasm/sweethome3d}"
   if [[ ! -f /usr/share/sweethome3d/sweethome3d.jar && ! -f "$jar_dir/sweethome3d.jar" ]]; then
