@@ -44,6 +44,7 @@ minutes="${MINUTES:-0}"
 started=$(date +%s)
 fail() { echo "train-gpu: $*" >&2; exit 2; }
 [[ "$device" == cuda || "$device" == cpu ]] || fail "DEVICE=$device: expected cuda or cpu"
+awk -v m="$minutes" 'BEGIN { exit !(m ~ /^[0-9]*\.?[0-9]+$/) }' || fail "MINUTES=$minutes: not a number"
 
 torch_dir="${TORCH_DIR:-}"
 if [[ "$device" == cuda ]]; then
@@ -60,7 +61,9 @@ if [[ -n "${PARTASM_BIN:-}" ]]; then
   bin="$PARTASM_BIN"
 else
   bin="$build"
-  if [[ ! -f "$build/CMakeCache.txt" ]]; then
+  # Configured again whenever a libtorch is named, so that a build folder made against another
+  # one (Debian's CPU libtorch) follows it.
+  if [[ ! -f "$build/CMakeCache.txt" || -n "$torch_dir" ]]; then
     echo "train-gpu: configure $build${torch_dir:+ against $torch_dir}" >&2
     cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DPARTASM_BUILD_TESTS=OFF \
       -DPARTASM_BUILD_BENCH=OFF ${torch_dir:+"-DTorch_DIR=$torch_dir"}
@@ -82,8 +85,7 @@ if [[ -n "${RESUME:-}" ]]; then
 fi
 
 # The run folders hold their own model copies; the recipe's end result goes to OUT directly.
-rm -f "$out"/model.json "$out"/model.safetensors "$out"/logs.tar "$out"/status.txt
-awk -v m="$minutes" 'BEGIN { exit !(m ~ /^[0-9]*\.?[0-9]+$/) }' || fail "MINUTES=$minutes: not a number"
+rm -f "$out"/model.json "$out"/model.safetensors "$out"/logs.tar "$out"/status.txt "$out"/run*.tar
 deadline=()
 awk -v m="$minutes" 'BEGIN { exit !(m > 0) }' &&
   deadline=(DEADLINE="$(awk -v s="$started" -v m="$minutes" 'BEGIN { printf "%d", s + 60 * m }')")
