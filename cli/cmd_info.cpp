@@ -155,8 +155,8 @@ PARTASM_COMMAND(
         auto args = std::make_shared<InfoArgs>();
         add_scene_file_arg(
             app, args->file,
-            "Model file, folder of part files, furniture library (LIB.sh3f: its entries) or "
-            "LIB.sh3f#N");
+            "Model file, folder of part files, furniture library (LIB.sh3f, or Sweet Home 3D's "
+            "sweethome3d.jar: its entries) or LIB.sh3f#N");
         app.add_flag("--json", args->json, "Print JSON instead of text");
         add_import_flags(app, args->import);
         app.footer(
