@@ -428,16 +428,15 @@ SynthShape generate_chair(Rng& rng, int index) {
         add_tube_base(b, pal, rng, c, seat);
 
     // Stools have no back, so nothing an arm rest or a back cushion would meet.
-    const bool stool = c.stool;
-    const bool arms = !stool && rng.chance(0.35);
-    const bool cushion = !stool && rng.chance(0.3);
-    const int back_kind = stool ? 4
+    const bool arms = !c.stool && rng.chance(0.35);
+    const bool cushion = !c.stool && rng.chance(0.3);
+    const int back_kind = c.stool ? 4
                           : c.swivel
                               ? 0
                               : rng.weighted({0.3, 0.25, 0.25, 0.2});  // solid slat ladder spindle
     static const char* back_names[] = {"solid", "slat", "ladder", "spindle", "none"};
     b.feature("back", back_names[back_kind]);
-    if (stool) return b.finish(Category::chair, index);
+    if (c.stool) return b.finish(Category::chair, index);
     double hb = c.swivel ? rng.uniform(0.42, 0.6) : rng.uniform(0.35, 0.55);
     // Back posts (height hb) are taller than the legs; a solid back panel is clearly taller or
     // lower than the seat is deep, or it would pass for a second seat.
