@@ -52,9 +52,9 @@ for p in "${packages[@]}"; do
   fi
 done
 
+SUDO=""
+if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
 if ((${#missing[@]})); then
-  SUDO=""
-  if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
   echo "install-deps: installing ${missing[*]}" >&2
   export DEBIAN_FRONTEND=noninteractive
   $SUDO apt-get update -q
@@ -68,8 +68,6 @@ fi
 if [[ "${1:-}" == "--data" ]]; then
   jar_dir="${SH3D_JAR_DIR:-/usr/local/share/partasm/sweethome3d}"
   if [[ ! -f /usr/share/sweethome3d/sweethome3d.jar && ! -f "$jar_dir/sweethome3d.jar" ]]; then
-    SUDO=""
-    if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
     tmp="$(mktemp -d)"
     trap 'rm -rf "$tmp"' EXIT
     (cd "$tmp" && apt-get download sweethome3d >/dev/null 2>&1) ||
@@ -77,7 +75,7 @@ if [[ "${1:-}" == "--data" ]]; then
     dpkg-deb -x "$tmp"/sweethome3d_*.deb "$tmp/x"
     $SUDO mkdir -p "$jar_dir"
     $SUDO cp "$tmp/x/usr/share/sweethome3d/sweethome3d.jar" "$tmp/x/usr/share/doc/sweethome3d/copyright" "$jar_dir/"
-    echo "install-deps: extracted $(dpkg-deb -f "$tmp"/sweethome3d_*.deb Package Version | tr '\n' ' ')jar to $jar_dir" >&2
+    echo "install-deps: extracted sweethome3d $(dpkg-deb -f "$tmp"/sweethome3d_*.deb Version)'s jar to $jar_dir" >&2
   fi
 fi
 
