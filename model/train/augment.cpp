@@ -247,9 +247,77 @@ io::ShapeRecord transform_object(const io::ShapeRecord& r, const Eigen::Matrix3d
     return out;
 }
 
+io::ShapeRecord keep_parts(const io::ShapeRecord& r, const std::vector<std::size_t>& keep) {
+    const std::size_t Q = keep.size();
+    io::ShapeRecord out;
+    out.shape_id = r.shape_id;
+    out.category = r.category;
+    out.split = r.split;
+    out.source = r.source;
+    out.poses = io::PoseMatrix::Zero(Eigen::Index(Q), 7);
+    out.contacts = io::ContactMatrix::Zero(Eigen::Index(Q * Q), 4);
+    if (Q == 0) return out;
+    // Bounding box of the kept parts' posed points (normalized object space).
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
+    for (std::size_t i : keep) {
+        const Eigen::Matrix3d R = rotation_of(r.poses, Eigen::Index(i));
+        const Eigen::Vector3d t = translation_of(r.poses, Eigen::Index(i));
+        const Eigen::MatrixX3d x =
+            (r.points[i].cast<double>() * R.transpose()).rowwise() + t.transpose();
+        if (x.rows() == 0) continue;
+        lo = lo.cwiseMin(x.colwise().minCoeff().transpose());
+        hi = hi.cwiseMax(x.colwise().maxCoeff().transpose());
+    }
+    const Eigen::Vector3d c = (lo.array() <= hi.array()).all() ? Eigen::Vector3d(0.5 * (lo + hi))
+                                                               : Eigen::Vector3d::Zero();
+    std::vector<io::PointMatrix> clouds;
+    for (std::size_t i : keep) clouds.push_back(r.points[i]);
+    const double extent = largest_extent(clouds), old_extent = largest_extent(r.points);
+    const double grow = extent > 0 && old_extent > 0 ? old_extent / extent : 1.0;
+    std::map<std::int32_t, std::int32_t> renumber;
+    for (std::size_t k = 0; k < Q; ++k) {
+        const std::size_t i = keep[k];
+        out.part_names.push_back(r.part_names[i]);
+        out.part_labels.push_back(i < r.part_labels.size() ? r.part_labels[i] : "");
+        out.points.push_back(r.points[i] * float(grow));
+        if (i < r.normals.size() && r.normals.size() == r.part_count())
+            out.normals.push_back(r.normals[i]);
+        const Eigen::Vector3d t = (translation_of(r.poses, Eigen::Index(i)) - c) * grow;
+        out.poses.row(Eigen::Index(k)) = r.poses.row(Eigen::Index(i));
+        out.poses(Eigen::Index(k), 0) = float(t.x());
+        out.poses(Eigen::Index(k), 1) = float(t.y());
+        out.poses(Eigen::Index(k), 2) = float(t.z());
+        const std::int32_t cls = i < r.equivalence.size() ? r.equivalence[i] : std::int32_t(i);
+        out.equivalence.push_back(
+            renumber.emplace(cls, std::int32_t(renumber.size())).first->second);
+        for (std::size_t m = 0; m < Q; ++m) {
+            const Eigen::Index from = r.contact_row(i, keep[m]);
+            if (m == k || r.contacts(from, 0) == 0) continue;
+            out.contacts.row(Eigen::Index(k * Q + m)) << r.contacts(from, 0),
+                r.contacts.row(from).tail<3>() * float(grow);
+        }
+    }
+    out.scale = r.scale / grow;
+    out.centre = r.centre + c * r.scale;
+    return out;
+}
+
 io::ShapeRecord augment_shape(const io::ShapeRecord& record, const AugmentOptions& o,
                               std::mt19937_64& rng) {
     io::ShapeRecord r = record;
+    if (o.drop > 0 && r.part_count() > 2 && uniform01(rng) < o.drop) {
+        // Whole classes, each gone with probability 1/3; at least two parts stay.
+        std::map<std::int32_t, bool> gone;
+        for (std::size_t i = 0; i < r.part_count(); ++i) {
+            const std::int32_t c = i < r.equivalence.size() ? r.equivalence[i] : std::int32_t(i);
+            if (!gone.count(c)) gone[c] = uniform01(rng) < 1.0 / 3.0;
+        }
+        std::vector<std::size_t> keep;
+        for (std::size_t i = 0; i < r.part_count(); ++i)
+            if (!gone[i < r.equivalence.size() ? r.equivalence[i] : std::int32_t(i)])
+                keep.push_back(i);
+        if (keep.size() >= 2 && keep.size() < r.part_count()) r = keep_parts(r, keep);
+    }
     if ((o.stretch > 0 || o.mirror > 0) && r.part_count() > 0) {
         Eigen::Vector3d d = Eigen::Vector3d::Ones();
         if (o.stretch > 0)

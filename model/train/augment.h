@@ -26,6 +26,13 @@
 //   frame can describe when the part is not axis-aligned, and a mirror changes handedness), its
 //   contacts follow, and the record is renormalized to its old largest extent. Parts of one
 //   equivalence class stay congruent under a mirror and nearly so under a small stretch.
+// - Sub-assembly: real kits lack parts every synth family has (a shelving unit with no back
+//   panel, a chair with no stretchers), and a network that has only seen complete families
+//   collapses on them. With probability `drop` per shape, each equivalence class is removed with
+//   probability 1/3 (whole classes: identical parts stay together; at least two parts are left);
+//   the rest is a smaller, still correctly assembled object, re-centred on the bounding box of its
+//   posed points and renormalized to its largest canonical extent as preprocessing would
+//   (docs/dataset.md "Pipeline stages" 4). Unlike PartDrop, the truth follows the new centre.
 #pragma once
 
 #include <Eigen/Core>
@@ -43,8 +50,10 @@ struct AugmentOptions {
     double merge = 0.0;  ///< probability per shape of merging parts (above)
     double stretch = 0.0;  ///< per shape and object axis, stretch factor uniform in [1 - a, 1 + a]
     double mirror = 0.0;   ///< probability per shape of mirroring the object about x = 0
+    double drop = 0.0;     ///< probability per shape of keeping a sub-assembly (above)
     bool active() const {
-        return flip > 0 || scale > 0 || noise > 0 || merge > 0 || stretch > 0 || mirror > 0;
+        return flip > 0 || scale > 0 || noise > 0 || merge > 0 || stretch > 0 || mirror > 0 ||
+               drop > 0;
     }
 };
 
@@ -59,6 +68,12 @@ io::ShapeRecord merge_parts(const io::ShapeRecord& record,
 /// space): each part's posed points x become m x in a canonical frame refitted to them, contacts
 /// follow, and the record is renormalized to its old largest canonical extent (scale adjusted).
 io::ShapeRecord transform_object(const io::ShapeRecord& record, const Eigen::Matrix3d& m);
+
+/// The parts of `record` listed in `keep` (increasing indices, at least one), as a shape of its
+/// own: re-centred on the bounding box of their posed points, renormalized so that their largest
+/// canonical extent is that of `record`'s clouds, contacts among them kept, equivalence ids
+/// renumbered in order of first appearance; `scale` and `centre` updated to match.
+io::ShapeRecord keep_parts(const io::ShapeRecord& record, const std::vector<std::size_t>& keep);
 
 /// The augmented copy of `record` (normals, when present, follow the flips; they are dropped
 /// when scaled, as training never reads them). Deterministic for a given rng state.

@@ -236,6 +236,77 @@ TEST(Augment, StretchAndMirrorAreDrawnPerShapeWithinTheirRange) {
     EXPECT_LT(mirrored, 35);
 }
 
+TEST(Augment, KeptPartsAreASmallerObjectRecentredAndRenormalizedAsPreprocessingWould) {
+    const io::ShapeRecord r = test::make_shape("s", 5, 40, 21);  // parts 0, 1: one class
+    const std::vector<std::size_t> keep = {1, 3, 4};
+    const io::ShapeRecord a = keep_parts(r, keep);
+    ASSERT_EQ(a.part_count(), 3u);
+    EXPECT_NO_THROW(io::validate_shape_record(a));
+    EXPECT_EQ(a.part_names, (std::vector<std::string>{"p1", "p3", "p4"}));
+    EXPECT_EQ(a.equivalence, (std::vector<std::int32_t>{0, 1, 2}));  // renumbered
+    const auto extent = [](const std::vector<io::PointMatrix>& clouds) {
+        float e = 0;
+        for (const io::PointMatrix& c : clouds)
+            e = std::max(e, (c.colwise().maxCoeff() - c.colwise().minCoeff()).maxCoeff());
+        return e;
+    };
+    EXPECT_NEAR(extent(a.points), extent(r.points), 1e-5f);
+    // The kept parts' bounding box is centred on the origin.
+    Eigen::Array3f lo = Eigen::Array3f::Constant(1e9f), hi = -lo;
+    for (std::size_t k = 0; k < a.part_count(); ++k) {
+        const io::PointMatrix p = assembled(a, k);
+        lo = lo.min(p.colwise().minCoeff().transpose().array());
+        hi = hi.max(p.colwise().maxCoeff().transpose().array());
+    }
+    EXPECT_LT(((lo + hi) * 0.5f).abs().maxCoeff(), 1e-5f);
+    // Same object: each kept part's posed points are the old ones moved and scaled alike, and
+    // normalized space maps back to the same file-unit places (x_file = centre + scale x_norm).
+    const float k = float(r.scale / a.scale);
+    EXPECT_GT(k, 1.0f - 1e-6f);
+    for (std::size_t m = 0; m < keep.size(); ++m) {
+        const io::PointMatrix before = assembled(r, keep[m]), after = assembled(a, m);
+        for (Eigen::Index j = 0; j < before.rows(); j += 7) {
+            const Eigen::Vector3d f0 =
+                r.centre + r.scale * before.row(j).transpose().cast<double>();
+            const Eigen::Vector3d f1 = a.centre + a.scale * after.row(j).transpose().cast<double>();
+            EXPECT_LT((f0 - f1).norm(), 1e-4 * r.scale) << "part " << keep[m];
+        }
+        EXPECT_TRUE(a.poses.row(Eigen::Index(m)).tail<4>().isApprox(
+            r.poses.row(Eigen::Index(keep[m])).tail<4>()));
+    }
+    // Contacts among kept parts stay (3-4 touch, scaled with the clouds); 1-3 never touched.
+    ASSERT_EQ(a.contacts(a.contact_row(1, 2), 0), 1.0f);
+    EXPECT_TRUE(a.contacts.row(a.contact_row(1, 2))
+                    .tail<3>()
+                    .isApprox(r.contacts.row(r.contact_row(3, 4)).tail<3>() * k, 1e-5f));
+    EXPECT_EQ(a.contacts(a.contact_row(0, 1), 0), 0.0f);
+}
+
+TEST(Augment, SubAssembliesDropWholeClassesAndKeepAtLeastTwoParts) {
+    AugmentOptions o;
+    o.drop = 1.0;
+    int smaller = 0;
+    for (unsigned seed = 0; seed < 30; ++seed) {
+        const io::ShapeRecord r = test::make_shape("s", 6, 30, 60 + seed);  // 0, 1 twins
+        std::mt19937_64 rng(seed), again(seed);
+        const io::ShapeRecord a = augment_shape(r, o, rng);
+        EXPECT_EQ(a.part_names, augment_shape(r, o, again).part_names);  // deterministic
+        ASSERT_GE(a.part_count(), 2u);
+        EXPECT_NO_THROW(io::validate_shape_record(a));
+        smaller += a.part_count() < r.part_count();
+        const auto has = [&](const std::string& n) {
+            return std::find(a.part_names.begin(), a.part_names.end(), n) != a.part_names.end();
+        };
+        EXPECT_EQ(has("p0"), has("p1")) << "seed " << seed;  // a class goes as a whole
+    }
+    EXPECT_GT(smaller, 15);
+    EXPECT_LT(smaller, 30);  // some draws drop nothing
+    // Two-part shapes are never cut.
+    const io::ShapeRecord two = test::make_shape("s", 2, 30, 5);
+    std::mt19937_64 rng(1);
+    EXPECT_EQ(augment_shape(two, o, rng).part_count(), 2u);
+}
+
 TEST(Augment, NothingAskedLeavesTheRecordAsItIs) {
     const io::ShapeRecord r = test::make_shape("s", 3, 20, 1);
     std::mt19937_64 rng(1);
