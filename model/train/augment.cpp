@@ -347,6 +347,32 @@ io::ShapeRecord augment_shape(const io::ShapeRecord& record, const AugmentOption
             diag[i] = it->second;
         }
     }
+    if (o.thicken > 0) {
+        std::map<std::int32_t, Eigen::Vector3f> per_class;
+        for (std::size_t i = 0; i < P; ++i) {
+            const std::int32_t c =
+                i < r.equivalence.size() ? r.equivalence[i] : static_cast<std::int32_t>(i);
+            auto it = per_class.find(c);
+            if (it == per_class.end()) {
+                Eigen::Vector3f s = Eigen::Vector3f::Ones();
+                if (uniform01(rng) < 0.5 && r.points[i].rows() > 0) {
+                    const Eigen::Array3f e =
+                        (r.points[i].colwise().maxCoeff() - r.points[i].colwise().minCoeff())
+                            .transpose()
+                            .array() *
+                        diag[i].array();
+                    const float big = e.maxCoeff();
+                    for (int a = 0; a < 3; ++a) {
+                        const double f = 1.0 + o.thicken * uniform01(rng);
+                        if (big > 0 && e[a] < 0.3f * big)
+                            s[a] = float(std::min(f, 0.9 * big / std::max(e[a], 1e-6f)));
+                    }
+                }
+                it = per_class.emplace(c, s).first;
+            }
+            diag[i] = diag[i].cwiseProduct(it->second);
+        }
+    }
     std::vector<Eigen::Vector3f> flip(P, Eigen::Vector3f::Ones());
     if (o.flip > 0)
         for (std::size_t i = 0; i < P; ++i) {
@@ -380,7 +406,7 @@ io::ShapeRecord augment_shape(const io::ShapeRecord& record, const AugmentOption
                     (r.normals[i].array().rowwise() * flip[i].transpose().array()).matrix();
         }
     }
-    if (o.scale > 0) r.normals.clear();
+    if (o.scale > 0 || o.thicken > 0) r.normals.clear();
     if (o.noise > 0)
         for (io::PointMatrix& m : r.points)
             for (Eigen::Index k = 0; k < m.rows(); ++k)

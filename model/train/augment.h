@@ -26,6 +26,13 @@
 //   frame can describe when the part is not axis-aligned, and a mirror changes handedness), its
 //   contacts follow, and the record is renormalized to its old largest extent. Parts of one
 //   equivalence class stay congruent under a mirror and nearly so under a small stretch.
+// - Thickening: synth's legs and boards are as slender as real wooden furniture's (legs 3-8 % of
+//   a table's width), game assets' and toy kits' are two or three times thicker, and a network
+//   that never saw such parts places them as something else. With `thicken` = a, each
+//   equivalence class, with probability 1/2, has each of its thin canonical axes (extent below
+//   0.3 of the part's largest) scaled by a factor uniform in [1, 1 + a], at most to 0.9 of the
+//   largest extent: only thickness changes, length and width stay, so every part keeps its place
+//   (poses unchanged) and the object its scale; contact points scale alike.
 // - Sub-assembly: real kits lack parts every synth family has (a shelving unit with no back
 //   panel, a chair with no stretchers), and a network that has only seen complete families
 //   collapses on them. With probability `drop` per shape, each equivalence class is removed with
@@ -51,9 +58,10 @@ struct AugmentOptions {
     double stretch = 0.0;  ///< per shape and object axis, stretch factor uniform in [1 - a, 1 + a]
     double mirror = 0.0;   ///< probability per shape of mirroring the object about x = 0
     double drop = 0.0;     ///< probability per shape of keeping a sub-assembly (above)
+    double thicken = 0.0;  ///< thin axes of half the classes scaled by [1, 1 + thicken] (above)
     bool active() const {
         return flip > 0 || scale > 0 || noise > 0 || merge > 0 || stretch > 0 || mirror > 0 ||
-               drop > 0;
+               drop > 0 || thicken > 0;
     }
 };
 

@@ -265,7 +265,7 @@ public:
         : o_(options),
           augment_{options.augment_flip, options.augment_scale, options.augment_noise,
                    options.augment_merge, options.augment_stretch, options.augment_mirror,
-                   options.augment_drop} {}
+                   options.augment_drop, options.augment_thicken} {}
     TrainSummary run();
 
 private:

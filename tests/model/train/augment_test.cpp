@@ -307,6 +307,43 @@ TEST(Augment, SubAssembliesDropWholeClassesAndKeepAtLeastTwoParts) {
     EXPECT_EQ(augment_shape(two, o, rng).part_count(), 2u);
 }
 
+TEST(Augment, ThickeningGrowsOnlyThinAxesOfWholeClassesAndKeepsThePoses) {
+    // Part 0 and 1: one class of legs (long in x); part 2 a board (thin in z); part 3 a cube.
+    io::ShapeRecord r = test::make_shape("s", 4, 200, 31);
+    std::mt19937 g(5);
+    r.points[0] = r.points[1] = test::box_points(Eigen::Vector3f(0.9f, 0.06f, 0.05f), 200, g);
+    r.points[2] = test::box_points(Eigen::Vector3f(0.8f, 0.6f, 0.03f), 200, g);
+    r.points[3] = test::box_points(Eigen::Vector3f(0.4f, 0.35f, 0.3f), 200, g);
+    const auto extents = [](const io::PointMatrix& c) {
+        return Eigen::Array3f((c.colwise().maxCoeff() - c.colwise().minCoeff()).transpose());
+    };
+    AugmentOptions o;
+    o.thicken = 2.0;
+    int thickened = 0;
+    for (unsigned seed = 0; seed < 30; ++seed) {
+        std::mt19937_64 rng(seed);
+        const io::ShapeRecord a = augment_shape(r, o, rng);
+        EXPECT_EQ(a.poses, r.poses);
+        EXPECT_EQ(a.points[0], a.points[1]);  // a class stays identical
+        for (std::size_t i = 0; i < 4; ++i) {
+            const Eigen::Array3f f = extents(a.points[i]) / extents(r.points[i]);
+            const Eigen::Array3f e = extents(r.points[i]);
+            for (int x = 0; x < 3; ++x) {
+                if (e[x] >= 0.3f * e.maxCoeff()) {
+                    EXPECT_NEAR(f[x], 1.0f, 1e-5f) << "part " << i << " axis " << x;
+                } else {
+                    EXPECT_GE(f[x], 1.0f - 1e-5f);
+                    EXPECT_LE(f[x], 3.0f + 1e-4f);
+                    EXPECT_LE(extents(a.points[i])[x], 0.9f * e.maxCoeff() + 1e-5f);
+                    thickened += f[x] > 1.01f;
+                }
+            }
+        }
+        EXPECT_TRUE(extents(a.points[3]).isApprox(extents(r.points[3])));  // nothing thin
+    }
+    EXPECT_GT(thickened, 20);  // about half the classes, 2 thin axes each for the legs
+}
+
 TEST(Augment, NothingAskedLeavesTheRecordAsItIs) {
     const io::ShapeRecord r = test::make_shape("s", 3, 20, 1);
     std::mt19937_64 rng(1);
