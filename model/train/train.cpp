@@ -16,6 +16,7 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <numeric>
 #include <random>
 #include <sstream>
 
@@ -597,7 +598,7 @@ double Trainer::train_step(std::int64_t step, std::int64_t epoch, std::int64_t k
         // Augmented copies, seeded by (seed, step, position in the global batch): the same for any
         // number of processes and after a resume.
         std::vector<io::ShapeRecord> augmented;
-        if (augment_.active()) {
+        if (augment_.active() || o_.slot_shuffle > 0) {
             augmented.reserve(local.size());
             for (std::size_t i = 0; i < local.size(); ++i) {
                 std::mt19937_64 rng(derive_seed(o_.seed, 4,
@@ -606,6 +607,16 @@ double Trainer::train_step(std::int64_t step, std::int64_t epoch, std::int64_t k
                 io::ShapeRecord r = augment_shape(*local[i], augment_, rng);
                 if (o_.model.part_order == "size")
                     r = io::permute_parts(r, size_part_order(r, o_.model.points));
+                if (o_.slot_shuffle > 0 &&
+                    static_cast<double>(rng() >> 11) * 0x1.0p-53 < o_.slot_shuffle) {
+                    // Slots (and the class ids numbered by them) in a random order: the slot
+                    // one-hot then tells parts apart without telling their size rank.
+                    std::vector<std::size_t> order(r.part_count());
+                    std::iota(order.begin(), order.end(), std::size_t(0));
+                    for (std::size_t k = order.size(); k > 1; --k)
+                        std::swap(order[k - 1], order[std::size_t(rng() % k)]);
+                    r = io::permute_parts(r, order);
+                }
                 augmented.push_back(std::move(r));
             }
             for (std::size_t i = 0; i < local.size(); ++i) local[i] = &augmented[i];

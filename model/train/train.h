@@ -64,6 +64,8 @@ struct TrainOptions {
     double augment_mirror = 0.0;   ///< probability per shape of mirroring the object left-right
     double augment_drop = 0.0;  ///< probability per shape of training on a sub-assembly (whole
                                 ///< classes removed, the rest re-centred and renormalized)
+    double slot_shuffle = 0.0;  ///< probability per shape that its size-sorted parts are put in a
+                                ///< random order (training only; inference keeps the size order)
     double augment_thicken = 0.0;  ///< thin canonical axes of half the classes scaled by a
                                    ///< factor uniform in [1, 1 + a] (legs and boards thicker)
     double weight_translation = 1.0;  ///< lambda_t

@@ -66,6 +66,9 @@ std::vector<OptionSpec> train_option_specs(TrainOptions& o) {
         {"augment_drop",
          "probability per shape of a sub-assembly: whole classes removed, the rest re-centred",
          &o.augment_drop},
+        {"slot_shuffle",
+         "probability per shape of a random slot order (training; inference sorts by size)",
+         &o.slot_shuffle},
         {"augment_thicken",
          "thin axes (legs, boards) of half the classes scaled by factors in [1, 1 + a]",
          &o.augment_thicken},
@@ -177,6 +180,7 @@ void validate_train_options(const TrainOptions& o) {
     need(o.augment_stretch >= 0 && o.augment_stretch < 1, "augment-stretch", "must be in [0, 1)");
     need(o.augment_mirror >= 0 && o.augment_mirror <= 1, "augment-mirror", "must be in [0, 1]");
     need(o.augment_drop >= 0 && o.augment_drop <= 1, "augment-drop", "must be in [0, 1]");
+    need(o.slot_shuffle >= 0 && o.slot_shuffle <= 1, "slot-shuffle", "must be in [0, 1]");
     need(o.augment_thicken >= 0 && o.augment_thicken <= 4, "augment-thicken", "must be in [0, 4]");
     need(o.match_points >= 1, "match-points", "must be >= 1");
     need(o.shape_loss_points >= 0, "shape-loss-points", "must be >= 0");

@@ -165,6 +165,9 @@ TEST(Train, AugmentedRunResumesExactlyAndDiffersFromThePlainOne) {
     straight.augment_flip = 0.5;
     straight.augment_scale = 0.1;
     straight.augment_noise = 0.01;
+    straight.augment_drop = 0.5;
+    straight.augment_thicken = 1.0;
+    straight.slot_shuffle = 0.5;
     train(straight);
     TrainOptions first = straight;
     first.out = (dir / "split").string();
@@ -187,6 +190,28 @@ TEST(Train, AugmentedRunResumesExactlyAndDiffersFromThePlainOne) {
     TrainOptions changed = second;
     changed.augment_noise = 0.02;
     EXPECT_THROW(train(changed), Error);
+}
+
+TEST(Train, SlotShuffleAloneChangesWhatTheNetworkSees) {
+    test::TempDir dir;
+    test::write_dataset(dir / "data", four_shapes(32));
+    TrainOptions plain = tiny_options(dir / "data", dir / "plain");
+    plain.epochs = 1;
+    train(plain);
+    TrainOptions shuffled = plain;
+    shuffled.out = (dir / "shuffled").string();
+    shuffled.slot_shuffle = 1.0;
+    train(shuffled);
+    const auto lp = step_lines(read_log(dir / "plain")), ls = step_lines(read_log(dir / "shuffled"));
+    ASSERT_EQ(lp.size(), ls.size());
+    bool differs = false;
+    for (std::size_t i = 0; i < lp.size(); ++i)
+        differs |= lp[i]["loss"].get<double>() != ls[i]["loss"].get<double>();
+    EXPECT_TRUE(differs);
+    TrainOptions bad = plain;
+    bad.out = (dir / "bad").string();
+    bad.slot_shuffle = 1.5;
+    EXPECT_THROW(train(bad), Error);
 }
 
 TEST(Train, SeveralDataSetsWithRepeatsMakeOneEpochAndAreValidatedOneByOne) {
