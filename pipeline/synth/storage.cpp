@@ -1,7 +1,8 @@
 // Storage furniture: bookcases (shelves), cabinets (doors with handles, inner shelves) and
 // drawer units (drawer fronts with one or two handles each), on a plinth, on legs or on the
 // floor. Carcass: bottom panel, two side panels standing on it, top panel on the sides, thin
-// back panel between the sides.
+// back panel between the sides (since generator 1.4 a third of the bookcases are open shelving
+// units without one, as many real flat-pack shelves are).
 #include <algorithm>
 #include <cmath>
 
@@ -21,6 +22,7 @@ struct StoragePlan {
     int kind = 0;       // the carcass's fronts: 0 shelves (bookcase), 1 doors, 2 drawers
     int base_kind = 0;  // none plinth legs
     bool overlay = false;
+    bool open = false;  // no back panel (bookcases only)
     double W = 0, D = 0, H = 0, t = 0, tb = 0, bt = 0, ov = 0, tt = 0, hb = 0;
 };
 
@@ -59,9 +61,13 @@ StoragePlan plan_storage(ShapeBuilder& b, Rng& rng) {
     b.feature("top", overlay ? "overlay" : "inset");
     p.ov = overlay ? rng.uniform(0.03, 0.07) : 0.0, p.tt = overlay ? rng.uniform(0.025, 0.04) : 0.0;
 
+    // Generator 1.4: open shelving (no back panel), drawn last so that the other draws of a
+    // shape stay as 1.3 made them.
     const int base_kind = p.base_kind =
         pick_feature(b, rng, "base", {0.3, 0.4, 0.3}, {"none", "plinth", "legs"});
     p.hb = base_kind == 0 ? 0.0 : base_kind == 1 ? rng.uniform(0.07, 0.12) : rng.uniform(0.1, 0.2);
+    p.open = kind == 0 && rng.chance(1.0 / 3.0);
+    if (p.open) b.feature("open_back", "open_back");
     return p;
 }
 
@@ -79,14 +85,17 @@ Carcass add_carcass(ShapeBuilder& b, const Palette& pal, Rng& rng, const Storage
     const double W = p.W, D = p.D, H = p.H, t = p.t, tb = p.tb, bt = p.bt, ov = p.ov, tt = p.tt;
     const bool overlay = p.overlay;
     const double y0 = p.hb, y1 = H - tt, hs = y1 - y0;
-    const double iw = W - 2 * t, bd = D - bt, zb = 0.5 * bt;  // boards: width, depth, centre z
+    // Boards: width, depth, centre z (the full depth when there is no back panel).
+    const double iw = W - 2 * t, bd = p.open ? D : D - bt, zb = p.open ? 0.0 : 0.5 * bt;
     c.sides = b.add_copies(
         "side_panel", kBodyPath, make_box(Vec3(t, hs, D)),
         {at(0.5 * W - 0.5 * t, y0 + 0.5 * hs, 0), at(-0.5 * W + 0.5 * t, y0 + 0.5 * hs, 0)},
         pal.wood);
-    c.back = b.add("back_panel", kBodyPath, make_box(Vec3(iw, hs, bt)),
-                   at(0, y0 + 0.5 * hs, -0.5 * D + 0.5 * bt), pal.wood2);
-    b.contact(c.sides, c.back);
+    if (!p.open) {
+        c.back = b.add("back_panel", kBodyPath, make_box(Vec3(iw, hs, bt)),
+                       at(0, y0 + 0.5 * hs, -0.5 * D + 0.5 * bt), pal.wood2);
+        b.contact(c.sides, c.back);
+    }
 
     int shelves = 0;
     if (p.kind == 0)
@@ -108,14 +117,14 @@ Carcass add_carcass(ShapeBuilder& b, const Palette& pal, Rng& rng, const Storage
     c.bottom = c.boards.front();
     for (int id : c.boards) {
         b.contact(c.sides, id);
-        b.contact(id, c.back);
+        if (c.back >= 0) b.contact(id, c.back);
     }
     c.top = overlay ? -1 : c.boards.back();
     if (overlay) {
         c.top = b.add("top_panel", kBodyPath, make_box(Vec3(W + 2 * ov, tt, D + ov)),
                       at(0, H - 0.5 * tt, 0.5 * ov), pal.wood);
         b.contact(c.sides, c.top);
-        b.contact(c.back, c.top);
+        if (c.back >= 0) b.contact(c.back, c.top);
     }
     return c;
 }
@@ -129,7 +138,7 @@ void add_storage_base(ShapeBuilder& b, const Palette& pal, Rng& rng, const Stora
         const int plinth = b.add("plinth", kBasePath, make_box(Vec3(W - 2 * pr, hb, D - pr)),
                                  at(0, 0.5 * hb, -0.5 * pr), pal.wood2);
         b.contact(plinth, c.bottom);
-        b.contact(plinth, c.back);
+        if (c.back >= 0) b.contact(plinth, c.back);
         if (pr < p.t) b.contact(c.sides, plinth);
     } else if (p.base_kind == 2) {
         const double ls = rng.uniform(0.03, 0.06), li = rng.uniform(0.01, 0.05);

@@ -22,7 +22,7 @@
 
 namespace partasm::pipeline::synth {
 
-const char* generator_version() { return "partasm-synth 1.3"; }
+const char* generator_version() { return "partasm-synth 1.4"; }
 
 const char* to_string(Category c) {
     switch (c) {
@@ -73,7 +73,8 @@ const std::vector<VariantAxis>& variant_axes(Category c) {
         {"top", {"inset", "overlay"}},
         {"base", {"none", "plinth", "legs"}},
         {"doors", {"none", "one", "two"}},
-        {"handle", {"none", "knob", "bar"}}};
+        {"handle", {"none", "knob", "bar"}},
+        {"open_back", {"none", "open_back"}}};
     static const std::vector<VariantAxis> bed{
         {"type", {"bed", "bench"}},           {"headboard", {"none", "panel", "slatted"}},
         {"footboard", {"none", "footboard"}}, {"legs", {"none", "four_legs", "panel"}},
