@@ -14,9 +14,13 @@ what the network relies on (docs/model-card.md, "Sub-assemblies and part proport
 
 Usage: scripts/box-probe.py OUT_DIR [--count 60] [--seed 11] [--proportions thin|chunky] [--back]
 Then: partasm preprocess OUT_DIR --out-dir DATA --seed 7
-      partasm eval --data DATA --data-split all --samples 1 --seed 7 --no-inprocess
+      partasm eval --model M --data DATA --data-split all --samples 1 --seed 7 --no-inprocess \
+          --json > EVAL.json
+      scripts/box-probe.py --score EVAL.json     (PA % per shape, averaged per design)
 """
 import argparse
+import collections
+import json
 import os
 import random
 
@@ -73,12 +77,26 @@ def shelf(u, thin, rng, with_back):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("out_dir")
+    ap.add_argument("out_dir", nargs="?")
+    ap.add_argument("--score", metavar="EVAL_JSON",
+                    help="print PA %% per shape averaged per design from `partasm eval --json`")
     ap.add_argument("--count", type=int, default=60, help="shapes, the designs in turn [60]")
     ap.add_argument("--seed", type=int, default=11, help="random seed [11]")
     ap.add_argument("--proportions", choices=["thin", "chunky"], default="chunky")
     ap.add_argument("--back", action="store_true", help="give the shelving units a back panel")
     a = ap.parse_args()
+    if a.score:
+        with open(a.score) as f:
+            shapes = json.load(f)["shapes"]
+        by = collections.defaultdict(list)
+        for sh in shapes:
+            by[sh["shape_id"].split("_")[0]].append(sh["pa"])
+        cells = [f"{k} {100 * sum(v) / len(v):.1f}" for k, v in sorted(by.items())]
+        allv = [x for v in by.values() for x in v]
+        print(" ".join(cells + [f"all {100 * sum(allv) / max(1, len(allv)):.1f}"]))
+        return
+    if not a.out_dir:
+        ap.error("OUT_DIR is required (or --score)")
     rng = random.Random(a.seed)
     thin = a.proportions == "thin"
     os.makedirs(a.out_dir, exist_ok=True)

@@ -60,5 +60,17 @@ TEST(BoxProbeScript, ThreeDesignsInTurnThatPreprocess) {
     EXPECT_NE(s.str().find("\"shape_count\": 6"), std::string::npos) << s.str().substr(0, 400);
 }
 
+TEST(BoxProbeScript, ScoreAveragesPerShapePaPerDesign) {
+    test::TempDir dir;
+    std::ofstream(dir / "eval.json")
+        << R"({"shapes": [{"shape_id": "table_000", "pa": 1.0}, {"shape_id": "table_003", "pa": 0.5},
+                          {"shape_id": "shelf_002", "pa": 0.0}]})";
+    const test::RunResult r = test::run_shell(
+        "python3 " + script() + " --score " + test::shell_quote((dir / "eval.json").string()), 60);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.out, "shelf 0.0 table 75.0 all 50.0\n");
+    EXPECT_NE(test::run_shell("python3 " + script(), 60).exit_code, 0);  // no OUT_DIR, no --score
+}
+
 }  // namespace
 }  // namespace partasm
