@@ -263,10 +263,10 @@ private:
 class Trainer {
 public:
     explicit Trainer(const TrainOptions& options)
-        : o_(options),
-          augment_{options.augment_flip, options.augment_scale, options.augment_noise,
-                   options.augment_merge, options.augment_stretch, options.augment_mirror,
-                   options.augment_drop, options.augment_thicken} {}
+        : o_(options), augment_{options.augment_flip,    options.augment_scale,
+                                options.augment_noise,   options.augment_merge,
+                                options.augment_stretch, options.augment_mirror,
+                                options.augment_drop,    options.augment_thicken} {}
     TrainSummary run();
 
 private:

@@ -62,12 +62,12 @@ struct TrainOptions {
     double augment_stretch = 0.0;  ///< the whole object stretched along each of its axes by a
                                    ///< factor uniform in [1 - a, 1 + a] (per shape)
     double augment_mirror = 0.0;   ///< probability per shape of mirroring the object left-right
-    double augment_drop = 0.0;  ///< probability per shape of training on a sub-assembly (whole
-                                ///< classes removed, the rest re-centred and renormalized)
+    double augment_drop = 0.0;     ///< probability per shape of training on a sub-assembly (whole
+                                   ///< classes removed, the rest re-centred and renormalized)
     double slot_shuffle = 0.0;  ///< probability per shape that its size-sorted parts are put in a
                                 ///< random order (training only; inference keeps the size order)
-    double augment_thicken = 0.0;  ///< thin canonical axes of half the classes scaled by a
-                                   ///< factor uniform in [1, 1 + a] (legs and boards thicker)
+    double augment_thicken = 0.0;     ///< thin canonical axes of half the classes scaled by a
+                                      ///< factor uniform in [1, 1 + a] (legs and boards thicker)
     double weight_translation = 1.0;  ///< lambda_t
     double weight_rotation = 10.0;    ///< lambda_r
     double weight_shape = 1.0;        ///< lambda_s

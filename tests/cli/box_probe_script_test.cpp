@@ -29,12 +29,11 @@ int objects(const fs::path& obj) {
 TEST(BoxProbeScript, ThreeDesignsInTurnThatPreprocess) {
     test::TempDir dir;
     const std::string out = (dir / "obj").string();
-    const test::RunResult r =
-        test::run_shell("python3 " + script() + " " + test::shell_quote(out) + " --count 6 --seed 3",
-                        60);
+    const test::RunResult r = test::run_shell(
+        "python3 " + script() + " " + test::shell_quote(out) + " --count 6 --seed 3", 60);
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_EQ(objects(dir / "obj" / "table_000.obj"), 5);   // top + 4 legs
-    EXPECT_EQ(objects(dir / "obj" / "chair_001.obj"), 6);   // seat + 4 legs + back
+    EXPECT_EQ(objects(dir / "obj" / "table_000.obj"), 5);      // top + 4 legs
+    EXPECT_EQ(objects(dir / "obj" / "chair_001.obj"), 6);      // seat + 4 legs + back
     const int shelf = objects(dir / "obj" / "shelf_002.obj");  // 2 sides, bottom, top, 0-3 shelves
     EXPECT_GE(shelf, 4);
     EXPECT_LE(shelf, 7);
@@ -48,11 +47,10 @@ TEST(BoxProbeScript, ThreeDesignsInTurnThatPreprocess) {
               0);
     EXPECT_EQ(objects(dir / "back" / "shelf_002.obj"), shelf + 1);
     const std::string exe = test::shell_quote(PARTASM_EXECUTABLE);
-    const test::RunResult p = test::run_shell(exe + " -q preprocess " + test::shell_quote(out) +
-                                                  " --out-dir " +
-                                                  test::shell_quote((dir / "data").string()) +
-                                                  " --seed 7 -n 64",
-                                              120);
+    const test::RunResult p =
+        test::run_shell(exe + " -q preprocess " + test::shell_quote(out) + " --out-dir " +
+                            test::shell_quote((dir / "data").string()) + " --seed 7 -n 64",
+                        120);
     ASSERT_EQ(p.exit_code, 0) << p.err;
     std::ifstream m(dir / "data" / "manifest.json");
     std::stringstream s;

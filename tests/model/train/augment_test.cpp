@@ -271,8 +271,9 @@ TEST(Augment, KeptPartsAreASmallerObjectRecentredAndRenormalizedAsPreprocessingW
             const Eigen::Vector3d f1 = a.centre + a.scale * after.row(j).transpose().cast<double>();
             EXPECT_LT((f0 - f1).norm(), 1e-4 * r.scale) << "part " << keep[m];
         }
-        EXPECT_TRUE(a.poses.row(Eigen::Index(m)).tail<4>().isApprox(
-            r.poses.row(Eigen::Index(keep[m])).tail<4>()));
+        EXPECT_TRUE(a.poses.row(Eigen::Index(m))
+                        .tail<4>()
+                        .isApprox(r.poses.row(Eigen::Index(keep[m])).tail<4>()));
     }
     // Contacts among kept parts stay (3-4 touch, scaled with the clouds); 1-3 never touched.
     ASSERT_EQ(a.contacts(a.contact_row(1, 2), 0), 1.0f);

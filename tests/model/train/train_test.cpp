@@ -202,7 +202,8 @@ TEST(Train, SlotShuffleAloneChangesWhatTheNetworkSees) {
     shuffled.out = (dir / "shuffled").string();
     shuffled.slot_shuffle = 1.0;
     train(shuffled);
-    const auto lp = step_lines(read_log(dir / "plain")), ls = step_lines(read_log(dir / "shuffled"));
+    const auto lp = step_lines(read_log(dir / "plain")),
+               ls = step_lines(read_log(dir / "shuffled"));
     ASSERT_EQ(lp.size(), ls.size());
     bool differs = false;
     for (std::size_t i = 0; i < lp.size(); ++i)
