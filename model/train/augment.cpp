@@ -84,6 +84,21 @@ void set_pose(io::PoseMatrix& poses, Eigen::Index i, const Eigen::Matrix3d& rota
         float(q.y()), float(q.z());
 }
 
+// A record of `parts` parts with r's identity (id, category, split, source, normalization),
+// zero poses and no contacts; the caller fills the parts.
+io::ShapeRecord empty_like(const io::ShapeRecord& r, std::size_t parts) {
+    io::ShapeRecord out;
+    out.shape_id = r.shape_id;
+    out.category = r.category;
+    out.split = r.split;
+    out.source = r.source;
+    out.scale = r.scale;
+    out.centre = r.centre;
+    out.poses = io::PoseMatrix::Zero(Eigen::Index(parts), 7);
+    out.contacts = io::ContactMatrix::Zero(Eigen::Index(parts * parts), 4);
+    return out;
+}
+
 // The merge groups of one shape (AugmentOptions::merge): whole classes, then touching pairs.
 std::vector<std::vector<std::size_t>> merge_groups(const io::ShapeRecord& r, std::mt19937_64& rng) {
     const std::size_t P = r.part_count();
@@ -130,15 +145,7 @@ io::ShapeRecord merge_parts(const io::ShapeRecord& r,
         members.push_back(m);
     }
     const std::size_t Q = members.size();
-    io::ShapeRecord out;
-    out.shape_id = r.shape_id;
-    out.category = r.category;
-    out.split = r.split;
-    out.source = r.source;
-    out.scale = r.scale;
-    out.centre = r.centre;
-    out.poses = io::PoseMatrix::Zero(Eigen::Index(Q), 7);
-    out.contacts = io::ContactMatrix::Zero(Eigen::Index(Q * Q), 4);
+    io::ShapeRecord out = empty_like(r, Q);
     std::vector<Eigen::Matrix3d> rot(Q);
     std::vector<Eigen::Vector3d> tr(Q);
     std::vector<std::int32_t> cls(Q);
@@ -249,13 +256,7 @@ io::ShapeRecord transform_object(const io::ShapeRecord& r, const Eigen::Matrix3d
 
 io::ShapeRecord keep_parts(const io::ShapeRecord& r, const std::vector<std::size_t>& keep) {
     const std::size_t Q = keep.size();
-    io::ShapeRecord out;
-    out.shape_id = r.shape_id;
-    out.category = r.category;
-    out.split = r.split;
-    out.source = r.source;
-    out.poses = io::PoseMatrix::Zero(Eigen::Index(Q), 7);
-    out.contacts = io::ContactMatrix::Zero(Eigen::Index(Q * Q), 4);
+    io::ShapeRecord out = empty_like(r, Q);
     if (Q == 0) return out;
     // Bounding box of the kept parts' posed points (normalized object space).
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
