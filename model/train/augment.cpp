@@ -99,6 +99,24 @@ io::ShapeRecord empty_like(const io::ShapeRecord& r, std::size_t parts) {
     return out;
 }
 
+// Per part, one factor per equivalence class: draw(i) is called for the first part i of each
+// class, in part order (so the random stream is consumed in that order), and its value is shared
+// by the whole class.
+template <class Draw>
+std::vector<Eigen::Vector3f> per_class_factors(const io::ShapeRecord& r, Draw draw) {
+    const std::size_t P = r.part_count();
+    std::vector<Eigen::Vector3f> out(P);
+    std::map<std::int32_t, Eigen::Vector3f> drawn;
+    for (std::size_t i = 0; i < P; ++i) {
+        const std::int32_t c =
+            i < r.equivalence.size() ? r.equivalence[i] : static_cast<std::int32_t>(i);
+        auto it = drawn.find(c);
+        if (it == drawn.end()) it = drawn.emplace(c, draw(i)).first;
+        out[i] = it->second;
+    }
+    return out;
+}
+
 // The merge groups of one shape (AugmentOptions::merge): whole classes, then touching pairs.
 std::vector<std::vector<std::size_t>> merge_groups(const io::ShapeRecord& r, std::mt19937_64& rng) {
     const std::size_t P = r.part_count();
@@ -333,46 +351,31 @@ io::ShapeRecord augment_shape(const io::ShapeRecord& record, const AugmentOption
     const std::size_t P = r.part_count();
     // Per-part linear map of the canonical frame: L = F * S (flip after scale; both diagonal).
     std::vector<Eigen::Vector3f> diag(P, Eigen::Vector3f::Ones());
-    if (o.scale > 0) {
-        std::map<std::int32_t, Eigen::Vector3f> per_class;
-        for (std::size_t i = 0; i < P; ++i) {
-            const std::int32_t c =
-                i < r.equivalence.size() ? r.equivalence[i] : static_cast<std::int32_t>(i);
-            auto it = per_class.find(c);
-            if (it == per_class.end()) {
-                Eigen::Vector3f s;
-                for (int a = 0; a < 3; ++a)
-                    s[a] = static_cast<float>(1.0 + o.scale * (2.0 * uniform01(rng) - 1.0));
-                it = per_class.emplace(c, s).first;
-            }
-            diag[i] = it->second;
-        }
-    }
+    if (o.scale > 0)
+        diag = per_class_factors(r, [&](std::size_t) {
+            Eigen::Vector3f s;
+            for (int a = 0; a < 3; ++a)
+                s[a] = static_cast<float>(1.0 + o.scale * (2.0 * uniform01(rng) - 1.0));
+            return s;
+        });
     if (o.thicken > 0) {
-        std::map<std::int32_t, Eigen::Vector3f> per_class;
-        for (std::size_t i = 0; i < P; ++i) {
-            const std::int32_t c =
-                i < r.equivalence.size() ? r.equivalence[i] : static_cast<std::int32_t>(i);
-            auto it = per_class.find(c);
-            if (it == per_class.end()) {
-                Eigen::Vector3f s = Eigen::Vector3f::Ones();
-                if (uniform01(rng) < 0.5 && r.points[i].rows() > 0) {
-                    const Eigen::Array3f e =
-                        (r.points[i].colwise().maxCoeff() - r.points[i].colwise().minCoeff())
-                            .transpose()
-                            .array() *
-                        diag[i].array();
-                    const float big = e.maxCoeff();
-                    for (int a = 0; a < 3; ++a) {
-                        const double f = 1.0 + o.thicken * uniform01(rng);
-                        if (big > 0 && e[a] < 0.3f * big)
-                            s[a] = float(std::min(f, 0.9 * big / std::max(e[a], 1e-6f)));
-                    }
-                }
-                it = per_class.emplace(c, s).first;
+        const std::vector<Eigen::Vector3f> thick = per_class_factors(r, [&](std::size_t i) {
+            Eigen::Vector3f s = Eigen::Vector3f::Ones();
+            if (uniform01(rng) >= 0.5 || r.points[i].rows() == 0) return s;
+            const Eigen::Array3f e =
+                (r.points[i].colwise().maxCoeff() - r.points[i].colwise().minCoeff())
+                    .transpose()
+                    .array() *
+                diag[i].array();
+            const float big = e.maxCoeff();
+            for (int a = 0; a < 3; ++a) {
+                const double f = 1.0 + o.thicken * uniform01(rng);
+                if (big > 0 && e[a] < 0.3f * big)
+                    s[a] = float(std::min(f, 0.9 * big / std::max(e[a], 1e-6f)));
             }
-            diag[i] = diag[i].cwiseProduct(it->second);
-        }
+            return s;
+        });
+        for (std::size_t i = 0; i < P; ++i) diag[i] = diag[i].cwiseProduct(thick[i]);
     }
     std::vector<Eigen::Vector3f> flip(P, Eigen::Vector3f::Ones());
     if (o.flip > 0)
