@@ -61,11 +61,11 @@ StoragePlan plan_storage(ShapeBuilder& b, Rng& rng) {
     b.feature("top", overlay ? "overlay" : "inset");
     p.ov = overlay ? rng.uniform(0.03, 0.07) : 0.0, p.tt = overlay ? rng.uniform(0.025, 0.04) : 0.0;
 
-    // Generator 1.4: open shelving (no back panel), drawn last so that the other draws of a
-    // shape stay as 1.3 made them.
     const int base_kind = p.base_kind =
         pick_feature(b, rng, "base", {0.3, 0.4, 0.3}, {"none", "plinth", "legs"});
     p.hb = base_kind == 0 ? 0.0 : base_kind == 1 ? rng.uniform(0.07, 0.12) : rng.uniform(0.1, 0.2);
+    // Generator 1.4: open shelving (no back panel), drawn last and for bookcases only, so that
+    // the plan's other draws stay as 1.3 made them.
     p.open = kind == 0 && rng.chance(1.0 / 3.0);
     if (p.open) b.feature("open_back", "open_back");
     return p;
