@@ -1,8 +1,11 @@
 # partasm: the two commands of the README, and a few more for developers.
 #   make demo    install dependencies, build (Release), run the main job on the bundled sample
 #   make test    install dependencies, build (Release), run every test
-#   make model   regenerate the bundled default model from seeds (synth -> preprocess -> train ->
-#                fine-tune on the real corpus; hours; needs scripts/install-deps.sh --data)
+#   make templates   regenerate the bundled default, the template library assets/models/default,
+#                from seeds (synth -> preprocess, the real corpus -> partasm templates; minutes;
+#                needs scripts/install-deps.sh --data)
+#   make model   regenerate the bundled network assets/models/network from seeds (synth ->
+#                preprocess -> train -> fine-tune on the real corpus; hours; same data)
 #   make model-gpu   the same recipe on a GPU machine: builds against its CUDA libtorch
 #                (TORCH_DIR), trains there, leaves weights, logs and checkpoints in work/gpu-out
 #                (scripts/train-gpu.sh; MINUTES= a time budget, RESUME= an earlier output)
@@ -16,7 +19,7 @@ CMAKE_GEN  := $(shell command -v ninja >/dev/null 2>&1 && echo "-G Ninja")
 PREFIX     ?= /usr/local
 OUT        ?= out
 
-.PHONY: all deps build demo test asan-test bench bench-avx2 docs install clean model model-gpu ablation real-bench fuzz-test
+.PHONY: all deps build demo test asan-test bench bench-avx2 docs install clean templates model model-gpu ablation real-bench fuzz-test
 
 all: build
 
@@ -57,6 +60,10 @@ asan-test: deps
 # input once, then a fixed-seed run of a fixed number of inputs per target (reproducible).
 fuzz-test: deps
 	bash scripts/fuzz.sh --ci
+
+# Reuses the data already in work/templates (synth, its HDF5 data set, the corpus).
+templates: build
+	@bash scripts/make-templates.sh $(BUILD) work/templates
 
 # Resumable: running it again continues the training where it stopped (docs/model-card.md).
 model: build

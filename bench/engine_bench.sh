@@ -17,10 +17,10 @@ echo "== network, paper size (6 layers, d_model 256, 8 heads, ff 512, noise 64),
 echo "-- same, with the kernels partasm's engine picks on this CPU (${ENGINE_ENV:-OpenBLAS default}; libtorch shares the library in this process)"
 env $ENGINE_ENV "$BUILD/bench/inference_bench" --model "$M/paper" --iters 5 --batch 8 --threads 2 --parts 20
 echo "== network, bundled model (4 layers, d_model 128, 256 points), 20 parts"
-"$BUILD/bench/inference_bench" --model assets/models/default --iters 20 --batch 8 --threads 2
-env $ENGINE_ENV "$BUILD/bench/inference_bench" --model assets/models/default --iters 20 --batch 8 --threads 2 --torch 0
+"$BUILD/bench/inference_bench" --model assets/models/network --iters 20 --batch 8 --threads 2
+env $ENGINE_ENV "$BUILD/bench/inference_bench" --model assets/models/network --iters 20 --batch 8 --threads 2 --torch 0
 echo "-- 10 noise samples per shape"
-env $ENGINE_ENV "$BUILD/bench/inference_bench" --model assets/models/default --iters 10 --batch 8 --samples 10 --threads 2
+env $ENGINE_ENV "$BUILD/bench/inference_bench" --model assets/models/network --iters 10 --batch 8 --samples 10 --threads 2
 echo "== load: $(uptime)"
 echo "== assemble, bundled model, no thumbnail"
 sh bench/engine_e2e.sh "$BUILD" 5

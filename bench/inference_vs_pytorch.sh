@@ -15,11 +15,11 @@ export OMP_NUM_THREADS=2 OMP_WAIT_POLICY=PASSIVE
 echo "== load: $(uptime)"
 # Paper size (random weights: timing does not depend on them), then the bundled model.
 "$BUILD/bench/inference_bench" --torch 0 --iters 1 --batch 8 --threads 2 --peak 0 --keep "$M/paper" --dump "$M/paper-in" >/dev/null
-"$BUILD/bench/inference_bench" --torch 0 --iters 1 --batch 8 --threads 2 --peak 0 --model "$ROOT/assets/models/default" --dump "$M/default-in" >/dev/null
+"$BUILD/bench/inference_bench" --torch 0 --iters 1 --batch 8 --threads 2 --peak 0 --model "$ROOT/assets/models/network" --dump "$M/default-in" >/dev/null
 {
 for round in 1 2; do
   for m in paper default; do
-    dir="$M/paper"; [ "$m" = default ] && dir="$ROOT/assets/models/default"
+    dir="$M/paper"; [ "$m" = default ] && dir="$ROOT/assets/models/network"
     echo "== round $round, model $m"
     # partasm's engine picks OpenBLAS's kernels from the CPU's flags (model/engine/blas.h); the bench
     # binary links libtorch too, which loads OpenBLAS first, so the same choice is passed here.

@@ -20,6 +20,8 @@
 #else
 #include "model/engine/engine_pose_provider.h"
 #endif
+#include "model/engine/predictor_pose_provider.h"
+#include "model/engine/retrieval.h"
 #include "pipeline/assembly/assembly.h"
 #include "pipeline/assembly/batch_assembly.h"
 #include "pipeline/batch/preprocess_inputs.h"
@@ -79,8 +81,18 @@ std::shared_ptr<pipeline::PoseProvider> load_model_provider(const AssembleArgs& 
 #endif
     // The report names the model as given, or "default" for the bundled one (not its absolute
     // path, so reports are the same on every machine).
-    const std::string path = c.model.empty() ? resolve_default_model() : c.model;
-    const std::string name = c.model.empty() ? "default" : c.model;
+    std::string path = c.model.empty() ? resolve_default_model() : c.model;
+    std::string name = c.model.empty() ? "default" : c.model;
+    // The bundled default is a template library, which has no in-process decoder: --fixed without
+    // --model takes the bundled network (docs/assembly.md "--fixed").
+    if (c.model.empty() && !c.fixed.empty() && model::TemplateLibrary::is_library(path)) {
+        path = resolve_bundled_model("network");
+        name = "network";
+    }
+    // A template library (partasm templates) runs alike in both executables (torch-free).
+    if (model::TemplateLibrary::is_library(path))
+        return std::make_shared<model::PredictorPoseProvider>(model::RetrievalPredictor::load(path),
+                                                              name, model::PredictOptions{}, false);
 #ifdef PARTASM_WITH_TORCH
     // partasm-torch: libtorch on any device (the reference path; docs/benchmarks.md compares).
     return std::make_shared<model::ModelPoseProvider>(path, name, c.device);
@@ -204,8 +216,9 @@ PARTASM_COMMAND(
         app.add_option("-o,--output", c->output, "Assembled model (.glb, .gltf or .obj)");
         app.add_option(
             "--model", c->model,
-            "Model folder (model.json + model.safetensors); default: the bundled model "
-            "(share/partasm/models/default beside the executable, or $PARTASM_DEFAULT_MODEL)");
+            "Model folder: a network (model.json + model.safetensors) or a template library "
+            "(partasm templates); default: the bundled library (share/partasm/models/default "
+            "beside the executable, or $PARTASM_DEFAULT_MODEL)");
         app.add_option(
             "--poses", c->poses,
             "Known poses instead of a model: an assembly report or a scramble report (batch: a "
@@ -236,8 +249,8 @@ PARTASM_COMMAND(
         app.add_option("--seed", c->seed, "Seed of sampling and noise")->capture_default_str();
         app.add_option(
             "--fixed", c->fixed,
-            "Comma-separated parts that stay where they are in the kit (needs a model with an "
-            "in-process decoder)");
+            "Comma-separated parts that stay where they are in the kit (needs a network with an "
+            "in-process decoder; without --model the bundled network)");
         app.add_option(
                "--placement", c->placement,
                "floor (bounding-box bottom centre at the origin) or centre (normalized origin)")

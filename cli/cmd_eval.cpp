@@ -36,8 +36,8 @@ PARTASM_COMMAND(
         auto no_inprocess = std::make_shared<bool>(false);
         auto refine = std::make_shared<RefineFlags>();
         app.add_option("--model", o->model,
-                       "Run folder or model.json (default: the bundled model); with --ablation a "
-                       "folder of runs");
+                       "Run folder or model.json of a network or a template library (default: the "
+                       "bundled library); with --ablation a folder of runs");
         app.add_option("--data", o->data, "Preprocessed dataset folder (manifest.json)")
             ->required();
         app.add_option("--data-split", o->split,

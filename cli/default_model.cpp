@@ -12,27 +12,35 @@ namespace partasm::cli {
 
 namespace fs = std::filesystem;
 
-std::string resolve_default_model() {
+namespace {
+
+std::string resolve(const std::string& name, bool from_env) {
     std::vector<fs::path> candidates;
     // PARTASM_DEFAULT_MODEL, when set, is the only place looked at (an explicit choice must not
     // fall back silently to another model).
-    const char* env = std::getenv("PARTASM_DEFAULT_MODEL");
+    const char* env = from_env ? std::getenv("PARTASM_DEFAULT_MODEL") : nullptr;
     if (env && *env) candidates.emplace_back(env);
     std::error_code ec;
     const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
     if (!ec && candidates.empty()) {
         const fs::path dir = exe.parent_path();
-        candidates.push_back(dir.parent_path() / "share" / "partasm" / "models" / "default");
-        candidates.push_back(dir.parent_path() / "assets" / "models" / "default");
+        candidates.push_back(dir.parent_path() / "share" / "partasm" / "models" / name);
+        candidates.push_back(dir.parent_path() / "assets" / "models" / name);
     }
     std::string looked;
     for (const fs::path& c : candidates) {
         if (fs::exists(c / "model.json", ec)) return c.string();
         looked += (looked.empty() ? "" : ", ") + c.string();
     }
-    throw Error(ErrorKind::model,
-                "no --model given and the bundled default model is missing (looked in " + looked +
-                    "); pass --model DIR or set PARTASM_DEFAULT_MODEL");
+    throw Error(ErrorKind::model, "no --model given and the bundled " + name +
+                                      " model is missing (looked in " + looked +
+                                      "); pass --model DIR or set PARTASM_DEFAULT_MODEL");
 }
+
+}  // namespace
+
+std::string resolve_default_model() { return resolve("default", true); }
+
+std::string resolve_bundled_model(const std::string& name) { return resolve(name, false); }
 
 }  // namespace partasm::cli

@@ -7,13 +7,13 @@
 #   partasm train --init run -> stage 1 fine-tuned on synth + the corpus's train split, with
 #                      augmentations (run-mix)
 #   partasm train --stage inprocess -> the in-process decoder on the frozen encoder (run-inprocess)
-# and copies the final model files (encoder + decoder) into assets/models/default/.
+# and copies the final model files (encoder + decoder) into assets/models/network/.
 #
 #   scripts/make-model.sh [BUILD_DIR] [WORK_DIR]
 #
 # Environment (defaults in brackets):
 #   SYNTH_COUNT   shapes per category [400]       SYNTH_SEED  data-set seed [2026]
-#   CONFIG        training config [assets/models/default.train.json]
+#   CONFIG        training config [assets/models/network.train.json]
 #   STAGE1_EPOCHS epoch counts stage 1 runs through in turn, each a --resume of the one before
 #                 with --epochs N (which stretches the cosine schedule: a warm restart)
 #                 [with the default CONFIG: "30 52", the bundled model's schedule; with another
@@ -26,18 +26,18 @@
 #                 preprocessing FURNITURE with --seed 7 --max-parts 20 makes it), used as it is
 #                 instead of WORK_DIR/corpus: for a machine without the Debian package [empty]
 #   CORPUS_REPEAT copies of the corpus's train split per fine-tuning epoch [4]
-#   FINETUNE_CONFIG   fine-tuning config [assets/models/default.finetune.json]
+#   FINETUNE_CONFIG   fine-tuning config [assets/models/network.finetune.json]
 #   STAGE1_INIT   a model to fine-tune instead of training stage 1 here (the shipped run used the
 #                 previous bundled model, whose encoder is stage 1's result) [empty: stage 1 runs]
-#   INPROCESS_CONFIG  decoder stage config [assets/models/default.inprocess.json]
+#   INPROCESS_CONFIG  decoder stage config [assets/models/network.inprocess.json]
 #   INPROCESS_EPOCHS  decoder epochs instead of the config's [empty]
 #   DECODER_INIT  a model whose decoder the new decoder starts from (--decoder-init; the shipped
 #                 decoder of 2026-12-18 started from the one before, 8 epochs) [empty: random]
 #   THREADS       threads for every step [all cores]
-#   DEST          where the model files are copied [assets/models/default]
+#   DEST          where the model files are copied [assets/models/network]
 #   LOGS          where the training logs (metrics*.jsonl) are copied [assets/training-logs/default]
 #   MAX_STEPS     stop training after this many steps [0 = the config's epochs]; the shipped
-#                 interim weights are MAX_STEPS=<step in assets/models/default/model.json>
+#                 interim weights are MAX_STEPS=<step in assets/models/network/model.json>
 #   DEVICE        train on: auto (CUDA when this build's libtorch has it and a GPU is there),
 #                 cpu or cuda [auto]
 #   DEADLINE      a time budget: the Unix time at which training stops with a checkpoint (each
@@ -60,13 +60,13 @@ if [[ -n "${CONFIG:-}" ]]; then
   config="$CONFIG"
   legs="${STAGE1_EPOCHS:-}"
 else
-  config="$root/assets/models/default.train.json"
+  config="$root/assets/models/network.train.json"
   legs="${STAGE1_EPOCHS-30 52}"
 fi
 threads="${THREADS:-$(nproc)}"
 furniture="${FURNITURE:-/usr/share/sweethome3d/furniture}"
 corpus_repeat="${CORPUS_REPEAT:-4}"
-ft_config="${FINETUNE_CONFIG:-$root/assets/models/default.finetune.json}"
+ft_config="${FINETUNE_CONFIG:-$root/assets/models/network.finetune.json}"
 stage1_init="${STAGE1_INIT:-}"
 finetune="${FINETUNE:-1}"
 [[ -x "$partasm" ]] || { echo "make-model: $partasm not built (run make build)" >&2; exit 1; }
@@ -74,32 +74,9 @@ mkdir -p "$work"
 
 # A synth set of another generator version (docs/dataset.md "Generator versions") is made again,
 # and the data preprocessed from it with it.
-generator_of() { grep -o '"generator": *"[^"]*"' "$1" | head -n 1; }
-gen_probe="$work/synth.probe"
-rm -rf "$gen_probe"
-"$partasm" -q synth --count 0 --out-dir "$gen_probe"
-if [[ -f "$work/synth/manifest.json" ]] &&
-   [[ "$(generator_of "$work/synth/manifest.json")" != "$(generator_of "$gen_probe/manifest.json")" ]]; then
-  echo "make-model: $work/synth was made by another generator version; making it again" >&2
-  rm -rf "$work/synth" "$work/data"
-fi
-rm -rf "$gen_probe"
-if [[ ! -f "$work/synth/manifest.json" ]]; then
-  echo "make-model: synth $count shapes per category, seed $seed" >&2
-  rm -rf "$work/synth.tmp"
-  "$partasm" --threads "$threads" synth --category all --count "$count" --seed "$seed" --out-dir "$work/synth.tmp"
-  mv "$work/synth.tmp" "$work/synth"
-fi
-
-# A data set of an older shard layout (manifest "version" other than 2, docs/dataset.md) cannot be
-# read any more nor resumed: it is made again.
-stale_dataset() { [[ -f "$1/manifest.json" ]] && ! grep -Eq '^  "version": 2,?$' "$1/manifest.json"; }
-if stale_dataset "$work/data"; then
-  echo "make-model: $work/data has an older shard layout; preprocessing it again" >&2
-  rm -rf "$work/data"
-fi
-echo "make-model: preprocess" >&2
-"$partasm" --threads "$threads" preprocess "$work/synth" --out-dir "$work/data" --seed "$seed" --resume --progress lines
+# shellcheck source=model-data.sh
+source "$root/scripts/model-data.sh"
+ensure_synth_data "$work"
 
 steps=()
 [[ -n "${MAX_STEPS:-}" ]] && steps=(--max-steps "$MAX_STEPS")
@@ -149,19 +126,7 @@ if [[ "$finetune" == 1 ]]; then
   # benchmark's (same seed and part limit); its split is fixed by entry id, so the benchmark's val
   # and test shapes are never trained on. (Also tried, and worse on the val splits: the synth
   # shapes split by material and the corpus of every category; docs/model-card.md.)
-  corpus="${CORPUS:-$work/corpus}"
-  if [[ -n "${CORPUS:-}" ]]; then
-    [[ -f "$corpus/manifest.json" ]] || { echo "make-model: CORPUS=$corpus has no manifest.json" >&2; exit 1; }
-  else
-    stale_dataset "$work/corpus" && rm -rf "$work/corpus"
-  fi
-  if [[ ! -f "$corpus/manifest.json" ]]; then
-    [[ -e "$furniture" ]] || { echo "make-model: $furniture not found (scripts/install-deps.sh --data)" >&2; exit 1; }
-    echo "make-model: preprocess the real corpus $furniture" >&2
-    rm -rf "$work/corpus"
-    "$partasm" --threads "$threads" preprocess "$furniture" --out-dir "$work/corpus" --seed 7 --max-parts 20 \
-      --progress lines || [[ -f "$work/corpus/manifest.json" ]]
-  fi
+  corpus="$(ensure_corpus "$work")"
   mix_data=(--data "$work/data" --data "$corpus" --data-repeat 1 --data-repeat "$corpus_repeat")
   mix_resume=()
   [[ -f "$work/run-mix/checkpoint.safetensors" ]] && mix_resume=(--resume)
@@ -172,7 +137,7 @@ if [[ "$finetune" == 1 ]]; then
 fi
 
 # Stage 2: the in-process decoder (paper III-A "Decoder") on the frozen encoder of stage 1.
-ip_config="${INPROCESS_CONFIG:-$root/assets/models/default.inprocess.json}"
+ip_config="${INPROCESS_CONFIG:-$root/assets/models/network.inprocess.json}"
 ip_resume=()
 [[ -f "$work/run-inprocess/checkpoint.safetensors" ]] && ip_resume=(--resume)
 ip_extra=()
@@ -182,7 +147,7 @@ echo "make-model: train the in-process decoder with $ip_config ${ip_extra[*]} ${
 train_leg "${mix_data[@]}" --out-dir "$work/run-inprocess" --config "$ip_config" --init "$encoder" \
   "${ip_extra[@]}" "${ip_resume[@]}"
 
-dest="${DEST:-$root/assets/models/default}"
+dest="${DEST:-$root/assets/models/network}"
 mkdir -p "$dest"
 cp "$work/run-inprocess/model.json" "$work/run-inprocess/model.safetensors" "$dest/"
 # The training logs are data about the model, not part of it: kept apart, not installed.

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The encoding ablation of the model card (paper Table II: no encoding / inter only / intra
 # only / both) and the B-Global baseline, all trained the same way: the default model's config
-# (assets/models/default.train.json) on the data set of `make model`, with a shorter schedule
+# (assets/models/network.train.json) on the data set of `make model`, with a shorter schedule
 # (EPOCHS, the full cosine schedule over it), then `partasm eval --ablation` over the runs.
 #
 #   scripts/train-ablation.sh [BUILD_DIR] [WORK_DIR]
@@ -22,7 +22,7 @@ samples="${SAMPLES:-10}"
 threads="${THREADS:-$(nproc)}"
 data="${DATA:-$root/work/model/data}"
 read -r -a variants <<< "${VARIANTS:-none inter intra both global}"
-config="$root/assets/models/default.train.json"
+config="$root/assets/models/network.train.json"
 [[ -x "$partasm" ]] || { echo "train-ablation: $partasm not built (run make build)" >&2; exit 1; }
 [[ -f "$data/manifest.json" ]] || { echo "train-ablation: $data has no manifest.json (run make model first)" >&2; exit 1; }
 mkdir -p "$work"

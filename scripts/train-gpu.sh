@@ -28,7 +28,7 @@
 # OUT afterwards: status.txt (finished or stopped, the device, the times), run.tar,
 # run-mix.tar, run-inprocess.tar (each run folder without data: checkpoint, metrics.jsonl,
 # train_config.json, model.json; the weights are in the checkpoint), and when the recipe finished, model.json +
-# model.safetensors (the model to copy into assets/models/default) and logs.tar (metrics.jsonl,
+# model.safetensors (the model to copy into assets/models/network) and logs.tar (metrics.jsonl,
 # metrics-finetune.jsonl, metrics-inprocess.jsonl: the logs for assets/training-logs/default).
 # 7 files, each under 16 MiB with the default configs (the largest, run-inprocess.tar, 15.4 MB:
 # what a lent machine's $OUT brings back).

@@ -20,6 +20,7 @@
 #include "io/image.h"
 #include "model/train/assembly_model.h"
 #include "model/train/chamfer.h"
+#include "model/engine/retrieval.h"
 #include "pipeline/assembly/kit.h"
 #include "pipeline/assembly/score.h"
 
@@ -273,7 +274,7 @@ void add_shape(ModelResults& res, const io::ShapeRecord& r, std::size_t index,
 
 // Paper Eq. 12: each part removed in turn and placed by the decoder among the others'
 // true poses; the metrics of that one part, averaged over the parts of the shape.
-void evaluate_inprocess(ModelResults& res, const AssemblyModel& model,
+void evaluate_inprocess(ModelResults& res, const Predictor& model,
                         const std::vector<io::ShapeRecord>& records, const PredictOptions& po,
                         const MetricOptions& mo, int n, pipeline::ProgressOptions progress) {
     constexpr int max_parts = kReferenceMaxParts;
@@ -305,7 +306,13 @@ void evaluate_inprocess(ModelResults& res, const AssemblyModel& model,
     }
 }
 
-ModelResults evaluate_model(const AssemblyModel& model, const std::vector<io::ShapeRecord>& records,
+// A network (model.json of format partasm-model) or a template library (partasm-templates).
+std::shared_ptr<const Predictor> load_predictor(const std::string& path) {
+    if (TemplateLibrary::is_library(path)) return RetrievalPredictor::load(path);
+    return std::make_shared<const AssemblyModel>(AssemblyModel::load(path));
+}
+
+ModelResults evaluate_model(const Predictor& model, const std::vector<io::ShapeRecord>& records,
                             const EvalOptions& o, bool with_inprocess, std::ostream* candidates,
                             const std::string& label = "") {
     ModelResults res;
@@ -419,11 +426,14 @@ void add_ablation_tables(pipeline::EvalReport& report, const std::vector<io::Sha
         "Ablation: Min-of-" + k + ", best per metric", "One row per run folder.", {}};
     pipeline::MetricTable zero{"Ablation: zero noise", "Sample 0 (zero noise) of each run.", {}};
     for (const fs::path& run : runs) {
-        const AssemblyModel m = AssemblyModel::load(run.string());
+        const std::shared_ptr<const Predictor> m = load_predictor(run.string());
         const ModelResults r =
-            evaluate_model(m, records, o, false, nullptr, run.filename().string() + ": ");
-        const std::string name = fmt::format("{} (encoding {}, {} layers)", run.filename().string(),
-                                             to_string(m.config().encoding), m.config().layers);
+            evaluate_model(*m, records, o, false, nullptr, run.filename().string() + ": ");
+        const std::string name =
+            TemplateLibrary::is_library(run.string())
+                ? fmt::format("{} (template retrieval)", run.filename().string())
+                : fmt::format("{} (encoding {}, {} layers)", run.filename().string(),
+                              to_string(m->config().encoding), m->config().layers);
         best.rows.push_back(make_row(name, r.best_per_metric.at("")));
         zero.rows.push_back(make_row(name, r.zero_noise.at("")));
         spdlog::info("eval: {}: PA {:.2f}%", name, 100 * best.rows.back().pa);
@@ -543,9 +553,9 @@ pipeline::EvalReport evaluate(const EvalOptions& o) {
     if (o.ablation) {
         add_ablation_tables(report, records, o);
     } else {
-        const AssemblyModel m = AssemblyModel::load(o.model);
+        const std::shared_ptr<const Predictor> m = load_predictor(o.model);
         std::ostringstream candidates;
-        const ModelResults r = evaluate_model(m, records, o, o.inprocess,
+        const ModelResults r = evaluate_model(*m, records, o, o.inprocess,
                                               o.candidates_file.empty() ? nullptr : &candidates);
         if (!o.candidates_file.empty()) {
             io::write_file_atomic(o.candidates_file, candidates.str());

@@ -70,7 +70,7 @@ TEST(TwoExecutables, DeviceHasOneDefaultEverywhere) {
     io::export_scene(s.kit, (dir.path() / "kit.glb").string());
     const std::string alone = shell_quote((dir.path() / "partasm").string());
     const std::string kit = shell_quote((dir.path() / "kit.glb").string());
-    const std::string model = std::string(PARTASM_SOURCE_DIR) + "/assets/models/default";
+    const std::string model = std::string(PARTASM_SOURCE_DIR) + "/assets/models/network";
     if (!fs::exists(model + "/model.json")) GTEST_SKIP() << "no bundled model";
     const auto r = test::run_shell("PARTASM_DEFAULT_MODEL=" + shell_quote(model) + " " + alone +
                                    " -q assemble " + kit + " -o " +

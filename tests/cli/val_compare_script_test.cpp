@@ -30,7 +30,7 @@ TEST(ValCompareScript, OneRowPerModelWithThePartsRightOfAll) {
     const std::string bin = fs::path(PARTASM_EXECUTABLE).parent_path().string();
     const test::RunResult r = test::run_shell(
         "PARTASM_DEFAULT_MODEL=" +
-            test::shell_quote(std::string(PARTASM_SOURCE_DIR) + "/assets/models/default") +
+            test::shell_quote(std::string(PARTASM_SOURCE_DIR) + "/assets/models/network") +
             " SYNTH=/nonexistent CORPUS=/nonexistent CATALOG=/nonexistent EXTRA=" +
             test::shell_quote(data + ":all") + " bash " + script() + " " + test::shell_quote(bin) +
             " default default",

@@ -1,0 +1,87 @@
+// partasm templates --data DATASET -o DIR: a template library (model/engine/retrieval.h) of a
+// dataset split's assembled shapes, usable wherever a model is (--model DIR of assemble and eval).
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+
+#include "cli/command.h"
+#include "io/dataset.h"
+#include "io/error.h"
+#include "io/sha256.h"
+#include "model/engine/retrieval.h"
+
+namespace partasm::cli {
+namespace {
+
+struct TemplatesArgs {
+    std::vector<std::string> data;
+    std::string split = "train";
+    std::string out;
+    int points = 256;
+    model::RetrievalOptions options;
+};
+
+int run_templates(const TemplatesArgs& a) {
+    std::vector<io::ShapeRecord> records;
+    nlohmann::json sources = nlohmann::json::array();
+    for (const std::string& dir : a.data) {
+        const io::DatasetReader reader(dir);
+        std::vector<std::size_t> idx;
+        if (a.split == "all")
+            for (std::size_t i = 0; i < reader.size(); ++i) idx.push_back(i);
+        else
+            idx = reader.indices(a.split);
+        for (std::size_t i : idx) records.push_back(reader.read(i));
+        sources.push_back(
+            {{"path", dir},
+             {"manifest_sha256",
+              io::sha256_files({(std::filesystem::path(dir) / "manifest.json").string()})},
+             {"split", a.split},
+             {"shapes", idx.size()}});
+    }
+    if (records.empty())
+        throw Error(ErrorKind::usage,
+                    fmt::format("templates: no shapes in the {} split of the data", a.split));
+    std::vector<const io::ShapeRecord*> ptrs;
+    for (const io::ShapeRecord& r : records) ptrs.push_back(&r);
+    const model::TemplateLibrary lib = model::TemplateLibrary::build(ptrs, a.points, a.options);
+    lib.save(a.out, {{"sources", sources}, {"shapes", records.size()}});
+    spdlog::info("templates: wrote {} ({} templates, {} parts)", a.out, lib.templates().size(),
+                 lib.part_count());
+    return 0;
+}
+
+PARTASM_COMMAND(
+    "templates",
+    "Collect a template library from a dataset's assembled shapes (retrieval: --model DIR)", 58,
+    [](CLI::App& app, const GlobalOptions&) -> std::function<int()> {
+        auto a = std::make_shared<TemplatesArgs>();
+        app.add_option("--data", a->data,
+                       "Preprocessed dataset folder (partasm preprocess); repeat it for several")
+            ->required();
+        app.add_option("--data-split", a->split, "Split whose shapes become templates")
+            ->capture_default_str()
+            ->check(CLI::IsMember({"train", "val", "test", "all"}));
+        app.add_option("-o,--out-dir", a->out, "Library folder: model.json + templates.safetensors")
+            ->required();
+        app.add_option("--points", a->points, "Points per part the descriptors are computed from")
+            ->capture_default_str()
+            ->check(CLI::Range(1, model::kMaxPoints));
+        app.add_option("--spread-weight", a->options.spread_weight,
+                       "Matching: weight of the spread difference beside the extent difference")
+            ->capture_default_str()
+            ->check(CLI::NonNegativeNumber);
+        app.add_option("--class-weight", a->options.class_weight,
+                       "Matching: cost of pairing parts whose equivalence classes differ in size")
+            ->capture_default_str()
+            ->check(CLI::NonNegativeNumber);
+        app.add_option("--unmatched-weight", a->options.unmatched_weight,
+                       "Matching: cost of a part without a partner, per unit of its extents")
+            ->capture_default_str()
+            ->check(CLI::NonNegativeNumber);
+        return [a] { return run_templates(*a); };
+    });
+
+}  // namespace
+}  // namespace partasm::cli

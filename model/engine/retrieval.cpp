@@ -1,0 +1,385 @@
+// Template retrieval (model/engine/retrieval.h).
+#include "model/engine/retrieval.h"
+
+#include <fmt/format.h>
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <numeric>
+
+#include "io/atomic_file.h"
+#include "io/error.h"
+#include "io/safetensors.h"
+#include "io/sha256.h"
+#include "model/engine/matching.h"
+
+namespace partasm::model {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kWeightsName = "templates.safetensors";
+constexpr int kDescriptorWidth = 7;
+
+fs::path json_path_of(const std::string& path) {
+    fs::path p = path;
+    if (fs::is_directory(p)) p /= "model.json";
+    return p;
+}
+
+double part_cost(const PartDescriptor& a, const PartDescriptor& b, const RetrievalOptions& o) {
+    return double((a.extent - b.extent).cwiseAbs().sum()) +
+           o.spread_weight * double((a.spread - b.spread).cwiseAbs().sum()) +
+           (a.class_size != b.class_size ? o.class_weight : 0.0);
+}
+
+double unmatched_cost(const PartDescriptor& a, const RetrievalOptions& o) {
+    return o.unmatched_weight * double(a.extent.sum());
+}
+
+io::NamedTensor f32_tensor(std::string name, const std::vector<float>& values, std::int64_t rows,
+                           std::int64_t cols) {
+    io::NamedTensor t;
+    t.name = std::move(name);
+    t.dtype = io::TensorDType::f32;
+    t.shape = {rows, cols};
+    t.bytes.resize(values.size() * sizeof(float));
+    if (!values.empty()) std::memcpy(t.bytes.data(), values.data(), t.bytes.size());
+    return t;
+}
+
+std::vector<float> read_f32(const io::SafetensorsFile& f, const std::string& name,
+                            std::int64_t rows, const std::string& what) {
+    const io::NamedTensor* t = f.find(name);
+    if (!t) throw Error(ErrorKind::format, fmt::format("{}: tensor '{}' is missing", what, name));
+    if (t->dtype != io::TensorDType::f32 || t->shape.size() != 2 || t->shape[0] != rows ||
+        t->shape[1] != kDescriptorWidth)
+        throw Error(ErrorKind::format, fmt::format("{}: tensor '{}' must be F32 [{}, {}]", what,
+                                                   name, rows, kDescriptorWidth));
+    std::vector<float> v(static_cast<std::size_t>(t->numel()));
+    if (!v.empty()) std::memcpy(v.data(), t->bytes.data(), v.size() * sizeof(float));
+    for (float x : v)
+        if (!std::isfinite(x))
+            throw Error(ErrorKind::format,
+                        fmt::format("{}: tensor '{}' holds NaN or infinity", what, name));
+    return v;
+}
+
+}  // namespace
+
+nlohmann::json to_json(const RetrievalOptions& o) {
+    return {{"spread_weight", o.spread_weight},
+            {"class_weight", o.class_weight},
+            {"unmatched_weight", o.unmatched_weight}};
+}
+
+RetrievalOptions retrieval_options_from_json(const nlohmann::json& j) {
+    RetrievalOptions o;
+    if (!j.is_object()) throw Error(ErrorKind::format, "retrieval options: not an object");
+    for (const auto& [key, value] : j.items()) {
+        double* field = key == "spread_weight"      ? &o.spread_weight
+                        : key == "class_weight"     ? &o.class_weight
+                        : key == "unmatched_weight" ? &o.unmatched_weight
+                                                    : nullptr;
+        if (!field)
+            throw Error(ErrorKind::format, fmt::format("retrieval options: unknown key '{}'", key));
+        if (!value.is_number() || !std::isfinite(value.get<double>()) || value.get<double>() < 0)
+            throw Error(ErrorKind::format,
+                        fmt::format("retrieval options: '{}' must be a number >= 0", key));
+        *field = value.get<double>();
+    }
+    return o;
+}
+
+std::vector<PartDescriptor> describe_parts(const io::ShapeRecord& record, int points) {
+    std::vector<PartDescriptor> out;
+    out.reserve(record.part_count());
+    for (std::size_t i = 0; i < record.part_count(); ++i) {
+        const io::PointMatrix& p = record.points[i];
+        const Eigen::Index n = points > 0 ? std::min<Eigen::Index>(points, p.rows()) : p.rows();
+        PartDescriptor d;
+        if (n > 0) {
+            const auto cloud = p.topRows(n);
+            d.extent = (cloud.colwise().maxCoeff() - cloud.colwise().minCoeff()).transpose();
+            const Eigen::RowVector3f mean = cloud.colwise().mean();
+            d.spread = (cloud.rowwise() - mean).cwiseAbs().colwise().mean().transpose();
+        }
+        d.class_size = int(std::count(record.equivalence.begin(), record.equivalence.end(),
+                                      record.equivalence[i]));
+        out.push_back(d);
+    }
+    return out;
+}
+
+// ---- TemplateLibrary ---------------------------------------------------------------------------
+
+TemplateLibrary TemplateLibrary::build(const std::vector<const io::ShapeRecord*>& shapes,
+                                       int points, const RetrievalOptions& options) {
+    if (points < 1) throw Error(ErrorKind::usage, "templates: points must be at least 1");
+    TemplateLibrary lib;
+    lib.options_ = options;
+    lib.points_ = points;
+    lib.templates_.reserve(shapes.size());
+    for (const io::ShapeRecord* r : shapes) {
+        if (r->part_count() == 0)
+            throw Error(ErrorKind::usage, fmt::format("templates: {}: no parts", r->shape_id));
+        if (r->points_per_part() < std::size_t(points))
+            throw Error(ErrorKind::usage,
+                        fmt::format("templates: {}: {} points per part, the library reads {}",
+                                    r->shape_id, r->points_per_part(), points));
+        lib.templates_.push_back({r->shape_id, r->category, describe_parts(*r, points), r->poses});
+    }
+    return lib;
+}
+
+std::size_t TemplateLibrary::max_parts() const {
+    std::size_t m = 0;
+    for (const Template& t : templates_) m = std::max(m, t.parts.size());
+    return m;
+}
+
+std::size_t TemplateLibrary::part_count() const {
+    std::size_t m = 0;
+    for (const Template& t : templates_) m += t.parts.size();
+    return m;
+}
+
+TemplateMatch TemplateLibrary::match(const std::vector<PartDescriptor>& parts,
+                                     std::size_t t) const {
+    const Template& tm = templates_.at(t);
+    const int q = int(parts.size()), p = int(tm.parts.size()), n = std::max(q, p);
+    // Square cost matrix padded with "no partner" rows/columns.
+    std::vector<double> cost(std::size_t(n) * n, 0.0);
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            double c = 0.0;
+            if (i < q && j < p)
+                c = part_cost(parts[i], tm.parts[j], options_);
+            else if (i < q)
+                c = unmatched_cost(parts[i], options_);
+            else if (j < p)
+                c = unmatched_cost(tm.parts[j], options_);
+            cost[std::size_t(i) * n + j] = c;
+        }
+    const std::vector<int> a = solve_assignment(cost, n);
+    TemplateMatch m;
+    m.template_index = t;
+    m.assignment.assign(std::size_t(q), -1);
+    for (int i = 0; i < n; ++i) {
+        m.cost += cost[std::size_t(i) * n + a[i]];
+        if (i < q && a[i] < p) m.assignment[i] = a[i];
+    }
+    return m;
+}
+
+std::vector<TemplateMatch> TemplateLibrary::best(const std::vector<PartDescriptor>& parts,
+                                                 std::size_t k) const {
+    std::vector<TemplateMatch> all;
+    all.reserve(templates_.size());
+    for (std::size_t t = 0; t < templates_.size(); ++t) all.push_back(match(parts, t));
+    k = std::min(k, all.size());
+    std::partial_sort(all.begin(), all.begin() + std::ptrdiff_t(k), all.end(),
+                      [](const TemplateMatch& a, const TemplateMatch& b) {
+                          return a.cost != b.cost ? a.cost < b.cost
+                                                  : a.template_index < b.template_index;
+                      });
+    all.resize(k);
+    return all;
+}
+
+io::PoseMatrix TemplateLibrary::poses(const std::vector<PartDescriptor>& parts,
+                                      const TemplateMatch& m) const {
+    const Template& tm = templates_.at(m.template_index);
+    io::PoseMatrix out(Eigen::Index(parts.size()), 7);
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+        int j = m.assignment.at(i);
+        if (j < 0) {  // more kit parts than template parts: the most similar one lends its pose
+            double best = 0.0;
+            for (std::size_t c = 0; c < tm.parts.size(); ++c) {
+                const double v = part_cost(parts[i], tm.parts[c], options_);
+                if (j < 0 || v < best) {
+                    best = v;
+                    j = int(c);
+                }
+            }
+        }
+        out.row(Eigen::Index(i)) = tm.poses.row(j);
+    }
+    return out;
+}
+
+void TemplateLibrary::save(const std::string& dir, const nlohmann::json& dataset) const {
+    std::vector<float> desc, poses;
+    desc.reserve(part_count() * kDescriptorWidth);
+    poses.reserve(part_count() * 7);
+    nlohmann::json list = nlohmann::json::array();
+    for (const Template& t : templates_) {
+        for (std::size_t i = 0; i < t.parts.size(); ++i) {
+            const PartDescriptor& d = t.parts[i];
+            desc.insert(desc.end(), {d.extent.x(), d.extent.y(), d.extent.z(), d.spread.x(),
+                                     d.spread.y(), d.spread.z(), float(d.class_size)});
+            for (int c = 0; c < 7; ++c) poses.push_back(t.poses(Eigen::Index(i), c));
+        }
+        list.push_back({{"id", t.id}, {"category", t.category}, {"parts", t.parts.size()}});
+    }
+    io::SafetensorsFile file;
+    const auto rows = std::int64_t(part_count());
+    file.tensors.push_back(f32_tensor("descriptors", desc, rows, kDescriptorWidth));
+    file.tensors.push_back(f32_tensor("poses", poses, rows, 7));
+    const std::string bytes = io::encode_safetensors(file);
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw Error(ErrorKind::output, fmt::format("{}: cannot create: {}", dir, ec.message()));
+    io::write_file_atomic((fs::path(dir) / kWeightsName).string(), bytes);
+    const nlohmann::json info = {{"format", kTemplatesFormat},
+                                 {"format_version", 1},
+                                 {"points", points_},
+                                 {"weights", kWeightsName},
+                                 {"weights_sha256", io::sha256_hex(bytes)},
+                                 {"options", to_json(options_)},
+                                 {"dataset", dataset},
+                                 {"templates", list}};
+    io::write_file_atomic((fs::path(dir) / "model.json").string(), info.dump(2) + "\n");
+}
+
+bool TemplateLibrary::is_library(const std::string& path) {
+    try {
+        const nlohmann::json j =
+            nlohmann::json::parse(io::read_file(json_path_of(path).string()), nullptr, false);
+        return j.is_object() && j.value("format", "") == kTemplatesFormat;
+    } catch (const std::exception&) {
+        return false;
+    }
+}
+
+TemplateLibrary TemplateLibrary::load(const std::string& path) {
+    const fs::path jp = json_path_of(path);
+    const std::string what = jp.string();
+    const nlohmann::json info = nlohmann::json::parse(io::read_file(what), nullptr, false);
+    auto bad = [&](const std::string& why) {
+        return Error(ErrorKind::format, fmt::format("{}: {}", what, why));
+    };
+    if (info.is_discarded() || !info.is_object()) throw bad("not a JSON object");
+    if (info.value("format", "") != kTemplatesFormat)
+        throw bad("not a partasm template library (format tag)");
+    try {
+        if (info.value("format_version", 0) != 1)
+            throw bad(fmt::format("format_version {} is not supported (expected 1)",
+                                  info.value("format_version", 0)));
+        TemplateLibrary lib;
+        lib.points_ = info.value("points", 0);
+        if (lib.points_ < 1 || lib.points_ > kMaxPoints)
+            throw bad(fmt::format("points must be in [1, {}]", kMaxPoints));
+        if (info.contains("options")) {
+            try {
+                lib.options_ = retrieval_options_from_json(info["options"]);
+            } catch (const Error& e) {
+                throw bad(e.what());
+            }
+        }
+        const std::string weights = info.value("weights", kWeightsName);
+        if (weights.find('/') != std::string::npos || weights.find('\\') != std::string::npos)
+            throw bad(fmt::format("weights '{}' must be a file next to it", weights));
+        const std::string wpath = (jp.parent_path() / weights).string();
+        const std::string bytes = io::read_file(wpath);
+        const std::string sha = info.value("weights_sha256", "");
+        if (!sha.empty() && sha != io::sha256_hex(bytes))
+            throw Error(
+                ErrorKind::format,
+                fmt::format("{}: SHA-256 does not match model.json (corrupt or replaced)", wpath));
+        const io::SafetensorsFile file = io::decode_safetensors(bytes, wpath);
+        if (!info.contains("templates") || !info["templates"].is_array() ||
+            info["templates"].empty())
+            throw bad("no templates");
+        std::size_t rows = 0;
+        for (const nlohmann::json& t : info["templates"]) {
+            const std::size_t parts = t.at("parts").get<std::size_t>();
+            if (parts < 1 || parts > io::kMaxShapeParts)
+                throw bad(fmt::format("template '{}': {} parts", t.value("id", ""), parts));
+            rows += parts;
+        }
+        const std::vector<float> desc = read_f32(file, "descriptors", std::int64_t(rows), wpath);
+        const std::vector<float> poses = read_f32(file, "poses", std::int64_t(rows), wpath);
+        std::size_t r = 0;
+        for (const nlohmann::json& t : info["templates"]) {
+            Template tm;
+            tm.id = t.at("id").get<std::string>();
+            tm.category = t.value("category", "");
+            const std::size_t parts = t.at("parts").get<std::size_t>();
+            tm.poses.resize(Eigen::Index(parts), 7);
+            for (std::size_t i = 0; i < parts; ++i, ++r) {
+                const float* d = desc.data() + r * kDescriptorWidth;
+                PartDescriptor pd;
+                pd.extent = {d[0], d[1], d[2]};
+                pd.spread = {d[3], d[4], d[5]};
+                pd.class_size = int(d[6]);
+                if (pd.extent.minCoeff() < 0 || pd.spread.minCoeff() < 0 || d[6] < 1 ||
+                    d[6] > float(parts))
+                    throw bad(
+                        fmt::format("template '{}': descriptor of part {} out of range", tm.id, i));
+                tm.parts.push_back(pd);
+                for (int c = 0; c < 7; ++c) tm.poses(Eigen::Index(i), c) = poses[r * 7 + c];
+            }
+            lib.templates_.push_back(std::move(tm));
+        }
+        return lib;
+    } catch (const nlohmann::json::exception& e) {
+        throw bad(e.what());
+    }
+}
+
+// ---- RetrievalPredictor ------------------------------------------------------------------------
+
+RetrievalPredictor::RetrievalPredictor(TemplateLibrary library, nlohmann::json info)
+    : library_(std::move(library)), info_(std::move(info)) {
+    config_.points = library_.points();
+    config_.max_parts = int(std::clamp<std::size_t>(library_.max_parts(), 1, 256));
+    config_.noise_dim = 0;
+    if (info_.is_null())
+        info_ = {{"format", kTemplatesFormat}, {"templates", library_.templates().size()}};
+}
+
+std::shared_ptr<RetrievalPredictor> RetrievalPredictor::load(const std::string& path) {
+    TemplateLibrary lib = TemplateLibrary::load(path);
+    nlohmann::json info =
+        nlohmann::json::parse(io::read_file(json_path_of(path).string()), nullptr, false);
+    info.erase("templates");  // the list is in the library; info() is for reports
+    info["template_count"] = lib.templates().size();
+    return std::make_shared<RetrievalPredictor>(std::move(lib), std::move(info));
+}
+
+std::vector<ShapePrediction> RetrievalPredictor::predict(
+    const std::vector<const io::ShapeRecord*>& shapes, const PredictOptions& options) const {
+    if (options.samples < 1) throw Error(ErrorKind::usage, "retrieval: samples must be >= 1");
+    for (const io::ShapeRecord* r : shapes) {
+        if (r->part_count() == 0)
+            throw Error(ErrorKind::format, fmt::format("{}: no parts", r->shape_id));
+        if (r->points_per_part() < std::size_t(library_.points()))
+            throw Error(ErrorKind::format,
+                        fmt::format("{}: {} points per part, the template library reads {}",
+                                    r->shape_id, r->points_per_part(), library_.points()));
+    }
+    std::vector<ShapePrediction> out(shapes.size());
+    tbb::parallel_for(std::size_t(0), shapes.size(), [&](std::size_t s) {
+        const std::vector<PartDescriptor> parts = describe_parts(*shapes[s], library_.points());
+        const std::vector<TemplateMatch> best = library_.best(parts, std::size_t(options.samples));
+        for (int k = 0; k < options.samples; ++k)
+            // Fewer templates than samples: the last one repeats.
+            out[s].poses.push_back(
+                {library_.poses(parts, best[std::min<std::size_t>(k, best.size() - 1)])});
+    });
+    return out;
+}
+
+std::vector<std::vector<io::PoseMatrix>> RetrievalPredictor::predict_inprocess(
+    const std::vector<const io::ShapeRecord*>&, const std::vector<std::vector<bool>>&,
+    const PredictOptions&) const {
+    throw Error(ErrorKind::usage,
+                "a template library has no in-process decoder (--fixed needs a network model)");
+}
+
+}  // namespace partasm::model

@@ -1,0 +1,112 @@
+// partasm templates as users run it: a library from a preprocessed data set, then used as a model
+// by eval and assemble; its errors; the bundled default library and the --fixed fallback to the
+// bundled network.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "io/export.h"
+#include "pipeline/geometry/scramble.h"
+#include "tests/support/fixtures.h"
+#include "tests/support/test_support.h"
+
+namespace partasm {
+namespace {
+
+namespace fs = std::filesystem;
+using test::run_partasm;
+
+std::string q(const fs::path& p) { return test::shell_quote(p.string()); }
+
+TEST(TemplatesCli, ALibraryOfADataSetAssemblesItsOwnShapesExactly) {
+    test::TempDir dir;
+    ASSERT_EQ(
+        run_partasm("-q synth --category table --count 5 --seed 3 --out-dir " + q(dir / "synth"))
+            .exit_code,
+        0);
+    const auto pre = run_partasm("-q preprocess " + q(dir / "synth") + " --out-dir " +
+                                 q(dir / "data") + " --seed 1 --progress none");
+    ASSERT_EQ(pre.exit_code, 0) << pre.err;
+    const auto t = run_partasm("templates --data " + q(dir / "data") +
+                               " --data-split all --points 128 -o " + q(dir / "lib"));
+    ASSERT_EQ(t.exit_code, 0) << t.err;
+    EXPECT_NE(t.err.find("5 templates"), std::string::npos) << t.err;
+    const auto info = nlohmann::json::parse(test::read_text(dir / "lib" / "model.json"));
+    EXPECT_EQ(info["format"], "partasm-templates");
+    EXPECT_EQ(info["points"], 128);
+    EXPECT_EQ(info["templates"].size(), 5u);
+    EXPECT_EQ(info["dataset"]["sources"][0]["shapes"], 5);
+
+    // eval takes the library as a model: every shape finds itself, every part is right.
+    const auto e = run_partasm("-q eval --model " + q(dir / "lib") + " --data " + q(dir / "data") +
+                               " --data-split all --samples 2 --no-inprocess --gallery 0 --json");
+    ASSERT_EQ(e.exit_code, 0) << e.err;
+    const auto rep = nlohmann::json::parse(e.out);
+    const auto& zero = rep["tables"][2];  // zero noise: the cheapest template
+    ASSERT_NE(zero["title"].get<std::string>().find("Zero noise"), std::string::npos);
+    EXPECT_DOUBLE_EQ(zero["rows"].back()["pa"].get<double>(), 1.0);
+
+    // assemble takes it too, in both executables (the library is torch-free).
+    const auto kit = pipeline::scramble_scene(test::make_chair_scene(), 4);
+    io::export_scene(kit.kit, (dir / "kit.glb").string());
+    const auto a = run_partasm("-q assemble " + q(dir / "kit.glb") + " --model " + q(dir / "lib") +
+                               " --samples 3 -o " + q(dir / "out.glb") + " --json");
+    ASSERT_EQ(a.exit_code, 0) << a.err;
+    const auto ar = nlohmann::json::parse(a.out);
+    EXPECT_EQ(ar["model"], (dir / "lib").string());
+    EXPECT_EQ(ar["parts"].size(), 6u);
+    EXPECT_TRUE(fs::exists(dir / "out.glb"));
+
+    // A library has no in-process decoder: --fixed with it is a usage error, nothing written.
+    const auto f = run_partasm("assemble " + q(dir / "kit.glb") + " --model " + q(dir / "lib") +
+                               " --fixed seat -o " + q(dir / "fixed.glb"));
+    EXPECT_EQ(f.exit_code, 1) << f.err;
+    EXPECT_NE(f.err.find("in-process decoder"), std::string::npos) << f.err;
+    EXPECT_FALSE(fs::exists(dir / "fixed.glb"));
+}
+
+TEST(TemplatesCli, BadDataIsAOneLineErrorAndWritesNothing) {
+    test::TempDir dir;
+    const auto r = run_partasm("templates --data " + q(dir / "nowhere") + " -o " + q(dir / "lib"));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("nowhere"), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "lib"));
+    EXPECT_EQ(run_partasm("templates -o " + q(dir / "lib")).exit_code, 1);  // --data required
+
+    // A model file that is neither a network nor a library.
+    fs::create_directories(dir / "bad");
+    test::write_text(dir / "bad" / "model.json", R"({"format": "partasm-templates"})");
+    const auto kit = pipeline::scramble_scene(test::make_chair_scene(), 4);
+    io::export_scene(kit.kit, (dir / "kit.glb").string());
+    const auto b = run_partasm("assemble " + q(dir / "kit.glb") + " --model " + q(dir / "bad") +
+                               " -o " + q(dir / "out.glb"));
+    EXPECT_EQ(b.exit_code, 2) << b.err;
+    EXPECT_NE(b.err.find("model.json"), std::string::npos) << b.err;
+    EXPECT_FALSE(fs::exists(dir / "out.glb"));
+}
+
+// The bundled default is a template library; --fixed without --model takes the bundled network.
+TEST(TemplatesCli, TheBundledDefaultIsALibraryAndFixedPartsTakeTheNetwork) {
+    const fs::path models = fs::path(PARTASM_SOURCE_DIR) / "assets" / "models";
+    if (!fs::exists(models / "default" / "model.json") ||
+        !fs::exists(models / "network" / "model.json"))
+        GTEST_SKIP() << "no bundled models";
+    const auto info = nlohmann::json::parse(test::read_text(models / "default" / "model.json"));
+    EXPECT_EQ(info["format"], "partasm-templates");
+    test::TempDir dir;
+    const auto kit = pipeline::scramble_scene(test::make_chair_scene(), 4);
+    io::export_scene(kit.kit, (dir / "kit.glb").string());
+    const auto d =
+        run_partasm("-q assemble " + q(dir / "kit.glb") + " -o " + q(dir / "d.glb") + " --json");
+    ASSERT_EQ(d.exit_code, 0) << d.err;
+    EXPECT_EQ(nlohmann::json::parse(d.out)["model"], "default");
+    const auto f = run_partasm("-q assemble " + q(dir / "kit.glb") + " -o " + q(dir / "f.glb") +
+                               " --fixed seat --json");
+    ASSERT_EQ(f.exit_code, 0) << f.err;
+    EXPECT_EQ(nlohmann::json::parse(f.out)["model"], "network");
+}
+
+}  // namespace
+}  // namespace partasm
