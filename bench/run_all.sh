@@ -29,6 +29,7 @@ jobs=(
   "sampling-vs-open3d|/usr/bin/python3 -c 'import open3d'|REPEAT=3 bash bench/sampling_vs_open3d.sh $build 0-1"
   "render-vs-blender|command -v blender|REPEAT=3 bash bench/render_vs_blender.sh $build 0-1"
   "assemble|true|$build/bench/assemble_bench --benchmark_min_time=1"
+  "retrieval|true|PARTASM_LIBRARY=$root/assets/models/default $build/bench/retrieval_bench --benchmark_min_time=1"
   "assemble-e2e|true|sh bench/assemble_e2e.sh $build 5 && sh bench/assemble_e2e.sh $build 5 --thumbnail $out/thumb.png"
   "engine|true|sh bench/engine_bench.sh $build"
   "inference-vs-pytorch|/usr/bin/python3 -c 'import torch'|sh bench/inference_vs_pytorch.sh $build 10"

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <numeric>
 
 #include "io/atomic_file.h"
@@ -176,19 +177,48 @@ TemplateMatch TemplateLibrary::match(const std::vector<PartDescriptor>& parts,
     return m;
 }
 
+double TemplateLibrary::lower_bound(const std::vector<PartDescriptor>& parts,
+                                    std::size_t t) const {
+    // Every row and every column of the padded cost matrix is paid once: the sum of the row
+    // minima and the sum of the column minima both bound the assignment's cost from below.
+    const Template& tm = templates_.at(t);
+    const std::size_t q = parts.size(), p = tm.parts.size();
+    std::vector<double> col(p, std::numeric_limits<double>::infinity());
+    double rows = 0.0;
+    for (std::size_t i = 0; i < q; ++i) {
+        double m = p < q ? unmatched_cost(parts[i], options_) : std::numeric_limits<double>::infinity();
+        for (std::size_t j = 0; j < p; ++j) {
+            const double c = part_cost(parts[i], tm.parts[j], options_);
+            m = std::min(m, c);
+            col[j] = std::min(col[j], c);
+        }
+        rows += m;
+    }
+    double cols = 0.0;
+    for (std::size_t j = 0; j < p; ++j)
+        cols += q < p ? std::min(col[j], unmatched_cost(tm.parts[j], options_)) : col[j];
+    // Padding rows (p > q) cost at least 0, padding columns likewise: nothing to add.
+    return std::max(rows, cols);
+}
+
 std::vector<TemplateMatch> TemplateLibrary::best(const std::vector<PartDescriptor>& parts,
                                                  std::size_t k) const {
-    std::vector<TemplateMatch> all;
-    all.reserve(templates_.size());
-    for (std::size_t t = 0; t < templates_.size(); ++t) all.push_back(match(parts, t));
-    k = std::min(k, all.size());
-    std::partial_sort(all.begin(), all.begin() + std::ptrdiff_t(k), all.end(),
-                      [](const TemplateMatch& a, const TemplateMatch& b) {
-                          return a.cost != b.cost ? a.cost < b.cost
-                                                  : a.template_index < b.template_index;
-                      });
-    all.resize(k);
-    return all;
+    const auto before = [](const TemplateMatch& a, const TemplateMatch& b) {
+        return a.cost != b.cost ? a.cost < b.cost : a.template_index < b.template_index;
+    };
+    k = std::min(k, templates_.size());
+    std::vector<TemplateMatch> kept;  // the k best so far, sorted
+    kept.reserve(k + 1);
+    for (std::size_t t = 0; t < templates_.size() && k > 0; ++t) {
+        // A template whose lower bound is above the k-th best cost cannot enter (ties go to the
+        // earlier template, which is already in); the margin keeps rounding from deciding.
+        if (kept.size() == k && lower_bound(parts, t) > kept.back().cost + 1e-9) continue;
+        TemplateMatch m = match(parts, t);
+        if (kept.size() == k && !before(m, kept.back())) continue;
+        kept.insert(std::upper_bound(kept.begin(), kept.end(), m, before), std::move(m));
+        if (kept.size() > k) kept.pop_back();
+    }
+    return kept;
 }
 
 io::PoseMatrix TemplateLibrary::poses(const std::vector<PartDescriptor>& parts,

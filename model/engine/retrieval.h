@@ -105,8 +105,12 @@ public:
 
     /// The cost of kit `parts` against template t and its assignment.
     TemplateMatch match(const std::vector<PartDescriptor>& parts, std::size_t t) const;
+    /// A lower bound of match(parts, t).cost from the cost matrix's row and column minima (no
+    /// assignment solved): what best() prunes with.
+    double lower_bound(const std::vector<PartDescriptor>& parts, std::size_t t) const;
     /// The k cheapest templates (fewer when the library is smaller), cheapest first; ties keep
-    /// library order. Deterministic, independent of the thread count.
+    /// library order. Templates whose lower bound exceeds the k-th cost so far are skipped (the
+    /// same result as solving every assignment). Deterministic, independent of the thread count.
     std::vector<TemplateMatch> best(const std::vector<PartDescriptor>& parts, std::size_t k) const;
     /// The poses a match lends the kit's parts (parts x 7).
     io::PoseMatrix poses(const std::vector<PartDescriptor>& parts, const TemplateMatch& m) const;

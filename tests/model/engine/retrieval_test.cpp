@@ -108,6 +108,35 @@ TEST(Retrieval, EqualCostsKeepLibraryOrder) {
     EXPECT_EQ(best[1].template_index, 1u);
 }
 
+TEST(Retrieval, PruningGivesWhatSolvingEveryAssignmentGives) {
+    std::vector<io::ShapeRecord> shapes;
+    for (unsigned i = 0; i < 40; ++i)
+        shapes.push_back(test::make_shape("s" + std::to_string(i), 2 + int(i % 7), 32, 100 + i,
+                                          i % 3 == 0));
+    const TemplateLibrary lib = TemplateLibrary::build(pointers(shapes), 32);
+    for (unsigned q = 0; q < 6; ++q) {
+        const io::ShapeRecord query = test::make_shape("q", 3 + int(q), 32, 500 + q);
+        const std::vector<PartDescriptor> parts = describe_parts(query, 32);
+        std::vector<TemplateMatch> all;
+        for (std::size_t t = 0; t < lib.templates().size(); ++t) {
+            all.push_back(lib.match(parts, t));
+            EXPECT_LE(lib.lower_bound(parts, t), all.back().cost + 1e-9) << "template " << t;
+        }
+        std::stable_sort(all.begin(), all.end(), [](const TemplateMatch& a, const TemplateMatch& b) {
+            return a.cost < b.cost;
+        });
+        for (std::size_t k : {1u, 3u, 10u}) {
+            const std::vector<TemplateMatch> best = lib.best(parts, k);
+            ASSERT_EQ(best.size(), k);
+            for (std::size_t i = 0; i < k; ++i) {
+                EXPECT_EQ(best[i].template_index, all[i].template_index) << "query " << q << " k " << k;
+                EXPECT_DOUBLE_EQ(best[i].cost, all[i].cost);
+                EXPECT_EQ(best[i].assignment, all[i].assignment);
+            }
+        }
+    }
+}
+
 TEST(Retrieval, LibraryRoundTripsThroughItsFiles) {
     test::TempDir dir;
     const std::vector<io::ShapeRecord> shapes = library_shapes();
