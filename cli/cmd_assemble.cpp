@@ -73,22 +73,25 @@ std::vector<std::string> split_names(const std::string& text) {
     return names;
 }
 
-std::shared_ptr<pipeline::PoseProvider> load_model_provider(const AssembleArgs& c) {
-#ifndef PARTASM_WITH_TORCH
-    // partasm: the torch-free engine on the CPU (its "auto"); cuda needs libtorch, before anything
-    // else is looked at.
-    if (c.device == "cuda") exec_torch_binary();
-#endif
+// The model a command without --poses runs: the path, and the name its report gives.
+struct ModelChoice {
+    std::string path, name;
+};
+
+ModelChoice model_choice(const AssembleArgs& c) {
     // The report names the model as given, or "default" for the bundled one (not its absolute
     // path, so reports are the same on every machine).
-    std::string path = c.model.empty() ? resolve_default_model() : c.model;
-    std::string name = c.model.empty() ? "default" : c.model;
+    if (!c.model.empty()) return {c.model, c.model};
+    const std::string path = resolve_default_model();
     // The bundled default is a template library, which has no in-process decoder: --fixed without
     // --model takes the bundled network (docs/assembly.md "--fixed").
-    if (c.model.empty() && !c.fixed.empty() && model::TemplateLibrary::is_library(path)) {
-        path = resolve_bundled_model("network");
-        name = "network";
-    }
+    if (!c.fixed.empty() && model::TemplateLibrary::is_library(path))
+        return {resolve_bundled_model("network"), "network"};
+    return {path, "default"};
+}
+
+std::shared_ptr<pipeline::PoseProvider> load_model_provider(const AssembleArgs& c) {
+    const auto [path, name] = model_choice(c);
     // A template library (partasm templates) runs alike in both executables (torch-free).
     if (model::TemplateLibrary::is_library(path))
         return std::make_shared<model::PredictorPoseProvider>(model::RetrievalPredictor::load(path),
@@ -120,7 +123,11 @@ pipeline::AssembleOptions assemble_options(const AssembleArgs& c) {
     o.fixed = split_names(c.fixed);
     o.placement = pipeline::parse_placement(c.placement);
     o.selection.rule = pipeline::parse_selection_rule(c.select);
-    o.refine = c.refine.options(c.poses.empty() ? kDefaultRefineSteps : "none");
+    // Known poses and a template library's are used as they are (refining the library's poses
+    // changes nothing measurable on the val splits: docs/assembly.md "Refinement").
+    const bool network =
+        c.poses.empty() && !model::TemplateLibrary::is_library(model_choice(c).path);
+    o.refine = c.refine.options(network ? kDefaultRefineSteps : "none");
     return o;
 }
 
@@ -271,8 +278,15 @@ PARTASM_COMMAND(
                      "kit: its assembly report, as --report -)");
         add_batch_flags(app, c->batch, "Batch: ", "kits");
         add_import_flags(app, c->import);
-        add_refine_flags(app, c->refine, std::string(kDefaultRefineSteps) + "; none with --poses");
+        add_refine_flags(app, c->refine,
+                         std::string(kDefaultRefineSteps) +
+                             " with a network; none with a template library or --poses");
         return [c, &global] {
+#ifndef PARTASM_WITH_TORCH
+            // partasm: the torch-free engine on the CPU (its "auto"); cuda needs libtorch, before
+            // anything else is looked at.
+            if (c->device == "cuda" && c->poses.empty()) exec_torch_binary();
+#endif
             if (!c->model.empty() && !c->poses.empty())
                 throw Error(ErrorKind::usage, "assemble: give --model or --poses, not both");
             if (!c->out_dir.empty()) return run_batch(*c, global);

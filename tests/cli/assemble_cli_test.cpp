@@ -66,6 +66,8 @@ TEST(AssembleCli, KnownPosesGiveTheOriginalChairThumbnailAndReport) {
 }
 
 TEST(AssembleCli, RefinesTheNetworksPosesByDefaultAndKnownPosesOnlyWhenAsked) {
+    const fs::path network = fs::path(PARTASM_SOURCE_DIR) / "assets" / "models" / "network";
+    if (!fs::exists(network / "model.json")) GTEST_SKIP() << "no bundled network";
     test::TempDir dir;
     write_kit(dir.path(), "kit", 5);
     const auto report = [&](const std::string& args) {
@@ -74,14 +76,18 @@ TEST(AssembleCli, RefinesTheNetworksPosesByDefaultAndKnownPosesOnlyWhenAsked) {
         EXPECT_EQ(r.exit_code, 0) << r.err;
         return nlohmann::json::parse(r.out);
     };
-    // The bundled model: the default steps ran (docs/assembly.md "Refinement"), timed.
-    const auto model = report("");
+    // A network: the default steps ran (docs/assembly.md "Refinement"), timed.
+    const std::string net = "--model " + q(network);
+    const auto model = report(net);
     ASSERT_TRUE(model.contains("refine")) << model.dump();
     EXPECT_EQ(model["refine"]["steps"], "snap,symmetry");
     EXPECT_TRUE(model["refine"].contains("aligned"));
     EXPECT_TRUE(model["timings_ms"].contains("refine"));
-    EXPECT_FALSE(report("--no-refine").contains("refine"));
-    EXPECT_EQ(report("--refine")["refine"]["steps"], "snap,contact,symmetry,align,floor");
+    EXPECT_FALSE(report(net + " --no-refine").contains("refine"));
+    EXPECT_EQ(report(net + " --refine")["refine"]["steps"], "snap,contact,symmetry,align,floor");
+    // The bundled default, a template library: its poses as they are, unless asked.
+    EXPECT_FALSE(report("").contains("refine"));
+    EXPECT_EQ(report("--refine-steps snap")["refine"]["steps"], "snap");
     // Known poses are used as they are, unless a refinement is asked for.
     const std::string poses = "--poses " + q(dir / "kit.truth.json");
     EXPECT_FALSE(report(poses).contains("refine"));
