@@ -82,12 +82,7 @@ ModelChoice model_choice(const AssembleArgs& c) {
     // The report names the model as given, or "default" for the bundled one (not its absolute
     // path, so reports are the same on every machine).
     if (!c.model.empty()) return {c.model, c.model};
-    const std::string path = resolve_default_model();
-    // The bundled default is a template library, which has no in-process decoder: --fixed without
-    // --model takes the bundled network (docs/assembly.md "--fixed").
-    if (!c.fixed.empty() && model::TemplateLibrary::is_library(path))
-        return {resolve_bundled_model("network"), "network"};
-    return {path, "default"};
+    return {resolve_default_model(), "default"};
 }
 
 std::shared_ptr<pipeline::PoseProvider> load_model_provider(const AssembleArgs& c) {
@@ -256,8 +251,8 @@ PARTASM_COMMAND(
         app.add_option("--seed", c->seed, "Seed of sampling and noise")->capture_default_str();
         app.add_option(
             "--fixed", c->fixed,
-            "Comma-separated parts that stay where they are in the kit (needs a network with an "
-            "in-process decoder; without --model the bundled network)");
+            "Comma-separated parts that stay where they are in the kit (a template library, or a "
+            "network with an in-process decoder)");
         app.add_option(
                "--placement", c->placement,
                "floor (bounding-box bottom centre at the origin) or centre (normalized origin)")

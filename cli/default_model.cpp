@@ -14,11 +14,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string resolve(const std::string& name, bool from_env) {
+std::string resolve(const std::string& name) {
     std::vector<fs::path> candidates;
     // PARTASM_DEFAULT_MODEL, when set, is the only place looked at (an explicit choice must not
     // fall back silently to another model).
-    const char* env = from_env ? std::getenv("PARTASM_DEFAULT_MODEL") : nullptr;
+    const char* env = std::getenv("PARTASM_DEFAULT_MODEL");
     if (env && *env) candidates.emplace_back(env);
     std::error_code ec;
     const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
@@ -39,8 +39,6 @@ std::string resolve(const std::string& name, bool from_env) {
 
 }  // namespace
 
-std::string resolve_default_model() { return resolve("default", true); }
-
-std::string resolve_bundled_model(const std::string& name) { return resolve(name, false); }
+std::string resolve_default_model() { return resolve("default"); }
 
 }  // namespace partasm::cli

@@ -1,5 +1,5 @@
 // Where `partasm assemble` and `partasm eval` find the bundled default model, the template library
-// (docs/assembly.md "The default model"), and the bundled network.
+// (docs/assembly.md "The default model").
 #pragma once
 
 #include <string>
@@ -13,9 +13,5 @@ namespace partasm::cli {
 ///   3. <exe folder>/../assets/models/default (a build folder directly inside the source tree).
 /// Throws Error(model) listing the places looked at when none holds a model.json.
 std::string resolve_default_model();
-
-/// A bundled model by folder name ("network": the trained network, for what the default template
-/// library cannot do, --fixed), looked for in places 2 and 3 above. Throws Error(model) as above.
-std::string resolve_bundled_model(const std::string& name);
 
 }  // namespace partasm::cli

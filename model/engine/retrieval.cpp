@@ -405,11 +405,105 @@ std::vector<ShapePrediction> RetrievalPredictor::predict(
     return out;
 }
 
+namespace {
+
+// The rigid motion (rotation + translation, no scale) taking the template-posed clouds of the
+// placed parts onto their known poses (Umeyama / Kabsch on corresponding points), and the mean
+// squared distance left.
+struct Alignment {
+    Eigen::Matrix3f rotation = Eigen::Matrix3f::Identity();
+    Eigen::Vector3f translation = Eigen::Vector3f::Zero();
+    double residual = 0.0;
+};
+
+Eigen::Matrix3f rotation_of(const io::PoseMatrix& poses, Eigen::Index i) {
+    return Eigen::Quaternionf(poses(i, 3), poses(i, 4), poses(i, 5), poses(i, 6))
+        .normalized()
+        .toRotationMatrix();
+}
+
+Alignment align_to_placed(const io::ShapeRecord& r, const std::vector<bool>& placed,
+                          const io::PoseMatrix& lent, int points) {
+    constexpr Eigen::Index kPointsPerPart = 64;
+    std::vector<Eigen::Vector3f> src, dst;
+    for (std::size_t i = 0; i < r.part_count(); ++i) {
+        if (!placed[i]) continue;
+        const auto e = Eigen::Index(i);
+        const Eigen::Matrix3f rs = rotation_of(lent, e), rd = rotation_of(r.poses, e);
+        const Eigen::Vector3f ts = lent.row(e).head<3>().transpose(),
+                              td = r.poses.row(e).head<3>().transpose();
+        const io::PointMatrix& c = r.points[i];
+        const Eigen::Index n = std::min<Eigen::Index>({kPointsPerPart, c.rows(), Eigen::Index(points)});
+        for (Eigen::Index k = 0; k < n; ++k) {
+            const Eigen::Vector3f x = c.row(k).transpose();
+            src.push_back(rs * x + ts);
+            dst.push_back(rd * x + td);
+        }
+    }
+    Alignment a;
+    if (src.empty()) return a;
+    Eigen::Matrix3Xf S(3, Eigen::Index(src.size())), D(3, Eigen::Index(dst.size()));
+    for (std::size_t k = 0; k < src.size(); ++k) {
+        S.col(Eigen::Index(k)) = src[k];
+        D.col(Eigen::Index(k)) = dst[k];
+    }
+    const Eigen::Matrix4f m = Eigen::umeyama(S, D, false);
+    a.rotation = m.topLeftCorner<3, 3>();
+    a.translation = m.topRightCorner<3, 1>();
+    a.residual = double(((a.rotation * S).colwise() + a.translation - D).squaredNorm()) /
+                 double(src.size());
+    return a;
+}
+
+}  // namespace
+
 std::vector<std::vector<io::PoseMatrix>> RetrievalPredictor::predict_inprocess(
-    const std::vector<const io::ShapeRecord*>&, const std::vector<std::vector<bool>>&,
-    const PredictOptions&) const {
-    throw Error(ErrorKind::usage,
-                "a template library has no in-process decoder (--fixed needs a network model)");
+    const std::vector<const io::ShapeRecord*>& shapes,
+    const std::vector<std::vector<bool>>& placed, const PredictOptions& options) const {
+    check_placed_masks(shapes, placed);
+    if (options.samples < 1) throw Error(ErrorKind::usage, "retrieval: samples must be >= 1");
+    std::vector<std::vector<io::PoseMatrix>> out(shapes.size());
+    tbb::parallel_for(std::size_t(0), shapes.size(), [&](std::size_t s) {
+        const io::ShapeRecord& r = *shapes[s];
+        const std::vector<PartDescriptor> parts = describe_parts(r, library_.points());
+        // The kRerank cheapest templates, each moved onto the placed parts; the ones the placed
+        // parts fit best come first (cost breaks ties).
+        const std::size_t keep = std::max<std::size_t>(std::size_t(options.samples), kInprocessRerank);
+        struct Candidate {
+            io::PoseMatrix poses;
+            Alignment fit;
+            double cost;
+        };
+        std::vector<Candidate> cands;
+        for (const TemplateMatch& m : library_.best(parts, keep)) {
+            io::PoseMatrix lent = library_.poses(parts, m);
+            Candidate c{std::move(lent), {}, m.cost};
+            c.fit = align_to_placed(r, placed[s], c.poses, library_.points());
+            cands.push_back(std::move(c));
+        }
+        std::stable_sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) {
+            return a.fit.residual != b.fit.residual ? a.fit.residual < b.fit.residual
+                                                    : a.cost < b.cost;
+        });
+        for (int k = 0; k < options.samples; ++k) {
+            const Candidate& c = cands[std::min<std::size_t>(std::size_t(k), cands.size() - 1)];
+            io::PoseMatrix poses = r.poses;  // placed rows stay
+            const Eigen::Quaternionf g(c.fit.rotation);
+            for (std::size_t i = 0; i < r.part_count(); ++i) {
+                if (placed[s][i]) continue;
+                const auto e = Eigen::Index(i);
+                Eigen::Quaternionf q = (g * Eigen::Quaternionf(c.poses(e, 3), c.poses(e, 4),
+                                                               c.poses(e, 5), c.poses(e, 6)))
+                                           .normalized();
+                if (q.w() < 0) q.coeffs() = -q.coeffs();
+                const Eigen::Vector3f t =
+                    c.fit.rotation * c.poses.row(e).head<3>().transpose() + c.fit.translation;
+                poses.row(e) << t.x(), t.y(), t.z(), q.w(), q.x(), q.y(), q.z();
+            }
+            out[s].push_back(std::move(poses));
+        }
+    });
+    return out;
 }
 
 }  // namespace partasm::model

@@ -121,9 +121,15 @@ private:
     int points_ = 256;
 };
 
+/// Templates predict_inprocess compares with the placed parts (the cheapest by descriptor).
+inline constexpr std::size_t kInprocessRerank = 30;
+
 /// A template library as a Predictor (model/engine/predictor.h): sample k of a shape is the k-th
 /// cheapest template's poses (one layer), so eval's Min-of-K and assemble's --samples work as for
-/// a network. No in-process decoder.
+/// a network. In-process assembly without a decoder: each of the kInprocessRerank cheapest
+/// templates is moved rigidly onto the placed parts (Umeyama on their clouds), the one they fit
+/// best lends the other parts its moved poses (has_inprocess_decoder() is true: predict_inprocess
+/// works).
 class RetrievalPredictor : public Predictor {
 public:
     explicit RetrievalPredictor(TemplateLibrary library, nlohmann::json info = {});
@@ -131,10 +137,12 @@ public:
 
     const ModelConfig& config() const override { return config_; }
     const nlohmann::json& info() const override { return info_; }
-    bool has_inprocess_decoder() const override { return false; }
+    bool has_inprocess_decoder() const override { return true; }
     std::vector<ShapePrediction> predict(const std::vector<const io::ShapeRecord*>& shapes,
                                          const PredictOptions& options = {}) const override;
-    /// Throws Error(usage): a library has no decoder.
+    /// The placed parts keep their record poses; the others take the best-fitting template's
+    /// poses moved onto them (sample k: the k-th best fit). Throws Error(usage) as
+    /// check_placed_masks.
     std::vector<std::vector<io::PoseMatrix>> predict_inprocess(
         const std::vector<const io::ShapeRecord*>& shapes,
         const std::vector<std::vector<bool>>& placed,

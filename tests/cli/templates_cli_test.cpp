@@ -1,6 +1,5 @@
 // partasm templates as users run it: a library from a preprocessed data set, then used as a model
-// by eval and assemble; its errors; the bundled default library and the --fixed fallback to the
-// bundled network.
+// by eval and assemble (also around fixed parts); its errors; the bundled default library.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -58,12 +57,22 @@ TEST(TemplatesCli, ALibraryOfADataSetAssemblesItsOwnShapesExactly) {
     EXPECT_EQ(ar["parts"].size(), 6u);
     EXPECT_TRUE(fs::exists(dir / "out.glb"));
 
-    // A library has no in-process decoder: --fixed with it is a usage error, nothing written.
-    const auto f = run_partasm("assemble " + q(dir / "kit.glb") + " --model " + q(dir / "lib") +
-                               " --fixed seat -o " + q(dir / "fixed.glb"));
-    EXPECT_EQ(f.exit_code, 1) << f.err;
-    EXPECT_NE(f.err.find("in-process decoder"), std::string::npos) << f.err;
-    EXPECT_FALSE(fs::exists(dir / "fixed.glb"));
+    // --fixed: the named part stays exactly where it is in the kit (identity matrix), the
+    // others are posed around it.
+    const auto f = run_partasm("-q assemble " + q(dir / "kit.glb") + " --model " + q(dir / "lib") +
+                               " --fixed seat -o " + q(dir / "fixed.glb") + " --json");
+    ASSERT_EQ(f.exit_code, 0) << f.err;
+    bool seat = false;
+    const auto fixed = nlohmann::json::parse(f.out);
+    for (const auto& part : fixed["parts"]) {
+        if (part["name"] != "seat") continue;
+        seat = true;
+        for (int i = 0; i < 4; ++i)
+            for (int j = 0; j < 4; ++j)
+                EXPECT_NEAR(part["matrix"][i][j].get<double>(), i == j ? 1.0 : 0.0, 1e-6);
+    }
+    EXPECT_TRUE(seat);
+    EXPECT_TRUE(fs::exists(dir / "fixed.glb"));
 }
 
 TEST(TemplatesCli, BadDataIsAOneLineErrorAndWritesNothing) {
@@ -87,8 +96,8 @@ TEST(TemplatesCli, BadDataIsAOneLineErrorAndWritesNothing) {
     EXPECT_FALSE(fs::exists(dir / "out.glb"));
 }
 
-// The bundled default is a template library; --fixed without --model takes the bundled network.
-TEST(TemplatesCli, TheBundledDefaultIsALibraryAndFixedPartsTakeTheNetwork) {
+// The bundled default is a template library, also for --fixed; the network ships beside it.
+TEST(TemplatesCli, TheBundledDefaultIsALibraryAlsoForFixedParts) {
     const fs::path models = fs::path(PARTASM_SOURCE_DIR) / "assets" / "models";
     if (!fs::exists(models / "default" / "model.json") ||
         !fs::exists(models / "network" / "model.json"))
@@ -105,7 +114,10 @@ TEST(TemplatesCli, TheBundledDefaultIsALibraryAndFixedPartsTakeTheNetwork) {
     const auto f = run_partasm("-q assemble " + q(dir / "kit.glb") + " -o " + q(dir / "f.glb") +
                                " --fixed seat --json");
     ASSERT_EQ(f.exit_code, 0) << f.err;
-    EXPECT_EQ(nlohmann::json::parse(f.out)["model"], "network");
+    EXPECT_EQ(nlohmann::json::parse(f.out)["model"], "default");
+    const auto n = run_partasm("-q assemble " + q(dir / "kit.glb") + " -o " + q(dir / "n.glb") +
+                               " --fixed seat --model " + q(models / "network") + " --json");
+    ASSERT_EQ(n.exit_code, 0) << n.err;
 }
 
 }  // namespace

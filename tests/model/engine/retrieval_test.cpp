@@ -236,7 +236,6 @@ TEST(Retrieval, PredictorGivesTheKCheapestTemplatesAsSamples) {
     const RetrievalPredictor p(TemplateLibrary::build(pointers(shapes), 64));
     EXPECT_EQ(p.config().points, 64);
     EXPECT_EQ(p.config().max_parts, 5);
-    EXPECT_FALSE(p.has_inprocess_decoder());
     PredictOptions o;
     o.samples = 4;  // one more than the library holds: the last template repeats
     const std::vector<ShapePrediction> pred = p.predict({&shapes[0], &shapes[2]}, o);
@@ -252,7 +251,38 @@ TEST(Retrieval, PredictorGivesTheKCheapestTemplatesAsSamples) {
     io::ShapeRecord few = shapes[0];
     for (io::PointMatrix& c : few.points) c.conservativeResize(10, 3);
     EXPECT_THROW(p.predict({&few}, o), Error);
-    EXPECT_THROW(p.predict_inprocess({&shapes[0]}, {{true, false, false, false}}, o), Error);
+    EXPECT_THROW(p.predict_inprocess({&shapes[0]}, {{false, false, false, false}}, o), Error);
+}
+
+TEST(Retrieval, InProcessMovesTheTemplateOntoThePlacedParts) {
+    const std::vector<io::ShapeRecord> shapes = library_shapes();
+    const RetrievalPredictor p(TemplateLibrary::build(pointers(shapes), 64));
+    ASSERT_TRUE(p.has_inprocess_decoder());
+    // Shape b as a half-built kit in another frame: every pose moved by one rigid motion G.
+    io::ShapeRecord kit = shapes[1];
+    const Eigen::Quaternionf g(Eigen::AngleAxisf(1.1f, Eigen::Vector3f(1, 2, 3).normalized()));
+    const Eigen::Vector3f gt(0.3f, -0.2f, 0.5f);
+    for (Eigen::Index i = 0; i < kit.poses.rows(); ++i) {
+        const Eigen::Quaternionf q =
+            g * Eigen::Quaternionf(kit.poses(i, 3), kit.poses(i, 4), kit.poses(i, 5), kit.poses(i, 6));
+        const Eigen::Vector3f t = g * kit.poses.row(i).head<3>().transpose() + gt;
+        kit.poses.row(i) << t.x(), t.y(), t.z(), q.w(), q.x(), q.y(), q.z();
+    }
+    const io::PoseMatrix truth = kit.poses;
+    for (Eigen::Index i : {3, 4}) kit.poses.row(i) << 0, 0, 0, 1, 0, 0, 0;  // not placed yet
+    PredictOptions o;
+    o.samples = 2;
+    const auto out = p.predict_inprocess({&kit}, {{true, true, true, false, false}}, o);
+    ASSERT_EQ(out.size(), 1u);
+    ASSERT_EQ(out[0].size(), 2u);
+    const io::PoseMatrix& poses = out[0][0];
+    for (Eigen::Index i : {0, 1, 2}) EXPECT_TRUE(poses.row(i).isApprox(kit.poses.row(i)));
+    for (Eigen::Index i : {3, 4}) {
+        EXPECT_TRUE(poses.row(i).head<3>().isApprox(truth.row(i).head<3>(), 1e-4f)) << i;
+        const Eigen::Quaternionf a(poses(i, 3), poses(i, 4), poses(i, 5), poses(i, 6)),
+            b(truth(i, 3), truth(i, 4), truth(i, 5), truth(i, 6));
+        EXPECT_GT(std::abs(a.dot(b)), 1.0f - 1e-5f) << i;
+    }
 }
 
 }  // namespace
