@@ -13,8 +13,9 @@
 # Environment: MODEL [the bundled default], FURNITURE [/usr/share/sweethome3d/furniture],
 # CORPUS [OUT_DIR/corpus: preprocessed here from FURNITURE when it has no manifest.json],
 # SHARED [../shared], SAMPLES [10], SEED [7], MAX_PARTS [20], SHEET [40: shapes on the sheet],
-# REFINE [snap,symmetry: what `partasm assemble` refines by default; "none" for the
-# network's poses as they are] (eval --refine-steps and assemble --refine-steps alike).
+# REFINE [what `partasm assemble` refines by default: snap,symmetry for a network, none for a
+# template library (the bundled default); "none" for a network's poses as they are] (eval
+# --refine-steps and assemble --refine-steps alike).
 # Output in OUT_DIR [work/real-bench]: bench.txt (the tables, also printed), bench.json,
 # report.html (tables + sheet), sheet.png, eval-1/ and eval-N/ (partasm eval reports), kits/,
 # assembled/.
@@ -29,7 +30,15 @@ shared="${SHARED:-$root/../shared}"
 samples="${SAMPLES:-10}"
 seed="${SEED:-7}"
 max_parts="${MAX_PARTS:-20}"
-refine="${REFINE:-snap,symmetry}"
+model_json="${MODEL:-$root/assets/models/default}"
+[[ -d "$model_json" ]] && model_json="$model_json/model.json"
+if [[ -n "${REFINE:-}" ]]; then
+  refine="$REFINE"
+elif grep -q '"format": *"partasm-templates"' "$model_json" 2>/dev/null; then
+  refine=none
+else
+  refine=snap,symmetry
+fi
 sheet_max="${SHEET:-40}"
 model=()
 [[ -n "${MODEL:-}" ]] && model=(--model "$MODEL")
