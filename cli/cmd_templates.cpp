@@ -1,4 +1,4 @@
-// partasm templates --data DATASET -o DIR: a template library (model/engine/retrieval.h) of a
+// partasm templates --data DATASET -o DIR: a template library (model/engine/template_library.h) of a
 // dataset split's assembled shapes, usable wherever a model is (--model DIR of assemble and eval).
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -9,7 +9,7 @@
 #include "io/dataset.h"
 #include "io/error.h"
 #include "io/sha256.h"
-#include "model/engine/retrieval.h"
+#include "model/engine/template_library.h"
 
 namespace partasm::cli {
 namespace {
@@ -67,7 +67,7 @@ PARTASM_COMMAND(
             ->required();
         app.add_option("--points", a->points, "Points per part the descriptors are computed from")
             ->capture_default_str()
-            ->check(CLI::Range(1, model::kMaxPoints));
+            ->check(CLI::Range(1, model::kMaxTemplatePoints));
         app.add_option("--spread-weight", a->options.spread_weight,
                        "Matching: weight of the spread difference beside the extent difference")
             ->capture_default_str()

@@ -46,7 +46,8 @@ export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$root/tests/fuzz/lsan.supp}"
 # Inputs per target of the --ci run (about 15 s each on one core of a 2-core CI machine; the
 # targets run at very different speeds).
 declare -A ci_runs=([gltf_fuzz]=12000 [obj_fuzz]=80 [sh3f_fuzz]=800 [model_file_fuzz]=150000
-                    [report_fuzz]=100000 [shard_fuzz]=2000 [npy_dict_fuzz]=200000)
+                    [report_fuzz]=100000 [shard_fuzz]=2000 [npy_dict_fuzz]=200000
+                    [templates_fuzz]=50000)
 
 status=0
 run_target() {  # target, then libFuzzer arguments after the common ones

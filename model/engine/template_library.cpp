@@ -1,0 +1,406 @@
+// The template library (model/engine/template_library.h).
+#include "model/engine/template_library.h"
+
+#include <fmt/format.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <numeric>
+
+#include "io/atomic_file.h"
+#include "io/error.h"
+#include "io/safetensors.h"
+#include "io/sha256.h"
+#include "model/engine/matching.h"
+
+namespace partasm::model {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kWeightsName = "templates.safetensors";
+constexpr int kDescriptorWidth = 7;
+
+fs::path json_path_of(const std::string& path) {
+    fs::path p = path;
+    if (fs::is_directory(p)) p /= "model.json";
+    return p;
+}
+
+double part_cost(const PartDescriptor& a, const PartDescriptor& b, const RetrievalOptions& o) {
+    return double((a.extent - b.extent).cwiseAbs().sum()) +
+           o.spread_weight * double((a.spread - b.spread).cwiseAbs().sum()) +
+           (a.class_size != b.class_size ? o.class_weight : 0.0);
+}
+
+double unmatched_cost(const PartDescriptor& a, const RetrievalOptions& o) {
+    return o.unmatched_weight * double(a.extent.sum());
+}
+
+io::NamedTensor f32_tensor(std::string name, const std::vector<float>& values, std::int64_t rows,
+                           std::int64_t cols) {
+    io::NamedTensor t;
+    t.name = std::move(name);
+    t.dtype = io::TensorDType::f32;
+    t.shape = {rows, cols};
+    t.bytes.resize(values.size() * sizeof(float));
+    if (!values.empty()) std::memcpy(t.bytes.data(), values.data(), t.bytes.size());
+    return t;
+}
+
+std::vector<float> read_f32(const io::SafetensorsFile& f, const std::string& name,
+                            std::int64_t rows, const std::string& what) {
+    const io::NamedTensor* t = f.find(name);
+    if (!t) throw Error(ErrorKind::format, fmt::format("{}: tensor '{}' is missing", what, name));
+    if (t->dtype != io::TensorDType::f32 || t->shape.size() != 2 || t->shape[0] != rows ||
+        t->shape[1] != kDescriptorWidth)
+        throw Error(ErrorKind::format, fmt::format("{}: tensor '{}' must be F32 [{}, {}]", what,
+                                                   name, rows, kDescriptorWidth));
+    std::vector<float> v(static_cast<std::size_t>(t->numel()));
+    if (!v.empty()) std::memcpy(v.data(), t->bytes.data(), v.size() * sizeof(float));
+    for (float x : v)
+        if (!std::isfinite(x))
+            throw Error(ErrorKind::format,
+                        fmt::format("{}: tensor '{}' holds NaN or infinity", what, name));
+    return v;
+}
+
+// An integer field of a JSON object, or 0 when it is missing or not an integer (a float such as
+// 1e82 would not fit: converting it is undefined behaviour, which the fuzzer found).
+std::int64_t integer_field(const nlohmann::json& j, const char* key) {
+    const auto it = j.find(key);
+    if (it == j.end()) return 0;
+    if (it->is_number_unsigned())
+        return it->get<std::uint64_t>() > std::uint64_t(INT64_MAX) ? 0 : it->get<std::int64_t>();
+    return it->is_number_integer() ? it->get<std::int64_t>() : 0;
+}
+
+}  // namespace
+
+nlohmann::json to_json(const RetrievalOptions& o) {
+    return {{"spread_weight", o.spread_weight},
+            {"class_weight", o.class_weight},
+            {"unmatched_weight", o.unmatched_weight}};
+}
+
+RetrievalOptions retrieval_options_from_json(const nlohmann::json& j) {
+    RetrievalOptions o;
+    if (!j.is_object()) throw Error(ErrorKind::format, "retrieval options: not an object");
+    for (const auto& [key, value] : j.items()) {
+        double* field = key == "spread_weight"      ? &o.spread_weight
+                        : key == "class_weight"     ? &o.class_weight
+                        : key == "unmatched_weight" ? &o.unmatched_weight
+                                                    : nullptr;
+        if (!field)
+            throw Error(ErrorKind::format, fmt::format("retrieval options: unknown key '{}'", key));
+        if (!value.is_number() || !std::isfinite(value.get<double>()) || value.get<double>() < 0)
+            throw Error(ErrorKind::format,
+                        fmt::format("retrieval options: '{}' must be a number >= 0", key));
+        *field = value.get<double>();
+    }
+    return o;
+}
+
+std::vector<PartDescriptor> describe_parts(const io::ShapeRecord& record, int points) {
+    std::vector<PartDescriptor> out;
+    out.reserve(record.part_count());
+    for (std::size_t i = 0; i < record.part_count(); ++i) {
+        const io::PointMatrix& p = record.points[i];
+        const Eigen::Index n = points > 0 ? std::min<Eigen::Index>(points, p.rows()) : p.rows();
+        PartDescriptor d;
+        if (n > 0) {
+            const auto cloud = p.topRows(n);
+            d.extent = (cloud.colwise().maxCoeff() - cloud.colwise().minCoeff()).transpose();
+            const Eigen::RowVector3f mean = cloud.colwise().mean();
+            d.spread = (cloud.rowwise() - mean).cwiseAbs().colwise().mean().transpose();
+        }
+        d.class_size = int(std::count(record.equivalence.begin(), record.equivalence.end(),
+                                      record.equivalence[i]));
+        out.push_back(d);
+    }
+    return out;
+}
+
+// ---- TemplateLibrary ---------------------------------------------------------------------------
+
+TemplateLibrary TemplateLibrary::build(const std::vector<const io::ShapeRecord*>& shapes,
+                                       int points, const RetrievalOptions& options) {
+    if (points < 1) throw Error(ErrorKind::usage, "templates: points must be at least 1");
+    TemplateLibrary lib;
+    lib.options_ = options;
+    lib.points_ = points;
+    lib.templates_.reserve(shapes.size());
+    for (const io::ShapeRecord* r : shapes) {
+        if (r->part_count() == 0)
+            throw Error(ErrorKind::usage, fmt::format("templates: {}: no parts", r->shape_id));
+        if (r->points_per_part() < std::size_t(points))
+            throw Error(ErrorKind::usage,
+                        fmt::format("templates: {}: {} points per part, the library reads {}",
+                                    r->shape_id, r->points_per_part(), points));
+        lib.templates_.push_back({r->shape_id, r->category, describe_parts(*r, points), r->poses});
+    }
+    return lib;
+}
+
+std::size_t TemplateLibrary::max_parts() const {
+    std::size_t m = 0;
+    for (const Template& t : templates_) m = std::max(m, t.parts.size());
+    return m;
+}
+
+std::size_t TemplateLibrary::part_count() const {
+    std::size_t m = 0;
+    for (const Template& t : templates_) m += t.parts.size();
+    return m;
+}
+
+TemplateMatch TemplateLibrary::match(const std::vector<PartDescriptor>& parts,
+                                     std::size_t t) const {
+    const Template& tm = templates_.at(t);
+    const int q = int(parts.size()), p = int(tm.parts.size()), n = std::max(q, p);
+    // Square cost matrix padded with "no partner" rows/columns.
+    std::vector<double> cost(std::size_t(n) * n, 0.0);
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            double c = 0.0;
+            if (i < q && j < p)
+                c = part_cost(parts[i], tm.parts[j], options_);
+            else if (i < q)
+                c = unmatched_cost(parts[i], options_);
+            else if (j < p)
+                c = unmatched_cost(tm.parts[j], options_);
+            cost[std::size_t(i) * n + j] = c;
+        }
+    const std::vector<int> a = solve_assignment(cost, n);
+    TemplateMatch m;
+    m.template_index = t;
+    m.assignment.assign(std::size_t(q), -1);
+    for (int i = 0; i < n; ++i) {
+        m.cost += cost[std::size_t(i) * n + a[i]];
+        if (i < q && a[i] < p) m.assignment[i] = a[i];
+    }
+    return m;
+}
+
+double TemplateLibrary::lower_bound(const std::vector<PartDescriptor>& parts,
+                                    std::size_t t) const {
+    // Every row and every column of the padded cost matrix is paid once: the sum of the row
+    // minima and the sum of the column minima both bound the assignment's cost from below.
+    const Template& tm = templates_.at(t);
+    const std::size_t q = parts.size(), p = tm.parts.size();
+    std::vector<double> col(p, std::numeric_limits<double>::infinity());
+    double rows = 0.0;
+    for (std::size_t i = 0; i < q; ++i) {
+        double m = p < q ? unmatched_cost(parts[i], options_) : std::numeric_limits<double>::infinity();
+        for (std::size_t j = 0; j < p; ++j) {
+            const double c = part_cost(parts[i], tm.parts[j], options_);
+            m = std::min(m, c);
+            col[j] = std::min(col[j], c);
+        }
+        rows += m;
+    }
+    double cols = 0.0;
+    for (std::size_t j = 0; j < p; ++j)
+        cols += q < p ? std::min(col[j], unmatched_cost(tm.parts[j], options_)) : col[j];
+    // Padding rows (p > q) cost at least 0, padding columns likewise: nothing to add.
+    return std::max(rows, cols);
+}
+
+std::vector<TemplateMatch> TemplateLibrary::best(const std::vector<PartDescriptor>& parts,
+                                                 std::size_t k) const {
+    const auto before = [](const TemplateMatch& a, const TemplateMatch& b) {
+        return a.cost != b.cost ? a.cost < b.cost : a.template_index < b.template_index;
+    };
+    k = std::min(k, templates_.size());
+    std::vector<TemplateMatch> kept;  // the k best so far, sorted
+    kept.reserve(k + 1);
+    for (std::size_t t = 0; t < templates_.size() && k > 0; ++t) {
+        // A template whose lower bound is above the k-th best cost cannot enter (ties go to the
+        // earlier template, which is already in); the margin keeps rounding from deciding.
+        if (kept.size() == k && lower_bound(parts, t) > kept.back().cost + 1e-9) continue;
+        TemplateMatch m = match(parts, t);
+        if (kept.size() == k && !before(m, kept.back())) continue;
+        kept.insert(std::upper_bound(kept.begin(), kept.end(), m, before), std::move(m));
+        if (kept.size() > k) kept.pop_back();
+    }
+    return kept;
+}
+
+io::PoseMatrix TemplateLibrary::poses(const std::vector<PartDescriptor>& parts,
+                                      const TemplateMatch& m) const {
+    const Template& tm = templates_.at(m.template_index);
+    io::PoseMatrix out(Eigen::Index(parts.size()), 7);
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+        int j = m.assignment.at(i);
+        if (j < 0) {  // more kit parts than template parts: the most similar one lends its pose
+            double best = 0.0;
+            for (std::size_t c = 0; c < tm.parts.size(); ++c) {
+                const double v = part_cost(parts[i], tm.parts[c], options_);
+                if (j < 0 || v < best) {
+                    best = v;
+                    j = int(c);
+                }
+            }
+        }
+        out.row(Eigen::Index(i)) = tm.poses.row(j);
+    }
+    return out;
+}
+
+void TemplateLibrary::save(const std::string& dir, const nlohmann::json& dataset) const {
+    std::vector<float> desc, poses;
+    desc.reserve(part_count() * kDescriptorWidth);
+    poses.reserve(part_count() * 7);
+    nlohmann::json list = nlohmann::json::array();
+    for (const Template& t : templates_) {
+        for (std::size_t i = 0; i < t.parts.size(); ++i) {
+            const PartDescriptor& d = t.parts[i];
+            desc.insert(desc.end(), {d.extent.x(), d.extent.y(), d.extent.z(), d.spread.x(),
+                                     d.spread.y(), d.spread.z(), float(d.class_size)});
+            for (int c = 0; c < 7; ++c) poses.push_back(t.poses(Eigen::Index(i), c));
+        }
+        list.push_back({{"id", t.id}, {"category", t.category}, {"parts", t.parts.size()}});
+    }
+    io::SafetensorsFile file;
+    const auto rows = std::int64_t(part_count());
+    file.tensors.push_back(f32_tensor("descriptors", desc, rows, kDescriptorWidth));
+    file.tensors.push_back(f32_tensor("poses", poses, rows, 7));
+    const std::string bytes = io::encode_safetensors(file);
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw Error(ErrorKind::output, fmt::format("{}: cannot create: {}", dir, ec.message()));
+    io::write_file_atomic((fs::path(dir) / kWeightsName).string(), bytes);
+    const nlohmann::json info = {{"format", kTemplatesFormat},
+                                 {"format_version", 1},
+                                 {"points", points_},
+                                 {"weights", kWeightsName},
+                                 {"weights_sha256", io::sha256_hex(bytes)},
+                                 {"options", to_json(options_)},
+                                 {"dataset", dataset},
+                                 {"templates", list}};
+    io::write_file_atomic((fs::path(dir) / "model.json").string(), info.dump(2) + "\n");
+}
+
+bool TemplateLibrary::is_library(const std::string& path) {
+    try {
+        const nlohmann::json j =
+            nlohmann::json::parse(io::read_file(json_path_of(path).string()), nullptr, false);
+        return j.is_object() && j.value("format", "") == kTemplatesFormat;
+    } catch (const std::exception&) {
+        return false;
+    }
+}
+
+TemplateLibrary TemplateLibrary::load(const std::string& path) {
+    const fs::path jp = json_path_of(path);
+    const std::string what = jp.string();
+    try {
+        return load_checked(jp);
+    } catch (const nlohmann::json::exception& e) {  // a field of the wrong JSON type
+        throw Error(ErrorKind::format, fmt::format("{}: {}", what, e.what()));
+    }
+}
+
+TemplateLibrary TemplateLibrary::load_checked(const std::filesystem::path& jp) {
+    const std::string what = jp.string();
+    const nlohmann::json info = nlohmann::json::parse(io::read_file(what), nullptr, false);
+    if (info.is_discarded() || !info.is_object())
+        throw Error(ErrorKind::format, fmt::format("{}: not a JSON object", what));
+    std::string weights = kWeightsName;
+    if (info.contains("weights") && info["weights"].is_string())
+        weights = info["weights"].get<std::string>();
+    if (weights.find('/') != std::string::npos || weights.find('\\') != std::string::npos)
+        throw Error(ErrorKind::format,
+                    fmt::format("{}: weights '{}' must be a file next to it", what, weights));
+    if (info.value("format", "") != kTemplatesFormat)
+        throw Error(ErrorKind::format,
+                    fmt::format("{}: not a partasm template library (format tag)", what));
+    const auto version = info.find("format_version");
+    if (integer_field(info, "format_version") != 1)
+        throw Error(ErrorKind::format,
+                    fmt::format("{}: format_version {} is not supported (expected 1)", what,
+                                version == info.end() ? std::string("(none)") : version->dump()));
+    const std::string wpath = (jp.parent_path() / weights).string();
+    const std::string bytes = io::read_file(wpath);
+    const auto sha = info.find("weights_sha256");
+    if (sha != info.end() && sha->is_string() && !sha->get<std::string>().empty() &&
+        sha->get<std::string>() != io::sha256_hex(bytes))
+        throw Error(ErrorKind::format,
+                    fmt::format("{}: SHA-256 does not match model.json (corrupt or replaced)",
+                                wpath));
+    return parse(info, bytes, what, wpath);
+}
+
+TemplateLibrary TemplateLibrary::parse(const nlohmann::json& info, std::string_view bytes,
+                                       const std::string& what, const std::string& wpath) {
+    auto bad = [&](const std::string& why) {
+        return Error(ErrorKind::format, fmt::format("{}: {}", what, why));
+    };
+    if (!info.is_object()) throw bad("not a JSON object");
+    try {
+        if (info.value("format", "") != kTemplatesFormat)
+            throw bad("not a partasm template library (format tag)");
+        if (integer_field(info, "format_version") != 1)
+            throw bad(fmt::format("format_version {} is not supported (expected 1)",
+                                  info.contains("format_version") ? info["format_version"].dump()
+                                                                  : std::string("(none)")));
+        TemplateLibrary lib;
+        const std::int64_t points = integer_field(info, "points");
+        if (points < 1 || points > kMaxTemplatePoints)
+            throw bad(fmt::format("points must be an integer in [1, {}]", kMaxTemplatePoints));
+        lib.points_ = int(points);
+        if (info.contains("options")) {
+            try {
+                lib.options_ = retrieval_options_from_json(info["options"]);
+            } catch (const Error& e) {
+                throw bad(e.what());
+            }
+        }
+        const io::SafetensorsFile file = io::decode_safetensors(bytes, wpath);
+        if (!info.contains("templates") || !info["templates"].is_array() ||
+            info["templates"].empty())
+            throw bad("no templates");
+        std::size_t rows = 0;
+        for (const nlohmann::json& t : info["templates"]) {
+            const std::int64_t parts = t.is_object() ? integer_field(t, "parts") : 0;
+            if (parts < 1 || parts > std::int64_t(kMaxTemplateParts))
+                throw bad(fmt::format("template '{}': {} parts (1 to {})", t.value("id", ""),
+                                      parts, kMaxTemplateParts));
+            rows += std::size_t(parts);
+        }
+        const std::vector<float> desc = read_f32(file, "descriptors", std::int64_t(rows), wpath);
+        const std::vector<float> poses = read_f32(file, "poses", std::int64_t(rows), wpath);
+        std::size_t r = 0;
+        for (const nlohmann::json& t : info["templates"]) {
+            Template tm;
+            tm.id = t.at("id").get<std::string>();
+            tm.category = t.value("category", "");
+            const auto parts = std::size_t(integer_field(t, "parts"));
+            tm.poses.resize(Eigen::Index(parts), 7);
+            for (std::size_t i = 0; i < parts; ++i, ++r) {
+                const float* d = desc.data() + r * kDescriptorWidth;
+                PartDescriptor pd;
+                pd.extent = {d[0], d[1], d[2]};
+                pd.spread = {d[3], d[4], d[5]};
+                if (pd.extent.minCoeff() < 0 || pd.spread.minCoeff() < 0 || !(d[6] >= 1) ||
+                    d[6] > float(parts) || d[6] != std::floor(d[6]) ||
+                    pd.extent.maxCoeff() > 1e6f || pd.spread.maxCoeff() > 1e6f)
+                    throw bad(fmt::format("template '{}': descriptor of part {} out of range",
+                                          tm.id, i));
+                pd.class_size = int(d[6]);
+                tm.parts.push_back(pd);
+                for (int c = 0; c < 7; ++c) tm.poses(Eigen::Index(i), c) = poses[r * 7 + c];
+            }
+            lib.templates_.push_back(std::move(tm));
+        }
+        return lib;
+    } catch (const nlohmann::json::exception& e) {
+        throw bad(e.what());
+    }
+}
+
+}  // namespace partasm::model

@@ -1,0 +1,132 @@
+// The template library of template retrieval (docs/model.md "Template retrieval"): assembled
+// training shapes, each part described by its canonical cloud's box extents, its mean absolute
+// spread about its centroid along each canonical axis and the size of its equivalence class, with
+// the parts' true poses. A kit is matched to every template by a linear assignment
+// (model/engine/matching.h) of its parts to the template's; the cheapest template lends each part
+// the pose of the part it was matched to. model/engine/retrieval.h serves it as a Predictor.
+//
+// A library is a folder of two files, like a network model file (docs/model.md "Model files"):
+//   model.json           {"format": "partasm-templates", "format_version": 1, "points": n,
+//                         "weights": "templates.safetensors", "weights_sha256": "...",
+//                         "options": {...}, "templates": [{"id", "category", "parts"}, ...],
+//                         "dataset": {...}}
+//   templates.safetensors  "descriptors" F32 [parts, 7]: extent xyz, spread xyz, class size;
+//                          "poses" F32 [parts, 7]: the part's true pose (io::PoseMatrix rows),
+//                          the templates' parts one after another in model.json's order.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "io/shape_record.h"
+
+namespace partasm::model {
+
+/// The "format" tag of a template library's model.json.
+inline constexpr const char* kTemplatesFormat = "partasm-templates";
+/// Most parts of one template (a library with more is Error(format)): as a network's max_parts.
+inline constexpr std::size_t kMaxTemplateParts = 256;
+/// Most points per part the descriptors may be computed from (as a network's points).
+inline constexpr int kMaxTemplatePoints = 8192;
+
+/// How a kit is compared with a template. Defaults chosen on the val splits (synth val and the
+/// corpus's val split, docs/assembly.md "Template retrieval").
+struct RetrievalOptions {
+    /// Weight of the spread difference beside the extent difference (both L1, normalized units).
+    double spread_weight = 2.0;
+    /// Cost of matching two parts whose equivalence classes differ in size (a pair of legs to a
+    /// single board).
+    double class_weight = 0.1;
+    /// A part left without a partner (the kit and the template differ in part count) costs this
+    /// times the sum of its extents.
+    double unmatched_weight = 1.0;
+};
+
+nlohmann::json to_json(const RetrievalOptions& options);
+/// Missing keys keep their defaults; an unknown key, a wrong type or a negative weight throws
+/// Error(format).
+RetrievalOptions retrieval_options_from_json(const nlohmann::json& j);
+
+/// One part as the matching sees it.
+struct PartDescriptor {
+    Eigen::Vector3f extent = Eigen::Vector3f::Zero();  ///< box extent along the canonical axes
+    Eigen::Vector3f spread = Eigen::Vector3f::Zero();  ///< mean |c - centroid| per axis
+    int class_size = 1;                                ///< parts in its equivalence class
+};
+
+/// The descriptors of a record's parts, from the first `points` points of each (0: all).
+std::vector<PartDescriptor> describe_parts(const io::ShapeRecord& record, int points);
+
+/// A kit matched to one template.
+struct TemplateMatch {
+    std::size_t template_index = 0;
+    double cost = 0.0;
+    /// assignment[i] = the template part lending kit part i its pose, or -1 when none was left
+    /// for it (then the template part nearest in descriptor lends it, shared).
+    std::vector<int> assignment;
+};
+
+class TemplateLibrary {
+public:
+    struct Template {
+        std::string id;
+        std::string category;
+        std::vector<PartDescriptor> parts;
+        io::PoseMatrix poses;  ///< parts x 7, the assembled poses
+    };
+
+    TemplateLibrary() = default;
+    /// The library of these assembled shapes (their true poses), described from `points` points
+    /// per part. Throws Error(usage) when a record has no parts or fewer points.
+    static TemplateLibrary build(const std::vector<const io::ShapeRecord*>& shapes, int points,
+                                 const RetrievalOptions& options = {});
+    /// Reads a library folder or its model.json. Throws Error(input) when unreadable,
+    /// Error(format) "<file>: <problem>" for anything malformed (tensors of the wrong shape or
+    /// with NaN, counts that disagree, a checksum that does not match).
+    static TemplateLibrary load(const std::string& path);
+    /// The same from model.json's contents and the weights file's bytes (`what` and
+    /// `weights_what` name them in errors); the checksum is not checked here. What load() and
+    /// the fuzzer (tests/fuzz/templates_fuzz.cpp) share.
+    static TemplateLibrary parse(const nlohmann::json& info, std::string_view weights,
+                                 const std::string& what, const std::string& weights_what);
+    /// True when `path` (a folder or a model.json) is a template library (its format tag).
+    /// False for anything else, also when unreadable (the model loaders then say why).
+    static bool is_library(const std::string& path);
+    /// Writes model.json + templates.safetensors into `dir` (created), each atomically.
+    /// `dataset` goes to model.json's "dataset" field. Throws Error(output).
+    void save(const std::string& dir,
+              const nlohmann::json& dataset = nlohmann::json::object()) const;
+
+    const std::vector<Template>& templates() const { return templates_; }
+    const RetrievalOptions& options() const { return options_; }
+    void set_options(const RetrievalOptions& options) { options_ = options; }
+    int points() const { return points_; }
+    std::size_t max_parts() const;
+    std::size_t part_count() const;
+
+    /// The cost of kit `parts` against template t and its assignment.
+    TemplateMatch match(const std::vector<PartDescriptor>& parts, std::size_t t) const;
+    /// A lower bound of match(parts, t).cost from the cost matrix's row and column minima (no
+    /// assignment solved): what best() prunes with.
+    double lower_bound(const std::vector<PartDescriptor>& parts, std::size_t t) const;
+    /// The k cheapest templates (fewer when the library is smaller), cheapest first; ties keep
+    /// library order. Templates whose lower bound exceeds the k-th cost so far are skipped (the
+    /// same result as solving every assignment). Deterministic, independent of the thread count.
+    std::vector<TemplateMatch> best(const std::vector<PartDescriptor>& parts, std::size_t k) const;
+    /// The poses a match lends the kit's parts (parts x 7).
+    io::PoseMatrix poses(const std::vector<PartDescriptor>& parts, const TemplateMatch& m) const;
+
+private:
+    static TemplateLibrary load_checked(const std::filesystem::path& json_path);
+
+    std::vector<Template> templates_;
+    RetrievalOptions options_;
+    int points_ = 256;
+};
+
+}  // namespace partasm::model

@@ -1,0 +1,247 @@
+// The template library (model/engine/template_library.h): descriptors, matching, pruning and the
+// library file.
+#include "model/engine/template_library.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <limits>
+
+#include "io/atomic_file.h"
+#include "io/error.h"
+#include "io/safetensors.h"
+#include "tests/model/model_fixtures.h"
+#include "tests/support/test_support.h"
+
+namespace partasm::model {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<const io::ShapeRecord*> pointers(const std::vector<io::ShapeRecord>& v) {
+    std::vector<const io::ShapeRecord*> p;
+    for (const io::ShapeRecord& r : v) p.push_back(&r);
+    return p;
+}
+
+// Three shapes of different part counts and sizes (parts 0 and 1 of each are twins).
+std::vector<io::ShapeRecord> library_shapes() {
+    return {test::make_shape("a", 4, 64, 1), test::make_shape("b", 5, 64, 2),
+            test::make_shape("c", 3, 64, 3)};
+}
+
+TEST(TemplateLibrary, DescribesExtentSpreadAndClassSize) {
+    io::ShapeRecord r = test::make_shape("s", 3, 8, 1);
+    // Part 2: the corners of a 2 x 1 x 0.5 box (extent 2, 1, 0.5; spread half of it).
+    io::PointMatrix box(8, 3);
+    for (int i = 0; i < 8; ++i)
+        box.row(i) << ((i & 1) ? 1.0f : -1.0f), ((i & 2) ? 0.5f : -0.5f),
+            ((i & 4) ? 0.25f : -0.25f);
+    r.points[2] = box;
+    const std::vector<PartDescriptor> d = describe_parts(r, 0);
+    ASSERT_EQ(d.size(), 3u);
+    EXPECT_TRUE(d[2].extent.isApprox(Eigen::Vector3f(2.0f, 1.0f, 0.5f)));
+    EXPECT_TRUE(d[2].spread.isApprox(Eigen::Vector3f(1.0f, 0.5f, 0.25f)));
+    EXPECT_EQ(d[0].class_size, 2);  // the twins
+    EXPECT_EQ(d[1].class_size, 2);
+    EXPECT_EQ(d[2].class_size, 1);
+    // Only the first `points` points count: the first two corners differ in x alone.
+    EXPECT_TRUE(describe_parts(r, 2)[2].extent.isApprox(Eigen::Vector3f(2.0f, 0.0f, 0.0f)));
+}
+
+TEST(TemplateLibrary, AShapeOfTheLibraryFindsItselfInAnyPartOrder) {
+    const std::vector<io::ShapeRecord> shapes = library_shapes();
+    const TemplateLibrary lib = TemplateLibrary::build(pointers(shapes), 64);
+    ASSERT_EQ(lib.templates().size(), 3u);
+    EXPECT_EQ(lib.max_parts(), 5u);
+    EXPECT_EQ(lib.part_count(), 12u);
+    const io::ShapeRecord query = io::permute_parts(shapes[1], {3, 0, 4, 2, 1});
+    const std::vector<PartDescriptor> parts = describe_parts(query, 64);
+    const std::vector<TemplateMatch> best = lib.best(parts, 3);
+    ASSERT_EQ(best.size(), 3u);
+    EXPECT_EQ(best[0].template_index, 1u);
+    EXPECT_NEAR(best[0].cost, 0.0, 1e-6);
+    EXPECT_LE(best[0].cost, best[1].cost);
+    EXPECT_LE(best[1].cost, best[2].cost);
+    // Every part gets its own true pose back (the twins may trade theirs: the same cloud).
+    const io::PoseMatrix poses = lib.poses(parts, best[0]);
+    for (int i : {0, 2, 3}) EXPECT_TRUE(poses.row(i).isApprox(query.poses.row(i))) << "part " << i;
+    // Query parts 1 and 4 are the twins (parts 0 and 1 of the shape).
+    const bool same =
+        poses.row(1).isApprox(query.poses.row(1)) && poses.row(4).isApprox(query.poses.row(4));
+    const bool traded =
+        poses.row(1).isApprox(query.poses.row(4)) && poses.row(4).isApprox(query.poses.row(1));
+    EXPECT_TRUE(same || traded);
+}
+
+TEST(TemplateLibrary, ExtraPartsBorrowTheNearestPartsPose) {
+    const std::vector<io::ShapeRecord> shapes = library_shapes();
+    const TemplateLibrary lib = TemplateLibrary::build({&shapes[2]}, 64);  // 3 parts
+    const io::ShapeRecord query = shapes[1];                               // 5 parts
+    const std::vector<PartDescriptor> parts = describe_parts(query, 64);
+    const TemplateMatch m = lib.match(parts, 0);
+    ASSERT_EQ(m.assignment.size(), 5u);
+    EXPECT_EQ(std::count(m.assignment.begin(), m.assignment.end(), -1), 2);
+    // A kit part without a partner costs unmatched_weight x its extents.
+    RetrievalOptions o;
+    o.unmatched_weight = 3.0;
+    TemplateLibrary heavier = lib;
+    heavier.set_options(o);
+    EXPECT_GT(heavier.match(parts, 0).cost, m.cost);
+    const io::PoseMatrix poses = lib.poses(parts, m);
+    for (int i = 0; i < 5; ++i) {
+        bool found = false;
+        for (int j = 0; j < 3; ++j) found = found || poses.row(i).isApprox(shapes[2].poses.row(j));
+        EXPECT_TRUE(found) << "part " << i << " has a pose of no template part";
+    }
+}
+
+TEST(TemplateLibrary, EqualCostsKeepLibraryOrder) {
+    const io::ShapeRecord s = test::make_shape("x", 3, 32, 9);
+    io::ShapeRecord twin = s;
+    twin.shape_id = "y";
+    const TemplateLibrary lib = TemplateLibrary::build({&s, &twin}, 32);
+    const std::vector<TemplateMatch> best = lib.best(describe_parts(s, 32), 2);
+    ASSERT_EQ(best.size(), 2u);
+    EXPECT_EQ(best[0].template_index, 0u);
+    EXPECT_EQ(best[1].template_index, 1u);
+}
+
+TEST(TemplateLibrary, PruningGivesWhatSolvingEveryAssignmentGives) {
+    std::vector<io::ShapeRecord> shapes;
+    for (unsigned i = 0; i < 40; ++i)
+        shapes.push_back(test::make_shape("s" + std::to_string(i), 2 + int(i % 7), 32, 100 + i,
+                                          i % 3 == 0));
+    const TemplateLibrary lib = TemplateLibrary::build(pointers(shapes), 32);
+    for (unsigned q = 0; q < 6; ++q) {
+        const io::ShapeRecord query = test::make_shape("q", 3 + int(q), 32, 500 + q);
+        const std::vector<PartDescriptor> parts = describe_parts(query, 32);
+        std::vector<TemplateMatch> all;
+        for (std::size_t t = 0; t < lib.templates().size(); ++t) {
+            all.push_back(lib.match(parts, t));
+            EXPECT_LE(lib.lower_bound(parts, t), all.back().cost + 1e-9) << "template " << t;
+        }
+        std::stable_sort(all.begin(), all.end(), [](const TemplateMatch& a, const TemplateMatch& b) {
+            return a.cost < b.cost;
+        });
+        for (std::size_t k : {1u, 3u, 10u}) {
+            const std::vector<TemplateMatch> best = lib.best(parts, k);
+            ASSERT_EQ(best.size(), k);
+            for (std::size_t i = 0; i < k; ++i) {
+                EXPECT_EQ(best[i].template_index, all[i].template_index) << "query " << q << " k " << k;
+                EXPECT_DOUBLE_EQ(best[i].cost, all[i].cost);
+                EXPECT_EQ(best[i].assignment, all[i].assignment);
+            }
+        }
+    }
+}
+
+TEST(TemplateLibrary, LibraryRoundTripsThroughItsFiles) {
+    test::TempDir dir;
+    const std::vector<io::ShapeRecord> shapes = library_shapes();
+    RetrievalOptions o;
+    o.spread_weight = 1.5;
+    const TemplateLibrary lib = TemplateLibrary::build(pointers(shapes), 64, o);
+    const fs::path out = dir.path() / "lib";
+    lib.save(out.string(), {{"note", "test"}});
+    EXPECT_TRUE(TemplateLibrary::is_library(out.string()));
+    EXPECT_TRUE(TemplateLibrary::is_library((out / "model.json").string()));
+    EXPECT_FALSE(TemplateLibrary::is_library((dir.path() / "nowhere").string()));
+    const TemplateLibrary back = TemplateLibrary::load(out.string());
+    EXPECT_EQ(back.points(), 64);
+    EXPECT_DOUBLE_EQ(back.options().spread_weight, 1.5);
+    ASSERT_EQ(back.templates().size(), 3u);
+    for (std::size_t t = 0; t < 3; ++t) {
+        EXPECT_EQ(back.templates()[t].id, lib.templates()[t].id);
+        EXPECT_TRUE(back.templates()[t].poses.isApprox(lib.templates()[t].poses));
+        for (std::size_t i = 0; i < lib.templates()[t].parts.size(); ++i) {
+            EXPECT_TRUE(
+                back.templates()[t].parts[i].extent.isApprox(lib.templates()[t].parts[i].extent));
+            EXPECT_EQ(back.templates()[t].parts[i].class_size,
+                      lib.templates()[t].parts[i].class_size);
+        }
+    }
+    const nlohmann::json info = nlohmann::json::parse(io::read_file((out / "model.json").string()));
+    EXPECT_EQ(info["format"], kTemplatesFormat);
+    EXPECT_EQ(info["dataset"]["note"], "test");
+}
+
+void expect_format_error(const fs::path& lib, const std::string& needle) {
+    try {
+        TemplateLibrary::load(lib.string());
+        ADD_FAILURE() << "loaded a broken library (" << needle << ")";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::format) << e.what();
+        EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+}
+
+TEST(TemplateLibrary, BrokenLibrariesAreFormatErrorsNamingTheFile) {
+    test::TempDir dir;
+    const std::vector<io::ShapeRecord> shapes = library_shapes();
+    const TemplateLibrary lib = TemplateLibrary::build(pointers(shapes), 64);
+    const fs::path out = dir.path() / "lib";
+    lib.save(out.string());
+    const std::string json = io::read_file((out / "model.json").string());
+    const std::string weights = io::read_file((out / "templates.safetensors").string());
+
+    // A changed weights file: the checksum.
+    std::string flipped = weights;
+    flipped.back() ^= 0x01;
+    io::write_file_atomic((out / "templates.safetensors").string(), flipped);
+    expect_format_error(out, "SHA-256");
+
+    // A library whose tensors hold fewer parts than its list says.
+    nlohmann::json j = nlohmann::json::parse(json);
+    j.erase("weights_sha256");
+    j["templates"][0]["parts"] = 5;
+    io::write_file_atomic((out / "templates.safetensors").string(), weights);
+    io::write_file_atomic((out / "model.json").string(), j.dump());
+    expect_format_error(out, "templates.safetensors: tensor 'descriptors' must be F32");
+
+    // A template over the part limit.
+    j = nlohmann::json::parse(json);
+    j.erase("weights_sha256");
+    j["templates"][0]["parts"] = 300;
+    io::write_file_atomic((out / "model.json").string(), j.dump());
+    expect_format_error(out, "300 parts (1 to 256)");
+
+    // NaN in the poses.
+    io::SafetensorsFile f = io::decode_safetensors(weights);
+    for (io::NamedTensor& t : f.tensors)
+        if (t.name == "poses") {
+            const float nan = std::numeric_limits<float>::quiet_NaN();
+            std::memcpy(t.bytes.data(), &nan, sizeof nan);
+        }
+    j = nlohmann::json::parse(json);
+    j.erase("weights_sha256");
+    io::write_file_atomic((out / "templates.safetensors").string(), io::encode_safetensors(f));
+    io::write_file_atomic((out / "model.json").string(), j.dump());
+    expect_format_error(out, "NaN");
+
+    // Other format tags, versions and options (the weights as written).
+    io::write_file_atomic((out / "templates.safetensors").string(), weights);
+    j = nlohmann::json::parse(json);
+    j["format_version"] = 2;
+    io::write_file_atomic((out / "model.json").string(), j.dump());
+    expect_format_error(out, "format_version 2");
+    j = nlohmann::json::parse(json);
+    j["options"]["spread_weight"] = -1;
+    io::write_file_atomic((out / "model.json").string(), j.dump());
+    expect_format_error(out, "spread_weight");
+    j = nlohmann::json::parse(json);
+    j["weights"] = "../elsewhere.safetensors";
+    io::write_file_atomic((out / "model.json").string(), j.dump());
+    expect_format_error(out, "must be a file next to it");
+    j = nlohmann::json::parse(json);
+    j["format"] = 5;  // a field of the wrong JSON type
+    io::write_file_atomic((out / "model.json").string(), j.dump());
+    expect_format_error(out, "model.json");
+    io::write_file_atomic((out / "model.json").string(), "[1, 2]");
+    expect_format_error(out, "not a JSON object");
+    EXPECT_FALSE(TemplateLibrary::is_library(out.string()));
+}
+
+}  // namespace
+}  // namespace partasm::model
