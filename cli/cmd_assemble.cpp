@@ -73,22 +73,28 @@ std::vector<std::string> split_names(const std::string& text) {
     return names;
 }
 
-// The model a command without --poses runs: the path, and the name its report gives.
+// The model a command runs, looked up once: its path, the name its report gives, and whether it
+// is a template library. Empty with --poses.
 struct ModelChoice {
     std::string path, name;
+    bool library = false;
 };
 
 ModelChoice model_choice(const AssembleArgs& c) {
+    if (!c.poses.empty()) return {};
     // The report names the model as given, or "default" for the bundled one (not its absolute
     // path, so reports are the same on every machine).
-    if (!c.model.empty()) return {c.model, c.model};
-    return {resolve_default_model(), "default"};
+    ModelChoice m = c.model.empty() ? ModelChoice{resolve_default_model(), "default"}
+                                    : ModelChoice{c.model, c.model};
+    m.library = model::TemplateLibrary::is_library(m.path);
+    return m;
 }
 
-std::shared_ptr<pipeline::PoseProvider> load_model_provider(const AssembleArgs& c) {
-    const auto [path, name] = model_choice(c);
+std::shared_ptr<pipeline::PoseProvider> load_model_provider(const AssembleArgs& c,
+                                                            const ModelChoice& m) {
+    const auto& [path, name, library] = m;
     // A template library (partasm templates) runs alike in both executables (torch-free).
-    if (model::TemplateLibrary::is_library(path))
+    if (library)
         return std::make_shared<model::PredictorPoseProvider>(model::RetrievalPredictor::load(path),
                                                               name, model::PredictOptions{}, false);
 #ifdef PARTASM_WITH_TORCH
@@ -99,7 +105,7 @@ std::shared_ptr<pipeline::PoseProvider> load_model_provider(const AssembleArgs& 
 #endif
 }
 
-std::shared_ptr<pipeline::PoseProvider> provider_for(const AssembleArgs& c,
+std::shared_ptr<pipeline::PoseProvider> provider_for(const AssembleArgs& c, const ModelChoice& m,
                                                      const pipeline::InputItem* item, bool batch) {
     if (!c.poses.empty()) {
         std::string path = c.poses;
@@ -107,10 +113,10 @@ std::shared_ptr<pipeline::PoseProvider> provider_for(const AssembleArgs& c,
         if (batch) path = (fs::path(c.poses) / (item->id + ".json")).string();
         return std::make_shared<pipeline::KnownPoseProvider>(pipeline::load_known_poses(path));
     }
-    return load_model_provider(c);
+    return load_model_provider(c, m);
 }
 
-pipeline::AssembleOptions assemble_options(const AssembleArgs& c) {
+pipeline::AssembleOptions assemble_options(const AssembleArgs& c, const ModelChoice& m) {
     pipeline::AssembleOptions o;
     o.samples = c.samples;
     o.seed = c.seed;
@@ -120,8 +126,7 @@ pipeline::AssembleOptions assemble_options(const AssembleArgs& c) {
     o.selection.rule = pipeline::parse_selection_rule(c.select);
     // Known poses and a template library's are used as they are (refining the library's poses
     // changes nothing measurable on the val splits: docs/assembly.md "Refinement").
-    const bool network =
-        c.poses.empty() && !model::TemplateLibrary::is_library(model_choice(c).path);
+    const bool network = c.poses.empty() && !m.library;
     o.refine = c.refine.options(network ? kDefaultRefineSteps : "none");
     return o;
 }
@@ -136,9 +141,10 @@ int run_single(const AssembleArgs& c) {
     job.output = c.output;
     job.thumbnail = c.thumbnail;
     job.report = c.report;
-    job.options = assemble_options(c);
+    const ModelChoice m = model_choice(c);
+    job.options = assemble_options(c, m);
     job.thumbnail_options.width = job.thumbnail_options.height = c.thumbnail_size;
-    const auto provider = provider_for(c, nullptr, false);
+    const auto provider = provider_for(c, m, nullptr, false);
     const pipeline::AssemblyResult r =
         with_context(c.kits[0], [&] { return pipeline::run_assembly(job, *provider); });
     double total = 0;
@@ -164,17 +170,18 @@ int run_batch(const AssembleArgs& c, const GlobalOptions& global) {
     o.format = c.format;
     o.thumbnails = c.thumbnails;
     o.import = c.import.options();
-    o.assemble = assemble_options(c);
+    const ModelChoice m = model_choice(c);
+    o.assemble = assemble_options(c, m);
     o.thumbnail_options.width = o.thumbnail_options.height = c.thumbnail_size;
     c.batch.apply(o.batch, global.quiet);
     o.batch.threads = global.threads;
     // One model for every kit (loaded once); known poses are read per kit.
     std::shared_ptr<pipeline::PoseProvider> shared;
-    if (c.poses.empty()) shared = provider_for(c, nullptr, true);
+    if (c.poses.empty()) shared = provider_for(c, m, nullptr, true);
     const pipeline::BatchSummary s = pipeline::run_assembly_batch(
         items,
         [&](const pipeline::InputItem& item) {
-            return shared ? shared : provider_for(c, &item, true);
+            return shared ? shared : provider_for(c, m, &item, true);
         },
         o);
     if (c.json)

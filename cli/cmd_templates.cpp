@@ -23,7 +23,8 @@ struct TemplatesArgs {
 };
 
 int run_templates(const TemplatesArgs& a) {
-    std::vector<io::ShapeRecord> records;
+    // Shapes are read and described one at a time: only descriptors and poses are kept.
+    model::TemplateLibrary lib(a.points, a.options);
     nlohmann::json sources = nlohmann::json::array();
     for (const std::string& dir : a.data) {
         const io::DatasetReader reader(dir);
@@ -32,7 +33,7 @@ int run_templates(const TemplatesArgs& a) {
             for (std::size_t i = 0; i < reader.size(); ++i) idx.push_back(i);
         else
             idx = reader.indices(a.split);
-        for (std::size_t i : idx) records.push_back(reader.read(i));
+        for (std::size_t i : idx) lib.add(reader.read(i));
         sources.push_back(
             {{"path", dir},
              {"manifest_sha256",
@@ -40,13 +41,10 @@ int run_templates(const TemplatesArgs& a) {
              {"split", a.split},
              {"shapes", idx.size()}});
     }
-    if (records.empty())
+    if (lib.templates().empty())
         throw Error(ErrorKind::usage,
                     fmt::format("templates: no shapes in the {} split of the data", a.split));
-    std::vector<const io::ShapeRecord*> ptrs;
-    for (const io::ShapeRecord& r : records) ptrs.push_back(&r);
-    const model::TemplateLibrary lib = model::TemplateLibrary::build(ptrs, a.points, a.options);
-    lib.save(a.out, {{"sources", sources}, {"shapes", records.size()}});
+    lib.save(a.out, {{"sources", sources}, {"shapes", lib.templates().size()}});
     spdlog::info("templates: wrote {} ({} templates, {} parts)", a.out, lib.templates().size(),
                  lib.part_count());
     return 0;

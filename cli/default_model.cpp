@@ -12,9 +12,7 @@ namespace partasm::cli {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-std::string resolve(const std::string& name) {
+std::string resolve_default_model() {
     std::vector<fs::path> candidates;
     // PARTASM_DEFAULT_MODEL, when set, is the only place looked at (an explicit choice must not
     // fall back silently to another model).
@@ -24,21 +22,17 @@ std::string resolve(const std::string& name) {
     const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
     if (!ec && candidates.empty()) {
         const fs::path dir = exe.parent_path();
-        candidates.push_back(dir.parent_path() / "share" / "partasm" / "models" / name);
-        candidates.push_back(dir.parent_path() / "assets" / "models" / name);
+        candidates.push_back(dir.parent_path() / "share" / "partasm" / "models" / "default");
+        candidates.push_back(dir.parent_path() / "assets" / "models" / "default");
     }
     std::string looked;
     for (const fs::path& c : candidates) {
         if (fs::exists(c / "model.json", ec)) return c.string();
         looked += (looked.empty() ? "" : ", ") + c.string();
     }
-    throw Error(ErrorKind::model, "no --model given and the bundled " + name +
-                                      " model is missing (looked in " + looked +
-                                      "); pass --model DIR or set PARTASM_DEFAULT_MODEL");
+    throw Error(ErrorKind::model,
+                "no --model given and the bundled default model is missing (looked in " + looked +
+                    "); pass --model DIR or set PARTASM_DEFAULT_MODEL");
 }
-
-}  // namespace
-
-std::string resolve_default_model() { return resolve("default"); }
 
 }  // namespace partasm::cli

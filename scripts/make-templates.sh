@@ -14,8 +14,9 @@
 #                instead of WORK_DIR/corpus [empty]
 #   DEST         where the library goes [assets/models/default]
 #   THREADS      worker threads [all cores]
-# Minutes on 2 cores: the data (about 20 for synth + preprocess, 5 for the corpus), seconds for
-# the library itself; data already there is reused.
+# On 2 cores (2026-12-22): synth about 1 s and its preprocessing about 2.5 min for the 2,400
+# shapes, then the corpus's preprocessing when it is not given, a few seconds for the library
+# itself; data already there is reused.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${1:-$root/build}"

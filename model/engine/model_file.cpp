@@ -54,6 +54,29 @@ private:
     std::string copy_;
 };
 
+}  // namespace
+
+io::SafetensorsFile read_weights_file(const std::filesystem::path& json_path,
+                                      const nlohmann::json& info, const std::string& default_name,
+                                      std::string* weights_path) {
+    const std::string what = json_path.string();
+    const std::string weights_name = info.value("weights", default_name);
+    if (weights_name.find('/') != std::string::npos || weights_name.find('\\') != std::string::npos)
+        throw Error(ErrorKind::format,
+                    fmt::format("{}: weights '{}' must be a file next to it", what, weights_name));
+    const std::string path = (json_path.parent_path() / weights_name).string();
+    if (weights_path) *weights_path = path;
+    const WeightsBytes file(path);
+    const std::string_view bytes = file.view();
+    const std::string sha = info.value("weights_sha256", "");
+    if (!sha.empty() && sha != io::sha256_hex(bytes))
+        throw Error(ErrorKind::format,
+                    fmt::format("{}: SHA-256 does not match model.json (corrupt or replaced)", path));
+    return io::decode_safetensors(bytes, path);
+}
+
+namespace {
+
 ModelFileContents read_model_file_checked(const std::string& path) {
     fs::path json_path = path;
     if (fs::is_directory(json_path)) json_path /= "model.json";
@@ -78,19 +101,7 @@ ModelFileContents read_model_file_checked(const std::string& path) {
     } catch (const Error& e) {
         throw Error(ErrorKind::format, fmt::format("{}: {}", what, e.what()));
     }
-    const std::string weights_name = out.info.value("weights", "model.safetensors");
-    if (weights_name.find('/') != std::string::npos || weights_name.find('\\') != std::string::npos)
-        throw Error(ErrorKind::format,
-                    fmt::format("{}: weights '{}' must be a file next to it", what, weights_name));
-    out.weights_path = (json_path.parent_path() / weights_name).string();
-    const WeightsBytes file(out.weights_path);
-    const std::string_view bytes = file.view();
-    const std::string sha = out.info.value("weights_sha256", "");
-    if (!sha.empty() && sha != io::sha256_hex(bytes))
-        throw Error(ErrorKind::format,
-                    fmt::format("{}: SHA-256 does not match model.json (corrupt or replaced)",
-                                out.weights_path));
-    out.tensors = io::decode_safetensors(bytes, out.weights_path);
+    out.tensors = read_weights_file(json_path, out.info, "model.safetensors", &out.weights_path);
     out.inprocess = out.info.value("stage", "assembly") == "inprocess";
     return out;
 }

@@ -4,6 +4,7 @@
 // (model/engine/engine.h) both start here.
 #pragma once
 
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -26,5 +27,14 @@ struct ModelFileContents {
 /// (both exit 2: a model file is an input).
 /// Tensor names and shapes are checked by the loaders.
 ModelFileContents read_model_file(const std::string& path);
+
+/// The weights file a model.json names ("weights", default `default_name`; it must lie next to
+/// model.json), checked against "weights_sha256" when given, and decoded. Shared by the network
+/// loader above and the template library (model/engine/template_library.h). Throws Error(input)
+/// when unreadable, Error(format) "<file>: <problem>"; `weights_path` (optional) receives its
+/// path. A "weights" or "weights_sha256" that is not a string throws nlohmann's type_error.
+io::SafetensorsFile read_weights_file(const std::filesystem::path& json_path,
+                                      const nlohmann::json& info, const std::string& default_name,
+                                      std::string* weights_path = nullptr);
 
 }  // namespace partasm::model

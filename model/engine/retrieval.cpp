@@ -6,14 +6,10 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <filesystem>
 
-#include "io/atomic_file.h"
 #include "io/error.h"
 
 namespace partasm::model {
-namespace fs = std::filesystem;
-
 // ---- RetrievalPredictor ------------------------------------------------------------------------
 
 RetrievalPredictor::RetrievalPredictor(TemplateLibrary library, nlohmann::json info)
@@ -27,11 +23,13 @@ RetrievalPredictor::RetrievalPredictor(TemplateLibrary library, nlohmann::json i
 
 std::shared_ptr<RetrievalPredictor> RetrievalPredictor::load(const std::string& path) {
     TemplateLibrary lib = TemplateLibrary::load(path);
-    fs::path json_path = path;
-    if (fs::is_directory(json_path)) json_path /= "model.json";
-    nlohmann::json info = nlohmann::json::parse(io::read_file(json_path.string()), nullptr, false);
-    info.erase("templates");  // the list is in the library; info() is for reports
-    info["template_count"] = lib.templates().size();
+    // info() is for reports: what model.json says of the library, without its template list.
+    nlohmann::json info = {{"format", kTemplatesFormat},
+                           {"format_version", 1},
+                           {"points", lib.points()},
+                           {"options", to_json(lib.options())},
+                           {"dataset", lib.dataset()},
+                           {"template_count", lib.templates().size()}};
     return std::make_shared<RetrievalPredictor>(std::move(lib), std::move(info));
 }
 

@@ -16,13 +16,14 @@
 #include "io/safetensors.h"
 #include "io/sha256.h"
 #include "model/engine/matching.h"
+#include "model/engine/model_file.h"
 
 namespace partasm::model {
 namespace fs = std::filesystem;
 
 namespace {
 
-constexpr const char* kWeightsName = "templates.safetensors";
+const std::string kWeightsName = "templates.safetensors";
 constexpr int kDescriptorWidth = 7;
 
 fs::path json_path_of(const std::string& path) {
@@ -79,6 +80,21 @@ std::int64_t integer_field(const nlohmann::json& j, const char* key) {
     return it->is_number_integer() ? it->get<std::int64_t>() : 0;
 }
 
+// The format tag and version of a library's model.json. Throws Error(format) naming `what`.
+void check_header(const nlohmann::json& info, const std::string& what) {
+    if (!info.is_object())
+        throw Error(ErrorKind::format, fmt::format("{}: not a JSON object", what));
+    const auto format = info.find("format");
+    if (format == info.end() || !format->is_string() || format->get<std::string>() != kTemplatesFormat)
+        throw Error(ErrorKind::format,
+                    fmt::format("{}: not a partasm template library (format tag)", what));
+    if (integer_field(info, "format_version") != 1)
+        throw Error(ErrorKind::format,
+                    fmt::format("{}: format_version {} is not supported (expected 1)", what,
+                                info.contains("format_version") ? info["format_version"].dump()
+                                                                : std::string("(none)")));
+}
+
 }  // namespace
 
 nlohmann::json to_json(const RetrievalOptions& o) {
@@ -127,22 +143,30 @@ std::vector<PartDescriptor> describe_parts(const io::ShapeRecord& record, int po
 
 // ---- TemplateLibrary ---------------------------------------------------------------------------
 
+TemplateLibrary::TemplateLibrary(int points, const RetrievalOptions& options)
+    : options_(options), points_(points) {
+    if (points < 1 || points > kMaxTemplatePoints)
+        throw Error(ErrorKind::usage,
+                    fmt::format("templates: points must be in [1, {}]", kMaxTemplatePoints));
+}
+
+void TemplateLibrary::add(const io::ShapeRecord& r) {
+    if (r.part_count() == 0)
+        throw Error(ErrorKind::usage, fmt::format("templates: {}: no parts", r.shape_id));
+    if (r.part_count() > kMaxTemplateParts)
+        throw Error(ErrorKind::usage, fmt::format("templates: {}: {} parts, at most {}",
+                                                  r.shape_id, r.part_count(), kMaxTemplateParts));
+    if (r.points_per_part() < std::size_t(points_))
+        throw Error(ErrorKind::usage,
+                    fmt::format("templates: {}: {} points per part, the library reads {}",
+                                r.shape_id, r.points_per_part(), points_));
+    templates_.push_back({r.shape_id, r.category, describe_parts(r, points_), r.poses});
+}
+
 TemplateLibrary TemplateLibrary::build(const std::vector<const io::ShapeRecord*>& shapes,
                                        int points, const RetrievalOptions& options) {
-    if (points < 1) throw Error(ErrorKind::usage, "templates: points must be at least 1");
-    TemplateLibrary lib;
-    lib.options_ = options;
-    lib.points_ = points;
-    lib.templates_.reserve(shapes.size());
-    for (const io::ShapeRecord* r : shapes) {
-        if (r->part_count() == 0)
-            throw Error(ErrorKind::usage, fmt::format("templates: {}: no parts", r->shape_id));
-        if (r->points_per_part() < std::size_t(points))
-            throw Error(ErrorKind::usage,
-                        fmt::format("templates: {}: {} points per part, the library reads {}",
-                                    r->shape_id, r->points_per_part(), points));
-        lib.templates_.push_back({r->shape_id, r->category, describe_parts(*r, points), r->poses});
-    }
+    TemplateLibrary lib(points, options);
+    for (const io::ShapeRecord* r : shapes) lib.add(*r);
     return lib;
 }
 
@@ -280,7 +304,7 @@ void TemplateLibrary::save(const std::string& dir, const nlohmann::json& dataset
                                  {"weights", kWeightsName},
                                  {"weights_sha256", io::sha256_hex(bytes)},
                                  {"options", to_json(options_)},
-                                 {"dataset", dataset},
+                                 {"dataset", dataset.is_null() ? dataset_ : dataset},
                                  {"templates", list}};
     io::write_file_atomic((fs::path(dir) / "model.json").string(), info.dump(2) + "\n");
 }
@@ -308,46 +332,19 @@ TemplateLibrary TemplateLibrary::load(const std::string& path) {
 TemplateLibrary TemplateLibrary::load_checked(const std::filesystem::path& jp) {
     const std::string what = jp.string();
     const nlohmann::json info = nlohmann::json::parse(io::read_file(what), nullptr, false);
-    if (info.is_discarded() || !info.is_object())
-        throw Error(ErrorKind::format, fmt::format("{}: not a JSON object", what));
-    std::string weights = kWeightsName;
-    if (info.contains("weights") && info["weights"].is_string())
-        weights = info["weights"].get<std::string>();
-    if (weights.find('/') != std::string::npos || weights.find('\\') != std::string::npos)
-        throw Error(ErrorKind::format,
-                    fmt::format("{}: weights '{}' must be a file next to it", what, weights));
-    if (info.value("format", "") != kTemplatesFormat)
-        throw Error(ErrorKind::format,
-                    fmt::format("{}: not a partasm template library (format tag)", what));
-    const auto version = info.find("format_version");
-    if (integer_field(info, "format_version") != 1)
-        throw Error(ErrorKind::format,
-                    fmt::format("{}: format_version {} is not supported (expected 1)", what,
-                                version == info.end() ? std::string("(none)") : version->dump()));
-    const std::string wpath = (jp.parent_path() / weights).string();
-    const std::string bytes = io::read_file(wpath);
-    const auto sha = info.find("weights_sha256");
-    if (sha != info.end() && sha->is_string() && !sha->get<std::string>().empty() &&
-        sha->get<std::string>() != io::sha256_hex(bytes))
-        throw Error(ErrorKind::format,
-                    fmt::format("{}: SHA-256 does not match model.json (corrupt or replaced)",
-                                wpath));
-    return parse(info, bytes, what, wpath);
+    check_header(info, what);  // before the weights are read: a wrong file says so first
+    std::string wpath;
+    const io::SafetensorsFile file = read_weights_file(jp, info, kWeightsName, &wpath);
+    return parse(info, file, what, wpath);
 }
 
-TemplateLibrary TemplateLibrary::parse(const nlohmann::json& info, std::string_view bytes,
+TemplateLibrary TemplateLibrary::parse(const nlohmann::json& info, const io::SafetensorsFile& file,
                                        const std::string& what, const std::string& wpath) {
     auto bad = [&](const std::string& why) {
         return Error(ErrorKind::format, fmt::format("{}: {}", what, why));
     };
-    if (!info.is_object()) throw bad("not a JSON object");
     try {
-        if (info.value("format", "") != kTemplatesFormat)
-            throw bad("not a partasm template library (format tag)");
-        if (integer_field(info, "format_version") != 1)
-            throw bad(fmt::format("format_version {} is not supported (expected 1)",
-                                  info.contains("format_version") ? info["format_version"].dump()
-                                                                  : std::string("(none)")));
+        check_header(info, what);
         TemplateLibrary lib;
         const std::int64_t points = integer_field(info, "points");
         if (points < 1 || points > kMaxTemplatePoints)
@@ -360,7 +357,7 @@ TemplateLibrary TemplateLibrary::parse(const nlohmann::json& info, std::string_v
                 throw bad(e.what());
             }
         }
-        const io::SafetensorsFile file = io::decode_safetensors(bytes, wpath);
+        if (info.contains("dataset")) lib.dataset_ = info["dataset"];
         if (!info.contains("templates") || !info["templates"].is_array() ||
             info["templates"].empty())
             throw bad("no templates");

@@ -20,9 +20,9 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <string_view>
 #include <vector>
 
+#include "io/safetensors.h"
 #include "io/shape_record.h"
 
 namespace partasm::model {
@@ -81,31 +81,39 @@ public:
     };
 
     TemplateLibrary() = default;
-    /// The library of these assembled shapes (their true poses), described from `points` points
-    /// per part. Throws Error(usage) when a record has no parts or fewer points.
+    /// An empty library whose descriptors read `points` points per part. Throws Error(usage)
+    /// outside [1, kMaxTemplatePoints].
+    explicit TemplateLibrary(int points, const RetrievalOptions& options = {});
+    /// Adds an assembled shape (its true poses) as a template; only its descriptors and poses are
+    /// kept, so shapes can be read and added one at a time. Throws Error(usage) when it has no
+    /// parts, more than kMaxTemplateParts, or fewer points per part than the library reads.
+    void add(const io::ShapeRecord& shape);
+    /// The library of these shapes (add() for each).
     static TemplateLibrary build(const std::vector<const io::ShapeRecord*>& shapes, int points,
                                  const RetrievalOptions& options = {});
     /// Reads a library folder or its model.json. Throws Error(input) when unreadable,
     /// Error(format) "<file>: <problem>" for anything malformed (tensors of the wrong shape or
     /// with NaN, counts that disagree, a checksum that does not match).
     static TemplateLibrary load(const std::string& path);
-    /// The same from model.json's contents and the weights file's bytes (`what` and
-    /// `weights_what` name them in errors); the checksum is not checked here. What load() and
-    /// the fuzzer (tests/fuzz/templates_fuzz.cpp) share.
-    static TemplateLibrary parse(const nlohmann::json& info, std::string_view weights,
+    /// The same from model.json's contents and the weights file's tensors (`what` and
+    /// `weights_what` name them in errors): what load() and the fuzzer
+    /// (tests/fuzz/templates_fuzz.cpp) share.
+    static TemplateLibrary parse(const nlohmann::json& info, const io::SafetensorsFile& weights,
                                  const std::string& what, const std::string& weights_what);
     /// True when `path` (a folder or a model.json) is a template library (its format tag).
     /// False for anything else, also when unreadable (the model loaders then say why).
     static bool is_library(const std::string& path);
     /// Writes model.json + templates.safetensors into `dir` (created), each atomically.
-    /// `dataset` goes to model.json's "dataset" field. Throws Error(output).
-    void save(const std::string& dir,
-              const nlohmann::json& dataset = nlohmann::json::object()) const;
+    /// `dataset` goes to model.json's "dataset" field (null: the one it was loaded with).
+    /// Throws Error(output).
+    void save(const std::string& dir, const nlohmann::json& dataset = {}) const;
 
     const std::vector<Template>& templates() const { return templates_; }
     const RetrievalOptions& options() const { return options_; }
     void set_options(const RetrievalOptions& options) { options_ = options; }
     int points() const { return points_; }
+    /// model.json's "dataset" (where the templates came from) of a loaded library; null otherwise.
+    const nlohmann::json& dataset() const { return dataset_; }
     std::size_t max_parts() const;
     std::size_t part_count() const;
 
@@ -127,6 +135,7 @@ private:
     std::vector<Template> templates_;
     RetrievalOptions options_;
     int points_ = 256;
+    nlohmann::json dataset_;
 };
 
 }  // namespace partasm::model

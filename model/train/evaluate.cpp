@@ -430,7 +430,7 @@ void add_ablation_tables(pipeline::EvalReport& report, const std::vector<io::Sha
         const ModelResults r =
             evaluate_model(*m, records, o, false, nullptr, run.filename().string() + ": ");
         const std::string name =
-            TemplateLibrary::is_library(run.string())
+            dynamic_cast<const RetrievalPredictor*>(m.get())
                 ? fmt::format("{} (template retrieval)", run.filename().string())
                 : fmt::format("{} (encoding {}, {} layers)", run.filename().string(),
                               to_string(m->config().encoding), m->config().layers);

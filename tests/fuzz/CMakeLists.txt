@@ -14,4 +14,6 @@ endforeach()
 target_sources(model_file_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/model/engine/model_config.cpp)
 # The template library reader and its matching (the engine files it needs, no TBB or BLAS).
 target_sources(templates_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/model/engine/template_library.cpp
-               ${PROJECT_SOURCE_DIR}/model/engine/matching.cpp)
+               ${PROJECT_SOURCE_DIR}/model/engine/matching.cpp
+               ${PROJECT_SOURCE_DIR}/model/engine/model_file.cpp
+               ${PROJECT_SOURCE_DIR}/model/engine/model_config.cpp)

@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "io/error.h"
+#include "io/safetensors.h"
 #include "model/engine/template_library.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -19,8 +20,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const nlohmann::json info = nlohmann::json::parse(json.begin(), json.end(), nullptr, false);
     if (info.is_discarded()) return 0;
     try {
-        const partasm::model::TemplateLibrary lib =
-            partasm::model::TemplateLibrary::parse(info, weights, "fuzz.json", "fuzz.safetensors");
+        const partasm::model::TemplateLibrary lib = partasm::model::TemplateLibrary::parse(
+            info, partasm::io::decode_safetensors(weights, "fuzz.safetensors"), "fuzz.json",
+            "fuzz.safetensors");
         // Match a small kit made of the first template's own parts (at most 8 of them).
         std::vector<partasm::model::PartDescriptor> kit = lib.templates().at(0).parts;
         if (kit.size() > 8) kit.resize(8);

@@ -73,6 +73,19 @@ inline io::ShapeRecord make_shape(const std::string& id, int parts, int points, 
     return r;
 }
 
+/// Pointers to the records, as predict() and TemplateLibrary::build take them.
+inline std::vector<const io::ShapeRecord*> record_pointers(const std::vector<io::ShapeRecord>& v) {
+    std::vector<const io::ShapeRecord*> p;
+    for (const io::ShapeRecord& r : v) p.push_back(&r);
+    return p;
+}
+
+/// Three shapes of 4, 5 and 3 parts, 64 points each (parts 0 and 1 of each are twins): a small
+/// template library for the retrieval tests.
+inline std::vector<io::ShapeRecord> three_template_shapes() {
+    return {make_shape("a", 4, 64, 1), make_shape("b", 5, 64, 2), make_shape("c", 3, 64, 3)};
+}
+
 /// Writes the records as a one-shard HDF5 dataset under `dir` (manifest.json + shard-00000.h5).
 inline void write_dataset(const std::filesystem::path& dir,
                           const std::vector<io::ShapeRecord>& records) {

@@ -44,12 +44,6 @@ std::vector<io::ShapeRecord> shapes_of(const std::vector<int>& parts, int points
     return out;
 }
 
-std::vector<const io::ShapeRecord*> pointers(const std::vector<io::ShapeRecord>& r) {
-    std::vector<const io::ShapeRecord*> p;
-    for (const auto& x : r) p.push_back(&x);
-    return p;
-}
-
 double max_abs_diff(const io::PoseMatrix& a, const io::PoseMatrix& b) {
     EXPECT_EQ(a.rows(), b.rows());
     if (a.rows() != b.rows()) return 1e9;
@@ -66,7 +60,7 @@ void expect_same_predictions(const std::string& model_dir, const std::vector<io:
     o.seed = 17;
     o.zero_noise_first = zero_first;
     o.batch_size = 3;
-    const auto ptrs = pointers(recs);
+    const auto ptrs = test::record_pointers(recs);
     const auto a = torch_model.predict(ptrs, o);
     const auto b = engine.predict(ptrs, o);
     ASSERT_EQ(a.size(), b.size());
@@ -129,7 +123,7 @@ void expect_same_inprocess(const std::string& model_dir, const std::vector<io::S
     o.seed = 5;
     o.zero_noise_first = true;
     o.batch_size = 2;
-    const auto ptrs = pointers(recs);
+    const auto ptrs = test::record_pointers(recs);
     const auto a = torch_model.predict_inprocess(ptrs, placed, o);
     const auto b = engine.predict_inprocess(ptrs, placed, o);
     ASSERT_EQ(a.size(), b.size());
@@ -164,9 +158,9 @@ TEST(EngineParity, InprocessWithNothingPlacedIsAUsageError) {
     for (int impl = 0; impl < 2; ++impl) {
         try {
             if (impl == 0)
-                AssemblyModel::load(dir.path().string()).predict_inprocess(pointers(recs), none);
+                AssemblyModel::load(dir.path().string()).predict_inprocess(test::record_pointers(recs), none);
             else
-                InferenceEngine::load(dir.path().string()).predict_inprocess(pointers(recs), none);
+                InferenceEngine::load(dir.path().string()).predict_inprocess(test::record_pointers(recs), none);
             ADD_FAILURE() << "implementation " << impl << " accepted a mask with nothing placed";
         } catch (const Error& e) {
             EXPECT_EQ(e.kind(), ErrorKind::usage);
@@ -321,18 +315,18 @@ TEST(EngineLoad, RefusesShapesItCannotTakeAndOtherDevices) {
                        false, 1);
     const InferenceEngine engine = InferenceEngine::load(d.path().string());
     const auto too_many = shapes_of({9}, 40, 1), too_few = shapes_of({3}, 20, 1);
-    EXPECT_THROW(engine.predict(pointers(too_many)), Error);
-    EXPECT_THROW(engine.predict(pointers(too_few)), Error);
+    EXPECT_THROW(engine.predict(test::record_pointers(too_many)), Error);
+    EXPECT_THROW(engine.predict(test::record_pointers(too_few)), Error);
     PredictOptions o;
     o.device = "cuda";
     const auto ok = shapes_of({3}, 40, 1);
     try {
-        engine.predict(pointers(ok), o);
+        engine.predict(test::record_pointers(ok), o);
         FAIL();
     } catch (const Error& e) {
         EXPECT_EQ(e.kind(), ErrorKind::usage);
     }
-    EXPECT_THROW(engine.predict_inprocess(pointers(ok), {{true, false, false}}),
+    EXPECT_THROW(engine.predict_inprocess(test::record_pointers(ok), {{true, false, false}}),
                  Error);  // no decoder
 }
 

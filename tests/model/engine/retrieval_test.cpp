@@ -4,28 +4,15 @@
 
 #include <gtest/gtest.h>
 
-
 #include "io/error.h"
 #include "tests/model/model_fixtures.h"
 
 namespace partasm::model {
 namespace {
 
-std::vector<const io::ShapeRecord*> pointers(const std::vector<io::ShapeRecord>& v) {
-    std::vector<const io::ShapeRecord*> p;
-    for (const io::ShapeRecord& r : v) p.push_back(&r);
-    return p;
-}
-
-// Three shapes of different part counts and sizes (parts 0 and 1 of each are twins).
-std::vector<io::ShapeRecord> library_shapes() {
-    return {test::make_shape("a", 4, 64, 1), test::make_shape("b", 5, 64, 2),
-            test::make_shape("c", 3, 64, 3)};
-}
-
 TEST(Retrieval, PredictorGivesTheKCheapestTemplatesAsSamples) {
-    const std::vector<io::ShapeRecord> shapes = library_shapes();
-    const RetrievalPredictor p(TemplateLibrary::build(pointers(shapes), 64));
+    const std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
+    const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64));
     EXPECT_EQ(p.config().points, 64);
     EXPECT_EQ(p.config().max_parts, 5);
     PredictOptions o;
@@ -47,8 +34,8 @@ TEST(Retrieval, PredictorGivesTheKCheapestTemplatesAsSamples) {
 }
 
 TEST(Retrieval, InProcessMovesTheTemplateOntoThePlacedParts) {
-    const std::vector<io::ShapeRecord> shapes = library_shapes();
-    const RetrievalPredictor p(TemplateLibrary::build(pointers(shapes), 64));
+    const std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
+    const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64));
     ASSERT_TRUE(p.has_inprocess_decoder());
     // Shape b as a half-built kit in another frame: every pose moved by one rigid motion G.
     io::ShapeRecord kit = shapes[1];

@@ -19,18 +19,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::vector<const io::ShapeRecord*> pointers(const std::vector<io::ShapeRecord>& v) {
-    std::vector<const io::ShapeRecord*> p;
-    for (const io::ShapeRecord& r : v) p.push_back(&r);
-    return p;
-}
-
-// Three shapes of different part counts and sizes (parts 0 and 1 of each are twins).
-std::vector<io::ShapeRecord> library_shapes() {
-    return {test::make_shape("a", 4, 64, 1), test::make_shape("b", 5, 64, 2),
-            test::make_shape("c", 3, 64, 3)};
-}
-
 TEST(TemplateLibrary, DescribesExtentSpreadAndClassSize) {
     io::ShapeRecord r = test::make_shape("s", 3, 8, 1);
     // Part 2: the corners of a 2 x 1 x 0.5 box (extent 2, 1, 0.5; spread half of it).
@@ -51,8 +39,8 @@ TEST(TemplateLibrary, DescribesExtentSpreadAndClassSize) {
 }
 
 TEST(TemplateLibrary, AShapeOfTheLibraryFindsItselfInAnyPartOrder) {
-    const std::vector<io::ShapeRecord> shapes = library_shapes();
-    const TemplateLibrary lib = TemplateLibrary::build(pointers(shapes), 64);
+    const std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
+    const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 64);
     ASSERT_EQ(lib.templates().size(), 3u);
     EXPECT_EQ(lib.max_parts(), 5u);
     EXPECT_EQ(lib.part_count(), 12u);
@@ -76,7 +64,7 @@ TEST(TemplateLibrary, AShapeOfTheLibraryFindsItselfInAnyPartOrder) {
 }
 
 TEST(TemplateLibrary, ExtraPartsBorrowTheNearestPartsPose) {
-    const std::vector<io::ShapeRecord> shapes = library_shapes();
+    const std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
     const TemplateLibrary lib = TemplateLibrary::build({&shapes[2]}, 64);  // 3 parts
     const io::ShapeRecord query = shapes[1];                               // 5 parts
     const std::vector<PartDescriptor> parts = describe_parts(query, 64);
@@ -113,7 +101,7 @@ TEST(TemplateLibrary, PruningGivesWhatSolvingEveryAssignmentGives) {
     for (unsigned i = 0; i < 40; ++i)
         shapes.push_back(test::make_shape("s" + std::to_string(i), 2 + int(i % 7), 32, 100 + i,
                                           i % 3 == 0));
-    const TemplateLibrary lib = TemplateLibrary::build(pointers(shapes), 32);
+    const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 32);
     for (unsigned q = 0; q < 6; ++q) {
         const io::ShapeRecord query = test::make_shape("q", 3 + int(q), 32, 500 + q);
         const std::vector<PartDescriptor> parts = describe_parts(query, 32);
@@ -139,10 +127,10 @@ TEST(TemplateLibrary, PruningGivesWhatSolvingEveryAssignmentGives) {
 
 TEST(TemplateLibrary, LibraryRoundTripsThroughItsFiles) {
     test::TempDir dir;
-    const std::vector<io::ShapeRecord> shapes = library_shapes();
+    const std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
     RetrievalOptions o;
     o.spread_weight = 1.5;
-    const TemplateLibrary lib = TemplateLibrary::build(pointers(shapes), 64, o);
+    const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 64, o);
     const fs::path out = dir.path() / "lib";
     lib.save(out.string(), {{"note", "test"}});
     EXPECT_TRUE(TemplateLibrary::is_library(out.string()));
@@ -179,8 +167,8 @@ void expect_format_error(const fs::path& lib, const std::string& needle) {
 
 TEST(TemplateLibrary, BrokenLibrariesAreFormatErrorsNamingTheFile) {
     test::TempDir dir;
-    const std::vector<io::ShapeRecord> shapes = library_shapes();
-    const TemplateLibrary lib = TemplateLibrary::build(pointers(shapes), 64);
+    const std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
+    const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 64);
     const fs::path out = dir.path() / "lib";
     lib.save(out.string());
     const std::string json = io::read_file((out / "model.json").string());
