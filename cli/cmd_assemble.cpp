@@ -149,9 +149,11 @@ int run_single(const AssembleArgs& c) {
         with_context(c.kits[0], [&] { return pipeline::run_assembly(job, *provider); });
     double total = 0;
     for (const auto& [stage, ms] : r.timings_ms) total += ms;
+    const std::string like =
+        r.source() ? fmt::format(", like template {}", r.source()->id) : std::string();
     spdlog::info(
-        "assemble: wrote {} ({} parts, {}{}; {:.0f} ms)", c.output, r.assembled.parts.size(),
-        r.model,
+        "assemble: wrote {} ({} parts, {}{}{}; {:.0f} ms)", c.output, r.assembled.parts.size(),
+        r.model, like,
         r.scores.empty() ? "" : fmt::format(", sample {} of {}", r.selected, r.scores.size()),
         total);
     return 0;

@@ -112,9 +112,12 @@ int main(int argc, char** argv) {
         ->check(CLI::NonNegativeNumber);
 
     auto& commands = cli::command_registry();
-    std::stable_sort(
-        commands.begin(), commands.end(),
-        [](const cli::Command& a, const cli::Command& b) { return a.order < b.order; });
+    // By order, then by name: the registration order of file-scope registrars is the link order,
+    // which differs between build generators (Ninja and Makefiles listed render, synth and train,
+    // all of order 60, differently).
+    std::sort(commands.begin(), commands.end(), [](const cli::Command& a, const cli::Command& b) {
+        return a.order != b.order ? a.order < b.order : a.name < b.name;
+    });
     std::vector<std::pair<CLI::App*, std::function<int()>>> runners;
     for (const cli::Command& c : commands) {
         CLI::App* sub = app.add_subcommand(c.name, c.summary);

@@ -38,6 +38,10 @@ std::string assembly_report_json(const AssemblyReport& report) {
     nlohmann::ordered_json j;
     j["schema"] = kAssemblyReportSchema;
     j["model"] = report.model;
+    if (report.source)
+        j["template"] = {{"id", report.source->id},
+                         {"category", report.source->category},
+                         {"cost", report.source->cost}};
     j["parts"] = nlohmann::ordered_json::array();
     for (const AssemblyReport::Part& p : report.parts) {
         nlohmann::ordered_json rows = nlohmann::ordered_json::array();
@@ -115,6 +119,17 @@ AssemblyReport parse_assembly_report(const std::string& text, const std::string&
     if (j.contains("model")) {
         if (!j["model"].is_string()) throw bad(what, "\"model\" is not a string");
         r.model = j["model"].get<std::string>();
+    }
+    if (j.contains("template")) {
+        const auto& t = j["template"];
+        if (!t.is_object() || !t.contains("id") || !t["id"].is_string() ||
+            !t.value("category", nlohmann::ordered_json("")).is_string() ||
+            !t.value("cost", nlohmann::ordered_json(0.0)).is_number())
+            throw bad(what,
+                      "\"template\" needs a string \"id\" (\"category\": a string, "
+                      "\"cost\": a number)");
+        r.source = TemplateSource{t["id"].get<std::string>(), t.value("category", std::string()),
+                                  t.value("cost", 0.0)};
     }
     if (!j.contains("parts") || !j["parts"].is_array())
         throw bad(what, "\"parts\" is not an array");

@@ -1,6 +1,7 @@
 // The `partasm assemble --report` file: schema "partasm.assembly/1" (docs/assembly.md).
 //
 //   {"schema": "partasm.assembly/1", "model": "...",
+//    "template": {"id": "chair_0042", "category": "chair", "cost": 0.41},  (a template library)
 //    "parts": [{"name": "leg_0", "matrix": [[4 x 4, row-major]], "class": 0}, ...],
 //    "selection": {"rule": "symmetry", "chosen": 0, "candidates": [{...}, ...]},   (--samples K >
 //    1) "refine": {"steps": "snap,contact,symmetry,floor", "snapped": 3, "contacts_closed": 1,
@@ -13,6 +14,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -20,6 +22,14 @@
 namespace partasm::io {
 
 inline constexpr const char* kAssemblyReportSchema = "partasm.assembly/1";
+
+/// Where a candidate's poses came from when a template library made them: the template whose
+/// poses it lent (model/engine/template_library.h, docs/assembly.md "The report").
+struct TemplateSource {
+    std::string id;        ///< the template's shape id, as in the library's model.json
+    std::string category;  ///< its category ("" when it has none)
+    double cost = 0.0;     ///< its match cost against the kit (lower: more alike)
+};
 
 struct AssemblyReport {
     struct Part {
@@ -46,6 +56,9 @@ struct AssemblyReport {
         Candidate before, after;
     };
     std::string model;  ///< which pose provider made it (model path, "poses:<file>")
+    /// The template the kept candidate copied (a template library); none for a network or known
+    /// poses (no "template" key).
+    std::optional<TemplateSource> source;
     std::vector<Part> parts;
     /// Empty candidates (a single sample): no "selection" key. Deterministic, but
     /// diff_assembly_reports compares the parts only.

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "io/assembly_report.h"
 #include "io/shape_record.h"
 
 namespace partasm::model {
@@ -27,6 +28,9 @@ struct PredictOptions {
 /// last layer is the final prediction (REFERENCE.md: only it is evaluated).
 struct ShapePrediction {
     std::vector<std::vector<io::PoseMatrix>> poses;
+    /// Per sample, the template it copied (a template library, model/engine/retrieval.h); empty
+    /// for a network.
+    std::vector<io::TemplateSource> sources;
     const io::PoseMatrix& final_poses(std::size_t sample) const { return poses.at(sample).back(); }
 };
 

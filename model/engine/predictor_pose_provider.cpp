@@ -23,6 +23,14 @@ bool PredictorPoseProvider::supports_fixed() const { return predictor_->has_inpr
 
 std::vector<io::PoseMatrix> PredictorPoseProvider::predict(const pipeline::PreparedKit& kit,
                                                            const pipeline::PoseRequest& request) {
+    std::vector<io::TemplateSource> unused;
+    return predict_with_sources(kit, request, unused);
+}
+
+std::vector<io::PoseMatrix> PredictorPoseProvider::predict_with_sources(
+    const pipeline::PreparedKit& kit, const pipeline::PoseRequest& request,
+    std::vector<io::TemplateSource>& sources) {
+    sources.clear();
     PredictOptions o = base_;
     o.samples = request.samples;
     o.seed = request.seed;
@@ -39,6 +47,7 @@ std::vector<io::PoseMatrix> PredictorPoseProvider::predict(const pipeline::Prepa
     const std::vector<ShapePrediction> p = predictor_->predict(shapes, o);
     std::vector<io::PoseMatrix> out;
     for (std::size_t s = 0; s < p.at(0).poses.size(); ++s) out.push_back(p[0].final_poses(s));
+    sources = p[0].sources;  // assemble_kit drops a list that does not match the candidates
     return out;
 }
 

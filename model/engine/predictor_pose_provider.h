@@ -32,6 +32,11 @@ public:
     /// the others around their kit poses (Predictor::predict_inprocess). Thread-safe.
     std::vector<io::PoseMatrix> predict(const pipeline::PreparedKit& kit,
                                         const pipeline::PoseRequest& request) override;
+    /// The same, with the template of each candidate when the predictor is a template library
+    /// (ShapePrediction::sources; none in-process, with fixed parts).
+    std::vector<io::PoseMatrix> predict_with_sources(
+        const pipeline::PreparedKit& kit, const pipeline::PoseRequest& request,
+        std::vector<io::TemplateSource>& sources) override;
 
 protected:
     const Predictor& predictor() const { return *predictor_; }

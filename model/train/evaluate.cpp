@@ -119,6 +119,7 @@ struct ShapeOutcome {
     int sample = 0;         // chosen by SCD
     ShapeScore score;
     io::PoseMatrix poses;
+    std::string template_id;  // the template the chosen sample copied (a library), else ""
 };
 
 struct ModelResults {
@@ -269,7 +270,9 @@ void add_shape(ModelResults& res, const io::ShapeRecord& r, std::size_t index,
     if (r.normals.size() == r.part_count())
         add_selection_rules(res, r, pred, c, b, samples, candidates);
     res.outcomes.push_back(
-        {index, by_scd, scores[std::size_t(by_scd)][b], pred.final_poses(std::size_t(by_scd))});
+        {index, by_scd, scores[std::size_t(by_scd)][b], pred.final_poses(std::size_t(by_scd)),
+         std::size_t(by_scd) < pred.sources.size() ? pred.sources[std::size_t(by_scd)].id
+                                                   : std::string()});
 }
 
 // Paper Eq. 12: each part removed in turn and placed by the decoder among the others'
@@ -569,7 +572,8 @@ pipeline::EvalReport evaluate(const EvalOptions& o) {
                  s.score.part_accuracy(),
                  s.score.contacts ? double(s.score.contacts_correct) / s.score.contacts : 0.0,
                  s.score.contacts,
-                 std::vector<double>(s.score.part_chamfer.begin(), s.score.part_chamfer.end())});
+                 std::vector<double>(s.score.part_chamfer.begin(), s.score.part_chamfer.end()),
+                 s.template_id});
         }
         if (!o.report_dir.empty() && o.gallery > 0) add_galleries(report, records, r, o);
     }

@@ -181,8 +181,9 @@ AssemblyResult assemble_kit(const io::Scene& kit, PoseProvider& provider,
     request.samples = options.samples;
     request.seed = options.seed;
     request.fixed = fixed;
-    const std::vector<io::PoseMatrix> candidates =
-        timed("inference", result.timings_ms, [&] { return provider.predict(prepared, request); });
+    const std::vector<io::PoseMatrix> candidates = timed("inference", result.timings_ms, [&] {
+        return provider.predict_with_sources(prepared, request, result.sources);
+    });
     if (candidates.empty())
         throw StageError("inference", Error(ErrorKind::model, provider.name() + " gave no poses"));
     for (const io::PoseMatrix& c : candidates) {
@@ -195,6 +196,8 @@ AssemblyResult assemble_kit(const io::Scene& kit, PoseProvider& provider,
             throw StageError("inference",
                              Error(ErrorKind::model, provider.name() + " gave non-finite poses"));
     }
+
+    if (result.sources.size() != candidates.size()) result.sources.clear();
 
     if (candidates.size() > 1) {
         timed("selection", result.timings_ms, [&] {
@@ -257,6 +260,7 @@ AssemblyResult assemble_kit(const io::Scene& kit, PoseProvider& provider,
 io::AssemblyReport make_assembly_report(const AssemblyResult& result) {
     io::AssemblyReport r;
     r.model = result.model;
+    if (const io::TemplateSource* s = result.source()) r.source = *s;
     for (std::size_t i = 0; i < result.assembled.parts.size(); ++i)
         r.parts.push_back({result.assembled.parts[i].name, result.kit_to_assembled[i],
                            i < result.classes.size() ? result.classes[i] : 0});

@@ -61,6 +61,9 @@ struct AssemblyResult {
     std::vector<int> classes;  ///< equivalence class per part
     io::PoseMatrix poses;  ///< the chosen candidate's poses (normalized, canonical -> assembled)
     std::string model;     ///< provider name
+    /// Per candidate, the template it copied (a template library); empty for other providers
+    /// (and whenever a provider's list does not match its candidates).
+    std::vector<io::TemplateSource> sources;
     int selected = 0;      ///< index of the chosen candidate
     std::vector<AssemblyScore> scores;  ///< one per candidate when samples > 1, else empty
     SelectionRule selection_rule = SelectionRule::symmetry;  ///< the rule that chose `selected`
@@ -70,6 +73,11 @@ struct AssemblyResult {
     AssemblyScore before_refine, after_refine;
     StageTimings
         timings_ms;  ///< frames, sampling, equivalence, inference, selection, refine, compose
+
+    /// The template the kept candidate copied, or nullptr (not a template library).
+    const io::TemplateSource* source() const {
+        return std::size_t(selected) < sources.size() ? &sources[std::size_t(selected)] : nullptr;
+    }
 };
 
 /// Assembles a kit in memory. Throws Error(input) for a kit with more parts than

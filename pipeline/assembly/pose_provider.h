@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "io/assembly_report.h"
 #include "io/shape_record.h"
 #include "pipeline/assembly/kit.h"
 
@@ -48,6 +49,15 @@ public:
     /// take.
     virtual std::vector<io::PoseMatrix> predict(const PreparedKit& kit,
                                                 const PoseRequest& request) = 0;
+    /// predict(), and where each candidate came from where the provider knows it (a template
+    /// library: the template it copied, one per candidate); `sources` is left empty otherwise.
+    /// What assemble_kit calls, so that the report can name the template.
+    virtual std::vector<io::PoseMatrix> predict_with_sources(
+        const PreparedKit& kit, const PoseRequest& request,
+        std::vector<io::TemplateSource>& sources) {
+        sources.clear();
+        return predict(kit, request);
+    }
 };
 
 /// Known kit -> assembled transforms by part name: every sample is the same assembly.

@@ -99,16 +99,19 @@ std::string eval_report_json(const EvalReport& r) {
         j["galleries"].push_back({{"title", g.title}, {"shapes", shapes}});
     }
     j["shapes"] = nlohmann::ordered_json::array();
-    for (const ShapeRow& s : r.shapes)
-        j["shapes"].push_back({{"shape_id", s.shape_id},
-                               {"category", s.category},
-                               {"parts", s.parts},
-                               {"sample", s.sample},
-                               {"scd", s.scd},
-                               {"pa", s.pa},
-                               {"ca", s.ca},
-                               {"contacts", s.contacts},
-                               {"part_cd", s.part_cd}});
+    for (const ShapeRow& s : r.shapes) {
+        nlohmann::ordered_json row = {{"shape_id", s.shape_id},
+                                      {"category", s.category},
+                                      {"parts", s.parts},
+                                      {"sample", s.sample},
+                                      {"scd", s.scd},
+                                      {"pa", s.pa},
+                                      {"ca", s.ca},
+                                      {"contacts", s.contacts},
+                                      {"part_cd", s.part_cd}};
+        if (!s.template_id.empty()) row["template"] = s.template_id;
+        j["shapes"].push_back(std::move(row));
+    }
     return j.dump(2) + "\n";
 }
 

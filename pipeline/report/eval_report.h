@@ -57,6 +57,8 @@ struct ShapeRow {
     int contacts = 0;  ///< true contact pairs (ordered); ca is 0 when there are none
     /// Per part, in the data set's part order: the Chamfer of the PA test (correct below 0.01).
     std::vector<double> part_cd;
+    /// The template the sample copied (a template library); "" for a network (no key).
+    std::string template_id;
 };
 
 struct EvalReport {
@@ -74,7 +76,7 @@ struct EvalReport {
 /// "rows": [{"name", "shapes", "parts", "contacts", "scd", "scd_dgl", "pa", "pa_per_shape",
 /// "ca"}]}], "galleries": [{"title", "shapes": [{"shape_id", "category", "scd", "pa", "ca",
 /// "image"}]}], "shapes": [{"shape_id", "category", "parts", "sample", "scd", "pa", "ca",
-/// "contacts", "part_cd": [per part]}]}
+/// "contacts", "part_cd": [per part], "template" (a template library: the template copied)}]}
 std::string eval_report_json(const EvalReport& report);
 /// GitHub-flavoured Markdown: one table per MetricTable (SCD x 1e3, PA and CA in %).
 std::string eval_report_markdown(const EvalReport& report);

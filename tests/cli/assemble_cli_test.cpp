@@ -83,14 +83,18 @@ TEST(AssembleCli, RefinesTheNetworksPosesByDefaultAndKnownPosesOnlyWhenAsked) {
     EXPECT_EQ(model["refine"]["steps"], "snap,symmetry");
     EXPECT_TRUE(model["refine"].contains("aligned"));
     EXPECT_TRUE(model["timings_ms"].contains("refine"));
+    EXPECT_FALSE(model.contains("template"));  // only a library copies a template
     EXPECT_FALSE(report(net + " --no-refine").contains("refine"));
     EXPECT_EQ(report(net + " --refine")["refine"]["steps"], "snap,contact,symmetry,align,floor");
     // The bundled default, a template library: its poses as they are, unless asked.
-    EXPECT_FALSE(report("").contains("refine"));
+    const auto library = report("");
+    EXPECT_FALSE(library.contains("refine"));
+    EXPECT_TRUE(library["template"]["id"].is_string()) << library.dump();
     EXPECT_EQ(report("--refine-steps snap")["refine"]["steps"], "snap");
     // Known poses are used as they are, unless a refinement is asked for.
     const std::string poses = "--poses " + q(dir / "kit.truth.json");
     EXPECT_FALSE(report(poses).contains("refine"));
+    EXPECT_FALSE(report(poses).contains("template"));
     EXPECT_EQ(report(poses + " --refine-steps align")["refine"]["steps"], "align");
 }
 

@@ -45,6 +45,9 @@ TEST(TemplatesCli, ALibraryOfADataSetAssemblesItsOwnShapesExactly) {
     const auto& zero = rep["tables"][2];  // zero noise: the cheapest template
     ASSERT_NE(zero["title"].get<std::string>().find("Zero noise"), std::string::npos);
     EXPECT_DOUBLE_EQ(zero["rows"].back()["pa"].get<double>(), 1.0);
+    // Each shape's row names the template its kept sample copied: itself.
+    ASSERT_EQ(rep["shapes"].size(), 5u);
+    for (const auto& s : rep["shapes"]) EXPECT_EQ(s["template"], s["shape_id"]);
 
     // assemble takes it too, in both executables (the library is torch-free).
     const auto kit = pipeline::scramble_scene(test::make_chair_scene(), 4);
@@ -56,6 +59,15 @@ TEST(TemplatesCli, ALibraryOfADataSetAssemblesItsOwnShapesExactly) {
     EXPECT_EQ(ar["model"], (dir / "lib").string());
     EXPECT_EQ(ar["parts"].size(), 6u);
     EXPECT_TRUE(fs::exists(dir / "out.glb"));
+    // The report and the log line name the template the kept candidate copied.
+    const std::string copied = ar["template"]["id"].get<std::string>();
+    EXPECT_EQ(copied.rfind("table_", 0), 0u) << copied;
+    EXPECT_EQ(ar["template"]["category"], "table");
+    EXPECT_GE(ar["template"]["cost"].get<double>(), 0.0);
+    const auto loud = run_partasm("assemble " + q(dir / "kit.glb") + " --model " + q(dir / "lib") +
+                                  " -o " + q(dir / "out2.glb"));
+    ASSERT_EQ(loud.exit_code, 0) << loud.err;
+    EXPECT_NE(loud.err.find(", like template table_"), std::string::npos) << loud.err;
 
     // --fixed: the named part stays exactly where it is in the kit (identity matrix), the
     // others are posed around it.

@@ -21,15 +21,18 @@ io::AssemblyReport sample_report() {
     return r;
 }
 
-TEST(AssemblyReport, HasExactlyTheSchemaKeys) {
-    const auto j = nlohmann::ordered_json::parse(io::assembly_report_json(sample_report()));
+// The keys of a JSON object, in order.
+std::vector<std::string> keys_of(const nlohmann::ordered_json& j) {
     std::vector<std::string> keys;
     for (const auto& [k, v] : j.items()) keys.push_back(k);
-    EXPECT_EQ(keys, (std::vector<std::string>{"schema", "model", "parts", "timings_ms"}));
+    return keys;
+}
+
+TEST(AssemblyReport, HasExactlyTheSchemaKeys) {
+    const auto j = nlohmann::ordered_json::parse(io::assembly_report_json(sample_report()));
+    EXPECT_EQ(keys_of(j), (std::vector<std::string>{"schema", "model", "parts", "timings_ms"}));
     EXPECT_EQ(j["schema"], "partasm.assembly/1");
-    std::vector<std::string> part_keys;
-    for (const auto& [k, v] : j["parts"][0].items()) part_keys.push_back(k);
-    EXPECT_EQ(part_keys, (std::vector<std::string>{"name", "matrix", "class"}));
+    EXPECT_EQ(keys_of(j["parts"][0]), (std::vector<std::string>{"name", "matrix", "class"}));
     // Row-major nested 4 x 4.
     EXPECT_EQ(j["parts"][0]["matrix"][0][3], 0.25);
     EXPECT_EQ(j["parts"][0]["matrix"][1][2], -1.0);
@@ -59,9 +62,7 @@ TEST(AssemblyReport, SelectionOfSeveralCandidates) {
     r.selection.candidates = {{1, 4, 2, 0.003, 0.5}, {0, 5, 1, 0.0005, 0.75}};
     const std::string text = io::assembly_report_json(r);
     const auto j = nlohmann::ordered_json::parse(text);
-    std::vector<std::string> keys;
-    for (const auto& [k, v] : j.items()) keys.push_back(k);
-    EXPECT_EQ(keys,
+    EXPECT_EQ(keys_of(j),
               (std::vector<std::string>{"schema", "model", "parts", "selection", "timings_ms"}));
     EXPECT_EQ(j["selection"]["rule"], "symmetry");
     EXPECT_EQ(j["selection"]["candidates"][1]["contact_pairs"], 5);
@@ -82,6 +83,38 @@ TEST(AssemblyReport, SelectionOfSeveralCandidates) {
     } catch (const Error& e) {
         EXPECT_EQ(e.kind(), ErrorKind::format);
         EXPECT_NE(std::string(e.what()).find("r.json"), std::string::npos);
+    }
+}
+
+// A template library's report names the template it copied, right after "model"; it
+// round-trips, and a malformed "template" is a format error naming the file.
+TEST(AssemblyReport, NamesTheTemplateCopied) {
+    io::AssemblyReport r = sample_report();
+    r.source = io::TemplateSource{"chair_0042", "chair", 0.41};
+    const std::string text = io::assembly_report_json(r);
+    const auto j = nlohmann::ordered_json::parse(text);
+    EXPECT_EQ(keys_of(j),
+              (std::vector<std::string>{"schema", "model", "template", "parts", "timings_ms"}));
+    EXPECT_EQ(j["template"]["id"], "chair_0042");
+    EXPECT_EQ(j["template"]["category"], "chair");
+    EXPECT_DOUBLE_EQ(j["template"]["cost"].get<double>(), 0.41);
+    const auto back = io::parse_assembly_report(text);
+    ASSERT_TRUE(back.source.has_value());
+    EXPECT_EQ(back.source->id, "chair_0042");
+    EXPECT_EQ(back.source->category, "chair");
+    EXPECT_DOUBLE_EQ(back.source->cost, 0.41);
+    EXPECT_FALSE(io::parse_assembly_report(io::assembly_report_json(sample_report())).source);
+    for (const char* t : {R"("chair_0042")", R"({"category": "chair"})", R"({"id": 3})",
+                          R"({"id": "a", "cost": "low"})"}) {
+        nlohmann::ordered_json bad = j;
+        bad["template"] = nlohmann::ordered_json::parse(t);
+        try {
+            io::parse_assembly_report(bad.dump(), "r.json");
+            ADD_FAILURE() << t;
+        } catch (const Error& e) {
+            EXPECT_EQ(e.kind(), ErrorKind::format) << t;
+            EXPECT_EQ(std::string(e.what()).rfind("r.json", 0), 0u) << e.what();
+        }
     }
 }
 

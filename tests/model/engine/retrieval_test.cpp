@@ -24,6 +24,14 @@ TEST(Retrieval, PredictorGivesTheKCheapestTemplatesAsSamples) {
     EXPECT_TRUE(pred[0].final_poses(0).isApprox(shapes[0].poses));
     EXPECT_TRUE(pred[1].final_poses(0).isApprox(shapes[2].poses));
     EXPECT_TRUE(pred[0].final_poses(3).isApprox(pred[0].final_poses(2)));
+    // Each sample names the template it copied, with its match cost (the cheapest first).
+    ASSERT_EQ(pred[0].sources.size(), 4u);
+    EXPECT_EQ(pred[0].sources[0].id, shapes[0].shape_id);
+    EXPECT_EQ(pred[0].sources[0].category, shapes[0].category);
+    EXPECT_DOUBLE_EQ(pred[0].sources[0].cost, 0.0);
+    EXPECT_GT(pred[0].sources[1].cost, 0.0);
+    EXPECT_EQ(pred[0].sources[3].id, pred[0].sources[2].id);
+    EXPECT_EQ(pred[1].sources[0].id, shapes[2].shape_id);
     // The thread count does not change the answer.
     EXPECT_TRUE(p.predict({&shapes[0]}, o)[0].final_poses(1).isApprox(pred[0].final_poses(1)));
 
