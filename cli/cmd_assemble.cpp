@@ -156,6 +156,12 @@ int run_single(const AssembleArgs& c) {
         r.model, like,
         r.scores.empty() ? "" : fmt::format(", sample {} of {}", r.selected, r.scores.size()),
         total);
+    if (const io::TemplateSource* s = r.source(); s && s->unlike)
+        spdlog::warn(
+            "assemble: {} is unlike every template of the model (match cost {:.2f} per part, at "
+            "or above its unlike_cost): the result is likely wrong (docs/model.md \"Template "
+            "retrieval\")",
+            c.kits[0], s->cost / double(std::max<std::size_t>(1, r.assembled.parts.size())));
     return 0;
 }
 

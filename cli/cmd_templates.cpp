@@ -78,6 +78,11 @@ PARTASM_COMMAND(
                        "Matching: cost of a part without a partner, per unit of its extents")
             ->capture_default_str()
             ->check(CLI::NonNegativeNumber);
+        app.add_option("--unlike-cost", a->options.unlike_cost,
+                       "Match cost per kit part from which a kit counts as unlike every template "
+                       "(assemble warns, reports say \"unlike\")")
+            ->capture_default_str()
+            ->check(CLI::NonNegativeNumber);
         return [a] { return run_templates(*a); };
     });
 

@@ -41,7 +41,8 @@ std::string assembly_report_json(const AssemblyReport& report) {
     if (report.source)
         j["template"] = {{"id", report.source->id},
                          {"category", report.source->category},
-                         {"cost", report.source->cost}};
+                         {"cost", report.source->cost},
+                         {"unlike", report.source->unlike}};
     j["parts"] = nlohmann::ordered_json::array();
     for (const AssemblyReport::Part& p : report.parts) {
         nlohmann::ordered_json rows = nlohmann::ordered_json::array();
@@ -124,12 +125,13 @@ AssemblyReport parse_assembly_report(const std::string& text, const std::string&
         const auto& t = j["template"];
         if (!t.is_object() || !t.contains("id") || !t["id"].is_string() ||
             !t.value("category", nlohmann::ordered_json("")).is_string() ||
-            !t.value("cost", nlohmann::ordered_json(0.0)).is_number())
+            !t.value("cost", nlohmann::ordered_json(0.0)).is_number() ||
+            !t.value("unlike", nlohmann::ordered_json(false)).is_boolean())
             throw bad(what,
                       "\"template\" needs a string \"id\" (\"category\": a string, "
-                      "\"cost\": a number)");
+                      "\"cost\": a number, \"unlike\": true or false)");
         r.source = TemplateSource{t["id"].get<std::string>(), t.value("category", std::string()),
-                                  t.value("cost", 0.0)};
+                                  t.value("cost", 0.0), t.value("unlike", false)};
     }
     if (!j.contains("parts") || !j["parts"].is_array())
         throw bad(what, "\"parts\" is not an array");

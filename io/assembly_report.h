@@ -1,7 +1,8 @@
 // The `partasm assemble --report` file: schema "partasm.assembly/1" (docs/assembly.md).
 //
 //   {"schema": "partasm.assembly/1", "model": "...",
-//    "template": {"id": "chair_0042", "category": "chair", "cost": 0.41},  (a template library)
+//    "template": {"id": "chair_0042", "category": "chair", "cost": 0.41, "unlike": false},
+//                (a template library)
 //    "parts": [{"name": "leg_0", "matrix": [[4 x 4, row-major]], "class": 0}, ...],
 //    "selection": {"rule": "symmetry", "chosen": 0, "candidates": [{...}, ...]},   (--samples K >
 //    1) "refine": {"steps": "snap,contact,symmetry,floor", "snapped": 3, "contacts_closed": 1,
@@ -29,6 +30,9 @@ struct TemplateSource {
     std::string id;        ///< the template's shape id, as in the library's model.json
     std::string category;  ///< its category ("" when it has none)
     double cost = 0.0;     ///< its match cost against the kit (lower: more alike)
+    /// The cost per kit part is at or above the library's `unlike_cost`: the kit is unlike every
+    /// template it holds, and its result is likely wrong (docs/model.md "Template retrieval").
+    bool unlike = false;
 };
 
 struct AssemblyReport {

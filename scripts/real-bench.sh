@@ -5,7 +5,8 @@
 #      `partasm eval --data-split all`, once with one zero-noise sample and once Min-of-N,
 #   2. scrambled into a kit (`partasm scramble`) and assembled (`partasm assemble`), as a user
 #      would, for a contact sheet (original | assembled).
-# It prints PA / CA / SCD per category and per source, single sample and Min-of-N. Keep the
+# It prints PA / CA / SCD per category and per source, single sample and Min-of-N (and, for a
+# template library, the single sample per match: kits alike / unlike every template). Keep the
 # output format stable: the model issue is judged on it.
 #
 #   scripts/real-bench.sh [BUILD_DIR] [OUT_DIR]        (make real-bench MODEL=...)
@@ -151,8 +152,16 @@ result = {"model": model, "refine": refine, "samples": samples, "shapes": len(ma
           "failed": manifest["counts"]["failed"], "tables": {}}
 print(f"real-bench: model {model}; refinement {refine}; {len(manifest['shapes'])} shapes ({manifest['counts']['failed']} inputs failed, "
       f"see data/failures.jsonl); PA, CA in %, SCD x1e3, mean over shapes")
+# A template library's rows say whether the kit was unlike every template ("unlike": assemble
+# warns): the single run grouped by it too.
+def match(r):
+    t = r.get("template")
+    return "-" if t is None else "unlike" if t.get("unlike") else "alike"
 for run, rows in runs.items():
-    for by, key in (("category", lambda r: r["category"] or "-"), ("source", lambda r: source_of.get(r["shape_id"], "?"))):
+    groupings = [("category", lambda r: r["category"] or "-"), ("source", lambda r: source_of.get(r["shape_id"], "?"))]
+    if run == "single" and any("template" in r for r in rows):
+        groupings.append(("match", match))
+    for by, key in groupings:
         t = table(rows, key)
         result["tables"][f"{run} by {by}"] = [dict(zip(("group", "shapes", "pa", "ca", "scd"), x)) for x in t]
         print(f"\n{run} by {by}")

@@ -53,7 +53,8 @@ std::vector<ShapePrediction> RetrievalPredictor::predict(
             const TemplateMatch& m = best[std::min<std::size_t>(std::size_t(k), best.size() - 1)];
             const TemplateLibrary::Template& t = library_.templates()[m.template_index];
             out[s].poses.push_back({library_.poses(parts, m)});
-            out[s].sources.push_back({t.id, t.category, m.cost});
+            const bool unlike = m.cost >= library_.options().unlike_cost * double(parts.size());
+            out[s].sources.push_back({t.id, t.category, m.cost, unlike});
         }
     });
     return out;

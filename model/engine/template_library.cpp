@@ -100,7 +100,8 @@ void check_header(const nlohmann::json& info, const std::string& what) {
 nlohmann::json to_json(const RetrievalOptions& o) {
     return {{"spread_weight", o.spread_weight},
             {"class_weight", o.class_weight},
-            {"unmatched_weight", o.unmatched_weight}};
+            {"unmatched_weight", o.unmatched_weight},
+            {"unlike_cost", o.unlike_cost}};
 }
 
 RetrievalOptions retrieval_options_from_json(const nlohmann::json& j) {
@@ -110,6 +111,7 @@ RetrievalOptions retrieval_options_from_json(const nlohmann::json& j) {
         double* field = key == "spread_weight"      ? &o.spread_weight
                         : key == "class_weight"     ? &o.class_weight
                         : key == "unmatched_weight" ? &o.unmatched_weight
+                        : key == "unlike_cost"      ? &o.unlike_cost
                                                     : nullptr;
         if (!field)
             throw Error(ErrorKind::format, fmt::format("retrieval options: unknown key '{}'", key));

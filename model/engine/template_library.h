@@ -45,6 +45,11 @@ struct RetrievalOptions {
     /// A part left without a partner (the kit and the template differ in part count) costs this
     /// times the sum of its extents.
     double unmatched_weight = 1.0;
+    /// A kit whose cheapest template costs at least this per kit part is *unlike* every template
+    /// (TemplateSource::unlike: `assemble` warns, reports say so). Not part of the matching.
+    /// Chosen on the val splits (docs/model.md "Template retrieval"): of the real val kits, those
+    /// at or past 0.25 had 12.9 % of their parts right, those below 52.4 %.
+    double unlike_cost = 0.25;
 };
 
 nlohmann::json to_json(const RetrievalOptions& options);

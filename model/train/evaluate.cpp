@@ -119,7 +119,7 @@ struct ShapeOutcome {
     int sample = 0;         // chosen by SCD
     ShapeScore score;
     io::PoseMatrix poses;
-    std::string template_id;  // the template the chosen sample copied (a library), else ""
+    std::optional<io::TemplateSource> source;  // the template the chosen sample copied (a library)
 };
 
 struct ModelResults {
@@ -271,8 +271,9 @@ void add_shape(ModelResults& res, const io::ShapeRecord& r, std::size_t index,
         add_selection_rules(res, r, pred, c, b, samples, candidates);
     res.outcomes.push_back(
         {index, by_scd, scores[std::size_t(by_scd)][b], pred.final_poses(std::size_t(by_scd)),
-         std::size_t(by_scd) < pred.sources.size() ? pred.sources[std::size_t(by_scd)].id
-                                                   : std::string()});
+         std::size_t(by_scd) < pred.sources.size()
+             ? std::optional<io::TemplateSource>(pred.sources[std::size_t(by_scd)])
+             : std::nullopt});
 }
 
 // Paper Eq. 12: each part removed in turn and placed by the decoder among the others'
@@ -573,7 +574,7 @@ pipeline::EvalReport evaluate(const EvalOptions& o) {
                  s.score.contacts ? double(s.score.contacts_correct) / s.score.contacts : 0.0,
                  s.score.contacts,
                  std::vector<double>(s.score.part_chamfer.begin(), s.score.part_chamfer.end()),
-                 s.template_id});
+                 s.source});
         }
         if (!o.report_dir.empty() && o.gallery > 0) add_galleries(report, records, r, o);
     }

@@ -66,7 +66,12 @@ BatchSummary run_assembly_batch(const std::vector<InputItem>& items,
         a.thumbnail_options = options.thumbnail_options;
         a.egl = options.egl;
         std::shared_ptr<PoseProvider> p = in_stage("model", [&] { return provider(item); });
-        run_assembly(a, *p);
+        const AssemblyResult r = run_assembly(a, *p);
+        if (const io::TemplateSource* s = r.source(); s && s->unlike)
+            spdlog::info(
+                "assemble: {} is unlike every template of the model ({} -> {}, "
+                "\"unlike\" in its report)",
+                item.path, s->id, a.output);
         spdlog::debug("assemble: {} -> {}", item.path, a.output);
     };
     job.finish_shard = [&](std::size_t shard, std::size_t first, std::size_t end,

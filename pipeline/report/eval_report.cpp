@@ -109,7 +109,11 @@ std::string eval_report_json(const EvalReport& r) {
                                       {"ca", s.ca},
                                       {"contacts", s.contacts},
                                       {"part_cd", s.part_cd}};
-        if (!s.template_id.empty()) row["template"] = s.template_id;
+        if (s.source)
+            row["template"] = {{"id", s.source->id},
+                               {"category", s.source->category},
+                               {"cost", s.source->cost},
+                               {"unlike", s.source->unlike}};
         j["shapes"].push_back(std::move(row));
     }
     return j.dump(2) + "\n";

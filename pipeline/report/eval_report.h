@@ -4,9 +4,11 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "io/assembly_report.h"
 #include "io/image.h"
 #include "io/shape_record.h"
 #include "pipeline/render/renderer.h"
@@ -57,8 +59,9 @@ struct ShapeRow {
     int contacts = 0;  ///< true contact pairs (ordered); ca is 0 when there are none
     /// Per part, in the data set's part order: the Chamfer of the PA test (correct below 0.01).
     std::vector<double> part_cd;
-    /// The template the sample copied (a template library); "" for a network (no key).
-    std::string template_id;
+    /// The template the sample copied and its match cost (a template library); none for a
+    /// network (no key).
+    std::optional<io::TemplateSource> source;
 };
 
 struct EvalReport {
@@ -76,7 +79,8 @@ struct EvalReport {
 /// "rows": [{"name", "shapes", "parts", "contacts", "scd", "scd_dgl", "pa", "pa_per_shape",
 /// "ca"}]}], "galleries": [{"title", "shapes": [{"shape_id", "category", "scd", "pa", "ca",
 /// "image"}]}], "shapes": [{"shape_id", "category", "parts", "sample", "scd", "pa", "ca",
-/// "contacts", "part_cd": [per part], "template" (a template library: the template copied)}]}
+/// "contacts", "part_cd": [per part], "template" (a template library: {"id", "category", "cost",
+/// "unlike"} of the template copied, as in an assembly report)}]}
 std::string eval_report_json(const EvalReport& report);
 /// GitHub-flavoured Markdown: one table per MetricTable (SCD x 1e3, PA and CA in %).
 std::string eval_report_markdown(const EvalReport& report);

@@ -47,7 +47,11 @@ TEST(TemplatesCli, ALibraryOfADataSetAssemblesItsOwnShapesExactly) {
     EXPECT_DOUBLE_EQ(zero["rows"].back()["pa"].get<double>(), 1.0);
     // Each shape's row names the template its kept sample copied: itself.
     ASSERT_EQ(rep["shapes"].size(), 5u);
-    for (const auto& s : rep["shapes"]) EXPECT_EQ(s["template"], s["shape_id"]);
+    for (const auto& s : rep["shapes"]) {
+        EXPECT_EQ(s["template"]["id"], s["shape_id"]);
+        EXPECT_EQ(s["template"]["category"], s["category"]);
+        EXPECT_EQ(s["template"]["cost"], 0.0);  // itself: nothing differs
+    }
 
     // assemble takes it too, in both executables (the library is torch-free).
     const auto kit = pipeline::scramble_scene(test::make_chair_scene(), 4);
@@ -68,6 +72,28 @@ TEST(TemplatesCli, ALibraryOfADataSetAssemblesItsOwnShapesExactly) {
                                   " -o " + q(dir / "out2.glb"));
     ASSERT_EQ(loud.exit_code, 0) << loud.err;
     EXPECT_NE(loud.err.find(", like template table_"), std::string::npos) << loud.err;
+    // A kit unlike every template (here: a library whose unlike_cost every kit reaches) gets a
+    // one-line warning, even with -q, and its report says so; a library that finds every kit
+    // alike says nothing.
+    for (const char* cost : {"0", "1000"}) {
+        const fs::path lib = dir / (std::string("lib-") + cost);
+        ASSERT_EQ(
+            run_partasm("-q templates --data " + q(dir / "data") +
+                        " --data-split all --points 128 --unlike-cost " + cost + " -o " + q(lib))
+                .exit_code,
+            0);
+        const auto u = run_partasm("-q assemble " + q(dir / "kit.glb") + " --model " + q(lib) +
+                                   " -o " + q(dir / "u.glb") + " --report " + q(dir / "u.json"));
+        ASSERT_EQ(u.exit_code, 0) << u.err;
+        const bool unlike = std::string(cost) == "0";
+        EXPECT_EQ(u.err.find("is unlike every template") != std::string::npos, unlike) << u.err;
+        EXPECT_EQ(std::count(u.err.begin(), u.err.end(), '\n'), unlike ? 1 : 0) << u.err;
+        EXPECT_EQ(nlohmann::json::parse(test::read_text(dir / "u.json"))["template"]["unlike"],
+                  unlike);
+        EXPECT_EQ(
+            nlohmann::json::parse(test::read_text(lib / "model.json"))["options"]["unlike_cost"],
+            std::stod(cost));
+    }
 
     // --fixed: the named part stays exactly where it is in the kit (identity matrix), the
     // others are posed around it.

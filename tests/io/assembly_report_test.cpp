@@ -90,7 +90,7 @@ TEST(AssemblyReport, SelectionOfSeveralCandidates) {
 // round-trips, and a malformed "template" is a format error naming the file.
 TEST(AssemblyReport, NamesTheTemplateCopied) {
     io::AssemblyReport r = sample_report();
-    r.source = io::TemplateSource{"chair_0042", "chair", 0.41};
+    r.source = io::TemplateSource{"chair_0042", "chair", 0.41, true};
     const std::string text = io::assembly_report_json(r);
     const auto j = nlohmann::ordered_json::parse(text);
     EXPECT_EQ(keys_of(j),
@@ -98,14 +98,19 @@ TEST(AssemblyReport, NamesTheTemplateCopied) {
     EXPECT_EQ(j["template"]["id"], "chair_0042");
     EXPECT_EQ(j["template"]["category"], "chair");
     EXPECT_DOUBLE_EQ(j["template"]["cost"].get<double>(), 0.41);
+    EXPECT_EQ(j["template"]["unlike"], true);
     const auto back = io::parse_assembly_report(text);
     ASSERT_TRUE(back.source.has_value());
     EXPECT_EQ(back.source->id, "chair_0042");
     EXPECT_EQ(back.source->category, "chair");
     EXPECT_DOUBLE_EQ(back.source->cost, 0.41);
+    EXPECT_TRUE(back.source->unlike);
+    nlohmann::ordered_json older = j;  // a report without "unlike" reads as not unlike
+    older["template"].erase("unlike");
+    EXPECT_FALSE(io::parse_assembly_report(older.dump()).source->unlike);
     EXPECT_FALSE(io::parse_assembly_report(io::assembly_report_json(sample_report())).source);
     for (const char* t : {R"("chair_0042")", R"({"category": "chair"})", R"({"id": 3})",
-                          R"({"id": "a", "cost": "low"})"}) {
+                          R"({"id": "a", "cost": "low"})", R"({"id": "a", "unlike": 1})"}) {
         nlohmann::ordered_json bad = j;
         bad["template"] = nlohmann::ordered_json::parse(t);
         try {

@@ -130,6 +130,7 @@ TEST(TemplateLibrary, LibraryRoundTripsThroughItsFiles) {
     const std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
     RetrievalOptions o;
     o.spread_weight = 1.5;
+    o.unlike_cost = 0.5;
     const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 64, o);
     const fs::path out = dir.path() / "lib";
     lib.save(out.string(), {{"note", "test"}});
@@ -139,6 +140,7 @@ TEST(TemplateLibrary, LibraryRoundTripsThroughItsFiles) {
     const TemplateLibrary back = TemplateLibrary::load(out.string());
     EXPECT_EQ(back.points(), 64);
     EXPECT_DOUBLE_EQ(back.options().spread_weight, 1.5);
+    EXPECT_DOUBLE_EQ(back.options().unlike_cost, 0.5);
     ASSERT_EQ(back.templates().size(), 3u);
     for (std::size_t t = 0; t < 3; ++t) {
         EXPECT_EQ(back.templates()[t].id, lib.templates()[t].id);
@@ -218,6 +220,16 @@ TEST(TemplateLibrary, BrokenLibrariesAreFormatErrorsNamingTheFile) {
     j["options"]["spread_weight"] = -1;
     io::write_file_atomic((out / "model.json").string(), j.dump());
     expect_format_error(out, "spread_weight");
+    j = nlohmann::json::parse(json);
+    j["options"]["unlike_cost"] = "high";
+    io::write_file_atomic((out / "model.json").string(), j.dump());
+    expect_format_error(out, "unlike_cost");
+    // A library written before unlike_cost existed reads with its default.
+    j = nlohmann::json::parse(json);
+    j["options"].erase("unlike_cost");
+    io::write_file_atomic((out / "model.json").string(), j.dump());
+    EXPECT_DOUBLE_EQ(TemplateLibrary::load(out.string()).options().unlike_cost,
+                     RetrievalOptions{}.unlike_cost);
     j = nlohmann::json::parse(json);
     j["weights"] = "../elsewhere.safetensors";
     io::write_file_atomic((out / "model.json").string(), j.dump());

@@ -63,7 +63,16 @@ pipeline::EvalReport sample_report(const fs::path& dir) {
         {"Best", {{"chair_0001", "chair", 0.0, 1.0, 1.0, "thumbs/best.png"}}},
         {"Worst", {{"chair_0001", "chair", 0.02, 5.0 / 6.0, 0.5, "thumbs/worst.png"}}}};
     rep.shapes = {{"chair_0001", "chair", 3, 0, 0.02, 2.0 / 3.0, 0.5, 4, {0.001, 0.25, 0.0}},
-                  {"chair_0002", "chair", 1, 0, 0.01, 1.0, 0.0, 0, {0.002}, "chair_0107"}};
+                  {"chair_0002",
+                   "chair",
+                   1,
+                   0,
+                   0.01,
+                   1.0,
+                   0.0,
+                   0,
+                   {0.002},
+                   io::TemplateSource{"chair_0107", "chair", 0.75}}};
     return rep;
 }
 
@@ -79,7 +88,9 @@ TEST(EvalReport, WritesJsonMarkdownAndHtml) {
     EXPECT_EQ(j["shapes"][0]["part_cd"], nlohmann::json::parse("[0.001, 0.25, 0.0]"));
     // A template library's rows name the template copied; a network's have no such key.
     EXPECT_FALSE(j["shapes"][0].contains("template"));
-    EXPECT_EQ(j["shapes"][1]["template"], "chair_0107");
+    EXPECT_EQ(j["shapes"][1]["template"],
+              nlohmann::json::parse(
+                  R"({"id": "chair_0107", "category": "chair", "cost": 0.75, "unlike": false})"));
     const std::string md = test::read_text(dir / "report.md");
     EXPECT_NE(md.find("| chair | 2 | 0.0054 | 0.0016 | 62.80 | 61.00 | 48.45 |"), std::string::npos)
         << md;
