@@ -186,7 +186,7 @@ int run_batch(const AssembleArgs& c, const GlobalOptions& global) {
     // One model for every kit (loaded once); known poses are read per kit.
     std::shared_ptr<pipeline::PoseProvider> shared;
     if (c.poses.empty()) shared = provider_for(c, m, nullptr, true);
-    const pipeline::BatchSummary s = pipeline::run_assembly_batch(
+    const pipeline::AssemblyBatchSummary s = pipeline::run_assembly_batch(
         items,
         [&](const pipeline::InputItem& item) {
             return shared ? shared : provider_for(c, m, &item, true);
@@ -199,6 +199,7 @@ int run_batch(const AssembleArgs& c, const GlobalOptions& global) {
                                             {"processed_now", s.processed},
                                             {"succeeded", s.succeeded},
                                             {"failed", s.failed},
+                                            {"unlike", s.unlike},
                                             {"shards", s.shards},
                                             {"shards_written", s.shards_written},
                                             {"shards_skipped", s.shards_skipped},
@@ -208,9 +209,10 @@ int run_batch(const AssembleArgs& c, const GlobalOptions& global) {
                   << "\n";
     else
         fmt::print(
-            "assemble: {} of {} kits assembled, {} failed{}; {}/{} shards ({} skipped); {:.2f} "
+            "assemble: {} of {} kits assembled, {} failed{}{}; {}/{} shards ({} skipped); {:.2f} "
             "kits/s\n",
             s.succeeded, s.selected_items, s.failed, s.failed ? " (failures.jsonl)" : "",
+            m.library ? fmt::format(", {} unlike every template (likely wrong)", s.unlike) : "",
             s.shards_written + s.shards_skipped, s.shards, s.shards_skipped, s.items_per_second());
     // Failed kits are recorded in failures.jsonl (docs/cli.md, "Batches").
     return batch_exit("assemble " + c.out_dir, s.failed, s.processed, s.first_failure,

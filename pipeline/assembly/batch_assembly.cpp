@@ -41,14 +41,16 @@ void make_dirs(const fs::path& dir) {
 
 }  // namespace
 
-BatchSummary run_assembly_batch(const std::vector<InputItem>& items,
-                                const ProviderForItem& provider,
-                                const AssembleBatchOptions& options) {
+AssemblyBatchSummary run_assembly_batch(const std::vector<InputItem>& items,
+                                        const ProviderForItem& provider,
+                                        const AssembleBatchOptions& options) {
     if (options.format != "glb" && options.format != "gltf" && options.format != "obj")
         throw Error(ErrorKind::usage,
                     "--format must be glb, gltf or obj, not '" + options.format + "'");
     make_dirs(fs::path(options.out_dir) / "shards");
 
+    // Per item, whether its kit was unlike every template (written by the item's own worker).
+    std::vector<char> unlike(items.size(), 0);
     ShardedJob job;
     job.item_count = items.size();
     job.item_file = [&](std::size_t i) { return items[i].path; };
@@ -67,11 +69,13 @@ BatchSummary run_assembly_batch(const std::vector<InputItem>& items,
         a.egl = options.egl;
         std::shared_ptr<PoseProvider> p = in_stage("model", [&] { return provider(item); });
         const AssemblyResult r = run_assembly(a, *p);
-        if (const io::TemplateSource* s = r.source(); s && s->unlike)
+        if (const io::TemplateSource* s = r.source(); s && s->unlike) {
+            unlike[i] = 1;
             spdlog::info(
                 "assemble: {} is unlike every template of the model ({} -> {}, "
                 "\"unlike\" in its report)",
                 item.path, s->id, a.output);
+        }
         spdlog::debug("assemble: {} -> {}", item.path, a.output);
     };
     job.finish_shard = [&](std::size_t shard, std::size_t first, std::size_t end,
@@ -83,6 +87,9 @@ BatchSummary run_assembly_batch(const std::vector<InputItem>& items,
         j["failures"] = nlohmann::ordered_json::array();
         for (const ItemFailure& f : failures)
             j["failures"].push_back(failure_json(f, items[f.item].id));
+        j["unlike"] = nlohmann::ordered_json::array();
+        for (std::size_t i = first; i < end; ++i)
+            if (unlike[i]) j["unlike"].push_back(items[i].id);
         io::write_file_atomic(shard_path(options.out_dir, shard), j.dump(2) + "\n");
     };
     job.shard_done = [&](std::size_t shard) {
@@ -91,10 +98,12 @@ BatchSummary run_assembly_batch(const std::vector<InputItem>& items,
 
     BatchOptions batch = options.batch;
     if (batch.unit == "items") batch.unit = "kits";
-    const BatchSummary summary = run_sharded_batch(job, batch);
+    AssemblyBatchSummary summary;
+    static_cast<BatchSummary&>(summary) = run_sharded_batch(job, batch);
 
-    // failures.jsonl from every shard record on disk, in shard order (also those of other
-    // processes of a --shard job that have finished).
+    // failures.jsonl and the unlike count from every shard record on disk, in shard order (also
+    // those of other processes of a --shard job that have finished; records written before
+    // "unlike" existed count none).
     std::string lines;
     const std::size_t shards = shard_count(items.size(), batch.shard_size);
     for (std::size_t s = 0; s < shards; ++s) {
@@ -103,6 +112,7 @@ BatchSummary run_assembly_batch(const std::vector<InputItem>& items,
         try {
             const auto j = nlohmann::ordered_json::parse(io::read_file(path));
             for (const auto& f : j.at("failures")) lines += f.dump() + "\n";
+            if (j.contains("unlike")) summary.unlike += j.at("unlike").size();
         } catch (const nlohmann::json::exception& e) {
             throw Error(ErrorKind::format, path + ": " + e.what());
         }

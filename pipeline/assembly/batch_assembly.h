@@ -7,8 +7,9 @@
 //   <id>.<format>        the assembled model of kit <id> (ids may contain folders: "chair/c_01")
 //   <id>.json            its partasm.assembly/1 report (when reports is set)
 //   <id>.png             its thumbnail (when thumbnails is set)
-//   shards/shard-NNNNNN.json  per finished shard: {"shard", "items": [ids], "failures": [...]},
-//                        written last; a shard with this file is skipped on --resume
+//   shards/shard-NNNNNN.json  per finished shard: {"shard", "items": [ids], "failures": [...],
+//                        "unlike": [ids of kits unlike every template of a library]}, written
+//                        last; a shard with this file is skipped on --resume
 //   failures.jsonl       every failure of the shards this process ran and those found on disk
 #pragma once
 
@@ -35,14 +36,22 @@ struct AssembleBatchOptions {
     BatchOptions batch;  ///< shard size, selection, resume, threads, progress
 };
 
+/// A batch's counts (pipeline/batch/batch_driver.h) and how many kits were unlike every template.
+struct AssemblyBatchSummary : BatchSummary {
+    /// Kits of every finished shard on disk (this run's and earlier runs' or other --shard
+    /// processes') whose template library found them unlike every template it holds
+    /// (io::TemplateSource::unlike: "unlike" in their reports): results likely wrong.
+    std::size_t unlike = 0;
+};
+
 /// The pose provider for one kit (shared by many kits for a model; one per kit for known poses).
 /// Called from worker threads.
 using ProviderForItem = std::function<std::shared_ptr<PoseProvider>(const InputItem& item)>;
 
 /// Assembles every item. Throws Error(usage) for a bad format, Error(output) when OUT_DIR or a
 /// shard record cannot be written; per-kit errors become failure records.
-BatchSummary run_assembly_batch(const std::vector<InputItem>& items,
-                                const ProviderForItem& provider,
-                                const AssembleBatchOptions& options);
+AssemblyBatchSummary run_assembly_batch(const std::vector<InputItem>& items,
+                                        const ProviderForItem& provider,
+                                        const AssembleBatchOptions& options);
 
 }  // namespace partasm::pipeline

@@ -93,6 +93,25 @@ TEST(TemplatesCli, ALibraryOfADataSetAssemblesItsOwnShapesExactly) {
         EXPECT_EQ(
             nlohmann::json::parse(test::read_text(lib / "model.json"))["options"]["unlike_cost"],
             std::stod(cost));
+        // In batch mode the summary counts them and the shard records list them.
+        const fs::path kits = dir / "kits", out = dir / (std::string("batch-") + cost);
+        fs::create_directories(kits);
+        for (const char* k : {"a.glb", "b.glb"})
+            fs::copy_file(dir / "kit.glb", kits / k, fs::copy_options::overwrite_existing);
+        const auto bj = run_partasm("-q assemble " + q(kits) + " --out-dir " + q(out) +
+                                    " --model " + q(lib) + " --json");
+        ASSERT_EQ(bj.exit_code, 0) << bj.err;
+        EXPECT_EQ(nlohmann::json::parse(bj.out)["unlike"], unlike ? 2 : 0) << bj.out;
+        const auto shard =
+            nlohmann::json::parse(test::read_text(out / "shards" / "shard-000000.json"));
+        EXPECT_EQ(shard["unlike"].size(), unlike ? 2u : 0u) << shard.dump();
+        // Resumed, the count comes from the shard records on disk.
+        const auto bt = run_partasm("assemble " + q(kits) + " --out-dir " + q(out) + " --model " +
+                                    q(lib) + " --resume");
+        ASSERT_EQ(bt.exit_code, 0) << bt.err;
+        EXPECT_NE(bt.out.find(unlike ? ", 2 unlike every template" : ", 0 unlike every template"),
+                  std::string::npos)
+            << bt.out;
     }
 
     // --fixed: the named part stays exactly where it is in the kit (identity matrix), the
