@@ -30,8 +30,9 @@ struct TemplateSource {
     std::string id;        ///< the template's shape id, as in the library's model.json
     std::string category;  ///< its category ("" when it has none)
     double cost = 0.0;     ///< its match cost against the kit (lower: more alike)
-    /// The cost per kit part is at or above the library's `unlike_cost`: the kit is unlike every
-    /// template it holds, and its result is likely wrong (docs/model.md "Template retrieval").
+    /// The kit's cheapest template costs the library's `unlike_cost` per kit part or more: the kit
+    /// is unlike every template it holds, and its result likely wrong (docs/model.md "Template
+    /// retrieval"). A property of the kit: the same for every candidate.
     bool unlike = false;
 };
 

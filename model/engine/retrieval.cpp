@@ -48,12 +48,15 @@ std::vector<ShapePrediction> RetrievalPredictor::predict(
     tbb::parallel_for(std::size_t(0), shapes.size(), [&](std::size_t s) {
         const std::vector<PartDescriptor> parts = describe_parts(*shapes[s], library_.points());
         const std::vector<TemplateMatch> best = library_.best(parts, std::size_t(options.samples));
+        // A property of the kit, the same for every sample: even its cheapest template is unlike
+        // it.
+        const bool unlike =
+            best.front().cost >= library_.options().unlike_cost * double(parts.size());
         for (int k = 0; k < options.samples; ++k) {
             // Fewer templates than samples: the last one repeats.
             const TemplateMatch& m = best[std::min<std::size_t>(std::size_t(k), best.size() - 1)];
             const TemplateLibrary::Template& t = library_.templates()[m.template_index];
             out[s].poses.push_back({library_.poses(parts, m)});
-            const bool unlike = m.cost >= library_.options().unlike_cost * double(parts.size());
             out[s].sources.push_back({t.id, t.category, m.cost, unlike});
         }
     });

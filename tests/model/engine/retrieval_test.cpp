@@ -32,17 +32,20 @@ TEST(Retrieval, PredictorGivesTheKCheapestTemplatesAsSamples) {
     EXPECT_GT(pred[0].sources[1].cost, 0.0);
     EXPECT_EQ(pred[0].sources[3].id, pred[0].sources[2].id);
     EXPECT_EQ(pred[1].sources[0].id, shapes[2].shape_id);
-    // A kit is unlike every template when its cheapest costs unlike_cost per part or more: not
-    // a shape of the library itself (cost 0), every kit at unlike_cost 0.
-    EXPECT_FALSE(pred[0].sources[0].unlike);
-    EXPECT_EQ(
-        pred[0].sources[1].unlike,
-        pred[0].sources[1].cost >= RetrievalOptions{}.unlike_cost * double(shapes[0].part_count()));
-    RetrievalOptions strict;
-    strict.unlike_cost = 0.0;
-    const RetrievalPredictor all_unlike(
-        TemplateLibrary::build(test::record_pointers(shapes), 64, strict));
-    EXPECT_TRUE(all_unlike.predict({&shapes[0]}, o)[0].sources[0].unlike);
+    // A kit is unlike every template when its cheapest costs unlike_cost per part or more: a
+    // property of the kit, the same for every sample. A shape of the library itself (cost 0) is
+    // not, even where unlike_cost is so small that every later sample costs more; at 0 every kit
+    // is.
+    for (const double cost : {1e-9, 0.0}) {
+        RetrievalOptions strict;
+        strict.unlike_cost = cost;
+        const RetrievalPredictor q(
+            TemplateLibrary::build(test::record_pointers(shapes), 64, strict));
+        const std::vector<io::TemplateSource> src = q.predict({&shapes[0]}, o)[0].sources;
+        ASSERT_EQ(src.size(), 4u);
+        EXPECT_GT(src[1].cost, cost * double(shapes[0].part_count()));
+        for (const io::TemplateSource& t : src) EXPECT_EQ(t.unlike, cost == 0.0) << cost;
+    }
     // The thread count does not change the answer.
     EXPECT_TRUE(p.predict({&shapes[0]}, o)[0].final_poses(1).isApprox(pred[0].final_poses(1)));
 
