@@ -2,7 +2,9 @@
 // drawer units (drawer fronts with one or two handles each), on a plinth, on legs or on the
 // floor. Carcass: bottom panel, two side panels standing on it, top panel on the sides, thin
 // back panel between the sides (since generator 1.4 a third of the bookcases are open shelving
-// units without one, as many real flat-pack shelves are).
+// units without one, as many real flat-pack shelves are). Since generator 1.5 also TV units (a
+// low carcass with an open compartment above a row of doors or drawers side by side) and lidded
+// storage boxes (four walls round a bottom board, a lid cut like it).
 #include <algorithm>
 #include <cmath>
 
@@ -23,6 +25,8 @@ struct StoragePlan {
     int base_kind = 0;  // none plinth legs
     bool overlay = false;
     bool open = false;  // no back panel (bookcases only)
+    bool tv = false;    // a TV unit: fronts side by side under an open compartment (1.5)
+    bool box = false;   // a lidded storage box instead of a carcass (1.5)
     double W = 0, D = 0, H = 0, t = 0, tb = 0, bt = 0, ov = 0, tt = 0, hb = 0;
 };
 
@@ -68,6 +72,23 @@ StoragePlan plan_storage(ShapeBuilder& b, Rng& rng) {
     // the plan's other draws stay as 1.3 made them.
     p.open = kind == 0 && rng.chance(1.0 / 3.0);
     if (p.open) b.feature("open_back", "open_back");
+    // Generator 1.5: TV units and storage boxes, drawn last and for sideboards and chests only, so
+    // that bookcases, cabinets, drawer units and wardrobes stay as 1.4 made them. A TV unit keeps
+    // the sideboard's width, depth and base, is lower and open at the back; a box draws its own
+    // sizes (add_box).
+    if (type == 3 && rng.chance(0.5)) {
+        p.tv = true;
+        b.feature("type", "tv_unit");
+        p.H = rng.uniform(0.38, 0.6);
+        // Open at the back for the cables, as most are: a back panel as high as the unit is deep
+        // would look like a copy of its boards to the geometry stage.
+        p.open = true;
+        b.feature("open_back", "open_back");
+    } else if (type == 4 && rng.chance(0.5)) {
+        p.box = true;
+        b.feature("type", "box");
+        b.feature("top", "none"), b.feature("base", "none");
+    }
     return p;
 }
 
@@ -98,7 +119,9 @@ Carcass add_carcass(ShapeBuilder& b, const Palette& pal, Rng& rng, const Storage
     }
 
     int shelves = 0;
-    if (p.kind == 0)
+    if (p.tv)
+        shelves = 1;
+    else if (p.kind == 0)
         shelves = std::clamp(static_cast<int>(hs / rng.uniform(0.25, 0.4)) - 1, 1, overlay ? 6 : 5);
     else if (p.kind == 1)
         shelves = rng.integer(0, 2);
@@ -254,15 +277,106 @@ void add_drawer_fronts(ShapeBuilder& b, const Palette& pal, Rng& rng, const Stor
     b.contact(f.back(), c.top);
 }
 
+/// TV-unit fronts: 2 to 4 doors or drawer fronts side by side (one copy group) from the base up
+/// to the top face of the shelf, the open compartment above; a handle on each.
+void add_tv_fronts(ShapeBuilder& b, const Palette& pal, Rng& rng, const StoragePlan& p,
+                   const Carcass& c) {
+    const double W = p.W, D = p.D, hb = p.hb;
+    const int n = W < 1.3 ? 2 : W < 1.7 ? rng.integer(2, 3) : rng.integer(3, 4);
+    const bool drawers = rng.chance(0.5);
+    b.feature("tv_fronts", drawers ? "drawers" : "doors");
+    const int shelf = c.boards[1];
+    const double top = c.board_at[1].translation().y() + 0.5 * p.tb;
+    const double dt = rng.uniform(0.015, 0.022), fw = W / n, fh = top - hb;
+    std::vector<Affine> where;
+    for (int k = 0; k < n; ++k)
+        where.push_back(at(-0.5 * W + fw * (k + 0.5), hb + 0.5 * fh, 0.5 * D + 0.5 * dt));
+    const auto f = b.add_copies(drawers ? "drawer_front" : "door", kFrontPath,
+                                make_box(Vec3(fw, fh, dt)), where, pal.wood2);
+    for (int k = 1; k < n; ++k)
+        b.contact(f[static_cast<std::size_t>(k - 1)], f[static_cast<std::size_t>(k)]);
+    b.contact(f.front(), c.sides[1]), b.contact(f.back(), c.sides[0]);
+    for (int id : f) b.contact(id, c.bottom), b.contact(id, shelf);
+    bool knob = false;
+    const io::Mesh handle = make_handle(rng, &knob);
+    b.feature("handle", knob ? "knob" : "bar");
+    // Drawers: a handle centred near the top edge; doors: upright bars or knobs near the edge
+    // that opens (towards the middle of the unit, mirrored about x = 0).
+    const io::Mesh h =
+        (drawers || knob) ? handle : transformed(handle, rot(Vec3::UnitZ(), 0.5 * kPi));
+    std::vector<Affine> ha;
+    for (int k = 0; k < n; ++k) {
+        const double cx = -0.5 * W + fw * (k + 0.5);
+        double x = cx;
+        if (!drawers) {
+            const double side = 2.0 * cx < -1e-9 ? 1.0 : 2.0 * cx > 1e-9 ? -1.0 : 0.0;
+            x = cx + side * (0.5 * fw - 0.05);
+        }
+        ha.push_back(at(x, hb + fh * (drawers ? 0.75 : 0.6), 0.5 * D + dt));
+    }
+    const auto hd = b.add_copies("handle", kFrontPath, h, ha, pal.metal);
+    for (std::size_t i = 0; i < hd.size(); ++i) b.contact(hd[i], f[i]);
+}
+
+/// A lidded storage box: a bottom board between four walls standing on the floor (front and
+/// back across the width, the sides between them), a lid cut like the bottom resting between the
+/// walls at the top, a handle on the lid and, on half of them, one on each side wall.
+void add_box(ShapeBuilder& b, const Palette& pal, Rng& rng) {
+    const double W = rng.uniform(0.35, 0.9);
+    const double D = keep_apart(rng.uniform(0.25, 0.55), W, 0.25, rng, -1);
+    const double t = rng.uniform(0.01, 0.018);
+    const double H = keep_apart(rng.uniform(0.2, 0.5), D - 2 * t, 0.25, rng);
+    const int wood = rng.chance(0.5) ? pal.wood : pal.wood2;
+    const auto fb =
+        b.add_copies("wall", kBodyPath, make_box(Vec3(W, H, t)),
+                     {at(0, 0.5 * H, 0.5 * D - 0.5 * t), at(0, 0.5 * H, -0.5 * D + 0.5 * t)}, wood);
+    const auto sides =
+        b.add_copies("side_wall", kBodyPath, make_box(Vec3(t, H, D - 2 * t)),
+                     {at(0.5 * W - 0.5 * t, 0.5 * H, 0), at(-0.5 * W + 0.5 * t, 0.5 * H, 0)}, wood);
+    for (int s : sides) b.contact(fb, s);
+    const auto boards = b.add_copies(std::vector<std::string>{"bottom_panel", "lid"}, kBodyPath,
+                                     make_box(Vec3(W - 2 * t, t, D - 2 * t)),
+                                     {at(0, 0.5 * t, 0), at(0, H - 0.5 * t, 0)}, wood);
+    for (int id : boards) {
+        b.contact(fb, id);
+        b.contact(sides, id);
+    }
+    bool knob = false;
+    const io::Mesh handle = make_handle(rng, &knob);
+    b.feature("handle", knob ? "knob" : "bar");
+    // One handle mesh: on the lid turned upwards, on the side walls turned outwards (one copy
+    // group: different handles of about one size would look like copies to the geometry stage).
+    std::vector<std::string> labels{"handle"};
+    std::vector<Affine> where{at(0, H, 0) * rot(Vec3::UnitX(), -0.5 * kPi)};
+    const bool grips = rng.chance(0.5);
+    if (grips) {
+        const double y = H * rng.uniform(0.55, 0.75);
+        labels.insert(labels.end(), {"side_handle", "side_handle"});
+        where.push_back(at_rot_y(0.5 * W, y, 0, 0.5 * kPi));
+        where.push_back(at_rot_y(-0.5 * W, y, 0, -0.5 * kPi));
+    }
+    const auto hd =
+        grips ? b.add_copies(labels, kFrontPath, handle, where, pal.metal)
+              : std::vector<int>{b.add("handle", kFrontPath, handle, where[0], pal.metal)};
+    b.contact(hd[0], boards[1]);
+    if (grips) b.contact(hd[1], sides[0]), b.contact(hd[2], sides[1]);
+}
+
 }  // namespace
 
 SynthShape generate_storage(Rng& rng, int index) {
     ShapeBuilder b("storage");
     const Palette pal = make_palette(b, rng);
     const StoragePlan p = plan_storage(b, rng);
+    if (p.box) {
+        add_box(b, pal, rng);
+        return b.finish(Category::storage, index);
+    }
     const Carcass c = add_carcass(b, pal, rng, p);
     add_storage_base(b, pal, rng, p, c);
-    if (p.kind == 1)
+    if (p.tv)
+        add_tv_fronts(b, pal, rng, p, c);
+    else if (p.kind == 1)
         add_doors(b, pal, rng, p, c);
     else if (p.kind == 2)
         add_drawer_fronts(b, pal, rng, p, c);

@@ -22,7 +22,7 @@
 
 namespace partasm::pipeline::synth {
 
-const char* generator_version() { return "partasm-synth 1.4"; }
+const char* generator_version() { return "partasm-synth 1.5"; }
 
 const char* to_string(Category c) {
     switch (c) {
@@ -69,12 +69,15 @@ const std::vector<VariantAxis>& variant_axes(Category c) {
                                                {"base", {"none", "disc", "box"}},
                                                {"suspension", {"none", "chain", "cord"}}};
     static const std::vector<VariantAxis> storage{
-        {"type", {"bookcase", "cabinet", "drawer_unit", "sideboard", "chest", "wardrobe"}},
-        {"top", {"inset", "overlay"}},
+        {"type",
+         {"bookcase", "cabinet", "drawer_unit", "sideboard", "chest", "wardrobe", "tv_unit",
+          "box"}},
+        {"top", {"none", "inset", "overlay"}},
         {"base", {"none", "plinth", "legs"}},
         {"doors", {"none", "one", "two"}},
         {"handle", {"none", "knob", "bar"}},
-        {"open_back", {"none", "open_back"}}};
+        {"open_back", {"none", "open_back"}},
+        {"tv_fronts", {"none", "doors", "drawers"}}};
     static const std::vector<VariantAxis> bed{
         {"type", {"bed", "bench"}},           {"headboard", {"none", "panel", "slatted"}},
         {"footboard", {"none", "footboard"}}, {"legs", {"none", "four_legs", "panel"}},

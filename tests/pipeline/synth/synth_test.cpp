@@ -161,6 +161,63 @@ TEST_P(SynthCategory, FrameIsYUpFloorAtZeroMetres) {
 
 INSTANTIATE_TEST_SUITE_P(Categories, SynthCategory, kCategories, category_name);
 
+// Generator 1.5's storage families: TV units (a row of 2-4 fronts under an open compartment, open
+// at the back) and lidded boxes (four walls, a bottom and a lid cut alike, a handle on the lid):
+// the first 12 of each at seed 7 pass every geometric check and have the parts they are built of.
+TEST(Synth, TvUnitsAndStorageBoxesAreValidAndBuiltAsDocumented) {
+    auto feature = [](const SynthShape& s, const std::string& axis) {
+        for (const auto& [a, v] : s.features)
+            if (a == axis) return v;
+        return std::string();
+    };
+    auto count = [](const SynthShape& s, const std::string& label) {
+        int n = 0;
+        for (const std::string& p : s.semantic_path)
+            if (p.ends_with("/" + label)) ++n;
+        return n;
+    };
+    int tv = 0, box = 0;
+    for (int i = 0; i < 2000 && (tv < 12 || box < 12); ++i) {
+        const SynthShape s = generate_shape(Category::storage, 7, i);
+        const std::string type = feature(s, "type");
+        if (type != "tv_unit" && type != "box") continue;
+        if ((type == "tv_unit" ? tv : box) >= 12) continue;
+        ++(type == "tv_unit" ? tv : box);
+        const auto problems = validate_shape(s);
+        std::string msg;
+        for (const auto& p : problems) msg += "\n  " + p;
+        EXPECT_TRUE(problems.empty()) << s.id << " (" << s.variant << "):" << msg;
+        if (type == "tv_unit") {
+            EXPECT_EQ(count(s, "back_panel"), 0) << s.id;
+            EXPECT_EQ(count(s, "shelf"), 1) << s.id;
+            EXPECT_EQ(feature(s, "open_back"), "open_back") << s.id;
+            const int fronts =
+                count(s, feature(s, "tv_fronts") == "doors" ? "door" : "drawer_front");
+            EXPECT_GE(fronts, 2) << s.id;
+            EXPECT_LE(fronts, 4) << s.id;
+            EXPECT_EQ(count(s, "handle"), fronts) << s.id;
+        } else {
+            EXPECT_EQ(count(s, "wall"), 2) << s.id;
+            EXPECT_EQ(count(s, "side_wall"), 2) << s.id;
+            EXPECT_EQ(count(s, "bottom_panel"), 1) << s.id;
+            EXPECT_EQ(count(s, "lid"), 1) << s.id;
+            EXPECT_EQ(count(s, "handle"), 1) << s.id;
+            EXPECT_EQ(feature(s, "base"), "none") << s.id;
+            // The lid is cut like the bottom: one copy group.
+            int lid = -1, bottom = -1;
+            for (std::size_t k = 0; k < s.semantic_path.size(); ++k) {
+                if (s.semantic_path[k].ends_with("/lid")) lid = int(k);
+                if (s.semantic_path[k].ends_with("/bottom_panel")) bottom = int(k);
+            }
+            ASSERT_GE(lid, 0);
+            ASSERT_GE(bottom, 0);
+            EXPECT_EQ(s.copy_group[std::size_t(lid)], s.copy_group[std::size_t(bottom)]) << s.id;
+        }
+    }
+    EXPECT_EQ(tv, 12);
+    EXPECT_EQ(box, 12);
+}
+
 TEST(Synth, NoDuplicatesAmongTenThousandShapes) {
     // A shape's fingerprint: its variant and every part's name, vertex count and transform
     // (hashed); two equal fingerprints would be two identical shapes.
