@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <limits>
 #include <array>
 #include <cmath>
 
@@ -155,6 +156,64 @@ io::Mesh make_rounded_box(const Vec3& size, double corner, double bevel, int cor
         rings.push_back(ring(bevel * (1.0 - std::cos(phi)), h.y() - bevel + bevel * std::sin(phi)));
     }
     return mesh_from_rings(rings, false);
+}
+
+io::Mesh make_board_with_hole(const Vec3& size, const Vec2& hole, const Vec2& hole_centre,
+                              int segments) {
+    const double hx = 0.5 * size.x(), hy = 0.5 * size.y(), hz = 0.5 * size.z();
+    const double r = 0.5 * std::min(hole.x(), hole.y()), a = 0.5 * std::max(hole.x(), hole.y()) - r;
+    const bool along_x = hole.x() >= hole.y();
+    const Vec2 c = hole_centre;
+    PARTASM_ASSERT(segments >= 8 && r > 0.0, "make_board_with_hole: bad hole or segments");
+    PARTASM_ASSERT(std::abs(c.x()) + 0.5 * hole.x() < hx && std::abs(c.y()) + 0.5 * hole.y() < hy,
+                   "make_board_with_hole: the hole must lie inside the board");
+    // Directions from the hole's centre: `segments` evenly spaced, and the four corners', so that
+    // the outer ring is the exact rectangle.
+    constexpr double kTwoPi = 6.28318530717958647692;
+    std::vector<double> angles;
+    for (int k = 0; k < segments; ++k) angles.push_back(kTwoPi * k / segments);
+    for (const double sx : {-1.0, 1.0})
+        for (const double sy : {-1.0, 1.0}) {
+            double t = std::atan2(sy * hy - c.y(), sx * hx - c.x());
+            if (t < 0) t += kTwoPi;
+            angles.push_back(t);
+        }
+    std::sort(angles.begin(), angles.end());
+    angles.erase(std::unique(angles.begin(), angles.end(),
+                             [](double u, double v) { return std::abs(u - v) < 1e-9; }),
+                 angles.end());
+    // Where a ray from the centre leaves the rectangle, and the stadium (convex: bisection on
+    // its distance to the core segment).
+    auto outer = [&](const Vec2& d) {
+        double t = std::numeric_limits<double>::infinity();
+        if (d.x() > 1e-12) t = std::min(t, (hx - c.x()) / d.x());
+        if (d.x() < -1e-12) t = std::min(t, (-hx - c.x()) / d.x());
+        if (d.y() > 1e-12) t = std::min(t, (hy - c.y()) / d.y());
+        if (d.y() < -1e-12) t = std::min(t, (-hy - c.y()) / d.y());
+        return Vec2(c + t * d);
+    };
+    auto inner = [&](const Vec2& d) {
+        auto inside = [&](double t) {
+            const Vec2 q = t * d;  // relative to the centre
+            const double u = along_x ? q.x() : q.y(), v = along_x ? q.y() : q.x();
+            const double du = std::max(std::abs(u) - a, 0.0);
+            return du * du + v * v <= r * r;
+        };
+        double lo = 0.0, hi = a + r;
+        for (int i = 0; i < 60; ++i) {
+            const double mid = 0.5 * (lo + hi);
+            (inside(mid) ? lo : hi) = mid;
+        }
+        return Vec2(c + lo * d);
+    };
+    Ring ot, it, ib, ob;
+    for (const double t : angles) {
+        const Vec2 d(std::cos(t), std::sin(t));
+        const Vec2 o = outer(d), i = inner(d);
+        ot.emplace_back(o.x(), o.y(), hz), it.emplace_back(i.x(), i.y(), hz);
+        ib.emplace_back(i.x(), i.y(), -hz), ob.emplace_back(o.x(), o.y(), -hz);
+    }
+    return mesh_from_rings({ot, it, ib, ob}, true);
 }
 
 io::Mesh make_tapered_cylinder(double rx, double rz, double height, double top_scale,

@@ -37,6 +37,14 @@ io::Mesh make_box(const Vec3& size);
 io::Mesh make_rounded_box(const Vec3& size, double corner, double bevel, int corner_segments,
                           int bevel_segments);
 
+/// A board centred at the origin, `size` x (width) by y (height) by z (thickness), cut through
+/// along Z by a stadium-shaped hole (a hand hole or cable slot): `hole` = (length along x, height
+/// along y), centred at `hole_centre` (x, y) in the board's face, which it must lie strictly
+/// inside. The outline stays the exact rectangle (its corners are vertices); `segments` (>= 8)
+/// directions from the hole's centre, plus the four corners, make the rings.
+io::Mesh make_board_with_hole(const Vec3& size, const Vec2& hole, const Vec2& hole_centre,
+                              int segments);
+
 /// Solid along +Y from y = 0 to y = height whose cross-section is an ellipse with radii
 /// (rx, rz) at the bottom, scaled linearly to `top_scale` at the top (1: cylinder, <1: tapered
 /// leg or frustum). `segments` around.

@@ -320,18 +320,33 @@ void add_tv_fronts(ShapeBuilder& b, const Palette& pal, Rng& rng, const StorageP
 
 /// A lidded storage box: a bottom board between four walls standing on the floor (front and
 /// back across the width, the sides between them), a lid cut like the bottom resting between the
-/// walls at the top, a handle on the lid and, on half of them, one on each side wall.
+/// walls at the top, a handle on the lid and on the side walls a handle each, a hand hole cut
+/// through each (make_board_with_hole) or nothing.
 void add_box(ShapeBuilder& b, const Palette& pal, Rng& rng) {
     const double W = rng.uniform(0.35, 0.9);
     const double D = keep_apart(rng.uniform(0.25, 0.55), W, 0.25, rng, -1);
     const double t = rng.uniform(0.01, 0.018);
     const double H = keep_apart(rng.uniform(0.2, 0.5), D - 2 * t, 0.25, rng);
     const int wood = rng.chance(0.5) ? pal.wood : pal.wood2;
+    // Grips on the side walls: none, a handle each, or a hand hole cut through each wall.
+    const int grips =
+        pick_feature(b, rng, "grips", {0.35, 0.35, 0.3}, {"none", "handles", "hand_holes"});
     const auto fb =
         b.add_copies("wall", kBodyPath, make_box(Vec3(W, H, t)),
                      {at(0, 0.5 * H, 0.5 * D - 0.5 * t), at(0, 0.5 * H, -0.5 * D + 0.5 * t)}, wood);
+    io::Mesh side = make_box(Vec3(t, H, D - 2 * t));
+    if (grips == 2) {
+        // A stadium 8-12 cm long and 2.5-3.5 cm high, its top 2-3.5 cm under the lid; the board
+        // is built in the XY plane and turned to stand along Z.
+        const double hl = std::min(rng.uniform(0.08, 0.12), 0.5 * (D - 2 * t));
+        const double hh = rng.uniform(0.025, 0.035);
+        const double yc = H - t - rng.uniform(0.02, 0.035) - 0.5 * hh;
+        side = transformed(make_board_with_hole(Vec3(D - 2 * t, H, t), Vec2(hl, hh),
+                                                Vec2(0.0, yc - 0.5 * H), segments(rng, 16, 32, 8)),
+                           rot(Vec3::UnitY(), 0.5 * kPi));
+    }
     const auto sides =
-        b.add_copies("side_wall", kBodyPath, make_box(Vec3(t, H, D - 2 * t)),
+        b.add_copies("side_wall", kBodyPath, side,
                      {at(0.5 * W - 0.5 * t, 0.5 * H, 0), at(-0.5 * W + 0.5 * t, 0.5 * H, 0)}, wood);
     for (int s : sides) b.contact(fb, s);
     const auto boards = b.add_copies(std::vector<std::string>{"bottom_panel", "lid"}, kBodyPath,
@@ -348,18 +363,17 @@ void add_box(ShapeBuilder& b, const Palette& pal, Rng& rng) {
     // group: different handles of about one size would look like copies to the geometry stage).
     std::vector<std::string> labels{"handle"};
     std::vector<Affine> where{at(0, H, 0) * rot(Vec3::UnitX(), -0.5 * kPi)};
-    const bool grips = rng.chance(0.5);
-    if (grips) {
+    if (grips == 1) {
         const double y = H * rng.uniform(0.55, 0.75);
         labels.insert(labels.end(), {"side_handle", "side_handle"});
         where.push_back(at_rot_y(0.5 * W, y, 0, 0.5 * kPi));
         where.push_back(at_rot_y(-0.5 * W, y, 0, -0.5 * kPi));
     }
     const auto hd =
-        grips ? b.add_copies(labels, kFrontPath, handle, where, pal.metal)
-              : std::vector<int>{b.add("handle", kFrontPath, handle, where[0], pal.metal)};
+        grips == 1 ? b.add_copies(labels, kFrontPath, handle, where, pal.metal)
+                   : std::vector<int>{b.add("handle", kFrontPath, handle, where[0], pal.metal)};
     b.contact(hd[0], boards[1]);
-    if (grips) b.contact(hd[1], sides[0]), b.contact(hd[2], sides[1]);
+    if (grips == 1) b.contact(hd[1], sides[0]), b.contact(hd[2], sides[1]);
 }
 
 }  // namespace

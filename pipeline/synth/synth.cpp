@@ -77,7 +77,8 @@ const std::vector<VariantAxis>& variant_axes(Category c) {
         {"doors", {"none", "one", "two"}},
         {"handle", {"none", "knob", "bar"}},
         {"open_back", {"none", "open_back"}},
-        {"tv_fronts", {"none", "doors", "drawers"}}};
+        {"tv_fronts", {"none", "doors", "drawers"}},
+        {"grips", {"none", "handles", "hand_holes"}}};
     static const std::vector<VariantAxis> bed{
         {"type", {"bed", "bench"}},           {"headboard", {"none", "panel", "slatted"}},
         {"footboard", {"none", "footboard"}}, {"legs", {"none", "four_legs", "panel"}},

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -162,7 +163,8 @@ TEST_P(SynthCategory, FrameIsYUpFloorAtZeroMetres) {
 INSTANTIATE_TEST_SUITE_P(Categories, SynthCategory, kCategories, category_name);
 
 // Generator 1.5's storage families: TV units (a row of 2-4 fronts under an open compartment, open
-// at the back) and lidded boxes (four walls, a bottom and a lid cut alike, a handle on the lid):
+// at the back) and lidded boxes (four walls, a bottom and a lid cut alike, a handle on the lid,
+// side handles or hand holes):
 // the first 12 of each at seed 7 pass every geometric check and have the parts they are built of.
 TEST(Synth, TvUnitsAndStorageBoxesAreValidAndBuiltAsDocumented) {
     auto feature = [](const SynthShape& s, const std::string& axis) {
@@ -176,7 +178,7 @@ TEST(Synth, TvUnitsAndStorageBoxesAreValidAndBuiltAsDocumented) {
             if (p.ends_with("/" + label)) ++n;
         return n;
     };
-    int tv = 0, box = 0;
+    int tv = 0, box = 0, hand_holes = 0;
     for (int i = 0; i < 2000 && (tv < 12 || box < 12); ++i) {
         const SynthShape s = generate_shape(Category::storage, 7, i);
         const std::string type = feature(s, "type");
@@ -202,6 +204,8 @@ TEST(Synth, TvUnitsAndStorageBoxesAreValidAndBuiltAsDocumented) {
             EXPECT_EQ(count(s, "bottom_panel"), 1) << s.id;
             EXPECT_EQ(count(s, "lid"), 1) << s.id;
             EXPECT_EQ(count(s, "handle"), 1) << s.id;
+            EXPECT_EQ(count(s, "side_handle"), feature(s, "grips") == "handles" ? 2 : 0) << s.id;
+            if (feature(s, "grips") == "hand_holes") ++hand_holes;
             EXPECT_EQ(feature(s, "base"), "none") << s.id;
             // The lid is cut like the bottom: one copy group.
             int lid = -1, bottom = -1;
@@ -216,6 +220,7 @@ TEST(Synth, TvUnitsAndStorageBoxesAreValidAndBuiltAsDocumented) {
     }
     EXPECT_EQ(tv, 12);
     EXPECT_EQ(box, 12);
+    EXPECT_GE(hand_holes, 2);  // side walls cut through (make_board_with_hole) among them
 }
 
 TEST(Synth, NoDuplicatesAmongTenThousandShapes) {

@@ -1,0 +1,81 @@
+// The generator's closed-mesh primitives (pipeline/synth/primitives.h): the board with a hole
+// (hand holes, cable slots) is closed, outward oriented, keeps its exact outline and loses the
+// hole's volume; a hole outside the board is a programming error.
+#include "pipeline/synth/primitives.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <map>
+#include <utility>
+
+namespace partasm {
+namespace {
+
+using namespace pipeline::synth;
+
+/// Directed edges that do not have exactly one opposite, and the signed volume.
+std::pair<int, double> edge_problems_and_volume(const io::Mesh& m) {
+    std::map<std::pair<std::uint32_t, std::uint32_t>, int> edges;
+    double volume = 0.0;
+    for (Eigen::Index t = 0; t < m.triangles.rows(); ++t) {
+        for (int k = 0; k < 3; ++k) ++edges[{m.triangles(t, k), m.triangles(t, (k + 1) % 3)}];
+        const Eigen::Vector3d a = m.positions.row(m.triangles(t, 0)).cast<double>().transpose();
+        const Eigen::Vector3d b = m.positions.row(m.triangles(t, 1)).cast<double>().transpose();
+        const Eigen::Vector3d c = m.positions.row(m.triangles(t, 2)).cast<double>().transpose();
+        volume += a.dot(b.cross(c)) / 6.0;
+    }
+    int bad = 0;
+    for (const auto& [e, n] : edges) {
+        const auto it = edges.find({e.second, e.first});
+        if (n != 1 || it == edges.end() || it->second != 1) ++bad;
+    }
+    return {bad, volume};
+}
+
+TEST(SynthPrimitives, BoardWithHoleIsClosedKeepsItsOutlineAndLosesTheHole) {
+    const Vec3 size(0.4, 0.3, 0.015);
+    for (const auto& [hole, centre] :
+         std::vector<std::pair<Vec2, Vec2>>{{{0.1, 0.03}, {0.0, 0.09}},      // a hand hole
+                                            {{0.03, 0.12}, {-0.12, -0.05}},  // an upright slot
+                                            {{0.05, 0.05}, {0.1, 0.0}}}) {   // round
+        for (int segments : {8, 16, 32}) {
+            const io::Mesh m = make_board_with_hole(size, hole, centre, segments);
+            const auto [bad, volume] = edge_problems_and_volume(m);
+            EXPECT_EQ(bad, 0) << segments;
+            // The stadium's area, less what the polygon cuts off its round ends.
+            const double r = 0.5 * std::min(hole.x(), hole.y());
+            const double len = std::max(hole.x(), hole.y()) - 2 * r;
+            const double hole_area = 3.14159265358979 * r * r + 2 * r * len;
+            EXPECT_GT(volume, 0.0);
+            EXPECT_LT(volume, size.prod()) << segments;
+            EXPECT_NEAR(volume, size.prod() - hole_area * size.z(), 0.02 * size.prod()) << segments;
+            // The outline is the exact rectangle: its corners are vertices, nothing lies outside.
+            const Eigen::Vector3f lo = m.positions.colwise().minCoeff().transpose();
+            const Eigen::Vector3f hi = m.positions.colwise().maxCoeff().transpose();
+            EXPECT_TRUE(lo.isApprox((-0.5 * size).cast<float>(), 1e-6f));
+            EXPECT_TRUE(hi.isApprox((0.5 * size).cast<float>(), 1e-6f));
+            int corners = 0;
+            for (Eigen::Index v = 0; v < m.positions.rows(); ++v)
+                if (std::abs(std::abs(m.positions(v, 0)) - 0.5f * float(size.x())) < 1e-6f &&
+                    std::abs(std::abs(m.positions(v, 1)) - 0.5f * float(size.y())) < 1e-6f)
+                    ++corners;
+            EXPECT_EQ(corners, 8);  // 4 corners, front and back
+        }
+    }
+}
+
+// A hole reaching the edge is a generator bug (PARTASM_ASSERT aborts, naming it).
+TEST(SynthPrimitivesDeathTest, BoardWithHoleAbortsOnAHoleReachingTheEdge) {
+    GTEST_FLAG_SET(death_test_style, "threadsafe");
+    EXPECT_DEATH(make_board_with_hole({0.4, 0.3, 0.015}, {0.1, 0.03}, {0.0, 0.14}, 16),
+                 "inside the board");
+    EXPECT_DEATH(make_board_with_hole({0.4, 0.3, 0.015}, {0.45, 0.03}, {0.0, 0.0}, 16),
+                 "inside the board");
+    EXPECT_DEATH(make_board_with_hole({0.4, 0.3, 0.015}, {0.1, 0.03}, {0.0, 0.0}, 4),
+                 "bad hole or segments");
+}
+
+}  // namespace
+}  // namespace partasm
