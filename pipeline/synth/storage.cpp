@@ -73,7 +73,8 @@ StoragePlan plan_storage(ShapeBuilder& b, Rng& rng) {
     p.open = kind == 0 && rng.chance(1.0 / 3.0);
     if (p.open) b.feature("open_back", "open_back");
     // Generator 1.5: TV units and storage boxes, drawn last and for sideboards and chests only, so
-    // that bookcases, cabinets, drawer units and wardrobes stay as 1.4 made them. A TV unit keeps
+    // that bookcases, cabinets, drawer units and wardrobes stay as 1.4 made them (but where a
+    // re-drawn attempt was a sideboard or chest, docs/dataset.md). A TV unit keeps
     // the sideboard's width, depth and base, is lower and open at the back; a box draws its own
     // sizes (add_box).
     if (type == 3 && rng.chance(0.5)) {
@@ -309,7 +310,7 @@ void add_tv_fronts(ShapeBuilder& b, const Palette& pal, Rng& rng, const StorageP
         const double cx = -0.5 * W + fw * (k + 0.5);
         double x = cx;
         if (!drawers) {
-            const double side = 2.0 * cx < -1e-9 ? 1.0 : 2.0 * cx > 1e-9 ? -1.0 : 0.0;
+            const double side = cx < -1e-9 ? 1.0 : cx > 1e-9 ? -1.0 : 0.0;
             x = cx + side * (0.5 * fw - 0.05);
         }
         ha.push_back(at(x, hb + fh * (drawers ? 0.75 : 0.6), 0.5 * D + dt));

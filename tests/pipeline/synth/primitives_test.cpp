@@ -7,31 +7,34 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
-#include <map>
+#include <string>
 #include <utility>
+#include <vector>
+
+#include "pipeline/synth/validate.h"
 
 namespace partasm {
 namespace {
 
 using namespace pipeline::synth;
 
-/// Directed edges that do not have exactly one opposite, and the signed volume.
-std::pair<int, double> edge_problems_and_volume(const io::Mesh& m) {
-    std::map<std::pair<std::uint32_t, std::uint32_t>, int> edges;
+/// The generator's own mesh checks (closed, no zero-area triangles, positive volume) on one mesh.
+std::vector<std::string> mesh_problems(const io::Mesh& m) {
+    SynthShape s;
+    s.scene.parts.push_back(io::Part{"board", m});
+    return check_part_meshes(s);
+}
+
+/// The signed volume (what check_part_meshes tests the sign of).
+double volume_of(const io::Mesh& m) {
     double volume = 0.0;
     for (Eigen::Index t = 0; t < m.triangles.rows(); ++t) {
-        for (int k = 0; k < 3; ++k) ++edges[{m.triangles(t, k), m.triangles(t, (k + 1) % 3)}];
         const Eigen::Vector3d a = m.positions.row(m.triangles(t, 0)).cast<double>().transpose();
         const Eigen::Vector3d b = m.positions.row(m.triangles(t, 1)).cast<double>().transpose();
         const Eigen::Vector3d c = m.positions.row(m.triangles(t, 2)).cast<double>().transpose();
         volume += a.dot(b.cross(c)) / 6.0;
     }
-    int bad = 0;
-    for (const auto& [e, n] : edges) {
-        const auto it = edges.find({e.second, e.first});
-        if (n != 1 || it == edges.end() || it->second != 1) ++bad;
-    }
-    return {bad, volume};
+    return volume;
 }
 
 TEST(SynthPrimitives, BoardWithHoleIsClosedKeepsItsOutlineAndLosesTheHole) {
@@ -42,9 +45,10 @@ TEST(SynthPrimitives, BoardWithHoleIsClosedKeepsItsOutlineAndLosesTheHole) {
                                             {{0.05, 0.05}, {0.1, 0.0}}}) {   // round
         for (int segments : {8, 16, 32}) {
             const io::Mesh m = make_board_with_hole(size, hole, centre, segments);
-            const auto [bad, volume] = edge_problems_and_volume(m);
-            EXPECT_EQ(bad, 0) << segments;
-            // The stadium's area, less what the polygon cuts off its round ends.
+            EXPECT_EQ(mesh_problems(m), std::vector<std::string>{}) << segments;
+            const double volume = volume_of(m);
+            // The stadium's exact area; the polygon cuts a little off its round ends (within the
+            // 2 % below).
             const double r = 0.5 * std::min(hole.x(), hole.y());
             const double len = std::max(hole.x(), hole.y()) - 2 * r;
             const double hole_area = 3.14159265358979 * r * r + 2 * r * len;
