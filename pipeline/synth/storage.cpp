@@ -4,7 +4,9 @@
 // back panel between the sides (since generator 1.4 a third of the bookcases are open shelving
 // units without one, as many real flat-pack shelves are). Since generator 1.5 also TV units (a
 // low carcass with an open compartment above a row of doors or drawers side by side) and lidded
-// storage boxes (four walls round a bottom board, a lid cut like it).
+// storage boxes (four walls round a bottom board, a lid cut like it). Since generator 1.6
+// nightstands (two drawers), and the drawers of every nightstand and of half the other units are
+// built of their panels where the 20-part budget and the sizes allow (add_drawer_boxes).
 #include <algorithm>
 #include <cmath>
 
@@ -17,7 +19,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 const std::string kBodyPath = "storage/storage_body", kBasePath = "storage/storage_base",
-                  kFrontPath = "storage/storage_front";
+                  kFrontPath = "storage/storage_front", kDrawerPath = "storage/drawer";
 
 /// The unit's kind and outer size, board thicknesses, top style and base height.
 struct StoragePlan {
@@ -27,6 +29,7 @@ struct StoragePlan {
     bool open = false;  // no back panel (bookcases only)
     bool tv = false;    // a TV unit: fronts side by side under an open compartment (1.5)
     bool box = false;   // a lidded storage box instead of a carcass (1.5)
+    bool nightstand = false;  // a small drawer unit: two drawers of panels (1.6)
     double W = 0, D = 0, H = 0, t = 0, tb = 0, bt = 0, ov = 0, tt = 0, hb = 0;
 };
 
@@ -89,6 +92,47 @@ StoragePlan plan_storage(ShapeBuilder& b, Rng& rng) {
         p.box = true;
         b.feature("type", "box");
         b.feature("top", "none"), b.feature("base", "none");
+    } else if (type == 2 && rng.chance(1.0 / 3.0)) {
+        // Generator 1.6: a third of the drawer units become nightstands, small units of two
+        // drawers whose boxes are built of their panels (add_drawer_boxes), as flat-pack
+        // nightstands are: 0.4-0.65 m wide, 0.3-0.5 m deep, drawer fronts 0.14-0.26 m high.
+        p.nightstand = true;
+        b.feature("type", "nightstand");
+        // Sized so that no board passes for another to the geometry stage (which compares
+        // extents): drawn again, up to 256 times, until the sides, back panel, boards, fronts
+        // and top differ (generate_shape re-draws the unit that still fails: 9 of 57 in 400
+        // storage units).
+        p.hb = std::min(p.hb, 0.15);
+        double fh = 0;
+        for (int attempt = 0; attempt < 256; ++attempt) {
+            // Deep enough for a drawer box whose bottom is deeper than the fronts are high and
+            // shallower than the boards (else the three would be alike).
+            p.W = rng.uniform(0.4, 0.65);
+            fh = rng.uniform(0.14, 0.26);
+            p.D = rng.uniform(std::max(0.3, fh + 0.16), 0.5);
+            const double iw = p.W - 2 * p.t, bd = p.D - p.bt, hs = 2 * fh;
+            const std::vector<Vec3> boards{{p.t, hs, p.D},
+                                           {iw, hs, p.bt},
+                                           {iw, p.tb, bd},
+                                           {p.W, fh, 0.018},
+                                           {p.W + 2 * p.ov, p.tt, p.D + p.ov}};
+            bool apart = true;
+            for (std::size_t i = 0; i < boards.size(); ++i)
+                for (std::size_t j = 0; j < i; ++j)
+                    if (i != 4 || p.overlay)  // an inset top is one of the boards
+                        apart = apart && !sizes_look_alike(boards[i], boards[j], 0.14);
+            // ... and some depth of the drawer boxes gives a bottom unlike the boards, the back
+            // panel and the fronts.
+            bool deep = false;
+            for (double r = 0.4; r <= 0.951 && !deep; r += 0.05) {
+                const Vec3 bottom(iw - 0.016, 0.006, r * (bd - 0.01));
+                deep = !sizes_look_alike(bottom, boards[2], 0.15) &&
+                       !sizes_look_alike(bottom, boards[3], 0.15) &&
+                       !sizes_look_alike(bottom, boards[1], 0.15);
+            }
+            if (apart && deep) break;
+        }
+        p.H = p.hb + p.tt + 2 * fh;
     }
     return p;
 }
@@ -153,6 +197,18 @@ Carcass add_carcass(ShapeBuilder& b, const Palette& pal, Rng& rng, const Storage
     return c;
 }
 
+/// The drawer fronts a unit got (add_doors, add_drawer_fronts, add_tv_fronts), for the drawer
+/// boxes behind them (add_drawer_boxes): each front's id, centre x and height range [lo, hi],
+/// and their common width.
+struct DrawerFronts {
+    std::vector<int> ids;
+    std::vector<double> x, lo, hi;
+    double width = 0;
+    void add(int id, double cx, double y0, double y1) {
+        ids.push_back(id), x.push_back(cx), lo.push_back(y0), hi.push_back(y1);
+    }
+};
+
 /// A plinth or four legs under the bottom panel (nothing for base_kind 0).
 void add_storage_base(ShapeBuilder& b, const Palette& pal, Rng& rng, const StoragePlan& p,
                       const Carcass& c) {
@@ -192,8 +248,8 @@ void contact_covered_boards(ShapeBuilder& b, const Carcass& c, double tb, int fr
 }
 
 /// Cabinet fronts: one or two doors with handles, and a drawer above them.
-void add_doors(ShapeBuilder& b, const Palette& pal, Rng& rng, const StoragePlan& p,
-               const Carcass& c) {
+DrawerFronts add_doors(ShapeBuilder& b, const Palette& pal, Rng& rng, const StoragePlan& p,
+                       const Carcass& c) {
     const double W = p.W, D = p.D, H = p.H, tt = p.tt, hb = p.hb;
     const std::vector<int>& sides = c.sides;
     int doors = (W > 0.7 || rng.chance(0.3)) ? 2 : 1;
@@ -244,13 +300,16 @@ void add_doors(ShapeBuilder& b, const Palette& pal, Rng& rng, const StoragePlan&
                                hb + dh);  // board fronts are flush with the carcass
         if (!drawer) b.contact(d[ku], c.top);
     }
+    DrawerFronts fronts;
+    if (drawer) fronts.add(drawer_front, 0.0, hb + dh, H - tt), fronts.width = W;
+    return fronts;
 }
 
 /// Drawer-unit fronts: n stacked drawer fronts, one or two handles each.
-void add_drawer_fronts(ShapeBuilder& b, const Palette& pal, Rng& rng, const StoragePlan& p,
-                       const Carcass& c) {
+DrawerFronts add_drawer_fronts(ShapeBuilder& b, const Palette& pal, Rng& rng, const StoragePlan& p,
+                               const Carcass& c) {
     const double W = p.W, D = p.D, H = p.H, tt = p.tt, hb = p.hb;
-    const int n = rng.integer(2, 5);
+    const int n = p.nightstand ? 2 : rng.integer(2, 5);
     const double dt = rng.uniform(0.015, 0.022), fh = (H - tt - hb) / n;
     std::vector<Affine> where;
     for (int k = 0; k < n; ++k) where.push_back(at(0, hb + fh * (k + 0.5), 0.5 * D + 0.5 * dt));
@@ -258,30 +317,42 @@ void add_drawer_fronts(ShapeBuilder& b, const Palette& pal, Rng& rng, const Stor
         b.add_copies("drawer_front", kFrontPath, make_box(Vec3(W, fh, dt)), where, pal.wood2);
     for (int k = 1; k < n; ++k)
         b.contact(f[static_cast<std::size_t>(k - 1)], f[static_cast<std::size_t>(k)]);
-    bool knob = false;
-    const io::Mesh handle = make_handle(rng, &knob);
-    b.feature("handle", knob ? "knob" : "bar");
-    const int per = (n <= 3 && W > 0.6) ? 2 : 1;
-    std::vector<Affine> ha;
-    for (int k = 0; k < n; ++k)
-        for (int j = 0; j < per; ++j) {
-            const double x = per == 1 ? 0.0 : (j == 0 ? -0.25 * W : 0.25 * W);
-            ha.push_back(at(x, hb + fh * (k + 0.5), 0.5 * D + dt));
-        }
-    const auto hd = b.add_copies("handle", kFrontPath, handle, ha, pal.metal);
-    for (std::size_t i = 0; i < hd.size(); ++i)
-        b.contact(hd[i], f[i / static_cast<std::size_t>(per)]);
+    // Nightstands on legs, and a third of the others, push to open, without handles (four legs,
+    // two drawers with handles and their boxes would be 21 parts; the draw is made for
+    // nightstands only).
+    if (p.nightstand && (p.base_kind == 2 || rng.chance(1.0 / 3.0))) {
+        b.feature("handle", "none");
+    } else {
+        bool knob = false;
+        const io::Mesh handle = make_handle(rng, &knob);
+        b.feature("handle", knob ? "knob" : "bar");
+        const int per = (n <= 3 && W > 0.6) ? 2 : 1;
+        std::vector<Affine> ha;
+        for (int k = 0; k < n; ++k)
+            for (int j = 0; j < per; ++j) {
+                const double x = per == 1 ? 0.0 : (j == 0 ? -0.25 * W : 0.25 * W);
+                ha.push_back(at(x, hb + fh * (k + 0.5), 0.5 * D + dt));
+            }
+        const auto hd = b.add_copies("handle", kFrontPath, handle, ha, pal.metal);
+        for (std::size_t i = 0; i < hd.size(); ++i)
+            b.contact(hd[i], f[i / static_cast<std::size_t>(per)]);
+    }
     for (int id : f) b.contact(c.sides, id);
     for (int k = 0; k < n; ++k)
         contact_covered_boards(b, c, p.tb, f[static_cast<std::size_t>(k)], hb + fh * k,
                                hb + fh * (k + 1));
     b.contact(f.back(), c.top);
+    DrawerFronts fronts;
+    for (int k = 0; k < n; ++k)
+        fronts.add(f[static_cast<std::size_t>(k)], 0.0, hb + fh * k, hb + fh * (k + 1));
+    fronts.width = W;
+    return fronts;
 }
 
 /// TV-unit fronts: 2 to 4 doors or drawer fronts side by side (one copy group) from the base up
 /// to the top face of the shelf, the open compartment above; a handle on each.
-void add_tv_fronts(ShapeBuilder& b, const Palette& pal, Rng& rng, const StoragePlan& p,
-                   const Carcass& c) {
+DrawerFronts add_tv_fronts(ShapeBuilder& b, const Palette& pal, Rng& rng, const StoragePlan& p,
+                           const Carcass& c) {
     const double W = p.W, D = p.D, hb = p.hb;
     const int n = W < 1.3 ? 2 : W < 1.7 ? rng.integer(2, 3) : rng.integer(3, 4);
     const bool drawers = rng.chance(0.5);
@@ -317,6 +388,110 @@ void add_tv_fronts(ShapeBuilder& b, const Palette& pal, Rng& rng, const StorageP
     }
     const auto hd = b.add_copies("handle", kFrontPath, h, ha, pal.metal);
     for (std::size_t i = 0; i < hd.size(); ++i) b.contact(hd[i], f[i]);
+    DrawerFronts fronts;
+    if (drawers) {
+        for (int k = 0; k < n; ++k)
+            fronts.add(f[static_cast<std::size_t>(k)], -0.5 * W + fw * (k + 0.5), hb, top);
+        fronts.width = fw;
+    }
+    return fronts;
+}
+
+/// Generator 1.6: the drawers behind `fronts` built as flat-pack drawers are, of their panels:
+/// a bottom board, two sides standing on it against the back of the front, and a back between
+/// the sides. Drawn for half the units with drawers, when the 20-part budget allows a box behind
+/// every front (4 parts each) and the boxes fit; the others keep their fronts alone, as 1.5 made
+/// them. The boxes run on runners that are not modelled: between the carcass's sides with a
+/// clearance, clear of its boards and back panel, so they touch their fronts only.
+void add_drawer_boxes(ShapeBuilder& b, const Palette& pal, Rng& rng, const StoragePlan& p,
+                      const Carcass& c, const DrawerFronts& fronts) {
+    if (fronts.ids.empty()) return;
+    const auto n = fronts.ids.size();
+    // Drawn first and only here, after every other draw of the shape, so that a unit that keeps
+    // its fronts alone is 1.5's shape.
+    const bool wanted = p.nightstand || rng.chance(0.5);
+    if (!wanted || b.part_count() + 4 * static_cast<int>(n) > 20) {
+        b.feature("drawer_build", "fronts");
+        return;
+    }
+    const double g = rng.uniform(0.008, 0.015);    // runner clearance each side
+    const double st = rng.uniform(0.012, 0.016);   // side and back thickness
+    const double bt = rng.uniform(0.004, 0.008);   // bottom thickness
+    const double gy = rng.uniform(0.008, 0.015);   // clearance above and below
+    const double fill = rng.uniform(0.65, 0.85);   // box height / free height
+    const double reach = rng.uniform(0.78, 0.92);  // box depth / free depth
+    // Free height behind each front: its range less the boards that cut into it (the bottom
+    // panel under the lowest, an inset top over the highest, a cabinet's shelf); every box is
+    // one height, so that the boxes are copies.
+    double free = 1e300;
+    std::vector<double> base(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        double lo = fronts.lo[k], hi = fronts.hi[k];
+        for (std::size_t j = 0; j < c.boards.size(); ++j) {
+            const double y = c.board_at[j].translation().y();
+            const double b0 = y - 0.5 * p.tb, b1 = y + 0.5 * p.tb;
+            if (b1 <= lo || b0 >= hi) continue;
+            if (y < 0.5 * (fronts.lo[k] + fronts.hi[k]))
+                lo = std::max(lo, b1);
+            else
+                hi = std::min(hi, b0);
+        }
+        base[k] = lo + gy;
+        free = std::min(free, hi - lo - 2 * gy);
+    }
+    const double bw = fronts.width - 2 * p.t - 2 * g;  // inside the carcass sides
+    const double hbox = fill * free, hs = hbox - bt;
+    const double depth = p.D - (c.back >= 0 ? p.bt : 0.0) - 0.01;
+    double L = reach * depth;
+    // Deeper or shallower where a panel would pass for a copy of another part (a bottom as wide
+    // and deep as the carcass's boards or as the front is wide and high, sides as long as the
+    // back is wide); a unit where no depth will do keeps its fronts alone (wide units, whose
+    // drawer backs are as long as their fronts and about as high).
+    auto panels = [&](double len) {
+        return std::vector<io::Mesh>{make_box(Vec3(bw, bt, len)), make_box(Vec3(st, hs, len)),
+                                     make_box(Vec3(bw - 2 * st, hs, st))};
+    };
+    auto alike = [&](const std::vector<io::Mesh>& m) {
+        for (std::size_t i = 0; i < m.size(); ++i) {
+            if (b.looks_like_a_part(m[i], 0.13)) return true;
+            for (std::size_t j = 0; j < i; ++j)
+                if (meshes_look_alike(m[i], m[j], 0.13)) return true;
+        }
+        return false;
+    };
+    // The drawn depth, else the nearest of 0.4 to 0.95 of the free depth in steps of 0.01 whose
+    // panels pass for no other part.
+    bool fits = !alike(panels(L));
+    for (int k = 1; !fits && k <= 55; ++k)
+        for (double r : {reach + 0.01 * k, reach - 0.01 * k})
+            if (!fits && r >= 0.4 && r <= 0.95 && !alike(panels(r * depth)))
+                L = r * depth, fits = true;
+    if (hs < 0.05 || bw < 0.15 || !fits) {
+        b.feature("drawer_build", "fronts");
+        return;
+    }
+    b.feature("drawer_build", "panels");
+    const auto m = panels(L);
+    const double zf = 0.5 * p.D, zc = zf - 0.5 * L;  // the fronts' back faces lie at z = D / 2
+    std::vector<Affine> bottoms, sides, backs;
+    for (std::size_t k = 0; k < n; ++k) {
+        const double x = fronts.x[k], y = base[k];
+        bottoms.push_back(at(x, y + 0.5 * bt, zc));
+        sides.push_back(at(x + 0.5 * bw - 0.5 * st, y + bt + 0.5 * hs, zc));
+        sides.push_back(at(x - 0.5 * bw + 0.5 * st, y + bt + 0.5 * hs, zc));
+        backs.push_back(at(x, y + bt + 0.5 * hs, zf - L + 0.5 * st));
+    }
+    const auto bo = b.add_copies("drawer_bottom", kDrawerPath, m[0], bottoms, pal.wood);
+    const auto si = b.add_copies("drawer_side", kDrawerPath, m[1], sides, pal.wood);
+    const auto ba = b.add_copies("drawer_back", kDrawerPath, m[2], backs, pal.wood);
+    for (std::size_t k = 0; k < n; ++k) {
+        const int front = fronts.ids[k];
+        b.contact(bo[k], front);
+        for (std::size_t s = 2 * k; s < 2 * k + 2; ++s) {
+            b.contact(si[s], front), b.contact(si[s], bo[k]), b.contact(si[s], ba[k]);
+        }
+        b.contact(ba[k], bo[k]);
+    }
 }
 
 /// A lidded storage box: a bottom board between four walls standing on the floor (front and
@@ -389,12 +564,14 @@ SynthShape generate_storage(Rng& rng, int index) {
     }
     const Carcass c = add_carcass(b, pal, rng, p);
     add_storage_base(b, pal, rng, p, c);
+    DrawerFronts fronts;
     if (p.tv)
-        add_tv_fronts(b, pal, rng, p, c);
+        fronts = add_tv_fronts(b, pal, rng, p, c);
     else if (p.kind == 1)
-        add_doors(b, pal, rng, p, c);
+        fronts = add_doors(b, pal, rng, p, c);
     else if (p.kind == 2)
-        add_drawer_fronts(b, pal, rng, p, c);
+        fronts = add_drawer_fronts(b, pal, rng, p, c);
+    add_drawer_boxes(b, pal, rng, p, c, fronts);
     return b.finish(Category::storage, index);
 }
 

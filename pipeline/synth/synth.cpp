@@ -22,7 +22,7 @@
 
 namespace partasm::pipeline::synth {
 
-const char* generator_version() { return "partasm-synth 1.5"; }
+const char* generator_version() { return "partasm-synth 1.6"; }
 
 const char* to_string(Category c) {
     switch (c) {
@@ -70,15 +70,16 @@ const std::vector<VariantAxis>& variant_axes(Category c) {
                                                {"suspension", {"none", "chain", "cord"}}};
     static const std::vector<VariantAxis> storage{
         {"type",
-         {"bookcase", "cabinet", "drawer_unit", "sideboard", "chest", "wardrobe", "tv_unit",
-          "box"}},
+         {"bookcase", "cabinet", "drawer_unit", "sideboard", "chest", "wardrobe", "tv_unit", "box",
+          "nightstand"}},
         {"top", {"none", "inset", "overlay"}},
         {"base", {"none", "plinth", "legs"}},
         {"doors", {"none", "one", "two"}},
         {"handle", {"none", "knob", "bar"}},
         {"open_back", {"none", "open_back"}},
         {"tv_fronts", {"none", "doors", "drawers"}},
-        {"grips", {"none", "handles", "hand_holes"}}};
+        {"grips", {"none", "handles", "hand_holes"}},
+        {"drawer_build", {"none", "fronts", "panels"}}};
     static const std::vector<VariantAxis> bed{
         {"type", {"bed", "bench"}},           {"headboard", {"none", "panel", "slatted"}},
         {"footboard", {"none", "footboard"}}, {"legs", {"none", "four_legs", "panel"}},

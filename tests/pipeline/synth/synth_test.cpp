@@ -223,6 +223,91 @@ TEST(Synth, TvUnitsAndStorageBoxesAreValidAndBuiltAsDocumented) {
     EXPECT_GE(hand_holes, 2);  // side walls cut through (make_board_with_hole) among them
 }
 
+TEST(Synth, NightstandsAndDrawersOfPanelsAreValidAndBuiltAsDocumented) {
+    // Generator 1.6 (docs/dataset.md): nightstands (two drawers, boxes of panels), and drawers of
+    // other units built of their panels where the part budget allows: a bottom, two sides and a
+    // back behind each front, inside the carcass, touching their own front only.
+    auto feature = [](const SynthShape& s, const std::string& axis) {
+        for (const auto& [a, v] : s.features)
+            if (a == axis) return v;
+        return std::string();
+    };
+    auto label = [](const SynthShape& s, int k) {
+        const std::string& p = s.semantic_path[std::size_t(k)];
+        return p.substr(p.rfind('/') + 1);
+    };
+    auto count = [&](const SynthShape& s, const std::string& l) {
+        int n = 0;
+        for (int k = 0; k < int(s.semantic_path.size()); ++k) n += label(s, k) == l;
+        return n;
+    };
+    int nightstands = 0, others = 0, fronts_only = 0, push_to_open = 0;
+    for (int i = 0; i < 3000 && (nightstands < 12 || others < 12 || fronts_only < 12); ++i) {
+        const SynthShape s = generate_shape(Category::storage, 11, i);
+        const std::string build = feature(s, "drawer_build");
+        const bool nightstand = feature(s, "type") == "nightstand";
+        if (build == "none") {
+            EXPECT_EQ(count(s, "drawer_front"), 0) << s.id;
+            continue;
+        }
+        EXPECT_GE(count(s, "drawer_front"), 1) << s.id;
+        if (build == "fronts") {
+            EXPECT_FALSE(nightstand) << s.id;  // a nightstand's boxes always fit
+            EXPECT_EQ(count(s, "drawer_side") + count(s, "drawer_back") + count(s, "drawer_bottom"),
+                      0)
+                << s.id;
+            ++fronts_only;
+            continue;
+        }
+        ASSERT_EQ(build, "panels") << s.id;
+        int& n = nightstand ? nightstands : others;
+        if (n >= 12) continue;
+        ++n;
+        const auto problems = validate_shape(s);
+        std::string msg;
+        for (const auto& p : problems) msg += "\n  " + p;
+        EXPECT_TRUE(problems.empty()) << s.id << " (" << s.variant << "):" << msg;
+        const int f = count(s, "drawer_front");
+        EXPECT_EQ(count(s, "drawer_bottom"), f) << s.id;
+        EXPECT_EQ(count(s, "drawer_side"), 2 * f) << s.id;
+        EXPECT_EQ(count(s, "drawer_back"), f) << s.id;
+        EXPECT_LE(s.scene.parts.size(), 20u) << s.id;
+        if (nightstand) {
+            EXPECT_EQ(f, 2) << s.id;
+            // One handle per drawer, two on fronts wider than 0.6 m, none when push to open.
+            const int h = count(s, "handle");
+            if (feature(s, "handle") == "none")
+                EXPECT_EQ(h, 0) << s.id;
+            else
+                EXPECT_TRUE(h == 2 || h == 4) << s.id << ": " << h << " handles";
+            if (feature(s, "base") == "legs") EXPECT_EQ(feature(s, "handle"), "none") << s.id;
+            push_to_open += feature(s, "handle") == "none";
+        }
+        // Each box part touches exactly one drawer front or none (the back), and nothing of the
+        // carcass: the boxes run on runners that are not modelled.
+        std::map<int, std::vector<std::string>> touches;
+        for (const auto& [a, b] : s.contacts) {
+            touches[a].push_back(label(s, b));
+            touches[b].push_back(label(s, a));
+        }
+        for (int k = 0; k < int(s.semantic_path.size()); ++k) {
+            const std::string l = label(s, k);
+            if (!l.starts_with("drawer_") || l == "drawer_front") continue;
+            EXPECT_TRUE(s.semantic_path[std::size_t(k)].starts_with("storage/drawer/")) << s.id;
+            int front = 0;
+            for (const std::string& t : touches[k]) {
+                front += t == "drawer_front";
+                EXPECT_TRUE(t.starts_with("drawer_")) << s.id << " " << l << " touches " << t;
+            }
+            EXPECT_EQ(front, l == "drawer_back" ? 0 : 1) << s.id << " " << l;
+        }
+    }
+    EXPECT_EQ(nightstands, 12);
+    EXPECT_EQ(others, 12);
+    EXPECT_GE(fronts_only, 12);
+    EXPECT_GE(push_to_open, 2);
+}
+
 TEST(Synth, NoDuplicatesAmongTenThousandShapes) {
     // A shape's fingerprint: its variant and every part's name, vertex count and transform
     // (hashed); two equal fingerprints would be two identical shapes.
