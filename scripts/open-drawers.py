@@ -44,11 +44,16 @@ def main():
     ap.add_argument("ids", nargs="+")
     ap.add_argument("--pull", type=float, default=0.6)
     a = ap.parse_args()
-    shapes = {s["id"]: s for s in json.load(open(os.path.join(a.synth_dir, "manifest.json")))["shapes"]}
-    os.makedirs(a.out_dir, exist_ok=True)
+    manifest = os.path.join(a.synth_dir, "manifest.json")
+    try:
+        shapes = {s["id"]: s for s in json.load(open(manifest))["shapes"]}
+    except (OSError, ValueError, KeyError) as e:
+        sys.exit(f"open-drawers: {manifest}: not a synth manifest ({e})")
     for sid in a.ids:
         if sid not in shapes:
-            sys.exit(f"open-drawers: {sid}: not in {a.synth_dir}/manifest.json")
+            sys.exit(f"open-drawers: {sid}: not in {manifest}")
+    os.makedirs(a.out_dir, exist_ok=True)
+    for sid in a.ids:
         s = shapes[sid]
         label = dict(zip(s["parts"], s["labels"]))
         fronts = {p for p in s["parts"] if label[p] == "drawer_front"}
@@ -58,7 +63,10 @@ def main():
                 moving.add(y)
             if y in fronts and label[x] == "handle":
                 moving.add(x)
-        doc, rest = read_glb(os.path.join(a.synth_dir, s["file"]))
+        try:
+            doc, rest = read_glb(os.path.join(a.synth_dir, s["file"]))
+        except (OSError, ValueError, struct.error) as e:
+            sys.exit(f"open-drawers: {e}")
         # A box's depth, about: the spread of the drawer parts' z translations (the fronts to the
         # backs).
         zs = [n["matrix"][14] for n in doc["nodes"] if n.get("name") in moving and "matrix" in n]
