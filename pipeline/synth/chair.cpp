@@ -246,7 +246,7 @@ struct ChairBack {
 };
 
 ChairBack add_solid_back(ShapeBuilder& b, const Palette& pal, Rng& rng, const ChairPlan& c,
-                         int seat, double hb, bool cushion) {
+                         int seat, double hb, bool cushion, bool arms) {
     ChairBack back;
     back.tb = rng.uniform(0.015, 0.04);
     back.recline =
@@ -258,7 +258,18 @@ ChairBack add_solid_back(ShapeBuilder& b, const Palette& pal, Rng& rng, const Ch
         rng.chance(0.5) ? rng.uniform(0.3, 1.0) * std::min(0.5 * c.lt, 0.45 * wp) : 0.0;
     io::Mesh m = transformed(make_rounded_box(Vec3(wp, tb, hb), rcp, 0.0, rng.integer(2, 5), 0),
                              rot(Vec3::UnitX(), 0.5 * kPi));
-    const Affine place = at(0, c.H, zp) * rot(Vec3::UnitX(), -recline) * at(0, 0.5 * hb, 0.5 * tb);
+    Affine place = at(0, c.H, zp) * rot(Vec3::UnitX(), -recline) * at(0, 0.5 * hb, 0.5 * tb);
+    // Generator 1.7: half the panels of chairs without arms or a cushion (which meet the panel's
+    // front plane) are bent plywood, bowed backwards by 6-14 % of their width; the bow's apex
+    // stands where the flat panel's back would, its ends come forward on the seat (the draw is
+    // made for those chairs only, after the panel's others).
+    if (!arms && !cushion && rng.chance(0.5)) {
+        b.feature("back_shape", "curved");
+        m = make_bent_board(wp, hb, tb, wp * rng.uniform(0.06, 0.14), 2 * rng.integer(4, 10));
+        place = at(0, c.H, zp) * rot(Vec3::UnitX(), -recline);
+    } else {
+        b.feature("back_shape", "flat");
+    }
     back.panel = b.add("back_panel", kBackPath, m, place, c.swivel ? pal.fabric : pal.wood);
     b.contact(back.panel, seat);
     back.front_z = zp + tb;
@@ -448,7 +459,7 @@ SynthShape generate_chair(Rng& rng, int index) {
     // Parts still to come, so that the total stays <= 20.
     const int budget = 20 - b.part_count() - (arms ? 4 : 0) - (cushion ? 1 : 0);
     const ChairBack back = back_kind == 0
-                               ? add_solid_back(b, pal, rng, c, seat, hb, cushion)
+                               ? add_solid_back(b, pal, rng, c, seat, hb, cushion, arms)
                                : add_post_back(b, pal, rng, c, seat, back_kind, hb, budget);
 
     const ChairArms arm_parts =

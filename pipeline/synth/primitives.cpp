@@ -158,6 +158,26 @@ io::Mesh make_rounded_box(const Vec3& size, double corner, double bevel, int cor
     return mesh_from_rings(rings, false);
 }
 
+io::Mesh make_bent_board(double width, double height, double thickness, double sagitta,
+                         int segments) {
+    PARTASM_ASSERT(width > 0 && height > 0 && thickness > 0 && sagitta > 0 && segments >= 2,
+                   "make_bent_board: sizes must be positive, segments >= 2");
+    // The mid-surface's radius from its chord and sagitta; the circle's centre lies in front.
+    const double R = (0.25 * width * width + sagitta * sagitta) / (2.0 * sagitta);
+    PARTASM_ASSERT(R > 0.5 * thickness, "make_bent_board: bent tighter than it is thick");
+    const double alpha = std::asin(std::min(1.0, 0.5 * width / R));
+    const double zc = R + 0.5 * thickness;
+    std::vector<Ring> rings;
+    for (int i = 0; i <= segments; ++i) {
+        const double phi = -alpha + 2.0 * alpha * i / segments;
+        const double sp = std::sin(phi), cp = std::cos(phi);
+        const double ro = R + 0.5 * thickness, ri = R - 0.5 * thickness;
+        rings.push_back({Vec3(ro * sp, 0, zc - ro * cp), Vec3(ro * sp, height, zc - ro * cp),
+                         Vec3(ri * sp, height, zc - ri * cp), Vec3(ri * sp, 0, zc - ri * cp)});
+    }
+    return mesh_from_rings(rings, false);
+}
+
 io::Mesh make_board_with_hole(const Vec3& size, const Vec2& hole, const Vec2& hole_centre,
                               int segments) {
     const double hx = 0.5 * size.x(), hy = 0.5 * size.y(), hz = 0.5 * size.z();

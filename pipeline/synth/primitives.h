@@ -45,6 +45,14 @@ io::Mesh make_rounded_box(const Vec3& size, double corner, double bevel, int cor
 io::Mesh make_board_with_hole(const Vec3& size, const Vec2& hole, const Vec2& hole_centre,
                               int segments);
 
+/// A board of thickness `thickness` bent about the vertical: its mid-surface a circular arc of
+/// chord `width` (along X, centred on x = 0) bowed `sagitta` > 0 towards -Z, from y = 0 to
+/// y = `height`. The back of the bow's apex lies at z = 0 and everything else in front of it
+/// (z from 0 to about thickness + sagitta): a bent plywood chair back. `segments` (>= 2) steps
+/// along the arc.
+io::Mesh make_bent_board(double width, double height, double thickness, double sagitta,
+                         int segments);
+
 /// Solid along +Y from y = 0 to y = height whose cross-section is an ellipse with radii
 /// (rx, rz) at the bottom, scaled linearly to `top_scale` at the top (1: cylinder, <1: tapered
 /// leg or frustum). `segments` around.

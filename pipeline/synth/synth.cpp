@@ -22,7 +22,7 @@
 
 namespace partasm::pipeline::synth {
 
-const char* generator_version() { return "partasm-synth 1.6"; }
+const char* generator_version() { return "partasm-synth 1.7"; }
 
 const char* to_string(Category c) {
     switch (c) {
@@ -57,7 +57,8 @@ const std::vector<VariantAxis>& variant_axes(Category c) {
         {"back", {"solid", "slat", "ladder", "spindle", "none"}},
         {"size", {"dining", "lounge", "bar"}},
         {"arms", {"none", "arms"}},
-        {"cushion", {"none", "cushion"}}};
+        {"cushion", {"none", "cushion"}},
+        {"back_shape", {"none", "flat", "curved"}}};
     static const std::vector<VariantAxis> table{{"base", {"four_leg", "trestle", "pedestal"}},
                                                 {"top", {"rect", "round"}},
                                                 {"apron", {"none", "apron"}},

@@ -1,6 +1,7 @@
 // The generator's closed-mesh primitives (pipeline/synth/primitives.h): the board with a hole
 // (hand holes, cable slots) is closed, outward oriented, keeps its exact outline and loses the
-// hole's volume; a hole outside the board is a programming error.
+// hole's volume; a hole outside the board is a programming error. The bent board (curved chair
+// backs) is closed, bowed as documented and holds an annular sector's volume.
 #include "pipeline/synth/primitives.h"
 
 #include <gtest/gtest.h>
@@ -71,6 +72,32 @@ TEST(SynthPrimitives, BoardWithHoleIsClosedKeepsItsOutlineAndLosesTheHole) {
 }
 
 // A hole reaching the edge is a generator bug (PARTASM_ASSERT aborts, naming it).
+TEST(SynthPrimitives, BentBoardIsClosedBowedBackwardsWithTheAnnularSectorsVolume) {
+    const double w = 0.42, h = 0.5, t = 0.018, sag = 0.04;
+    const int segments = 16;
+    const io::Mesh m = make_bent_board(w, h, t, sag, segments);
+    const auto problems = mesh_problems(m);
+    EXPECT_TRUE(problems.empty()) << (problems.empty() ? "" : problems.front());
+    // The mid-surface's circle through the chord's ends and the sagitta.
+    const double R = (0.25 * w * w + sag * sag) / (2.0 * sag), alpha = std::asin(0.5 * w / R);
+    // An annular sector's volume, less what the 16 chords cut off the arcs.
+    const double exact = h * alpha * 2.0 * R * t;
+    const double chords = h * segments * R * t * std::sin(2.0 * alpha / segments);
+    EXPECT_NEAR(volume_of(m), chords, 1e-4 * exact);
+    EXPECT_NEAR(volume_of(m), exact, 0.01 * exact);
+    const Eigen::RowVector3f lo = m.positions.colwise().minCoeff();
+    const Eigen::RowVector3f hi = m.positions.colwise().maxCoeff();
+    EXPECT_NEAR(lo.y(), 0.0, 1e-6);
+    EXPECT_NEAR(hi.y(), h, 1e-6);
+    // The apex's back at z = 0, the ends' fronts t + sag - t sag / (2R) in front of it.
+    EXPECT_NEAR(lo.z(), 0.0, 1e-6);
+    EXPECT_NEAR(hi.z(), t + sag - t * sag / (2.0 * R), 1e-6);
+    // Symmetric about x = 0; the outer ends reach a little past the mid-surface's chord.
+    EXPECT_NEAR(lo.x(), -hi.x(), 1e-6);
+    EXPECT_GT(hi.x(), 0.5 * w);
+    EXPECT_LT(hi.x(), 0.5 * w + t);
+}
+
 TEST(SynthPrimitivesDeathTest, BoardWithHoleAbortsOnAHoleReachingTheEdge) {
     GTEST_FLAG_SET(death_test_style, "threadsafe");
     EXPECT_DEATH(make_board_with_hole({0.4, 0.3, 0.015}, {0.1, 0.03}, {0.0, 0.14}, 16),

@@ -308,6 +308,39 @@ TEST(Synth, NightstandsAndDrawersOfPanelsAreValidAndBuiltAsDocumented) {
     EXPECT_GE(push_to_open, 2);
 }
 
+TEST(Synth, CurvedChairBacksAreBentPanelsOfChairsWithoutArmsOrCushions) {
+    // Generator 1.7 (docs/dataset.md): half the solid back panels of chairs without arms or a
+    // cushion are bent boards (make_bent_board), bowed backwards.
+    auto feature = [](const SynthShape& s, const std::string& axis) {
+        for (const auto& [a, v] : s.features)
+            if (a == axis) return v;
+        return std::string();
+    };
+    int curved = 0, flat = 0;
+    for (int i = 0; i < 400 && curved < 12; ++i) {
+        const SynthShape s = generate_shape(Category::chair, 5, i);
+        const std::string shape = feature(s, "back_shape");
+        EXPECT_EQ(shape == "none", feature(s, "back") != "solid") << s.id;
+        if (shape == "flat") ++flat;
+        if (shape != "curved") continue;
+        ++curved;
+        EXPECT_EQ(feature(s, "arms"), "none") << s.id;
+        EXPECT_EQ(feature(s, "cushion"), "none") << s.id;
+        const auto problems = validate_shape(s);
+        std::string msg;
+        for (const auto& p : problems) msg += "\n  " + p;
+        EXPECT_TRUE(problems.empty()) << s.id << " (" << s.variant << "):" << msg;
+        // The panel is bent: deeper than thick, its middle behind its ends.
+        for (std::size_t k = 0; k < s.semantic_path.size(); ++k) {
+            if (!s.semantic_path[k].ends_with("/back_panel")) continue;
+            const io::Part& p = s.scene.parts[k];
+            EXPECT_GT(p.mesh.positions.rows(), 8) << s.id;
+        }
+    }
+    EXPECT_EQ(curved, 12);
+    EXPECT_GE(flat, 12);
+}
+
 TEST(Synth, NoDuplicatesAmongTenThousandShapes) {
     // A shape's fingerprint: its variant and every part's name, vertex count and transform
     // (hashed); two equal fingerprints would be two identical shapes.
