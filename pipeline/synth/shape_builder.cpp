@@ -115,31 +115,19 @@ std::vector<int> ShapeBuilder::add_copies(const std::vector<std::string>& labels
     return ids;
 }
 
-namespace {
-
-Vec3 sorted_extents(const io::Mesh& mesh) {
-    Vec3 e = (mesh.positions.colwise().maxCoeff() - mesh.positions.colwise().minCoeff())
-                 .cast<double>()
-                 .transpose();
-    std::sort(e.data(), e.data() + 3, std::greater<>());
-    return e;
-}
-
-}  // namespace
-
 bool sizes_look_alike(Vec3 a, Vec3 b, double threshold) {
     std::sort(a.data(), a.data() + 3, std::greater<>());
     std::sort(b.data(), b.data() + 3, std::greater<>());
     return (a - b).norm() < threshold * 0.5 * (a.norm() + b.norm());
 }
 
-bool meshes_look_alike(const io::Mesh& a, const io::Mesh& b, double threshold) {
-    return sizes_look_alike(sorted_extents(a), sorted_extents(b), threshold);
-}
-
-bool ShapeBuilder::looks_like_a_part(const io::Mesh& mesh, double threshold) const {
+bool ShapeBuilder::looks_like_a_part(const Vec3& size, double threshold) const {
     return std::any_of(parts_.begin(), parts_.end(), [&](const PartRec& r) {
-        return meshes_look_alike(mesh, r.mesh, threshold);
+        const Vec3 extents =
+            (r.mesh.positions.colwise().maxCoeff() - r.mesh.positions.colwise().minCoeff())
+                .cast<double>()
+                .transpose();
+        return sizes_look_alike(size, extents, threshold);
     });
 }
 

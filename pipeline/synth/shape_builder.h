@@ -84,10 +84,11 @@ public:
     }
     void feature(const std::string& axis, const std::string& value);
     int part_count() const { return static_cast<int>(parts_.size()); }
-    /// Whether `mesh` would pass for a copy of a part already added (meshes_look_alike): a
-    /// generator's check before it adds a part that must not look like a copy (generate_shape
-    /// checks the finished shape's canonical frames).
-    bool looks_like_a_part(const io::Mesh& mesh, double threshold) const;
+    /// Whether a box of `size` would pass for a copy of a part already added (sizes_look_alike
+    /// against each part's bounding box in its construction frame): a generator's check before it
+    /// adds a board that must not look like a copy (generate_shape checks the finished shape's
+    /// canonical frames).
+    bool looks_like_a_part(const Vec3& size, double threshold) const;
 
     /// Finishes: names parts `<label>_<k>`, moves the lowest point to y = 0, fills features of
     /// every axis of the category ("none" when not set).
@@ -109,11 +110,9 @@ private:
     int groups_ = 0;
 };
 
-/// Whether two meshes would pass for copies of each other to the geometry stage: their
-/// bounding-box extents (sorted, in each mesh's own frame) within `threshold` as
-/// pipeline/geometry/equivalence.h compares canonical extents.
-bool meshes_look_alike(const io::Mesh& a, const io::Mesh& b, double threshold);
-/// The same for two boxes' sizes (any order of the axes).
+/// Whether two boxes would pass for copies of each other to the geometry stage: their sizes (any
+/// order of the axes) within `threshold` as pipeline/geometry/equivalence.h compares canonical
+/// extents.
 bool sizes_look_alike(Vec3 a, Vec3 b, double threshold);
 
 /// x when it differs from `ref` by at least `gap` (a fraction of their mean), else ref moved

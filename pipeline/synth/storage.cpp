@@ -447,15 +447,15 @@ void add_drawer_boxes(ShapeBuilder& b, const Palette& pal, Rng& rng, const Stora
     // and deep as the carcass's boards or as the front is wide and high, sides as long as the
     // back is wide); a unit where no depth will do keeps its fronts alone (wide units, whose
     // drawer backs are as long as their fronts and about as high).
+    // The sizes of the bottom, a side and the back.
     auto panels = [&](double len) {
-        return std::vector<io::Mesh>{make_box(Vec3(bw, bt, len)), make_box(Vec3(st, hs, len)),
-                                     make_box(Vec3(bw - 2 * st, hs, st))};
+        return std::vector<Vec3>{Vec3(bw, bt, len), Vec3(st, hs, len), Vec3(bw - 2 * st, hs, st)};
     };
-    auto alike = [&](const std::vector<io::Mesh>& m) {
+    auto alike = [&](const std::vector<Vec3>& m) {
         for (std::size_t i = 0; i < m.size(); ++i) {
             if (b.looks_like_a_part(m[i], 0.13)) return true;
             for (std::size_t j = 0; j < i; ++j)
-                if (meshes_look_alike(m[i], m[j], 0.13)) return true;
+                if (sizes_look_alike(m[i], m[j], 0.13)) return true;
         }
         return false;
     };
@@ -471,7 +471,7 @@ void add_drawer_boxes(ShapeBuilder& b, const Palette& pal, Rng& rng, const Stora
         return;
     }
     b.feature("drawer_build", "panels");
-    const auto m = panels(L);
+    const std::vector<Vec3> m = panels(L);
     const double zf = 0.5 * p.D, zc = zf - 0.5 * L;  // the fronts' back faces lie at z = D / 2
     std::vector<Affine> bottoms, sides, backs;
     for (std::size_t k = 0; k < n; ++k) {
@@ -481,9 +481,9 @@ void add_drawer_boxes(ShapeBuilder& b, const Palette& pal, Rng& rng, const Stora
         sides.push_back(at(x - 0.5 * bw + 0.5 * st, y + bt + 0.5 * hs, zc));
         backs.push_back(at(x, y + bt + 0.5 * hs, zf - L + 0.5 * st));
     }
-    const auto bo = b.add_copies("drawer_bottom", kDrawerPath, m[0], bottoms, pal.wood);
-    const auto si = b.add_copies("drawer_side", kDrawerPath, m[1], sides, pal.wood);
-    const auto ba = b.add_copies("drawer_back", kDrawerPath, m[2], backs, pal.wood);
+    const auto bo = b.add_copies("drawer_bottom", kDrawerPath, make_box(m[0]), bottoms, pal.wood);
+    const auto si = b.add_copies("drawer_side", kDrawerPath, make_box(m[1]), sides, pal.wood);
+    const auto ba = b.add_copies("drawer_back", kDrawerPath, make_box(m[2]), backs, pal.wood);
     for (std::size_t k = 0; k < n; ++k) {
         const int front = fronts.ids[k];
         b.contact(bo[k], front);
