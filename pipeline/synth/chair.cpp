@@ -378,10 +378,30 @@ ChairArms add_arms(ShapeBuilder& b, const Palette& pal, Rng& rng, const ChairPla
         zback = back.zp - s * std::sin(back.recline) + back.tb * std::cos(back.recline);
     }
     const double zfront = 0.5 * D - inset + rng.uniform(0.0, 0.03);
-    const auto rests = b.add_copies("arm_rest", kArmPath, make_box(Vec3(aw, at_, zfront - zback)),
-                                    {at(leg_x, ya + 0.5 * at_, 0.5 * (zfront + zback)),
-                                     at(-leg_x, ya + 0.5 * at_, 0.5 * (zfront + zback))},
-                                    pal.wood);
+    const double len = zfront - zback, zmid = 0.5 * (zfront + zback);
+    io::Mesh rest = make_box(Vec3(aw, at_, len));
+    std::vector<Affine> places{at(leg_x, ya + 0.5 * at_, zmid), at(-leg_x, ya + 0.5 * at_, zmid)};
+    // Generator 1.8: half the arm rests are bent outwards in plan (a rail with square ends,
+    // make_bent_rail) by 6-12 % of their length. Their ends' mid-lines stay where the straight
+    // rest's were, against the back's posts or panel; the bow is made shallower where the rest
+    // would otherwise leave more than half the support's top uncovered.
+    if (rng.chance(0.5)) {
+        b.feature("arm_shape", "curved");
+        double sag = len * rng.uniform(0.06, 0.12);
+        const double u = std::abs(zs - zmid);
+        const auto offset = [&](double sg) {  // the mid-line's outward offset above the support
+            const double R = (0.25 * len * len + sg * sg) / (2.0 * sg);
+            return std::sqrt(R * R - u * u) - (R - sg);
+        };
+        while (offset(sag) > 0.5 * arms.support_w) sag *= 0.8;
+        rest = make_bent_rail(len, at_, aw, sag, 2 * rng.integer(3, 8));
+        const double out = leg_x + 0.5 * aw + sag;  // the outer apex, where the rail's z = 0 is
+        places = {at(out, ya, zmid) * rot(Vec3::UnitY(), -0.5 * kPi),
+                  at(-out, ya, zmid) * rot(Vec3::UnitY(), 0.5 * kPi)};
+    } else {
+        b.feature("arm_shape", "flat");
+    }
+    const auto rests = b.add_copies("arm_rest", kArmPath, rest, places, pal.wood);
     for (int k = 0; k < 2; ++k) {
         b.contact(rests[static_cast<std::size_t>(k)], supports[static_cast<std::size_t>(k)]);
         b.contact(rests[static_cast<std::size_t>(k)],

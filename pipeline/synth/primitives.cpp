@@ -178,6 +178,33 @@ io::Mesh make_bent_board(double width, double height, double thickness, double s
     return mesh_from_rings(rings, false);
 }
 
+io::Mesh make_bent_rail(double length, double height, double width, double sagitta, int segments) {
+    PARTASM_ASSERT(length > 0 && height > 0 && width > 0 && sagitta > 0 && segments >= 2,
+                   "make_bent_rail: sizes must be positive, segments >= 2");
+    const double R = (0.25 * length * length + sagitta * sagitta) / (2.0 * sagitta);
+    const double ro = R + 0.5 * width, ri = R - 0.5 * width, hl = 0.5 * length;
+    PARTASM_ASSERT(ri > hl, "make_bent_rail: bent too tightly for square ends");
+    const double zc = ro;  // the outer apex at z = 0
+    const double phi_end = std::asin(hl / ro);
+    std::vector<Ring> rings;
+    const auto ring = [&](double xo, double zo, double xi, double zi) {
+        rings.push_back(
+            {Vec3(xo, 0, zo), Vec3(xo, height, zo), Vec3(xi, height, zi), Vec3(xi, 0, zi)});
+    };
+    // The end rings lie in the planes x = -+length/2; the rings between them are radial, at
+    // angles inside the outer surface's ends (so inside the inner surface's too).
+    const double zo_end = zc - std::sqrt(ro * ro - hl * hl),
+                 zi_end = zc - std::sqrt(ri * ri - hl * hl);
+    ring(-hl, zo_end, -hl, zi_end);
+    for (int i = 1; i < segments; ++i) {
+        const double phi = -phi_end + 2.0 * phi_end * i / segments;
+        const double sp = std::sin(phi), cp = std::cos(phi);
+        ring(ro * sp, zc - ro * cp, ri * sp, zc - ri * cp);
+    }
+    ring(hl, zo_end, hl, zi_end);
+    return mesh_from_rings(rings, false);
+}
+
 io::Mesh make_board_with_hole(const Vec3& size, const Vec2& hole, const Vec2& hole_centre,
                               int segments) {
     const double hx = 0.5 * size.x(), hy = 0.5 * size.y(), hz = 0.5 * size.z();

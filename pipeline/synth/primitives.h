@@ -53,6 +53,14 @@ io::Mesh make_board_with_hole(const Vec3& size, const Vec2& hole, const Vec2& ho
 io::Mesh make_bent_board(double width, double height, double thickness, double sagitta,
                          int segments);
 
+/// A rail of width `width` bent about the vertical like make_bent_board (its mid-surface a
+/// circular arc bowed `sagitta` > 0 towards -Z, the back of the apex at z = 0, from y = 0 to
+/// y = `height`), but with square ends: the end faces are the planes x = +-length/2, so that a
+/// rail meets a flat post or panel face to face. A curved chair arm rest (laid along Z, bowed
+/// outwards). `segments` (>= 2) steps along the arc; the bow must be gentle enough for the
+/// inner surface to reach both ends.
+io::Mesh make_bent_rail(double length, double height, double width, double sagitta, int segments);
+
 /// Solid along +Y from y = 0 to y = height whose cross-section is an ellipse with radii
 /// (rx, rz) at the bottom, scaled linearly to `top_scale` at the top (1: cylinder, <1: tapered
 /// leg or frustum). `segments` around.

@@ -22,7 +22,7 @@
 
 namespace partasm::pipeline::synth {
 
-const char* generator_version() { return "partasm-synth 1.7"; }
+const char* generator_version() { return "partasm-synth 1.8"; }
 
 const char* to_string(Category c) {
     switch (c) {
@@ -58,7 +58,8 @@ const std::vector<VariantAxis>& variant_axes(Category c) {
         {"size", {"dining", "lounge", "bar"}},
         {"arms", {"none", "arms"}},
         {"cushion", {"none", "cushion"}},
-        {"back_shape", {"none", "flat", "curved"}}};
+        {"back_shape", {"none", "flat", "curved"}},
+        {"arm_shape", {"none", "flat", "curved"}}};
     static const std::vector<VariantAxis> table{{"base", {"four_leg", "trestle", "pedestal"}},
                                                 {"top", {"rect", "round"}},
                                                 {"apron", {"none", "apron"}},

@@ -98,6 +98,41 @@ TEST(SynthPrimitives, BentBoardIsClosedBowedBackwardsWithTheAnnularSectorsVolume
     EXPECT_LT(hi.x(), 0.5 * w + t);
 }
 
+TEST(SynthPrimitives, BentRailIsClosedWithSquareEndsAndTheClippedAnnulusVolume) {
+    const double L = 0.44, h = 0.03, w = 0.05, sag = 0.035;
+    for (const int segments : {2, 9, 16}) {
+        const io::Mesh m = make_bent_rail(L, h, w, sag, segments);
+        const auto problems = mesh_problems(m);
+        EXPECT_TRUE(problems.empty()) << (problems.empty() ? "" : problems.front());
+        const double R = (0.25 * L * L + sag * sag) / (2.0 * sag);
+        const double ro = R + 0.5 * w, ri = R - 0.5 * w, x = 0.5 * L;
+        // The area between the two arcs over |x| <= L/2, extruded by h (the polygon's chords
+        // cut a little off the outer arc and add a little inside the inner one).
+        const auto F = [x](double r) {
+            return 0.5 * (x * std::sqrt(r * r - x * x) + r * r * std::asin(x / r));
+        };
+        const double exact = h * 2.0 * (F(ro) - F(ri));
+        EXPECT_NEAR(volume_of(m), exact, (segments == 2 ? 0.05 : 0.01) * exact) << segments;
+        const Eigen::RowVector3f lo = m.positions.colwise().minCoeff();
+        const Eigen::RowVector3f hi = m.positions.colwise().maxCoeff();
+        // Square ends: exactly the length along X; in the end planes the 4 corners of each end
+        // and its cap's centre.
+        EXPECT_NEAR(lo.x(), -x, 1e-6);
+        EXPECT_NEAR(hi.x(), x, 1e-6);
+        int at_ends = 0;
+        for (Eigen::Index i = 0; i < m.positions.rows(); ++i)
+            at_ends += std::abs(std::abs(m.positions(i, 0)) - x) < 1e-6 ? 1 : 0;
+        EXPECT_EQ(at_ends, 10) << segments;
+        EXPECT_NEAR(lo.y(), 0.0, 1e-6);
+        EXPECT_NEAR(hi.y(), h, 1e-6);
+        // The outer apex at z = 0 (with an even number of steps a ring lies on it), the inner
+        // surface's ends the farthest forward.
+        if (segments % 2 == 0) EXPECT_NEAR(lo.z(), 0.0, 1e-6);
+        EXPECT_GE(lo.z(), -1e-6);
+        EXPECT_NEAR(hi.z(), ro - std::sqrt(ri * ri - x * x), 1e-6);
+    }
+}
+
 TEST(SynthPrimitivesDeathTest, BoardWithHoleAbortsOnAHoleReachingTheEdge) {
     GTEST_FLAG_SET(death_test_style, "threadsafe");
     EXPECT_DEATH(make_board_with_hole({0.4, 0.3, 0.015}, {0.1, 0.03}, {0.0, 0.14}, 16),
@@ -106,6 +141,12 @@ TEST(SynthPrimitivesDeathTest, BoardWithHoleAbortsOnAHoleReachingTheEdge) {
                  "inside the board");
     EXPECT_DEATH(make_board_with_hole({0.4, 0.3, 0.015}, {0.1, 0.03}, {0.0, 0.0}, 4),
                  "bad hole or segments");
+}
+
+TEST(SynthPrimitivesDeathTest, BentRailAbortsWhenItsInnerSurfaceCannotReachTheEnds) {
+    GTEST_FLAG_SET(death_test_style, "threadsafe");
+    EXPECT_DEATH(make_bent_rail(0.4, 0.03, 0.05, 0.3, 8), "bent too tightly");
+    EXPECT_DEATH(make_bent_rail(0.4, 0.03, 0.05, 0.03, 1), "segments >= 2");
 }
 
 }  // namespace

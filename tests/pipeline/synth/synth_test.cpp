@@ -341,6 +341,72 @@ TEST(Synth, CurvedChairBacksAreBentPanelsOfChairsWithoutArmsOrCushions) {
     EXPECT_GE(flat, 12);
 }
 
+TEST(Synth, CurvedArmRestsAreRailsBowedOutwardsWithTheirEndsOnTheSupportsAndTheBack) {
+    // Generator 1.8 (docs/dataset.md): half the arm rests are rails bent outwards in plan
+    // (make_bent_rail), one copy group, touching their supports and the back as straight ones do.
+    auto feature = [](const SynthShape& s, const std::string& axis) {
+        for (const auto& [a, v] : s.features)
+            if (a == axis) return v;
+        return std::string();
+    };
+    int curved = 0, flat = 0;
+    for (int i = 0; i < 400 && (curved < 12 || flat < 12); ++i) {
+        const SynthShape s = generate_shape(Category::chair, 5, i);
+        const std::string shape = feature(s, "arm_shape");
+        EXPECT_EQ(shape == "none", feature(s, "arms") == "none") << s.id;
+        if (shape == "flat") ++flat;
+        if (shape != "curved") continue;
+        ++curved;
+        const auto problems = validate_shape(s);
+        std::string msg;
+        for (const auto& p : problems) msg += "\n  " + p;
+        EXPECT_TRUE(problems.empty()) << s.id << " (" << s.variant << "):" << msg;
+        std::vector<std::size_t> rests;
+        for (std::size_t k = 0; k < s.semantic_path.size(); ++k)
+            if (s.semantic_path[k].ends_with("/arm_rest")) rests.push_back(k);
+        ASSERT_EQ(rests.size(), 2u) << s.id;
+        EXPECT_EQ(s.copy_group[rests[0]], s.copy_group[rests[1]]) << s.id;
+        for (const std::size_t k : rests) {
+            const io::Part& p = s.scene.parts[k];
+            // In the chair's frame: the middle of the rail (along Z) lies farther out than its
+            // ends, on its own side of the chair.
+            double zlo = 1e9, zhi = -1e9;
+            std::vector<Eigen::Vector3d> world;
+            for (Eigen::Index v = 0; v < p.mesh.positions.rows(); ++v) {
+                const Eigen::Vector4d q =
+                    p.transform * Eigen::Vector4d(p.mesh.positions(v, 0), p.mesh.positions(v, 1),
+                                                  p.mesh.positions(v, 2), 1.0);
+                world.push_back(q.head<3>());
+                zlo = std::min(zlo, q.z());
+                zhi = std::max(zhi, q.z());
+            }
+            double out_mid = 0.0, out_end = 0.0;
+            for (const Eigen::Vector3d& q : world) {
+                const double t = (q.z() - zlo) / (zhi - zlo);
+                if (std::abs(t - 0.5) < 0.2) out_mid = std::max(out_mid, std::abs(q.x()));
+                if (t < 1e-6 || t > 1.0 - 1e-6) out_end = std::max(out_end, std::abs(q.x()));
+            }
+            EXPECT_GT(out_mid, out_end + 0.01) << s.id << " " << p.name;
+        }
+        // Each rest's declared contacts (which validate_shape checked to within 1 mm): its
+        // support and the back.
+        for (const std::size_t k : rests) {
+            int support = 0, back = 0;
+            for (const auto& [a, b] : s.contacts) {
+                const int other = a == int(k) ? b : b == int(k) ? a : -1;
+                if (other < 0) continue;
+                support += s.semantic_path[std::size_t(other)].ends_with("/arm_support");
+                back +=
+                    s.semantic_path[std::size_t(other)].find("chair_back/") != std::string::npos;
+            }
+            EXPECT_EQ(support, 1) << s.id;
+            EXPECT_EQ(back, 1) << s.id;
+        }
+    }
+    EXPECT_GE(curved, 12);
+    EXPECT_GE(flat, 12);
+}
+
 TEST(Synth, NoDuplicatesAmongTenThousandShapes) {
     // A shape's fingerprint: its variant and every part's name, vertex count and transform
     // (hashed); two equal fingerprints would be two identical shapes.
