@@ -35,6 +35,13 @@ int validate_count() {
     return v ? std::atoi(v) : 25;
 }
 
+/// The value a shape records for a variant axis ("" when it records none).
+std::string feature(const SynthShape& s, const std::string& axis) {
+    for (const auto& [a, v] : s.features)
+        if (a == axis) return v;
+    return std::string();
+}
+
 std::string category_name(const ::testing::TestParamInfo<Category>& info) {
     return to_string(info.param);
 }
@@ -167,11 +174,6 @@ INSTANTIATE_TEST_SUITE_P(Categories, SynthCategory, kCategories, category_name);
 // side handles or hand holes):
 // the first 12 of each at seed 7 pass every geometric check and have the parts they are built of.
 TEST(Synth, TvUnitsAndStorageBoxesAreValidAndBuiltAsDocumented) {
-    auto feature = [](const SynthShape& s, const std::string& axis) {
-        for (const auto& [a, v] : s.features)
-            if (a == axis) return v;
-        return std::string();
-    };
     auto count = [](const SynthShape& s, const std::string& label) {
         int n = 0;
         for (const std::string& p : s.semantic_path)
@@ -227,11 +229,6 @@ TEST(Synth, NightstandsAndDrawersOfPanelsAreValidAndBuiltAsDocumented) {
     // Generator 1.6 (docs/dataset.md): nightstands (two drawers, boxes of panels), and drawers of
     // other units built of their panels where the part budget allows: a bottom, two sides and a
     // back behind each front, inside the carcass, touching their own front only.
-    auto feature = [](const SynthShape& s, const std::string& axis) {
-        for (const auto& [a, v] : s.features)
-            if (a == axis) return v;
-        return std::string();
-    };
     auto label = [](const SynthShape& s, int k) {
         const std::string& p = s.semantic_path[std::size_t(k)];
         return p.substr(p.rfind('/') + 1);
@@ -311,11 +308,6 @@ TEST(Synth, NightstandsAndDrawersOfPanelsAreValidAndBuiltAsDocumented) {
 TEST(Synth, CurvedChairBacksAreBentPanelsOfChairsWithoutArmsOrCushions) {
     // Generator 1.7 (docs/dataset.md): half the solid back panels of chairs without arms or a
     // cushion are bent boards (make_bent_board), bowed backwards.
-    auto feature = [](const SynthShape& s, const std::string& axis) {
-        for (const auto& [a, v] : s.features)
-            if (a == axis) return v;
-        return std::string();
-    };
     int curved = 0, flat = 0;
     for (int i = 0; i < 400 && curved < 12; ++i) {
         const SynthShape s = generate_shape(Category::chair, 5, i);
@@ -344,11 +336,6 @@ TEST(Synth, CurvedChairBacksAreBentPanelsOfChairsWithoutArmsOrCushions) {
 TEST(Synth, CurvedArmRestsAreRailsBowedOutwardsWithTheirEndsOnTheSupportsAndTheBack) {
     // Generator 1.8 (docs/dataset.md): half the arm rests are rails bent outwards in plan
     // (make_bent_rail), one copy group, touching their supports and the back as straight ones do.
-    auto feature = [](const SynthShape& s, const std::string& axis) {
-        for (const auto& [a, v] : s.features)
-            if (a == axis) return v;
-        return std::string();
-    };
     int curved = 0, flat = 0;
     for (int i = 0; i < 400 && (curved < 12 || flat < 12); ++i) {
         const SynthShape s = generate_shape(Category::chair, 5, i);
