@@ -37,7 +37,7 @@ struct AssembleArgs {
     std::string output, out_dir, format = "glb";
     std::string model, poses;
     std::string device = "auto";
-    std::string thumbnail, report;
+    std::string thumbnail, report, candidates_dir;
     bool thumbnails = false;
     bool json = false;
     int samples = 1;
@@ -141,6 +141,7 @@ int run_single(const AssembleArgs& c) {
     job.output = c.output;
     job.thumbnail = c.thumbnail;
     job.report = c.report;
+    job.candidates_dir = c.candidates_dir;
     const ModelChoice m = model_choice(c);
     job.options = assemble_options(c, m);
     job.thumbnail_options.width = job.thumbnail_options.height = c.thumbnail_size;
@@ -160,16 +161,23 @@ int run_single(const AssembleArgs& c) {
         spdlog::warn(
             "assemble: {} is unlike every template of the model (match cost {:.2f} per part, at "
             "or above its unlike_cost): the result is likely wrong (docs/model.md \"Template "
-            "retrieval\")",
-            c.kits[0], s->cost / double(std::max<std::size_t>(1, r.assembled.parts.size())));
+            "retrieval\"){}",
+            c.kits[0], s->cost / double(std::max<std::size_t>(1, r.assembled.parts.size())),
+            c.candidates_dir.empty()
+                ? "; --samples 10 --candidates-dir DIR writes the 10 nearest templates' "
+                  "assemblies to choose from"
+                : "");
+    if (!c.candidates_dir.empty())
+        spdlog::info("assemble: wrote {} candidate{} into {}", r.candidates.size(),
+                     r.candidates.size() == 1 ? "" : "s", c.candidates_dir);
     return 0;
 }
 
 int run_batch(const AssembleArgs& c, const GlobalOptions& global) {
-    if (!c.output.empty() || !c.thumbnail.empty() || !c.report.empty())
+    if (!c.output.empty() || !c.thumbnail.empty() || !c.report.empty() || !c.candidates_dir.empty())
         throw Error(ErrorKind::usage,
-                    "assemble --out-dir: -o, --thumbnail and --report name single files; "
-                    "use --format and --thumbnails in batch mode");
+                    "assemble --out-dir: -o, --thumbnail, --report and --candidates-dir are for "
+                    "one kit; use --format and --thumbnails in batch mode");
     const std::vector<pipeline::InputItem> items = pipeline::discover_inputs(c.kits);
     spdlog::info("assemble: {} kit{} into {}{}", items.size(), items.size() == 1 ? "" : "s",
                  c.out_dir, c.batch.resume ? " (resuming)" : "");
@@ -251,6 +259,11 @@ PARTASM_COMMAND(
         app.add_option("--thumbnail", c->thumbnail, "Write a PNG thumbnail of the assembled model");
         app.add_option("--report", c->report,
                        "Write the partasm.assembly/1 JSON report ('-': standard output)");
+        app.add_option(
+            "--candidates-dir", c->candidates_dir,
+            "Also write every candidate of --samples, unrefined, as DIR/candidate-<k>.<ext of -o> "
+            "(k as in the report's selection; with the template library the k-th nearest "
+            "template): alternatives to look at when the kit is unlike every template");
         app.add_option("--samples", c->samples,
                        "Candidate assemblies (the first with zero noise); one is kept by --select "
                        "(docs/assembly.md: measured no more accurate than 1)")

@@ -3,9 +3,12 @@
 
 #include <spdlog/spdlog.h>
 
+#include <fmt/format.h>
+
 #include <chrono>
 #include <condition_variable>
 #include <deque>
+#include <filesystem>
 #include <functional>
 #include <future>
 #include <mutex>
@@ -145,6 +148,40 @@ const char* to_string(Placement placement) {
     return placement == Placement::floor ? "floor" : "centre";
 }
 
+namespace {
+
+/// The kit with every part posed by `poses` (fixed parts where they are), placed as asked;
+/// `kit_to_assembled` gets each part's kit -> assembled transform.
+io::Scene compose(const io::Scene& kit, const PreparedKit& prepared, const io::PoseMatrix& poses,
+                  const std::vector<int>& fixed, Placement placement,
+                  std::vector<Eigen::Matrix4d>& kit_to_assembled) {
+    const std::size_t p = kit.parts.size();
+    // With fixed parts the poses live in the kit's normalized space (PoseProvider::predict).
+    const Eigen::Vector3d base = fixed.empty() ? Eigen::Vector3d::Zero() : prepared.record.centre;
+    kit_to_assembled.resize(p);
+    for (std::size_t i = 0; i < p; ++i)
+        kit_to_assembled[i] =
+            pipeline::kit_to_assembled(prepared, i, poses.row(Eigen::Index(i)), base);
+    for (int i : fixed) kit_to_assembled[std::size_t(i)] = Eigen::Matrix4d::Identity();
+
+    io::Scene assembled = kit;
+    assembled.up_axis = fixed.empty() ? io::UpAxis::y : kit.up_axis;
+    for (std::size_t i = 0; i < p; ++i)
+        assembled.parts[i].transform = kit_to_assembled[i] * kit.parts[i].transform;
+    if (fixed.empty() && placement == Placement::floor) {
+        const io::Bounds b = io::world_bounds(assembled);
+        Eigen::Matrix4d shift = Eigen::Matrix4d::Identity();
+        shift.topRightCorner<3, 1>() = -Eigen::Vector3d(b.center().x(), b.min.y(), b.center().z());
+        for (std::size_t i = 0; i < p; ++i) {
+            kit_to_assembled[i] = shift * kit_to_assembled[i];
+            assembled.parts[i].transform = shift * assembled.parts[i].transform;
+        }
+    }
+    return assembled;
+}
+
+}  // namespace
+
 AssemblyResult assemble_kit(const io::Scene& kit, PoseProvider& provider,
                             const AssembleOptions& options) {
     AssemblyResult result;
@@ -229,29 +266,13 @@ AssemblyResult assemble_kit(const io::Scene& kit, PoseProvider& provider,
     }
 
     timed("compose", result.timings_ms, [&] {
-        // With fixed parts the poses live in the kit's normalized space (PoseProvider::predict).
-        const Eigen::Vector3d base =
-            fixed.empty() ? Eigen::Vector3d::Zero() : prepared.record.centre;
-        result.kit_to_assembled.resize(p);
-        for (std::size_t i = 0; i < p; ++i)
-            result.kit_to_assembled[i] =
-                kit_to_assembled(prepared, i, result.poses.row(Eigen::Index(i)), base);
-        for (int i : fixed) result.kit_to_assembled[std::size_t(i)] = Eigen::Matrix4d::Identity();
-
-        result.assembled = kit;
-        result.assembled.up_axis = fixed.empty() ? io::UpAxis::y : kit.up_axis;
-        for (std::size_t i = 0; i < p; ++i)
-            result.assembled.parts[i].transform =
-                result.kit_to_assembled[i] * kit.parts[i].transform;
-        if (fixed.empty() && options.placement == Placement::floor) {
-            const io::Bounds b = io::world_bounds(result.assembled);
-            Eigen::Matrix4d shift = Eigen::Matrix4d::Identity();
-            shift.topRightCorner<3, 1>() =
-                -Eigen::Vector3d(b.center().x(), b.min.y(), b.center().z());
-            for (std::size_t i = 0; i < p; ++i) {
-                result.kit_to_assembled[i] = shift * result.kit_to_assembled[i];
-                result.assembled.parts[i].transform = shift * result.assembled.parts[i].transform;
-            }
+        result.assembled =
+            compose(kit, prepared, result.poses, fixed, options.placement, result.kit_to_assembled);
+        if (options.keep_candidates) {
+            std::vector<Eigen::Matrix4d> unused;
+            for (const io::PoseMatrix& c : candidates)
+                result.candidates.push_back(
+                    compose(kit, prepared, c, fixed, options.placement, unused));
         }
     });
     return result;
@@ -291,7 +312,9 @@ AssemblyResult run_assembly(const AssembleJob& job, PoseProvider& provider) {
     if (!job.thumbnail.empty()) RenderThread::instance().warm_up(job.egl, job.thumbnail_options);
     const io::Scene kit =
         timed("import", timings, [&] { return io::import_scene(job.kit, job.import); });
-    AssemblyResult result = assemble_kit(kit, provider, job.options);
+    AssembleOptions options = job.options;
+    options.keep_candidates = options.keep_candidates || !job.candidates_dir.empty();
+    AssemblyResult result = assemble_kit(kit, provider, options);
     timings.insert(timings.end(), result.timings_ms.begin(), result.timings_ms.end());
     io::Image thumbnail;
     if (!job.thumbnail.empty())
@@ -302,6 +325,21 @@ AssemblyResult run_assembly(const AssembleJob& job, PoseProvider& provider) {
     timed("export", timings, [&] {
         io::export_scene(result.assembled, job.output);
         if (!job.thumbnail.empty()) io::write_png(thumbnail, job.thumbnail);
+        if (!job.candidates_dir.empty()) {
+            std::error_code ec;
+            std::filesystem::create_directories(job.candidates_dir, ec);
+            if (ec)
+                throw Error(ErrorKind::output,
+                            job.candidates_dir + ": cannot create the folder: " + ec.message());
+            const std::string ext = std::filesystem::path(job.output).extension().string();
+            const int digits =
+                int(std::to_string(std::max<std::size_t>(1, result.candidates.size()) - 1).size());
+            for (std::size_t k = 0; k < result.candidates.size(); ++k)
+                io::export_scene(result.candidates[k],
+                                 (std::filesystem::path(job.candidates_dir) /
+                                  fmt::format("candidate-{:0{}}{}", k, digits, ext))
+                                     .string());
+        }
     });
     result.timings_ms = timings;
     if (!job.report.empty())

@@ -50,6 +50,9 @@ struct AssembleOptions {
     /// Refinement of the chosen candidate (not with fixed parts, whose poses live in the kit's
     /// space). Default: every step off; `partasm assemble` sets its own default (--refine).
     RefineOptions refine = with_refine_steps("none");
+    /// Also compose every candidate (AssemblyResult::candidates), placed as the result is but
+    /// not refined. Default off.
+    bool keep_candidates = false;
 };
 
 struct AssemblyResult {
@@ -73,6 +76,10 @@ struct AssemblyResult {
     AssemblyScore before_refine, after_refine;
     StageTimings
         timings_ms;  ///< frames, sampling, equivalence, inference, selection, refine, compose
+    /// With AssembleOptions::keep_candidates: every candidate composed and placed like
+    /// `assembled` (before refinement), in candidate order (k as the report's
+    /// selection.candidates); empty otherwise.
+    std::vector<io::Scene> candidates;
 
     /// The template the kept candidate copied, or nullptr (not a template library).
     const io::TemplateSource* source() const {
@@ -97,6 +104,10 @@ struct AssembleJob {
     std::string output;     ///< .glb, .gltf or .obj
     std::string thumbnail;  ///< PNG path, or empty
     std::string report;     ///< JSON path, or empty
+    /// Folder for every candidate as candidate-<k>.<the output's extension> (k zero-padded to
+    /// the digits of samples - 1, so that names sort), or empty. Sets options.keep_candidates;
+    /// written after the output, each file atomically; the folder is created.
+    std::string candidates_dir;
     AssembleOptions options;
     /// Thumbnail camera and colours (default: 512 x 512 iso view, colours by part).
     RenderOptions thumbnail_options;
@@ -104,7 +115,8 @@ struct AssembleJob {
 };
 
 /// import -> assemble_kit -> thumbnail (rendered before anything is written) -> export ->
-/// thumbnail file -> report. The report's timings are import, the assemble_kit stages, thumbnail
+/// thumbnail file -> candidates (AssembleJob::candidates_dir) -> report. The report's timings are
+/// import, the assemble_kit stages, thumbnail
 /// and export. Every file is written atomically, and a failure before the export writes nothing.
 /// Errors are StageErrors naming the stage ("import", ..., "thumbnail", "export", "report").
 /// Thread-safe; thumbnails of concurrent calls are rendered one at a time on one render thread

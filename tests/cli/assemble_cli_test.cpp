@@ -98,6 +98,42 @@ TEST(AssembleCli, RefinesTheNetworksPosesByDefaultAndKnownPosesOnlyWhenAsked) {
     EXPECT_EQ(report(poses + " --refine-steps align")["refine"]["steps"], "align");
 }
 
+TEST(AssembleCli, CandidatesDirHoldsEveryCandidateAndTheKeptOneIsTheOutput) {
+    test::TempDir dir;
+    write_kit(dir.path(), "kit", 5);
+    // The bundled library: candidate k is the k-th nearest template's assembly, unrefined, as
+    // the kept one is, so the kept candidate's file is the output itself.
+    const auto r = run_partasm("-q assemble " + q(dir / "kit.glb") + " -o " + q(dir / "out.glb") +
+                               " --samples 3 --candidates-dir " + q(dir / "cand") + " --report " +
+                               q(dir / "out.json"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto rep = nlohmann::json::parse(test::read_text(dir / "out.json"));
+    ASSERT_EQ(rep["selection"]["candidates"].size(), 3u) << rep.dump();
+    const int chosen = rep["selection"]["chosen"];
+    for (int k = 0; k < 3; ++k) {
+        const fs::path f = dir / "cand" / ("candidate-" + std::to_string(k) + ".glb");
+        ASSERT_TRUE(fs::exists(f)) << f;
+        EXPECT_EQ(io::import_scene(f.string()).parts.size(), 6u) << f;
+        const auto d = run_partasm("diff " + q(dir / "out.glb") + " " + q(f) + " --tol 1e-6");
+        EXPECT_EQ(d.exit_code == 0, k == chosen) << k << ": " << d.out << d.err;
+    }
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir / "cand"), fs::directory_iterator()), 3);
+    // Names sort: zero-padded to the digits of samples - 1; the output's format.
+    ASSERT_EQ(run_partasm("-q assemble " + q(dir / "kit.glb") + " -o " + q(dir / "out.obj") +
+                          " --samples 11 --candidates-dir " + q(dir / "c11"))
+                  .exit_code,
+              0);
+    EXPECT_TRUE(fs::exists(dir / "c11" / "candidate-00.obj"));
+    EXPECT_TRUE(fs::exists(dir / "c11" / "candidate-10.obj"));
+    EXPECT_FALSE(fs::exists(dir / "c11" / "candidate-0.obj"));
+    // One kit only: a usage error in batch mode, nothing written.
+    const auto b = run_partasm("-q assemble " + q(dir / "kit.glb") + " --out-dir " +
+                               q(dir / "batch") + " --candidates-dir " + q(dir / "cb"));
+    EXPECT_EQ(b.exit_code, 1) << b.err;
+    EXPECT_NE(b.err.find("--candidates-dir"), std::string::npos) << b.err;
+    EXPECT_FALSE(fs::exists(dir / "cb"));
+}
+
 TEST(AssembleCli, UsageAndModelErrors) {
     test::TempDir dir;
     write_kit(dir.path(), "kit", 5);
