@@ -1,9 +1,8 @@
 // The assembly driver: kit -> prepared records -> poses -> assembled scene, report and thumbnail.
 #include "pipeline/assembly/assembly.h"
 
-#include <spdlog/spdlog.h>
-
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <chrono>
 #include <condition_variable>

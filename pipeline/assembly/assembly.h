@@ -116,8 +116,8 @@ struct AssembleJob {
 
 /// import -> assemble_kit -> thumbnail (rendered before anything is written) -> export ->
 /// thumbnail file -> candidates (AssembleJob::candidates_dir) -> report. The report's timings are
-/// import, the assemble_kit stages, thumbnail
-/// and export. Every file is written atomically, and a failure before the export writes nothing.
+/// import, the assemble_kit stages, thumbnail and export. Every file is written atomically, and a
+/// failure before the export writes nothing.
 /// Errors are StageErrors naming the stage ("import", ..., "thumbnail", "export", "report").
 /// Thread-safe; thumbnails of concurrent calls are rendered one at a time on one render thread
 /// (EGL contexts on many threads corrupt Mesa's state).
