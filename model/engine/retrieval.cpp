@@ -56,7 +56,7 @@ std::vector<ShapePrediction> RetrievalPredictor::predict(
             // Fewer templates than samples: the last one repeats.
             const TemplateMatch& m = best[std::min<std::size_t>(std::size_t(k), best.size() - 1)];
             const TemplateLibrary::Template& t = library_.templates()[m.template_index];
-            out[s].poses.push_back({library_.poses(parts, m)});
+            out[s].poses.push_back({library_.centred_poses(*shapes[s], parts, m)});
             out[s].sources.push_back({t.id, t.category, m.cost, unlike});
         }
     });

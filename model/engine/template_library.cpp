@@ -53,14 +53,18 @@ io::NamedTensor f32_tensor(std::string name, const std::vector<float>& values, s
     return t;
 }
 
+// F32 [rows, cols] tensor `name`. A missing one throws Error(format), unless `optional`: then
+// the result is empty.
 std::vector<float> read_f32(const io::SafetensorsFile& f, const std::string& name,
-                            std::int64_t rows, const std::string& what) {
+                            std::int64_t rows, const std::string& what,
+                            std::int64_t cols = kDescriptorWidth, bool optional = false) {
     const io::NamedTensor* t = f.find(name);
+    if (!t && optional) return {};
     if (!t) throw Error(ErrorKind::format, fmt::format("{}: tensor '{}' is missing", what, name));
     if (t->dtype != io::TensorDType::f32 || t->shape.size() != 2 || t->shape[0] != rows ||
-        t->shape[1] != kDescriptorWidth)
-        throw Error(ErrorKind::format, fmt::format("{}: tensor '{}' must be F32 [{}, {}]", what,
-                                                   name, rows, kDescriptorWidth));
+        t->shape[1] != cols)
+        throw Error(ErrorKind::format,
+                    fmt::format("{}: tensor '{}' must be F32 [{}, {}]", what, name, rows, cols));
     std::vector<float> v(static_cast<std::size_t>(t->numel()));
     if (!v.empty()) std::memcpy(v.data(), t->bytes.data(), v.size() * sizeof(float));
     for (float x : v)
@@ -143,6 +147,28 @@ std::vector<PartDescriptor> describe_parts(const io::ShapeRecord& record, int po
     return out;
 }
 
+Eigen::Vector3f assembled_centre(const io::ShapeRecord& record, const io::PoseMatrix& poses,
+                                 int points) {
+    Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity());
+    Eigen::Vector3f hi = -lo;
+    for (std::size_t i = 0; i < record.part_count() && Eigen::Index(i) < poses.rows(); ++i) {
+        const auto e = Eigen::Index(i);
+        const Eigen::Matrix3f R =
+            Eigen::Quaternionf(poses(e, 3), poses(e, 4), poses(e, 5), poses(e, 6))
+                .normalized()
+                .toRotationMatrix();
+        const io::PointMatrix& c = record.points[i];
+        const Eigen::Index n = points > 0 ? std::min<Eigen::Index>(points, c.rows()) : c.rows();
+        if (n == 0) continue;
+        const Eigen::MatrixX3f w = c.topRows(n) * R.transpose();  // rotated, untranslated
+        const Eigen::Vector3f t = poses.row(e).head<3>().transpose();
+        lo = lo.cwiseMin(w.colwise().minCoeff().transpose() + t);
+        hi = hi.cwiseMax(w.colwise().maxCoeff().transpose() + t);
+    }
+    if (!(lo.array() <= hi.array()).all()) return Eigen::Vector3f::Zero();  // no points at all
+    return 0.5f * (lo + hi);
+}
+
 // ---- TemplateLibrary ---------------------------------------------------------------------------
 
 TemplateLibrary::TemplateLibrary(int points, const RetrievalOptions& options)
@@ -162,7 +188,8 @@ void TemplateLibrary::add(const io::ShapeRecord& r) {
         throw Error(ErrorKind::usage,
                     fmt::format("templates: {}: {} points per part, the library reads {}",
                                 r.shape_id, r.points_per_part(), points_));
-    templates_.push_back({r.shape_id, r.category, describe_parts(r, points_), r.poses});
+    templates_.push_back({r.shape_id, r.category, describe_parts(r, points_), r.poses,
+                          assembled_centre(r, r.poses, points_)});
 }
 
 TemplateLibrary TemplateLibrary::build(const std::vector<const io::ShapeRecord*>& shapes,
@@ -277,8 +304,18 @@ io::PoseMatrix TemplateLibrary::poses(const std::vector<PartDescriptor>& parts,
     return out;
 }
 
+io::PoseMatrix TemplateLibrary::centred_poses(const io::ShapeRecord& kit,
+                                              const std::vector<PartDescriptor>& parts,
+                                              const TemplateMatch& m) const {
+    io::PoseMatrix out = poses(parts, m);
+    const Eigen::Vector3f shift =
+        templates_.at(m.template_index).centre - assembled_centre(kit, out, points_);
+    out.leftCols<3>().rowwise() += shift.transpose();
+    return out;
+}
+
 void TemplateLibrary::save(const std::string& dir, const nlohmann::json& dataset) const {
-    std::vector<float> desc, poses;
+    std::vector<float> desc, poses, centres;
     desc.reserve(part_count() * kDescriptorWidth);
     poses.reserve(part_count() * 7);
     nlohmann::json list = nlohmann::json::array();
@@ -289,12 +326,14 @@ void TemplateLibrary::save(const std::string& dir, const nlohmann::json& dataset
                                      d.spread.y(), d.spread.z(), float(d.class_size)});
             for (int c = 0; c < 7; ++c) poses.push_back(t.poses(Eigen::Index(i), c));
         }
+        centres.insert(centres.end(), {t.centre.x(), t.centre.y(), t.centre.z()});
         list.push_back({{"id", t.id}, {"category", t.category}, {"parts", t.parts.size()}});
     }
     io::SafetensorsFile file;
     const auto rows = std::int64_t(part_count());
     file.tensors.push_back(f32_tensor("descriptors", desc, rows, kDescriptorWidth));
     file.tensors.push_back(f32_tensor("poses", poses, rows, 7));
+    file.tensors.push_back(f32_tensor("centres", centres, std::int64_t(templates_.size()), 3));
     const std::string bytes = io::encode_safetensors(file);
     std::error_code ec;
     fs::create_directories(dir, ec);
@@ -373,7 +412,9 @@ TemplateLibrary TemplateLibrary::parse(const nlohmann::json& info, const io::Saf
         }
         const std::vector<float> desc = read_f32(file, "descriptors", std::int64_t(rows), wpath);
         const std::vector<float> poses = read_f32(file, "poses", std::int64_t(rows), wpath);
-        std::size_t r = 0;
+        const std::vector<float> centres =
+            read_f32(file, "centres", std::int64_t(info["templates"].size()), wpath, 3, true);
+        std::size_t r = 0, index = 0;
         for (const nlohmann::json& t : info["templates"]) {
             Template tm;
             tm.id = t.at("id").get<std::string>();
@@ -394,6 +435,12 @@ TemplateLibrary TemplateLibrary::parse(const nlohmann::json& info, const io::Saf
                 tm.parts.push_back(pd);
                 for (int c = 0; c < 7; ++c) tm.poses(Eigen::Index(i), c) = poses[r * 7 + c];
             }
+            if (!centres.empty()) {
+                tm.centre = {centres[index * 3], centres[index * 3 + 1], centres[index * 3 + 2]};
+                if (tm.centre.cwiseAbs().maxCoeff() > 1e6f)
+                    throw bad(fmt::format("template '{}': centre out of range", tm.id));
+            }
+            ++index;
             lib.templates_.push_back(std::move(tm));
         }
         return lib;

@@ -12,7 +12,10 @@
 //                         "dataset": {...}}
 //   templates.safetensors  "descriptors" F32 [parts, 7]: extent xyz, spread xyz, class size;
 //                          "poses" F32 [parts, 7]: the part's true pose (io::PoseMatrix rows),
-//                          the templates' parts one after another in model.json's order.
+//                          the templates' parts one after another in model.json's order;
+//                          "centres" F32 [templates, 3]: each template's assembled_centre()
+//                          (optional: libraries written before 2026-12-24 lack it, and their
+//                          templates read as centred on the origin, as a data set's shapes are).
 #pragma once
 
 #include <Eigen/Core>
@@ -67,6 +70,12 @@ struct PartDescriptor {
 /// The descriptors of a record's parts, from the first `points` points of each (0: all).
 std::vector<PartDescriptor> describe_parts(const io::ShapeRecord& record, int points);
 
+/// The centre of the axis-aligned box of a shape's parts' first `points` points (0: all) posed
+/// by `poses` (parts x 7): where an assembled shape sits. A preprocessed shape is centred on its
+/// meshes' box (docs/dataset.md), so its own value is near, not exactly at, the origin.
+Eigen::Vector3f assembled_centre(const io::ShapeRecord& record, const io::PoseMatrix& poses,
+                                 int points);
+
 /// A kit matched to one template.
 struct TemplateMatch {
     std::size_t template_index = 0;
@@ -83,6 +92,8 @@ public:
         std::string category;
         std::vector<PartDescriptor> parts;
         io::PoseMatrix poses;  ///< parts x 7, the assembled poses
+        /// assembled_centre() of the template under its poses, from the library's points.
+        Eigen::Vector3f centre = Eigen::Vector3f::Zero();
     };
 
     TemplateLibrary() = default;
@@ -131,8 +142,15 @@ public:
     /// library order. Templates whose lower bound exceeds the k-th cost so far are skipped (the
     /// same result as solving every assignment). Deterministic, independent of the thread count.
     std::vector<TemplateMatch> best(const std::vector<PartDescriptor>& parts, std::size_t k) const;
-    /// The poses a match lends the kit's parts (parts x 7).
+    /// The poses a match lends the kit's parts (parts x 7), as the template holds them.
     io::PoseMatrix poses(const std::vector<PartDescriptor>& parts, const TemplateMatch& m) const;
+    /// The poses a match lends `kit`, moved as one so that the kit's assembled_centre() is where
+    /// the template's is: a kit whose parts differ in size from the template's would otherwise
+    /// sit off the centre its data set's shapes are normalized to (docs/model.md "Template
+    /// retrieval"). A template's own shape gets back exactly its poses.
+    io::PoseMatrix centred_poses(const io::ShapeRecord& kit,
+                                 const std::vector<PartDescriptor>& parts,
+                                 const TemplateMatch& m) const;
 
 private:
     static TemplateLibrary load_checked(const std::filesystem::path& json_path);

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -85,6 +86,53 @@ TEST(TemplateLibrary, ExtraPartsBorrowTheNearestPartsPose) {
     }
 }
 
+TEST(TemplateLibrary, AssembledCentreIsTheCentreOfThePosedPointsBox) {
+    io::ShapeRecord r = test::make_shape("x", 2, 8, 4);
+    // Part 0: points along canonical x in [-1, 3], turned a quarter about z (x -> y) and moved.
+    r.points[0] = io::PointMatrix::Zero(8, 3);
+    for (Eigen::Index k = 0; k < 8; ++k) r.points[0](k, 0) = -1.0f + 4.0f * float(k) / 7.0f;
+    const Eigen::Quaternionf q(Eigen::AngleAxisf(1.5707963f, Eigen::Vector3f::UnitZ()));
+    r.poses.row(0) << 1, 2, 3, q.w(), q.x(), q.y(), q.z();
+    // Part 1: one point at the origin of its frame, left where its pose puts it.
+    r.points[1] = io::PointMatrix::Zero(8, 3);
+    r.poses.row(1) << -1, 0, 7, 1, 0, 0, 0;
+    // x in [-1, 1], y in [0, 2 + 3] (part 1 at y = 0), z in [3, 7].
+    EXPECT_TRUE(assembled_centre(r, r.poses, 0).isApprox(Eigen::Vector3f(0, 2.5f, 5), 1e-5f));
+    // Only the first `points` points count: part 0's first two span x' in [-1, -3/7], so y in
+    // [0, 2 - 3/7].
+    EXPECT_TRUE(assembled_centre(r, r.poses, 2)
+                    .isApprox(Eigen::Vector3f(0, 0.5f * (2 - 3.0f / 7), 5), 1e-5f));
+}
+
+TEST(TemplateLibrary, LentPosesAreMovedSoTheKitSitsWhereTheTemplateSits) {
+    const std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
+    const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 64);
+    // A template's own shape gets its poses back exactly.
+    for (std::size_t t = 0; t < shapes.size(); ++t) {
+        const std::vector<PartDescriptor> parts = describe_parts(shapes[t], 64);
+        EXPECT_TRUE(
+            lib.centred_poses(shapes[t], parts, lib.match(parts, t)).isApprox(shapes[t].poses));
+        EXPECT_TRUE(
+            lib.templates()[t].centre.isApprox(assembled_centre(shapes[t], shapes[t].poses, 64)));
+    }
+    // A kit like shape a whose first part is half as long again along its canonical x: its box
+    // grows on one side, and the poses move as one to put its centre back on the template's.
+    io::ShapeRecord kit = shapes[0];
+    for (Eigen::Index k = 0; k < kit.points[0].rows(); ++k) kit.points[0](k, 0) *= 1.5f;
+    kit.points[3].col(1) = kit.points[3].col(1) * 2.0f;
+    const std::vector<PartDescriptor> parts = describe_parts(kit, 64);
+    const TemplateMatch m = lib.match(parts, 0);
+    const io::PoseMatrix lent = lib.poses(parts, m), centred = lib.centred_poses(kit, parts, m);
+    EXPECT_TRUE(assembled_centre(kit, centred, 64).isApprox(lib.templates()[0].centre, 1e-5f));
+    const Eigen::RowVector3f shift = centred.row(0).head<3>() - lent.row(0).head<3>();
+    EXPECT_GT(shift.norm(), 1e-3f);  // it did move
+    for (Eigen::Index i = 0; i < lent.rows(); ++i) {
+        EXPECT_TRUE((centred.row(i).head<3>() - lent.row(i).head<3>()).isApprox(shift, 1e-5f)) << i;
+        EXPECT_TRUE(centred.row(i).tail<4>().isApprox(lent.row(i).tail<4>()))
+            << i;  // rotations kept
+    }
+}
+
 TEST(TemplateLibrary, EqualCostsKeepLibraryOrder) {
     const io::ShapeRecord s = test::make_shape("x", 3, 32, 9);
     io::ShapeRecord twin = s;
@@ -145,6 +193,8 @@ TEST(TemplateLibrary, LibraryRoundTripsThroughItsFiles) {
     for (std::size_t t = 0; t < 3; ++t) {
         EXPECT_EQ(back.templates()[t].id, lib.templates()[t].id);
         EXPECT_TRUE(back.templates()[t].poses.isApprox(lib.templates()[t].poses));
+        EXPECT_TRUE(back.templates()[t].centre.isApprox(lib.templates()[t].centre));
+        EXPECT_GT(back.templates()[t].centre.norm(), 1e-3f);  // the fixtures are off the origin
         for (std::size_t i = 0; i < lib.templates()[t].parts.size(); ++i) {
             EXPECT_TRUE(
                 back.templates()[t].parts[i].extent.isApprox(lib.templates()[t].parts[i].extent));
@@ -209,6 +259,25 @@ TEST(TemplateLibrary, BrokenLibrariesAreFormatErrorsNamingTheFile) {
     io::write_file_atomic((out / "templates.safetensors").string(), io::encode_safetensors(f));
     io::write_file_atomic((out / "model.json").string(), j.dump());
     expect_format_error(out, "NaN");
+
+    // Centres of the wrong shape; a library written before there were centres reads its
+    // templates as centred on the origin.
+    f = io::decode_safetensors(weights);
+    for (io::NamedTensor& t : f.tensors)
+        if (t.name == "centres") t.shape = {1, 9};
+    io::write_file_atomic((out / "templates.safetensors").string(), io::encode_safetensors(f));
+    expect_format_error(out, "tensor 'centres' must be F32 [3, 3]");
+    f = io::decode_safetensors(weights);
+    f.tensors.erase(std::remove_if(f.tensors.begin(), f.tensors.end(),
+                                   [](const io::NamedTensor& t) { return t.name == "centres"; }),
+                    f.tensors.end());
+    io::write_file_atomic((out / "templates.safetensors").string(), io::encode_safetensors(f));
+    {
+        const TemplateLibrary old = TemplateLibrary::load(out.string());
+        ASSERT_EQ(old.templates().size(), 3u);
+        for (const TemplateLibrary::Template& t : old.templates())
+            EXPECT_TRUE(t.centre.isZero()) << t.id;
+    }
 
     // Other format tags, versions and options (the weights as written).
     io::write_file_atomic((out / "templates.safetensors").string(), weights);
