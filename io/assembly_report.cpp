@@ -34,15 +34,19 @@ Eigen::Matrix4d parse_matrix(const nlohmann::ordered_json& j, const std::string&
 
 }  // namespace
 
+namespace {
+
+nlohmann::ordered_json template_json(const TemplateSource& t) {
+    return {{"id", t.id}, {"category", t.category}, {"cost", t.cost}, {"unlike", t.unlike}};
+}
+
+}  // namespace
+
 std::string assembly_report_json(const AssemblyReport& report) {
     nlohmann::ordered_json j;
     j["schema"] = kAssemblyReportSchema;
     j["model"] = report.model;
-    if (report.source)
-        j["template"] = {{"id", report.source->id},
-                         {"category", report.source->category},
-                         {"cost", report.source->cost},
-                         {"unlike", report.source->unlike}};
+    if (report.source) j["template"] = template_json(*report.source);
     j["parts"] = nlohmann::ordered_json::array();
     for (const AssemblyReport::Part& p : report.parts) {
         nlohmann::ordered_json rows = nlohmann::ordered_json::array();
@@ -51,11 +55,13 @@ std::string assembly_report_json(const AssemblyReport& report) {
         j["parts"].push_back({{"name", p.name}, {"matrix", rows}, {"class", p.class_id}});
     }
     const auto candidate_json = [](const AssemblyReport::Candidate& k) {
-        return nlohmann::ordered_json{{"penetrating_pairs", k.penetrating_pairs},
-                                      {"contact_pairs", k.contact_pairs},
-                                      {"components", k.components},
-                                      {"asymmetry", k.asymmetry},
-                                      {"agreement", k.agreement}};
+        nlohmann::ordered_json c{{"penetrating_pairs", k.penetrating_pairs},
+                                 {"contact_pairs", k.contact_pairs},
+                                 {"components", k.components},
+                                 {"asymmetry", k.asymmetry},
+                                 {"agreement", k.agreement}};
+        if (k.source) c["template"] = template_json(*k.source);
+        return c;
     };
     if (!report.selection.candidates.empty()) {
         nlohmann::ordered_json c = nlohmann::ordered_json::array();
@@ -88,6 +94,19 @@ void write_assembly_report(const AssemblyReport& report, const std::string& path
 
 namespace {
 
+// A "template" object (the report's, or a candidate's). Throws Error(format) naming `what`.
+TemplateSource parse_template(const nlohmann::ordered_json& t, const std::string& what) {
+    if (!t.is_object() || !t.contains("id") || !t["id"].is_string() ||
+        !t.value("category", nlohmann::ordered_json("")).is_string() ||
+        !t.value("cost", nlohmann::ordered_json(0.0)).is_number() ||
+        !t.value("unlike", nlohmann::ordered_json(false)).is_boolean())
+        throw bad(what,
+                  "\"template\" needs a string \"id\" (\"category\": a string, "
+                  "\"cost\": a number, \"unlike\": true or false)");
+    return TemplateSource{t["id"].get<std::string>(), t.value("category", std::string()),
+                          t.value("cost", 0.0), t.value("unlike", false)};
+}
+
 AssemblyReport::Candidate parse_candidate(const nlohmann::ordered_json& c,
                                           const std::string& what) {
     if (!c.is_object()) throw bad(what, "a candidate's scores are not an object");
@@ -101,6 +120,7 @@ AssemblyReport::Candidate parse_candidate(const nlohmann::ordered_json& c,
     } catch (const nlohmann::json::exception&) {
         throw bad(what, "a candidate score has the wrong type");
     }
+    if (c.contains("template")) k.source = parse_template(c["template"], what + ": a candidate");
     return k;
 }
 
@@ -121,18 +141,7 @@ AssemblyReport parse_assembly_report(const std::string& text, const std::string&
         if (!j["model"].is_string()) throw bad(what, "\"model\" is not a string");
         r.model = j["model"].get<std::string>();
     }
-    if (j.contains("template")) {
-        const auto& t = j["template"];
-        if (!t.is_object() || !t.contains("id") || !t["id"].is_string() ||
-            !t.value("category", nlohmann::ordered_json("")).is_string() ||
-            !t.value("cost", nlohmann::ordered_json(0.0)).is_number() ||
-            !t.value("unlike", nlohmann::ordered_json(false)).is_boolean())
-            throw bad(what,
-                      "\"template\" needs a string \"id\" (\"category\": a string, "
-                      "\"cost\": a number, \"unlike\": true or false)");
-        r.source = TemplateSource{t["id"].get<std::string>(), t.value("category", std::string()),
-                                  t.value("cost", 0.0), t.value("unlike", false)};
-    }
+    if (j.contains("template")) r.source = parse_template(j["template"], what);
     if (!j.contains("parts") || !j["parts"].is_array())
         throw bad(what, "\"parts\" is not an array");
     std::set<std::string> names;

@@ -4,8 +4,9 @@
 //    "template": {"id": "chair_0042", "category": "chair", "cost": 0.41, "unlike": false},
 //                (a template library)
 //    "parts": [{"name": "leg_0", "matrix": [[4 x 4, row-major]], "class": 0}, ...],
-//    "selection": {"rule": "symmetry", "chosen": 0, "candidates": [{...}, ...]},   (--samples K >
-//    1) "refine": {"steps": "snap,contact,symmetry,floor", "snapped": 3, "contacts_closed": 1,
+//    "selection": {"rule": "symmetry", "chosen": 0, "candidates": [{..., "template": {...}},
+//                  ...]},   (--samples K > 1; "template" per candidate with a template library)
+//    "refine": {"steps": "snap,contact,symmetry,floor", "snapped": 3, "contacts_closed": 1,
 //               "symmetrized": 2, "aligned": 4, "floored": 4, "before": {...}, "after": {...}},
 //               (--refine)
 //    "timings_ms": {"import": 3.1, ...}}
@@ -47,6 +48,9 @@ struct AssemblyReport {
     struct Candidate {
         int penetrating_pairs = 0, contact_pairs = 0, components = 0;
         double asymmetry = 0.0, agreement = 0.0;
+        /// The template this candidate copied (a template library: candidate k is the k-th most
+        /// alike), the candidate's "template" key; none otherwise, and never in "refine".
+        std::optional<TemplateSource> source;
     };
     struct Selection {
         std::string rule;  ///< the --select rule

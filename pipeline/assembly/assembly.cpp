@@ -287,8 +287,8 @@ io::AssemblyReport make_assembly_report(const AssemblyResult& result) {
     r.timings_ms = result.timings_ms;
     if (!result.refine_steps.empty()) {
         const auto score = [](const AssemblyScore& s) {
-            return io::AssemblyReport::Candidate{s.penetrating_pairs, s.contact_pairs, s.components,
-                                                 s.asymmetry, 0.0};
+            return io::AssemblyReport::Candidate{
+                s.penetrating_pairs, s.contact_pairs, s.components, s.asymmetry, 0.0, std::nullopt};
         };
         r.refine = {result.refine_steps,           result.refine.snapped,
                     result.refine.contacts_closed, result.refine.symmetrized,
@@ -298,9 +298,13 @@ io::AssemblyReport make_assembly_report(const AssemblyResult& result) {
     if (!result.scores.empty()) {
         r.selection.rule = to_string(result.selection_rule);
         r.selection.chosen = result.selected;
-        for (const AssemblyScore& s : result.scores)
+        const bool sourced = result.sources.size() == result.scores.size();
+        for (std::size_t k = 0; k < result.scores.size(); ++k) {
+            const AssemblyScore& s = result.scores[k];
             r.selection.candidates.push_back(
-                {s.penetrating_pairs, s.contact_pairs, s.components, s.asymmetry, s.agreement});
+                {s.penetrating_pairs, s.contact_pairs, s.components, s.asymmetry, s.agreement,
+                 sourced ? std::optional<io::TemplateSource>(result.sources[k]) : std::nullopt});
+        }
     }
     return r;
 }

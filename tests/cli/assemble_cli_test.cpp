@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "io/assembly_report.h"
@@ -110,6 +111,20 @@ TEST(AssembleCli, CandidatesDirHoldsEveryCandidateAndTheKeptOneIsTheOutput) {
     const auto rep = nlohmann::json::parse(test::read_text(dir / "out.json"));
     ASSERT_EQ(rep["selection"]["candidates"].size(), 3u) << rep.dump();
     const int chosen = rep["selection"]["chosen"];
+    // Each candidate names the template it copied, cheapest first; the kept one's is the
+    // report's "template".
+    std::set<std::string> ids;
+    for (int k = 0; k < 3; ++k) {
+        const auto& t = rep["selection"]["candidates"][std::size_t(k)]["template"];
+        ASSERT_TRUE(t.is_object()) << rep.dump();
+        ids.insert(t["id"].get<std::string>());
+        if (k > 0)
+            EXPECT_GE(t["cost"].get<double>(),
+                      rep["selection"]["candidates"][std::size_t(k - 1)]["template"]["cost"]
+                          .get<double>());
+        if (k == chosen) EXPECT_EQ(t, rep["template"]);
+    }
+    EXPECT_EQ(ids.size(), 3u);
     for (int k = 0; k < 3; ++k) {
         const fs::path f = dir / "cand" / ("candidate-" + std::to_string(k) + ".glb");
         ASSERT_TRUE(fs::exists(f)) << f;

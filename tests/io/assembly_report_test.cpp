@@ -123,6 +123,39 @@ TEST(AssemblyReport, NamesTheTemplateCopied) {
     }
 }
 
+// With a template library each candidate of "selection" names the template it copied; the key
+// is left out where a candidate has none, and a malformed one is a format error.
+TEST(AssemblyReport, SelectionCandidatesNameTheirTemplates) {
+    io::AssemblyReport r = sample_report();
+    r.selection.rule = "symmetry";
+    r.selection.chosen = 1;
+    r.selection.candidates = {{0, 3, 1, 0.01, 0.0, io::TemplateSource{"a", "chair", 0.2, false}},
+                              {1, 4, 1, 0.02, 0.0, io::TemplateSource{"b", "table", 0.3, false}},
+                              {0, 2, 2, 0.03, 0.0, std::nullopt}};
+    const std::string text = io::assembly_report_json(r);
+    const auto j = nlohmann::ordered_json::parse(text);
+    const auto& c = j["selection"]["candidates"];
+    EXPECT_EQ(c[0]["template"]["id"], "a");
+    EXPECT_EQ(c[1]["template"]["category"], "table");
+    EXPECT_DOUBLE_EQ(c[1]["template"]["cost"].get<double>(), 0.3);
+    EXPECT_FALSE(c[2].contains("template"));
+    const io::AssemblyReport back = io::parse_assembly_report(text);
+    ASSERT_EQ(back.selection.candidates.size(), 3u);
+    ASSERT_TRUE(back.selection.candidates[1].source.has_value());
+    EXPECT_EQ(back.selection.candidates[1].source->id, "b");
+    EXPECT_DOUBLE_EQ(back.selection.candidates[1].source->cost, 0.3);
+    EXPECT_FALSE(back.selection.candidates[2].source.has_value());
+    nlohmann::ordered_json bad = j;
+    bad["selection"]["candidates"][0]["template"] = nlohmann::ordered_json::parse(R"({"id": 7})");
+    try {
+        io::parse_assembly_report(bad.dump(), "r.json");
+        ADD_FAILURE() << "read a candidate template without a string id";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::format);
+        EXPECT_NE(std::string(e.what()).find("r.json: a candidate"), std::string::npos) << e.what();
+    }
+}
+
 TEST(AssemblyReport, MalformedReportsAreFormatErrors) {
     const char* bad[] = {
         "not json",
