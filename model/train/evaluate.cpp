@@ -167,10 +167,11 @@ ChunkScores score_chunk(const std::vector<const io::ShapeRecord*>& ptrs,
     return c;
 }
 
-/// One line of the candidates file: per sample, its metrics and its ground-truth-free scores.
-void write_candidates_line(std::ostream& out, const io::ShapeRecord& r, const ChunkScores& c,
-                           std::size_t b, const std::vector<pipeline::AssemblyScore>& cand,
-                           int samples) {
+/// One line of the candidates file: per sample, its metrics and its ground-truth-free scores (and
+/// the template it copied, a template library).
+void write_candidates_line(std::ostream& out, const io::ShapeRecord& r, const ShapePrediction& pred,
+                           const ChunkScores& c, std::size_t b,
+                           const std::vector<pipeline::AssemblyScore>& cand, int samples) {
     nlohmann::json line = {{"shape_id", r.shape_id},
                            {"category", r.category},
                            {"parts", r.part_count()},
@@ -189,6 +190,10 @@ void write_candidates_line(std::ostream& out, const io::ShapeRecord& r, const Ch
                                    {"inside_fraction", a.inside_fraction},
                                    {"agreement", a.agreement},
                                    {"asymmetry", a.asymmetry}});
+        if (std::size_t(s) < pred.sources.size()) {
+            const io::TemplateSource& t = pred.sources[std::size_t(s)];
+            line["samples"].back()["template"] = {{"id", t.id}, {"cost", t.cost}};
+        }
     }
     out << line.dump() << '\n';
 }
@@ -204,7 +209,7 @@ void add_selection_rules(ModelResults& res, const io::ShapeRecord& r, const Shap
     std::vector<io::PoseMatrix> poses;
     for (int s = 0; s < samples; ++s) poses.push_back(pred.final_poses(std::size_t(s)));
     const std::vector<pipeline::AssemblyScore> cand = pipeline::score_candidates(kit, poses);
-    if (candidates) write_candidates_line(*candidates, r, c, b, cand, samples);
+    if (candidates) write_candidates_line(*candidates, r, pred, c, b, cand, samples);
     for (const pipeline::SelectionRule rule : pipeline::all_selection_rules()) {
         const std::size_t chosen = std::size_t(pipeline::select_assembly(cand, rule));
         add(res.by_rule[rule], cat, c.scores[chosen][b], c.dgl[chosen][b]);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "io/export.h"
@@ -39,7 +40,8 @@ TEST(TemplatesCli, ALibraryOfADataSetAssemblesItsOwnShapesExactly) {
 
     // eval takes the library as a model: every shape finds itself, every part is right.
     const auto e = run_partasm("-q eval --model " + q(dir / "lib") + " --data " + q(dir / "data") +
-                               " --data-split all --samples 2 --no-inprocess --gallery 0 --json");
+                               " --data-split all --samples 2 --no-inprocess --gallery 0 --json" +
+                               " --candidates " + q(dir / "cand.jsonl"));
     ASSERT_EQ(e.exit_code, 0) << e.err;
     const auto rep = nlohmann::json::parse(e.out);
     const auto& zero = rep["tables"][2];  // zero noise: the cheapest template
@@ -51,6 +53,20 @@ TEST(TemplatesCli, ALibraryOfADataSetAssemblesItsOwnShapesExactly) {
         EXPECT_EQ(s["template"]["id"], s["shape_id"]);
         EXPECT_EQ(s["template"]["category"], s["category"]);
         EXPECT_EQ(s["template"]["cost"], 0.0);  // itself: nothing differs
+    }
+    // --candidates names every sample's template: itself first, then the next cheapest.
+    {
+        std::istringstream in(test::read_text(dir / "cand.jsonl"));
+        int lines = 0;
+        for (std::string line; std::getline(in, line); ++lines) {
+            const auto l = nlohmann::json::parse(line);
+            ASSERT_EQ(l["samples"].size(), 2u) << line;
+            EXPECT_EQ(l["samples"][0]["template"]["id"], l["shape_id"]);
+            EXPECT_EQ(l["samples"][0]["template"]["cost"], 0.0);
+            EXPECT_NE(l["samples"][1]["template"]["id"], l["shape_id"]);
+            EXPECT_GT(l["samples"][1]["template"]["cost"].get<double>(), 0.0);
+        }
+        EXPECT_EQ(lines, 5);
     }
 
     // assemble takes it too, in both executables (the library is torch-free).

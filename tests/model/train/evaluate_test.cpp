@@ -300,6 +300,7 @@ TEST(EvalCli, WritesTablesAndReportForEveryMetric) {
              {"scd", "parts_correct", "contacts", "contacts_correct", "penetrating_pairs",
               "contact_pairs", "components", "inside_fraction", "agreement", "asymmetry"})
             EXPECT_TRUE(l["samples"][0].contains(key)) << key;
+        EXPECT_FALSE(l["samples"][0].contains("template"));  // a network copies no template
         const double a = l["samples"][1]["agreement"];
         EXPECT_GE(a, 0.0);
         EXPECT_LE(a, 1.0);
