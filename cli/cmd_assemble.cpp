@@ -44,6 +44,7 @@ struct AssembleArgs {
     std::string select = "symmetry";
     std::uint64_t seed = 0;
     std::string fixed;
+    std::string category;
     std::string placement = "floor";
     int thumbnail_size = 512;
     BatchFlags batch{.shard_size = 16};
@@ -94,9 +95,17 @@ std::shared_ptr<pipeline::PoseProvider> load_model_provider(const AssembleArgs& 
                                                             const ModelChoice& m) {
     const auto& [path, name, library] = m;
     // A template library (partasm templates) runs alike in both executables (torch-free).
-    if (library)
-        return std::make_shared<model::PredictorPoseProvider>(model::RetrievalPredictor::load(path),
-                                                              name, model::PredictOptions{}, false);
+    if (library) {
+        const auto predictor = model::RetrievalPredictor::load(path);
+        predictor->check_category(c.category);  // before any kit is read
+        model::PredictOptions base;
+        base.category = c.category;
+        return std::make_shared<model::PredictorPoseProvider>(predictor, name, base, false);
+    }
+    if (!c.category.empty())
+        throw Error(
+            ErrorKind::usage,
+            fmt::format("assemble: --category needs a template library; {} is a network", path));
 #ifdef PARTASM_WITH_TORCH
     // partasm-torch: libtorch on any device (the reference path; docs/benchmarks.md compares).
     return std::make_shared<model::ModelPoseProvider>(path, name, c.device);
@@ -283,6 +292,9 @@ PARTASM_COMMAND(
             "--fixed", c->fixed,
             "Comma-separated parts that stay where they are in the kit (a template library, or a "
             "network with an in-process decoder)");
+        app.add_option("--category", c->category,
+                       "What the kit is (a template library: only its templates of this category "
+                       "compete; the bundled one has bed, chair, lamp, sofa, storage, table)");
         app.add_option(
                "--placement", c->placement,
                "floor (bounding-box bottom centre at the origin) or centre (normalized origin)")
@@ -314,6 +326,9 @@ PARTASM_COMMAND(
 #endif
             if (!c->model.empty() && !c->poses.empty())
                 throw Error(ErrorKind::usage, "assemble: give --model or --poses, not both");
+            if (!c->category.empty() && !c->poses.empty())
+                throw Error(ErrorKind::usage,
+                            "assemble: --category chooses templates; not with --poses");
             if (!c->out_dir.empty()) return run_batch(*c, global);
             if (c->kits.size() != 1)
                 throw Error(ErrorKind::usage, "assemble: several kits need --out-dir");

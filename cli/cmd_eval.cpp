@@ -82,6 +82,9 @@ PARTASM_COMMAND(
                        "lines, none (-q: none)")
             ->capture_default_str()
             ->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
+        app.add_flag("--by-category", o->by_category,
+                     "A template library matches each shape only against templates of its own "
+                     "category (the paper's per-category protocol; a category it lacks: all)");
         add_refine_flags(app, *refine, "none");
         return [o, json, no_inprocess, refine, progress, &global] {
             o->progress = global.quiet && *progress == "auto"

@@ -16,7 +16,9 @@
 # SHARED [../shared], SAMPLES [10], SEED [7], MAX_PARTS [20], SHEET [40: shapes on the sheet],
 # REFINE [what `partasm assemble` refines by default: snap,symmetry for a network, none for a
 # template library (the bundled default); "none" for a network's poses as they are] (eval
-# --refine-steps and assemble --refine-steps alike).
+# --refine-steps and assemble --refine-steps alike), BY_CATEGORY [empty; 1: `eval --by-category`,
+# each shape matched only against the library's templates of its own category, as the paper's
+# per-category models are evaluated; the sheet's kits are assembled without it].
 # Output in OUT_DIR [work/real-bench]: bench.txt (the tables, also printed), bench.json,
 # report.html (tables + sheet), sheet.png, eval-1/ and eval-N/ (partasm eval reports), kits/,
 # assembled/.
@@ -43,6 +45,8 @@ fi
 sheet_max="${SHEET:-40}"
 model=()
 [[ -n "${MODEL:-}" ]] && model=(--model "$MODEL")
+by_category=()
+[[ -n "${BY_CATEGORY:-}" ]] && by_category=(--by-category)
 [[ -x "$partasm" ]] || { echo "real-bench: $partasm not built (run make build)" >&2; exit 1; }
 [[ -d "$furniture" ]] || { echo "real-bench: $furniture not found (scripts/install-deps.sh --data)" >&2; exit 1; }
 mkdir -p "$out/kits" "$out/assembled"
@@ -88,9 +92,9 @@ PY
 rm -rf "$out/data"
 "$partasm" -q preprocess "$list" --out-dir "$out/data" --seed "$seed" --max-parts "$max_parts" --progress none || true
 "$partasm" -q eval "${model[@]}" --data "$out/data" --data-split all --samples 1 --seed "$seed" --gallery 0 \
-  --refine-steps "$refine" --report-dir "$out/eval-1" > /dev/null
+  --refine-steps "$refine" "${by_category[@]}" --report-dir "$out/eval-1" > /dev/null
 "$partasm" -q eval "${model[@]}" --data "$out/data" --data-split all --samples "$samples" --seed "$seed" --gallery 6 \
-  --refine-steps "$refine" --report-dir "$out/eval-N" > /dev/null
+  --refine-steps "$refine" "${by_category[@]}" --report-dir "$out/eval-N" > /dev/null
 
 # 3. Kits, assembled with the model, for the contact sheet (the first SHEET shapes).
 status="$out/assemble.tsv"
@@ -115,9 +119,10 @@ done < <(python3 -c 'import json,sys; [print(s["source"]) for s in json.load(ope
 ((${#sheet[@]})) && "$partasm" -q render "${sheet[@]}" -o "$out/sheet.png" --columns 8 --size 160
 
 # 4. The tables: per category and per source, single sample and Min-of-N.
-python3 - "$out" "$samples" "$shared/data/real/index.json" "${MODEL:-bundled default}" "$refine" <<'PY' | tee "$out/bench.txt"
+python3 - "$out" "$samples" "$shared/data/real/index.json" "${MODEL:-bundled default}" "$refine" "${BY_CATEGORY:-}" <<'PY' | tee "$out/bench.txt"
 import json, os, sys, html
 out, samples, index, model, refine = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4], sys.argv[5]
+by_category = "; by category" if sys.argv[6] else ""
 manifest = json.load(open(os.path.join(out, "data", "manifest.json")))
 real_source = {}
 if os.path.exists(index):
@@ -150,7 +155,7 @@ def table(rows, key):
     return lines
 result = {"model": model, "refine": refine, "samples": samples, "shapes": len(manifest["shapes"]),
           "failed": manifest["counts"]["failed"], "tables": {}}
-print(f"real-bench: model {model}; refinement {refine}; {len(manifest['shapes'])} shapes ({manifest['counts']['failed']} inputs failed, "
+print(f"real-bench: model {model}; refinement {refine}{by_category}; {len(manifest['shapes'])} shapes ({manifest['counts']['failed']} inputs failed, "
       f"see data/failures.jsonl); PA, CA in %, SCD x1e3, mean over shapes")
 # A template library's rows say whether the kit was unlike every template ("unlike": assemble
 # warns): the single run grouped by it too.

@@ -21,6 +21,14 @@ struct PredictOptions {
     bool zero_noise_first = false;
     std::string device =
         "auto";  ///< "cpu", "cuda" or "auto" (libtorch: CUDA when present; the engine: CPU)
+    /// Template libraries only (a network ignores both): draw only templates of this category
+    /// (`assemble --category`); a category the library does not hold is Error(usage). Empty:
+    /// every template.
+    std::string category;
+    /// Template libraries only: each shape draws only templates of its own category
+    /// (ShapeRecord::category, `eval --by-category`), where the library holds that category;
+    /// otherwise every template. `category` wins when it is set.
+    bool own_category = false;
 };
 
 /// The network's poses for one shape: poses[sample][layer] is P x 7 ([tx, ty, tz, qw, qx, qy,

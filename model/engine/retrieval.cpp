@@ -10,6 +10,20 @@
 #include "io/error.h"
 
 namespace partasm::model {
+
+namespace {
+
+// The category a shape draws its templates from ("" : every template), PredictOptions::category
+// and own_category.
+std::string drawn_category(const TemplateLibrary& lib, const io::ShapeRecord& r,
+                           const PredictOptions& o) {
+    if (!o.category.empty()) return o.category;
+    return o.own_category && !r.category.empty() && lib.has_category(r.category) ? r.category
+                                                                                 : std::string();
+}
+
+}  // namespace
+
 // ---- RetrievalPredictor ------------------------------------------------------------------------
 
 RetrievalPredictor::RetrievalPredictor(TemplateLibrary library, nlohmann::json info)
@@ -19,6 +33,16 @@ RetrievalPredictor::RetrievalPredictor(TemplateLibrary library, nlohmann::json i
     config_.noise_dim = 0;
     if (info_.is_null())
         info_ = {{"format", kTemplatesFormat}, {"templates", library_.templates().size()}};
+}
+
+void RetrievalPredictor::check_category(const std::string& category) const {
+    if (category.empty() || library_.has_category(category)) return;
+    std::string have;
+    for (const std::string& c : library_.categories())
+        if (!c.empty()) have += (have.empty() ? "" : ", ") + c;
+    throw Error(ErrorKind::usage,
+                fmt::format("category '{}': the template library holds none (it has {})", category,
+                            have.empty() ? "no categories" : have));
 }
 
 std::shared_ptr<RetrievalPredictor> RetrievalPredictor::load(const std::string& path) {
@@ -36,6 +60,7 @@ std::shared_ptr<RetrievalPredictor> RetrievalPredictor::load(const std::string& 
 std::vector<ShapePrediction> RetrievalPredictor::predict(
     const std::vector<const io::ShapeRecord*>& shapes, const PredictOptions& options) const {
     if (options.samples < 1) throw Error(ErrorKind::usage, "retrieval: samples must be >= 1");
+    check_category(options.category);
     for (const io::ShapeRecord* r : shapes) {
         if (r->part_count() == 0)
             throw Error(ErrorKind::format, fmt::format("{}: no parts", r->shape_id));
@@ -47,7 +72,8 @@ std::vector<ShapePrediction> RetrievalPredictor::predict(
     std::vector<ShapePrediction> out(shapes.size());
     tbb::parallel_for(std::size_t(0), shapes.size(), [&](std::size_t s) {
         const std::vector<PartDescriptor> parts = describe_parts(*shapes[s], library_.points());
-        const std::vector<TemplateMatch> best = library_.best(parts, std::size_t(options.samples));
+        const std::vector<TemplateMatch> best = library_.best(
+            parts, std::size_t(options.samples), drawn_category(library_, *shapes[s], options));
         // A property of the kit, the same for every sample: even its cheapest template is unlike
         // it.
         const bool unlike =
@@ -120,6 +146,7 @@ std::vector<std::vector<io::PoseMatrix>> RetrievalPredictor::predict_inprocess(
     const std::vector<std::vector<bool>>& placed, const PredictOptions& options) const {
     check_placed_masks(shapes, placed);
     if (options.samples < 1) throw Error(ErrorKind::usage, "retrieval: samples must be >= 1");
+    check_category(options.category);
     std::vector<std::vector<io::PoseMatrix>> out(shapes.size());
     tbb::parallel_for(std::size_t(0), shapes.size(), [&](std::size_t s) {
         const io::ShapeRecord& r = *shapes[s];
@@ -133,7 +160,8 @@ std::vector<std::vector<io::PoseMatrix>> RetrievalPredictor::predict_inprocess(
             double cost;
         };
         std::vector<Candidate> cands;
-        for (const TemplateMatch& m : library_.best(parts, keep)) {
+        for (const TemplateMatch& m :
+             library_.best(parts, keep, drawn_category(library_, r, options))) {
             io::PoseMatrix lent = library_.poses(parts, m);
             Candidate c{std::move(lent), {}, m.cost};
             c.fit = align_to_placed(r, placed[s], c.poses, library_.points());

@@ -46,6 +46,9 @@ public:
         const PredictOptions& options = {}) const override;
 
     const TemplateLibrary& library() const { return library_; }
+    /// Throws Error(usage) "category 'X': the template library holds none (it has ...)" unless
+    /// `category` is empty or a category of the library (PredictOptions::category).
+    void check_category(const std::string& category) const;
 
 private:
     TemplateLibrary library_;

@@ -263,8 +263,21 @@ double TemplateLibrary::lower_bound(const std::vector<PartDescriptor>& parts,
     return std::max(rows, cols);
 }
 
+std::vector<std::string> TemplateLibrary::categories() const {
+    std::vector<std::string> out;
+    for (const Template& t : templates_) out.push_back(t.category);
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+}
+
+bool TemplateLibrary::has_category(const std::string& category) const {
+    return std::any_of(templates_.begin(), templates_.end(),
+                       [&](const Template& t) { return t.category == category; });
+}
+
 std::vector<TemplateMatch> TemplateLibrary::best(const std::vector<PartDescriptor>& parts,
-                                                 std::size_t k) const {
+                                                 std::size_t k, const std::string& category) const {
     const auto before = [](const TemplateMatch& a, const TemplateMatch& b) {
         return a.cost != b.cost ? a.cost < b.cost : a.template_index < b.template_index;
     };
@@ -272,6 +285,7 @@ std::vector<TemplateMatch> TemplateLibrary::best(const std::vector<PartDescripto
     std::vector<TemplateMatch> kept;  // the k best so far, sorted
     kept.reserve(k + 1);
     for (std::size_t t = 0; t < templates_.size() && k > 0; ++t) {
+        if (!category.empty() && templates_[t].category != category) continue;
         // A template whose lower bound is above the k-th best cost cannot enter (ties go to the
         // earlier template, which is already in); the margin keeps rounding from deciding.
         if (kept.size() == k && lower_bound(parts, t) > kept.back().cost + 1e-9) continue;

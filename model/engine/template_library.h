@@ -141,7 +141,12 @@ public:
     /// The k cheapest templates (fewer when the library is smaller), cheapest first; ties keep
     /// library order. Templates whose lower bound exceeds the k-th cost so far are skipped (the
     /// same result as solving every assignment). Deterministic, independent of the thread count.
-    std::vector<TemplateMatch> best(const std::vector<PartDescriptor>& parts, std::size_t k) const;
+    /// A non-empty `category` draws only the templates of that category (none: an empty list).
+    std::vector<TemplateMatch> best(const std::vector<PartDescriptor>& parts, std::size_t k,
+                                    const std::string& category = {}) const;
+    /// The categories the templates have, sorted, each once ("" included when some have none).
+    std::vector<std::string> categories() const;
+    bool has_category(const std::string& category) const;
     /// The poses a match lends the kit's parts (parts x 7), as the template holds them.
     io::PoseMatrix poses(const std::vector<PartDescriptor>& parts, const TemplateMatch& m) const;
     /// The poses a match lends `kit`, moved as one so that the kit's assembled_centre() is where

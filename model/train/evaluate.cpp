@@ -333,6 +333,7 @@ ModelResults evaluate_model(const Predictor& model, const std::vector<io::ShapeR
     po.zero_noise_first = true;
     po.batch_size = o.batch_size;
     po.device = o.device;
+    po.own_category = o.by_category;
     MetricOptions mo = o.metrics;
     if (mo.points == 0) mo.points = n;
     const pipeline::ProgressOptions progress{o.progress, 10.0, "shapes", "eval: " + label};
@@ -559,6 +560,7 @@ pipeline::EvalReport evaluate(const EvalOptions& o) {
     report.data = o.data;
     report.split = o.split;
     report.samples = o.samples;
+    report.by_category = o.by_category;
     if (o.ablation) {
         add_ablation_tables(report, records, o);
     } else {

@@ -47,6 +47,10 @@ struct EvalOptions {
     /// Refinement of every sample's final poses before they are scored
     /// (pipeline/assembly/refine.h); all steps off (the default): the network's poses as they are.
     pipeline::RefineOptions refine = pipeline::with_refine_steps("none");
+    /// A template library matches each shape only against the templates of its own category,
+    /// where it holds that category (PredictOptions::own_category; the paper's per-category
+    /// protocol). A network ignores it.
+    bool by_category = false;
 };
 
 /// The reference's SCD (DGL-Net's shape_chamfer_dist): the Chamfer between the assembled shapes

@@ -70,6 +70,7 @@ std::string eval_report_json(const EvalReport& r) {
     j["data"] = r.data;
     j["split"] = r.split;
     j["samples"] = r.samples;
+    if (r.by_category) j["by_category"] = true;
     j["tables"] = nlohmann::ordered_json::array();
     for (const MetricTable& t : r.tables) {
         nlohmann::ordered_json rows = nlohmann::ordered_json::array();
@@ -127,6 +128,8 @@ std::string eval_report_markdown(const EvalReport& r) {
         "CA over ordered contact pairs (REFERENCE.md \"Metrics\").\n",
         md_escape(r.model), md_escape(r.data), md_escape(r.split), r.samples,
         r.samples == 1 ? "" : "s");
+    if (r.by_category)
+        md += "Each shape matched only against templates of its own category (`--by-category`).\n";
     for (const MetricTable& t : r.tables) {
         md += fmt::format("\n## {}\n\n", md_escape(t.title));
         if (!t.note.empty()) md += md_escape(t.note) + "\n\n";
@@ -173,6 +176,9 @@ std::string eval_report_html(const EvalReport& r) {
         "reference's 20 padded slots (DGL); PA pooled over parts and averaged per shape; CA over "
         "ordered contact pairs.</p>\n",
         html_escape(r.data), html_escape(r.split), r.samples, r.samples == 1 ? "" : "s");
+    if (r.by_category)
+        h += "<p>Each shape matched only against templates of its own category "
+             "(<code>--by-category</code>).</p>\n";
     for (const MetricTable& t : r.tables) {
         h += "<h2>" + html_escape(t.title) + "</h2>\n";
         if (!t.note.empty()) h += "<p>" + html_note(t.note) + "</p>\n";

@@ -2,6 +2,7 @@
 // by eval and assemble (also around fixed parts); its errors; the bundled default library.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <sstream>
 #include <nlohmann/json.hpp>
@@ -54,6 +55,16 @@ TEST(TemplatesCli, ALibraryOfADataSetAssemblesItsOwnShapesExactly) {
         EXPECT_EQ(s["template"]["category"], s["category"]);
         EXPECT_EQ(s["template"]["cost"], 0.0);  // itself: nothing differs
     }
+    // --by-category: the report says so (the data set's one category is the library's: the
+    // same figures).
+    const auto bc = run_partasm("-q eval --model " + q(dir / "lib") + " --data " + q(dir / "data") +
+                                " --data-split all --samples 2 --no-inprocess --gallery 0 --json "
+                                "--by-category");
+    ASSERT_EQ(bc.exit_code, 0) << bc.err;
+    const auto bcr = nlohmann::json::parse(bc.out);
+    EXPECT_EQ(bcr["by_category"], true);
+    EXPECT_FALSE(rep.contains("by_category"));
+    EXPECT_EQ(bcr["tables"], rep["tables"]);
     // --candidates names every sample's template: itself first, then the next cheapest.
     {
         std::istringstream in(test::read_text(dir / "cand.jsonl"));
@@ -191,6 +202,42 @@ TEST(TemplatesCli, TheBundledDefaultIsALibraryAlsoForFixedParts) {
     const auto n = run_partasm("-q assemble " + q(dir / "kit.glb") + " -o " + q(dir / "n.glb") +
                                " --fixed seat --model " + q(models / "network") + " --json");
     ASSERT_EQ(n.exit_code, 0) << n.err;
+}
+
+// assemble --category: only the library's templates of that category compete, for every
+// candidate; a category it lacks, a network or known poses are usage errors that write nothing.
+TEST(TemplatesCli, CategoryChoosesWhichTemplatesCompete) {
+    const fs::path models = fs::path(PARTASM_SOURCE_DIR) / "assets" / "models";
+    if (!fs::exists(models / "default" / "model.json") ||
+        !fs::exists(models / "network" / "model.json"))
+        GTEST_SKIP() << "no bundled models";
+    test::TempDir dir;
+    const auto kit = pipeline::scramble_scene(test::make_chair_scene(), 4);
+    io::export_scene(kit.kit, (dir / "kit.glb").string());
+    for (const char* category : {"table", "lamp"}) {
+        const auto a = run_partasm("-q assemble " + q(dir / "kit.glb") + " -o " + q(dir / "a.glb") +
+                                   " --samples 4 --category " + category + " --json");
+        ASSERT_EQ(a.exit_code, 0) << a.err;
+        const auto rep = nlohmann::json::parse(a.out);
+        EXPECT_EQ(rep["template"]["category"], category);
+        for (const auto& c : rep["selection"]["candidates"])
+            EXPECT_EQ(c["template"]["category"], category) << c.dump();
+    }
+    const auto bad = run_partasm("-q assemble " + q(dir / "kit.glb") + " -o " + q(dir / "b.glb") +
+                                 " --category wardrobe");
+    EXPECT_EQ(bad.exit_code, 1) << bad.err;
+    EXPECT_NE(bad.err.find("'wardrobe'"), std::string::npos) << bad.err;
+    EXPECT_NE(bad.err.find("bed, chair, lamp, sofa, storage, table"), std::string::npos) << bad.err;
+    EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
+    EXPECT_FALSE(fs::exists(dir / "b.glb"));
+    const auto net = run_partasm("-q assemble " + q(dir / "kit.glb") + " -o " + q(dir / "b.glb") +
+                                 " --category chair --model " + q(models / "network"));
+    EXPECT_EQ(net.exit_code, 1) << net.err;
+    EXPECT_NE(net.err.find("--category needs a template library"), std::string::npos) << net.err;
+    const auto poses = run_partasm("-q assemble " + q(dir / "kit.glb") + " -o " + q(dir / "b.glb") +
+                                   " --category chair --poses " + q(dir / "none.json"));
+    EXPECT_EQ(poses.exit_code, 1) << poses.err;
+    EXPECT_FALSE(fs::exists(dir / "b.glb"));
 }
 
 }  // namespace

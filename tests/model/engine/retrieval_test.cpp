@@ -55,6 +55,50 @@ TEST(Retrieval, PredictorGivesTheKCheapestTemplatesAsSamples) {
     EXPECT_THROW(p.predict_inprocess({&shapes[0]}, {{false, false, false, false}}, o), Error);
 }
 
+TEST(Retrieval, CategoriesChooseWhichTemplatesCompete) {
+    std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
+    shapes[0].category = "chair";
+    shapes[1].category = "table";
+    shapes[2].category = "chair";
+    const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64));
+    io::ShapeRecord kit = shapes[1];  // the table itself
+    PredictOptions o;
+    o.samples = 2;
+    EXPECT_EQ(p.predict({&kit}, o)[0].sources[0].id, shapes[1].shape_id);
+    // --category chair: only the chairs compete, whatever the kit's own category.
+    o.category = "chair";
+    for (const io::TemplateSource& t : p.predict({&kit}, o)[0].sources)
+        EXPECT_EQ(t.category, "chair") << t.id;
+    // By the kit's own category; one the library lacks (or none) draws from every template.
+    o.category.clear();
+    o.own_category = true;
+    kit.category = "chair";
+    for (const io::TemplateSource& t : p.predict({&kit}, o)[0].sources)
+        EXPECT_EQ(t.category, "chair") << t.id;
+    for (const char* c : {"sofa", ""}) {
+        kit.category = c;
+        EXPECT_EQ(p.predict({&kit}, o)[0].sources[0].id, shapes[1].shape_id) << c;
+    }
+    // In-process assembly draws the same way.
+    kit.category = "chair";
+    const auto placed = std::vector<std::vector<bool>>{{true, true, false, false, false}};
+    const auto ip = p.predict_inprocess({&kit}, placed, o);
+    ASSERT_EQ(ip.size(), 1u);
+    // A category the library does not hold is a usage error naming those it has.
+    o.category = "sofa";
+    try {
+        p.predict({&kit}, o);
+        ADD_FAILURE() << "drew from a category the library lacks";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::usage);
+        EXPECT_NE(std::string(e.what()).find("'sofa'"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("chair, table"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(p.predict_inprocess({&kit}, placed, o), Error);
+    EXPECT_NO_THROW(p.check_category("table"));
+    EXPECT_NO_THROW(p.check_category(""));
+}
+
 TEST(Retrieval, InProcessMovesTheTemplateOntoThePlacedParts) {
     const std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
     const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64));

@@ -133,6 +133,29 @@ TEST(TemplateLibrary, LentPosesAreMovedSoTheKitSitsWhereTheTemplateSits) {
     }
 }
 
+TEST(TemplateLibrary, ACategoryDrawsOnlyItsTemplates) {
+    std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
+    shapes[0].category = "chair";
+    shapes[1].category = "table";
+    shapes[2].category = "chair";
+    const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 64);
+    EXPECT_EQ(lib.categories(), (std::vector<std::string>{"chair", "table"}));
+    EXPECT_TRUE(lib.has_category("table"));
+    EXPECT_FALSE(lib.has_category("sofa"));
+    // Shape b, a table, looked for among the chairs: the two chairs, cheapest first, as they
+    // come out of the whole library's ranking.
+    const std::vector<PartDescriptor> parts = describe_parts(shapes[1], 64);
+    const std::vector<TemplateMatch> all = lib.best(parts, 3);
+    ASSERT_EQ(all.size(), 3u);
+    EXPECT_EQ(all[0].template_index, 1u);
+    const std::vector<TemplateMatch> chairs = lib.best(parts, 3, "chair");
+    ASSERT_EQ(chairs.size(), 2u);
+    EXPECT_EQ(chairs[0].template_index, all[1].template_index);
+    EXPECT_EQ(chairs[1].template_index, all[2].template_index);
+    EXPECT_DOUBLE_EQ(chairs[0].cost, all[1].cost);
+    EXPECT_TRUE(lib.best(parts, 3, "sofa").empty());
+}
+
 TEST(TemplateLibrary, EqualCostsKeepLibraryOrder) {
     const io::ShapeRecord s = test::make_shape("x", 3, 32, 9);
     io::ShapeRecord twin = s;
