@@ -45,6 +45,7 @@ struct AssembleArgs {
     std::uint64_t seed = 0;
     std::string fixed;
     std::string category;
+    bool by_category = false;
     std::string placement = "floor";
     int thumbnail_size = 512;
     BatchFlags batch{.shard_size = 16};
@@ -102,10 +103,10 @@ std::shared_ptr<pipeline::PoseProvider> load_model_provider(const AssembleArgs& 
         base.category = c.category;
         return std::make_shared<model::PredictorPoseProvider>(predictor, name, base, false);
     }
-    if (!c.category.empty())
-        throw Error(
-            ErrorKind::usage,
-            fmt::format("assemble: --category needs a template library; {} is a network", path));
+    if (!c.category.empty() || c.by_category)
+        throw Error(ErrorKind::usage,
+                    fmt::format("assemble: {} needs a template library; {} is a network",
+                                c.by_category ? "--by-category" : "--category", path));
 #ifdef PARTASM_WITH_TORCH
     // partasm-torch: libtorch on any device (the reference path; docs/benchmarks.md compares).
     return std::make_shared<model::ModelPoseProvider>(path, name, c.device);
@@ -197,6 +198,7 @@ int run_batch(const AssembleArgs& c, const GlobalOptions& global) {
     o.import = c.import.options();
     const ModelChoice m = model_choice(c);
     o.assemble = assemble_options(c, m);
+    o.by_category = c.by_category;
     o.thumbnail_options.width = o.thumbnail_options.height = c.thumbnail_size;
     c.batch.apply(o.batch, global.quiet);
     o.batch.threads = global.threads;
@@ -295,6 +297,10 @@ PARTASM_COMMAND(
         app.add_option("--category", c->category,
                        "What the kit is (a template library: only its templates of this category "
                        "compete; the bundled one has bed, chair, lamp, sofa, storage, table)");
+        app.add_flag("--by-category", c->by_category,
+                     "Batch: each kit as if given --category of its own (a list file's category "
+                     "column, a manifest's, or its folder's name), where the library holds it; "
+                     "otherwise every template");
         app.add_option(
                "--placement", c->placement,
                "floor (bounding-box bottom centre at the origin) or centre (normalized origin)")
@@ -326,9 +332,17 @@ PARTASM_COMMAND(
 #endif
             if (!c->model.empty() && !c->poses.empty())
                 throw Error(ErrorKind::usage, "assemble: give --model or --poses, not both");
-            if (!c->category.empty() && !c->poses.empty())
+            if ((!c->category.empty() || c->by_category) && !c->poses.empty())
                 throw Error(ErrorKind::usage,
-                            "assemble: --category chooses templates; not with --poses");
+                            "assemble: --category and --by-category choose templates; not with "
+                            "--poses");
+            if (!c->category.empty() && c->by_category)
+                throw Error(ErrorKind::usage,
+                            "assemble: give --category or --by-category, not both");
+            if (c->by_category && c->out_dir.empty())
+                throw Error(ErrorKind::usage,
+                            "assemble: --by-category takes each kit's category in batch mode "
+                            "(--out-dir); for one kit give --category NAME");
             if (!c->out_dir.empty()) return run_batch(*c, global);
             if (c->kits.size() != 1)
                 throw Error(ErrorKind::usage, "assemble: several kits need --out-dir");

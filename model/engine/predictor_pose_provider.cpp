@@ -35,6 +35,7 @@ std::vector<io::PoseMatrix> PredictorPoseProvider::predict_with_sources(
     o.samples = request.samples;
     o.seed = request.seed;
     o.zero_noise_first = request.zero_noise_first;
+    o.own_category = o.own_category || request.own_category;
     o.batch_size = 1;
     const std::vector<const io::ShapeRecord*> shapes{&kit.record};
     std::unique_lock<std::mutex> lock;

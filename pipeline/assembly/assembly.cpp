@@ -210,6 +210,7 @@ AssemblyResult assemble_kit(const io::Scene& kit, PoseProvider& provider,
     KitOptions kit_options = options.kit;
     if (provider.points() > 0) kit_options.points = provider.points();
     PreparedKit prepared = in_stage("prepare", [&] { return prepare_kit(kit, kit_options); });
+    if (!options.category.empty()) prepared.record.category = options.category;
     for (const auto& t : prepared.timings_ms) result.timings_ms.push_back(t);
     result.classes.assign(prepared.record.equivalence.begin(), prepared.record.equivalence.end());
 
@@ -217,6 +218,7 @@ AssemblyResult assemble_kit(const io::Scene& kit, PoseProvider& provider,
     request.samples = options.samples;
     request.seed = options.seed;
     request.fixed = fixed;
+    request.own_category = !options.category.empty();
     const std::vector<io::PoseMatrix> candidates = timed("inference", result.timings_ms, [&] {
         return provider.predict_with_sources(prepared, request, result.sources);
     });

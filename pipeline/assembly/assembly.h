@@ -45,6 +45,11 @@ struct AssembleOptions {
     /// Names of parts that stay where they are in the kit; the others are placed around them by
     /// the provider's in-process decoder. The result is then in the kit's frame (no placement).
     std::vector<std::string> fixed;
+    /// What the kit is ("chair", ...; `assemble --out-dir --by-category` sets each kit's own). A
+    /// template library then lets only its templates of that category compete, where it holds
+    /// the category, and every template otherwise (PoseRequest::own_category). Empty: every
+    /// template.
+    std::string category;
     Placement placement = Placement::floor;
     SelectionOptions selection;
     /// Refinement of the chosen candidate (not with fixed parts, whose poses live in the kit's

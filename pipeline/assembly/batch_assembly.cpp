@@ -65,6 +65,7 @@ AssemblyBatchSummary run_assembly_batch(const std::vector<InputItem>& items,
         if (options.thumbnails) a.thumbnail = base.string() + ".png";
         if (options.reports) a.report = base.string() + ".json";
         a.options = options.assemble;
+        if (options.by_category) a.options.category = item.category;
         a.thumbnail_options = options.thumbnail_options;
         a.egl = options.egl;
         std::shared_ptr<PoseProvider> p = in_stage("model", [&] { return provider(item); });

@@ -31,6 +31,9 @@ struct AssembleBatchOptions {
     bool thumbnails = false;     ///< write <id>.png
     io::ImportOptions import;
     AssembleOptions assemble;
+    /// Each kit's AssembleOptions::category is its InputItem::category (the list file's column,
+    /// the manifest's, or its folder's name): `assemble --out-dir --by-category`.
+    bool by_category = false;
     RenderOptions thumbnail_options;
     EglOptions egl;
     BatchOptions batch;  ///< shard size, selection, resume, threads, progress

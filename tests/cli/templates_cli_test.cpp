@@ -240,5 +240,47 @@ TEST(TemplatesCli, CategoryChoosesWhichTemplatesCompete) {
     EXPECT_FALSE(fs::exists(dir / "b.glb"));
 }
 
+// assemble --out-dir --by-category: each kit drawn from its own category (here its folder's
+// name) where the library holds it, from every template otherwise; one-kit and mixed uses are
+// usage errors.
+TEST(TemplatesCli, BatchByCategoryTakesEachKitsOwnCategory) {
+    const fs::path models = fs::path(PARTASM_SOURCE_DIR) / "assets" / "models";
+    if (!fs::exists(models / "default" / "model.json") ||
+        !fs::exists(models / "network" / "model.json"))
+        GTEST_SKIP() << "no bundled models";
+    test::TempDir dir;
+    const auto kit = pipeline::scramble_scene(test::make_chair_scene(), 4);
+    for (const char* sub : {"table", "lamp", "misc"}) {
+        fs::create_directories(dir / "kits" / sub);
+        io::export_scene(kit.kit, (dir / "kits" / sub / "k.glb").string());
+    }
+    const auto b = run_partasm("-q assemble " + q(dir / "kits") + " --out-dir " + q(dir / "out") +
+                               " --samples 3 --by-category");
+    ASSERT_EQ(b.exit_code, 0) << b.err;
+    for (const char* sub : {"table", "lamp"}) {
+        const auto rep = nlohmann::json::parse(test::read_text(dir / "out" / sub / "k.json"));
+        EXPECT_EQ(rep["template"]["category"], sub);
+        for (const auto& c : rep["selection"]["candidates"])
+            EXPECT_EQ(c["template"]["category"], sub) << c.dump();
+    }
+    // "misc" is no category of the library: every template competes, as without the flag.
+    const auto all = run_partasm("-q assemble " + q(dir / "kits" / "misc" / "k.glb") + " -o " +
+                                 q(dir / "m.glb") + " --samples 3 --json");
+    ASSERT_EQ(all.exit_code, 0) << all.err;
+    EXPECT_EQ(nlohmann::json::parse(test::read_text(dir / "out" / "misc" / "k.json"))["template"],
+              nlohmann::json::parse(all.out)["template"]);
+    for (const std::string& args :
+         {q(dir / "kits" / "table" / "k.glb") + " -o " + q(dir / "x.glb") + " --by-category",
+          q(dir / "kits") + " --out-dir " + q(dir / "x") + " --by-category --category chair",
+          q(dir / "kits") + " --out-dir " + q(dir / "x") + " --by-category --model " +
+              q(models / "network")}) {
+        const auto e = run_partasm("-q assemble " + args);
+        EXPECT_EQ(e.exit_code, 1) << args << ": " << e.err;
+        EXPECT_NE(e.err.find("--by-category"), std::string::npos) << e.err;
+        EXPECT_FALSE(fs::exists(dir / "x.glb"));
+        EXPECT_FALSE(fs::exists(dir / "x"));
+    }
+}
+
 }  // namespace
 }  // namespace partasm
