@@ -67,14 +67,15 @@ TEST(Retrieval, CategoriesChooseWhichTemplatesCompete) {
     EXPECT_EQ(p.predict({&kit}, o)[0].sources[0].id, shapes[1].shape_id);
     // --category chair: only the chairs compete, whatever the kit's own category.
     o.category = "chair";
-    for (const io::TemplateSource& t : p.predict({&kit}, o)[0].sources)
-        EXPECT_EQ(t.category, "chair") << t.id;
+    // (Each result kept: a range-for over a member of a temporary would read freed memory.)
+    const std::vector<ShapePrediction> given = p.predict({&kit}, o);
+    for (const io::TemplateSource& t : given[0].sources) EXPECT_EQ(t.category, "chair") << t.id;
     // By the kit's own category; one the library lacks (or none) draws from every template.
     o.category.clear();
     o.own_category = true;
     kit.category = "chair";
-    for (const io::TemplateSource& t : p.predict({&kit}, o)[0].sources)
-        EXPECT_EQ(t.category, "chair") << t.id;
+    const std::vector<ShapePrediction> own = p.predict({&kit}, o);
+    for (const io::TemplateSource& t : own[0].sources) EXPECT_EQ(t.category, "chair") << t.id;
     for (const char* c : {"sofa", ""}) {
         kit.category = c;
         EXPECT_EQ(p.predict({&kit}, o)[0].sources[0].id, shapes[1].shape_id) << c;
