@@ -180,12 +180,20 @@ TEST(TemplatesCli, BadDataIsAOneLineErrorAndWritesNothing) {
     EXPECT_FALSE(fs::exists(dir / "out.glb"));
 }
 
+// The bundled models' folder (assets/models), or empty when the library or the network is
+// missing (a checkout without them: the tests that need them skip).
+fs::path bundled_models() {
+    const fs::path models = fs::path(PARTASM_SOURCE_DIR) / "assets" / "models";
+    return fs::exists(models / "default" / "model.json") &&
+                   fs::exists(models / "network" / "model.json")
+               ? models
+               : fs::path();
+}
+
 // The bundled default is a template library, also for --fixed; the network ships beside it.
 TEST(TemplatesCli, TheBundledDefaultIsALibraryAlsoForFixedParts) {
-    const fs::path models = fs::path(PARTASM_SOURCE_DIR) / "assets" / "models";
-    if (!fs::exists(models / "default" / "model.json") ||
-        !fs::exists(models / "network" / "model.json"))
-        GTEST_SKIP() << "no bundled models";
+    const fs::path models = bundled_models();
+    if (models.empty()) GTEST_SKIP() << "no bundled models";
     const auto info = nlohmann::json::parse(test::read_text(models / "default" / "model.json"));
     EXPECT_EQ(info["format"], "partasm-templates");
     test::TempDir dir;
@@ -207,10 +215,8 @@ TEST(TemplatesCli, TheBundledDefaultIsALibraryAlsoForFixedParts) {
 // assemble --category: only the library's templates of that category compete, for every
 // candidate; a category it lacks, a network or known poses are usage errors that write nothing.
 TEST(TemplatesCli, CategoryChoosesWhichTemplatesCompete) {
-    const fs::path models = fs::path(PARTASM_SOURCE_DIR) / "assets" / "models";
-    if (!fs::exists(models / "default" / "model.json") ||
-        !fs::exists(models / "network" / "model.json"))
-        GTEST_SKIP() << "no bundled models";
+    const fs::path models = bundled_models();
+    if (models.empty()) GTEST_SKIP() << "no bundled models";
     test::TempDir dir;
     const auto kit = pipeline::scramble_scene(test::make_chair_scene(), 4);
     io::export_scene(kit.kit, (dir / "kit.glb").string());
@@ -244,10 +250,8 @@ TEST(TemplatesCli, CategoryChoosesWhichTemplatesCompete) {
 // name) where the library holds it, from every template otherwise; one-kit and mixed uses are
 // usage errors.
 TEST(TemplatesCli, BatchByCategoryTakesEachKitsOwnCategory) {
-    const fs::path models = fs::path(PARTASM_SOURCE_DIR) / "assets" / "models";
-    if (!fs::exists(models / "default" / "model.json") ||
-        !fs::exists(models / "network" / "model.json"))
-        GTEST_SKIP() << "no bundled models";
+    const fs::path models = bundled_models();
+    if (models.empty()) GTEST_SKIP() << "no bundled models";
     test::TempDir dir;
     const auto kit = pipeline::scramble_scene(test::make_chair_scene(), 4);
     for (const char* sub : {"table", "lamp", "misc"}) {
