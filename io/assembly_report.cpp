@@ -32,10 +32,6 @@ Eigen::Matrix4d parse_matrix(const nlohmann::ordered_json& j, const std::string&
     return m;
 }
 
-}  // namespace
-
-namespace {
-
 nlohmann::ordered_json template_json(const TemplateSource& t) {
     return {{"id", t.id}, {"category", t.category}, {"cost", t.cost}, {"unlike", t.unlike}};
 }

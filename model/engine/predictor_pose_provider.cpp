@@ -35,7 +35,9 @@ std::vector<io::PoseMatrix> PredictorPoseProvider::predict_with_sources(
     o.samples = request.samples;
     o.seed = request.seed;
     o.zero_noise_first = request.zero_noise_first;
-    o.own_category = o.own_category || request.own_category;
+    // A kit that says what it is (AssembleOptions::category, the only source of a prepared kit's
+    // category) draws its category's templates where the library holds it.
+    if (!kit.record.category.empty()) o.own_category = true;
     o.batch_size = 1;
     const std::vector<const io::ShapeRecord*> shapes{&kit.record};
     std::unique_lock<std::mutex> lock;

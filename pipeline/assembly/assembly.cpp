@@ -218,7 +218,6 @@ AssemblyResult assemble_kit(const io::Scene& kit, PoseProvider& provider,
     request.samples = options.samples;
     request.seed = options.seed;
     request.fixed = fixed;
-    request.own_category = !options.category.empty();
     const std::vector<io::PoseMatrix> candidates = timed("inference", result.timings_ms, [&] {
         return provider.predict_with_sources(prepared, request, result.sources);
     });

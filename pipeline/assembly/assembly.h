@@ -47,7 +47,8 @@ struct AssembleOptions {
     std::vector<std::string> fixed;
     /// What the kit is ("chair", ...; `assemble --out-dir --by-category` sets each kit's own). A
     /// template library then lets only its templates of that category compete, where it holds
-    /// the category, and every template otherwise (PoseRequest::own_category). Empty: every
+    /// the category, and every template otherwise (the kit record's category, which
+    /// model::PredictorPoseProvider passes on as PredictOptions::own_category). Empty: every
     /// template.
     std::string category;
     Placement placement = Placement::floor;

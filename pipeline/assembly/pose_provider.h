@@ -26,9 +26,6 @@ struct PoseRequest {
     /// Indices of parts that stay where they are in the kit (in-process assembly, paper III-A
     /// "Decoder"); empty: assemble everything. Only providers with supports_fixed().
     std::vector<int> fixed;
-    /// A template library draws only templates of the kit record's category (set from
-    /// AssembleOptions::category) where it holds that category; others ignore it.
-    bool own_category = false;
 };
 
 class PoseProvider {
