@@ -47,9 +47,14 @@ test: build
 # in 2 blocks that LSan can neither symbolise nor suppress ("<unknown module>"); ASan's memory
 # error checks stay on for them.
 ASAN_EGL_TESTS := Render|ContactSheet|EvalReport|EvalCli|AssembleCli|RunAssembly|AssemblyGolden
+# Debug info is line tables only, compressed (-g1 -gz): sanitizer reports still name function,
+# file and line. With full -g the build took 5.5 GB and filled CI's disk once (2026-12-24); one
+# large object (model/train/train.cpp) goes from 36 MB to 15 MB.
+ASAN_FLAGS := -O2 -g1 -gz -DNDEBUG
 asan-test: deps
 	cmake -S . -B $(ASAN_BUILD) $(CMAKE_GEN) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPARTASM_SANITIZE=ON \
-	      -DPARTASM_BUILD_BENCH=OFF
+	      -DPARTASM_BUILD_BENCH=OFF -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$(ASAN_FLAGS)" \
+	      -DCMAKE_C_FLAGS_RELWITHDEBINFO="$(ASAN_FLAGS)"
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
 	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	      ctest --output-on-failure -j $(JOBS) -L 'unit|golden' -E '$(ASAN_EGL_TESTS)' --timeout 900
