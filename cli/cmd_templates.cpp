@@ -1,8 +1,10 @@
 // partasm templates --data DATASET -o DIR: a template library (model/engine/template_library.h) of a
 // dataset split's assembled shapes, usable wherever a model is (--model DIR of assemble and eval).
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "cli/command.h"
@@ -44,6 +46,15 @@ int run_templates(const TemplatesArgs& a) {
     if (lib.templates().empty())
         throw Error(ErrorKind::usage,
                     fmt::format("templates: no shapes in the {} split of the data", a.split));
+    // A library of which no template competes for a kit of no category could assemble nothing
+    // without --category.
+    const std::vector<std::string> cats = lib.categories();
+    if (std::all_of(cats.begin(), cats.end(),
+                    [&](const std::string& c) { return lib.request_only(c); }))
+        throw Error(ErrorKind::usage,
+                    fmt::format("templates: --request-only names every category of the data ({}): "
+                                "a kit of no category would have no template",
+                                fmt::join(cats, ", ")));
     lib.save(a.out, {{"sources", sources}, {"shapes", lib.templates().size()}});
     spdlog::info("templates: wrote {} ({} templates, {} parts)", a.out, lib.templates().size(),
                  lib.part_count());
@@ -83,6 +94,9 @@ PARTASM_COMMAND(
                        "(assemble warns, reports say \"unlike\")")
             ->capture_default_str()
             ->check(CLI::NonNegativeNumber);
+        app.add_option("--request-only", a->options.request_only,
+                       "Category whose templates compete only for a kit of that category "
+                       "(assemble --category, eval --by-category); repeatable, e.g. other");
         return [a] { return run_templates(*a); };
     });
 

@@ -69,6 +69,11 @@ Sh3fPlacement sh3f_placement(const Sh3fCatalog& catalog, const Sh3fEntry& entry)
 std::string furniture_category(const std::string& name, const std::string& catalog_category,
                                bool door_or_window = false);
 
+/// The category a data set gives a catalog entry outside ours (furniture_category() ""), kept by
+/// `preprocess --all-categories` or named on its own: doors, windows, kitchens, appliances, plants
+/// (scripts/real-bench.sh calls ../shared's models outside ours the same).
+inline constexpr const char* kOtherCategory = "other";
+
 /// Whether the path names a furniture library: extension .sh3f, or .jar (Sweet Home 3D's own
 /// archive with its default catalog), any case.
 bool is_sh3f_path(const std::string& path);

@@ -7,6 +7,9 @@
 #   ensure_corpus WORK       the real furniture corpus preprocessed (Sweet Home 3D libraries,
 #                            docs/dataset.md "The corpus"): $CORPUS when set, else WORK/corpus;
 #                            prints its folder
+#   ensure_corpus WORK all   the same libraries with every category (--all-categories, the
+#                            entries outside ours as "other"): $CORPUS_ALL when set, else
+#                            WORK/corpus-all (one made before "other", 2026-12-24, is made again)
 # Expects $partasm, $threads, $count, $seed and $furniture set by the caller.
 
 generator_of() { grep -o '"generator": *"[^"]*"' "$1" | head -n 1; }
@@ -38,18 +41,24 @@ ensure_synth_data() {
 }
 
 ensure_corpus() {
-  local work="$1" corpus="${CORPUS:-$1/corpus}"
-  if [[ -n "${CORPUS:-}" ]]; then
-    [[ -f "$corpus/manifest.json" ]] || { echo "model-data: CORPUS=$corpus has no manifest.json" >&2; return 1; }
+  local work="$1" name=corpus env=CORPUS flags=()
+  if [[ "${2:-}" == all ]]; then name=corpus-all env=CORPUS_ALL flags=(--all-categories); fi
+  local given="${!env:-}" corpus
+  corpus="${given:-$work/$name}"
+  if [[ -n "$given" ]]; then
+    [[ -f "$corpus/manifest.json" ]] || { echo "model-data: $env=$corpus has no manifest.json" >&2; return 1; }
   else
-    stale_dataset "$work/corpus" && rm -rf "$work/corpus"
+    stale_dataset "$corpus" && rm -rf "$corpus"
+    # Entries outside our categories had an empty category before they were "other".
+    [[ -f "$corpus/manifest.json" && ${#flags[@]} -gt 0 ]] &&
+      [[ "$(grep -c '"category": ""' "$corpus/manifest.json")" -gt 1 ]] && rm -rf "$corpus"
   fi
   if [[ ! -f "$corpus/manifest.json" ]]; then
     [[ -e "$furniture" ]] || { echo "model-data: $furniture not found (scripts/install-deps.sh --data)" >&2; return 1; }
-    echo "model-data: preprocess the real corpus $furniture" >&2
-    rm -rf "$work/corpus"
-    "$partasm" --threads "$threads" preprocess "$furniture" --out-dir "$work/corpus" --seed 7 --max-parts 20 \
-      --progress lines >&2 || [[ -f "$work/corpus/manifest.json" ]]
+    echo "model-data: preprocess the real corpus $furniture ${flags[*]}" >&2
+    rm -rf "$corpus"
+    "$partasm" --threads "$threads" preprocess "$furniture" --out-dir "$corpus" --seed 7 --max-parts 20 \
+      "${flags[@]}" --progress lines >&2 || [[ -f "$corpus/manifest.json" ]]
   fi
   echo "$corpus"
 }

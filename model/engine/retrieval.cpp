@@ -2,6 +2,7 @@
 #include "model/engine/retrieval.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Geometry>
@@ -20,6 +21,15 @@ std::string drawn_category(const TemplateLibrary& lib, const io::ShapeRecord& r,
     if (!o.category.empty()) return o.category;
     return o.own_category && !r.category.empty() && lib.has_category(r.category) ? r.category
                                                                                  : std::string();
+}
+
+// A kit of no category meets no template when every category of the library is request-only
+// (`partasm templates` refuses to write such a library; one edited by hand gets this).
+[[noreturn]] void throw_no_template(const TemplateLibrary& lib) {
+    throw Error(ErrorKind::usage,
+                fmt::format("retrieval: every template of the library competes only for its own "
+                            "category ({}): name the kit's category (--category)",
+                            fmt::join(lib.options().request_only, ", ")));
 }
 
 }  // namespace
@@ -74,6 +84,7 @@ std::vector<ShapePrediction> RetrievalPredictor::predict(
         const std::vector<PartDescriptor> parts = describe_parts(*shapes[s], library_.points());
         const std::vector<TemplateMatch> best = library_.best(
             parts, std::size_t(options.samples), drawn_category(library_, *shapes[s], options));
+        if (best.empty()) throw_no_template(library_);
         // A property of the kit, the same for every sample: even its cheapest template is unlike
         // it.
         const bool unlike =
@@ -160,8 +171,10 @@ std::vector<std::vector<io::PoseMatrix>> RetrievalPredictor::predict_inprocess(
             double cost;
         };
         std::vector<Candidate> cands;
-        for (const TemplateMatch& m :
-             library_.best(parts, keep, drawn_category(library_, r, options))) {
+        const std::vector<TemplateMatch> best =
+            library_.best(parts, keep, drawn_category(library_, r, options));
+        if (best.empty()) throw_no_template(library_);
+        for (const TemplateMatch& m : best) {
             io::PoseMatrix lent = library_.poses(parts, m);
             Candidate c{std::move(lent), {}, m.cost};
             c.fit = align_to_placed(r, placed[s], c.poses, library_.points());

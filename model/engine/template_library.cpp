@@ -105,13 +105,27 @@ nlohmann::json to_json(const RetrievalOptions& o) {
     return {{"spread_weight", o.spread_weight},
             {"class_weight", o.class_weight},
             {"unmatched_weight", o.unmatched_weight},
-            {"unlike_cost", o.unlike_cost}};
+            {"unlike_cost", o.unlike_cost},
+            {"request_only", o.request_only}};
 }
 
 RetrievalOptions retrieval_options_from_json(const nlohmann::json& j) {
     RetrievalOptions o;
     if (!j.is_object()) throw Error(ErrorKind::format, "retrieval options: not an object");
     for (const auto& [key, value] : j.items()) {
+        if (key == "request_only") {
+            if (!value.is_array())
+                throw Error(ErrorKind::format,
+                            "retrieval options: 'request_only' must be a list of categories");
+            for (const nlohmann::json& c : value) {
+                if (!c.is_string() || c.get<std::string>().empty())
+                    throw Error(ErrorKind::format,
+                                "retrieval options: 'request_only' must be a "
+                                "list of category names");
+                o.request_only.push_back(c.get<std::string>());
+            }
+            continue;
+        }
         double* field = key == "spread_weight"      ? &o.spread_weight
                         : key == "class_weight"     ? &o.class_weight
                         : key == "unmatched_weight" ? &o.unmatched_weight
@@ -276,6 +290,11 @@ bool TemplateLibrary::has_category(const std::string& category) const {
                        [&](const Template& t) { return t.category == category; });
 }
 
+bool TemplateLibrary::request_only(const std::string& category) const {
+    const std::vector<std::string>& r = options_.request_only;
+    return std::find(r.begin(), r.end(), category) != r.end();
+}
+
 std::vector<TemplateMatch> TemplateLibrary::best(const std::vector<PartDescriptor>& parts,
                                                  std::size_t k, const std::string& category) const {
     const auto before = [](const TemplateMatch& a, const TemplateMatch& b) {
@@ -285,7 +304,9 @@ std::vector<TemplateMatch> TemplateLibrary::best(const std::vector<PartDescripto
     std::vector<TemplateMatch> kept;  // the k best so far, sorted
     kept.reserve(k + 1);
     for (std::size_t t = 0; t < templates_.size() && k > 0; ++t) {
-        if (!category.empty() && templates_[t].category != category) continue;
+        if (category.empty() ? request_only(templates_[t].category)
+                             : templates_[t].category != category)
+            continue;
         // A template whose lower bound is above the k-th best cost cannot enter (ties go to the
         // earlier template, which is already in); the margin keeps rounding from deciding.
         if (kept.size() == k && lower_bound(parts, t) > kept.back().cost + 1e-9) continue;

@@ -53,6 +53,11 @@ struct RetrievalOptions {
     /// Chosen on the val splits (docs/model.md "Template retrieval"): of the real val kits, those
     /// at or past 0.25 had 12.9 % of their parts right, those below 52.4 %.
     double unlike_cost = 0.25;
+    /// Categories whose templates compete only for a kit of that category (`--category`,
+    /// `eval --by-category`), never for a kit drawn against every template: the bundled library's
+    /// "other" (doors, windows, appliances of the real corpus), which would draw furniture kits
+    /// away from furniture designs (docs/model.md "Template retrieval").
+    std::vector<std::string> request_only;
 };
 
 nlohmann::json to_json(const RetrievalOptions& options);
@@ -141,12 +146,15 @@ public:
     /// The k cheapest templates (fewer when the library is smaller), cheapest first; ties keep
     /// library order. Templates whose lower bound exceeds the k-th cost so far are skipped (the
     /// same result as solving every assignment). Deterministic, independent of the thread count.
-    /// A non-empty `category` draws only the templates of that category (none: an empty list).
+    /// A non-empty `category` draws only the templates of that category (none: an empty list);
+    /// an empty one every template outside the options' request_only categories.
     std::vector<TemplateMatch> best(const std::vector<PartDescriptor>& parts, std::size_t k,
                                     const std::string& category = {}) const;
     /// The categories the templates have, sorted, each once ("" included when some have none).
     std::vector<std::string> categories() const;
     bool has_category(const std::string& category) const;
+    /// Whether templates of `category` compete only when it is asked for (request_only).
+    bool request_only(const std::string& category) const;
     /// The poses a match lends the kit's parts (parts x 7), as the template holds them.
     io::PoseMatrix poses(const std::vector<PartDescriptor>& parts, const TemplateMatch& m) const;
     /// The poses a match lends `kit`, moved as one so that the kit's assembled_centre() is where

@@ -199,9 +199,12 @@ std::vector<InputItem> expand_libraries(std::vector<InputItem> items,
                                       : hash == std::string::npos ? e.id
                                                                   : e.id.substr(hash + 1);
             x.id = stem + "/" + local;
-            // A library found in a folder has that folder's name as category; ours wins. An entry
-            // of a list file keeps the list's category column.
-            x.category = address && !item.category.empty() ? item.category : e.category;
+            // A library found in a folder has that folder's name as category; ours wins, and an
+            // entry outside ours is "other". An entry of a list file keeps the list's category
+            // column.
+            x.category = address && !item.category.empty() ? item.category
+                         : e.category.empty()              ? std::string(io::kOtherCategory)
+                                                           : e.category;
             const std::string split_key =
                 e.id.empty() ? stem + "#" + std::to_string(e.index) : e.id;
             x.split = item.split.empty() ? io::split_for_shape_id(split_key) : item.split;

@@ -159,6 +159,45 @@ TEST(TemplatesCli, ALibraryOfADataSetAssemblesItsOwnShapesExactly) {
     EXPECT_TRUE(fs::exists(dir / "fixed.glb"));
 }
 
+TEST(TemplatesCli, RequestOnlyTemplatesServeOnlyKitsOfTheirCategory) {
+    test::TempDir dir;
+    for (const char* c : {"table", "lamp"})
+        ASSERT_EQ(run_partasm(std::string("-q synth --category ") + c +
+                              " --count 3 --seed 3 --out-dir " + q(dir / c))
+                      .exit_code,
+                  0);
+    const auto pre = run_partasm("-q preprocess " + q(dir / "table") + " " + q(dir / "lamp") +
+                                 " --out-dir " + q(dir / "data") + " --seed 1 --progress none");
+    ASSERT_EQ(pre.exit_code, 0) << pre.err;
+    const std::string base = "-q templates --data " + q(dir / "data") + " --data-split all " +
+                             "--points 128 -o " + q(dir / "lib");
+    // Every category request-only: no kit of no category could be assembled.
+    const auto all = run_partasm(base + " --request-only lamp --request-only table");
+    EXPECT_EQ(all.exit_code, 1) << all.err;
+    EXPECT_NE(all.err.find("every category of the data (lamp, table)"), std::string::npos)
+        << all.err;
+    EXPECT_EQ(std::count(all.err.begin(), all.err.end(), '\n'), 1) << all.err;
+    EXPECT_FALSE(fs::exists(dir / "lib"));
+
+    ASSERT_EQ(run_partasm(base + " --request-only lamp").exit_code, 0);
+    const auto info = nlohmann::json::parse(test::read_text(dir / "lib" / "model.json"));
+    EXPECT_EQ(info["options"]["request_only"], nlohmann::json::array({"lamp"}));
+    const std::string eval = "-q eval --model " + q(dir / "lib") + " --data " + q(dir / "data") +
+                             " --data-split all --samples 1 --no-inprocess --gallery 0 --json";
+    // Without categories the lamps meet only tables; by their own category, themselves.
+    const auto plain = run_partasm(eval);
+    ASSERT_EQ(plain.exit_code, 0) << plain.err;
+    const auto by = run_partasm(eval + " --by-category");
+    ASSERT_EQ(by.exit_code, 0) << by.err;
+    const auto pr = nlohmann::json::parse(plain.out), br = nlohmann::json::parse(by.out);
+    ASSERT_EQ(pr["shapes"].size(), 6u);
+    ASSERT_EQ(br["shapes"].size(), 6u);
+    for (std::size_t i = 0; i < 6; ++i) {
+        EXPECT_EQ(pr["shapes"][i]["template"]["category"], "table") << pr["shapes"][i].dump();
+        EXPECT_EQ(br["shapes"][i]["template"]["id"], br["shapes"][i]["shape_id"]);
+    }
+}
+
 TEST(TemplatesCli, BadDataIsAOneLineErrorAndWritesNothing) {
     test::TempDir dir;
     const auto r = run_partasm("templates --data " + q(dir / "nowhere") + " -o " + q(dir / "lib"));
@@ -233,7 +272,7 @@ TEST(TemplatesCli, CategoryChoosesWhichTemplatesCompete) {
                                  " --category wardrobe");
     EXPECT_EQ(bad.exit_code, 1) << bad.err;
     EXPECT_NE(bad.err.find("'wardrobe'"), std::string::npos) << bad.err;
-    EXPECT_NE(bad.err.find("bed, chair, lamp, sofa, storage, table"), std::string::npos) << bad.err;
+    EXPECT_NE(bad.err.find("bed, chair, lamp, other, sofa, storage, table"), std::string::npos) << bad.err;
     EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
     EXPECT_FALSE(fs::exists(dir / "b.glb"));
     const auto net = run_partasm("-q assemble " + q(dir / "kit.glb") + " -o " + q(dir / "b.glb") +

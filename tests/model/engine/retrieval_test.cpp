@@ -100,6 +100,42 @@ TEST(Retrieval, CategoriesChooseWhichTemplatesCompete) {
     EXPECT_NO_THROW(p.check_category(""));
 }
 
+TEST(Retrieval, RequestOnlyTemplatesServeOnlyTheirOwnCategory) {
+    std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
+    shapes[0].category = "chair";
+    shapes[1].category = "other";
+    shapes[2].category = "chair";
+    RetrievalOptions ro;
+    ro.request_only = {"other"};
+    const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64, ro));
+    io::ShapeRecord kit = shapes[1];  // the "other" template's own shape
+    PredictOptions o;
+    o.samples = 2;
+    const std::vector<ShapePrediction> plain = p.predict({&kit}, o);
+    for (const io::TemplateSource& t : plain[0].sources) EXPECT_EQ(t.category, "chair") << t.id;
+    o.own_category = true;  // eval --by-category: the kit's own category draws it
+    EXPECT_EQ(p.predict({&kit}, o)[0].sources[0].id, shapes[1].shape_id);
+    o.own_category = false;
+    o.category = "other";  // assemble --category other
+    EXPECT_EQ(p.predict({&kit}, o)[0].sources[0].id, shapes[1].shape_id);
+
+    // Every category request-only: a kit of no category has no template, a usage error.
+    ro.request_only = {"other", "chair"};
+    const RetrievalPredictor none(TemplateLibrary::build(test::record_pointers(shapes), 64, ro));
+    o.category.clear();
+    kit.category.clear();
+    for (int inprocess = 0; inprocess < 2; ++inprocess) try {
+            if (inprocess)
+                none.predict_inprocess({&kit}, {{true, false, false, false, false}}, o);
+            else
+                none.predict({&kit}, o);
+            ADD_FAILURE() << "assembled a kit with no template to draw";
+        } catch (const Error& e) {
+            EXPECT_EQ(e.kind(), ErrorKind::usage) << e.what();
+            EXPECT_NE(std::string(e.what()).find("(other, chair)"), std::string::npos) << e.what();
+        }
+}
+
 TEST(Retrieval, InProcessMovesTheTemplateOntoThePlacedParts) {
     const std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
     const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64));

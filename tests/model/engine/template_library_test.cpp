@@ -156,6 +156,54 @@ TEST(TemplateLibrary, ACategoryDrawsOnlyItsTemplates) {
     EXPECT_TRUE(lib.best(parts, 3, "sofa").empty());
 }
 
+TEST(TemplateLibrary, RequestOnlyCategoriesCompeteOnlyWhenAskedFor) {
+    std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
+    shapes[0].category = "chair";
+    shapes[1].category = "other";
+    shapes[2].category = "chair";
+    RetrievalOptions o;
+    o.request_only = {"other"};
+    const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 64, o);
+    EXPECT_TRUE(lib.request_only("other"));
+    EXPECT_FALSE(lib.request_only("chair"));
+    EXPECT_TRUE(lib.has_category("other"));
+    // Shape b, the "other" template's own shape: without a category it meets only the chairs,
+    // ranked as they rank among every template; asked for, "other" finds itself.
+    const std::vector<PartDescriptor> parts = describe_parts(shapes[1], 64);
+    const std::vector<TemplateMatch> every =
+        TemplateLibrary::build(test::record_pointers(shapes), 64).best(parts, 3);
+    ASSERT_EQ(every.size(), 3u);
+    ASSERT_EQ(every[0].template_index, 1u);
+    const std::vector<TemplateMatch> plain = lib.best(parts, 3);
+    ASSERT_EQ(plain.size(), 2u);
+    EXPECT_EQ(plain[0].template_index, every[1].template_index);
+    EXPECT_EQ(plain[1].template_index, every[2].template_index);
+    const std::vector<TemplateMatch> asked = lib.best(parts, 3, "other");
+    ASSERT_EQ(asked.size(), 1u);
+    EXPECT_EQ(asked[0].template_index, 1u);
+    EXPECT_NEAR(asked[0].cost, 0.0, 1e-9);
+    EXPECT_EQ(lib.best(parts, 3, "chair").size(), 2u);
+}
+
+TEST(TemplateLibrary, RequestOnlyOptionsRoundTripAndAreChecked) {
+    RetrievalOptions o;
+    o.request_only = {"other", "door"};
+    const RetrievalOptions back = retrieval_options_from_json(to_json(o));
+    EXPECT_EQ(back.request_only, o.request_only);
+    // Older libraries lack the key: every category competes.
+    EXPECT_TRUE(retrieval_options_from_json(nlohmann::json::object()).request_only.empty());
+    for (const char* bad : {R"({"request_only": "other"})", R"({"request_only": [1]})",
+                            R"({"request_only": [""]})"}) {
+        try {
+            retrieval_options_from_json(nlohmann::json::parse(bad));
+            ADD_FAILURE() << "accepted " << bad;
+        } catch (const Error& e) {
+            EXPECT_EQ(e.kind(), ErrorKind::format) << e.what();
+            EXPECT_NE(std::string(e.what()).find("request_only"), std::string::npos) << e.what();
+        }
+    }
+}
+
 TEST(TemplateLibrary, EqualCostsKeepLibraryOrder) {
     const io::ShapeRecord s = test::make_shape("x", 3, 32, 9);
     io::ShapeRecord twin = s;

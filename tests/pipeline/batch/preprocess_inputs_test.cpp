@@ -44,7 +44,8 @@ TEST(DiscoverInputs, EntriesOutsideOurCategoriesNeedAllCategories) {
     all.all_categories = true;
     const auto items = pipeline::discover_inputs({(tmp / "Lib.sh3f").string()}, all);
     ASSERT_EQ(items.size(), 2u);
-    EXPECT_EQ(items[0].category, "");
+    EXPECT_EQ(items[0].category, "other");  // io::kOtherCategory
+    EXPECT_EQ(items[1].category, "lamp");
     // An entry named on its own is kept whatever its category.
     EXPECT_EQ(pipeline::discover_inputs({(tmp / "Lib.sh3f").string() + "#1"}).size(), 1u);
 }
