@@ -86,6 +86,17 @@ inline std::vector<io::ShapeRecord> three_template_shapes() {
     return {make_shape("a", 4, 64, 1), make_shape("b", 5, 64, 2), make_shape("c", 3, 64, 3)};
 }
 
+/// The same three shapes with these categories (a, b, c), for the tests of categories.
+inline std::vector<io::ShapeRecord> three_template_shapes(const std::string& a,
+                                                          const std::string& b,
+                                                          const std::string& c) {
+    std::vector<io::ShapeRecord> shapes = three_template_shapes();
+    shapes[0].category = a;
+    shapes[1].category = b;
+    shapes[2].category = c;
+    return shapes;
+}
+
 /// Writes the records as a one-shard HDF5 dataset under `dir` (manifest.json + shard-00000.h5).
 inline void write_dataset(const std::filesystem::path& dir,
                           const std::vector<io::ShapeRecord>& records) {

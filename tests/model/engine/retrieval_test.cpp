@@ -56,10 +56,8 @@ TEST(Retrieval, PredictorGivesTheKCheapestTemplatesAsSamples) {
 }
 
 TEST(Retrieval, CategoriesChooseWhichTemplatesCompete) {
-    std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
-    shapes[0].category = "chair";
-    shapes[1].category = "table";
-    shapes[2].category = "chair";
+    const std::vector<io::ShapeRecord> shapes =
+        test::three_template_shapes("chair", "table", "chair");
     const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64));
     io::ShapeRecord kit = shapes[1];  // the table itself
     PredictOptions o;
@@ -101,10 +99,8 @@ TEST(Retrieval, CategoriesChooseWhichTemplatesCompete) {
 }
 
 TEST(Retrieval, RequestOnlyTemplatesServeOnlyTheirOwnCategory) {
-    std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
-    shapes[0].category = "chair";
-    shapes[1].category = "other";
-    shapes[2].category = "chair";
+    const std::vector<io::ShapeRecord> shapes =
+        test::three_template_shapes("chair", "other", "chair");
     RetrievalOptions ro;
     ro.request_only = {"other"};
     const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64, ro));

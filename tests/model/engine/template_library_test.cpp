@@ -134,10 +134,8 @@ TEST(TemplateLibrary, LentPosesAreMovedSoTheKitSitsWhereTheTemplateSits) {
 }
 
 TEST(TemplateLibrary, ACategoryDrawsOnlyItsTemplates) {
-    std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
-    shapes[0].category = "chair";
-    shapes[1].category = "table";
-    shapes[2].category = "chair";
+    const std::vector<io::ShapeRecord> shapes =
+        test::three_template_shapes("chair", "table", "chair");
     const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 64);
     EXPECT_EQ(lib.categories(), (std::vector<std::string>{"chair", "table"}));
     EXPECT_TRUE(lib.has_category("table"));
@@ -157,10 +155,8 @@ TEST(TemplateLibrary, ACategoryDrawsOnlyItsTemplates) {
 }
 
 TEST(TemplateLibrary, RequestOnlyCategoriesCompeteOnlyWhenAskedFor) {
-    std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
-    shapes[0].category = "chair";
-    shapes[1].category = "other";
-    shapes[2].category = "chair";
+    const std::vector<io::ShapeRecord> shapes =
+        test::three_template_shapes("chair", "other", "chair");
     RetrievalOptions o;
     o.request_only = {"other"};
     const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 64, o);
