@@ -25,6 +25,11 @@ struct TemplatesArgs {
 };
 
 int run_templates(const TemplatesArgs& a) {
+    // The library file refuses an empty name (retrieval_options_from_json): refuse it here too,
+    // before anything is read or written.
+    for (const std::string& c : a.options.request_only)
+        if (c.empty())
+            throw Error(ErrorKind::usage, "templates: --request-only needs a category name");
     // Shapes are read and described one at a time: only descriptors and poses are kept.
     model::TemplateLibrary lib(a.points, a.options);
     nlohmann::json sources = nlohmann::json::array();

@@ -179,6 +179,12 @@ TEST(TemplatesCli, RequestOnlyTemplatesServeOnlyKitsOfTheirCategory) {
     EXPECT_EQ(std::count(all.err.begin(), all.err.end(), '\n'), 1) << all.err;
     EXPECT_FALSE(fs::exists(dir / "lib"));
 
+    const auto empty = run_partasm(base + " --request-only ''");
+    EXPECT_EQ(empty.exit_code, 1) << empty.err;
+    EXPECT_NE(empty.err.find("--request-only needs a category name"), std::string::npos)
+        << empty.err;
+    EXPECT_FALSE(fs::exists(dir / "lib"));
+
     ASSERT_EQ(run_partasm(base + " --request-only lamp").exit_code, 0);
     const auto info = nlohmann::json::parse(test::read_text(dir / "lib" / "model.json"));
     EXPECT_EQ(info["options"]["request_only"], nlohmann::json::array({"lamp"}));
