@@ -9,8 +9,9 @@ and on Sweet Home 3D's own sweethome3d.jar (its default catalog; JAR, default th
 /usr/share/sweethome3d/sweethome3d.jar and /usr/local/share/partasm/sweethome3d/sweethome3d.jar
 that exists, '' for none) (parts counted after small-part merging, as preprocess sees them),
 then writes
-  - the attribution list: every entry in our categories with its library, name, creator and
-    licence (kept with any data set or model trained on the corpus);
+  - the attribution list: every entry with its library, name, our category (`other` outside
+    our six: `preprocess --all-categories` and the bundled library's request-only templates use
+    them), creator and licence (kept with any data set or model made from the corpus);
   - the statistics: entries per category and library, usable entries (2..max-parts parts), and
     the parts histogram.
 """
@@ -105,19 +106,18 @@ att = ["# Attribution: Sweet Home 3D furniture corpus", "",
        "(PluginFurnitureCatalog.properties of each library) and of Sweet Home 3D's own default catalog",
        "(DefaultFurnitureCatalog.properties in sweethome3d.jar of Debian's `sweethome3d`; the package's",
        "copyright file: GPL-2+, (c) 2006-2022 Emmanuel Puybaret, eTeks). Keep this list with any data",
-       "set or model trained on the corpus. Every entry in our categories (chair, table, sofa, bed,",
-       "storage, lamp):", ""]
+       "set or model made from the corpus. Every entry, with our category (chair, table, sofa, bed,",
+       "storage, lamp; `other` for the rest, which `partasm preprocess --all-categories` reads and",
+       "the bundled template library holds as request-only `other` templates):", ""]
 for lib in libs:
     att.append(f"## {lib['library']} ({lib['basename']})\n")
     att.append(f"Licence: {lib['license']}\n")
     att.append("| # | name | our category | creator |")
     att.append("|---:|---|---|---|")
     for e in lib["entries"]:
-        if e["category"] is None:
-            continue
         name = e["name"].replace("|", "/")
         creator = (e["creator"] or "-").replace("|", "/")
-        att.append(f"| {e['index']} | {name} | {e['category']} | {creator} |")
+        att.append(f"| {e['index']} | {name} | {e['category'] or 'other'} | {creator} |")
     att.append("")
 open(a.attribution, "w").write("\n".join(att))
 print(f"furniture-corpus: wrote {a.attribution}", file=sys.stderr)
