@@ -167,16 +167,22 @@ int run_single(const AssembleArgs& c) {
         r.model, like,
         r.scores.empty() ? "" : fmt::format(", sample {} of {}", r.selected, r.scores.size()),
         total);
-    if (const io::TemplateSource* s = r.source(); s && s->unlike)
+    if (const io::TemplateSource* s = r.source(); s && s->unlike) {
+        // What helps, measured on the real benchmark (docs/model-card.md "At a glance"): the
+        // kit's category (15.5 -> 21.5 % per shape) and a look at the nearest designs.
+        std::string hint;
+        if (c.category.empty())
+            hint += "; --category NAME (what the kit is) lets only templates of that kind compete";
+        if (c.candidates_dir.empty())
+            hint +=
+                "; --samples 10 --candidates-dir DIR writes the 10 nearest templates' "
+                "assemblies to choose from";
         spdlog::warn(
             "assemble: {} is unlike every template of the model (match cost {:.2f} per part, at "
             "or above its unlike_cost): the result is likely wrong (docs/model.md \"Template "
             "retrieval\"){}",
-            c.kits[0], s->cost / double(std::max<std::size_t>(1, r.assembled.parts.size())),
-            c.candidates_dir.empty()
-                ? "; --samples 10 --candidates-dir DIR writes the 10 nearest templates' "
-                  "assemblies to choose from"
-                : "");
+            c.kits[0], s->cost / double(std::max<std::size_t>(1, r.assembled.parts.size())), hint);
+    }
     if (!c.candidates_dir.empty())
         spdlog::info("assemble: wrote {} candidate{} into {}", r.candidates.size(),
                      r.candidates.size() == 1 ? "" : "s", c.candidates_dir);

@@ -115,6 +115,20 @@ TEST(TemplatesCli, ALibraryOfADataSetAssemblesItsOwnShapesExactly) {
         const bool unlike = std::string(cost) == "0";
         EXPECT_EQ(u.err.find("is unlike every template") != std::string::npos, unlike) << u.err;
         EXPECT_EQ(std::count(u.err.begin(), u.err.end(), '\n'), unlike ? 1 : 0) << u.err;
+        // The warning says what may help: the kit's category, unless it was given, and the
+        // nearest designs, unless they are being written.
+        EXPECT_EQ(u.err.find("--category NAME") != std::string::npos, unlike) << u.err;
+        EXPECT_EQ(u.err.find("--candidates-dir DIR") != std::string::npos, unlike) << u.err;
+        if (unlike) {
+            const auto given =
+                run_partasm("-q assemble " + q(dir / "kit.glb") + " --model " + q(lib) + " -o " +
+                            q(dir / "u.glb") + " --category table --samples 2 --candidates-dir " +
+                            q(dir / "u-cands"));
+            ASSERT_EQ(given.exit_code, 0) << given.err;
+            EXPECT_NE(given.err.find("is unlike every template"), std::string::npos) << given.err;
+            EXPECT_EQ(given.err.find("--category NAME"), std::string::npos) << given.err;
+            EXPECT_EQ(given.err.find("--candidates-dir DIR"), std::string::npos) << given.err;
+        }
         EXPECT_EQ(nlohmann::json::parse(test::read_text(dir / "u.json"))["template"]["unlike"],
                   unlike);
         EXPECT_EQ(
