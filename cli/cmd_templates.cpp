@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "cli/command.h"
@@ -30,6 +31,10 @@ int run_templates(const TemplatesArgs& a) {
     for (const std::string& c : a.options.request_only)
         if (c.empty())
             throw Error(ErrorKind::usage, "templates: --request-only needs a category name");
+    if (std::isfinite(a.options.request_only_cost) && a.options.request_only.empty())
+        throw Error(ErrorKind::usage,
+                    "templates: --request-only-cost is what request-only templates pay; name "
+                    "their category with --request-only");
     // Shapes are read and described one at a time: only descriptors and poses are kept.
     model::TemplateLibrary lib(a.points, a.options);
     nlohmann::json sources = nlohmann::json::array();
@@ -54,7 +59,8 @@ int run_templates(const TemplatesArgs& a) {
     // A library of which no template competes for a kit of no category could assemble nothing
     // without --category.
     const std::vector<std::string> cats = lib.categories();
-    if (std::all_of(cats.begin(), cats.end(),
+    if (!std::isfinite(a.options.request_only_cost) &&
+        std::all_of(cats.begin(), cats.end(),
                     [&](const std::string& c) { return lib.request_only(c); }))
         throw Error(ErrorKind::usage,
                     fmt::format("templates: --request-only names every category of the data ({}): "
@@ -102,6 +108,11 @@ PARTASM_COMMAND(
         app.add_option("--request-only", a->options.request_only,
                        "Category whose templates compete only for a kit of that category "
                        "(assemble --category, eval --by-category); repeatable, e.g. other");
+        app.add_option("--request-only-cost", a->options.request_only_cost,
+                       "Let --request-only templates compete for a kit of no category too, at "
+                       "this much more match cost per kit part (the bundled library: 0.3); "
+                       "default: never")
+            ->check(CLI::NonNegativeNumber);
         return [a] { return run_templates(*a); };
     });
 

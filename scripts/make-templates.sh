@@ -5,7 +5,8 @@
 #   partasm preprocess of the real corpus, every category (Sweet Home 3D libraries,
 #     --all-categories, docs/dataset.md): furniture, and doors, windows, kitchens, ... as "other"
 #   partasm templates -> the train splits of both, as a library in assets/models/default/; the
-#     "other" templates compete only for kits of that category (--request-only other)
+#     "other" templates compete for a kit of no category only when they are 0.3 per part more
+#     alike than every furniture template (--request-only other --request-only-cost 0.3)
 #
 #   scripts/make-templates.sh [BUILD_DIR] [WORK_DIR]
 #
@@ -37,5 +38,5 @@ source "$root/scripts/model-data.sh"
 ensure_synth_data "$work"
 corpus="$(ensure_corpus "$work" all)"
 "$partasm" --threads "$threads" templates --data "$work/data" --data "$corpus" --request-only other \
-  -o "$dest"
+  --request-only-cost 0.3 -o "$dest"
 echo "make-templates: wrote $dest" >&2

@@ -102,11 +102,14 @@ void check_header(const nlohmann::json& info, const std::string& what) {
 }  // namespace
 
 nlohmann::json to_json(const RetrievalOptions& o) {
-    return {{"spread_weight", o.spread_weight},
-            {"class_weight", o.class_weight},
-            {"unmatched_weight", o.unmatched_weight},
-            {"unlike_cost", o.unlike_cost},
-            {"request_only", o.request_only}};
+    nlohmann::json j = {{"spread_weight", o.spread_weight},
+                        {"class_weight", o.class_weight},
+                        {"unmatched_weight", o.unmatched_weight},
+                        {"unlike_cost", o.unlike_cost},
+                        {"request_only", o.request_only}};
+    // Absent means never (JSON has no infinity).
+    if (std::isfinite(o.request_only_cost)) j["request_only_cost"] = o.request_only_cost;
+    return j;
 }
 
 RetrievalOptions retrieval_options_from_json(const nlohmann::json& j) {
@@ -126,11 +129,12 @@ RetrievalOptions retrieval_options_from_json(const nlohmann::json& j) {
             }
             continue;
         }
-        double* field = key == "spread_weight"      ? &o.spread_weight
-                        : key == "class_weight"     ? &o.class_weight
-                        : key == "unmatched_weight" ? &o.unmatched_weight
-                        : key == "unlike_cost"      ? &o.unlike_cost
-                                                    : nullptr;
+        double* field = key == "spread_weight"       ? &o.spread_weight
+                        : key == "class_weight"      ? &o.class_weight
+                        : key == "unmatched_weight"  ? &o.unmatched_weight
+                        : key == "unlike_cost"       ? &o.unlike_cost
+                        : key == "request_only_cost" ? &o.request_only_cost
+                                                     : nullptr;
         if (!field)
             throw Error(ErrorKind::format, fmt::format("retrieval options: unknown key '{}'", key));
         if (!value.is_number() || !std::isfinite(value.get<double>()) || value.get<double>() < 0)
@@ -297,19 +301,28 @@ bool TemplateLibrary::request_only(const std::string& category) const {
 
 std::vector<TemplateMatch> TemplateLibrary::best(const std::vector<PartDescriptor>& parts,
                                                  std::size_t k, const std::string& category) const {
-    const auto before = [](const TemplateMatch& a, const TemplateMatch& b) {
-        return a.cost != b.cost ? a.cost < b.cost : a.template_index < b.template_index;
+    // Without a category, a request-only template competes only at request_only_cost per kit
+    // part more than its match cost (never when that is infinite); the ranking is by that sum,
+    // the reported cost stays the match's.
+    const double held_back = options_.request_only_cost * double(parts.size());
+    const auto extra = [&](std::size_t t) {
+        return category.empty() && request_only(templates_[t].category) ? held_back : 0.0;
+    };
+    const auto before = [&](const TemplateMatch& a, const TemplateMatch& b) {
+        const double ca = a.cost + extra(a.template_index), cb = b.cost + extra(b.template_index);
+        return ca != cb ? ca < cb : a.template_index < b.template_index;
     };
     k = std::min(k, templates_.size());
     std::vector<TemplateMatch> kept;  // the k best so far, sorted
     kept.reserve(k + 1);
     for (std::size_t t = 0; t < templates_.size() && k > 0; ++t) {
-        if (category.empty() ? request_only(templates_[t].category)
-                             : templates_[t].category != category)
+        if (!category.empty() ? templates_[t].category != category : !std::isfinite(extra(t)))
             continue;
         // A template whose lower bound is above the k-th best cost cannot enter (ties go to the
         // earlier template, which is already in); the margin keeps rounding from deciding.
-        if (kept.size() == k && lower_bound(parts, t) > kept.back().cost + 1e-9) continue;
+        if (kept.size() == k && lower_bound(parts, t) + extra(t) >
+                                    kept.back().cost + extra(kept.back().template_index) + 1e-9)
+            continue;
         TemplateMatch m = match(parts, t);
         if (kept.size() == k && !before(m, kept.back())) continue;
         kept.insert(std::upper_bound(kept.begin(), kept.end(), m, before), std::move(m));

@@ -22,6 +22,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -58,6 +59,12 @@ struct RetrievalOptions {
     /// "other" (doors, windows, appliances of the real corpus), which would draw furniture kits
     /// away from furniture designs (docs/model.md "Template retrieval").
     std::vector<std::string> request_only;
+    /// What a request-only template pays per kit part, on top of its match cost, to compete for
+    /// a kit drawn against every template (no category asked for): it is copied only when it is
+    /// that much more alike than every other template. Infinity (the default, and a library file
+    /// without the key): never. The bundled library: 0.3, chosen on the val splits (docs/model.md
+    /// "Categories"). Not part of the match cost that reports and `unlike_cost` read.
+    double request_only_cost = std::numeric_limits<double>::infinity();
 };
 
 nlohmann::json to_json(const RetrievalOptions& options);
@@ -147,7 +154,9 @@ public:
     /// library order. Templates whose lower bound exceeds the k-th cost so far are skipped (the
     /// same result as solving every assignment). Deterministic, independent of the thread count.
     /// A non-empty `category` draws only the templates of that category (none: an empty list);
-    /// an empty one every template outside the options' request_only categories.
+    /// an empty one every template outside the options' request_only categories, and those too
+    /// when request_only_cost is finite, ranked at their cost plus request_only_cost per kit part
+    /// (TemplateMatch::cost stays the match's).
     std::vector<TemplateMatch> best(const std::vector<PartDescriptor>& parts, std::size_t k,
                                     const std::string& category = {}) const;
     /// The categories the templates have, sorted, each once ("" included when some have none).

@@ -40,6 +40,7 @@ TEST(MakeTemplatesScript, BuildsALibraryWhoseOtherTemplatesAreRequestOnly) {
     const auto info = nlohmann::json::parse(test::read_text(dir / "lib" / "model.json"));
     EXPECT_EQ(info["format"], "partasm-templates");
     EXPECT_EQ(info["options"]["request_only"], nlohmann::json::array({"other"}));
+    EXPECT_EQ(info["options"]["request_only_cost"], 0.3);
     // Both sources: the synth data's train split and the corpus's.
     ASSERT_EQ(info["dataset"]["sources"].size(), 2u);
     EXPECT_EQ(info["dataset"]["sources"][1]["path"], (dir / "work" / "corpus-all").string());

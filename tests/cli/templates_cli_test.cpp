@@ -216,6 +216,45 @@ TEST(TemplatesCli, RequestOnlyTemplatesServeOnlyKitsOfTheirCategory) {
         EXPECT_EQ(pr["shapes"][i]["template"]["category"], "table") << pr["shapes"][i].dump();
         EXPECT_EQ(br["shapes"][i]["template"]["id"], br["shapes"][i]["shape_id"]);
     }
+
+    // --request-only-cost: held back by a cost, the lamps compete without a category too. At 0
+    // every shape finds itself; at a cost beyond any match the lamps meet only tables again.
+    const auto lone = run_partasm(base + " --request-only-cost 0.3");
+    EXPECT_EQ(lone.exit_code, 1) << lone.err;
+    EXPECT_NE(lone.err.find("name their category with --request-only"), std::string::npos)
+        << lone.err;
+    EXPECT_EQ(run_partasm(base + " --request-only lamp --request-only-cost -1").exit_code, 1);
+    for (const char* cost : {"0", "1000"}) {
+        const fs::path lib = dir / (std::string("lib-held-") + cost);
+        ASSERT_EQ(run_partasm("-q templates --data " + q(dir / "data") +
+                              " --data-split all --points 128 --request-only lamp "
+                              "--request-only-cost " +
+                              cost + " -o " + q(lib))
+                      .exit_code,
+                  0);
+        EXPECT_EQ(nlohmann::json::parse(
+                      test::read_text(lib / "model.json"))["options"]["request_only_cost"],
+                  std::stod(cost));
+        const auto held = run_partasm("-q eval --model " + q(lib) + " --data " + q(dir / "data") +
+                                      " --data-split all --samples 1 --no-inprocess --gallery 0 "
+                                      "--json");
+        ASSERT_EQ(held.exit_code, 0) << held.err;
+        const auto hr = nlohmann::json::parse(held.out);
+        ASSERT_EQ(hr["shapes"].size(), 6u);
+        for (const auto& s : hr["shapes"]) {
+            if (std::string(cost) == "0")
+                EXPECT_EQ(s["template"]["id"], s["shape_id"]) << s.dump();
+            else
+                EXPECT_EQ(s["template"]["category"], "table") << s.dump();
+        }
+    }
+    // Held back, not refused: naming every category is then a library that assembles.
+    EXPECT_EQ(run_partasm("-q templates --data " + q(dir / "data") +
+                          " --data-split all --points 128 --request-only lamp --request-only table "
+                          "--request-only-cost 0.3 -o " +
+                          q(dir / "lib-all-held"))
+                  .exit_code,
+              0);
 }
 
 TEST(TemplatesCli, BadDataIsAOneLineErrorAndWritesNothing) {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -181,6 +182,41 @@ TEST(TemplateLibrary, RequestOnlyCategoriesCompeteOnlyWhenAskedFor) {
     EXPECT_EQ(lib.best(parts, 3, "chair").size(), 2u);
 }
 
+TEST(TemplateLibrary, RequestOnlyTemplatesCompeteAtTheirCostWithoutACategory) {
+    const std::vector<io::ShapeRecord> shapes =
+        test::three_template_shapes("chair", "other", "chair");
+    // Shape b is the "other" template's own shape (match cost 0); the two chairs cost more.
+    const std::vector<PartDescriptor> parts = describe_parts(shapes[1], 64);
+    const std::vector<TemplateMatch> every =
+        TemplateLibrary::build(test::record_pointers(shapes), 64).best(parts, 3);
+    ASSERT_EQ(every.size(), 3u);
+    ASSERT_EQ(every[0].template_index, 1u);
+    const double per_part = 1.0 / double(parts.size());
+    const double c1 = every[1].cost, c2 = every[2].cost;
+    ASSERT_LT(c1, c2);
+    // Held back by less than the nearest chair's cost it still comes first, by more than the
+    // farther chair's last, in between second; its reported cost is its match cost, 0.
+    for (const auto& [cost, place] :
+         {std::pair{0.5 * c1 * per_part, 0}, std::pair{0.5 * (c1 + c2) * per_part, 1},
+          std::pair{2.0 * c2 * per_part, 2}}) {
+        RetrievalOptions o;
+        o.request_only = {"other"};
+        o.request_only_cost = cost;
+        const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 64, o);
+        const std::vector<TemplateMatch> plain = lib.best(parts, 3);
+        ASSERT_EQ(plain.size(), 3u) << cost;
+        EXPECT_EQ(plain[std::size_t(place)].template_index, 1u) << cost;
+        EXPECT_NEAR(plain[std::size_t(place)].cost, 0.0, 1e-9);
+        // The pruned search keeps the first as an exhaustive one would.
+        EXPECT_EQ(lib.best(parts, 1)[0].template_index, plain[0].template_index) << cost;
+        // Asked for, a category is drawn as before: only its templates, at their match cost.
+        const std::vector<TemplateMatch> asked = lib.best(parts, 3, "other");
+        ASSERT_EQ(asked.size(), 1u);
+        EXPECT_NEAR(asked[0].cost, 0.0, 1e-9);
+        EXPECT_EQ(lib.best(parts, 3, "chair").size(), 2u);
+    }
+}
+
 TEST(TemplateLibrary, RequestOnlyOptionsRoundTripAndAreChecked) {
     RetrievalOptions o;
     o.request_only = {"other", "door"};
@@ -188,6 +224,22 @@ TEST(TemplateLibrary, RequestOnlyOptionsRoundTripAndAreChecked) {
     EXPECT_EQ(back.request_only, o.request_only);
     // Older libraries lack the key: every category competes.
     EXPECT_TRUE(retrieval_options_from_json(nlohmann::json::object()).request_only.empty());
+    // The cost of a request-only template without a category: absent means never (infinite).
+    EXPECT_FALSE(to_json(o).contains("request_only_cost"));
+    EXPECT_TRUE(std::isinf(back.request_only_cost));
+    o.request_only_cost = 0.3;
+    EXPECT_EQ(to_json(o)["request_only_cost"], 0.3);
+    EXPECT_EQ(retrieval_options_from_json(to_json(o)).request_only_cost, 0.3);
+    for (const char* bad : {R"({"request_only_cost": -0.1})", R"({"request_only_cost": "0.3"})"}) {
+        try {
+            retrieval_options_from_json(nlohmann::json::parse(bad));
+            ADD_FAILURE() << "accepted " << bad;
+        } catch (const Error& e) {
+            EXPECT_EQ(e.kind(), ErrorKind::format) << e.what();
+            EXPECT_NE(std::string(e.what()).find("request_only_cost"), std::string::npos)
+                << e.what();
+        }
+    }
     for (const char* bad : {R"({"request_only": "other"})", R"({"request_only": [1]})",
                             R"({"request_only": [""]})"}) {
         try {
