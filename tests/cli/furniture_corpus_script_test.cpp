@@ -12,7 +12,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const char* const kRealFurniture = "/usr/share/sweethome3d/furniture";
+using test::kRealFurniture;
 
 // The list in docs/ is the one the script makes from the installed corpus: every entry of every
 // library (those outside our six categories too, which `preprocess --all-categories` and the

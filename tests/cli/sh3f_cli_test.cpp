@@ -15,7 +15,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const char* const kRealFurniture = "/usr/share/sweethome3d/furniture";
+using test::kRealFurniture;
 
 std::string q(const fs::path& p) { return test::shell_quote(p.string()); }
 

@@ -18,7 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const char* const kRealFurniture = "/usr/share/sweethome3d/furniture";
+using test::kRealFurniture;
 
 /// The error an import of `address` throws, or a failure.
 Error import_error(const std::string& address, const io::ImportOptions& o = {}) {

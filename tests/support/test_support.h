@@ -14,6 +14,8 @@ namespace partasm::test {
 std::filesystem::path data_dir();
 /// ../shared beside the repository; may not exist.
 std::filesystem::path shared_dir();
+/// Debian's sweethome3d-furniture corpus (scripts/install-deps.sh --data); may not exist.
+inline constexpr const char* kRealFurniture = "/usr/share/sweethome3d/furniture";
 /// The partasm executable under test.
 std::string executable();
 
