@@ -55,7 +55,10 @@ std::string assembly_report_json(const AssemblyReport& report) {
                                  {"contact_pairs", k.contact_pairs},
                                  {"components", k.components},
                                  {"asymmetry", k.asymmetry},
-                                 {"agreement", k.agreement}};
+                                 {"agreement", k.agreement},
+                                 {"mean_gap", k.mean_gap},
+                                 {"max_gap", k.max_gap},
+                                 {"max_penetration", k.max_penetration}};
         if (k.source) c["template"] = template_json(*k.source);
         return c;
     };
@@ -113,6 +116,9 @@ AssemblyReport::Candidate parse_candidate(const nlohmann::ordered_json& c,
         k.components = c.value("components", 0);
         k.asymmetry = c.value("asymmetry", 0.0);
         k.agreement = c.value("agreement", 0.0);
+        k.mean_gap = c.value("mean_gap", 0.0);
+        k.max_gap = c.value("max_gap", 0.0);
+        k.max_penetration = c.value("max_penetration", 0.0);
     } catch (const nlohmann::json::exception&) {
         throw bad(what, "a candidate score has the wrong type");
     }

@@ -48,6 +48,9 @@ struct AssemblyReport {
     struct Candidate {
         int penetrating_pairs = 0, contact_pairs = 0, components = 0;
         double asymmetry = 0.0, agreement = 0.0;
+        /// The gaps between parts and the deepest penetration (normalized units); reports
+        /// written before 2026-12-24 lack them, and they read as 0.
+        double mean_gap = 0.0, max_gap = 0.0, max_penetration = 0.0;
         /// The template this candidate copied (a template library: candidate k is the k-th most
         /// alike), the candidate's "template" key; none otherwise, and never in "refine".
         std::optional<TemplateSource> source;
@@ -58,7 +61,8 @@ struct AssemblyReport {
         std::vector<Candidate> candidates;
     };
     /// What the refinement (pipeline/assembly/refine.h) did, with the chosen candidate's scores
-    /// before and after it (penetrating_pairs, contact_pairs, components, asymmetry; agreement 0).
+    /// before and after it (penetrating_pairs, contact_pairs, components, asymmetry, the gaps and
+    /// the deepest penetration; agreement 0).
     struct Refine {
         std::string steps;  ///< the steps that ran; empty: no refinement (no "refine" key)
         int snapped = 0, contacts_closed = 0, symmetrized = 0, aligned = 0, floored = 0;

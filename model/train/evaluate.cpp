@@ -189,7 +189,10 @@ void write_candidates_line(std::ostream& out, const io::ShapeRecord& r, const Sh
                                    {"components", a.components},
                                    {"inside_fraction", a.inside_fraction},
                                    {"agreement", a.agreement},
-                                   {"asymmetry", a.asymmetry}});
+                                   {"asymmetry", a.asymmetry},
+                                   {"mean_gap", a.mean_gap},
+                                   {"max_gap", a.max_gap},
+                                   {"max_penetration", a.max_penetration}});
         if (std::size_t(s) < pred.sources.size()) {
             const io::TemplateSource& t = pred.sources[std::size_t(s)];
             line["samples"].back()["template"] = {{"id", t.id}, {"cost", t.cost}};

@@ -248,9 +248,9 @@ AssemblyResult assemble_kit(const io::Scene& kit, PoseProvider& provider,
                 spdlog::debug(
                     "assemble: sample {}: {} interpenetrating pairs, {} contact pairs, {} "
                     "components, "
-                    "asymmetry {:.3g}, agreement {:.3f}{}",
+                    "asymmetry {:.3g}, agreement {:.3f}, mean gap {:.3g}, deepest {:.3g}{}",
                     k, s.penetrating_pairs, s.contact_pairs, s.components, s.asymmetry, s.agreement,
-                    int(k) == result.selected ? " (chosen)" : "");
+                    s.mean_gap, s.max_penetration, int(k) == result.selected ? " (chosen)" : "");
             }
         });
     }
@@ -289,7 +289,8 @@ io::AssemblyReport make_assembly_report(const AssemblyResult& result) {
     if (!result.refine_steps.empty()) {
         const auto score = [](const AssemblyScore& s) {
             return io::AssemblyReport::Candidate{
-                s.penetrating_pairs, s.contact_pairs, s.components, s.asymmetry, 0.0, std::nullopt};
+                s.penetrating_pairs, s.contact_pairs, s.components,      s.asymmetry, 0.0,
+                s.mean_gap,          s.max_gap,       s.max_penetration, std::nullopt};
         };
         r.refine = {result.refine_steps,           result.refine.snapped,
                     result.refine.contacts_closed, result.refine.symmetrized,
@@ -304,6 +305,7 @@ io::AssemblyReport make_assembly_report(const AssemblyResult& result) {
             const AssemblyScore& s = result.scores[k];
             r.selection.candidates.push_back(
                 {s.penetrating_pairs, s.contact_pairs, s.components, s.asymmetry, s.agreement,
+                 s.mean_gap, s.max_gap, s.max_penetration,
                  sourced ? std::optional<io::TemplateSource>(result.sources[k]) : std::nullopt});
         }
     }

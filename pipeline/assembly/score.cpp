@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <numeric>
 
@@ -53,14 +54,16 @@ struct PairResult {
     double min_squared = 1e300;
     int inside_ab = 0;  // probes of a inside b
     int inside_ba = 0;
+    double deepest = 0.0;  // the deepest probe of either inside the other
 };
 
 // Probes of a inside b: behind the nearest point of b along its outward normal, by more than
 // `depth`, and inside b's box. Also the minimum squared distance between the whole point sets
-// (the reference's contact test), computed in the same pass over a's points.
+// (the reference's contact test), computed in the same pass over a's points, and the depth of
+// the deepest probe counted inside (`deepest`, kept when larger).
 // rows: how many of a's points to scan (all for the distance, a.probes for penetration only).
 int count_inside(const Posed& a, const Posed& b, double depth, Eigen::Index rows,
-                 double& min_squared) {
+                 double& min_squared, double& deepest) {
     int inside = 0;
     const Eigen::Matrix3d to_b = b.r.transpose();
     for (Eigen::Index k = 0; k < rows; ++k) {
@@ -73,11 +76,36 @@ int count_inside(const Posed& a, const Posed& b, double depth, Eigen::Index rows
         if (k >= a.probes) continue;
         const bool in_box =
             (p.array() >= b.min.array()).all() && (p.array() <= b.max.array()).all();
-        if (in_box &&
-            (q - b.canonical->row(best).transpose()).dot(b.normals->row(best).transpose()) < -depth)
+        if (!in_box) continue;
+        const double behind =
+            -double((q - b.canonical->row(best).transpose()).dot(b.normals->row(best).transpose()));
+        if (behind > depth) {
             ++inside;
+            deepest = std::max(deepest, behind);
+        }
     }
     return inside;
+}
+
+// The minimum squared distance between the point sets of a and b (every point of a against b's
+// tree).
+double min_squared_distance(const Posed& a, const Posed& b) {
+    double min_squared = 1e300;
+    const Eigen::Matrix3d to_b = b.r.transpose();
+    for (Eigen::Index k = 0; k < a.points.rows(); ++k) {
+        const Eigen::Vector3f q = (to_b * (a.points.row(k).transpose() - b.t)).cast<float>();
+        Eigen::Index best = 0;
+        float d = 0;
+        b.tree->query(q.data(), 1, &best, &d);
+        min_squared = std::min(min_squared, double(d));
+    }
+    return min_squared;
+}
+
+// Squared distance between the boxes of a and b (0 when they overlap): a lower bound of their
+// point sets' distance.
+double box_squared_distance(const Posed& a, const Posed& b) {
+    return (a.min - b.max).cwiseMax(b.min - a.max).cwiseMax(0.0).squaredNorm();
 }
 
 int find_root(std::vector<int>& parent, int x) {
@@ -123,17 +151,25 @@ AssemblyScore score_with_trees(const PreparedKit& kit, const Trees& trees,
         const Posed& a = posed[std::size_t(pairs[k].first)];
         const Posed& b = posed[std::size_t(pairs[k].second)];
         PairResult& r = results[k];
-        r.inside_ab = count_inside(a, b, options.penetration_depth, a.points.rows(), r.min_squared);
-        r.inside_ba = count_inside(b, a, options.penetration_depth, b.probes, r.min_squared);
+        r.inside_ab = count_inside(a, b, options.penetration_depth, a.points.rows(), r.min_squared,
+                                   r.deepest);
+        r.inside_ba =
+            count_inside(b, a, options.penetration_depth, b.probes, r.min_squared, r.deepest);
     });
 
     AssemblyScore s;
     std::vector<int> parent(n);
     std::iota(parent.begin(), parent.end(), 0);
     std::vector<int> inside_of(n, 0);
+    // Each part's squared distance to its nearest other part, first from the pairs near enough
+    // to have been measured.
+    std::vector<double> nearest(n, std::numeric_limits<double>::infinity());
     for (std::size_t k = 0; k < pairs.size(); ++k) {
         const auto [i, j] = pairs[k];
         const PairResult& r = results[k];
+        nearest[std::size_t(i)] = std::min(nearest[std::size_t(i)], r.min_squared);
+        nearest[std::size_t(j)] = std::min(nearest[std::size_t(j)], r.min_squared);
+        s.max_penetration = std::max(s.max_penetration, r.deepest);
         if (r.min_squared < options.contact_threshold) {
             ++s.contact_pairs;
             parent[std::size_t(find_root(parent, i))] = find_root(parent, j);
@@ -149,6 +185,29 @@ AssemblyScore score_with_trees(const PreparedKit& kit, const Trees& trees,
         s.inside_fraction += posed[i].probes > 0 ? double(inside_of[i]) / posed[i].probes : 0.0;
     }
     s.inside_fraction /= double(std::max<std::size_t>(1, n));
+
+    // Gaps: a part farther than the contact reach from every other (none of its pairs above was
+    // near) is measured against the others in the order of their boxes' distance, until the next
+    // box lies beyond the nearest part found.
+    tbb::parallel_for(std::size_t(0), n, [&](std::size_t i) {
+        if (n < 2 || nearest[i] < options.contact_threshold) return;
+        std::vector<std::pair<double, std::size_t>> order;
+        for (std::size_t j = 0; j < n; ++j)
+            if (j != i) order.emplace_back(box_squared_distance(posed[i], posed[j]), j);
+        std::sort(order.begin(), order.end());
+        for (const auto& [box, j] : order) {
+            if (box >= nearest[i]) break;
+            nearest[i] = std::min(nearest[i], min_squared_distance(posed[i], posed[j]));
+        }
+    });
+    if (n >= 2) {
+        for (std::size_t i = 0; i < n; ++i) {
+            const double gap = std::sqrt(nearest[i]);
+            s.mean_gap += gap;
+            s.max_gap = std::max(s.max_gap, gap);
+        }
+        s.mean_gap /= double(n);
+    }
 
     // Mirror asymmetry: furniture is left-right symmetric about the plane x = 0 of the
     // normalized object space (+Y up, front +Z). Mean squared distance from each part's first

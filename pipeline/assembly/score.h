@@ -6,10 +6,12 @@
 // below ContactOptions::squared_distance_threshold), parts that interpenetrate (probe points of
 // one part lying inside another, judged by the outward normal of the nearest point of the
 // other part), the connected components of the contact graph (a floating part makes a second
-// component), and the mirror asymmetry of the assembled shape (furniture is left-right
-// symmetric). Across candidates, `agreement` measures how many of the other candidates put each
-// part (or a part geometrically equivalent to it) in the same place, within the part accuracy
-// threshold: a consensus over the samples.
+// component), the gaps between parts and the depth of the deepest penetration (distances, for
+// the refinement's before and after: issue 18's "gaps, penetration depth"), and the mirror
+// asymmetry of the assembled shape (furniture is left-right symmetric). Across candidates,
+// `agreement` measures how many of the other candidates put each part (or a part geometrically
+// equivalent to it) in the same place, within the part accuracy threshold: a consensus over the
+// samples.
 #pragma once
 
 #include <string>
@@ -77,6 +79,15 @@ struct AssemblyScore {
     /// one of its equivalence class, within SelectionOptions::agreement_threshold of where this
     /// candidate placed it. Set by score_candidates; 0 for a single candidate.
     double agreement = 0.0;
+    /// Mean over parts of the distance (normalized units) from each part's points to the
+    /// nearest point of any other part: about the sampling spacing when every part touches
+    /// another, larger when parts float apart. 0 for a single part.
+    double mean_gap = 0.0;
+    /// The largest of those distances: how far the most isolated part is from the rest.
+    double max_gap = 0.0;
+    /// How deep (normalized units) the deepest probe counted inside another part lies behind
+    /// that part's surface (SelectionOptions::penetration_depth and up); 0 when none is inside.
+    double max_penetration = 0.0;
     /// penetrating_pairs + (components - 1): what the defects rules minimise first.
     int defects() const { return penetrating_pairs + (components > 0 ? components - 1 : 0); }
 };

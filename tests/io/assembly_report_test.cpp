@@ -59,7 +59,7 @@ TEST(AssemblyReport, SelectionOfSeveralCandidates) {
     io::AssemblyReport r = sample_report();
     r.selection.rule = "symmetry";
     r.selection.chosen = 1;
-    r.selection.candidates = {{1, 4, 2, 0.003, 0.5}, {0, 5, 1, 0.0005, 0.75}};
+    r.selection.candidates = {{1, 4, 2, 0.003, 0.5, 0.02, 0.05, 0.01}, {0, 5, 1, 0.0005, 0.75}};
     const std::string text = io::assembly_report_json(r);
     const auto j = nlohmann::ordered_json::parse(text);
     EXPECT_EQ(keys_of(j),
@@ -73,6 +73,14 @@ TEST(AssemblyReport, SelectionOfSeveralCandidates) {
     EXPECT_EQ(back.selection.candidates[0].components, 2);
     EXPECT_DOUBLE_EQ(back.selection.candidates[1].asymmetry, 0.0005);
     EXPECT_DOUBLE_EQ(back.selection.candidates[1].agreement, 0.75);
+    EXPECT_DOUBLE_EQ(back.selection.candidates[0].mean_gap, 0.02);
+    EXPECT_DOUBLE_EQ(back.selection.candidates[0].max_gap, 0.05);
+    EXPECT_DOUBLE_EQ(back.selection.candidates[0].max_penetration, 0.01);
+    // A report written before the gaps and the penetration depth were scored reads them as 0.
+    nlohmann::ordered_json old = j;
+    for (auto& c : old["selection"]["candidates"])
+        for (const char* key : {"mean_gap", "max_gap", "max_penetration"}) c.erase(key);
+    EXPECT_DOUBLE_EQ(io::parse_assembly_report(old.dump()).selection.candidates[0].max_gap, 0.0);
     nlohmann::ordered_json bad = j;
     bad["selection"]["chosen"] = 2;
     EXPECT_THROW(io::parse_assembly_report(bad.dump(), "r.json"), Error);
@@ -129,9 +137,10 @@ TEST(AssemblyReport, SelectionCandidatesNameTheirTemplates) {
     io::AssemblyReport r = sample_report();
     r.selection.rule = "symmetry";
     r.selection.chosen = 1;
-    r.selection.candidates = {{0, 3, 1, 0.01, 0.0, io::TemplateSource{"a", "chair", 0.2, false}},
-                              {1, 4, 1, 0.02, 0.0, io::TemplateSource{"b", "table", 0.3, false}},
-                              {0, 2, 2, 0.03, 0.0, std::nullopt}};
+    r.selection.candidates = {
+        {0, 3, 1, 0.01, 0.0, 0.0, 0.0, 0.0, io::TemplateSource{"a", "chair", 0.2, false}},
+        {1, 4, 1, 0.02, 0.0, 0.0, 0.0, 0.0, io::TemplateSource{"b", "table", 0.3, false}},
+        {0, 2, 2, 0.03, 0.0, 0.0, 0.0, 0.0, std::nullopt}};
     const std::string text = io::assembly_report_json(r);
     const auto j = nlohmann::ordered_json::parse(text);
     const auto& c = j["selection"]["candidates"];

@@ -298,7 +298,8 @@ TEST(EvalCli, WritesTablesAndReportForEveryMetric) {
         ASSERT_EQ(l["samples"].size(), 3u);
         for (const char* key :
              {"scd", "parts_correct", "contacts", "contacts_correct", "penetrating_pairs",
-              "contact_pairs", "components", "inside_fraction", "agreement", "asymmetry"})
+              "contact_pairs", "components", "inside_fraction", "agreement", "asymmetry",
+              "mean_gap", "max_gap", "max_penetration"})
             EXPECT_TRUE(l["samples"][0].contains(key)) << key;
         EXPECT_FALSE(l["samples"][0].contains("template"));  // a network copies no template
         const double a = l["samples"][1]["agreement"];

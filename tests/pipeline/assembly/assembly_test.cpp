@@ -259,6 +259,48 @@ TEST(AssemblyScore, SinkingAPartOrLettingItFloatIsWorse) {
               0);  // ties keep the first
 }
 
+// The posed points of part i (normalized units).
+Eigen::MatrixX3d posed_points(const pipeline::PreparedKit& k, const io::PoseMatrix& poses,
+                              std::size_t i) {
+    const Eigen::Matrix4d m = pipeline::pose_to_matrix(poses.row(Eigen::Index(i)));
+    return (k.record.points[i].cast<double>() * m.topLeftCorner<3, 3>().transpose()).rowwise() +
+           m.topRightCorner<3, 1>().transpose();
+}
+
+// The gaps are point-set distances: in the truth every part touches another (a gap of about the
+// sampling spacing); the back moved 2 units away is as far from the rest as a brute-force
+// search says, and it is the largest gap. Sinking the seat through the legs gives a penetration
+// depth that the truth does not have.
+TEST(AssemblyScore, GapsAndPenetrationDepthAreDistances) {
+    const auto s = scrambled_chair();
+    const pipeline::PreparedKit k = pipeline::prepare_kit(s.kit, {});
+    const io::PoseMatrix truth = truth_poses(s, k);
+    io::PoseMatrix floating = truth, sunk = truth;
+    floating(5, 2) += 2.0f;
+    sunk(4, 1) -= float(0.2 / k.record.scale);
+    const auto st = pipeline::score_assembly(k, truth);
+    const auto sf = pipeline::score_assembly(k, floating);
+    const auto ss = pipeline::score_assembly(k, sunk);
+    EXPECT_LT(st.max_gap, 0.05);
+    EXPECT_LE(st.mean_gap, st.max_gap);
+    EXPECT_LT(st.max_penetration, 0.02);
+
+    const Eigen::MatrixX3d back = posed_points(k, floating, 5);
+    double nearest = std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < 5; ++j) {
+        const Eigen::MatrixX3d other = posed_points(k, floating, j);
+        for (Eigen::Index a = 0; a < back.rows(); ++a)
+            nearest =
+                std::min(nearest, (other.rowwise() - back.row(a)).rowwise().norm().minCoeff());
+    }
+    EXPECT_GT(nearest, 1.0);
+    EXPECT_NEAR(sf.max_gap, nearest, 1e-5);
+    EXPECT_GT(sf.mean_gap, nearest / 6.0 - 1e-6);  // the back's share of the mean over 6 parts
+
+    EXPECT_GT(ss.max_penetration, st.max_penetration + 0.01);
+    EXPECT_GE(ss.max_penetration, pipeline::SelectionOptions{}.penetration_depth);
+}
+
 // The test chair is left-right symmetric: its truth mirrors onto itself in the plane x = 0 of
 // the normalized space; one leg pushed sideways or back breaks that, the whole chair moved
 // along z does not.
@@ -357,10 +399,11 @@ TEST(AssemblyScore, MatchesABruteForceScan) {
     const pipeline::SelectionOptions o;
     std::mt19937 rng(5);
     std::normal_distribution<float> noise(0.0f, 0.03f);
-    for (int trial = 0; trial < 6; ++trial) {
+    for (int trial = 0; trial < 8; ++trial) {
         io::PoseMatrix p = truth;
         for (Eigen::Index i = 0; i < p.rows(); ++i)
             for (int c = 0; c < 3; ++c) p(i, c) += trial == 0 ? 0.0f : noise(rng);
+        if (trial >= 6) p(trial - 5, 1) -= 1.5f;  // a leg far below: its gap is measured too
         // Brute force: every point of one part against every point of the other.
         const std::size_t n = k.part_count();
         std::vector<Eigen::MatrixX3d> pts(n), nrm(n);
@@ -372,10 +415,13 @@ TEST(AssemblyScore, MatchesABruteForceScan) {
             nrm[i] = k.record.normals[i].cast<double>() * m.topLeftCorner<3, 3>().transpose();
         }
         int contacts = 0, penetrating = 0;
+        double deepest = 0.0;
+        std::vector<double> nearest(n, 1e300);
         for (std::size_t i = 0; i < n; ++i)
             for (std::size_t j = i + 1; j < n; ++j) {
                 double dmin = 1e300;
                 int inside[2] = {0, 0};
+                double pair_deepest = 0.0;
                 for (int dir = 0; dir < 2; ++dir) {
                     const auto& a = dir ? pts[j] : pts[i];
                     const auto& b = dir ? pts[i] : pts[j];
@@ -386,21 +432,38 @@ TEST(AssemblyScore, MatchesABruteForceScan) {
                         dmin = std::min(
                             dmin, (b.rowwise() - a.row(q)).rowwise().squaredNorm().minCoeff(&best));
                         const Eigen::Vector3d x = a.row(q).transpose();
+                        const double behind =
+                            -(x - b.row(best).transpose()).dot(bn.row(best).transpose());
                         if (q < o.probe_points && (x.array() >= lo.array()).all() &&
-                            (x.array() <= hi.array()).all() &&
-                            (x - b.row(best).transpose()).dot(bn.row(best).transpose()) <
-                                -o.penetration_depth)
+                            (x.array() <= hi.array()).all() && behind > o.penetration_depth) {
                             ++inside[dir];
+                            pair_deepest = std::max(pair_deepest, behind);
+                        }
                     }
                 }
+                nearest[i] = std::min(nearest[i], dmin);
+                nearest[j] = std::min(nearest[j], dmin);
                 contacts += dmin < o.contact_threshold;
                 const int probes = std::min<int>(o.probe_points, int(pts[i].rows()));
                 penetrating += inside[0] > o.penetration_fraction * probes ||
                                inside[1] > o.penetration_fraction * probes;
+                // The score measures penetration only for pairs whose boxes are within the contact
+                // reach, and a probe is inside only within the other's box: the same pairs.
+                deepest = std::max(deepest, pair_deepest);
             }
+        double mean_gap = 0.0, max_gap = 0.0;
+        for (double d : nearest) {
+            mean_gap += std::sqrt(d) / double(n);
+            max_gap = std::max(max_gap, std::sqrt(d));
+        }
         const pipeline::AssemblyScore sc = pipeline::score_assembly(k, p, o);
         EXPECT_EQ(sc.contact_pairs, contacts) << "trial " << trial;
         EXPECT_EQ(sc.penetrating_pairs, penetrating) << "trial " << trial;
+        // The tree search runs in float, the brute force in double.
+        EXPECT_NEAR(sc.mean_gap, mean_gap, 1e-4) << "trial " << trial;
+        EXPECT_NEAR(sc.max_gap, max_gap, 1e-4) << "trial " << trial;
+        EXPECT_NEAR(sc.max_penetration, deepest, 1e-4) << "trial " << trial;
+        if (trial >= 6) EXPECT_GT(sc.max_gap, 0.5) << "trial " << trial;
     }
 }
 
