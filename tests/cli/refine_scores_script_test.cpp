@@ -18,14 +18,8 @@ std::string script() {
 
 TEST(RefineScoresScript, OneTablePerSetOneRowPerStepAndARerunKeepsTheFiles) {
     test::TempDir dir;
-    const std::string exe = test::shell_quote(PARTASM_EXECUTABLE);
     const std::string data = (dir / "data").string(), out = (dir / "out").string();
-    const test::RunResult made =
-        test::run_shell(exe + " -q synth --category table --count 2 --seed 3 --out-dir " +
-                            test::shell_quote((dir / "synth").string()) + " && " + exe +
-                            " -q preprocess " + test::shell_quote((dir / "synth").string()) +
-                            " --out-dir " + test::shell_quote(data) + " --seed 7",
-                        300);
+    const test::RunResult made = test::make_synth_dataset(dir / "synth", data, "table", 2, 3);
     ASSERT_EQ(made.exit_code, 0) << made.err;
     const std::string bin = fs::path(PARTASM_EXECUTABLE).parent_path().string();
     const std::string run =

@@ -29,13 +29,8 @@ protected:
                          std::string(kTiny) + R"(, "stage": "inprocess", "decoder_layers": 1})");
         // A stand-in for the real corpus (a CI machine has no sweethome3d-furniture): any
         // preprocessed data set with a train split will do.
-        const std::string exe = test::shell_quote(PARTASM_EXECUTABLE);
-        const test::RunResult r = test::run_shell(
-            exe + " -q synth --category table --count 3 --seed 5 --out-dir " +
-                test::shell_quote((dir_ / "csynth").string()) + " && " + exe + " -q preprocess " +
-                test::shell_quote((dir_ / "csynth").string()) + " --out-dir " +
-                test::shell_quote((dir_ / "corpus").string()) + " --seed 7",
-            300);
+        const test::RunResult r =
+            test::make_synth_dataset(dir_ / "csynth", dir_ / "corpus", "table", 3, 5);
         ASSERT_EQ(r.exit_code, 0) << r.err;
     }
     test::RunResult script(const fs::path& work, const fs::path& out, const std::string& env) {

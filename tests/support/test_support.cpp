@@ -42,6 +42,17 @@ std::string shell_quote(const std::string& s) {
     return out + "'";
 }
 
+RunResult make_synth_dataset(const fs::path& synth, const fs::path& data,
+                             const std::string& category, int count, int seed) {
+    const std::string exe = shell_quote(executable());
+    return run_shell(exe + " -q synth --category " + shell_quote(category) + " --count " +
+                         std::to_string(count) + " --seed " + std::to_string(seed) + " --out-dir " +
+                         shell_quote(synth.string()) + " && " + exe + " -q preprocess " +
+                         shell_quote(synth.string()) + " --out-dir " + shell_quote(data.string()) +
+                         " --seed 7",
+                     300);
+}
+
 RunResult run_shell(const std::string& command, int timeout_s) {
     TempDir tmp;
     const fs::path out = tmp / "out", err = tmp / "err";

@@ -49,6 +49,12 @@ RunResult run_shell(const std::string& command, int timeout_s = 120);
 /// Single-quotes a string for /bin/sh.
 std::string shell_quote(const std::string& s);
 
+/// A small preprocessed data set for the script tests: `partasm synth --category C --count N
+/// --seed S` into `synth`, then `partasm preprocess` of it into `data` (seed 7). The result of
+/// the two commands (exit 0 when both ran).
+RunResult make_synth_dataset(const std::filesystem::path& synth, const std::filesystem::path& data,
+                             const std::string& category, int count, int seed);
+
 void write_text(const std::filesystem::path& path, const std::string& text);
 std::string read_text(const std::filesystem::path& path);
 

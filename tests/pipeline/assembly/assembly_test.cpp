@@ -409,9 +409,7 @@ TEST(AssemblyScore, MatchesABruteForceScan) {
         std::vector<Eigen::MatrixX3d> pts(n), nrm(n);
         for (std::size_t i = 0; i < n; ++i) {
             const Eigen::Matrix4d m = pipeline::pose_to_matrix(p.row(Eigen::Index(i)));
-            pts[i] = (k.record.points[i].cast<double>() * m.topLeftCorner<3, 3>().transpose())
-                         .rowwise() +
-                     m.topRightCorner<3, 1>().transpose();
+            pts[i] = posed_points(k, p, i);
             nrm[i] = k.record.normals[i].cast<double>() * m.topLeftCorner<3, 3>().transpose();
         }
         int contacts = 0, penetrating = 0;
