@@ -239,6 +239,18 @@ TEST(AssemblyScore, TruthIsConnectedWithoutInterpenetration) {
     EXPECT_GE(t.contact_pairs, 5);
 }
 
+// The posed points of part i (normalized units).
+Eigen::MatrixX3d posed_points(const pipeline::PreparedKit& k, const io::PoseMatrix& poses,
+                              std::size_t i) {
+    const Eigen::Matrix4d m = pipeline::pose_to_matrix(poses.row(Eigen::Index(i)));
+    return (k.record.points[i].cast<double>() * m.topLeftCorner<3, 3>().transpose()).rowwise() +
+           m.topRightCorner<3, 1>().transpose();
+}
+
+// A floating back and a seat sunk through the legs are worse than the truth by every rule. The
+// gaps are point-set distances: in the truth every part touches another (a gap of about the
+// sampling spacing); the floating back is as far from the rest as a brute-force search says, and
+// it is the largest gap. The sunk seat has a penetration depth that the truth does not.
 TEST(AssemblyScore, SinkingAPartOrLettingItFloatIsWorse) {
     const auto s = scrambled_chair();
     const pipeline::PreparedKit k = pipeline::prepare_kit(s.kit, {});
@@ -257,34 +269,10 @@ TEST(AssemblyScore, SinkingAPartOrLettingItFloatIsWorse) {
     EXPECT_EQ(pipeline::select_assembly({sf, ss, st}, pipeline::SelectionRule::defects_only), 2);
     EXPECT_EQ(pipeline::select_assembly({st, st}, pipeline::SelectionRule::defects_only),
               0);  // ties keep the first
-}
 
-// The posed points of part i (normalized units).
-Eigen::MatrixX3d posed_points(const pipeline::PreparedKit& k, const io::PoseMatrix& poses,
-                              std::size_t i) {
-    const Eigen::Matrix4d m = pipeline::pose_to_matrix(poses.row(Eigen::Index(i)));
-    return (k.record.points[i].cast<double>() * m.topLeftCorner<3, 3>().transpose()).rowwise() +
-           m.topRightCorner<3, 1>().transpose();
-}
-
-// The gaps are point-set distances: in the truth every part touches another (a gap of about the
-// sampling spacing); the back moved 2 units away is as far from the rest as a brute-force
-// search says, and it is the largest gap. Sinking the seat through the legs gives a penetration
-// depth that the truth does not have.
-TEST(AssemblyScore, GapsAndPenetrationDepthAreDistances) {
-    const auto s = scrambled_chair();
-    const pipeline::PreparedKit k = pipeline::prepare_kit(s.kit, {});
-    const io::PoseMatrix truth = truth_poses(s, k);
-    io::PoseMatrix floating = truth, sunk = truth;
-    floating(5, 2) += 2.0f;
-    sunk(4, 1) -= float(0.2 / k.record.scale);
-    const auto st = pipeline::score_assembly(k, truth);
-    const auto sf = pipeline::score_assembly(k, floating);
-    const auto ss = pipeline::score_assembly(k, sunk);
     EXPECT_LT(st.max_gap, 0.05);
     EXPECT_LE(st.mean_gap, st.max_gap);
     EXPECT_LT(st.max_penetration, 0.02);
-
     const Eigen::MatrixX3d back = posed_points(k, floating, 5);
     double nearest = std::numeric_limits<double>::infinity();
     for (std::size_t j = 0; j < 5; ++j) {
@@ -296,7 +284,6 @@ TEST(AssemblyScore, GapsAndPenetrationDepthAreDistances) {
     EXPECT_GT(nearest, 1.0);
     EXPECT_NEAR(sf.max_gap, nearest, 1e-5);
     EXPECT_GT(sf.mean_gap, nearest / 6.0 - 1e-6);  // the back's share of the mean over 6 parts
-
     EXPECT_GT(ss.max_penetration, st.max_penetration + 0.01);
     EXPECT_GE(ss.max_penetration, pipeline::SelectionOptions{}.penetration_depth);
 }
