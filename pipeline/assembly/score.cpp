@@ -87,18 +87,11 @@ int count_inside(const Posed& a, const Posed& b, double depth, Eigen::Index rows
     return inside;
 }
 
-// The minimum squared distance between the point sets of a and b (every point of a against b's
-// tree).
+// The minimum squared distance between the point sets of a and b: count_inside's distance pass
+// (every point of a against b's tree), its probe count unused.
 double min_squared_distance(const Posed& a, const Posed& b) {
-    double min_squared = 1e300;
-    const Eigen::Matrix3d to_b = b.r.transpose();
-    for (Eigen::Index k = 0; k < a.points.rows(); ++k) {
-        const Eigen::Vector3f q = (to_b * (a.points.row(k).transpose() - b.t)).cast<float>();
-        Eigen::Index best = 0;
-        float d = 0;
-        b.tree->query(q.data(), 1, &best, &d);
-        min_squared = std::min(min_squared, double(d));
-    }
+    double min_squared = 1e300, deepest = 0.0;
+    count_inside(a, b, 0.0, a.points.rows(), min_squared, deepest);
     return min_squared;
 }
 
