@@ -85,6 +85,9 @@ PARTASM_COMMAND(
         app.add_flag("--by-category", o->by_category,
                      "A template library matches each shape only against templates of its own "
                      "category (the paper's per-category protocol; a category it lacks: all)");
+        app.add_flag("--leave-one-out", o->leave_one_out,
+                     "A template library evaluated on shapes it was made of: each shape's own "
+                     "template does not compete (it copies the nearest other design)");
         add_refine_flags(app, *refine, "none");
         return [o, json, no_inprocess, refine, progress, &global] {
             o->progress = global.quiet && *progress == "auto"

@@ -26,9 +26,14 @@ std::string temp_path_for(const std::string& path) {
     static std::atomic<unsigned> counter{0};
     const fs::path target(path);
     const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-    return (dir / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
-                   std::to_string(counter++)))
-        .string();
+    // Appended piece by piece: `"." + std::string&&` trips GCC 12's false -Wrestrict (PR 105329).
+    std::string name = ".";
+    name += target.filename().string();
+    name += ".tmp.";
+    name += std::to_string(::getpid());
+    name += '.';
+    name += std::to_string(counter++);
+    return (dir / name).string();
 }
 
 }  // namespace

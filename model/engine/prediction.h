@@ -29,6 +29,11 @@ struct PredictOptions {
     /// (ShapeRecord::category, `eval --by-category`), where the library holds that category;
     /// otherwise every template. `category` wins when it is set.
     bool own_category = false;
+    /// Template libraries only: the manifest_sha256 of the data set the shapes come from. Each
+    /// shape's own template (TemplateLibrary::template_of: its shape id, from that data set) does
+    /// not compete, so that a library can be evaluated on the shapes it was made of
+    /// (leave-one-out, `eval --leave-one-out`). Empty: every template competes.
+    std::string leave_out_dataset;
 };
 
 /// The network's poses for one shape: poses[sample][layer] is P x 7 ([tx, ty, tz, qw, qx, qy,

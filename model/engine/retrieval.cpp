@@ -5,7 +5,17 @@
 #include <fmt/ranges.h>
 #include <tbb/parallel_for.h>
 
+// GCC 12 reads Eigen::umeyama's packet load of its 3-float mean as out of bounds (-Warray-bounds,
+// a false positive inside Eigen/src/Geometry/Umeyama.h): that warning off for Eigen's geometry
+// code only.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Warray-bounds"
+#endif
 #include <Eigen/Geometry>
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 #include <algorithm>
 
 #include "io/error.h"
@@ -23,13 +33,27 @@ std::string drawn_category(const TemplateLibrary& lib, const io::ShapeRecord& r,
                                                                                  : std::string();
 }
 
-// A kit of no category meets no template when every category of the library is request-only
-// (`partasm templates` refuses to write such a library; one edited by hand gets this).
-[[noreturn]] void throw_no_template(const TemplateLibrary& lib) {
+// A kit meets no template when its own was the only one of its category and is left out, or
+// when it has no category and every category of the library is request-only (`partasm
+// templates` refuses to write such a library; one edited by hand gets this).
+[[noreturn]] void throw_no_template(const TemplateLibrary& lib, const io::ShapeRecord& r,
+                                    const std::string& category) {
+    if (!category.empty())
+        throw Error(ErrorKind::usage,
+                    fmt::format("retrieval: {}: its own template is the library's only one of "
+                                "category '{}', and it is left out",
+                                r.shape_id, category));
     throw Error(ErrorKind::usage,
                 fmt::format("retrieval: every template of the library competes only for its own "
                             "category ({}): name the kit's category (--category)",
                             fmt::join(lib.options().request_only, ", ")));
+}
+
+// The shape's own template when it is left out (PredictOptions::leave_out_dataset).
+std::optional<std::size_t> left_out(const TemplateLibrary& lib, const io::ShapeRecord& r,
+                                    const PredictOptions& o) {
+    if (o.leave_out_dataset.empty()) return std::nullopt;
+    return lib.template_of(r.shape_id, o.leave_out_dataset);
 }
 
 }  // namespace
@@ -82,9 +106,10 @@ std::vector<ShapePrediction> RetrievalPredictor::predict(
     std::vector<ShapePrediction> out(shapes.size());
     tbb::parallel_for(std::size_t(0), shapes.size(), [&](std::size_t s) {
         const std::vector<PartDescriptor> parts = describe_parts(*shapes[s], library_.points());
+        const std::string category = drawn_category(library_, *shapes[s], options);
         const std::vector<TemplateMatch> best = library_.best(
-            parts, std::size_t(options.samples), drawn_category(library_, *shapes[s], options));
-        if (best.empty()) throw_no_template(library_);
+            parts, std::size_t(options.samples), category, left_out(library_, *shapes[s], options));
+        if (best.empty()) throw_no_template(library_, *shapes[s], category);
         // A property of the kit, the same for every sample: even its cheapest template is unlike
         // it.
         const bool unlike =
@@ -171,9 +196,10 @@ std::vector<std::vector<io::PoseMatrix>> RetrievalPredictor::predict_inprocess(
             double cost;
         };
         std::vector<Candidate> cands;
+        const std::string category = drawn_category(library_, r, options);
         const std::vector<TemplateMatch> best =
-            library_.best(parts, keep, drawn_category(library_, r, options));
-        if (best.empty()) throw_no_template(library_);
+            library_.best(parts, keep, category, left_out(library_, r, options));
+        if (best.empty()) throw_no_template(library_, r, category);
         for (const TemplateMatch& m : best) {
             io::PoseMatrix lent = library_.poses(parts, m);
             Candidate c{std::move(lent), {}, m.cost};

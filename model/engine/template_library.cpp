@@ -300,7 +300,8 @@ bool TemplateLibrary::request_only(const std::string& category) const {
 }
 
 std::vector<TemplateMatch> TemplateLibrary::best(const std::vector<PartDescriptor>& parts,
-                                                 std::size_t k, const std::string& category) const {
+                                                 std::size_t k, const std::string& category,
+                                                 std::optional<std::size_t> exclude) const {
     // Without a category, a request-only template competes only at request_only_cost per kit
     // part more than its match cost (never when that is infinite); the ranking is by that sum,
     // the reported cost stays the match's.
@@ -316,6 +317,7 @@ std::vector<TemplateMatch> TemplateLibrary::best(const std::vector<PartDescripto
     std::vector<TemplateMatch> kept;  // the k best so far, sorted
     kept.reserve(k + 1);
     for (std::size_t t = 0; t < templates_.size() && k > 0; ++t) {
+        if (t == exclude) continue;
         if (!category.empty() ? templates_[t].category != category : !std::isfinite(extra(t)))
             continue;
         // A template whose lower bound is above the k-th best cost cannot enter (ties go to the
@@ -329,6 +331,50 @@ std::vector<TemplateMatch> TemplateLibrary::best(const std::vector<PartDescripto
         if (kept.size() > k) kept.pop_back();
     }
     return kept;
+}
+
+namespace {
+
+// The templates of each data set in model.json's dataset "sources": [first, last) per source, or
+// empty when the sources do not account for every template in order.
+struct SourceRange {
+    std::string manifest_sha256;
+    std::size_t first = 0, last = 0;
+};
+
+std::vector<SourceRange> source_ranges(const nlohmann::json& dataset, std::size_t templates) {
+    std::vector<SourceRange> out;
+    if (!dataset.is_object() || !dataset.contains("sources") || !dataset["sources"].is_array())
+        return {};
+    std::size_t next = 0;
+    for (const nlohmann::json& src : dataset["sources"]) {
+        if (!src.is_object() || !src.contains("manifest_sha256") || !src.contains("shapes") ||
+            !src["manifest_sha256"].is_string() || !src["shapes"].is_number_unsigned())
+            return {};
+        const std::size_t n = src["shapes"].get<std::size_t>();
+        out.push_back({src["manifest_sha256"].get<std::string>(), next, next + n});
+        next += n;
+    }
+    if (next != templates) return {};
+    return out;
+}
+
+}  // namespace
+
+bool TemplateLibrary::holds_dataset(const std::string& manifest_sha256) const {
+    for (const SourceRange& r : source_ranges(dataset_, templates_.size()))
+        if (r.manifest_sha256 == manifest_sha256 && r.last > r.first) return true;
+    return false;
+}
+
+std::optional<std::size_t> TemplateLibrary::template_of(const std::string& shape_id,
+                                                        const std::string& manifest_sha256) const {
+    for (const SourceRange& r : source_ranges(dataset_, templates_.size())) {
+        if (r.manifest_sha256 != manifest_sha256) continue;
+        for (std::size_t t = r.first; t < r.last; ++t)
+            if (templates_[t].id == shape_id) return t;
+    }
+    return std::nullopt;
 }
 
 io::PoseMatrix TemplateLibrary::poses(const std::vector<PartDescriptor>& parts,

@@ -23,6 +23,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -157,8 +158,19 @@ public:
     /// an empty one every template outside the options' request_only categories, and those too
     /// when request_only_cost is finite, ranked at their cost plus request_only_cost per kit part
     /// (TemplateMatch::cost stays the match's).
+    /// `exclude`, when set, is a template index that does not compete (a shape's own template
+    /// in a leave-one-out evaluation, template_of()).
     std::vector<TemplateMatch> best(const std::vector<PartDescriptor>& parts, std::size_t k,
-                                    const std::string& category = {}) const;
+                                    const std::string& category = {},
+                                    std::optional<std::size_t> exclude = std::nullopt) const;
+    /// Whether the library's templates include shapes of the data set whose manifest.json hashes
+    /// to `manifest_sha256` (model.json's dataset "sources", as `partasm templates` writes them).
+    bool holds_dataset(const std::string& manifest_sha256) const;
+    /// The template made from shape `shape_id` of that data set, or nullopt. The sources list the
+    /// data sets in template order with their shape counts; a library whose "dataset" does not
+    /// (hand-made, or counts that do not add up to its templates) holds no data set.
+    std::optional<std::size_t> template_of(const std::string& shape_id,
+                                           const std::string& manifest_sha256) const;
     /// The categories the templates have, sorted, each once ("" included when some have none).
     std::vector<std::string> categories() const;
     bool has_category(const std::string& category) const;

@@ -18,6 +18,7 @@
 #include "io/dataset.h"
 #include "io/error.h"
 #include "io/image.h"
+#include "io/sha256.h"
 #include "model/train/assembly_model.h"
 #include "model/train/chamfer.h"
 #include "model/engine/retrieval.h"
@@ -326,7 +327,8 @@ std::shared_ptr<const Predictor> load_predictor(const std::string& path) {
 
 ModelResults evaluate_model(const Predictor& model, const std::vector<io::ShapeRecord>& records,
                             const EvalOptions& o, bool with_inprocess, std::ostream* candidates,
-                            const std::string& label = "") {
+                            const std::string& label = "",
+                            const std::string& leave_out_dataset = "") {
     ModelResults res;
     res.stage = model.stage();
     const int n = model.config().points;
@@ -337,6 +339,7 @@ ModelResults evaluate_model(const Predictor& model, const std::vector<io::ShapeR
     po.batch_size = o.batch_size;
     po.device = o.device;
     po.own_category = o.by_category;
+    po.leave_out_dataset = leave_out_dataset;
     MetricOptions mo = o.metrics;
     if (mo.points == 0) mo.points = n;
     const pipeline::ProgressOptions progress{o.progress, 10.0, "shapes", "eval: " + label};
@@ -553,6 +556,23 @@ void add_galleries(pipeline::EvalReport& report, const std::vector<io::ShapeReco
     }
 }
 
+// The manifest hash that leaves each shape's own template out (EvalOptions::leave_one_out):
+// only for a template library that holds shapes of the evaluated data set.
+std::string left_out_dataset(const Predictor& model, const EvalOptions& o) {
+    const auto* retrieval = dynamic_cast<const RetrievalPredictor*>(&model);
+    if (retrieval == nullptr)
+        throw Error(ErrorKind::usage,
+                    fmt::format("eval: --leave-one-out needs a template library; {} is a network",
+                                o.model));
+    const std::string sha = io::sha256_files({(fs::path(o.data) / "manifest.json").string()});
+    if (!retrieval->library().holds_dataset(sha))
+        throw Error(ErrorKind::usage,
+                    fmt::format("eval: --leave-one-out: the template library {} holds no shape of "
+                                "{} (its model.json's dataset sources name other data sets)",
+                                o.model, o.data));
+    return sha;
+}
+
 }  // namespace
 
 pipeline::EvalReport evaluate(const EvalOptions& o) {
@@ -564,13 +584,20 @@ pipeline::EvalReport evaluate(const EvalOptions& o) {
     report.split = o.split;
     report.samples = o.samples;
     report.by_category = o.by_category;
+    report.leave_one_out = o.leave_one_out;
+    if (o.ablation && o.leave_one_out)
+        throw Error(ErrorKind::usage,
+                    "eval: --leave-one-out evaluates a template library, not a folder of runs "
+                    "(--ablation)");
     if (o.ablation) {
         add_ablation_tables(report, records, o);
     } else {
         const std::shared_ptr<const Predictor> m = load_predictor(o.model);
+        const std::string leave_out = o.leave_one_out ? left_out_dataset(*m, o) : std::string();
         std::ostringstream candidates;
-        const ModelResults r = evaluate_model(*m, records, o, o.inprocess,
-                                              o.candidates_file.empty() ? nullptr : &candidates);
+        const ModelResults r =
+            evaluate_model(*m, records, o, o.inprocess,
+                           o.candidates_file.empty() ? nullptr : &candidates, "", leave_out);
         if (!o.candidates_file.empty()) {
             io::write_file_atomic(o.candidates_file, candidates.str());
             spdlog::info("eval: wrote {}", o.candidates_file);

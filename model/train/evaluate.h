@@ -51,6 +51,11 @@ struct EvalOptions {
     /// where it holds that category (PredictOptions::own_category; the paper's per-category
     /// protocol). A network ignores it.
     bool by_category = false;
+    /// A template library evaluated on shapes it was made of: each shape's own template (same
+    /// shape id, from this data set: TemplateLibrary::template_of) does not compete, so the shape
+    /// is assembled like the nearest *other* design (PredictOptions::leave_out_dataset). Throws
+    /// Error(usage) for a network, with `ablation`, or when the library holds no shape of `data`.
+    bool leave_one_out = false;
 };
 
 /// The reference's SCD (DGL-Net's shape_chamfer_dist): the Chamfer between the assembled shapes

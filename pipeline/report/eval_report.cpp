@@ -71,6 +71,7 @@ std::string eval_report_json(const EvalReport& r) {
     j["split"] = r.split;
     j["samples"] = r.samples;
     if (r.by_category) j["by_category"] = true;
+    if (r.leave_one_out) j["leave_one_out"] = true;
     j["tables"] = nlohmann::ordered_json::array();
     for (const MetricTable& t : r.tables) {
         nlohmann::ordered_json rows = nlohmann::ordered_json::array();
@@ -130,6 +131,8 @@ std::string eval_report_markdown(const EvalReport& r) {
         r.samples == 1 ? "" : "s");
     if (r.by_category)
         md += "Each shape matched only against templates of its own category (`--by-category`).\n";
+    if (r.leave_one_out)
+        md += "Each shape's own template left out of the library (`--leave-one-out`).\n";
     for (const MetricTable& t : r.tables) {
         md += fmt::format("\n## {}\n\n", md_escape(t.title));
         if (!t.note.empty()) md += md_escape(t.note) + "\n\n";
@@ -179,6 +182,9 @@ std::string eval_report_html(const EvalReport& r) {
     if (r.by_category)
         h += "<p>Each shape matched only against templates of its own category "
              "(<code>--by-category</code>).</p>\n";
+    if (r.leave_one_out)
+        h += "<p>Each shape's own template left out of the library "
+             "(<code>--leave-one-out</code>).</p>\n";
     for (const MetricTable& t : r.tables) {
         h += "<h2>" + html_escape(t.title) + "</h2>\n";
         if (!t.note.empty()) h += "<p>" + html_note(t.note) + "</p>\n";

@@ -71,14 +71,16 @@ struct EvalReport {
     int samples = 0;
     /// `eval --by-category`: each shape matched only against templates of its own category.
     bool by_category = false;
+    /// `eval --leave-one-out`: each shape's own template left out of the library's matching.
+    bool leave_one_out = false;
     std::vector<MetricTable> tables;
     std::vector<GallerySection> galleries;
     /// Every evaluated shape of a single model, in dataset order (empty for --ablation).
     std::vector<ShapeRow> shapes;
 };
 
-/// {"schema": "partasm.eval/1", "model", "data", "split", "samples", "by_category" (only when
-/// true), "tables": [{"title", "note",
+/// {"schema": "partasm.eval/1", "model", "data", "split", "samples", "by_category" and
+/// "leave_one_out" (each only when true), "tables": [{"title", "note",
 /// "rows": [{"name", "shapes", "parts", "contacts", "scd", "scd_dgl", "pa", "pa_per_shape",
 /// "ca"}]}], "galleries": [{"title", "shapes": [{"shape_id", "category", "scd", "pa", "ca",
 /// "image"}]}], "shapes": [{"shape_id", "category", "parts", "sample", "scd", "pa", "ca",

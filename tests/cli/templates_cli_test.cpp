@@ -257,6 +257,88 @@ TEST(TemplatesCli, RequestOnlyTemplatesServeOnlyKitsOfTheirCategory) {
               0);
 }
 
+// eval --leave-one-out: a library evaluated on the shapes it was made of, each shape's own
+// template left out; and the calls that cannot mean anything.
+TEST(TemplatesCli, LeaveOneOutEvaluatesALibraryOnTheShapesItWasMadeOf) {
+    test::TempDir dir;
+    ASSERT_EQ(
+        run_partasm("-q synth --category table --count 4 --seed 3 --out-dir " + q(dir / "table"))
+            .exit_code,
+        0);
+    ASSERT_EQ(
+        run_partasm("-q synth --category lamp --count 1 --seed 3 --out-dir " + q(dir / "lamp"))
+            .exit_code,
+        0);
+    const auto pre = run_partasm("-q preprocess " + q(dir / "table") + " " + q(dir / "lamp") +
+                                 " --out-dir " + q(dir / "data") + " --seed 1 --progress none");
+    ASSERT_EQ(pre.exit_code, 0) << pre.err;
+    ASSERT_EQ(run_partasm("-q templates --data " + q(dir / "data") +
+                          " --data-split all --points 128 -o " + q(dir / "lib"))
+                  .exit_code,
+              0);
+    const std::string eval = "-q eval --model " + q(dir / "lib") + " --data-split all " +
+                             "--samples 2 --gallery 0 --json";
+    const std::string data = " --data " + q(dir / "data");
+
+    // Every shape copies another: itself is not in the running, in no sample, in-process too.
+    const auto loo =
+        run_partasm(eval + data + " --leave-one-out --candidates " + q(dir / "cand.jsonl"));
+    ASSERT_EQ(loo.exit_code, 0) << loo.err;
+    const auto rep = nlohmann::json::parse(loo.out);
+    EXPECT_EQ(rep["leave_one_out"], true);
+    ASSERT_EQ(rep["shapes"].size(), 5u);
+    for (const auto& sh : rep["shapes"]) {
+        EXPECT_NE(sh["template"]["id"], sh["shape_id"]) << sh.dump();
+        EXPECT_GT(sh["template"]["cost"].get<double>(), 0.0) << sh.dump();
+        // The one lamp has no other lamp to copy.
+        if (sh["category"] == "lamp") EXPECT_EQ(sh["template"]["category"], "table");
+    }
+    bool inprocess = false;
+    for (const auto& t : rep["tables"])
+        inprocess |= t["title"].get<std::string>().find("In-process") != std::string::npos;
+    EXPECT_TRUE(inprocess);
+    {
+        std::istringstream in(test::read_text(dir / "cand.jsonl"));
+        int lines = 0;
+        for (std::string line; std::getline(in, line); ++lines) {
+            const auto l = nlohmann::json::parse(line);
+            for (const auto& smp : l["samples"])
+                EXPECT_NE(smp["template"]["id"], l["shape_id"]) << line;
+        }
+        EXPECT_EQ(lines, 5);
+    }
+    // Without the flag each shape finds itself, and the report has no such key.
+    const auto plain = run_partasm(eval + data + " --no-inprocess");
+    ASSERT_EQ(plain.exit_code, 0) << plain.err;
+    const auto pr = nlohmann::json::parse(plain.out);
+    EXPECT_FALSE(pr.contains("leave_one_out"));
+    for (const auto& sh : pr["shapes"]) EXPECT_EQ(sh["template"]["id"], sh["shape_id"]);
+
+    // Usage errors, one line each: the lamp's own template was the only lamp (by category); a
+    // data set the library holds nothing of; a network; a folder of runs.
+    auto expect_usage = [](const test::RunResult& r, const std::string& needle) {
+        EXPECT_EQ(r.exit_code, 1) << r.err;
+        EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    };
+    expect_usage(run_partasm(eval + data + " --no-inprocess --leave-one-out --by-category"),
+                 "only one of category 'lamp', and it is left out");
+    const auto other = run_partasm("-q preprocess " + q(dir / "lamp") + " --out-dir " +
+                                   q(dir / "other") + " --seed 1 --progress none");
+    ASSERT_EQ(other.exit_code, 0) << other.err;
+    expect_usage(run_partasm(eval + " --data " + q(dir / "other") + " --leave-one-out"),
+                 "holds no shape of");
+    const fs::path network = fs::path(PARTASM_SOURCE_DIR) / "assets" / "models" / "network";
+    if (fs::exists(network / "model.json"))
+        expect_usage(run_partasm("-q eval --model " + q(network) + data +
+                                 " --data-split all --samples 1 --no-inprocess --gallery 0 "
+                                 "--leave-one-out"),
+                     "needs a template library");
+    expect_usage(run_partasm("-q eval --ablation --model " + q(dir.path()) + data +
+                             " --data-split all --leave-one-out"),
+                 "--leave-one-out evaluates a template library");
+}
+
 TEST(TemplatesCli, BadDataIsAOneLineErrorAndWritesNothing) {
     test::TempDir dir;
     const auto r = run_partasm("templates --data " + q(dir / "nowhere") + " -o " + q(dir / "lib"));

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <optional>
 
 #include "io/atomic_file.h"
 #include "io/error.h"
@@ -153,6 +154,59 @@ TEST(TemplateLibrary, ACategoryDrawsOnlyItsTemplates) {
     EXPECT_EQ(chairs[1].template_index, all[2].template_index);
     EXPECT_DOUBLE_EQ(chairs[0].cost, all[1].cost);
     EXPECT_TRUE(lib.best(parts, 3, "sofa").empty());
+}
+
+TEST(TemplateLibrary, AShapesOwnTemplateIsFoundByItsDataSetAndCanBeLeftOut) {
+    test::TempDir dir;
+    const std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
+    const TemplateLibrary built = TemplateLibrary::build(test::record_pointers(shapes), 64);
+    // Built in memory, it knows no data sets.
+    EXPECT_FALSE(built.holds_dataset("aaa"));
+    EXPECT_FALSE(built.template_of("a", "aaa").has_value());
+    // Shapes a and b from one data set, c from another, as `partasm templates` lists them.
+    const fs::path out = dir.path() / "lib";
+    built.save(out.string(), {{"sources",
+                               {{{"path", "d1"}, {"manifest_sha256", "aaa"}, {"shapes", 2}},
+                                {{"path", "d2"}, {"manifest_sha256", "bbb"}, {"shapes", 1}}}}});
+    const TemplateLibrary lib = TemplateLibrary::load(out.string());
+    EXPECT_TRUE(lib.holds_dataset("aaa"));
+    EXPECT_TRUE(lib.holds_dataset("bbb"));
+    EXPECT_FALSE(lib.holds_dataset("ccc"));
+    EXPECT_EQ(lib.template_of("a", "aaa"), std::optional<std::size_t>(0));
+    EXPECT_EQ(lib.template_of("b", "aaa"), std::optional<std::size_t>(1));
+    EXPECT_EQ(lib.template_of("c", "bbb"), std::optional<std::size_t>(2));
+    // The same id from another data set is another shape.
+    EXPECT_FALSE(lib.template_of("c", "aaa").has_value());
+    EXPECT_FALSE(lib.template_of("a", "bbb").has_value());
+
+    // Left out, shape a's own template does not compete: the others keep their order and costs.
+    const std::vector<PartDescriptor> parts = describe_parts(shapes[0], 64);
+    const std::vector<TemplateMatch> all = lib.best(parts, 3);
+    ASSERT_EQ(all.size(), 3u);
+    EXPECT_EQ(all[0].template_index, 0u);
+    EXPECT_DOUBLE_EQ(all[0].cost, 0.0);
+    const std::vector<TemplateMatch> others = lib.best(parts, 3, "", lib.template_of("a", "aaa"));
+    ASSERT_EQ(others.size(), 2u);
+    EXPECT_EQ(others[0].template_index, all[1].template_index);
+    EXPECT_EQ(others[1].template_index, all[2].template_index);
+    EXPECT_DOUBLE_EQ(others[0].cost, all[1].cost);
+    // With k = 1 the pruning bound is the next template's, not the left-out one's.
+    const std::vector<TemplateMatch> one = lib.best(parts, 1, "", std::size_t(0));
+    ASSERT_EQ(one.size(), 1u);
+    EXPECT_EQ(one[0].template_index, all[1].template_index);
+
+    // Sources that do not account for every template, in order, name no data set.
+    for (const nlohmann::json& sources :
+         {nlohmann::json{{{"manifest_sha256", "aaa"}, {"shapes", 2}}},
+          nlohmann::json{{{"manifest_sha256", "aaa"}, {"shapes", 4}}},
+          nlohmann::json{{{"manifest_sha256", "aaa"}}, {{"manifest_sha256", "bbb"}, {"shapes", 3}}},
+          nlohmann::json("aaa")}) {
+        const fs::path bad = dir.path() / "bad";
+        built.save(bad.string(), {{"sources", sources}});
+        const TemplateLibrary b = TemplateLibrary::load(bad.string());
+        EXPECT_FALSE(b.holds_dataset("aaa")) << sources.dump();
+        EXPECT_FALSE(b.template_of("a", "aaa").has_value()) << sources.dump();
+    }
 }
 
 TEST(TemplateLibrary, RequestOnlyCategoriesCompeteOnlyWhenAskedFor) {
