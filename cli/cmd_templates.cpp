@@ -100,6 +100,12 @@ PARTASM_COMMAND(
                        "Matching: cost of a part without a partner, per unit of its extents")
             ->capture_default_str()
             ->check(CLI::NonNegativeNumber);
+        app.add_option("--scale-weight", a->options.scale_weight,
+                       "Matching: cost per kit part and unit of |ln(size ratio)| of a template of "
+                       "another real size (the shapes' scale in metres; ratios past 8 cost the "
+                       "same; 0: sizes not compared)")
+            ->capture_default_str()
+            ->check(CLI::NonNegativeNumber);
         app.add_option("--unlike-cost", a->options.unlike_cost,
                        "Match cost per kit part from which a kit counts as unlike every template "
                        "(assemble warns, reports say \"unlike\")")

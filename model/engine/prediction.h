@@ -34,6 +34,12 @@ struct PredictOptions {
     /// not compete, so that a library can be evaluated on the shapes it was made of
     /// (leave-one-out, `eval --leave-one-out`). Empty: every template competes.
     std::string leave_out_dataset;
+    /// Template libraries only: metres per unit of the shapes' `scale` (ShapeRecord::scale), so
+    /// that a kit's real size can be compared with the templates' (RetrievalOptions::
+    /// scale_weight). 1 for data sets (partasm makes them in metres) and for a kit whose file does
+    /// not say its units; `assemble` passes the kit file's (io::Scene::unit_scale: 0.01 for a
+    /// centimetre FBX). 0 or less: sizes unknown, not compared.
+    double metres_per_unit = 1.0;
 };
 
 /// The network's poses for one shape: poses[sample][layer] is P x 7 ([tx, ty, tz, qw, qx, qy,

@@ -38,6 +38,9 @@ std::vector<io::PoseMatrix> PredictorPoseProvider::predict_with_sources(
     // A kit that says what it is (AssembleOptions::category, the only source of a prepared kit's
     // category) draws its category's templates where the library holds it.
     if (!kit.record.category.empty()) o.own_category = true;
+    // The kit's real size, for a template library: its file's units where the file says them
+    // (a centimetre FBX), else metres, as glTF's are.
+    o.metres_per_unit = kit.unit_scale > 0 ? kit.unit_scale : 1.0;
     o.batch_size = 1;
     const std::vector<const io::ShapeRecord*> shapes{&kit.record};
     std::unique_lock<std::mutex> lock;

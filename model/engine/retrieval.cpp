@@ -17,6 +17,7 @@
 #pragma GCC diagnostic pop
 #endif
 #include <algorithm>
+#include <cmath>
 
 #include "io/error.h"
 
@@ -47,6 +48,12 @@ std::string drawn_category(const TemplateLibrary& lib, const io::ShapeRecord& r,
                 fmt::format("retrieval: every template of the library competes only for its own "
                             "category ({}): name the kit's category (--category)",
                             fmt::join(lib.options().request_only, ", ")));
+}
+
+// The shape's scale in metres, or 0 when unknown (PredictOptions::metres_per_unit).
+double kit_scale(const io::ShapeRecord& r, const PredictOptions& o) {
+    const double s = r.scale * o.metres_per_unit;
+    return std::isfinite(s) && s > 0 ? s : 0.0;
 }
 
 // The shape's own template when it is left out (PredictOptions::leave_out_dataset).
@@ -107,8 +114,9 @@ std::vector<ShapePrediction> RetrievalPredictor::predict(
     tbb::parallel_for(std::size_t(0), shapes.size(), [&](std::size_t s) {
         const std::vector<PartDescriptor> parts = describe_parts(*shapes[s], library_.points());
         const std::string category = drawn_category(library_, *shapes[s], options);
-        const std::vector<TemplateMatch> best = library_.best(
-            parts, std::size_t(options.samples), category, left_out(library_, *shapes[s], options));
+        const std::vector<TemplateMatch> best =
+            library_.best(parts, std::size_t(options.samples), category,
+                          left_out(library_, *shapes[s], options), kit_scale(*shapes[s], options));
         if (best.empty()) throw_no_template(library_, *shapes[s], category);
         // A property of the kit, the same for every sample: even its cheapest template is unlike
         // it.
@@ -197,8 +205,8 @@ std::vector<std::vector<io::PoseMatrix>> RetrievalPredictor::predict_inprocess(
         };
         std::vector<Candidate> cands;
         const std::string category = drawn_category(library_, r, options);
-        const std::vector<TemplateMatch> best =
-            library_.best(parts, keep, category, left_out(library_, r, options));
+        const std::vector<TemplateMatch> best = library_.best(
+            parts, keep, category, left_out(library_, r, options), kit_scale(r, options));
         if (best.empty()) throw_no_template(library_, r, category);
         for (const TemplateMatch& m : best) {
             io::PoseMatrix lent = library_.poses(parts, m);

@@ -102,11 +102,9 @@ void check_header(const nlohmann::json& info, const std::string& what) {
 }  // namespace
 
 nlohmann::json to_json(const RetrievalOptions& o) {
-    nlohmann::json j = {{"spread_weight", o.spread_weight},
-                        {"class_weight", o.class_weight},
-                        {"unmatched_weight", o.unmatched_weight},
-                        {"unlike_cost", o.unlike_cost},
-                        {"request_only", o.request_only}};
+    nlohmann::json j = {{"spread_weight", o.spread_weight},       {"class_weight", o.class_weight},
+                        {"unmatched_weight", o.unmatched_weight}, {"unlike_cost", o.unlike_cost},
+                        {"scale_weight", o.scale_weight},         {"request_only", o.request_only}};
     // Absent means never (JSON has no infinity).
     if (std::isfinite(o.request_only_cost)) j["request_only_cost"] = o.request_only_cost;
     return j;
@@ -134,6 +132,7 @@ RetrievalOptions retrieval_options_from_json(const nlohmann::json& j) {
                         : key == "unmatched_weight"  ? &o.unmatched_weight
                         : key == "unlike_cost"       ? &o.unlike_cost
                         : key == "request_only_cost" ? &o.request_only_cost
+                        : key == "scale_weight"      ? &o.scale_weight
                                                      : nullptr;
         if (!field)
             throw Error(ErrorKind::format, fmt::format("retrieval options: unknown key '{}'", key));
@@ -207,7 +206,8 @@ void TemplateLibrary::add(const io::ShapeRecord& r) {
                     fmt::format("templates: {}: {} points per part, the library reads {}",
                                 r.shape_id, r.points_per_part(), points_));
     templates_.push_back({r.shape_id, r.category, describe_parts(r, points_), r.poses,
-                          assembled_centre(r, r.poses, points_)});
+                          assembled_centre(r, r.poses, points_),
+                          std::isfinite(r.scale) && r.scale > 0 ? float(r.scale) : 0.0f});
 }
 
 TemplateLibrary TemplateLibrary::build(const std::vector<const io::ShapeRecord*>& shapes,
@@ -299,9 +299,19 @@ bool TemplateLibrary::request_only(const std::string& category) const {
     return std::find(r.begin(), r.end(), category) != r.end();
 }
 
+double TemplateLibrary::scale_cost(std::size_t parts, double kit_scale, std::size_t t) const {
+    const double s = templates_.at(t).scale;
+    // At the library's precision (float), so that a template's own shape costs exactly 0.
+    const double k = double(float(kit_scale));
+    if (!(k > 0) || !(s > 0) || options_.scale_weight == 0) return 0.0;
+    return options_.scale_weight * double(parts) *
+           std::min(kScaleRatioCap, std::abs(std::log(k / s)));
+}
+
 std::vector<TemplateMatch> TemplateLibrary::best(const std::vector<PartDescriptor>& parts,
                                                  std::size_t k, const std::string& category,
-                                                 std::optional<std::size_t> exclude) const {
+                                                 std::optional<std::size_t> exclude,
+                                                 double kit_scale) const {
     // Without a category, a request-only template competes only at request_only_cost per kit
     // part more than its match cost (never when that is infinite); the ranking is by that sum,
     // the reported cost stays the match's.
@@ -322,10 +332,12 @@ std::vector<TemplateMatch> TemplateLibrary::best(const std::vector<PartDescripto
             continue;
         // A template whose lower bound is above the k-th best cost cannot enter (ties go to the
         // earlier template, which is already in); the margin keeps rounding from deciding.
-        if (kept.size() == k && lower_bound(parts, t) + extra(t) >
+        const double size = scale_cost(parts.size(), kit_scale, t);
+        if (kept.size() == k && lower_bound(parts, t) + size + extra(t) >
                                     kept.back().cost + extra(kept.back().template_index) + 1e-9)
             continue;
         TemplateMatch m = match(parts, t);
+        m.cost += size;
         if (kept.size() == k && !before(m, kept.back())) continue;
         kept.insert(std::upper_bound(kept.begin(), kept.end(), m, before), std::move(m));
         if (kept.size() > k) kept.pop_back();
@@ -409,7 +421,7 @@ io::PoseMatrix TemplateLibrary::centred_poses(const io::ShapeRecord& kit,
 }
 
 void TemplateLibrary::save(const std::string& dir, const nlohmann::json& dataset) const {
-    std::vector<float> desc, poses, centres;
+    std::vector<float> desc, poses, centres, scales;
     desc.reserve(part_count() * kDescriptorWidth);
     poses.reserve(part_count() * 7);
     nlohmann::json list = nlohmann::json::array();
@@ -421,6 +433,7 @@ void TemplateLibrary::save(const std::string& dir, const nlohmann::json& dataset
             for (int c = 0; c < 7; ++c) poses.push_back(t.poses(Eigen::Index(i), c));
         }
         centres.insert(centres.end(), {t.centre.x(), t.centre.y(), t.centre.z()});
+        scales.push_back(t.scale);
         list.push_back({{"id", t.id}, {"category", t.category}, {"parts", t.parts.size()}});
     }
     io::SafetensorsFile file;
@@ -428,6 +441,7 @@ void TemplateLibrary::save(const std::string& dir, const nlohmann::json& dataset
     file.tensors.push_back(f32_tensor("descriptors", desc, rows, kDescriptorWidth));
     file.tensors.push_back(f32_tensor("poses", poses, rows, 7));
     file.tensors.push_back(f32_tensor("centres", centres, std::int64_t(templates_.size()), 3));
+    file.tensors.push_back(f32_tensor("scales", scales, std::int64_t(templates_.size()), 1));
     const std::string bytes = io::encode_safetensors(file);
     std::error_code ec;
     fs::create_directories(dir, ec);
@@ -508,6 +522,8 @@ TemplateLibrary TemplateLibrary::parse(const nlohmann::json& info, const io::Saf
         const std::vector<float> poses = read_f32(file, "poses", std::int64_t(rows), wpath);
         const std::vector<float> centres =
             read_f32(file, "centres", std::int64_t(info["templates"].size()), wpath, 3, true);
+        const std::vector<float> scales =
+            read_f32(file, "scales", std::int64_t(info["templates"].size()), wpath, 1, true);
         std::size_t r = 0, index = 0;
         for (const nlohmann::json& t : info["templates"]) {
             Template tm;
@@ -533,6 +549,11 @@ TemplateLibrary TemplateLibrary::parse(const nlohmann::json& info, const io::Saf
                 tm.centre = {centres[index * 3], centres[index * 3 + 1], centres[index * 3 + 2]};
                 if (tm.centre.cwiseAbs().maxCoeff() > 1e6f)
                     throw bad(fmt::format("template '{}': centre out of range", tm.id));
+            }
+            if (!scales.empty()) {
+                tm.scale = scales[index];
+                if (tm.scale < 0 || tm.scale > 1e6f)
+                    throw bad(fmt::format("template '{}': scale out of range", tm.id));
             }
             ++index;
             lib.templates_.push_back(std::move(tm));

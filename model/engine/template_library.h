@@ -66,7 +66,19 @@ struct RetrievalOptions {
     /// without the key): never. The bundled library: 0.3, chosen on the val splits (docs/model.md
     /// "Categories"). Not part of the match cost that reports and `unlike_cost` read.
     double request_only_cost = std::numeric_limits<double>::infinity();
+    /// Weight of the difference in real size: a kit pays this per kit part times |ln(s_kit /
+    /// s_template)|, s the shapes' scale (their largest canonical part extent) in metres, the
+    /// log ratio capped at kScaleRatioCap. Descriptors are in normalized units, so without it a
+    /// 2 m bed and a 1.2 m table of like proportions match equally well. Chosen on the val splits
+    /// (docs/model.md "Real size"). Off where either scale is unknown (a library written before
+    /// 2026-12-24 holds none).
+    double scale_weight = 0.05;
 };
+
+/// Beyond a size ratio of 8 every template pays the same (ln 8): a kit in other units than its
+/// file says (centimetres, millimetres, inches read as metres: factors of 25 and more) is then
+/// matched by its proportions alone, not drawn to the largest or smallest designs.
+inline constexpr double kScaleRatioCap = 2.0794415416798357;  // ln 8
 
 nlohmann::json to_json(const RetrievalOptions& options);
 /// Missing keys keep their defaults; an unknown key, a wrong type or a negative weight throws
@@ -107,6 +119,9 @@ public:
         io::PoseMatrix poses;  ///< parts x 7, the assembled poses
         /// assembled_centre() of the template under its poses, from the library's points.
         Eigen::Vector3f centre = Eigen::Vector3f::Zero();
+        /// The shape's scale (ShapeRecord::scale: its largest canonical part extent) in its data
+        /// set's units, metres for every data set partasm makes; 0: unknown.
+        float scale = 0.0f;
     };
 
     TemplateLibrary() = default;
@@ -159,10 +174,15 @@ public:
     /// when request_only_cost is finite, ranked at their cost plus request_only_cost per kit part
     /// (TemplateMatch::cost stays the match's).
     /// `exclude`, when set, is a template index that does not compete (a shape's own template
-    /// in a leave-one-out evaluation, template_of()).
+    /// in a leave-one-out evaluation, template_of()). `kit_scale` is the kit's scale in metres
+    /// (0: unknown): each template's cost then includes scale_cost() (TemplateMatch::cost too).
     std::vector<TemplateMatch> best(const std::vector<PartDescriptor>& parts, std::size_t k,
                                     const std::string& category = {},
-                                    std::optional<std::size_t> exclude = std::nullopt) const;
+                                    std::optional<std::size_t> exclude = std::nullopt,
+                                    double kit_scale = 0.0) const;
+    /// What a kit of `parts` and scale `kit_scale` (metres) pays for template t's different real
+    /// size (RetrievalOptions::scale_weight); 0 when either scale is unknown.
+    double scale_cost(std::size_t parts, double kit_scale, std::size_t t) const;
     /// Whether the library's templates include shapes of the data set whose manifest.json hashes
     /// to `manifest_sha256` (model.json's dataset "sources", as `partasm templates` writes them).
     bool holds_dataset(const std::string& manifest_sha256) const;

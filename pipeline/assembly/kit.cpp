@@ -91,6 +91,7 @@ PreparedKit prepare_kit(const io::Scene& kit, const KitOptions& options) {
     if (!out.timings_ms.empty() && out.timings_ms.front().first == "frames")
         out.timings_ms.front().second += normalization_ms;
 
+    out.unit_scale = kit.unit_scale;
     out.record = std::move(parts.record);
     io::ShapeRecord& r = out.record;
     r.source = kit.source;

@@ -50,6 +50,8 @@ struct PreparedKit {
     std::vector<io::Bounds> kit_bounds;
     /// "frames", "sampling", "equivalence".
     StageTimings timings_ms;
+    /// Metres per file unit of the kit (io::Scene::unit_scale; 0: the file does not say).
+    double unit_scale = 0.0;
 
     std::size_t part_count() const { return record.part_count(); }
 };

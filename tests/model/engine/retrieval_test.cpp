@@ -55,6 +55,31 @@ TEST(Retrieval, PredictorGivesTheKCheapestTemplatesAsSamples) {
     EXPECT_THROW(p.predict_inprocess({&shapes[0]}, {{false, false, false, false}}, o), Error);
 }
 
+TEST(Retrieval, AKitsRealSizeInItsFilesUnitsChoosesAmongLikeDesigns) {
+    // A 1 m and a 2 m design of the same proportions; the kit is the 2 m one, its file in
+    // centimetres (scale 200 file units).
+    std::vector<io::ShapeRecord> shapes = {test::make_shape("small", 4, 64, 1),
+                                           test::make_shape("large", 4, 64, 1)};
+    shapes[0].scale = 1.0;
+    shapes[1].scale = 2.0;
+    const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64));
+    io::ShapeRecord kit = shapes[1];
+    kit.scale = 200.0;
+    PredictOptions o;
+    o.metres_per_unit = 0.01;
+    EXPECT_EQ(p.predict({&kit}, o)[0].sources[0].id, "large");
+    // Read as metres, it is past every size ratio the cost tells apart: shape alone decides
+    // (a tie, library order).
+    o.metres_per_unit = 1.0;
+    EXPECT_EQ(p.predict({&kit}, o)[0].sources[0].id, "small");
+    // Sizes unknown: not compared.
+    o.metres_per_unit = 0.0;
+    EXPECT_EQ(p.predict({&kit}, o)[0].sources[0].id, "small");
+    kit.scale = 2.0;
+    o.metres_per_unit = 1.0;
+    EXPECT_EQ(p.predict({&kit}, o)[0].sources[0].id, "large");
+}
+
 TEST(Retrieval, CategoriesChooseWhichTemplatesCompete) {
     const std::vector<io::ShapeRecord> shapes =
         test::three_template_shapes("chair", "table", "chair");

@@ -209,6 +209,65 @@ TEST(TemplateLibrary, AShapesOwnTemplateIsFoundByItsDataSetAndCanBeLeftOut) {
     }
 }
 
+TEST(TemplateLibrary, RealSizeSeparatesDesignsOfLikeProportions) {
+    // Two templates of the same proportions (descriptors alike), 1 m and 2 m: a table and a bed.
+    std::vector<io::ShapeRecord> shapes = {test::make_shape("small", 4, 64, 1),
+                                           test::make_shape("large", 4, 64, 1)};
+    shapes[0].scale = 1.0;
+    shapes[1].scale = 2.0;
+    const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 64);
+    ASSERT_FLOAT_EQ(lib.templates()[1].scale, 2.0f);
+    const std::vector<PartDescriptor> parts = describe_parts(shapes[1], 64);
+    const double w = RetrievalOptions{}.scale_weight;
+    ASSERT_GT(w, 0.0);
+    // Size unknown: a tie, which library order breaks.
+    EXPECT_EQ(lib.best(parts, 1)[0].template_index, 0u);
+    EXPECT_DOUBLE_EQ(lib.scale_cost(4, 0.0, 1), 0.0);
+    // A 2 m kit copies the 2 m design; it pays w per part per unit of |ln ratio| for the other.
+    const std::vector<TemplateMatch> m = lib.best(parts, 2, "", std::nullopt, 2.0);
+    ASSERT_EQ(m.size(), 2u);
+    EXPECT_EQ(m[0].template_index, 1u);
+    EXPECT_NEAR(m[0].cost, 0.0, 1e-12);
+    EXPECT_NEAR(m[1].cost, w * 4 * std::log(2.0), 1e-9);
+    EXPECT_EQ(lib.best(parts, 1, "", std::nullopt, 1.1)[0].template_index, 0u);
+    // Past a ratio of 8 both pay the cap: a kit in the wrong units is matched by shape alone.
+    EXPECT_NEAR(lib.scale_cost(4, 100.0, 0), w * 4 * kScaleRatioCap, 1e-9);
+    EXPECT_DOUBLE_EQ(lib.scale_cost(4, 100.0, 0), lib.scale_cost(4, 100.0, 1));
+    EXPECT_EQ(lib.best(parts, 1, "", std::nullopt, 100.0)[0].template_index, 0u);
+    // The weight 0 turns it off.
+    RetrievalOptions off;
+    off.scale_weight = 0.0;
+    const TemplateLibrary plain = TemplateLibrary::build(test::record_pointers(shapes), 64, off);
+    EXPECT_EQ(plain.best(parts, 1, "", std::nullopt, 2.0)[0].template_index, 0u);
+
+    // The scales and the weight go through the files; a library without the tensor (written
+    // before it existed) knows no sizes.
+    test::TempDir dir;
+    RetrievalOptions o;
+    o.scale_weight = 0.2;
+    const TemplateLibrary custom = TemplateLibrary::build(test::record_pointers(shapes), 64, o);
+    custom.save((dir.path() / "lib").string());
+    const TemplateLibrary back = TemplateLibrary::load((dir.path() / "lib").string());
+    EXPECT_FLOAT_EQ(back.templates()[0].scale, 1.0f);
+    EXPECT_FLOAT_EQ(back.templates()[1].scale, 2.0f);
+    EXPECT_DOUBLE_EQ(back.options().scale_weight, 0.2);
+    io::SafetensorsFile weights = io::decode_safetensors(
+        io::read_file((dir.path() / "lib" / "templates.safetensors").string()));
+    weights.tensors.erase(
+        std::remove_if(weights.tensors.begin(), weights.tensors.end(),
+                       [](const io::NamedTensor& t) { return t.name == "scales"; }),
+        weights.tensors.end());
+    nlohmann::json info =
+        nlohmann::json::parse(io::read_file((dir.path() / "lib" / "model.json").string()));
+    const TemplateLibrary old = TemplateLibrary::parse(info, weights, "model.json", "weights");
+    EXPECT_FLOAT_EQ(old.templates()[1].scale, 0.0f);
+    EXPECT_DOUBLE_EQ(old.scale_cost(4, 2.0, 0), 0.0);
+    EXPECT_EQ(old.best(parts, 1, "", std::nullopt, 2.0)[0].template_index, 0u);
+    // A negative weight is refused.
+    info["options"]["scale_weight"] = -1;
+    EXPECT_THROW(retrieval_options_from_json(info["options"]), Error);
+}
+
 TEST(TemplateLibrary, RequestOnlyCategoriesCompeteOnlyWhenAskedFor) {
     const std::vector<io::ShapeRecord> shapes =
         test::three_template_shapes("chair", "other", "chair");
