@@ -364,6 +364,7 @@ std::vector<SourceRange> source_ranges(const nlohmann::json& dataset, std::size_
             !src["manifest_sha256"].is_string() || !src["shapes"].is_number_unsigned())
             return {};
         const std::size_t n = src["shapes"].get<std::size_t>();
+        if (n > templates - next) return {};  // more shapes than templates left (no overflow)
         out.push_back({src["manifest_sha256"].get<std::string>(), next, next + n});
         next += n;
     }

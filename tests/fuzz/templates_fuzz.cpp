@@ -29,6 +29,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const auto best = lib.best(kit, 2);
         if (best.empty()) __builtin_trap();
         (void)lib.poses(kit, best[0]);
+        // With a real size and the first template left out (a leave-one-out evaluation), where
+        // the library's "dataset" sources, as fuzzed as the rest, say which data set it is from.
+        std::string sha;
+        if (const auto d = info.find("dataset"); d != info.end() && d->is_object()) {
+            const auto src = d->find("sources");
+            if (src != d->end() && src->is_array() && !src->empty() && src->front().is_object()) {
+                const auto m = src->front().find("manifest_sha256");
+                if (m != src->front().end() && m->is_string()) sha = m->get<std::string>();
+            }
+        }
+        (void)lib.holds_dataset(sha);
+        const auto own = lib.template_of(lib.templates().at(0).id, sha);
+        if (own && *own >= lib.templates().size()) __builtin_trap();
+        const auto others = lib.best(kit, 2, "", own, 1.5);
+        if (!others.empty()) (void)lib.poses(kit, others[0]);
     } catch (const partasm::Error&) {
     }
     return 0;

@@ -200,6 +200,9 @@ TEST(TemplateLibrary, AShapesOwnTemplateIsFoundByItsDataSetAndCanBeLeftOut) {
          {nlohmann::json{{{"manifest_sha256", "aaa"}, {"shapes", 2}}},
           nlohmann::json{{{"manifest_sha256", "aaa"}, {"shapes", 4}}},
           nlohmann::json{{{"manifest_sha256", "aaa"}}, {{"manifest_sha256", "bbb"}, {"shapes", 3}}},
+          // Counts that reach the template count only by wrapping around.
+          nlohmann::json{{{"manifest_sha256", "aaa"}, {"shapes", ~std::uint64_t(0)}},
+                         {{"manifest_sha256", "bbb"}, {"shapes", 4}}},
           nlohmann::json("aaa")}) {
         const fs::path bad = dir.path() / "bad";
         built.save(bad.string(), {{"sources", sources}});
