@@ -2,8 +2,9 @@
 // training shapes, each part described by its canonical cloud's box extents, its mean absolute
 // spread about its centroid along each canonical axis and the size of its equivalence class, with
 // the parts' true poses. A kit is matched to every template by a linear assignment
-// (model/engine/matching.h) of its parts to the template's; the cheapest template lends each part
-// the pose of the part it was matched to. model/engine/retrieval.h serves it as a Predictor.
+// (model/engine/matching.h) of its parts to the template's, plus what their difference in real
+// size costs (RetrievalOptions::scale_weight); the cheapest template lends each part the pose of
+// the part it was matched to. model/engine/retrieval.h serves it as a Predictor.
 //
 // A library is a folder of two files, like a network model file (docs/model.md "Model files"):
 //   model.json           {"format": "partasm-templates", "format_version": 1, "points": n,
@@ -15,7 +16,9 @@
 //                          the templates' parts one after another in model.json's order;
 //                          "centres" F32 [templates, 3]: each template's assembled_centre()
 //                          (optional: libraries written before 2026-12-24 lack it, and their
-//                          templates read as centred on the origin, as a data set's shapes are).
+//                          templates read as centred on the origin, as a data set's shapes are);
+//                          "scales" F32 [templates, 1]: each template's scale, metres (optional:
+//                          without it no sizes are compared).
 #pragma once
 
 #include <Eigen/Core>
