@@ -4,7 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
+
 #include "io/error.h"
+#include "model/engine/predictor_pose_provider.h"
+#include "pipeline/assembly/kit.h"
 #include "tests/model/model_fixtures.h"
 
 namespace partasm::model {
@@ -78,6 +82,23 @@ TEST(Retrieval, AKitsRealSizeInItsFilesUnitsChoosesAmongLikeDesigns) {
     kit.scale = 2.0;
     o.metres_per_unit = 1.0;
     EXPECT_EQ(p.predict({&kit}, o)[0].sources[0].id, "large");
+
+    // What `assemble` does: the pose provider reads the prepared kit's file units (a centimetre
+    // file says 0.01; one that says nothing is taken as metres).
+    PredictorPoseProvider provider(std::make_shared<RetrievalPredictor>(
+                                       TemplateLibrary::build(test::record_pointers(shapes), 64)),
+                                   "lib", {}, false);
+    pipeline::PreparedKit prepared;
+    prepared.record = shapes[1];
+    prepared.record.scale = 200.0;
+    prepared.unit_scale = 0.01;
+    std::vector<io::TemplateSource> sources;
+    provider.predict_with_sources(prepared, {}, sources);
+    ASSERT_EQ(sources.size(), 1u);
+    EXPECT_EQ(sources[0].id, "large");
+    prepared.unit_scale = 0.0;
+    provider.predict_with_sources(prepared, {}, sources);
+    EXPECT_EQ(sources.at(0).id, "small");
 }
 
 TEST(Retrieval, CategoriesChooseWhichTemplatesCompete) {

@@ -91,6 +91,14 @@ TEST(PrepareKit, RecordFollowsTheDatasetConventions) {
     }
     EXPECT_EQ(k.record.contacts.rows(), 36);
     EXPECT_EQ(k.record.contacts.cwiseAbs().maxCoeff(), 0.0f);
+    // The file's units travel with the kit (the template library reads its size in metres):
+    // none said here; a centimetre file's 0.01 where it says so, the scale still in file units.
+    EXPECT_EQ(k.unit_scale, s.kit.unit_scale);
+    io::Scene cm = s.kit;
+    cm.unit_scale = 0.01;
+    const pipeline::PreparedKit kc = pipeline::prepare_kit(cm, o);
+    EXPECT_DOUBLE_EQ(kc.unit_scale, 0.01);
+    EXPECT_DOUBLE_EQ(kc.record.scale, k.record.scale);
 }
 
 TEST(PrepareKit, EmptyKitIsAFormatError) {
