@@ -66,28 +66,27 @@ TEST(Retrieval, AKitsRealSizeInItsFilesUnitsChoosesAmongLikeDesigns) {
                                            test::make_shape("large", 4, 64, 1)};
     shapes[0].scale = 1.0;
     shapes[1].scale = 2.0;
-    const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64));
+    const auto p = std::make_shared<const RetrievalPredictor>(
+        TemplateLibrary::build(test::record_pointers(shapes), 64));
     io::ShapeRecord kit = shapes[1];
     kit.scale = 200.0;
     PredictOptions o;
     o.metres_per_unit = 0.01;
-    EXPECT_EQ(p.predict({&kit}, o)[0].sources[0].id, "large");
+    EXPECT_EQ(p->predict({&kit}, o)[0].sources[0].id, "large");
     // Read as metres, it is past every size ratio the cost tells apart: shape alone decides
     // (a tie, library order).
     o.metres_per_unit = 1.0;
-    EXPECT_EQ(p.predict({&kit}, o)[0].sources[0].id, "small");
+    EXPECT_EQ(p->predict({&kit}, o)[0].sources[0].id, "small");
     // Sizes unknown: not compared.
     o.metres_per_unit = 0.0;
-    EXPECT_EQ(p.predict({&kit}, o)[0].sources[0].id, "small");
+    EXPECT_EQ(p->predict({&kit}, o)[0].sources[0].id, "small");
     kit.scale = 2.0;
     o.metres_per_unit = 1.0;
-    EXPECT_EQ(p.predict({&kit}, o)[0].sources[0].id, "large");
+    EXPECT_EQ(p->predict({&kit}, o)[0].sources[0].id, "large");
 
     // What `assemble` does: the pose provider reads the prepared kit's file units (a centimetre
     // file says 0.01; one that says nothing is taken as metres).
-    PredictorPoseProvider provider(std::make_shared<RetrievalPredictor>(
-                                       TemplateLibrary::build(test::record_pointers(shapes), 64)),
-                                   "lib", {}, false);
+    PredictorPoseProvider provider(p, "lib", {}, false);
     pipeline::PreparedKit prepared;
     prepared.record = shapes[1];
     prepared.record.scale = 200.0;
