@@ -106,6 +106,11 @@ PARTASM_COMMAND(
                        "same; 0: sizes not compared)")
             ->capture_default_str()
             ->check(CLI::NonNegativeNumber);
+        app.add_option("--offset-weight", a->options.offset_weight,
+                       "Matching: weight of the difference in how far each part's centroid lies "
+                       "off its box centre (a tapered or one-sided part from a symmetric one)")
+            ->capture_default_str()
+            ->check(CLI::NonNegativeNumber);
         app.add_option("--unlike-cost", a->options.unlike_cost,
                        "Match cost per kit part from which a kit counts as unlike every template "
                        "(assemble warns, reports say \"unlike\")")

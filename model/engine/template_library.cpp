@@ -32,10 +32,15 @@ fs::path json_path_of(const std::string& path) {
     return p;
 }
 
-double part_cost(const PartDescriptor& a, const PartDescriptor& b, const RetrievalOptions& o) {
-    return double((a.extent - b.extent).cwiseAbs().sum()) +
-           o.spread_weight * double((a.spread - b.spread).cwiseAbs().sum()) +
-           (a.class_size != b.class_size ? o.class_weight : 0.0);
+// `offsets`: whether the library knows its templates' offsets (TemplateLibrary::has_offsets).
+double part_cost(const PartDescriptor& a, const PartDescriptor& b, const RetrievalOptions& o,
+                 bool offsets) {
+    double c = double((a.extent - b.extent).cwiseAbs().sum()) +
+               o.spread_weight * double((a.spread - b.spread).cwiseAbs().sum()) +
+               (a.class_size != b.class_size ? o.class_weight : 0.0);
+    if (offsets && o.offset_weight > 0)
+        c += o.offset_weight * double((a.offset.cwiseAbs() - b.offset.cwiseAbs()).cwiseAbs().sum());
+    return c;
 }
 
 double unmatched_cost(const PartDescriptor& a, const RetrievalOptions& o) {
@@ -102,9 +107,11 @@ void check_header(const nlohmann::json& info, const std::string& what) {
 }  // namespace
 
 nlohmann::json to_json(const RetrievalOptions& o) {
-    nlohmann::json j = {{"spread_weight", o.spread_weight},       {"class_weight", o.class_weight},
-                        {"unmatched_weight", o.unmatched_weight}, {"unlike_cost", o.unlike_cost},
-                        {"scale_weight", o.scale_weight},         {"request_only", o.request_only}};
+    nlohmann::json j = {
+        {"spread_weight", o.spread_weight},       {"class_weight", o.class_weight},
+        {"unmatched_weight", o.unmatched_weight}, {"unlike_cost", o.unlike_cost},
+        {"scale_weight", o.scale_weight},         {"offset_weight", o.offset_weight},
+        {"request_only", o.request_only}};
     // Absent means never (JSON has no infinity).
     if (std::isfinite(o.request_only_cost)) j["request_only_cost"] = o.request_only_cost;
     return j;
@@ -133,6 +140,7 @@ RetrievalOptions retrieval_options_from_json(const nlohmann::json& j) {
                         : key == "unlike_cost"       ? &o.unlike_cost
                         : key == "request_only_cost" ? &o.request_only_cost
                         : key == "scale_weight"      ? &o.scale_weight
+                        : key == "offset_weight"     ? &o.offset_weight
                                                      : nullptr;
         if (!field)
             throw Error(ErrorKind::format, fmt::format("retrieval options: unknown key '{}'", key));
@@ -156,6 +164,8 @@ std::vector<PartDescriptor> describe_parts(const io::ShapeRecord& record, int po
             d.extent = (cloud.colwise().maxCoeff() - cloud.colwise().minCoeff()).transpose();
             const Eigen::RowVector3f mean = cloud.colwise().mean();
             d.spread = (cloud.rowwise() - mean).cwiseAbs().colwise().mean().transpose();
+            d.offset = (mean - 0.5f * (cloud.colwise().maxCoeff() + cloud.colwise().minCoeff()))
+                           .transpose();
         }
         d.class_size = int(std::count(record.equivalence.begin(), record.equivalence.end(),
                                       record.equivalence[i]));
@@ -239,7 +249,7 @@ TemplateMatch TemplateLibrary::match(const std::vector<PartDescriptor>& parts,
         for (int j = 0; j < n; ++j) {
             double c = 0.0;
             if (i < q && j < p)
-                c = part_cost(parts[i], tm.parts[j], options_);
+                c = part_cost(parts[i], tm.parts[j], options_, offsets_);
             else if (i < q)
                 c = unmatched_cost(parts[i], options_);
             else if (j < p)
@@ -268,7 +278,7 @@ double TemplateLibrary::lower_bound(const std::vector<PartDescriptor>& parts,
     for (std::size_t i = 0; i < q; ++i) {
         double m = p < q ? unmatched_cost(parts[i], options_) : std::numeric_limits<double>::infinity();
         for (std::size_t j = 0; j < p; ++j) {
-            const double c = part_cost(parts[i], tm.parts[j], options_);
+            const double c = part_cost(parts[i], tm.parts[j], options_, offsets_);
             m = std::min(m, c);
             col[j] = std::min(col[j], c);
         }
@@ -399,7 +409,7 @@ io::PoseMatrix TemplateLibrary::poses(const std::vector<PartDescriptor>& parts,
         if (j < 0) {  // more kit parts than template parts: the most similar one lends its pose
             double best = 0.0;
             for (std::size_t c = 0; c < tm.parts.size(); ++c) {
-                const double v = part_cost(parts[i], tm.parts[c], options_);
+                const double v = part_cost(parts[i], tm.parts[c], options_, offsets_);
                 if (j < 0 || v < best) {
                     best = v;
                     j = int(c);
@@ -422,7 +432,7 @@ io::PoseMatrix TemplateLibrary::centred_poses(const io::ShapeRecord& kit,
 }
 
 void TemplateLibrary::save(const std::string& dir, const nlohmann::json& dataset) const {
-    std::vector<float> desc, poses, centres, scales;
+    std::vector<float> desc, poses, centres, scales, offsets;
     desc.reserve(part_count() * kDescriptorWidth);
     poses.reserve(part_count() * 7);
     nlohmann::json list = nlohmann::json::array();
@@ -432,6 +442,7 @@ void TemplateLibrary::save(const std::string& dir, const nlohmann::json& dataset
             desc.insert(desc.end(), {d.extent.x(), d.extent.y(), d.extent.z(), d.spread.x(),
                                      d.spread.y(), d.spread.z(), float(d.class_size)});
             for (int c = 0; c < 7; ++c) poses.push_back(t.poses(Eigen::Index(i), c));
+            offsets.insert(offsets.end(), {d.offset.x(), d.offset.y(), d.offset.z()});
         }
         centres.insert(centres.end(), {t.centre.x(), t.centre.y(), t.centre.z()});
         scales.push_back(t.scale);
@@ -443,6 +454,7 @@ void TemplateLibrary::save(const std::string& dir, const nlohmann::json& dataset
     file.tensors.push_back(f32_tensor("poses", poses, rows, 7));
     file.tensors.push_back(f32_tensor("centres", centres, std::int64_t(templates_.size()), 3));
     file.tensors.push_back(f32_tensor("scales", scales, std::int64_t(templates_.size()), 1));
+    if (offsets_) file.tensors.push_back(f32_tensor("offsets", offsets, rows, 3));
     const std::string bytes = io::encode_safetensors(file);
     std::error_code ec;
     fs::create_directories(dir, ec);
@@ -525,6 +537,9 @@ TemplateLibrary TemplateLibrary::parse(const nlohmann::json& info, const io::Saf
             read_f32(file, "centres", std::int64_t(info["templates"].size()), wpath, 3, true);
         const std::vector<float> scales =
             read_f32(file, "scales", std::int64_t(info["templates"].size()), wpath, 1, true);
+        const std::vector<float> offsets =
+            read_f32(file, "offsets", std::int64_t(rows), wpath, 3, true);
+        lib.offsets_ = !offsets.empty();
         std::size_t r = 0, index = 0;
         for (const nlohmann::json& t : info["templates"]) {
             Template tm;
@@ -543,6 +558,12 @@ TemplateLibrary TemplateLibrary::parse(const nlohmann::json& info, const io::Saf
                     throw bad(fmt::format("template '{}': descriptor of part {} out of range",
                                           tm.id, i));
                 pd.class_size = int(d[6]);
+                if (lib.offsets_) {
+                    pd.offset = {offsets[r * 3], offsets[r * 3 + 1], offsets[r * 3 + 2]};
+                    if (pd.offset.cwiseAbs().maxCoeff() > 1e6f)
+                        throw bad(
+                            fmt::format("template '{}': offset of part {} out of range", tm.id, i));
+                }
                 tm.parts.push_back(pd);
                 for (int c = 0; c < 7; ++c) tm.poses(Eigen::Index(i), c) = poses[r * 7 + c];
             }

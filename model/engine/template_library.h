@@ -1,10 +1,11 @@
 // The template library of template retrieval (docs/model.md "Template retrieval"): assembled
 // training shapes, each part described by its canonical cloud's box extents, its mean absolute
-// spread about its centroid along each canonical axis and the size of its equivalence class, with
-// the parts' true poses. A kit is matched to every template by a linear assignment
-// (model/engine/matching.h) of its parts to the template's, plus what their difference in real
-// size costs (RetrievalOptions::scale_weight); the cheapest template lends each part the pose of
-// the part it was matched to. model/engine/retrieval.h serves it as a Predictor.
+// spread about its centroid and its centroid's offset from the box centre along each canonical
+// axis and the size of its equivalence class, with the parts' true poses. A kit is matched to every
+// template by a linear assignment (model/engine/matching.h) of its parts to the template's, plus
+// what their difference in real size costs (RetrievalOptions::scale_weight); the cheapest template
+// lends each part the pose of the part it was matched to. model/engine/retrieval.h serves it as a
+// Predictor.
 //
 // A library is a folder of two files, like a network model file (docs/model.md "Model files"):
 //   model.json           {"format": "partasm-templates", "format_version": 1, "points": n,
@@ -18,7 +19,10 @@
 //                          (optional: libraries written before 2026-12-24 lack it, and their
 //                          templates read as centred on the origin, as a data set's shapes are);
 //                          "scales" F32 [templates, 1]: each template's scale, metres (optional:
-//                          without it no sizes are compared).
+//                          without it no sizes are compared);
+//                          "offsets" F32 [parts, 3]: each part's PartDescriptor::offset
+//                          (optional: without it, a library written before offsets were
+//                          compared, none are).
 #pragma once
 
 #include <Eigen/Core>
@@ -76,6 +80,12 @@ struct RetrievalOptions {
     /// (docs/model.md "Real size"). Off where either scale is unknown (a library written before
     /// 2026-12-24 holds none).
     double scale_weight = 0.05;
+    /// Weight of the difference in how far each part's centroid lies off its box centre
+    /// (PartDescriptor::offset, compared as magnitudes: L1 of ||o_a| - |o_b||, normalized units):
+    /// a tapered leg, a cone-shaped shade or an L-shaped side from a straight, symmetric part of
+    /// the same box. Chosen on the val splits and the corpus train split left one out
+    /// (docs/model.md "Offsets"). Off for a library that holds no offsets.
+    double offset_weight = 3.0;
 };
 
 /// Beyond a size ratio of 8 every template pays the same (ln 8): a kit in other units than its
@@ -93,6 +103,9 @@ struct PartDescriptor {
     Eigen::Vector3f extent = Eigen::Vector3f::Zero();  ///< box extent along the canonical axes
     Eigen::Vector3f spread = Eigen::Vector3f::Zero();  ///< mean |c - centroid| per axis
     int class_size = 1;                                ///< parts in its equivalence class
+    /// Centroid minus box centre per canonical axis: 0 for a part symmetric about its box's
+    /// mid-planes, up to half the extent for one whose points gather at one side.
+    Eigen::Vector3f offset = Eigen::Vector3f::Zero();
 };
 
 /// The descriptors of a record's parts, from the first `points` points of each (0: all).
@@ -199,6 +212,9 @@ public:
     bool has_category(const std::string& category) const;
     /// Whether templates of `category` compete only when it is asked for (request_only).
     bool request_only(const std::string& category) const;
+    /// Whether the templates' offsets are known (a library built here, or read with an
+    /// "offsets" tensor): offset_weight counts only then.
+    bool has_offsets() const { return offsets_; }
     /// The poses a match lends the kit's parts (parts x 7), as the template holds them.
     io::PoseMatrix poses(const std::vector<PartDescriptor>& parts, const TemplateMatch& m) const;
     /// The poses a match lends `kit`, moved as one so that the kit's assembled_centre() is where
@@ -216,6 +232,7 @@ private:
     RetrievalOptions options_;
     int points_ = 256;
     nlohmann::json dataset_;
+    bool offsets_ = true;
 };
 
 }  // namespace partasm::model

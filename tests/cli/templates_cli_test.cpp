@@ -38,6 +38,21 @@ TEST(TemplatesCli, ALibraryOfADataSetAssemblesItsOwnShapesExactly) {
     EXPECT_EQ(info["points"], 128);
     EXPECT_EQ(info["templates"].size(), 5u);
     EXPECT_EQ(info["dataset"]["sources"][0]["shapes"], 5);
+    // The matching weights go to model.json: the offsets' default, and one given.
+    EXPECT_DOUBLE_EQ(info["options"]["offset_weight"].get<double>(), 3.0);
+    const auto t2 =
+        run_partasm("-q templates --data " + q(dir / "data") +
+                    " --data-split all --points 128 --offset-weight 0.5 -o " + q(dir / "lib2"));
+    ASSERT_EQ(t2.exit_code, 0) << t2.err;
+    EXPECT_DOUBLE_EQ(nlohmann::json::parse(
+                         test::read_text(dir / "lib2" / "model.json"))["options"]["offset_weight"]
+                         .get<double>(),
+                     0.5);
+    EXPECT_EQ(run_partasm("-q templates --data " + q(dir / "data") + " --offset-weight -1 -o " +
+                          q(dir / "lib3"))
+                  .exit_code,
+              1);
+    EXPECT_FALSE(fs::exists(dir / "lib3"));
 
     // eval takes the library as a model: every shape finds itself, every part is right.
     const auto e = run_partasm("-q eval --model " + q(dir / "lib") + " --data " + q(dir / "data") +

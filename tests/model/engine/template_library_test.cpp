@@ -34,11 +34,21 @@ TEST(TemplateLibrary, DescribesExtentSpreadAndClassSize) {
     ASSERT_EQ(d.size(), 3u);
     EXPECT_TRUE(d[2].extent.isApprox(Eigen::Vector3f(2.0f, 1.0f, 0.5f)));
     EXPECT_TRUE(d[2].spread.isApprox(Eigen::Vector3f(1.0f, 0.5f, 0.25f)));
+    EXPECT_TRUE(d[2].offset.isZero(1e-7f));  // symmetric about its box's mid-planes
     EXPECT_EQ(d[0].class_size, 2);  // the twins
     EXPECT_EQ(d[1].class_size, 2);
     EXPECT_EQ(d[2].class_size, 1);
     // Only the first `points` points count: the first two corners differ in x alone.
     EXPECT_TRUE(describe_parts(r, 2)[2].extent.isApprox(Eigen::Vector3f(2.0f, 0.0f, 0.0f)));
+    // Three of the eight corners moved to the middle of the x extent (x = 0): the box stays, the
+    // centroid moves to the -x side by 3/8 (the three were at x = +1) and the spread shrinks.
+    for (int i : {1, 3, 5}) box(i, 0) = 0.0f;
+    r.points[2] = box;
+    const PartDescriptor one_sided = describe_parts(r, 0)[2];
+    EXPECT_TRUE(one_sided.extent.isApprox(Eigen::Vector3f(2.0f, 1.0f, 0.5f)));
+    EXPECT_NEAR(one_sided.offset.x(), -0.375f, 1e-6f);
+    EXPECT_NEAR(one_sided.offset.y(), 0.0f, 1e-6f);
+    EXPECT_NEAR(one_sided.offset.z(), 0.0f, 1e-6f);
 }
 
 TEST(TemplateLibrary, AShapeOfTheLibraryFindsItselfInAnyPartOrder) {
@@ -268,6 +278,74 @@ TEST(TemplateLibrary, RealSizeSeparatesDesignsOfLikeProportions) {
     EXPECT_EQ(old.best(parts, 1, "", std::nullopt, 2.0)[0].template_index, 0u);
     // A negative weight is refused.
     info["options"]["scale_weight"] = -1;
+    EXPECT_THROW(retrieval_options_from_json(info["options"]), Error);
+}
+
+TEST(TemplateLibrary, OffsetsSeparateOneSidedPartsFromSymmetricOnes) {
+    // Two one-part templates of one box (2 x 1 x 0.5), the second with its points gathered at
+    // the +x side (a tapered leg, a shade), the first symmetric; the spread is not compared
+    // here, so only the offsets tell them apart.
+    const auto shape_of = [](const std::string& id, float gather) {
+        io::ShapeRecord r = test::make_shape(id, 1, 64, 1);
+        for (int i = 0; i < 64; ++i) {
+            const float x = (i % 8 == 0) ? -1.0f : (i % 8 == 1) ? 1.0f : gather;
+            r.points[0].row(i) << x, ((i & 2) ? 0.5f : -0.5f), ((i & 4) ? 0.25f : -0.25f);
+        }
+        return r;
+    };
+    const std::vector<io::ShapeRecord> shapes = {shape_of("symmetric", 0.0f),
+                                                 shape_of("one-sided", 0.9f)};
+    RetrievalOptions o;
+    o.spread_weight = 0.0;
+    ASSERT_GT(o.offset_weight, 0.0);
+    const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 64, o);
+    ASSERT_TRUE(lib.has_offsets());
+    // Mirrored (the canonical x axis the other way) it is the same part: magnitudes compare.
+    io::ShapeRecord mirrored = shapes[1];
+    mirrored.points[0].col(0) *= -1.0f;
+    const std::vector<PartDescriptor> kit = describe_parts(mirrored, 64);
+    ASSERT_LT(kit[0].offset.x(), -0.5f);
+    std::vector<TemplateMatch> m = lib.best(kit, 2);
+    EXPECT_EQ(m[0].template_index, 1u);
+    EXPECT_NEAR(m[0].cost, 0.0, 1e-6);
+    const double gap =
+        std::abs(describe_parts(shapes[0], 64)[0].offset.x()) - std::abs(kit[0].offset.x());
+    EXPECT_NEAR(m[1].cost, o.offset_weight * std::abs(gap), 1e-5);
+    // Weight 0: a tie, which library order breaks.
+    RetrievalOptions off = o;
+    off.offset_weight = 0.0;
+    EXPECT_EQ(TemplateLibrary::build(test::record_pointers(shapes), 64, off)
+                  .best(kit, 1)[0]
+                  .template_index,
+              0u);
+
+    // The offsets and the weight go through the files; a library without the tensor (written
+    // before it existed) compares none, whatever its weight.
+    test::TempDir dir;
+    lib.save((dir.path() / "lib").string());
+    const TemplateLibrary back = TemplateLibrary::load((dir.path() / "lib").string());
+    EXPECT_TRUE(back.has_offsets());
+    EXPECT_DOUBLE_EQ(back.options().offset_weight, o.offset_weight);
+    EXPECT_TRUE(back.templates()[1].parts[0].offset.isApprox(lib.templates()[1].parts[0].offset));
+    EXPECT_EQ(back.best(kit, 1)[0].template_index, 1u);
+    io::SafetensorsFile weights = io::decode_safetensors(
+        io::read_file((dir.path() / "lib" / "templates.safetensors").string()));
+    weights.tensors.erase(
+        std::remove_if(weights.tensors.begin(), weights.tensors.end(),
+                       [](const io::NamedTensor& t) { return t.name == "offsets"; }),
+        weights.tensors.end());
+    nlohmann::json info =
+        nlohmann::json::parse(io::read_file((dir.path() / "lib" / "model.json").string()));
+    const TemplateLibrary old = TemplateLibrary::parse(info, weights, "model.json", "weights");
+    EXPECT_FALSE(old.has_offsets());
+    m = old.best(kit, 2);
+    EXPECT_EQ(m[0].template_index, 0u);
+    EXPECT_DOUBLE_EQ(m[0].cost, m[1].cost);
+    // Saved again it stays without offsets (none are known).
+    old.save((dir.path() / "old").string());
+    EXPECT_FALSE(TemplateLibrary::load((dir.path() / "old").string()).has_offsets());
+    // A negative weight is refused.
+    info["options"]["offset_weight"] = -1;
     EXPECT_THROW(retrieval_options_from_json(info["options"]), Error);
 }
 
@@ -502,6 +580,20 @@ TEST(TemplateLibrary, BrokenLibrariesAreFormatErrorsNamingTheFile) {
         if (t.name == "centres") t.shape = {1, 9};
     io::write_file_atomic((out / "templates.safetensors").string(), io::encode_safetensors(f));
     expect_format_error(out, "tensor 'centres' must be F32 [3, 3]");
+    // Offsets of the wrong shape, or out of range.
+    f = io::decode_safetensors(weights);
+    for (io::NamedTensor& t : f.tensors)
+        if (t.name == "offsets") t.shape = {3, 12};
+    io::write_file_atomic((out / "templates.safetensors").string(), io::encode_safetensors(f));
+    expect_format_error(out, "tensor 'offsets' must be F32 [12, 3]");
+    f = io::decode_safetensors(weights);
+    for (io::NamedTensor& t : f.tensors)
+        if (t.name == "offsets") {
+            const float huge = 1e9f;
+            std::memcpy(t.bytes.data(), &huge, sizeof huge);
+        }
+    io::write_file_atomic((out / "templates.safetensors").string(), io::encode_safetensors(f));
+    expect_format_error(out, "offset of part 0 out of range");
     f = io::decode_safetensors(weights);
     f.tensors.erase(std::remove_if(f.tensors.begin(), f.tensors.end(),
                                    [](const io::NamedTensor& t) { return t.name == "centres"; }),
