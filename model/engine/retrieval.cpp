@@ -183,6 +183,25 @@ Alignment align_to_placed(const io::ShapeRecord& r, const std::vector<bool>& pla
     return a;
 }
 
+// What pairing kit part i with template part j adds in in-process assembly (row-major, kit
+// parts x template parts): for a placed part, kPlacedPositionWeight times the distance from where
+// it is to where the aligned template puts part j; nothing for the parts to place.
+std::vector<double> placed_pair_costs(const io::ShapeRecord& r, const std::vector<bool>& placed,
+                                      const TemplateLibrary::Template& t, const Alignment& fit) {
+    const std::size_t q = r.part_count(), p = t.parts.size();
+    std::vector<double> extra(q * p, 0.0);
+    for (std::size_t j = 0; j < p; ++j) {
+        const Eigen::Vector3f at =
+            fit.rotation * t.poses.row(Eigen::Index(j)).head<3>().transpose() + fit.translation;
+        for (std::size_t i = 0; i < q; ++i)
+            if (placed[i])
+                extra[i * p + j] =
+                    kPlacedPositionWeight *
+                    double((at - r.poses.row(Eigen::Index(i)).head<3>().transpose()).norm());
+    }
+    return extra;
+}
+
 }  // namespace
 
 std::vector<std::vector<io::PoseMatrix>> RetrievalPredictor::predict_inprocess(
@@ -209,9 +228,20 @@ std::vector<std::vector<io::PoseMatrix>> RetrievalPredictor::predict_inprocess(
             parts, keep, category, left_out(library_, r, options), kit_scale(r, options));
         if (best.empty()) throw_no_template(library_, r, category);
         for (const TemplateMatch& m : best) {
-            io::PoseMatrix lent = library_.poses(parts, m);
-            Candidate c{std::move(lent), {}, m.cost};
+            TemplateMatch paired = m;
+            Candidate c{library_.poses(parts, m), {}, m.cost};
             c.fit = align_to_placed(r, placed[s], c.poses, library_.points());
+            // Paired again by where the placed parts are: the descriptors cannot tell a left
+            // part from its mirror twin on the right, the placed parts' positions can.
+            for (int round = 0; round < kInprocessRepairRounds; ++round) {
+                const std::vector<double> extra =
+                    placed_pair_costs(r, placed[s], library_.templates()[m.template_index], c.fit);
+                const TemplateMatch again = library_.match(parts, m.template_index, extra);
+                if (again.assignment == paired.assignment) break;
+                paired.assignment = again.assignment;
+                c.poses = library_.poses(parts, paired);
+                c.fit = align_to_placed(r, placed[s], c.poses, library_.points());
+            }
             cands.push_back(std::move(c));
         }
         std::stable_sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) {

@@ -20,13 +20,21 @@ namespace partasm::model {
 
 /// Templates predict_inprocess compares with the placed parts (the cheapest by descriptor).
 inline constexpr std::size_t kInprocessRerank = 30;
+/// In-process assembly pairs a template's parts with the kit's again, a placed part paying this
+/// per unit of distance (normalized units) between where it is and where the aligned template
+/// puts the part it is paired with; then aligns again. Chosen on the val splits with the parts in
+/// a random order (docs/model.md "Template retrieval").
+inline constexpr double kPlacedPositionWeight = 3.0;
+/// At most this many rounds of pairing again and aligning again per template.
+inline constexpr int kInprocessRepairRounds = 2;
 
 /// A template library as a Predictor (model/engine/predictor.h): sample k of a shape is the k-th
 /// cheapest template's poses (one layer), so eval's Min-of-K and assemble's --samples work as for
 /// a network. In-process assembly without a decoder: each of the kInprocessRerank cheapest
-/// templates is moved rigidly onto the placed parts (Umeyama on their clouds), the one they fit
-/// best lends the other parts its moved poses (has_inprocess_decoder() is true: predict_inprocess
-/// works).
+/// templates is moved rigidly onto the placed parts (Umeyama on their clouds), its parts paired
+/// with the kit's again with the placed parts' positions in the cost and moved again, and the one
+/// the placed parts fit best lends the other parts its moved poses (has_inprocess_decoder() is
+/// true: predict_inprocess works).
 class RetrievalPredictor : public Predictor {
 public:
     explicit RetrievalPredictor(TemplateLibrary library, nlohmann::json info = {});

@@ -241,15 +241,25 @@ std::size_t TemplateLibrary::part_count() const {
 
 TemplateMatch TemplateLibrary::match(const std::vector<PartDescriptor>& parts,
                                      std::size_t t) const {
+    return match(parts, t, {});
+}
+
+TemplateMatch TemplateLibrary::match(const std::vector<PartDescriptor>& parts, std::size_t t,
+                                     const std::vector<double>& extra) const {
     const Template& tm = templates_.at(t);
     const int q = int(parts.size()), p = int(tm.parts.size()), n = std::max(q, p);
+    if (!extra.empty() && extra.size() != std::size_t(q) * std::size_t(p))
+        throw Error(
+            ErrorKind::usage,
+            fmt::format("template match: {} extra costs for {} x {} pairs", extra.size(), q, p));
     // Square cost matrix padded with "no partner" rows/columns.
     std::vector<double> cost(std::size_t(n) * n, 0.0);
     for (int i = 0; i < n; ++i)
         for (int j = 0; j < n; ++j) {
             double c = 0.0;
             if (i < q && j < p)
-                c = part_cost(parts[i], tm.parts[j], options_, offsets_);
+                c = part_cost(parts[i], tm.parts[j], options_, offsets_) +
+                    (extra.empty() ? 0.0 : extra[std::size_t(i) * std::size_t(p) + std::size_t(j)]);
             else if (i < q)
                 c = unmatched_cost(parts[i], options_);
             else if (j < p)

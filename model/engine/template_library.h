@@ -179,6 +179,11 @@ public:
 
     /// The cost of kit `parts` against template t and its assignment.
     TemplateMatch match(const std::vector<PartDescriptor>& parts, std::size_t t) const;
+    /// The same with `extra[i * P + j]` (P: template t's part count; parts.size() x P values)
+    /// added to the cost of pairing kit part i with template part j: what in-process assembly
+    /// pairs the placed parts by where they are. Throws Error(usage) on a size mismatch.
+    TemplateMatch match(const std::vector<PartDescriptor>& parts, std::size_t t,
+                        const std::vector<double>& extra) const;
     /// A lower bound of match(parts, t).cost from the cost matrix's row and column minima (no
     /// assignment solved): what best() prunes with.
     double lower_bound(const std::vector<PartDescriptor>& parts, std::size_t t) const;

@@ -208,5 +208,33 @@ TEST(Retrieval, InProcessMovesTheTemplateOntoThePlacedParts) {
     }
 }
 
+// Twins (one cloud, two places) tie in every descriptor, so the descriptor pairing is a toss-up
+// that follows the part order; in-process assembly pairs them again by where the placed twin is,
+// so the one to place takes the other place in any part order.
+TEST(Retrieval, InProcessPairsTwinsByWhereThePlacedOneIs) {
+    const std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
+    const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64));
+    for (const std::vector<std::size_t>& order :
+         {std::vector<std::size_t>{0, 1, 2, 3, 4}, std::vector<std::size_t>{1, 0, 2, 3, 4},
+          std::vector<std::size_t>{4, 2, 1, 3, 0}}) {
+        io::ShapeRecord kit = io::permute_parts(shapes[1], order);
+        const io::PoseMatrix truth = kit.poses;
+        // Kit part k is shape part order[k]: leave out whichever holds the twin 0, place the rest.
+        const auto left = std::size_t(std::find(order.begin(), order.end(), 0) - order.begin());
+        std::vector<bool> placed(5, true);
+        placed[left] = false;
+        kit.poses.row(Eigen::Index(left)) << 0, 0, 0, 1, 0, 0, 0;
+        const auto out = p.predict_inprocess({&kit}, {placed});
+        ASSERT_EQ(out.size(), 1u);
+        const io::PoseMatrix& poses = out[0][0];
+        EXPECT_TRUE(poses.row(Eigen::Index(left))
+                        .head<3>()
+                        .isApprox(truth.row(Eigen::Index(left)).head<3>(), 1e-4f))
+            << "order " << order[0] << order[1] << order[2] << order[3] << order[4] << ": at "
+            << poses.row(Eigen::Index(left)).head<3>() << ", truth "
+            << truth.row(Eigen::Index(left)).head<3>();
+    }
+}
+
 }  // namespace
 }  // namespace partasm::model

@@ -446,6 +446,29 @@ TEST(TemplateLibrary, RequestOnlyOptionsRoundTripAndAreChecked) {
     }
 }
 
+TEST(TemplateLibrary, ExtraPairCostsSteerTheAssignment) {
+    const std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
+    const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 64);
+    const std::vector<PartDescriptor> parts = describe_parts(shapes[0], 64);  // 4 parts
+    const TemplateMatch plain = lib.match(parts, 0);
+    EXPECT_NEAR(plain.cost, 0.0, 1e-9);
+    // No extra costs: the same as match(); a price on the pairs 2-2 and 3-3 swaps them.
+    EXPECT_EQ(lib.match(parts, 0, {}).assignment, plain.assignment);
+    std::vector<double> extra(16, 0.0);
+    extra[2 * 4 + 2] = extra[3 * 4 + 3] = 100.0;
+    const TemplateMatch swapped = lib.match(parts, 0, extra);
+    EXPECT_EQ(swapped.assignment[2], 3);
+    EXPECT_EQ(swapped.assignment[3], 2);
+    EXPECT_GT(swapped.cost, 0.0);
+    // The wrong count is a usage error.
+    try {
+        lib.match(parts, 0, std::vector<double>(15, 0.0));
+        ADD_FAILURE() << "no error";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.kind(), ErrorKind::usage);
+    }
+}
+
 TEST(TemplateLibrary, EqualCostsKeepLibraryOrder) {
     const io::ShapeRecord s = test::make_shape("x", 3, 32, 9);
     io::ShapeRecord twin = s;
