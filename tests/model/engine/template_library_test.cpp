@@ -222,6 +222,19 @@ TEST(TemplateLibrary, AShapesOwnTemplateIsFoundByItsDataSetAndCanBeLeftOut) {
     }
 }
 
+// The library saved in `dir` read without its tensor `name`: as a library written before that
+// tensor existed reads.
+TemplateLibrary load_without_tensor(const fs::path& dir, const std::string& name) {
+    io::SafetensorsFile weights =
+        io::decode_safetensors(io::read_file((dir / "templates.safetensors").string()));
+    weights.tensors.erase(
+        std::remove_if(weights.tensors.begin(), weights.tensors.end(),
+                       [&](const io::NamedTensor& t) { return t.name == name; }),
+        weights.tensors.end());
+    const nlohmann::json info = nlohmann::json::parse(io::read_file((dir / "model.json").string()));
+    return TemplateLibrary::parse(info, weights, "model.json", "weights");
+}
+
 TEST(TemplateLibrary, RealSizeSeparatesDesignsOfLikeProportions) {
     // Two templates of the same proportions (descriptors alike), 1 m and 2 m: a table and a bed.
     std::vector<io::ShapeRecord> shapes = {test::make_shape("small", 4, 64, 1),
@@ -264,15 +277,9 @@ TEST(TemplateLibrary, RealSizeSeparatesDesignsOfLikeProportions) {
     EXPECT_FLOAT_EQ(back.templates()[0].scale, 1.0f);
     EXPECT_FLOAT_EQ(back.templates()[1].scale, 2.0f);
     EXPECT_DOUBLE_EQ(back.options().scale_weight, 0.2);
-    io::SafetensorsFile weights = io::decode_safetensors(
-        io::read_file((dir.path() / "lib" / "templates.safetensors").string()));
-    weights.tensors.erase(
-        std::remove_if(weights.tensors.begin(), weights.tensors.end(),
-                       [](const io::NamedTensor& t) { return t.name == "scales"; }),
-        weights.tensors.end());
+    const TemplateLibrary old = load_without_tensor(dir.path() / "lib", "scales");
     nlohmann::json info =
         nlohmann::json::parse(io::read_file((dir.path() / "lib" / "model.json").string()));
-    const TemplateLibrary old = TemplateLibrary::parse(info, weights, "model.json", "weights");
     EXPECT_FLOAT_EQ(old.templates()[1].scale, 0.0f);
     EXPECT_DOUBLE_EQ(old.scale_cost(4, 2.0, 0), 0.0);
     EXPECT_EQ(old.best(parts, 1, "", std::nullopt, 2.0)[0].template_index, 0u);
@@ -328,15 +335,9 @@ TEST(TemplateLibrary, OffsetsSeparateOneSidedPartsFromSymmetricOnes) {
     EXPECT_DOUBLE_EQ(back.options().offset_weight, o.offset_weight);
     EXPECT_TRUE(back.templates()[1].parts[0].offset.isApprox(lib.templates()[1].parts[0].offset));
     EXPECT_EQ(back.best(kit, 1)[0].template_index, 1u);
-    io::SafetensorsFile weights = io::decode_safetensors(
-        io::read_file((dir.path() / "lib" / "templates.safetensors").string()));
-    weights.tensors.erase(
-        std::remove_if(weights.tensors.begin(), weights.tensors.end(),
-                       [](const io::NamedTensor& t) { return t.name == "offsets"; }),
-        weights.tensors.end());
+    const TemplateLibrary old = load_without_tensor(dir.path() / "lib", "offsets");
     nlohmann::json info =
         nlohmann::json::parse(io::read_file((dir.path() / "lib" / "model.json").string()));
-    const TemplateLibrary old = TemplateLibrary::parse(info, weights, "model.json", "weights");
     EXPECT_FALSE(old.has_offsets());
     m = old.best(kit, 2);
     EXPECT_EQ(m[0].template_index, 0u);
