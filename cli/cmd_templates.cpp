@@ -111,6 +111,12 @@ PARTASM_COMMAND(
                        "off its box centre (a tapered or one-sided part from a symmetric one)")
             ->capture_default_str()
             ->check(CLI::NonNegativeNumber);
+        app.add_option("--stretch", a->options.stretch,
+                       "Lent positions follow the kit's part sizes: stretched along each object "
+                       "axis by f^STRETCH, f the kit's paired part extents over the template's "
+                       "(0: positions as the template holds them)")
+            ->capture_default_str()
+            ->check(CLI::NonNegativeNumber);
         app.add_option("--unlike-cost", a->options.unlike_cost,
                        "Match cost per kit part from which a kit counts as unlike every template "
                        "(assemble warns, reports say \"unlike\")")

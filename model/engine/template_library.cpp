@@ -107,11 +107,14 @@ void check_header(const nlohmann::json& info, const std::string& what) {
 }  // namespace
 
 nlohmann::json to_json(const RetrievalOptions& o) {
-    nlohmann::json j = {
-        {"spread_weight", o.spread_weight},       {"class_weight", o.class_weight},
-        {"unmatched_weight", o.unmatched_weight}, {"unlike_cost", o.unlike_cost},
-        {"scale_weight", o.scale_weight},         {"offset_weight", o.offset_weight},
-        {"request_only", o.request_only}};
+    nlohmann::json j = {{"spread_weight", o.spread_weight},
+                        {"class_weight", o.class_weight},
+                        {"unmatched_weight", o.unmatched_weight},
+                        {"unlike_cost", o.unlike_cost},
+                        {"scale_weight", o.scale_weight},
+                        {"offset_weight", o.offset_weight},
+                        {"stretch", o.stretch},
+                        {"request_only", o.request_only}};
     // Absent means never (JSON has no infinity).
     if (std::isfinite(o.request_only_cost)) j["request_only_cost"] = o.request_only_cost;
     return j;
@@ -119,6 +122,7 @@ nlohmann::json to_json(const RetrievalOptions& o) {
 
 RetrievalOptions retrieval_options_from_json(const nlohmann::json& j) {
     RetrievalOptions o;
+    o.stretch = 0.0;  // a library written before the stretch lends its positions as they are
     if (!j.is_object()) throw Error(ErrorKind::format, "retrieval options: not an object");
     for (const auto& [key, value] : j.items()) {
         if (key == "request_only") {
@@ -141,6 +145,7 @@ RetrievalOptions retrieval_options_from_json(const nlohmann::json& j) {
                         : key == "request_only_cost" ? &o.request_only_cost
                         : key == "scale_weight"      ? &o.scale_weight
                         : key == "offset_weight"     ? &o.offset_weight
+                        : key == "stretch"           ? &o.stretch
                                                      : nullptr;
         if (!field)
             throw Error(ErrorKind::format, fmt::format("retrieval options: unknown key '{}'", key));
@@ -431,12 +436,53 @@ io::PoseMatrix TemplateLibrary::poses(const std::vector<PartDescriptor>& parts,
     return out;
 }
 
+namespace {
+
+// The factor per object axis that the lent layout is stretched by (RetrievalOptions::stretch):
+// the least-squares ratio of the paired kit parts' extents to their template parts', both turned
+// by the lent rotation, to the power `stretch`. Kit parts without a partner do not count.
+Eigen::Vector3f stretch_factors(const std::vector<PartDescriptor>& parts,
+                                const std::vector<PartDescriptor>& template_parts,
+                                const TemplateMatch& m, const io::PoseMatrix& lent,
+                                double stretch) {
+    Eigen::Vector3d num = Eigen::Vector3d::Zero(), den = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+        const int j = m.assignment[i];
+        if (j < 0) continue;
+        const auto e = Eigen::Index(i);
+        const Eigen::Matrix3f R = Eigen::Quaternionf(lent(e, 3), lent(e, 4), lent(e, 5), lent(e, 6))
+                                      .normalized()
+                                      .toRotationMatrix()
+                                      .cwiseAbs();
+        const Eigen::Vector3d k = (R * parts[i].extent).cast<double>(),
+                              t = (R * template_parts[std::size_t(j)].extent).cast<double>();
+        num += k.cwiseProduct(t);
+        den += t.cwiseProduct(t);
+    }
+    Eigen::Vector3f f = Eigen::Vector3f::Ones();
+    for (int a = 0; a < 3; ++a)
+        if (den[a] > 1e-12)
+            f[a] = float(
+                std::pow(std::clamp(num[a] / den[a], 1.0 / kStretchLimit, kStretchLimit), stretch));
+    return f;
+}
+
+}  // namespace
+
 io::PoseMatrix TemplateLibrary::centred_poses(const io::ShapeRecord& kit,
                                               const std::vector<PartDescriptor>& parts,
                                               const TemplateMatch& m) const {
     io::PoseMatrix out = poses(parts, m);
-    const Eigen::Vector3f shift =
-        templates_.at(m.template_index).centre - assembled_centre(kit, out, points_);
+    const Template& tm = templates_.at(m.template_index);
+    if (options_.stretch > 0) {
+        const Eigen::Vector3f f = stretch_factors(parts, tm.parts, m, out, options_.stretch);
+        if ((f.array() != 1.0f).any())  // a template's own shape keeps its poses to the bit
+            for (Eigen::Index e = 0; e < out.rows(); ++e)
+                out.row(e).head<3>() =
+                    (tm.centre + f.cwiseProduct(out.row(e).head<3>().transpose() - tm.centre))
+                        .transpose();
+    }
+    const Eigen::Vector3f shift = tm.centre - assembled_centre(kit, out, points_);
     out.leftCols<3>().rowwise() += shift.transpose();
     return out;
 }

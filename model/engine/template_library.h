@@ -86,7 +86,21 @@ struct RetrievalOptions {
     /// the same box. Chosen on the val splits and the corpus train split left one out
     /// (docs/model.md "Offsets"). Off for a library that holds no offsets.
     double offset_weight = 3.0;
+    /// How far the lent layout follows the kit's part sizes: the lent positions are stretched
+    /// along each object axis by f^stretch about the template's centre, f the least-squares ratio
+    /// of the paired kit parts' extents along that axis to their template parts' (both turned by
+    /// the lent rotations), clamped to [1 / kStretchLimit, kStretchLimit]. A kit whose top is
+    /// wider than the template's gets its legs set further apart; below 1 because some parts
+    /// (legs, rails, handles) keep their size in a larger design. 0: the positions as the
+    /// template holds them, and what a library file without the key gets (libraries made before
+    /// 2026-12-25). Chosen on the val splits and the corpus train split left one out
+    /// (docs/model.md "Stretch").
+    double stretch = 0.75;
 };
+
+/// The stretch factor of a lent layout (RetrievalOptions::stretch) is kept in [1/3, 3]: a kit
+/// far larger or smaller than its template along one axis is not a stretched copy of it.
+inline constexpr double kStretchLimit = 3.0;
 
 /// Beyond a size ratio of 8 every template pays the same (ln 8): a kit in other units than its
 /// file says (centimetres, millimetres, inches read as metres: factors of 25 and more) is then
@@ -94,8 +108,8 @@ struct RetrievalOptions {
 inline constexpr double kScaleRatioCap = 2.0794415416798357;  // ln 8
 
 nlohmann::json to_json(const RetrievalOptions& options);
-/// Missing keys keep their defaults; an unknown key, a wrong type or a negative weight throws
-/// Error(format).
+/// Missing keys keep their defaults, but for `stretch` (0: a library written before it); an unknown
+/// key, a wrong type or a negative weight throws Error(format).
 RetrievalOptions retrieval_options_from_json(const nlohmann::json& j);
 
 /// One part as the matching sees it.
@@ -225,7 +239,8 @@ public:
     /// The poses a match lends `kit`, moved as one so that the kit's assembled_centre() is where
     /// the template's is: a kit whose parts differ in size from the template's would otherwise
     /// sit off the centre its data set's shapes are normalized to (docs/model.md "Template
-    /// retrieval"). A template's own shape gets back exactly its poses.
+    /// retrieval"), after the lent positions are stretched to the kit's part sizes
+    /// (RetrievalOptions::stretch). A template's own shape gets back exactly its poses.
     io::PoseMatrix centred_poses(const io::ShapeRecord& kit,
                                  const std::vector<PartDescriptor>& parts,
                                  const TemplateMatch& m) const;

@@ -40,15 +40,20 @@ TEST(TemplatesCli, ALibraryOfADataSetAssemblesItsOwnShapesExactly) {
     EXPECT_EQ(info["dataset"]["sources"][0]["shapes"], 5);
     // The matching weights go to model.json: the offsets' default, and one given.
     EXPECT_DOUBLE_EQ(info["options"]["offset_weight"].get<double>(), 3.0);
-    const auto t2 =
-        run_partasm("-q templates --data " + q(dir / "data") +
-                    " --data-split all --points 128 --offset-weight 0.5 -o " + q(dir / "lib2"));
+    EXPECT_DOUBLE_EQ(info["options"]["stretch"].get<double>(), 0.75);
+    const auto t2 = run_partasm(
+        "-q templates --data " + q(dir / "data") +
+        " --data-split all --points 128 --offset-weight 0.5 --stretch 0 -o " + q(dir / "lib2"));
     ASSERT_EQ(t2.exit_code, 0) << t2.err;
-    EXPECT_DOUBLE_EQ(nlohmann::json::parse(
-                         test::read_text(dir / "lib2" / "model.json"))["options"]["offset_weight"]
-                         .get<double>(),
-                     0.5);
+    const auto info2 = nlohmann::json::parse(test::read_text(dir / "lib2" / "model.json"));
+    EXPECT_DOUBLE_EQ(info2["options"]["offset_weight"].get<double>(), 0.5);
+    EXPECT_DOUBLE_EQ(info2["options"]["stretch"].get<double>(), 0.0);
     EXPECT_EQ(run_partasm("-q templates --data " + q(dir / "data") + " --offset-weight -1 -o " +
+                          q(dir / "lib3"))
+                  .exit_code,
+              1);
+    EXPECT_FALSE(fs::exists(dir / "lib3"));
+    EXPECT_EQ(run_partasm("-q templates --data " + q(dir / "data") + " --stretch -1 -o " +
                           q(dir / "lib3"))
                   .exit_code,
               1);

@@ -118,7 +118,9 @@ TEST(TemplateLibrary, AssembledCentreIsTheCentreOfThePosedPointsBox) {
 
 TEST(TemplateLibrary, LentPosesAreMovedSoTheKitSitsWhereTheTemplateSits) {
     const std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
-    const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 64);
+    RetrievalOptions o;
+    o.stretch = 0.0;  // the centring alone (the stretch: the test below)
+    const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 64, o);
     // A template's own shape gets its poses back exactly.
     for (std::size_t t = 0; t < shapes.size(); ++t) {
         const std::vector<PartDescriptor> parts = describe_parts(shapes[t], 64);
@@ -143,6 +145,81 @@ TEST(TemplateLibrary, LentPosesAreMovedSoTheKitSitsWhereTheTemplateSits) {
         EXPECT_TRUE(centred.row(i).tail<4>().isApprox(lent.row(i).tail<4>()))
             << i;  // rotations kept
     }
+}
+
+// A table: a top (2 x 0.1 x 1) over two legs (0.1 x 1 x 0.1, one class) 1.8 apart along x, every
+// canonical frame aligned with the object's; `top_x` scales the top's length.
+io::ShapeRecord little_table(const std::string& id, float top_x) {
+    io::ShapeRecord r = test::make_shape(id, 3, 64, 5, /*twins=*/true);
+    std::mt19937 rng(9);
+    r.points[0] = test::box_points(Eigen::Vector3f(2.0f * top_x, 0.1f, 1.0f), 64, rng);
+    r.points[1] = test::box_points(Eigen::Vector3f(0.1f, 1.0f, 0.1f), 64, rng);
+    r.points[2] = r.points[1];
+    r.equivalence = {0, 1, 1};
+    r.poses.row(0) << 0, 1, 0, 1, 0, 0, 0;
+    r.poses.row(1) << 0.9f, 0.5f, 0, 1, 0, 0, 0;
+    r.poses.row(2) << -0.9f, 0.5f, 0, 1, 0, 0, 0;
+    return r;
+}
+
+TEST(TemplateLibrary, LentPositionsStretchToTheKitsPartSizes) {
+    const std::vector<io::ShapeRecord> shapes = {little_table("table", 1.0f)};
+    const auto legs_apart = [&](const io::ShapeRecord& kit, double stretch) {
+        RetrievalOptions o;
+        o.stretch = stretch;
+        const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 64, o);
+        const std::vector<PartDescriptor> parts = describe_parts(kit, 64);
+        const TemplateMatch m = lib.match(parts, 0);
+        EXPECT_EQ(m.assignment[0], 0);  // top to top, whatever the lengths
+        const io::PoseMatrix p = lib.centred_poses(kit, parts, m);
+        EXPECT_TRUE(assembled_centre(kit, p, 64).isApprox(lib.templates()[0].centre, 1e-5f));
+        for (Eigen::Index i = 0; i < 3; ++i) {
+            EXPECT_TRUE(p.row(i).tail<4>().isApprox(kit.poses.row(i).tail<4>()));  // rotations kept
+            // Along y and z the kit's parts are the template's: nothing moves there.
+            EXPECT_NEAR(p(i, 1) - p(1, 1), kit.poses(i, 1) - kit.poses(1, 1), 1e-5f) << i;
+            EXPECT_NEAR(p(i, 2), shapes[0].poses(i, 2) + (p(1, 2) - shapes[0].poses(1, 2)), 1e-5f);
+        }
+        return double(std::abs(p(1, 0) - p(2, 0)));
+    };
+    ASSERT_GT(RetrievalOptions{}.stretch, 0.0);
+    // The template's own shape: its poses exactly.
+    {
+        const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 64);
+        const std::vector<PartDescriptor> parts = describe_parts(shapes[0], 64);
+        EXPECT_EQ(lib.centred_poses(shapes[0], parts, lib.match(parts, 0)), shapes[0].poses);
+    }
+    // A top half as long again: the legs go further apart by f^stretch, f the least-squares
+    // ratio of the paired parts' x extents (the legs' are the template's).
+    const io::ShapeRecord kit = little_table("kit", 1.5f);
+    const std::vector<PartDescriptor> k = describe_parts(kit, 64),
+                                      t = describe_parts(shapes[0], 64);
+    double num = 0, den = 0;
+    for (int i = 0; i < 3; ++i)
+        num += double(k[i].extent.x() * t[i].extent.x()),
+            den += double(t[i].extent.x() * t[i].extent.x());
+    const double f = num / den;
+    ASSERT_GT(f, 1.4);
+    EXPECT_NEAR(legs_apart(kit, 0.0), 1.8, 1e-5);
+    EXPECT_NEAR(legs_apart(kit, 1.0), 1.8 * f, 1e-4);
+    EXPECT_NEAR(legs_apart(kit, 0.75), 1.8 * std::pow(f, 0.75), 1e-4);
+    // Ten times as long: the factor stops at kStretchLimit.
+    EXPECT_NEAR(legs_apart(little_table("long", 10.0f), 1.0), 1.8 * kStretchLimit, 1e-4);
+
+    // The exponent goes through the files; a library file without it (made before it) stretches
+    // nothing; a negative one is refused.
+    test::TempDir dir;
+    RetrievalOptions o;
+    o.stretch = 0.5;
+    TemplateLibrary::build(test::record_pointers(shapes), 64, o)
+        .save((dir.path() / "lib").string());
+    EXPECT_DOUBLE_EQ(TemplateLibrary::load((dir.path() / "lib").string()).options().stretch, 0.5);
+    nlohmann::json info =
+        nlohmann::json::parse(io::read_file((dir.path() / "lib" / "model.json").string()));
+    ASSERT_TRUE(info["options"].contains("stretch"));
+    info["options"].erase("stretch");
+    EXPECT_DOUBLE_EQ(retrieval_options_from_json(info["options"]).stretch, 0.0);
+    info["options"]["stretch"] = -0.5;
+    EXPECT_THROW(retrieval_options_from_json(info["options"]), Error);
 }
 
 TEST(TemplateLibrary, ACategoryDrawsOnlyItsTemplates) {
