@@ -229,7 +229,7 @@ std::vector<std::vector<io::PoseMatrix>> RetrievalPredictor::predict_inprocess(
         if (best.empty()) throw_no_template(library_, r, category);
         for (const TemplateMatch& m : best) {
             TemplateMatch paired = m;
-            Candidate c{library_.poses(parts, m), {}, m.cost};
+            Candidate c{library_.stretched_poses(parts, m), {}, m.cost};
             c.fit = align_to_placed(r, placed[s], c.poses, library_.points());
             // Paired again by where the placed parts are: the descriptors cannot tell a left
             // part from its mirror twin on the right, the placed parts' positions can.
@@ -239,7 +239,7 @@ std::vector<std::vector<io::PoseMatrix>> RetrievalPredictor::predict_inprocess(
                 const TemplateMatch again = library_.match(parts, m.template_index, extra);
                 if (again.assignment == paired.assignment) break;
                 paired.assignment = again.assignment;
-                c.poses = library_.poses(parts, paired);
+                c.poses = library_.stretched_poses(parts, paired);
                 c.fit = align_to_placed(r, placed[s], c.poses, library_.points());
             }
             cands.push_back(std::move(c));

@@ -469,9 +469,8 @@ Eigen::Vector3f stretch_factors(const std::vector<PartDescriptor>& parts,
 
 }  // namespace
 
-io::PoseMatrix TemplateLibrary::centred_poses(const io::ShapeRecord& kit,
-                                              const std::vector<PartDescriptor>& parts,
-                                              const TemplateMatch& m) const {
+io::PoseMatrix TemplateLibrary::stretched_poses(const std::vector<PartDescriptor>& parts,
+                                                const TemplateMatch& m) const {
     io::PoseMatrix out = poses(parts, m);
     const Template& tm = templates_.at(m.template_index);
     if (options_.stretch > 0) {
@@ -482,7 +481,15 @@ io::PoseMatrix TemplateLibrary::centred_poses(const io::ShapeRecord& kit,
                     (tm.centre + f.cwiseProduct(out.row(e).head<3>().transpose() - tm.centre))
                         .transpose();
     }
-    const Eigen::Vector3f shift = tm.centre - assembled_centre(kit, out, points_);
+    return out;
+}
+
+io::PoseMatrix TemplateLibrary::centred_poses(const io::ShapeRecord& kit,
+                                              const std::vector<PartDescriptor>& parts,
+                                              const TemplateMatch& m) const {
+    io::PoseMatrix out = stretched_poses(parts, m);
+    const Eigen::Vector3f shift =
+        templates_.at(m.template_index).centre - assembled_centre(kit, out, points_);
     out.leftCols<3>().rowwise() += shift.transpose();
     return out;
 }

@@ -241,6 +241,10 @@ public:
     /// sit off the centre its data set's shapes are normalized to (docs/model.md "Template
     /// retrieval"), after the lent positions are stretched to the kit's part sizes
     /// (RetrievalOptions::stretch). A template's own shape gets back exactly its poses.
+    /// poses(), the positions stretched to the kit's part sizes about the template's centre
+    /// (RetrievalOptions::stretch; as poses() when it is 0).
+    io::PoseMatrix stretched_poses(const std::vector<PartDescriptor>& parts,
+                                   const TemplateMatch& m) const;
     io::PoseMatrix centred_poses(const io::ShapeRecord& kit,
                                  const std::vector<PartDescriptor>& parts,
                                  const TemplateMatch& m) const;

@@ -73,6 +73,21 @@ inline io::ShapeRecord make_shape(const std::string& id, int parts, int points, 
     return r;
 }
 
+// A table: a top (2 x 0.1 x 1) over two legs (0.1 x 1 x 0.1, one class) 1.8 apart along x, every
+// canonical frame aligned with the object's; `top_x` scales the top's length.
+inline io::ShapeRecord little_table(const std::string& id, float top_x) {
+    io::ShapeRecord r = make_shape(id, 3, 64, 5, /*twins=*/true);
+    std::mt19937 rng(9);
+    r.points[0] = box_points(Eigen::Vector3f(2.0f * top_x, 0.1f, 1.0f), 64, rng);
+    r.points[1] = box_points(Eigen::Vector3f(0.1f, 1.0f, 0.1f), 64, rng);
+    r.points[2] = r.points[1];
+    r.equivalence = {0, 1, 1};
+    r.poses.row(0) << 0, 1, 0, 1, 0, 0, 0;
+    r.poses.row(1) << 0.9f, 0.5f, 0, 1, 0, 0, 0;
+    r.poses.row(2) << -0.9f, 0.5f, 0, 1, 0, 0, 0;
+    return r;
+}
+
 /// Pointers to the records, as predict() and TemplateLibrary::build take them.
 inline std::vector<const io::ShapeRecord*> record_pointers(const std::vector<io::ShapeRecord>& v) {
     std::vector<const io::ShapeRecord*> p;

@@ -236,5 +236,32 @@ TEST(Retrieval, InProcessPairsTwinsByWhereThePlacedOneIs) {
     }
 }
 
+// A kit whose top is longer than the template's: the template's layout is stretched to the kit's
+// part sizes before it is moved onto the placed parts, so that the leg to place goes where the
+// longer top needs it, not under the template's shorter one.
+TEST(Retrieval, InProcessStretchesTheTemplateToTheKitsPartSizes) {
+    const std::vector<io::ShapeRecord> shapes = {test::little_table("table", 1.0f)};
+    io::ShapeRecord kit = test::little_table("kit", 1.5f);
+    const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 64);
+    ASSERT_GT(lib.options().stretch, 0.0);
+    // The kit's truth: the template stretched to it (the legs further apart than 1.8).
+    const std::vector<PartDescriptor> parts = describe_parts(kit, 64);
+    kit.poses = lib.stretched_poses(parts, lib.match(parts, 0));
+    ASSERT_GT(kit.poses(1, 0) - kit.poses(2, 0), 1.8f + 0.3f);
+    const io::PoseMatrix truth = kit.poses;
+    kit.poses.row(2) << 0, 0, 0, 1, 0, 0, 0;  // the leg to place
+    const std::vector<std::vector<bool>> placed = {{true, true, false}};
+    const auto out = RetrievalPredictor(lib).predict_inprocess({&kit}, placed);
+    EXPECT_TRUE(out[0][0].row(2).head<3>().isApprox(truth.row(2).head<3>(), 1e-4f))
+        << out[0][0].row(2) << " against " << truth.row(2);
+    // Unstretched, the rigid fit cannot put it there.
+    RetrievalOptions o;
+    o.stretch = 0.0;
+    const auto rigid =
+        RetrievalPredictor(TemplateLibrary::build(test::record_pointers(shapes), 64, o))
+            .predict_inprocess({&kit}, placed);
+    EXPECT_GT((rigid[0][0].row(2).head<3>() - truth.row(2).head<3>()).norm(), 0.1f);
+}
+
 }  // namespace
 }  // namespace partasm::model

@@ -147,23 +147,8 @@ TEST(TemplateLibrary, LentPosesAreMovedSoTheKitSitsWhereTheTemplateSits) {
     }
 }
 
-// A table: a top (2 x 0.1 x 1) over two legs (0.1 x 1 x 0.1, one class) 1.8 apart along x, every
-// canonical frame aligned with the object's; `top_x` scales the top's length.
-io::ShapeRecord little_table(const std::string& id, float top_x) {
-    io::ShapeRecord r = test::make_shape(id, 3, 64, 5, /*twins=*/true);
-    std::mt19937 rng(9);
-    r.points[0] = test::box_points(Eigen::Vector3f(2.0f * top_x, 0.1f, 1.0f), 64, rng);
-    r.points[1] = test::box_points(Eigen::Vector3f(0.1f, 1.0f, 0.1f), 64, rng);
-    r.points[2] = r.points[1];
-    r.equivalence = {0, 1, 1};
-    r.poses.row(0) << 0, 1, 0, 1, 0, 0, 0;
-    r.poses.row(1) << 0.9f, 0.5f, 0, 1, 0, 0, 0;
-    r.poses.row(2) << -0.9f, 0.5f, 0, 1, 0, 0, 0;
-    return r;
-}
-
 TEST(TemplateLibrary, LentPositionsStretchToTheKitsPartSizes) {
-    const std::vector<io::ShapeRecord> shapes = {little_table("table", 1.0f)};
+    const std::vector<io::ShapeRecord> shapes = {test::little_table("table", 1.0f)};
     const auto legs_apart = [&](const io::ShapeRecord& kit, double stretch) {
         RetrievalOptions o;
         o.stretch = stretch;
@@ -190,7 +175,7 @@ TEST(TemplateLibrary, LentPositionsStretchToTheKitsPartSizes) {
     }
     // A top half as long again: the legs go further apart by f^stretch, f the least-squares
     // ratio of the paired parts' x extents (the legs' are the template's).
-    const io::ShapeRecord kit = little_table("kit", 1.5f);
+    const io::ShapeRecord kit = test::little_table("kit", 1.5f);
     const std::vector<PartDescriptor> k = describe_parts(kit, 64),
                                       t = describe_parts(shapes[0], 64);
     double num = 0, den = 0;
@@ -203,7 +188,7 @@ TEST(TemplateLibrary, LentPositionsStretchToTheKitsPartSizes) {
     EXPECT_NEAR(legs_apart(kit, 1.0), 1.8 * f, 1e-4);
     EXPECT_NEAR(legs_apart(kit, 0.75), 1.8 * std::pow(f, 0.75), 1e-4);
     // Ten times as long: the factor stops at kStretchLimit.
-    EXPECT_NEAR(legs_apart(little_table("long", 10.0f), 1.0), 1.8 * kStretchLimit, 1e-4);
+    EXPECT_NEAR(legs_apart(test::little_table("long", 10.0f), 1.0), 1.8 * kStretchLimit, 1e-4);
 
     // The exponent goes through the files; a library file without it (made before it) stretches
     // nothing; a negative one is refused.
