@@ -236,15 +236,15 @@ public:
     bool has_offsets() const { return offsets_; }
     /// The poses a match lends the kit's parts (parts x 7), as the template holds them.
     io::PoseMatrix poses(const std::vector<PartDescriptor>& parts, const TemplateMatch& m) const;
-    /// The poses a match lends `kit`, moved as one so that the kit's assembled_centre() is where
-    /// the template's is: a kit whose parts differ in size from the template's would otherwise
-    /// sit off the centre its data set's shapes are normalized to (docs/model.md "Template
-    /// retrieval"), after the lent positions are stretched to the kit's part sizes
-    /// (RetrievalOptions::stretch). A template's own shape gets back exactly its poses.
     /// poses(), the positions stretched to the kit's part sizes about the template's centre
-    /// (RetrievalOptions::stretch; as poses() when it is 0).
+    /// (RetrievalOptions::stretch; as poses() when it is 0): what in-process assembly fits onto
+    /// the placed parts.
     io::PoseMatrix stretched_poses(const std::vector<PartDescriptor>& parts,
                                    const TemplateMatch& m) const;
+    /// The poses a match lends `kit`: stretched_poses(), moved as one so that the kit's
+    /// assembled_centre() is where the template's is: a kit whose parts differ in size from the
+    /// template's would otherwise sit off the centre its data set's shapes are normalized to
+    /// (docs/model.md "Template retrieval"). A template's own shape gets back exactly its poses.
     io::PoseMatrix centred_poses(const io::ShapeRecord& kit,
                                  const std::vector<PartDescriptor>& parts,
                                  const TemplateMatch& m) const;

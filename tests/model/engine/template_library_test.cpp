@@ -179,9 +179,10 @@ TEST(TemplateLibrary, LentPositionsStretchToTheKitsPartSizes) {
     const std::vector<PartDescriptor> k = describe_parts(kit, 64),
                                       t = describe_parts(shapes[0], 64);
     double num = 0, den = 0;
-    for (int i = 0; i < 3; ++i)
-        num += double(k[i].extent.x() * t[i].extent.x()),
-            den += double(t[i].extent.x() * t[i].extent.x());
+    for (int i = 0; i < 3; ++i) {
+        num += double(k[i].extent.x() * t[i].extent.x());
+        den += double(t[i].extent.x() * t[i].extent.x());
+    }
     const double f = num / den;
     ASSERT_GT(f, 1.4);
     EXPECT_NEAR(legs_apart(kit, 0.0), 1.8, 1e-5);
