@@ -202,6 +202,50 @@ std::vector<double> placed_pair_costs(const io::ShapeRecord& r, const std::vecto
     return extra;
 }
 
+// Where the moved template puts the parts to place, spaced as the placed parts are
+// (kPlacedScaleMinSpread): along each axis of the moved template, the least-squares scale taking
+// the template's placed positions (after the fit) to the true ones about their means.
+struct PlacedSpacing {
+    Eigen::Vector3f scale = Eigen::Vector3f::Ones();
+    Eigen::Vector3f from = Eigen::Vector3f::Zero(), to = Eigen::Vector3f::Zero();  // the means
+
+    // Where a part the moved template puts at `moved` goes (`axes`: the moved template's).
+    Eigen::Vector3f place(const Eigen::Vector3f& moved, const Eigen::Matrix3f& axes) const {
+        return to + axes * scale.cwiseProduct(axes.transpose() * (moved - from));
+    }
+};
+
+PlacedSpacing placed_spacing(const io::ShapeRecord& r, const std::vector<bool>& placed,
+                             const io::PoseMatrix& lent, const Alignment& fit) {
+    std::vector<Eigen::Vector3f> a, b;
+    for (std::size_t i = 0; i < r.part_count(); ++i) {
+        if (!placed[i]) continue;
+        const auto e = Eigen::Index(i);
+        a.push_back(fit.rotation * lent.row(e).head<3>().transpose() + fit.translation);
+        b.push_back(r.poses.row(e).head<3>().transpose());
+    }
+    PlacedSpacing sp;
+    if (a.size() < 2) return sp;
+    for (std::size_t k = 0; k < a.size(); ++k) {
+        sp.from += a[k];
+        sp.to += b[k];
+    }
+    sp.from /= float(a.size());
+    sp.to /= float(a.size());
+    for (int axis = 0; axis < 3; ++axis) {
+        const Eigen::Vector3f u = fit.rotation.col(axis);
+        double num = 0, den = 0;
+        for (std::size_t k = 0; k < a.size(); ++k) {
+            const double x = u.dot(a[k] - sp.from), y = u.dot(b[k] - sp.to);
+            num += x * y;
+            den += x * x;
+        }
+        if (den > kPlacedScaleMinSpread * kPlacedScaleMinSpread * double(a.size()))
+            sp.scale[axis] = float(std::clamp(num / den, 1.0 / kStretchLimit, kStretchLimit));
+    }
+    return sp;
+}
+
 }  // namespace
 
 std::vector<std::vector<io::PoseMatrix>> RetrievalPredictor::predict_inprocess(
@@ -252,6 +296,7 @@ std::vector<std::vector<io::PoseMatrix>> RetrievalPredictor::predict_inprocess(
             const Candidate& c = cands[std::min<std::size_t>(std::size_t(k), cands.size() - 1)];
             io::PoseMatrix poses = r.poses;  // placed rows stay
             const Eigen::Quaternionf g(c.fit.rotation);
+            const PlacedSpacing spacing = placed_spacing(r, placed[s], c.poses, c.fit);
             for (std::size_t i = 0; i < r.part_count(); ++i) {
                 if (placed[s][i]) continue;
                 const auto e = Eigen::Index(i);
@@ -259,8 +304,9 @@ std::vector<std::vector<io::PoseMatrix>> RetrievalPredictor::predict_inprocess(
                                                                c.poses(e, 5), c.poses(e, 6)))
                                            .normalized();
                 if (q.w() < 0) q.coeffs() = -q.coeffs();
-                const Eigen::Vector3f t =
-                    c.fit.rotation * c.poses.row(e).head<3>().transpose() + c.fit.translation;
+                const Eigen::Vector3f t = spacing.place(
+                    c.fit.rotation * c.poses.row(e).head<3>().transpose() + c.fit.translation,
+                    c.fit.rotation);
                 poses.row(e) << t.x(), t.y(), t.z(), q.w(), q.x(), q.y(), q.z();
             }
             out[s].push_back(std::move(poses));

@@ -27,14 +27,21 @@ inline constexpr std::size_t kInprocessRerank = 30;
 inline constexpr double kPlacedPositionWeight = 3.0;
 /// At most this many rounds of pairing again and aligning again per template.
 inline constexpr int kInprocessRepairRounds = 2;
+/// After the rigid fit, the parts to place follow the placed parts' spacing: along each axis of
+/// the moved template, where the placed parts' positions spread at least this much (root mean
+/// square about their mean, normalized units), the least-squares scale from the template's
+/// placed positions to the true ones (clamped to [1/3, 3]) is applied to the other parts'
+/// positions about the placed parts' mean. Chosen on the val splits (docs/model.md "In-process
+/// assembly").
+inline constexpr double kPlacedScaleMinSpread = 0.05;
 
 /// A template library as a Predictor (model/engine/predictor.h): sample k of a shape is the k-th
 /// cheapest template's poses (one layer), so eval's Min-of-K and assemble's --samples work as for
 /// a network. In-process assembly without a decoder: each of the kInprocessRerank cheapest
 /// templates is moved rigidly onto the placed parts (Umeyama on their clouds), its parts paired
 /// with the kit's again with the placed parts' positions in the cost and moved again, and the one
-/// the placed parts fit best lends the other parts its moved poses (has_inprocess_decoder() is
-/// true: predict_inprocess works).
+/// the placed parts fit best lends the other parts its moved poses, spaced as the placed parts
+/// are (kPlacedScaleMinSpread; has_inprocess_decoder() is true: predict_inprocess works).
 class RetrievalPredictor : public Predictor {
 public:
     explicit RetrievalPredictor(TemplateLibrary library, nlohmann::json info = {});

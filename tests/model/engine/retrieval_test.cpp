@@ -244,23 +244,50 @@ TEST(Retrieval, InProcessStretchesTheTemplateToTheKitsPartSizes) {
     io::ShapeRecord kit = test::little_table("kit", 1.5f);
     const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 64);
     ASSERT_GT(lib.options().stretch, 0.0);
-    // The kit's truth: the template stretched to it (the legs further apart than 1.8).
+    // The kit's truth: the template stretched to it (the legs further apart than 1.8). Only the
+    // top is placed, so the placed parts say nothing of the spacing: the stretch alone does it.
     const std::vector<PartDescriptor> parts = describe_parts(kit, 64);
     kit.poses = lib.stretched_poses(parts, lib.match(parts, 0));
     ASSERT_GT(kit.poses(1, 0) - kit.poses(2, 0), 1.8f + 0.3f);
     const io::PoseMatrix truth = kit.poses;
-    kit.poses.row(2) << 0, 0, 0, 1, 0, 0, 0;  // the leg to place
-    const std::vector<std::vector<bool>> placed = {{true, true, false}};
+    for (Eigen::Index i : {1, 2}) kit.poses.row(i) << 0, 0, 0, 1, 0, 0, 0;  // the legs to place
+    const std::vector<std::vector<bool>> placed = {{true, false, false}};
     const auto out = RetrievalPredictor(lib).predict_inprocess({&kit}, placed);
-    EXPECT_TRUE(out[0][0].row(2).head<3>().isApprox(truth.row(2).head<3>(), 1e-4f))
-        << out[0][0].row(2) << " against " << truth.row(2);
-    // Unstretched, the rigid fit cannot put it there.
+    for (Eigen::Index i : {1, 2})
+        EXPECT_TRUE(out[0][0].row(i).head<3>().isApprox(truth.row(i).head<3>(), 1e-4f))
+            << out[0][0].row(i) << " against " << truth.row(i);
+    // Unstretched, the legs stand where the template's do.
     RetrievalOptions o;
     o.stretch = 0.0;
     const auto rigid =
         RetrievalPredictor(TemplateLibrary::build(test::record_pointers(shapes), 64, o))
             .predict_inprocess({&kit}, placed);
-    EXPECT_GT((rigid[0][0].row(2).head<3>() - truth.row(2).head<3>()).norm(), 0.1f);
+    EXPECT_GT((rigid[0][0].row(2).head<3>() - truth.row(2).head<3>()).norm(), 0.2f);
+}
+
+// A kit whose parts are the template's but stand further apart (legs 2.34 apart, not 1.8): the
+// parts' sizes give no stretch, the placed parts' positions do, and the leg to place follows them.
+TEST(Retrieval, InProcessSpacesThePartsToPlaceAsThePlacedOnesAre) {
+    const std::vector<io::ShapeRecord> shapes = {test::little_table("table", 1.0f)};
+    const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64));
+    io::ShapeRecord kit = test::little_table("kit", 1.0f);
+    kit.poses(1, 0) = 1.17f;
+    kit.poses(2, 0) = -1.17f;
+    const io::PoseMatrix truth = kit.poses;
+    kit.poses.row(2) << 0, 0, 0, 1, 0, 0, 0;  // the leg to place
+    const auto out = p.predict_inprocess({&kit}, {{true, true, false}});
+    // The rigid fit alone, a compromise between the top and the moved leg, leaves the other leg
+    // at x = -0.75, 0.43 from where it belongs (checked); spaced, it goes out to the kit's (the
+    // fit's slight turn leaves it 0.13 low).
+    EXPECT_LT(out[0][0](2, 0), -1.08f) << out[0][0].row(2);
+    EXPECT_LT((out[0][0].row(2).head<3>() - truth.row(2).head<3>()).norm(), 0.16f)
+        << out[0][0].row(2) << " against " << truth.row(2);
+    // One placed part says nothing of the spacing: the template's moved rigidly.
+    io::ShapeRecord one = kit;
+    one.poses.row(1) << 0, 0, 0, 1, 0, 0, 0;
+    const auto rigid = p.predict_inprocess({&one}, {{true, false, false}});
+    EXPECT_LT((rigid[0][0].row(2).head<3>() - shapes[0].poses.row(2).head<3>()).norm(), 1e-4f)
+        << rigid[0][0].row(2);
 }
 
 }  // namespace
