@@ -38,7 +38,8 @@ inline constexpr double kPlacedScaleMinSpread = 0.05;
 /// A template library as a Predictor (model/engine/predictor.h): sample k of a shape is the k-th
 /// cheapest template's poses (one layer), so eval's Min-of-K and assemble's --samples work as for
 /// a network. In-process assembly without a decoder: each of the kInprocessRerank cheapest
-/// templates is moved rigidly onto the placed parts (Umeyama on their clouds), its parts paired
+/// templates, its layout stretched to the kit's part sizes (TemplateLibrary::stretched_poses), is
+/// moved rigidly onto the placed parts (Umeyama on their clouds), its parts paired
 /// with the kit's again with the placed parts' positions in the cost and moved again, and the one
 /// the placed parts fit best lends the other parts its moved poses, spaced as the placed parts
 /// are (kPlacedScaleMinSpread; has_inprocess_decoder() is true: predict_inprocess works).

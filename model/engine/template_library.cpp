@@ -43,6 +43,13 @@ double part_cost(const PartDescriptor& a, const PartDescriptor& b, const Retriev
     return c;
 }
 
+// The rotation of row e of a pose matrix ([t, q], DGL-Net order).
+Eigen::Matrix3f rotation_at(const io::PoseMatrix& poses, Eigen::Index e) {
+    return Eigen::Quaternionf(poses(e, 3), poses(e, 4), poses(e, 5), poses(e, 6))
+        .normalized()
+        .toRotationMatrix();
+}
+
 double unmatched_cost(const PartDescriptor& a, const RetrievalOptions& o) {
     return o.unmatched_weight * double(a.extent.sum());
 }
@@ -185,10 +192,7 @@ Eigen::Vector3f assembled_centre(const io::ShapeRecord& record, const io::PoseMa
     Eigen::Vector3f hi = -lo;
     for (std::size_t i = 0; i < record.part_count() && Eigen::Index(i) < poses.rows(); ++i) {
         const auto e = Eigen::Index(i);
-        const Eigen::Matrix3f R =
-            Eigen::Quaternionf(poses(e, 3), poses(e, 4), poses(e, 5), poses(e, 6))
-                .normalized()
-                .toRotationMatrix();
+        const Eigen::Matrix3f R = rotation_at(poses, e);
         const io::PointMatrix& c = record.points[i];
         const Eigen::Index n = points > 0 ? std::min<Eigen::Index>(points, c.rows()) : c.rows();
         if (n == 0) continue;
@@ -449,11 +453,7 @@ Eigen::Vector3f stretch_factors(const std::vector<PartDescriptor>& parts,
     for (std::size_t i = 0; i < parts.size(); ++i) {
         const int j = m.assignment[i];
         if (j < 0) continue;
-        const auto e = Eigen::Index(i);
-        const Eigen::Matrix3f R = Eigen::Quaternionf(lent(e, 3), lent(e, 4), lent(e, 5), lent(e, 6))
-                                      .normalized()
-                                      .toRotationMatrix()
-                                      .cwiseAbs();
+        const Eigen::Matrix3f R = rotation_at(lent, Eigen::Index(i)).cwiseAbs();
         const Eigen::Vector3d k = (R * parts[i].extent).cast<double>(),
                               t = (R * template_parts[std::size_t(j)].extent).cast<double>();
         num += k.cwiseProduct(t);
