@@ -17,9 +17,21 @@
 namespace partasm::cli {
 namespace {
 
+// Whether `--keep fraction` keeps the shape: the first 64 bits of the SHA-256 of its id, read as
+// a number in [0, 1), fall below the fraction. A hash of its own (not the split's FNV bucket, which
+// puts every train shape in [0, 0.7)), so that a kept fraction is drawn evenly from a split, and a
+// smaller fraction keeps a subset of what a larger one keeps (nested learning-curve libraries).
+bool kept(const std::string& shape_id, double fraction) {
+    if (fraction >= 1.0) return true;
+    const std::string hex = io::sha256_hex(shape_id).substr(0, 16);
+    const double u = double(std::stoull(hex, nullptr, 16)) / 18446744073709551616.0;  // 2^64
+    return u < fraction;
+}
+
 struct TemplatesArgs {
     std::vector<std::string> data;
     std::string split = "train";
+    std::vector<double> keep;  ///< per --data, in order: the fraction of its shapes kept (1 each)
     std::string out;
     int points = 256;
     model::RetrievalOptions options;
@@ -35,27 +47,40 @@ int run_templates(const TemplatesArgs& a) {
         throw Error(ErrorKind::usage,
                     "templates: --request-only-cost is what request-only templates pay; name "
                     "their category with --request-only");
+    if (a.keep.size() > a.data.size())
+        throw Error(ErrorKind::usage, fmt::format("templates: --keep: {} values for {} --data",
+                                                  a.keep.size(), a.data.size()));
     // Shapes are read and described one at a time: only descriptors and poses are kept.
     model::TemplateLibrary lib(a.points, a.options);
     nlohmann::json sources = nlohmann::json::array();
-    for (const std::string& dir : a.data) {
+    for (std::size_t d = 0; d < a.data.size(); ++d) {
+        const std::string& dir = a.data[d];
+        const double keep = d < a.keep.size() ? a.keep[d] : 1.0;
         const io::DatasetReader reader(dir);
         std::vector<std::size_t> idx;
         if (a.split == "all")
             for (std::size_t i = 0; i < reader.size(); ++i) idx.push_back(i);
         else
             idx = reader.indices(a.split);
-        for (std::size_t i : idx) lib.add(reader.read(i));
-        sources.push_back(
-            {{"path", dir},
-             {"manifest_sha256",
-              io::sha256_files({(std::filesystem::path(dir) / "manifest.json").string()})},
-             {"split", a.split},
-             {"shapes", idx.size()}});
+        std::size_t added = 0;
+        for (std::size_t i : idx)
+            if (kept(reader.manifest().shapes[i].id, keep)) {
+                lib.add(reader.read(i));
+                ++added;
+            }
+        nlohmann::json source = {
+            {"path", dir},
+            {"manifest_sha256",
+             io::sha256_files({(std::filesystem::path(dir) / "manifest.json").string()})},
+            {"split", a.split},
+            {"shapes", added}};
+        if (keep < 1.0) source["keep"] = keep;
+        sources.push_back(std::move(source));
     }
     if (lib.templates().empty())
         throw Error(ErrorKind::usage,
-                    fmt::format("templates: no shapes in the {} split of the data", a.split));
+                    fmt::format("templates: no shapes in the {} split of the data{}", a.split,
+                                a.keep.empty() ? "" : " (after --keep)"));
     // A library of which no template competes for a kit of no category could assemble nothing
     // without --category.
     const std::vector<std::string> cats = lib.categories();
@@ -83,6 +108,12 @@ PARTASM_COMMAND(
         app.add_option("--data-split", a->split, "Split whose shapes become templates")
             ->capture_default_str()
             ->check(CLI::IsMember({"train", "val", "test", "all"}));
+        app.add_option(
+               "--keep", a->keep,
+               "Fraction of each --data's split kept as templates, in the order of --data "
+               "(default 1 each), drawn by a hash of the shape id: a smaller fraction keeps "
+               "a subset of a larger one (learning curves)")
+            ->check(CLI::Range(0.0, 1.0));
         app.add_option("-o,--out-dir", a->out, "Library folder: model.json + templates.safetensors")
             ->required();
         app.add_option("--points", a->points, "Points per part the descriptors are computed from")

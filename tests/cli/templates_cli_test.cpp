@@ -279,6 +279,65 @@ TEST(TemplatesCli, RequestOnlyTemplatesServeOnlyKitsOfTheirCategory) {
 
 // eval --leave-one-out: a library evaluated on the shapes it was made of, each shape's own
 // template left out; and the calls that cannot mean anything.
+// --keep F: a fraction of a data set's shapes, drawn by their ids, so that the libraries of a
+// learning curve (scripts/library-curve.sh) each hold a subset of the next one's designs.
+TEST(TemplatesCli, KeepTakesANestedFractionOfEachDataSetsShapes) {
+    test::TempDir dir;
+    ASSERT_EQ(
+        run_partasm("-q synth --category table --count 16 --seed 3 --out-dir " + q(dir / "synth"))
+            .exit_code,
+        0);
+    const auto pre = run_partasm("-q preprocess " + q(dir / "synth") + " --out-dir " +
+                                 q(dir / "data") + " --seed 1 --progress none");
+    ASSERT_EQ(pre.exit_code, 0) << pre.err;
+    const std::string base =
+        "-q templates --data " + q(dir / "data") + " --data-split all " + "--points 64 -o ";
+    const auto ids = [&](const std::string& name) {
+        const auto info = nlohmann::json::parse(test::read_text(dir / name / "model.json"));
+        std::vector<std::string> out;
+        for (const auto& t : info["templates"]) out.push_back(t["id"]);
+        std::sort(out.begin(), out.end());
+        return out;
+    };
+    ASSERT_EQ(run_partasm(base + q(dir / "all")).exit_code, 0);
+    ASSERT_EQ(run_partasm(base + q(dir / "half") + " --keep 0.5").exit_code, 0);
+    ASSERT_EQ(run_partasm(base + q(dir / "half2") + " --keep 0.5").exit_code, 0);
+    ASSERT_EQ(run_partasm(base + q(dir / "quarter") + " --keep 0.25").exit_code, 0);
+    const auto all = ids("all"), half = ids("half"), quarter = ids("quarter");
+    ASSERT_EQ(all.size(), 16u);
+    // Drawn by the ids: the same shapes each time, about the fraction asked, nested.
+    EXPECT_EQ(ids("half2"), half);
+    EXPECT_GE(half.size(), 4u);
+    EXPECT_LE(half.size(), 12u);
+    EXPECT_LT(quarter.size(), half.size());
+    EXPECT_GT(quarter.size(), 0u);
+    EXPECT_TRUE(std::includes(all.begin(), all.end(), half.begin(), half.end()));
+    EXPECT_TRUE(std::includes(half.begin(), half.end(), quarter.begin(), quarter.end()));
+    const auto info = nlohmann::json::parse(test::read_text(dir / "half" / "model.json"));
+    EXPECT_DOUBLE_EQ(info["dataset"]["sources"][0]["keep"].get<double>(), 0.5);
+    EXPECT_EQ(info["dataset"]["sources"][0]["shapes"], half.size());
+    EXPECT_FALSE(
+        nlohmann::json::parse(test::read_text(dir / "all" / "model.json"))["dataset"]["sources"][0]
+            .contains("keep"));
+
+    // Leaving each shape out works on a kept library: the dropped shapes have nothing to leave.
+    const auto loo =
+        run_partasm("-q eval --model " + q(dir / "half") + " --data " + q(dir / "data") +
+                    " --data-split all --samples 1 --no-inprocess --gallery 0 "
+                    "--json --leave-one-out");
+    ASSERT_EQ(loo.exit_code, 0) << loo.err;
+    for (const auto& s : nlohmann::json::parse(loo.out)["shapes"])
+        EXPECT_NE(s["template"]["id"], s["shape_id"]) << s.dump();
+
+    // Refused: a fraction outside [0, 1], more fractions than data sets, nothing kept.
+    for (const std::string bad : {" --keep 1.5", " --keep 1 1", " --keep 0"}) {
+        const auto r = run_partasm(base + q(dir / "bad") + bad);
+        EXPECT_EQ(r.exit_code, 1) << bad << ": " << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+        EXPECT_FALSE(fs::exists(dir / "bad")) << bad;
+    }
+}
+
 TEST(TemplatesCli, LeaveOneOutEvaluatesALibraryOnTheShapesItWasMadeOf) {
     test::TempDir dir;
     ASSERT_EQ(
