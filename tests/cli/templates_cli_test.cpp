@@ -277,21 +277,14 @@ TEST(TemplatesCli, RequestOnlyTemplatesServeOnlyKitsOfTheirCategory) {
               0);
 }
 
-// eval --leave-one-out: a library evaluated on the shapes it was made of, each shape's own
-// template left out; and the calls that cannot mean anything.
 // --keep F: a fraction of a data set's shapes, drawn by their ids, so that the libraries of a
 // learning curve (scripts/library-curve.sh) each hold a subset of the next one's designs.
 TEST(TemplatesCli, KeepTakesANestedFractionOfEachDataSetsShapes) {
     test::TempDir dir;
-    ASSERT_EQ(
-        run_partasm("-q synth --category table --count 16 --seed 3 --out-dir " + q(dir / "synth"))
-            .exit_code,
-        0);
-    const auto pre = run_partasm("-q preprocess " + q(dir / "synth") + " --out-dir " +
-                                 q(dir / "data") + " --seed 1 --progress none");
-    ASSERT_EQ(pre.exit_code, 0) << pre.err;
+    const test::RunResult made = test::make_synth_dataset(dir / "synth", dir / "data", "table", 16, 3);
+    ASSERT_EQ(made.exit_code, 0) << made.err;
     const std::string base =
-        "-q templates --data " + q(dir / "data") + " --data-split all " + "--points 64 -o ";
+        "-q templates --data " + q(dir / "data") + " --data-split all --points 64 -o ";
     const auto ids = [&](const std::string& name) {
         const auto info = nlohmann::json::parse(test::read_text(dir / name / "model.json"));
         std::vector<std::string> out;
@@ -338,6 +331,8 @@ TEST(TemplatesCli, KeepTakesANestedFractionOfEachDataSetsShapes) {
     }
 }
 
+// eval --leave-one-out: a library evaluated on the shapes it was made of, each shape's own
+// template left out; and the calls that cannot mean anything.
 TEST(TemplatesCli, LeaveOneOutEvaluatesALibraryOnTheShapesItWasMadeOf) {
     test::TempDir dir;
     ASSERT_EQ(
