@@ -281,7 +281,8 @@ TEST(TemplatesCli, RequestOnlyTemplatesServeOnlyKitsOfTheirCategory) {
 // learning curve (scripts/library-curve.sh) each hold a subset of the next one's designs.
 TEST(TemplatesCli, KeepTakesANestedFractionOfEachDataSetsShapes) {
     test::TempDir dir;
-    const test::RunResult made = test::make_synth_dataset(dir / "synth", dir / "data", "table", 16, 3);
+    const test::RunResult made =
+        test::make_synth_dataset(dir / "synth", dir / "data", "table", 16, 3);
     ASSERT_EQ(made.exit_code, 0) << made.err;
     const std::string base =
         "-q templates --data " + q(dir / "data") + " --data-split all --points 64 -o ";
