@@ -148,6 +148,12 @@ PARTASM_COMMAND(
                        "(0: positions as the template holds them)")
             ->capture_default_str()
             ->check(CLI::NonNegativeNumber);
+        app.add_option("--orient", a->options.orient,
+                       "A kit part's copied rotation is turned by the axis-aligned rotation that "
+                       "lays its points best onto its template part's, when that leaves less than "
+                       "ORIENT times the Chamfer distance of the unturned part (0: never turned)")
+            ->capture_default_str()
+            ->check(CLI::NonNegativeNumber);
         app.add_option("--unlike-cost", a->options.unlike_cost,
                        "Match cost per kit part from which a kit counts as unlike every template "
                        "(assemble warns, reports say \"unlike\")")

@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -48,6 +49,31 @@ Eigen::Matrix3f rotation_at(const io::PoseMatrix& poses, Eigen::Index e) {
     return Eigen::Quaternionf(poses(e, 3), poses(e, 4), poses(e, 5), poses(e, 6))
         .normalized()
         .toRotationMatrix();
+}
+
+// The 24 rotations that take the coordinate axes onto themselves (signed permutation matrices
+// of determinant 1), the identity first.
+std::vector<Eigen::Matrix3f> axis_turns() {
+    std::vector<Eigen::Matrix3f> out;
+    int perm[3] = {0, 1, 2};
+    do {
+        for (int signs = 0; signs < 8; ++signs) {
+            Eigen::Matrix3f m = Eigen::Matrix3f::Zero();
+            for (int r = 0; r < 3; ++r) m(r, perm[r]) = (signs >> r & 1) ? -1.0f : 1.0f;
+            if (m.determinant() > 0) out.push_back(m);
+        }
+    } while (std::next_permutation(perm, perm + 3));
+    return out;
+}
+
+// Symmetric Chamfer distance (mean squared nearest distance, both ways) of two small clouds.
+double chamfer(const Eigen::MatrixX3f& a, const Eigen::MatrixX3f& b) {
+    double ab = 0.0, ba = 0.0;
+    for (Eigen::Index i = 0; i < a.rows(); ++i)
+        ab += double((b.rowwise() - a.row(i)).rowwise().squaredNorm().minCoeff());
+    for (Eigen::Index i = 0; i < b.rows(); ++i)
+        ba += double((a.rowwise() - b.row(i)).rowwise().squaredNorm().minCoeff());
+    return ab / double(a.rows()) + ba / double(b.rows());
 }
 
 double unmatched_cost(const PartDescriptor& a, const RetrievalOptions& o) {
@@ -121,6 +147,7 @@ nlohmann::json to_json(const RetrievalOptions& o) {
                         {"scale_weight", o.scale_weight},
                         {"offset_weight", o.offset_weight},
                         {"stretch", o.stretch},
+                        {"orient", o.orient},
                         {"request_only", o.request_only}};
     // Absent means never (JSON has no infinity).
     if (std::isfinite(o.request_only_cost)) j["request_only_cost"] = o.request_only_cost;
@@ -130,6 +157,7 @@ nlohmann::json to_json(const RetrievalOptions& o) {
 RetrievalOptions retrieval_options_from_json(const nlohmann::json& j) {
     RetrievalOptions o;
     o.stretch = 0.0;  // a library written before the stretch lends its positions as they are
+    o.orient = 0.0;   // nor does one written before the turns turn any part
     if (!j.is_object()) throw Error(ErrorKind::format, "retrieval options: not an object");
     for (const auto& [key, value] : j.items()) {
         if (key == "request_only") {
@@ -153,6 +181,7 @@ RetrievalOptions retrieval_options_from_json(const nlohmann::json& j) {
                         : key == "scale_weight"      ? &o.scale_weight
                         : key == "offset_weight"     ? &o.offset_weight
                         : key == "stretch"           ? &o.stretch
+                        : key == "orient"            ? &o.orient
                                                      : nullptr;
         if (!field)
             throw Error(ErrorKind::format, fmt::format("retrieval options: unknown key '{}'", key));
@@ -184,6 +213,28 @@ std::vector<PartDescriptor> describe_parts(const io::ShapeRecord& record, int po
         out.push_back(d);
     }
     return out;
+}
+
+Eigen::Matrix3f best_turn(const io::PointMatrix& kit_points, const io::PointMatrix& template_points,
+                          double margin) {
+    const Eigen::Index n = std::min<Eigen::Index>(kTemplateCloudPoints, kit_points.rows());
+    if (!(margin > 0) || n == 0 || template_points.rows() == 0) return Eigen::Matrix3f::Identity();
+    static const std::vector<Eigen::Matrix3f> turns = axis_turns();
+    Eigen::MatrixX3f k = kit_points.topRows(n);
+    Eigen::MatrixX3f t = template_points;
+    k.rowwise() -= k.colwise().mean();
+    t.rowwise() -= t.colwise().mean();
+    const double unturned = chamfer(k, t);
+    double best = unturned;
+    std::size_t chosen = 0;  // turns[0] is the identity
+    for (std::size_t q = 1; q < turns.size(); ++q) {
+        const double c = chamfer(k * turns[q].transpose(), t);
+        if (c < best) {
+            best = c;
+            chosen = q;
+        }
+    }
+    return best < margin * unturned ? turns[chosen] : Eigen::Matrix3f::Identity();
 }
 
 Eigen::Vector3f assembled_centre(const io::ShapeRecord& record, const io::PoseMatrix& poses,
@@ -224,9 +275,20 @@ void TemplateLibrary::add(const io::ShapeRecord& r) {
         throw Error(ErrorKind::usage,
                     fmt::format("templates: {}: {} points per part, the library reads {}",
                                 r.shape_id, r.points_per_part(), points_));
-    templates_.push_back({r.shape_id, r.category, describe_parts(r, points_), r.poses,
+    templates_.push_back({r.shape_id,
+                          r.category,
+                          describe_parts(r, points_),
+                          r.poses,
                           assembled_centre(r, r.poses, points_),
-                          std::isfinite(r.scale) && r.scale > 0 ? float(r.scale) : 0.0f});
+                          std::isfinite(r.scale) && r.scale > 0 ? float(r.scale) : 0.0f,
+                          {}});
+    for (std::size_t i = 0; i < r.part_count(); ++i)
+        templates_.back().clouds.push_back(
+            r.points[i].topRows(std::min<Eigen::Index>(kTemplateCloudPoints, r.points[i].rows())));
+    // A library that lacks some template's full clouds writes none (save()), so keep the flag
+    // true only while every part has them.
+    for (const io::PointMatrix& c : templates_.back().clouds)
+        if (c.rows() < kTemplateCloudPoints) clouds_ = false;
 }
 
 TemplateLibrary TemplateLibrary::build(const std::vector<const io::ShapeRecord*>& shapes,
@@ -420,7 +482,7 @@ std::optional<std::size_t> TemplateLibrary::template_of(const std::string& shape
 }
 
 io::PoseMatrix TemplateLibrary::poses(const std::vector<PartDescriptor>& parts,
-                                      const TemplateMatch& m) const {
+                                      const TemplateMatch& m, const io::ShapeRecord* kit) const {
     const Template& tm = templates_.at(m.template_index);
     io::PoseMatrix out(Eigen::Index(parts.size()), 7);
     for (std::size_t i = 0; i < parts.size(); ++i) {
@@ -436,6 +498,18 @@ io::PoseMatrix TemplateLibrary::poses(const std::vector<PartDescriptor>& parts,
             }
         }
         out.row(Eigen::Index(i)) = tm.poses.row(j);
+        if (kit != nullptr && clouds_ && options_.orient > 0 && i < kit->part_count() &&
+            std::size_t(j) < tm.clouds.size()) {
+            const Eigen::Matrix3f Q =
+                best_turn(kit->points[i], tm.clouds[std::size_t(j)], options_.orient);
+            if (!Q.isIdentity()) {
+                const Eigen::Quaternionf q(rotation_at(tm.poses, j) * Q);
+                out(Eigen::Index(i), 3) = q.w();
+                out(Eigen::Index(i), 4) = q.x();
+                out(Eigen::Index(i), 5) = q.y();
+                out(Eigen::Index(i), 6) = q.z();
+            }
+        }
     }
     return out;
 }
@@ -470,8 +544,9 @@ Eigen::Vector3f stretch_factors(const std::vector<PartDescriptor>& parts,
 }  // namespace
 
 io::PoseMatrix TemplateLibrary::stretched_poses(const std::vector<PartDescriptor>& parts,
-                                                const TemplateMatch& m) const {
-    io::PoseMatrix out = poses(parts, m);
+                                                const TemplateMatch& m,
+                                                const io::ShapeRecord* kit) const {
+    io::PoseMatrix out = poses(parts, m, kit);
     const Template& tm = templates_.at(m.template_index);
     if (options_.stretch > 0) {
         const Eigen::Vector3f f = stretch_factors(parts, tm.parts, m, out, options_.stretch);
@@ -487,7 +562,7 @@ io::PoseMatrix TemplateLibrary::stretched_poses(const std::vector<PartDescriptor
 io::PoseMatrix TemplateLibrary::centred_poses(const io::ShapeRecord& kit,
                                               const std::vector<PartDescriptor>& parts,
                                               const TemplateMatch& m) const {
-    io::PoseMatrix out = stretched_poses(parts, m);
+    io::PoseMatrix out = stretched_poses(parts, m, &kit);
     const Eigen::Vector3f shift =
         templates_.at(m.template_index).centre - assembled_centre(kit, out, points_);
     out.leftCols<3>().rowwise() += shift.transpose();
@@ -495,7 +570,7 @@ io::PoseMatrix TemplateLibrary::centred_poses(const io::ShapeRecord& kit,
 }
 
 void TemplateLibrary::save(const std::string& dir, const nlohmann::json& dataset) const {
-    std::vector<float> desc, poses, centres, scales, offsets;
+    std::vector<float> desc, poses, centres, scales, offsets, clouds;
     desc.reserve(part_count() * kDescriptorWidth);
     poses.reserve(part_count() * 7);
     nlohmann::json list = nlohmann::json::array();
@@ -506,6 +581,9 @@ void TemplateLibrary::save(const std::string& dir, const nlohmann::json& dataset
                                      d.spread.y(), d.spread.z(), float(d.class_size)});
             for (int c = 0; c < 7; ++c) poses.push_back(t.poses(Eigen::Index(i), c));
             offsets.insert(offsets.end(), {d.offset.x(), d.offset.y(), d.offset.z()});
+            if (clouds_)
+                for (Eigen::Index p = 0; p < kTemplateCloudPoints; ++p)
+                    for (int c = 0; c < 3; ++c) clouds.push_back(t.clouds[i](p, c));
         }
         centres.insert(centres.end(), {t.centre.x(), t.centre.y(), t.centre.z()});
         scales.push_back(t.scale);
@@ -518,6 +596,8 @@ void TemplateLibrary::save(const std::string& dir, const nlohmann::json& dataset
     file.tensors.push_back(f32_tensor("centres", centres, std::int64_t(templates_.size()), 3));
     file.tensors.push_back(f32_tensor("scales", scales, std::int64_t(templates_.size()), 1));
     if (offsets_) file.tensors.push_back(f32_tensor("offsets", offsets, rows, 3));
+    if (clouds_)
+        file.tensors.push_back(f32_tensor("clouds", clouds, rows, kTemplateCloudPoints * 3));
     const std::string bytes = io::encode_safetensors(file);
     std::error_code ec;
     fs::create_directories(dir, ec);
@@ -603,6 +683,9 @@ TemplateLibrary TemplateLibrary::parse(const nlohmann::json& info, const io::Saf
         const std::vector<float> offsets =
             read_f32(file, "offsets", std::int64_t(rows), wpath, 3, true);
         lib.offsets_ = !offsets.empty();
+        const std::vector<float> clouds =
+            read_f32(file, "clouds", std::int64_t(rows), wpath, kTemplateCloudPoints * 3, true);
+        lib.clouds_ = !clouds.empty();
         std::size_t r = 0, index = 0;
         for (const nlohmann::json& t : info["templates"]) {
             Template tm;
@@ -629,6 +712,19 @@ TemplateLibrary TemplateLibrary::parse(const nlohmann::json& info, const io::Saf
                 }
                 tm.parts.push_back(pd);
                 for (int c = 0; c < 7; ++c) tm.poses(Eigen::Index(i), c) = poses[r * 7 + c];
+                if (lib.clouds_) {
+                    io::PointMatrix cl(kTemplateCloudPoints, 3);
+                    for (int p = 0; p < kTemplateCloudPoints; ++p)
+                        for (int c = 0; c < 3; ++c)
+                            cl(p, c) =
+                                clouds[(r * std::size_t(kTemplateCloudPoints) + std::size_t(p)) *
+                                           3 +
+                                       std::size_t(c)];
+                    if (cl.cwiseAbs().maxCoeff() > 1e6f)
+                        throw bad(
+                            fmt::format("template '{}': cloud of part {} out of range", tm.id, i));
+                    tm.clouds.push_back(std::move(cl));
+                }
             }
             if (!centres.empty()) {
                 tm.centre = {centres[index * 3], centres[index * 3 + 1], centres[index * 3 + 2]};

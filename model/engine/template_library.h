@@ -22,7 +22,11 @@
 //                          without it no sizes are compared);
 //                          "offsets" F32 [parts, 3]: each part's PartDescriptor::offset
 //                          (optional: without it, a library written before offsets were
-//                          compared, none are).
+//                          compared, none are);
+//                          "clouds" F32 [parts, 3 kTemplateCloudPoints]: each part's first
+//                          kTemplateCloudPoints canonical points, x y z in turn (optional:
+//                          without it, a library written before 2026-12-25, no part is turned,
+//                          RetrievalOptions::orient).
 #pragma once
 
 #include <Eigen/Core>
@@ -45,6 +49,9 @@ inline constexpr const char* kTemplatesFormat = "partasm-templates";
 inline constexpr std::size_t kMaxTemplateParts = 256;
 /// Most points per part the descriptors may be computed from (as a network's points).
 inline constexpr int kMaxTemplatePoints = 8192;
+/// Canonical points per template part kept for turning a kit part onto it (RetrievalOptions::
+/// orient): the first ones of its cloud, which farthest-point sampling spreads over the part.
+inline constexpr int kTemplateCloudPoints = 32;
 
 /// How a kit is compared with a template. Defaults chosen on the val splits (synth val and the
 /// corpus's val split, docs/assembly.md "Template retrieval").
@@ -96,6 +103,20 @@ struct RetrievalOptions {
     /// 2026-12-25). Chosen on the val splits and the corpus train split left one out
     /// (docs/model.md "Stretch").
     double stretch = 0.75;
+    /// How much better a turn must lay a kit part onto its template part for the copied rotation
+    /// to be turned by it. A kit part's canonical frame (PCA, docs/geometry.md) may order or
+    /// direct its axes otherwise than its template part's does (a near-cubic seat shell, a part
+    /// whose extents are close), and the copied rotation then turns it the wrong way. Of the 24
+    /// axis-aligned rotations Q of the kit part's canonical frame, the one whose symmetric Chamfer
+    /// distance from the kit part's cloud (kTemplateCloudPoints points, both centred on their
+    /// means) to the template part's is least is applied (the lent rotation R becomes R Q) when
+    /// that distance is below `orient` times the unturned one's; a part alike every way (a box, a
+    /// cylinder) is so never turned. 0: no part is turned, and what a library file without the
+    /// key gets; a library without clouds (written before 2026-12-25) turns none either. One-
+    /// sample assembly only: in-process assembly fits the placed parts as copied (turning made
+    /// it worse on every val set, docs/model.md "Orientation"). Chosen on the val splits and the
+    /// corpus train split left one out (docs/model.md "Orientation").
+    double orient = 0.7;
 };
 
 /// The stretch factor of a lent layout (RetrievalOptions::stretch) is kept in [1/3, 3]: a kit
@@ -152,6 +173,9 @@ public:
         /// The shape's scale (ShapeRecord::scale: its largest canonical part extent) in its data
         /// set's units, metres for every data set partasm makes; 0: unknown.
         float scale = 0.0f;
+        /// Per part, its first kTemplateCloudPoints canonical points (fewer where the part has
+        /// fewer); empty in a library read without clouds.
+        std::vector<io::PointMatrix> clouds;
     };
 
     TemplateLibrary() = default;
@@ -234,17 +258,24 @@ public:
     /// Whether the templates' offsets are known (a library built here, or read with an
     /// "offsets" tensor): offset_weight counts only then.
     bool has_offsets() const { return offsets_; }
-    /// The poses a match lends the kit's parts (parts x 7), as the template holds them.
-    io::PoseMatrix poses(const std::vector<PartDescriptor>& parts, const TemplateMatch& m) const;
-    /// poses(), the positions stretched to the kit's part sizes about the template's centre
-    /// (RetrievalOptions::stretch; as poses() when it is 0): what in-process assembly fits onto
-    /// the placed parts.
-    io::PoseMatrix stretched_poses(const std::vector<PartDescriptor>& parts,
-                                   const TemplateMatch& m) const;
-    /// The poses a match lends `kit`: stretched_poses(), moved as one so that the kit's
-    /// assembled_centre() is where the template's is: a kit whose parts differ in size from the
-    /// template's would otherwise sit off the centre its data set's shapes are normalized to
-    /// (docs/model.md "Template retrieval"). A template's own shape gets back exactly its poses.
+    /// Whether the templates' part clouds are known (a library built here, or read with a
+    /// "clouds" tensor): RetrievalOptions::orient turns parts only then.
+    bool has_clouds() const { return clouds_; }
+    /// The poses a match lends the kit's parts (parts x 7), as the template holds them; with
+    /// `kit` (the kit's record, its parts in the order of `parts`), each copied rotation turned
+    /// where the kit part lies better onto its template part so (RetrievalOptions::orient).
+    io::PoseMatrix poses(const std::vector<PartDescriptor>& parts, const TemplateMatch& m,
+                         const io::ShapeRecord* kit = nullptr) const;
+    /// poses() (with `kit`, turned), the positions stretched to the kit's part sizes about the
+    /// template's centre (RetrievalOptions::stretch; as poses() when it is 0): what in-process
+    /// assembly fits onto the placed parts, without `kit`.
+    io::PoseMatrix stretched_poses(const std::vector<PartDescriptor>& parts, const TemplateMatch& m,
+                                   const io::ShapeRecord* kit = nullptr) const;
+    /// The poses a match lends `kit`: stretched_poses() with the parts turned, moved as one so
+    /// that the kit's assembled_centre() is where the template's is: a kit whose parts differ in
+    /// size from the template's would otherwise sit off the centre its data set's shapes are
+    /// normalized to (docs/model.md "Template retrieval"). A template's own shape gets back
+    /// exactly its poses.
     io::PoseMatrix centred_poses(const io::ShapeRecord& kit,
                                  const std::vector<PartDescriptor>& parts,
                                  const TemplateMatch& m) const;
@@ -257,6 +288,14 @@ private:
     int points_ = 256;
     nlohmann::json dataset_;
     bool offsets_ = true;
+    bool clouds_ = true;
 };
+
+/// The axis-aligned rotation (one of 24; identity when none does better enough) that lays
+/// `kit_points` (its first kTemplateCloudPoints rows) onto `template_points` best, as
+/// RetrievalOptions::orient describes: `points * Q^T` is the turned cloud. `margin` <= 0:
+/// identity.
+Eigen::Matrix3f best_turn(const io::PointMatrix& kit_points, const io::PointMatrix& template_points,
+                          double margin);
 
 }  // namespace partasm::model

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <limits>
 #include <optional>
+#include <random>
 
 #include "io/atomic_file.h"
 #include "io/error.h"
@@ -206,6 +207,93 @@ TEST(TemplateLibrary, LentPositionsStretchToTheKitsPartSizes) {
     EXPECT_DOUBLE_EQ(retrieval_options_from_json(info["options"]).stretch, 0.0);
     info["options"]["stretch"] = -0.5;
     EXPECT_THROW(retrieval_options_from_json(info["options"]), Error);
+}
+
+// RetrievalOptions::orient: a kit part whose canonical frame is turned against its template
+// part's (its axes ordered or directed otherwise) gets the copied rotation turned back; a part
+// alike every way is left as copied.
+TEST(TemplateLibrary, CopiedRotationsTurnWhereTheKitsFrameIsTurned) {
+    // The table's top with a block at its +x end, so that no half turn maps it onto itself.
+    io::ShapeRecord table = test::little_table("table", 1.0f);
+    std::mt19937 rng(4);
+    const io::PointMatrix block = test::box_points(Eigen::Vector3f(0.3f, 0.3f, 0.3f), 16, rng);
+    for (Eigen::Index i = 0; i < 16; ++i)
+        table.points[0].row(i) = block.row(i) + Eigen::RowVector3f(0.8f, 0.2f, 0.0f);
+    const std::vector<io::ShapeRecord> shapes = {table};
+    // The kit: the same table, its top's canonical frame turned by a quarter turn about y (the
+    // points Q p, the true rotation Q^T, so that it assembles to the same table); one leg sampled
+    // anew, a box like its template part every way.
+    io::ShapeRecord kit = table;
+    const Eigen::Matrix3f Q =
+        Eigen::AngleAxisf(float(M_PI / 2), Eigen::Vector3f::UnitY()).toRotationMatrix();
+    kit.points[0] = (table.points[0] * Q.transpose()).eval();
+    const Eigen::Quaternionf truth(Eigen::Matrix3f(Q.transpose()));
+    kit.poses.row(0).tail<4>() << truth.w(), truth.x(), truth.y(), truth.z();
+    std::mt19937 other(77);
+    const Eigen::Vector3f leg_box(0.1f, 1.0f, 0.1f);
+    kit.points[1] = test::box_points(leg_box, 64, other);
+
+    const auto lent_top = [&](double orient) {
+        RetrievalOptions o;
+        o.orient = orient;
+        const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 64, o);
+        EXPECT_TRUE(lib.has_clouds());
+        const std::vector<PartDescriptor> parts = describe_parts(kit, 64);
+        const TemplateMatch m = lib.match(parts, 0);
+        EXPECT_EQ(m.assignment, (std::vector<int>{0, 1, 2}));
+        const io::PoseMatrix p = lib.centred_poses(kit, parts, m);
+        // The legs keep their copied rotations, or, the resampled one, turn by one of its box's
+        // symmetries (its 0.1 x 1 x 0.1 box onto itself), which moves no part of it.
+        EXPECT_TRUE(p.row(2).tail<4>().isApprox(table.poses.row(2).tail<4>(), 1e-6f));
+        const Eigen::Matrix3f leg =
+            Eigen::Quaternionf(p(1, 3), p(1, 4), p(1, 5), p(1, 6)).toRotationMatrix();
+        EXPECT_TRUE((leg.cwiseAbs() * leg_box).isApprox(leg_box, 1e-5f)) << leg;
+        return Eigen::Quaternionf(p(0, 3), p(0, 4), p(0, 5), p(0, 6));
+    };
+    ASSERT_GT(RetrievalOptions{}.orient, 0.0);
+    // Unturned, the copied rotation (the identity) leaves the top a quarter turn off; turned, it
+    // is the truth.
+    EXPECT_GT(lent_top(0.0).angularDistance(truth), 1.5f);
+    EXPECT_LT(lent_top(RetrievalOptions{}.orient).angularDistance(truth), 1e-4f);
+    EXPECT_TRUE(best_turn(kit.points[0], table.points[0], 0.7).isApprox(Q.transpose(), 1e-6f));
+    EXPECT_TRUE(best_turn(kit.points[0], table.points[0], 0.0).isIdentity());
+    EXPECT_TRUE((best_turn(kit.points[1], table.points[1], 0.7).cwiseAbs() * leg_box)
+                    .isApprox(leg_box, 1e-5f));
+    // The template's own shape: its poses exactly.
+    {
+        const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 64);
+        const std::vector<PartDescriptor> parts = describe_parts(table, 64);
+        EXPECT_EQ(lib.centred_poses(table, parts, lib.match(parts, 0)), table.poses);
+    }
+
+    // The clouds and the margin go through the files; a file without the key turns nothing, a
+    // negative margin is refused, and parts of fewer points than kept write no clouds.
+    test::TempDir dir;
+    RetrievalOptions o;
+    o.orient = 0.5;
+    TemplateLibrary::build(test::record_pointers(shapes), 64, o)
+        .save((dir.path() / "lib").string());
+    const TemplateLibrary loaded = TemplateLibrary::load((dir.path() / "lib").string());
+    EXPECT_DOUBLE_EQ(loaded.options().orient, 0.5);
+    ASSERT_TRUE(loaded.has_clouds());
+    EXPECT_EQ(loaded.templates()[0].clouds[0],
+              table.points[0].topRows(kTemplateCloudPoints).eval());
+    {
+        const std::vector<PartDescriptor> parts = describe_parts(kit, 64);
+        const io::PoseMatrix p = loaded.centred_poses(kit, parts, loaded.match(parts, 0));
+        EXPECT_LT(Eigen::Quaternionf(p(0, 3), p(0, 4), p(0, 5), p(0, 6)).angularDistance(truth),
+                  1e-4f);
+    }
+    nlohmann::json info =
+        nlohmann::json::parse(io::read_file((dir.path() / "lib" / "model.json").string()));
+    ASSERT_TRUE(info["options"].contains("orient"));
+    info["options"].erase("orient");
+    EXPECT_DOUBLE_EQ(retrieval_options_from_json(info["options"]).orient, 0.0);
+    info["options"]["orient"] = -0.5;
+    EXPECT_THROW(retrieval_options_from_json(info["options"]), Error);
+    const std::vector<io::ShapeRecord> sparse = {test::make_shape("few", 3, 16, 2)};
+    TemplateLibrary::build(test::record_pointers(sparse), 16).save((dir.path() / "few").string());
+    EXPECT_FALSE(TemplateLibrary::load((dir.path() / "few").string()).has_clouds());
 }
 
 TEST(TemplateLibrary, ACategoryDrawsOnlyItsTemplates) {
