@@ -5,7 +5,6 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <cstdlib>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -503,7 +502,8 @@ io::PoseMatrix TemplateLibrary::poses(const std::vector<PartDescriptor>& parts,
             const Eigen::Matrix3f Q =
                 best_turn(kit->points[i], tm.clouds[std::size_t(j)], options_.orient);
             if (!Q.isIdentity()) {
-                const Eigen::Quaternionf q(rotation_at(tm.poses, j) * Q);
+                Eigen::Quaternionf q(rotation_at(tm.poses, j) * Q);
+                if (q.w() < 0) q.coeffs() = -q.coeffs();
                 out(Eigen::Index(i), 3) = q.w();
                 out(Eigen::Index(i), 4) = q.x();
                 out(Eigen::Index(i), 5) = q.y();

@@ -110,8 +110,9 @@ struct RetrievalOptions {
     /// axis-aligned rotations Q of the kit part's canonical frame, the one whose symmetric Chamfer
     /// distance from the kit part's cloud (kTemplateCloudPoints points, both centred on their
     /// means) to the template part's is least is applied (the lent rotation R becomes R Q) when
-    /// that distance is below `orient` times the unturned one's; a part alike every way (a box, a
-    /// cylinder) is so never turned. 0: no part is turned, and what a library file without the
+    /// that distance is below `orient` times the unturned one's; a part that a turn maps onto
+    /// itself (a box, a cylinder) turns, if at all, by one of its own symmetries, which moves
+    /// none of it. 0: no part is turned, and what a library file without the
     /// key gets; a library without clouds (written before 2026-12-25) turns none either. One-
     /// sample assembly only: in-process assembly fits the placed parts as copied (turning made
     /// it worse on every val set, docs/model.md "Orientation"). Chosen on the val splits and the
