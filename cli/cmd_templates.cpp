@@ -154,6 +154,12 @@ PARTASM_COMMAND(
                        "ORIENT times the Chamfer distance of the unturned part (0: never turned)")
             ->capture_default_str()
             ->check(CLI::NonNegativeNumber);
+        app.add_option("--shape-weight", a->options.shape_weight,
+                       "The ten cheapest templates are ranked again by their cost plus this times "
+                       "the Chamfer distances of the kit's parts to their template parts, each "
+                       "part turned as well as it can be (0: the cheapest wins)")
+            ->capture_default_str()
+            ->check(CLI::NonNegativeNumber);
         app.add_option("--unlike-cost", a->options.unlike_cost,
                        "Match cost per kit part from which a kit counts as unlike every template "
                        "(assemble warns, reports say \"unlike\")")

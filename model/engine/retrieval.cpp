@@ -114,14 +114,32 @@ std::vector<ShapePrediction> RetrievalPredictor::predict(
     tbb::parallel_for(std::size_t(0), shapes.size(), [&](std::size_t s) {
         const std::vector<PartDescriptor> parts = describe_parts(*shapes[s], library_.points());
         const std::string category = drawn_category(library_, *shapes[s], options);
-        const std::vector<TemplateMatch> best =
-            library_.best(parts, std::size_t(options.samples), category,
-                          left_out(library_, *shapes[s], options), kit_scale(*shapes[s], options));
+        const double shape_weight = library_.has_clouds() ? library_.options().shape_weight : 0.0;
+        const std::size_t wanted = std::size_t(options.samples);
+        std::vector<TemplateMatch> best = library_.best(
+            parts, shape_weight > 0 ? std::max(wanted, kShapeRerank) : wanted, category,
+            left_out(library_, *shapes[s], options), kit_scale(*shapes[s], options));
         if (best.empty()) throw_no_template(library_, *shapes[s], category);
         // A property of the kit, the same for every sample: even its cheapest template is unlike
         // it.
         const bool unlike =
             best.front().cost >= library_.options().unlike_cost * double(parts.size());
+        if (shape_weight > 0) {  // ranked again with the parts' shapes (RetrievalOptions)
+            std::vector<std::pair<double, std::size_t>> rank;
+            for (std::size_t c = 0; c < best.size(); ++c)
+                rank.push_back({best[c].cost +
+                                    library_.held_back(best[c].template_index, parts.size(),
+                                                       category) +
+                                    shape_weight * library_.shape_distance(*shapes[s], best[c]),
+                                c});
+            std::stable_sort(rank.begin(), rank.end(), [](const auto& a, const auto& b) {
+                return a.first < b.first;
+            });
+            std::vector<TemplateMatch> ranked;
+            for (std::size_t c = 0; c < rank.size() && c < wanted; ++c)
+                ranked.push_back(std::move(best[rank[c].second]));
+            best = std::move(ranked);
+        }
         for (int k = 0; k < options.samples; ++k) {
             // Fewer templates than samples: the last one repeats.
             const TemplateMatch& m = best[std::min<std::size_t>(std::size_t(k), best.size() - 1)];

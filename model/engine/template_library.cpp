@@ -147,6 +147,7 @@ nlohmann::json to_json(const RetrievalOptions& o) {
                         {"offset_weight", o.offset_weight},
                         {"stretch", o.stretch},
                         {"orient", o.orient},
+                        {"shape_weight", o.shape_weight},
                         {"request_only", o.request_only}};
     // Absent means never (JSON has no infinity).
     if (std::isfinite(o.request_only_cost)) j["request_only_cost"] = o.request_only_cost;
@@ -157,6 +158,7 @@ RetrievalOptions retrieval_options_from_json(const nlohmann::json& j) {
     RetrievalOptions o;
     o.stretch = 0.0;  // a library written before the stretch lends its positions as they are
     o.orient = 0.0;   // nor does one written before the turns turn any part
+    o.shape_weight = 0.0;  // or rank by the parts' shapes
     if (!j.is_object()) throw Error(ErrorKind::format, "retrieval options: not an object");
     for (const auto& [key, value] : j.items()) {
         if (key == "request_only") {
@@ -181,6 +183,7 @@ RetrievalOptions retrieval_options_from_json(const nlohmann::json& j) {
                         : key == "offset_weight"     ? &o.offset_weight
                         : key == "stretch"           ? &o.stretch
                         : key == "orient"            ? &o.orient
+                        : key == "shape_weight"      ? &o.shape_weight
                                                      : nullptr;
         if (!field)
             throw Error(ErrorKind::format, fmt::format("retrieval options: unknown key '{}'", key));
@@ -214,26 +217,51 @@ std::vector<PartDescriptor> describe_parts(const io::ShapeRecord& record, int po
     return out;
 }
 
-Eigen::Matrix3f best_turn(const io::PointMatrix& kit_points, const io::PointMatrix& template_points,
-                          double margin) {
+namespace {
+
+// The Chamfer distances of the kit cloud (its first kTemplateCloudPoints points) to the template
+// cloud, both centred, unturned and at the best of the 24 turns.
+struct TurnFit {
+    std::size_t turn = 0;  // index into axis_turns(), 0 the identity
+    double unturned = 0.0, best = 0.0;
+};
+
+const std::vector<Eigen::Matrix3f>& turns() {
+    static const std::vector<Eigen::Matrix3f> t = axis_turns();
+    return t;
+}
+
+TurnFit fit_turn(const io::PointMatrix& kit_points, const io::PointMatrix& template_points) {
     const Eigen::Index n = std::min<Eigen::Index>(kTemplateCloudPoints, kit_points.rows());
-    if (!(margin > 0) || n == 0 || template_points.rows() == 0) return Eigen::Matrix3f::Identity();
-    static const std::vector<Eigen::Matrix3f> turns = axis_turns();
+    TurnFit f;
+    if (n == 0 || template_points.rows() == 0) return f;
     Eigen::MatrixX3f k = kit_points.topRows(n);
     Eigen::MatrixX3f t = template_points;
     k.rowwise() -= k.colwise().mean();
     t.rowwise() -= t.colwise().mean();
-    const double unturned = chamfer(k, t);
-    double best = unturned;
-    std::size_t chosen = 0;  // turns[0] is the identity
-    for (std::size_t q = 1; q < turns.size(); ++q) {
-        const double c = chamfer(k * turns[q].transpose(), t);
-        if (c < best) {
-            best = c;
-            chosen = q;
+    f.unturned = f.best = chamfer(k, t);
+    for (std::size_t q = 1; q < turns().size(); ++q) {
+        const double c = chamfer(k * turns()[q].transpose(), t);
+        if (c < f.best) {
+            f.best = c;
+            f.turn = q;
         }
     }
-    return best < margin * unturned ? turns[chosen] : Eigen::Matrix3f::Identity();
+    return f;
+}
+
+}  // namespace
+
+Eigen::Matrix3f best_turn(const io::PointMatrix& kit_points, const io::PointMatrix& template_points,
+                          double margin) {
+    if (!(margin > 0)) return Eigen::Matrix3f::Identity();
+    const TurnFit f = fit_turn(kit_points, template_points);
+    return f.best < margin * f.unturned ? turns()[f.turn] : Eigen::Matrix3f::Identity();
+}
+
+double least_turned_chamfer(const io::PointMatrix& kit_points,
+                            const io::PointMatrix& template_points) {
+    return fit_turn(kit_points, template_points).best;
 }
 
 Eigen::Vector3f assembled_centre(const io::ShapeRecord& record, const io::PoseMatrix& poses,
@@ -398,6 +426,25 @@ double TemplateLibrary::scale_cost(std::size_t parts, double kit_scale, std::siz
            std::min(kScaleRatioCap, std::abs(std::log(k / s)));
 }
 
+double TemplateLibrary::held_back(std::size_t t, std::size_t parts,
+                                  const std::string& category) const {
+    return category.empty() && request_only(templates_.at(t).category)
+               ? options_.request_only_cost * double(parts)
+               : 0.0;
+}
+
+double TemplateLibrary::shape_distance(const io::ShapeRecord& kit, const TemplateMatch& m) const {
+    const Template& tm = templates_.at(m.template_index);
+    if (!clouds_) return 0.0;
+    double sum = 0.0;
+    for (std::size_t i = 0; i < m.assignment.size() && i < kit.part_count(); ++i) {
+        const int j = m.assignment[i];
+        if (j < 0 || std::size_t(j) >= tm.clouds.size()) continue;
+        sum += least_turned_chamfer(kit.points[i], tm.clouds[std::size_t(j)]);
+    }
+    return sum;
+}
+
 std::vector<TemplateMatch> TemplateLibrary::best(const std::vector<PartDescriptor>& parts,
                                                  std::size_t k, const std::string& category,
                                                  std::optional<std::size_t> exclude,
@@ -405,10 +452,7 @@ std::vector<TemplateMatch> TemplateLibrary::best(const std::vector<PartDescripto
     // Without a category, a request-only template competes only at request_only_cost per kit
     // part more than its match cost (never when that is infinite); the ranking is by that sum,
     // the reported cost stays the match's.
-    const double held_back = options_.request_only_cost * double(parts.size());
-    const auto extra = [&](std::size_t t) {
-        return category.empty() && request_only(templates_[t].category) ? held_back : 0.0;
-    };
+    const auto extra = [&](std::size_t t) { return held_back(t, parts.size(), category); };
     const auto before = [&](const TemplateMatch& a, const TemplateMatch& b) {
         const double ca = a.cost + extra(a.template_index), cb = b.cost + extra(b.template_index);
         return ca != cb ? ca < cb : a.template_index < b.template_index;

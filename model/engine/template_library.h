@@ -52,6 +52,8 @@ inline constexpr int kMaxTemplatePoints = 8192;
 /// Canonical points per template part kept for turning a kit part onto it (RetrievalOptions::
 /// orient): the first ones of its cloud, which farthest-point sampling spreads over the part.
 inline constexpr int kTemplateCloudPoints = 32;
+/// The cheapest templates by match cost that RetrievalOptions::shape_weight ranks again.
+inline constexpr std::size_t kShapeRerank = 10;
 
 /// How a kit is compared with a template. Defaults chosen on the val splits (synth val and the
 /// corpus's val split, docs/assembly.md "Template retrieval").
@@ -118,6 +120,17 @@ struct RetrievalOptions {
     /// it worse on every val set, docs/model.md "Orientation"). Chosen on the val splits and the
     /// corpus train split left one out (docs/model.md "Orientation").
     double orient = 0.7;
+    /// Weight of the parts' shapes in the choice among the kShapeRerank cheapest templates: each
+    /// is ranked again by its match cost (plus what a request-only template is held back by)
+    /// plus this times TemplateLibrary::shape_distance(), the kit's parts' Chamfer distances to
+    /// their template parts, each part turned as well as it can be. The descriptors compare boxes,
+    /// spreads and offsets; two designs of like boxes differ in how their parts are shaped. The
+    /// reported cost (and `unlike_cost`'s test, on the cheapest template) stays the match's. 0: the
+    /// cheapest template wins, and what a library file without the key gets; a library without
+    /// clouds ranks by cost alone. One-sample assembly and Min-of-K (sample k is the k-th of the
+    /// new ranking); in-process assembly ranks by how the placed parts fit. Chosen on the val
+    /// splits and the corpus train split left one out (docs/model.md "Shapes in the ranking").
+    double shape_weight = 3.0;
 };
 
 /// The stretch factor of a lent layout (RetrievalOptions::stretch) is kept in [1/3, 3]: a kit
@@ -260,8 +273,17 @@ public:
     /// "offsets" tensor): offset_weight counts only then.
     bool has_offsets() const { return offsets_; }
     /// Whether the templates' part clouds are known (a library built here, or read with a
-    /// "clouds" tensor): RetrievalOptions::orient turns parts only then.
+    /// "clouds" tensor): RetrievalOptions::orient turns parts and shape_weight counts only then.
     bool has_clouds() const { return clouds_; }
+    /// The sum over `kit`'s parts with a partner in match `m` of the least symmetric Chamfer
+    /// distance, over the 24 axis-aligned turns, from the part's first kTemplateCloudPoints
+    /// canonical points to its template part's (both centred on their means; normalized units
+    /// squared): how unlike the paired parts are in shape. 0 for a library without clouds.
+    double shape_distance(const io::ShapeRecord& kit, const TemplateMatch& m) const;
+    /// What a kit of `parts` parts drawn with `category` ("" none) pays on top of template t's
+    /// match cost to be ranked: request_only_cost per part for a request-only template when no
+    /// category is asked for, else 0 (best() ranks by cost plus this).
+    double held_back(std::size_t t, std::size_t parts, const std::string& category) const;
     /// The poses a match lends the kit's parts (parts x 7), as the template holds them; with
     /// `kit` (the kit's record, its parts in the order of `parts`), each copied rotation turned
     /// where the kit part lies better onto its template part so (RetrievalOptions::orient).
@@ -298,5 +320,9 @@ private:
 /// identity.
 Eigen::Matrix3f best_turn(const io::PointMatrix& kit_points, const io::PointMatrix& template_points,
                           double margin);
+/// The least symmetric Chamfer distance over the 24 axis-aligned turns of `kit_points` (its first
+/// kTemplateCloudPoints rows) to `template_points`, both centred on their means.
+double least_turned_chamfer(const io::PointMatrix& kit_points,
+                            const io::PointMatrix& template_points);
 
 }  // namespace partasm::model

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <memory>
+#include <random>
 
 #include "io/error.h"
 #include "model/engine/predictor_pose_provider.h"
@@ -57,6 +58,68 @@ TEST(Retrieval, PredictorGivesTheKCheapestTemplatesAsSamples) {
     for (io::PointMatrix& c : few.points) c.conservativeResize(10, 3);
     EXPECT_THROW(p.predict({&few}, o), Error);
     EXPECT_THROW(p.predict_inprocess({&shapes[0]}, {{false, false, false, false}}, o), Error);
+}
+
+// RetrievalOptions::shape_weight: among the cheapest templates, the one whose parts are shaped
+// like the kit's wins over one that is merely cheaper by descriptor. The descriptors read a
+// part's first 64 points, the shapes its first 32: the kit's part 0 holds the points of W's in
+// another order (W costs 0) and begins with R's (R is the same shape).
+TEST(Retrieval, PartShapesRankTheCheapestTemplatesAgain) {
+    std::mt19937 rng(11);
+    const io::PointMatrix a = test::box_points(Eigen::Vector3f(1.0f, 0.5f, 0.4f), 32, rng),
+                          c = test::box_points(Eigen::Vector3f(1.0f, 0.2f, 0.2f), 32, rng),
+                          e = test::box_points(Eigen::Vector3f(0.9f, 0.45f, 0.4f), 32, rng);
+    const auto stack = [](const io::PointMatrix& x, const io::PointMatrix& y) {
+        io::PointMatrix p(x.rows() + y.rows(), 3);
+        p << x, y;
+        return p;
+    };
+    io::ShapeRecord w = test::make_shape("W", 2, 64, 5, /*twins=*/false);
+    io::ShapeRecord r = w;
+    r.shape_id = "R";
+    io::ShapeRecord kit = w;
+    w.points[0] = stack(a, c);
+    r.points[0] = stack(c, e);
+    kit.points[0] = stack(c, a);
+    const std::vector<io::ShapeRecord> shapes = {w, r};
+    const auto first = [&](double weight, double unlike_cost = 0.25) {
+        RetrievalOptions o;
+        o.shape_weight = weight;
+        o.unlike_cost = unlike_cost;
+        const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64, o));
+        PredictOptions po;
+        po.samples = 2;
+        return p.predict({&kit}, po)[0].sources;
+    };
+    const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 64);
+    const std::vector<PartDescriptor> parts = describe_parts(kit, 64);
+    const TemplateMatch mw = lib.match(parts, 0), mr = lib.match(parts, 1);
+    ASSERT_NEAR(mw.cost, 0.0, 1e-6);
+    ASSERT_GT(mr.cost, 1e-3);
+    EXPECT_NEAR(lib.shape_distance(kit, mr), 0.0, 1e-9);
+    const double dw = lib.shape_distance(kit, mw);
+    ASSERT_GT(dw, 0.0);
+    EXPECT_DOUBLE_EQ(dw, least_turned_chamfer(kit.points[0], w.points[0].topRows(32)) +
+                             least_turned_chamfer(kit.points[1], w.points[1].topRows(32)));
+    // By cost alone W; with the shapes weighed past the cost gap R, then W; the costs reported
+    // are the matches'.
+    EXPECT_EQ(first(0.0)[0].id, "W");
+    const double weight = 2.0 * mr.cost / dw;
+    const std::vector<io::TemplateSource> ranked = first(weight);
+    ASSERT_EQ(ranked.size(), 2u);
+    EXPECT_EQ(ranked[0].id, "R");
+    EXPECT_EQ(ranked[1].id, "W");
+    EXPECT_NEAR(ranked[0].cost, mr.cost, 1e-9);
+    EXPECT_EQ(first(0.5 * mr.cost / dw)[0].id, "W");
+    // Unlike is the cheapest template's verdict, whichever is copied.
+    for (const io::TemplateSource& t : first(weight, 1e-6)) EXPECT_FALSE(t.unlike) << t.id;
+    // The weight goes through the files; a file without it ranks by cost alone.
+    nlohmann::json j = to_json(RetrievalOptions{});
+    EXPECT_DOUBLE_EQ(j["shape_weight"].get<double>(), RetrievalOptions{}.shape_weight);
+    j.erase("shape_weight");
+    EXPECT_DOUBLE_EQ(retrieval_options_from_json(j).shape_weight, 0.0);
+    j["shape_weight"] = -1;
+    EXPECT_THROW(retrieval_options_from_json(j), Error);
 }
 
 TEST(Retrieval, AKitsRealSizeInItsFilesUnitsChoosesAmongLikeDesigns) {
