@@ -325,7 +325,8 @@ TEST(TemplatesCli, KeepTakesANestedFractionOfEachDataSetsShapes) {
                     " --data-split all --samples 1 --no-inprocess --gallery 0 "
                     "--json --leave-one-out");
     ASSERT_EQ(loo.exit_code, 0) << loo.err;
-    for (const auto& s : nlohmann::json::parse(loo.out)["shapes"])
+    const nlohmann::json report = nlohmann::json::parse(loo.out);  // outlives the loop
+    for (const auto& s : report["shapes"])
         EXPECT_NE(s["template"]["id"], s["shape_id"]) << s.dump();
 
     // Refused: a fraction outside [0, 1], more fractions than data sets, nothing kept.
