@@ -17,6 +17,7 @@
 #include "io/sha256.h"
 #include "model/engine/matching.h"
 #include "model/engine/model_file.h"
+#include "pipeline/geometry/axis_rotations.h"
 
 namespace partasm::model {
 namespace fs = std::filesystem;
@@ -48,21 +49,6 @@ Eigen::Matrix3f rotation_at(const io::PoseMatrix& poses, Eigen::Index e) {
     return Eigen::Quaternionf(poses(e, 3), poses(e, 4), poses(e, 5), poses(e, 6))
         .normalized()
         .toRotationMatrix();
-}
-
-// The 24 rotations that take the coordinate axes onto themselves (signed permutation matrices
-// of determinant 1), the identity first.
-std::vector<Eigen::Matrix3f> axis_turns() {
-    std::vector<Eigen::Matrix3f> out;
-    int perm[3] = {0, 1, 2};
-    do {
-        for (int signs = 0; signs < 8; ++signs) {
-            Eigen::Matrix3f m = Eigen::Matrix3f::Zero();
-            for (int r = 0; r < 3; ++r) m(r, perm[r]) = (signs >> r & 1) ? -1.0f : 1.0f;
-            if (m.determinant() > 0) out.push_back(m);
-        }
-    } while (std::next_permutation(perm, perm + 3));
-    return out;
 }
 
 // Symmetric Chamfer distance (mean squared nearest distance, both ways) of two small clouds.
@@ -222,12 +208,17 @@ namespace {
 // The Chamfer distances of the kit cloud (its first kTemplateCloudPoints points) to the template
 // cloud, both centred, unturned and at the best of the 24 turns.
 struct TurnFit {
-    std::size_t turn = 0;  // index into axis_turns(), 0 the identity
+    std::size_t turn = 0;  // index into turns(), 0 the identity
     double unturned = 0.0, best = 0.0;
 };
 
+// pipeline::axis_rotations() in single precision, the identity first.
 const std::vector<Eigen::Matrix3f>& turns() {
-    static const std::vector<Eigen::Matrix3f> t = axis_turns();
+    static const std::vector<Eigen::Matrix3f> t = [] {
+        std::vector<Eigen::Matrix3f> out;
+        for (const Eigen::Matrix3d& r : pipeline::axis_rotations()) out.push_back(r.cast<float>());
+        return out;
+    }();
     return t;
 }
 

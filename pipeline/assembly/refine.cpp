@@ -9,30 +9,13 @@
 #include <sstream>
 
 #include "io/error.h"
+#include "pipeline/geometry/axis_rotations.h"
 
 namespace partasm::pipeline {
 namespace {
 
 using Mat3 = Eigen::Matrix3d;
 using Vec3 = Eigen::Vector3d;
-
-// The 24 rotations whose matrices are signed permutations.
-const std::vector<Mat3>& axis_rotations() {
-    static const std::vector<Mat3> rotations = [] {
-        std::vector<Mat3> out;
-        std::array<int, 3> perm = {0, 1, 2};
-        do {
-            for (int signs = 0; signs < 8; ++signs) {
-                Mat3 m = Mat3::Zero();
-                for (int r = 0; r < 3; ++r)
-                    m(r, perm[std::size_t(r)]) = (signs >> r & 1) ? -1.0 : 1.0;
-                if (m.determinant() > 0) out.push_back(m);
-            }
-        } while (std::next_permutation(perm.begin(), perm.end()));
-        return out;
-    }();
-    return rotations;
-}
 
 struct PartPose {
     Mat3 r;
