@@ -12,8 +12,10 @@ foreach(src ${fuzz_sources})
 endforeach()
 # model.json's architecture reader lives in the engine; the fuzzer needs only that file of it.
 target_sources(model_file_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/model/engine/model_config.cpp)
-# The template library reader and its matching (the engine files it needs, no TBB or BLAS).
+# The template library reader and its matching (the engine files it needs, no TBB or BLAS), and
+# the list of axis turns its orientation tries.
 target_sources(templates_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/model/engine/template_library.cpp
                ${PROJECT_SOURCE_DIR}/model/engine/matching.cpp
                ${PROJECT_SOURCE_DIR}/model/engine/model_file.cpp
-               ${PROJECT_SOURCE_DIR}/model/engine/model_config.cpp)
+               ${PROJECT_SOURCE_DIR}/model/engine/model_config.cpp
+               ${PROJECT_SOURCE_DIR}/pipeline/geometry/axis_rotations.cpp)
