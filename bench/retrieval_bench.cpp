@@ -4,9 +4,15 @@
 //   retrieval_bench [benchmark flags]   from the repository root, or with PARTASM_LIBRARY=DIR
 //
 // The kit is P random boxes (256 points each, seeded), so every template is scored; the search is
-// exhaustive, so its time depends on the part counts, not on what the parts look like.
+// exhaustive, so its time depends on the part counts, not on what the parts look like. In-process
+// (BM_RetrieveKitInProcess): half the kit's parts single boxes on the plane x = 0, the other half
+// mirror twins in pairs across it; the singles and one twin of each pair placed, the other twins
+// to place, with the library's mirror slots (`mirror` as the file says) and without (mirror 0).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <random>
 
@@ -57,6 +63,61 @@ BENCHMARK(BM_RetrieveKit)
     ->Args({10, 1})
     ->Args({20, 1})
     ->Args({20, 10})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// Singles at x = 0 (parts 0 .. P/2 - 1), then twins (one cloud) at +-x; placed: the singles and
+// the first twin of each pair.
+io::ShapeRecord mirrored_kit(int parts, unsigned seed, std::vector<bool>& placed) {
+    io::ShapeRecord r = random_kit(parts, seed);
+    std::mt19937 rng(seed + 1);
+    std::uniform_real_distribution<float> u(-0.5f, 0.5f);
+    placed.assign(std::size_t(parts), true);
+    for (int i = 0; i < parts / 2; ++i) r.poses.row(i).head<3>() << 0.0f, u(rng), u(rng);
+    for (int i = parts / 2; i + 1 < parts; i += 2) {
+        r.points[std::size_t(i + 1)] = r.points[std::size_t(i)];
+        r.equivalence[std::size_t(i + 1)] = r.equivalence[std::size_t(i)];
+        const float x = 0.2f + std::abs(u(rng)), y = u(rng), z = u(rng);
+        r.poses.row(i).head<3>() << -x, y, z;
+        r.poses.row(i + 1).head<3>() << x, y, z;
+        placed[std::size_t(i + 1)] = false;
+    }
+    // Ids renumbered in order of first appearance, as records hold them.
+    std::vector<std::int32_t> ids;
+    for (std::int32_t& e : r.equivalence) {
+        const auto it = std::find(ids.begin(), ids.end(), e);
+        const auto id = std::int32_t(it - ids.begin());
+        if (it == ids.end()) ids.push_back(e);
+        e = id;
+    }
+    return r;
+}
+
+const model::RetrievalPredictor& library_without_mirror() {
+    static const model::RetrievalPredictor off = [] {
+        model::TemplateLibrary lib = library().library();
+        model::RetrievalOptions o = lib.options();
+        o.mirror = 0.0;
+        lib.set_options(o);
+        return model::RetrievalPredictor(std::move(lib));
+    }();
+    return off;
+}
+
+void BM_RetrieveKitInProcess(benchmark::State& state) {
+    pipeline::set_thread_count(1);
+    std::vector<bool> placed;
+    const io::ShapeRecord kit = mirrored_kit(int(state.range(0)), 7, placed);
+    const model::RetrievalPredictor& p = state.range(1) ? library() : library_without_mirror();
+    for (auto _ : state) benchmark::DoNotOptimize(p.predict_inprocess({&kit}, {placed}));
+    state.counters["mirror"] = p.library().options().mirror;
+}
+BENCHMARK(BM_RetrieveKitInProcess)
+    ->ArgNames({"parts", "mirror"})
+    ->Args({8, 0})
+    ->Args({8, 1})
+    ->Args({20, 0})
+    ->Args({20, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

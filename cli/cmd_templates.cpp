@@ -160,6 +160,17 @@ PARTASM_COMMAND(
                        "part turned as well as it can be (0: the cheapest wins)")
             ->capture_default_str()
             ->check(CLI::NonNegativeNumber);
+        app.add_option("--mirror", a->options.mirror,
+                       "In-process assembly (--fixed): a part whose twin is placed takes the free "
+                       "mirror slot of that twin nearest to the template's pose for it, a slot "
+                       "free where no twin stands within MIRROR (normalized units; 0: never)")
+            ->capture_default_str()
+            ->check(CLI::NonNegativeNumber);
+        app.add_option("--mirror-support", a->options.mirror_support,
+                       "The share of the placed parts that must mirror onto placed parts of their "
+                       "class across a plane for it to be a mirror plane")
+            ->capture_default_str()
+            ->check(CLI::Range(0.0, 1.0));
         app.add_option("--unlike-cost", a->options.unlike_cost,
                        "Match cost per kit part from which a kit counts as unlike every template "
                        "(assemble warns, reports say \"unlike\")")

@@ -20,6 +20,7 @@
 #include <cmath>
 
 #include "io/error.h"
+#include "pipeline/geometry/mirror_completion.h"
 
 namespace partasm::model {
 
@@ -326,6 +327,13 @@ std::vector<std::vector<io::PoseMatrix>> RetrievalPredictor::predict_inprocess(
                     c.fit.rotation * c.poses.row(e).head<3>().transpose() + c.fit.translation,
                     c.fit.rotation);
                 poses.row(e) << t.x(), t.y(), t.z(), q.w(), q.x(), q.y(), q.z();
+            }
+            // The kit's own placed twins say where their missing twins stand.
+            if (library_.options().mirror > 0) {
+                pipeline::MirrorCompletionOptions mirror;
+                mirror.tolerance = library_.options().mirror;
+                mirror.min_support = library_.options().mirror_support;
+                pipeline::complete_by_mirror(r, placed[s], poses, mirror);
             }
             out[s].push_back(std::move(poses));
         }

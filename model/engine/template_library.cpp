@@ -134,6 +134,8 @@ nlohmann::json to_json(const RetrievalOptions& o) {
                         {"stretch", o.stretch},
                         {"orient", o.orient},
                         {"shape_weight", o.shape_weight},
+                        {"mirror", o.mirror},
+                        {"mirror_support", o.mirror_support},
                         {"request_only", o.request_only}};
     // Absent means never (JSON has no infinity).
     if (std::isfinite(o.request_only_cost)) j["request_only_cost"] = o.request_only_cost;
@@ -145,6 +147,7 @@ RetrievalOptions retrieval_options_from_json(const nlohmann::json& j) {
     o.stretch = 0.0;  // a library written before the stretch lends its positions as they are
     o.orient = 0.0;   // nor does one written before the turns turn any part
     o.shape_weight = 0.0;  // or rank by the parts' shapes
+    o.mirror = 0.0;        // or fill in-process parts into their twins' mirror slots
     if (!j.is_object()) throw Error(ErrorKind::format, "retrieval options: not an object");
     for (const auto& [key, value] : j.items()) {
         if (key == "request_only") {
@@ -170,12 +173,17 @@ RetrievalOptions retrieval_options_from_json(const nlohmann::json& j) {
                         : key == "stretch"           ? &o.stretch
                         : key == "orient"            ? &o.orient
                         : key == "shape_weight"      ? &o.shape_weight
+                        : key == "mirror"            ? &o.mirror
+                        : key == "mirror_support"    ? &o.mirror_support
                                                      : nullptr;
         if (!field)
             throw Error(ErrorKind::format, fmt::format("retrieval options: unknown key '{}'", key));
         if (!value.is_number() || !std::isfinite(value.get<double>()) || value.get<double>() < 0)
             throw Error(ErrorKind::format,
                         fmt::format("retrieval options: '{}' must be a number >= 0", key));
+        if (key == "mirror_support" && value.get<double>() > 1)
+            throw Error(ErrorKind::format,
+                        "retrieval options: 'mirror_support' must be a number in [0, 1]");
         *field = value.get<double>();
     }
     return o;

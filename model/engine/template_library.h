@@ -131,6 +131,20 @@ struct RetrievalOptions {
     /// new ranking); in-process assembly ranks by how the placed parts fit. Chosen on the val
     /// splits and the corpus train split left one out (docs/model.md "Shapes in the ranking").
     double shape_weight = 3.0;
+    /// In-process assembly (`assemble --fixed`, eval's in-process metric): a part to place whose
+    /// twin (a part of its equivalence class) is placed takes the free mirror slot of that twin
+    /// nearest to where the moved template puts it (pipeline/geometry/mirror_completion.h; the
+    /// planes across which the placed parts mirror onto each other, a slot free where no twin
+    /// stands). This is the slot tolerance, normalized units (MirrorCompletionOptions::tolerance).
+    /// A template lends the layout of another design; the kit's own placed twins say where a
+    /// left arm's right twin stands. 0: the template's poses as they are, and what a library file
+    /// without the key gets. Chosen on the val splits and the corpus train split left one out
+    /// (docs/model.md "Mirror slots").
+    double mirror = 0.05;
+    /// The share of the placed parts (and at least two) that must map onto placed parts of their
+    /// class across a plane for it to be a mirror plane (MirrorCompletionOptions::min_support),
+    /// in [0, 1]. Chosen with `mirror`.
+    double mirror_support = 0.6;
 };
 
 /// The stretch factor of a lent layout (RetrievalOptions::stretch) is kept in [1/3, 3]: a kit

@@ -353,5 +353,63 @@ TEST(Retrieval, InProcessSpacesThePartsToPlaceAsThePlacedOnesAre) {
         << rigid[0][0].row(2);
 }
 
+// The only template sets its legs left and right, the kit's stand front and back: however the
+// template is moved onto the placed parts, it puts the leg to place elsewhere. The kit's own
+// placed parts say where: its top and shelf lie on the plane z = 0, the placed leg in front of
+// it, so the leg to place takes the placed leg's mirror image behind (RetrievalOptions::mirror).
+TEST(Retrieval, InProcessPutsAPartWhoseTwinIsPlacedInTheTwinsMirrorSlot) {
+    io::ShapeRecord table = test::little_table("table", 1.0f);
+    std::mt19937 rng(21);
+    table.part_names.push_back("shelf");
+    table.part_labels.push_back("");
+    table.points.push_back(test::box_points(Eigen::Vector3f(1.5f, 0.05f, 0.8f), 64, rng));
+    table.equivalence.push_back(2);
+    table.poses.conservativeResize(4, 7);
+    table.poses.row(3) << 0, 0.3f, 0, 1, 0, 0, 0;
+    table.contacts = io::ContactMatrix::Zero(16, 4);
+    io::ShapeRecord kit = table;
+    kit.poses.row(1) << 0, 0.5f, 0.4f, 1, 0, 0, 0;
+    kit.poses.row(2) << 0, 0.5f, -0.4f, 1, 0, 0, 0;
+    const io::PoseMatrix truth = kit.poses;
+    kit.poses.row(2) << 0, 0, 0, 1, 0, 0, 0;  // the leg to place
+    const std::vector<std::vector<bool>> placed = {{true, true, false, true}};
+    const std::vector<io::ShapeRecord> shapes = {table};
+    const auto leg = [&](double mirror) {
+        RetrievalOptions o;
+        o.mirror = mirror;
+        const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64, o));
+        const io::PoseMatrix out = p.predict_inprocess({&kit}, placed).at(0).at(0);
+        for (Eigen::Index i : {0, 1, 3}) EXPECT_EQ(out.row(i), kit.poses.row(i));
+        return Eigen::RowVectorXf(out.row(2));
+    };
+    ASSERT_GT(RetrievalOptions{}.mirror, 0.0);
+    const Eigen::RowVectorXf mirrored = leg(RetrievalOptions{}.mirror), copied = leg(0.0);
+    EXPECT_TRUE(mirrored.head<3>().isApprox(truth.row(2).head<3>(), 1e-5f)) << mirrored;
+    // The leg's box is mirror symmetric in every axis: its mirrored rotation is one that maps
+    // the box onto itself.
+    const Eigen::Matrix3f rot =
+        Eigen::Quaternionf(mirrored[3], mirrored[4], mirrored[5], mirrored[6]).toRotationMatrix();
+    const Eigen::Vector3f leg_box(0.1f, 1.0f, 0.1f);
+    EXPECT_TRUE((rot.cwiseAbs() * leg_box).isApprox(leg_box, 1e-5f)) << rot;
+    EXPECT_GT((copied.head<3>() - truth.row(2).head<3>()).norm(), 0.3f) << copied;
+    // A plane must hold most placed parts: asking for all of them (the placed leg's image is
+    // the leg to place, not a placed part) leaves the template's pose.
+    RetrievalOptions strict;
+    strict.mirror_support = 1.0;
+    const RetrievalPredictor sp(TemplateLibrary::build(test::record_pointers(shapes), 64, strict));
+    EXPECT_EQ(Eigen::RowVectorXf(sp.predict_inprocess({&kit}, placed).at(0).at(0).row(2)), copied);
+    // Both options go through the files; a file without `mirror` completes nothing, and a
+    // support outside [0, 1] is refused.
+    nlohmann::json j = to_json(strict);
+    EXPECT_DOUBLE_EQ(j["mirror"].get<double>(), RetrievalOptions{}.mirror);
+    EXPECT_DOUBLE_EQ(retrieval_options_from_json(j).mirror_support, 1.0);
+    j.erase("mirror");
+    EXPECT_DOUBLE_EQ(retrieval_options_from_json(j).mirror, 0.0);
+    j["mirror_support"] = 1.5;
+    EXPECT_THROW(retrieval_options_from_json(j), Error);
+    j["mirror_support"] = -0.1;
+    EXPECT_THROW(retrieval_options_from_json(j), Error);
+}
+
 }  // namespace
 }  // namespace partasm::model
