@@ -171,6 +171,12 @@ PARTASM_COMMAND(
                        "class across a plane for it to be a mirror plane")
             ->capture_default_str()
             ->check(CLI::Range(0.0, 1.0));
+        app.add_option("--inprocess-cost-weight", a->options.inprocess_cost_weight,
+                       "In-process assembly (--fixed) ranks templates by how they fit the fixed "
+                       "parts (mean squared distance) plus this times their match cost per part "
+                       "(0: the fit alone)")
+            ->capture_default_str()
+            ->check(CLI::NonNegativeNumber);
         app.add_option("--unlike-cost", a->options.unlike_cost,
                        "Match cost per kit part from which a kit counts as unlike every template "
                        "(assemble warns, reports say \"unlike\")")

@@ -278,7 +278,7 @@ std::vector<std::vector<io::PoseMatrix>> RetrievalPredictor::predict_inprocess(
         const io::ShapeRecord& r = *shapes[s];
         const std::vector<PartDescriptor> parts = describe_parts(r, library_.points());
         // The kRerank cheapest templates, each moved onto the placed parts; the ones the placed
-        // parts fit best come first (cost breaks ties).
+        // parts fit best, their match cost counted too, come first.
         const std::size_t keep = std::max<std::size_t>(std::size_t(options.samples), kInprocessRerank);
         struct Candidate {
             io::PoseMatrix poses;
@@ -307,9 +307,12 @@ std::vector<std::vector<io::PoseMatrix>> RetrievalPredictor::predict_inprocess(
             }
             cands.push_back(std::move(c));
         }
-        std::stable_sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) {
-            return a.fit.residual != b.fit.residual ? a.fit.residual < b.fit.residual
-                                                    : a.cost < b.cost;
+        // Ranked by the fit plus the match cost per kit part (RetrievalOptions), cost on ties.
+        const double per_part = library_.options().inprocess_cost_weight / double(parts.size());
+        std::stable_sort(cands.begin(), cands.end(), [&](const Candidate& a, const Candidate& b) {
+            const double ka = a.fit.residual + per_part * a.cost,
+                         kb = b.fit.residual + per_part * b.cost;
+            return ka != kb ? ka < kb : a.cost < b.cost;
         });
         for (int k = 0; k < options.samples; ++k) {
             const Candidate& c = cands[std::min<std::size_t>(std::size_t(k), cands.size() - 1)];

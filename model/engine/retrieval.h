@@ -41,8 +41,10 @@ inline constexpr double kPlacedScaleMinSpread = 0.05;
 /// templates, its layout stretched to the kit's part sizes (TemplateLibrary::stretched_poses), is
 /// moved rigidly onto the placed parts (Umeyama on their clouds), its parts paired
 /// with the kit's again with the placed parts' positions in the cost and moved again, and the one
-/// the placed parts fit best lends the other parts its moved poses, spaced as the placed parts
-/// are (kPlacedScaleMinSpread; has_inprocess_decoder() is true: predict_inprocess works).
+/// the placed parts fit best (RetrievalOptions::inprocess_cost_weight adds its match cost) lends
+/// the other parts its moved poses, spaced as the placed parts are (kPlacedScaleMinSpread), a part
+/// whose twin is placed then taking the twin's free mirror slot (RetrievalOptions::mirror;
+/// has_inprocess_decoder() is true: predict_inprocess works).
 class RetrievalPredictor : public Predictor {
 public:
     explicit RetrievalPredictor(TemplateLibrary library, nlohmann::json info = {});

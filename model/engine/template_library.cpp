@@ -136,6 +136,7 @@ nlohmann::json to_json(const RetrievalOptions& o) {
                         {"shape_weight", o.shape_weight},
                         {"mirror", o.mirror},
                         {"mirror_support", o.mirror_support},
+                        {"inprocess_cost_weight", o.inprocess_cost_weight},
                         {"request_only", o.request_only}};
     // Absent means never (JSON has no infinity).
     if (std::isfinite(o.request_only_cost)) j["request_only_cost"] = o.request_only_cost;
@@ -148,6 +149,7 @@ RetrievalOptions retrieval_options_from_json(const nlohmann::json& j) {
     o.orient = 0.0;   // nor does one written before the turns turn any part
     o.shape_weight = 0.0;  // or rank by the parts' shapes
     o.mirror = 0.0;        // or fill in-process parts into their twins' mirror slots
+    o.inprocess_cost_weight = 0.0;  // or rank in-process templates by their match cost too
     if (!j.is_object()) throw Error(ErrorKind::format, "retrieval options: not an object");
     for (const auto& [key, value] : j.items()) {
         if (key == "request_only") {
@@ -163,19 +165,20 @@ RetrievalOptions retrieval_options_from_json(const nlohmann::json& j) {
             }
             continue;
         }
-        double* field = key == "spread_weight"       ? &o.spread_weight
-                        : key == "class_weight"      ? &o.class_weight
-                        : key == "unmatched_weight"  ? &o.unmatched_weight
-                        : key == "unlike_cost"       ? &o.unlike_cost
-                        : key == "request_only_cost" ? &o.request_only_cost
-                        : key == "scale_weight"      ? &o.scale_weight
-                        : key == "offset_weight"     ? &o.offset_weight
-                        : key == "stretch"           ? &o.stretch
-                        : key == "orient"            ? &o.orient
-                        : key == "shape_weight"      ? &o.shape_weight
-                        : key == "mirror"            ? &o.mirror
-                        : key == "mirror_support"    ? &o.mirror_support
-                                                     : nullptr;
+        double* field = key == "spread_weight"           ? &o.spread_weight
+                        : key == "class_weight"          ? &o.class_weight
+                        : key == "unmatched_weight"      ? &o.unmatched_weight
+                        : key == "unlike_cost"           ? &o.unlike_cost
+                        : key == "request_only_cost"     ? &o.request_only_cost
+                        : key == "scale_weight"          ? &o.scale_weight
+                        : key == "offset_weight"         ? &o.offset_weight
+                        : key == "stretch"               ? &o.stretch
+                        : key == "orient"                ? &o.orient
+                        : key == "shape_weight"          ? &o.shape_weight
+                        : key == "mirror"                ? &o.mirror
+                        : key == "mirror_support"        ? &o.mirror_support
+                        : key == "inprocess_cost_weight" ? &o.inprocess_cost_weight
+                                                         : nullptr;
         if (!field)
             throw Error(ErrorKind::format, fmt::format("retrieval options: unknown key '{}'", key));
         if (!value.is_number() || !std::isfinite(value.get<double>()) || value.get<double>() < 0)

@@ -145,6 +145,14 @@ struct RetrievalOptions {
     /// class across a plane for it to be a mirror plane (MirrorCompletionOptions::min_support),
     /// in [0, 1]. Chosen with `mirror`.
     double mirror_support = 0.6;
+    /// In-process assembly ranks the kInprocessRerank cheapest templates by how well they fit the
+    /// placed parts (the mean squared distance left after the rigid fit, normalized units^2) plus
+    /// this times their match cost per kit part: the placed parts say where the template must
+    /// stand, the match how alike its design is to the whole kit. A few placed parts fit many
+    /// designs; without the cost the best fit wins whatever the rest of it is like. 0: the fit
+    /// alone (the cost breaks ties), and what a library file without the key gets. Chosen on the
+    /// val splits and the corpus train split left one out (docs/model.md "In-process assembly").
+    double inprocess_cost_weight = 0.1;
 };
 
 /// The stretch factor of a lent layout (RetrievalOptions::stretch) is kept in [1/3, 3]: a kit

@@ -411,5 +411,57 @@ TEST(Retrieval, InProcessPutsAPartWhoseTwinIsPlacedInTheTwinsMirrorSlot) {
     EXPECT_THROW(retrieval_options_from_json(j), Error);
 }
 
+// Two templates for a kit of a top, a shelf and two legs, the top and the shelf placed: "fit"
+// holds the kit's top and shelf where the kit has them but legs of another shape (their points
+// gathered at the foot) at x = +-0.3; "like" holds the kit's very parts, its shelf 0.2 higher. The
+// placed parts fit "fit" exactly, "like" only nearly; the match cost says "like" is the kit's
+// design. By the fit alone "fit" lends its legs; with the cost counted
+// (RetrievalOptions::inprocess_cost_weight), "like" does.
+TEST(Retrieval, InProcessCountsTheMatchCostBesideTheFit) {
+    std::mt19937 rng(31);
+    io::ShapeRecord kit = test::little_table("kit", 1.0f);
+    kit.part_names.push_back("shelf");
+    kit.part_labels.push_back("");
+    kit.points.push_back(test::box_points(Eigen::Vector3f(1.5f, 0.05f, 0.8f), 64, rng));
+    kit.equivalence.push_back(2);
+    kit.poses.conservativeResize(4, 7);
+    kit.poses.row(3) << 0, 0.3f, 0, 1, 0, 0, 0;
+    kit.contacts = io::ContactMatrix::Zero(16, 4);
+    io::ShapeRecord fit = kit, like = kit;
+    fit.shape_id = "fit";
+    like.shape_id = "like";
+    // The same box as the kit's legs (so that nothing stretches), its points gathered at its foot.
+    fit.points[1] = test::box_points(Eigen::Vector3f(0.1f, 1.0f, 0.1f), 64, rng);
+    for (Eigen::Index k = 0; k < 64; ++k)
+        fit.points[1](k, 1) = k == 0 ? 0.5f : -0.5f + 0.3f * (fit.points[1](k, 1) + 0.5f);
+    fit.points[1](1, 1) = -0.5f;
+    fit.points[2] = fit.points[1];
+    fit.poses(1, 0) = 0.3f;
+    fit.poses(2, 0) = -0.3f;
+    like.poses(3, 1) = 0.5f;
+    const std::vector<io::ShapeRecord> shapes = {fit, like};
+    const io::PoseMatrix truth = kit.poses;
+    for (Eigen::Index i : {1, 2}) kit.poses.row(i) << 0, 0, 0, 1, 0, 0, 0;  // the legs to place
+    const std::vector<std::vector<bool>> placed = {{true, false, false, true}};
+    const auto legs_x = [&](double weight) {
+        RetrievalOptions o;
+        o.inprocess_cost_weight = weight;
+        const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64, o));
+        const io::PoseMatrix out = p.predict_inprocess({&kit}, placed).at(0).at(0);
+        return std::max(std::abs(out(1, 0)), std::abs(out(2, 0)));
+    };
+    ASSERT_GT(RetrievalOptions{}.inprocess_cost_weight, 0.0);
+    EXPECT_NEAR(legs_x(0.0), 0.3f, 1e-4f);
+    // "like", moved onto the placed parts, stands its legs where the kit's are, give or take
+    // the compromise its higher shelf forces on the fit.
+    EXPECT_NEAR(legs_x(RetrievalOptions{}.inprocess_cost_weight), truth(1, 0), 0.05f);
+    // The weight goes through the files; a file without it ranks by the fit alone.
+    nlohmann::json j = to_json(RetrievalOptions{});
+    EXPECT_DOUBLE_EQ(j["inprocess_cost_weight"].get<double>(),
+                     RetrievalOptions{}.inprocess_cost_weight);
+    j.erase("inprocess_cost_weight");
+    EXPECT_DOUBLE_EQ(retrieval_options_from_json(j).inprocess_cost_weight, 0.0);
+}
+
 }  // namespace
 }  // namespace partasm::model
