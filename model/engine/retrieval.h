@@ -18,8 +18,10 @@
 
 namespace partasm::model {
 
-/// Templates predict_inprocess compares with the placed parts (the cheapest by descriptor).
-inline constexpr std::size_t kInprocessRerank = 30;
+/// Templates predict_inprocess compares with the placed parts (the cheapest by descriptor). 100
+/// since the match cost counts in their rank (RetrievalOptions::inprocess_cost_weight): chosen on
+/// the val splits (docs/model.md "The match cost in-process"); 30 before.
+inline constexpr std::size_t kInprocessRerank = 100;
 /// In-process assembly pairs a template's parts with the kit's again, a placed part paying this
 /// per unit of distance (normalized units) between where it is and where the aligned template
 /// puts the part it is paired with; then aligns again. Chosen on the val splits with the parts in
