@@ -353,20 +353,26 @@ TEST(Retrieval, InProcessSpacesThePartsToPlaceAsThePlacedOnesAre) {
         << rigid[0][0].row(2);
 }
 
+// test::little_table with a shelf (a 1.5 x 0.05 x 0.8 box of its own class) at height 0.3, part 3.
+io::ShapeRecord table_with_shelf(const std::string& id, std::mt19937& rng) {
+    io::ShapeRecord r = test::little_table(id, 1.0f);
+    r.part_names.push_back("shelf");
+    r.part_labels.push_back("");
+    r.points.push_back(test::box_points(Eigen::Vector3f(1.5f, 0.05f, 0.8f), 64, rng));
+    r.equivalence.push_back(2);
+    r.poses.conservativeResize(4, 7);
+    r.poses.row(3) << 0, 0.3f, 0, 1, 0, 0, 0;
+    r.contacts = io::ContactMatrix::Zero(16, 4);
+    return r;
+}
+
 // The only template sets its legs left and right, the kit's stand front and back: however the
 // template is moved onto the placed parts, it puts the leg to place elsewhere. The kit's own
 // placed parts say where: its top and shelf lie on the plane z = 0, the placed leg in front of
 // it, so the leg to place takes the placed leg's mirror image behind (RetrievalOptions::mirror).
 TEST(Retrieval, InProcessPutsAPartWhoseTwinIsPlacedInTheTwinsMirrorSlot) {
-    io::ShapeRecord table = test::little_table("table", 1.0f);
     std::mt19937 rng(21);
-    table.part_names.push_back("shelf");
-    table.part_labels.push_back("");
-    table.points.push_back(test::box_points(Eigen::Vector3f(1.5f, 0.05f, 0.8f), 64, rng));
-    table.equivalence.push_back(2);
-    table.poses.conservativeResize(4, 7);
-    table.poses.row(3) << 0, 0.3f, 0, 1, 0, 0, 0;
-    table.contacts = io::ContactMatrix::Zero(16, 4);
+    const io::ShapeRecord table = table_with_shelf("table", rng);
     io::ShapeRecord kit = table;
     kit.poses.row(1) << 0, 0.5f, 0.4f, 1, 0, 0, 0;
     kit.poses.row(2) << 0, 0.5f, -0.4f, 1, 0, 0, 0;
@@ -419,14 +425,7 @@ TEST(Retrieval, InProcessPutsAPartWhoseTwinIsPlacedInTheTwinsMirrorSlot) {
 // (RetrievalOptions::inprocess_cost_weight), "like" does.
 TEST(Retrieval, InProcessCountsTheMatchCostBesideTheFit) {
     std::mt19937 rng(31);
-    io::ShapeRecord kit = test::little_table("kit", 1.0f);
-    kit.part_names.push_back("shelf");
-    kit.part_labels.push_back("");
-    kit.points.push_back(test::box_points(Eigen::Vector3f(1.5f, 0.05f, 0.8f), 64, rng));
-    kit.equivalence.push_back(2);
-    kit.poses.conservativeResize(4, 7);
-    kit.poses.row(3) << 0, 0.3f, 0, 1, 0, 0, 0;
-    kit.contacts = io::ContactMatrix::Zero(16, 4);
+    io::ShapeRecord kit = table_with_shelf("kit", rng);
     io::ShapeRecord fit = kit, like = kit;
     fit.shape_id = "fit";
     like.shape_id = "like";
