@@ -18,6 +18,7 @@
 #include "model/engine/matching.h"
 #include "model/engine/model_file.h"
 #include "pipeline/geometry/axis_rotations.h"
+#include "pipeline/geometry/cloud_chamfer.h"
 
 namespace partasm::model {
 namespace fs = std::filesystem;
@@ -49,16 +50,6 @@ Eigen::Matrix3f rotation_at(const io::PoseMatrix& poses, Eigen::Index e) {
     return Eigen::Quaternionf(poses(e, 3), poses(e, 4), poses(e, 5), poses(e, 6))
         .normalized()
         .toRotationMatrix();
-}
-
-// Symmetric Chamfer distance (mean squared nearest distance, both ways) of two small clouds.
-double chamfer(const Eigen::MatrixX3f& a, const Eigen::MatrixX3f& b) {
-    double ab = 0.0, ba = 0.0;
-    for (Eigen::Index i = 0; i < a.rows(); ++i)
-        ab += double((b.rowwise() - a.row(i)).rowwise().squaredNorm().minCoeff());
-    for (Eigen::Index i = 0; i < b.rows(); ++i)
-        ba += double((a.rowwise() - b.row(i)).rowwise().squaredNorm().minCoeff());
-    return ab / double(a.rows()) + ba / double(b.rows());
 }
 
 double unmatched_cost(const PartDescriptor& a, const RetrievalOptions& o) {
@@ -241,9 +232,9 @@ TurnFit fit_turn(const io::PointMatrix& kit_points, const io::PointMatrix& templ
     Eigen::MatrixX3f t = template_points;
     k.rowwise() -= k.colwise().mean();
     t.rowwise() -= t.colwise().mean();
-    f.unturned = f.best = chamfer(k, t);
+    f.unturned = f.best = pipeline::cloud_chamfer(k, t);
     for (std::size_t q = 1; q < turns().size(); ++q) {
-        const double c = chamfer(k * turns()[q].transpose(), t);
+        const double c = pipeline::cloud_chamfer(k * turns()[q].transpose(), t);
         if (c < f.best) {
             f.best = c;
             f.turn = q;

@@ -9,25 +9,19 @@
 
 #include "io/dataset.h"
 #include "model/train/chamfer.h"
+#include "pipeline/geometry/axis_rotations.h"
 
 namespace partasm::model {
 
 torch::Tensor axis_rotations() {
-    // Every signed permutation matrix with determinant +1, the identity first.
+    // pipeline::axis_rotations() as a tensor: every signed permutation matrix with determinant +1,
+    // the identity first, in that list's order.
+    const std::vector<Eigen::Matrix3d>& list = pipeline::axis_rotations();
     std::vector<float> values;
-    const std::array<std::array<int, 3>, 6> perms{
-        {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
-    for (const auto& p : perms)
-        for (int signs = 0; signs < 8; ++signs) {
-            float m[3][3] = {};
-            for (int r = 0; r < 3; ++r) m[r][p[r]] = (signs >> r) & 1 ? -1.0f : 1.0f;
-            const float det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
-                              m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
-                              m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-            if (det < 0) continue;
-            for (int r = 0; r < 3; ++r)
-                for (int c = 0; c < 3; ++c) values.push_back(m[r][c]);
-        }
+    values.reserve(list.size() * 9);
+    for (const Eigen::Matrix3d& m : list)
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c) values.push_back(float(m(r, c)));
     return torch::tensor(values, torch::kFloat32).reshape({kAxisRotationCount, 3, 3});
 }
 

@@ -7,6 +7,8 @@
 #include <limits>
 #include <utility>
 
+#include "pipeline/geometry/cloud_chamfer.h"
+
 namespace partasm::pipeline {
 
 namespace {
@@ -33,25 +35,10 @@ Eigen::Matrix3d mirror_matrix(const MirrorPlane& plane) {
     return m;
 }
 
-// Symmetric Chamfer (mean squared nearest distance both ways) between the first n points of a
-// and b, each turned by its rotation (both clouds about their own frame's origin).
-double turned_chamfer(const io::PointMatrix& a, const Eigen::Matrix3d& ra, const io::PointMatrix& b,
-                      const Eigen::Matrix3d& rb, int points) {
-    const Eigen::Index na = std::min<Eigen::Index>(a.rows(), points),
-                       nb = std::min<Eigen::Index>(b.rows(), points);
-    if (na == 0 || nb == 0) return 0.0;
-    Eigen::Matrix3Xd pa(3, na), pb(3, nb);
-    for (Eigen::Index k = 0; k < na; ++k) pa.col(k) = ra * a.row(k).transpose().cast<double>();
-    for (Eigen::Index k = 0; k < nb; ++k) pb.col(k) = rb * b.row(k).transpose().cast<double>();
-    Eigen::VectorXd best_a = Eigen::VectorXd::Constant(na, std::numeric_limits<double>::max()),
-                    best_b = Eigen::VectorXd::Constant(nb, std::numeric_limits<double>::max());
-    for (Eigen::Index i = 0; i < na; ++i)
-        for (Eigen::Index j = 0; j < nb; ++j) {
-            const double d = (pa.col(i) - pb.col(j)).squaredNorm();
-            best_a[i] = std::min(best_a[i], d);
-            best_b[j] = std::min(best_b[j], d);
-        }
-    return best_a.mean() + best_b.mean();
+// The first `points` points of a part's canonical cloud, turned by r (about the frame's origin).
+Eigen::MatrixX3f turned(const io::PointMatrix& cloud, const Eigen::Matrix3d& r, int points) {
+    const Eigen::Index n = std::min<Eigen::Index>(cloud.rows(), points);
+    return cloud.topRows(n) * r.cast<float>().transpose();
 }
 
 // A place a part of one class may take: where, and turned how.
@@ -183,12 +170,13 @@ int complete_by_mirror(const io::ShapeRecord& r, const std::vector<bool>& placed
         static const Eigen::Vector3d kSigns[8] = {{1, 1, 1},   {1, -1, -1}, {-1, 1, -1},
                                                   {-1, -1, 1}, {-1, 1, 1},  {1, -1, 1},
                                                   {1, 1, -1},  {-1, -1, -1}};
-        Eigen::Matrix3d rotation = s.rotation;
+        const int first = s.reflected ? 4 : 0;
+        Eigen::Matrix3d rotation = s.rotation * kSigns[first].asDiagonal();
         double best_c = std::numeric_limits<double>::max();
-        for (int k = s.reflected ? 4 : 0; k < (s.reflected ? 8 : 4); ++k) {
+        const Eigen::MatrixX3f image = turned(r.points[s.twin], s.rotation, o.points);
+        for (int k = first; k < first + 4; ++k) {
             const Eigen::Matrix3d cand = s.rotation * kSigns[k].asDiagonal();
-            const double c =
-                turned_chamfer(r.points[best_i], cand, r.points[s.twin], s.rotation, o.points);
+            const double c = cloud_chamfer(turned(r.points[best_i], cand, o.points), image);
             if (c < best_c) {
                 best_c = c;
                 rotation = cand;

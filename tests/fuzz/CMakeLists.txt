@@ -18,4 +18,5 @@ target_sources(templates_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/model/engine/templat
                ${PROJECT_SOURCE_DIR}/model/engine/matching.cpp
                ${PROJECT_SOURCE_DIR}/model/engine/model_file.cpp
                ${PROJECT_SOURCE_DIR}/model/engine/model_config.cpp
-               ${PROJECT_SOURCE_DIR}/pipeline/geometry/axis_rotations.cpp)
+               ${PROJECT_SOURCE_DIR}/pipeline/geometry/axis_rotations.cpp
+               ${PROJECT_SOURCE_DIR}/pipeline/geometry/cloud_chamfer.cpp)
