@@ -113,34 +113,54 @@ void check_header(const nlohmann::json& info, const std::string& what) {
                                                                 : std::string("(none)")));
 }
 
+// The numeric retrieval options as model.json names them. `absent` is what a library file
+// without the key gets where that differs from the default (an option added after libraries
+// were written: such a file was made without it); `max` bounds the accepted values.
+struct NumberOption {
+    const char* key;
+    double RetrievalOptions::*field;
+    double absent;  // NaN: the default
+    double max;
+};
+
+constexpr double kDefault = std::numeric_limits<double>::quiet_NaN();
+constexpr double kNoMax = std::numeric_limits<double>::infinity();
+
+constexpr NumberOption kNumberOptions[] = {
+    {"spread_weight", &RetrievalOptions::spread_weight, kDefault, kNoMax},
+    {"class_weight", &RetrievalOptions::class_weight, kDefault, kNoMax},
+    {"unmatched_weight", &RetrievalOptions::unmatched_weight, kDefault, kNoMax},
+    {"unlike_cost", &RetrievalOptions::unlike_cost, kDefault, kNoMax},
+    // Written only where finite: absent means never (JSON has no infinity).
+    {"request_only_cost", &RetrievalOptions::request_only_cost, kDefault, kNoMax},
+    {"scale_weight", &RetrievalOptions::scale_weight, kDefault, kNoMax},
+    {"offset_weight", &RetrievalOptions::offset_weight, kDefault, kNoMax},
+    // A library written before the stretch lends its positions as they are,
+    {"stretch", &RetrievalOptions::stretch, 0.0, kNoMax},
+    // nor does one written before the turns turn any part,
+    {"orient", &RetrievalOptions::orient, 0.0, kNoMax},
+    // or rank by the parts' shapes,
+    {"shape_weight", &RetrievalOptions::shape_weight, 0.0, kNoMax},
+    // or fill in-process parts into their twins' mirror slots,
+    {"mirror", &RetrievalOptions::mirror, 0.0, kNoMax},
+    {"mirror_support", &RetrievalOptions::mirror_support, kDefault, 1.0},
+    // or rank in-process templates by their match cost too.
+    {"inprocess_cost_weight", &RetrievalOptions::inprocess_cost_weight, 0.0, kNoMax},
+};
+
 }  // namespace
 
 nlohmann::json to_json(const RetrievalOptions& o) {
-    nlohmann::json j = {{"spread_weight", o.spread_weight},
-                        {"class_weight", o.class_weight},
-                        {"unmatched_weight", o.unmatched_weight},
-                        {"unlike_cost", o.unlike_cost},
-                        {"scale_weight", o.scale_weight},
-                        {"offset_weight", o.offset_weight},
-                        {"stretch", o.stretch},
-                        {"orient", o.orient},
-                        {"shape_weight", o.shape_weight},
-                        {"mirror", o.mirror},
-                        {"mirror_support", o.mirror_support},
-                        {"inprocess_cost_weight", o.inprocess_cost_weight},
-                        {"request_only", o.request_only}};
-    // Absent means never (JSON has no infinity).
-    if (std::isfinite(o.request_only_cost)) j["request_only_cost"] = o.request_only_cost;
+    nlohmann::json j = {{"request_only", o.request_only}};
+    for (const NumberOption& n : kNumberOptions)
+        if (std::isfinite(o.*n.field)) j[n.key] = o.*n.field;
     return j;
 }
 
 RetrievalOptions retrieval_options_from_json(const nlohmann::json& j) {
     RetrievalOptions o;
-    o.stretch = 0.0;  // a library written before the stretch lends its positions as they are
-    o.orient = 0.0;   // nor does one written before the turns turn any part
-    o.shape_weight = 0.0;  // or rank by the parts' shapes
-    o.mirror = 0.0;        // or fill in-process parts into their twins' mirror slots
-    o.inprocess_cost_weight = 0.0;  // or rank in-process templates by their match cost too
+    for (const NumberOption& n : kNumberOptions)
+        if (!std::isnan(n.absent)) o.*n.field = n.absent;
     if (!j.is_object()) throw Error(ErrorKind::format, "retrieval options: not an object");
     for (const auto& [key, value] : j.items()) {
         if (key == "request_only") {
@@ -156,29 +176,18 @@ RetrievalOptions retrieval_options_from_json(const nlohmann::json& j) {
             }
             continue;
         }
-        double* field = key == "spread_weight"           ? &o.spread_weight
-                        : key == "class_weight"          ? &o.class_weight
-                        : key == "unmatched_weight"      ? &o.unmatched_weight
-                        : key == "unlike_cost"           ? &o.unlike_cost
-                        : key == "request_only_cost"     ? &o.request_only_cost
-                        : key == "scale_weight"          ? &o.scale_weight
-                        : key == "offset_weight"         ? &o.offset_weight
-                        : key == "stretch"               ? &o.stretch
-                        : key == "orient"                ? &o.orient
-                        : key == "shape_weight"          ? &o.shape_weight
-                        : key == "mirror"                ? &o.mirror
-                        : key == "mirror_support"        ? &o.mirror_support
-                        : key == "inprocess_cost_weight" ? &o.inprocess_cost_weight
-                                                         : nullptr;
-        if (!field)
+        const NumberOption* n = std::find_if(std::begin(kNumberOptions), std::end(kNumberOptions),
+                                             [&](const NumberOption& m) { return key == m.key; });
+        if (n == std::end(kNumberOptions))
             throw Error(ErrorKind::format, fmt::format("retrieval options: unknown key '{}'", key));
         if (!value.is_number() || !std::isfinite(value.get<double>()) || value.get<double>() < 0)
             throw Error(ErrorKind::format,
                         fmt::format("retrieval options: '{}' must be a number >= 0", key));
-        if (key == "mirror_support" && value.get<double>() > 1)
-            throw Error(ErrorKind::format,
-                        "retrieval options: 'mirror_support' must be a number in [0, 1]");
-        *field = value.get<double>();
+        if (value.get<double>() > n->max)
+            throw Error(
+                ErrorKind::format,
+                fmt::format("retrieval options: '{}' must be a number in [0, {}]", key, n->max));
+        o.*n->field = value.get<double>();
     }
     return o;
 }

@@ -165,8 +165,10 @@ inline constexpr double kStretchLimit = 3.0;
 inline constexpr double kScaleRatioCap = 2.0794415416798357;  // ln 8
 
 nlohmann::json to_json(const RetrievalOptions& options);
-/// Missing keys keep their defaults, but for `stretch` (0: a library written before it); an unknown
-/// key, a wrong type or a negative weight throws Error(format).
+/// Missing keys keep their defaults, but for the options added after libraries were written
+/// (`stretch`, `orient`, `shape_weight`, `mirror`, `inprocess_cost_weight`: 0, what such a library
+/// was made without); an unknown key, a wrong type, a negative weight or a `mirror_support` above
+/// 1 throws Error(format).
 RetrievalOptions retrieval_options_from_json(const nlohmann::json& j);
 
 /// One part as the matching sees it.
