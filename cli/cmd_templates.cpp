@@ -177,6 +177,12 @@ PARTASM_COMMAND(
                        "(0: the fit alone)")
             ->capture_default_str()
             ->check(CLI::NonNegativeNumber);
+        app.add_option("--inprocess-float-gap", a->options.inprocess_float_gap,
+                       "In-process assembly (--fixed): of the 5 best-ranked templates, those that "
+                       "leave a part farther than this from every other part (normalized units) "
+                       "go behind the others (0: the ranking as it is)")
+            ->capture_default_str()
+            ->check(CLI::NonNegativeNumber);
         app.add_option("--unlike-cost", a->options.unlike_cost,
                        "Match cost per kit part from which a kit counts as unlike every template "
                        "(assemble warns, reports say \"unlike\")")

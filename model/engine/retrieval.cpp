@@ -221,6 +221,32 @@ std::vector<double> placed_pair_costs(const io::ShapeRecord& r, const std::vecto
     return extra;
 }
 
+// Whether some part to place lies farther than `gap` (normalized units, closest points of their
+// first kFloatPoints canonical points) from every other part of the kit posed by `poses`.
+bool leaves_part_floating(const io::ShapeRecord& r, const std::vector<bool>& placed,
+                          const io::PoseMatrix& poses, double gap) {
+    constexpr Eigen::Index kFloatPoints = 64;
+    std::vector<Eigen::MatrixX3f> clouds(r.part_count());
+    for (std::size_t i = 0; i < r.part_count(); ++i) {
+        const auto e = Eigen::Index(i);
+        const Eigen::Index n = std::min(kFloatPoints, r.points[i].rows());
+        clouds[i] = r.points[i].topRows(n) * rotation_of(poses, e).transpose();
+        clouds[i].rowwise() += poses.row(e).head<3>();
+    }
+    const float limit = float(gap * gap);
+    for (std::size_t u = 0; u < r.part_count(); ++u) {
+        if (placed[u] || clouds[u].rows() == 0) continue;
+        bool touches = false;
+        for (std::size_t j = 0; j < r.part_count() && !touches; ++j) {
+            if (j == u) continue;
+            for (Eigen::Index a = 0; a < clouds[u].rows() && !touches && clouds[j].rows() > 0; ++a)
+                touches = (clouds[j].rowwise() - clouds[u].row(a)).rowwise().squaredNorm().minCoeff() <= limit;
+        }
+        if (!touches) return true;
+    }
+    return false;
+}
+
 // Where the moved template puts the parts to place, spaced as the placed parts are
 // (kPlacedScaleMinSpread): along each axis of the moved template, the least-squares scale taking
 // the template's placed positions (after the fit) to the true ones about their means.
@@ -314,8 +340,9 @@ std::vector<std::vector<io::PoseMatrix>> RetrievalPredictor::predict_inprocess(
                          kb = b.fit.residual + per_part * b.cost;
             return ka != kb ? ka < kb : a.cost < b.cost;
         });
-        for (int k = 0; k < options.samples; ++k) {
-            const Candidate& c = cands[std::min<std::size_t>(std::size_t(k), cands.size() - 1)];
+        // A candidate's poses of the kit: the placed parts where they are, the others where the
+        // moved template puts them, spaced, then into their placed twins' mirror slots.
+        auto poses_of = [&](const Candidate& c) {
             io::PoseMatrix poses = r.poses;  // placed rows stay
             const Eigen::Quaternionf g(c.fit.rotation);
             const PlacedSpacing spacing = placed_spacing(r, placed[s], c.poses, c.fit);
@@ -338,6 +365,25 @@ std::vector<std::vector<io::PoseMatrix>> RetrievalPredictor::predict_inprocess(
                 mirror.min_support = library_.options().mirror_support;
                 pipeline::complete_by_mirror(r, placed[s], poses, mirror);
             }
+            return poses;
+        };
+        std::vector<io::PoseMatrix> ranked;
+        // Of the kInprocessFloatWindow best, those that leave a part floating go behind the
+        // others (RetrievalOptions::inprocess_float_gap).
+        if (const double gap = library_.options().inprocess_float_gap; gap > 0) {
+            const std::size_t w = std::min(cands.size(), kInprocessFloatWindow);
+            std::vector<io::PoseMatrix> touching, floating;
+            for (std::size_t k = 0; k < w; ++k) {
+                io::PoseMatrix poses = poses_of(cands[k]);
+                (leaves_part_floating(r, placed[s], poses, gap) ? floating : touching)
+                    .push_back(std::move(poses));
+            }
+            for (io::PoseMatrix& p : touching) ranked.push_back(std::move(p));
+            for (io::PoseMatrix& p : floating) ranked.push_back(std::move(p));
+        }
+        for (int k = 0; k < options.samples; ++k) {
+            const std::size_t at = std::min<std::size_t>(std::size_t(k), cands.size() - 1);
+            io::PoseMatrix poses = at < ranked.size() ? ranked[at] : poses_of(cands[at]);
             out[s].push_back(std::move(poses));
         }
     });

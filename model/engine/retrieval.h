@@ -37,6 +37,11 @@ inline constexpr int kInprocessRepairRounds = 2;
 /// assembly").
 inline constexpr double kPlacedScaleMinSpread = 0.05;
 
+/// In-process assembly looks this far down its ranking for a template that leaves no part to
+/// place floating (RetrievalOptions::inprocess_float_gap): the 5 best-fitting templates.
+/// Chosen on the val splits (docs/model.md "Floating parts"; 2 to 20 within 4 parts of each other).
+inline constexpr std::size_t kInprocessFloatWindow = 5;
+
 /// A template library as a Predictor (model/engine/predictor.h): sample k of a shape is the k-th
 /// cheapest template's poses (one layer), so eval's Min-of-K and assemble's --samples work as for
 /// a network. In-process assembly without a decoder: each of the kInprocessRerank cheapest

@@ -153,6 +153,14 @@ struct RetrievalOptions {
     /// alone (the cost breaks ties), and what a library file without the key gets. Chosen on the
     /// val splits and the corpus train split left one out (docs/model.md "In-process assembly").
     double inprocess_cost_weight = 0.1;
+    /// In-process assembly: of the kInprocessFloatWindow best-ranked templates, those whose poses
+    /// leave a part to place farther than this (normalized units, closest points) from every
+    /// other part of the kit go behind the others, so that the best template that sets each part
+    /// against the rest lends its poses. Every part of a piece of furniture touches another; a
+    /// template of another design may put the missing part in the air. 0: the ranking as it is,
+    /// and what a library file without the key gets. Chosen on the val splits and the corpus
+    /// train split left one out (docs/model.md "Floating parts").
+    double inprocess_float_gap = 0.1;
 };
 
 /// The stretch factor of a lent layout (RetrievalOptions::stretch) is kept in [1/3, 3]: a kit
@@ -166,7 +174,8 @@ inline constexpr double kScaleRatioCap = 2.0794415416798357;  // ln 8
 
 nlohmann::json to_json(const RetrievalOptions& options);
 /// Missing keys keep their defaults, but for the options added after libraries were written
-/// (`stretch`, `orient`, `shape_weight`, `mirror`, `inprocess_cost_weight`: 0, what such a library
+/// (`stretch`, `orient`, `shape_weight`, `mirror`, `inprocess_cost_weight`,
+/// `inprocess_float_gap`: 0, what such a library
 /// was made without); an unknown key, a wrong type, a negative weight or a `mirror_support` above
 /// 1 throws Error(format).
 RetrievalOptions retrieval_options_from_json(const nlohmann::json& j);

@@ -276,7 +276,12 @@ TEST(Retrieval, InProcessMovesTheTemplateOntoThePlacedParts) {
 // so the one to place takes the other place in any part order.
 TEST(Retrieval, InProcessPairsTwinsByWhereThePlacedOneIs) {
     const std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
-    const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64));
+    // These random shapes' parts touch nothing, their true places included: the floating test
+    // (InProcessPutsThePartToPlaceWhereItTouchesTheOthers) is off.
+    RetrievalOptions no_float;
+    no_float.inprocess_float_gap = 0.0;
+    const RetrievalPredictor p(
+        TemplateLibrary::build(test::record_pointers(shapes), 64, no_float));
     for (const std::vector<std::size_t>& order :
          {std::vector<std::size_t>{0, 1, 2, 3, 4}, std::vector<std::size_t>{1, 0, 2, 3, 4},
           std::vector<std::size_t>{4, 2, 1, 3, 0}}) {
@@ -445,6 +450,9 @@ TEST(Retrieval, InProcessCountsTheMatchCostBesideTheFit) {
     const auto legs_x = [&](double weight) {
         RetrievalOptions o;
         o.inprocess_cost_weight = weight;
+        // "like"'s legs, spaced as its higher shelf says, end short of the top: the floating
+        // test (InProcessPutsThePartToPlaceWhereItTouchesTheOthers) is off.
+        o.inprocess_float_gap = 0.0;
         const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64, o));
         const io::PoseMatrix out = p.predict_inprocess({&kit}, placed).at(0).at(0);
         return std::max(std::abs(out(1, 0)), std::abs(out(2, 0)));
@@ -460,6 +468,59 @@ TEST(Retrieval, InProcessCountsTheMatchCostBesideTheFit) {
                      RetrievalOptions{}.inprocess_cost_weight);
     j.erase("inprocess_cost_weight");
     EXPECT_DOUBLE_EQ(retrieval_options_from_json(j).inprocess_cost_weight, 0.0);
+}
+
+// Two templates for a kit of a top, two legs and a shelf between them, the shelf to place: "air"
+// holds the kit's very parts but its shelf 1.5 below the legs' feet; "held" its shelf where the
+// kit has it, its legs 0.1 further out. The placed parts fit "air" exactly, "held" only nearly,
+// so by the ranking alone "air" lends its shelf, in the air; with the floating test
+// (RetrievalOptions::inprocess_float_gap) it goes behind "held", whose shelf touches the legs.
+TEST(Retrieval, InProcessPutsThePartToPlaceWhereItTouchesTheOthers) {
+    std::mt19937 rng(41);
+    io::ShapeRecord kit = table_with_shelf("kit", rng);
+    // A shelf as wide as the legs stand apart, so that it touches them.
+    kit.points[3] = test::box_points(Eigen::Vector3f(1.8f, 0.05f, 0.8f), 64, rng);
+    io::ShapeRecord air = kit, held = kit;
+    air.shape_id = "air";
+    held.shape_id = "held";
+    air.poses(3, 1) = -1.5f;
+    held.poses(1, 0) = 1.0f;
+    held.poses(2, 0) = -1.0f;
+    const std::vector<io::ShapeRecord> shapes = {air, held};
+    const io::PoseMatrix truth = kit.poses;
+    kit.poses.row(3) << 0, 0, 0, 1, 0, 0, 0;  // the shelf to place
+    const std::vector<std::vector<bool>> placed = {{true, true, true, false}};
+    const auto shelf_y = [&](double gap, int samples) {
+        RetrievalOptions o;
+        o.inprocess_float_gap = gap;
+        const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64, o));
+        PredictOptions po;
+        po.samples = samples;
+        const std::vector<io::PoseMatrix> out = p.predict_inprocess({&kit}, placed, po).at(0);
+        std::vector<float> y;
+        for (const io::PoseMatrix& poses : out) {
+            for (Eigen::Index i : {0, 1, 2}) EXPECT_EQ(poses.row(i), kit.poses.row(i));
+            y.push_back(poses(3, 1));
+        }
+        return y;
+    };
+    ASSERT_GT(RetrievalOptions{}.inprocess_float_gap, 0.0);
+    EXPECT_NEAR(shelf_y(0.0, 1).at(0), -1.5f, 1e-4f);
+    EXPECT_NEAR(shelf_y(RetrievalOptions{}.inprocess_float_gap, 1).at(0), truth(3, 1), 0.05f);
+    // The floating template is not dropped: it is the second sample.
+    const std::vector<float> two = shelf_y(RetrievalOptions{}.inprocess_float_gap, 2);
+    ASSERT_EQ(two.size(), 2u);
+    EXPECT_NEAR(two[0], truth(3, 1), 0.05f);
+    EXPECT_NEAR(two[1], -1.5f, 1e-4f);
+    // A gap larger than the distance to the feet lets "air" stand first again.
+    EXPECT_NEAR(shelf_y(2.0, 1).at(0), -1.5f, 1e-4f);
+    // The gap goes through the files; a file without it ranks as before.
+    nlohmann::json j = to_json(RetrievalOptions{});
+    EXPECT_DOUBLE_EQ(j["inprocess_float_gap"].get<double>(), RetrievalOptions{}.inprocess_float_gap);
+    j.erase("inprocess_float_gap");
+    EXPECT_DOUBLE_EQ(retrieval_options_from_json(j).inprocess_float_gap, 0.0);
+    j["inprocess_float_gap"] = -0.1;
+    EXPECT_THROW(retrieval_options_from_json(j), Error);
 }
 
 }  // namespace
