@@ -38,8 +38,8 @@ inline constexpr int kInprocessRepairRounds = 2;
 inline constexpr double kPlacedScaleMinSpread = 0.05;
 
 /// In-process assembly looks this far down its ranking for a template that leaves no part to
-/// place floating (RetrievalOptions::inprocess_float_gap): the 5 best-fitting templates.
-/// Chosen on the val splits (docs/model.md "Floating parts"; 2 to 20 within 4 parts of each other).
+/// place floating (RetrievalOptions::inprocess_float_gap): the 5 best-ranked templates. Chosen
+/// on the val splits (docs/model.md "Floating parts": 3, 5 and 10 within 2 parts of each other).
 inline constexpr std::size_t kInprocessFloatWindow = 5;
 
 /// A template library as a Predictor (model/engine/predictor.h): sample k of a shape is the k-th
@@ -50,8 +50,10 @@ inline constexpr std::size_t kInprocessFloatWindow = 5;
 /// with the kit's again with the placed parts' positions in the cost and moved again, and the one
 /// the placed parts fit best (RetrievalOptions::inprocess_cost_weight adds its match cost) lends
 /// the other parts its moved poses, spaced as the placed parts are (kPlacedScaleMinSpread), a part
-/// whose twin is placed then taking the twin's free mirror slot (RetrievalOptions::mirror;
-/// has_inprocess_decoder() is true: predict_inprocess works).
+/// whose twin is placed then taking the twin's free mirror slot (RetrievalOptions::mirror); of
+/// the kInprocessFloatWindow best, those that leave a part floating go behind the others
+/// (RetrievalOptions::inprocess_float_gap). has_inprocess_decoder() is true: predict_inprocess
+/// works.
 class RetrievalPredictor : public Predictor {
 public:
     explicit RetrievalPredictor(TemplateLibrary library, nlohmann::json info = {});

@@ -178,8 +178,9 @@ RetrievalOptions retrieval_options_from_json(const nlohmann::json& j) {
             }
             continue;
         }
+        const std::string& name = key;  // a structured binding cannot be captured (clang, C++20)
         const NumberOption* n = std::find_if(std::begin(kNumberOptions), std::end(kNumberOptions),
-                                             [&](const NumberOption& m) { return key == m.key; });
+                                             [&](const NumberOption& m) { return name == m.key; });
         if (n == std::end(kNumberOptions))
             throw Error(ErrorKind::format, fmt::format("retrieval options: unknown key '{}'", key));
         if (!value.is_number() || !std::isfinite(value.get<double>()) || value.get<double>() < 0)
