@@ -183,6 +183,12 @@ PARTASM_COMMAND(
                        "go behind the others (0: the ranking as it is)")
             ->capture_default_str()
             ->check(CLI::NonNegativeNumber);
+        app.add_option("--inprocess-neighbour-weight", a->options.inprocess_neighbour_weight,
+                       "In-process assembly (--fixed) adds this times how far the fitted template "
+                       "misplaces the fixed part each part to place stands nearest to (normalized "
+                       "units, the mean over the parts to place) to its rank (0: not counted)")
+            ->capture_default_str()
+            ->check(CLI::NonNegativeNumber);
         app.add_option("--unlike-cost", a->options.unlike_cost,
                        "Match cost per kit part from which a kit counts as unlike every template "
                        "(assemble warns, reports say \"unlike\")")

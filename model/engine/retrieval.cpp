@@ -221,6 +221,44 @@ std::vector<double> placed_pair_costs(const io::ShapeRecord& r, const std::vecto
     return extra;
 }
 
+// How far the moved template misplaces the parts the parts to place stand against: for each part
+// to place, the placed part nearest to it in the template's layout `lent` (closest points of
+// their first kNeighbourPoints canonical points), and the distance from where the fit `fit`
+// moves that part to where it is; the mean over the parts to place (0 when none is placed). A
+// template may fit the placed parts as a whole and still stand a part to place against a
+// neighbour it misplaces.
+double neighbour_misfit(const io::ShapeRecord& r, const std::vector<bool>& placed,
+                        const io::PoseMatrix& lent, const Alignment& fit) {
+    constexpr Eigen::Index kNeighbourPoints = 32;
+    std::vector<Eigen::MatrixX3f> clouds(r.part_count());
+    for (std::size_t i = 0; i < r.part_count(); ++i) {
+        const auto e = Eigen::Index(i);
+        const Eigen::Index n = std::min(kNeighbourPoints, r.points[i].rows());
+        clouds[i] = r.points[i].topRows(n) * rotation_of(lent, e).transpose();
+        clouds[i].rowwise() += lent.row(e).head<3>();
+    }
+    double sum = 0;
+    int counted = 0;
+    for (std::size_t u = 0; u < r.part_count(); ++u) {
+        if (placed[u] || clouds[u].rows() == 0) continue;
+        float nearest = std::numeric_limits<float>::infinity();
+        std::size_t at = u;
+        for (std::size_t j = 0; j < r.part_count(); ++j) {
+            if (!placed[j] || clouds[j].rows() == 0) continue;
+            float d = std::numeric_limits<float>::infinity();
+            for (Eigen::Index a = 0; a < clouds[u].rows(); ++a)
+                d = std::min(d, (clouds[j].rowwise() - clouds[u].row(a)).rowwise().squaredNorm().minCoeff());
+            if (d < nearest) nearest = d, at = j;
+        }
+        if (at == u) continue;
+        const auto e = Eigen::Index(at);
+        const Eigen::Vector3f moved = fit.rotation * lent.row(e).head<3>().transpose() + fit.translation;
+        sum += (moved - r.poses.row(e).head<3>().transpose()).norm();
+        ++counted;
+    }
+    return counted ? sum / counted : 0.0;
+}
+
 // Whether some part to place lies farther than `gap` (normalized units, closest points of their
 // first kFloatPoints canonical points) from every other part of the kit posed by `poses`.
 bool leaves_part_floating(const io::ShapeRecord& r, const std::vector<bool>& placed,
@@ -310,8 +348,10 @@ std::vector<std::vector<io::PoseMatrix>> RetrievalPredictor::predict_inprocess(
             io::PoseMatrix poses;
             Alignment fit;
             double cost;
+            double neighbour = 0.0;  // neighbour_misfit()
         };
         std::vector<Candidate> cands;
+        const double neighbour_weight = library_.options().inprocess_neighbour_weight;
         const std::string category = drawn_category(library_, r, options);
         const std::vector<TemplateMatch> best = library_.best(
             parts, keep, category, left_out(library_, r, options), kit_scale(r, options));
@@ -331,13 +371,15 @@ std::vector<std::vector<io::PoseMatrix>> RetrievalPredictor::predict_inprocess(
                 c.poses = library_.stretched_poses(parts, paired);
                 c.fit = align_to_placed(r, placed[s], c.poses, library_.points());
             }
+            if (neighbour_weight > 0) c.neighbour = neighbour_misfit(r, placed[s], c.poses, c.fit);
             cands.push_back(std::move(c));
         }
-        // Ranked by the fit plus the match cost per kit part (RetrievalOptions), cost on ties.
+        // Ranked by the fit plus the match cost per kit part and the neighbours' misfit
+        // (RetrievalOptions), cost on ties.
         const double per_part = library_.options().inprocess_cost_weight / double(parts.size());
         std::stable_sort(cands.begin(), cands.end(), [&](const Candidate& a, const Candidate& b) {
-            const double ka = a.fit.residual + per_part * a.cost,
-                         kb = b.fit.residual + per_part * b.cost;
+            const double ka = a.fit.residual + per_part * a.cost + neighbour_weight * a.neighbour,
+                         kb = b.fit.residual + per_part * b.cost + neighbour_weight * b.neighbour;
             return ka != kb ? ka < kb : a.cost < b.cost;
         });
         // A candidate's poses of the kit: the placed parts where they are, the others where the

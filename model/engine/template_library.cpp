@@ -146,8 +146,10 @@ constexpr NumberOption kNumberOptions[] = {
     {"mirror_support", &RetrievalOptions::mirror_support, kDefault, 1.0},
     // or rank in-process templates by their match cost too,
     {"inprocess_cost_weight", &RetrievalOptions::inprocess_cost_weight, 0.0, kNoMax},
-    // or move in-process templates that leave a part floating behind the others.
+    // or move in-process templates that leave a part floating behind the others,
     {"inprocess_float_gap", &RetrievalOptions::inprocess_float_gap, 0.0, kNoMax},
+    // or count the in-process neighbours' misfit.
+    {"inprocess_neighbour_weight", &RetrievalOptions::inprocess_neighbour_weight, 0.0, kNoMax},
 };
 
 }  // namespace

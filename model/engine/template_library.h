@@ -161,6 +161,14 @@ struct RetrievalOptions {
     /// and what a library file without the key gets. Chosen on the val splits and the corpus
     /// train split left one out (docs/model.md "Floating parts").
     double inprocess_float_gap = 0.1;
+    /// In-process assembly adds this times the neighbours' misfit to the rank of each template
+    /// (beside the fit and the match cost): for each part to place, the placed part it stands
+    /// nearest to in the template's layout, and how far (normalized units) the fitted template
+    /// puts that part from where it is, the mean over the parts to place. A template may fit the
+    /// placed parts as a whole and misplace the very ones the missing part stands against. 0:
+    /// not counted, and what a library file without the key gets. Chosen on the val splits and
+    /// the corpus train split left one out (docs/model.md "Neighbours in-process").
+    double inprocess_neighbour_weight = 0.1;
 };
 
 /// The stretch factor of a lent layout (RetrievalOptions::stretch) is kept in [1/3, 3]: a kit
@@ -175,7 +183,7 @@ inline constexpr double kScaleRatioCap = 2.0794415416798357;  // ln 8
 nlohmann::json to_json(const RetrievalOptions& options);
 /// Missing keys keep their defaults, but for the options added after libraries were written
 /// (`stretch`, `orient`, `shape_weight`, `mirror`, `inprocess_cost_weight`,
-/// `inprocess_float_gap`: 0, what such a library
+/// `inprocess_float_gap`, `inprocess_neighbour_weight`: 0, what such a library
 /// was made without); an unknown key, a wrong type, a negative weight or a `mirror_support` above
 /// 1 throws Error(format).
 RetrievalOptions retrieval_options_from_json(const nlohmann::json& j);

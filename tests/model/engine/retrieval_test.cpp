@@ -523,5 +523,58 @@ TEST(Retrieval, InProcessPutsThePartToPlaceWhereItTouchesTheOthers) {
     EXPECT_THROW(retrieval_options_from_json(j), Error);
 }
 
+// A kit of eight boxes of distinct sizes in a ring and a small cube standing on box 0, the cube to
+// place, and two templates: "out" holds the kit's parts but box 0, with the cube on it, 0.4
+// further out; "turned" its parts where the kit has them but the long box 4, across the ring,
+// turned a quarter about its centre. The placed parts fit "out" better as a whole (one part 0.4
+// off against one long part turned), but it misplaces the very box the cube stands on; with the
+// neighbours' misfit weighed (RetrievalOptions::inprocess_neighbour_weight), "turned", whose box
+// 0 stands where the kit's does, lends the cube.
+TEST(Retrieval, InProcessWeighsHowTheTemplatePlacesThePartsNeighbour) {
+    std::mt19937 rng(43);
+    io::ShapeRecord kit = test::make_shape("kit", 9, 64, 7, /*twins=*/false);
+    kit.points[0] = test::box_points(Eigen::Vector3f(0.3f, 0.3f, 0.3f), 64, rng);
+    kit.points[4] = test::box_points(Eigen::Vector3f(1.0f, 0.1f, 0.1f), 64, rng);
+    kit.points[8] = test::box_points(Eigen::Vector3f(0.2f, 0.2f, 0.2f), 64, rng);
+    for (int i = 0; i < 8; ++i) {
+        const float a = float(EIGEN_PI) * float(i) / 4.0f;
+        kit.poses.row(i) << std::cos(a), 0, std::sin(a), 1, 0, 0, 0;
+    }
+    kit.poses.row(8) << 1.0f, 0.25f, 0, 1, 0, 0, 0;  // on box 0 (its top at 0.15)
+    io::ShapeRecord out = kit, turned = kit;
+    out.shape_id = "out";
+    turned.shape_id = "turned";
+    out.poses(0, 0) = 1.4f;
+    out.poses(8, 0) = 1.4f;
+    const Eigen::Quaternionf quarter(
+        Eigen::AngleAxisf(float(EIGEN_PI / 2), Eigen::Vector3f::UnitY()));
+    turned.poses.row(4).tail<4>() << quarter.w(), quarter.x(), quarter.y(), quarter.z();
+    const std::vector<io::ShapeRecord> shapes = {out, turned};
+    const io::PoseMatrix truth = kit.poses;
+    kit.poses.row(8) << 0, 0, 0, 1, 0, 0, 0;  // the cube to place
+    std::vector<bool> placed(9, true);
+    placed[8] = false;
+    const auto cube = [&](double weight) {
+        RetrievalOptions o;
+        o.inprocess_neighbour_weight = weight;
+        o.inprocess_float_gap = 0.0;  // the neighbours alone
+        const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64, o));
+        const io::PoseMatrix poses = p.predict_inprocess({&kit}, {placed}).at(0).at(0);
+        for (Eigen::Index i = 0; i < 8; ++i) EXPECT_EQ(poses.row(i), kit.poses.row(i));
+        return Eigen::Vector3f(poses.row(8).head<3>().transpose());
+    };
+    const Eigen::Vector3f at = truth.row(8).head<3>().transpose();
+    EXPECT_GT((cube(0.0) - at).norm(), 0.15f) << cube(0.0).transpose();
+    ASSERT_GT(RetrievalOptions{}.inprocess_neighbour_weight, 0.0);
+    EXPECT_LT((cube(RetrievalOptions{}.inprocess_neighbour_weight) - at).norm(), 0.05f)
+        << cube(RetrievalOptions{}.inprocess_neighbour_weight).transpose();
+    // The weight goes through the files; a file without it does not count the neighbours.
+    nlohmann::json j = to_json(RetrievalOptions{});
+    EXPECT_DOUBLE_EQ(j["inprocess_neighbour_weight"].get<double>(),
+                     RetrievalOptions{}.inprocess_neighbour_weight);
+    j.erase("inprocess_neighbour_weight");
+    EXPECT_DOUBLE_EQ(retrieval_options_from_json(j).inprocess_neighbour_weight, 0.0);
+}
+
 }  // namespace
 }  // namespace partasm::model
