@@ -48,7 +48,9 @@ inline constexpr std::size_t kInprocessFloatWindow = 5;
 /// templates, its layout stretched to the kit's part sizes (TemplateLibrary::stretched_poses), is
 /// moved rigidly onto the placed parts (Umeyama on their clouds), its parts paired
 /// with the kit's again with the placed parts' positions in the cost and moved again, and the one
-/// the placed parts fit best (RetrievalOptions::inprocess_cost_weight adds its match cost) lends
+/// the placed parts fit best (RetrievalOptions::inprocess_cost_weight adds its match cost,
+/// RetrievalOptions::inprocess_neighbour_weight how far it misplaces the placed parts that the
+/// parts to place stand against) lends
 /// the other parts its moved poses, spaced as the placed parts are (kPlacedScaleMinSpread), a part
 /// whose twin is placed then taking the twin's free mirror slot (RetrievalOptions::mirror); of
 /// the kInprocessFloatWindow best, those that leave a part floating go behind the others
