@@ -221,6 +221,19 @@ std::vector<double> placed_pair_costs(const io::ShapeRecord& r, const std::vecto
     return extra;
 }
 
+// The first `points` canonical points of each part of `r`, posed by `poses`.
+std::vector<Eigen::MatrixX3f> posed_clouds(const io::ShapeRecord& r, const io::PoseMatrix& poses,
+                                           Eigen::Index points) {
+    std::vector<Eigen::MatrixX3f> clouds(r.part_count());
+    for (std::size_t i = 0; i < r.part_count(); ++i) {
+        const auto e = Eigen::Index(i);
+        const Eigen::Index n = std::min(points, r.points[i].rows());
+        clouds[i] = r.points[i].topRows(n) * rotation_of(poses, e).transpose();
+        clouds[i].rowwise() += poses.row(e).head<3>();
+    }
+    return clouds;
+}
+
 // How far the moved template misplaces the parts the parts to place stand against: for each part
 // to place, the placed part nearest to it in the template's layout `lent` (closest points of
 // their first kNeighbourPoints canonical points), and the distance from where the fit `fit`
@@ -230,13 +243,7 @@ std::vector<double> placed_pair_costs(const io::ShapeRecord& r, const std::vecto
 double neighbour_misfit(const io::ShapeRecord& r, const std::vector<bool>& placed,
                         const io::PoseMatrix& lent, const Alignment& fit) {
     constexpr Eigen::Index kNeighbourPoints = 32;
-    std::vector<Eigen::MatrixX3f> clouds(r.part_count());
-    for (std::size_t i = 0; i < r.part_count(); ++i) {
-        const auto e = Eigen::Index(i);
-        const Eigen::Index n = std::min(kNeighbourPoints, r.points[i].rows());
-        clouds[i] = r.points[i].topRows(n) * rotation_of(lent, e).transpose();
-        clouds[i].rowwise() += lent.row(e).head<3>();
-    }
+    const std::vector<Eigen::MatrixX3f> clouds = posed_clouds(r, lent, kNeighbourPoints);
     double sum = 0;
     int counted = 0;
     for (std::size_t u = 0; u < r.part_count(); ++u) {
@@ -247,12 +254,14 @@ double neighbour_misfit(const io::ShapeRecord& r, const std::vector<bool>& place
             if (!placed[j] || clouds[j].rows() == 0) continue;
             float d = std::numeric_limits<float>::infinity();
             for (Eigen::Index a = 0; a < clouds[u].rows(); ++a)
-                d = std::min(d, (clouds[j].rowwise() - clouds[u].row(a)).rowwise().squaredNorm().minCoeff());
+                d = std::min(
+                    d, (clouds[j].rowwise() - clouds[u].row(a)).rowwise().squaredNorm().minCoeff());
             if (d < nearest) nearest = d, at = j;
         }
         if (at == u) continue;
         const auto e = Eigen::Index(at);
-        const Eigen::Vector3f moved = fit.rotation * lent.row(e).head<3>().transpose() + fit.translation;
+        const Eigen::Vector3f moved =
+            fit.rotation * lent.row(e).head<3>().transpose() + fit.translation;
         sum += (moved - r.poses.row(e).head<3>().transpose()).norm();
         ++counted;
     }
@@ -264,13 +273,7 @@ double neighbour_misfit(const io::ShapeRecord& r, const std::vector<bool>& place
 bool leaves_part_floating(const io::ShapeRecord& r, const std::vector<bool>& placed,
                           const io::PoseMatrix& poses, double gap) {
     constexpr Eigen::Index kFloatPoints = 64;
-    std::vector<Eigen::MatrixX3f> clouds(r.part_count());
-    for (std::size_t i = 0; i < r.part_count(); ++i) {
-        const auto e = Eigen::Index(i);
-        const Eigen::Index n = std::min(kFloatPoints, r.points[i].rows());
-        clouds[i] = r.points[i].topRows(n) * rotation_of(poses, e).transpose();
-        clouds[i].rowwise() += poses.row(e).head<3>();
-    }
+    const std::vector<Eigen::MatrixX3f> clouds = posed_clouds(r, poses, kFloatPoints);
     const float limit = float(gap * gap);
     for (std::size_t u = 0; u < r.part_count(); ++u) {
         if (placed[u] || clouds[u].rows() == 0) continue;
@@ -278,7 +281,9 @@ bool leaves_part_floating(const io::ShapeRecord& r, const std::vector<bool>& pla
         for (std::size_t j = 0; j < r.part_count() && !touches; ++j) {
             if (j == u) continue;
             for (Eigen::Index a = 0; a < clouds[u].rows() && !touches && clouds[j].rows() > 0; ++a)
-                touches = (clouds[j].rowwise() - clouds[u].row(a)).rowwise().squaredNorm().minCoeff() <= limit;
+                touches =
+                    (clouds[j].rowwise() - clouds[u].row(a)).rowwise().squaredNorm().minCoeff() <=
+                    limit;
         }
         if (!touches) return true;
     }

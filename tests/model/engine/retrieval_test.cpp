@@ -280,8 +280,7 @@ TEST(Retrieval, InProcessPairsTwinsByWhereThePlacedOneIs) {
     // (InProcessPutsThePartToPlaceWhereItTouchesTheOthers) is off.
     RetrievalOptions no_float;
     no_float.inprocess_float_gap = 0.0;
-    const RetrievalPredictor p(
-        TemplateLibrary::build(test::record_pointers(shapes), 64, no_float));
+    const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64, no_float));
     for (const std::vector<std::size_t>& order :
          {std::vector<std::size_t>{0, 1, 2, 3, 4}, std::vector<std::size_t>{1, 0, 2, 3, 4},
           std::vector<std::size_t>{4, 2, 1, 3, 0}}) {
@@ -516,7 +515,8 @@ TEST(Retrieval, InProcessPutsThePartToPlaceWhereItTouchesTheOthers) {
     EXPECT_NEAR(shelf_y(2.0, 1).at(0), -1.5f, 1e-4f);
     // The gap goes through the files; a file without it ranks as before.
     nlohmann::json j = to_json(RetrievalOptions{});
-    EXPECT_DOUBLE_EQ(j["inprocess_float_gap"].get<double>(), RetrievalOptions{}.inprocess_float_gap);
+    EXPECT_DOUBLE_EQ(j["inprocess_float_gap"].get<double>(),
+                     RetrievalOptions{}.inprocess_float_gap);
     j.erase("inprocess_float_gap");
     EXPECT_DOUBLE_EQ(retrieval_options_from_json(j).inprocess_float_gap, 0.0);
     j["inprocess_float_gap"] = -0.1;
