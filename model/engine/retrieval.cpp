@@ -244,19 +244,31 @@ double neighbour_misfit(const io::ShapeRecord& r, const std::vector<bool>& place
                         const io::PoseMatrix& lent, const Alignment& fit) {
     constexpr Eigen::Index kNeighbourPoints = 32;
     const std::vector<Eigen::MatrixX3f> clouds = posed_clouds(r, lent, kNeighbourPoints);
+    // The clouds' boxes: a placed part whose box lies farther than the nearest part found so far
+    // cannot be nearer (the same choice as comparing every pair, in a fraction of the time).
+    std::vector<Eigen::AlignedBox3f> boxes(r.part_count());
+    for (std::size_t i = 0; i < r.part_count(); ++i)
+        for (Eigen::Index a = 0; a < clouds[i].rows(); ++a)
+            boxes[i].extend(Eigen::Vector3f(clouds[i].row(a).transpose()));
     double sum = 0;
     int counted = 0;
     for (std::size_t u = 0; u < r.part_count(); ++u) {
         if (placed[u] || clouds[u].rows() == 0) continue;
+        // Nearest boxes first; on equal distances the lower index, as in index order.
+        std::vector<std::pair<float, std::size_t>> order;
+        for (std::size_t j = 0; j < r.part_count(); ++j)
+            if (placed[j] && clouds[j].rows() > 0)
+                order.push_back({boxes[u].squaredExteriorDistance(boxes[j]), j});
+        std::sort(order.begin(), order.end());
         float nearest = std::numeric_limits<float>::infinity();
         std::size_t at = u;
-        for (std::size_t j = 0; j < r.part_count(); ++j) {
-            if (!placed[j] || clouds[j].rows() == 0) continue;
+        for (const auto& [bound, j] : order) {
+            if (bound > nearest * (1.0f + 1e-5f)) break;
             float d = std::numeric_limits<float>::infinity();
             for (Eigen::Index a = 0; a < clouds[u].rows(); ++a)
                 d = std::min(
                     d, (clouds[j].rowwise() - clouds[u].row(a)).rowwise().squaredNorm().minCoeff());
-            if (d < nearest) nearest = d, at = j;
+            if (d < nearest || (d == nearest && j < at)) nearest = d, at = j;
         }
         if (at == u) continue;
         const auto e = Eigen::Index(at);
