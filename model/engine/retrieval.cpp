@@ -20,6 +20,7 @@
 #include <cmath>
 
 #include "io/error.h"
+#include "pipeline/geometry/cloud_chamfer.h"
 #include "pipeline/geometry/mirror_completion.h"
 
 namespace partasm::model {
@@ -264,10 +265,7 @@ double neighbour_misfit(const io::ShapeRecord& r, const std::vector<bool>& place
         std::size_t at = u;
         for (const auto& [bound, j] : order) {
             if (bound > nearest * (1.0f + 1e-5f)) break;
-            float d = std::numeric_limits<float>::infinity();
-            for (Eigen::Index a = 0; a < clouds[u].rows(); ++a)
-                d = std::min(
-                    d, (clouds[j].rowwise() - clouds[u].row(a)).rowwise().squaredNorm().minCoeff());
+            const float d = pipeline::cloud_gap_squared(clouds[u], clouds[j]);
             if (d < nearest || (d == nearest && j < at)) nearest = d, at = j;
         }
         if (at == u) continue;
@@ -290,13 +288,8 @@ bool leaves_part_floating(const io::ShapeRecord& r, const std::vector<bool>& pla
     for (std::size_t u = 0; u < r.part_count(); ++u) {
         if (placed[u] || clouds[u].rows() == 0) continue;
         bool touches = false;
-        for (std::size_t j = 0; j < r.part_count() && !touches; ++j) {
-            if (j == u) continue;
-            for (Eigen::Index a = 0; a < clouds[u].rows() && !touches && clouds[j].rows() > 0; ++a)
-                touches =
-                    (clouds[j].rowwise() - clouds[u].row(a)).rowwise().squaredNorm().minCoeff() <=
-                    limit;
-        }
+        for (std::size_t j = 0; j < r.part_count() && !touches; ++j)
+            touches = j != u && pipeline::cloud_gap_squared(clouds[u], clouds[j]) <= limit;
         if (!touches) return true;
     }
     return false;

@@ -1,7 +1,10 @@
-// pipeline/geometry/cloud_chamfer.h: the symmetric Chamfer distance of two small clouds.
+// pipeline/geometry/cloud_chamfer.h: the symmetric Chamfer distance of two small clouds, and
+// their gap.
 #include "pipeline/geometry/cloud_chamfer.h"
 
 #include <gtest/gtest.h>
+
+#include <limits>
 
 namespace partasm::pipeline {
 namespace {
@@ -19,6 +22,16 @@ TEST(CloudChamfer, MeanSquaredNearestDistanceBothWays) {
     Eigen::MatrixX3f s = a;
     s.col(0).array() += 0.1f;
     EXPECT_NEAR(cloud_chamfer(a, s), 0.02, 1e-6);
+}
+
+TEST(CloudChamfer, GapIsTheClosestPairsSquaredDistance) {
+    Eigen::MatrixX3f a(2, 3), b(2, 3);
+    a << 0, 0, 0, 1, 0, 0;
+    b << 3, 0, 0, 1.5f, 0.5f, 0;  // nearest pair: (1, 0, 0) and (1.5, 0.5, 0)
+    EXPECT_FLOAT_EQ(cloud_gap_squared(a, b), 0.5f);
+    EXPECT_FLOAT_EQ(cloud_gap_squared(b, a), 0.5f);
+    EXPECT_FLOAT_EQ(cloud_gap_squared(a, a), 0.0f);
+    EXPECT_EQ(cloud_gap_squared(a, Eigen::MatrixX3f(0, 3)), std::numeric_limits<float>::infinity());
 }
 
 }  // namespace
