@@ -280,7 +280,8 @@ PARTASM_COMMAND(
             "--candidates-dir", c->candidates_dir,
             "Also write every candidate of --samples, unrefined, as DIR/candidate-<k>.<ext of -o> "
             "(k as in the report's selection; with the template library the k-th nearest "
-            "template): alternatives to look at when the kit is unlike every template");
+            "template that assembles the kit otherwise than those before it): alternatives to "
+            "look at when the kit is unlike every template");
         app.add_option("--samples", c->samples,
                        "Candidate assemblies (the first with zero noise); one is kept by --select "
                        "(docs/assembly.md: measured no more accurate than 1)")

@@ -189,6 +189,13 @@ PARTASM_COMMAND(
                        "units, the mean over the parts to place) to its rank (0: not counted)")
             ->capture_default_str()
             ->check(CLI::NonNegativeNumber);
+        app.add_option("--distinct-samples", a->options.distinct_samples,
+                       "Several samples (assemble --samples K, eval's Min-of-K): of the 5 K "
+                       "cheapest templates, one that places every part within this Chamfer "
+                       "distance of where an earlier sample does adds nothing and goes behind "
+                       "the others (the part accuracy's 0.01; 0: the K cheapest as ranked)")
+            ->capture_default_str()
+            ->check(CLI::NonNegativeNumber);
         app.add_option("--unlike-cost", a->options.unlike_cost,
                        "Match cost per kit part from which a kit counts as unlike every template "
                        "(assemble warns, reports say \"unlike\")")

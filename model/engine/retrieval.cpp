@@ -18,6 +18,8 @@
 #endif
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <optional>
 
 #include "io/error.h"
 #include "pipeline/geometry/cloud_chamfer.h"
@@ -53,6 +55,58 @@ std::string drawn_category(const TemplateLibrary& lib, const io::ShapeRecord& r,
 }
 
 // The shape's scale in metres, or 0 when unknown (PredictOptions::metres_per_unit).
+Eigen::Matrix3f rotation_of(const io::PoseMatrix& poses, Eigen::Index i) {
+    return Eigen::Quaternionf(poses(i, 3), poses(i, 4), poses(i, 5), poses(i, 6))
+        .normalized()
+        .toRotationMatrix();
+}
+
+// The first `points` canonical points of each part of `r`, posed by `poses`.
+std::vector<Eigen::MatrixX3f> posed_clouds(const io::ShapeRecord& r, const io::PoseMatrix& poses,
+                                           Eigen::Index points) {
+    std::vector<Eigen::MatrixX3f> clouds(r.part_count());
+    for (std::size_t i = 0; i < r.part_count(); ++i) {
+        const auto e = Eigen::Index(i);
+        const Eigen::Index n = std::min(points, r.points[i].rows());
+        clouds[i] = r.points[i].topRows(n) * rotation_of(poses, e).transpose();
+        clouds[i].rowwise() += poses.row(e).head<3>();
+    }
+    return clouds;
+}
+
+// Of `count` candidates (best first) whose poses `lent(c)` gives, the indices of the `wanted`
+// samples to keep (RetrievalOptions::distinct_samples): in order, each one that places some kit
+// part farther than `tau` (Chamfer of its first kTemplateCloudPoints points) from where every
+// kept one places that part and each part of its class; then those passed over, in order, while
+// fewer than `wanted` are kept. The first is always kept; `lent` is asked only for the
+// candidates looked at.
+std::vector<std::size_t> distinct_samples(
+    const io::ShapeRecord& r, std::size_t count,
+    const std::function<const io::PoseMatrix&(std::size_t)>& lent, std::size_t wanted, double tau) {
+    std::vector<std::vector<Eigen::MatrixX3f>> clouds(count);
+    const std::size_t q = r.part_count();
+    const auto alike = [&](std::size_t a, std::size_t b) {  // every part placed alike
+        for (std::size_t i = 0; i < q; ++i) {
+            bool found = false;
+            for (std::size_t j = 0; j < q && !found; ++j)
+                found = r.equivalence[i] == r.equivalence[j] &&
+                        pipeline::cloud_chamfer(clouds[a][i], clouds[b][j]) < tau;
+            if (!found) return false;
+        }
+        return true;
+    };
+    std::vector<std::size_t> kept, passed;
+    for (std::size_t c = 0; c < count && kept.size() < wanted; ++c) {
+        clouds[c] = posed_clouds(r, lent(c), kTemplateCloudPoints);
+        const bool adds =
+            std::none_of(kept.begin(), kept.end(), [&](std::size_t k) { return alike(c, k); });
+        (adds ? kept : passed).push_back(c);
+    }
+    for (std::size_t c : passed)
+        if (kept.size() < wanted) kept.push_back(c);
+    return kept;
+}
+
 double kit_scale(const io::ShapeRecord& r, const PredictOptions& o) {
     const double s = r.scale * o.metres_per_unit;
     return std::isfinite(s) && s > 0 ? s : 0.0;
@@ -118,17 +172,21 @@ std::vector<ShapePrediction> RetrievalPredictor::predict(
         const std::string category = drawn_category(library_, *shapes[s], options);
         const double shape_weight = library_.has_clouds() ? library_.options().shape_weight : 0.0;
         const std::size_t wanted = std::size_t(options.samples);
-        std::vector<TemplateMatch> best = library_.best(
-            parts, shape_weight > 0 ? std::max(wanted, kShapeRerank) : wanted, category,
-            left_out(library_, *shapes[s], options), kit_scale(*shapes[s], options));
+        const double distinct = library_.options().distinct_samples;
+        // Distinct samples are drawn from a pool of the cheapest (RetrievalOptions).
+        const std::size_t drawn = distinct > 0 && wanted > 1 ? kDistinctPool * wanted : wanted;
+        std::vector<TemplateMatch> best =
+            library_.best(parts, shape_weight > 0 ? std::max(drawn, kShapeRerank) : drawn, category,
+                          left_out(library_, *shapes[s], options), kit_scale(*shapes[s], options));
         if (best.empty()) throw_no_template(library_, *shapes[s], category);
         // A property of the kit, the same for every sample: even its cheapest template is unlike
         // it.
         const bool unlike =
             best.front().cost >= library_.options().unlike_cost * double(parts.size());
-        if (shape_weight > 0) {  // ranked again with the parts' shapes (RetrievalOptions)
+        if (shape_weight >
+            0) {  // the cheapest ranked again with the parts' shapes (RetrievalOptions)
             std::vector<std::pair<double, std::size_t>> rank;
-            for (std::size_t c = 0; c < best.size(); ++c)
+            for (std::size_t c = 0; c < std::min(best.size(), kShapeRerank); ++c)
                 rank.push_back({best[c].cost +
                                     library_.held_back(best[c].template_index, parts.size(),
                                                        category) +
@@ -137,17 +195,28 @@ std::vector<ShapePrediction> RetrievalPredictor::predict(
             std::stable_sort(rank.begin(), rank.end(), [](const auto& a, const auto& b) {
                 return a.first < b.first;
             });
-            std::vector<TemplateMatch> ranked;
-            for (std::size_t c = 0; c < rank.size() && c < wanted; ++c)
-                ranked.push_back(std::move(best[rank[c].second]));
+            std::vector<TemplateMatch> ranked;  // the reranked, then the rest in cost order
+            for (const auto& entry : rank) ranked.push_back(std::move(best[entry.second]));
+            for (std::size_t c = rank.size(); c < best.size(); ++c)
+                ranked.push_back(std::move(best[c]));
             best = std::move(ranked);
         }
+        // The lent poses (stretched, centred, turned), made for the candidates looked at only.
+        std::vector<std::optional<io::PoseMatrix>> lent(std::min(best.size(), drawn));
+        const auto lent_poses = [&](std::size_t c) -> const io::PoseMatrix& {
+            if (!lent[c]) lent[c] = library_.centred_poses(*shapes[s], parts, best[c]);
+            return *lent[c];
+        };
+        std::vector<std::size_t> order(lent.size());
+        for (std::size_t c = 0; c < order.size(); ++c) order[c] = c;
+        if (drawn > wanted)
+            order = distinct_samples(*shapes[s], lent.size(), lent_poses, wanted, distinct);
         for (int k = 0; k < options.samples; ++k) {
             // Fewer templates than samples: the last one repeats.
-            const TemplateMatch& m = best[std::min<std::size_t>(std::size_t(k), best.size() - 1)];
-            const TemplateLibrary::Template& t = library_.templates()[m.template_index];
-            out[s].poses.push_back({library_.centred_poses(*shapes[s], parts, m)});
-            out[s].sources.push_back({t.id, t.category, m.cost, unlike});
+            const std::size_t c = order[std::min<std::size_t>(std::size_t(k), order.size() - 1)];
+            const TemplateLibrary::Template& t = library_.templates()[best[c].template_index];
+            out[s].poses.push_back({lent_poses(c)});
+            out[s].sources.push_back({t.id, t.category, best[c].cost, unlike});
         }
     });
     return out;
@@ -163,12 +232,6 @@ struct Alignment {
     Eigen::Vector3f translation = Eigen::Vector3f::Zero();
     double residual = 0.0;
 };
-
-Eigen::Matrix3f rotation_of(const io::PoseMatrix& poses, Eigen::Index i) {
-    return Eigen::Quaternionf(poses(i, 3), poses(i, 4), poses(i, 5), poses(i, 6))
-        .normalized()
-        .toRotationMatrix();
-}
 
 Alignment align_to_placed(const io::ShapeRecord& r, const std::vector<bool>& placed,
                           const io::PoseMatrix& lent, int points) {
@@ -220,19 +283,6 @@ std::vector<double> placed_pair_costs(const io::ShapeRecord& r, const std::vecto
                     double((at - r.poses.row(Eigen::Index(i)).head<3>().transpose()).norm());
     }
     return extra;
-}
-
-// The first `points` canonical points of each part of `r`, posed by `poses`.
-std::vector<Eigen::MatrixX3f> posed_clouds(const io::ShapeRecord& r, const io::PoseMatrix& poses,
-                                           Eigen::Index points) {
-    std::vector<Eigen::MatrixX3f> clouds(r.part_count());
-    for (std::size_t i = 0; i < r.part_count(); ++i) {
-        const auto e = Eigen::Index(i);
-        const Eigen::Index n = std::min(points, r.points[i].rows());
-        clouds[i] = r.points[i].topRows(n) * rotation_of(poses, e).transpose();
-        clouds[i].rowwise() += poses.row(e).head<3>();
-    }
-    return clouds;
 }
 
 // How far the moved template misplaces the parts the parts to place stand against: for each part

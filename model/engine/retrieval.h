@@ -1,7 +1,9 @@
 // Template retrieval as a Predictor (model/engine/predictor.h): a kit is assembled with the
 // poses of the most similar shape of a template library (model/engine/template_library.h,
 // docs/model.md "Template retrieval"); the K cheapest templates are the K candidates of a
-// Min-of-K; in-process assembly moves the best-fitting template onto the placed parts.
+// Min-of-K, one that would place every part as an earlier one passed over
+// (RetrievalOptions::distinct_samples); in-process assembly moves the best-fitting template onto
+// the placed parts.
 // Torch-free, so `partasm` and `partasm-torch` run it alike.
 #pragma once
 
@@ -43,12 +45,14 @@ inline constexpr double kPlacedScaleMinSpread = 0.05;
 inline constexpr std::size_t kInprocessFloatWindow = 5;
 
 /// A template library as a Predictor (model/engine/predictor.h): sample k of a shape is the k-th
-/// cheapest template's poses (one layer), so eval's Min-of-K and assemble's --samples work as for
-/// a network. In-process assembly without a decoder: each of the kInprocessRerank cheapest
-/// templates, its layout stretched to the kit's part sizes (TemplateLibrary::stretched_poses), is
-/// moved rigidly onto the placed parts (Umeyama on their clouds), its parts paired
-/// with the kit's again with the placed parts' positions in the cost and moved again, and the one
-/// the placed parts fit best (RetrievalOptions::inprocess_cost_weight adds its match cost,
+/// cheapest template's poses (one layer; of the kDistinctPool x K cheapest, those that would
+/// place every part as an earlier sample does go behind: RetrievalOptions::distinct_samples), so
+/// eval's Min-of-K and assemble's --samples work as for a network. In-process assembly without a
+/// decoder: each of the kInprocessRerank cheapest templates, its layout stretched to the kit's part
+/// sizes (TemplateLibrary::stretched_poses), is moved rigidly onto the placed parts (Umeyama on
+/// their clouds), its parts paired with the kit's again with the placed parts' positions in the
+/// cost and moved again, and the one the placed parts fit best
+/// (RetrievalOptions::inprocess_cost_weight adds its match cost,
 /// RetrievalOptions::inprocess_neighbour_weight how far it misplaces the placed parts that the
 /// parts to place stand against) lends
 /// the other parts its moved poses, spaced as the placed parts are (kPlacedScaleMinSpread), a part

@@ -148,8 +148,10 @@ constexpr NumberOption kNumberOptions[] = {
     {"inprocess_cost_weight", &RetrievalOptions::inprocess_cost_weight, 0.0, kNoMax},
     // or move in-process templates that leave a part floating behind the others,
     {"inprocess_float_gap", &RetrievalOptions::inprocess_float_gap, 0.0, kNoMax},
-    // or count the in-process neighbours' misfit.
+    // or count the in-process neighbours' misfit,
     {"inprocess_neighbour_weight", &RetrievalOptions::inprocess_neighbour_weight, 0.0, kNoMax},
+    // or keep Min-of-K samples apart.
+    {"distinct_samples", &RetrievalOptions::distinct_samples, 0.0, kNoMax},
 };
 
 }  // namespace

@@ -128,7 +128,8 @@ struct RetrievalOptions {
     /// reported cost (and `unlike_cost`'s test, on the cheapest template) stays the match's. 0: the
     /// cheapest template wins, and what a library file without the key gets; a library without
     /// clouds ranks by cost alone. One-sample assembly and Min-of-K (sample k is the k-th of the
-    /// new ranking); in-process assembly ranks by how the placed parts fit. Chosen on the val
+    /// new ranking, templates past the kShapeRerank cheapest following in cost order);
+    /// in-process assembly ranks by how the placed parts fit. Chosen on the val
     /// splits and the corpus train split left one out (docs/model.md "Shapes in the ranking").
     double shape_weight = 3.0;
     /// In-process assembly (`assemble --fixed`, eval's in-process metric): a part to place whose
@@ -169,7 +170,19 @@ struct RetrievalOptions {
     /// not counted, and what a library file without the key gets. Chosen on the val splits and
     /// the corpus train split left one out (docs/model.md "Neighbours in-process").
     double inprocess_neighbour_weight = 0.1;
+    /// Min-of-K (more than one sample): of the kDistinctPool x K cheapest templates, in their
+    /// ranked order, one whose lent poses place every kit part within this Chamfer distance
+    /// (normalized units, squared, the part accuracy's test; 32 points per part) of where an
+    /// earlier-kept sample places that part or one of its class goes behind the others: it
+    /// would add no part the earlier one does not place alike. Sample 0, the one-sample result,
+    /// never changes. 0: the K best as ranked, and what a library file without the key gets.
+    /// docs/model.md "Distinct samples".
+    double distinct_samples = 0.01;
 };
+
+/// Min-of-K with RetrievalOptions::distinct_samples draws its K samples from this many times K
+/// of the cheapest templates (chosen on the val splits: 3 and 10 against 5).
+inline constexpr std::size_t kDistinctPool = 5;
 
 /// The stretch factor of a lent layout (RetrievalOptions::stretch) is kept in [1/3, 3]: a kit
 /// far larger or smaller than its template along one axis is not a stretched copy of it.
@@ -183,7 +196,7 @@ inline constexpr double kScaleRatioCap = 2.0794415416798357;  // ln 8
 nlohmann::json to_json(const RetrievalOptions& options);
 /// Missing keys keep their defaults, but for the options added after libraries were written
 /// (`stretch`, `orient`, `shape_weight`, `mirror`, `inprocess_cost_weight`,
-/// `inprocess_float_gap`, `inprocess_neighbour_weight`: 0, what such a library
+/// `inprocess_float_gap`, `inprocess_neighbour_weight`, `distinct_samples`: 0, what such a library
 /// was made without); an unknown key, a wrong type, a negative weight or a `mirror_support` above
 /// 1 throws Error(format).
 RetrievalOptions retrieval_options_from_json(const nlohmann::json& j);

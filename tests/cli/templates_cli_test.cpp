@@ -48,11 +48,12 @@ TEST(TemplatesCli, ALibraryOfADataSetAssemblesItsOwnShapesExactly) {
     EXPECT_DOUBLE_EQ(info["options"]["inprocess_cost_weight"].get<double>(), 0.1);
     EXPECT_DOUBLE_EQ(info["options"]["inprocess_float_gap"].get<double>(), 0.1);
     EXPECT_DOUBLE_EQ(info["options"]["inprocess_neighbour_weight"].get<double>(), 0.1);
+    EXPECT_DOUBLE_EQ(info["options"]["distinct_samples"].get<double>(), 0.01);
     const auto t2 = run_partasm("-q templates --data " + q(dir / "data") +
                                 " --data-split all --points 128 --offset-weight 0.5 --stretch 0 "
                                 "--orient 0 --shape-weight 0.5 --mirror 0 --mirror-support 0.8 "
                                 "--inprocess-cost-weight 2 --inprocess-float-gap 0.3 "
-                                "--inprocess-neighbour-weight 0.7 -o " +
+                                "--inprocess-neighbour-weight 0.7 --distinct-samples 0.02 -o " +
                                 q(dir / "lib2"));
     ASSERT_EQ(t2.exit_code, 0) << t2.err;
     const auto info2 = nlohmann::json::parse(test::read_text(dir / "lib2" / "model.json"));
@@ -65,6 +66,7 @@ TEST(TemplatesCli, ALibraryOfADataSetAssemblesItsOwnShapesExactly) {
     EXPECT_DOUBLE_EQ(info2["options"]["inprocess_cost_weight"].get<double>(), 2.0);
     EXPECT_DOUBLE_EQ(info2["options"]["inprocess_float_gap"].get<double>(), 0.3);
     EXPECT_DOUBLE_EQ(info2["options"]["inprocess_neighbour_weight"].get<double>(), 0.7);
+    EXPECT_DOUBLE_EQ(info2["options"]["distinct_samples"].get<double>(), 0.02);
     EXPECT_EQ(run_partasm("-q templates --data " + q(dir / "data") + " --offset-weight -1 -o " +
                           q(dir / "lib3"))
                   .exit_code,

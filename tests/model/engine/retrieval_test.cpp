@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <memory>
 #include <random>
 
@@ -120,6 +121,55 @@ TEST(Retrieval, PartShapesRankTheCheapestTemplatesAgain) {
     EXPECT_DOUBLE_EQ(retrieval_options_from_json(j).shape_weight, 0.0);
     j["shape_weight"] = -1;
     EXPECT_THROW(retrieval_options_from_json(j), Error);
+}
+
+// RetrievalOptions::distinct_samples: a Min-of-K sample that would place every part as an earlier
+// one does (within the part accuracy's Chamfer, a part or its twin) goes behind the others. All
+// four templates are the kit's own design (cost 0, ranked in library order): "twins" has the
+// twins' poses swapped, "nudged" part 2 moved by 0.02, "other" part 2 moved by 0.5.
+TEST(Retrieval, MinOfKSkipsASampleThatPlacesEveryPartAsAnEarlierOne) {
+    const io::ShapeRecord kit = test::make_shape("kit", 3, 64, 5, /*twins=*/true);
+    ASSERT_EQ(kit.equivalence[0], kit.equivalence[1]);
+    io::ShapeRecord own = kit, twins = kit, nudged = kit, other = kit;
+    own.shape_id = "own";
+    twins.shape_id = "twins";
+    twins.poses.row(0) = kit.poses.row(1);
+    twins.poses.row(1) = kit.poses.row(0);
+    nudged.shape_id = "nudged";
+    nudged.poses(2, 0) += 0.02f;
+    other.shape_id = "other";
+    other.poses(2, 0) += 0.5f;
+    const std::vector<io::ShapeRecord> shapes = {own, twins, nudged, other};
+    const auto ids = [&](double distinct, int samples) {
+        RetrievalOptions o;
+        o.distinct_samples = distinct;
+        const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64, o));
+        PredictOptions po;
+        po.samples = samples;
+        const ShapePrediction pred = p.predict({&kit}, po)[0];
+        std::vector<std::string> out;
+        for (const io::TemplateSource& t : pred.sources) out.push_back(t.id);
+        // Each sample's poses are its template's (the kit is the templates' design).
+        for (std::size_t k = 0; k < out.size(); ++k) {
+            const auto& t = *std::find_if(shapes.begin(), shapes.end(),
+                                          [&](const auto& r) { return r.shape_id == out[k]; });
+            EXPECT_LT((pred.final_poses(int(k)) - t.poses).cwiseAbs().maxCoeff(), 1e-4f) << out[k];
+        }
+        return out;
+    };
+    using Ids = std::vector<std::string>;
+    EXPECT_EQ(ids(0.0, 3), (Ids{"own", "twins", "nudged"}));  // as ranked
+    EXPECT_EQ(ids(0.01, 2), (Ids{"own", "other"}));
+    EXPECT_EQ(ids(0.01, 3), (Ids{"own", "other", "twins"}));  // then the passed-over, in order
+    EXPECT_EQ(ids(0.01, 5), (Ids{"own", "other", "twins", "nudged", "nudged"}));
+    EXPECT_EQ(ids(0.01, 1), (Ids{"own"}));
+    // A nudge past the threshold counts: 0.02 moves part 2 by a Chamfer of 2 x 0.02^2.
+    EXPECT_EQ(ids(0.0005, 3), (Ids{"own", "nudged", "other"}));
+    // The option goes through the files; a file without it ranks as before.
+    nlohmann::json j = to_json(RetrievalOptions{});
+    EXPECT_DOUBLE_EQ(j["distinct_samples"].get<double>(), RetrievalOptions{}.distinct_samples);
+    j.erase("distinct_samples");
+    EXPECT_DOUBLE_EQ(retrieval_options_from_json(j).distinct_samples, 0.0);
 }
 
 TEST(Retrieval, AKitsRealSizeInItsFilesUnitsChoosesAmongLikeDesigns) {
