@@ -16,6 +16,18 @@
 namespace partasm::model {
 namespace {
 
+// A predictor over `shapes` (64 points a part) with the retrieval options `o`.
+RetrievalPredictor predictor(const std::vector<io::ShapeRecord>& shapes,
+                             const RetrievalOptions& o) {
+    return RetrievalPredictor(TemplateLibrary::build(test::record_pointers(shapes), 64, o));
+}
+
+PredictOptions with_samples(int samples) {
+    PredictOptions po;
+    po.samples = samples;
+    return po;
+}
+
 TEST(Retrieval, PredictorGivesTheKCheapestTemplatesAsSamples) {
     const std::vector<io::ShapeRecord> shapes = test::three_template_shapes();
     const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64));
@@ -87,9 +99,8 @@ TEST(Retrieval, PartShapesRankTheCheapestTemplatesAgain) {
         RetrievalOptions o;
         o.shape_weight = weight;
         o.unlike_cost = unlike_cost;
-        const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64, o));
-        PredictOptions po;
-        po.samples = 2;
+        const RetrievalPredictor p = predictor(shapes, o);
+        const PredictOptions po = with_samples(2);
         return p.predict({&kit}, po)[0].sources;
     };
     const TemplateLibrary lib = TemplateLibrary::build(test::record_pointers(shapes), 64);
@@ -143,9 +154,8 @@ TEST(Retrieval, MinOfKSkipsASampleThatPlacesEveryPartAsAnEarlierOne) {
     const auto ids = [&](double distinct, int samples) {
         RetrievalOptions o;
         o.distinct_samples = distinct;
-        const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64, o));
-        PredictOptions po;
-        po.samples = samples;
+        const RetrievalPredictor p = predictor(shapes, o);
+        const PredictOptions po = with_samples(samples);
         const ShapePrediction pred = p.predict({&kit}, po)[0];
         std::vector<std::string> out;
         for (const io::TemplateSource& t : pred.sources) out.push_back(t.id);
@@ -377,8 +387,7 @@ TEST(Retrieval, InProcessStretchesTheTemplateToTheKitsPartSizes) {
     RetrievalOptions o;
     o.stretch = 0.0;
     const auto rigid =
-        RetrievalPredictor(TemplateLibrary::build(test::record_pointers(shapes), 64, o))
-            .predict_inprocess({&kit}, placed);
+        predictor(shapes, o).predict_inprocess({&kit}, placed);
     EXPECT_GT((rigid[0][0].row(2).head<3>() - truth.row(2).head<3>()).norm(), 0.2f);
 }
 
@@ -437,7 +446,7 @@ TEST(Retrieval, InProcessPutsAPartWhoseTwinIsPlacedInTheTwinsMirrorSlot) {
     const auto leg = [&](double mirror) {
         RetrievalOptions o;
         o.mirror = mirror;
-        const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64, o));
+        const RetrievalPredictor p = predictor(shapes, o);
         const io::PoseMatrix out = p.predict_inprocess({&kit}, placed).at(0).at(0);
         for (Eigen::Index i : {0, 1, 3}) EXPECT_EQ(out.row(i), kit.poses.row(i));
         return Eigen::RowVectorXf(out.row(2));
@@ -502,7 +511,7 @@ TEST(Retrieval, InProcessCountsTheMatchCostBesideTheFit) {
         // "like"'s legs, spaced as its higher shelf says, end short of the top: the floating
         // test (InProcessPutsThePartToPlaceWhereItTouchesTheOthers) is off.
         o.inprocess_float_gap = 0.0;
-        const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64, o));
+        const RetrievalPredictor p = predictor(shapes, o);
         const io::PoseMatrix out = p.predict_inprocess({&kit}, placed).at(0).at(0);
         return std::max(std::abs(out(1, 0)), std::abs(out(2, 0)));
     };
@@ -542,9 +551,8 @@ TEST(Retrieval, InProcessPutsThePartToPlaceWhereItTouchesTheOthers) {
     const auto shelf_y = [&](double gap, int samples) {
         RetrievalOptions o;
         o.inprocess_float_gap = gap;
-        const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64, o));
-        PredictOptions po;
-        po.samples = samples;
+        const RetrievalPredictor p = predictor(shapes, o);
+        const PredictOptions po = with_samples(samples);
         const std::vector<io::PoseMatrix> out = p.predict_inprocess({&kit}, placed, po).at(0);
         std::vector<float> y;
         for (const io::PoseMatrix& poses : out) {
@@ -608,7 +616,7 @@ TEST(Retrieval, InProcessWeighsHowTheTemplatePlacesThePartsNeighbour) {
         RetrievalOptions o;
         o.inprocess_neighbour_weight = weight;
         o.inprocess_float_gap = 0.0;  // the neighbours alone
-        const RetrievalPredictor p(TemplateLibrary::build(test::record_pointers(shapes), 64, o));
+        const RetrievalPredictor p = predictor(shapes, o);
         const io::PoseMatrix poses = p.predict_inprocess({&kit}, {placed}).at(0).at(0);
         for (Eigen::Index i = 0; i < 8; ++i) EXPECT_EQ(poses.row(i), kit.poses.row(i));
         return Eigen::Vector3f(poses.row(8).head<3>().transpose());
