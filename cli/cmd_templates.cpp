@@ -196,6 +196,12 @@ PARTASM_COMMAND(
                        "the others (the part accuracy's 0.01; 0: the K cheapest as ranked)")
             ->capture_default_str()
             ->check(CLI::NonNegativeNumber);
+        app.add_option("--cover-categories-from", a->options.cover_categories_from,
+                       "Several samples without --category: the samples from this one on are "
+                       "first the nearest template of each category the samples before it do "
+                       "not hold, then the rest (0: none brought in)")
+            ->capture_default_str()
+            ->check(CLI::NonNegativeNumber);
         app.add_option("--unlike-cost", a->options.unlike_cost,
                        "Match cost per kit part from which a kit counts as unlike every template "
                        "(assemble warns, reports say \"unlike\")")

@@ -107,6 +107,39 @@ std::vector<std::size_t> distinct_samples(
     return kept;
 }
 
+// RetrievalOptions::cover_categories_from: the first `from` entries of `order` (indices into
+// `best`), then the cheapest template (by match cost) of each category of the library that those
+// do not hold, cheapest first, appended to `best`, then the rest of `order`; `wanted` at most.
+std::vector<std::size_t> cover_categories(const TemplateLibrary& lib,
+                                          const std::vector<PartDescriptor>& parts,
+                                          std::optional<std::size_t> exclude, double kit_scale,
+                                          std::size_t from, std::size_t wanted,
+                                          std::vector<TemplateMatch>& best,
+                                          const std::vector<std::size_t>& order) {
+    const std::size_t head = std::min(from, order.size());
+    std::vector<std::string> held;
+    for (std::size_t k = 0; k < head; ++k)
+        held.push_back(lib.templates()[best[order[k]].template_index].category);
+    std::vector<TemplateMatch> others;
+    for (const std::string& c : lib.categories()) {
+        if (std::find(held.begin(), held.end(), c) != held.end()) continue;
+        std::vector<TemplateMatch> b = lib.best(parts, 1, c, exclude, kit_scale);
+        if (!b.empty()) others.push_back(std::move(b.front()));
+    }
+    std::stable_sort(
+        others.begin(), others.end(),
+        [](const TemplateMatch& a, const TemplateMatch& b) { return a.cost < b.cost; });
+    std::vector<std::size_t> out(order.begin(), order.begin() + std::ptrdiff_t(head));
+    for (TemplateMatch& m : others) {
+        if (out.size() >= wanted) break;
+        best.push_back(std::move(m));
+        out.push_back(best.size() - 1);
+    }
+    for (std::size_t k = head; k < order.size() && out.size() < wanted; ++k)
+        out.push_back(order[k]);
+    return out;
+}
+
 double kit_scale(const io::ShapeRecord& r, const PredictOptions& o) {
     const double s = r.scale * o.metres_per_unit;
     return std::isfinite(s) && s > 0 ? s : 0.0;
@@ -211,6 +244,12 @@ std::vector<ShapePrediction> RetrievalPredictor::predict(
         for (std::size_t c = 0; c < order.size(); ++c) order[c] = c;
         if (drawn > wanted)
             order = distinct_samples(*shapes[s], lent.size(), lent_poses, wanted, distinct);
+        const std::size_t cover = std::size_t(library_.options().cover_categories_from);
+        if (cover > 0 && wanted > cover && category.empty()) {
+            order = cover_categories(library_, parts, left_out(library_, *shapes[s], options),
+                                     kit_scale(*shapes[s], options), cover, wanted, best, order);
+            lent.resize(best.size());
+        }
         for (int k = 0; k < options.samples; ++k) {
             // Fewer templates than samples: the last one repeats.
             const std::size_t c = order[std::min<std::size_t>(std::size_t(k), order.size() - 1)];

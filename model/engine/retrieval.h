@@ -46,7 +46,8 @@ inline constexpr std::size_t kInprocessFloatWindow = 5;
 
 /// A template library as a Predictor (model/engine/predictor.h): sample k of a shape is the k-th
 /// cheapest template's poses (one layer; of the kDistinctPool x K cheapest, those that would
-/// place every part as an earlier sample does go behind: RetrievalOptions::distinct_samples), so
+/// place every part as an earlier sample does go behind: RetrievalOptions::distinct_samples;
+/// without a category, other categories' nearest come in: cover_categories_from), so
 /// eval's Min-of-K and assemble's --samples work as for a network. In-process assembly without a
 /// decoder: each of the kInprocessRerank cheapest templates, its layout stretched to the kit's part
 /// sizes (TemplateLibrary::stretched_poses), is moved rigidly onto the placed parts (Umeyama on

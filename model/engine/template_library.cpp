@@ -150,8 +150,9 @@ constexpr NumberOption kNumberOptions[] = {
     {"inprocess_float_gap", &RetrievalOptions::inprocess_float_gap, 0.0, kNoMax},
     // or count the in-process neighbours' misfit,
     {"inprocess_neighbour_weight", &RetrievalOptions::inprocess_neighbour_weight, 0.0, kNoMax},
-    // or keep Min-of-K samples apart.
+    // or keep Min-of-K samples apart, or bring other categories into them.
     {"distinct_samples", &RetrievalOptions::distinct_samples, 0.0, kNoMax},
+    {"cover_categories_from", &RetrievalOptions::cover_categories_from, 0.0, kNoMax},
 };
 
 }  // namespace

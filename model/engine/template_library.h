@@ -178,6 +178,14 @@ struct RetrievalOptions {
     /// never changes. 0: the K best as ranked, and what a library file without the key gets.
     /// docs/model.md "Distinct samples".
     double distinct_samples = 0.01;
+    /// Min-of-K without a category (PredictOptions::category empty) and K above this: the
+    /// samples from this one on are first the cheapest template (by match cost) of each
+    /// category of the library that the samples before it do not hold, cheapest first (a
+    /// request-only category too, as if the kit were of it), then the rest in order. A kit
+    /// unlike every design of its nearest kind gets the nearest design of every other kind
+    /// among its samples. 0: no category is brought in, and what a library file without the
+    /// key gets. Chosen on the val splits (docs/model.md "Distinct samples").
+    double cover_categories_from = 7;
 };
 
 /// Min-of-K with RetrievalOptions::distinct_samples draws its K samples from this many times K
@@ -196,7 +204,8 @@ inline constexpr double kScaleRatioCap = 2.0794415416798357;  // ln 8
 nlohmann::json to_json(const RetrievalOptions& options);
 /// Missing keys keep their defaults, but for the options added after libraries were written
 /// (`stretch`, `orient`, `shape_weight`, `mirror`, `inprocess_cost_weight`,
-/// `inprocess_float_gap`, `inprocess_neighbour_weight`, `distinct_samples`: 0, what such a library
+/// `inprocess_float_gap`, `inprocess_neighbour_weight`, `distinct_samples`,
+/// `cover_categories_from`: 0, what such a library
 /// was made without); an unknown key, a wrong type, a negative weight or a `mirror_support` above
 /// 1 throws Error(format).
 RetrievalOptions retrieval_options_from_json(const nlohmann::json& j);

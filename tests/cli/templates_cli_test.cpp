@@ -49,11 +49,13 @@ TEST(TemplatesCli, ALibraryOfADataSetAssemblesItsOwnShapesExactly) {
     EXPECT_DOUBLE_EQ(info["options"]["inprocess_float_gap"].get<double>(), 0.1);
     EXPECT_DOUBLE_EQ(info["options"]["inprocess_neighbour_weight"].get<double>(), 0.1);
     EXPECT_DOUBLE_EQ(info["options"]["distinct_samples"].get<double>(), 0.01);
+    EXPECT_DOUBLE_EQ(info["options"]["cover_categories_from"].get<double>(), 7.0);
     const auto t2 = run_partasm("-q templates --data " + q(dir / "data") +
                                 " --data-split all --points 128 --offset-weight 0.5 --stretch 0 "
                                 "--orient 0 --shape-weight 0.5 --mirror 0 --mirror-support 0.8 "
                                 "--inprocess-cost-weight 2 --inprocess-float-gap 0.3 "
-                                "--inprocess-neighbour-weight 0.7 --distinct-samples 0.02 -o " +
+                                "--inprocess-neighbour-weight 0.7 --distinct-samples 0.02 "
+                                "--cover-categories-from 3 -o " +
                                 q(dir / "lib2"));
     ASSERT_EQ(t2.exit_code, 0) << t2.err;
     const auto info2 = nlohmann::json::parse(test::read_text(dir / "lib2" / "model.json"));
@@ -67,6 +69,7 @@ TEST(TemplatesCli, ALibraryOfADataSetAssemblesItsOwnShapesExactly) {
     EXPECT_DOUBLE_EQ(info2["options"]["inprocess_float_gap"].get<double>(), 0.3);
     EXPECT_DOUBLE_EQ(info2["options"]["inprocess_neighbour_weight"].get<double>(), 0.7);
     EXPECT_DOUBLE_EQ(info2["options"]["distinct_samples"].get<double>(), 0.02);
+    EXPECT_DOUBLE_EQ(info2["options"]["cover_categories_from"].get<double>(), 3.0);
     EXPECT_EQ(run_partasm("-q templates --data " + q(dir / "data") + " --offset-weight -1 -o " +
                           q(dir / "lib3"))
                   .exit_code,

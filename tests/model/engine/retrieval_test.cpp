@@ -182,6 +182,48 @@ TEST(Retrieval, MinOfKSkipsASampleThatPlacesEveryPartAsAnEarlierOne) {
     EXPECT_DOUBLE_EQ(retrieval_options_from_json(j).distinct_samples, 0.0);
 }
 
+// RetrievalOptions::cover_categories_from: without a category, the samples from that one on are
+// first the nearest template of each category the earlier ones do not hold (a request-only one
+// too), cheapest first. Three chairs of the kit's own design (cost 0, distinct), a table and a
+// request-only `other` shape a little (other) and more (table) unlike it.
+TEST(Retrieval, MinOfKBringsInTheNearestTemplateOfEachOtherCategory) {
+    io::ShapeRecord kit = test::make_shape("kit", 3, 64, 5, /*twins=*/false);
+    kit.category = "chair";
+    std::vector<io::ShapeRecord> shapes(5, kit);
+    const char* ids[] = {"c0", "c1", "c2", "tbl", "oth"};
+    for (std::size_t k = 0; k < shapes.size(); ++k) shapes[k].shape_id = ids[k];
+    shapes[1].poses(2, 0) += 0.5f;
+    shapes[2].poses(2, 0) += 1.0f;
+    shapes[3].category = "table";
+    shapes[3].points[0] *= 1.5f;
+    shapes[4].category = "other";
+    shapes[4].points[0] *= 1.2f;
+    const auto sources = [&](double from, int samples, const std::string& category = {}) {
+        RetrievalOptions o;
+        o.request_only = {"other"};
+        o.cover_categories_from = from;
+        PredictOptions po = with_samples(samples);
+        po.category = category;
+        const std::vector<ShapePrediction> pred = predictor(shapes, o).predict({&kit}, po);
+        std::vector<std::string> out;
+        for (const io::TemplateSource& t : pred[0].sources) out.push_back(t.id);
+        return out;
+    };
+    using Ids = std::vector<std::string>;
+    EXPECT_EQ(sources(0, 4), (Ids{"c0", "c1", "c2", "tbl"}));  // `other` never competes
+    EXPECT_EQ(sources(2, 4), (Ids{"c0", "c1", "oth", "tbl"}));
+    EXPECT_EQ(sources(2, 5), (Ids{"c0", "c1", "oth", "tbl", "c2"}));
+    EXPECT_EQ(sources(2, 3), (Ids{"c0", "c1", "oth"}));
+    EXPECT_EQ(sources(2, 2), (Ids{"c0", "c1"}));                       // K not above it: as ranked
+    EXPECT_EQ(sources(2, 4, "chair"), (Ids{"c0", "c1", "c2", "c2"}));  // a category: its own
+    // The option goes through the files; a file without it brings none in.
+    nlohmann::json j = to_json(RetrievalOptions{});
+    EXPECT_DOUBLE_EQ(j["cover_categories_from"].get<double>(),
+                     RetrievalOptions{}.cover_categories_from);
+    j.erase("cover_categories_from");
+    EXPECT_DOUBLE_EQ(retrieval_options_from_json(j).cover_categories_from, 0.0);
+}
+
 TEST(Retrieval, AKitsRealSizeInItsFilesUnitsChoosesAmongLikeDesigns) {
     // A 1 m and a 2 m design of the same proportions; the kit is the 2 m one, its file in
     // centimetres (scale 200 file units).
