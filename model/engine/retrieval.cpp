@@ -54,7 +54,6 @@ std::string drawn_category(const TemplateLibrary& lib, const io::ShapeRecord& r,
                             fmt::join(lib.options().request_only, ", ")));
 }
 
-// The shape's scale in metres, or 0 when unknown (PredictOptions::metres_per_unit).
 Eigen::Matrix3f rotation_of(const io::PoseMatrix& poses, Eigen::Index i) {
     return Eigen::Quaternionf(poses(i, 3), poses(i, 4), poses(i, 5), poses(i, 6))
         .normalized()
@@ -140,6 +139,7 @@ std::vector<std::size_t> cover_categories(const TemplateLibrary& lib,
     return out;
 }
 
+// The shape's scale in metres, or 0 when unknown (PredictOptions::metres_per_unit).
 double kit_scale(const io::ShapeRecord& r, const PredictOptions& o) {
     const double s = r.scale * o.metres_per_unit;
     return std::isfinite(s) && s > 0 ? s : 0.0;
@@ -216,8 +216,7 @@ std::vector<ShapePrediction> RetrievalPredictor::predict(
         // it.
         const bool unlike =
             best.front().cost >= library_.options().unlike_cost * double(parts.size());
-        if (shape_weight >
-            0) {  // the cheapest ranked again with the parts' shapes (RetrievalOptions)
+        if (shape_weight > 0) {  // the cheapest again, with the parts' shapes (RetrievalOptions)
             std::vector<std::pair<double, std::size_t>> rank;
             for (std::size_t c = 0; c < std::min(best.size(), kShapeRerank); ++c)
                 rank.push_back({best[c].cost +

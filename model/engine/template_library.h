@@ -178,7 +178,8 @@ struct RetrievalOptions {
     /// never changes. 0: the K best as ranked, and what a library file without the key gets.
     /// docs/model.md "Distinct samples".
     double distinct_samples = 0.01;
-    /// Min-of-K without a category (PredictOptions::category empty) and K above this: the
+    /// Min-of-K without a category (neither PredictOptions::category nor own_category) and K
+    /// above this: the
     /// samples from this one on are first the cheapest template (by match cost) of each
     /// category of the library that the samples before it do not hold, cheapest first (a
     /// request-only category too, as if the kit were of it), then the rest in order. A kit
