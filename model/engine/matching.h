@@ -2,6 +2,7 @@
 // each equivalence class before the loss and the metrics (REFERENCE.md "Training").
 #pragma once
 
+#include <limits>
 #include <vector>
 
 namespace partasm::model {
@@ -10,6 +11,12 @@ namespace partasm::model {
 /// Returns assignment[row] = column. O(n^3) (Kuhn-Munkres with potentials). Ties are broken
 /// towards the identity so that equal costs keep parts in place. n == 0 gives an empty result.
 /// Precondition (asserted): cost.size() == n * n.
-std::vector<int> solve_assignment(const std::vector<double>& cost, int n);
+///
+/// With a finite `budget` and costs that are all >= 0, the solve stops as soon as it knows that
+/// the assignment it would return costs more than `budget` (rows are added one at a time, and
+/// the cheapest assignment of the rows so far never costs more than the whole one), and returns
+/// an empty vector: what a search for the cheapest of many matrices skips with.
+std::vector<int> solve_assignment(const std::vector<double>& cost, int n,
+                                  double budget = std::numeric_limits<double>::infinity());
 
 }  // namespace partasm::model

@@ -354,6 +354,13 @@ TemplateMatch TemplateLibrary::match(const std::vector<PartDescriptor>& parts,
 
 TemplateMatch TemplateLibrary::match(const std::vector<PartDescriptor>& parts, std::size_t t,
                                      const std::vector<double>& extra) const {
+    return *match_within(parts, t, extra, std::numeric_limits<double>::infinity());
+}
+
+std::optional<TemplateMatch> TemplateLibrary::match_within(const std::vector<PartDescriptor>& parts,
+                                                           std::size_t t,
+                                                           const std::vector<double>& extra,
+                                                           double budget) const {
     const Template& tm = templates_.at(t);
     const int q = int(parts.size()), p = int(tm.parts.size()), n = std::max(q, p);
     if (!extra.empty() && extra.size() != std::size_t(q) * std::size_t(p))
@@ -374,7 +381,8 @@ TemplateMatch TemplateLibrary::match(const std::vector<PartDescriptor>& parts, s
                 c = unmatched_cost(tm.parts[j], options_);
             cost[std::size_t(i) * n + j] = c;
         }
-    const std::vector<int> a = solve_assignment(cost, n);
+    const std::vector<int> a = solve_assignment(cost, n, budget);
+    if (a.empty() && n > 0) return std::nullopt;
     TemplateMatch m;
     m.template_index = t;
     m.assignment.assign(std::size_t(q), -1);
@@ -468,20 +476,43 @@ std::vector<TemplateMatch> TemplateLibrary::best(const std::vector<PartDescripto
         return ca != cb ? ca < cb : a.template_index < b.template_index;
     };
     k = std::min(k, templates_.size());
-    std::vector<TemplateMatch> kept;  // the k best so far, sorted
-    kept.reserve(k + 1);
+    // Best first: the templates that may compete, by their lower bound (plus what their size and
+    // a request-only category add, which the bound cannot lower); once the bound of the next is
+    // above the k-th best cost so far, no later one can enter (ties go to the earlier template,
+    // which before() keeps; the margin keeps rounding from deciding). The same k as solving
+    // every assignment, with fewer solved than in library order, where the k-th cost falls
+    // slowly.
+    struct Candidate {
+        double bound, size;
+        std::size_t t;
+    };
+    std::vector<Candidate> order;
+    order.reserve(templates_.size());
     for (std::size_t t = 0; t < templates_.size() && k > 0; ++t) {
         if (t == exclude) continue;
         if (!category.empty() ? templates_[t].category != category : !std::isfinite(extra(t)))
             continue;
-        // A template whose lower bound is above the k-th best cost cannot enter (ties go to the
-        // earlier template, which is already in); the margin keeps rounding from deciding.
         const double size = scale_cost(parts.size(), kit_scale, t);
-        if (kept.size() == k && lower_bound(parts, t) + size + extra(t) >
-                                    kept.back().cost + extra(kept.back().template_index) + 1e-9)
-            continue;
-        TemplateMatch m = match(parts, t);
-        m.cost += size;
+        order.push_back({lower_bound(parts, t) + size + extra(t), size, t});
+    }
+    std::sort(order.begin(), order.end(), [](const Candidate& a, const Candidate& b) {
+        return a.bound != b.bound ? a.bound < b.bound : a.t < b.t;
+    });
+    std::vector<TemplateMatch> kept;  // the k best so far, sorted
+    kept.reserve(k + 1);
+    for (const Candidate& c : order) {
+        if (kept.size() == k &&
+            c.bound > kept.back().cost + extra(kept.back().template_index) + 1e-9)
+            break;
+        // A template that cannot beat the k-th stops its assignment as soon as that is known.
+        const double budget =
+            kept.size() == k
+                ? kept.back().cost + extra(kept.back().template_index) - c.size - extra(c.t) + 1e-9
+                : std::numeric_limits<double>::infinity();
+        std::optional<TemplateMatch> solved = match_within(parts, c.t, {}, budget);
+        if (!solved) continue;
+        TemplateMatch m = std::move(*solved);
+        m.cost += c.size;
         if (kept.size() == k && !before(m, kept.back())) continue;
         kept.insert(std::upper_bound(kept.begin(), kept.end(), m, before), std::move(m));
         if (kept.size() > k) kept.pop_back();

@@ -304,8 +304,10 @@ public:
     /// assignment solved): what best() prunes with.
     double lower_bound(const std::vector<PartDescriptor>& parts, std::size_t t) const;
     /// The k cheapest templates (fewer when the library is smaller), cheapest first; ties keep
-    /// library order. Templates whose lower bound exceeds the k-th cost so far are skipped (the
-    /// same result as solving every assignment). Deterministic, independent of the thread count.
+    /// library order. The templates are solved in the order of their lower bounds, the search
+    /// stops at the first whose bound exceeds the k-th cost so far, and an assignment stops as
+    /// soon as it cannot beat that cost (solve_assignment's budget): the same result as solving
+    /// every assignment. Deterministic, independent of the thread count.
     /// A non-empty `category` draws only the templates of that category (none: an empty list);
     /// an empty one every template outside the options' request_only categories, and those too
     /// when request_only_cost is finite, ranked at their cost plus request_only_cost per kit part
@@ -369,6 +371,11 @@ public:
 
 private:
     static TemplateLibrary load_checked(const std::filesystem::path& json_path);
+    /// match(parts, t, extra), or nullopt as soon as its cost is known to exceed `budget`
+    /// (solve_assignment's budget; every pair cost >= 0, as the options' weights are).
+    std::optional<TemplateMatch> match_within(const std::vector<PartDescriptor>& parts,
+                                              std::size_t t, const std::vector<double>& extra,
+                                              double budget) const;
 
     std::vector<Template> templates_;
     RetrievalOptions options_;

@@ -222,6 +222,38 @@ TEST(Matching, SolvesAssignmentsOptimally) {
     EXPECT_TRUE(solve_assignment({}, 0).empty());
 }
 
+TEST(Matching, ABudgetStopsOnlyAnAssignmentThatCostsMore) {
+    // Random matrices of costs >= 0 (some zero, as padding is) and budgets around their optimum:
+    // a stopped solve always had an optimum above the budget, one that finishes gives what the
+    // solve without a budget gives, and a budget far below stops early.
+    std::mt19937 rng(21);
+    std::uniform_real_distribution<double> u(0, 1);
+    int stopped = 0, finished = 0;
+    for (int trial = 0; trial < 200; ++trial) {
+        const int n = 1 + trial % 8;
+        std::vector<double> c(std::size_t(n) * n);
+        for (double& x : c) x = u(rng) < 0.2 ? 0.0 : u(rng);
+        const std::vector<int> full = solve_assignment(c, n);
+        double opt = 0;
+        for (int i = 0; i < n; ++i) opt += c[std::size_t(i) * n + full[i]];
+        for (const double budget : {opt * 0.3, opt * 0.9, opt - 1e-6, opt, opt + 1e-6, opt * 2}) {
+            const std::vector<int> a = solve_assignment(c, n, budget);
+            if (a.empty()) {
+                ++stopped;
+                EXPECT_GT(opt, budget) << "trial " << trial;
+            } else {
+                ++finished;
+                EXPECT_EQ(a, full) << "trial " << trial << " budget " << budget;
+            }
+        }
+    }
+    EXPECT_GT(stopped, 100);
+    EXPECT_GT(finished, 600);
+    // Every cost 1 and a budget of 0.5: the first row already costs more.
+    EXPECT_TRUE(solve_assignment(std::vector<double>(16, 1.0), 4, 0.5).empty());
+    EXPECT_EQ(solve_assignment(std::vector<double>(16, 1.0), 4, 4.0).size(), 4u);
+}
+
 TEST(Matching, SwapsIdenticalPartsAndOnlyThose) {
     // Parts 0 and 1 identical (class 0); part 2 alone. Prediction: 0 and 1 swapped, and part 2
     // also placed where part 0 belongs (it must not be matched: it is in its own class).
