@@ -22,6 +22,10 @@ set(_dir ${CMAKE_CURRENT_SOURCE_DIR})
 partasm_library(pipeline_core FOLDER ${_dir} DEPS partasm::io)
 partasm_library(geometry FOLDER ${_dir}/geometry DEPS partasm::pipeline_core
   PRIVATE_DEPS spdlog::spdlog embree CGAL::CGAL TBB::tbb)
+# The small clouds' nearest-neighbour kernel is compiled once per instruction set
+# (target_clones); without contraction every clone computes the same roundings (the AVX-512 one
+# would fuse into FMAs), so retrieval's choices do not depend on the CPU.
+set_source_files_properties(geometry/cloud_chamfer.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 # CGAL's PCA uses Eigen for its eigen decompositions (Eigen3::Eigen is already a public dep via io).
 target_compile_definitions(partasm_geometry PRIVATE CGAL_EIGEN3_ENABLED)
 partasm_library(render FOLDER ${_dir}/render DEPS partasm::io PRIVATE_DEPS spdlog::spdlog PkgConfig::PARTASM_GL)

@@ -4,7 +4,9 @@
 // signs by (pipeline/geometry/mirror_completion.h); and their gap, the closest two points, which
 // in-process retrieval finds a part's neighbour and a floating part by (model/engine/retrieval.h).
 // For a few dozen points; the training loss and the metrics have their own batched kernels
-// (model/train/chamfer.h).
+// (model/train/chamfer.h). The scan runs on the clouds' coordinates as three arrays, in a kernel
+// compiled for AVX-512, AVX2 and baseline x86-64 and chosen from the CPU's own flags; every one
+// gives the same values, those of a row-by-row Eigen scan.
 #pragma once
 
 #include <Eigen/Core>
