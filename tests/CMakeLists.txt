@@ -51,6 +51,9 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 target_link_libraries(partasm_io_tests PRIVATE PkgConfig::PARTASM_LIBZIP hdf5::hdf5)
 partasm_test_folder(pipeline partasm::pipeline)
 target_link_libraries(partasm_pipeline_tests PRIVATE PkgConfig::PARTASM_LIBZIP)
+# The small clouds' Chamfer kernel is checked bit for bit against a plain Eigen scan: the scan
+# uncontracted too, as the kernel is (pipeline/CMakeLists.txt), whatever -march a build adds.
+set_source_files_properties(pipeline/geometry/cloud_chamfer_test.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 partasm_test_folder(model partasm_train_torch)
 target_link_libraries(partasm_model_tests PRIVATE partasm::engine)
 partasm_test_folder(cli partasm::pipeline)
