@@ -121,6 +121,9 @@ struct ShapeOutcome {
     ShapeScore score;
     io::PoseMatrix poses;
     std::optional<io::TemplateSource> source;  // the template the chosen sample copied (a library)
+    // The zero-noise sample's per-part Chamfer with the true translations, and with the true
+    // rotations (pipeline::ShapeRow).
+    std::vector<double> part_cd_rotations, part_cd_translations;
 };
 
 struct ModelResults {
@@ -247,6 +250,7 @@ void add_shape(ModelResults& res, const io::ShapeRecord& r, std::size_t index,
     add(res.best_per_metric, cat, best, best_dgl);
     add(res.by_scd, cat, scores[std::size_t(by_scd)][b], dgl[std::size_t(by_scd)][b]);
     add(res.zero_noise, cat, scores[0][b], dgl[0][b]);
+    std::vector<double> swapped_cd[2];
     {
         // Each predicted part is paired with the true part of its class nearest to it (identical
         // parts may trade places), and the halves are swapped between the pair.
@@ -270,6 +274,8 @@ void add_shape(ModelResults& res, const io::ShapeRecord& r, std::size_t index,
         }
         const std::vector<ShapeScore> sc =
             score_shapes({&r, &r}, {rotation_only, translation_only}, mo);
+        swapped_cd[0].assign(sc[0].part_chamfer.begin(), sc[0].part_chamfer.end());
+        swapped_cd[1].assign(sc[1].part_chamfer.begin(), sc[1].part_chamfer.end());
         const io::PointMatrix truth = posed_points(r, r.poses, n);
         add(res.rotation_only, cat, sc[0],
             dgl_shape_chamfer(posed_points(r, rotation_only, n), truth, kReferenceMaxParts, n));
@@ -282,7 +288,8 @@ void add_shape(ModelResults& res, const io::ShapeRecord& r, std::size_t index,
         {index, by_scd, scores[std::size_t(by_scd)][b], pred.final_poses(std::size_t(by_scd)),
          std::size_t(by_scd) < pred.sources.size()
              ? std::optional<io::TemplateSource>(pred.sources[std::size_t(by_scd)])
-             : std::nullopt});
+             : std::nullopt,
+         std::move(swapped_cd[0]), std::move(swapped_cd[1])});
 }
 
 // Paper Eq. 12: each part removed in turn and placed by the decoder among the others'
@@ -611,7 +618,7 @@ pipeline::EvalReport evaluate(const EvalOptions& o) {
                  s.score.contacts ? double(s.score.contacts_correct) / s.score.contacts : 0.0,
                  s.score.contacts,
                  std::vector<double>(s.score.part_chamfer.begin(), s.score.part_chamfer.end()),
-                 s.source});
+                 s.part_cd_rotations, s.part_cd_translations, s.source});
         }
         if (!o.report_dir.empty() && o.gallery > 0) add_galleries(report, records, r, o);
     }

@@ -111,6 +111,8 @@ std::string eval_report_json(const EvalReport& r) {
                                       {"ca", s.ca},
                                       {"contacts", s.contacts},
                                       {"part_cd", s.part_cd}};
+        if (!s.part_cd_rotations.empty()) row["part_cd_rotations"] = s.part_cd_rotations;
+        if (!s.part_cd_translations.empty()) row["part_cd_translations"] = s.part_cd_translations;
         if (s.source)
             row["template"] = {{"id", s.source->id},
                                {"category", s.source->category},

@@ -59,6 +59,11 @@ struct ShapeRow {
     int contacts = 0;  ///< true contact pairs (ordered); ca is 0 when there are none
     /// Per part, in the data set's part order: the Chamfer of the PA test (correct below 0.01).
     std::vector<double> part_cd;
+    /// The same for the zero-noise sample with each part's true translation and its own rotation
+    /// ("rotations"), and with its true rotation and its own translation ("translations"), the
+    /// two swap tables' per part: which half of a wrong part's pose is wrong. Empty: not
+    /// measured (no key).
+    std::vector<double> part_cd_rotations, part_cd_translations;
     /// The template the sample copied and its match cost (a template library); none for a
     /// network (no key).
     std::optional<io::TemplateSource> source;
@@ -84,8 +89,9 @@ struct EvalReport {
 /// "rows": [{"name", "shapes", "parts", "contacts", "scd", "scd_dgl", "pa", "pa_per_shape",
 /// "ca"}]}], "galleries": [{"title", "shapes": [{"shape_id", "category", "scd", "pa", "ca",
 /// "image"}]}], "shapes": [{"shape_id", "category", "parts", "sample", "scd", "pa", "ca",
-/// "contacts", "part_cd": [per part], "template" (a template library: {"id", "category", "cost",
-/// "unlike"} of the template copied, as in an assembly report)}]}
+/// "contacts", "part_cd": [per part], "part_cd_rotations" and "part_cd_translations" (per part,
+/// ShapeRow), "template" (a template library: {"id", "category", "cost", "unlike"} of the
+/// template copied, as in an assembly report)}]}
 std::string eval_report_json(const EvalReport& report);
 /// GitHub-flavoured Markdown: one table per MetricTable (SCD x 1e3, PA and CA in %).
 std::string eval_report_markdown(const EvalReport& report);

@@ -3,6 +3,7 @@
 #include <sstream>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <set>
 #include <nlohmann/json.hpp>
@@ -249,12 +250,22 @@ TEST(EvalCli, WritesTablesAndReportForEveryMetric) {
     EXPECT_EQ(titles[5], "Min-of-3, selected without ground truth");
     EXPECT_EQ(titles[6], "Min-of-3, selection rules compared");
     EXPECT_EQ(titles[7], "In-process (paper Eq. 12)");
-    // The diagnostics score the same shapes.
+    // The diagnostics score the same shapes, and each shape row gives them per part: the parts
+    // below the PA threshold are the tables' right parts.
     for (int t = 3; t <= 4; ++t) {
         const auto& all = j["tables"][t]["rows"][2];
         EXPECT_EQ(all["shapes"], 2);
         EXPECT_GE(all["pa"].get<double>(), 0.0);
         EXPECT_LE(all["pa"].get<double>(), 1.0);
+        const char* key = t == 3 ? "part_cd_rotations" : "part_cd_translations";
+        int right = 0, parts = 0;
+        for (const auto& s : j["shapes"]) {
+            ASSERT_TRUE(s.contains(key)) << key;
+            ASSERT_EQ(s[key].size(), s["parts"].get<std::size_t>()) << key;
+            for (const auto& cd : s[key]) right += cd.get<double>() < 0.01, ++parts;
+        }
+        EXPECT_EQ(parts, all["parts"].get<int>()) << key;
+        EXPECT_EQ(right, int(std::lround(all["pa"].get<double>() * parts))) << key;
     }
     // Per category rows plus "all"; Min-of-N is never worse than the zero-noise sample.
     const auto& best = j["tables"][0]["rows"];

@@ -62,7 +62,17 @@ pipeline::EvalReport sample_report(const fs::path& dir) {
     rep.galleries = {
         {"Best", {{"chair_0001", "chair", 0.0, 1.0, 1.0, "thumbs/best.png"}}},
         {"Worst", {{"chair_0001", "chair", 0.02, 5.0 / 6.0, 0.5, "thumbs/worst.png"}}}};
-    rep.shapes = {{"chair_0001", "chair", 3, 0, 0.02, 2.0 / 3.0, 0.5, 4, {0.001, 0.25, 0.0}},
+    rep.shapes = {{"chair_0001",
+                   "chair",
+                   3,
+                   0,
+                   0.02,
+                   2.0 / 3.0,
+                   0.5,
+                   4,
+                   {0.001, 0.25, 0.0},
+                   {0.001, 0.003, 0.0},
+                   {0.001, 0.25, 0.0}},
                   {"chair_0002",
                    "chair",
                    1,
@@ -72,6 +82,8 @@ pipeline::EvalReport sample_report(const fs::path& dir) {
                    0.0,
                    0,
                    {0.002},
+                   {},
+                   {},
                    io::TemplateSource{"chair_0107", "chair", 0.75}}};
     return rep;
 }
@@ -86,6 +98,10 @@ TEST(EvalReport, WritesJsonMarkdownAndHtml) {
     EXPECT_EQ(j["galleries"][1]["shapes"][0]["image"], "thumbs/worst.png");
     EXPECT_EQ(j["shapes"][0]["shape_id"], "chair_0001");
     EXPECT_EQ(j["shapes"][0]["part_cd"], nlohmann::json::parse("[0.001, 0.25, 0.0]"));
+    // The swap diagnostics per part: the second part's rotation is right, its position not.
+    EXPECT_EQ(j["shapes"][0]["part_cd_rotations"], nlohmann::json::parse("[0.001, 0.003, 0.0]"));
+    EXPECT_EQ(j["shapes"][0]["part_cd_translations"], nlohmann::json::parse("[0.001, 0.25, 0.0]"));
+    EXPECT_FALSE(j["shapes"][1].contains("part_cd_rotations"));  // not measured: no key
     // A template library's rows name the template copied; a network's have no such key.
     EXPECT_FALSE(j["shapes"][0].contains("template"));
     EXPECT_EQ(j["shapes"][1]["template"],
